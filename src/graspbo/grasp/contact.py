@@ -1,0 +1,66 @@
+"""The contact type shared by every producer (simulator, real robot) and the grasp metrics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def _vector3(value: object, name: str) -> np.ndarray:
+    array = np.array(value, dtype=float).reshape(-1)
+    if array.shape != (3,):
+        raise ValueError(f"contact {name} must have 3 components, got shape {np.shape(value)}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"contact {name} must be finite, got {array.tolist()}")
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class Contact:
+    """A point contact between a fingertip (or another hand link) and the object.
+
+    Parameters
+    ----------
+    position : array_like, shape (3,)
+        Contact point in the world frame, metres.
+    normal : array_like, shape (3,)
+        Contact normal pointing into the object. It is normalized here; a zero or
+        non-finite vector raises ``ValueError``.
+    force : float
+        Magnitude of the normal force, newtons, ``>= 0``.
+    finger : int or None
+        Index of the finger the contact belongs to (``None`` for the palm or unknown).
+    link : str or None
+        Name of the hand link in contact.
+    """
+
+    position: np.ndarray
+    normal: np.ndarray
+    force: float = 1.0
+    finger: int | None = None
+    link: str | None = None
+
+    def __post_init__(self) -> None:
+        position = _vector3(self.position, "position")
+        normal = _vector3(self.normal, "normal")
+        length = float(np.linalg.norm(normal))
+        if length < 1e-12:
+            raise ValueError("contact normal must be a non-zero vector")
+        normal = normal / length
+        normal.setflags(write=False)
+        force = float(self.force)
+        if not np.isfinite(force) or force < 0.0:
+            raise ValueError(f"contact force must be finite and non-negative, got {self.force}")
+        object.__setattr__(self, "position", position)
+        object.__setattr__(self, "normal", normal)
+        object.__setattr__(self, "force", force)
+
+    def __repr__(self) -> str:
+        p = ", ".join(f"{v:.4f}" for v in self.position)
+        n = ", ".join(f"{v:.3f}" for v in self.normal)
+        return (
+            f"Contact(position=[{p}], normal=[{n}], force={self.force:.3f}, "
+            f"finger={self.finger}, link={self.link!r})"
+        )

@@ -1,0 +1,184 @@
+"""Plain data exchanged between the layers: the pose to execute and what executing it produced.
+
+A simulator executor and a real robot's adapter both turn a :class:`GraspPose` into a
+:class:`GraspOutcome`; the evaluation functions in :mod:`graspbo.objective` score the outcome and
+never ask who produced it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from graspbo.grasp.contact import Contact
+
+Sensing = Literal["ideal", "tactile"]
+
+#: Why an executed pose did not count as feasible (Q_c = 0), or why a physics run ended early.
+INFEASIBLE_REASONS = (
+    "outside_capability_map",
+    "no_ik",
+    "workbench_collision",
+    "self_collision",
+    "approach_collision",
+)
+FAILURE_REASONS = ("physics_nan", "object_lost", "step_budget")
+
+
+def _readonly(value: object, shape: tuple[int, ...], name: str) -> np.ndarray:
+    array = np.array(value, dtype=float)
+    if array.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite")
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class GraspPose:
+    """A palm pose to execute, in the world frame.
+
+    Parameters
+    ----------
+    position : array_like, shape (3,)
+        Palm origin, metres.
+    orientation : array_like, shape (4,)
+        Palm orientation as a unit quaternion ``(x, y, z, w)`` (PyBullet's order); the palm
+        normal, along which the fingers close, is the palm frame's +z axis.
+    stiffness : float or None
+        Finger joint stiffness in N·m/rad for this grasp; ``None`` keeps the hand's default.
+    params : dict
+        The optimized parameters this pose was decoded from (for records only).
+    """
+
+    position: np.ndarray
+    orientation: np.ndarray
+    stiffness: float | None = None
+    params: dict[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", _readonly(self.position, (3,), "position"))
+        quaternion = np.array(self.orientation, dtype=float)
+        norm = float(np.linalg.norm(quaternion)) if quaternion.shape == (4,) else 0.0
+        if quaternion.shape != (4,) or not np.isfinite(norm) or norm < 1e-9:
+            raise ValueError("orientation must be a non-zero quaternion (x, y, z, w)")
+        object.__setattr__(self, "orientation", _readonly(quaternion / norm, (4,), "orientation"))
+        if self.stiffness is not None and not (np.isfinite(self.stiffness) and self.stiffness > 0):
+            raise ValueError(f"stiffness must be positive, got {self.stiffness}")
+
+
+@dataclass(frozen=True)
+class LiftResult:
+    """Result of raising the grasped object and holding it.
+
+    Parameters
+    ----------
+    success : bool
+        The object stayed off the table and in the hand for the whole hold.
+    rise : float
+        Height gained by the object's centre of mass at the end of the hold, metres.
+    slip : float
+        Motion of the object relative to the palm during lift and hold, metres.
+    reason : str or None
+        Why the lift failed (``"dropped"``, ``"touched_table"``, ``"not_grasped"``, a physics
+        failure...), ``None`` on success.
+    """
+
+    success: bool
+    rise: float
+    slip: float
+    reason: str | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class GraspOutcome:
+    """What executing one grasp pose produced.
+
+    Parameters
+    ----------
+    feasible : bool
+        The pose passed the feasibility gate (reachable, IK found, no workbench or self
+        collision); Q_c of the paper. A free-floating hand is feasible unless it touches the table.
+    infeasible_reason : str or None
+        One of :data:`INFEASIBLE_REASONS` when ``feasible`` is false.
+    colliding_links : tuple of str
+        Hand links penetrating the object at the pose, before closing (``n_j = len``).
+    true_contacts : tuple of Contact
+        Fingertip contacts after closing, as the simulator (or an ideal sensor) reports them.
+    tactile_contacts : tuple of Contact
+        Fingertip contacts reconstructed from the taxel readings.
+    sensing : {"ideal", "tactile"}
+        Which of the two contact lists :attr:`contacts` returns, the one the metrics score.
+    true_jacobian, tactile_jacobian : ndarray, shape (3k, n_q) or None
+        Position Jacobians of the contact points w.r.t. the finger joints, world frame, rows
+        aligned with the matching contact list (three rows per contact).
+    all_contacts : tuple of Contact
+        Every hand-object contact after closing (palm and proximal links included).
+    joint_angles : ndarray, shape (n_q,)
+        Finger joint angles after closing, radians.
+    taxels : ndarray, shape (n_fingers, 4, 4, 3) or None
+        Tactile readings (x, y shear and z normal per taxel, newtons).
+    object_center : ndarray, shape (3,)
+        Object centre of mass at the time of the contacts, world frame.
+    torque_scale : float
+        Characteristic length used to scale torques (the object's maximum radius), metres.
+    object_displacement : float
+        Motion of the object's centre of mass while closing, metres.
+    lift : LiftResult or None
+        Present when a lift test was run.
+    failure : str or None
+        One of :data:`FAILURE_REASONS` when the physics run ended early.
+    wall_time : float
+        Seconds spent producing this outcome.
+    """
+
+    feasible: bool
+    infeasible_reason: str | None = None
+    colliding_links: tuple[str, ...] = ()
+    true_contacts: tuple[Contact, ...] = ()
+    tactile_contacts: tuple[Contact, ...] = ()
+    sensing: Sensing = "ideal"
+    true_jacobian: np.ndarray | None = None
+    tactile_jacobian: np.ndarray | None = None
+    all_contacts: tuple[Contact, ...] = ()
+    joint_angles: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    taxels: np.ndarray | None = None
+    object_center: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    torque_scale: float = 0.1
+    object_displacement: float = 0.0
+    lift: LiftResult | None = None
+    failure: str | None = None
+    wall_time: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.sensing not in ("ideal", "tactile"):
+            raise ValueError(f"sensing must be 'ideal' or 'tactile', got {self.sensing!r}")
+        if not self.feasible and self.infeasible_reason is None:
+            raise ValueError("an infeasible outcome needs an infeasible_reason")
+        if self.failure is not None and self.failure not in FAILURE_REASONS:
+            raise ValueError(f"unknown failure {self.failure!r}; expected one of {FAILURE_REASONS}")
+        if not (np.isfinite(self.torque_scale) and self.torque_scale > 0):
+            raise ValueError(f"torque_scale must be positive, got {self.torque_scale}")
+
+    @property
+    def contacts(self) -> tuple[Contact, ...]:
+        """The fingertip contacts the metrics score, per :attr:`sensing`."""
+        return self.true_contacts if self.sensing == "ideal" else self.tactile_contacts
+
+    @property
+    def hand_jacobian(self) -> np.ndarray | None:
+        """The contact Jacobian aligned with :attr:`contacts`."""
+        return self.true_jacobian if self.sensing == "ideal" else self.tactile_jacobian
+
+    @property
+    def n_colliding_links(self) -> int:
+        """``n_j`` of the paper: hand links in collision with the object at the pose."""
+        return len(self.colliding_links)
+
+    @property
+    def n_fingertip_contacts(self) -> int:
+        """``n_c`` of the paper: fingertip contact points that the metrics see."""
+        return len(self.contacts)
