@@ -1,0 +1,1 @@
+"""Bayesian optimization engine, pure numpy/scipy (never imports a simulator)."""
