@@ -1,0 +1,29 @@
+"""Grasp analysis from contact points: wrench spaces, force closure, quality metrics, heuristics.
+
+Pure numpy/scipy; knows nothing of simulators or robots.
+"""
+
+from graspbo.grasp.contact import Contact
+from graspbo.grasp.heuristics import (
+    COLLISION_PENALTY,
+    approximation_reward,
+    collision_penalty,
+    contact_reward,
+)
+from graspbo.grasp.metrics import GraspMetrics, force_closure, grasp_metrics
+from graspbo.grasp.tolerances import DEFAULT_CONE_EDGES, DEFAULT_FRICTION
+from graspbo.grasp.weights import QualityWeights
+
+__all__ = [
+    "COLLISION_PENALTY",
+    "DEFAULT_CONE_EDGES",
+    "DEFAULT_FRICTION",
+    "Contact",
+    "GraspMetrics",
+    "QualityWeights",
+    "approximation_reward",
+    "collision_penalty",
+    "contact_reward",
+    "force_closure",
+    "grasp_metrics",
+]

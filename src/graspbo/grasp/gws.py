@@ -1,0 +1,82 @@
+"""The L1 grasp wrench space: convex hull of the union of the primitive wrenches (qhull)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+from graspbo.grasp.tolerances import RANK_TOLERANCE
+
+#: Wrench-space dimension: three force and three (scaled) torque coordinates.
+WRENCH_DIM = 6
+
+
+@dataclass(frozen=True)
+class WrenchSpace:
+    """Raw (unnormalized) properties of a grasp wrench space.
+
+    Attributes
+    ----------
+    epsilon : float
+        Distance from the origin to the nearest hull facet when the grasp is in force closure,
+        else 0. Scaled wrench units (the force unit when normal forces are 1).
+    volume : float
+        6-D volume of the hull; 0 when the hull is not full-dimensional.
+    force_closure : bool
+        The origin lies inside every facet by more than the margin.
+    reason : str or None
+        Why there is no force closure.
+    """
+
+    epsilon: float
+    volume: float
+    force_closure: bool
+    reason: str | None
+
+
+def wrench_space(points: np.ndarray, *, margin: float) -> WrenchSpace:
+    """Analyze the convex hull of primitive wrenches.
+
+    Degenerate sets (fewer than 7 wrenches, rank below 6, qhull failures) give a
+    :class:`WrenchSpace` without force closure and with a reason; this never raises.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 6)
+        Primitive wrenches.
+    margin : float
+        Required distance of the origin inside every facet for force closure.
+    """
+    count = len(points)
+    if count <= WRENCH_DIM:
+        return WrenchSpace(
+            0.0, 0.0, False, f"{count} primitive wrenches; a 6-D wrench space needs at least 7"
+        )
+    if not np.all(np.isfinite(points)):
+        return WrenchSpace(0.0, 0.0, False, "primitive wrenches are not finite (overflow)")
+    singular = np.linalg.svd(points, compute_uv=False)
+    rank = int(np.sum(singular > RANK_TOLERANCE * singular[0])) if singular[0] > 0 else 0
+    if rank < WRENCH_DIM:
+        return WrenchSpace(
+            0.0, 0.0, False, f"the primitive wrenches span only {rank} of the 6 wrench dimensions"
+        )
+    try:
+        hull = ConvexHull(points)
+    except (QhullError, ValueError) as error:
+        summary = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        return WrenchSpace(0.0, 0.0, False, f"degenerate wrench set, qhull failed: {summary}")
+    volume = float(hull.volume)
+    volume = volume if np.isfinite(volume) and volume > 0.0 else 0.0
+    # equations rows are [n_f, b_f] with unit outward n_f; inside means n_f . w + b_f <= 0.
+    depth = float(-np.max(hull.equations[:, -1]))
+    if not np.isfinite(depth) or depth <= margin:
+        return WrenchSpace(
+            0.0,
+            volume,
+            False,
+            f"origin not strictly inside the grasp wrench space (depth {depth:.3g} <= margin "
+            f"{margin:.3g})",
+        )
+    return WrenchSpace(depth, volume, True, None)

@@ -1,0 +1,301 @@
+"""Force closure and the four grasp quality metrics of the paper, each normalized to [0, 1].
+
+Scoring works on contact points only (no simulator or robot): it serves simulated contacts and a
+real hand's tactile readings alike. Conventions follow GraspIt! and Roa & Suarez, "Grasp quality
+measures: review and performance" (Autonomous Robots, 2015):
+
+- hard-finger contacts with Coulomb friction ``mu``, the cone linearized with ``edges`` edges and
+  a unit normal force per contact (the magnitude ``Contact.force`` does not enter the metrics);
+- torques about the object centre ``center`` divided by ``torque_scale``, the object's maximum
+  radius, so every wrench coordinate is a force;
+- the L1 grasp wrench space (GWS): the convex hull of the union of all primitive wrenches.
+
+Normalizations (fixed constants, the same for every object, hand and run, so an outcome never
+drifts while a run progresses):
+
+- ``iso`` = sigma_min(G) / sigma_max(G) of the 6 x 3k grasp matrix (Kim et al. 2001); already in
+  [0, 1]; 0 when G has rank below 6.
+- ``eps`` = min(1, d / EPS_REFERENCE), d the distance from the origin to the nearest GWS facet
+  (Ferrari & Canny 1992); 0 without force closure.
+- ``vol`` = min(1, (V / VOLUME_REFERENCE) ** (1/6)), V the 6-D GWS volume (Li & Sastry 1988);
+  the 6th root turns the volume into a length in wrench units, so that it spreads like ``eps``
+  instead of over five decades. 0 when the GWS is not full-dimensional.
+- ``uni`` = sigma_min(J) / sigma_max(J) of the hand Jacobian J from the finger joints to the
+  contact points (Salisbury & Craig 1982, the "condition number of the hand Jacobian" variant of
+  Roa & Suarez's uniformity of transformation); 0 without a Jacobian.
+
+The references are those of the unscaled torque model where a grasp scores 1 on ``eps`` and
+``vol``: see :data:`EPS_REFERENCE` and :data:`VOLUME_REFERENCE`.
+
+``iso``, ``vol`` and ``uni`` are computed whether or not the grasp is in force closure; the
+paper's evaluation sets the quality to 0 without force closure, which its evaluation function
+does with :attr:`GraspMetrics.force_closure` (Q_f).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from graspbo.grasp.contact import Contact
+from graspbo.grasp.gws import WrenchSpace, wrench_space
+from graspbo.grasp.tolerances import (
+    DEFAULT_CLOSURE_MARGIN,
+    DEFAULT_CONE_EDGES,
+    IDLE_JOINT_TOLERANCE,
+    RANK_TOLERANCE,
+)
+from graspbo.grasp.wrench import contact_arrays, grasp_matrix, primitive_wrenches
+
+#: Raw epsilon (scaled wrench units) that maps to ``eps = 1``. Placeholder until calibrated.
+EPS_REFERENCE = 0.1
+
+#: Raw 6-D GWS volume that maps to ``vol = 1``. Placeholder until calibrated.
+VOLUME_REFERENCE = 1e-3
+
+
+@dataclass(frozen=True)
+class GraspMetrics:
+    """Normalized quality metrics of one grasp.
+
+    Attributes
+    ----------
+    iso, eps, vol, uni : float
+        Grasp isotropy, largest-minimum resisted wrench, GWS volume and uniformity of the hand
+        transformation, each in [0, 1] (normalizations in :mod:`graspbo.grasp.metrics`).
+    force_closure : bool
+        The origin lies strictly inside the grasp wrench space (Q_f of the paper).
+    reason : str or None
+        Why the grasp is not in force closure; ``None`` when it is.
+    """
+
+    iso: float
+    eps: float
+    vol: float
+    uni: float
+    force_closure: bool
+    reason: str | None = None
+
+    def as_dict(self) -> dict[str, float | bool | str | None]:
+        """Plain dictionary of every field (JSON-serializable)."""
+        return asdict(self)
+
+
+def _check_model(mu: float, edges: int, center: object) -> np.ndarray:
+    if not np.isfinite(mu) or mu < 0.0:
+        raise ValueError(f"friction coefficient mu must be finite and >= 0, got {mu}")
+    if isinstance(edges, bool) or not isinstance(edges, int | np.integer) or edges < 3:
+        raise ValueError(f"friction cone edges must be an integer >= 3, got {edges!r}")
+    center_array = np.array(center, dtype=float).reshape(-1)
+    if center_array.shape != (3,) or not np.all(np.isfinite(center_array)):
+        raise ValueError(f"center must be a finite 3-vector, got {center!r}")
+    return center_array
+
+
+def _check_positive(value: float, name: str) -> float:
+    value = float(value)
+    if not np.isfinite(value) or value <= 0.0:
+        raise ValueError(f"{name} must be finite and positive, got {value}")
+    return value
+
+
+def _singular_ratio(matrix: np.ndarray, dimension: int) -> float:
+    """sigma_min / sigma_max over ``dimension`` singular values; 0 if degenerate or unusable."""
+    if matrix.size == 0 or min(matrix.shape) < dimension or not np.all(np.isfinite(matrix)):
+        return 0.0
+    try:
+        singular = np.linalg.svd(matrix, compute_uv=False)
+    except np.linalg.LinAlgError:
+        return 0.0
+    largest = singular[0]
+    if not np.isfinite(largest) or largest <= 0.0:
+        return 0.0
+    ratio = float(singular[dimension - 1] / largest)
+    return ratio if ratio > RANK_TOLERANCE else 0.0
+
+
+def isotropy(positions: np.ndarray, normals: np.ndarray, center: np.ndarray, scale: float) -> float:
+    """Grasp isotropy index sigma_6(G) / sigma_1(G) in [0, 1]."""
+    with np.errstate(all="ignore"):
+        matrix = grasp_matrix(positions, normals, center=center, torque_scale=scale)
+    return _singular_ratio(matrix, 6)
+
+
+def uniformity(hand_jacobian: np.ndarray | None, n_contacts: int) -> float:
+    """Uniformity sigma_min(J) / sigma_max(J) of the hand Jacobian, in [0, 1].
+
+    Parameters
+    ----------
+    hand_jacobian : ndarray, shape (3k, n_q) or None
+        World-frame position Jacobian of each contact point with respect to the finger joints,
+        three rows per contact in contact order. Rotating each contact's rows into its contact
+        frame (``R_i^T J_i``) is an orthogonal change of basis and leaves the singular values
+        unchanged, so the world frame is used as given. Joints whose column is (numerically)
+        zero move no contact (fingers without contact, joints beyond the contact) and are
+        dropped; the ratio is taken over the remaining ``min(3k, n_active)`` singular values.
+        ``None`` (no kinematics available) gives 0.
+    n_contacts : int
+        Number of contacts ``k``.
+
+    Raises
+    ------
+    ValueError
+        If the Jacobian is not a finite (3k, n_q) array.
+    """
+    if hand_jacobian is None:
+        return 0.0
+    jacobian = np.asarray(hand_jacobian, dtype=float)
+    if jacobian.ndim != 2 or jacobian.shape[0] != 3 * n_contacts:
+        raise ValueError(
+            f"hand_jacobian must have shape (3 * {n_contacts} contacts, n_joints) = "
+            f"({3 * n_contacts}, n), got {jacobian.shape}"
+        )
+    if not np.all(np.isfinite(jacobian)):
+        raise ValueError("hand_jacobian must be finite")
+    if jacobian.size == 0:
+        return 0.0
+    with np.errstate(all="ignore"):
+        norms = np.linalg.norm(jacobian, axis=0)
+        largest = float(np.max(norms))
+        if not np.isfinite(largest):
+            return 0.0
+        active = jacobian[:, norms > IDLE_JOINT_TOLERANCE * largest]
+        if active.size == 0:
+            return 0.0
+        return _singular_ratio(active, min(active.shape))
+
+
+def _default_scale(positions: np.ndarray, center: np.ndarray) -> float:
+    """A torque scale from the contacts alone (any positive scale leaves force closure as is)."""
+    with np.errstate(all="ignore"):
+        radius = float(np.max(np.linalg.norm(positions - center, axis=1), initial=0.0))
+    return radius if np.isfinite(radius) and radius > 0.0 else 1.0
+
+
+def _wrench_space(
+    positions: np.ndarray,
+    normals: np.ndarray,
+    *,
+    mu: float,
+    edges: int,
+    center: np.ndarray,
+    scale: float,
+    margin: float,
+) -> WrenchSpace:
+    if len(positions) == 0:
+        return WrenchSpace(0.0, 0.0, False, "no contacts")
+    with np.errstate(all="ignore"):
+        points = primitive_wrenches(
+            positions, normals, mu=mu, edges=edges, center=center, torque_scale=scale
+        )
+    return wrench_space(points, margin=margin)
+
+
+def force_closure(
+    contacts: Sequence[Contact],
+    *,
+    mu: float,
+    edges: int = DEFAULT_CONE_EDGES,
+    center: object,
+    torque_scale: float | None = None,
+    margin: float = DEFAULT_CLOSURE_MARGIN,
+) -> bool:
+    """Whether the contacts hold the object in force closure.
+
+    True when the origin lies inside every facet of the L1 grasp wrench space by more than
+    ``margin``. Degenerate contact sets (too few, coplanar wrenches, qhull failures) are not in
+    force closure; this never raises for them.
+
+    Parameters
+    ----------
+    contacts : sequence of Contact
+        Contacts in the world frame.
+    mu : float
+        Coulomb friction coefficient, ``>= 0`` (:data:`DEFAULT_FRICTION` is 0.5).
+    edges : int
+        Friction-cone edges, ``>= 3`` (default 8, as GraspIt!).
+    center : array_like, shape (3,)
+        Object centre of mass, world frame, metres.
+    torque_scale : float or None
+        Torque divisor, metres. Scaling torques is an invertible linear map of wrench space and
+        does not change force closure itself, only the units of ``margin``; ``None`` uses the
+        largest contact distance from ``center``. Pass the object's maximum radius to get the
+        same answer as :func:`grasp_metrics`.
+    margin : float
+        Required depth of the origin inside the GWS, scaled wrench units (default 1e-6).
+    """
+    center_array = _check_model(mu, edges, center)
+    margin = float(margin)
+    if not np.isfinite(margin) or margin < 0.0:
+        raise ValueError(f"margin must be finite and >= 0, got {margin}")
+    positions, normals = contact_arrays(contacts)
+    scale = (
+        _default_scale(positions, center_array)
+        if torque_scale is None
+        else _check_positive(torque_scale, "torque_scale")
+    )
+    space = _wrench_space(
+        positions, normals, mu=mu, edges=edges, center=center_array, scale=scale, margin=margin
+    )
+    return space.force_closure
+
+
+def grasp_metrics(
+    contacts: Sequence[Contact],
+    *,
+    mu: float,
+    edges: int = DEFAULT_CONE_EDGES,
+    center: object,
+    torque_scale: float,
+    hand_jacobian: np.ndarray | None = None,
+    margin: float = DEFAULT_CLOSURE_MARGIN,
+) -> GraspMetrics:
+    """Force closure and the four normalized quality metrics of a grasp.
+
+    Parameters
+    ----------
+    contacts : sequence of Contact
+        Contacts in the world frame.
+    mu : float
+        Coulomb friction coefficient, ``>= 0`` (:data:`DEFAULT_FRICTION` is 0.5).
+    edges : int
+        Friction-cone edges, ``>= 3`` (default 8, as GraspIt!).
+    center : array_like, shape (3,)
+        Object centre of mass, world frame, metres.
+    torque_scale : float
+        Torque divisor, the object's maximum radius (largest distance from ``center`` to its
+        surface), metres.
+    hand_jacobian : ndarray, shape (3k, n_q) or None
+        World-frame position Jacobian of the contact points w.r.t. the finger joints, three rows
+        per contact in the order of ``contacts``; ``None`` gives ``uni = 0``.
+    margin : float
+        Required depth of the origin inside the GWS for force closure (default 1e-6).
+
+    Returns
+    -------
+    GraspMetrics
+        Every value finite and in [0, 1]; degenerate grasps score 0 with a reason.
+
+    Raises
+    ------
+    ValueError
+        For invalid parameters or a Jacobian of the wrong shape or with non-finite entries.
+    """
+    center_array = _check_model(mu, edges, center)
+    scale = _check_positive(torque_scale, "torque_scale")
+    margin = float(margin)
+    if not np.isfinite(margin) or margin < 0.0:
+        raise ValueError(f"margin must be finite and >= 0, got {margin}")
+    positions, normals = contact_arrays(contacts)
+    uni = uniformity(hand_jacobian, len(positions))
+    space = _wrench_space(
+        positions, normals, mu=mu, edges=edges, center=center_array, scale=scale, margin=margin
+    )
+    iso = isotropy(positions, normals, center_array, scale) if len(positions) else 0.0
+    eps = min(1.0, space.epsilon / EPS_REFERENCE) if space.force_closure else 0.0
+    vol = min(1.0, (space.volume / VOLUME_REFERENCE) ** (1.0 / 6.0)) if space.volume > 0 else 0.0
+    return GraspMetrics(
+        iso=iso, eps=eps, vol=vol, uni=uni, force_closure=space.force_closure, reason=space.reason
+    )

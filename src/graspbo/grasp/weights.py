@@ -1,0 +1,91 @@
+"""Weights of the combined quality metric Q_m = w1 Q_iso + w2 Q_eps + w3 Q_v + w4 Q_uni."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Literal
+
+from graspbo.grasp.metrics import GraspMetrics
+
+MetricName = Literal["iso", "eps", "vol", "uni"]
+METRIC_NAMES: tuple[MetricName, ...] = ("iso", "eps", "vol", "uni")
+
+#: Allowed deviation of the weight sum from 1 (round-off of user-written decimals).
+WEIGHT_SUM_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class QualityWeights:
+    """Non-negative weights of the four metrics, summing to 1 (the paper's Eq. for Q_m).
+
+    Parameters
+    ----------
+    iso, eps, vol, uni : float
+        Weights w1..w4 of Q_iso, Q_eps, Q_v and Q_uni. The default, ``eps=1``, is the paper's
+        main setting (w2 = 1).
+
+    Raises
+    ------
+    ValueError
+        If a weight is negative or not finite, or the weights do not sum to 1 within 1e-9.
+    """
+
+    iso: float = 0.0
+    eps: float = 1.0
+    vol: float = 0.0
+    uni: float = 0.0
+
+    def __post_init__(self) -> None:
+        for item in fields(self):
+            value = getattr(self, item.name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ValueError(f"weight {item.name} must be a number, got {value!r}")
+            if not math.isfinite(value) or value < 0.0:
+                raise ValueError(f"weight {item.name} must be finite and >= 0, got {value}")
+            object.__setattr__(self, item.name, float(value))
+        total = self.iso + self.eps + self.vol + self.uni
+        if abs(total - 1.0) > WEIGHT_SUM_TOLERANCE:
+            raise ValueError(
+                f"weights must sum to 1, got iso + eps + vol + uni = {total!r}"
+            )
+
+    @classmethod
+    def single(cls, name: MetricName) -> QualityWeights:
+        """All weight on one metric: ``"iso"``, ``"eps"``, ``"vol"`` or ``"uni"``."""
+        if name not in METRIC_NAMES:
+            raise ValueError(f"unknown metric {name!r}; expected one of {METRIC_NAMES}")
+        values = dict.fromkeys(METRIC_NAMES, 0.0)
+        values[name] = 1.0
+        return cls(**values)
+
+    @classmethod
+    def parse(cls, text: str) -> QualityWeights:
+        """Weights from ``"w1,w2,w3,w4"`` (iso, eps, vol, uni), e.g. ``"0,1,0,0"``."""
+        parts = [part.strip() for part in str(text).split(",")]
+        if len(parts) != 4:
+            raise ValueError(
+                f"weights must be four comma-separated numbers w1,w2,w3,w4 (iso, eps, vol, "
+                f"uni), got {text!r}"
+            )
+        try:
+            values = [float(part) for part in parts]
+        except ValueError:
+            raise ValueError(f"weights must be numbers, got {text!r}") from None
+        return cls(*values)
+
+    def combine(self, metrics: GraspMetrics) -> float:
+        """Q_m, the weighted sum of the metrics, in [0, 1].
+
+        A plain weighted sum: gating by force closure (Q_f) is left to the evaluation function.
+        """
+        return (
+            self.iso * metrics.iso
+            + self.eps * metrics.eps
+            + self.vol * metrics.vol
+            + self.uni * metrics.uni
+        )
+
+    def as_tuple(self) -> tuple[float, float, float, float]:
+        """``(w1, w2, w3, w4)``."""
+        return (self.iso, self.eps, self.vol, self.uni)
