@@ -1,0 +1,23 @@
+"""Crash-safe storage of optimization runs and their trials in one SQLite file.
+
+See :class:`RunStore` for the storage contract.
+"""
+
+from graspbo.store.errors import DuplicateTrialError, RunExistsError, RunNotFoundError, StoreError
+from graspbo.store.records import PHASES, RUN_STATUSES, RunRecord, TrialRecord
+from graspbo.store.run_store import DEFAULT_BUSY_TIMEOUT, RunStore
+from graspbo.store.schema import SCHEMA_VERSION
+
+__all__ = [
+    "DEFAULT_BUSY_TIMEOUT",
+    "PHASES",
+    "RUN_STATUSES",
+    "SCHEMA_VERSION",
+    "DuplicateTrialError",
+    "RunExistsError",
+    "RunNotFoundError",
+    "RunRecord",
+    "RunStore",
+    "StoreError",
+    "TrialRecord",
+]

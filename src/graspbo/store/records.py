@@ -1,0 +1,138 @@
+"""Plain records the run store reads and writes.
+
+The store sits below every other layer, so these records hold JSON-ready values only (numbers,
+strings, lists, dicts): the caller turns its poses and evaluations into dictionaries.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+Phase = Literal["init", "bo"]
+RunStatus = Literal["running", "finished", "failed"]
+
+PHASES: tuple[str, ...] = ("init", "bo")
+RUN_STATUSES: tuple[str, ...] = ("running", "finished", "failed")
+
+
+def to_json(value: Any, what: str) -> str:
+    """Serialize ``value`` as strict JSON (no NaN or infinity), naming ``what`` on failure."""
+    try:
+        return json.dumps(value, sort_keys=True, allow_nan=False)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"{what} must be JSON-serializable with finite numbers: {error}") from None
+
+
+@dataclass(frozen=True)
+class TrialRecord:
+    """One evaluated point of a run.
+
+    Parameters
+    ----------
+    index : int
+        Position of the trial in its run, ``>= 0``; unique within the run.
+    phase : {"init", "bo"}
+        Initial design point or a point proposed by the optimizer.
+    x : sequence of float
+        The optimized parameters in the search space's units.
+    y : float
+        The objective value told to the optimizer; finite.
+    components : dict
+        Every component of the evaluation (JSON values), e.g. ``Evaluation.as_dict()``.
+    pose : dict or None
+        The decoded pose (JSON values), for records and export.
+    failure : str or None
+        Why the evaluation ended early or was infeasible, if it did.
+    timings : dict of str to float
+        Seconds spent per stage (e.g. ``{"simulation": 1.2, "optimizer": 0.3}``).
+    created : str or None
+        UTC time the trial was stored (ISO 8601); set by the store, ignored on append.
+    """
+
+    index: int
+    phase: Phase
+    x: tuple[float, ...]
+    y: float
+    components: dict[str, Any] = field(default_factory=dict)
+    pose: dict[str, Any] | None = None
+    failure: str | None = None
+    timings: dict[str, float] = field(default_factory=dict)
+    created: str | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.index, bool) or not isinstance(self.index, int) or self.index < 0:
+            raise ValueError(f"trial index must be a non-negative integer, got {self.index!r}")
+        if self.phase not in PHASES:
+            raise ValueError(f"trial phase must be one of {PHASES}, got {self.phase!r}")
+        x = tuple(float(v) for v in self.x)
+        if not all(math.isfinite(v) for v in x):
+            raise ValueError(f"trial x must be finite, got {list(x)}")
+        object.__setattr__(self, "x", x)
+        y = float(self.y)
+        if not math.isfinite(y):
+            raise ValueError(f"trial y must be finite, got {self.y!r}")
+        object.__setattr__(self, "y", y)
+        timings = {str(k): float(v) for k, v in self.timings.items()}
+        object.__setattr__(self, "timings", timings)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The record as a JSON-ready dictionary."""
+        return {
+            "index": self.index,
+            "phase": self.phase,
+            "x": list(self.x),
+            "y": self.y,
+            "components": dict(self.components),
+            "pose": self.pose,
+            "failure": self.failure,
+            "timings": dict(self.timings),
+            "created": self.created,
+        }
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """A run as stored: its identity, configuration and state.
+
+    Parameters
+    ----------
+    name : str
+        Unique name within the store.
+    config : dict
+        The run's configuration as given at creation (JSON values); immutable.
+    seed : int or None
+        The run's random seed; immutable.
+    status : {"running", "finished", "failed"}
+        Current state.
+    created, finished : str, str or None
+        UTC times (ISO 8601) of creation and of the end of the run.
+    code_version : str
+        Version of graspbo that created the run.
+    n_trials : int
+        Number of trials stored for the run when the record was read.
+    """
+
+    name: str
+    config: dict[str, Any]
+    seed: int | None
+    status: RunStatus
+    created: str
+    finished: str | None
+    code_version: str
+    n_trials: int = 0
+
+    def as_dict(self) -> dict[str, Any]:
+        """The record as a JSON-ready dictionary."""
+        return {
+            "name": self.name,
+            "config": dict(self.config),
+            "seed": self.seed,
+            "status": self.status,
+            "created": self.created,
+            "finished": self.finished,
+            "code_version": self.code_version,
+            "n_trials": self.n_trials,
+        }
