@@ -1,0 +1,104 @@
+"""The compliant closing law: a joint-space PD controller under PyBullet's torque control.
+
+Both joints of a finger follow one closure reference that moves from the preshape to the
+closing target at :attr:`HandSpec.closing_speed`; each joint is a spring of stiffness k toward
+that reference with damping, and its torque is clipped to the finger's torque limit. When an
+object stops the proximal phalanx the distal one keeps closing (its spring still pulls), so the
+finger wraps around the object as the tendon-coupled CLASH finger does, and the grasp force is
+set by k and the torque limit rather than by a position servo's full force.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from graspbo.sim.hand import HandSpec
+from graspbo.sim.hand_body import HandBody
+
+
+def joint_inertias(spec: HandSpec) -> np.ndarray:
+    """Inertia about each flexion axis with the finger straight, kg·m², shape (n_joints,).
+
+    The proximal joint carries both phalanges, the distal joint the distal one; each includes
+    the joint armature of every link it moves.
+    """
+    t, lp, ld = spec.finger_thickness, spec.proximal_length, spec.distal_length
+    mp, md, armature = spec.proximal_mass, spec.distal_mass, spec.joint_armature
+    own_p = mp * (t * t + lp * lp) / 12.0 + mp * (lp / 2.0) ** 2 + armature
+    own_d = md * (t * t + ld * ld) / 12.0 + armature
+    distal = own_d + md * (ld / 2.0) ** 2
+    proximal = own_p + own_d + md * (lp + ld / 2.0) ** 2
+    return np.tile(np.array([proximal, distal]), spec.n_fingers)
+
+
+@dataclass(frozen=True)
+class ClosingLaw:
+    """Gains and reference of one closing, for a hand spec and a stiffness.
+
+    Parameters
+    ----------
+    spec : HandSpec
+        The hand (preshape, target, strengths, damping ratio, torque limit, closing speed).
+    stiffness : float or None
+        Joint stiffness k of a strength-1 finger, N·m/rad; ``None`` uses ``spec.stiffness``.
+        A finger of strength s gets s·k and s times the torque limit.
+    """
+
+    spec: HandSpec
+    stiffness: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.stiffness is not None and not (np.isfinite(self.stiffness) and self.stiffness > 0):
+            raise ValueError(f"stiffness must be positive, got {self.stiffness}")
+
+    @property
+    def k(self) -> np.ndarray:
+        """Per-joint stiffness, N·m/rad."""
+        base = self.spec.stiffness if self.stiffness is None else self.stiffness
+        return base * self.spec.joint_strength
+
+    @property
+    def d(self) -> np.ndarray:
+        """Per-joint damping, N·m·s/rad: ``damping_ratio`` of critical for each joint."""
+        return 2.0 * self.spec.damping_ratio * np.sqrt(self.k * joint_inertias(self.spec))
+
+    @property
+    def torque_limit(self) -> np.ndarray:
+        """Per-joint torque limit, N·m."""
+        return self.spec.torque_limit * self.spec.joint_strength
+
+    @property
+    def closing_duration(self) -> float:
+        """Seconds for the reference to travel from the preshape to the target."""
+        travel = np.abs(self.spec.target_angles - self.spec.preshape_angles).max()
+        return float(travel / self.spec.closing_speed)
+
+    def reference(self, t: float) -> np.ndarray:
+        """Joint reference at time ``t`` after the closing started, shape (n_joints,)."""
+        duration = self.closing_duration
+        s = 1.0 if duration <= 0.0 else min(max(t / duration, 0.0), 1.0)
+        start, target = self.spec.preshape_angles, self.spec.target_angles
+        return start + s * (target - start)
+
+    def torques(self, q: np.ndarray, qdot: np.ndarray, t: float) -> np.ndarray:
+        """PD torques ``clip(k (q_ref(t) - q) - d qdot, +/- limit)``, shape (n_joints,)."""
+        tau = self.k * (self.reference(t) - q) - self.d * qdot
+        limit = self.torque_limit
+        return np.clip(tau, -limit, limit)
+
+    def apply(self, hand: HandBody, t: float) -> np.ndarray:
+        """Read the hand's joints, command the PD torques for the next step, return them.
+
+        The hand's velocity motors must be disabled (:meth:`HandBody.disable_velocity_motors`)
+        or they would fight the torques.
+        """
+        states = p.getJointStates(hand.body, hand.joints, physicsClientId=hand.client)
+        q = np.array([state[0] for state in states])
+        qdot = np.array([state[1] for state in states])
+        tau = self.torques(q, qdot, t)
+        p.setJointMotorControlArray(hand.body, hand.joints, p.TORQUE_CONTROL,
+                                    forces=tau.tolist(), physicsClientId=hand.client)
+        return tau
