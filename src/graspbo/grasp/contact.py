@@ -45,10 +45,12 @@ class Contact:
     def __post_init__(self) -> None:
         position = _vector3(self.position, "position")
         normal = _vector3(self.normal, "normal")
-        length = float(np.linalg.norm(normal))
-        if length < 1e-12:
+        largest = float(np.max(np.abs(normal)))
+        if largest < 1e-12:
             raise ValueError("contact normal must be a non-zero vector")
-        normal = normal / length
+        # Dividing by the largest component first keeps the norm from overflowing.
+        normal = normal / largest
+        normal = normal / np.linalg.norm(normal)
         normal.setflags(write=False)
         force = float(self.force)
         if not np.isfinite(force) or force < 0.0:

@@ -19,13 +19,19 @@ drifts while a run progresses):
   (Ferrari & Canny 1992); 0 without force closure.
 - ``vol`` = min(1, (V / VOLUME_REFERENCE) ** (1/6)), V the 6-D GWS volume (Li & Sastry 1988);
   the 6th root turns the volume into a length in wrench units, so that it spreads like ``eps``
-  instead of over five decades. 0 when the GWS is not full-dimensional.
+  instead of over several decades. 0 when the GWS is not full-dimensional.
 - ``uni`` = sigma_min(J) / sigma_max(J) of the hand Jacobian J from the finger joints to the
   contact points (Salisbury & Craig 1982, the "condition number of the hand Jacobian" variant of
   Roa & Suarez's uniformity of transformation); 0 without a Jacobian.
 
-The references are those of the unscaled torque model where a grasp scores 1 on ``eps`` and
-``vol``: see :data:`EPS_REFERENCE` and :data:`VOLUME_REFERENCE`.
+How the references were chosen: the paper's good grasps score 0.5-0.95 and Q_eps, Q_v reach
+0.5 in only part of the runs, so the references sit near the raw values of good three-fingertip
+grasps of the paper's objects rather than at an ideal grasp. Model grasps of the CLASH-like hand
+(thumb opposing two fingers 45 mm apart, mu = 0.5, m = 8, contacts at 0-60 mm from the centre of
+mass height) on cylinders standing for the chips can, mustard bottle, mug and Lego brick, with the
+object's maximum radius as torque scale, give a raw epsilon of 0.03-0.13 and V^(1/6) of 0.31-0.58
+(one to three contact points per fingertip). The ideal grasp of an object's bounding sphere,
+three contacts at 120 degrees on its equator, gives 0.276 and 0.655 and scores 1 on both.
 
 ``iso``, ``vol`` and ``uni`` are computed whether or not the grasp is in force closure; the
 paper's evaluation sets the quality to 0 without force closure, which its evaluation function
@@ -49,11 +55,13 @@ from graspbo.grasp.tolerances import (
 )
 from graspbo.grasp.wrench import contact_arrays, grasp_matrix, primitive_wrenches
 
-#: Raw epsilon (scaled wrench units) that maps to ``eps = 1``. Placeholder until calibrated.
-EPS_REFERENCE = 0.1
+#: Raw epsilon (scaled wrench units) that maps to ``eps = 1``: the best model three-fingertip
+#: grasps of the paper's objects (raw 0.06-0.13) score 0.5-1, poorly opposed ones (0.03) 0.25.
+EPS_REFERENCE = 0.12
 
-#: Raw 6-D GWS volume that maps to ``vol = 1``. Placeholder until calibrated.
-VOLUME_REFERENCE = 1e-3
+#: Raw 6-D GWS volume that maps to ``vol = 1``: ``0.6 ** 6``, so a GWS whose 6th root is 0.6
+#: (the upper end of the model grasps) scores 1 and the model grasps score 0.5-0.97.
+VOLUME_REFERENCE = 0.6**6
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,11 @@ DEFAULT_CLOSURE_MARGIN = 1e-6
 #: deficiency): float64 round-off on matrices with entries of order one is about 1e-15.
 RANK_TOLERANCE = 1e-10
 
+#: Relative thickness (smallest over largest singular value of the centred wrenches) below which
+#: the wrench set counts as flat: the hull volume would be round-off and joggle noise, and the
+#: origin cannot lie deeper than the margin inside such a sliver.
+FLATNESS_TOLERANCE = 1e-7
+
 #: Relative eigenvalue gap below which the tangent-plane moment of a contact is treated as
 #: isotropic, so that no direction of the grasp itself can orient its friction cone.
 FRAME_GAP_TOLERANCE = 1e-8
