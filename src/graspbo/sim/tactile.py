@@ -1,0 +1,189 @@
+"""Tactile fingertips: a 4x4 tri-axis taxel patch on each distal pad (XELA uSkin-like).
+
+Each raw PyBullet contact point on a fingertip pad is spread over the taxels with a Gaussian
+kernel (the soft skin spreads a load over neighbouring taxels), normalised so a point inside
+the patch deposits all of its force. A taxel reads (x, y) shear along the pad's width and
+length axes and z normal force (compression positive). Readings then get Gaussian noise, are
+clipped at the per-taxel saturation and zeroed below the contact threshold. The contacts the
+metrics see under tactile sensing are rebuilt from these readings only: one per fingertip at
+the force-weighted centroid of its active taxels, normal along the pad normal.
+
+Patch frame (in the distal link frame of :mod:`graspbo.sim.hand`): the pad is the face at
+x = -thickness / 2, its outward normal is local -x, taxel columns run along local y and rows
+along local z, row 0 nearest the fingertip.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from graspbo.grasp.contact import Contact
+from graspbo.sim.contacts import ContactPoint
+from graspbo.sim.hand import HandSpec
+from graspbo.sim.hand_body import HandBody
+
+
+@dataclass(frozen=True)
+class TactileSpec:
+    """Taxel layout and sensor model (estimates; every value is a parameter).
+
+    Parameters
+    ----------
+    rows, cols : int
+        Taxel grid, default 4 x 4.
+    pitch : float
+        Taxel spacing, metres, default 6 mm (a 24 mm patch on the 25 mm wide pad).
+    tip_margin : float
+        Gap between the fingertip's end and the patch's edge, metres, default 2 mm.
+    spread : float
+        Standard deviation of the skin's load spreading, metres, default 4 mm.
+    pad_depth : float
+        Largest distance of a contact point from the pad plane that still loads the pad,
+        metres, default 3 mm (points on the phalanx's sides or back are not sensed).
+    capture : float
+        How far outside the patch's edge a point still loads it, metres, default 3 mm.
+    noise_std : float
+        Gaussian noise per axis and taxel, newtons, default 0.01.
+    threshold : float
+        A taxel whose normal reading is below this reads zero on every axis, newtons,
+        default 0.05.
+    saturation : float
+        Largest magnitude a taxel reports on any axis, newtons, default 3.0 (the uSkin's
+        overload limit).
+    """
+
+    rows: int = 4
+    cols: int = 4
+    pitch: float = 0.006
+    tip_margin: float = 0.002
+    spread: float = 0.004
+    pad_depth: float = 0.003
+    capture: float = 0.003
+    noise_std: float = 0.01
+    threshold: float = 0.05
+    saturation: float = 3.0
+
+    def __post_init__(self) -> None:
+        if self.rows < 1 or self.cols < 1:
+            raise ValueError(f"taxel grid must be at least 1x1, got {self.rows}x{self.cols}")
+        for name in ("pitch", "spread", "saturation"):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"TactileSpec.{name} must be positive, got {getattr(self, name)}")
+        for name in ("tip_margin", "pad_depth", "capture", "noise_std", "threshold"):
+            if getattr(self, name) < 0.0:
+                raise ValueError(f"TactileSpec.{name} must be >= 0, got {getattr(self, name)}")
+
+    def taxel_centers(self, hand: HandSpec) -> np.ndarray:
+        """Taxel centres in the distal link frame, metres, shape (rows, cols, 3)."""
+        length = self.rows * self.pitch
+        if length + self.tip_margin > hand.distal_length:
+            raise ValueError(
+                f"a {self.rows}-row patch of pitch {self.pitch} m does not fit on a "
+                f"{hand.distal_length} m distal phalanx"
+            )
+        rows = hand.distal_length - self.tip_margin - self.pitch * (np.arange(self.rows) + 0.5)
+        cols = self.pitch * (np.arange(self.cols) - (self.cols - 1) / 2.0)
+        z, y = np.meshgrid(rows, cols, indexing="ij")
+        x = np.full_like(z, -hand.finger_thickness / 2.0)
+        return np.stack([x, y, z], axis=-1)
+
+
+def _link_frame(hand: HandBody, link: int) -> tuple[np.ndarray, np.ndarray]:
+    """World position and rotation matrix of a link's URDF frame."""
+    state = p.getLinkState(hand.body, link, computeForwardKinematics=1,
+                           physicsClientId=hand.client)
+    rotation = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+    return np.array(state[4]), rotation
+
+
+class TactileSensor:
+    """Maps fingertip contact points to taxel readings and back to contacts.
+
+    Parameters
+    ----------
+    spec : TactileSpec
+        Layout and sensor model.
+    hand : HandSpec
+        The hand carrying one patch per distal phalanx.
+    """
+
+    def __init__(self, spec: TactileSpec, hand: HandSpec) -> None:
+        self.spec = spec
+        self.hand = hand
+        self.centers = spec.taxel_centers(hand)
+
+    def _weights(self, local: np.ndarray) -> np.ndarray | None:
+        """Kernel weights (rows, cols) of a point in the distal frame, or None if unsensed."""
+        spec, centers = self.spec, self.centers
+        if abs(local[0] - centers[0, 0, 0]) > spec.pad_depth:
+            return None
+        half_y = spec.cols * spec.pitch / 2.0
+        z_high = centers[0, 0, 2] + spec.pitch / 2.0
+        z_low = centers[-1, 0, 2] - spec.pitch / 2.0
+        if abs(local[1]) > half_y + spec.capture:
+            return None
+        if local[2] > z_high + spec.capture or local[2] < z_low - spec.capture:
+            return None
+        distance2 = (centers[..., 1] - local[1]) ** 2 + (centers[..., 2] - local[2]) ** 2
+        weights = np.exp(-0.5 * distance2 / spec.spread**2)
+        return weights / weights.sum()
+
+    def ideal_readings(self, hand: HandBody, samples: list[list[ContactPoint]]) -> np.ndarray:
+        """Noise-free taxel readings averaged over the given steps of raw contact points.
+
+        Returns
+        -------
+        ndarray, shape (n_fingers, rows, cols, 3)
+            (x, y) shear along the pad's width and length axes and z normal force, newtons.
+        """
+        spec = self.spec
+        readings = np.zeros((self.hand.n_fingers, spec.rows, spec.cols, 3))
+        if not samples:
+            return readings
+        frames = {link: _link_frame(hand, link) for link in self.hand.distal_links}
+        for points in samples:
+            for point in points:
+                if point.link not in frames or point.force <= 0.0:
+                    continue
+                origin, rotation = frames[point.link]
+                local = rotation.T @ (point.position_on_hand - origin)
+                weights = self._weights(local)
+                if weights is None:
+                    continue
+                # Force of the object on the pad, in the link frame; the pad faces local -x,
+                # so compression is along local +x.
+                on_pad = rotation.T @ (-point.force * point.normal - point.friction)
+                reading = np.array([on_pad[1], on_pad[2], on_pad[0]])
+                finger = self.hand.link_finger(point.link)
+                readings[finger] += weights[..., None] * reading
+        return readings / len(samples)
+
+    def sense(self, ideal: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Add noise, clip at saturation and apply the threshold; same shape as ``ideal``."""
+        spec = self.spec
+        noisy = ideal + rng.normal(0.0, spec.noise_std, size=ideal.shape)
+        noisy = np.clip(noisy, -spec.saturation, spec.saturation)
+        active = noisy[..., 2] >= spec.threshold
+        return np.where(active[..., None], noisy, 0.0)
+
+    def contacts(self, hand: HandBody, taxels: np.ndarray) -> list[Contact]:
+        """One contact per fingertip with active taxels, rebuilt from the readings alone."""
+        result = []
+        for finger, link in enumerate(self.hand.distal_links):
+            normal_forces = taxels[finger, ..., 2]
+            total = float(normal_forces.sum())
+            if total <= 0.0:
+                continue
+            origin, rotation = _link_frame(hand, link)
+            local = (normal_forces[..., None] * self.centers).sum(axis=(0, 1)) / total
+            result.append(Contact(
+                position=origin + rotation @ local,
+                normal=rotation @ np.array([-1.0, 0.0, 0.0]),
+                force=total,
+                finger=finger,
+                link=self.hand.link_name(link),
+            ))
+        return result
