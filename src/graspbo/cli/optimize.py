@@ -1,0 +1,175 @@
+"""``graspbo optimize OBJECT``: find a robust grasp of one object and show it."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from datetime import UTC, datetime
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from graspbo.cli.app import app, fail
+from graspbo.store import StoreError
+
+STORE_ENV = "GRASPBO_STORE"
+METRICS = ("iso", "eps", "vol", "uni")
+
+
+def parse_weights(metric: str | None, weights: str | None) -> tuple[float, float, float, float]:
+    """Q_m weights from ``--metric`` or ``--weights`` (default ``w2 = 1``, the paper's)."""
+    from graspbo.grasp import QualityWeights
+
+    if metric is not None and weights is not None:
+        raise ValueError("give either --metric or --weights, not both")
+    if metric is not None:
+        if metric not in METRICS:
+            raise ValueError(f"--metric must be one of {', '.join(METRICS)}; got {metric!r}")
+        chosen = QualityWeights.single(metric)
+    elif weights is not None:
+        chosen = QualityWeights.parse(weights)
+    else:
+        chosen = QualityWeights()
+    return (chosen.iso, chosen.eps, chosen.vol, chosen.uni)
+
+
+def files_dir(store: Path, run: str) -> Path:
+    """Where a run's pictures and summary go: a folder next to the store."""
+    return store.parent / f"{store.stem}-files" / run
+
+
+def default_run_name(object_name: str, mode: str, objective: str, seed: int) -> str:
+    """A fresh run name: what was optimized, and when."""
+    stem = Path(object_name).stem if os.sep in object_name else object_name
+    stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
+    return f"{stem}-{mode}-{objective}-s{seed}-{stamp}"
+
+
+@app.command()
+def optimize(
+    object_name: str = typer.Argument(..., metavar="OBJECT",
+                                      help="Catalogue name, or a path to a URDF or mesh file."),
+    mode: str = typer.Option("arm", help="free (floating hand) or arm (hand on the 7-DoF arm)."),
+    objective: str = typer.Option("gr", help="Evaluation function: gr, ar, cp or simple."),
+    metric: str | None = typer.Option(None, help="A single metric (weight 1): iso|eps|vol|uni."),
+    weights: str | None = typer.Option(None, help="Q_m weights w1,w2,w3,w4 (iso,eps,vol,uni)."),
+    init: int = typer.Option(20, help="Initial design size."),
+    iterations: int = typer.Option(50, help="Optimizer-proposed trials after the design."),
+    seed: int = typer.Option(0, help="Seed of the optimization."),
+    sensing: str = typer.Option("ideal", help="Contacts from the simulator (ideal) or taxels."),
+    stiffness: float | None = typer.Option(None, help="Finger stiffness, N·m/rad."),
+    space: str = typer.Option("pose", help="pose (x, y, z, roll) or pose+stiffness."),
+    optimizer: str = typer.Option("bo", help="bo, random or sobol."),
+    store: Path = typer.Option(Path("runs.db"), envvar=STORE_ENV, help="Run store (SQLite)."),
+    name: str | None = typer.Option(None, help="Name of the new run."),
+    resume: str | None = typer.Option(None, help="Continue (or start) the run of this name."),
+    ycb_dir: Path | None = typer.Option(None, envvar="GRASPBO_YCB_DIR",
+                                        help="Directory of YCB models."),
+    output_format: str = typer.Option("table", "--format", help="table or json."),
+    no_lift: bool = typer.Option(False, "--no-lift", help="Skip the lift test of the best grasp."),
+    quiet: bool = typer.Option(False, "-q", "--quiet", help="No progress output."),
+) -> None:
+    """Optimize a grasp of OBJECT and report the best one (table, pictures, JSON)."""
+    from graspbo.optimize import OptimizeConfig
+
+    if output_format not in ("table", "json"):
+        raise fail(f"--format must be table or json; got {output_format!r}")
+    if name is not None and resume is not None:
+        raise fail("give either --name (a new run) or --resume (an existing run), not both")
+    try:
+        config = OptimizeConfig(
+            object=str(object_name), mode=mode, objective=objective,
+            weights=parse_weights(metric, weights), n_init=init, iterations=iterations,
+            seed=seed, sensing=sensing, stiffness=stiffness, space=space, optimizer=optimizer,
+            ycb_dir=None if ycb_dir is None else str(ycb_dir), lift_best=not no_lift,
+        )
+    except ValueError as error:
+        raise fail(str(error)) from None
+    _check_object(config)
+    run_name = resume or name or default_run_name(config.object, mode, objective, seed)
+    console = Console(stderr=output_format == "json" or quiet, quiet=quiet)
+    summary = _run(config, store, run_name, resume is not None, console)
+    if output_format == "json":
+        typer.echo(json.dumps(summary, sort_keys=True))
+    else:
+        Console().print(summary_table(summary))
+        for label, path in summary["files"].items():
+            Console().print(f"{label}: {path}")
+
+
+def _check_object(config) -> None:
+    from graspbo.sim.objects import ObjectNotFoundError, load_object
+
+    try:
+        load_object(config.object, ycb_dir=config.ycb_dir)
+    except (ObjectNotFoundError, FileNotFoundError, ValueError) as error:
+        raise fail(str(error).splitlines()[0]) from None
+
+
+def _run(config, store_path: Path, run_name: str, resume: bool, console: Console) -> dict:
+    from graspbo.optimize import GraspProblem, RunConflictError, run_loop, summarize
+    from graspbo.store import RunStore
+
+    try:
+        store = RunStore(store_path)
+    except StoreError as error:
+        raise fail(str(error)) from None
+    with store:
+        started = time.perf_counter()
+        with GraspProblem(config) as problem, _progress(console) as progress:
+            task = progress.add_task("optimizing", total=config.n_trials, y="", best="")
+
+            def report(trial, best, total) -> None:
+                parts = ", ".join(f"{k}={best.components[k]:.3f}"
+                                  for k in ("Q_m", "AR", "CR") if k in best.components)
+                progress.update(task, completed=trial.index + 1, y=f"{trial.y:.3f}",
+                                best=f"{best.y:.3f} ({parts})")
+
+            try:
+                result = run_loop(problem, store, run_name, resume=resume, on_trial=report)
+            except RunConflictError as error:
+                raise fail(str(error)) from None
+            progress.update(task, completed=config.n_trials)
+            console.print("lift test of the best grasp..." if config.lift_best else "rendering...")
+            summary = summarize(problem, result, files_dir(store_path, run_name),
+                                store_path=store_path)
+        summary["command_wall_time_s"] = time.perf_counter() - started
+    return summary
+
+
+def _progress(console: Console) -> Progress:
+    return Progress(
+        TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+        TextColumn("y {task.fields[y]}"), TextColumn("best {task.fields[best]}"),
+        TimeElapsedColumn(), console=console, transient=False, disable=console.quiet,
+    )
+
+
+def summary_table(summary: dict) -> Table:
+    """The end-of-run table: best y, its components and pose, timings, lift test."""
+    table = Table(title=f"best grasp of {summary['object']} (run {summary['run']})",
+                  show_header=False)
+    table.add_column("quantity", style="bold")
+    table.add_column("value")
+    table.add_row("best y", f"{summary['best_y']:.4f} (trial {summary['best_trial'] + 1}, "
+                            f"{summary['best_phase']})")
+    for key, value in summary["best_components"].items():
+        table.add_row(f"  {key}", f"{value:.4f}" if isinstance(value, float) else str(value))
+    pose = summary["best_pose"] or {}
+    params = pose.get("params", {})
+    table.add_row("pose", ", ".join(f"{k}={v:.3f}" for k, v in params.items()))
+    first = summary["first_trial_above_0_5"]
+    table.add_row("first y > 0.5", "never" if first is None else f"trial {first}")
+    table.add_row("trials", str(summary["n_trials"]))
+    table.add_row("time", f"{summary['wall_time_s']:.1f} s (simulation "
+                          f"{summary['simulation_time_s']:.1f} s, optimizer "
+                          f"{summary['optimizer_time_s']:.1f} s, "
+                          f"lift {summary['lift_time_s']:.1f} s)")
+    lift = summary["lift"]
+    table.add_row("lift test", "skipped" if lift is None else (
+        "success" if lift["success"] else f"failed ({lift['reason']})"))
+    return table

@@ -1,0 +1,112 @@
+"""``graspbo runs list|show|export``: look into a run store."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from graspbo.cli.app import app, fail
+from graspbo.cli.optimize import STORE_ENV
+
+runs_app = typer.Typer(help="List, show and export the runs of a store.", no_args_is_help=True)
+app.add_typer(runs_app, name="runs")
+
+_STORE = typer.Option(Path("runs.db"), envvar=STORE_ENV, help="Run store (SQLite).")
+
+
+def _open(store: Path):
+    from graspbo.store import RunStore, StoreError
+
+    if not store.is_file():
+        raise fail(f"no run store at {store}")
+    try:
+        return RunStore(store)
+    except StoreError as error:
+        raise fail(str(error)) from None
+
+
+@runs_app.command("list")
+def list_runs(
+    store: Path = _STORE,
+    output_format: str = typer.Option("table", "--format", help="table or json."),
+) -> None:
+    """One line per run: name, status, trials, best y."""
+    with _open(store) as opened:
+        rows = []
+        for run in opened.list_runs():
+            ys = [t.y for t in opened.trials(run.name)]
+            rows.append({**run.as_dict(), "best_y": max(ys) if ys else None})
+    if output_format == "json":
+        typer.echo(json.dumps(rows, sort_keys=True))
+        return
+    table = Table(title=f"runs in {store}")
+    for column in ("name", "status", "trials", "best y", "created"):
+        table.add_column(column)
+    for row in rows:
+        best = "-" if row["best_y"] is None else f"{row['best_y']:.4f}"
+        table.add_row(row["name"], row["status"], str(row["n_trials"]), best, row["created"])
+    Console().print(table)
+
+
+@runs_app.command("show")
+def show_run(
+    name: str = typer.Argument(..., help="Run name."),
+    store: Path = _STORE,
+    output_format: str = typer.Option("table", "--format", help="table or json."),
+) -> None:
+    """A run's settings and every trial with its main components."""
+    from graspbo.store import RunNotFoundError
+
+    with _open(store) as opened:
+        try:
+            run, trials = opened.get_run(name), opened.trials(name)
+        except RunNotFoundError as error:
+            raise fail(str(error)) from None
+    if output_format == "json":
+        typer.echo(json.dumps({**run.as_dict(), "trials": [t.as_dict() for t in trials]},
+                              sort_keys=True))
+        return
+    console = Console()
+    console.print(f"[bold]{run.name}[/bold]: {run.status}, {run.n_trials} trials, "
+                  f"created {run.created}, graspbo {run.code_version}")
+    console.print(json.dumps(run.config, sort_keys=True))
+    table = Table()
+    keys = ("Q_c", "Q_f", "Q_m", "AR", "CR", "n_j", "n_c")
+    for column in ("#", "phase", "y", *keys, "failure"):
+        table.add_column(column)
+    for trial in trials:
+        cells = [_cell(trial.components.get(k)) for k in keys]
+        table.add_row(str(trial.index + 1), trial.phase, f"{trial.y:.4f}", *cells,
+                      trial.failure or "")
+    console.print(table)
+
+
+def _cell(value: object) -> str:
+    if isinstance(value, bool) or value is None:
+        return str(value) if value is not None else ""
+    return f"{value:.3f}" if isinstance(value, float) else str(value)
+
+
+@runs_app.command("export")
+def export_runs(
+    names: list[str] | None = typer.Argument(None, help="Runs to export (default all)."),
+    store: Path = _STORE,
+    output_format: str = typer.Option("csv", "--format", help="csv or json."),
+    out: Path | None = typer.Option(None, help="Output file (default standard output)."),
+) -> None:
+    """Every trial with every component, as CSV (one column per value) or JSON."""
+    from graspbo.store import RunNotFoundError
+
+    if output_format not in ("csv", "json"):
+        raise fail(f"--format must be csv or json; got {output_format!r}")
+    with _open(store) as opened:
+        export = opened.export_csv if output_format == "csv" else opened.export_json
+        try:
+            export(sys.stdout if out is None else out, names or None)
+        except RunNotFoundError as error:
+            raise fail(str(error)) from None

@@ -1,0 +1,126 @@
+"""The optimization loop: ask, execute, score, store (committed), then tell.
+
+Nothing is told to the optimizer before it is stored, and a resumed run replays its stored
+trials into a fresh optimizer, so a run killed at any point (``kill -9`` in the middle of an
+evaluation included) continues without losing or re-evaluating a stored trial; the trial that
+was being evaluated when the process died was never stored, and is proposed and run again.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from graspbo.objective.frames import pose_to_dict
+from graspbo.optimize.config import OptimizeConfig
+from graspbo.optimize.problem import GraspProblem, make_optimizer
+from graspbo.store import RunExistsError, RunStore, TrialRecord
+
+TrialCallback = Callable[[TrialRecord, TrialRecord, int], None]
+
+
+class RunConflictError(ValueError):
+    """The requested run clashes with what the store holds (name taken, other config)."""
+
+
+@dataclass(frozen=True)
+class LoopResult:
+    """The trials of a completed run and where the time went."""
+
+    name: str
+    trials: list[TrialRecord]
+    resumed_trials: int
+    wall_time: float
+
+    @property
+    def best(self) -> TrialRecord:
+        """The trial with the highest y (the first of equals)."""
+        return max(self.trials, key=lambda t: (t.y, -t.index))
+
+
+def open_run(
+    store: RunStore, name: str, config: OptimizeConfig, *, resume: bool
+) -> list[TrialRecord]:
+    """Create the run ``name`` (or, with ``resume``, continue it) and return its stored trials.
+
+    Raises
+    ------
+    RunConflictError
+        Without ``resume`` the name is taken; with it, the stored run has another config.
+    """
+    payload = {"kind": "optimize", **asdict(config)}
+    if not resume:
+        try:
+            store.create_run(name, payload, config.seed)
+        except RunExistsError as error:
+            raise RunConflictError(f"{error} (pass --resume {name} to continue it)") from None
+        return []
+    run, _created = store.ensure_run(name, payload, config.seed)
+    stored = OptimizeConfig.from_dict({k: v for k, v in run.config.items() if k != "kind"})
+    if not stored.same_problem(config):
+        raise RunConflictError(
+            f"run {name!r} was started with other settings ({stored.to_json()}); resume it with "
+            "the same object, mode, objective, weights, init, seed, sensing and space"
+        )
+    return store.trials(name)
+
+
+def run_loop(
+    problem: GraspProblem,
+    store: RunStore,
+    name: str,
+    *,
+    resume: bool = False,
+    on_trial: TrialCallback | None = None,
+) -> LoopResult:
+    """Run (or continue) the optimization ``name`` of ``problem.config`` to its full budget.
+
+    Parameters
+    ----------
+    problem : GraspProblem
+        The executor, pose space and evaluation function.
+    store : RunStore
+        Where every trial is committed before the optimizer is told of it.
+    name : str
+        The run's name in the store.
+    resume : bool
+        Continue the run ``name`` when it exists (start it otherwise).
+    on_trial : callable or None
+        Called after each new trial with ``(trial, best_so_far, n_total)``.
+    """
+    config = problem.config
+    start = time.perf_counter()
+    trials = open_run(store, name, config, resume=resume)
+    optimizer = make_optimizer(config, problem.pose_space)
+    if trials:
+        optimizer.tell(np.array([t.x for t in trials]), np.array([t.y for t in trials]))
+    resumed = len(trials)
+    best = max(trials, key=lambda t: (t.y, -t.index)) if trials else None
+    for index in range(len(trials), config.n_trials):
+        phase = optimizer.next_phase
+        ask_start = time.perf_counter()
+        x = optimizer.ask()
+        ask_time = time.perf_counter() - ask_start
+        point = problem.evaluate(x)
+        outcome = point.outcome
+        record = store.append_trial(name, TrialRecord(
+            index=index,
+            phase=phase,
+            x=tuple(float(v) for v in x),
+            y=point.evaluation.y,
+            components=point.evaluation.as_dict(),
+            pose=pose_to_dict(point.pose),
+            failure=outcome.failure or outcome.infeasible_reason,
+            timings={"simulation": point.seconds, "optimizer": ask_time},
+        ))
+        optimizer.tell(x, point.evaluation.y)
+        trials.append(record)
+        if best is None or record.y > best.y:
+            best = record
+        if on_trial is not None:
+            on_trial(record, best, config.n_trials)
+    store.finish_run(name)
+    return LoopResult(name, trials, resumed, time.perf_counter() - start)

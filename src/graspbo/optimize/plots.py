@@ -1,0 +1,53 @@
+"""Convergence plot of a run: the data (a pure function, tested) and its rendering."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class ConvergenceData:
+    """y per trial and the best-so-far curve, trials numbered from 1."""
+
+    trial: np.ndarray
+    y: np.ndarray
+    best_so_far: np.ndarray
+    n_init: int
+
+
+def convergence_data(ys: list[float] | np.ndarray, n_init: int) -> ConvergenceData:
+    """The convergence curve of the outcomes ``ys`` in trial order."""
+    y = np.asarray(ys, dtype=float).reshape(-1)
+    return ConvergenceData(
+        trial=np.arange(1, y.size + 1),
+        y=y,
+        best_so_far=np.maximum.accumulate(y) if y.size else y,
+        n_init=int(n_init),
+    )
+
+
+def render_convergence(data: ConvergenceData, path: Path, *, title: str) -> Path:
+    """Write ``data`` as a PNG plot to ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot as plt
+
+    figure, axes = plt.subplots(figsize=(6.4, 3.6), dpi=110)
+    axes.axvspan(0.5, data.n_init + 0.5, color="0.92", label="initial design")
+    axes.plot(data.trial, data.y, "o", ms=3.5, color="tab:blue", alpha=0.7, label="y per trial")
+    axes.step(data.trial, data.best_so_far, where="post", color="tab:red", lw=2,
+              label="best so far")
+    axes.axhline(0.5, color="0.4", lw=0.8, ls="--")
+    axes.set_xlabel("trial")
+    axes.set_ylabel("y")
+    axes.set_title(title, fontsize=10)
+    axes.set_xlim(0.5, max(data.trial[-1] if data.trial.size else 1, 1) + 0.5)
+    axes.legend(loc="lower right", fontsize=8)
+    figure.tight_layout()
+    figure.savefig(path)
+    plt.close(figure)
+    return path

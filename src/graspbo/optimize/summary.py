@@ -1,0 +1,96 @@
+"""What a finished run reports: its best grasp, a lift test of it, pictures and a JSON summary."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from graspbo.objective.frames import pose_from_dict
+from graspbo.optimize.loop import LoopResult
+from graspbo.optimize.plots import convergence_data, render_convergence
+from graspbo.optimize.problem import GraspProblem
+from graspbo.store import TrialRecord
+
+#: The paper's line between below- and above-average grasps (Table III).
+GOOD_GRASP = 0.5
+
+
+def first_trial_above(trials: list[TrialRecord], threshold: float = GOOD_GRASP) -> int | None:
+    """1-based count of evaluations at which y first exceeded ``threshold``; None if never."""
+    for count, trial in enumerate(trials, start=1):
+        if trial.y > threshold:
+            return count
+    return None
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    with tempfile.NamedTemporaryFile(dir=path.parent, delete=False, suffix=".tmp") as handle:
+        handle.write(data)
+        temporary = Path(handle.name)
+    os.replace(temporary, path)
+
+
+def summarize(
+    problem: GraspProblem, result: LoopResult, out_dir: Path, *, store_path: Path
+) -> dict[str, Any]:
+    """Lift-test and render the best grasp, plot convergence, write ``summary.json``.
+
+    Returns the summary (the JSON object also written to ``out_dir / "summary.json"``).
+    """
+    config = problem.config
+    out_dir.mkdir(parents=True, exist_ok=True)
+    best = result.best
+    pose = pose_from_dict(best.pose) if best.pose else problem.decode(best.x)
+    start = time.perf_counter()
+    lift = problem.executor.lift(pose) if config.lift_best else None
+    lift_time = time.perf_counter() - start
+
+    files: dict[str, str] = {}
+    picture = out_dir / "best_grasp.png"
+    _write_atomic(picture, problem.executor.render(pose))
+    files["best_grasp"] = str(picture)
+    plot = render_convergence(
+        convergence_data([t.y for t in result.trials], config.n_init),
+        out_dir / "convergence.png",
+        title=f"{config.object}, {config.mode} mode, y_{config.objective} (seed {config.seed})",
+    )
+    files["convergence"] = str(plot)
+
+    simulation = sum(t.timings.get("simulation", 0.0) for t in result.trials)
+    optimizer = sum(t.timings.get("optimizer", 0.0) for t in result.trials)
+    components = {k: v for k, v in best.components.items() if k != "y"}
+    summary: dict[str, Any] = {
+        "run": result.name,
+        "store": str(store_path),
+        "object": config.object,
+        "mode": config.mode,
+        "objective": config.objective,
+        "weights": list(config.weights),
+        "seed": config.seed,
+        "best_y": best.y,
+        "best_trial": best.index,
+        "best_phase": best.phase,
+        "best_components": components,
+        "best_pose": best.pose,
+        "lift_success": None if lift is None else lift.success,
+        "lift": None if lift is None else {
+            "success": lift.success, "rise_m": lift.rise, "slip_m": lift.slip,
+            "reason": lift.reason,
+        },
+        "n_trials": len(result.trials),
+        "resumed_trials": result.resumed_trials,
+        "first_trial_above_0_5": first_trial_above(result.trials),
+        "simulation_time_s": simulation,
+        "optimizer_time_s": optimizer,
+        "lift_time_s": lift_time,
+        "wall_time_s": simulation + optimizer + lift_time,
+        "files": files,
+    }
+    summary_path = out_dir / "summary.json"
+    files["summary"] = str(summary_path)
+    _write_atomic(summary_path, json.dumps(summary, indent=2, sort_keys=True).encode())
+    return summary
