@@ -182,6 +182,6 @@ class GaussianProcess:
         if not gradient:
             return Posterior(mean=mean, variance=variance)
         w = np.matmul(v, self._chol_inv)  # K⁻¹k*, (m, q, n)
-        mean_grad = -np.einsum("mqn,mn,mqnd->mqd", slope, self._alpha, scaled)
-        variance_grad = 2.0 * np.einsum("mqn,mqn,mqnd->mqd", slope, w, scaled)
+        mean_grad = -np.matmul((slope * self._alpha[:, None, :])[:, :, None, :], scaled)[:, :, 0]
+        variance_grad = 2.0 * np.matmul((slope * w)[:, :, None, :], scaled)[:, :, 0]
         return Posterior(mean, variance, mean_grad, variance_grad)

@@ -1,0 +1,106 @@
+"""Maximization of an acquisition over the unit cube.
+
+Global stage: a scrambled Sobol set of candidates, evaluated in one batch. Local stage:
+L-BFGS-B with analytic gradients from the best few candidates and from a few points around the
+incumbent (tiny Gaussian perturbations, so optima next to the best observation are polished to
+high precision). Points already evaluated are never returned.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+from graspbo.bo.acquisition import Acquisition
+from graspbo.bo.constants import DUPLICATE_TOLERANCE
+from graspbo.bo.design import sobol_points
+
+
+@dataclass(frozen=True)
+class AcquisitionSearch:
+    """Settings of the acquisition maximizer (defaults stated).
+
+    Parameters
+    ----------
+    n_candidates
+        Sobol candidates of the global stage (default 1024).
+    n_polish
+        Best distinct candidates polished by L-BFGS-B (default 5).
+    n_local
+        L-BFGS-B starts around the incumbent (default 3).
+    local_scale
+        Standard deviation of those starts' perturbation on the unit cube (default 1e-3).
+    max_iter
+        L-BFGS-B iteration limit per start (default 100).
+    """
+
+    n_candidates: int = 1024
+    n_polish: int = 5
+    n_local: int = 3
+    local_scale: float = 1e-3
+    max_iter: int = 100
+
+    def __post_init__(self) -> None:
+        if self.n_candidates < 1 or self.n_polish < 0 or self.n_local < 0 or self.max_iter < 1:
+            raise ValueError(
+                "need n_candidates >= 1, n_polish >= 0, n_local >= 0, max_iter >= 1; got "
+                f"{self.n_candidates}, {self.n_polish}, {self.n_local}, {self.max_iter}"
+            )
+        if not self.local_scale > 0:
+            raise ValueError(f"local_scale must be positive, got {self.local_scale}")
+
+
+def is_duplicate(u: np.ndarray, observed: np.ndarray) -> np.ndarray:
+    """For each row of ``u (q, d)``, whether it coincides with a row of ``observed (n, d)``."""
+    if observed.shape[0] == 0:
+        return np.zeros(u.shape[0], dtype=bool)
+    gap = np.abs(u[:, None, :] - observed[None, :, :]).max(axis=2)
+    return np.any(gap <= DUPLICATE_TOLERANCE, axis=1)
+
+
+def maximize_acquisition(
+    acquisition: Acquisition,
+    observed: np.ndarray,
+    incumbent: np.ndarray,
+    rng: np.random.Generator,
+    search: AcquisitionSearch,
+) -> np.ndarray:
+    """Return the unit-cube point ``(d,)`` of highest acquisition not in ``observed``.
+
+    ``observed (n, d)`` are the evaluated (and pending) points; ``incumbent (d,)`` the best one.
+    """
+    dim = incumbent.size
+    candidates = sobol_points(dim, search.n_candidates, rng)
+    values = acquisition(candidates)
+    order = np.argsort(-values, kind="stable")
+    starts = [candidates[i] for i in order[: search.n_polish]]
+    local = incumbent + search.local_scale * rng.standard_normal((search.n_local, dim))
+    starts.extend(np.clip(local, 0.0, 1.0))
+
+    def negative(u: np.ndarray) -> tuple[float, np.ndarray]:
+        value, grad = acquisition.value_and_grad(u[None, :])
+        return -float(value[0]), -grad[0]
+
+    found = [candidates[order], values[order]]
+    polished_x, polished_v = [], []
+    for start in starts:
+        result = minimize(negative, start, jac=True, method="L-BFGS-B",
+                          bounds=[(0.0, 1.0)] * dim, options={"maxiter": search.max_iter})
+        if np.isfinite(result.fun):
+            polished_x.append(np.clip(result.x, 0.0, 1.0))
+            polished_v.append(-float(result.fun))
+    if polished_x:
+        found = [np.vstack([np.array(polished_x), found[0]]),
+                 np.concatenate([np.array(polished_v), found[1]])]
+    pool, pool_values = found
+    fresh = ~is_duplicate(pool, observed)
+    if not np.any(fresh):
+        # every candidate coincides with an evaluated point: take a random fresh one
+        while True:
+            u = rng.random(dim)
+            if not is_duplicate(u[None, :], observed)[0]:
+                return u
+    best = np.flatnonzero(fresh)[np.argmax(pool_values[fresh])]
+    return pool[best]

@@ -1,0 +1,182 @@
+"""Ask/tell bookkeeping shared by every optimizer: data, validation, best point, seeding, state.
+
+An optimizer's proposals are a function of its seed and the data told so far (see each class
+for what, if anything, it keeps beyond that). Each proposal draws its randomness from a
+generator derived from ``(seed, purpose, number of observations)``, so a run rebuilt from its
+stored pairs draws the same numbers as the run that produced them.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from graspbo.bo.space import Space
+
+Direction = Literal["maximize", "minimize"]
+Phase = Literal["init", "bo"]
+
+STATE_VERSION = 1
+
+
+class NoObservationsError(LookupError):
+    """``best`` was requested before any observation was told."""
+
+
+def _seed_entropy(seed: int | None) -> int:
+    if seed is None:
+        return int(np.random.SeedSequence().entropy)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer or None, got {seed!r}")
+    return int(seed)
+
+
+class AskTellOptimizer:
+    """Base class: ``tell`` validated data, ``best``, seeding and ``state_dict``.
+
+    Subclasses implement ``_propose(q) -> (q, d)`` unit-cube points and ``_settings()``.
+    """
+
+    def __init__(
+        self, space: Space, *, seed: int | None = None, direction: Direction = "maximize"
+    ) -> None:
+        if not isinstance(space, Space):
+            raise TypeError(f"space must be a graspbo.bo.Space, got {type(space).__name__}")
+        if direction not in ("maximize", "minimize"):
+            raise ValueError(f"direction must be 'maximize' or 'minimize', got {direction!r}")
+        self.space = space
+        self.direction: Direction = direction
+        self.seed = _seed_entropy(seed)
+        self._sign = 1.0 if direction == "maximize" else -1.0
+        self._x = np.empty((0, space.dim))
+        self._u = np.empty((0, space.dim))
+        self._y = np.empty(0)
+
+    # -- data -------------------------------------------------------------------------------
+    @property
+    def n_observations(self) -> int:
+        """Number of observations told so far."""
+        return int(self._y.size)
+
+    @property
+    def observations(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of the told points ``(n, d)`` (space units) and values ``(n,)``."""
+        return self._x.copy(), self._y.copy()
+
+    def tell(self, x: ArrayLike, y: ArrayLike) -> None:
+        """Record observations: one point ``x (d,)`` with scalar ``y``, or ``X (n, d)``, ``Y (n,)``.
+
+        Raises
+        ------
+        ValueError
+            If shapes disagree, a value is NaN or infinite, or a point lies outside the space.
+        """
+        x_arr = self.space.validate(x)
+        y_arr = np.array(y, dtype=float)
+        if x_arr.ndim == 1:
+            if y_arr.size != 1 or y_arr.ndim > 1:
+                raise ValueError(f"one point needs one scalar value, got y of shape {y_arr.shape}")
+            x_arr, y_arr = x_arr[None, :], y_arr.reshape(1)
+        elif y_arr.shape != (x_arr.shape[0],):
+            raise ValueError(
+                f"X of shape {x_arr.shape} needs Y of shape ({x_arr.shape[0]},), got "
+                f"{y_arr.shape}"
+            )
+        if not np.all(np.isfinite(y_arr)):
+            raise ValueError(
+                "objective values must be finite (found NaN or inf); report a failed "
+                "evaluation as a finite penalty value"
+            )
+        self._x = np.vstack([self._x, x_arr])
+        self._u = np.vstack([self._u, np.clip(self.space.to_unit(x_arr), 0.0, 1.0)])
+        self._y = np.concatenate([self._y, y_arr])
+
+    @property
+    def best(self) -> tuple[np.ndarray, float]:
+        """The best observation ``(x, y)`` in the optimization direction (first among ties).
+
+        Raises
+        ------
+        NoObservationsError
+            Before the first ``tell``.
+        """
+        if self.n_observations == 0:
+            raise NoObservationsError("no observations yet: tell at least one before best")
+        i = int(np.argmax(self._sign * self._y))
+        return self._x[i].copy(), float(self._y[i])
+
+    # -- proposals --------------------------------------------------------------------------
+    def ask(self, batch: int | None = None) -> np.ndarray:
+        """Propose one point ``(d,)``, or ``batch`` points ``(batch, d)``, in the space's units.
+
+        Asking again without telling returns the same proposal; for parallel evaluation ask
+        for a batch.
+        """
+        if batch is None:
+            return self.space.from_unit(self._propose(1)[0])
+        if isinstance(batch, bool) or not isinstance(batch, (int, np.integer)) or batch < 1:
+            raise ValueError(f"batch must be a positive integer, got {batch!r}")
+        return self.space.from_unit(self._propose(int(batch)))
+
+    def _propose(self, q: int) -> np.ndarray:
+        raise NotImplementedError
+
+    def _rng(self, purpose: int, index: int) -> np.random.Generator:
+        """Generator for one purpose (a small int) and index (usually the data count)."""
+        return np.random.default_rng(
+            np.random.SeedSequence(self.seed, spawn_key=(purpose, index))
+        )
+
+    # -- state ------------------------------------------------------------------------------
+    def _settings(self) -> dict[str, Any]:
+        return {}
+
+    def _extra_state(self) -> dict[str, Any]:
+        return {}
+
+    def _load_extra_state(self, extra: dict[str, Any]) -> None:
+        """Restore what :meth:`_extra_state` saved (nothing by default)."""
+
+    def state_dict(self) -> dict[str, Any]:
+        """A JSON-serializable snapshot: settings, seed, data and any cached learning state."""
+        return {
+            "type": type(self).__name__,
+            "version": STATE_VERSION,
+            "space": self.space.to_dict(),
+            "seed": self.seed,
+            "direction": self.direction,
+            "settings": self._settings(),
+            "x": self._x.tolist(),
+            "y": self._y.tolist(),
+            "extra": self._extra_state(),
+        }
+
+    @classmethod
+    def from_state(cls, state: dict[str, Any]) -> AskTellOptimizer:
+        """Rebuild an optimizer from :meth:`state_dict` output.
+
+        Raises
+        ------
+        ValueError
+            If the state belongs to another optimizer class or an unknown version.
+        """
+        if state.get("type") != cls.__name__:
+            raise ValueError(f"state is of a {state.get('type')!r}, not a {cls.__name__}")
+        if state.get("version") != STATE_VERSION:
+            raise ValueError(f"unsupported state version {state.get('version')!r}")
+        opt = cls._from_settings(
+            Space.from_dict(state["space"]), state["seed"], state["direction"],
+            state["settings"],
+        )
+        if state["y"]:
+            opt.tell(np.array(state["x"], dtype=float), np.array(state["y"], dtype=float))
+        opt._load_extra_state(state["extra"])
+        return opt
+
+    @classmethod
+    def _from_settings(
+        cls, space: Space, seed: int, direction: Direction, settings: dict[str, Any]
+    ) -> AskTellOptimizer:
+        return cls(space, seed=seed, direction=direction, **settings)

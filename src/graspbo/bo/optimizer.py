@@ -1,0 +1,269 @@
+"""The Bayesian optimizer: initial design, then GP + hyperparameter learning + acquisition."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from graspbo.bo.acq_optimizer import AcquisitionSearch, maximize_acquisition
+from graspbo.bo.acquisition import Acquisition, LogExpectedImprovement, UpperConfidenceBound
+from graspbo.bo.base import AskTellOptimizer, Direction, Phase
+from graspbo.bo.constants import CONSTANT_Y_STD
+from graspbo.bo.design import initial_design, sobol_points
+from graspbo.bo.gp import GaussianProcess
+from graspbo.bo.hyperparameters import HyperPrior
+from graspbo.bo.learners import (
+    Learner,
+    PointEstimateLearner,
+    SliceSamplingLearner,
+)
+from graspbo.bo.likelihood import MarginalLikelihood
+from graspbo.bo.space import Space
+
+_DESIGN, _LEARN, _ACQ = 10, 11, 12
+
+
+@dataclass(frozen=True)
+class BOSettings:
+    """Every knob of :class:`BayesianOptimizer`, validated on construction (defaults stated).
+
+    Parameters
+    ----------
+    n_init
+        Size of the initial design (default 20), at least 1.
+    hyperparameters
+        ``"mcmc"`` (slice sampling, default), ``"map"`` or ``"ml2"``.
+    acquisition
+        ``"ei"`` (log of the sample-averaged Expected Improvement, default) or ``"ucb"``
+        (optimistic bound; for ``direction="minimize"`` it is the LCB).
+    beta
+        Exploration weight of ``"ucb"`` (default 2.0).
+    initial_design
+        ``"sobol"`` (scrambled, seeded; default) or ``"lhs"``.
+    n_samples
+        Hyperparameter samples with ``"mcmc"`` (default 10).
+    mcmc_burn_in, mcmc_sweeps
+        Slice-sampling sweeps per chain at a cold start (default 10) and per relearn when the
+        chains continue from their previous state (default 1).
+    relearn_every
+        Learn hyperparameters every k-th observation after the initial design (default 1);
+        in between the last ones are reused.
+    batch_strategy
+        ``"constant_liar"`` (pending points get the worst observed value; default) or
+        ``"kriging_believer"`` (they get the posterior mean).
+    prior
+        Hyperparameter priors, bounds and noise (default :class:`HyperPrior` ()).
+    search
+        Acquisition maximizer settings (default :class:`AcquisitionSearch` ()).
+    """
+
+    n_init: int = 20
+    hyperparameters: Literal["mcmc", "map", "ml2"] = "mcmc"
+    acquisition: Literal["ei", "ucb"] = "ei"
+    beta: float = 2.0
+    initial_design: Literal["sobol", "lhs"] = "sobol"
+    n_samples: int = 10
+    mcmc_burn_in: int = 10
+    mcmc_sweeps: int = 1
+    relearn_every: int = 1
+    batch_strategy: Literal["constant_liar", "kriging_believer"] = "constant_liar"
+    prior: HyperPrior = field(default_factory=HyperPrior)
+    search: AcquisitionSearch = field(default_factory=AcquisitionSearch)
+
+    def __post_init__(self) -> None:
+        choices = {
+            "hyperparameters": ("mcmc", "map", "ml2"),
+            "acquisition": ("ei", "ucb"),
+            "initial_design": ("sobol", "lhs"),
+            "batch_strategy": ("constant_liar", "kriging_believer"),
+        }
+        for name, allowed in choices.items():
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
+        for name in ("n_init", "n_samples", "mcmc_sweeps", "relearn_every"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+        if self.mcmc_burn_in < 0:
+            raise ValueError(f"mcmc_burn_in must be >= 0, got {self.mcmc_burn_in}")
+        if not self.beta >= 0:
+            raise ValueError(f"beta must be non-negative, got {self.beta}")
+
+    def learner(self) -> Learner:
+        """The hyperparameter learner these settings describe."""
+        if self.hyperparameters == "mcmc":
+            return SliceSamplingLearner(n_samples=self.n_samples, burn_in=self.mcmc_burn_in,
+                                        sweeps=self.mcmc_sweeps)
+        return PointEstimateLearner(use_prior=self.hyperparameters == "map")
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serializable form (tuples become lists)."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> BOSettings:
+        """Inverse of :meth:`to_dict`."""
+        data = dict(data)
+        prior = {k: tuple(v) if isinstance(v, list) else v for k, v in data["prior"].items()}
+        data["prior"] = HyperPrior(**prior)
+        data["search"] = AcquisitionSearch(**data["search"])
+        return cls(**data)
+
+
+class BayesianOptimizer(AskTellOptimizer):
+    """GP Bayesian optimization with MCMC-sampled hyperparameters and sample-averaged EI.
+
+    The first ``n_init`` asks return the seeded initial design; later asks standardize the
+    observed values, learn the GP hyperparameters on the unit cube, and maximize the
+    acquisition. All settings are keyword arguments of :class:`BOSettings`.
+
+    Parameters
+    ----------
+    space
+        The search space.
+    seed
+        Seed (default None: fresh entropy, recorded in ``seed`` and the state).
+    direction
+        ``"maximize"`` (default) or ``"minimize"``.
+    **settings
+        Fields of :class:`BOSettings` (``n_init=20``, ``hyperparameters="mcmc"``, ...).
+
+    Notes
+    -----
+    Reproducibility. Every random draw of an ask comes from a generator derived from the seed
+    and the number of observations, and with ``relearn_every=k`` hyperparameters are always
+    learned from the data prefix at the last scheduled relearn. Hence an optimizer rebuilt from
+    stored ``(x, y)`` pairs (same arguments, then ``tell``) proposes exactly what the
+    uninterrupted run proposed with ``"map"`` and ``"ml2"``. With ``"mcmc"`` the chains continue
+    from their previous samples; a rebuild from pairs alone has lost them and restarts the
+    chains from the MAP estimate, so its proposals are statistically equivalent but not equal.
+    :meth:`state_dict` stores the chains, and :meth:`from_state` reproduces the run exactly.
+    The told points need not be the design points: with ``n`` observations and ``n < n_init``
+    the next ask returns the design's point ``n``.
+    """
+
+    def __init__(
+        self,
+        space: Space,
+        *,
+        seed: int | None = None,
+        direction: Direction = "maximize",
+        **settings: Any,
+    ) -> None:
+        super().__init__(space, seed=seed, direction=direction)
+        self.settings = BOSettings(**settings)
+        self._learner = self.settings.learner()
+        self._design: np.ndarray | None = None
+        self._learned: tuple[int, np.ndarray] | None = None
+
+    @property
+    def n_init(self) -> int:
+        """Size of the initial design."""
+        return self.settings.n_init
+
+    @property
+    def next_phase(self) -> Phase:
+        """``"init"`` while the next ask returns a design point, then ``"bo"``."""
+        return "init" if self.n_observations < self.n_init else "bo"
+
+    @property
+    def hyperparameter_samples(self) -> np.ndarray | None:
+        """The last learned ``theta`` vectors ``(m, n_params)`` (see :class:`HyperPrior`)."""
+        return None if self._learned is None else self._learned[1].copy()
+
+    def design(self) -> np.ndarray:
+        """The initial design on the unit cube, shape ``(n_init, d)``."""
+        if self._design is None:
+            self._design = initial_design(self.settings.initial_design, self.space.dim,
+                                          self.n_init, self._rng(_DESIGN, 0))
+        return self._design
+
+    # -- proposals --------------------------------------------------------------------------
+    def _propose(self, q: int) -> np.ndarray:
+        n = self.n_observations
+        from_design = self.design()[n : n + q] if n < self.n_init else np.empty((0, 0))
+        rest = q - len(from_design)
+        if rest == 0:
+            return from_design.copy()
+        if n == 0:  # nothing to model yet: continue the space-filling sequence
+            extra = sobol_points(self.space.dim, rest, self._rng(_DESIGN, 1), skip=self.n_init)
+            return np.vstack([from_design, extra])
+        pending = from_design.reshape(-1, self.space.dim)
+        return np.vstack([pending, self._model_points(rest, pending)])
+
+    def _standardized(self, y: np.ndarray) -> np.ndarray:
+        y = self._sign * y
+        std = float(np.std(y))
+        return (y - y.mean()) / (std if std > CONSTANT_Y_STD else 1.0)
+
+    def _thetas(self) -> np.ndarray:
+        n, k = self.n_observations, self.settings.relearn_every
+        n_learn = n if n < self.n_init else n - (n - self.n_init) % k
+        if self._learned is not None and self._learned[0] == n_learn:
+            return self._learned[1]
+        previous = self._learned[1] if self._learned is not None else None
+        likelihood = MarginalLikelihood(self._u[:n_learn], self._standardized(self._y[:n_learn]),
+                                        self.settings.prior)
+        thetas = self._learner.learn(likelihood, self._rng(_LEARN, n_learn), previous)
+        self._learned = (n_learn, thetas)
+        return thetas
+
+    def _acquisition(self, gp: GaussianProcess, y: np.ndarray) -> Acquisition:
+        if self.settings.acquisition == "ucb":
+            return UpperConfidenceBound(gp, self.settings.beta)
+        return LogExpectedImprovement(gp, float(np.max(y)))
+
+    def _model_points(self, q: int, pending: np.ndarray) -> np.ndarray:
+        """``q`` points from the model, fantasizing values at ``pending`` and at each new one."""
+        n = self.n_observations
+        thetas = self._thetas()
+        x = self._u
+        y = self._standardized(self._y)
+        prior = self.settings.prior
+        lie_floor = float(np.min(y))
+        if len(pending):
+            x, y = np.vstack([x, pending]), np.concatenate([y, self._lies(x, y, pending,
+                                                                             thetas, lie_floor)])
+        out = []
+        for j in range(q):
+            gp = GaussianProcess(x, y, thetas, prior)
+            u = maximize_acquisition(self._acquisition(gp, y), x, x[int(np.argmax(y))],
+                                     self._rng(_ACQ, n * 1024 + j), self.settings.search)
+            out.append(u)
+            if j + 1 < q:
+                lie = self._lies(x, y, u[None, :], thetas, lie_floor, gp)
+                x, y = np.vstack([x, u]), np.concatenate([y, lie])
+        return np.array(out)
+
+    def _lies(
+        self, x: np.ndarray, y: np.ndarray, points: np.ndarray, thetas: np.ndarray,
+        floor: float, gp: GaussianProcess | None = None,
+    ) -> np.ndarray:
+        if self.settings.batch_strategy == "constant_liar":
+            return np.full(len(points), floor)
+        gp = gp if gp is not None else GaussianProcess(x, y, thetas, self.settings.prior)
+        return gp.predict(points).mean.mean(axis=0)
+
+    # -- state ------------------------------------------------------------------------------
+    def _settings(self) -> dict[str, Any]:
+        return self.settings.to_dict()
+
+    @classmethod
+    def _from_settings(
+        cls, space: Space, seed: int, direction: Direction, settings: dict[str, Any]
+    ) -> BayesianOptimizer:
+        restored = BOSettings.from_dict(settings)
+        kwargs = {f.name: getattr(restored, f.name) for f in dataclasses.fields(restored)}
+        return cls(space, seed=seed, direction=direction, **kwargs)
+
+    def _extra_state(self) -> dict[str, Any]:
+        if self._learned is None:
+            return {}
+        return {"learned_at": self._learned[0], "thetas": self._learned[1].tolist()}
+
+    def _load_extra_state(self, extra: dict[str, Any]) -> None:
+        if extra:
+            self._learned = (int(extra["learned_at"]), np.array(extra["thetas"], dtype=float))
