@@ -1,5 +1,12 @@
 """What is optimized and how it is scored: the grasp pose space and the evaluation functions."""
 
+from graspbo.objective.evaluation import (
+    DEFAULT_ALPHA,
+    EVALUATION_KINDS,
+    Evaluation,
+    EvaluationFunction,
+    make_evaluation,
+)
 from graspbo.objective.frames import pose_from_dict, pose_from_frame, pose_in_frame, pose_to_dict
 from graspbo.objective.pose_space import (
     AIM_TOLERANCE,
@@ -12,11 +19,16 @@ from graspbo.objective.pose_space import (
 
 __all__ = [
     "AIM_TOLERANCE",
+    "DEFAULT_ALPHA",
+    "EVALUATION_KINDS",
     "POSE_PARAMETERS",
     "SPACE_KINDS",
+    "Evaluation",
+    "EvaluationFunction",
     "PoseSpace",
     "aim_angles",
     "aim_orientation",
+    "make_evaluation",
     "pose_from_dict",
     "pose_from_frame",
     "pose_in_frame",
