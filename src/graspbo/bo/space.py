@@ -101,8 +101,8 @@ class Space:
             flat = np.atleast_2d(arr)
             row, col = np.argwhere(np.atleast_2d(outside))[0]
             raise ValueError(
-                f"point outside the space: {self.names[col]} = {flat[row, col]!r} not in "
-                f"[{self.lower[col]!r}, {self.upper[col]!r}]"
+                f"point outside the space: {self.names[col]} = {float(flat[row, col])!r} not "
+                f"in [{float(self.lower[col])!r}, {float(self.upper[col])!r}]"
             )
         return np.clip(arr, self.lower, self.upper)
 
