@@ -5,7 +5,7 @@ from __future__ import annotations
 import typer
 
 from graspbo import __version__
-from graspbo.cli import optimize, runs  # noqa: F401  (registers the commands)
+from graspbo.cli import demo, optimize, runs  # noqa: F401  (registers the commands)
 from graspbo.cli.app import app
 
 
