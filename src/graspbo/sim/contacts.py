@@ -126,6 +126,8 @@ def contact_jacobian(hand: HandBody, contacts: list[Contact]) -> np.ndarray | No
     n_joints = hand.spec.n_joints
     q = hand.joint_angles().tolist()
     zeros = [0.0] * len(q)
+    _, base_orientation = p.getBasePositionAndOrientation(hand.body, physicsClientId=hand.client)
+    base_rotation = np.array(p.getMatrixFromQuaternion(base_orientation)).reshape(3, 3)
     rows = []
     for contact in contacts:
         link = link_index(hand, contact.link or "palm")
@@ -134,13 +136,13 @@ def contact_jacobian(hand: HandBody, contacts: list[Contact]) -> np.ndarray | No
             continue
         state = p.getLinkState(hand.body, link, computeForwardKinematics=1,
                                physicsClientId=hand.client)
-        com_position, com_orientation = state[0], state[1]
-        inverse_position, inverse_orientation = p.invertTransform(com_position, com_orientation)
+        # Measured against finite differences: PyBullet 3.2.7 takes the point in the link's
+        # URDF frame and returns the Jacobian in the base frame, with six base columns first
+        # for a floating base.
+        inverse_position, inverse_orientation = p.invertTransform(state[4], state[5])
         local, _ = p.multiplyTransforms(inverse_position, inverse_orientation,
                                         contact.position.tolist(), [0.0, 0.0, 0.0, 1.0])
         linear, _ = p.calculateJacobian(hand.body, link, list(local), q, zeros, zeros,
                                         physicsClientId=hand.client)
-        linear = np.array(linear)
-        # A floating base adds six base columns before the joint columns.
-        rows.append(linear[:, -n_joints:])
+        rows.append(base_rotation @ np.array(linear)[:, -n_joints:])
     return np.vstack(rows)

@@ -312,7 +312,8 @@ class GraspExecutor:
             self.execute(pose)
         else:
             self._place(pose)
-        return render_views(self.client, self._rest_position, width=width, height=height)
+        target = (self._rest_position + pose.position) / 2.0
+        return render_views(self.client, target, width=width, height=height)
 
     # ------------------------------------------------------------------ internals
     def _place(self, pose: GraspPose) -> None:

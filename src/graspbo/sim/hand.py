@@ -87,7 +87,7 @@ class HandSpec:
     proximal_mass, distal_mass : float
         Phalanx masses, default 30 g and 20 g.
     joint_armature : float
-        Inertia the tendon drive reflects onto each flexion joint, kg·m², default 1e-4 (a
+        Inertia the tendon drive reflects onto each flexion joint, kg·m², default 3e-4 (a
         geared servo's rotor seen through its gear ratio is of this order or more). It is
         added to each phalanx's inertia about its flexion axis; it keeps the explicit PD law of
         the closing controller stable at the simulation time step.
@@ -103,16 +103,18 @@ class HandSpec:
         stops the fingers before they get there.
     stiffness : float
         Joint stiffness k of the closing law in N·m/rad, default 1.0 (CLASH ranges roughly from
-        0.1, soft, to 1.0, stiff). A grasp pose may override it.
+        0.1, soft, to 1.0, stiff). A grasp pose may override it; values up to about 2 were
+        checked to settle at the default time step.
     damping_ratio : float
-        Damping of the closing law as a fraction of critical damping for the distal phalanx at
-        the default stiffness, default 0.7.
+        Damping of the closing law as a fraction of each joint's critical damping (straight
+        finger), default 0.5. The damping is explicit, so much more makes the law unstable
+        at the default time step (at 0.7 the thumb's joints already oscillate).
     torque_limit : float
         Largest joint torque of a strength-1 finger, N·m, default 0.6 (about 10 N at a
         fingertip); this sets the grasp force.
     closing_speed : float
         Rate at which the closing law's reference moves from the preshape to the target,
-        rad/s, default 4.0; a bounded speed keeps the fingers from striking the object.
+        rad/s, default 6.0; a bounded speed keeps the fingers from striking the object.
     lateral_friction : float
         Friction coefficient of every hand link (rubber pads), default 1.0. Bullet multiplies
         it with the object's.
@@ -128,16 +130,16 @@ class HandSpec:
     distal_length: float = 0.045
     proximal_mass: float = 0.03
     distal_mass: float = 0.02
-    joint_armature: float = 1e-4
+    joint_armature: float = 3e-4
     fingers: tuple[FingerSpec, ...] = field(default_factory=_default_fingers)
     proximal_limits: tuple[float, float] = (-0.6, 1.6)
     distal_limits: tuple[float, float] = (-0.1, 1.6)
     preshape: tuple[float, float] = (-0.5, 0.0)
     closing_target: tuple[float, float] = (1.5, 1.5)
     stiffness: float = 1.0
-    damping_ratio: float = 0.7
+    damping_ratio: float = 0.5
     torque_limit: float = 0.6
-    closing_speed: float = 4.0
+    closing_speed: float = 6.0
     lateral_friction: float = 1.0
     base_max_force: float = 300.0
 
