@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import sys
+
 import typer
 
 from graspbo import __version__
@@ -25,8 +28,19 @@ def _root(
 
 
 def main() -> None:
-    """Console-script entry point."""
-    app()
+    """Console-script entry point.
+
+    An unexpected exception ends the command with one line on stderr and exit code 1; set
+    ``GRASPBO_DEBUG=1`` to see the traceback instead.
+    """
+    if os.environ.get("GRASPBO_DEBUG"):
+        app()
+        return
+    try:
+        app()
+    except Exception as error:  # a failure, not bad input (typer exits 2 for that itself)
+        typer.echo(f"graspbo: failed: {type(error).__name__}: {error}", err=True)
+        sys.exit(1)
 
 
 __all__ = ["app", "main"]

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -35,6 +38,20 @@ def parse_weights(metric: str | None, weights: str | None) -> tuple[float, float
     else:
         chosen = QualityWeights()
     return (chosen.iso, chosen.eps, chosen.vol, chosen.uni)
+
+
+@contextmanager
+def stdout_to_stderr() -> Iterator[None]:
+    """Send everything written to file descriptor 1 (C libraries included) to stderr."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def files_dir(store: Path, run: str) -> Path:
@@ -92,10 +109,12 @@ def optimize(
     _check_object(config)
     run_name = resume or name or default_run_name(config.object, mode, objective, seed)
     console = Console(stderr=output_format == "json" or quiet, quiet=quiet)
-    summary = _run(config, store, run_name, resume is not None, console)
     if output_format == "json":
+        with stdout_to_stderr():  # keep stdout for the one JSON object (pybullet prints there)
+            summary = _run(config, store, run_name, resume is not None, console)
         typer.echo(json.dumps(summary, sort_keys=True))
     else:
+        summary = _run(config, store, run_name, resume is not None, console)
         Console().print(summary_table(summary))
         for label, path in summary["files"].items():
             Console().print(f"{label}: {path}")

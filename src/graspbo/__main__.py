@@ -1,0 +1,5 @@
+"""``python -m graspbo``: the command-line interface."""
+
+from graspbo.cli import main
+
+main()

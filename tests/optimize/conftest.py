@@ -1,0 +1,68 @@
+"""A deterministic stand-in executor, to test the loop's bookkeeping without physics."""
+
+import struct
+import zlib
+
+import numpy as np
+import pytest
+
+from graspbo.grasp import Contact
+from graspbo.outcome import GraspOutcome, LiftResult
+
+
+class AnalyticExecutor:
+    """Three fingertip contacts around a unit-radius object whose spread depends on the pose.
+
+    The closer the palm is to ``sweet_spot``, the closer the contacts are to an ideal 120-degree
+    grasp, so the outcome has a clear optimum and a BO run must find force closure near it.
+    """
+
+    object_bounds = (np.array([-0.05, -0.05, 0.0]), np.array([0.05, 0.05, 0.1]))
+    object_center = np.array([0.0, 0.0, 0.05])
+    sweet_spot = np.array([0.0, 0.0, 0.2])
+
+    def __init__(self):
+        self.calls = 0
+        self.closed = False
+
+    def execute(self, pose, *, lift=False):
+        self.calls += 1
+        distance = float(np.linalg.norm(pose.position - self.sweet_spot))
+        spread = np.deg2rad(120.0) * np.exp(-4.0 * distance)
+        angles = np.array([0.0, spread, -spread])
+        contacts = tuple(
+            Contact(position=self.object_center + 0.05 * np.array([np.cos(a), np.sin(a), 0.0]),
+                    normal=[-np.cos(a), -np.sin(a), 0.0], force=1.0, finger=i)
+            for i, a in enumerate(angles)
+        )
+        return GraspOutcome(feasible=True, true_contacts=contacts, tactile_contacts=contacts,
+                            object_center=self.object_center, torque_scale=0.05,
+                            lift=self.lift(pose) if lift else None)
+
+    def lift(self, pose):
+        return LiftResult(success=True, rise=0.1, slip=0.0)
+
+    def render(self, pose):
+        return tiny_png()
+
+    def close(self):
+        self.closed = True
+
+
+@pytest.fixture
+def analytic_executor():
+    return AnalyticExecutor()
+
+
+def tiny_png() -> bytes:
+    """A valid 1x1 PNG (the stand-in has nothing to render)."""
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        body = kind + data
+        return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body))
+
+    header = struct.pack(">IIBBBBB", 1, 1, 8, 2, 0, 0, 0)
+    pixels = zlib.compress(b"\x00\xff\x00\x00")
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", pixels) + chunk(
+        b"IEND", b""
+    )

@@ -1,0 +1,131 @@
+from dataclasses import asdict
+
+import numpy as np
+import pytest
+
+from graspbo.optimize import GraspProblem, OptimizeConfig, RunConflictError, run_loop, summarize
+from graspbo.optimize.plots import convergence_data
+from graspbo.optimize.summary import first_trial_above
+from graspbo.store import RunStore, TrialRecord
+
+
+def _config(**changes):
+    base = dict(object="analytic", mode="free", n_init=5, iterations=5, seed=3)
+    return OptimizeConfig(**{**base, **changes})
+
+
+def test_loop_stores_every_trial_before_telling(tmp_path, analytic_executor):
+    config = _config()
+    seen = []
+    with RunStore(tmp_path / "runs.db") as store:
+        problem = GraspProblem(config, executor=analytic_executor)
+
+        def on_trial(trial, best, total):
+            # the trial handed to the callback is already committed
+            stored = store.trials("r")
+            seen.append((trial.index, len(stored), best.y, total))
+
+        result = run_loop(problem, store, "r", on_trial=on_trial)
+        stored = store.trials("r")
+        assert store.get_run("r").status == "finished"
+    assert [t.index for t in stored] == list(range(10))
+    assert [t.phase for t in stored] == ["init"] * 5 + ["bo"] * 5
+    assert [(i, n) for i, n, _, _ in seen] == [(i, i + 1) for i in range(10)]
+    assert all(total == 10 for *_, total in seen)
+    best_so_far = np.maximum.accumulate([t.y for t in stored])
+    np.testing.assert_allclose([b for _, _, b, _ in seen], best_so_far)
+    assert result.best.y == pytest.approx(max(t.y for t in stored))
+    assert analytic_executor.calls == 10
+
+
+@pytest.mark.parametrize("hyperparameters", ["map", "mcmc"])
+def test_resume_replays_and_completes_exact_budget(tmp_path, analytic_executor, hyperparameters):
+    path = tmp_path / "runs.db"
+    config = _config(hyperparameters=hyperparameters)
+    with RunStore(path) as store:
+        uninterrupted = run_loop(GraspProblem(config, executor=analytic_executor), store, "a")
+        # a run that died after 6 stored trials: copy its first 6 trials into a new run
+        store.create_run("b", {"kind": "optimize", **asdict(config)}, 3)
+        for trial in uninterrupted.trials[:6]:
+            store.append_trial("b", TrialRecord(**{**trial.as_dict(), "x": tuple(trial.x)}))
+        calls_before = analytic_executor.calls
+        resumed = run_loop(GraspProblem(config, executor=analytic_executor), store, "b",
+                           resume=True)
+    assert resumed.resumed_trials == 6
+    assert analytic_executor.calls - calls_before == 4
+    assert [t.index for t in resumed.trials] == list(range(10))
+    np.testing.assert_allclose([t.x for t in resumed.trials[:6]],
+                               [t.x for t in uninterrupted.trials[:6]])
+    if hyperparameters == "map":
+        # MAP asks depend only on the seed and the data: the resumed run repeats the original
+        # (MCMC restarts its chains on resume, so its proposals are only equivalent)
+        np.testing.assert_allclose([t.x for t in resumed.trials],
+                                   [t.x for t in uninterrupted.trials], atol=1e-9)
+
+
+def test_name_clash_and_config_clash_are_refused(tmp_path, analytic_executor):
+    with RunStore(tmp_path / "runs.db") as store:
+        run_loop(GraspProblem(_config(iterations=0), executor=analytic_executor), store, "r")
+        with pytest.raises(RunConflictError, match="--resume"):
+            run_loop(GraspProblem(_config(), executor=analytic_executor), store, "r")
+        with pytest.raises(RunConflictError, match="other settings"):
+            run_loop(GraspProblem(_config(seed=4), executor=analytic_executor), store, "r",
+                     resume=True)
+        assert len(store.trials("r")) == 5
+
+
+def test_summary_files_and_fields(tmp_path, analytic_executor):
+    config = _config()
+    with RunStore(tmp_path / "runs.db") as store:
+        problem = GraspProblem(config, executor=analytic_executor)
+        result = run_loop(problem, store, "r")
+        summary = summarize(problem, result, tmp_path / "files", store_path=tmp_path / "runs.db")
+    for key in ("best_y", "best_components", "best_pose", "lift_success", "n_trials",
+                "first_trial_above_0_5", "wall_time_s", "files"):
+        assert key in summary
+    assert summary["n_trials"] == 10
+    assert summary["best_y"] == pytest.approx(result.best.y)
+    assert summary["lift_success"] is True
+    for path in summary["files"].values():
+        assert (tmp_path / "files" / path.split("/")[-1]).stat().st_size > 0
+
+
+def test_analytic_optimum_reached_with_force_closure(tmp_path, analytic_executor):
+    with RunStore(tmp_path / "runs.db") as store:
+        problem = GraspProblem(_config(n_init=8, iterations=12), executor=analytic_executor)
+        result = run_loop(problem, store, "r")
+    assert result.best.components["Q_f"] == 1.0
+    assert result.best.y > 0.0
+
+
+def test_first_trial_above_and_convergence_data():
+    trials = [TrialRecord(index=i, phase="init", x=(0.0,), y=y)
+              for i, y in enumerate([0.1, 0.5, 0.7, 0.2, 0.9])]
+    assert first_trial_above(trials) == 3
+    assert first_trial_above(trials, 0.95) is None
+    data = convergence_data([t.y for t in trials], n_init=2)
+    np.testing.assert_array_equal(data.trial, [1, 2, 3, 4, 5])
+    np.testing.assert_allclose(data.best_so_far, [0.1, 0.5, 0.7, 0.7, 0.9])
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"n_init": 0}, "init"),
+        ({"iterations": -1}, "iterations"),
+        ({"weights": (0.5, 0.6, 0.0, 0.0)}, "sum"),
+        ({"mode": "flying"}, "mode"),
+        ({"objective": "best"}, "objective"),
+        ({"stiffness": -1.0}, "stiffness"),
+    ],
+)
+def test_config_rejects_bad_values(changes, message):
+    with pytest.raises(ValueError, match=message):
+        _config(**changes)
+
+
+def test_config_round_trips_through_json():
+    import json
+
+    config = _config(weights=(0.25, 0.25, 0.25, 0.25), stiffness=0.4)
+    assert OptimizeConfig.from_dict(json.loads(config.to_json())) == config
