@@ -60,6 +60,24 @@ def is_duplicate(u: np.ndarray, observed: np.ndarray) -> np.ndarray:
     return np.any(gap <= DUPLICATE_TOLERANCE, axis=1)
 
 
+def polish(acquisition: Acquisition, starts: np.ndarray, max_iter: int) -> np.ndarray:
+    """Run L-BFGS-B from every row of ``starts (k, d)`` within the unit cube.
+
+    The starts are optimized jointly, as one problem whose objective is the sum of their
+    acquisition values: the problem separates, so each block converges to its own local
+    optimum, while one vectorized evaluation serves all starts. Returns ``(k, d)``.
+    """
+    k, dim = starts.shape
+
+    def negative(flat: np.ndarray) -> tuple[float, np.ndarray]:
+        value, grad = acquisition.value_and_grad(flat.reshape(k, dim))
+        return -float(value.sum()), -grad.ravel()
+
+    result = minimize(negative, starts.ravel(), jac=True, method="L-BFGS-B",
+                      bounds=[(0.0, 1.0)] * (k * dim), options={"maxiter": max_iter})
+    return np.clip(result.x.reshape(k, dim), 0.0, 1.0)
+
+
 def maximize_acquisition(
     acquisition: Acquisition,
     observed: np.ndarray,
@@ -75,32 +93,22 @@ def maximize_acquisition(
     candidates = sobol_points(dim, search.n_candidates, rng)
     values = acquisition(candidates)
     order = np.argsort(-values, kind="stable")
-    starts = [candidates[i] for i in order[: search.n_polish]]
     local = incumbent + search.local_scale * rng.standard_normal((search.n_local, dim))
-    starts.extend(np.clip(local, 0.0, 1.0))
-
-    def negative(u: np.ndarray) -> tuple[float, np.ndarray]:
-        value, grad = acquisition.value_and_grad(u[None, :])
-        return -float(value[0]), -grad[0]
-
-    found = [candidates[order], values[order]]
-    polished_x, polished_v = [], []
-    for start in starts:
-        result = minimize(negative, start, jac=True, method="L-BFGS-B",
-                          bounds=[(0.0, 1.0)] * dim, options={"maxiter": search.max_iter})
-        if np.isfinite(result.fun):
-            polished_x.append(np.clip(result.x, 0.0, 1.0))
-            polished_v.append(-float(result.fun))
-    if polished_x:
-        found = [np.vstack([np.array(polished_x), found[0]]),
-                 np.concatenate([np.array(polished_v), found[1]])]
-    pool, pool_values = found
-    fresh = ~is_duplicate(pool, observed)
-    if not np.any(fresh):
-        # every candidate coincides with an evaluated point: take a random fresh one
-        while True:
-            u = rng.random(dim)
-            if not is_duplicate(u[None, :], observed)[0]:
-                return u
-    best = np.flatnonzero(fresh)[np.argmax(pool_values[fresh])]
-    return pool[best]
+    starts = np.vstack([candidates[order[: search.n_polish]], np.clip(local, 0.0, 1.0)])
+    pool, pool_values = candidates, values
+    if len(starts):
+        polished = polish(acquisition, starts, search.max_iter)
+        polished_values = acquisition(polished)
+        keep = np.isfinite(polished_values)
+        pool = np.vstack([polished[keep], candidates])
+        pool_values = np.concatenate([polished_values[keep], values])
+    ranked = np.argsort(-pool_values, kind="stable")
+    for chunk in (ranked[:16], ranked[16:]):  # the best points first; rarely more is needed
+        fresh = chunk[~is_duplicate(pool[chunk], observed)]
+        if fresh.size:
+            return pool[fresh[0]]
+    # every candidate coincides with an evaluated point: take a random fresh one
+    while True:
+        u = rng.random(dim)
+        if not is_duplicate(u[None, :], observed)[0]:
+            return u

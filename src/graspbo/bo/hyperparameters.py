@@ -81,7 +81,8 @@ class HyperPrior:
         """Length of ``theta`` for a ``dim``-dimensional input."""
         return dim + 1 + int(self.learn_noise)
 
-    def _locs_scales(self, dim: int) -> tuple[np.ndarray, np.ndarray]:
+    def locs_scales(self, dim: int) -> tuple[np.ndarray, np.ndarray]:
+        """Means and standard deviations of the normal priors on ``theta``."""
         loc = [self.lengthscale_loc_offset + 0.5 * np.log(dim)] * dim + [self.signal_loc]
         scale = [self.lengthscale_scale] * dim + [self.signal_scale]
         if self.learn_noise:
@@ -98,7 +99,7 @@ class HyperPrior:
 
     def default_theta(self, dim: int) -> np.ndarray:
         """Prior medians, clipped to the bounds: the fallback hyperparameters."""
-        loc, _ = self._locs_scales(dim)
+        loc, _ = self.locs_scales(dim)
         b = self.bounds(dim)
         return np.clip(loc, b[:, 0], b[:, 1])
 
@@ -108,19 +109,19 @@ class HyperPrior:
         b = self.bounds(dim)
         if np.any(theta < b[:, 0]) or np.any(theta > b[:, 1]):
             return -np.inf
-        loc, scale = self._locs_scales(dim)
+        loc, scale = self.locs_scales(dim)
         z = (theta - loc) / scale
         return float(-0.5 * np.dot(z, z))
 
     def grad_log_density(self, theta: np.ndarray) -> np.ndarray:
         """Gradient of :meth:`log_density` inside the bounds."""
         dim = theta.size - 1 - int(self.learn_noise)
-        loc, scale = self._locs_scales(dim)
+        loc, scale = self.locs_scales(dim)
         return -(theta - loc) / scale**2
 
     def sample(self, dim: int, size: int, rng: np.random.Generator) -> np.ndarray:
         """Prior draws of ``theta``, clipped to the bounds, shape ``(size, n_params)``."""
-        loc, scale = self._locs_scales(dim)
+        loc, scale = self.locs_scales(dim)
         b = self.bounds(dim)
         draws = loc + scale * rng.standard_normal((size, loc.size))
         return np.clip(draws, b[:, 0], b[:, 1])

@@ -18,8 +18,17 @@ SQRT5 = float(np.sqrt(5.0))
 
 def matern52(r2: np.ndarray, signal_variance: float | np.ndarray) -> np.ndarray:
     """Kernel value from the scaled squared distance ``r2`` (any shape, broadcasting σ²)."""
-    s = SQRT5 * np.sqrt(np.maximum(r2, 0.0))
-    return signal_variance * (1.0 + s + s * s / 3.0) * np.exp(-s)
+    s = np.sqrt(np.maximum(r2, 0.0))
+    s *= SQRT5
+    k = s * s
+    k *= 1.0 / 3.0
+    k += s
+    k += 1.0
+    np.negative(s, out=s)
+    np.exp(s, out=s)
+    k *= s
+    k *= signal_variance
+    return k
 
 
 def matern52_and_slope(

@@ -38,6 +38,9 @@ class MarginalLikelihood:
         self._sq = per_dimension_sq_distances(x, x).reshape(self.dim, -1)
         self._rhs = np.column_stack([y, np.ones(self.n)])
         self._bounds = prior.bounds(self.dim)
+        self._lower, self._upper = self._bounds[:, 0], self._bounds[:, 1]
+        loc, scale = prior.locs_scales(self.dim)
+        self._prior_loc, self._prior_inv_scale = loc, 1.0 / scale
 
     def _covariance(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
         d = self.dim
@@ -105,9 +108,10 @@ class MarginalLikelihood:
 
     def log_posterior(self, theta: np.ndarray) -> float:
         """Log likelihood plus log prior; ``-inf`` outside the prior's bounds."""
-        if np.any(theta < self._bounds[:, 0]) or np.any(theta > self._bounds[:, 1]):
+        if (theta < self._lower).any() or (theta > self._upper).any():
             return -np.inf
-        return self.value(theta) + self.prior.log_density(theta)
+        z = (theta - self._prior_loc) * self._prior_inv_scale
+        return self.value(theta) - 0.5 * float(z @ z)
 
     def profiled_mean(self, theta: np.ndarray) -> float:
         """The GLS constant mean ``m̂(theta)``; NaN when the covariance is singular."""

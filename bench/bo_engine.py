@@ -1,0 +1,269 @@
+"""Benchmark of the BO engine: time per ask against n, and best value after 70 evaluations.
+
+Prints a markdown table (and writes it with ``--output``):
+
+* median wall time of one ``ask()`` (hyperparameter relearn + acquisition maximization) with
+  n = 20, 70, 200 observations of the 4-D Hartmann function, for MCMC and ML-II
+  hyperparameters, and BoTorch's SingleTaskGP + LogEI iteration when it is installed;
+* best value after 20 Sobol + 50 model-based evaluations, mean and 95 % t-interval over the
+  seeds, on Branin, Hartmann-6 and Hartmann-4, for this engine, random search, Sobol search and
+  BoTorch (``pip install graspbo[compare]``).
+
+Run: ``python bench/bo_engine.py [--seeds 10] [--output docs/bench_bo_engine.md]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
+import scipy  # noqa: E402
+from scipy import stats  # noqa: E402
+
+from graspbo.bo import BayesianOptimizer, RandomSearch, SobolSearch  # noqa: E402
+from graspbo.bo.design import sobol_points  # noqa: E402
+from graspbo.bo.testfunctions import BRANIN, HARTMANN4, HARTMANN6, TestFunction  # noqa: E402
+
+N_INIT, N_BO = 20, 50
+FUNCTIONS = (BRANIN, HARTMANN6, HARTMANN4)
+
+
+def botorch_available() -> bool:
+    """Whether the ``compare`` extra (torch + botorch) is importable."""
+    try:
+        import botorch  # noqa: F401
+        import torch  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+# -- this engine and the baselines --------------------------------------------------------------
+def run_ours(f: TestFunction, seed: int, kind: str) -> tuple[float, list[float]]:
+    """Best value after N_INIT + N_BO evaluations and the wall time of each model-based ask."""
+    if kind == "bo":
+        opt = BayesianOptimizer(f.space, n_init=N_INIT, seed=seed, direction="minimize")
+    elif kind == "random":
+        opt = RandomSearch(f.space, seed=seed, direction="minimize")
+    else:
+        opt = SobolSearch(f.space, seed=seed, direction="minimize")
+    times = []
+    for i in range(N_INIT + N_BO):
+        start = time.perf_counter()
+        x = opt.ask()
+        if i >= N_INIT:
+            times.append(time.perf_counter() - start)
+        opt.tell(x, f(x))
+    return opt.best[1], times
+
+
+def ask_time(hyperparameters: str, n: int, repeats: int) -> float:
+    """Median seconds of one ask with ``n`` Hartmann-4 observations (chains already warm)."""
+    f = HARTMANN4
+    u = sobol_points(4, n + repeats, np.random.default_rng(123))
+    x = f.space.from_unit(u)
+    y = np.array([f(p) for p in x])
+    opt = BayesianOptimizer(f.space, n_init=min(N_INIT, n), seed=0, direction="minimize",
+                            hyperparameters=hyperparameters)
+    opt.tell(x[: n - 1], y[: n - 1])
+    opt.ask()  # a cold start (MAP + burn-in) happens once per run; not what is timed
+    times = []
+    for i in range(n - 1, n - 1 + repeats):
+        opt.tell(x[i], y[i])
+        start = time.perf_counter()
+        opt.ask()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+# -- BoTorch ------------------------------------------------------------------------------------
+def _botorch_step(train_x, train_y, dim: int):
+    import torch
+    from botorch.acquisition import LogExpectedImprovement
+    from botorch.fit import fit_gpytorch_mll
+    from botorch.models import SingleTaskGP
+    from botorch.optim import optimize_acqf
+    from gpytorch.mlls import ExactMarginalLogLikelihood
+
+    model = SingleTaskGP(train_x, train_y)
+    fit_gpytorch_mll(ExactMarginalLogLikelihood(model.likelihood, model))
+    acq = LogExpectedImprovement(model, best_f=train_y.max())
+    bounds = torch.stack([torch.zeros(dim, dtype=torch.double),
+                          torch.ones(dim, dtype=torch.double)])
+    candidate, _ = optimize_acqf(acq, bounds=bounds, q=1, num_restarts=10, raw_samples=512)
+    return candidate.detach()[0]
+
+
+def run_botorch(f: TestFunction, seed: int) -> tuple[float, list[float]]:
+    """BoTorch loop: 20 scrambled Sobol, 50 steps of SingleTaskGP + LogEI, maximizing -f."""
+    import torch
+
+    torch.set_num_threads(1)
+    torch.manual_seed(seed)
+    dim = f.space.dim
+    u = torch.quasirandom.SobolEngine(dim, scramble=True, seed=seed).draw(N_INIT).double()
+    ys = [-f(f.space.from_unit(p.numpy())) for p in u]
+    train_x, train_y = u, torch.tensor(ys, dtype=torch.double).unsqueeze(-1)
+    times = []
+    for _ in range(N_BO):
+        start = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            cand = _botorch_step(train_x, train_y, dim)
+        times.append(time.perf_counter() - start)
+        y = -f(f.space.from_unit(cand.numpy()))
+        train_x = torch.cat([train_x, cand[None, :]])
+        train_y = torch.cat([train_y, torch.tensor([[y]], dtype=torch.double)])
+    return -float(train_y.max()), times
+
+
+def botorch_step_time(n: int, repeats: int) -> float:
+    """Median seconds of one BoTorch iteration (fit + optimize_acqf) at ``n`` points, d = 4."""
+    import torch
+
+    torch.set_num_threads(1)
+    f = HARTMANN4
+    u = sobol_points(4, n, np.random.default_rng(123))
+    train_x = torch.tensor(u, dtype=torch.double)
+    train_y = torch.tensor([[-f(f.space.from_unit(p))] for p in u], dtype=torch.double)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            _botorch_step(train_x, train_y, 4)
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+# -- report -------------------------------------------------------------------------------------
+def mean_ci(values: list[float]) -> tuple[float, float]:
+    """Mean and half-width of the 95 % t-interval."""
+    arr = np.asarray(values)
+    if arr.size < 2:
+        return float(arr.mean()), float("nan")
+    half = stats.t.ppf(0.975, arr.size - 1) * arr.std(ddof=1) / np.sqrt(arr.size)
+    return float(arr.mean()), float(half)
+
+
+def machine() -> str:
+    """One line describing the machine and library versions."""
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    parts = [platform.machine(), f"{os.cpu_count()} CPUs", f"load {load:.1f}",
+             f"Python {platform.python_version()}", f"numpy {np.__version__}",
+             f"scipy {scipy.__version__}", "BLAS threads 1"]
+    if botorch_available():
+        import botorch
+        import torch
+
+        parts += [f"torch {torch.__version__}", f"botorch {botorch.__version__}"]
+    return ", ".join(parts)
+
+
+def timed(label: str, fn: Callable[[], object]) -> object:
+    start = time.perf_counter()
+    out = fn()
+    print(f"  [{label}: {time.perf_counter() - start:.1f} s]", flush=True)
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=10, help="seeds per method and function")
+    parser.add_argument("--repeats", type=int, default=7, help="asks timed per n")
+    parser.add_argument("--no-botorch", action="store_true", help="skip BoTorch even if present")
+    parser.add_argument("--output", type=Path, help="also write the tables to this file")
+    args = parser.parse_args()
+    use_botorch = botorch_available() and not args.no_botorch
+    seeds = range(args.seeds)
+
+    print("timing asks ...", flush=True)
+    sizes = (20, 70, 200)
+    timing = {}
+    for n in sizes:
+        timing[("mcmc", n)] = timed(f"mcmc n={n}", lambda n=n: ask_time("mcmc", n, args.repeats))
+        timing[("ml2", n)] = timed(f"ml2 n={n}", lambda n=n: ask_time("ml2", n, args.repeats))
+        if use_botorch:
+            timing[("botorch", n)] = timed(f"botorch n={n}",
+                                           lambda n=n: botorch_step_time(n, 3))
+
+    methods = ["bo", "random", "sobol"] + (["botorch"] if use_botorch else [])
+    results: dict[tuple[str, str], list[float]] = {}
+    step_times: dict[tuple[str, str], list[float]] = {}
+    for f in FUNCTIONS:
+        for method in methods:
+            print(f"{f.name} / {method} ...", flush=True)
+            best, times = [], []
+            start = time.perf_counter()
+            for seed in seeds:
+                value, t = run_botorch(f, seed) if method == "botorch" else run_ours(
+                    f, seed, method)
+                best.append(value)
+                times.extend(t)
+            print(f"  [{time.perf_counter() - start:.0f} s] mean best {np.mean(best):.5f}",
+                  flush=True)
+            results[(f.name, method)] = best
+            step_times[(f.name, method)] = times
+
+    lines = [f"Machine: {machine()}.", ""]
+    lines += ["Median wall time of one ask (relearn + acquisition maximization), Hartmann-4 "
+              "data, d = 4; BoTorch: one SingleTaskGP + LogEI iteration (fit_gpytorch_mll + "
+              "optimize_acqf, 10 restarts, 512 raw samples).", ""]
+    header = "| n | this engine, MCMC (10 samples) [s] | this engine, ML-II [s] |"
+    rule = "|---|---|---|"
+    if use_botorch:
+        header += " BoTorch [s] | BoTorch / MCMC |"
+        rule += "---|---|"
+    lines += [header, rule]
+    for n in sizes:
+        row = f"| {n} | {timing[('mcmc', n)]:.4f} | {timing[('ml2', n)]:.4f} |"
+        if use_botorch:
+            ratio = timing[("botorch", n)] / timing[("mcmc", n)]
+            row += f" {timing[('botorch', n)]:.4f} | {ratio:.1f}x |"
+        lines.append(row)
+    names = {"bo": "this engine (MCMC, EI)", "random": "random", "sobol": "Sobol",
+             "botorch": "BoTorch STGP + LogEI"}
+    lines += ["", f"Best value after {N_INIT} + {N_BO} evaluations (minimization), mean ± 95 % "
+              f"t-interval half-width over {args.seeds} seeds (0..{args.seeds - 1}).", ""]
+    lines.append("| function | optimum | " + " | ".join(names[m] for m in methods) + " |")
+    lines.append("|---|---|" + "---|" * len(methods))
+    for f in FUNCTIONS:
+        cells = []
+        for m in methods:
+            mean, half = mean_ci(results[(f.name, m)])
+            cells.append(f"{mean:.5f} ± {half:.5f}")
+        lines.append(f"| {f.name} | {f.minimum:.5f} | " + " | ".join(cells) + " |")
+    lines += ["", "Median seconds per model-based iteration inside those runs (n = 20..69).", ""]
+    model_methods = ["bo"] + (["botorch"] if use_botorch else [])
+    lines.append("| function | " + " | ".join(names[m] for m in model_methods) + " |")
+    lines.append("|---|" + "---|" * len(model_methods))
+    for f in FUNCTIONS:
+        cells = [f"{np.median(step_times[(f.name, m)]):.4f}" for m in model_methods]
+        lines.append(f"| {f.name} | " + " | ".join(cells) + " |")
+    lines += ["", "Per-seed best (this engine): " + "; ".join(
+        f"{f.name}: " + " ".join(f"{v:.4f}" for v in results[(f.name, 'bo')])
+        for f in FUNCTIONS)]
+    if use_botorch:
+        lines += ["Per-seed best (BoTorch): " + "; ".join(
+            f"{f.name}: " + " ".join(f"{v:.4f}" for v in results[(f.name, 'botorch')])
+            for f in FUNCTIONS)]
+    table = "\n".join(lines)
+    print()
+    print(table)
+    if args.output is not None:
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        args.output.write_text("# BO engine benchmark (`python bench/bo_engine.py`)\n\n"
+                               + table + "\n")
+
+
+if __name__ == "__main__":
+    main()
