@@ -1,0 +1,102 @@
+"""Benchmark of the PyBullet grasp simulation: wall time of one evaluation and of one lift test.
+
+Prints a markdown table with one row per benchmark case (medians; the machine is noted).
+Each case is a function returning a row, collected in :data:`ROWS`, so further modes can add
+rows. Usage::
+
+    OMP_NUM_THREADS=1 python bench/sim.py [--ycb-dir DIR] [--evaluations 20] [--lifts 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+
+from graspbo.outcome import GraspPose
+from graspbo.sim.executor import GraspExecutor, top_grasp_pose
+
+Row = dict[str, str]
+RowFunction = Callable[[argparse.Namespace], Row]
+
+DEFAULT_YCB = Path(__file__).resolve().parents[2] / "shared" / "ycb"
+
+
+def _free_hand_row(name: str, pose: Callable[[GraspExecutor], GraspPose]) -> RowFunction:
+    def row(args: argparse.Namespace) -> Row:
+        start = time.perf_counter()
+        with GraspExecutor(name, ycb_dir=args.ycb_dir) as executor:
+            build = time.perf_counter() - start
+            grasp = pose(executor)
+            evaluations = [executor.execute(grasp) for _ in range(args.evaluations)]
+            lifts = [executor.execute(grasp, lift=True) for _ in range(args.lifts)]
+        evaluation = statistics.median(o.wall_time for o in evaluations)
+        lift = statistics.median(o.wall_time for o in lifts)
+        outcome = lifts[-1]
+        return {
+            "case": f"free hand, {executor.model.label}",
+            "world build s": f"{build:.2f}",
+            "evaluation ms": f"{1e3 * evaluation:.1f}",
+            "evaluations/s": f"{1.0 / evaluation:.1f}",
+            "lift test s": f"{lift:.3f}",
+            "fingertip contacts": str(outcome.n_fingertip_contacts),
+            "lifted": "yes" if outcome.lift is not None and outcome.lift.success else "no",
+        }
+
+    return row
+
+
+ROWS: list[RowFunction] = [
+    _free_hand_row("chips_can", lambda e: top_grasp_pose(e, gap=0.01)),
+    _free_hand_row("mustard_bottle", lambda e: top_grasp_pose(e, gap=0.02, roll=np.pi / 2)),
+    _free_hand_row("ycb_mug", lambda e: top_grasp_pose(e, gap=0.03, roll=np.pi / 2)),
+    _free_hand_row("power_drill",
+                   lambda e: top_grasp_pose(e, gap=0.035, offset=(0.015, -0.02))),
+    _free_hand_row("lego_duplo", lambda e: top_grasp_pose(e, gap=0.073, roll=np.pi / 2)),
+]
+
+
+def _machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return (f"{cpu}, {os.cpu_count()} cores, load average {load:.2f}, "
+            f"Python {platform.python_version()}, PyBullet API {p.getAPIVersion()}")
+
+
+def _table(rows: list[Row]) -> str:
+    columns = list(rows[0])
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    lines += ["| " + " | ".join(row[c] for c in columns) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ycb-dir", type=Path,
+                        default=Path(os.environ.get("GRASPBO_YCB_DIR", DEFAULT_YCB)))
+    parser.add_argument("--evaluations", type=int, default=20)
+    parser.add_argument("--lifts", type=int, default=3)
+    args = parser.parse_args()
+    rows = [row(args) for row in ROWS]
+    print(f"Machine: {_machine()}")
+    print(f"Medians of {args.evaluations} evaluations and {args.lifts} lift tests per row "
+          "(one process, one core).\n")
+    print(_table(rows))
+
+
+if __name__ == "__main__":
+    main()
