@@ -43,6 +43,7 @@ _EXPORTS = {
     "GraspExecutor": "graspbo.sim.executor",
     "ClosingSettings": "graspbo.sim.executor",
     "LiftSettings": "graspbo.sim.executor",
+    "top_grasp_pose": "graspbo.sim.executor",
 }
 
 __all__ = sorted(_EXPORTS)
