@@ -1,0 +1,222 @@
+"""Forward kinematics of a serial arm in NumPy, vectorised over many joint vectors.
+
+The chain is read from the arm's URDF (joint origins, axes and limits), so the same model that
+PyBullet loads is the one sampled here. Batch forward kinematics is what makes a capability map
+cheap to build: millions of joint vectors map to flange poses without a simulator call.
+
+Shapes: ``q`` is ``(n, dof)``; poses are homogeneous transforms ``(n, 4, 4)``.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+
+class KinematicsError(ValueError):
+    """The URDF does not describe a serial chain of revolute joints that can be used."""
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """Rotation matrix of URDF roll-pitch-yaw angles (fixed axes x, y, z), shape (3, 3)."""
+    cr, sr = np.cos(roll), np.sin(roll)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    return rz @ ry @ rx
+
+
+def transform(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
+    """Homogeneous transform (4, 4) from a rotation (3, 3) and a translation (3,)."""
+    matrix = np.eye(4)
+    matrix[:3, :3] = rotation
+    matrix[:3, 3] = translation
+    return matrix
+
+
+def quaternion_to_matrix(quaternion: np.ndarray) -> np.ndarray:
+    """Rotation matrices of unit quaternions ``(x, y, z, w)``: shape (..., 4) -> (..., 3, 3)."""
+    q = np.asarray(quaternion, dtype=float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    x, y, z, w = np.moveaxis(q, -1, 0)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        -2,
+    )
+
+
+def matrix_to_quaternion(rotation: np.ndarray) -> np.ndarray:
+    """Unit quaternions ``(x, y, z, w)`` of rotation matrices: shape (..., 3, 3) -> (..., 4)."""
+    m = np.asarray(rotation, dtype=float)
+    trace = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
+    # Four candidate formulas; each row uses the one with the largest (best-conditioned) pivot.
+    candidates = np.stack(
+        [
+            np.stack([m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0],
+                      m[..., 1, 0] - m[..., 0, 1], 1 + trace], -1),
+            np.stack([1 + m[..., 0, 0] - m[..., 1, 1] - m[..., 2, 2], m[..., 0, 1] + m[..., 1, 0],
+                      m[..., 0, 2] + m[..., 2, 0], m[..., 2, 1] - m[..., 1, 2]], -1),
+            np.stack([m[..., 0, 1] + m[..., 1, 0], 1 + m[..., 1, 1] - m[..., 0, 0] - m[..., 2, 2],
+                      m[..., 1, 2] + m[..., 2, 1], m[..., 0, 2] - m[..., 2, 0]], -1),
+            np.stack([m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1],
+                      1 + m[..., 2, 2] - m[..., 0, 0] - m[..., 1, 1], m[..., 1, 0] - m[..., 0, 1]],
+                     -1),
+        ],
+        -2,
+    )
+    pivots = np.stack(
+        [trace, m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]], -1
+    )
+    best = np.argmax(pivots, axis=-1)
+    chosen = np.take_along_axis(candidates, best[..., None, None], axis=-2)[..., 0, :]
+    chosen = chosen / np.linalg.norm(chosen, axis=-1, keepdims=True)
+    return np.where(chosen[..., 3:4] < 0, -chosen, chosen)
+
+
+def rotation_angle(r_a: np.ndarray, r_b: np.ndarray) -> np.ndarray:
+    """Angle of the relative rotation between rotation matrices, radians: (..., 3, 3) -> (...)."""
+    relative = np.einsum("...ji,...jk->...ik", r_a, r_b)
+    cosine = (np.trace(relative, axis1=-2, axis2=-1) - 1.0) / 2.0
+    return np.arccos(np.clip(cosine, -1.0, 1.0))
+
+
+@dataclass(frozen=True, eq=False)
+class SerialChain:
+    """A chain of revolute joints from the robot's base link to its last (flange) link.
+
+    Parameters
+    ----------
+    joint_names : tuple of str
+        Movable joints from base to tip.
+    origins : ndarray, shape (dof, 4, 4)
+        Fixed transform from each joint's parent link frame to the joint frame at ``q = 0``.
+    axes : ndarray, shape (dof, 3)
+        Unit rotation axis of each joint in its own frame.
+    lower, upper : ndarray, shape (dof,)
+        Joint limits, radians.
+    """
+
+    joint_names: tuple[str, ...]
+    origins: np.ndarray
+    axes: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+
+    @property
+    def dof(self) -> int:
+        """Number of movable joints."""
+        return len(self.joint_names)
+
+    @classmethod
+    def from_urdf(cls, path: str | Path) -> SerialChain:
+        """Read the revolute chain of a URDF whose joints form a single path.
+
+        Raises
+        ------
+        KinematicsError
+            If the file has no revolute joints, a branch, or a joint without limits.
+        """
+        root = ET.parse(path).getroot()
+        joints = {}
+        for joint in root.findall("joint"):
+            parent = joint.find("parent").get("link")
+            if parent in joints:
+                raise KinematicsError(f"{path}: link {parent!r} has several child joints")
+            joints[parent] = joint
+        children = {j.find("child").get("link") for j in joints.values()}
+        roots = [link for link in joints if link not in children]
+        if len(roots) != 1:
+            raise KinematicsError(f"{path}: expected one root link, found {roots}")
+        names, origins, axes, lower, upper = [], [], [], [], []
+        pending = np.eye(4)
+        link = roots[0]
+        while link in joints:
+            joint = joints[link]
+            origin = joint.find("origin")
+            xyz = np.fromstring(origin.get("xyz", "0 0 0"), sep=" ") if origin is not None else 0
+            rpy = np.fromstring(origin.get("rpy", "0 0 0"), sep=" ") if origin is not None else 0
+            fixed = transform(rpy_matrix(*np.broadcast_to(rpy, 3)), np.broadcast_to(xyz, 3))
+            kind = joint.get("type")
+            if kind == "fixed":
+                pending = pending @ fixed
+            elif kind == "revolute":
+                limit = joint.find("limit")
+                if limit is None or limit.get("lower") is None or limit.get("upper") is None:
+                    raise KinematicsError(f"{path}: joint {joint.get('name')!r} has no limits")
+                axis_node = joint.find("axis")
+                axis = np.fromstring(axis_node.get("xyz"), sep=" ") if axis_node is not None else (
+                    np.array([1.0, 0.0, 0.0])
+                )
+                names.append(joint.get("name"))
+                origins.append(pending @ fixed)
+                axes.append(axis / np.linalg.norm(axis))
+                lower.append(float(limit.get("lower")))
+                upper.append(float(limit.get("upper")))
+                pending = np.eye(4)
+            else:
+                raise KinematicsError(f"{path}: joint type {kind!r} is not supported")
+            link = joint.find("child").get("link")
+        if not names:
+            raise KinematicsError(f"{path}: no revolute joints")
+        if not np.allclose(pending, np.eye(4)):
+            raise KinematicsError(f"{path}: fixed joints after the last revolute joint")
+        return cls(tuple(names), np.array(origins), np.array(axes), np.array(lower),
+                   np.array(upper))
+
+    def forward(self, q: np.ndarray) -> np.ndarray:
+        """Flange (last link) frames in the base-link frame.
+
+        Parameters
+        ----------
+        q : ndarray, shape (n, dof) or (dof,)
+
+        Returns
+        -------
+        ndarray, shape (n, 4, 4) or (4, 4)
+        """
+        q = np.asarray(q, dtype=float)
+        single = q.ndim == 1
+        q = np.atleast_2d(q)
+        if q.shape[1] != self.dof:
+            raise ValueError(f"q must have {self.dof} columns, got shape {q.shape}")
+        n = len(q)
+        rotation = np.broadcast_to(self.origins[0][:3, :3], (n, 3, 3)).copy()
+        position = np.broadcast_to(self.origins[0][:3, 3], (n, 3)).copy()
+        for index in range(self.dof):
+            if index > 0:
+                origin = self.origins[index]
+                position = position + rotation @ origin[:3, 3]
+                rotation = rotation @ origin[:3, :3]
+            axis = self.axes[index]
+            if np.allclose(np.abs(axis), [0.0, 0.0, 1.0]):
+                # Rotation about +/-z only mixes the first two columns: cheaper than a matmul.
+                angle = q[:, index] * axis[2]
+                c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+                x_col, y_col = rotation[:, :, 0].copy(), rotation[:, :, 1].copy()
+                rotation[:, :, 0] = c * x_col + s * y_col
+                rotation[:, :, 1] = c * y_col - s * x_col
+            else:
+                rotation = rotation @ axis_angle(axis, q[:, index])
+        frames = np.zeros((n, 4, 4))
+        frames[:, :3, :3] = rotation
+        frames[:, :3, 3] = position
+        frames[:, 3, 3] = 1.0
+        return frames[0] if single else frames
+
+
+def axis_angle(axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Rotations about one unit ``axis`` by ``angles`` (n,), Rodrigues' formula: (n, 3, 3)."""
+    x, y, z = axis
+    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    s = np.sin(angles)[:, None, None]
+    c = np.cos(angles)[:, None, None]
+    return np.eye(3) + s * k + (1.0 - c) * (k @ k)
