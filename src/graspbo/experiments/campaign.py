@@ -1,0 +1,338 @@
+"""Campaigns: plan a preset's optimizations, skip what the store has, run the rest anywhere.
+
+A campaign named ``NAME`` lives in a run store as
+
+- a run ``NAME`` of kind ``"campaign"`` holding its settings (preset, seed, budget, mode,
+  perturbation), and no trials;
+- one run ``NAME/<object>/<cell>/rNN`` per optimization (kind ``"optimize"``, its config's
+  ``extra`` naming the campaign, cell and repetition), with its lift tests in
+  ``.../lift-real`` and ``.../lift-trials`` (kind ``"lift"``, one trial per lift: y = 1 on
+  success);
+- one run ``NAME/session-<time>`` per invocation (kind ``"campaign_session"``, the machine and
+  worker count) whose single trial records the invocation's wall time.
+
+Re-running a campaign skips its finished optimizations and resumes the partial ones from their
+stored trials. Seeds come from :mod:`graspbo.experiments.seeding`, so the results do not depend
+on the backend or the number of workers.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any, Protocol
+
+from graspbo.experiments.presets import Cell, Weights, get_preset
+from graspbo.experiments.seeding import optimization_seed, world_seed
+from graspbo.experiments.tasks import (
+    RunPayload,
+    Task,
+    TaskResult,
+    read_payloads,
+    run_task,
+    write_payloads,
+)
+from graspbo.experiments.worlds import WorldSpec
+from graspbo.optimize import OptimizeConfig
+from graspbo.store import RunNotFoundError, RunStore, TrialRecord
+
+ResultCallback = Callable[[TaskResult, int, int], None]
+
+
+class CampaignConflictError(ValueError):
+    """The campaign name is taken by a campaign with other settings."""
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    """Everything that determines a campaign's optimizations.
+
+    Parameters
+    ----------
+    preset : str
+        Name of the preset (see :data:`graspbo.experiments.presets.PRESETS`).
+    name : str or None
+        Campaign name; default :meth:`default_name`.
+    seed : int
+        Campaign seed, default 0.
+    reps, n_init, iterations : int or None
+        Budget overrides; ``None`` keeps the preset's.
+    objects : tuple of str or None
+        Objects override; ``None`` keeps the preset's.
+    mode : str or None
+        Mode of every cell (``"free"`` or ``"arm"``); ``None`` keeps the preset's.
+    weights : tuple of 4 floats or None
+        Q_m weights of presets that take them (``real``).
+    perturbation : dict or None
+        :class:`graspbo.sim.perturbed.PerturbationSpec` fields; ``None`` the defaults.
+    ycb_dir : str or None
+        Directory of the YCB models.
+    """
+
+    preset: str
+    name: str | None = None
+    seed: int = 0
+    reps: int | None = None
+    n_init: int | None = None
+    iterations: int | None = None
+    objects: tuple[str, ...] | None = None
+    mode: str | None = None
+    weights: Weights | None = None
+    perturbation: dict[str, Any] | None = None
+    ycb_dir: str | None = None
+
+    def __post_init__(self) -> None:
+        get_preset(self.preset)
+        if isinstance(self.seed, bool) or int(self.seed) != self.seed or self.seed < 0:
+            raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
+        for label, value, low in (("reps", self.reps, 1), ("init", self.n_init, 1),
+                                  ("iterations", self.iterations, 0)):
+            if value is not None and (isinstance(value, bool) or int(value) != value
+                                      or value < low):
+                raise ValueError(f"{label} must be an integer >= {low}, got {value!r}")
+        if self.mode is not None and self.mode not in ("free", "arm"):
+            raise ValueError(f"mode must be 'free' or 'arm', got {self.mode!r}")
+        if self.objects is not None and not self.objects:
+            raise ValueError("objects must name at least one object")
+        from graspbo.sim.perturbed import PerturbationSpec
+
+        spec = PerturbationSpec.from_dict(self.perturbation or {})
+        object.__setattr__(self, "perturbation", spec.as_dict())
+
+    @property
+    def budget(self) -> tuple[int, int, int]:
+        """``(reps, n_init, iterations)`` after the overrides."""
+        preset = get_preset(self.preset)
+        return (self.reps or preset.reps,
+                preset.n_init if self.n_init is None else self.n_init,
+                preset.iterations if self.iterations is None else self.iterations)
+
+    def default_name(self) -> str:
+        """The preset's name, with the budget when init or iterations are overridden."""
+        preset = get_preset(self.preset)
+        _reps, n_init, iterations = self.budget
+        name = self.preset
+        if (n_init, iterations) != (preset.n_init, preset.iterations):
+            name += f"-{n_init}+{iterations}"
+        if self.mode is not None:
+            name += f"-{self.mode}"
+        return name
+
+    @property
+    def campaign_name(self) -> str:
+        """The name in use."""
+        return self.name or self.default_name()
+
+    def record(self) -> dict[str, Any]:
+        """The campaign run's config: what every optimization of it depends on."""
+        _reps, n_init, iterations = self.budget
+        return {"kind": "campaign", "preset": self.preset, "seed": int(self.seed),
+                "n_init": n_init, "iterations": iterations, "mode": self.mode,
+                "weights": None if self.weights is None else list(self.weights),
+                "perturbation": self.perturbation, "ycb_dir": self.ycb_dir}
+
+
+def plan(spec: CampaignSpec) -> list[Task]:
+    """The campaign's tasks, cell by cell and repetition by repetition."""
+    preset = get_preset(spec.preset)
+    reps, n_init, iterations = spec.budget
+    name = spec.campaign_name
+    tasks = []
+    for cell in preset.cells(spec.objects, mode=spec.mode, weights=spec.weights):
+        for rep in range(reps):
+            tasks.append(_task(spec, name, cell, rep, n_init, iterations))
+    return tasks
+
+
+def _task(spec: CampaignSpec, name: str, cell: Cell, rep: int, n_init: int,
+          iterations: int) -> Task:
+    seed = optimization_seed(spec.seed, cell.key, rep)
+    real = None
+    if cell.world == "perturbed" or cell.lift_real or cell.lift_trials:
+        real = WorldSpec("perturbed", cell.object, cell.mode, "tactile", spec.ycb_dir,
+                         world_seed(spec.seed, cell.object), dict(spec.perturbation or {}))
+    optimized_in = real if cell.world == "perturbed" else WorldSpec(
+        "ideal", cell.object, cell.mode, cell.sensing, spec.ycb_dir)
+    assert optimized_in is not None
+    run = f"{name}/{cell.key}/r{rep:02d}"
+    config = OptimizeConfig(
+        object=cell.object, mode=cell.mode, objective=cell.objective,  # type: ignore[arg-type]
+        weights=cell.weights, n_init=n_init, iterations=iterations, seed=seed,
+        sensing=cell.sensing, ycb_dir=spec.ycb_dir, lift_best=False,  # type: ignore[arg-type]
+        extra={"campaign": name, "preset": spec.preset, "cell": cell.key, "label": cell.label,
+               "rep": rep, "world": optimized_in.as_dict()},
+    )
+    return Task(name, run, cell.key, cell.label, rep, config, optimized_in, real,
+                cell.lift_real, cell.lift_trials)
+
+
+def task_is_done(payloads: list[RunPayload], task: Task) -> bool:
+    """Whether every run of ``task`` is stored and finished."""
+    finished = {p.name for p in payloads if p.finished}
+    return all(name in finished for name in task.run_names())
+
+
+class Backend(Protocol):
+    """Runs tasks and yields their results as they finish."""
+
+    def run(self, tasks: list[tuple[Task, tuple[RunPayload, ...]]],
+            store_path: Path) -> Iterator[TaskResult]: ...
+
+    @property
+    def description(self) -> str: ...
+
+
+class SerialBackend:
+    """Runs every task in this process, one after another."""
+
+    description = "1 process"
+
+    def run(self, tasks: list[tuple[Task, tuple[RunPayload, ...]]],
+            store_path: Path) -> Iterator[TaskResult]:
+        for task, _prefix in tasks:
+            yield run_task(task, str(store_path))
+
+
+@dataclass
+class CampaignReport:
+    """What one invocation of a campaign did."""
+
+    name: str
+    total: int
+    skipped: int
+    results: list[TaskResult] = field(default_factory=list)
+    wall_time: float = 0.0
+
+
+def machine_description() -> dict[str, Any]:
+    """The machine a campaign ran on: CPU model, core count, load, platform."""
+    model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as handle:
+            for line in handle:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    return {"cpu": model, "cores": os.cpu_count(), "load_1min": load,
+            "platform": platform.platform(), "python": platform.python_version()}
+
+
+def open_campaign(store: RunStore, spec: CampaignSpec) -> str:
+    """Create (or check) the campaign's run; return the campaign name.
+
+    Raises
+    ------
+    CampaignConflictError
+        A campaign of that name exists with other settings.
+    """
+    name = spec.campaign_name
+    record = spec.record()
+    run, _created = store.ensure_run(name, record, spec.seed)
+    if run.config != record:
+        raise CampaignConflictError(
+            f"campaign {name!r} in {store.path} was started with other settings "
+            f"({run.config}); give another --name or the same settings"
+        )
+    return name
+
+
+def run_campaign(
+    spec: CampaignSpec,
+    store_path: str | os.PathLike[str],
+    *,
+    backend: Backend | None = None,
+    on_result: ResultCallback | None = None,
+    on_plan: Callable[[int, int], None] | None = None,
+) -> CampaignReport:
+    """Run the campaign ``spec`` into the store at ``store_path``.
+
+    Finished tasks are skipped, partial ones resumed. Results are written into the store as the
+    tasks finish (local workers write their trials directly, one by one).
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    store_path : path
+        The run store.
+    backend : Backend or None
+        Where tasks run; default :class:`SerialBackend`.
+    on_result : callable or None
+        Called with ``(result, n_done, n_total)`` after each finished task.
+    on_plan : callable or None
+        Called with ``(n_total, n_skipped)`` once the plan is known.
+    """
+    start = time.perf_counter()
+    started = datetime.now(UTC).isoformat(timespec="seconds")
+    store_path = Path(store_path)
+    backend = backend or SerialBackend()
+    tasks = plan(spec)
+    with RunStore(store_path) as store:
+        name = open_campaign(store, spec)
+        pending = []
+        for task in tasks:
+            payloads = read_payloads(store, task.run_names())
+            if not task_is_done(payloads, task):
+                pending.append((task, tuple(payloads)))
+    report = CampaignReport(name, len(tasks), len(tasks) - len(pending))
+    if on_plan is not None:
+        on_plan(report.total, report.skipped)
+    done = report.skipped
+    with RunStore(store_path) as store:
+        for result in backend.run(pending, store_path):
+            write_payloads(store, result.runs)
+            report.results.append(result)
+            done += 1
+            if on_result is not None:
+                on_result(result, done, report.total)
+        report.wall_time = time.perf_counter() - start
+        if report.results:
+            _record_session(store, spec, name, backend.description, started, report)
+        if done == report.total:
+            store.finish_run(name)
+    return report
+
+
+def _record_session(store: RunStore, spec: CampaignSpec, name: str, backend: str, started: str,
+                    report: CampaignReport) -> None:
+    reps, _n_init, _iterations = spec.budget
+    session = f"{name}/session-{started}"
+    config = {"kind": "campaign_session", "campaign": name, "started": started,
+              "backend": backend, "machine": machine_description(), "reps": reps,
+              "objects": None if spec.objects is None else list(spec.objects)}
+    suffix = 1
+    while True:
+        try:
+            store.get_run(session)
+        except RunNotFoundError:
+            break
+        suffix += 1
+        session = f"{name}/session-{started}-{suffix}"
+    store.create_run(session, config, spec.seed)
+    new_trials = sum(r.new_trials for r in report.results)
+    store.append_trial(session, TrialRecord(
+        index=0, phase="bo", x=(), y=report.wall_time,
+        components={"tasks_run": len(report.results), "tasks_skipped": report.skipped,
+                    "new_trials": new_trials},
+        timings={"wall": report.wall_time},
+    ))
+    store.finish_run(session)
+
+
+def campaign_spec_from_record(record: dict[str, Any], **overrides: Any) -> CampaignSpec:
+    """A :class:`CampaignSpec` from a stored campaign record (for reports and resumption)."""
+    values = {k: record.get(k) for k in ("preset", "seed", "n_init", "iterations", "mode",
+                                          "perturbation", "ycb_dir")}
+    weights = record.get("weights")
+    values["weights"] = None if weights is None else tuple(weights)
+    values.update(overrides)
+    return CampaignSpec(**values)
+

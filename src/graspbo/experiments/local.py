@@ -1,0 +1,68 @@
+"""A local process pool backend: one PyBullet client per worker process, one BLAS thread each."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from contextlib import contextmanager
+from pathlib import Path
+
+from graspbo.experiments.tasks import RunPayload, Task, TaskResult, run_task, worker_environment
+
+
+@contextmanager
+def _worker_environment() -> Iterator[None]:
+    """Set the workers' thread limits in this process's environment while the pool spawns."""
+    saved = {name: os.environ.get(name) for name in worker_environment()}
+    os.environ.update(worker_environment())
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
+class LocalPoolBackend:
+    """Runs tasks in ``workers`` fresh processes on this machine.
+
+    Workers are spawned (not forked: PyBullet clients and BLAS thread pools do not survive a
+    fork) with one BLAS/OpenMP thread each, write their trials straight into the campaign's
+    store, and keep their simulation worlds across the tasks they run.
+
+    Parameters
+    ----------
+    workers : int
+        Number of worker processes, >= 1.
+    """
+
+    def __init__(self, workers: int) -> None:
+        if isinstance(workers, bool) or int(workers) != workers or workers < 1:
+            raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+        self.workers = int(workers)
+
+    @property
+    def description(self) -> str:
+        """What ran the tasks."""
+        return f"local pool of {self.workers} processes"
+
+    def run(self, tasks: list[tuple[Task, tuple[RunPayload, ...]]],
+            store_path: Path) -> Iterator[TaskResult]:
+        """Yield each task's result as it finishes."""
+        if not tasks:
+            return
+        context = multiprocessing.get_context("spawn")
+        with _worker_environment(), ProcessPoolExecutor(
+            max_workers=min(self.workers, len(tasks)), mp_context=context
+        ) as pool:
+            running: set[Future[TaskResult]] = {
+                pool.submit(run_task, task, str(store_path)) for task, _prefix in tasks
+            }
+            while running:
+                finished, running = wait(running, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    yield future.result()

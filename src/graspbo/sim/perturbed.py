@@ -1,0 +1,383 @@
+"""A perturbed "real" world: the simulator with the sim-to-real gap the paper names.
+
+The paper optimizes grasps in simulation and executes them on a real arm and CLASH hand, where
+four things differ from the simulation. :class:`PerturbedExecutor` wraps a simulation executor
+(free hand or arm) and adds each of them, with magnitudes set by :class:`PerturbationSpec`:
+
+1. **Tactile sensing through the 4x4 taxels, with noise.** The base executor is built with
+   ``sensing="tactile"`` and a taxel noise of ``taxel_noise`` newtons, so the metrics see only
+   the contacts rebuilt from the noisy taxel readings (one per active fingertip patch).
+2. **An unknown friction coefficient.** Before every execution the object's lateral friction is
+   set to its nominal value times a factor drawn from ``friction_scale``; the evaluation
+   functions keep assuming their nominal coefficient.
+3. **Object pose error.** The object really rests displaced by ``(dx, dy)`` (normal, standard
+   deviation ``position_error``) and turned by ``dyaw`` about the vertical through its centre of
+   mass (standard deviation ``yaw_error``) from where the robot believes it is. Because the table
+   is a horizontal plane and gravity is vertical, executing the palm pose ``P`` next to the
+   displaced object equals executing ``T^-1 P`` next to the nominal one, where ``T`` is that
+   planar displacement; this is how it is simulated. The contacts are then mapped back to the
+   robot's frame with ``T`` while the object centre keeps the robot's belief, so the metrics see
+   the contacts offset from where the robot thinks the object is. In arm mode the arm's
+   reachability is evaluated at ``T^-1 P`` (the one approximation of this equivalence).
+4. **Finger joint error from tendon pretension.** The tendon-driven fingers' joint angles are
+   only known up to an offset: the reported joint angles get a per-joint normal error of standard
+   deviation ``joint_error`` radians, and the contact points computed from them move by the
+   first-order kinematic change ``J dq`` (``J`` the contact Jacobian) with their normals turned
+   about the finger's joint axes; the pretension also changes the effective finger stiffness by
+   a factor drawn from ``stiffness_scale``, which changes how the hand really closes.
+
+Every draw comes from a generator seeded by the world's seed, the commanded pose and an
+``attempt`` number, so one pose and attempt always give the same outcome (whatever ran before,
+in whichever process), and a repeated attempt at the same pose is a fresh placement of the
+object. Only the public constructor arguments of the simulation executors and PyBullet calls on
+their client and bodies are used.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import asdict, dataclass, replace
+from typing import Any
+
+import numpy as np
+import pybullet as p
+
+from graspbo.grasp.contact import Contact
+from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
+
+
+@dataclass(frozen=True)
+class PerturbationSpec:
+    """Magnitudes of the sim-to-real gap (estimates for a tendon-driven hand; all parameters).
+
+    Parameters
+    ----------
+    taxel_noise : float
+        Gaussian noise per taxel axis, newtons, default 0.05 (five times the simulation's sensor
+        model; magnetic taxels drift and couple between axes).
+    friction_scale : tuple of float
+        Range ``(low, high)`` of the factor on the object's nominal friction coefficient, drawn
+        uniformly per execution, default (0.5, 1.0): real surfaces are often slipperier than the
+        rubber-on-object value the simulation assumes.
+    position_error : float
+        Standard deviation of the object's horizontal position error per axis, metres,
+        default 0.005 (a single-view depth estimate of a bounding box).
+    yaw_error : float
+        Standard deviation of the object's yaw error, radians, default 0.05 (about 3 degrees).
+    joint_error : float
+        Standard deviation of each finger joint's angle error, radians, default 0.05.
+    stiffness_scale : tuple of float
+        Range ``(low, high)`` of the factor on the commanded finger stiffness, drawn uniformly
+        per execution, default (0.7, 1.3).
+    """
+
+    taxel_noise: float = 0.05
+    friction_scale: tuple[float, float] = (0.5, 1.0)
+    position_error: float = 0.005
+    yaw_error: float = 0.05
+    joint_error: float = 0.05
+    stiffness_scale: tuple[float, float] = (0.7, 1.3)
+
+    def __post_init__(self) -> None:
+        for name in ("taxel_noise", "position_error", "yaw_error", "joint_error"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"PerturbationSpec.{name} must be finite and >= 0, got {value}")
+        for name in ("friction_scale", "stiffness_scale"):
+            low, high = (float(v) for v in getattr(self, name))
+            if not (0.0 < low <= high and math.isfinite(high)):
+                raise ValueError(
+                    f"PerturbationSpec.{name} must be a range (low, high) with 0 < low <= high, "
+                    f"got {getattr(self, name)}"
+                )
+            object.__setattr__(self, name, (low, high))
+
+    @classmethod
+    def none(cls) -> PerturbationSpec:
+        """No perturbation at all (ideal taxels, nominal friction, exact poses and joints)."""
+        return cls(taxel_noise=0.0, friction_scale=(1.0, 1.0), position_error=0.0,
+                   yaw_error=0.0, joint_error=0.0, stiffness_scale=(1.0, 1.0))
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary of the fields."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> PerturbationSpec:
+        """Rebuild from :meth:`as_dict`."""
+        values = dict(data)
+        for name in ("friction_scale", "stiffness_scale"):
+            if name in values:
+                values[name] = tuple(values[name])
+        return cls(**values)
+
+
+@dataclass(frozen=True)
+class Perturbation:
+    """The draws of one execution.
+
+    Attributes
+    ----------
+    offset : ndarray, shape (2,)
+        Object position error (dx, dy), metres.
+    yaw : float
+        Object yaw error, radians.
+    friction : float
+        The object's lateral friction coefficient during the execution.
+    joint_error : ndarray, shape (n_joints,)
+        Error of the reported joint angles, radians.
+    stiffness_factor : float
+        Factor on the commanded finger stiffness.
+    """
+
+    offset: np.ndarray
+    yaw: float
+    friction: float
+    joint_error: np.ndarray
+    stiffness_factor: float
+
+
+def _pose_words(pose: GraspPose) -> list[int]:
+    data = np.concatenate([pose.position, pose.orientation,
+                           [np.nan if pose.stiffness is None else pose.stiffness]])
+    digest = hashlib.sha256(np.ascontiguousarray(data, dtype=np.float64).tobytes()).digest()
+    return np.frombuffer(digest[:16], dtype=np.uint32).tolist()
+
+
+def _yaw_matrix(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation matrix of ``angle`` about the unit vector ``axis`` (Rodrigues)."""
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
+
+
+class PerturbedExecutor:
+    """A simulation executor seen through the sim-to-real gap (see the module docstring).
+
+    Parameters
+    ----------
+    base : executor
+        A simulation executor built with ``sensing="tactile"`` (see
+        :func:`perturbed_executor`); it must expose ``client``, ``object`` (body id), ``hand``
+        (with ``body`` and ``joints``), ``hand_spec``, ``object_bounds``, ``object_center``,
+        ``torque_scale``, ``execute``, ``render`` and ``close``. Closed by :meth:`close`.
+    spec : PerturbationSpec
+        Magnitudes of the perturbations.
+    seed : int
+        Seed of every draw.
+    """
+
+    def __init__(self, base: Any, spec: PerturbationSpec, *, seed: int) -> None:
+        self.base = base
+        self.spec = spec
+        self.seed = int(seed)
+        self.hand_spec = base.hand_spec
+        self.nominal_friction = float(
+            p.getDynamicsInfo(base.object, -1, physicsClientId=base.client)[1]
+        )
+        self._center = np.asarray(base.object_center, dtype=float)
+
+    # ------------------------------------------------------------------ executor interface
+    @property
+    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Where the robot believes the object's bounding box is (the nominal one)."""
+        return self.base.object_bounds
+
+    @property
+    def object_center(self) -> np.ndarray:
+        """Where the robot believes the object's centre of mass is (the nominal one)."""
+        return self._center.copy()
+
+    @property
+    def torque_scale(self) -> float:
+        """The object's maximum radius, metres."""
+        return self.base.torque_scale
+
+    def __enter__(self) -> PerturbedExecutor:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Close the wrapped executor."""
+        self.base.close()
+
+    def draw(self, pose: GraspPose, attempt: int = 0) -> Perturbation:
+        """The perturbation of executing ``pose`` for the ``attempt``-th time (deterministic)."""
+        if isinstance(attempt, bool) or int(attempt) != attempt or attempt < 0:
+            raise ValueError(f"attempt must be a non-negative integer, got {attempt!r}")
+        sequence = np.random.SeedSequence([self.seed, int(attempt), *_pose_words(pose)])
+        rng = np.random.default_rng(sequence)
+        spec = self.spec
+        offset = rng.normal(0.0, 1.0, 2) * spec.position_error
+        yaw = float(rng.normal(0.0, 1.0) * spec.yaw_error)
+        friction = self.nominal_friction * float(rng.uniform(*spec.friction_scale))
+        joint_error = rng.normal(0.0, 1.0, self.hand_spec.n_joints) * spec.joint_error
+        stiffness_factor = float(rng.uniform(*spec.stiffness_scale))
+        return Perturbation(offset, yaw, friction, joint_error, stiffness_factor)
+
+    def simulated_pose(self, pose: GraspPose, draw: Perturbation) -> GraspPose:
+        """The pose executed next to the nominal object: ``T^-1 P`` with the stiffness error."""
+        position, orientation = pose.position, pose.orientation
+        # Exactly zero errors leave the pose bit-for-bit unchanged (grasp outcomes are chaotic
+        # in the last digits of a pose).
+        if draw.yaw != 0.0 or np.any(draw.offset != 0.0):
+            rotation = _yaw_matrix(-draw.yaw)
+            pivot = self._center
+            shift = np.array([draw.offset[0], draw.offset[1], 0.0])
+            position = rotation @ (pose.position - pivot - shift) + pivot
+            turn = p.getQuaternionFromEuler([0.0, 0.0, -draw.yaw])
+            orientation = np.array(p.multiplyTransforms([0, 0, 0], turn, [0, 0, 0],
+                                                        pose.orientation.tolist())[1])
+        stiffness = pose.stiffness
+        if draw.stiffness_factor != 1.0:
+            nominal = stiffness if stiffness is not None else self.hand_spec.stiffness
+            stiffness = nominal * draw.stiffness_factor
+        return GraspPose(position=position, orientation=orientation, stiffness=stiffness,
+                         params=dict(pose.params))
+
+    def execute(self, pose: GraspPose, *, lift: bool = False, attempt: int = 0) -> GraspOutcome:
+        """Execute ``pose`` in the perturbed world; the outcome in the robot's frame."""
+        draw = self.draw(pose, attempt)
+        p.changeDynamics(self.base.object, -1, lateralFriction=draw.friction,
+                         physicsClientId=self.base.client)
+        try:
+            outcome = self.base.execute(self.simulated_pose(pose, draw), lift=lift)
+            return self._as_measured(outcome, draw)
+        finally:
+            p.changeDynamics(self.base.object, -1, lateralFriction=self.nominal_friction,
+                             physicsClientId=self.base.client)
+
+    def lift(self, pose: GraspPose, *, attempt: int = 0) -> LiftResult:
+        """Lift test of ``pose`` in the perturbed world (success: never back on the table)."""
+        outcome = self.execute(pose, lift=True, attempt=attempt)
+        if outcome.lift is not None:
+            return outcome.lift
+        reason = outcome.infeasible_reason or outcome.failure or "collision"
+        return LiftResult(success=False, rise=0.0, slip=0.0, reason=reason)
+
+    def render(self, pose: GraspPose, **kwargs: Any) -> bytes:
+        """PNG of the grasp of ``pose``'s first attempt, as it happens in the perturbed world."""
+        return self.base.render(self.simulated_pose(pose, self.draw(pose)), **kwargs)
+
+    # ------------------------------------------------------------------ measurement model
+    def _joint_axes(self) -> dict[int, np.ndarray]:
+        """World direction of every finger joint's axis in the hand's current state."""
+        hand, client = self.base.hand, self.base.client
+        axes = {}
+        for joint in hand.joints:
+            local = np.array(p.getJointInfo(hand.body, joint, physicsClientId=client)[13])
+            state = p.getLinkState(hand.body, joint, computeForwardKinematics=1,
+                                   physicsClientId=client)
+            rotation = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+            axis = rotation @ local
+            axes[joint] = axis / np.linalg.norm(axis)
+        return axes
+
+    def _measured_contacts(
+        self, contacts: tuple[Contact, ...], jacobian: np.ndarray | None, draw: Perturbation,
+        frame: tuple[np.ndarray, np.ndarray], axes: dict[int, np.ndarray],
+    ) -> tuple[tuple[Contact, ...], np.ndarray | None]:
+        rotation, translation = frame
+        joints = list(self.base.hand.joints)
+        measured = []
+        for i, contact in enumerate(contacts):
+            position = np.array(contact.position, dtype=float)
+            normal = np.array(contact.normal, dtype=float)
+            if jacobian is not None and contact.finger is not None:
+                position = position + jacobian[3 * i: 3 * i + 3] @ draw.joint_error
+                for column, joint in enumerate(joints):
+                    if self.hand_spec.link_finger(joint) == contact.finger:
+                        normal = _axis_rotation(axes[joint], draw.joint_error[column]) @ normal
+            measured.append(replace(contact, position=rotation @ position + translation,
+                                    normal=rotation @ normal))
+        if jacobian is not None:
+            blocks = jacobian.reshape(-1, 3, jacobian.shape[1])
+            jacobian = np.einsum("ij,kjq->kiq", rotation, blocks).reshape(jacobian.shape)
+        return tuple(measured), jacobian
+
+    def _as_measured(self, outcome: GraspOutcome, draw: Perturbation) -> GraspOutcome:
+        """Map a nominal-world outcome into the robot's frame through its imperfect senses."""
+        rotation = _yaw_matrix(draw.yaw)
+        pivot = self._center
+        shift = np.array([draw.offset[0], draw.offset[1], 0.0])
+        translation = pivot + shift - rotation @ pivot
+        frame = (rotation, translation)
+        needs_axes = outcome.true_contacts or outcome.tactile_contacts
+        # Read after the run; a lift only translates the palm, so the axes' directions hold.
+        axes = self._joint_axes() if needs_axes else {}
+        true, true_jacobian = self._measured_contacts(
+            outcome.true_contacts, outcome.true_jacobian, draw, frame, axes)
+        tactile, tactile_jacobian = self._measured_contacts(
+            outcome.tactile_contacts, outcome.tactile_jacobian, draw, frame, axes)
+        every = tuple(
+            replace(c, position=rotation @ np.asarray(c.position) + translation,
+                    normal=rotation @ np.asarray(c.normal))
+            for c in outcome.all_contacts
+        )
+        angles = outcome.joint_angles
+        if angles.size == draw.joint_error.size:
+            angles = angles + draw.joint_error
+        return replace(
+            outcome, true_contacts=true, tactile_contacts=tactile, all_contacts=every,
+            true_jacobian=true_jacobian, tactile_jacobian=tactile_jacobian, joint_angles=angles,
+        )
+
+
+def perturbed_executor(
+    obj: Any,
+    *,
+    mode: str = "free",
+    spec: PerturbationSpec | None = None,
+    seed: int = 0,
+    ycb_dir: str | None = None,
+) -> PerturbedExecutor:
+    """Build the perturbed world of ``obj``: a tactile simulation executor, wrapped.
+
+    Parameters
+    ----------
+    obj : str or Path or ObjectModel
+        The object (catalogue name or path).
+    mode : {"free", "arm"}
+        Free-floating hand or hand on the arm.
+    spec : PerturbationSpec or None
+        Perturbation magnitudes, default :class:`PerturbationSpec` ().
+    seed : int
+        Seed of the perturbations and of the taxel noise.
+    ycb_dir : str or None
+        Directory of the YCB models.
+    """
+    from graspbo.sim.tactile import TactileSpec
+
+    spec = spec or PerturbationSpec()
+    tactile = TactileSpec(noise_std=spec.taxel_noise)
+    if mode == "free":
+        from graspbo.sim.executor import GraspExecutor
+
+        base: Any = GraspExecutor(obj, sensing="tactile", tactile=tactile, seed=seed,
+                                  ycb_dir=ycb_dir)
+    elif mode == "arm":
+        import inspect
+
+        from graspbo.sim.arm_executor import ArmExecutor
+
+        kwargs: dict[str, Any] = {"sensing": "tactile", "seed": seed, "ycb_dir": ycb_dir}
+        if "tactile" in inspect.signature(ArmExecutor).parameters:
+            kwargs["tactile"] = tactile
+        base = ArmExecutor(obj, **kwargs)
+    else:
+        raise ValueError(f"mode must be 'free' or 'arm', got {mode!r}")
+    try:
+        return PerturbedExecutor(base, spec, seed=seed)
+    except Exception:
+        base.close()
+        raise
+
+
+__all__ = ["Perturbation", "PerturbationSpec", "PerturbedExecutor", "perturbed_executor"]
