@@ -96,8 +96,9 @@ class CapabilitySpec:
 
     @classmethod
     def coarse(cls) -> CapabilitySpec:
-        """A quick map (about ten seconds to build): 5 cm voxels, 32 directions x 4 rolls."""
-        return cls(n_rolls=4, n_samples=1_500_000)
+        """A quick map (15-30 s to build on one core): 5 cm voxels, 32 directions x 4 rolls,
+        8 million samples."""
+        return cls(n_rolls=4, n_samples=8_000_000)
 
 
 def fibonacci_directions(n: int) -> np.ndarray:
