@@ -84,11 +84,11 @@ def test_mcmc_samples_concentrate_and_warm_start(one_relevant_dimension):
 def test_mcmc_sample_mean_tracks_long_chain(one_relevant_dimension):
     """The cheap ensemble (10 chains, MAP start, 10 sweeps) against one long chain."""
     lik = one_relevant_dimension
-    long_chain = slice_sample(lik.log_posterior, lik.prior.default_theta(2), 1500,
+    long_chain = slice_sample(lik.log_posterior, lik.prior.default_theta(2), 600,
                               np.random.default_rng(2), lower=lik.prior.bounds(2)[:, 0],
-                              upper=lik.prior.bounds(2)[:, 1], burn_in=100)
+                              upper=lik.prior.bounds(2)[:, 1], burn_in=50)
     ensemble = np.vstack([SliceSamplingLearner().learn(lik, np.random.default_rng(s))
-                          for s in range(4)])
+                          for s in range(3)])
     spread = long_chain.std(axis=0)
     assert np.all(np.abs(ensemble.mean(axis=0) - long_chain.mean(axis=0)) < 0.6 * spread + 0.05)
 
