@@ -472,3 +472,39 @@ def capability_map_for(arm: ArmSpec, table: TableSpec, palm_thickness: float,
     if cache:
         built.save(path)
     return built
+
+
+def index_slices(capability_map: CapabilityMap, heights: list[float] | tuple[float, ...]
+                 ) -> list[tuple[float, np.ndarray, tuple[float, float, float, float]]]:
+    """Horizontal slices of the voxel index for plotting.
+
+    Parameters
+    ----------
+    capability_map : CapabilityMap
+    heights : sequence of float
+        World z of each slice, metres; each picks the voxel layer containing it.
+
+    Returns
+    -------
+    list of (z, index, extent)
+        ``z`` is the layer's centre height, ``index`` an array (ny, nx) (rows along y, for
+        ``imshow`` with ``origin="lower"``) and ``extent`` = (x_min, x_max, y_min, y_max).
+
+    Raises
+    ------
+    CapabilityMapError
+        If a height lies outside the mapped volume.
+    """
+    lower, upper, size = capability_map.lower, capability_map.upper, capability_map.voxel_size
+    extent = (float(lower[0]), float(upper[0]), float(lower[1]), float(upper[1]))
+    index = capability_map.voxel_index
+    slices = []
+    for height in heights:
+        if not lower[2] <= height < upper[2]:
+            raise CapabilityMapError(
+                f"slice height {height} m is outside the map's z range "
+                f"[{lower[2]:.3f}, {upper[2]:.3f})"
+            )
+        layer = int((height - lower[2]) // size)
+        slices.append((float(lower[2] + size * (layer + 0.5)), index[:, :, layer].T, extent))
+    return slices

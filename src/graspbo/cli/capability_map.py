@@ -1,0 +1,162 @@
+"""``graspbo capability-map build|show``: the arm's reachability map over the workbench."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+
+from graspbo.cli.app import app, fail
+
+capability_app = typer.Typer(
+    help="Build or show the arm's capability (reachability) map over the workbench.",
+    no_args_is_help=True,
+)
+app.add_typer(capability_app, name="capability-map")
+
+_VOXEL = typer.Option(0.05, "--voxel", help="Voxel edge, metres.")
+_DIRECTIONS = typer.Option(32, "--directions", help="Approach directions per voxel.")
+_ROLLS = typer.Option(8, "--rolls", help="Palm rolls per direction.")
+_SAMPLES = typer.Option(4_000_000, "--samples", help="Joint vectors sampled (FK construction).")
+_SEED = typer.Option(0, "--seed", help="Seed of the joint samples.")
+_CACHE = typer.Option(None, "--cache-dir", help="Cache root (default $GRASPBO_CACHE_DIR, "
+                                                "else ~/.cache/graspbo).")
+
+
+def _inputs(voxel: float, directions: int, rolls: int, samples: int, seed: int) -> tuple:
+    from graspbo.sim.arm import ArmSpec
+    from graspbo.sim.capability import CapabilityMapError, CapabilitySpec
+    from graspbo.sim.hand import HandSpec
+    from graspbo.sim.world import TableSpec
+
+    try:
+        spec = CapabilitySpec(voxel_size=voxel, n_directions=directions, n_rolls=rolls,
+                              n_samples=samples, seed=seed)
+    except CapabilityMapError as error:
+        raise fail(str(error)) from error
+    return ArmSpec(), TableSpec(), HandSpec().palm_size[2], spec
+
+
+def _summary(capability_map: object, path: Path) -> dict[str, object]:
+    index = capability_map.voxel_index  # type: ignore[attr-defined]
+    return {
+        "key": capability_map.key,  # type: ignore[attr-defined]
+        "path": str(path),
+        "voxels": list(capability_map.shape),  # type: ignore[attr-defined]
+        "directions": capability_map.n_directions,  # type: ignore[attr-defined]
+        "rolls": capability_map.n_rolls,  # type: ignore[attr-defined]
+        "reachable_voxels": int((index > 0).sum()),
+        "mean_index": round(float(index.mean()), 4),
+        "build_seconds": round(capability_map.build_seconds, 2),  # type: ignore[attr-defined]
+    }
+
+
+def _print(summary: dict[str, object], output_format: str) -> None:
+    if output_format == "json":
+        typer.echo(json.dumps(summary))
+        return
+    width = max(len(name) for name in summary)
+    for name, value in summary.items():
+        typer.echo(f"{name.ljust(width)}  {value}")
+
+
+@capability_app.command("build")
+def build(
+    voxel: float = _VOXEL, directions: int = _DIRECTIONS, rolls: int = _ROLLS,
+    samples: int = _SAMPLES, seed: int = _SEED, cache_dir: Path | None = _CACHE,
+    rebuild: bool = typer.Option(False, "--rebuild", help="Build even if a map is cached."),
+    output_format: str = typer.Option("table", "--format", help="table or json."),
+    quiet: bool = typer.Option(False, "-q", "--quiet", help="No progress bar."),
+) -> None:
+    """Build the map by forward-kinematics sampling and save it in the cache."""
+    if output_format not in ("table", "json"):
+        raise fail(f"--format must be table or json, got {output_format!r}")
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    from graspbo.sim.capability import capability_map_for, map_path
+
+    arm, table, palm, spec = _inputs(voxel, directions, rolls, samples, seed)
+    progress = Progress(TextColumn("capability map"), BarColumn(), MofNCompleteColumn(),
+                        TextColumn("samples"), TimeElapsedColumn(), TimeRemainingColumn(),
+                        console=Console(stderr=True), disable=quiet or output_format == "json")
+    with progress:
+        task = progress.add_task("build", total=spec.n_samples)
+        built = capability_map_for(
+            arm, table, palm, spec, directory=cache_dir, rebuild=rebuild,
+            progress=lambda done, total: progress.update(task, completed=done),
+        )
+    _print(_summary(built, map_path(built.key, cache_dir)), output_format)
+
+
+@capability_app.command("show")
+def show(
+    output: Path = typer.Option(Path("capability_map.png"), "--output", "-o",
+                                help="PNG file to write."),
+    heights: str = typer.Option("0.05,0.15,0.3,0.45", "--heights",
+                                help="Comma-separated slice heights above the table top, m."),
+    voxel: float = _VOXEL, directions: int = _DIRECTIONS, rolls: int = _ROLLS,
+    samples: int = _SAMPLES, seed: int = _SEED, cache_dir: Path | None = _CACHE,
+) -> None:
+    """Write a PNG of horizontal slices of the cached map's reachability index."""
+    from graspbo.sim.capability import (
+        CapabilityMap,
+        CapabilityMapError,
+        index_slices,
+        map_key,
+        map_path,
+        map_region,
+    )
+
+    arm, table, palm, spec = _inputs(voxel, directions, rolls, samples, seed)
+    try:
+        levels = [table.top_height + float(h) for h in heights.split(",") if h.strip()]
+    except ValueError as error:
+        raise fail(f"--heights must be comma-separated numbers, got {heights!r}") from error
+    if not levels:
+        raise fail("--heights must name at least one height")
+    import numpy as np
+
+    half = np.array(table.size[:2]) / 2.0
+    centre = np.array(table.center)
+    lower, shape = map_region(centre - half, centre + half, table.top_height, spec)
+    path = map_path(map_key(arm.description_hash(table, palm), lower, shape, spec), cache_dir)
+    if not path.exists():
+        raise fail(f"no map cached for these parameters at {path}; run "
+                   "'graspbo capability-map build' with the same options first")
+    try:
+        slices = index_slices(CapabilityMap.load(path), levels)
+    except CapabilityMapError as error:
+        raise fail(str(error)) from error
+    _render(slices, arm.base_transform(table)[:3, 3], output)
+    typer.echo(str(output))
+
+
+def _render(slices: list, base: object, output: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(1, len(slices), figsize=(4.2 * len(slices), 3.6),
+                                layout="constrained", squeeze=False)
+    image = None
+    for axis, (z, index, extent) in zip(axes[0], slices, strict=True):
+        image = axis.imshow(index, origin="lower", extent=extent, vmin=0.0, vmax=1.0,
+                            cmap="viridis")
+        axis.plot(base[0], base[1], "r^", label="arm base")  # type: ignore[index]
+        axis.set_title(f"z = {z:.3f} m")
+        axis.set_xlabel("x [m]")
+        axis.set_ylabel("y [m]")
+    figure.colorbar(image, ax=axes[0].tolist(), label="reachability index")
+    output.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(output, dpi=100)
+    plt.close(figure)
