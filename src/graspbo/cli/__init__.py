@@ -9,7 +9,8 @@ import typer
 
 import graspbo.cli.capability_map  # noqa: F401  (registers the capability-map commands)
 from graspbo import __version__
-from graspbo.cli import demo, optimize, runs  # noqa: F401  (registers the commands)
+from graspbo.cli import demo, optimize, runs, serve  # noqa: F401  (registers the commands)
+from graspbo.cli import campaign, report  # noqa: F401
 from graspbo.cli.app import app
 
 

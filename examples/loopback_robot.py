@@ -1,0 +1,180 @@
+"""The paper's optimization on the real robot, with the simulator playing the robot, over HTTP.
+
+A ``graspbo serve`` process is started on loopback with a fresh token; this script is then the
+robot's controller: it creates a study from the object's bounding box and centre (what a depth
+camera would give), and for each trial asks the server for a palm pose, executes it in PyBullet
+with tactile fingertips (:class:`simulated_robot.SimulatedRobot`), and tells the server the raw
+report (taxel readings, patch frames, joint angles, flags), which the server scores with
+``y_gr``. Defaults: 5 initial and 25 BO trials, the paper's real-robot weights, the mug.
+
+With ``--compare`` the same optimization also runs in-process (``graspbo.optimize.run_loop``
+with the same seed and tactile sensing) and both are reported side by side.
+
+Run:  python examples/loopback_robot.py [--object mug] [--init 5] [--iterations 25] [--compare]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import secrets
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from simulated_robot import SimulatedRobot
+
+from graspbo.outcome import GraspPose
+from graspbo.robot import Client
+from graspbo.service import REAL_ROBOT_WEIGHTS
+from graspbo.sim import GraspExecutor
+
+_READY = re.compile(r"at (http://\S+) ")
+
+
+def start_server(store: Path, token_file: Path, *, timeout: float = 60.0
+                 ) -> tuple[subprocess.Popen[str], str]:
+    """Start ``graspbo serve`` on a free loopback port; return the process and its address."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "graspbo", "serve", "--store", str(store), "--port", "0",
+         "--token-file", str(token_file)],
+        stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
+    )
+    assert process.stderr is not None
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        line = process.stderr.readline()
+        if not line:
+            break
+        found = _READY.search(line)
+        if found:
+            return process, found.group(1)
+    process.kill()
+    raise RuntimeError(f"the server did not start: {line.strip()}")
+
+
+def pose_from_reply(pose: dict[str, Any]) -> GraspPose:
+    """The world-frame pose of an ask reply."""
+    world = pose["world"]
+    return GraspPose(world["position"], world["orientation"], stiffness=world["stiffness"])
+
+
+def run_over_http(client: Client, robot: SimulatedRobot, executor: GraspExecutor, *,
+                  study: str, settings: dict[str, Any], log: Any) -> dict[str, Any]:
+    """Drive one study to completion; return its trials and best grasp with a lift test."""
+    lower, upper = executor.object_bounds
+    client.create_study(
+        study, bounds={"lower": lower.tolist(), "upper": upper.tolist()},
+        center=executor.object_center.tolist(), torque_scale=executor.torque_scale,
+        hand={"finger_length": executor.hand_spec.finger_length,
+              "n_fingers": executor.hand_spec.n_fingers, "taxels": robot.layout.to_dict()},
+        **settings,
+    )
+    ys = []
+    while True:
+        trial = client.ask(study)
+        report = robot.execute(pose_from_reply(trial["pose"]))
+        told = client.tell(study, trial["trial"], report=report)
+        ys.append(told["y"])
+        print(f"trial {told['trial']:2d} ({trial['phase']:4s}) y = {told['y']:.4f}  "
+              f"best = {told['best']['y']:.4f}", file=log)
+        if told["complete"]:
+            break
+    best = client.best(study)
+    lift = executor.lift(pose_from_reply(best["pose"]))
+    return {"ys": ys, "best": best, "lift_success": lift.success, "lift_reason": lift.reason}
+
+
+def run_in_process(executor: GraspExecutor, store: Path, settings: dict[str, Any],
+                   object_name: str) -> dict[str, Any]:
+    """The same optimization with graspbo's in-process loop (for comparison)."""
+    from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
+    from graspbo.store import RunStore
+
+    config = OptimizeConfig(
+        object=object_name, mode="free", objective=settings["objective"],
+        weights=tuple(settings["weights"]), n_init=settings["n_init"],
+        iterations=settings["iterations"], seed=settings["seed"], sensing="tactile",
+        hyperparameters=settings["hyperparameters"], lift_best=False,
+    )
+    with RunStore(store) as opened:
+        result = run_loop(GraspProblem(config, executor=executor), opened, "in-process")
+    best = result.best
+    return {"ys": [t.y for t in result.trials], "best": {
+        "trial": best.index, "y": best.y, "x": list(best.x), "components": best.components}}
+
+
+def run_loopback(*, object_name: str = "mug", n_init: int = 5, iterations: int = 25,
+                 seed: int = 0, hyperparameters: str = "mcmc", compare: bool = False,
+                 workdir: Path | None = None, log: Any = sys.stderr) -> dict[str, Any]:
+    """Run the whole example; return its summary (see the module docstring)."""
+    settings = {"objective": "gr", "weights": list(REAL_ROBOT_WEIGHTS), "n_init": n_init,
+                "iterations": iterations, "seed": seed, "hyperparameters": hyperparameters}
+    with tempfile.TemporaryDirectory() as scratch:
+        directory = Path(workdir) if workdir is not None else Path(scratch)
+        directory.mkdir(parents=True, exist_ok=True)
+        token_file = directory / "token.txt"
+        token = secrets.token_urlsafe(32)
+        token_file.write_text(token + "\n")
+        os.chmod(token_file, 0o600)
+        server, url = start_server(directory / "studies.db", token_file)
+        start = time.perf_counter()
+        try:
+            with GraspExecutor(object_name, sensing="tactile", seed=seed) as executor, \
+                    Client(url, token=token) as client:
+                robot = SimulatedRobot(executor)
+                http = run_over_http(client, robot, executor, study=f"{object_name}-{seed}",
+                                     settings=settings, log=log)
+                http["wall_time_s"] = time.perf_counter() - start
+                summary: dict[str, Any] = {"object": object_name, "url": url, "http": http}
+                if compare:
+                    summary["in_process"] = run_in_process(
+                        executor, directory / "in_process.db", settings, object_name)
+        finally:
+            server.terminate()
+            server.wait(timeout=30)
+    return summary
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Command line of the example."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--object", default="mug", help="catalogue object (default mug)")
+    parser.add_argument("--init", type=int, default=5, help="initial trials (default 5)")
+    parser.add_argument("--iterations", type=int, default=25, help="BO trials (default 25)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--hyperparameters", default="mcmc", choices=("mcmc", "map", "ml2"))
+    parser.add_argument("--compare", action="store_true",
+                        help="also run the in-process optimizer with the same seed")
+    parser.add_argument("--workdir", type=Path, default=None,
+                        help="keep the store and token here (default a temporary directory)")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    args = parser.parse_args(argv)
+    summary = run_loopback(object_name=args.object, n_init=args.init,
+                           iterations=args.iterations, seed=args.seed,
+                           hyperparameters=args.hyperparameters, compare=args.compare,
+                           workdir=args.workdir)
+    if args.json:
+        print(json.dumps(summary, sort_keys=True))
+        return
+    http = summary["http"]
+    best = http["best"]
+    lift = "held" if http["lift_success"] else f"failed ({http['lift_reason']})"
+    print(f"over HTTP: {len(http['ys'])} trials in {http['wall_time_s']:.1f} s; best y = "
+          f"{best['y']:.4f} (trial {best['trial']}, {best['phase']}), force closure "
+          f"{bool(best['components'].get('Q_f'))}, lift test {lift}")
+    print(f"best palm pose (world): {best['pose']['world']}")
+    if "in_process" in summary:
+        local = summary["in_process"]
+        print(f"in-process: best y = {local['best']['y']:.4f} (trial {local['best']['trial']})")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,165 @@
+"""``graspbo serve`` (the study service for real robots) and ``graspbo ask`` / ``graspbo tell``
+(its client for robots driven from shell scripts: JSON in, JSON out)."""
+
+from __future__ import annotations
+
+import ipaddress
+import json
+import socket
+import stat
+import sys
+from pathlib import Path
+from typing import Any
+
+import typer
+
+from graspbo.cli.app import app, fail
+from graspbo.cli.optimize import STORE_ENV
+from graspbo.robot.client import DEFAULT_URL, TOKEN_FILE_ENV, URL_ENV
+
+#: Shortest accepted bearer token: 16 characters of a random token carry at least 80 bits.
+MIN_TOKEN_LENGTH = 16
+
+_TOKEN_HELP = ("File holding the bearer token (make one with: python -c 'import secrets; "
+               "print(secrets.token_urlsafe(32))' > token.txt; chmod 600 token.txt).")
+_URL = typer.Option(DEFAULT_URL, "--url", envvar=URL_ENV, help="Address of the study server.")
+_TOKEN_FILE = typer.Option(..., "--token-file", envvar=TOKEN_FILE_ENV, help=_TOKEN_HELP)
+
+
+def _token(path: Path) -> str:
+    from graspbo.robot.client import read_token
+
+    try:
+        return read_token(path)
+    except ValueError as error:
+        raise fail(str(error)) from None
+
+
+def _is_loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def _listen(host: str, port: int) -> socket.socket:
+    """A listening socket on ``host:port`` (port 0 picks a free one)."""
+    try:
+        family, kind, proto, _, address = socket.getaddrinfo(
+            host, port, type=socket.SOCK_STREAM)[0]
+        sock = socket.socket(family, kind, proto)
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        sock.bind(address)
+        sock.listen(128)
+    except OSError as error:
+        raise fail(f"cannot listen on {host}:{port}: {error}") from None
+    return sock
+
+
+@app.command("serve")
+def serve(
+    store: Path = typer.Option(Path("runs.db"), envvar=STORE_ENV, help="Run store (SQLite)."),
+    host: str = typer.Option("127.0.0.1", help="Address to bind; loopback unless you say so."),
+    port: int = typer.Option(8765, min=0, max=65535, help="Port (0 picks a free one)."),
+    token_file: Path = typer.Option(..., "--token-file", help=_TOKEN_HELP),
+    max_body: int = typer.Option(256 * 1024, "--max-body", min=1024,
+                                 help="Largest request body accepted, bytes."),
+    ycb_dir: Path | None = typer.Option(None, envvar="GRASPBO_YCB_DIR",
+                                        help="YCB models for studies created by object name."),
+) -> None:
+    """Serve the ask/tell HTTP API over a run store for robots (Ctrl-C stops)."""
+    from graspbo.service import missing_service_packages
+
+    missing = missing_service_packages()
+    if missing:
+        raise fail(f"the HTTP service needs {', '.join(missing)}: install graspbo[service]")
+    token = _token(token_file)
+    if len(token) < MIN_TOKEN_LENGTH:
+        raise fail(f"the token in {token_file} has {len(token)} characters; use at least "
+                   f"{MIN_TOKEN_LENGTH}")
+    if token_file.stat().st_mode & (stat.S_IRWXG | stat.S_IRWXO):
+        typer.echo(f"graspbo: warning: {token_file} is readable by other users "
+                   f"(chmod 600 {token_file})", err=True)
+    import uvicorn
+
+    from graspbo.service import StudyService
+    from graspbo.service.app import create_app
+    from graspbo.store import StoreError
+
+    try:
+        service = StudyService(store)
+    except StoreError as error:
+        raise fail(str(error)) from None
+    application = create_app(service, token=token, max_body=max_body, ycb_dir=ycb_dir)
+    if not _is_loopback(host):
+        typer.echo(f"graspbo: warning: serving on {host}, reachable from other machines; "
+                   "use TLS in front of it on an untrusted network", err=True)
+    sock = _listen(host, port)
+    bound = sock.getsockname()[1]
+    shown = f"[{host}]" if ":" in host else host
+    typer.echo(f"graspbo: serving the studies of {store} at http://{shown}:{bound} "
+               "(Ctrl-C stops)", err=True)
+    sys.stderr.flush()
+    config = uvicorn.Config(application, log_level="warning", access_log=False)
+    uvicorn.Server(config).run(sockets=[sock])
+
+
+def _client(url: str, token_file: Path) -> Any:
+    from graspbo.robot.client import Client
+
+    try:
+        return Client(url, token=_token(token_file))
+    except ImportError as error:
+        raise fail(str(error)) from None
+
+
+def _call(function: Any, *args: Any, **kwargs: Any) -> None:
+    from graspbo.robot.client import ServiceCallError
+
+    try:
+        reply = function(*args, **kwargs)
+    except ServiceCallError as error:
+        raise fail(str(error), code=2 if 400 <= error.status < 500 else 1) from None
+    typer.echo(json.dumps(reply, sort_keys=True))
+
+
+@app.command("ask")
+def ask(
+    study: str = typer.Argument(..., help="Study name."),
+    url: str = _URL,
+    token_file: Path = _TOKEN_FILE,
+    reissue: bool = typer.Option(False, "--reissue", help="Hand out the pending trial again."),
+) -> None:
+    """Ask the server for the next trial; print it as JSON (trial id, pose, x)."""
+    with _client(url, token_file) as client:
+        _call(client.ask, study, reissue=reissue)
+
+
+@app.command("tell")
+def tell(
+    study: str = typer.Argument(..., help="Study name."),
+    trial: int = typer.Argument(..., min=0, help="Trial id from graspbo ask."),
+    url: str = _URL,
+    token_file: Path = _TOKEN_FILE,
+    y: float | None = typer.Option(None, "--y", help="A ready objective value."),
+    report: Path | None = typer.Option(
+        None, "--report", help="JSON file of the robot report ('-' reads standard input)."),
+    seconds: float | None = typer.Option(None, "--seconds", min=0.0,
+                                         help="Robot time of the trial."),
+) -> None:
+    """Tell the server a trial's result (a robot report or a ready y); print its reply."""
+    if (y is None) == (report is None):
+        raise fail("give exactly one of --y and --report")
+    body = None
+    if report is not None:
+        try:
+            text = sys.stdin.read() if str(report) == "-" else report.read_text(encoding="utf-8")
+            body = json.loads(text)
+        except (OSError, ValueError) as error:
+            raise fail(f"cannot read the report {report}: {error}") from None
+        if not isinstance(body, dict):
+            raise fail(f"the report {report} must be a JSON object")
+    with _client(url, token_file) as client:
+        _call(client.tell, study, trial, report=body, y=y, seconds=seconds)

@@ -1,0 +1,187 @@
+"""The settings of one study (an optimization driven over HTTP), stored with its run as JSON."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from graspbo.grasp import QualityWeights
+from graspbo.objective import DEFAULT_ALPHA, EvaluationFunction, PoseSpace, make_evaluation
+from graspbo.optimize import OptimizeConfig
+from graspbo.optimize.config import HYPERPARAMETERS, OBJECTIVES, OPTIMIZERS, SPACES
+from graspbo.optimize.problem import STIFFNESS_RANGE
+from graspbo.outcome import GraspPose
+from graspbo.robot.adapter import box_radius
+from graspbo.robot.taxels import TaxelLayout
+
+#: The run config's ``kind`` of a study (``graspbo optimize`` writes ``"optimize"``).
+STUDY_KIND = "study"
+
+#: Q_m weights of the paper's optimization on the real robot: each metric's share of the
+#: successful lifts in its simulation-vs-robot test (8, 9, 5 and 9 of 31, Table V).
+REAL_ROBOT_WEIGHTS = (8 / 31, 9 / 31, 5 / 31, 9 / 31)
+
+#: Seconds after which a trial that was asked and never told is handed out again.
+DEFAULT_PENDING_TIMEOUT = 600.0
+
+#: Finger length of the project's CLASH hand model (proximal + distal phalanx), metres.
+DEFAULT_FINGER_LENGTH = 0.095
+
+
+def _vector(value: Any, size: int, name: str) -> tuple[float, ...]:
+    array = np.array(value, dtype=float).reshape(-1)
+    if array.shape != (size,) or not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be {size} finite numbers, got {value!r}")
+    return tuple(float(v) for v in array)
+
+
+def _choice(name: str, value: object, allowed: tuple[str, ...]) -> None:
+    if value not in allowed:
+        raise ValueError(f"{name} must be one of {', '.join(allowed)}; got {value!r}")
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """Everything that determines a study: the object, the hand, the objective and the budget.
+
+    The defaults are the paper's optimization on the real robot: 5 initial and 25 BO trials,
+    ``y_gr`` with the weights :data:`REAL_ROBOT_WEIGHTS`, tactile contacts.
+
+    Parameters
+    ----------
+    bounds_lower, bounds_upper : sequence of 3 floats
+        The object's axis-aligned bounding box, world frame, metres.
+    center : sequence of 3 floats
+        The point the palm is aimed at (the object centre), world frame.
+    object : str or None
+        The object's catalogue name, when the study was created from one (for records).
+    object_position, object_orientation : sequences of 3 and 4 floats
+        The object frame in which poses are also reported; default the centre, unrotated.
+    torque_scale : float or None
+        The object's radius for the wrench metrics, metres; default the distance from the centre
+        to the farthest corner of the box.
+    objective : {"gr", "ar", "cp", "simple"}
+        The evaluation function.
+    weights : 4 floats
+        Q_m weights (iso, eps, vol, uni).
+    alpha : float
+        Weight of the heuristic terms AR and CR.
+    n_init, iterations : int
+        Initial design size and optimizer trials after it.
+    seed : int
+        The optimizer's seed.
+    optimizer, hyperparameters, space : str
+        As in :class:`graspbo.optimize.OptimizeConfig`.
+    stiffness : float or None
+        Fixed finger stiffness sent with every pose (space ``"pose"``), N·m/rad.
+    finger_length : float
+        Finger length of the hand (the search box enlargement), metres.
+    n_fingers : int
+        Fingers of the hand, each with one tactile patch.
+    layout : TaxelLayout
+        The fingertip patches.
+    pending_timeout : float
+        Seconds after which an unanswered trial is handed out again.
+    """
+
+    bounds_lower: tuple[float, ...]
+    bounds_upper: tuple[float, ...]
+    center: tuple[float, ...]
+    object: str | None = None
+    object_position: tuple[float, ...] | None = None
+    object_orientation: tuple[float, ...] = (0.0, 0.0, 0.0, 1.0)
+    torque_scale: float | None = None
+    objective: str = "gr"
+    weights: tuple[float, ...] = REAL_ROBOT_WEIGHTS
+    alpha: float = DEFAULT_ALPHA
+    n_init: int = 5
+    iterations: int = 25
+    seed: int = 0
+    optimizer: str = "bo"
+    hyperparameters: str = "mcmc"
+    space: str = "pose"
+    stiffness: float | None = None
+    finger_length: float = DEFAULT_FINGER_LENGTH
+    n_fingers: int = 3
+    layout: TaxelLayout = field(default_factory=TaxelLayout)
+    pending_timeout: float = DEFAULT_PENDING_TIMEOUT
+
+    def __post_init__(self) -> None:
+        lower = _vector(self.bounds_lower, 3, "bounds_lower")
+        upper = _vector(self.bounds_upper, 3, "bounds_upper")
+        center = _vector(self.center, 3, "center")
+        object.__setattr__(self, "bounds_lower", lower)
+        object.__setattr__(self, "bounds_upper", upper)
+        object.__setattr__(self, "center", center)
+        position = center if self.object_position is None else self.object_position
+        object.__setattr__(self, "object_position", _vector(position, 3, "object_position"))
+        orientation = _vector(self.object_orientation, 4, "object_orientation")
+        if not math.isclose(float(np.linalg.norm(orientation)), 1.0, abs_tol=1e-6):
+            raise ValueError(f"object_orientation must be a unit quaternion, got {orientation}")
+        object.__setattr__(self, "object_orientation", orientation)
+        scale = box_radius(lower, upper, center) if self.torque_scale is None else self.torque_scale
+        if not (math.isfinite(scale) and scale > 0.0):
+            raise ValueError(f"torque_scale must be positive, got {scale}")
+        object.__setattr__(self, "torque_scale", float(scale))
+        if not (math.isfinite(self.alpha) and self.alpha >= 0.0):
+            raise ValueError(f"alpha must be finite and >= 0, got {self.alpha}")
+        if isinstance(self.n_fingers, bool) or not 1 <= int(self.n_fingers) <= 16:
+            raise ValueError(f"n_fingers must be an integer in [1, 16], got {self.n_fingers}")
+        if not (math.isfinite(self.pending_timeout) and self.pending_timeout > 0.0):
+            raise ValueError(f"pending_timeout must be positive, got {self.pending_timeout}")
+        object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
+        _choice("objective", self.objective, OBJECTIVES)
+        _choice("optimizer", self.optimizer, OPTIMIZERS)
+        _choice("hyperparameters", self.hyperparameters, HYPERPARAMETERS)
+        _choice("space", self.space, SPACES)
+        self.optimize_config()  # budget, weights, seed and stiffness checks
+        self.pose_space()  # box, centre inside it, finger length
+
+    @property
+    def n_trials(self) -> int:
+        """Total number of trials of the study."""
+        return self.n_init + self.iterations
+
+    def optimize_config(self) -> OptimizeConfig:
+        """The equivalent in-process optimization settings (free hand, tactile sensing)."""
+        return OptimizeConfig(
+            object=self.object or "custom", mode="free", objective=self.objective,
+            weights=self.weights, n_init=self.n_init, iterations=self.iterations, seed=self.seed,
+            sensing="tactile", stiffness=self.stiffness, space=self.space,
+            optimizer=self.optimizer, hyperparameters=self.hyperparameters, lift_best=False,
+        )
+
+    def pose_space(self) -> PoseSpace:
+        """The optimized parameters and their decoding."""
+        return PoseSpace(
+            self.bounds_lower, self.bounds_upper, self.center, finger_length=self.finger_length,
+            stiffness_range=STIFFNESS_RANGE if self.space == "pose+stiffness" else None,
+        )
+
+    def decode(self, pose_space: PoseSpace, x: np.ndarray) -> GraspPose:
+        """The pose of ``x``, carrying the fixed stiffness when it is not optimized."""
+        pose = pose_space.decode(x)
+        if pose.stiffness is None and self.stiffness is not None:
+            pose = GraspPose(pose.position, pose.orientation, stiffness=self.stiffness,
+                             params=pose.params)
+        return pose
+
+    def evaluation(self) -> EvaluationFunction:
+        """The study's evaluation function."""
+        return make_evaluation(self.objective, QualityWeights(*self.weights), alpha=self.alpha)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary (inverse: :meth:`from_dict`)."""
+        data = asdict(self)
+        data["layout"] = self.layout.to_dict()
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> StudyConfig:
+        """Rebuild from :meth:`to_dict` output."""
+        data = {k: v for k, v in data.items() if k != "kind"}
+        data["layout"] = TaxelLayout.from_dict(data["layout"])
+        return cls(**data)

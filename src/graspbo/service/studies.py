@@ -1,0 +1,440 @@
+"""Studies over a run store: create, ask, tell, status; the service layer behind the HTTP API.
+
+A study is a run of the :class:`graspbo.store.RunStore` whose config has ``kind = "study"``; its
+told trials are the run's trials, committed before a reply, and the trial handed out and not yet
+told lives in the store file's pending table (:mod:`graspbo.service.pending`). Nothing else is
+kept: the optimizer of a study is rebuilt from the stored ``(x, y)`` pairs, told in index order,
+whenever the in-memory one is missing or behind (after a restart, or when another process told).
+
+Trials are sequential, as on a real robot: a study has at most one pending trial. ``ask`` hands
+out a new trial when none is pending, hands the pending one out again (same index, same pose)
+once ``pending_timeout`` seconds have passed since it was last handed out or when the caller
+asks for the pending work (``reissue``), and refuses otherwise. A told trial is immutable: a
+second ``tell`` of it is refused.
+
+Threads: one :class:`StudyService` may be called from many threads; each thread gets its own
+store connection, and the calls on one study are serialized by a per-study lock.
+"""
+
+from __future__ import annotations
+
+import io
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from graspbo.objective import PoseSpace, pose_in_frame, pose_to_dict
+from graspbo.objective.frames import pose_from_dict
+from graspbo.optimize import make_optimizer
+from graspbo.outcome import GraspPose
+from graspbo.robot.convert import ReportError, report_to_outcome
+from graspbo.robot.report import RobotReport
+from graspbo.service.config import STUDY_KIND, StudyConfig
+from graspbo.service.errors import InvalidInputError, StudyConflictError, StudyNotFoundError
+from graspbo.service.pending import PendingTable, PendingTrial
+from graspbo.store import RunExistsError, RunNotFoundError, RunStore, TrialRecord
+
+
+@dataclass
+class _Study:
+    """What is known about one study in memory: its config and a synchronized optimizer."""
+
+    config: StudyConfig
+    pose_space: PoseSpace
+    optimizer: Any = None
+
+
+def _pose_json(pose: GraspPose) -> dict[str, Any]:
+    return {"position": pose.position.tolist(), "orientation": pose.orientation.tolist(),
+            "stiffness": pose.stiffness}
+
+
+def _best(trials: list[TrialRecord]) -> TrialRecord | None:
+    return max(trials, key=lambda t: (t.y, -t.index)) if trials else None
+
+
+class StudyService:
+    """Studies in one store file.
+
+    Parameters
+    ----------
+    store_path : str or Path
+        The run store (created when missing).
+    clock : callable
+        Unix time source, default :func:`time.time` (replaceable in tests).
+    """
+
+    def __init__(self, store_path: str | Path, *, clock: Callable[[], float] = time.time):
+        self.store_path = Path(store_path)
+        self.clock = clock
+        self._local = threading.local()
+        self._guard = threading.Lock()
+        self._locks: dict[str, threading.Lock] = {}
+        self._studies: dict[str, _Study] = {}
+        self._connections()  # fail now, not at the first request, on an unusable store
+
+    # -- resources ---------------------------------------------------------------------------
+
+    def _connections(self) -> tuple[RunStore, PendingTable]:
+        local = self._local
+        if getattr(local, "store", None) is None:
+            local.store = RunStore(self.store_path)
+            local.pending = PendingTable(self.store_path, busy_timeout=local.store.busy_timeout)
+        return local.store, local.pending
+
+    def _lock(self, name: str) -> threading.Lock:
+        with self._guard:
+            return self._locks.setdefault(name, threading.Lock())
+
+    def _study(self, store: RunStore, name: str) -> _Study:
+        cached = self._studies.get(name)
+        if cached is not None:
+            return cached
+        try:
+            run = store.get_run(name)
+        except RunNotFoundError:
+            raise StudyNotFoundError(f"no study named {name!r}") from None
+        if run.config.get("kind") != STUDY_KIND:
+            raise StudyNotFoundError(
+                f"run {name!r} is not a study (it was written by graspbo optimize)"
+            )
+        config = StudyConfig.from_dict(run.config)
+        study = _Study(config, config.pose_space())
+        self._studies[name] = study
+        return study
+
+    def _synchronized_optimizer(self, study: _Study, trials: list[TrialRecord]) -> Any:
+        """The study's optimizer, told exactly the stored trials (rebuilt when it is not)."""
+        optimizer = study.optimizer
+        if optimizer is None or optimizer.n_observations != len(trials):
+            optimizer = make_optimizer(study.config.optimize_config(), study.pose_space)
+            if trials:
+                optimizer.tell(np.array([t.x for t in trials]), np.array([t.y for t in trials]))
+            study.optimizer = optimizer
+        return optimizer
+
+    def _pending(self, name: str, trials: list[TrialRecord]) -> list[PendingTrial]:
+        """Pending trials of ``name``; rows of trials already stored are stale and dropped."""
+        _, table = self._connections()
+        told = {t.index for t in trials}
+        pending = []
+        for row in table.get(name):
+            if row.index in told:
+                table.remove(name, row.index)
+            else:
+                pending.append(row)
+        return pending
+
+    # -- studies -----------------------------------------------------------------------------
+
+    def create(self, name: str, config: StudyConfig) -> tuple[dict[str, Any], bool]:
+        """Create the study ``name``; an existing one with the same config is returned as is.
+
+        Returns
+        -------
+        status : dict
+            :meth:`status` of the study.
+        created : bool
+            Whether this call created it.
+
+        Raises
+        ------
+        StudyConflictError
+            A run of that name exists with another config (or is not a study).
+        """
+        store, _ = self._connections()
+        payload = {"kind": STUDY_KIND, **config.to_dict()}
+        with self._lock(name):
+            try:
+                store.create_run(name, payload, config.seed)
+                created = True
+            except RunExistsError:
+                existing = store.get_run(name).config
+                if existing.get("kind") != STUDY_KIND:
+                    raise StudyConflictError(
+                        f"run {name!r} exists and is not a study; choose another name"
+                    ) from None
+                if StudyConfig.from_dict(existing) != config:
+                    raise StudyConflictError(
+                        f"study {name!r} exists with other settings; choose another name or "
+                        "create it with the same settings"
+                    ) from None
+                created = False
+        return self.status(name), created
+
+    def names(self) -> list[str]:
+        """Names of the store's studies, in creation order."""
+        store, _ = self._connections()
+        return [run.name for run in store.list_runs() if run.config.get("kind") == STUDY_KIND]
+
+    def status(self, name: str) -> dict[str, Any]:
+        """State of the study: progress, pending trials, best trial and settings."""
+        store, _ = self._connections()
+        with self._lock(name):
+            study = self._study(store, name)
+            trials = store.trials(name)
+            pending = self._pending(name, trials)
+            run = store.get_run(name)
+        now = self.clock()
+        config = study.config
+        best = _best(trials)
+        return {
+            "name": name,
+            "status": run.status,
+            "n_told": len(trials),
+            "n_trials": config.n_trials,
+            "complete": len(trials) >= config.n_trials,
+            "pending": [{
+                "trial": row.index, "phase": row.phase, "attempts": row.attempts,
+                "issued_at": row.issued,
+                "reissue_in": max(0.0, row.issued + config.pending_timeout - now),
+            } for row in pending],
+            "best": None if best is None else self._trial_view(study, best),
+            "config": config.to_dict(),
+        }
+
+    def best(self, name: str) -> dict[str, Any]:
+        """The best told trial of the study (highest y, earliest of equals)."""
+        store, _ = self._connections()
+        with self._lock(name):
+            study = self._study(store, name)
+            best = _best(store.trials(name))
+        if best is None:
+            raise StudyNotFoundError(f"study {name!r} has no told trial yet")
+        return self._trial_view(study, best)
+
+    def trials(self, name: str) -> list[dict[str, Any]]:
+        """Every told trial of the study, in index order."""
+        store, _ = self._connections()
+        with self._lock(name):
+            study = self._study(store, name)
+            return [self._trial_view(study, t) for t in store.trials(name)]
+
+    def export(self, name: str, fmt: str) -> str:
+        """The study's run and trials as ``"json"`` or ``"csv"`` text (the store's export)."""
+        store, _ = self._connections()
+        with self._lock(name):
+            self._study(store, name)
+            buffer = io.StringIO()
+            if fmt == "csv":
+                store.export_csv(buffer, [name])
+            else:
+                store.export_json(buffer, [name])
+        return buffer.getvalue()
+
+    def _poses(self, config: StudyConfig, pose: GraspPose) -> dict[str, Any]:
+        local = pose_in_frame(pose, config.object_position, config.object_orientation)
+        return {"world": _pose_json(pose), "object": _pose_json(local)}
+
+    def _trial_view(self, study: _Study, trial: TrialRecord) -> dict[str, Any]:
+        pose = (pose_from_dict(trial.pose) if trial.pose
+                else study.config.decode(study.pose_space, np.array(trial.x)))
+        return {
+            "trial": trial.index, "phase": trial.phase, "x": list(trial.x),
+            "params": dict(zip(study.pose_space.space.names, trial.x, strict=True)),
+            "pose": self._poses(study.config, pose), "y": trial.y,
+            "components": trial.components, "failure": trial.failure,
+            "timings": trial.timings, "created": trial.created,
+        }
+
+    # -- ask / tell --------------------------------------------------------------------------
+
+    def _ask_view(self, name: str, study: _Study, row: PendingTrial,
+                  reissued: bool) -> dict[str, Any]:
+        pose = pose_from_dict(row.pose)
+        return {
+            "study": name, "trial": row.index, "phase": row.phase, "x": list(row.x),
+            "params": dict(zip(study.pose_space.space.names, row.x, strict=True)),
+            "pose": self._poses(study.config, pose), "reissued": reissued,
+            "attempts": row.attempts, "n_told": row.index, "n_trials": study.config.n_trials,
+        }
+
+    def ask(self, name: str, *, reissue: bool = False) -> dict[str, Any]:
+        """Hand out the next trial of the study (or the pending one again, see the module).
+
+        Raises
+        ------
+        StudyNotFoundError
+            No such study.
+        StudyConflictError
+            The study is complete, or its pending trial is still within its timeout and
+            ``reissue`` is false.
+        """
+        store, table = self._connections()
+        with self._lock(name):
+            study = self._study(store, name)
+            config = study.config
+            trials = store.trials(name)
+            pending = self._pending(name, trials)
+            now = self.clock()
+            if pending:
+                row = pending[0]
+                if reissue or now - row.issued >= config.pending_timeout:
+                    return self._ask_view(name, study, table.reissue(row, now), True)
+                raise StudyConflictError(
+                    f"trial {row.index} of study {name!r} is pending (handed out "
+                    f"{now - row.issued:.0f} s ago); tell it, or ask with reissue to get it "
+                    f"again (it is handed out again by itself after {config.pending_timeout:g} s)"
+                )
+            if len(trials) >= config.n_trials:
+                raise StudyConflictError(
+                    f"study {name!r} is complete ({len(trials)} of {config.n_trials} trials "
+                    "told); read its best trial"
+                )
+            optimizer = self._synchronized_optimizer(study, trials)
+            phase = optimizer.next_phase
+            start = time.perf_counter()
+            x = np.asarray(optimizer.ask(), dtype=float)
+            seconds = time.perf_counter() - start
+            pose = config.decode(study.pose_space, x)
+            row = PendingTrial(run=name, index=len(trials), phase=phase,
+                               x=tuple(float(v) for v in x), pose=pose_to_dict(pose),
+                               asked=now, issued=now, attempts=1, optimizer=seconds)
+            table.add(row)
+            return self._ask_view(name, study, row, False)
+
+    def tell(
+        self,
+        name: str,
+        *,
+        trial: int | None = None,
+        x: list[float] | None = None,
+        report: RobotReport | None = None,
+        y: float | None = None,
+        seconds: float | None = None,
+    ) -> dict[str, Any]:
+        """Tell the result of a trial: a robot report (scored here) or a ready ``y``.
+
+        Parameters
+        ----------
+        name : str
+            The study.
+        trial : int or None
+            The index of a pending trial; ``None`` with ``x`` tells a point the client chose.
+        x : list of float or None
+            A point of the study's space (only without ``trial``).
+        report : RobotReport or None
+            What the robot measured; exactly one of ``report`` and ``y``.
+        y : float or None
+            A ready objective value.
+        seconds : float or None
+            Robot time of the trial, recorded in its timings (default the report's wall time).
+
+        Raises
+        ------
+        StudyNotFoundError
+            No such study, or ``trial`` was never handed out.
+        StudyConflictError
+            ``trial`` was already told, the study is complete, or ``x`` is told while a trial is
+            pending.
+        InvalidInputError
+            ``x`` outside the space, a report that does not fit the hand; nothing is written.
+        """
+        if (report is None) == (y is None):
+            raise InvalidInputError(("body",), "give exactly one of 'report' and 'y'")
+        if (trial is None) == (x is None):
+            raise InvalidInputError(("body",), "give exactly one of 'trial' and 'x'")
+        store, table = self._connections()
+        with self._lock(name):
+            study = self._study(store, name)
+            config = study.config
+            trials = store.trials(name)
+            pending = self._pending(name, trials)
+            if trial is not None:
+                row = self._pending_row(name, trial, trials, pending)
+                point, phase, pose = np.array(row.x), row.phase, pose_from_dict(row.pose)
+                optimizer_seconds, asked = row.optimizer, row.asked
+            else:
+                if pending:
+                    raise StudyConflictError(
+                        f"trial {pending[0].index} of study {name!r} is pending; tell it before "
+                        "telling a point of your own"
+                    )
+                point = self._checked_point(study, x)
+                phase = self._synchronized_optimizer(study, trials).next_phase
+                pose, optimizer_seconds, asked = config.decode(study.pose_space, point), 0.0, None
+            if len(trials) >= config.n_trials:
+                raise StudyConflictError(f"study {name!r} is complete; it accepts no trial")
+            components, value, failure = self._score(config, report, y)
+            robot_seconds = seconds if seconds is not None else (
+                report.wall_time if report is not None else 0.0)
+            timings = {"optimizer": optimizer_seconds, "robot": robot_seconds}
+            if asked is not None:
+                timings["turnaround"] = max(0.0, self.clock() - asked)
+            index = trial if trial is not None else len(trials)
+            record = store.append_trial(name, TrialRecord(
+                index=index, phase=phase, x=tuple(float(v) for v in point), y=value,
+                components=components, pose=pose_to_dict(pose), failure=failure,
+                timings=timings,
+            ))
+            table.remove(name, index)
+            trials.append(record)
+            optimizer = study.optimizer
+            if optimizer is not None and optimizer.n_observations == len(trials) - 1:
+                optimizer.tell(point, value)
+            complete = len(trials) >= config.n_trials
+            if complete:
+                store.finish_run(name)
+            best = _best(trials)
+            assert best is not None
+            return {
+                "study": name, "trial": index, "y": value, "components": components,
+                "n_told": len(trials), "n_trials": config.n_trials, "complete": complete,
+                "best": self._trial_view(study, best),
+            }
+
+    def _pending_row(self, name: str, trial: int, trials: list[TrialRecord],
+                     pending: list[PendingTrial]) -> PendingTrial:
+        for told in trials:
+            if told.index == trial:
+                raise StudyConflictError(
+                    f"trial {trial} of study {name!r} was already told (y = {told.y:g}, at "
+                    f"{told.created}); a told trial is immutable"
+                )
+        for row in pending:
+            if row.index == trial:
+                return row
+        raise StudyNotFoundError(
+            f"study {name!r} has no pending trial {trial}; ask for a trial first"
+        )
+
+    @staticmethod
+    def _checked_point(study: _Study, x: list[float] | None) -> np.ndarray:
+        space = study.pose_space.space
+        values = np.array(x, dtype=float)
+        if values.shape != (space.dim,):
+            raise InvalidInputError(
+                ("body", "x"), f"expected {space.dim} values ({', '.join(space.names)}), got "
+                f"{values.size}"
+            )
+        try:
+            return space.validate(values)
+        except ValueError as error:
+            outside = [i for i in range(space.dim)
+                       if not space.lower[i] <= values[i] <= space.upper[i]]
+            location: tuple[str | int, ...] = ("body", "x", *outside[:1])
+            raise InvalidInputError(location, str(error)) from None
+
+    @staticmethod
+    def _score(config: StudyConfig, report: RobotReport | None,
+               y: float | None) -> tuple[dict[str, Any], float, str | None]:
+        if report is None:
+            assert y is not None
+            return {"y": float(y), "source": "client"}, float(y), None
+        try:
+            outcome = report_to_outcome(
+                report, layout=config.layout, n_fingers=config.n_fingers,
+                object_center=config.center, torque_scale=float(config.torque_scale),
+            )
+        except ReportError as error:
+            location = tuple(int(p) if p.isdigit() else p for p in error.field.split("."))
+            raise InvalidInputError(("body", "report", *location), error.message) from None
+        evaluation = config.evaluation()(outcome)
+        components = evaluation.as_dict()
+        components["source"] = "report"
+        return components, evaluation.y, outcome.infeasible_reason or outcome.failure
