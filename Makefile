@@ -21,8 +21,15 @@ lint: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/graspbo demo
 
+# The grasp benchmark writes docs/benchmarks.md (and docs/images/bench_*.png); its dense search and
+# completed runs are cached under out/bench/, so a rerun with the same code only redoes the rest.
 bench: $(STAMP)
-	$(BIN)/python bench/bo_engine.py
+	$(BIN)/python -m pip install -q -e '.[dev,compare]'
+	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=bench \
+		$(BIN)/python -m grasp_peers --output docs/benchmarks.md
+	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 $(BIN)/python bench/bo_engine.py
+	OMP_NUM_THREADS=1 $(BIN)/python bench/sim.py
+	OMP_NUM_THREADS=1 $(BIN)/python bench/grasp_metrics.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache build dist
