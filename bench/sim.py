@@ -63,6 +63,61 @@ ROWS: list[RowFunction] = [
 ]
 
 
+
+def _capability_map_row(args: argparse.Namespace) -> Row:
+    import tempfile
+
+    from graspbo.sim.arm import ArmSpec
+    from graspbo.sim.capability import CapabilitySpec, capability_map_for
+    from graspbo.sim.hand import HandSpec
+    from graspbo.sim.world import TableSpec
+
+    spec = CapabilitySpec()
+    with tempfile.TemporaryDirectory() as directory:  # a fresh build, not a cache hit
+        built = capability_map_for(ArmSpec(), TableSpec(), HandSpec().palm_size[2], spec,
+                                   directory=directory)
+    return {
+        "case": (f"arm: capability map build ({100 * spec.voxel_size:.0f} cm, "
+                 f"{spec.n_directions} dir x {spec.n_rolls} roll, "
+                 f"{spec.n_samples / 1e6:.0f}M FK samples)"),
+        "world build s": f"{built.build_seconds:.2f}", "evaluation ms": "-",
+        "evaluations/s": "-", "lift test s": "-", "fingertip contacts": "-", "lifted": "-",
+    }
+
+
+def _arm_row(name: str, pose: Callable[[GraspExecutor], GraspPose]) -> RowFunction:
+    def row(args: argparse.Namespace) -> Row:
+        from graspbo.sim.arm_executor import ArmExecutor
+
+        start = time.perf_counter()
+        with ArmExecutor(name, ycb_dir=args.ycb_dir) as executor:
+            build = time.perf_counter() - start
+            grasp = pose(executor)
+            evaluations = [executor.execute(grasp) for _ in range(args.evaluations)]
+            lifts = [executor.execute(grasp, lift=True) for _ in range(args.lifts)]
+        evaluation = statistics.median(o.wall_time for o in evaluations)
+        lift = statistics.median(o.wall_time for o in lifts)
+        outcome = lifts[-1]
+        return {
+            "case": f"arm (gate, IK, approach, closing), {executor.model.label}",
+            "world build s": f"{build:.2f}",
+            "evaluation ms": f"{1e3 * evaluation:.1f}",
+            "evaluations/s": f"{1.0 / evaluation:.1f}",
+            "lift test s": f"{lift:.3f}",
+            "fingertip contacts": str(outcome.n_fingertip_contacts),
+            "lifted": "yes" if outcome.lift is not None and outcome.lift.success else "no",
+        }
+
+    return row
+
+
+ROWS += [
+    _capability_map_row,
+    _arm_row("mustard_bottle", lambda e: top_grasp_pose(e, gap=0.02, roll=np.pi / 2)),
+    _arm_row("chips_can", lambda e: top_grasp_pose(e, gap=0.01)),
+]
+
+
 def _machine() -> str:
     cpu = platform.processor() or platform.machine()
     try:
