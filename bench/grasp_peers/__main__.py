@@ -78,6 +78,7 @@ def main(argv: list[str] | None = None) -> int:
 
     args = parse_args(argv)
     start = time.perf_counter()
+    load_at_start = os.getloadavg()
     selected = {k: OPTIMIZERS[k] for k in args.optimizers}
     skipped = {k: e.missing() for k, e in selected.items() if e.missing()}
     for key, modules in skipped.items():
@@ -141,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
             for bench_problem in problems:
                 bench_problem.close()
     bench = BenchResults(
-        machine=machine_description(), versions=versions(),
+        machine=machine_description(load_at_start), versions=versions(),
         settings={"mode": args.mode, "n_init": args.init, "iterations": args.iterations,
                   "seeds": f"0..{args.seeds - 1}", "ycb_dir": args.ycb_dir,
                   "command": " ".join(["python -m grasp_peers", *(argv or sys.argv[1:])])},

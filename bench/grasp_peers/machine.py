@@ -11,8 +11,8 @@ PACKAGES = ("graspbo", "numpy", "scipy", "pybullet", "torch", "botorch", "gpytor
             "optuna")
 
 
-def machine_description() -> str:
-    """CPU model, core count, load average at the time of the call, Python and OS."""
+def machine_description(load_at_start: tuple[float, float, float] | None = None) -> str:
+    """CPU model, core count, load averages (at the start when given, and now), Python, OS."""
     cpu = platform.processor() or platform.machine()
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -22,7 +22,9 @@ def machine_description() -> str:
     except OSError:
         pass
     load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
-    return (f"{cpu}, {os.cpu_count()} cores (shared), load average {load} at the end, "
+    start = ("" if load_at_start is None else
+             "load average " + ", ".join(f"{v:.2f}" for v in load_at_start) + " at the start, ")
+    return (f"{cpu}, {os.cpu_count()} cores (shared), {start}{load} at the end, "
             f"Python {platform.python_version()}, {platform.system()} {platform.release()}")
 
 

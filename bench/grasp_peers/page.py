@@ -92,7 +92,10 @@ def _determinism_section(results: BenchResults) -> str:
     verdict = ("Every repeat reproduced its stored value exactly." if max(diffs, default=0) == 0
                else "**Some repeats differ from their stored value**: an evaluation of the same "
                "pose is not exactly reproducible on the shared executor, so optimizers see a "
-               f"small noise (largest difference {max(diffs):.2e}).")
+               f"small noise (largest difference {max(diffs):.2e}). Bullet's "
+               "saveState/restoreState, which resets the world between evaluations, is known "
+               "not to be deterministic with compound (V-HACD) collision shapes "
+               "(bulletphysics/bullet3 issue 4387).")
     return ("## Determinism: the same pose, evaluated again\n\nThe five best dense points of "
             "each object, re-evaluated twice on the same executor after everything else.\n\n"
             + markdown_table(rows) + "\n" + verdict + "\n")
