@@ -363,14 +363,9 @@ def perturbed_executor(
         base: Any = GraspExecutor(obj, sensing="tactile", tactile=tactile, seed=seed,
                                   ycb_dir=ycb_dir)
     elif mode == "arm":
-        import inspect
-
         from graspbo.sim.arm_executor import ArmExecutor
 
-        kwargs: dict[str, Any] = {"sensing": "tactile", "seed": seed, "ycb_dir": ycb_dir}
-        if "tactile" in inspect.signature(ArmExecutor).parameters:
-            kwargs["tactile"] = tactile
-        base = ArmExecutor(obj, **kwargs)
+        base = ArmExecutor(obj, sensing="tactile", tactile=tactile, seed=seed, ycb_dir=ycb_dir)
     else:
         raise ValueError(f"mode must be 'free' or 'arm', got {mode!r}")
     try:

@@ -1,0 +1,33 @@
+"""``graspbo report STORE``: the paper's tables and figures from the campaigns in a store."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from graspbo.cli.app import app, fail
+
+
+@app.command()
+def report(
+    store: Path = typer.Argument(..., help="Run store holding the campaigns."),
+    campaign: list[str] | None = typer.Option(None, "--campaign",
+                                              help="Campaign to report (repeatable; default "
+                                                   "all)."),
+    out: Path = typer.Option(..., "--out", help="Directory for results.md and its figures."),
+    gallery: bool = typer.Option(True, help="Render the best grasps from the simulator."),
+) -> None:
+    """Write OUT/results.md: each table cell "ours (paper)", convergence plots, galleries."""
+    from graspbo.experiments.report import write_report
+    from graspbo.store import StoreError
+
+    if not store.is_file():
+        raise fail(f"run store {store} does not exist")
+    try:
+        path = write_report(store, out, campaigns=campaign or None, gallery=gallery)
+    except (ValueError, StoreError) as error:
+        raise fail(str(error)) from None
+    except OSError as error:
+        raise fail(f"cannot write the report to {out}: {error}", code=1) from None
+    typer.echo(str(path))

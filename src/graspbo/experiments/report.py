@@ -1,0 +1,232 @@
+"""The campaign report: the paper's tables "ours (paper)", convergence figures and galleries.
+
+``write_report`` reads campaigns from a run store and writes ``results.md`` with the figures in
+a ``results/`` folder beside it. It also checks the paper's claims that the campaign can test.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from graspbo.experiments import paper
+from graspbo.experiments.presets import METRICS, get_preset
+from graspbo.experiments.results import (
+    CampaignData,
+    campaign_names,
+    found_values,
+    lift_successes,
+    load_campaign,
+    time_to_threshold,
+)
+from graspbo.experiments.tables import campaign_table
+from graspbo.store import RunStore
+
+YLABEL = {"ablation": "best y_simple so far", "objects": "best y_gr so far",
+          "metrics": "best y_gr so far", "transfer": "best y_gr so far",
+          "real": "best y_gr so far"}
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A statement of the paper, and whether our campaign agrees."""
+
+    statement: str
+    agrees: bool | None
+    evidence: str
+
+    def markdown(self) -> str:
+        """One bullet: verdict, statement, evidence."""
+        verdict = {True: "agrees", False: "disagrees", None: "undecided"}[self.agrees]
+        return f"- **{verdict}**: {self.statement} ({self.evidence})"
+
+
+def _mean_found(data: CampaignData, label: str, component: str = "y_simple") -> float | None:
+    runs = [o for group in data.cells().values() for o in group if o.label == label]
+    values = found_values(runs, component)
+    return float(values.mean()) if values.size else None
+
+
+def _ablation_claims(data: CampaignData) -> list[Claim]:
+    means = {label: _mean_found(data, label) for label in
+             ("y_simple FH", "y_simple FM", "Cas. FM", "y_AR FM", "y_gr FM")}
+    shown = ", ".join(f"{k} {v:.3f}" for k, v in means.items() if v is not None)
+    claims = []
+    fh, fm = means["y_simple FH"], means["y_simple FM"]
+    if fh is not None and fm is not None:
+        claims.append(Claim("adding the arm and workbench lowers the mean outcome", fm < fh,
+                            shown))
+    fm, ar, gr = means["y_simple FM"], means["y_AR FM"], means["y_gr FM"]
+    if None not in (fm, ar, gr):
+        claims.append(Claim("adding AR then CR raises the mean outcome", fm < ar < gr, shown))
+    cp = means["Cas. FM"]
+    if cp is not None and ar is not None:
+        claims.append(Claim("AR beats the collision penalty CP", ar > cp, shown))
+    return claims
+
+
+def _metrics_claims(data: CampaignData) -> list[Claim]:
+    times: dict[str, list[float]] = {m: [] for m in METRICS}
+    never: dict[str, int] = dict.fromkeys(METRICS, 0)
+    total: dict[str, int] = dict.fromkeys(METRICS, 0)
+    for group in data.cells().values():
+        for optimization in group:
+            metric = optimization.metric
+            if metric is None:
+                continue
+            total[metric] += 1
+            reached = time_to_threshold(optimization.trials)
+            if reached is None:
+                never[metric] += 1
+            else:
+                times[metric].append(reached)
+    mean_time = {m: float(np.mean(t)) if t else float("inf") for m, t in times.items()}
+    evidence = ", ".join(f"{m}: {mean_time[m]:.1f} s, {never[m]}/{total[m]} never"
+                         for m in METRICS)
+    fastest = min(METRICS, key=lambda m: mean_time[m])
+    worst = max(METRICS, key=lambda m: (never[m], mean_time[m]))
+    return [
+        Claim("Q_uni converges fastest", fastest == "uni" if times["uni"] else None, evidence),
+        Claim("Q_uni always reaches y_gr > 0.5", never["uni"] == 0 and total["uni"] > 0,
+              evidence),
+        Claim("Q_eps and Q_v fail to reach 0.5 more often than Q_iso and Q_uni",
+              min(never["eps"], never["vol"]) > max(never["iso"], never["uni"]), evidence),
+        Claim("Q_v performs worst", worst == "vol", evidence),
+    ]
+
+
+def _transfer_claims(data: CampaignData) -> list[Claim]:
+    won = dict.fromkeys(METRICS, 0)
+    tried = dict.fromkeys(METRICS, 0)
+    for group in data.cells().values():
+        for optimization in group:
+            metric = optimization.metric
+            if metric is not None:
+                won[metric] += lift_successes(optimization.lift_real)
+                tried[metric] += len(optimization.lift_real)
+    rate = {m: won[m] / tried[m] if tried[m] else 0.0 for m in METRICS}
+    evidence = ", ".join(f"{m} {won[m]}/{tried[m]}" for m in METRICS)
+    least = min(rate.values())
+    return [Claim("Q_v is least reliable on transfer",
+                  rate["vol"] == least and sum(r == least for r in rate.values()) == 1,
+                  evidence)]
+
+
+def _real_claims(data: CampaignData) -> list[Claim]:
+    runs = [o for group in data.cells().values() for o in group]
+    won = sum(lift_successes(o.lift_real) for o in runs)
+    feasible = sum(1 for o in runs if lift_successes(o.lift_trials) > 0)
+    n = len(runs)
+    paper_rate = sum(v["success"] for v in paper.REAL.values()) / (
+        paper.REAL_REPS * len(paper.REAL))
+    rate = won / n if n else 0.0
+    return [
+        Claim(f"optimizing in the real world lifts the optimum in about {paper_rate:.0%} of "
+              "the runs", abs(rate - paper_rate) <= 0.2 if n else None,
+              f"ours {won}/{n} = {rate:.0%}"),
+        Claim("every real-world optimization found some grasp that lifts", feasible == n,
+              f"ours {feasible}/{n}"),
+    ]
+
+
+CLAIMS: dict[str, Callable[[CampaignData], list[Claim]]] = {
+    "ablation": _ablation_claims,
+    "metrics": _metrics_claims,
+    "transfer": _transfer_claims,
+    "real": _real_claims,
+}
+
+
+def _slug(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.+-]+", "-", name)
+
+
+def _budget(data: CampaignData) -> str:
+    preset = get_preset(data.preset)
+    reps = max((len(v) for v in data.cells().values()), default=0)
+    n_init, iterations = data.record["n_init"], data.record["iterations"]
+    full = (reps, n_init, iterations) == (preset.reps, preset.n_init, preset.iterations)
+    mode = data.record.get("mode")
+    label = "the paper's budget" if full else (
+        f"reduced budget (paper: {preset.reps} x {preset.n_init}+{preset.iterations})")
+    forced = f", every cell in {mode} mode" if mode else ""
+    return f"{reps} optimizations per cell x ({n_init} initial + {iterations} BO trials): " \
+           f"{label}{forced}"
+
+
+def _machine(data: CampaignData) -> str:
+    if not data.sessions:
+        return "no recorded session"
+    machine = data.sessions[-1]["machine"]
+    backends = sorted({s["backend"] for s in data.sessions})
+    load = machine.get("load_1min")
+    load_text = f", load {load:.1f} at start" if load is not None else ""
+    return (f"{machine.get('cpu')}, {machine.get('cores')} cores{load_text}; "
+            f"{', '.join(backends)}")
+
+
+def campaign_section(data: CampaignData, figures: Path, link_base: str, *,
+                     gallery: bool = True) -> str:
+    """Markdown of one campaign: budget, machine, wall time, table, figures, claims."""
+    from graspbo.experiments.plots import (
+        convergence_panels,
+        render_convergence,
+        render_gallery,
+    )
+
+    preset = get_preset(data.preset)
+    lines = [f"## {preset.table}: {data.name} ({preset.description})", "",
+             f"- Budget: {_budget(data)}",
+             f"- Machine: {_machine(data)}",
+             f"- Wall time: {data.wall_time:.0f} s over {len(data.sessions)} invocation(s)",
+             "", campaign_table(data).markdown(), ""]
+    slug = _slug(data.name)
+    panels = convergence_panels(data)
+    if panels:
+        path = render_convergence(panels, figures / f"{slug}-convergence.png",
+                                  ylabel=YLABEL[data.preset],
+                                  title=f"{data.name}: mean best-so-far, 95 % band")
+        lines += [f"![convergence of {data.name}]({link_base}/{path.name})", ""]
+    if gallery:
+        path = render_gallery(data, figures / f"{slug}-gallery.png")
+        if path is not None:
+            lines += [f"![best grasps of {data.name}]({link_base}/{path.name})", ""]
+    claims = CLAIMS.get(data.preset, lambda _d: [])(data)
+    if claims:
+        lines += ["Paper claims:", "", *(c.markdown() for c in claims), ""]
+    return "\n".join(lines)
+
+
+def write_report(store_path: str | Path, out_dir: str | Path, *,
+                 campaigns: list[str] | None = None, gallery: bool = True) -> Path:
+    """Write ``out_dir/results.md`` and its figures for ``campaigns`` (default all).
+
+    Raises
+    ------
+    ValueError
+        The store holds no campaign, or none of the given names.
+    """
+    out = Path(out_dir)
+    figures = out / "results"
+    figures.mkdir(parents=True, exist_ok=True)
+    with RunStore(store_path) as store:
+        names = campaigns or campaign_names(store)
+        if not names:
+            raise ValueError(f"{store_path} holds no campaign; run `graspbo campaign` first")
+        data = [load_campaign(store, name) for name in names]
+    sections = [
+        "# Reproduced results", "",
+        "Generated by `graspbo report` from the campaigns in the run store "
+        f"`{Path(store_path).name}`. Each table cell reads **ours (paper)**; figures show the "
+        "mean best-so-far outcome over the repetitions with its 95 % t-interval band (the grey "
+        "span is the initial design). Galleries show each cell's best grasp, rendered from the "
+        "simulator.", "",
+    ]
+    sections += [campaign_section(d, figures, figures.name, gallery=gallery) for d in data]
+    path = out / "results.md"
+    path.write_text("\n".join(sections).rstrip() + "\n", encoding="utf-8")
+    return path

@@ -1,0 +1,62 @@
+"""The campaign and report commands: a tiny campaign of every preset, its report, bad input."""
+
+from __future__ import annotations
+
+import re
+
+from typer.testing import CliRunner
+
+from graspbo.cli import app
+from graspbo.experiments.presets import PRESETS
+
+runner = CliRunner()
+
+
+def test_campaigns_and_report_render(tmp_path, ycb_dir) -> None:
+    store = tmp_path / "runs.db"
+    common = ["--reps", "1", "--init", "3", "--iterations", "2", "--objects", "chips_can",
+              "--mode", "free", "--store", str(store), "--ycb-dir", ycb_dir]
+    for preset in PRESETS:
+        extra = ["--transfer", "transfer-3+2-free"] if preset == "real" else []
+        result = runner.invoke(app, ["campaign", preset, *common, *extra])
+        if preset == "real" and result.exit_code == 2:
+            # No transfer optimum lifted in this tiny budget: the weights are undefined.
+            assert "no successful lift" in result.output
+            result = runner.invoke(app, ["campaign", preset, *common,
+                                         "--weights", "0.25,0.25,0.25,0.25"])
+        assert result.exit_code == 0, result.output
+        assert re.search(r"best y \d\.\d{3}", result.output)
+    again = runner.invoke(app, ["campaign", "ablation", *common])
+    assert again.exit_code == 0 and "already finished: skipped" in again.output
+    out = tmp_path / "report"
+    result = runner.invoke(app, ["report", str(store), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    text = (out / "results.md").read_text()
+    for table in ("Table I.", "Table II.", "Table III.", "Table IV.", "Table V."):
+        assert table in text
+    # ours (paper); the chips can is not in the paper's Table I, so its cells read "(–)".
+    assert re.search(r"\| Pringles \(chips can\) \| Mean \| \d\.\d{3} \(–\) \|", text)
+    pictures = sorted(p.name for p in (out / "results").iterdir())
+    assert sum(name.endswith("-convergence.png") for name in pictures) == len(PRESETS)
+    assert sum(name.endswith("-gallery.png") for name in pictures) == len(PRESETS)
+    for name in pictures:
+        assert (out / "results" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bad_input_is_one_line_with_exit_code_2(tmp_path) -> None:
+    store = tmp_path / "runs.db"
+    cases = [
+        ["campaign", "tables", "--store", str(store)],
+        ["campaign", "ablation", "--reps", "0", "--store", str(store)],
+        ["campaign", "ablation", "--mode", "hover", "--store", str(store)],
+        ["campaign", "ablation", "--workers", "0", "--store", str(store)],
+        ["campaign", "real", "--weights", "0.5,0.6,0,0", "--store", str(store)],
+        ["campaign", "ablation", "--weights", "1,0,0,0", "--store", str(store)],
+        ["report", str(tmp_path / "missing.db"), "--out", str(tmp_path / "out")],
+    ]
+    for arguments in cases:
+        result = runner.invoke(app, arguments)
+        assert result.exit_code == 2, (arguments, result.output)
+        lines = result.output.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("graspbo: error:"), result.output
+    assert not store.exists()
