@@ -15,7 +15,13 @@ import typer
 
 from graspbo.cli.app import app, fail
 from graspbo.cli.optimize import STORE_ENV
-from graspbo.robot.client import DEFAULT_URL, TOKEN_FILE_ENV, URL_ENV
+
+#: Environment variables ``ask`` and ``tell`` read the server address and token file from.
+URL_ENV = "GRASPBO_URL"
+TOKEN_FILE_ENV = "GRASPBO_TOKEN_FILE"
+
+#: Where ``graspbo serve`` listens by default.
+DEFAULT_URL = "http://127.0.0.1:8765"
 
 #: Shortest accepted bearer token: 16 characters of a random token carry at least 80 bits.
 MIN_TOKEN_LENGTH = 16

@@ -14,12 +14,6 @@ from typing import Any
 
 from graspbo.robot.report import RobotReport
 
-#: Environment variables the command line reads the server address and token file from.
-URL_ENV = "GRASPBO_URL"
-TOKEN_FILE_ENV = "GRASPBO_TOKEN_FILE"
-
-DEFAULT_URL = "http://127.0.0.1:8765"
-
 
 class ServiceCallError(RuntimeError):
     """The server answered with an error (or could not be reached: ``status`` 0)."""
@@ -67,7 +61,7 @@ class Client:
     Parameters
     ----------
     url : str
-        Base address, default ``http://127.0.0.1:8765``.
+        Base address, e.g. ``http://127.0.0.1:8765`` (``graspbo serve``'s default).
     token : str
         The bearer token.
     timeout : float
@@ -76,7 +70,7 @@ class Client:
     Use it as a context manager, or call :meth:`close`.
     """
 
-    def __init__(self, url: str = DEFAULT_URL, *, token: str, timeout: float = 120.0) -> None:
+    def __init__(self, url: str, *, token: str, timeout: float = 120.0) -> None:
         try:
             import httpx
         except ImportError:
