@@ -41,9 +41,9 @@ def test_three_frictional_contacts_at_120_degrees_are_in_force_closure():
 
 
 def test_epsilon_of_the_120_degree_grasp_grows_with_friction():
-    # a torque scale of three radii keeps the normalized epsilon below its clip at 1
+    # a torque scale of ten radii keeps the normalized epsilon below its clip at 1
     values = [
-        grasp_metrics(ring_contacts(3), mu=mu, center=ORIGIN, torque_scale=0.15).eps
+        grasp_metrics(ring_contacts(3), mu=mu, center=ORIGIN, torque_scale=0.5).eps
         for mu in (0.1, 0.2, 0.3, 0.4, 0.5)
     ]
     assert all(0.0 < value < 1.0 for value in values)

@@ -26,12 +26,20 @@ drifts while a run progresses):
 
 How the references were chosen: the paper's good grasps score 0.5-0.95 and Q_eps, Q_v reach
 0.5 in only part of the runs, so the references sit near the raw values of good three-fingertip
-grasps of the paper's objects rather than at an ideal grasp. Model grasps of the CLASH-like hand
-(thumb opposing two fingers 45 mm apart, mu = 0.5, m = 8, contacts at 0-60 mm from the centre of
-mass height) on cylinders standing for the chips can, mustard bottle, mug and Lego brick, with the
-object's maximum radius as torque scale, give a raw epsilon of 0.03-0.13 and V^(1/6) of 0.31-0.58
-(one to three contact points per fingertip). The ideal grasp of an object's bounding sphere,
-three contacts at 120 degrees on its equator, gives 0.276 and 0.655 and scores 1 on both.
+grasps of the paper's objects rather than at an ideal grasp.
+
+- ``EPS_REFERENCE`` comes from the simulator: the force-closure grasps among 1024 Sobol poses
+  of the free CLASH-like hand (graspbo.sim defaults, ideal sensing) have a raw epsilon of median
+  0.018 / 0.024 and best 0.047 / 0.060 on the YCB mustard bottle / mug, and optimized arm-mode
+  grasps of the mustard bottle reach 0.035; a reference of 0.05 maps those to 0.4-0.5, 0.7, 1.
+- ``VOLUME_REFERENCE`` comes from model grasps of the CLASH-like hand (thumb opposing two
+  fingers 45 mm apart, mu = 0.5, m = 8, contacts at 0-60 mm from the centre of mass height) on
+  cylinders standing for the chips can, mustard bottle, mug and Lego brick, with the object's
+  maximum radius as torque scale: V^(1/6) of 0.31-0.58 (one to three contact points per
+  fingertip); the simulated force-closure grasps above give 0.33-0.51.
+
+For comparison, the ideal grasp of an object's bounding sphere, three contacts at 120 degrees
+on its equator, gives a raw epsilon of 0.276 and V^(1/6) of 0.655.
 
 ``iso``, ``vol`` and ``uni`` are computed whether or not the grasp is in force closure; the
 paper's evaluation sets the quality to 0 without force closure, which its evaluation function
@@ -55,9 +63,9 @@ from graspbo.grasp.tolerances import (
 )
 from graspbo.grasp.wrench import contact_arrays, grasp_matrix, primitive_wrenches
 
-#: Raw epsilon (scaled wrench units) that maps to ``eps = 1``: the best model three-fingertip
-#: grasps of the paper's objects (raw 0.06-0.13) score 0.5-1, poorly opposed ones (0.03) 0.25.
-EPS_REFERENCE = 0.12
+#: Raw epsilon (scaled wrench units) that maps to ``eps = 1``: the best simulated fingertip
+#: grasps of the paper's objects (raw 0.047-0.060) score 0.94-1, typical ones (0.02) 0.4.
+EPS_REFERENCE = 0.05
 
 #: Raw 6-D GWS volume that maps to ``vol = 1``: ``0.6 ** 6``, so a GWS whose 6th root is 0.6
 #: (the upper end of the model grasps) scores 1 and the model grasps score 0.5-0.97.
