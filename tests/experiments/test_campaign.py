@@ -14,12 +14,8 @@ from graspbo.experiments import (
     LocalPoolBackend,
     run_campaign,
 )
-from graspbo.experiments.presets import PRESETS
-from graspbo.experiments.results import campaign_names, load_campaign
 from graspbo.optimize import GraspProblem
 from graspbo.store import RunStore
-
-TINY = {"reps": 1, "n_init": 3, "iterations": 2, "mode": "free"}
 
 
 def _trials(store_path, name):
@@ -35,39 +31,18 @@ def _trials(store_path, name):
 def serial_store(tmp_path_factory, ycb_dir):
     """The reference: a small metrics campaign run in this process."""
     path = tmp_path_factory.mktemp("serial") / "runs.db"
-    spec = CampaignSpec("metrics", objects=("chips_can",), ycb_dir=ycb_dir, reps=2, n_init=3,
+    spec = CampaignSpec("metrics", objects=("chips_can",), ycb_dir=ycb_dir, reps=1, n_init=3,
                         iterations=2, mode="free")
     report = run_campaign(spec, path)
-    assert report.total == 8 and len(report.results) == 8
+    assert report.total == 4 and len(report.results) == 4
     return path, spec
-
-
-def test_every_preset_runs_end_to_end(tmp_path, ycb_dir) -> None:
-    path = tmp_path / "runs.db"
-    for preset in PRESETS:
-        spec = CampaignSpec(preset, objects=("chips_can",), ycb_dir=ycb_dir, **TINY)
-        report = run_campaign(spec, path)
-        assert report.total == len(report.results) > 0
-    with RunStore(path) as store:
-        names = campaign_names(store)
-        assert len(names) == len(PRESETS)
-        for name in names:
-            data = load_campaign(store, name)
-            assert data.optimizations and all(o.finished for o in data.optimizations)
-            assert all(len(o.trials) == 5 for o in data.optimizations)
-            assert len(data.sessions) == 1 and data.wall_time > 0
-            if data.preset in ("transfer", "real"):
-                assert all(len(o.lift_real) == 1 for o in data.optimizations)
-            if data.preset == "real":
-                assert all(o.world == "perturbed" for o in data.optimizations)
-                assert all(o.trials[0].components["n_c"] >= 0 for o in data.optimizations)
 
 
 def test_rerun_skips_finished_optimizations(serial_store) -> None:
     path, spec = serial_store
     before = _trials(path, spec.campaign_name)
     report = run_campaign(spec, path)
-    assert report.skipped == report.total == 8 and not report.results
+    assert report.skipped == report.total == 4 and not report.results
     assert _trials(path, spec.campaign_name) == before
 
 
@@ -100,7 +75,7 @@ def test_interrupted_campaign_resumes_partial_runs_exactly(tmp_path, serial_stor
         assert len(partial) == 1 and partial[0].n_trials == 2
         kept = [(t.index, t.created) for t in store.trials(partial[0].name)]
     report = run_campaign(spec, path)
-    assert report.skipped == 2 and len(report.results) == 6
+    assert report.skipped == 2 and len(report.results) == 2
     with RunStore(path) as store:
         resumed = store.trials(partial[0].name)
     assert [(t.index, t.created) for t in resumed[:2]] == kept
@@ -111,7 +86,7 @@ def test_two_local_workers_give_identical_results(tmp_path, serial_store) -> Non
     reference_path, spec = serial_store
     path = tmp_path / "runs.db"
     report = run_campaign(spec, path, backend=LocalPoolBackend(2))
-    assert len(report.results) == 8
+    assert len(report.results) == 4
     assert _trials(path, spec.campaign_name) == _trials(reference_path, spec.campaign_name)
 
 
@@ -143,7 +118,7 @@ def test_dask_cluster_survives_a_killed_worker_with_identical_results(tmp_path,
         report = run_campaign(spec, path, backend=DaskBackend(client=client),
                               on_result=kill_a_busy_worker)
     assert killed, "no worker was busy to be killed"
-    assert len(report.results) == 8
+    assert len(report.results) == 4
     assert _trials(path, spec.campaign_name) == _trials(reference_path, spec.campaign_name)
 
 

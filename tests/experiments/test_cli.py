@@ -8,8 +8,27 @@ from typer.testing import CliRunner
 
 from graspbo.cli import app
 from graspbo.experiments.presets import PRESETS
+from graspbo.experiments.results import campaign_names, load_campaign
+from graspbo.store import RunStore
 
 runner = CliRunner()
+
+
+def _check_stored_campaigns(store) -> None:
+    with RunStore(store) as opened:
+        names = campaign_names(opened)
+        assert len(names) == len(PRESETS)
+        for name in names:
+            data = load_campaign(opened, name)
+            assert data.optimizations and all(o.finished for o in data.optimizations)
+            assert all(len(o.trials) == 5 for o in data.optimizations)
+            assert data.sessions and data.wall_time > 0
+            if data.preset in ("transfer", "real"):
+                assert all(len(o.lift_real) == 1 for o in data.optimizations)
+            if data.preset == "real":
+                assert all(o.world == "perturbed" for o in data.optimizations)
+                assert all(o.lift_trials or not any(t.components["Q_f"] for t in o.trials)
+                           for o in data.optimizations)
 
 
 def test_campaigns_and_report_render(tmp_path, ycb_dir) -> None:
@@ -26,6 +45,7 @@ def test_campaigns_and_report_render(tmp_path, ycb_dir) -> None:
                                          "--weights", "0.25,0.25,0.25,0.25"])
         assert result.exit_code == 0, result.output
         assert re.search(r"best y \d\.\d{3}", result.output)
+    _check_stored_campaigns(store)
     again = runner.invoke(app, ["campaign", "ablation", *common])
     assert again.exit_code == 0 and "already finished: skipped" in again.output
     out = tmp_path / "report"
