@@ -170,14 +170,19 @@ def _progress(console: Console) -> Progress:
 
 def summary_table(summary: dict) -> Table:
     """The end-of-run table: best y, its components and pose, timings, lift test."""
-    table = Table(title=f"best grasp of {summary['object']} (run {summary['run']})",
-                  show_header=False)
+    table = Table(title=f"best grasp of {summary['object']}, {summary['mode']} mode, "
+                        f"y_{summary['objective']} (run {summary['run']})", show_header=False)
     table.add_column("quantity", style="bold")
     table.add_column("value")
     table.add_row("best y", f"{summary['best_y']:.4f} (trial {summary['best_trial'] + 1}, "
                             f"{summary['best_phase']})")
     for key, value in summary["best_components"].items():
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            continue  # the kind is in the title; a reason only where there is one
         table.add_row(f"  {key}", f"{value:.4f}" if isinstance(value, float) else str(value))
+    reason = summary["best_components"].get("reason")
+    if reason:
+        table.add_row("  no force closure", str(reason))
     pose = summary["best_pose"] or {}
     params = pose.get("params", {})
     table.add_row("pose", ", ".join(f"{k}={v:.3f}" for k, v in params.items()))

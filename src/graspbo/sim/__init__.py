@@ -7,25 +7,17 @@ cheap and loading one module does not pull in the others.
 from __future__ import annotations
 
 import importlib
-import os
 import sys
 from typing import Any
 
+from graspbo.sim.console import redirect_fd
+
 
 def _import_pybullet_quietly() -> None:
-    """Import pybullet once with stderr silenced: its import prints a build-time banner there,
-    which would break one-line error messages and machine-readable output."""
-    if "pybullet" in sys.modules:
-        return
-    sys.stderr.flush()
-    saved = os.dup(2)
-    try:
-        with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), 2)
+    """Import pybullet once with stderr silenced: its import prints a build-time banner there."""
+    if "pybullet" not in sys.modules:
+        with redirect_fd(2):
             importlib.import_module("pybullet")
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
 
 
 _import_pybullet_quietly()

@@ -19,6 +19,7 @@ import pybullet as p
 
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing
 from graspbo.sim.closing import ClosingLaw
+from graspbo.sim.console import redirect_fd
 from graspbo.sim.contacts import ContactAccumulator, contact_jacobian, read_contact_points
 from graspbo.sim.hand import HandSpec
 from graspbo.sim.hand_body import HandBody, hold_palm, load_hand, move_palm
@@ -221,7 +222,8 @@ class GraspExecutor:
         """Largest distance from the centre of mass to the object's collision geometry."""
         vertices = None
         try:
-            count, data = p.getMeshData(self.object, -1, physicsClientId=self.client)
+            with redirect_fd(1):  # PyBullet prints "?" for primitive shapes
+                count, data = p.getMeshData(self.object, -1, physicsClientId=self.client)
             if count > 0:
                 vertices = np.array(data)
         except p.error:

@@ -22,15 +22,12 @@ decomposed; other bare meshes are decomposed the same way.
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import math
 import os
 import struct
-import sys
 import tempfile
 import xml.etree.ElementTree as ElementTree
-from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,6 +35,7 @@ import pybullet as p
 import pybullet_data
 
 from graspbo.sim.cache import cache_dir
+from graspbo.sim.console import redirect_fd
 
 #: Environment variable naming the YCB directory.
 YCB_ENV = "GRASPBO_YCB_DIR"
@@ -236,20 +234,6 @@ def stl_to_obj(path: Path) -> str:
     return "\n".join([*lines, *faces]) + "\n"
 
 
-@contextlib.contextmanager
-def _stdout_to(path: Path) -> Iterator[None]:
-    """Send the process's stdout file descriptor to a file (V-HACD prints its progress)."""
-    sys.stdout.flush()
-    saved = os.dup(1)
-    try:
-        with path.open("wb") as sink:
-            os.dup2(sink.fileno(), 1)
-            yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-
-
 def vhacd_compound(mesh: Path) -> Path:
     """V-HACD decomposition of a mesh into an OBJ with one convex hull per group, cached.
 
@@ -276,7 +260,7 @@ def vhacd_compound(mesh: Path) -> Path:
         else:
             source_obj = mesh
         output = work_path / "output.obj"
-        with _stdout_to(work_path / "vhacd.out"):
+        with redirect_fd(1, work_path / "vhacd.out"):
             p.vhacd(str(source_obj), str(output), str(work_path / "vhacd.log"),
                     resolution=VHACD_RESOLUTION)
         if not output.is_file() or obj_group_count(output) == 0:
