@@ -5,12 +5,14 @@ robot's controller: it creates a study from the object's bounding box and centre
 camera would give), and for each trial asks the server for a palm pose, executes it in PyBullet
 with tactile fingertips (:class:`simulated_robot.SimulatedRobot`), and tells the server the raw
 report (taxel readings, patch frames, joint angles, flags), which the server scores with
-``y_gr``. Defaults: 5 initial and 25 BO trials, the paper's real-robot weights, the mug.
+``y_gr``. Defaults: 5 initial and 25 BO trials, the paper's real-robot weights, the Pringles
+can (``chips_can``).
 
 With ``--compare`` the same optimization also runs in-process (``graspbo.optimize.run_loop``
 with the same seed and tactile sensing) and both are reported side by side.
 
-Run:  python examples/loopback_robot.py [--object mug] [--init 5] [--iterations 25] [--compare]
+Run:  python examples/loopback_robot.py [--object chips_can] [--init 5] [--iterations 25]
+      [--compare] [--json]
 """
 
 from __future__ import annotations
@@ -111,7 +113,7 @@ def run_in_process(executor: GraspExecutor, store: Path, settings: dict[str, Any
         "trial": best.index, "y": best.y, "x": list(best.x), "components": best.components}}
 
 
-def run_loopback(*, object_name: str = "mug", n_init: int = 5, iterations: int = 25,
+def run_loopback(*, object_name: str = "chips_can", n_init: int = 5, iterations: int = 25,
                  seed: int = 0, hyperparameters: str = "mcmc", compare: bool = False,
                  workdir: Path | None = None, log: Any = sys.stderr) -> dict[str, Any]:
     """Run the whole example; return its summary (see the module docstring)."""
@@ -146,7 +148,8 @@ def run_loopback(*, object_name: str = "mug", n_init: int = 5, iterations: int =
 def main(argv: list[str] | None = None) -> None:
     """Command line of the example."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--object", default="mug", help="catalogue object (default mug)")
+    parser.add_argument("--object", default="chips_can",
+                        help="catalogue object (default chips_can, the Pringles can)")
     parser.add_argument("--init", type=int, default=5, help="initial trials (default 5)")
     parser.add_argument("--iterations", type=int, default=25, help="BO trials (default 25)")
     parser.add_argument("--seed", type=int, default=0)

@@ -1,0 +1,86 @@
+"""The simulator as a robot: its report, turned back into contacts by the robot side, scores
+exactly as the simulator's own tactile outcome, and the same loop runs on both."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from graspbo.grasp import QualityWeights
+from graspbo.objective import PoseSpace, make_evaluation
+from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
+from graspbo.robot import ReportingRobot, RobotAdapter, report_to_outcome
+from graspbo.sim import GraspExecutor
+from graspbo.sim.executor import top_grasp_pose
+from graspbo.store import RunStore
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
+from simulated_robot import SimulatedRobot
+
+EVALUATE = make_evaluation("gr", QualityWeights(0.25, 0.25, 0.25, 0.25))
+
+
+@pytest.fixture(scope="module")
+def executor():
+    with GraspExecutor("mustard_bottle", sensing="tactile", seed=1) as opened:
+        yield opened
+
+
+def _poses(executor: GraspExecutor) -> list:
+    space = PoseSpace(*executor.object_bounds, executor.object_center,
+                      finger_length=executor.hand_spec.finger_length)
+    rng = np.random.default_rng(4)
+    poses = [top_grasp_pose(executor, roll=roll) for roll in (0.0, 0.7, 2.1)]
+    return poses + [space.decode(space.space.from_unit(rng.random(4))) for _ in range(12)]
+
+
+def test_the_simulator_executor_is_a_robot_adapter(executor) -> None:
+    assert isinstance(executor, RobotAdapter)
+
+
+def test_report_contacts_equal_the_simulated_sensor_contacts(executor) -> None:
+    robot = SimulatedRobot(executor)
+    with_contacts = 0
+    for pose in _poses(executor):
+        report = robot.execute(pose)
+        simulated = executor.execute(pose)
+        rebuilt = report_to_outcome(report, layout=robot.layout, n_fingers=3,
+                                    object_center=executor.object_center,
+                                    torque_scale=executor.torque_scale)
+        assert len(rebuilt.contacts) == len(simulated.tactile_contacts)
+        for mine, theirs in zip(rebuilt.contacts, simulated.tactile_contacts, strict=True):
+            assert mine.finger == theirs.finger
+            np.testing.assert_allclose(mine.position, theirs.position, atol=1e-12)
+            np.testing.assert_allclose(mine.normal, theirs.normal, atol=1e-12)
+            assert mine.force == pytest.approx(theirs.force, rel=1e-12)
+        if simulated.tactile_contacts:
+            with_contacts += 1
+            # Analytic patch Jacobians moved to the contact vs PyBullet's at the contact.
+            np.testing.assert_allclose(rebuilt.hand_jacobian, simulated.tactile_jacobian,
+                                       atol=1e-6)
+        mine, theirs = EVALUATE(rebuilt), EVALUATE(simulated)
+        assert (mine.Q_c, mine.Q_f, mine.n_c, mine.n_j) == (theirs.Q_c, theirs.Q_f, theirs.n_c,
+                                                            theirs.n_j)
+        assert mine.y == pytest.approx(theirs.y, abs=1e-6)
+    assert with_contacts >= 3
+
+
+def test_the_loop_runs_the_same_on_the_simulator_and_on_its_reports(executor, tmp_path) -> None:
+    config = OptimizeConfig(object="mustard_bottle", mode="free", n_init=6, iterations=0,
+                            optimizer="sobol", sensing="tactile", seed=2, lift_best=False)
+    robot = SimulatedRobot(executor)
+    adapter = ReportingRobot(
+        lambda pose, lift: robot.execute(pose, lift=lift),
+        bounds_lower=executor.object_bounds[0], bounds_upper=executor.object_bounds[1],
+        center=executor.object_center, layout=robot.layout,
+        torque_scale=executor.torque_scale,
+    )
+    with RunStore(tmp_path / "runs.db") as store:
+        direct = run_loop(GraspProblem(config, executor=executor), store, "simulator")
+        reported = run_loop(GraspProblem(config, executor=adapter), store, "reports")
+    assert [t.x for t in reported.trials] == [t.x for t in direct.trials]
+    np.testing.assert_allclose([t.y for t in reported.trials], [t.y for t in direct.trials],
+                               atol=1e-6)

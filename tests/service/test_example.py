@@ -1,0 +1,31 @@
+"""The loopback example: the simulator plays the robot over HTTP, scored by the server, and
+finds what the in-process optimizer finds with the same seed."""
+
+from __future__ import annotations
+
+import io
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
+from loopback_robot import run_loopback
+
+
+def test_the_example_loop_completes_and_matches_the_in_process_optimizer(tmp_path) -> None:
+    log = io.StringIO()
+    summary = run_loopback(object_name="mustard_bottle", n_init=4, iterations=2,
+                           hyperparameters="map", compare=True, workdir=tmp_path, log=log)
+    http, local = summary["http"], summary["in_process"]
+    assert len(http["ys"]) == len(local["ys"]) == 6
+    assert log.getvalue().count("trial ") == 6
+    # The initial design does not depend on the scores: same poses, same readings, same y.
+    np.testing.assert_allclose(http["ys"][:4], local["ys"][:4], atol=1e-6)
+    best_http, best_local = http["best"], local["best"]
+    assert best_http["components"]["Q_c"] == best_local["components"]["Q_c"]
+    assert best_http["components"]["Q_f"] == best_local["components"]["Q_f"]
+    assert abs(best_http["y"] - best_local["y"]) <= 0.05
+    assert best_http["components"]["source"] == "report"
+    assert isinstance(http["lift_success"], bool)
+    assert (tmp_path / "studies.db").is_file()
