@@ -116,7 +116,7 @@ def render_gallery(data: CampaignData, path: Path, *, width: int = 320,
     rows = list(dict.fromkeys(r for r, _c, _o in entries))
     columns = list(dict.fromkeys(c for _r, c, _o in entries))
     figure, axes = plt.subplots(len(rows), len(columns), squeeze=False, dpi=110,
-                                figsize=(3.2 * len(columns), 1.35 * len(rows) + 0.4))
+                                figsize=(3.4 * len(columns), 1.7 * len(rows) + 0.3))
     for ax in axes.flat:
         ax.axis("off")
     for row, column, optimization in entries:

@@ -225,6 +225,12 @@ def write_report(store_path: str | Path, out_dir: str | Path, *,
         "mean best-so-far outcome over the repetitions with its 95 % t-interval band (the grey "
         "span is the initial design). Galleries show each cell's best grasp, rendered from the "
         "simulator.", "",
+        "The paper's real robot is replaced by a perturbed simulation "
+        "(`graspbo.sim.perturbed`): contacts only through the noisy 4x4 taxels, an object "
+        "friction coefficient drawn per execution, an object pose error, and finger joint "
+        "errors with a changed stiffness from the tendon pretension. Its numbers are compared "
+        "with the paper's real-robot numbers (Tables IV and V) as a model of that gap, not as "
+        "a replacement for the robot.", "",
     ]
     sections += [campaign_section(d, figures, figures.name, gallery=gallery) for d in data]
     path = out / "results.md"
