@@ -202,3 +202,24 @@ def test_ask_and_tell_commands_speak_json(shared_server: Server, tmp_path) -> No
     denied = runner.invoke(app, ["ask", "shell", "--url", server.url, "--token-file",
                                  str(bad_token)])
     assert denied.exit_code == 2 and "401" in denied.stderr
+
+
+def test_a_study_of_a_catalogue_object_is_measured_by_the_simulator(shared_server: Server
+                                                                    ) -> None:
+    client = shared_server.client()
+    created = client.create_study("mug-study", object="mug", n_init=1, iterations=0)
+    config = created["config"]
+    lower, upper, center = (np.array(config[k]) for k in ("bounds_lower", "bounds_upper",
+                                                          "center"))
+    assert config["object"] == "mug"
+    assert np.all(lower < upper) and lower[2] >= -1e-3  # resting on the table top
+    assert np.all(lower <= center) and np.all(center <= upper)
+    before = store_snapshot(shared_server.store)
+    for name in ("no_such_object", "/etc/passwd"):
+        with pytest.raises(ServiceCallError) as error:
+            client.create_study("other", object=name)
+        assert error.value.status == 422 and "body.object" in error.value.message
+    with pytest.raises(ServiceCallError) as error:
+        client.create_study("other", object="mug", **BOX_STUDY)
+    assert error.value.status == 422 and "not both" in error.value.message
+    assert store_snapshot(shared_server.store) == before
