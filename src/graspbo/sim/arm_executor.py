@@ -208,18 +208,7 @@ class ArmExecutor(GraspExecutor):
             t += dt
             if step % 20 == 0:
                 self._check(self._object_position())
-        end_world = self._object_position()
-        self._check(end_world)
-        rise = float(end_world[2] - start_world[2])
-        slip = float(np.linalg.norm(self._palm_frame_position(end_world) - start_palm))
-        if self._in_contact(self.table):
-            reason: str | None = "touched_table"
-        elif (not self._in_contact(self.hand.body)
-              or rise < settings.min_rise_fraction * settings.height):
-            reason = "dropped"
-        else:
-            reason = None
-        return LiftResult(success=reason is None, rise=rise, slip=slip, reason=reason)
+        return self._judge_lift(start_world, start_palm)
 
     def render(self, pose: GraspPose, *, width: int = 320, height: int = 240,
                closed: bool = True) -> bytes:

@@ -456,6 +456,11 @@ class GraspExecutor:
             t += dt
             if step % 20 == 0:
                 self._check(self._object_position())
+        return self._judge_lift(start_world, start_palm)
+
+    def _judge_lift(self, start_world: np.ndarray, start_palm: np.ndarray) -> LiftResult:
+        """Score a finished lift and hold from the object's start position (world, palm)."""
+        settings = self.lift_settings
         end_world = self._object_position()
         self._check(end_world)
         rise = float(end_world[2] - start_world[2])
