@@ -179,8 +179,9 @@ def timed(label: str, fn: Callable[[], object]) -> object:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=10, help="seeds per method and function")
-    parser.add_argument("--repeats", type=int, default=7, help="asks timed per n")
+    parser.add_argument("--repeats", type=int, default=15, help="asks timed per n")
     parser.add_argument("--no-botorch", action="store_true", help="skip BoTorch even if present")
+    parser.add_argument("--timing-only", action="store_true", help="skip the 70-evaluation runs")
     parser.add_argument("--output", type=Path, help="also write the tables to this file")
     args = parser.parse_args()
     use_botorch = botorch_available() and not args.no_botorch
@@ -194,12 +195,13 @@ def main() -> None:
         timing[("ml2", n)] = timed(f"ml2 n={n}", lambda n=n: ask_time("ml2", n, args.repeats))
         if use_botorch:
             timing[("botorch", n)] = timed(f"botorch n={n}",
-                                           lambda n=n: botorch_step_time(n, 3))
+                                           lambda n=n: botorch_step_time(n, 5))
 
     methods = ["bo", "random", "sobol"] + (["botorch"] if use_botorch else [])
+    functions = () if args.timing_only else FUNCTIONS
     results: dict[tuple[str, str], list[float]] = {}
     step_times: dict[tuple[str, str], list[float]] = {}
-    for f in FUNCTIONS:
+    for f in functions:
         for method in methods:
             print(f"{f.name} / {method} ...", flush=True)
             best, times = [], []
@@ -230,10 +232,26 @@ def main() -> None:
             ratio = timing[("botorch", n)] / timing[("mcmc", n)]
             row += f" {timing[('botorch', n)]:.4f} | {ratio:.1f}x |"
         lines.append(row)
+    if functions:
+        lines += quality_tables(args.seeds, methods, use_botorch, results, step_times)
+    table = "\n".join(lines)
+    print()
+    print(table)
+    if args.output is not None:
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        args.output.write_text("# BO engine benchmark (`python bench/bo_engine.py`)\n\n"
+                               + table + "\n")
+
+
+def quality_tables(
+    n_seeds: int, methods: list[str], use_botorch: bool,
+    results: dict[tuple[str, str], list[float]], step_times: dict[tuple[str, str], list[float]],
+) -> list[str]:
+    """Markdown lines of the best-value and per-iteration-time tables."""
     names = {"bo": "this engine (MCMC, EI)", "random": "random", "sobol": "Sobol",
              "botorch": "BoTorch STGP + LogEI"}
-    lines += ["", f"Best value after {N_INIT} + {N_BO} evaluations (minimization), mean ± 95 % "
-              f"t-interval half-width over {args.seeds} seeds (0..{args.seeds - 1}).", ""]
+    lines = ["", f"Best value after {N_INIT} + {N_BO} evaluations (minimization), mean ± 95 % "
+             f"t-interval half-width over {n_seeds} seeds (0..{n_seeds - 1}).", ""]
     lines.append("| function | optimum | " + " | ".join(names[m] for m in methods) + " |")
     lines.append("|---|---|" + "---|" * len(methods))
     for f in FUNCTIONS:
@@ -256,13 +274,7 @@ def main() -> None:
         lines += ["Per-seed best (BoTorch): " + "; ".join(
             f"{f.name}: " + " ".join(f"{v:.4f}" for v in results[(f.name, 'botorch')])
             for f in FUNCTIONS)]
-    table = "\n".join(lines)
-    print()
-    print(table)
-    if args.output is not None:
-        args.output.parent.mkdir(parents=True, exist_ok=True)
-        args.output.write_text("# BO engine benchmark (`python bench/bo_engine.py`)\n\n"
-                               + table + "\n")
+    return lines
 
 
 if __name__ == "__main__":
