@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import os
 import platform
+import subprocess
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -207,6 +208,7 @@ class CampaignReport:
     skipped: int
     results: list[TaskResult] = field(default_factory=list)
     wall_time: float = 0.0
+    code: str | None = None
 
 
 def machine_description() -> dict[str, Any]:
@@ -223,6 +225,20 @@ def machine_description() -> dict[str, Any]:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     return {"cpu": model, "cores": os.cpu_count(), "load_1min": load,
             "platform": platform.platform(), "python": platform.python_version()}
+
+
+def code_revision() -> str | None:
+    """The git commit of the running graspbo source (``+dirty`` with local changes), if known."""
+    source = Path(__file__).resolve().parent
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=source,
+                                capture_output=True, text=True, timeout=10, check=True)
+        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                                cwd=source, capture_output=True, text=True, timeout=10,
+                                check=True)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return commit.stdout.strip() + ("+dirty" if status.stdout.strip() else "")
 
 
 def open_campaign(store: RunStore, spec: CampaignSpec) -> str:
@@ -282,7 +298,7 @@ def run_campaign(
             payloads = read_payloads(store, task.run_names())
             if not task_is_done(payloads, task):
                 pending.append((task, tuple(payloads)))
-    report = CampaignReport(name, len(tasks), len(tasks) - len(pending))
+    report = CampaignReport(name, len(tasks), len(tasks) - len(pending), code=code_revision())
     if on_plan is not None:
         on_plan(report.total, report.skipped)
     done = report.skipped
@@ -307,6 +323,7 @@ def _record_session(store: RunStore, spec: CampaignSpec, name: str, backend: str
     session = f"{name}/session-{started}"
     config = {"kind": "campaign_session", "campaign": name, "started": started,
               "backend": backend, "machine": machine_description(), "reps": reps,
+              "code": report.code,
               "objects": None if spec.objects is None else list(spec.objects)}
     suffix = 1
     while True:

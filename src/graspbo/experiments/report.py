@@ -165,8 +165,10 @@ def _machine(data: CampaignData) -> str:
     backends = sorted({s["backend"] for s in data.sessions})
     load = machine.get("load_1min")
     load_text = f", load {load:.1f} at start" if load is not None else ""
+    codes = sorted({s["code"] for s in data.sessions if s.get("code")})
+    code_text = f"; code {', '.join(codes)}" if codes else ""
     return (f"{machine.get('cpu')}, {machine.get('cores')} cores{load_text}; "
-            f"{', '.join(backends)}")
+            f"{', '.join(backends)}{code_text}")
 
 
 def campaign_section(data: CampaignData, figures: Path, link_base: str, *,

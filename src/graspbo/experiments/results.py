@@ -138,7 +138,8 @@ def load_campaign(store: RunStore, name: str) -> CampaignData:
                 data.sessions.append({"started": config["started"], "backend": config["backend"],
                                       "machine": config["machine"],
                                       "wall_time": trials[0].timings.get("wall", trials[0].y),
-                                      "tasks_run": trials[0].components.get("tasks_run")})
+                                      "tasks_run": trials[0].components.get("tasks_run"),
+                                      "code": config.get("code")})
     return data
 
 
