@@ -137,3 +137,28 @@ def test_missing_dask_gives_an_install_hint(monkeypatch) -> None:
     monkeypatch.setattr(builtins, "__import__", no_dask)
     with pytest.raises(dask_backend.DaskUnavailableError, match=r"install graspbo\[dask\]"):
         dask_backend.DaskBackend("tcp://127.0.0.1:1")
+
+
+def test_task_resumes_from_a_prefix_in_a_private_store(serial_store) -> None:
+    from dataclasses import replace
+
+    from graspbo.experiments import plan
+    from graspbo.experiments.tasks import read_payloads, run_task, write_payloads
+
+    reference_path, spec = serial_store
+    task = plan(spec)[1]
+    with RunStore(reference_path) as store:
+        (full,) = read_payloads(store, task.run_names())
+    prefix = replace(full, trials=full.trials[:2], finished=False)
+    result = run_task(task, None, (prefix,))
+    (payload,) = result.runs
+    assert result.new_trials == 3 and payload.finished
+    assert [(t.index, t.x, t.y) for t in payload.trials] == [(t.index, t.x, t.y)
+                                                             for t in full.trials]
+    # The stored ones are copied (the private store stamps its own creation times), not re-run.
+    assert [replace(t, created=None) for t in payload.trials[:2]] == [
+        replace(t, created=None) for t in full.trials[:2]]
+
+    forged = replace(full, trials=(replace(full.trials[0], y=full.trials[0].y + 1.0),))
+    with RunStore(reference_path) as store, pytest.raises(ValueError, match="differs"):
+        write_payloads(store, [forged])
