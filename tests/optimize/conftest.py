@@ -42,7 +42,7 @@ class AnalyticExecutor:
     def lift(self, pose):
         return LiftResult(success=True, rise=0.1, slip=0.0)
 
-    def render(self, pose):
+    def render(self, pose, *, width=320, height=240):
         return tiny_png()
 
     def close(self):

@@ -7,10 +7,16 @@ import sys
 
 import typer
 
-import graspbo.cli.capability_map  # noqa: F401  (registers the capability-map commands)
 from graspbo import __version__
-from graspbo.cli import demo, optimize, runs, serve  # noqa: F401  (registers the commands)
-from graspbo.cli import campaign, report  # noqa: F401
+from graspbo.cli import (  # noqa: F401  (importing a command module registers its commands)
+    campaign,
+    capability_map,
+    demo,
+    optimize,
+    report,
+    runs,
+    serve,
+)
 from graspbo.cli.app import app
 
 

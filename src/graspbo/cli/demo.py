@@ -1,35 +1,57 @@
-"""``graspbo demo``: Bayesian optimization of the Branin function, one line per iteration."""
+"""``graspbo demo``: a short grasp optimization of the default object, or the engine on Branin."""
 
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import typer
+from rich.console import Console
 
 from graspbo.cli.app import app, fail
+from graspbo.cli.optimize import default_run_name, run_and_summarize, summary_table
 
 
 @app.command()
 def demo(
+    branin: bool = typer.Option(False, "--branin",
+                                help="Run the BO engine alone on Branin instead of a grasp."),
     seed: int = typer.Option(0, min=0, help="Random seed of the run."),
-    n_init: int = typer.Option(20, "--n-init", min=1, help="Sobol points before BO starts."),
-    iterations: int = typer.Option(50, min=0, help="BO iterations after the initial design."),
-    hyperparameters: str = typer.Option(
-        "mcmc", help="Hyperparameter learning: mcmc (slice sampling), map or ml2."
-    ),
+    n_init: int = typer.Option(10, "--init", min=1, help="Initial design size."),
+    iterations: int = typer.Option(20, min=0, help="Optimizer-proposed trials after the design."),
+    out: Path = typer.Option(Path("out/demo"), help="Where the store and the pictures go."),
 ) -> None:
+    """Optimize a grasp of the default object in the default mode with a short budget."""
+    if branin:
+        _branin(seed, n_init, iterations)
+        return
+    from graspbo.optimize import OptimizeConfig
+
+    config = OptimizeConfig(n_init=n_init, iterations=iterations, seed=seed)
+    console = Console()
+    console.print(f"graspbo demo: {config.object} ({config.mode} mode, y_{config.objective}, "
+                  f"{n_init} initial + {iterations} BO trials); no YCB directory is needed: "
+                  "without one the YCB names use built-in approximations")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise fail(f"cannot create {out}: {error.strerror}") from None
+    name = default_run_name(config.object, config.mode, config.objective, seed)
+    summary = run_and_summarize(config, out / "runs.db", name, False, console)
+    console.print(summary_table(summary))
+    console.print("pictures: " + ", ".join(summary["files"][k] for k in ("best_grasp",
+                                                                         "convergence")))
+    console.print(f"trials: graspbo runs show {name} --store {out / 'runs.db'}")
+
+
+def _branin(seed: int, n_init: int, iterations: int) -> None:
     """Minimize Branin (global minimum 0.397887) with the BO engine and print each step."""
     from graspbo.bo import BayesianOptimizer
     from graspbo.bo.testfunctions import BRANIN
 
-    try:
-        opt = BayesianOptimizer(BRANIN.space, n_init=n_init, seed=seed, direction="minimize",
-                                hyperparameters=hyperparameters)
-    except ValueError as exc:
-        raise fail(str(exc)) from None
+    opt = BayesianOptimizer(BRANIN.space, n_init=n_init, seed=seed, direction="minimize")
     total = n_init + iterations
-    typer.echo(f"Branin on [-5, 10] x [0, 15], {n_init} Sobol + {iterations} BO "
-               f"({hyperparameters}), seed {seed}")
+    typer.echo(f"Branin on [-5, 10] x [0, 15], {n_init} Sobol + {iterations} BO, seed {seed}")
     start = time.perf_counter()
     for i in range(1, total + 1):
         phase = opt.next_phase

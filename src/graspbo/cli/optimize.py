@@ -111,10 +111,10 @@ def optimize(
     console = Console(stderr=output_format == "json" or quiet, quiet=quiet)
     if output_format == "json":
         with stdout_to_stderr():  # keep stdout for the one JSON object (pybullet prints there)
-            summary = _run(config, store, run_name, resume is not None, console)
+            summary = run_and_summarize(config, store, run_name, resume is not None, console)
         typer.echo(json.dumps(summary, sort_keys=True))
     else:
-        summary = _run(config, store, run_name, resume is not None, console)
+        summary = run_and_summarize(config, store, run_name, resume is not None, console)
         Console().print(summary_table(summary))
         for label, path in summary["files"].items():
             Console().print(f"{label}: {path}")
@@ -129,7 +129,10 @@ def _check_object(config) -> None:
         raise fail(str(error).splitlines()[0]) from None
 
 
-def _run(config, store_path: Path, run_name: str, resume: bool, console: Console) -> dict:
+def run_and_summarize(
+    config, store_path: Path, run_name: str, resume: bool, console: Console
+) -> dict:
+    """Run (or resume) the optimization, then lift-test and render its best grasp."""
     from graspbo.optimize import GraspProblem, RunConflictError, run_loop, summarize
     from graspbo.store import RunStore
 

@@ -51,7 +51,7 @@ def summarize(
 
     files: dict[str, str] = {}
     picture = out_dir / "best_grasp.png"
-    _write_atomic(picture, problem.executor.render(pose))
+    _write_atomic(picture, problem.executor.render(pose, width=480, height=360))
     files["best_grasp"] = str(picture)
     plot = render_convergence(
         convergence_data([t.y for t in result.trials], config.n_init),

@@ -222,7 +222,7 @@ class ArmExecutor(GraspExecutor):
             self._state.restore()
             self.gate.check(pose_frame(pose))
         target = (self._rest_position + pose.position) / 2.0
-        return render_views(self.client, target, width=width, height=height, distance=0.9)
+        return render_views(self.client, target, width=width, height=height, distance=0.6)
 
 
 __all__ = ["ArmExecutor", "pose_frame"]
