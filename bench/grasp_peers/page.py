@@ -149,7 +149,7 @@ def _profile_section(results: BenchResults) -> str:
 
 def _notes(results: BenchResults, rows: list[dict[str, str]]) -> str:
     missed = [row for row in rows if row["verdict"] == "**missed**"]
-    head = ("## Closing note\n\nEvery target was met in this run.\n" if not missed else
+    head = ("## Closing note\n\nNo measured target was missed in this run.\n" if not missed else
             "## Closing note: targets missed\n\n"
             + "\n".join(f"- {row['target']}: {row['measured']}." for row in missed) + "\n")
     facts = []
@@ -159,6 +159,39 @@ def _notes(results: BenchResults, rows: list[dict[str, str]]) -> str:
         facts.append(f"- {obj.label}: {near:.2%} of the dense points reach 90 % of its best "
                      f"(a uniform search of the same budget lands there with probability "
                      f"{hit:.0%}); {np.mean(obj.dense.y > 0):.1%} of them score above 0.")
+    n_init = int(results.settings["n_init"])
+    for key in ("bo-mcmc", "bo-ml2", "botorch"):
+        runs = [r for o in results.objects for r in o.runs.get(key, [])]
+        flat = [r for r in runs if max(r.y[:n_init]) <= 0.0]
+        if not runs or not flat:
+            continue
+        rest = [r for r in runs if max(r.y[:n_init]) > 0.0]
+        rest_text = (f", the other {len(rest)} at {np.mean([r.final_best for r in rest]):.3f}"
+                     if rest else "")
+        facts.append(
+            f"- {OPTIMIZERS[key].label}: {len(flat)} of {len(runs)} runs saw only y = 0 in "
+            f"their {n_init} initial trials; they ended at a mean best of "
+            f"{np.mean([r.final_best for r in flat]):.3f} ({sum(r.final_best <= 0 for r in flat)}"
+            f" still at 0){rest_text}. With a constant y the GP's mean is flat and the "
+            "acquisition follows the posterior variance alone, to the corners of the cube.")
+    behaviour = []
+    for key in OPTIMIZERS:
+        runs = [r for o in results.objects for r in o.runs.get(key, [])]
+        if not runs:
+            continue
+        late = [np.array(r.y[n_init:]) for r in runs]
+        repeated = np.mean([np.mean([y > 0 and y in set(r.y[:n_init + i])
+                                     for i, y in enumerate(tail)])
+                            for r, tail in zip(runs, late, strict=True) if tail.size])
+        zero = np.mean([np.mean(tail <= 0.0) for tail in late if tail.size])
+        boundary = [np.mean(np.any((np.array(r.u[n_init:]) < 1e-3)
+                                   | (np.array(r.u[n_init:]) > 1 - 1e-3), axis=1))
+                    for r in runs if len(r.u) > n_init]
+        behaviour.append({"optimizer": OPTIMIZERS[key].label,
+                          "y = 0": f"{zero:.0%}",
+                          "y > 0 and equal to an earlier y of the run": f"{repeated:.0%}",
+                          "on the cube's boundary": f"{np.mean(boundary):.0%}" if boundary
+                          else "—"})
     lead = [r for o in results.objects for r in o.runs.get(LEADING, [])]
     if lead:
         sim = np.median([sum(r.simulation) for r in lead])
@@ -168,8 +201,12 @@ def _notes(results: BenchResults, rows: list[dict[str, str]]) -> str:
                      f"{sim:.1f} s, optimizer {opt:.1f} s; an ask costs {1e3 * late:.0f} ms over "
                      "the last ten trials (hyperparameter sampling and acquisition search, "
                      "see the profile).")
-    return head + "\nWhat the measurements say about the problem and the time:\n\n" + \
-        "\n".join(facts) + "\n"
+    table = ("\nWhat the trials after the first " + str(n_init) + " were (means over runs): "
+             "y_gr is piecewise constant wherever Q_m = 0 (AR and CR count links and contacts), "
+             "so a value met again marks a plateau.\n\n" + markdown_table(behaviour)
+             if behaviour else "")
+    return (head + "\nWhat the measurements say about the problem and the time:\n\n"
+            + "\n".join(facts) + "\n" + table)
 
 
 def write_page(results: BenchResults, output: Path, images: Path) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +18,8 @@ class RunResult:
 
     ``simulation`` is the time of executing and scoring the pose; ``optimizer`` the time of
     the optimizer's ask and tell; ``wall`` the whole run including the loop's own bookkeeping;
-    ``ask_at_end`` the time of one more ask after the last tell (the overhead at n = n_trials).
+    ``ask_at_end`` the time of one more ask after the last tell (the overhead at n = n_trials);
+    ``u`` the evaluated unit-cube points.
     """
 
     optimizer: str
@@ -29,6 +30,7 @@ class RunResult:
     optimizer_seconds: list[float]
     wall: float
     ask_at_end: float
+    u: list[list[float]] = field(default_factory=list)
     cached: bool = False
 
     @property
@@ -59,6 +61,7 @@ def run_optimizer(bench_problem, entry: OptimizerEntry, seed: int, *, n_init: in
     optimizer_seconds: list[float] = []
     simulation: list[float] = []
     y: list[float] = []
+    points: list[list[float]] = []
     build = time.perf_counter() - start
     for _ in range(n_trials):
         t0 = time.perf_counter()
@@ -71,13 +74,14 @@ def run_optimizer(bench_problem, entry: OptimizerEntry, seed: int, *, n_init: in
         optimizer_seconds.append((t1 - t0) + (t3 - t2))
         simulation.append(t2 - t1)
         y.append(float(point.evaluation.y))
+        points.append([float(v) for v in u])
     optimizer_seconds[0] += build
     wall = time.perf_counter() - start
     t0 = time.perf_counter()
     optimizer.ask()
     ask_at_end = time.perf_counter() - t0
     return RunResult(entry.key, bench_problem.object, seed, y, simulation, optimizer_seconds,
-                     wall, ask_at_end)
+                     wall, ask_at_end, points)
 
 
 def warm_up(entry: OptimizerEntry, dim: int) -> None:
