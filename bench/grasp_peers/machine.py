@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib.metadata
 import os
 import platform
+import subprocess
 from pathlib import Path
 
 PACKAGES = ("graspbo", "numpy", "scipy", "pybullet", "torch", "botorch", "gpytorch", "cma",
@@ -28,9 +29,24 @@ def machine_description(load_at_start: tuple[float, float, float] | None = None)
             f"Python {platform.python_version()}, {platform.system()} {platform.release()}")
 
 
+def source_revision(repo: Path = Path(__file__).resolve().parents[2]) -> str | None:
+    """The checked-out commit of ``repo`` (short hash, "+ changes" when src/ differs from it)."""
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=repo, check=True,
+                                capture_output=True, text=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "src"], cwd=repo,
+                               check=True, capture_output=True, text=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return commit + (" + uncommitted changes in src/" if dirty else "")
+
+
 def versions() -> dict[str, str]:
     """Installed versions of the packages that matter (the absent ones omitted)."""
     found = {}
+    revision = source_revision()
+    if revision is not None:
+        found["source"] = revision
     for name in PACKAGES:
         try:
             found[name] = importlib.metadata.version(name)
