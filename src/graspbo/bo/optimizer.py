@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from graspbo.bo.acq_optimizer import AcquisitionSearch, maximize_acquisition
 from graspbo.bo.acquisition import Acquisition, LogExpectedImprovement, UpperConfidenceBound
@@ -192,7 +193,10 @@ class BayesianOptimizer(AskTellOptimizer):
             extra = sobol_points(self.space.dim, rest, self._rng(_DESIGN, 1), skip=self.n_init)
             return np.vstack([from_design, extra])
         pending = from_design.reshape(-1, self.space.dim)
-        return np.vstack([pending, self._model_points(rest, pending)])
+        # The matrices are small (n <= a few hundred): a multithreaded BLAS only adds thread
+        # traffic, 5-7x slower per ask when the simulator or another worker shares the cores.
+        with threadpool_limits(limits=1, user_api="blas"):
+            return np.vstack([pending, self._model_points(rest, pending)])
 
     def _standardized(self, y: np.ndarray) -> np.ndarray:
         y = self._sign * y
