@@ -46,3 +46,12 @@ def test_pose_normalizes_quaternion():
     np.testing.assert_allclose(pose.orientation, [0, 0, 0, 1])
     with pytest.raises(ValueError):
         GraspPose(position=[0, 0, 0.1], orientation=[0, 0, 0, 0])
+
+
+def test_contact_points_count_taxels_per_sensing_and_fall_back_to_contacts():
+    contacts = (Contact(position=[0, 0, 0], normal=[1, 0, 0]),)
+    common = {"feasible": True, "true_contacts": contacts, "tactile_contacts": contacts}
+    assert GraspOutcome(**common).n_fingertip_contacts == 1
+    both = {**common, "true_contact_points": 17, "tactile_contact_points": 12}
+    assert GraspOutcome(**both).n_fingertip_contacts == 17
+    assert GraspOutcome(**both, sensing="tactile").n_fingertip_contacts == 12

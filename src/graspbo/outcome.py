@@ -121,6 +121,11 @@ class GraspOutcome:
         Finger joint angles after closing, radians.
     taxels : ndarray, shape (n_fingers, 4, 4, 3) or None
         Tactile readings (x, y shear and z normal per taxel, newtons).
+    true_contact_points, tactile_contact_points : int or None
+        Fingertip contact points as a tactile fingertip counts them: the taxels whose normal
+        reading is above the contact threshold, from noise-free readings of the true contacts
+        and from the sensed readings. ``None`` when the producer has no taxels; then
+        :attr:`n_fingertip_contacts` counts the contacts instead.
     object_center : ndarray, shape (3,)
         Object centre of mass at the time of the contacts, world frame.
     torque_scale : float
@@ -146,6 +151,8 @@ class GraspOutcome:
     all_contacts: tuple[Contact, ...] = ()
     joint_angles: np.ndarray = field(default_factory=lambda: np.zeros(0))
     taxels: np.ndarray | None = None
+    true_contact_points: int | None = None
+    tactile_contact_points: int | None = None
     object_center: np.ndarray = field(default_factory=lambda: np.zeros(3))
     torque_scale: float = 0.1
     object_displacement: float = 0.0
@@ -180,5 +187,14 @@ class GraspOutcome:
 
     @property
     def n_fingertip_contacts(self) -> int:
-        """``n_c`` of the paper: fingertip contact points that the metrics see."""
-        return len(self.contacts)
+        """``n_c`` of the paper: the number of contact points at the fingertips.
+
+        A tactile fingertip reports a contact point per taxel in contact, so with taxel readings
+        this is the count of active taxels (per :attr:`sensing`); without them, the number of
+        fingertip contacts. A firm three-finger grasp activates 15-25 of the 48 taxels, so the
+        Contact Reward spans the same range (0 to ~0.9) as the Approximation Reward, as the
+        paper intends for guiding the search toward more contact.
+        """
+        points = (self.true_contact_points if self.sensing == "ideal"
+                  else self.tactile_contact_points)
+        return len(self.contacts) if points is None else points

@@ -68,10 +68,11 @@ def test_a_report_scores_as_the_same_grasp_built_by_hand() -> None:
     for i, a in enumerate(np.deg2rad([0.0, 120.0, 240.0])):
         u = np.array([np.cos(a), np.sin(a), 0.0])
         contacts.append(Contact(CENTER + RADIUS * u, -u, force=16 * (0.2 + 0.1 * i), finger=i))
+    # every taxel of the three uniformly pressed 4x4 patches is a contact point
     by_hand = evaluate(GraspOutcome(feasible=True, tactile_contacts=tuple(contacts),
                                     sensing="tactile", object_center=CENTER,
-                                    torque_scale=RADIUS))
-    assert from_report.Q_f == 1.0 and from_report.n_c == 3
+                                    torque_scale=RADIUS, tactile_contact_points=48))
+    assert from_report.Q_f == 1.0 and from_report.n_c == 48
     assert from_report.as_dict() == pytest.approx(by_hand.as_dict())
 
 
@@ -169,5 +170,6 @@ def test_reporting_robot_is_an_adapter_scoring_its_driver_reports() -> None:
     assert isinstance(robot, RobotAdapter)
     pose = GraspPose([0.0, 0.0, 0.2], [1.0, 0.0, 0.0, 0.0])
     outcome = robot.execute(pose)
-    assert seen == [pose] and outcome.n_fingertip_contacts == 3
+    assert seen == [pose] and len(outcome.contacts) == 3
+    assert outcome.n_fingertip_contacts == 48  # every taxel of the three patches presses
     assert robot.torque_scale == pytest.approx(np.linalg.norm([0.03, 0.03, 0.05]))

@@ -125,6 +125,8 @@ def report_to_outcome(
         tactile_contacts=contacts,
         tactile_jacobian=jacobian,
         taxels=taxels,
+        tactile_contact_points=(None if taxels is None
+                                else int(np.count_nonzero(taxels[..., 2] >= layout.threshold))),
         lift=report.lift,
         failure=report.failure,
         **common,

@@ -426,6 +426,8 @@ class GraspExecutor:
             "true_jacobian": contact_jacobian(self.hand, true_contacts),
             "tactile_jacobian": contact_jacobian(self.hand, tactile_contacts),
             "taxels": taxels,
+            "true_contact_points": self.tactile.active_taxels(ideal),
+            "tactile_contact_points": self.tactile.active_taxels(taxels),
         }
 
     def _in_contact(self, body: int) -> bool:

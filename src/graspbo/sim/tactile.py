@@ -169,6 +169,10 @@ class TactileSensor:
         active = noisy[..., 2] >= spec.threshold
         return np.where(active[..., None], noisy, 0.0)
 
+    def active_taxels(self, readings: np.ndarray) -> int:
+        """Number of taxels whose normal reading reaches the contact threshold."""
+        return int(np.count_nonzero(readings[..., 2] >= self.spec.threshold))
+
     def contacts(self, hand: HandBody, taxels: np.ndarray) -> list[Contact]:
         """One contact per fingertip with active taxels, rebuilt from the readings alone."""
         result = []
