@@ -9,6 +9,7 @@ from typer.testing import CliRunner
 from graspbo.cli import app
 from graspbo.experiments.presets import PRESETS
 from graspbo.experiments.results import campaign_names, load_campaign
+from graspbo.experiments.tasks import touches
 from graspbo.store import RunStore
 
 runner = CliRunner()
@@ -27,7 +28,7 @@ def _check_stored_campaigns(store) -> None:
                 assert all(len(o.lift_real) == 1 for o in data.optimizations)
             if data.preset == "real":
                 assert all(o.world == "perturbed" for o in data.optimizations)
-                assert all(o.lift_trials or not any(t.components["Q_f"] for t in o.trials)
+                assert all(o.lift_trials or not any(touches(t) for t in o.trials)
                            for o in data.optimizations)
 
 

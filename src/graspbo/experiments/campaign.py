@@ -6,7 +6,7 @@ A campaign named ``NAME`` lives in a run store as
   perturbation), and no trials;
 - one run ``NAME/<object>/<cell>/rNN`` per optimization (kind ``"optimize"``, its config's
   ``extra`` naming the campaign, cell and repetition), with its lift tests in
-  ``.../lift-real`` and ``.../lift-trials`` (kind ``"lift"``, one trial per lift: y = 1 on
+  ``.../lift-real`` and ``.../lift-touching`` (kind ``"lift"``, one trial per lift: y = 1 on
   success);
 - one run ``NAME/session-<time>`` per invocation (kind ``"campaign_session"``, the machine and
   worker count) whose single trial records the invocation's wall time.

@@ -3,7 +3,8 @@
 A campaign is a grid of *cells* (object, mode, evaluation function, Q_m weights, world), each
 optimized ``reps`` times with its own seed. After an optimization some cells test its optimum:
 ``lift_real`` lifts it in the perturbed "real" world (see :mod:`graspbo.sim.perturbed`), and
-``lift_trials`` lifts the run's force-closure trials there, in order, until one holds.
+``lift_trials`` lifts there the run's trials whose fingertips touched the object, in order,
+until one holds.
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ class Cell:
     lift_real : int
         Lift attempts of the optimum in the perturbed world after the optimization.
     lift_trials : bool
-        Lift the run's force-closure trials in the perturbed world until one holds.
+        Lift the run's touching trials in the perturbed world until one holds.
     """
 
     object: str

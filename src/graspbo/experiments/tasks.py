@@ -25,7 +25,7 @@ from graspbo.store import RunNotFoundError, RunStore, TrialRecord
 
 #: Suffixes of a task's lift-test runs.
 LIFT_REAL = "lift-real"
-LIFT_TRIALS = "lift-trials"
+LIFT_TRIALS = "lift-touching"
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,8 @@ class Task:
     lift_real : int
         Lift attempts of the optimum in ``real_world``.
     lift_trials : bool
-        Lift the force-closure trials in ``real_world`` until one holds.
+        Lift the trials whose fingertips touched the object (feasible, collision free) in
+        ``real_world``, in order, until one holds.
     """
 
     campaign: str
@@ -173,6 +174,12 @@ def _lift_optimum(task: Task, store: RunStore, best: TrialRecord) -> None:
     store.finish_run(name)
 
 
+def touches(trial: TrialRecord) -> bool:
+    """Whether a trial was a feasible, collision-free pose whose fingertips touched the object."""
+    c = trial.components
+    return c.get("Q_c") == 1.0 and c.get("n_j") == 0 and (c.get("n_c") or 0) > 0
+
+
 def _lift_trials(task: Task, store: RunStore, trials: list[TrialRecord],
                  best: TrialRecord) -> None:
     name = f"{task.run}/{LIFT_TRIALS}"
@@ -186,7 +193,7 @@ def _lift_trials(task: Task, store: RunStore, trials: list[TrialRecord],
         store.finish_run(name)
         return
     tested = {int(t.components["trial"]) for t in done}
-    candidates = [t for t in trials if t.components.get("Q_f") == 1.0 and t.pose is not None]
+    candidates = [t for t in trials if t.pose is not None and touches(t)]
     for trial in candidates:
         if trial.index in tested:
             continue
