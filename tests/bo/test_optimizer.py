@@ -134,6 +134,27 @@ def test_duplicates_and_constant_values_work():
     assert np.abs(seen - nxt).max(axis=1).min() > 1e-6
 
 
+def test_flat_data_asks_fill_the_space_instead_of_the_corners():
+    # a grasp search where nothing has touched the object: every y is 0
+    space = Space.box([0.0] * 4, [1.0] * 4)
+    opt = BayesianOptimizer(space, n_init=10, seed=3)
+    for _ in range(40):
+        x = opt.ask()
+        opt.tell(x, 0.0)
+    later = opt.observations[0][10:]
+    near_boundary = np.mean(np.any((later < 0.02) | (later > 0.98), axis=1))
+    # uniform points in 4-D lie that close to a face with probability 1 - 0.96**4 = 0.15
+    assert near_boundary < 0.35
+    gaps = np.abs(later[:, None, :] - later[None, :, :]).max(axis=2)
+    assert gaps[~np.eye(len(later), dtype=bool)].min() > 1e-3
+    # the first informative value switches the model back on: the next ask is no longer
+    # the space-filling continuation's next point
+    filler = BayesianOptimizer(space, n_init=10, seed=3)
+    filler.tell(*opt.observations)
+    opt.tell(later[-1] * 0.5 + 0.25, 1.0)
+    assert not np.allclose(opt.ask(), filler.ask())
+
+
 def test_minimize_direction_and_best():
     opt = make(direction="minimize")
     with pytest.raises(NoObservationsError):

@@ -144,6 +144,10 @@ class BayesianOptimizer(AskTellOptimizer):
     :meth:`state_dict` stores the chains, and :meth:`from_state` reproduces the run exactly.
     The told points need not be the design points: with ``n`` observations and ``n < n_init``
     the next ask returns the design's point ``n``.
+
+    Flat data. While every told value is the same (a grasp search where nothing has touched
+    the object yet), a GP has nothing to model and EI would only seek the corners of the box;
+    the asks then continue the scrambled Sobol sequence past the initial design.
     """
 
     def __init__(
@@ -189,9 +193,12 @@ class BayesianOptimizer(AskTellOptimizer):
         rest = q - len(from_design)
         if rest == 0:
             return from_design.copy()
-        if n == 0:  # nothing to model yet: continue the space-filling sequence
-            extra = sobol_points(self.space.dim, rest, self._rng(_DESIGN, 1), skip=self.n_init)
-            return np.vstack([from_design, extra])
+        if n == 0 or float(np.std(self._y)) <= CONSTANT_Y_STD:
+            # Nothing to model yet (no data, or every value equal: a flat GP whose EI only
+            # seeks the box's corners): continue the space-filling sequence instead.
+            extra = sobol_points(self.space.dim, rest, self._rng(_DESIGN, 1),
+                                 skip=max(n, self.n_init))
+            return np.vstack([from_design.reshape(-1, self.space.dim), extra])
         pending = from_design.reshape(-1, self.space.dim)
         # The matrices are small (n <= a few hundred): a multithreaded BLAS only adds thread
         # traffic, 5-7x slower per ask when the simulator or another worker shares the cores.
