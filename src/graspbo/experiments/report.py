@@ -6,6 +6,7 @@ a ``results/`` folder beside it. It also checks the paper's claims that the camp
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -85,12 +86,14 @@ def _metrics_claims(data: CampaignData) -> list[Claim]:
             else:
                 times[metric].append(reached)
     mean_time = {m: float(np.mean(t)) if t else float("inf") for m, t in times.items()}
-    evidence = ", ".join(f"{m}: {mean_time[m]:.1f} s, {never[m]}/{total[m]} never"
-                         for m in METRICS)
+    evidence = ", ".join(
+        f"{m}: {'–' if math.isinf(mean_time[m]) else f'{mean_time[m]:.1f} s'}, "
+        f"{never[m]}/{total[m]} never" for m in METRICS)
     fastest = min(METRICS, key=lambda m: mean_time[m])
     worst = max(METRICS, key=lambda m: (never[m], mean_time[m]))
     return [
-        Claim("Q_uni converges fastest", fastest == "uni" if times["uni"] else None, evidence),
+        Claim("Q_uni converges fastest",
+              fastest == "uni" if any(times.values()) else None, evidence),
         Claim("Q_uni always reaches y_gr > 0.5", never["uni"] == 0 and total["uni"] > 0,
               evidence),
         Claim("Q_eps and Q_v fail to reach 0.5 more often than Q_iso and Q_uni",
@@ -226,7 +229,9 @@ def write_report(store_path: str | Path, out_dir: str | Path, *,
         f"`{Path(store_path).name}`. Each table cell reads **ours (paper)**; figures show the "
         "mean best-so-far outcome over the repetitions with its 95 % t-interval band (the grey "
         "span is the initial design). Galleries show each cell's best grasp, rendered from the "
-        "simulator.", "",
+        "simulator. Each campaign names the machine it ran on, its wall time, and the source "
+        "revision at the start of each invocation (`+dirty`: with uncommitted changes in the "
+        "work tree).", "",
         "The paper's real robot is replaced by a perturbed simulation "
         "(`graspbo.sim.perturbed`): contacts only through the noisy 4x4 taxels, an object "
         "friction coefficient drawn per execution, an object pose error, and finger joint "
