@@ -43,9 +43,26 @@ def test_one_active_taxel_puts_the_contact_on_its_centre() -> None:
     assert contact is not None
     expected = position + rotation.apply(layout.centers()[1, 2])
     np.testing.assert_allclose(contact.position, expected, atol=1e-15)
-    np.testing.assert_allclose(contact.normal, -rotation.as_matrix()[:, 2], atol=1e-15)
+    # the normal opposes the measured force (shear included), in world coordinates
+    force = rotation.apply([0.3, -0.2, 1.5])
+    np.testing.assert_allclose(contact.normal, -force / np.linalg.norm(force), atol=1e-15)
     assert contact.force == pytest.approx(1.5)
     assert contact.finger == 2
+
+
+def test_a_purely_normal_load_gives_the_patch_normal_and_shear_tilts_it_within_the_cone() -> None:
+    layout = TaxelLayout()
+    rotation = Rotation.from_euler("xyz", [0.3, -1.1, 2.0])
+    pressed = np.zeros(layout.shape)
+    pressed[1:3, 1:3, 2] = 1.0
+    contact = patch_contact(pressed, np.zeros(3), rotation.as_quat(), layout)
+    np.testing.assert_allclose(contact.normal, -rotation.as_matrix()[:, 2], atol=1e-15)
+    mu = 0.5
+    sheared = pressed.copy()
+    sheared[1:3, 1:3, 0] = mu  # friction at the edge of the cone
+    tilted = patch_contact(sheared, np.zeros(3), rotation.as_quat(), layout)
+    angle = np.arccos(np.clip(tilted.normal @ contact.normal, -1.0, 1.0))
+    assert angle == pytest.approx(np.arctan(mu))
 
 
 def test_the_contact_is_the_normal_force_weighted_centroid() -> None:

@@ -15,8 +15,11 @@ kinematics; nothing else about the hand is needed to rebuild the contacts.
 
 Reconstruction (the same rule the simulated sensor uses): taxels whose normal reading is below
 the layout's threshold are inactive; a fingertip with active taxels gives one contact at the
-normal-force-weighted centroid of their centres, with the patch's inward normal and the summed
-normal force. Shear is kept in the readings but does not move the contact.
+normal-force-weighted centroid of their centres, with the summed normal force, and with the
+normal opposite to the resultant force of the active taxels (shear and normal together): for a
+contact force inside the friction cone this is off the true normal by at most ``atan(mu)``,
+while the patch's own -z axis is off by the patch's tilt against the surface, large when a
+fingertip's edge touches a curved object. A purely normal load gives the patch's -z axis.
 """
 
 from __future__ import annotations
@@ -172,9 +175,11 @@ def patch_contact(
     centroid, total = point
     rotation = quaternion_matrix(orientation)
     origin = np.asarray(position, dtype=float)
+    active = active_normal_forces(readings, layout) > 0.0
+    resultant = readings[active].sum(axis=0)
     return Contact(
         position=origin + rotation @ centroid,
-        normal=-rotation[:, 2],
+        normal=-(rotation @ resultant),
         force=total,
         finger=finger,
         link=link,

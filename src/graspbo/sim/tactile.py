@@ -174,7 +174,15 @@ class TactileSensor:
         return int(np.count_nonzero(readings[..., 2] >= self.spec.threshold))
 
     def contacts(self, hand: HandBody, taxels: np.ndarray) -> list[Contact]:
-        """One contact per fingertip with active taxels, rebuilt from the readings alone."""
+        """One contact per fingertip with active taxels, rebuilt from the readings alone.
+
+        The contact sits at the normal-force-weighted centroid of the active taxels; its normal
+        is the direction opposite to the resultant force the tri-axial taxels measure (normal
+        and shear together), the same rule as :func:`graspbo.robot.taxels.patch_contact`. A
+        contact force inside the friction cone makes that estimate deviate from the true normal
+        by at most ``atan(mu)``, where the pad's own normal is off by the pad's tilt against
+        the surface (50-60 degrees when a fingertip's edge touches a curved object).
+        """
         result = []
         for finger, link in enumerate(self.hand.distal_links):
             normal_forces = taxels[finger, ..., 2]
@@ -183,9 +191,11 @@ class TactileSensor:
                 continue
             origin, rotation = _link_frame(hand, link)
             local = (normal_forces[..., None] * self.centers).sum(axis=(0, 1)) / total
+            shear_x, shear_y, normal = taxels[finger].reshape(-1, 3).sum(axis=0)
+            on_pad = np.array([normal, shear_x, shear_y])  # readings back in the link frame
             result.append(Contact(
                 position=origin + rotation @ local,
-                normal=rotation @ np.array([-1.0, 0.0, 0.0]),
+                normal=-(rotation @ on_pad),
                 force=total,
                 finger=finger,
                 link=self.hand.link_name(link),
