@@ -12,8 +12,6 @@ from pathlib import Path
 
 import pytest
 
-YCB = Path(__file__).resolve().parents[3] / "shared" / "ycb"
-
 
 def graspbo(*args, **kwargs):
     return subprocess.run([sys.executable, "-m", "graspbo", *args], capture_output=True,

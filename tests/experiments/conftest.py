@@ -1,30 +1,13 @@
-"""Fixtures of the experiment tests: real YCB meshes read in place, a private model cache."""
+"""Fixtures of the experiment tests, on top of the suite's (tests/conftest.py)."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
-YCB_DIR = Path(__file__).resolve().parents[3] / "shared" / "ycb"
-if not YCB_DIR.is_dir():
-    YCB_DIR = Path("/work/shared/ycb")
-
-
-@pytest.fixture(scope="session", autouse=True)
-def private_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
-    """Generated URDFs and V-HACD compounds go to a temporary cache, not the user's."""
-    path = tmp_path_factory.mktemp("graspbo_cache")
-    patch = pytest.MonkeyPatch()
-    patch.setenv("GRASPBO_CACHE_DIR", str(path))
-    yield path
-    patch.undo()
-
 
 @pytest.fixture(scope="session")
-def ycb_dir() -> str:
-    """The directory of real YCB meshes (skips when it is absent)."""
-    if not YCB_DIR.is_dir():
-        pytest.skip(f"YCB meshes not found at {YCB_DIR}")
-    return str(YCB_DIR)
+def ycb_dir(ycb_dir: Path) -> str:
+    """The YCB directory as the string the campaign settings and command lines take."""
+    return str(ycb_dir)

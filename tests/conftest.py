@@ -1,4 +1,4 @@
-"""Shared fixtures of the simulation tests: real YCB meshes read in place, a private cache."""
+"""Fixtures for the whole suite: real YCB meshes read in place, a private model cache."""
 
 from __future__ import annotations
 
@@ -7,14 +7,15 @@ from pathlib import Path
 
 import pytest
 
-YCB_DIR = Path(__file__).resolve().parents[3] / "shared" / "ycb"
+YCB_DIR = Path(__file__).resolve().parents[2] / "shared" / "ycb"
 if not YCB_DIR.is_dir():
     YCB_DIR = Path("/work/shared/ycb")
 
 
 @pytest.fixture(scope="session", autouse=True)
 def private_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
-    """Generated URDFs and V-HACD compounds go to a temporary cache, not the user's."""
+    """Generated URDFs, V-HACD compounds and capability maps go to a temporary cache (shared by
+    the whole session, subprocesses included), not the user's."""
     path = tmp_path_factory.mktemp("graspbo_cache")
     patch = pytest.MonkeyPatch()
     patch.setenv("GRASPBO_CACHE_DIR", str(path))
