@@ -168,12 +168,16 @@ def _notes(results: BenchResults, rows: list[dict[str, str]]) -> str:
         rest = [r for r in runs if max(r.y[:n_init]) > 0.0]
         rest_text = (f", the other {len(rest)} at {np.mean([r.final_best for r in rest]):.3f}"
                      if rest else "")
+        edge = np.mean([np.mean(np.any((np.array(r.u[n_init:]) < 1e-3)
+                                       | (np.array(r.u[n_init:]) > 1 - 1e-3), axis=1))
+                        for r in flat if len(r.u) > n_init]) if flat[0].u else float("nan")
         facts.append(
             f"- {OPTIMIZERS[key].label}: {len(flat)} of {len(runs)} runs saw only y = 0 in "
             f"their {n_init} initial trials; they ended at a mean best of "
             f"{np.mean([r.final_best for r in flat]):.3f} ({sum(r.final_best <= 0 for r in flat)}"
-            f" still at 0){rest_text}. With a constant y the GP's mean is flat and the "
-            "acquisition follows the posterior variance alone, to the corners of the cube.")
+            f" still at 0){rest_text}; {edge:.0%} of the later trials of those runs lay on the "
+            "cube's boundary (with a constant y a GP's mean is flat and its acquisition "
+            "follows the posterior variance, largest at the corners).")
     behaviour = []
     for key in OPTIMIZERS:
         runs = [r for o in results.objects for r in o.runs.get(key, [])]

@@ -129,8 +129,10 @@ def target_rows(results: BenchResults) -> list[dict[str, str]]:
                 continue
             diff = difference_interval([r.final_best for r in obj.runs[LEADING]],
                                        [r.final_best for r in obj.runs[rival]])
+            leader = lead if diff.mean >= 0 else OPTIMIZERS[rival].label
             add(f"{obj.label}: matches or beats {OPTIMIZERS[rival].label} on the final best",
-                f"difference {_interval(diff)} (Welch 95 % CI; matching = CI contains 0)",
+                f"difference {_interval(diff)} (Welch 95 % CI; matching = CI contains 0; "
+                f"higher mean: {leader})",
                 diff.high >= 0.0)
     if _all_runs(results, "botorch"):
         ours = np.mean([np.mean(r.optimizer_seconds) for _, r in _all_runs(results, LEADING)])
