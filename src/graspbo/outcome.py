@@ -13,6 +13,7 @@ from typing import Literal
 import numpy as np
 
 from graspbo.grasp.contact import Contact
+from graspbo.validation import finite_array
 
 Sensing = Literal["ideal", "tactile"]
 
@@ -25,16 +26,6 @@ INFEASIBLE_REASONS = (
     "approach_collision",
 )
 FAILURE_REASONS = ("physics_nan", "object_lost", "step_budget")
-
-
-def _readonly(value: object, shape: tuple[int, ...], name: str) -> np.ndarray:
-    array = np.array(value, dtype=float)
-    if array.shape != shape:
-        raise ValueError(f"{name} must have shape {shape}, got {array.shape}")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be finite")
-    array.setflags(write=False)
-    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,12 +51,13 @@ class GraspPose:
     params: dict[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "position", _readonly(self.position, (3,), "position"))
+        object.__setattr__(self, "position", finite_array(self.position, (3,), "position"))
         quaternion = np.array(self.orientation, dtype=float)
         norm = float(np.linalg.norm(quaternion)) if quaternion.shape == (4,) else 0.0
         if quaternion.shape != (4,) or not np.isfinite(norm) or norm < 1e-9:
             raise ValueError("orientation must be a non-zero quaternion (x, y, z, w)")
-        object.__setattr__(self, "orientation", _readonly(quaternion / norm, (4,), "orientation"))
+        unit = finite_array(quaternion / norm, (4,), "orientation")
+        object.__setattr__(self, "orientation", unit)
         if self.stiffness is not None and not (np.isfinite(self.stiffness) and self.stiffness > 0):
             raise ValueError(f"stiffness must be positive, got {self.stiffness}")
 

@@ -6,14 +6,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspbo.validation import finite_array
+
 
 def _vector3(value: object, name: str) -> np.ndarray:
-    array = np.array(value, dtype=float).reshape(-1)
+    array = finite_array(value, None, f"contact {name}").reshape(-1)
     if array.shape != (3,):
         raise ValueError(f"contact {name} must have 3 components, got shape {np.shape(value)}")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"contact {name} must be finite, got {array.tolist()}")
-    array.setflags(write=False)
     return array
 
 

@@ -15,22 +15,10 @@ from typing import Any
 import numpy as np
 
 from graspbo.outcome import FAILURE_REASONS, LiftResult
+from graspbo.validation import finite_array
 
 #: Upper bound on finger joints in a report (a guard against absurd payloads).
 MAX_JOINTS = 64
-
-
-def _finite_array(value: Any, shape: tuple[int, ...] | None, name: str) -> np.ndarray:
-    try:
-        array = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be an array of numbers") from None
-    if shape is not None and array.shape != shape:
-        raise ValueError(f"{name} must have shape {shape}, got {array.shape}")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be finite (found NaN or infinity)")
-    array.setflags(write=False)
-    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,18 +45,18 @@ class FingertipReading:
     jacobian: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        taxels = _finite_array(self.taxels, None, "taxels")
+        taxels = finite_array(self.taxels, None, "taxels")
         if taxels.ndim != 3 or taxels.shape[2] != 3:
             raise ValueError(f"taxels must have shape (rows, cols, 3), got {taxels.shape}")
         object.__setattr__(self, "taxels", taxels)
-        object.__setattr__(self, "position", _finite_array(self.position, (3,), "position"))
-        orientation = _finite_array(self.orientation, (4,), "orientation")
+        object.__setattr__(self, "position", finite_array(self.position, (3,), "position"))
+        orientation = finite_array(self.orientation, (4,), "orientation")
         norm = float(np.linalg.norm(orientation))
         if abs(norm - 1.0) > 1e-3:
             raise ValueError(f"orientation must be a unit quaternion (x, y, z, w), norm {norm:g}")
         object.__setattr__(self, "orientation", orientation)
         if self.jacobian is not None:
-            jacobian = _finite_array(self.jacobian, None, "jacobian")
+            jacobian = finite_array(self.jacobian, None, "jacobian")
             if jacobian.ndim != 2 or jacobian.shape[0] != 6:
                 raise ValueError(f"jacobian must have shape (6, n_joints), got {jacobian.shape}")
             object.__setattr__(self, "jacobian", jacobian)
@@ -133,7 +121,7 @@ class RobotReport:
         if not all(isinstance(tip, FingertipReading) for tip in tips):
             raise ValueError("fingertips must be FingertipReading objects")
         object.__setattr__(self, "fingertips", tips)
-        joints = _finite_array(self.joint_angles, None, "joint_angles").reshape(-1)
+        joints = finite_array(self.joint_angles, None, "joint_angles").reshape(-1)
         if joints.size > MAX_JOINTS:
             raise ValueError(f"joint_angles has {joints.size} entries, at most {MAX_JOINTS}")
         object.__setattr__(self, "joint_angles", joints)
@@ -151,7 +139,7 @@ class RobotReport:
         if self.failure is not None and self.failure not in FAILURE_REASONS:
             raise ValueError(f"failure must be one of {FAILURE_REASONS}, got {self.failure!r}")
         if self.object_center is not None:
-            center = _finite_array(self.object_center, (3,), "object_center")
+            center = finite_array(self.object_center, (3,), "object_center")
             object.__setattr__(self, "object_center", center)
         if not (math.isfinite(self.wall_time) and self.wall_time >= 0.0):
             raise ValueError(f"wall_time must be finite and >= 0, got {self.wall_time}")

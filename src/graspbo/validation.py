@@ -1,0 +1,27 @@
+"""Checks of array input shared by the plain-data types (contacts, poses, robot reports)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+def finite_array(value: Any, shape: tuple[int, ...] | None, name: str) -> np.ndarray:
+    """A read-only float copy of ``value``, of ``shape`` when given, with finite entries.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``: not numbers, another shape, or a NaN or infinite entry.
+    """
+    try:
+        array = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of numbers") from None
+    if shape is not None and array.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite (found NaN or infinity)")
+    array.setflags(write=False)
+    return array
