@@ -25,7 +25,7 @@ from graspbo.sim.arm import Arm, ArmSpec
 from graspbo.sim.arm_feasibility import FeasibilityGate, FeasibilitySettings
 from graspbo.sim.capability import CapabilityMap, CapabilitySpec, capability_map_for
 from graspbo.sim.closing import ClosingLaw
-from graspbo.sim.contacts import ContactAccumulator, read_contact_points
+from graspbo.sim.contacts import ContactAccumulator
 from graspbo.sim.executor import GraspExecutor
 from graspbo.sim.hand_body import move_palm
 from graspbo.sim.kinematics import matrix_to_quaternion, quaternion_to_matrix, transform
@@ -141,26 +141,7 @@ class ArmExecutor(GraspExecutor):
         hand.disable_velocity_motors()
         self._hold_arm(q)
         self._grasp_q = q
-        law = ClosingLaw(self.hand_spec, pose.stiffness)
-        closing_time = self._close(law)
-        accumulator = ContactAccumulator()
-        t = closing_time
-        for _ in range(self.closing.averaging_steps):
-            self._step(law, t)
-            t += self.physics.time_step
-            accumulator.add(read_contact_points(self.hand, self.object))
-        object_position = self._object_position()
-        self._check(object_position)
-        fields = self._contacts(pose, accumulator)
-        fields.update(
-            feasible=True,
-            joint_angles=hand.joint_angles(),
-            object_center=object_position,
-            object_displacement=float(np.linalg.norm(object_position - self._rest_position)),
-        )
-        if lift:
-            fields["lift"] = self._lift(pose, law, t, accumulator)
-        return fields
+        return self._close_and_record(pose, lift)
 
     def _lift_path(self, pose: GraspPose) -> list[np.ndarray] | None:
         """Arm configurations raising the palm by the lift height, or ``None``."""

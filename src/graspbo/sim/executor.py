@@ -390,6 +390,11 @@ class GraspExecutor:
         if colliding:
             return {"feasible": True, "colliding_links": colliding,
                     "joint_angles": self.hand.joint_angles()}
+        return self._close_and_record(pose, lift)
+
+    def _close_and_record(self, pose: GraspPose, lift: bool) -> dict[str, object]:
+        """Close the hand placed at ``pose``, average the contacts over settled steps, and
+        return the outcome's fields (with the lift test when ``lift``)."""
         law = ClosingLaw(self.hand_spec, pose.stiffness)
         closing_time = self._close(law)
         accumulator = ContactAccumulator()
