@@ -143,6 +143,10 @@ def settle_object(client: int, body: int, settings: PhysicsSettings,
     return steps * settings.time_step
 
 
+#: Distance (m) between bodies parked apart to drop their contact manifolds before a restore.
+FAR_AWAY = 100.0
+
+
 class SavedState:
     """One saved PyBullet state, restored before every evaluation and removed on close.
 
@@ -155,10 +159,23 @@ class SavedState:
         self.state_id: int | None = p.saveState(physicsClientId=client)
 
     def restore(self) -> None:
-        """Restore the saved state (motor commands and constraint targets are not part of it)."""
+        """Restore the saved state (motor commands and constraint targets are not part of it).
+
+        ``restoreState`` keeps the contact manifolds of the last evaluation, whose warm-started
+        points then steer the next one: with V-HACD compounds (the mug) the same pose gave
+        different outcomes depending on what ran before. Every body is therefore moved apart
+        and collision detection run once, which drops all manifolds, before the state (poses
+        included) is restored.
+        """
         if self.state_id is None:
             raise RuntimeError("the saved state was removed")
-        p.restoreState(stateId=self.state_id, physicsClientId=self.client)
+        client = self.client
+        for index in range(p.getNumBodies(physicsClientId=client)):
+            body = p.getBodyUniqueId(index, physicsClientId=client)
+            p.resetBasePositionAndOrientation(body, [FAR_AWAY + FAR_AWAY * index, 0.0, 0.0],
+                                              [0.0, 0.0, 0.0, 1.0], physicsClientId=client)
+        p.performCollisionDetection(physicsClientId=client)
+        p.restoreState(stateId=self.state_id, physicsClientId=client)
 
     def remove(self) -> None:
         """Free the saved state (idempotent)."""
