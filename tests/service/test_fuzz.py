@@ -7,9 +7,10 @@ schemathesis, on random study names and on an existing study.
 from __future__ import annotations
 
 import pytest
-from conftest import BOX_STUDY, Server
 from hypothesis import HealthCheck, given, settings
 from hypothesis.errors import Unsatisfiable
+
+from conftest import BOX_STUDY, Server
 
 schemathesis = pytest.importorskip("schemathesis")
 from schemathesis import GenerationMode  # noqa: E402
