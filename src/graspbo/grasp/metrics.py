@@ -110,6 +110,13 @@ def _check_model(mu: float, edges: int, center: object) -> np.ndarray:
     return center_array
 
 
+def _check_margin(margin: float) -> float:
+    margin = float(margin)
+    if not np.isfinite(margin) or margin < 0.0:
+        raise ValueError(f"margin must be finite and >= 0, got {margin}")
+    return margin
+
+
 def _check_positive(value: float, name: str) -> float:
     value = float(value)
     if not np.isfinite(value) or value <= 0.0:
@@ -243,9 +250,7 @@ def force_closure(
         Required depth of the origin inside the GWS, scaled wrench units (default 1e-6).
     """
     center_array = _check_model(mu, edges, center)
-    margin = float(margin)
-    if not np.isfinite(margin) or margin < 0.0:
-        raise ValueError(f"margin must be finite and >= 0, got {margin}")
+    margin = _check_margin(margin)
     positions, normals = contact_arrays(contacts)
     scale = (
         _default_scale(positions, center_array)
@@ -301,9 +306,7 @@ def grasp_metrics(
     """
     center_array = _check_model(mu, edges, center)
     scale = _check_positive(torque_scale, "torque_scale")
-    margin = float(margin)
-    if not np.isfinite(margin) or margin < 0.0:
-        raise ValueError(f"margin must be finite and >= 0, got {margin}")
+    margin = _check_margin(margin)
     positions, normals = contact_arrays(contacts)
     uni = uniformity(hand_jacobian, len(positions))
     space = _wrench_space(
