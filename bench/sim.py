@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
+from grasp_peers.machine import cpu_model  # bench/ is on sys.path when run as a script
 from graspbo.outcome import GraspPose
 from graspbo.sim.executor import GraspExecutor, top_grasp_pose
 
@@ -29,10 +30,13 @@ RowFunction = Callable[[argparse.Namespace], Row]
 DEFAULT_YCB = Path(__file__).resolve().parents[2] / "shared" / "ycb"
 
 
-def _free_hand_row(name: str, pose: Callable[[GraspExecutor], GraspPose]) -> RowFunction:
+def _grasp_row(executor_class: type[GraspExecutor], case: str, name: str,
+               pose: Callable[[GraspExecutor], GraspPose]) -> RowFunction:
+    """A row timing ``executor_class`` on object ``name`` at the pose ``pose`` picks."""
+
     def row(args: argparse.Namespace) -> Row:
         start = time.perf_counter()
-        with GraspExecutor(name, ycb_dir=args.ycb_dir) as executor:
+        with executor_class(name, ycb_dir=args.ycb_dir) as executor:
             build = time.perf_counter() - start
             grasp = pose(executor)
             evaluations = [executor.execute(grasp) for _ in range(args.evaluations)]
@@ -41,16 +45,20 @@ def _free_hand_row(name: str, pose: Callable[[GraspExecutor], GraspPose]) -> Row
         lift = statistics.median(o.wall_time for o in lifts)
         outcome = lifts[-1]
         return {
-            "case": f"free hand, {executor.model.label}",
+            "case": f"{case}, {executor.model.label}",
             "world build s": f"{build:.2f}",
             "evaluation ms": f"{1e3 * evaluation:.1f}",
             "evaluations/s": f"{1.0 / evaluation:.1f}",
             "lift test s": f"{lift:.3f}",
-            "fingertip contacts": str(outcome.n_fingertip_contacts),
+            "fingertip contact points": str(outcome.n_fingertip_contacts),
             "lifted": "yes" if outcome.lift is not None and outcome.lift.success else "no",
         }
 
     return row
+
+
+def _free_hand_row(name: str, pose: Callable[[GraspExecutor], GraspPose]) -> RowFunction:
+    return _grasp_row(GraspExecutor, "free hand", name, pose)
 
 
 ROWS: list[RowFunction] = [
@@ -81,34 +89,14 @@ def _capability_map_row(args: argparse.Namespace) -> Row:
                  f"{spec.n_directions} dir x {spec.n_rolls} roll, "
                  f"{spec.n_samples / 1e6:.0f}M FK samples)"),
         "world build s": f"{built.build_seconds:.2f}", "evaluation ms": "-",
-        "evaluations/s": "-", "lift test s": "-", "fingertip contacts": "-", "lifted": "-",
+        "evaluations/s": "-", "lift test s": "-", "fingertip contact points": "-", "lifted": "-",
     }
 
 
 def _arm_row(name: str, pose: Callable[[GraspExecutor], GraspPose]) -> RowFunction:
-    def row(args: argparse.Namespace) -> Row:
-        from graspbo.sim.arm_executor import ArmExecutor
+    from graspbo.sim.arm_executor import ArmExecutor
 
-        start = time.perf_counter()
-        with ArmExecutor(name, ycb_dir=args.ycb_dir) as executor:
-            build = time.perf_counter() - start
-            grasp = pose(executor)
-            evaluations = [executor.execute(grasp) for _ in range(args.evaluations)]
-            lifts = [executor.execute(grasp, lift=True) for _ in range(args.lifts)]
-        evaluation = statistics.median(o.wall_time for o in evaluations)
-        lift = statistics.median(o.wall_time for o in lifts)
-        outcome = lifts[-1]
-        return {
-            "case": f"arm (gate, IK, approach, closing), {executor.model.label}",
-            "world build s": f"{build:.2f}",
-            "evaluation ms": f"{1e3 * evaluation:.1f}",
-            "evaluations/s": f"{1.0 / evaluation:.1f}",
-            "lift test s": f"{lift:.3f}",
-            "fingertip contacts": str(outcome.n_fingertip_contacts),
-            "lifted": "yes" if outcome.lift is not None and outcome.lift.success else "no",
-        }
-
-    return row
+    return _grasp_row(ArmExecutor, "arm (gate, IK, approach, closing)", name, pose)
 
 
 ROWS += [
@@ -119,14 +107,7 @@ ROWS += [
 
 
 def _machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = cpu_model()
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     return (f"{cpu}, {os.cpu_count()} cores, load average {load:.2f}, "
             f"Python {platform.python_version()}, PyBullet API {p.getAPIVersion()}")

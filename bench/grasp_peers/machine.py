@@ -12,16 +12,20 @@ PACKAGES = ("graspbo", "numpy", "scipy", "pybullet", "torch", "botorch", "gpytor
             "optuna")
 
 
-def machine_description(load_at_start: tuple[float, float, float] | None = None) -> str:
-    """CPU model, core count, load averages (at the start when given, and now), Python, OS."""
-    cpu = platform.processor() or platform.machine()
+def cpu_model() -> str:
+    """The CPU's model name from /proc/cpuinfo, else what ``platform`` knows."""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
+                return line.split(":", 1)[1].strip()
     except OSError:
         pass
+    return platform.processor() or platform.machine()
+
+
+def machine_description(load_at_start: tuple[float, float, float] | None = None) -> str:
+    """CPU model, core count, load averages (at the start when given, and now), Python, OS."""
+    cpu = cpu_model()
     load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
     start = ("" if load_at_start is None else
              "load average " + ", ".join(f"{v:.2f}" for v in load_at_start) + " at the start, ")
