@@ -22,7 +22,7 @@ import pybullet as p
 
 from grasp_peers.machine import cpu_model  # bench/ is on sys.path when run as a script
 from graspbo.outcome import GraspPose
-from graspbo.sim.executor import GraspExecutor, top_grasp_pose
+from graspbo.sim.executor import MountKind, SimExecutor, top_grasp_pose
 
 Row = dict[str, str]
 RowFunction = Callable[[argparse.Namespace], Row]
@@ -30,13 +30,13 @@ RowFunction = Callable[[argparse.Namespace], Row]
 DEFAULT_YCB = Path(__file__).resolve().parents[2] / "shared" / "ycb"
 
 
-def _grasp_row(executor_class: type[GraspExecutor], case: str, name: str,
-               pose: Callable[[GraspExecutor], GraspPose]) -> RowFunction:
-    """A row timing ``executor_class`` on object ``name`` at the pose ``pose`` picks."""
+def _grasp_row(mode: MountKind, case: str, name: str,
+               pose: Callable[[SimExecutor], GraspPose]) -> RowFunction:
+    """A row timing the executor of ``mode`` on object ``name`` at the pose ``pose`` picks."""
 
     def row(args: argparse.Namespace) -> Row:
         start = time.perf_counter()
-        with executor_class(name, ycb_dir=args.ycb_dir) as executor:
+        with SimExecutor.build(name, mode, ycb_dir=args.ycb_dir) as executor:
             build = time.perf_counter() - start
             grasp = pose(executor)
             evaluations = [executor.execute(grasp) for _ in range(args.evaluations)]
@@ -45,7 +45,7 @@ def _grasp_row(executor_class: type[GraspExecutor], case: str, name: str,
         lift = statistics.median(o.wall_time for o in lifts)
         outcome = lifts[-1]
         return {
-            "case": f"{case}, {executor.model.label}",
+            "case": f"{case}, {executor.scene.model.label}",
             "world build s": f"{build:.2f}",
             "evaluation ms": f"{1e3 * evaluation:.1f}",
             "evaluations/s": f"{1.0 / evaluation:.1f}",
@@ -57,8 +57,8 @@ def _grasp_row(executor_class: type[GraspExecutor], case: str, name: str,
     return row
 
 
-def _free_hand_row(name: str, pose: Callable[[GraspExecutor], GraspPose]) -> RowFunction:
-    return _grasp_row(GraspExecutor, "free hand", name, pose)
+def _free_hand_row(name: str, pose: Callable[[SimExecutor], GraspPose]) -> RowFunction:
+    return _grasp_row("free", "free hand", name, pose)
 
 
 ROWS: list[RowFunction] = [
@@ -93,10 +93,8 @@ def _capability_map_row(args: argparse.Namespace) -> Row:
     }
 
 
-def _arm_row(name: str, pose: Callable[[GraspExecutor], GraspPose]) -> RowFunction:
-    from graspbo.sim.arm_executor import ArmExecutor
-
-    return _grasp_row(ArmExecutor, "arm (gate, IK, approach, closing)", name, pose)
+def _arm_row(name: str, pose: Callable[[SimExecutor], GraspPose]) -> RowFunction:
+    return _grasp_row("arm", "arm (gate, IK, approach, closing)", name, pose)
 
 
 ROWS += [

@@ -36,7 +36,7 @@ from simulated_robot import SimulatedRobot
 from graspbo.outcome import GraspPose
 from graspbo.robot import Client
 from graspbo.service import REAL_ROBOT_WEIGHTS
-from graspbo.sim import GraspExecutor
+from graspbo.sim import SimExecutor
 
 _READY = re.compile(r"at (http://\S+) ")
 
@@ -68,7 +68,7 @@ def pose_from_reply(pose: dict[str, Any]) -> GraspPose:
     return GraspPose(world["position"], world["orientation"], stiffness=world["stiffness"])
 
 
-def run_over_http(client: Client, robot: SimulatedRobot, executor: GraspExecutor, *,
+def run_over_http(client: Client, robot: SimulatedRobot, executor: SimExecutor, *,
                   study: str, settings: dict[str, Any], log: Any) -> dict[str, Any]:
     """Drive one study to completion; return its trials and best grasp with a lift test."""
     lower, upper = executor.object_bounds
@@ -94,7 +94,7 @@ def run_over_http(client: Client, robot: SimulatedRobot, executor: GraspExecutor
     return {"ys": ys, "best": best, "lift_success": lift.success, "lift_reason": lift.reason}
 
 
-def run_in_process(executor: GraspExecutor, store: Path, settings: dict[str, Any],
+def run_in_process(executor: SimExecutor, store: Path, settings: dict[str, Any],
                    object_name: str) -> dict[str, Any]:
     """The same optimization with graspbo's in-process loop (for comparison)."""
     from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
@@ -129,7 +129,7 @@ def run_loopback(*, object_name: str = "chips_can", n_init: int = 5, iterations:
         server, url = start_server(directory / "studies.db", token_file)
         start = time.perf_counter()
         try:
-            with GraspExecutor(object_name, sensing="tactile", seed=seed) as executor, \
+            with SimExecutor.build(object_name, sensing="tactile", seed=seed) as executor, \
                     Client(url, token=token) as client:
                 robot = SimulatedRobot(executor)
                 http = run_over_http(client, robot, executor, study=f"{object_name}-{seed}",

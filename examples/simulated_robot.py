@@ -14,7 +14,7 @@ import pybullet as p
 
 from graspbo.outcome import GraspPose
 from graspbo.robot import FingertipReading, RobotReport, TaxelLayout
-from graspbo.sim import GraspExecutor
+from graspbo.sim import SimExecutor
 
 #: Columns of the patch frame (x along the taxel columns, y along the rows toward the tip,
 #: z into the finger) in the simulated distal link's frame, whose pad faces local -x.
@@ -45,11 +45,11 @@ class SimulatedRobot:
 
     Parameters
     ----------
-    executor : GraspExecutor
+    executor : SimExecutor
         The simulated world, built with ``sensing="tactile"`` (not closed here).
     """
 
-    def __init__(self, executor: GraspExecutor) -> None:
+    def __init__(self, executor: SimExecutor) -> None:
         self.executor = executor
         spec = executor.tactile.spec
         self.layout = TaxelLayout(rows=spec.rows, cols=spec.cols, pitch=spec.pitch,
@@ -60,14 +60,14 @@ class SimulatedRobot:
 
     def _frame(self, link: int) -> tuple[np.ndarray, np.ndarray]:
         """World position and rotation of a link's frame (its joint's frame)."""
-        hand = self.executor.hand
+        hand = self.executor.scene.hand
         state = p.getLinkState(hand.body, link, computeForwardKinematics=1,
                                physicsClientId=hand.client)
         return np.array(state[4]), np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
 
     def _patch(self, link: int, taxels: np.ndarray) -> FingertipReading:
         """The patch on ``link``: its frame from forward kinematics and its geometric Jacobian."""
-        hand = self.executor.hand
+        hand = self.executor.scene.hand
         frame_position, rotation = self._frame(link)
         origin = frame_position + rotation @ self._origin_in_link
         # Geometric Jacobian of the patch frame: each revolute joint on the chain from the palm

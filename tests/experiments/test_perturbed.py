@@ -7,7 +7,7 @@ import pybullet as p
 import pytest
 from scipy.spatial.transform import Rotation
 
-from graspbo.sim import GraspExecutor, TactileSpec
+from graspbo.sim import SimExecutor, TactileSpec
 from graspbo.sim.executor import top_grasp_pose
 from graspbo.sim.perturbed import PerturbationSpec, perturbed_executor
 
@@ -56,8 +56,8 @@ def test_draws_are_seeded_by_pose_and_attempt(real) -> None:
 
 
 def test_no_perturbation_equals_the_simulation(exact, ycb_dir) -> None:
-    with GraspExecutor("chips_can", ycb_dir=ycb_dir, seed=11, sensing="tactile",
-                       tactile=TactileSpec(noise_std=0.0)) as simulation:
+    with SimExecutor.build("chips_can", ycb_dir=ycb_dir, seed=11, sensing="tactile",
+                               tactile=TactileSpec(noise_std=0.0)) as simulation:
         pose = top_grasp_pose(simulation, gap=0.01, roll=0.3)
         expected = simulation.execute(pose)
     measured = exact.execute(pose)
@@ -71,18 +71,18 @@ def test_no_perturbation_equals_the_simulation(exact, ycb_dir) -> None:
 
 def test_joint_error_moves_contacts_by_the_jacobian(ycb_dir) -> None:
     with perturbed_executor("chips_can", ycb_dir=ycb_dir, seed=5, spec=JOINTS_ONLY) as real, \
-            GraspExecutor("chips_can", ycb_dir=ycb_dir, seed=5, sensing="tactile",
-                          tactile=TactileSpec(noise_std=0.0)) as simulation:
+            SimExecutor.build("chips_can", ycb_dir=ycb_dir, seed=5, sensing="tactile",
+                                  tactile=TactileSpec(noise_std=0.0)) as simulation:
         pose = top_grasp_pose(simulation, gap=0.01)
         truth = simulation.execute(pose)
         measured = real.execute(pose)
         dq = real.draw(pose).joint_error
         axes = {}
         for link in range(real.hand_spec.n_joints):
-            state = p.getLinkState(real.base.hand.body, link, computeForwardKinematics=1,
-                                   physicsClientId=real.base.client)
-            local = p.getJointInfo(real.base.hand.body, link,
-                                   physicsClientId=real.base.client)[13]
+            hand, client = real.base.scene.hand, real.base.scene.client
+            state = p.getLinkState(hand.body, link, computeForwardKinematics=1,
+                                   physicsClientId=client)
+            local = p.getJointInfo(hand.body, link, physicsClientId=client)[13]
             axes[link] = Rotation.from_quat(state[5]).apply(local)
     assert np.abs(dq).max() > 0
     np.testing.assert_allclose(measured.joint_angles - truth.joint_angles, dq, atol=1e-12)
@@ -125,7 +125,7 @@ def test_friction_is_set_per_execution_and_restored(real) -> None:
     original = real.base.execute
 
     def spy(*args, **kwargs):
-        seen.append(p.getDynamicsInfo(real.base.object, -1, physicsClientId=real.base.client)[1])
+        seen.append(real.base.scene.friction)
         return original(*args, **kwargs)
 
     real.base.execute = spy
@@ -134,7 +134,9 @@ def test_friction_is_set_per_execution_and_restored(real) -> None:
     finally:
         del real.base.execute
     assert seen == [pytest.approx(real.draw(pose, 4).friction)]
-    after = p.getDynamicsInfo(real.base.object, -1, physicsClientId=real.base.client)[1]
+    # Read independently of the scene's accessor, straight from the engine.
+    scene = real.base.scene
+    after = p.getDynamicsInfo(scene.object, -1, physicsClientId=scene.client)[1]
     assert after == real.nominal_friction
 
 

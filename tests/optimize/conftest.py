@@ -20,10 +20,17 @@ class AnalyticExecutor:
     object_bounds = (np.array([-0.05, -0.05, 0.0]), np.array([0.05, 0.05, 0.1]))
     object_center = np.array([0.0, 0.0, 0.05])
     sweet_spot = np.array([0.0, 0.0, 0.2])
+    finger_length = 0.095
 
     def __init__(self):
         self.calls = 0
         self.closed = False
+
+    def check(self, pose):
+        return None
+
+    def check_many(self, poses):
+        return [self.check(pose) for pose in poses]
 
     def execute(self, pose, *, lift=False):
         self.calls += 1

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from graspbo.executor import Executor
 from graspbo.grasp import QualityWeights
 from graspbo.grasp.contact import Contact
 from graspbo.objective import make_evaluation
@@ -14,7 +15,6 @@ from graspbo.robot import (
     FingertipReading,
     ReportError,
     ReportingRobot,
-    RobotAdapter,
     RobotReport,
     TaxelLayout,
     report_to_outcome,
@@ -167,7 +167,7 @@ def test_reporting_robot_is_an_adapter_scoring_its_driver_reports() -> None:
 
     robot = ReportingRobot(driver, bounds_lower=[-0.03, -0.03, 0.0],
                            bounds_upper=[0.03, 0.03, 0.1], center=CENTER)
-    assert isinstance(robot, RobotAdapter)
+    assert isinstance(robot, Executor)
     pose = GraspPose([0.0, 0.0, 0.2], [1.0, 0.0, 0.0, 0.0])
     outcome = robot.execute(pose)
     assert seen == [pose] and len(outcome.contacts) == 3

@@ -9,11 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from graspbo.executor import Executor
 from graspbo.grasp import QualityWeights
 from graspbo.objective import PoseSpace, make_evaluation
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
-from graspbo.robot import ReportingRobot, RobotAdapter, report_to_outcome
-from graspbo.sim import GraspExecutor
+from graspbo.robot import ReportingRobot, report_to_outcome
+from graspbo.sim import SimExecutor
 from graspbo.sim.executor import top_grasp_pose
 from graspbo.store import RunStore
 
@@ -25,20 +26,23 @@ EVALUATE = make_evaluation("gr", QualityWeights(0.25, 0.25, 0.25, 0.25))
 
 @pytest.fixture(scope="module")
 def executor():
-    with GraspExecutor("mustard_bottle", sensing="tactile", seed=1) as opened:
+    with SimExecutor.build("mustard_bottle", sensing="tactile", seed=1) as opened:
         yield opened
 
 
-def _poses(executor: GraspExecutor) -> list:
+def _poses(executor: SimExecutor) -> list:
     space = PoseSpace(*executor.object_bounds, executor.object_center,
-                      finger_length=executor.hand_spec.finger_length)
+                      finger_length=executor.finger_length)
     rng = np.random.default_rng(4)
     poses = [top_grasp_pose(executor, roll=roll) for roll in (0.0, 0.7, 2.1)]
     return poses + [space.decode(space.space.from_unit(rng.random(4))) for _ in range(12)]
 
 
-def test_the_simulator_executor_is_a_robot_adapter(executor) -> None:
-    assert isinstance(executor, RobotAdapter)
+def test_the_simulator_implements_the_executor_contract(executor) -> None:
+    assert isinstance(executor, Executor)
+    pose = top_grasp_pose(executor, gap=0.01)
+    assert executor.check(pose) is None
+    assert executor.check_many([pose, pose]) == [None, None]
 
 
 def test_report_contacts_equal_the_simulated_sensor_contacts(executor) -> None:

@@ -9,19 +9,19 @@ import numpy as np
 import pytest
 
 from graspbo.outcome import INFEASIBLE_REASONS, GraspPose
-from graspbo.sim.arm_executor import ArmExecutor, pose_frame
 from graspbo.sim.capability import CapabilitySpec
-from graspbo.sim.executor import top_grasp_pose
+from graspbo.sim.executor import SimExecutor, top_grasp_pose
+from graspbo.sim.mounts import ArmMount, pose_frame
 
 
 @pytest.fixture(scope="module")
-def executor(ycb_dir: Path) -> Iterator[ArmExecutor]:
-    with ArmExecutor("mustard_bottle", ycb_dir=ycb_dir,
-                     capability=CapabilitySpec.coarse()) as arm_executor:
+def executor(ycb_dir: Path) -> Iterator[SimExecutor]:
+    with SimExecutor.build("mustard_bottle", ArmMount(capability=CapabilitySpec.coarse()),
+                           ycb_dir=ycb_dir) as arm_executor:
         yield arm_executor
 
 
-def test_feasible_mustard_grasp_closes_and_lifts(executor: ArmExecutor) -> None:
+def test_feasible_mustard_grasp_closes_and_lifts(executor: SimExecutor) -> None:
     pose = top_grasp_pose(executor, gap=0.02, roll=np.pi / 2)
     outcome = executor.execute(pose, lift=True)
     assert outcome.feasible and outcome.failure is None
@@ -30,11 +30,11 @@ def test_feasible_mustard_grasp_closes_and_lifts(executor: ArmExecutor) -> None:
     assert outcome.lift is not None and outcome.lift.success, outcome.lift
     assert outcome.lift.rise > 0.5 * executor.lift_settings.height
     # the arm did the lift: its palm ended raised by the lift height
-    palm = executor.arm.palm_frame()
+    palm = executor.mount.arm.palm_frame()
     assert palm[2, 3] - pose.position[2] == pytest.approx(executor.lift_settings.height, abs=0.01)
 
 
-def test_infeasible_poses_report_their_reason(executor: ArmExecutor) -> None:
+def test_infeasible_poses_report_their_reason(executor: SimExecutor) -> None:
     down = top_grasp_pose(executor).orientation
     behind = GraspPose(position=[0.0, -1.05, 0.3], orientation=down)
     under = GraspPose(position=[0.2, -0.15, -0.03], orientation=down)
@@ -44,14 +44,14 @@ def test_infeasible_poses_report_their_reason(executor: ArmExecutor) -> None:
     assert all(not o.feasible and o.infeasible_reason in INFEASIBLE_REASONS for o in outcomes)
 
 
-def test_pose_inside_the_object_counts_colliding_links(executor: ArmExecutor) -> None:
+def test_pose_inside_the_object_counts_colliding_links(executor: SimExecutor) -> None:
     pose = top_grasp_pose(executor, gap=-0.04, roll=np.pi / 2)
     outcome = executor.execute(pose)
     assert outcome.feasible and outcome.n_colliding_links > 0
     assert outcome.n_fingertip_contacts == 0
 
 
-def test_same_pose_gives_the_same_outcome(executor: ArmExecutor) -> None:
+def test_same_pose_gives_the_same_outcome(executor: SimExecutor) -> None:
     pose = top_grasp_pose(executor, gap=0.02, roll=-np.pi / 2)
     first = executor.execute(pose)
     executor.execute(top_grasp_pose(executor, gap=0.05, roll=0.3))  # something in between

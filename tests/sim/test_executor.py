@@ -10,24 +10,25 @@ import pytest
 
 from graspbo.grasp import DEFAULT_FRICTION, force_closure
 from graspbo.outcome import FAILURE_REASONS, GraspPose
-from graspbo.sim.executor import GraspExecutor, LiftSettings, top_grasp_pose
+from graspbo.sim.executor import SimExecutor, top_grasp_pose
+from graspbo.sim.lift import LiftSettings
 
 FINGERTIPS = {"finger0_distal", "finger1_distal", "thumb_distal"}
 
 
 @pytest.fixture(scope="module")
-def chips(ycb_dir) -> GraspExecutor:
-    with GraspExecutor("chips_can", ycb_dir=ycb_dir, sensing="tactile", seed=7) as executor:
+def chips(ycb_dir) -> SimExecutor:
+    with SimExecutor.build("chips_can", ycb_dir=ycb_dir, sensing="tactile", seed=7) as executor:
         yield executor
 
 
 @pytest.fixture(scope="module")
-def mug(ycb_dir) -> GraspExecutor:
-    with GraspExecutor("ycb_mug", ycb_dir=ycb_dir) as executor:
+def mug(ycb_dir) -> SimExecutor:
+    with SimExecutor.build("ycb_mug", ycb_dir=ycb_dir) as executor:
         yield executor
 
 
-def _assert_three_fingertip_force_closure(executor: GraspExecutor, pose: GraspPose) -> None:
+def _assert_three_fingertip_force_closure(executor: SimExecutor, pose: GraspPose) -> None:
     outcome = executor.execute(pose, lift=True)
     assert outcome.feasible and outcome.failure is None
     assert outcome.n_colliding_links == 0
@@ -43,16 +44,16 @@ def _assert_three_fingertip_force_closure(executor: GraspExecutor, pose: GraspPo
     assert outcome.lift.rise == pytest.approx(0.10, abs=0.01)
 
 
-def test_centred_top_grasp_of_chips_can_holds_and_lifts(chips: GraspExecutor) -> None:
+def test_centred_top_grasp_of_chips_can_holds_and_lifts(chips: SimExecutor) -> None:
     _assert_three_fingertip_force_closure(chips, top_grasp_pose(chips, gap=0.01))
 
 
-def test_centred_top_grasp_of_mug_holds_and_lifts(mug: GraspExecutor) -> None:
+def test_centred_top_grasp_of_mug_holds_and_lifts(mug: SimExecutor) -> None:
     # Fingers across the mug's body (the handle points along world x).
     _assert_three_fingertip_force_closure(mug, top_grasp_pose(mug, gap=0.03, roll=np.pi / 2))
 
 
-def test_object_rests_on_table_with_known_bounds(chips: GraspExecutor) -> None:
+def test_object_rests_on_table_with_known_bounds(chips: SimExecutor) -> None:
     lower, upper = chips.object_bounds
     assert lower[2] == pytest.approx(0.0, abs=1e-3)
     # YCB chips can: 74.7 mm across after the URDF's scale, 241.6 mm tall.
@@ -62,7 +63,7 @@ def test_object_rests_on_table_with_known_bounds(chips: GraspExecutor) -> None:
     assert 0.5 * half_diagonal < chips.torque_scale <= 1.5 * half_diagonal
 
 
-def test_far_pose_gives_no_contact(chips: GraspExecutor) -> None:
+def test_far_pose_gives_no_contact(chips: SimExecutor) -> None:
     _, upper = chips.object_bounds
     pose = GraspPose(position=[upper[0] + 0.4, 0.0, 0.3], orientation=[1.0, 0.0, 0.0, 0.0])
     outcome = chips.execute(pose)
@@ -75,7 +76,7 @@ def test_far_pose_gives_no_contact(chips: GraspExecutor) -> None:
 
 
 def test_pose_inside_object_counts_colliding_links_and_does_not_close(
-        chips: GraspExecutor) -> None:
+        chips: SimExecutor) -> None:
     _, upper = chips.object_bounds
     pose = GraspPose(position=[0.0, 0.0, upper[2] - 0.05], orientation=[1.0, 0.0, 0.0, 0.0])
     outcome = chips.execute(pose)
@@ -86,14 +87,14 @@ def test_pose_inside_object_counts_colliding_links_and_does_not_close(
     np.testing.assert_allclose(outcome.joint_angles, chips.hand_spec.preshape_angles)
 
 
-def test_open_hand_touching_table_is_infeasible(chips: GraspExecutor) -> None:
+def test_open_hand_touching_table_is_infeasible(chips: SimExecutor) -> None:
     pose = GraspPose(position=[0.3, 0.0, 0.05], orientation=[1.0, 0.0, 0.0, 0.0])
     outcome = chips.execute(pose)
     assert not outcome.feasible
     assert outcome.infeasible_reason == "workbench_collision"
 
 
-def test_same_pose_twice_gives_identical_outcome(chips: GraspExecutor) -> None:
+def test_same_pose_twice_gives_identical_outcome(chips: SimExecutor) -> None:
     pose = top_grasp_pose(chips, gap=0.012, offset=(0.002, -0.003))
     first = chips.execute(pose)
     chips.execute(top_grasp_pose(chips, gap=0.02, offset=(0.01, 0.0)))  # a different history
@@ -107,7 +108,7 @@ def test_same_pose_twice_gives_identical_outcome(chips: GraspExecutor) -> None:
     np.testing.assert_array_equal(first.taxels, second.taxels)
 
 
-def test_one_fingertip_contact_fails_the_lift(chips: GraspExecutor) -> None:
+def test_one_fingertip_contact_fails_the_lift(chips: SimExecutor) -> None:
     # Beside the can with soft fingers: only one finger's closing plane crosses the can.
     pose = top_grasp_pose(chips, gap=0.01, offset=(0.0, 0.045), stiffness=0.1)
     outcome = chips.execute(pose, lift=True)
@@ -116,7 +117,7 @@ def test_one_fingertip_contact_fails_the_lift(chips: GraspExecutor) -> None:
     assert outcome.lift is not None and not outcome.lift.success
 
 
-def test_taxels_sum_to_the_contact_normal_force(chips: GraspExecutor) -> None:
+def test_taxels_sum_to_the_contact_normal_force(chips: SimExecutor) -> None:
     # Soft fingers keep every taxel below saturation.
     pose = top_grasp_pose(chips, gap=0.01, stiffness=0.1)
     outcome = chips.execute(pose)
@@ -127,8 +128,8 @@ def test_taxels_sum_to_the_contact_normal_force(chips: GraspExecutor) -> None:
     for contact in outcome.true_contacts:
         finger = contact.finger
         link = chips.hand_spec.distal_links[finger]
-        state = p.getLinkState(chips.hand.body, link, computeForwardKinematics=1,
-                               physicsClientId=chips.client)
+        state = p.getLinkState(chips.scene.hand.body, link, computeForwardKinematics=1,
+                               physicsClientId=chips.scene.client)
         rotation = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
         shear_x, shear_y, normal = outcome.taxels[finger].reshape(-1, 3).sum(axis=0)
         # Taxel axes: x along the pad width (link y), y along its length (link z), z into the
@@ -142,17 +143,17 @@ def test_taxels_sum_to_the_contact_normal_force(chips: GraspExecutor) -> None:
     assert outcome.contacts == outcome.tactile_contacts
 
 
-def test_contact_jacobian_matches_finite_differences(chips: GraspExecutor) -> None:
+def test_contact_jacobian_matches_finite_differences(chips: SimExecutor) -> None:
     outcome = chips.execute(top_grasp_pose(chips, gap=0.01))
     jacobian = outcome.true_jacobian
     assert jacobian.shape == (3 * len(outcome.true_contacts), chips.hand_spec.n_joints)
-    hand = chips.hand
+    hand = chips.scene.hand
     q = hand.joint_angles()
     step = 1e-3  # PyBullet reports link poses in single precision
     for i, contact in enumerate(outcome.true_contacts):
         link = chips.hand_spec.link_names.index(contact.link)
         state = p.getLinkState(hand.body, link, computeForwardKinematics=1,
-                               physicsClientId=chips.client)
+                               physicsClientId=chips.scene.client)
         rotation = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
         local = rotation.T @ (contact.position - np.array(state[4]))
         numeric = np.zeros((3, len(q)))
@@ -163,7 +164,7 @@ def test_contact_jacobian_matches_finite_differences(chips: GraspExecutor) -> No
                 shifted[j] += sign * step
                 hand.reset_joints(shifted)
                 moved = p.getLinkState(hand.body, link, computeForwardKinematics=1,
-                                       physicsClientId=chips.client)
+                                       physicsClientId=chips.scene.client)
                 moved_rotation = np.array(p.getMatrixFromQuaternion(moved[5])).reshape(3, 3)
                 points.append(np.array(moved[4]) + moved_rotation @ local)
             numeric[:, j] = (points[0] - points[1]) / (2 * step)
@@ -171,9 +172,9 @@ def test_contact_jacobian_matches_finite_differences(chips: GraspExecutor) -> No
         np.testing.assert_allclose(jacobian[3 * i: 3 * i + 3], numeric, atol=2e-5)
 
 
-def test_physics_fault_becomes_failure_not_exception(chips: GraspExecutor,
+def test_physics_fault_becomes_failure_not_exception(chips: SimExecutor,
                                                      monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(chips, "_object_position", lambda: np.full(3, np.nan))
+    monkeypatch.setattr(chips.scene, "object_position", lambda: np.full(3, np.nan))
     outcome = chips.execute(top_grasp_pose(chips, gap=0.01))
     assert outcome.failure == "physics_nan"
     assert outcome.failure in FAILURE_REASONS
@@ -184,7 +185,7 @@ def test_three_hundred_evaluations_do_not_grow_memory(ycb_dir) -> None:
         with open("/proc/self/statm") as stream:
             return int(stream.read().split()[1]) * resource.getpagesize() / 2**20
 
-    with GraspExecutor("chips_can", ycb_dir=ycb_dir, lift=LiftSettings()) as executor:
+    with SimExecutor.build("chips_can", ycb_dir=ycb_dir, lift=LiftSettings()) as executor:
         poses = [top_grasp_pose(executor, gap=0.01 + 0.002 * (i % 5),
                                 offset=(0.0, 0.002 * (i % 7)))
                  for i in range(300)]
@@ -198,7 +199,7 @@ def test_three_hundred_evaluations_do_not_grow_memory(ycb_dir) -> None:
     assert after - before < 5.0
 
 
-def test_render_gives_a_png_with_two_views(chips: GraspExecutor) -> None:
+def test_render_gives_a_png_with_two_views(chips: SimExecutor) -> None:
     png = chips.render(top_grasp_pose(chips, gap=0.01), width=96, height=64)
     assert png.startswith(b"\x89PNG\r\n\x1a\n")
     width, height = int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")

@@ -7,7 +7,7 @@ import pytest
 from scipy.stats import qmc
 
 from graspbo.objective import PoseSpace, make_evaluation
-from graspbo.sim import GraspExecutor
+from graspbo.sim import SimExecutor
 
 # poses of the mug's pose space (Sobol, seed 3) that touch it; before the contact manifolds
 # were dropped on restore, three of them scored differently on a second visit
@@ -17,7 +17,7 @@ POSES = (15, 113, 136, 190, 215)
 @pytest.mark.slow
 def test_mug_outcomes_repeat_in_any_order(ycb_dir):
     evaluate = make_evaluation("gr")
-    with GraspExecutor("ycb_mug", ycb_dir=ycb_dir) as executor:
+    with SimExecutor.build("ycb_mug", ycb_dir=ycb_dir) as executor:
         lower, upper = executor.object_bounds
         space = PoseSpace(lower, upper, executor.object_center,
                           finger_length=executor.hand_spec.finger_length)

@@ -108,6 +108,11 @@ class AskTellOptimizer:
         return self._x[i].copy(), float(self._y[i])
 
     # -- proposals --------------------------------------------------------------------------
+    @property
+    def next_phase(self) -> Phase:
+        """What produces the next proposal: the initial design (``"init"``) or the model."""
+        raise NotImplementedError
+
     def ask(self, batch: int | None = None) -> np.ndarray:
         """Propose one point ``(d,)``, or ``batch`` points ``(batch, d)``, in the space's units.
 

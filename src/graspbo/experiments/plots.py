@@ -107,7 +107,7 @@ def render_gallery(data: CampaignData, path: Path, *, width: int = 320,
     from matplotlib import image as mpimg
     from matplotlib import pyplot as plt
 
-    from graspbo.experiments.worlds import WorldSpec, world
+    from graspbo.experiments.worlds import WorldSpec, process_worlds
     from graspbo.objective.frames import pose_from_dict
 
     entries = [(r, c, o) for r, c, o in best_per_cell(data) if o.best.pose is not None]
@@ -121,7 +121,7 @@ def render_gallery(data: CampaignData, path: Path, *, width: int = 320,
         ax.axis("off")
     for row, column, optimization in entries:
         spec = WorldSpec(**optimization.world_spec)
-        executor = world(spec, seed=optimization.seed)
+        executor = process_worlds().executor(spec, seed=optimization.seed)
         png = executor.render(pose_from_dict(optimization.best.pose), width=width,
                               height=height)
         ax = axes[rows.index(row)][columns.index(column)]

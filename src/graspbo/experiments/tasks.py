@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from graspbo.experiments.worlds import WorldSpec, world
+from graspbo.experiments.worlds import WorldCache, WorldSpec, process_worlds
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
 from graspbo.optimize.loop import open_run
@@ -156,13 +156,13 @@ def _lift_record(index: int, trial: TrialRecord, result: Any, attempt: int,
     )
 
 
-def _lift_optimum(task: Task, store: RunStore, best: TrialRecord) -> None:
+def _lift_optimum(task: Task, store: RunStore, best: TrialRecord, worlds: WorldCache) -> None:
     name = f"{task.run}/{LIFT_REAL}"
     run, _ = store.ensure_run(name, _lift_payload(task, LIFT_REAL, best), task.config.seed)
     if run.status == "finished":
         return
     assert task.real_world is not None and best.pose is not None
-    executor = world(task.real_world)
+    executor = worlds.perturbed(task.real_world)
     pose = pose_from_dict(best.pose)
     # Attempt 0 is the placement the optimization itself saw (in a perturbed-world run); each
     # test is a fresh placement of the object.
@@ -181,13 +181,13 @@ def touches(trial: TrialRecord) -> bool:
 
 
 def _lift_trials(task: Task, store: RunStore, trials: list[TrialRecord],
-                 best: TrialRecord) -> None:
+                 best: TrialRecord, worlds: WorldCache) -> None:
     name = f"{task.run}/{LIFT_TRIALS}"
     run, _ = store.ensure_run(name, _lift_payload(task, LIFT_TRIALS, best), task.config.seed)
     if run.status == "finished":
         return
     assert task.real_world is not None
-    executor = world(task.real_world)
+    executor = worlds.perturbed(task.real_world)
     done = store.trials(name)
     if any(t.y > 0.0 for t in done):
         store.finish_run(name)
@@ -222,21 +222,26 @@ def _summary(trials: list[TrialRecord], store: RunStore, task: Task) -> dict[str
     return summary
 
 
-def execute_task(task: Task, store: RunStore) -> tuple[int, dict[str, Any]]:
-    """Run (or finish) ``task`` against ``store``; return the new trial count and a summary."""
+def execute_task(task: Task, store: RunStore,
+                 worlds: WorldCache | None = None) -> tuple[int, dict[str, Any]]:
+    """Run (or finish) ``task`` against ``store``; return the new trial count and a summary.
+
+    ``worlds`` holds the simulation worlds to reuse (default: this process's cache).
+    """
+    worlds = worlds or process_worlds()
     config = task.config
     before = sum(len(p.trials) for p in read_payloads(store, task.run_names()))
     seed = config.seed if task.world.kind == "ideal" else None
-    executor = world(task.world, seed=seed)
+    executor = worlds.executor(task.world, seed=seed)
     problem = GraspProblem(config, executor=executor)
     trials = open_run(store, task.run, config, resume=True)
     if len(trials) < config.n_trials or store.get_run(task.run).status != "finished":
         trials = run_loop(problem, store, task.run, resume=True).trials
     best = max(trials, key=lambda t: (t.y, -t.index))
     if task.lift_real:
-        _lift_optimum(task, store, best)
+        _lift_optimum(task, store, best, worlds)
     if task.lift_trials:
-        _lift_trials(task, store, trials, best)
+        _lift_trials(task, store, trials, best, worlds)
     after = sum(len(p.trials) for p in read_payloads(store, task.run_names()))
     return after - before, _summary(trials, store, task)
 

@@ -4,36 +4,17 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Any, Protocol
 
 import numpy as np
 
 from graspbo.bo import BayesianOptimizer, RandomSearch, SobolSearch
+from graspbo.bo.base import AskTellOptimizer
+from graspbo.executor import Executor
 from graspbo.grasp import QualityWeights
 from graspbo.objective import Evaluation, PoseSpace, make_evaluation
 from graspbo.optimize.config import OptimizeConfig
-from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
-
-#: Stiffness bounds of the ``pose+stiffness`` space, N·m/rad (CLASH's soft to stiff setting).
-STIFFNESS_RANGE = (0.1, 1.0)
-
-
-class Executor(Protocol):
-    """What the loop needs from a grasp executor (simulator or robot adapter)."""
-
-    @property
-    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]: ...
-
-    @property
-    def object_center(self) -> np.ndarray: ...
-
-    def execute(self, pose: GraspPose, *, lift: bool = False) -> GraspOutcome: ...
-
-    def lift(self, pose: GraspPose) -> LiftResult: ...
-
-    def render(self, pose: GraspPose, *, width: int = 320, height: int = 240) -> bytes: ...
-
-    def close(self) -> None: ...
+from graspbo.optimize.space import decode_pose, make_pose_space
+from graspbo.outcome import GraspOutcome, GraspPose
 
 
 @dataclass(frozen=True)
@@ -48,18 +29,13 @@ class EvaluatedPoint:
 
 def make_executor(config: OptimizeConfig) -> Executor:
     """Build the PyBullet executor of ``config`` (free hand or hand on the arm)."""
-    if config.mode == "free":
-        from graspbo.sim import GraspExecutor
+    from graspbo.sim.executor import SimExecutor
 
-        return GraspExecutor(config.object, sensing=config.sensing, ycb_dir=config.ycb_dir,
-                             seed=config.seed)
-    from graspbo.sim.arm_executor import ArmExecutor
-
-    return ArmExecutor(config.object, sensing=config.sensing, ycb_dir=config.ycb_dir,
-                       seed=config.seed)
+    return SimExecutor.build(config.object, config.mode, sensing=config.sensing,
+                             ycb_dir=config.ycb_dir, seed=config.seed)
 
 
-def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace) -> Any:
+def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace) -> AskTellOptimizer:
     """The optimizer of ``config`` over ``pose_space.space`` (always maximizing y)."""
     space = pose_space.space
     if config.optimizer == "random":
@@ -87,20 +63,14 @@ class GraspProblem:
         self._owns_executor = executor is None
         self.executor = executor if executor is not None else make_executor(config)
         lower, upper = self.executor.object_bounds
-        finger_length = getattr(getattr(self.executor, "hand_spec", None), "finger_length", 0.095)
-        self.pose_space = PoseSpace(
-            lower, upper, self.executor.object_center, finger_length=finger_length,
-            stiffness_range=STIFFNESS_RANGE if config.space == "pose+stiffness" else None,
-        )
+        self.pose_space = make_pose_space(config.space, lower, upper,
+                                          self.executor.object_center,
+                                          self.executor.finger_length)
         self.evaluate_outcome = make_evaluation(config.objective, QualityWeights(*config.weights))
 
     def decode(self, x: np.ndarray) -> GraspPose:
         """The palm pose of ``x``, with the configured stiffness when it is not optimized."""
-        pose = self.pose_space.decode(x)
-        if pose.stiffness is None and self.config.stiffness is not None:
-            pose = GraspPose(pose.position, pose.orientation, stiffness=self.config.stiffness,
-                             params=pose.params)
-        return pose
+        return decode_pose(self.pose_space, x, self.config.stiffness)
 
     def evaluate(self, x: np.ndarray, *, lift: bool = False) -> EvaluatedPoint:
         """Execute the pose of ``x`` and score its outcome."""

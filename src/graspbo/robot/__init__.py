@@ -1,4 +1,4 @@
-"""Real robots as producers of grasp outcomes: the adapter protocol, robot reports and their
+"""Real robots as producers of grasp outcomes: the adapter, robot reports and their
 conversion to contacts (the inverse of the taxel model), and the study service's client.
 
 ``Client`` needs httpx when it is used (``pip install graspbo[service]``); the rest needs numpy
@@ -7,7 +7,7 @@ only.
 
 from __future__ import annotations
 
-from graspbo.robot.adapter import ReportingRobot, RobotAdapter, RobotDriver, box_radius
+from graspbo.robot.adapter import ReportingRobot, RobotCheck, RobotDriver, box_radius
 from graspbo.robot.client import Client, ServiceCallError, read_token
 from graspbo.robot.convert import ReportError, check_report, report_to_outcome, tactile_contacts
 from graspbo.robot.report import FingertipReading, RobotReport
@@ -18,7 +18,7 @@ __all__ = [
     "FingertipReading",
     "ReportError",
     "ReportingRobot",
-    "RobotAdapter",
+    "RobotCheck",
     "RobotDriver",
     "RobotReport",
     "ServiceCallError",

@@ -1,46 +1,29 @@
-"""The robot side of the optimization contract: anything that executes a pose into an outcome.
+"""A real robot as an :class:`graspbo.executor.Executor`: a driver function and its reports.
 
-:class:`RobotAdapter` is the protocol the optimization loop needs from a producer of grasp
-outcomes; the simulator's :class:`graspbo.sim.GraspExecutor` satisfies it, and so does
-:class:`ReportingRobot`, which wraps a driver function returning :class:`RobotReport` s (a
-Python robot interface, a ROS node's service call) and scores their taxel readings exactly as
-the HTTP service does.
+:class:`ReportingRobot` wraps a driver function returning :class:`RobotReport` s (a Python
+robot interface, a ROS node's service call) and scores their taxel readings exactly as the HTTP
+service does; an optional reachability function gives its cheap feasibility check.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Protocol, runtime_checkable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from graspbo.outcome import GraspOutcome, GraspPose
+from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
 from graspbo.robot.convert import report_to_outcome
 from graspbo.robot.report import RobotReport
 from graspbo.robot.taxels import TaxelLayout
 
 #: A robot driver: execute the pose (and a lift test when the flag is set), report what happened.
 RobotDriver = Callable[[GraspPose, bool], RobotReport]
-
-
-@runtime_checkable
-class RobotAdapter(Protocol):
-    """What the optimization loop needs from a robot or a simulator."""
-
-    @property
-    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """World axis-aligned bounding box ``(lower (3,), upper (3,))`` of the object, metres."""
-        ...
-
-    @property
-    def object_center(self) -> np.ndarray:
-        """The object centre the palm is aimed at, world frame, shape (3,)."""
-        ...
-
-    def execute(self, pose: GraspPose, *, lift: bool = False) -> GraspOutcome:
-        """Execute ``pose`` (and a lift test when asked) and return what it produced."""
-        ...
+#: A robot's own reachability test: why a pose cannot be executed, or ``None``.
+RobotCheck = Callable[[GraspPose], str | None]
+#: Finger length of the project's CLASH hand model (proximal + distal phalanx), metres, assumed
+#: when a robot does not say.
+DEFAULT_FINGER_LENGTH = 0.095
 
 
 def box_radius(lower: ArrayLike, upper: ArrayLike, center: ArrayLike) -> float:
@@ -52,7 +35,7 @@ def box_radius(lower: ArrayLike, upper: ArrayLike, center: ArrayLike) -> float:
 
 
 class ReportingRobot:
-    """A :class:`RobotAdapter` over a driver function that returns robot reports.
+    """An :class:`graspbo.executor.Executor` over a driver function that returns robot reports.
 
     Parameters
     ----------
@@ -69,6 +52,11 @@ class ReportingRobot:
     torque_scale : float or None
         The object's radius for the wrench metrics; default the distance from ``center`` to the
         farthest bounding-box corner.
+    check : callable ``pose -> reason or None``, optional
+        The robot's own reachability test (e.g. its IK and collision checker); without one,
+        every pose counts as feasible until executed.
+    finger_length : float
+        Length of the hand's fingers, metres (sizes the pose space).
     """
 
     def __init__(
@@ -81,8 +69,12 @@ class ReportingRobot:
         layout: TaxelLayout | None = None,
         n_fingers: int = 3,
         torque_scale: float | None = None,
+        check: RobotCheck | None = None,
+        finger_length: float = DEFAULT_FINGER_LENGTH,
     ) -> None:
         self.driver = driver
+        self._check = check
+        self.finger_length = float(finger_length)
         self._bounds = (np.array(bounds_lower, dtype=float), np.array(bounds_upper, dtype=float))
         self._center = np.array(center, dtype=float)
         self.layout = layout or TaxelLayout()
@@ -105,3 +97,32 @@ class ReportingRobot:
         report = self.driver(pose, lift)
         return report_to_outcome(report, layout=self.layout, n_fingers=self.n_fingers,
                                  object_center=self._center, torque_scale=self.torque_scale)
+
+    def check(self, pose: GraspPose) -> str | None:
+        """The robot's reachability verdict of ``pose`` (``None`` without a check function)."""
+        return None if self._check is None else self._check(pose)
+
+    def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
+        """:meth:`check` of every pose, in order."""
+        return [self.check(pose) for pose in poses]
+
+    def lift(self, pose: GraspPose) -> LiftResult:
+        """Execute ``pose`` with a lift test on the robot."""
+        outcome = self.execute(pose, lift=True)
+        if outcome.lift is not None:
+            return outcome.lift
+        return LiftResult(success=False, rise=0.0, slip=0.0,
+                          reason=outcome.infeasible_reason or outcome.failure or "not_reported")
+
+    def render(self, pose: GraspPose, *, width: int = 320, height: int = 240) -> bytes:
+        """A robot has no renderer here.
+
+        Raises
+        ------
+        NotImplementedError
+            Always: pictures of a real robot's grasps come from its own cameras.
+        """
+        raise NotImplementedError("a ReportingRobot cannot render its grasps")
+
+    def close(self) -> None:
+        """Nothing to release: the driver belongs to the caller."""

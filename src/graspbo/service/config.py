@@ -12,9 +12,9 @@ from graspbo.grasp import QualityWeights
 from graspbo.objective import DEFAULT_ALPHA, EvaluationFunction, PoseSpace, make_evaluation
 from graspbo.optimize import OptimizeConfig
 from graspbo.optimize.config import HYPERPARAMETERS, OBJECTIVES, OPTIMIZERS, SPACES
-from graspbo.optimize.problem import STIFFNESS_RANGE
+from graspbo.optimize.space import decode_pose, make_pose_space
 from graspbo.outcome import GraspPose
-from graspbo.robot.adapter import box_radius
+from graspbo.robot.adapter import DEFAULT_FINGER_LENGTH, box_radius
 from graspbo.robot.taxels import TaxelLayout
 
 #: The run config's ``kind`` of a study (``graspbo optimize`` writes ``"optimize"``).
@@ -26,9 +26,6 @@ REAL_ROBOT_WEIGHTS = (8 / 31, 9 / 31, 5 / 31, 9 / 31)
 
 #: Seconds after which a trial that was asked and never told is handed out again.
 DEFAULT_PENDING_TIMEOUT = 600.0
-
-#: Finger length of the project's CLASH hand model (proximal + distal phalanx), metres.
-DEFAULT_FINGER_LENGTH = 0.095
 
 
 def _vector(value: Any, size: int, name: str) -> tuple[float, ...]:
@@ -156,18 +153,12 @@ class StudyConfig:
 
     def pose_space(self) -> PoseSpace:
         """The optimized parameters and their decoding."""
-        return PoseSpace(
-            self.bounds_lower, self.bounds_upper, self.center, finger_length=self.finger_length,
-            stiffness_range=STIFFNESS_RANGE if self.space == "pose+stiffness" else None,
-        )
+        return make_pose_space(self.space, self.bounds_lower, self.bounds_upper, self.center,
+                               self.finger_length)
 
     def decode(self, pose_space: PoseSpace, x: np.ndarray) -> GraspPose:
         """The pose of ``x``, carrying the fixed stiffness when it is not optimized."""
-        pose = pose_space.decode(x)
-        if pose.stiffness is None and self.stiffness is not None:
-            pose = GraspPose(pose.position, pose.orientation, stiffness=self.stiffness,
-                             params=pose.params)
-        return pose
+        return decode_pose(pose_space, x, self.stiffness)
 
     def evaluation(self) -> EvaluationFunction:
         """The study's evaluation function."""

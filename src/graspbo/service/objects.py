@@ -29,7 +29,7 @@ def catalogue_geometry(name: str, *, ycb_dir: str | Path | None = None) -> Objec
     InvalidInputError
         For a name that is not in the catalogue.
     """
-    from graspbo.sim import GraspExecutor
+    from graspbo.sim import SimExecutor
     from graspbo.sim.objects import catalogue_names
 
     names = catalogue_names()
@@ -38,7 +38,7 @@ def catalogue_geometry(name: str, *, ycb_dir: str | Path | None = None) -> Objec
             ("body", "object"), f"unknown object {name!r}; catalogue names: {', '.join(names)} "
             "(or give bounds and center instead)"
         )
-    with GraspExecutor(name, ycb_dir=ycb_dir) as executor:
+    with SimExecutor.build(name, ycb_dir=ycb_dir) as executor:
         lower, upper = executor.object_bounds
         return ObjectGeometry(
             bounds_lower=tuple(float(v) for v in lower),

@@ -32,10 +32,15 @@ _EXPORTS = {
     "ObjectModel": "graspbo.sim.objects",
     "load_object": "graspbo.sim.objects",
     "catalogue_names": "graspbo.sim.objects",
-    "GraspExecutor": "graspbo.sim.executor",
-    "ClosingSettings": "graspbo.sim.executor",
-    "LiftSettings": "graspbo.sim.executor",
+    "SimExecutor": "graspbo.sim.executor",
+    "Scene": "graspbo.sim.scene",
+    "FreeMount": "graspbo.sim.mounts",
+    "ArmMount": "graspbo.sim.mounts",
+    "ClosingSettings": "graspbo.sim.closing",
+    "LiftSettings": "graspbo.sim.lift",
     "top_grasp_pose": "graspbo.sim.executor",
+    "PerturbationSpec": "graspbo.sim.perturbed",
+    "PerturbedExecutor": "graspbo.sim.perturbed",
 }
 
 __all__ = sorted(_EXPORTS)

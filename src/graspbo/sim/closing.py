@@ -6,6 +6,9 @@ that reference with damping, and its torque is clipped to the finger's torque li
 object stops the proximal phalanx the distal one keeps closing (its spring still pulls), so the
 finger wraps around the object as the tendon-coupled CLASH finger does, and the grasp force is
 set by k and the torque limit rather than by a position servo's full force.
+
+:func:`close_hand` runs the law in a scene until the joints settle: the one closing path of the
+free hand and the arm-mounted hand.
 """
 
 from __future__ import annotations
@@ -17,6 +20,52 @@ import pybullet as p
 
 from graspbo.sim.hand import HandSpec
 from graspbo.sim.hand_body import HandBody
+from graspbo.sim.scene import PhysicsFault, Scene
+
+
+@dataclass(frozen=True)
+class ClosingSettings:
+    """When a closing counts as settled, and how contacts are read.
+
+    Parameters
+    ----------
+    settle_velocity : float
+        Joints count as still when every |joint velocity| is below this, rad/s, default 0.05
+        (loaded joints creep at a few hundredths of a rad/s although the grasp is stable).
+    settle_window : float
+        How long the joints must stay still, seconds, default 0.05.
+    max_time : float
+        Cap on the closing phase, seconds of simulated time, default 1.5; a closing that
+        reaches it ends normally unless the object is still moving fast.
+    runaway_speed : float
+        An object faster than this at the cap ends the run with ``"step_budget"``, m/s,
+        default 0.1.
+    averaging_steps : int
+        Steps over which contact forces and taxel readings are averaged, default 10.
+    penetration_tolerance : float
+        A hand link counts as colliding with the object at the pose when they overlap by
+        more than this, metres, default 0.5 mm.
+    lost_distance : float
+        An object farther than this from where it rested is lost, metres, default 0.5.
+    """
+
+    settle_velocity: float = 0.05
+    settle_window: float = 0.05
+    max_time: float = 1.5
+    runaway_speed: float = 0.1
+    averaging_steps: int = 10
+    penetration_tolerance: float = 5e-4
+    lost_distance: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("settle_velocity", "settle_window", "max_time", "runaway_speed",
+                     "lost_distance"):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"ClosingSettings.{name} must be positive")
+        if self.averaging_steps < 1:
+            raise ValueError("ClosingSettings.averaging_steps must be >= 1")
+        if self.penetration_tolerance < 0.0:
+            raise ValueError("ClosingSettings.penetration_tolerance must be >= 0")
 
 
 def joint_inertias(spec: HandSpec) -> np.ndarray:
@@ -102,3 +151,33 @@ class ClosingLaw:
         p.setJointMotorControlArray(hand.body, hand.joints, p.TORQUE_CONTROL,
                                     forces=tau.tolist(), physicsClientId=hand.client)
         return tau
+
+
+def close_hand(scene: Scene, law: ClosingLaw, settings: ClosingSettings) -> float:
+    """Close the placed hand until its joints settle or the cap; the simulated closing time.
+
+    Raises
+    ------
+    PhysicsFault
+        The state became non-finite, the object was lost, or it still ran away at the cap.
+    """
+    dt = scene.physics.time_step
+    quiet_needed = scene.physics.steps(settings.settle_window)
+    quiet = 0
+    max_steps = scene.physics.steps(max(settings.max_time, law.closing_duration))
+    for step in range(max_steps):
+        t = step * dt
+        law.apply(scene.hand, t)
+        scene.step()
+        if step % 10 == 0:
+            scene.check_physics(scene.object_position(), settings.lost_distance)
+        if t < law.closing_duration:
+            continue
+        still = np.abs(scene.hand.joint_velocities()).max() < settings.settle_velocity
+        quiet = quiet + 1 if still else 0
+        if quiet >= quiet_needed:
+            return (step + 1) * dt
+    linear, _ = p.getBaseVelocity(scene.object, physicsClientId=scene.client)
+    if np.linalg.norm(linear) > settings.runaway_speed:
+        raise PhysicsFault("step_budget")
+    return max_steps * dt

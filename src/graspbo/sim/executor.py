@@ -1,488 +1,238 @@
-"""Free-hand grasp execution: the hand placed at a pose around a settled object, closed, lifted.
+"""Grasp execution in simulation: a scene, a mount, and the one close/record/lift path.
 
-One :class:`GraspExecutor` owns one PyBullet client (``p.DIRECT``) holding the table, the
-object and the hand; the world is saved once after the object has settled and restored before
-every evaluation, so evaluations never influence each other and the same pose always gives
-the same outcome.
+A :class:`SimExecutor` owns one :class:`~graspbo.sim.scene.Scene` (its own PyBullet client
+with the table, the settled object and the hand) and a :class:`~graspbo.sim.mounts.Mount` (a
+free-floating hand or the hand on the arm). For every pose the scene is restored, the mount
+places the open hand, the fingers close under the compliant closing law, the contacts are
+averaged over settled steps and read as the simulator and the taxels report them, and, when
+asked, the grasp is lifted and held. Evaluations never influence each other and the same pose
+always gives the same outcome. :class:`SimExecutor` implements
+:class:`graspbo.executor.Executor`.
 """
 
 from __future__ import annotations
 
-import hashlib
-import time
-from dataclasses import dataclass
+import copy
+from collections.abc import Sequence
 from pathlib import Path
 from types import TracebackType
+from typing import Literal
 
 import numpy as np
 import pybullet as p
 
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing
-from graspbo.sim.closing import ClosingLaw
-from graspbo.sim.console import redirect_fd
-from graspbo.sim.contacts import ContactAccumulator, contact_jacobian, read_contact_points
+from graspbo.sim.closing import ClosingLaw, ClosingSettings, close_hand
+from graspbo.sim.contacts import ContactAccumulator, read_contact_points
 from graspbo.sim.hand import HandSpec
-from graspbo.sim.hand_body import HandBody, hold_palm, load_hand, move_palm
+from graspbo.sim.lift import LiftSettings, failed_lift, lift_and_hold
+from graspbo.sim.mounts import ArmMount, FreeMount, Mount, Placement
 from graspbo.sim.objects import ObjectModel, load_object
+from graspbo.sim.recording import OutcomeBuilder, pose_seed, record_contacts
+from graspbo.sim.scene import PhysicsFault, Scene
 from graspbo.sim.tactile import TactileSensor, TactileSpec
-from graspbo.sim.world import (
-    PhysicsSettings,
-    SavedState,
-    TableSpec,
-    aabb,
-    configure_physics,
-    create_table,
-    place_object,
-    settle_object,
-)
+from graspbo.sim.world import PhysicsSettings, TableSpec
 
-#: Where the hand waits while the object settles, metres above the table top.
-PARK_HEIGHT = 2.0
+MountKind = Literal["free", "arm"]
 
 
-class PhysicsFault(Exception):
-    """A simulation run went wrong; ``reason`` is one of the outcome failure reasons."""
-
-    def __init__(self, reason: str) -> None:
-        super().__init__(reason)
-        self.reason = reason
-
-
-@dataclass(frozen=True)
-class ClosingSettings:
-    """When a closing counts as settled, and how contacts are read.
+class SimExecutor:
+    """Executes grasp poses in a simulated scene with a mount.
 
     Parameters
     ----------
-    settle_velocity : float
-        Joints count as still when every |joint velocity| is below this, rad/s, default 0.05
-        (loaded joints creep at a few hundredths of a rad/s although the grasp is stable).
-    settle_window : float
-        How long the joints must stay still, seconds, default 0.05.
-    max_time : float
-        Cap on the closing phase, seconds of simulated time, default 1.5; a closing that
-        reaches it ends normally unless the object is still moving fast.
-    runaway_speed : float
-        An object faster than this at the cap ends the run with ``"step_budget"``, m/s,
-        default 0.1.
-    averaging_steps : int
-        Steps over which contact forces and taxel readings are averaged, default 10.
-    penetration_tolerance : float
-        A hand link counts as colliding with the object at the pose when they overlap by
-        more than this, metres, default 0.5 mm.
-    lost_distance : float
-        An object farther than this from where it rested is lost, metres, default 0.5.
-    """
-
-    settle_velocity: float = 0.05
-    settle_window: float = 0.05
-    max_time: float = 1.5
-    runaway_speed: float = 0.1
-    averaging_steps: int = 10
-    penetration_tolerance: float = 5e-4
-    lost_distance: float = 0.5
-
-    def __post_init__(self) -> None:
-        for name in ("settle_velocity", "settle_window", "max_time", "runaway_speed",
-                     "lost_distance"):
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f"ClosingSettings.{name} must be positive")
-        if self.averaging_steps < 1:
-            raise ValueError("ClosingSettings.averaging_steps must be >= 1")
-        if self.penetration_tolerance < 0.0:
-            raise ValueError("ClosingSettings.penetration_tolerance must be >= 0")
-
-
-@dataclass(frozen=True)
-class LiftSettings:
-    """The lift test.
-
-    Parameters
-    ----------
-    height : float
-        How far the palm is raised, metres, default 0.10.
-    duration : float
-        Time taken to raise it, seconds, default 1.0.
-    hold_time : float
-        Time the object must then stay in the hand, seconds, default 5.0.
-    min_rise_fraction : float
-        The object's centre of mass must end at least this fraction of ``height`` higher
-        than before, default 0.5.
-    """
-
-    height: float = 0.10
-    duration: float = 1.0
-    hold_time: float = 5.0
-    min_rise_fraction: float = 0.5
-
-    def __post_init__(self) -> None:
-        if not (self.height > 0.0 and self.duration > 0.0 and self.hold_time >= 0.0):
-            raise ValueError("LiftSettings needs height > 0, duration > 0 and hold_time >= 0")
-        if not 0.0 < self.min_rise_fraction <= 1.0:
-            raise ValueError("LiftSettings.min_rise_fraction must be in (0, 1]")
-
-
-def _pose_seed(seed: int, pose: GraspPose) -> np.random.SeedSequence:
-    """Seed of the sensor noise of one evaluation: a function of the seed and the pose only,
-    so a pose gives the same readings whenever and in whatever order it is evaluated."""
-    data = np.concatenate([pose.position, pose.orientation,
-                           [np.nan if pose.stiffness is None else pose.stiffness]])
-    digest = hashlib.sha256(np.ascontiguousarray(data, dtype=np.float64).tobytes()).digest()
-    words = np.frombuffer(digest[:16], dtype=np.uint32).tolist()
-    return np.random.SeedSequence([seed, *words])
-
-
-class GraspExecutor:
-    """Executes free-hand grasps of one object in its own PyBullet client.
-
-    Parameters
-    ----------
-    obj : ObjectModel or str or Path
-        The object, or a catalogue name or file path for :func:`load_object`.
-    hand : HandSpec
-        The hand (default :class:`HandSpec` ()).
+    scene : Scene
+        The world; closed by :meth:`close`. Its state is saved here, after the mount attached.
+    mount : Mount
+        Free hand or arm.
     sensing : {"ideal", "tactile"}
-        Which contacts the outcomes' :attr:`GraspOutcome.contacts` returns; both lists are
-        filled either way. Default ``"ideal"``.
-    tactile : TactileSpec
-        Taxel layout and sensor model.
+        Which contacts the outcome's metrics use: the simulator's ground truth at the
+        fingertips, or the contacts rebuilt from the taxel readings.
+    tactile : TactileSpec or None
+        Taxel model (noise, threshold...); default :class:`TactileSpec` ().
     seed : int
         Seed of the tactile noise, default 0.
-    physics, table, closing, lift : settings
-        Engine, table, closing and lift-test settings (defaults documented on each class).
-    ycb_dir : str or Path or None
-        Where YCB objects are looked up when ``obj`` is a name.
-    object_xy : tuple of float
-        World (x, y) where the object's bounding box is centred before it settles.
-    object_yaw : float
-        Yaw of the object about world z, radians.
+    closing, lift : settings
+        Closing and lift-test settings (defaults documented on each class).
 
-    Use it as a context manager (or call :meth:`close`): the client is always disconnected.
+    Build one with :meth:`build`; use it as a context manager or call :meth:`close`.
     """
 
-    def __init__(
-        self,
-        obj: ObjectModel | str | Path,
-        *,
-        hand: HandSpec | None = None,
-        sensing: Sensing = "ideal",
-        tactile: TactileSpec | None = None,
-        seed: int = 0,
-        physics: PhysicsSettings | None = None,
-        table: TableSpec | None = None,
-        closing: ClosingSettings | None = None,
-        lift: LiftSettings | None = None,
-        ycb_dir: str | Path | None = None,
-        object_xy: tuple[float, float] = (0.0, 0.0),
-        object_yaw: float = 0.0,
-    ) -> None:
+    def __init__(self, scene: Scene, mount: Mount, *, sensing: Sensing = "ideal",
+                 tactile: TactileSpec | None = None, seed: int = 0,
+                 closing: ClosingSettings | None = None,
+                 lift: LiftSettings | None = None) -> None:
         if sensing not in ("ideal", "tactile"):
             raise ValueError(f"sensing must be 'ideal' or 'tactile', got {sensing!r}")
-        self.model = obj if isinstance(obj, ObjectModel) else load_object(obj, ycb_dir=ycb_dir)
-        self.hand_spec = hand or HandSpec()
+        self.scene = scene
+        self.mount = mount
         self.sensing: Sensing = sensing
-        self.tactile = TactileSensor(tactile or TactileSpec(), self.hand_spec)
+        self.tactile = TactileSensor(tactile or TactileSpec(), scene.hand_spec)
         self.seed = int(seed)
-        self.physics = physics or PhysicsSettings()
-        self.table_spec = table or TableSpec()
         self.closing = closing or ClosingSettings()
         self.lift_settings = lift or LiftSettings()
-        self.client = p.connect(p.DIRECT)
-        self._state: SavedState | None = None
         try:
-            self._build(object_xy, object_yaw)
+            mount.attach(scene)
+            scene.save()
         except Exception:
-            self.close()
+            scene.close()
             raise
 
-    def _build(self, object_xy: tuple[float, float], object_yaw: float) -> None:
-        client = self.client
-        configure_physics(client, self.physics)
-        self.table = create_table(client, self.table_spec)
-        self.object = place_object(client, self.model, self.table_spec, object_xy, object_yaw)
-        park = np.array([object_xy[0], object_xy[1], self.table_spec.top_height + PARK_HEIGHT])
-        identity = np.array([0.0, 0.0, 0.0, 1.0])
-        self.hand: HandBody = load_hand(client, self.hand_spec, park, identity)
-        self.constraint = hold_palm(self.hand, park, identity)
-        move_palm(self.hand, self.constraint, park, identity)
-        settle_object(client, self.object, self.physics)
-        lower, upper = aabb(client, self.object)
-        # Bullet pads every AABB by the collision margin; the resting object's box reaches
-        # below the table top by about that margin.
-        margin = float(np.clip(self.table_spec.top_height - lower[2], 0.0, 0.01))
-        self._bounds = (lower + margin, upper - margin)
-        position, orientation = p.getBasePositionAndOrientation(self.object, physicsClientId=client)
-        self._rest_position = np.array(position)
-        self._rest_orientation = np.array(orientation)
-        self._torque_scale = self._max_radius()
-        self._park = (park, identity)
-        self._state = SavedState(client)
+    @classmethod
+    def build(cls, obj: ObjectModel | str | Path, mount: Mount | MountKind = "free", *,
+              hand: HandSpec | None = None, physics: PhysicsSettings | None = None,
+              table: TableSpec | None = None, ycb_dir: str | Path | None = None,
+              object_xy: tuple[float, float] = (0.0, 0.0), object_yaw: float = 0.0,
+              sensing: Sensing = "ideal", tactile: TactileSpec | None = None, seed: int = 0,
+              closing: ClosingSettings | None = None,
+              lift: LiftSettings | None = None) -> SimExecutor:
+        """Build the scene of ``obj`` (a model, catalogue name or file) with ``mount``.
 
-    def _max_radius(self) -> float:
-        """Largest distance from the centre of mass to the object's collision geometry."""
-        vertices = None
-        try:
-            with redirect_fd(1):  # PyBullet prints "?" for primitive shapes
-                count, data = p.getMeshData(self.object, -1, physicsClientId=self.client)
-            if count > 0:
-                vertices = np.array(data)
-        except p.error:
-            vertices = None
-        position, orientation = self._rest_position, self._rest_orientation
-        if vertices is None or vertices.ndim != 2:
-            lower, upper = self._bounds
-            corners = np.array([[x, y, z] for x in (lower[0], upper[0])
-                                for y in (lower[1], upper[1]) for z in (lower[2], upper[2])])
-            return float(np.linalg.norm(corners - position, axis=1).max())
-        # getMeshData returns vertices in the link (inertial) frame.
-        rotation = np.array(p.getMatrixFromQuaternion(orientation.tolist())).reshape(3, 3)
-        world = vertices @ rotation.T + position
-        return float(np.linalg.norm(world - position, axis=1).max())
+        ``mount`` is a mount or ``"free"`` / ``"arm"`` for the default :class:`FreeMount` /
+        :class:`ArmMount` (the one place where a configuration's mode picks the mount).
+        ``object_xy`` is where the object's bounding box is centred before it settles,
+        ``object_yaw`` its yaw about world z; ``ycb_dir`` is where YCB objects are looked up.
+        """
+        if sensing not in ("ideal", "tactile"):
+            raise ValueError(f"sensing must be 'ideal' or 'tactile', got {sensing!r}")
+        if mount == "free":
+            mount = FreeMount()
+        elif mount == "arm":
+            mount = ArmMount()
+        elif isinstance(mount, str):
+            raise ValueError(f"mode must be 'free' or 'arm', got {mount!r}")
+        model = obj if isinstance(obj, ObjectModel) else load_object(obj, ycb_dir=ycb_dir)
+        scene = Scene(model, hand or HandSpec(), physics or PhysicsSettings(),
+                      table or TableSpec(), object_xy=object_xy, object_yaw=object_yaw)
+        return cls(scene, mount, sensing=sensing, tactile=tactile, seed=seed, closing=closing,
+                   lift=lift)
 
-    # ------------------------------------------------------------------ public interface
+    # ------------------------------------------------------------------ the Executor contract
     @property
     def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """World AABB ``(lower, upper)`` of the settled object, collision margin removed."""
-        return self._bounds[0].copy(), self._bounds[1].copy()
+        return self.scene.object_bounds
 
     @property
     def object_center(self) -> np.ndarray:
         """Centre of mass of the settled object, world frame, shape (3,)."""
-        return self._rest_position.copy()
+        return self.scene.object_center
 
     @property
     def torque_scale(self) -> float:
         """The object's maximum radius (torque scaling of the wrench metrics), metres."""
-        return self._torque_scale
+        return self.scene.torque_scale
 
-    def __enter__(self) -> GraspExecutor:
-        return self
+    @property
+    def hand_spec(self) -> HandSpec:
+        """The simulated hand."""
+        return self.scene.hand_spec
 
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:
-        self.close()
+    @property
+    def finger_length(self) -> float:
+        """Length of a finger, palm to tip, metres (sizes the pose space)."""
+        return self.scene.hand_spec.finger_length
 
-    def close(self) -> None:
-        """Free the saved state and disconnect the client (idempotent)."""
-        if self.client is None or self.client < 0:
-            return
-        try:
-            if self._state is not None and p.isConnected(self.client):
-                self._state.remove()
-        finally:
-            if p.isConnected(self.client):
-                p.disconnect(self.client)
-            self.client = -1
+    def reseeded(self, seed: int) -> SimExecutor:
+        """This executor with the tactile noise of ``seed``, sharing its scene and mount.
+
+        The outcomes are those of an executor built with ``seed`` (the noise of an evaluation
+        is a function of the seed and the pose only); closing either closes both.
+        """
+        view = copy.copy(self)
+        view.seed = int(seed)
+        return view
+
+    def check(self, pose: GraspPose) -> str | None:
+        """Why ``pose`` is infeasible (Q_c = 0) without closing the hand, or ``None``."""
+        return self.mount.check(self.scene, pose)
+
+    def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
+        """:meth:`check` of every pose, in order."""
+        return [self.check(pose) for pose in poses]
 
     def execute(self, pose: GraspPose, *, lift: bool = False) -> GraspOutcome:
         """Place the open hand at ``pose``, close it, read the contacts (and lift if asked).
 
         Never raises for physics problems: they end the evaluation with ``outcome.failure``.
         """
-        start = time.perf_counter()
+        build = OutcomeBuilder(self.sensing, self.scene.torque_scale, self.scene.object_center)
         try:
-            fields = self._execute(pose, lift)
+            return self._execute(pose, lift, build)
         except PhysicsFault as fault:
-            fields = {"feasible": True, "failure": fault.reason}
+            return build.failed(fault.reason)
         except p.error:
-            fields = {"feasible": True, "failure": "physics_nan"}
-        fields.setdefault("object_center", self._rest_position)
-        return GraspOutcome(
-            sensing=self.sensing, torque_scale=self._torque_scale,
-            wall_time=time.perf_counter() - start, **fields,
-        )
+            return build.failed("physics_nan")
 
     def lift(self, pose: GraspPose) -> LiftResult:
         """Execute the pose, then raise and hold; the lift test's result."""
         outcome = self.execute(pose, lift=True)
         if outcome.lift is not None:
             return outcome.lift
-        if not outcome.feasible:
-            reason = outcome.infeasible_reason
-        elif outcome.failure is not None:
-            reason = outcome.failure
-        else:
-            reason = "collision"
-        return LiftResult(success=False, rise=0.0, slip=0.0, reason=reason)
+        return failed_lift(outcome.infeasible_reason or outcome.failure or "collision")
 
     def render(self, pose: GraspPose, *, width: int = 320, height: int = 240,
                closed: bool = True) -> bytes:
         """PNG of two TinyRenderer views of the hand at ``pose`` (closed around the object)."""
-        from graspbo.sim.render import render_views
-
         if closed:
             self.execute(pose)
         else:
-            self._place(pose)
-        target = (self._rest_position + pose.position) / 2.0
-        return render_views(self.client, target, width=width, height=height)
+            self.mount.place(self.scene, pose, self.closing.penetration_tolerance)
+        target = (self.scene.object_center + pose.position) / 2.0
+        return self.scene.render(target, width=width, height=height,
+                                 distance=self.mount.render_distance)
+
+    def close(self) -> None:
+        """Disconnect the scene's client (idempotent)."""
+        self.scene.close()
+
+    def __enter__(self) -> SimExecutor:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()
 
     # ------------------------------------------------------------------ internals
-    def _place(self, pose: GraspPose) -> None:
-        assert self._state is not None
-        self._state.restore()
-        hand = self.hand
-        hand.reset_palm(pose.position, pose.orientation)
-        hand.reset_joints(self.hand_spec.preshape_angles)
-        # restoreState keeps neither motor commands nor constraint targets: issue them again.
-        move_palm(hand, self.constraint, pose.position, pose.orientation)
-        hand.disable_velocity_motors()
-        p.performCollisionDetection(physicsClientId=self.client)
-
-    def _touches(self, other: int, tolerance: float, link: int | None = None) -> bool:
-        kwargs = {} if link is None else {"linkIndexA": link}
-        points = p.getClosestPoints(self.hand.body, other, distance=0.0,
-                                    physicsClientId=self.client, **kwargs)
-        return any(row[8] < -tolerance for row in points)
-
-    def _colliding_links(self) -> tuple[str, ...]:
-        tolerance = self.closing.penetration_tolerance
-        return tuple(
-            self.hand_spec.link_name(link) for link in [-1, *self.hand.joints]
-            if self._touches(self.object, tolerance, link)
-        )
-
-    def _object_position(self) -> np.ndarray:
-        position, _ = p.getBasePositionAndOrientation(self.object, physicsClientId=self.client)
-        return np.array(position)
-
-    def _check(self, object_position: np.ndarray) -> None:
-        if not np.all(np.isfinite(object_position)):
-            raise PhysicsFault("physics_nan")
-        if not np.all(np.isfinite(self.hand.joint_angles())):
-            raise PhysicsFault("physics_nan")
-        if np.linalg.norm(object_position - self._rest_position) > self.closing.lost_distance:
-            raise PhysicsFault("object_lost")
-        if object_position[2] < self.table_spec.top_height - 0.02:
-            raise PhysicsFault("object_lost")
-
-    def _step(self, law: ClosingLaw, t: float) -> None:
-        law.apply(self.hand, t)
-        p.stepSimulation(physicsClientId=self.client)
-
-    def _close(self, law: ClosingLaw) -> float:
-        """Close until the joints settle or the cap; return the simulated closing time."""
-        dt = self.physics.time_step
-        quiet_needed = self.physics.steps(self.closing.settle_window)
-        quiet = 0
-        max_steps = self.physics.steps(max(self.closing.max_time, law.closing_duration))
-        for step in range(max_steps):
-            t = step * dt
-            self._step(law, t)
-            if step % 10 == 0:
-                self._check(self._object_position())
-            if t < law.closing_duration:
-                continue
-            still = np.abs(self.hand.joint_velocities()).max() < self.closing.settle_velocity
-            quiet = quiet + 1 if still else 0
-            if quiet >= quiet_needed:
-                return (step + 1) * dt
-        linear, _ = p.getBaseVelocity(self.object, physicsClientId=self.client)
-        if np.linalg.norm(linear) > self.closing.runaway_speed:
-            raise PhysicsFault("step_budget")
-        return max_steps * dt
-
-    def _execute(self, pose: GraspPose, lift: bool) -> dict[str, object]:
-        self._place(pose)
-        if self._touches(self.table, 0.0):
-            return {"feasible": False, "infeasible_reason": "workbench_collision"}
-        colliding = self._colliding_links()
-        if colliding:
-            return {"feasible": True, "colliding_links": colliding,
-                    "joint_angles": self.hand.joint_angles()}
-        return self._close_and_record(pose, lift)
-
-    def _close_and_record(self, pose: GraspPose, lift: bool) -> dict[str, object]:
-        """Close the hand placed at ``pose``, average the contacts over settled steps, and
-        return the outcome's fields (with the lift test when ``lift``)."""
-        law = ClosingLaw(self.hand_spec, pose.stiffness)
-        closing_time = self._close(law)
+    def _execute(self, pose: GraspPose, lift: bool, build: OutcomeBuilder) -> GraspOutcome:
+        scene, settings = self.scene, self.closing
+        placement = self.mount.place(scene, pose, settings.penetration_tolerance)
+        if placement.infeasible_reason is not None:
+            return build.infeasible(placement.infeasible_reason)
+        if placement.colliding_links:
+            return build.colliding(placement.colliding_links, scene.hand.joint_angles())
+        law = ClosingLaw(scene.hand_spec, pose.stiffness)
+        t = close_hand(scene, law, settings)
         accumulator = ContactAccumulator()
-        t = closing_time
-        for _ in range(self.closing.averaging_steps):
-            self._step(law, t)
-            t += self.physics.time_step
-            accumulator.add(read_contact_points(self.hand, self.object))
-        object_position = self._object_position()
-        self._check(object_position)
-        fields = self._contacts(pose, accumulator)
-        fields.update(
-            feasible=True,
-            joint_angles=self.hand.joint_angles(),
-            object_center=object_position,
-            object_displacement=float(np.linalg.norm(object_position - self._rest_position)),
+        for _ in range(settings.averaging_steps):
+            law.apply(scene.hand, t)
+            scene.step()
+            t += scene.physics.time_step
+            accumulator.add(read_contact_points(scene.hand, scene.object))
+        object_position = scene.object_position()
+        scene.check_physics(object_position, settings.lost_distance)
+        rng = np.random.default_rng(pose_seed(self.seed, pose))
+        record = record_contacts(scene.hand, self.tactile, accumulator, rng)
+        joint_angles = scene.hand.joint_angles()
+        result = self._lift(pose, placement, law, t, accumulator) if lift else None
+        return build.grasped(
+            record, joint_angles=joint_angles, object_center=object_position,
+            object_displacement=float(np.linalg.norm(object_position - scene.object_center)),
+            lift=result,
         )
-        if lift:
-            fields["lift"] = self._lift(pose, law, t, accumulator)
-        return fields
 
-    def _contacts(self, pose: GraspPose, accumulator: ContactAccumulator) -> dict[str, object]:
-        distal = self.hand_spec.distal_links
-        true_contacts = accumulator.contacts(self.hand, distal)
-        all_contacts = accumulator.contacts(self.hand)
-        ideal = self.tactile.ideal_readings(self.hand, accumulator.samples)
-        rng = np.random.default_rng(_pose_seed(self.seed, pose))
-        taxels = self.tactile.sense(ideal, rng)
-        tactile_contacts = self.tactile.contacts(self.hand, taxels)
-        return {
-            "true_contacts": tuple(true_contacts),
-            "tactile_contacts": tuple(tactile_contacts),
-            "all_contacts": tuple(all_contacts),
-            "true_jacobian": contact_jacobian(self.hand, true_contacts),
-            "tactile_jacobian": contact_jacobian(self.hand, tactile_contacts),
-            "taxels": taxels,
-            "true_contact_points": self.tactile.active_taxels(ideal),
-            "tactile_contact_points": self.tactile.active_taxels(taxels),
-        }
-
-    def _in_contact(self, body: int) -> bool:
-        points = p.getContactPoints(bodyA=self.object, bodyB=body, physicsClientId=self.client)
-        return any(row[9] > 0.0 for row in points)
-
-    def _palm_frame_position(self, world: np.ndarray) -> np.ndarray:
-        position, orientation = self.hand.palm_pose()
-        rotation = np.array(p.getMatrixFromQuaternion(orientation.tolist())).reshape(3, 3)
-        return rotation.T @ (world - position)
-
-    def _lift(self, pose: GraspPose, law: ClosingLaw, t: float,
+    def _lift(self, pose: GraspPose, placement: Placement, law: ClosingLaw, t: float,
               accumulator: ContactAccumulator) -> LiftResult:
-        settings = self.lift_settings
-        if not any(c.force > 0.0 for c in accumulator.contacts(self.hand)):
-            return LiftResult(success=False, rise=0.0, slip=0.0, reason="not_grasped")
-        start_world = self._object_position()
-        start_palm = self._palm_frame_position(start_world)
-        dt = self.physics.time_step
-        raise_steps = self.physics.steps(settings.duration)
-        total = raise_steps + self.physics.steps(settings.hold_time)
-        orientation = pose.orientation
-        for step in range(total):
-            fraction = min(1.0, (step + 1) / raise_steps)
-            target = pose.position + np.array([0.0, 0.0, settings.height * fraction])
-            move_palm(self.hand, self.constraint, target, orientation)
-            self._step(law, t)
-            t += dt
-            if step % 20 == 0:
-                self._check(self._object_position())
-        return self._judge_lift(start_world, start_palm)
-
-    def _judge_lift(self, start_world: np.ndarray, start_palm: np.ndarray) -> LiftResult:
-        """Score a finished lift and hold from the object's start position (world, palm)."""
-        settings = self.lift_settings
-        end_world = self._object_position()
-        self._check(end_world)
-        rise = float(end_world[2] - start_world[2])
-        slip = float(np.linalg.norm(self._palm_frame_position(end_world) - start_palm))
-        if self._in_contact(self.table):
-            reason: str | None = "touched_table"
-        elif (not self._in_contact(self.hand.body)
-              or rise < settings.min_rise_fraction * settings.height):
-            reason = "dropped"
-        else:
-            reason = None
-        return LiftResult(success=reason is None, rise=rise, slip=slip, reason=reason)
+        if not any(c.force > 0.0 for c in accumulator.contacts(self.scene.hand)):
+            return failed_lift("not_grasped")
+        drive = self.mount.lift_drive(self.scene, pose, placement, self.lift_settings.height)
+        if isinstance(drive, str):
+            return failed_lift(drive)
+        return lift_and_hold(self.scene, drive, law, t, self.lift_settings,
+                             self.closing.lost_distance)
 
 
-def top_grasp_pose(executor: GraspExecutor, *, gap: float = 0.01, roll: float = 0.0,
+def top_grasp_pose(executor: SimExecutor, *, gap: float = 0.01, roll: float = 0.0,
                    offset: tuple[float, float] = (0.0, 0.0),
                    stiffness: float | None = None) -> GraspPose:
     """A palm-down pose centred over the object's bounding box, ``gap`` above its top.
@@ -498,10 +248,4 @@ def top_grasp_pose(executor: GraspExecutor, *, gap: float = 0.01, roll: float = 
     return GraspPose(position=position, orientation=quaternion, stiffness=stiffness)
 
 
-__all__ = [
-    "ClosingSettings",
-    "GraspExecutor",
-    "LiftSettings",
-    "PhysicsFault",
-    "top_grasp_pose",
-]
+__all__ = ["MountKind", "SimExecutor", "top_grasp_pose"]

@@ -29,15 +29,16 @@ four things differ from the simulation. :class:`PerturbedExecutor` wraps a simul
 Every draw comes from a generator seeded by the world's seed, the commanded pose and an
 ``attempt`` number, so one pose and attempt always give the same outcome (whatever ran before,
 in whichever process), and a repeated attempt at the same pose is a fresh placement of the
-object. Only the public constructor arguments of the simulation executors and PyBullet calls on
-their client and bodies are used.
+object. The wrapped executor's scene is changed through its public methods only (friction, the
+finger joint axes).
 """
 
 from __future__ import annotations
 
-import hashlib
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -45,6 +46,11 @@ import pybullet as p
 
 from graspbo.grasp.contact import Contact
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
+from graspbo.sim.executor import MountKind, SimExecutor
+from graspbo.sim.lift import failed_lift
+from graspbo.sim.objects import ObjectModel
+from graspbo.sim.recording import pose_seed
+from graspbo.sim.tactile import TactileSpec
 
 
 @dataclass(frozen=True)
@@ -138,13 +144,6 @@ class Perturbation:
     stiffness_factor: float
 
 
-def _pose_words(pose: GraspPose) -> list[int]:
-    data = np.concatenate([pose.position, pose.orientation,
-                           [np.nan if pose.stiffness is None else pose.stiffness]])
-    digest = hashlib.sha256(np.ascontiguousarray(data, dtype=np.float64).tobytes()).digest()
-    return np.frombuffer(digest[:16], dtype=np.uint32).tolist()
-
-
 def _yaw_matrix(angle: float) -> np.ndarray:
     c, s = math.cos(angle), math.sin(angle)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -161,25 +160,21 @@ class PerturbedExecutor:
 
     Parameters
     ----------
-    base : executor
+    base : SimExecutor
         A simulation executor built with ``sensing="tactile"`` (see
-        :func:`perturbed_executor`); it must expose ``client``, ``object`` (body id), ``hand``
-        (with ``body`` and ``joints``), ``hand_spec``, ``object_bounds``, ``object_center``,
-        ``torque_scale``, ``execute``, ``render`` and ``close``. Closed by :meth:`close`.
+        :func:`perturbed_executor`). Closed by :meth:`close`.
     spec : PerturbationSpec
         Magnitudes of the perturbations.
     seed : int
         Seed of every draw.
     """
 
-    def __init__(self, base: Any, spec: PerturbationSpec, *, seed: int) -> None:
+    def __init__(self, base: SimExecutor, spec: PerturbationSpec, *, seed: int) -> None:
         self.base = base
         self.spec = spec
         self.seed = int(seed)
         self.hand_spec = base.hand_spec
-        self.nominal_friction = float(
-            p.getDynamicsInfo(base.object, -1, physicsClientId=base.client)[1]
-        )
+        self.nominal_friction = base.scene.nominal_friction
         self._center = np.asarray(base.object_center, dtype=float)
 
     # ------------------------------------------------------------------ executor interface
@@ -198,6 +193,19 @@ class PerturbedExecutor:
         """The object's maximum radius, metres."""
         return self.base.torque_scale
 
+    @property
+    def finger_length(self) -> float:
+        """Length of the hand's fingers, metres."""
+        return self.base.finger_length
+
+    def check(self, pose: GraspPose) -> str | None:
+        """Feasibility of ``pose``'s first attempt, next to where the object really is."""
+        return self.base.check(self.simulated_pose(pose, self.draw(pose)))
+
+    def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
+        """:meth:`check` of every pose, in order."""
+        return [self.check(pose) for pose in poses]
+
     def __enter__(self) -> PerturbedExecutor:
         return self
 
@@ -212,8 +220,7 @@ class PerturbedExecutor:
         """The perturbation of executing ``pose`` for the ``attempt``-th time (deterministic)."""
         if isinstance(attempt, bool) or int(attempt) != attempt or attempt < 0:
             raise ValueError(f"attempt must be a non-negative integer, got {attempt!r}")
-        sequence = np.random.SeedSequence([self.seed, int(attempt), *_pose_words(pose)])
-        rng = np.random.default_rng(sequence)
+        rng = np.random.default_rng(pose_seed(self.seed, pose, int(attempt)))
         spec = self.spec
         offset = rng.normal(0.0, 1.0, 2) * spec.position_error
         yaw = float(rng.normal(0.0, 1.0) * spec.yaw_error)
@@ -245,47 +252,32 @@ class PerturbedExecutor:
     def execute(self, pose: GraspPose, *, lift: bool = False, attempt: int = 0) -> GraspOutcome:
         """Execute ``pose`` in the perturbed world; the outcome in the robot's frame."""
         draw = self.draw(pose, attempt)
-        p.changeDynamics(self.base.object, -1, lateralFriction=draw.friction,
-                         physicsClientId=self.base.client)
+        scene = self.base.scene
+        scene.set_friction(draw.friction)
         try:
             outcome = self.base.execute(self.simulated_pose(pose, draw), lift=lift)
             return self._as_measured(outcome, draw)
         finally:
-            p.changeDynamics(self.base.object, -1, lateralFriction=self.nominal_friction,
-                             physicsClientId=self.base.client)
+            scene.set_friction(self.nominal_friction)
 
     def lift(self, pose: GraspPose, *, attempt: int = 0) -> LiftResult:
         """Lift test of ``pose`` in the perturbed world (success: never back on the table)."""
         outcome = self.execute(pose, lift=True, attempt=attempt)
         if outcome.lift is not None:
             return outcome.lift
-        reason = outcome.infeasible_reason or outcome.failure or "collision"
-        return LiftResult(success=False, rise=0.0, slip=0.0, reason=reason)
+        return failed_lift(outcome.infeasible_reason or outcome.failure or "collision")
 
     def render(self, pose: GraspPose, **kwargs: Any) -> bytes:
         """PNG of the grasp of ``pose``'s first attempt, as it happens in the perturbed world."""
         return self.base.render(self.simulated_pose(pose, self.draw(pose)), **kwargs)
 
     # ------------------------------------------------------------------ measurement model
-    def _joint_axes(self) -> dict[int, np.ndarray]:
-        """World direction of every finger joint's axis in the hand's current state."""
-        hand, client = self.base.hand, self.base.client
-        axes = {}
-        for joint in hand.joints:
-            local = np.array(p.getJointInfo(hand.body, joint, physicsClientId=client)[13])
-            state = p.getLinkState(hand.body, joint, computeForwardKinematics=1,
-                                   physicsClientId=client)
-            rotation = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
-            axis = rotation @ local
-            axes[joint] = axis / np.linalg.norm(axis)
-        return axes
-
     def _measured_contacts(
         self, contacts: tuple[Contact, ...], jacobian: np.ndarray | None, draw: Perturbation,
         frame: tuple[np.ndarray, np.ndarray], axes: dict[int, np.ndarray],
     ) -> tuple[tuple[Contact, ...], np.ndarray | None]:
         rotation, translation = frame
-        joints = list(self.base.hand.joints)
+        joints = list(self.base.scene.hand.joints)
         measured = []
         for i, contact in enumerate(contacts):
             position = np.array(contact.position, dtype=float)
@@ -311,7 +303,7 @@ class PerturbedExecutor:
         frame = (rotation, translation)
         needs_axes = outcome.true_contacts or outcome.tactile_contacts
         # Read after the run; a lift only translates the palm, so the axes' directions hold.
-        axes = self._joint_axes() if needs_axes else {}
+        axes = self.base.scene.finger_joint_axes() if needs_axes else {}
         true, true_jacobian = self._measured_contacts(
             outcome.true_contacts, outcome.true_jacobian, draw, frame, axes)
         tactile, tactile_jacobian = self._measured_contacts(
@@ -331,12 +323,12 @@ class PerturbedExecutor:
 
 
 def perturbed_executor(
-    obj: Any,
+    obj: str | Path | ObjectModel,
     *,
-    mode: str = "free",
+    mode: MountKind = "free",
     spec: PerturbationSpec | None = None,
     seed: int = 0,
-    ycb_dir: str | None = None,
+    ycb_dir: str | Path | None = None,
 ) -> PerturbedExecutor:
     """Build the perturbed world of ``obj``: a tactile simulation executor, wrapped.
 
@@ -350,24 +342,13 @@ def perturbed_executor(
         Perturbation magnitudes, default :class:`PerturbationSpec` ().
     seed : int
         Seed of the perturbations and of the taxel noise.
-    ycb_dir : str or None
+    ycb_dir : str or Path or None
         Directory of the YCB models.
     """
-    from graspbo.sim.tactile import TactileSpec
-
     spec = spec or PerturbationSpec()
-    tactile = TactileSpec(noise_std=spec.taxel_noise)
-    if mode == "free":
-        from graspbo.sim.executor import GraspExecutor
-
-        base: Any = GraspExecutor(obj, sensing="tactile", tactile=tactile, seed=seed,
-                                  ycb_dir=ycb_dir)
-    elif mode == "arm":
-        from graspbo.sim.arm_executor import ArmExecutor
-
-        base = ArmExecutor(obj, sensing="tactile", tactile=tactile, seed=seed, ycb_dir=ycb_dir)
-    else:
-        raise ValueError(f"mode must be 'free' or 'arm', got {mode!r}")
+    base = SimExecutor.build(obj, mode, sensing="tactile",
+                             tactile=TactileSpec(noise_std=spec.taxel_noise), seed=seed,
+                             ycb_dir=ycb_dir)
     try:
         return PerturbedExecutor(base, spec, seed=seed)
     except Exception:

@@ -1,0 +1,70 @@
+"""The executor contract: what the optimization needs from whatever executes grasp poses.
+
+A simulator (:class:`graspbo.sim.executor.SimExecutor`, free hand or hand on the arm), the
+perturbed "real" world that wraps it, and a real robot's adapter
+(:class:`graspbo.robot.adapter.ReportingRobot`) all implement :class:`Executor`; the loop, the
+campaigns and the service only ever see this protocol.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
+
+
+@runtime_checkable
+class Executor(Protocol):
+    """Executes palm poses around one object and reports what happened.
+
+    ``check`` is the cheap part of the contract: the feasibility verdict (Q_c) of a pose
+    without closing the hand (for an arm: capability map, inverse kinematics, workbench and
+    self collision, the approach; for a free hand: the open hand touching the table), so an
+    optimizer can skip poses that cannot be executed.
+    """
+
+    @property
+    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """World axis-aligned bounding box ``(lower (3,), upper (3,))`` of the object, metres."""
+        ...
+
+    @property
+    def object_center(self) -> np.ndarray:
+        """The object centre the palm is aimed at, world frame, shape (3,)."""
+        ...
+
+    @property
+    def finger_length(self) -> float:
+        """Length of the hand's fingers, palm to tip, metres (sizes the pose space)."""
+        ...
+
+    def check(self, pose: GraspPose) -> str | None:
+        """Why ``pose`` is infeasible (an :data:`graspbo.outcome.INFEASIBLE_REASONS` entry),
+        or ``None`` when it can be executed."""
+        ...
+
+    def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
+        """:meth:`check` of every pose, in order."""
+        ...
+
+    def execute(self, pose: GraspPose, *, lift: bool = False) -> GraspOutcome:
+        """Execute ``pose`` (and a lift test when asked) and return what it produced."""
+        ...
+
+    def lift(self, pose: GraspPose) -> LiftResult:
+        """Execute ``pose`` and lift: the lift test's result."""
+        ...
+
+    def render(self, pose: GraspPose, *, width: int = 320, height: int = 240) -> bytes:
+        """A PNG picture of the grasp of ``pose``."""
+        ...
+
+    def close(self) -> None:
+        """Release what the executor holds (idempotent)."""
+        ...
+
+
+__all__ = ["Executor"]

@@ -1,0 +1,43 @@
+"""From a run's settings to its pose space and poses: one path for the loop and the service."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from graspbo.objective import PoseSpace
+from graspbo.outcome import GraspPose
+
+#: Stiffness bounds of the ``pose+stiffness`` space, N·m/rad (CLASH's soft to stiff setting).
+STIFFNESS_RANGE = (0.1, 1.0)
+
+
+def make_pose_space(space: str, lower: ArrayLike, upper: ArrayLike, center: ArrayLike,
+                    finger_length: float) -> PoseSpace:
+    """The pose space of a run: the paper's 4-D pose, or it plus the finger stiffness.
+
+    Parameters
+    ----------
+    space : {"pose", "pose+stiffness"}
+        Which parameters are optimized.
+    lower, upper : array_like, shape (3,)
+        The object's bounding box, world frame, metres.
+    center : array_like, shape (3,)
+        The point the palm is aimed at.
+    finger_length : float
+        Length of the hand's fingers, metres.
+    """
+    return PoseSpace(lower, upper, center, finger_length=finger_length,
+                     stiffness_range=STIFFNESS_RANGE if space == "pose+stiffness" else None)
+
+
+def decode_pose(pose_space: PoseSpace, x: np.ndarray, stiffness: float | None) -> GraspPose:
+    """The palm pose of ``x``, carrying the fixed ``stiffness`` when it is not optimized."""
+    pose = pose_space.decode(x)
+    if pose.stiffness is None and stiffness is not None:
+        pose = GraspPose(pose.position, pose.orientation, stiffness=stiffness,
+                         params=pose.params)
+    return pose
+
+
+__all__ = ["STIFFNESS_RANGE", "decode_pose", "make_pose_space"]

@@ -1,0 +1,251 @@
+"""How the hand is carried: free-floating, or on the arm beside the workbench.
+
+A mount places the open hand at a pose in a :class:`~graspbo.sim.scene.Scene` (or says why the
+pose is infeasible), holds it there while the fingers close, and raises it for the lift test.
+:class:`FreeMount` teleports the palm and holds it with a constraint; :class:`ArmMount` runs
+the feasibility gate (capability map, IK, workbench and self collisions, the approach) and
+holds the palm where the arm's forward kinematics puts it, the arm's links being part of the
+physics world.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+import pybullet as p
+
+from graspbo.outcome import GraspPose
+from graspbo.sim.arm import Arm, ArmSpec
+from graspbo.sim.arm_feasibility import FeasibilityGate, FeasibilitySettings
+from graspbo.sim.capability import CapabilityMap, CapabilitySpec, capability_map_for
+from graspbo.sim.kinematics import matrix_to_quaternion, quaternion_to_matrix, transform
+from graspbo.sim.lift import LiftDrive
+from graspbo.sim.scene import POINT_DISTANCE, Scene
+
+#: Force limit of each arm joint's position servo, N·m (the iiwa URDF's effort limit).
+ARM_JOINT_FORCE = 300.0
+#: Number of IK waypoints of the arm's lift path.
+LIFT_WAYPOINTS = 5
+#: Index of the link name in a ``getJointInfo`` row.
+JOINT_LINK_NAME = 12
+
+
+@dataclass(frozen=True, eq=False)
+class Placement:
+    """Where a mount put the open hand for a pose.
+
+    ``infeasible_reason`` is set when the pose failed the mount's feasibility check (the hand
+    was not placed); ``colliding_links`` are the hand links penetrating the object at the pose
+    (or on the arm's approach); ``arm_q`` is the arm's grasp configuration.
+    """
+
+    infeasible_reason: str | None = None
+    colliding_links: tuple[str, ...] = ()
+    arm_q: np.ndarray | None = None
+
+
+class Mount(Protocol):
+    """What carries the hand: placement, feasibility and the lift motion."""
+
+    #: Camera distance of the mount's pictures, metres.
+    render_distance: float
+
+    def attach(self, scene: Scene) -> None:
+        """Add the mount's bodies to a freshly built scene (before its state is saved)."""
+        ...
+
+    def check(self, scene: Scene, pose: GraspPose) -> str | None:
+        """The reason ``pose`` is infeasible, or ``None``: no closing, no stepping."""
+        ...
+
+    def place(self, scene: Scene, pose: GraspPose, tolerance: float) -> Placement:
+        """Restore the scene and put the open hand at ``pose``, ready to close."""
+        ...
+
+    def lift_drive(self, scene: Scene, pose: GraspPose, placement: Placement,
+                   height: float) -> LiftDrive | str:
+        """The palm motion raising the grasp by ``height``, or why it cannot be raised."""
+        ...
+
+
+class FreeMount:
+    """A free-floating hand, held at the pose by a force-limited constraint."""
+
+    render_distance = 0.45
+
+    def attach(self, scene: Scene) -> None:
+        """Nothing to add: the scene's hand is already free-floating."""
+
+    def _place_palm(self, scene: Scene, pose: GraspPose) -> None:
+        scene.restore()
+        scene.hand.reset_palm(pose.position, pose.orientation)
+        scene.hold_palm(pose.position, pose.orientation)
+        scene.detect_collisions()
+
+    def check(self, scene: Scene, pose: GraspPose) -> str | None:
+        """``"workbench_collision"`` when the open hand touches the table at the pose."""
+        self._place_palm(scene, pose)
+        return "workbench_collision" if scene.hand_touches_table() else None
+
+    def place(self, scene: Scene, pose: GraspPose, tolerance: float) -> Placement:
+        """Teleport the open hand to ``pose``; infeasible when it touches the table."""
+        self._place_palm(scene, pose)
+        if scene.hand_touches_table():
+            return Placement(infeasible_reason="workbench_collision")
+        return Placement(colliding_links=scene.colliding_links(tolerance))
+
+    def lift_drive(self, scene: Scene, pose: GraspPose, placement: Placement,
+                   height: float) -> LiftDrive:
+        """Move the holding constraint straight up."""
+
+        def drive(fraction: float) -> None:
+            target = pose.position + np.array([0.0, 0.0, height * fraction])
+            scene.move_palm(target, pose.orientation)
+
+        return drive
+
+
+def pose_frame(pose: GraspPose) -> np.ndarray:
+    """World palm pose (4, 4) of a :class:`GraspPose`."""
+    return transform(quaternion_to_matrix(pose.orientation), pose.position)
+
+
+class ArmMount:
+    """The hand bolted to the flange of the arm beside the workbench.
+
+    Parameters
+    ----------
+    arm : ArmSpec
+        The arm, its mount beside the table and its IK settings (default :class:`ArmSpec` ()).
+    capability : CapabilitySpec or CapabilityMap or None
+        The capability map to use, or the spec of the one to load from the cache (or build);
+        default ``CapabilitySpec()``.
+    feasibility : FeasibilitySettings
+        Map threshold, stand-off and approach steps (default :class:`FeasibilitySettings` ()).
+    """
+
+    render_distance = 0.6
+
+    def __init__(self, arm: ArmSpec | None = None,
+                 capability: CapabilitySpec | CapabilityMap | None = None,
+                 feasibility: FeasibilitySettings | None = None) -> None:
+        self.arm_spec = arm or ArmSpec()
+        self._capability = capability
+        self.feasibility = feasibility or FeasibilitySettings()
+
+    def attach(self, scene: Scene) -> None:
+        """Load the arm beside the table, bolt the hand to its flange, set up the gate."""
+        palm_thickness = scene.hand_spec.palm_size[2]
+        if isinstance(self._capability, CapabilityMap):
+            self.capability_map = self._capability
+        else:
+            self.capability_map = capability_map_for(self.arm_spec, scene.table_spec,
+                                                     palm_thickness, self._capability)
+        self.arm = Arm(scene.client, self.arm_spec, scene.table_spec, palm_thickness)
+        # The palm is bolted to the flange: their faces touch by construction.
+        p.setCollisionFilterPair(self.arm.body, scene.hand.body, self.arm.flange_link, -1, 0,
+                                 physicsClientId=scene.client)
+        self.gate = FeasibilityGate(self.arm, self.capability_map, [scene.table],
+                                    self.feasibility, hand=scene.hand.body)
+
+    def check(self, scene: Scene, pose: GraspPose) -> str | None:
+        """The feasibility gate's reason (map, IK, workbench, self, approach), or ``None``."""
+        scene.restore()
+        return self.gate.check(pose_frame(pose)).reason
+
+    def _hold_arm(self, q: np.ndarray) -> None:
+        p.setJointMotorControlArray(
+            self.arm.body, self.arm.joints, p.POSITION_CONTROL, targetPositions=q.tolist(),
+            forces=[ARM_JOINT_FORCE] * len(self.arm.joints), physicsClientId=self.arm.client,
+        )
+
+    def _arm_object_links(self, scene: Scene, tolerance: float) -> list[str]:
+        points = p.getClosestPoints(self.arm.body, scene.object, 0.0,
+                                    physicsClientId=scene.client)
+        links = sorted({row[3] for row in points if row[POINT_DISTANCE] < -tolerance})
+        return [p.getJointInfo(self.arm.body, link,
+                               physicsClientId=scene.client)[JOINT_LINK_NAME].decode()
+                if link >= 0 else "arm_base" for link in links]
+
+    def _approach_collisions(self, scene: Scene, path: tuple[np.ndarray, ...],
+                             tolerance: float) -> tuple[str, ...]:
+        """Hand and arm links that penetrate the object on the approach (pose included)."""
+        hit: list[str] = []
+        for q in path:
+            self.arm.set_joints(q)
+            self.gate.place_hand()
+            for name in [*scene.colliding_links(tolerance),
+                         *self._arm_object_links(scene, tolerance)]:
+                if name not in hit:
+                    hit.append(name)
+        return tuple(hit)
+
+    def place(self, scene: Scene, pose: GraspPose, tolerance: float) -> Placement:
+        """Run the gate; on a feasible pose put the arm in its grasp configuration.
+
+        Hand links that meet the object on the approach count as colliding links (``n_j``),
+        like links penetrating it at the pose.
+        """
+        scene.restore()
+        result = self.gate.check(pose_frame(pose))
+        if not result.feasible or result.solution is None:
+            return Placement(infeasible_reason=result.reason)
+        q = result.solution.q
+        # The pose itself first: penetration there is what n_j measures.
+        self.arm.set_joints(q)
+        self.gate.place_hand()
+        colliding = (scene.colliding_links(tolerance)
+                     or self._approach_collisions(scene, result.path, tolerance))
+        self.arm.set_joints(q)
+        palm = self.arm.palm_frame()
+        position, orientation = palm[:3, 3], matrix_to_quaternion(palm[:3, :3])
+        scene.hand.reset_palm(position, orientation)
+        scene.hand.reset_joints(scene.hand_spec.preshape_angles)
+        scene.hold_palm(position, orientation)
+        self._hold_arm(q)
+        return Placement(colliding_links=tuple(colliding), arm_q=q)
+
+    def _lift_path(self, pose: GraspPose, start: np.ndarray,
+                   height: float) -> list[np.ndarray] | None:
+        """Arm configurations raising the palm by ``height``, or ``None``."""
+        frame = pose_frame(pose)
+        path = [start]
+        for k in range(1, LIFT_WAYPOINTS + 1):
+            waypoint = frame.copy()
+            waypoint[2, 3] += height * k / LIFT_WAYPOINTS
+            solution = self.arm.solve_ik(waypoint, first_seeds=path[-1])
+            if solution is None or np.max(np.abs(solution.q - path[-1])) > (
+                    self.feasibility.max_joint_step):
+                return None
+            path.append(solution.q)
+        return path
+
+    def lift_drive(self, scene: Scene, pose: GraspPose, placement: Placement,
+                   height: float) -> LiftDrive | str:
+        """Follow an IK path that raises the palm; the hand follows the flange."""
+        assert placement.arm_q is not None
+        # Plan with a scratch copy of the arm state: IK moves the joints, so save and restore.
+        current = self.arm.joint_angles()
+        velocities = [state[1] for state in p.getJointStates(self.arm.body, self.arm.joints,
+                                                               physicsClientId=scene.client)]
+        path = self._lift_path(pose, placement.arm_q, height)
+        for joint, angle, velocity in zip(self.arm.joints, current, velocities, strict=True):
+            p.resetJointState(self.arm.body, joint, float(angle), velocity,
+                              physicsClientId=scene.client)
+        if path is None:
+            return "arm_cannot_lift"
+        segments = len(path) - 1
+
+        def drive(fraction: float) -> None:
+            s = fraction * segments
+            index = min(int(s), segments - 1)
+            self._hold_arm(path[index] + (s - index) * (path[index + 1] - path[index]))
+            palm = self.arm.palm_frame()
+            scene.move_palm(palm[:3, 3], matrix_to_quaternion(palm[:3, :3]))
+
+        return drive
+
+
+__all__ = ["ArmMount", "FreeMount", "Mount", "Placement", "pose_frame"]

@@ -1,0 +1,274 @@
+"""The simulated scene: one PyBullet client with the table, the settled object and the hand.
+
+A :class:`Scene` is built once; the object settles on the table while the hand waits far above
+it, and the state is saved. Before every evaluation the state is restored, so evaluations never
+influence each other. Everything that acts on the scene (the mounts that place the hand, the
+closing, the lift test, the perturbed world) goes through its public methods.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as p
+
+from graspbo.sim.console import redirect_fd
+from graspbo.sim.hand import HandSpec
+from graspbo.sim.hand_body import HandBody, hold_palm, load_hand, move_palm
+from graspbo.sim.objects import ObjectModel
+from graspbo.sim.world import (
+    PhysicsSettings,
+    SavedState,
+    TableSpec,
+    aabb,
+    configure_physics,
+    create_table,
+    place_object,
+    settle_object,
+)
+
+#: Where the hand waits while the object settles, metres above the table top.
+PARK_HEIGHT = 2.0
+#: Index of the signed distance in a ``getClosestPoints`` / ``getContactPoints`` row.
+POINT_DISTANCE = 8
+#: Index of the normal force in a ``getContactPoints`` row.
+POINT_NORMAL_FORCE = 9
+
+
+class PhysicsFault(Exception):
+    """A simulation run went wrong; ``reason`` is one of the outcome failure reasons."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
+class Scene:
+    """The table, the object resting on it and the hand, in their own PyBullet client.
+
+    Parameters
+    ----------
+    model : ObjectModel
+        The object.
+    hand : HandSpec
+        The hand.
+    physics, table : settings
+        Engine and table settings.
+    object_xy : tuple of float
+        World (x, y) where the object's bounding box is centred before it settles.
+    object_yaw : float
+        Yaw of the object about world z, radians.
+
+    The state is not saved by the constructor: add what else belongs to the world (an arm),
+    then call :meth:`save`. Call :meth:`close` to disconnect the client.
+    """
+
+    def __init__(self, model: ObjectModel, hand: HandSpec, physics: PhysicsSettings,
+                 table: TableSpec, *, object_xy: tuple[float, float] = (0.0, 0.0),
+                 object_yaw: float = 0.0) -> None:
+        self.model = model
+        self.hand_spec = hand
+        self.physics = physics
+        self.table_spec = table
+        self.client = p.connect(p.DIRECT)
+        self._state: SavedState | None = None
+        try:
+            self._build(object_xy, object_yaw)
+        except Exception:
+            self.close()
+            raise
+
+    def _build(self, object_xy: tuple[float, float], object_yaw: float) -> None:
+        client = self.client
+        configure_physics(client, self.physics)
+        self.table = create_table(client, self.table_spec)
+        self.object = place_object(client, self.model, self.table_spec, object_xy, object_yaw)
+        park = np.array([object_xy[0], object_xy[1], self.table_spec.top_height + PARK_HEIGHT])
+        identity = np.array([0.0, 0.0, 0.0, 1.0])
+        self.hand: HandBody = load_hand(client, self.hand_spec, park, identity)
+        self.constraint = hold_palm(self.hand, park, identity)
+        move_palm(self.hand, self.constraint, park, identity)
+        settle_object(client, self.object, self.physics)
+        lower, upper = aabb(client, self.object)
+        # Bullet pads every AABB by the collision margin; the resting object's box reaches
+        # below the table top by about that margin.
+        margin = float(np.clip(self.table_spec.top_height - lower[2], 0.0, 0.01))
+        self._bounds = (lower + margin, upper - margin)
+        position, orientation = p.getBasePositionAndOrientation(self.object, physicsClientId=client)
+        self._rest_position = np.array(position)
+        self._rest_orientation = np.array(orientation)
+        self._torque_scale = self._max_radius()
+        self._nominal_friction = self.friction
+
+    def _max_radius(self) -> float:
+        """Largest distance from the centre of mass to the object's collision geometry."""
+        vertices = None
+        try:
+            with redirect_fd(1):  # PyBullet prints "?" for primitive shapes
+                count, data = p.getMeshData(self.object, -1, physicsClientId=self.client)
+            if count > 0:
+                vertices = np.array(data)
+        except p.error:
+            vertices = None
+        position, orientation = self._rest_position, self._rest_orientation
+        if vertices is None or vertices.ndim != 2:
+            lower, upper = self._bounds
+            corners = np.array([[x, y, z] for x in (lower[0], upper[0])
+                                for y in (lower[1], upper[1]) for z in (lower[2], upper[2])])
+            return float(np.linalg.norm(corners - position, axis=1).max())
+        # getMeshData returns vertices in the link (inertial) frame.
+        rotation = np.array(p.getMatrixFromQuaternion(orientation.tolist())).reshape(3, 3)
+        world = vertices @ rotation.T + position
+        return float(np.linalg.norm(world - position, axis=1).max())
+
+    # ------------------------------------------------------------------ the settled object
+    @property
+    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """World AABB ``(lower, upper)`` of the settled object, collision margin removed."""
+        return self._bounds[0].copy(), self._bounds[1].copy()
+
+    @property
+    def object_center(self) -> np.ndarray:
+        """Centre of mass of the settled object, world frame, shape (3,)."""
+        return self._rest_position.copy()
+
+    @property
+    def torque_scale(self) -> float:
+        """The object's maximum radius (torque scaling of the wrench metrics), metres."""
+        return self._torque_scale
+
+    @property
+    def friction(self) -> float:
+        """The object's current lateral friction coefficient."""
+        return float(p.getDynamicsInfo(self.object, -1, physicsClientId=self.client)[1])
+
+    @property
+    def nominal_friction(self) -> float:
+        """The object's lateral friction coefficient as built."""
+        return self._nominal_friction
+
+    def set_friction(self, coefficient: float) -> None:
+        """Set the object's lateral friction coefficient (kept until set again)."""
+        p.changeDynamics(self.object, -1, lateralFriction=float(coefficient),
+                         physicsClientId=self.client)
+
+    def object_position(self) -> np.ndarray:
+        """The object's current centre of mass, world frame, shape (3,)."""
+        position, _ = p.getBasePositionAndOrientation(self.object, physicsClientId=self.client)
+        return np.array(position)
+
+    # ------------------------------------------------------------------ state
+    def save(self) -> None:
+        """Save the current state as the one :meth:`restore` returns to (replaces a saved one)."""
+        if self._state is not None:
+            self._state.remove()
+        self._state = SavedState(self.client)
+
+    def restore(self) -> None:
+        """Return to the saved state, the hand at its open preshape."""
+        if self._state is None:
+            raise RuntimeError("the scene's state has not been saved")
+        self._state.restore()
+        self.hand.reset_joints(self.hand_spec.preshape_angles)
+
+    def close(self) -> None:
+        """Free the saved state and disconnect the client (idempotent)."""
+        if self.client < 0:
+            return
+        try:
+            if self._state is not None and p.isConnected(self.client):
+                self._state.remove()
+        finally:
+            if p.isConnected(self.client):
+                p.disconnect(self.client)
+            self.client = -1
+
+    # ------------------------------------------------------------------ the hand
+    def move_palm(self, position: np.ndarray, orientation: np.ndarray) -> None:
+        """Drive the palm's holding constraint toward a pose (force-limited by the hand spec)."""
+        move_palm(self.hand, self.constraint, position, orientation)
+
+    def hold_palm(self, position: np.ndarray, orientation: np.ndarray) -> None:
+        """Hold the palm at a pose, the fingers under torque control alone.
+
+        ``restoreState`` keeps neither motor commands nor constraint targets: call this after
+        every placement.
+        """
+        self.move_palm(position, orientation)
+        self.hand.disable_velocity_motors()
+
+    def palm_frame_position(self, world: np.ndarray) -> np.ndarray:
+        """A world point in the palm's frame, shape (3,)."""
+        position, orientation = self.hand.palm_pose()
+        rotation = np.array(p.getMatrixFromQuaternion(orientation.tolist())).reshape(3, 3)
+        return rotation.T @ (world - position)
+
+    def finger_joint_axes(self) -> dict[int, np.ndarray]:
+        """World unit direction of every finger joint's axis in the hand's current state."""
+        hand, client = self.hand, self.client
+        axes = {}
+        for joint in hand.joints:
+            local = np.array(p.getJointInfo(hand.body, joint, physicsClientId=client)[13])
+            state = p.getLinkState(hand.body, joint, computeForwardKinematics=1,
+                                   physicsClientId=client)
+            rotation = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+            axis = rotation @ local
+            axes[joint] = axis / np.linalg.norm(axis)
+        return axes
+
+    # ------------------------------------------------------------------ queries
+    def hand_penetrates(self, body: int, tolerance: float, link: int | None = None) -> bool:
+        """True when the hand (or one of its links) overlaps ``body`` by more than ``tolerance``."""
+        kwargs = {} if link is None else {"linkIndexA": link}
+        points = p.getClosestPoints(self.hand.body, body, distance=0.0,
+                                    physicsClientId=self.client, **kwargs)
+        return any(row[POINT_DISTANCE] < -tolerance for row in points)
+
+    def hand_touches_table(self) -> bool:
+        """True when the hand touches or penetrates the table."""
+        return self.hand_penetrates(self.table, 0.0)
+
+    def colliding_links(self, tolerance: float) -> tuple[str, ...]:
+        """Names of the hand links penetrating the object by more than ``tolerance``."""
+        return tuple(
+            self.hand_spec.link_name(link) for link in [-1, *self.hand.joints]
+            if self.hand_penetrates(self.object, tolerance, link)
+        )
+
+    def object_touches(self, body: int) -> bool:
+        """True when the object presses on ``body`` (a contact with positive normal force)."""
+        points = p.getContactPoints(bodyA=self.object, bodyB=body, physicsClientId=self.client)
+        return any(row[POINT_NORMAL_FORCE] > 0.0 for row in points)
+
+    def check_physics(self, object_position: np.ndarray, lost_distance: float) -> None:
+        """Raise :class:`PhysicsFault` for a non-finite state or an object that left the table.
+
+        Raises
+        ------
+        PhysicsFault
+            ``"physics_nan"`` or ``"object_lost"``.
+        """
+        if not np.all(np.isfinite(object_position)):
+            raise PhysicsFault("physics_nan")
+        if not np.all(np.isfinite(self.hand.joint_angles())):
+            raise PhysicsFault("physics_nan")
+        if np.linalg.norm(object_position - self._rest_position) > lost_distance:
+            raise PhysicsFault("object_lost")
+        if object_position[2] < self.table_spec.top_height - 0.02:
+            raise PhysicsFault("object_lost")
+
+    def step(self) -> None:
+        """Advance the simulation by one time step."""
+        p.stepSimulation(physicsClientId=self.client)
+
+    def detect_collisions(self) -> None:
+        """Update the contact and overlap queries for the current poses without stepping."""
+        p.performCollisionDetection(physicsClientId=self.client)
+
+    def render(self, target: np.ndarray, *, width: int, height: int, distance: float) -> bytes:
+        """PNG of two TinyRenderer views of the scene as it is, looking at ``target``."""
+        from graspbo.sim.render import render_views
+
+        return render_views(self.client, target, width=width, height=height, distance=distance)
+
+
+__all__ = ["PARK_HEIGHT", "PhysicsFault", "Scene"]
