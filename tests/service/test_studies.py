@@ -1,5 +1,5 @@
-"""The study service without HTTP: pending trials, timeouts, rebuilding after a restart, stale
-rows, and what a study refuses."""
+"""The study service without HTTP: pending trials, timeouts, rebuilding after a restart, trials
+stored by another process, and what a study refuses."""
 
 from __future__ import annotations
 
@@ -14,7 +14,6 @@ from graspbo.service import (
     StudyNotFoundError,
     StudyService,
 )
-from graspbo.service.pending import PendingTable
 from graspbo.store import RunStore, TrialRecord
 
 BOX = {"bounds_lower": (-0.04, -0.03, 0.0), "bounds_upper": (0.04, 0.03, 0.1),
@@ -80,11 +79,11 @@ def test_a_restarted_service_proposes_what_the_uninterrupted_one_would(tmp_path,
     np.testing.assert_allclose(proposed, expected, rtol=0, atol=1e-9)
 
 
-def test_a_pending_row_whose_trial_is_stored_is_dropped(tmp_path) -> None:
+def test_a_pending_trial_stored_by_another_process_is_resolved(tmp_path) -> None:
     service = StudyService(tmp_path / "s.db")
     service.create("t", StudyConfig(**BOX, n_init=3, iterations=0))
     trial = service.ask("t")
-    # The server died after storing the trial and before deleting its pending row.
+    # Another connection stores the trial: its pending row goes in the same transaction.
     with RunStore(tmp_path / "s.db") as store:
         store.append_trial("t", TrialRecord(index=trial["trial"], phase="init",
                                             x=tuple(trial["x"]), y=0.25))
@@ -94,9 +93,8 @@ def test_a_pending_row_whose_trial_is_stored_is_dropped(tmp_path) -> None:
     with pytest.raises(StudyConflictError, match="already told"):
         fresh.tell("t", trial=trial["trial"], y=0.5)
     assert fresh.ask("t")["trial"] == 1
-    table = PendingTable(tmp_path / "s.db")
-    assert [row.index for row in table.get("t")] == [1]
-    table.close()
+    with RunStore(tmp_path / "s.db") as store:
+        assert [row.index for row in store.pending("t")] == [1]
 
 
 def test_refusals_write_nothing(tmp_path) -> None:

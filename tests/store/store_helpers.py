@@ -66,3 +66,21 @@ def ensure_shared_run(path: str, start, results) -> None:
     with RunStore(path) as store:
         _, created = store.ensure_run("shared", {}, 0)
     results.put(created)
+
+
+def append_killed_at(path: str, run: str, trial, statement: str) -> None:
+    """Worker process: append ``trial`` to ``run`` and SIGKILL itself as the store is about to
+    run the first SQL statement starting with ``statement`` (inside the append's transaction).
+    """
+    import os
+    import signal
+
+    from graspbo.store import RunStore
+
+    def kill_at(sql: str) -> None:
+        if sql.lstrip().upper().startswith(statement):
+            os.kill(os.getpid(), signal.SIGKILL)
+
+    with RunStore(path) as store:
+        store._db.set_trace_callback(kill_at)
+        store.append_trial(run, trial)

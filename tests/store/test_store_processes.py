@@ -1,4 +1,5 @@
-"""Several processes on one store, and a writer killed with SIGKILL in the middle of a run."""
+"""Several processes on one store, and a writer killed with SIGKILL in the middle of a run or of
+one transaction."""
 
 from __future__ import annotations
 
@@ -7,9 +8,10 @@ import os
 import queue
 import signal
 
-from store_helpers import append_trials, ensure_shared_run, trial_for
+import pytest
+from store_helpers import append_killed_at, append_trials, ensure_shared_run, trial_for
 
-from graspbo.store import RunStore
+from graspbo.store import PendingRecord, RunStore
 
 _SPAWN = multiprocessing.get_context("spawn")
 
@@ -91,3 +93,26 @@ def test_a_writer_killed_with_sigkill_loses_no_reported_trial(tmp_path):
         for index in range(len(indices), len(indices) + 5):
             store.append_trial("r", trial_for(index))
         assert [t.index for t in store.trials("r")] == list(range(len(indices) + 5))
+
+
+@pytest.mark.parametrize("statement", ["DELETE FROM PENDING", "COMMIT"])
+def test_a_writer_killed_inside_append_leaves_the_pending_trial_and_no_trial(tmp_path, statement):
+    path = str(tmp_path / "runs.db")
+    trial = trial_for(0)
+    row = PendingRecord(index=0, phase="init", x=trial.x, pose={"p": 1}, asked=1.0, issued=2.0)
+    with RunStore(path) as store:
+        store.create_run("r", {}, 0)
+        store.add_pending("r", row)
+    # Killed after the trial's INSERT ran and before the pending row's DELETE ran, or after both
+    # and before the COMMIT: the transaction is lost as a whole.
+    writer = _SPAWN.Process(target=append_killed_at, args=(path, "r", trial, statement))
+    writer.start()
+    writer.join(timeout=60)
+    assert writer.exitcode == -signal.SIGKILL
+    with RunStore(path) as store:
+        assert store.trials("r") == []
+        assert store.pending("r") == [row]
+        # Without the kill the same append stores the trial and resolves the row at once.
+        store.append_trial("r", trial)
+        assert [t.index for t in store.trials("r")] == [0]
+        assert store.pending("r") == []

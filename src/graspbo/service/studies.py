@@ -1,8 +1,10 @@
 """Studies over a run store: create, ask, tell, status; the service layer behind the HTTP API.
 
 A study is a run of the :class:`graspbo.store.RunStore` whose config has ``kind = "study"``; its
-told trials are the run's trials, committed before a reply, and the trial handed out and not yet
-told lives in the store file's pending table (:mod:`graspbo.service.pending`). Nothing else is
+told trials are the run's trials and the trial handed out and not yet told is the run's pending
+trial (:meth:`graspbo.store.RunStore.pending`), each change committed in one store transaction
+before a reply (a told trial, the removal of its pending row and, for the last trial, the end
+of the run together). Nothing else is
 kept: the optimizer of a study is rebuilt from the stored ``(x, y)`` pairs, told in index order,
 whenever the in-memory one is missing or behind (after a restart, or when another process told).
 
@@ -36,8 +38,14 @@ from graspbo.robot.convert import ReportError, report_to_outcome
 from graspbo.robot.report import RobotReport
 from graspbo.service.config import STUDY_KIND, StudyConfig
 from graspbo.service.errors import InvalidInputError, StudyConflictError, StudyNotFoundError
-from graspbo.service.pending import PendingTable, PendingTrial
-from graspbo.store import RunExistsError, RunNotFoundError, RunStore, TrialRecord
+from graspbo.store import (
+    PendingRecord,
+    RunExistsError,
+    RunNotFoundError,
+    RunStore,
+    TrialRecord,
+    best_trial,
+)
 
 
 @dataclass
@@ -52,10 +60,6 @@ class _Study:
 def _pose_json(pose: GraspPose) -> dict[str, Any]:
     return {"position": pose.position.tolist(), "orientation": pose.orientation.tolist(),
             "stiffness": pose.stiffness}
-
-
-def _best(trials: list[TrialRecord]) -> TrialRecord | None:
-    return max(trials, key=lambda t: (t.y, -t.index)) if trials else None
 
 
 class StudyService:
@@ -76,16 +80,16 @@ class StudyService:
         self._guard = threading.Lock()
         self._locks: dict[str, threading.Lock] = {}
         self._studies: dict[str, _Study] = {}
-        self._connections()  # fail now, not at the first request, on an unusable store
+        self._store()  # fail now, not at the first request, on an unusable store
 
     # -- resources ---------------------------------------------------------------------------
 
-    def _connections(self) -> tuple[RunStore, PendingTable]:
+    def _store(self) -> RunStore:
+        """This thread's connection to the store."""
         local = self._local
         if getattr(local, "store", None) is None:
             local.store = RunStore(self.store_path)
-            local.pending = PendingTable(self.store_path, busy_timeout=local.store.busy_timeout)
-        return local.store, local.pending
+        return local.store
 
     def _lock(self, name: str) -> threading.Lock:
         with self._guard:
@@ -118,18 +122,6 @@ class StudyService:
             study.optimizer = optimizer
         return optimizer
 
-    def _pending(self, name: str, trials: list[TrialRecord]) -> list[PendingTrial]:
-        """Pending trials of ``name``; rows of trials already stored are stale and dropped."""
-        _, table = self._connections()
-        told = {t.index for t in trials}
-        pending = []
-        for row in table.get(name):
-            if row.index in told:
-                table.remove(name, row.index)
-            else:
-                pending.append(row)
-        return pending
-
     # -- studies -----------------------------------------------------------------------------
 
     def create(self, name: str, config: StudyConfig) -> tuple[dict[str, Any], bool]:
@@ -147,7 +139,7 @@ class StudyService:
         StudyConflictError
             A run of that name exists with another config (or is not a study).
         """
-        store, _ = self._connections()
+        store = self._store()
         payload = {"kind": STUDY_KIND, **config.to_dict()}
         with self._lock(name):
             try:
@@ -169,20 +161,20 @@ class StudyService:
 
     def names(self) -> list[str]:
         """Names of the store's studies, in creation order."""
-        store, _ = self._connections()
+        store = self._store()
         return [run.name for run in store.list_runs() if run.config.get("kind") == STUDY_KIND]
 
     def status(self, name: str) -> dict[str, Any]:
         """State of the study: progress, pending trials, best trial and settings."""
-        store, _ = self._connections()
+        store = self._store()
         with self._lock(name):
             study = self._study(store, name)
             trials = store.trials(name)
-            pending = self._pending(name, trials)
+            pending = store.pending(name)
             run = store.get_run(name)
         now = self.clock()
         config = study.config
-        best = _best(trials)
+        best = best_trial(trials) if trials else None
         return {
             "name": name,
             "status": run.status,
@@ -200,24 +192,24 @@ class StudyService:
 
     def best(self, name: str) -> dict[str, Any]:
         """The best told trial of the study (highest y, earliest of equals)."""
-        store, _ = self._connections()
+        store = self._store()
         with self._lock(name):
             study = self._study(store, name)
-            best = _best(store.trials(name))
-        if best is None:
+            trials = store.trials(name)
+        if not trials:
             raise StudyNotFoundError(f"study {name!r} has no told trial yet")
-        return self._trial_view(study, best)
+        return self._trial_view(study, best_trial(trials))
 
     def trials(self, name: str) -> list[dict[str, Any]]:
         """Every told trial of the study, in index order."""
-        store, _ = self._connections()
+        store = self._store()
         with self._lock(name):
             study = self._study(store, name)
             return [self._trial_view(study, t) for t in store.trials(name)]
 
     def export(self, name: str, fmt: str) -> str:
         """The study's run and trials as ``"json"`` or ``"csv"`` text (the store's export)."""
-        store, _ = self._connections()
+        store = self._store()
         with self._lock(name):
             self._study(store, name)
             buffer = io.StringIO()
@@ -244,7 +236,7 @@ class StudyService:
 
     # -- ask / tell --------------------------------------------------------------------------
 
-    def _ask_view(self, name: str, study: _Study, row: PendingTrial,
+    def _ask_view(self, name: str, study: _Study, row: PendingRecord,
                   reissued: bool) -> dict[str, Any]:
         pose = pose_from_dict(row.pose)
         return {
@@ -265,17 +257,18 @@ class StudyService:
             The study is complete, or its pending trial is still within its timeout and
             ``reissue`` is false.
         """
-        store, table = self._connections()
+        store = self._store()
         with self._lock(name):
             study = self._study(store, name)
             config = study.config
             trials = store.trials(name)
-            pending = self._pending(name, trials)
+            pending = store.pending(name)
             now = self.clock()
             if pending:
                 row = pending[0]
                 if reissue or now - row.issued >= config.pending_timeout:
-                    return self._ask_view(name, study, table.reissue(row, now), True)
+                    row = store.reissue_pending(name, row.index, now)
+                    return self._ask_view(name, study, row, True)
                 raise StudyConflictError(
                     f"trial {row.index} of study {name!r} is pending (handed out "
                     f"{now - row.issued:.0f} s ago); tell it, or ask with reissue to get it "
@@ -292,10 +285,10 @@ class StudyService:
             x = np.asarray(optimizer.ask(), dtype=float)
             seconds = time.perf_counter() - start
             pose = config.decode(study.pose_space, x)
-            row = PendingTrial(run=name, index=len(trials), phase=phase,
-                               x=tuple(float(v) for v in x), pose=pose_to_dict(pose),
-                               asked=now, issued=now, attempts=1, optimizer=seconds)
-            table.add(row)
+            row = store.add_pending(name, PendingRecord(
+                index=len(trials), phase=phase, x=tuple(float(v) for v in x),
+                pose=pose_to_dict(pose), asked=now, issued=now, attempts=1, optimizer=seconds,
+            ))
             return self._ask_view(name, study, row, False)
 
     def tell(
@@ -339,12 +332,12 @@ class StudyService:
             raise InvalidInputError(("body",), "give exactly one of 'report' and 'y'")
         if (trial is None) == (x is None):
             raise InvalidInputError(("body",), "give exactly one of 'trial' and 'x'")
-        store, table = self._connections()
+        store = self._store()
         with self._lock(name):
             study = self._study(store, name)
             config = study.config
             trials = store.trials(name)
-            pending = self._pending(name, trials)
+            pending = store.pending(name)
             if trial is not None:
                 row = self._pending_row(name, trial, trials, pending)
                 point, phase, pose = np.array(row.x), row.phase, pose_from_dict(row.pose)
@@ -367,21 +360,17 @@ class StudyService:
             if asked is not None:
                 timings["turnaround"] = max(0.0, self.clock() - asked)
             index = trial if trial is not None else len(trials)
+            complete = len(trials) + 1 >= config.n_trials
             record = store.append_trial(name, TrialRecord(
                 index=index, phase=phase, x=tuple(float(v) for v in point), y=value,
                 components=components, pose=pose_to_dict(pose), failure=failure,
                 timings=timings,
-            ))
-            table.remove(name, index)
+            ), finish=complete)
             trials.append(record)
             optimizer = study.optimizer
             if optimizer is not None and optimizer.n_observations == len(trials) - 1:
                 optimizer.tell(point, value)
-            complete = len(trials) >= config.n_trials
-            if complete:
-                store.finish_run(name)
-            best = _best(trials)
-            assert best is not None
+            best = best_trial(trials)
             return {
                 "study": name, "trial": index, "y": value, "components": components,
                 "n_told": len(trials), "n_trials": config.n_trials, "complete": complete,
@@ -389,7 +378,7 @@ class StudyService:
             }
 
     def _pending_row(self, name: str, trial: int, trials: list[TrialRecord],
-                     pending: list[PendingTrial]) -> PendingTrial:
+                     pending: list[PendingRecord]) -> PendingRecord:
         for told in trials:
             if told.index == trial:
                 raise StudyConflictError(

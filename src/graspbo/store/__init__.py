@@ -1,10 +1,23 @@
-"""Crash-safe storage of optimization runs and their trials in one SQLite file.
+"""Crash-safe storage of optimization runs, their trials and pending trials in one SQLite file.
 
 See :class:`RunStore` for the storage contract.
 """
 
-from graspbo.store.errors import DuplicateTrialError, RunExistsError, RunNotFoundError, StoreError
-from graspbo.store.records import PHASES, RUN_STATUSES, RunRecord, TrialRecord
+from graspbo.store.errors import (
+    DuplicateTrialError,
+    PendingNotFoundError,
+    RunExistsError,
+    RunNotFoundError,
+    StoreError,
+)
+from graspbo.store.records import (
+    PHASES,
+    RUN_STATUSES,
+    PendingRecord,
+    RunRecord,
+    TrialRecord,
+    best_trial,
+)
 from graspbo.store.run_store import DEFAULT_BUSY_TIMEOUT, RunStore
 from graspbo.store.schema import SCHEMA_VERSION
 
@@ -14,10 +27,13 @@ __all__ = [
     "RUN_STATUSES",
     "SCHEMA_VERSION",
     "DuplicateTrialError",
+    "PendingNotFoundError",
+    "PendingRecord",
     "RunExistsError",
     "RunNotFoundError",
     "RunRecord",
     "RunStore",
     "StoreError",
     "TrialRecord",
+    "best_trial",
 ]

@@ -20,3 +20,7 @@ class RunExistsError(StoreError):
 
 class DuplicateTrialError(StoreError):
     """A trial with that index is already stored for the run; stored trials are immutable."""
+
+
+class PendingNotFoundError(StoreError):
+    """The run has no pending trial of the requested index (never handed out, or stored)."""

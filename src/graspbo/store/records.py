@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -91,6 +92,75 @@ class TrialRecord:
             "timings": dict(self.timings),
             "created": self.created,
         }
+
+
+def best_trial(trials: Iterable[TrialRecord]) -> TrialRecord:
+    """The trial with the highest ``y``; of equal values, the one of the lowest index.
+
+    Parameters
+    ----------
+    trials : iterable of TrialRecord
+        The trials of one run, in any order.
+
+    Raises
+    ------
+    ValueError
+        ``trials`` is empty (a run has a best trial only once one is stored; check first).
+    """
+    best = max(trials, key=lambda t: (t.y, -t.index), default=None)
+    if best is None:
+        raise ValueError("there is no best trial of no trials; store a trial first")
+    return best
+
+
+@dataclass(frozen=True)
+class PendingRecord:
+    """A trial handed out to be evaluated and not stored yet (the HTTP service's ``ask``).
+
+    Parameters
+    ----------
+    index : int
+        The index its trial will have in its run, ``>= 0``.
+    phase : {"init", "bo"}
+        Initial design point or a point proposed by the optimizer.
+    x : sequence of float
+        The point in the search space's units; finite.
+    pose : dict
+        The decoded pose (JSON values).
+    asked, issued : float
+        Unix times of the first and of the latest hand-out.
+    attempts : int
+        How many times the trial was handed out, ``>= 1``.
+    optimizer : float
+        Seconds the optimizer took to propose it.
+    """
+
+    index: int
+    phase: Phase
+    x: tuple[float, ...]
+    pose: dict[str, Any]
+    asked: float
+    issued: float
+    attempts: int = 1
+    optimizer: float = 0.0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.index, bool) or not isinstance(self.index, int) or self.index < 0:
+            raise ValueError(f"pending index must be a non-negative integer, got {self.index!r}")
+        if self.phase not in PHASES:
+            raise ValueError(f"pending phase must be one of {PHASES}, got {self.phase!r}")
+        x = tuple(float(v) for v in self.x)
+        if not all(math.isfinite(v) for v in x):
+            raise ValueError(f"pending x must be finite, got {list(x)}")
+        object.__setattr__(self, "x", x)
+        attempts = self.attempts
+        if isinstance(attempts, bool) or not isinstance(attempts, int) or attempts < 1:
+            raise ValueError(f"pending attempts must be a positive integer, got {attempts!r}")
+        for name in ("asked", "issued", "optimizer"):
+            value = float(getattr(self, name))
+            if not math.isfinite(value):
+                raise ValueError(f"pending {name} must be finite, got {value!r}")
+            object.__setattr__(self, name, value)
 
 
 @dataclass(frozen=True)

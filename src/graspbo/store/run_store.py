@@ -1,4 +1,4 @@
-"""The SQLite run store: runs and their trials, committed one by one so a crash loses nothing."""
+"""The SQLite run store: runs, their trials and pending trials, each change one transaction."""
 
 from __future__ import annotations
 
@@ -16,13 +16,14 @@ from typing import IO, Any
 from graspbo import __version__
 from graspbo.store.errors import (
     DuplicateTrialError,
+    PendingNotFoundError,
     RunExistsError,
     RunNotFoundError,
     StoreError,
 )
 from graspbo.store.export import write_csv, write_json
-from graspbo.store.records import RunRecord, TrialRecord, to_json
-from graspbo.store.schema import APPLICATION_ID, SCHEMA_V1, SCHEMA_VERSION
+from graspbo.store.records import PendingRecord, RunRecord, TrialRecord, to_json
+from graspbo.store.schema import APPLICATION_ID, SCHEMA_VERSION, create, upgrade
 
 _SQLITE_HEADER = b"SQLite format 3\x00"
 
@@ -34,6 +35,7 @@ _RUN_COLUMNS = (
     "(SELECT COUNT(*) FROM trials WHERE trials.run_id = runs.id)"
 )
 _TRIAL_COLUMNS = "idx, phase, x, pose, y, components, failure, timings, trials.created"
+_PENDING_COLUMNS = "idx, phase, x, pose, asked, issued, attempts, optimizer"
 
 
 def _now() -> str:
@@ -110,7 +112,8 @@ def _check_writable_location(path: Path) -> None:
 
 
 class RunStore:
-    """Runs and their trials in one SQLite file (WAL mode, schema version in ``user_version``).
+    """Runs, their trials and pending trials in one SQLite file (WAL mode, schema version in
+    ``user_version``).
 
     Storage contract
     ----------------
@@ -119,6 +122,9 @@ class RunStore:
       loses none of the trials whose append returned. A trial whose append did not return is
       either fully stored or absent, never partial. Tell the optimizer a result only after its
       append returned, and a resumed run neither loses nor re-evaluates a told point.
+    - One transaction per change: every method that writes commits all it changes at once or
+      nothing. Appending a trial resolves (deletes) the run's pending trial of the same index in
+      the same transaction, so a store never holds a pending trial whose trial is stored.
     - Immutable once written: a trial (every field; updates and deletes are refused by the
       schema itself), a run's name, config, seed, creation time and code version. A run's status
       moves ``running -> finished | failed`` and ``failed -> running`` (resuming); a finished run
@@ -134,6 +140,10 @@ class RunStore:
     - Refusals leave the file untouched: a non-SQLite or corrupt file, another application's
       database and a store of a newer schema version are checked through a read-only handle
       before anything is written, and raise :class:`StoreError`.
+    - Older schemas are upgraded in place when opened, in one transaction (see
+      :mod:`graspbo.store.schema`); a store is only ever opened for writing, so a file or
+      directory that is not writable is refused (:class:`StoreError`) before it is read or
+      upgraded, as before the upgrade existed.
 
     Parameters
     ----------
@@ -225,11 +235,19 @@ class RunStore:
         db.execute("COMMIT")
 
     def _initialize(self) -> None:
-        """Create the schema in an empty file; check the version of an existing one."""
+        """Create the schema in an empty file; upgrade an older one; check an existing one."""
         with self._write() as db:
             application_id = db.execute("PRAGMA application_id").fetchone()[0]
             version = db.execute("PRAGMA user_version").fetchone()[0]
             if application_id == APPLICATION_ID and version == SCHEMA_VERSION:
+                return
+            if application_id == APPLICATION_ID and 1 <= version < SCHEMA_VERSION:
+                try:
+                    upgrade(db, version)
+                except StoreError as error:
+                    raise StoreError(
+                        f"cannot upgrade run store {self.path} from schema {version}: {error}"
+                    ) from None
                 return
             n_tables = db.execute(
                 "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table'"
@@ -239,10 +257,7 @@ class RunStore:
                     f"{self.path} changed while opening and is not a graspbo store of schema "
                     f"{SCHEMA_VERSION} (application id {application_id}, version {version})"
                 )
-            for statement in SCHEMA_V1:
-                db.execute(statement)
-            db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
-            db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+            create(db)
 
     # -- runs -------------------------------------------------------------------------------
 
@@ -387,8 +402,25 @@ class RunStore:
 
     # -- trials -----------------------------------------------------------------------------
 
-    def append_trial(self, run_name: str, trial: TrialRecord) -> TrialRecord:
+    def _writable_run_id(self, db: sqlite3.Connection, run_name: str, what: str) -> int:
+        """The id of the run ``run_name``, which must exist and not be finished."""
+        row = db.execute("SELECT id, status FROM runs WHERE name = ?", (run_name,)).fetchone()
+        if row is None:
+            raise RunNotFoundError(f"no run named {run_name!r} in {self.path}")
+        run_id, status = row
+        if status == "finished":
+            raise StoreError(f"run {run_name!r} is finished and accepts no more {what}")
+        return int(run_id)
+
+    def append_trial(
+        self, run_name: str, trial: TrialRecord, *, finish: bool = False
+    ) -> TrialRecord:
         """Commit ``trial`` to the run ``run_name`` and return it as stored (``created`` set).
+
+        The run's pending trial of the same index, if there is one, is resolved (deleted) in the
+        same transaction, and with ``finish`` the run is finished in it too (as
+        :meth:`finish_run`): after a crash at any point the store holds all of these changes or
+        none of them.
 
         Raises
         ------
@@ -415,12 +447,7 @@ class RunStore:
         )
         created = _now()
         with self._write() as db:
-            row = db.execute("SELECT id, status FROM runs WHERE name = ?", (run_name,)).fetchone()
-            if row is None:
-                raise RunNotFoundError(f"no run named {run_name!r} in {self.path}")
-            run_id, status = row
-            if status == "finished":
-                raise StoreError(f"run {run_name!r} is finished and accepts no more trials")
+            run_id = self._writable_run_id(db, run_name, "trials")
             try:
                 db.execute(
                     "INSERT INTO trials (run_id, idx, phase, x, pose, y, components, failure, "
@@ -432,6 +459,12 @@ class RunStore:
                     f"run {run_name!r} already has trial index {trial.index}; stored trials are "
                     "immutable (continue with the next free index)"
                 ) from None
+            db.execute("DELETE FROM pending WHERE run_id = ? AND idx = ?", (run_id, trial.index))
+            if finish:
+                db.execute(
+                    "UPDATE runs SET status = 'finished', finished = ? WHERE id = ?",
+                    (created, run_id),
+                )
         return replace(trial, created=created)
 
     def trials(self, run_name: str) -> list[TrialRecord]:
@@ -459,6 +492,101 @@ class RunStore:
             timings=json.loads(timings),
             created=created,
         )
+
+    # -- pending trials ---------------------------------------------------------------------
+
+    def pending(self, run_name: str) -> list[PendingRecord]:
+        """The pending trials of the run ``run_name`` (handed out, not stored), by index."""
+        rows = self._db.execute(
+            f"SELECT runs.id, {_PENDING_COLUMNS} FROM runs "
+            "LEFT JOIN pending ON pending.run_id = runs.id WHERE runs.name = ? ORDER BY idx",
+            (run_name,),
+        ).fetchall()
+        if not rows:
+            raise RunNotFoundError(self._missing(run_name))
+        return [self._pending_from_row(row[1:]) for row in rows if row[1] is not None]
+
+    @staticmethod
+    def _pending_from_row(row: Sequence[Any]) -> PendingRecord:
+        index, phase, x, pose, asked, issued, attempts, optimizer = row
+        return PendingRecord(
+            index=index,
+            phase=phase,
+            x=tuple(json.loads(x)),
+            pose=json.loads(pose),
+            asked=asked,
+            issued=issued,
+            attempts=attempts,
+            optimizer=optimizer,
+        )
+
+    def add_pending(self, run_name: str, record: PendingRecord) -> PendingRecord:
+        """Commit the pending trial ``record`` of the run ``run_name`` and return it.
+
+        Raises
+        ------
+        RunNotFoundError
+            No such run.
+        DuplicateTrialError
+            The run has a stored or a pending trial of this index already.
+        StoreError
+            The run is finished.
+        ValueError
+            The pose is not JSON-serializable with finite numbers.
+        """
+        if not isinstance(record, PendingRecord):
+            raise TypeError(f"add_pending expects a PendingRecord, got {type(record).__name__}")
+        x = to_json(list(record.x), "pending x")
+        pose = to_json(record.pose, "pending pose")
+        with self._write() as db:
+            run_id = self._writable_run_id(db, run_name, "pending trials")
+            stored = db.execute(
+                "SELECT COUNT(*) FROM trials WHERE run_id = ? AND idx = ?", (run_id, record.index)
+            ).fetchone()[0]
+            if stored:
+                raise DuplicateTrialError(
+                    f"run {run_name!r} already has trial index {record.index} stored; hand out "
+                    "the next free index"
+                )
+            try:
+                db.execute(
+                    f"INSERT INTO pending (run_id, {_PENDING_COLUMNS}) "
+                    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                    (run_id, record.index, record.phase, x, pose, record.asked, record.issued,
+                     record.attempts, record.optimizer),
+                )
+            except sqlite3.IntegrityError:
+                raise DuplicateTrialError(
+                    f"trial {record.index} of run {run_name!r} is pending already; reissue it "
+                    "or store its trial"
+                ) from None
+        return record
+
+    def reissue_pending(self, run_name: str, index: int, issued: float) -> PendingRecord:
+        """Record that the pending trial ``index`` of ``run_name`` is handed out again at Unix
+        time ``issued`` (one more attempt); return it as stored.
+
+        Raises
+        ------
+        RunNotFoundError
+            No such run.
+        PendingNotFoundError
+            The run has no pending trial ``index``.
+        """
+        with self._write() as db:
+            row = db.execute("SELECT id FROM runs WHERE name = ?", (run_name,)).fetchone()
+            if row is None:
+                raise RunNotFoundError(f"no run named {run_name!r} in {self.path}")
+            updated = db.execute(
+                f"UPDATE pending SET issued = ?, attempts = attempts + 1 "
+                f"WHERE run_id = ? AND idx = ? RETURNING {_PENDING_COLUMNS}",
+                (float(issued), row[0], index),
+            ).fetchall()
+            if not updated:
+                raise PendingNotFoundError(
+                    f"run {run_name!r} has no pending trial {index}; hand out a trial first"
+                )
+        return self._pending_from_row(updated[0])
 
     # -- export -----------------------------------------------------------------------------
 

@@ -4,12 +4,15 @@ The file was written by the code of schema version 1, where the HTTP service kep
 trials in a table ``service_pending`` it created itself next to the run store's tables
 (``graspbo.service.pending.PendingTable``). ``test_schema_migration.py`` opens a copy of it with
 the current code and checks that it is upgraded in place and loses nothing. The script only runs
-against that old code (it imports ``PendingTable``); the file is kept, not rewritten.
+against that old code (``graspbo.service.pending`` is gone since); the file is kept, not
+rewritten.
 
-Usage: ``PYTHONPATH=src python tests/store/data/make_schema_v1_with_pending.py``.
+Usage, in a checkout of commit 1dbf1e3 (the last of schema 1):
+``PYTHONPATH=src python tests/store/data/make_schema_v1_with_pending.py``.
 """
 
-from __future__ import annotations
+# Import order as in the schema-1 code this script runs with (graspbo.service.pending is gone).
+from __future__ import annotations  # noqa: I001
 
 from pathlib import Path
 
