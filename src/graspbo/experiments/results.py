@@ -15,7 +15,7 @@ from scipy import stats
 
 from graspbo.experiments.presets import METRICS, metric_of
 from graspbo.experiments.tasks import LIFT_REAL, LIFT_TRIALS
-from graspbo.store import RunNotFoundError, RunStore, TrialRecord
+from graspbo.store import RunNotFoundError, RunStore, TrialRecord, best_trial
 
 #: The paper's threshold between below- and above-average grasps.
 GOOD_GRASP = 0.5
@@ -50,7 +50,7 @@ class Optimization:
     @property
     def best(self) -> TrialRecord:
         """The trial with the highest y (the first of equals): the grasp the run found."""
-        return max(self.trials, key=lambda t: (t.y, -t.index))
+        return best_trial(self.trials)
 
     def values(self, component: str = "y") -> np.ndarray:
         """``component`` of every trial in order (``"y"`` or an Evaluation field)."""

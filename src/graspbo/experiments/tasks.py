@@ -21,7 +21,7 @@ from graspbo.experiments.worlds import WorldSpec, world
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
 from graspbo.optimize.loop import open_run
-from graspbo.store import RunNotFoundError, RunStore, TrialRecord
+from graspbo.store import RunNotFoundError, RunStore, TrialRecord, best_trial
 
 #: Suffixes of a task's lift-test runs.
 LIFT_REAL = "lift-real"
@@ -208,7 +208,7 @@ def _lift_trials(task: Task, store: RunStore, trials: list[TrialRecord],
 
 
 def _summary(trials: list[TrialRecord], store: RunStore, task: Task) -> dict[str, Any]:
-    best = max(trials, key=lambda t: (t.y, -t.index))
+    best = best_trial(trials)
     summary: dict[str, Any] = {
         "best_y": best.y, "best_y_simple": best.components.get("y_simple"),
         "n_trials": len(trials),
@@ -232,7 +232,7 @@ def execute_task(task: Task, store: RunStore) -> tuple[int, dict[str, Any]]:
     trials = open_run(store, task.run, config, resume=True)
     if len(trials) < config.n_trials or store.get_run(task.run).status != "finished":
         trials = run_loop(problem, store, task.run, resume=True).trials
-    best = max(trials, key=lambda t: (t.y, -t.index))
+    best = best_trial(trials)
     if task.lift_real:
         _lift_optimum(task, store, best)
     if task.lift_trials:

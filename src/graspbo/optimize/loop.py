@@ -17,7 +17,7 @@ import numpy as np
 from graspbo.objective.frames import pose_to_dict
 from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.problem import GraspProblem, make_optimizer
-from graspbo.store import RunExistsError, RunStore, TrialRecord
+from graspbo.store import RunExistsError, RunStore, TrialRecord, best_trial
 
 TrialCallback = Callable[[TrialRecord, TrialRecord, int], None]
 
@@ -38,7 +38,7 @@ class LoopResult:
     @property
     def best(self) -> TrialRecord:
         """The trial with the highest y (the first of equals)."""
-        return max(self.trials, key=lambda t: (t.y, -t.index))
+        return best_trial(self.trials)
 
 
 def open_run(
@@ -98,7 +98,7 @@ def run_loop(
     if trials:
         optimizer.tell(np.array([t.x for t in trials]), np.array([t.y for t in trials]))
     resumed = len(trials)
-    best = max(trials, key=lambda t: (t.y, -t.index)) if trials else None
+    best = best_trial(trials) if trials else None
     for index in range(len(trials), config.n_trials):
         phase = optimizer.next_phase
         ask_start = time.perf_counter()
