@@ -16,6 +16,7 @@ from graspbo.cli import (  # noqa: F401  (importing a command module registers i
     report,
     runs,
     serve,
+    ycb,
 )
 from graspbo.cli.app import app
 

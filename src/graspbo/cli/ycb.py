@@ -1,0 +1,79 @@
+"""``graspbo ycb fetch|list``: download the paper's YCB objects and check what is stored."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from graspbo.cli.app import app, fail
+from graspbo.ycb import DEFAULT_BASE_URL, MIRROR_ENV
+
+ycb_app = typer.Typer(help="Download the paper's YCB objects and check them.",
+                      no_args_is_help=True)
+app.add_typer(ycb_app, name="ycb")
+
+_DEST = typer.Option(None, "--dest", help="YCB directory (default: ycb/ in the graspbo cache).")
+
+
+def _root(dest: Path | None) -> Path:
+    from graspbo.ycb import fetch_dir
+
+    return fetch_dir() if dest is None else dest.expanduser()
+
+
+@ycb_app.command("fetch")
+def fetch(
+    objects: list[str] | None = typer.Argument(
+        None, help="Objects to fetch (default: the paper's five)."),
+    dest: Path | None = _DEST,
+    all_objects: bool = typer.Option(False, "--all", help="Every object the manifest holds."),
+    mirror: str = typer.Option(DEFAULT_BASE_URL, "--mirror", envvar=MIRROR_ENV,
+                               help="Base URL serving the sources' repository/commit/path."),
+) -> None:
+    """Download YCB objects from their pinned sources, verify every file and store them.
+
+    Files go where the catalogue finds them; licence and citation lines end the output.
+    """
+    from graspbo.ycb import OBJECTS, FetchError, fetch_object
+    from graspbo.ycb.manifest import CITATION, DATA_LICENCE
+
+    if objects and all_objects:
+        raise fail("give object names or --all, not both")
+    unknown = [name for name in objects or () if name not in OBJECTS]
+    if unknown:
+        raise fail(f"unknown YCB object {unknown[0]!r}: give one of {', '.join(OBJECTS)}")
+    chosen = [OBJECTS[name] for name in dict.fromkeys(objects)] if objects else [
+        obj for obj in OBJECTS.values() if obj.paper or all_objects]
+    root = _root(dest)
+    total = sum(obj.size for obj in chosen) / 1e6
+    typer.echo(f"fetching {len(chosen)} YCB objects ({total:.1f} MB) into {root} from {mirror}")
+    for obj in chosen:
+        try:
+            written = fetch_object(obj, root, mirror)
+        except FetchError as error:
+            raise fail(str(error)) from None
+        done = f"{written} files fetched and verified" if written else "already present, verified"
+        typer.echo(f"  {obj.name}: {done} ({root / obj.folder})")
+    for source in dict.fromkeys(obj.source for obj in chosen):
+        names = ", ".join(obj.name for obj in chosen if obj.source == source)
+        typer.echo(f"licence: {names}: files of {source.repo}@{source.commit[:7]}, "
+                   f"{source.licence} (see {root / source.notices[0].path})")
+    typer.echo(f"licence: meshes: {DATA_LICENCE}")
+    typer.echo(f"cite: {CITATION}")
+
+
+@ycb_app.command("list")
+def list_objects(dest: Path | None = _DEST) -> None:
+    """Which YCB objects a directory holds, where, and whether each file verifies."""
+    from graspbo.ycb import OBJECTS, object_status
+
+    root = _root(dest)
+    typer.echo(f"YCB directory: {root}")
+    for obj in OBJECTS.values():
+        status = object_status(obj, root)
+        line = (f"  {obj.name:<18} {obj.ycb_id:<6} {status.state:<10} "
+                f"{status.verified}/{len(obj.files)} files verify  {root / obj.folder}")
+        if status.modified:
+            line += f"  (differs: {', '.join(status.modified)})"
+        typer.echo(line)
