@@ -183,24 +183,33 @@ def test_no_network(tmp_path):
     assert snapshot(tmp_path) == {}
 
 
-def test_read_only_destination(mirror, tmp_path):
+@pytest.mark.parametrize(("mount", "message"), [
+    ('mount --bind -o ro "$0" "$0"', "Read-only file system"),
+    ('mount -t tmpfs -o size=1m tmpfs "$0"', "No space left on device"),
+])
+def test_unwritable_destination(mirror, tmp_path, mount, message):
+    """As root, a private mount namespace makes the destination a read-only or a full file
+    system; the files left in it are listed from inside before the namespace goes."""
     dest = tmp_path / "ycb"
     dest.mkdir()
-    command = [sys.executable, "-m", "graspbo", "ycb", "fetch", "mustard_bottle",
-               "--dest", str(dest)]
-    if os.geteuid() == 0:  # root writes through permissions: mount the folder read-only
-        if shutil.which("unshare") is None:
-            pytest.skip("running as root without unshare")
+    fetch = [sys.executable, "-m", "graspbo", "ycb", "fetch", "mustard_bottle", "--dest",
+             str(dest)]
+    if os.geteuid() == 0 and shutil.which("unshare"):
         command = ["unshare", "-m", "sh", "-c",
-                   'mount --bind -o ro "$0" "$0" && exec "$@"', str(dest), *command]
-    else:
+                   f'{mount} && "$@"; code=$?; find "$0" -type f -printf "left: %p\\n"; exit $code',
+                   str(dest), *fetch]
+    elif "--bind" in mount:
         dest.chmod(0o555)
+        command = fetch
+    else:
+        pytest.skip("a full file system needs root and unshare")
     result = subprocess.run(command, capture_output=True, text=True, timeout=120)
     dest.chmod(0o755)
     assert result.returncode == 2, result.stderr
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(lines) == 1, result.stderr
-    assert f"cannot write to {dest}" in lines[0]
+    assert lines[0] == f"graspbo: error: cannot write to {dest}: {message}"
+    assert "left: " not in result.stdout  # no file left inside the mount
     assert snapshot(dest) == {}
 
 
