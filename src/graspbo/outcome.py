@@ -23,6 +23,7 @@ INFEASIBLE_REASONS = (
     "no_ik",
     "workbench_collision",
     "self_collision",
+    "arm_collision",
     "approach_collision",
 )
 FAILURE_REASONS = ("physics_nan", "object_lost", "step_budget")
@@ -97,7 +98,8 @@ class GraspOutcome:
     infeasible_reason : str or None
         One of :data:`INFEASIBLE_REASONS` when ``feasible`` is false.
     colliding_links : tuple of str
-        Hand links penetrating the object at the pose, before closing (``n_j = len``).
+        Hand links penetrating the object at the pose, before closing (``n_j = len``); the
+        hand is closed and its contacts recorded all the same.
     true_contacts : tuple of Contact
         Fingertip contacts after closing, as the simulator (or an ideal sensor) reports them.
     tactile_contacts : tuple of Contact

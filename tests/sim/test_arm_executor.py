@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from graspbo.objective import make_evaluation
 from graspbo.outcome import INFEASIBLE_REASONS, GraspPose
 from graspbo.sim.capability import CapabilitySpec
 from graspbo.sim.executor import SimExecutor, top_grasp_pose
@@ -44,11 +45,20 @@ def test_infeasible_poses_report_their_reason(executor: SimExecutor) -> None:
     assert all(not o.feasible and o.infeasible_reason in INFEASIBLE_REASONS for o in outcomes)
 
 
-def test_pose_inside_the_object_counts_colliding_links(executor: SimExecutor) -> None:
-    pose = top_grasp_pose(executor, gap=-0.04, roll=np.pi / 2)
+def test_palm_inside_the_object_counts_its_links_and_closes(executor: SimExecutor) -> None:
+    pose = top_grasp_pose(executor, gap=-0.005, roll=np.pi / 2)
     outcome = executor.execute(pose)
-    assert outcome.feasible and outcome.n_colliding_links > 0
-    assert outcome.n_fingertip_contacts == 0
+    assert outcome.feasible and outcome.colliding_links == ("palm",)
+    assert np.abs(outcome.joint_angles - executor.hand_spec.preshape_angles).max() > 0.1
+    evaluation = make_evaluation("ar")(outcome)
+    assert evaluation.Q_f == 1.0 and evaluation.y > evaluation.y_simple
+
+
+def test_arm_link_inside_the_object_is_infeasible(executor: SimExecutor) -> None:
+    # Deep enough that the flange follows the palm into the bottle: the paper counts only hand
+    # links in n_j, so an arm link there makes the pose infeasible.
+    outcome = executor.execute(top_grasp_pose(executor, gap=-0.04, roll=np.pi / 2))
+    assert not outcome.feasible and outcome.infeasible_reason == "arm_collision"
 
 
 def test_same_pose_gives_the_same_outcome(executor: SimExecutor) -> None:

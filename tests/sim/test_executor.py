@@ -9,6 +9,7 @@ import pybullet as p
 import pytest
 
 from graspbo.grasp import DEFAULT_FRICTION, force_closure
+from graspbo.objective import make_evaluation
 from graspbo.outcome import FAILURE_REASONS, GraspPose
 from graspbo.sim.executor import SimExecutor, top_grasp_pose
 from graspbo.sim.lift import LiftSettings
@@ -75,16 +76,22 @@ def test_far_pose_gives_no_contact(chips: SimExecutor) -> None:
     assert chips.lift(pose).reason == "not_grasped"
 
 
-def test_pose_inside_object_counts_colliding_links_and_does_not_close(
+def test_pose_inside_object_counts_colliding_links_and_still_closes(
         chips: SimExecutor) -> None:
     _, upper = chips.object_bounds
-    pose = GraspPose(position=[0.0, 0.0, upper[2] - 0.05], orientation=[1.0, 0.0, 0.0, 0.0])
+    pose = GraspPose(position=[0.0, 0.0, upper[2] - 0.005], orientation=[1.0, 0.0, 0.0, 0.0])
     outcome = chips.execute(pose)
-    assert outcome.feasible
+    assert outcome.feasible and outcome.failure is None
     assert outcome.n_colliding_links > 0
     assert "palm" in outcome.colliding_links
-    assert outcome.true_contacts == ()
-    np.testing.assert_allclose(outcome.joint_angles, chips.hand_spec.preshape_angles)
+    # The fingers closed from their preshape and the contacts were recorded.
+    assert np.abs(outcome.joint_angles - chips.hand_spec.preshape_angles).max() > 0.1
+    assert len(outcome.true_contacts) == 3
+    # Eq. 8 then scores the grasp by its metric plus alpha AR, above y_simple.
+    evaluation = make_evaluation("ar")(outcome)
+    assert evaluation.Q_f == 1.0
+    assert evaluation.y == pytest.approx(evaluation.y_simple + 0.1 * evaluation.AR)
+    assert evaluation.y > evaluation.y_simple
 
 
 def test_open_hand_touching_table_is_infeasible(chips: SimExecutor) -> None:

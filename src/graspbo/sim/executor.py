@@ -3,7 +3,8 @@
 A :class:`SimExecutor` owns one :class:`~graspbo.sim.scene.Scene` (its own PyBullet client
 with the table, the settled object and the hand) and a :class:`~graspbo.sim.mounts.Mount` (a
 free-floating hand or the hand on the arm). For every pose the scene is restored, the mount
-places the open hand, the fingers close under the compliant closing law, the contacts are
+places the open hand (counting the hand links that penetrate the object, n_j), the fingers
+close under the compliant closing law, the contacts are
 averaged over settled steps and read as the simulator and the taxels report them, and, when
 asked, the grasp is lifted and held. Evaluations never influence each other and the same pose
 always gives the same outcome. :class:`SimExecutor` implements
@@ -199,8 +200,8 @@ class SimExecutor:
         placement = self.mount.place(scene, pose, settings.penetration_tolerance)
         if placement.infeasible_reason is not None:
             return build.infeasible(placement.infeasible_reason)
-        if placement.colliding_links:
-            return build.colliding(placement.colliding_links, scene.hand.joint_angles())
+        # A hand that starts inside the object is closed and scored too (Eq. 8 weighs its
+        # metric by Q_f and adds AR for its n_j colliding links).
         law = ClosingLaw(scene.hand_spec, pose.stiffness)
         t = close_hand(scene, law, settings)
         accumulator = ContactAccumulator()
@@ -216,7 +217,8 @@ class SimExecutor:
         joint_angles = scene.hand.joint_angles()
         result = self._lift(pose, placement, law, t, accumulator) if lift else None
         return build.grasped(
-            record, joint_angles=joint_angles, object_center=object_position,
+            record, colliding_links=placement.colliding_links, joint_angles=joint_angles,
+            object_center=object_position,
             object_displacement=float(np.linalg.norm(object_position - scene.object_center)),
             lift=result,
         )

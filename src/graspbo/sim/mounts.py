@@ -169,35 +169,36 @@ class ArmMount:
                                physicsClientId=scene.client)[JOINT_LINK_NAME].decode()
                 if link >= 0 else "arm_base" for link in links]
 
-    def _approach_collisions(self, scene: Scene, path: tuple[np.ndarray, ...],
-                             tolerance: float) -> tuple[str, ...]:
-        """Hand and arm links that penetrate the object on the approach (pose included)."""
-        hit: list[str] = []
-        for q in path:
+    def _approach_collision(self, scene: Scene, path: tuple[np.ndarray, ...],
+                            tolerance: float) -> bool:
+        """True when a hand or arm link penetrates the object on the way to the pose."""
+        for q in path[:-1]:  # the last configuration is the pose itself
             self.arm.set_joints(q)
             self.gate.place_hand()
-            for name in [*scene.colliding_links(tolerance),
-                         *self._arm_object_links(scene, tolerance)]:
-                if name not in hit:
-                    hit.append(name)
-        return tuple(hit)
+            if scene.colliding_links(tolerance) or self._arm_object_links(scene, tolerance):
+                return True
+        return False
 
     def place(self, scene: Scene, pose: GraspPose, tolerance: float) -> Placement:
         """Run the gate; on a feasible pose put the arm in its grasp configuration.
 
-        Hand links that meet the object on the approach count as colliding links (``n_j``),
-        like links penetrating it at the pose.
+        Only hand links penetrating the object at the pose count as colliding links (``n_j``,
+        as the paper counts them); an arm link penetrating the object at the pose
+        (``"arm_collision"``), or any link on the approach (``"approach_collision"``), makes
+        the pose infeasible.
         """
         scene.restore()
         result = self.gate.check(pose_frame(pose))
         if not result.feasible or result.solution is None:
             return Placement(infeasible_reason=result.reason)
         q = result.solution.q
-        # The pose itself first: penetration there is what n_j measures.
         self.arm.set_joints(q)
         self.gate.place_hand()
-        colliding = (scene.colliding_links(tolerance)
-                     or self._approach_collisions(scene, result.path, tolerance))
+        colliding = scene.colliding_links(tolerance)
+        if self._arm_object_links(scene, tolerance):
+            return Placement(infeasible_reason="arm_collision")
+        if self._approach_collision(scene, result.path, tolerance):
+            return Placement(infeasible_reason="approach_collision")
         self.arm.set_joints(q)
         palm = self.arm.palm_frame()
         position, orientation = palm[:3, 3], matrix_to_quaternion(palm[:3, :3])
@@ -205,7 +206,7 @@ class ArmMount:
         scene.hand.reset_joints(scene.hand_spec.preshape_angles)
         scene.hold_palm(position, orientation)
         self._hold_arm(q)
-        return Placement(colliding_links=tuple(colliding), arm_q=q)
+        return Placement(colliding_links=colliding, arm_q=q)
 
     def _lift_path(self, pose: GraspPose, start: np.ndarray,
                    height: float) -> list[np.ndarray] | None:

@@ -98,18 +98,14 @@ class OutcomeBuilder:
                             object_center=self.object_center, torque_scale=self.torque_scale,
                             wall_time=self._elapsed())
 
-    def colliding(self, links: tuple[str, ...], joint_angles: np.ndarray) -> GraspOutcome:
-        """The open hand penetrates the object at the pose; it was not closed."""
-        return GraspOutcome(feasible=True, colliding_links=links, joint_angles=joint_angles,
-                            sensing=self.sensing, object_center=self.object_center,
-                            torque_scale=self.torque_scale, wall_time=self._elapsed())
-
-    def grasped(self, record: ContactRecord, *, joint_angles: np.ndarray,
-                object_center: np.ndarray, object_displacement: float,
-                lift: LiftResult | None) -> GraspOutcome:
-        """The hand closed on the object; its contacts (and the lift test when one ran)."""
+    def grasped(self, record: ContactRecord, *, colliding_links: tuple[str, ...],
+                joint_angles: np.ndarray, object_center: np.ndarray,
+                object_displacement: float, lift: LiftResult | None) -> GraspOutcome:
+        """The hand closed on the object (from a pose where ``colliding_links`` penetrated it);
+        its contacts, and the lift test when one ran."""
         return GraspOutcome(
             feasible=True,
+            colliding_links=colliding_links,
             true_contacts=record.true_contacts,
             tactile_contacts=record.tactile_contacts,
             all_contacts=record.all_contacts,
