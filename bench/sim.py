@@ -75,9 +75,10 @@ ROWS: list[RowFunction] = [
 def _capability_map_row(args: argparse.Namespace) -> Row:
     import tempfile
 
-    from graspbo.sim.arm import ArmSpec
-    from graspbo.sim.capability import CapabilitySpec, capability_map_for
-    from graspbo.sim.hand import HandSpec
+    from graspbo.sim.arm.capability_cache import capability_map_for
+    from graspbo.sim.arm.capability_map import CapabilitySpec
+    from graspbo.sim.arm.robot import ArmSpec
+    from graspbo.sim.hand.spec import HandSpec
     from graspbo.sim.world import TableSpec
 
     spec = CapabilitySpec()

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from graspbo.files import atomic_write
 from peers import OptimizerEntry
 
 
@@ -117,6 +118,4 @@ class RunCache:
         path = self._path(result.optimizer, result.object, result.seed)
         data = asdict(result)
         data.pop("cached")
-        tmp = path.with_suffix(".tmp")
-        tmp.write_text(json.dumps(data))
-        tmp.replace(path)
+        atomic_write(path, json.dumps(data))

@@ -9,18 +9,14 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from graspbo.sim.arm import Arm, ArmError, ArmSpec, pose_error
-from graspbo.sim.arm_feasibility import FeasibilityGate, FeasibilitySettings
-from graspbo.sim.capability import CapabilityMap, CapabilitySpec, capability_map_for
-from graspbo.sim.hand import HandSpec
-from graspbo.sim.kinematics import (
-    SerialChain,
-    matrix_to_quaternion,
-    quaternion_to_matrix,
-    rpy_matrix,
-    transform,
-)
+from graspbo.sim.arm.capability_cache import capability_map_for
+from graspbo.sim.arm.capability_map import CapabilityMap, CapabilitySpec
+from graspbo.sim.arm.feasibility import FeasibilityGate, FeasibilitySettings
+from graspbo.sim.arm.kinematics import SerialChain
+from graspbo.sim.arm.robot import Arm, ArmError, ArmSpec, pose_error
+from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.world import TableSpec, create_table
+from graspbo.transforms import matrix_to_quaternion, quaternion_to_matrix, rpy_matrix, transform
 
 TABLE = TableSpec()
 PALM = HandSpec().palm_size[2]

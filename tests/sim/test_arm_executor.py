@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from graspbo.outcome import INFEASIBLE_REASONS, GraspPose
+from graspbo.sim.arm.capability_map import CapabilitySpec
 from graspbo.sim.arm_executor import ArmExecutor, pose_frame
-from graspbo.sim.capability import CapabilitySpec
 from graspbo.sim.executor import top_grasp_pose
 
 

@@ -10,18 +10,17 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from graspbo.sim.arm import Arm, ArmSpec
-from graspbo.sim.capability import (
+from graspbo.sim.arm.capability_cache import capability_map_for, load_map, map_path, save_map
+from graspbo.sim.arm.capability_map import (
     CapabilityMap,
     CapabilityMapError,
     CapabilitySpec,
-    capability_map_for,
     fibonacci_directions,
-    map_path,
 )
-from graspbo.sim.hand import HandSpec
-from graspbo.sim.kinematics import quaternion_to_matrix, transform
+from graspbo.sim.arm.robot import Arm, ArmSpec
+from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.world import TableSpec
+from graspbo.transforms import quaternion_to_matrix, transform
 
 TABLE = TableSpec()
 PALM = HandSpec().palm_size[2]
@@ -107,8 +106,8 @@ def test_witness_reaches_its_cell(coarse_map: CapabilityMap, arm: Arm) -> None:
 
 
 def test_save_and_load_round_trip(coarse_map: CapabilityMap, tmp_path: Path) -> None:
-    path = coarse_map.save(tmp_path / "map.npz")
-    loaded = CapabilityMap.load(path)
+    path = save_map(coarse_map, tmp_path / "map.npz")
+    loaded = load_map(path)
     np.testing.assert_array_equal(loaded.reached, coarse_map.reached)
     np.testing.assert_array_equal(loaded.witness, coarse_map.witness)
     np.testing.assert_array_equal(loaded.lower, coarse_map.lower)
@@ -131,7 +130,7 @@ def test_unreadable_map_file_is_reported(tmp_path: Path) -> None:
     bad = tmp_path / "bad.npz"
     bad.write_bytes(b"not a map")
     with pytest.raises(CapabilityMapError, match="cannot read"):
-        CapabilityMap.load(bad)
+        load_map(bad)
 
 
 def test_spec_validation() -> None:

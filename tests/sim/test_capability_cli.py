@@ -10,13 +10,10 @@ import pytest
 from typer.testing import CliRunner
 
 from graspbo.cli import app
-from graspbo.sim.arm import ArmSpec
-from graspbo.sim.capability import (
-    CapabilityMapError,
-    CapabilitySpec,
-    capability_map_for,
-    index_slices,
-)
+from graspbo.sim.arm.capability_cache import capability_map_for
+from graspbo.sim.arm.capability_map import CapabilityMapError, CapabilitySpec
+from graspbo.sim.arm.capability_plot import index_slices
+from graspbo.sim.arm.robot import ArmSpec
 from graspbo.sim.world import TableSpec
 
 SMALL = ["--voxel", "0.1", "--directions", "8", "--rolls", "2", "--samples", "50000"]

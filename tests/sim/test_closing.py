@@ -7,7 +7,7 @@ import pybullet as p
 import pytest
 
 from graspbo.sim.closing import ClosingLaw, joint_inertias
-from graspbo.sim.hand import HandSpec
+from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import hold_palm, load_hand
 
 

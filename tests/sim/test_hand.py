@@ -6,7 +6,8 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from graspbo.sim.hand import HandSpec, hand_urdf
+from graspbo.sim.hand.spec import HandSpec
+from graspbo.sim.hand.urdf import hand_urdf
 from graspbo.sim.hand_body import load_hand
 
 

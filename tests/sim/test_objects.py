@@ -9,13 +9,9 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from graspbo.sim.objects import (
-    ObjectNotFoundError,
-    catalogue_names,
-    load_object,
-    obj_group_count,
-    stl_to_obj,
-)
+from graspbo.sim.objects import ObjectNotFoundError
+from graspbo.sim.objects.catalogue import catalogue_names, load_object
+from graspbo.sim.objects.meshes import obj_group_count, stl_to_obj
 
 YCB_NAMES = ("chips_can", "mustard_bottle", "ycb_mug", "power_drill", "lego_duplo")
 

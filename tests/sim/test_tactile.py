@@ -7,7 +7,7 @@ import pybullet as p
 import pytest
 
 from graspbo.sim.contacts import ContactPoint
-from graspbo.sim.hand import HandSpec
+from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import HandBody, load_hand
 from graspbo.sim.tactile import TactileSensor, TactileSpec
 

@@ -25,9 +25,9 @@ _CACHE = typer.Option(None, "--cache-dir", help="Cache root (default $GRASPBO_CA
 
 
 def _inputs(voxel: float, directions: int, rolls: int, samples: int, seed: int) -> tuple:
-    from graspbo.sim.arm import ArmSpec
-    from graspbo.sim.capability import CapabilityMapError, CapabilitySpec
-    from graspbo.sim.hand import HandSpec
+    from graspbo.sim.arm.capability_map import CapabilityMapError, CapabilitySpec
+    from graspbo.sim.arm.robot import ArmSpec
+    from graspbo.sim.hand.spec import HandSpec
     from graspbo.sim.world import TableSpec
 
     try:
@@ -82,7 +82,7 @@ def build(
         TimeRemainingColumn,
     )
 
-    from graspbo.sim.capability import capability_map_for, map_path
+    from graspbo.sim.arm.capability_cache import capability_map_for, map_path
 
     arm, table, palm, spec = _inputs(voxel, directions, rolls, samples, seed)
     progress = Progress(TextColumn("capability map"), BarColumn(), MofNCompleteColumn(),
@@ -107,14 +107,9 @@ def show(
     samples: int = _SAMPLES, seed: int = _SEED, cache_dir: Path | None = _CACHE,
 ) -> None:
     """Write a PNG of horizontal slices of the cached map's reachability index."""
-    from graspbo.sim.capability import (
-        CapabilityMap,
-        CapabilityMapError,
-        index_slices,
-        map_key,
-        map_path,
-        map_region,
-    )
+    from graspbo.sim.arm.capability_cache import cached_map_path, load_map
+    from graspbo.sim.arm.capability_map import CapabilityMapError
+    from graspbo.sim.arm.capability_plot import index_slices, render_slices
 
     arm, table, palm, spec = _inputs(voxel, directions, rolls, samples, seed)
     try:
@@ -123,40 +118,13 @@ def show(
         raise fail(f"--heights must be comma-separated numbers, got {heights!r}") from error
     if not levels:
         raise fail("--heights must name at least one height")
-    import numpy as np
-
-    half = np.array(table.size[:2]) / 2.0
-    centre = np.array(table.center)
-    lower, shape = map_region(centre - half, centre + half, table.top_height, spec)
-    path = map_path(map_key(arm.description_hash(table, palm), lower, shape, spec), cache_dir)
+    path = cached_map_path(arm, table, palm, spec, cache_dir)
     if not path.exists():
         raise fail(f"no map cached for these parameters at {path}; run "
                    "'graspbo capability-map build' with the same options first")
     try:
-        slices = index_slices(CapabilityMap.load(path), levels)
+        slices = index_slices(load_map(path), levels)
     except CapabilityMapError as error:
         raise fail(str(error)) from error
-    _render(slices, arm.base_transform(table)[:3, 3], output)
+    render_slices(slices, arm.base_transform(table)[:3, 3], output)
     typer.echo(str(output))
-
-
-def _render(slices: list, base: object, output: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    figure, axes = plt.subplots(1, len(slices), figsize=(4.2 * len(slices), 3.6),
-                                layout="constrained", squeeze=False)
-    image = None
-    for axis, (z, index, extent) in zip(axes[0], slices, strict=True):
-        image = axis.imshow(index, origin="lower", extent=extent, vmin=0.0, vmax=1.0,
-                            cmap="viridis")
-        axis.plot(base[0], base[1], "r^", label="arm base")  # type: ignore[index]
-        axis.set_title(f"z = {z:.3f} m")
-        axis.set_xlabel("x [m]")
-        axis.set_ylabel("y [m]")
-    figure.colorbar(image, ax=axes[0].tolist(), label="reachability index")
-    output.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(output, dpi=100)
-    plt.close(figure)

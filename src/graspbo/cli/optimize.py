@@ -121,7 +121,8 @@ def optimize(
 
 
 def _check_object(config) -> None:
-    from graspbo.sim.objects import ObjectNotFoundError, load_object
+    from graspbo.sim.objects import ObjectNotFoundError
+    from graspbo.sim.objects.catalogue import load_object
 
     try:
         load_object(config.object, ycb_dir=config.ycb_dir)

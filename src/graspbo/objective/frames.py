@@ -12,13 +12,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from graspbo.objective.rotations import (
-    canonical,
+from graspbo.outcome import GraspPose
+from graspbo.transforms import (
+    canonical_quaternion,
     quaternion_conjugate,
     quaternion_multiply,
-    rotate,
+    quaternion_rotate,
 )
-from graspbo.outcome import GraspPose
 
 
 def _frame(position: ArrayLike, orientation: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -54,8 +54,8 @@ def pose_in_frame(
     t, q_frame = _frame(frame_position, frame_orientation)
     inverse = quaternion_conjugate(q_frame)
     return GraspPose(
-        position=rotate(inverse, pose.position - t),
-        orientation=canonical(quaternion_multiply(inverse, pose.orientation)),
+        position=quaternion_rotate(inverse, pose.position - t),
+        orientation=canonical_quaternion(quaternion_multiply(inverse, pose.orientation)),
         stiffness=pose.stiffness,
         params=dict(pose.params),
     )
@@ -67,8 +67,8 @@ def pose_from_frame(
     """Inverse of :func:`pose_in_frame`: a pose given in the frame, returned in the world frame."""
     t, q_frame = _frame(frame_position, frame_orientation)
     return GraspPose(
-        position=t + rotate(q_frame, local_pose.position),
-        orientation=canonical(quaternion_multiply(q_frame, local_pose.orientation)),
+        position=t + quaternion_rotate(q_frame, local_pose.position),
+        orientation=canonical_quaternion(quaternion_multiply(q_frame, local_pose.orientation)),
         stiffness=local_pose.stiffness,
         params=dict(local_pose.params),
     )

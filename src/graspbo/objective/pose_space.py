@@ -2,7 +2,7 @@
 
 Decoding a point ``(x, y, z, roll)`` (optionally ``stiffness``) into a :class:`GraspPose`:
 
-- The palm frame's origin (the centre of the palm's inner face, see :mod:`graspbo.sim.hand`) is
+- The palm frame's origin (the centre of the palm's inner face, see :mod:`graspbo.sim.hand.spec`) is
   put at ``(x, y, z)``, world frame. The search box is the object's axis-aligned bounding box
   enlarged by the finger length in every direction.
 - The palm normal, palm frame +z, points from that position to the aim point ``center``: unit
@@ -32,8 +32,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from graspbo.bo.space import Space
-from graspbo.objective.rotations import axis_angle_quaternion, canonical, quaternion_multiply
 from graspbo.outcome import GraspPose
+from graspbo.transforms import (
+    axis_angle_quaternion,
+    canonical_quaternion,
+    quaternion_multiply,
+    wrap_angle,
+)
 
 SpaceKind = Literal["pose", "pose+stiffness"]
 SPACE_KINDS: tuple[SpaceKind, ...] = ("pose", "pose+stiffness")
@@ -100,15 +105,7 @@ def aim_orientation(positions: ArrayLike, center: ArrayLike, roll: ArrayLike) ->
             axis_angle_quaternion(_Y_AXIS, pitch), axis_angle_quaternion(_Z_AXIS, roll)
         ),
     )
-    return canonical(q)
-
-
-def wrap_angle(angle: float) -> float:
-    """``angle`` moved into ``[-pi, pi)`` by whole turns."""
-    wrapped = math.fmod(angle + math.pi, 2.0 * math.pi)
-    if wrapped < 0.0:
-        wrapped += 2.0 * math.pi
-    return wrapped - math.pi
+    return canonical_quaternion(q)
 
 
 def _vector3(value: ArrayLike, name: str) -> np.ndarray:

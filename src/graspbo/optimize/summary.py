@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
+from graspbo.files import atomic_write
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.loop import LoopResult
 from graspbo.optimize.plots import convergence_data, render_convergence
@@ -25,13 +24,6 @@ def first_trial_above(trials: list[TrialRecord], threshold: float = GOOD_GRASP) 
         if trial.y > threshold:
             return count
     return None
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    with tempfile.NamedTemporaryFile(dir=path.parent, delete=False, suffix=".tmp") as handle:
-        handle.write(data)
-        temporary = Path(handle.name)
-    os.replace(temporary, path)
 
 
 def summarize(
@@ -51,7 +43,7 @@ def summarize(
 
     files: dict[str, str] = {}
     picture = out_dir / "best_grasp.png"
-    _write_atomic(picture, problem.executor.render(pose, width=480, height=360))
+    atomic_write(picture, problem.executor.render(pose, width=480, height=360))
     files["best_grasp"] = str(picture)
     plot = render_convergence(
         convergence_data([t.y for t in result.trials], config.n_init),
@@ -92,5 +84,5 @@ def summarize(
     }
     summary_path = out_dir / "summary.json"
     files["summary"] = str(summary_path)
-    _write_atomic(summary_path, json.dumps(summary, indent=2, sort_keys=True).encode())
+    atomic_write(summary_path, json.dumps(summary, indent=2, sort_keys=True).encode())
     return summary

@@ -30,7 +30,7 @@ def catalogue_geometry(name: str, *, ycb_dir: str | Path | None = None) -> Objec
         For a name that is not in the catalogue.
     """
     from graspbo.sim import GraspExecutor
-    from graspbo.sim.objects import catalogue_names
+    from graspbo.sim.objects.catalogue import catalogue_names
 
     names = catalogue_names()
     if name not in names:

@@ -1,37 +1,26 @@
 """PyBullet grasp simulation: the hand, its tactile fingertips, objects and grasp executors.
 
-Only this subpackage imports PyBullet. Names are imported lazily, so ``import graspbo.sim`` is
-cheap and loading one module does not pull in the others.
+Only this subpackage imports PyBullet, and only the modules that call it (through
+:mod:`graspbo.sim.bullet`, which silences its import banner). Names are imported lazily, so
+``import graspbo.sim`` is cheap, does not load PyBullet, and loading one module does not pull in
+the others.
 """
 
 from __future__ import annotations
 
 import importlib
-import sys
 from typing import Any
 
-from graspbo.sim.console import redirect_fd
-
-
-def _import_pybullet_quietly() -> None:
-    """Import pybullet once with stderr silenced: its import prints a build-time banner there."""
-    if "pybullet" not in sys.modules:
-        with redirect_fd(2):
-            importlib.import_module("pybullet")
-
-
-_import_pybullet_quietly()
-
 _EXPORTS = {
-    "HandSpec": "graspbo.sim.hand",
-    "FingerSpec": "graspbo.sim.hand",
+    "HandSpec": "graspbo.sim.hand.spec",
+    "FingerSpec": "graspbo.sim.hand.spec",
     "ClosingLaw": "graspbo.sim.closing",
     "TactileSpec": "graspbo.sim.tactile",
     "PhysicsSettings": "graspbo.sim.world",
     "TableSpec": "graspbo.sim.world",
-    "ObjectModel": "graspbo.sim.objects",
-    "load_object": "graspbo.sim.objects",
-    "catalogue_names": "graspbo.sim.objects",
+    "ObjectModel": "graspbo.sim.objects.catalogue",
+    "load_object": "graspbo.sim.objects.catalogue",
+    "catalogue_names": "graspbo.sim.objects.catalogue",
     "GraspExecutor": "graspbo.sim.executor",
     "ClosingSettings": "graspbo.sim.executor",
     "LiftSettings": "graspbo.sim.executor",

@@ -18,19 +18,20 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 
 from graspbo.outcome import GraspPose, LiftResult
-from graspbo.sim.arm import Arm, ArmSpec
-from graspbo.sim.arm_feasibility import FeasibilityGate, FeasibilitySettings
-from graspbo.sim.capability import CapabilityMap, CapabilitySpec, capability_map_for
+from graspbo.sim.arm.capability_cache import capability_map_for
+from graspbo.sim.arm.capability_map import CapabilityMap, CapabilitySpec
+from graspbo.sim.arm.feasibility import FeasibilityGate, FeasibilitySettings
+from graspbo.sim.arm.robot import Arm, ArmSpec
+from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.closing import ClosingLaw
 from graspbo.sim.contacts import ContactAccumulator
 from graspbo.sim.executor import GraspExecutor
 from graspbo.sim.hand_body import move_palm
-from graspbo.sim.kinematics import matrix_to_quaternion, quaternion_to_matrix, transform
-from graspbo.sim.objects import ObjectModel
+from graspbo.sim.objects.catalogue import ObjectModel
 from graspbo.sim.world import SavedState
+from graspbo.transforms import matrix_to_quaternion, quaternion_to_matrix, transform
 
 #: Force limit of each arm joint's position servo, N·m (the iiwa URDF's effort limit).
 ARM_JOINT_FORCE = 300.0

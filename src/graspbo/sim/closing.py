@@ -13,9 +13,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 
-from graspbo.sim.hand import HandSpec
+from graspbo.sim.bullet import pybullet as p
+from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import HandBody
 
 

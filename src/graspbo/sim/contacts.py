@@ -5,10 +5,24 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import pybullet as p
 
 from graspbo.grasp.contact import Contact
+from graspbo.sim.bullet import (
+    CONTACT_FRICTION_1,
+    CONTACT_FRICTION_2,
+    CONTACT_FRICTION_DIR_1,
+    CONTACT_FRICTION_DIR_2,
+    CONTACT_LINK_A,
+    CONTACT_NORMAL_FORCE,
+    CONTACT_NORMAL_ON_B,
+    CONTACT_POSITION_ON_A,
+    CONTACT_POSITION_ON_B,
+    LINK_FRAME_ORIENTATION,
+    LINK_FRAME_POSITION,
+)
+from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.hand_body import HandBody
+from graspbo.transforms import quaternion_to_matrix
 
 #: Contacts whose (averaged) normal force is below this are ignored, newtons: PyBullet lists
 #: touching points with zero force.
@@ -35,14 +49,15 @@ def read_contact_points(hand: HandBody, obj: int) -> list[ContactPoint]:
     """Every current contact point between the hand and the object body."""
     points = []
     for row in p.getContactPoints(bodyA=hand.body, bodyB=obj, physicsClientId=hand.client):
-        normal_on_object = np.array(row[7])  # from the object toward the hand
-        friction = row[10] * np.array(row[11]) + row[12] * np.array(row[13])
+        normal_on_object = np.array(row[CONTACT_NORMAL_ON_B])  # from the object toward the hand
+        friction = (row[CONTACT_FRICTION_1] * np.array(row[CONTACT_FRICTION_DIR_1])
+                    + row[CONTACT_FRICTION_2] * np.array(row[CONTACT_FRICTION_DIR_2]))
         points.append(ContactPoint(
-            link=row[3],
-            position_on_object=np.array(row[6]),
-            position_on_hand=np.array(row[5]),
+            link=row[CONTACT_LINK_A],
+            position_on_object=np.array(row[CONTACT_POSITION_ON_B]),
+            position_on_hand=np.array(row[CONTACT_POSITION_ON_A]),
             normal=-normal_on_object,
-            force=float(row[9]),
+            force=float(row[CONTACT_NORMAL_FORCE]),
             friction=friction,
         ))
     return points
@@ -127,7 +142,7 @@ def contact_jacobian(hand: HandBody, contacts: list[Contact]) -> np.ndarray | No
     q = hand.joint_angles().tolist()
     zeros = [0.0] * len(q)
     _, base_orientation = p.getBasePositionAndOrientation(hand.body, physicsClientId=hand.client)
-    base_rotation = np.array(p.getMatrixFromQuaternion(base_orientation)).reshape(3, 3)
+    base_rotation = quaternion_to_matrix(base_orientation)
     rows = []
     for contact in contacts:
         link = link_index(hand, contact.link or "palm")
@@ -138,8 +153,11 @@ def contact_jacobian(hand: HandBody, contacts: list[Contact]) -> np.ndarray | No
                                physicsClientId=hand.client)
         # Measured against finite differences: PyBullet 3.2.7 takes the point in the link's
         # URDF frame and returns the Jacobian in the base frame, with six base columns first
-        # for a floating base.
-        inverse_position, inverse_orientation = p.invertTransform(state[4], state[5])
+        # for a floating base. The point is moved into the link frame by PyBullet's transform
+        # math, which is single precision: graspbo.transforms (double) would move the grasp
+        # metrics built on this Jacobian by about 1e-7 and change the pinned reference runs.
+        inverse_position, inverse_orientation = p.invertTransform(
+            state[LINK_FRAME_POSITION], state[LINK_FRAME_ORIENTATION])
         local, _ = p.multiplyTransforms(inverse_position, inverse_orientation,
                                         contact.position.tolist(), [0.0, 0.0, 0.0, 1.0])
         linear, _ = p.calculateJacobian(hand.body, link, list(local), q, zeros, zeros,

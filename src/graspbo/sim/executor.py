@@ -15,15 +15,15 @@ from pathlib import Path
 from types import TracebackType
 
 import numpy as np
-import pybullet as p
 
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing
+from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.closing import ClosingLaw
 from graspbo.sim.console import redirect_fd
 from graspbo.sim.contacts import ContactAccumulator, contact_jacobian, read_contact_points
-from graspbo.sim.hand import HandSpec
+from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import HandBody, hold_palm, load_hand, move_palm
-from graspbo.sim.objects import ObjectModel, load_object
+from graspbo.sim.objects.catalogue import ObjectModel, load_object
 from graspbo.sim.tactile import TactileSensor, TactileSpec
 from graspbo.sim.world import (
     PhysicsSettings,

@@ -7,10 +7,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 
+from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.cache import cache_dir
-from graspbo.sim.hand import HandSpec, write_hand_urdf
+from graspbo.sim.hand.spec import HandSpec
+from graspbo.sim.hand.urdf import write_hand_urdf
 
 
 @dataclass

@@ -41,10 +41,10 @@ from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
-import pybullet as p
 
 from graspbo.grasp.contact import Contact
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
+from graspbo.sim.bullet import pybullet as p
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,8 @@ import struct
 import zlib
 
 import numpy as np
-import pybullet as p
+
+from graspbo.sim.bullet import pybullet as p
 
 #: (yaw, pitch) in degrees of the two camera views.
 VIEWS = ((45.0, -30.0), (135.0, -20.0))

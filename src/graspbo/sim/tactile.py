@@ -8,7 +8,7 @@ clipped at the per-taxel saturation and zeroed below the contact threshold. The 
 metrics see under tactile sensing are rebuilt from these readings only: one per fingertip at
 the force-weighted centroid of its active taxels, normal along the pad normal.
 
-Patch frame (in the distal link frame of :mod:`graspbo.sim.hand`): the pad is the face at
+Patch frame (in the distal link frame of :mod:`graspbo.sim.hand.spec`): the pad is the face at
 x = -thickness / 2, its outward normal is local -x, taxel columns run along local y and rows
 along local z, row 0 nearest the fingertip.
 """
@@ -18,12 +18,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 
 from graspbo.grasp.contact import Contact
+from graspbo.sim.bullet import LINK_FRAME_ORIENTATION, LINK_FRAME_POSITION
+from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.contacts import ContactPoint
-from graspbo.sim.hand import HandSpec
+from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import HandBody
+from graspbo.transforms import quaternion_to_matrix
 
 
 @dataclass(frozen=True)
@@ -95,8 +97,7 @@ def _link_frame(hand: HandBody, link: int) -> tuple[np.ndarray, np.ndarray]:
     """World position and rotation matrix of a link's URDF frame."""
     state = p.getLinkState(hand.body, link, computeForwardKinematics=1,
                            physicsClientId=hand.client)
-    rotation = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
-    return np.array(state[4]), rotation
+    return np.array(state[LINK_FRAME_POSITION]), quaternion_to_matrix(state[LINK_FRAME_ORIENTATION])
 
 
 class TactileSensor:

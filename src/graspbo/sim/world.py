@@ -6,9 +6,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 
-from graspbo.sim.objects import ObjectModel
+from graspbo.sim.bullet import pybullet as p
+from graspbo.sim.objects.catalogue import ObjectModel
 
 
 @dataclass(frozen=True)

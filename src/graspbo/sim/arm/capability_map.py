@@ -14,29 +14,20 @@ FK construction; it needs no IK call and builds a 5 cm map in tens of seconds. E
 (voxel, direction) also keeps one joint vector that reached it (its *witness*), a good seed for
 the exact IK that follows a map lookup.
 
-Maps are saved as ``.npz`` in the cache directory under a key that hashes the arm file, its
-mount, the palm mount and the map parameters, and are loaded instead of rebuilt later.
+Saving, loading and the cache of built maps are in :mod:`graspbo.sim.arm.capability_cache`.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from graspbo.sim.arm import ArmSpec
-from graspbo.sim.kinematics import SerialChain, axis_angle
-from graspbo.sim.world import TableSpec
-
-#: Version of the saved map layout; bump it when the format or construction changes.
-MAP_FORMAT = 1
+from graspbo.sim.arm.kinematics import SerialChain
+from graspbo.transforms import axis_angle
 
 ProgressCallback = Callable[[int, int], None]
 
@@ -260,51 +251,6 @@ class CapabilityMap:
         q = self.witness[(*voxel[0], direction[0])].astype(float)
         return None if np.any(np.isnan(q)) else q
 
-    # --- persistence -------------------------------------------------------------------------
-
-    def save(self, path: str | Path) -> Path:
-        """Write the map as a compressed ``.npz`` (atomically); return the path."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        meta = {"format": MAP_FORMAT, "key": self.key, "build_seconds": self.build_seconds}
-        tmp = path.with_name(path.name + f".{os.getpid()}.tmp")
-        with tmp.open("wb") as handle:
-            np.savez_compressed(handle, lower=self.lower, voxel_size=self.voxel_size,
-                                reached=np.packbits(self.reached.ravel()),
-                                reached_shape=np.array(self.reached.shape),
-                                witness=self.witness, meta=json.dumps(meta))
-        tmp.replace(path)
-        return path
-
-    @classmethod
-    def load(cls, path: str | Path) -> CapabilityMap:
-        """Read a map written by :meth:`save`.
-
-        Raises
-        ------
-        CapabilityMapError
-            If the file is missing, unreadable or of another format version.
-        """
-        path = Path(path)
-        try:
-            with np.load(path) as data:
-                meta = json.loads(str(data["meta"]))
-                if meta.get("format") != MAP_FORMAT:
-                    raise CapabilityMapError(
-                        f"{path}: map format {meta.get('format')} is not {MAP_FORMAT}; rebuild it"
-                    )
-                shape = tuple(int(n) for n in data["reached_shape"])
-                reached = np.unpackbits(data["reached"], count=int(np.prod(shape))).astype(bool)
-                return cls(lower=np.array(data["lower"], dtype=float),
-                           voxel_size=float(data["voxel_size"]),
-                           reached=reached.reshape(shape), witness=np.array(data["witness"]),
-                           key=str(meta.get("key", "")),
-                           build_seconds=float(meta.get("build_seconds", 0.0)))
-        except (OSError, KeyError, ValueError) as error:
-            if isinstance(error, CapabilityMapError):
-                raise
-            raise CapabilityMapError(f"cannot read capability map {path}: {error}") from error
-
 
 def _cells(frames: np.ndarray, lower: np.ndarray, voxel_size: float, shape: np.ndarray,
            directions: np.ndarray, n_rolls: int
@@ -332,17 +278,6 @@ def map_region(table_lower_xy: np.ndarray, table_upper_xy: np.ndarray, top_heigh
                        table_upper_xy[1] - table_lower_xy[1], spec.height + spec.depth])
     counts = np.maximum(1, np.ceil(extent / spec.voxel_size - 1e-9).astype(int))
     return lower, (int(counts[0]), int(counts[1]), int(counts[2]))
-
-
-def map_key(description_hash: str, lower: np.ndarray, shape: tuple[int, int, int],
-            spec: CapabilitySpec) -> str:
-    """Cache key of a map: the arm description hash, the volume and the map parameters."""
-    payload = json.dumps({
-        "format": MAP_FORMAT, "arm": description_hash, "lower": np.round(lower, 9).tolist(),
-        "shape": list(shape), "voxel": spec.voxel_size, "directions": spec.n_directions,
-        "rolls": spec.n_rolls, "samples": spec.n_samples, "seed": spec.seed,
-    }, sort_keys=True)
-    return hashlib.sha256(payload.encode()).hexdigest()[:20]
 
 
 def build_capability_map(chain: SerialChain, base: np.ndarray, mount: np.ndarray,
@@ -420,91 +355,3 @@ def build_capability_map(chain: SerialChain, base: np.ndarray, mount: np.ndarray
             progress(done, spec.n_samples)
     return CapabilityMap(lower=lower, voxel_size=spec.voxel_size, reached=reached,
                          witness=witness, key=key, build_seconds=time.perf_counter() - start)
-
-
-def map_path(key: str, directory: str | Path | None = None) -> Path:
-    """Where the map with a key is cached: ``<cache dir>/capability/<key>.npz``."""
-    from graspbo.sim.cache import cache_dir
-
-    root = Path(directory) if directory is not None else cache_dir()
-    return root / "capability" / f"capability_{key}.npz"
-
-
-def capability_map_for(arm: ArmSpec, table: TableSpec, palm_thickness: float,
-                       spec: CapabilitySpec | None = None, *, directory: str | Path | None = None,
-                       cache: bool = True, rebuild: bool = False,
-                       progress: ProgressCallback | None = None) -> CapabilityMap:
-    """The capability map of an arm beside a table: loaded from the cache, else built.
-
-    Parameters
-    ----------
-    arm : ArmSpec
-        The arm and its mount.
-    table : TableSpec
-        The workbench; the map covers the volume over its top.
-    palm_thickness : float
-        Palm thickness of the mounted hand, metres.
-    spec : CapabilitySpec, optional
-        Resolution and sampling; default ``CapabilitySpec()``.
-    directory : path, optional
-        Cache root instead of :func:`graspbo.sim.cache.cache_dir`.
-    cache : bool
-        Load from and save to the cache (default true).
-    rebuild : bool
-        Build even when a cached map exists (and overwrite it).
-    progress : callable, optional
-        Build progress callback, see :func:`build_capability_map`.
-    """
-    spec = spec or CapabilitySpec()
-    half = np.array(table.size[:2]) / 2.0
-    centre = np.array(table.center, dtype=float)
-    lower, shape = map_region(centre - half, centre + half, table.top_height, spec)
-    key = map_key(arm.description_hash(table, palm_thickness), lower, shape, spec)
-    path = map_path(key, directory)
-    if cache and not rebuild and path.exists():
-        try:
-            return CapabilityMap.load(path)
-        except CapabilityMapError:
-            pass  # an unreadable or outdated file is rebuilt and overwritten below
-    chain = SerialChain.from_urdf(arm.urdf_path)
-    built = build_capability_map(chain, arm.base_transform(table), arm.palm_mount(palm_thickness),
-                                 lower, shape, spec, key=key, progress=progress)
-    if cache:
-        built.save(path)
-    return built
-
-
-def index_slices(capability_map: CapabilityMap, heights: list[float] | tuple[float, ...]
-                 ) -> list[tuple[float, np.ndarray, tuple[float, float, float, float]]]:
-    """Horizontal slices of the voxel index for plotting.
-
-    Parameters
-    ----------
-    capability_map : CapabilityMap
-    heights : sequence of float
-        World z of each slice, metres; each picks the voxel layer containing it.
-
-    Returns
-    -------
-    list of (z, index, extent)
-        ``z`` is the layer's centre height, ``index`` an array (ny, nx) (rows along y, for
-        ``imshow`` with ``origin="lower"``) and ``extent`` = (x_min, x_max, y_min, y_max).
-
-    Raises
-    ------
-    CapabilityMapError
-        If a height lies outside the mapped volume.
-    """
-    lower, upper, size = capability_map.lower, capability_map.upper, capability_map.voxel_size
-    extent = (float(lower[0]), float(upper[0]), float(lower[1]), float(upper[1]))
-    index = capability_map.voxel_index
-    slices = []
-    for height in heights:
-        if not lower[2] <= height < upper[2]:
-            raise CapabilityMapError(
-                f"slice height {height} m is outside the map's z range "
-                f"[{lower[2]:.3f}, {upper[2]:.3f})"
-            )
-        layer = int((height - lower[2]) // size)
-        slices.append((float(lower[2] + size * (layer + 0.5)), index[:, :, layer].T, extent))
-    return slices

@@ -15,78 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
+from graspbo.transforms import axis_angle, rpy_matrix, transform
+
 
 class KinematicsError(ValueError):
     """The URDF does not describe a serial chain of revolute joints that can be used."""
-
-
-def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """Rotation matrix of URDF roll-pitch-yaw angles (fixed axes x, y, z), shape (3, 3)."""
-    cr, sr = np.cos(roll), np.sin(roll)
-    cp, sp = np.cos(pitch), np.sin(pitch)
-    cy, sy = np.cos(yaw), np.sin(yaw)
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
-    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
-    return rz @ ry @ rx
-
-
-def transform(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
-    """Homogeneous transform (4, 4) from a rotation (3, 3) and a translation (3,)."""
-    matrix = np.eye(4)
-    matrix[:3, :3] = rotation
-    matrix[:3, 3] = translation
-    return matrix
-
-
-def quaternion_to_matrix(quaternion: np.ndarray) -> np.ndarray:
-    """Rotation matrices of unit quaternions ``(x, y, z, w)``: shape (..., 4) -> (..., 3, 3)."""
-    q = np.asarray(quaternion, dtype=float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    x, y, z, w = np.moveaxis(q, -1, 0)
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        -2,
-    )
-
-
-def matrix_to_quaternion(rotation: np.ndarray) -> np.ndarray:
-    """Unit quaternions ``(x, y, z, w)`` of rotation matrices: shape (..., 3, 3) -> (..., 4)."""
-    m = np.asarray(rotation, dtype=float)
-    trace = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
-    # Four candidate formulas; each row uses the one with the largest (best-conditioned) pivot.
-    candidates = np.stack(
-        [
-            np.stack([m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0],
-                      m[..., 1, 0] - m[..., 0, 1], 1 + trace], -1),
-            np.stack([1 + m[..., 0, 0] - m[..., 1, 1] - m[..., 2, 2], m[..., 0, 1] + m[..., 1, 0],
-                      m[..., 0, 2] + m[..., 2, 0], m[..., 2, 1] - m[..., 1, 2]], -1),
-            np.stack([m[..., 0, 1] + m[..., 1, 0], 1 + m[..., 1, 1] - m[..., 0, 0] - m[..., 2, 2],
-                      m[..., 1, 2] + m[..., 2, 1], m[..., 0, 2] - m[..., 2, 0]], -1),
-            np.stack([m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1],
-                      1 + m[..., 2, 2] - m[..., 0, 0] - m[..., 1, 1], m[..., 1, 0] - m[..., 0, 1]],
-                     -1),
-        ],
-        -2,
-    )
-    pivots = np.stack(
-        [trace, m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]], -1
-    )
-    best = np.argmax(pivots, axis=-1)
-    chosen = np.take_along_axis(candidates, best[..., None, None], axis=-2)[..., 0, :]
-    chosen = chosen / np.linalg.norm(chosen, axis=-1, keepdims=True)
-    return np.where(chosen[..., 3:4] < 0, -chosen, chosen)
-
-
-def rotation_angle(r_a: np.ndarray, r_b: np.ndarray) -> np.ndarray:
-    """Angle of the relative rotation between rotation matrices, radians: (..., 3, 3) -> (...)."""
-    relative = np.einsum("...ji,...jk->...ik", r_a, r_b)
-    cosine = (np.trace(relative, axis1=-2, axis2=-1) - 1.0) / 2.0
-    return np.arccos(np.clip(cosine, -1.0, 1.0))
 
 
 @dataclass(frozen=True, eq=False)
@@ -212,11 +145,3 @@ class SerialChain:
         frames[:, 3, 3] = 1.0
         return frames[0] if single else frames
 
-
-def axis_angle(axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
-    """Rotations about one unit ``axis`` by ``angles`` (n,), Rodrigues' formula: (n, 3, 3)."""
-    x, y, z = axis
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    s = np.sin(angles)[:, None, None]
-    c = np.cos(angles)[:, None, None]
-    return np.eye(3) + s * k + (1.0 - c) * (k @ k)

@@ -3,7 +3,7 @@
 The arm is PyBullet's KUKA LBR iiwa (``kuka_iiwa/model.urdf`` in ``pybullet_data``), which is
 kinematically close to the DLR/KUKA LWR of the paper. It stands on a pedestal beside the
 table, its base flush with the table top by default. The hand is mounted on the flange: the
-palm frame of :mod:`graspbo.sim.hand` is the flange frame moved along the flange axis by the
+palm frame of :mod:`graspbo.sim.hand.spec` is the flange frame moved along the flange axis by the
 flange offset and the palm thickness (the back of the palm lies on the flange face) and turned
 about that axis by a mounting yaw. Inverse kinematics therefore targets the *palm* pose.
 
@@ -19,18 +19,27 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 import pybullet_data
 
-from graspbo.sim.kinematics import (
-    SerialChain,
+from graspbo.sim.arm.kinematics import SerialChain
+from graspbo.sim.bullet import (
+    CONTACT_LINK_A,
+    JOINT_NAME,
+    JOINT_POSITION,
+    LINK_FRAME_ORIENTATION,
+    LINK_FRAME_POSITION,
+)
+from graspbo.sim.bullet import pybullet as p
+from graspbo.sim.world import TableSpec
+from graspbo.transforms import (
+    invert_transform,
     matrix_to_quaternion,
-    quaternion_to_matrix,
+    pose_transform,
     rotation_angle,
     rpy_matrix,
     transform,
+    wrap_angle,
 )
-from graspbo.sim.world import TableSpec
 
 #: The default arm model, resolved inside ``pybullet_data``.
 DEFAULT_ARM_URDF = "kuka_iiwa/model.urdf"
@@ -178,11 +187,6 @@ def pose_error(reached: np.ndarray, target: np.ndarray) -> tuple[float, float]:
     return position, float(rotation_angle(reached[:3, :3], target[:3, :3]))
 
 
-def wrap_angles(q: np.ndarray) -> np.ndarray:
-    """Angles wrapped into [-pi, pi): PyBullet's IK does not wrap revolute joints itself."""
-    return (np.asarray(q) + np.pi) % (2.0 * np.pi) - np.pi
-
-
 class Arm:
     """The arm loaded in one PyBullet client, standing on its pedestal.
 
@@ -205,13 +209,13 @@ class Arm:
         self.chain = SerialChain.from_urdf(spec.urdf_path)
         self.base = spec.base_transform(table)
         self.mount = spec.palm_mount(palm_thickness)
-        self.mount_inverse = np.linalg.inv(self.mount)
+        self.mount_inverse = invert_transform(self.mount)
         self.body = p.loadURDF(
             str(spec.urdf_path), self.base[:3, 3].tolist(),
             matrix_to_quaternion(self.base[:3, :3]).tolist(), useFixedBase=True,
             flags=p.URDF_USE_SELF_COLLISION, physicsClientId=client,
         )
-        names = {p.getJointInfo(self.body, j, physicsClientId=client)[1].decode(): j
+        names = {p.getJointInfo(self.body, j, physicsClientId=client)[JOINT_NAME].decode(): j
                  for j in range(p.getNumJoints(self.body, physicsClientId=client))}
         missing = [name for name in self.chain.joint_names if name not in names]
         if missing:
@@ -254,13 +258,13 @@ class Arm:
     def joint_angles(self) -> np.ndarray:
         """Current joint angles, radians, shape (dof,)."""
         states = p.getJointStates(self.body, self.joints, physicsClientId=self.client)
-        return np.array([state[0] for state in states])
+        return np.array([state[JOINT_POSITION] for state in states])
 
     def flange_frame(self) -> np.ndarray:
         """World pose of the last link's frame in the current configuration (PyBullet FK)."""
         state = p.getLinkState(self.body, self.flange_link, computeForwardKinematics=1,
                                physicsClientId=self.client)
-        return transform(quaternion_to_matrix(np.array(state[5])), np.array(state[4]))
+        return pose_transform(state[LINK_FRAME_POSITION], state[LINK_FRAME_ORIENTATION])
 
     def palm_frame(self) -> np.ndarray:
         """World pose of the palm frame in the current configuration (PyBullet FK)."""
@@ -312,7 +316,8 @@ class Arm:
                     maxNumIterations=self.spec.ik_iterations, residualThreshold=1e-6,
                     physicsClientId=self.client, **limits,
                 )
-                q = np.clip(wrap_angles(np.array(raw[: self.chain.dof])), self.lower, self.upper)
+                # PyBullet's IK does not wrap revolute joints itself.
+                q = np.clip(wrap_angle(np.array(raw[: self.chain.dof])), self.lower, self.upper)
                 self.set_joints(q)
                 position_error, angle_error = pose_error(self.palm_frame(), target)
                 if (position_error < self.spec.position_tolerance
@@ -325,7 +330,7 @@ class Arm:
     def links_touching(self, body: int, *, margin: float = 0.0) -> list[int]:
         """Arm link indices within ``margin`` of (or penetrating) another body."""
         points = p.getClosestPoints(self.body, body, margin, physicsClientId=self.client)
-        return sorted({row[3] for row in points})
+        return sorted({row[CONTACT_LINK_A] for row in points})
 
     def in_self_collision(self, *, margin: float = 0.0) -> bool:
         """True when two non-adjacent arm links are within ``margin`` of each other."""

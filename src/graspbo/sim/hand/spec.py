@@ -1,4 +1,4 @@
-"""The CLASH-like three-finger hand: its dimensions and gains, and the URDF generated from them.
+"""The CLASH-like three-finger hand: its dimensions, limits and gains.
 
 Pose convention
 ---------------
@@ -24,10 +24,8 @@ and 45 mm, about 1 kg with electronics); they are estimates, so every one is a f
 
 from __future__ import annotations
 
-import hashlib
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -259,99 +257,3 @@ class HandSpec:
         values = {name: getattr(self, name) for name in self.__dataclass_fields__}
         values.update(changes)
         return HandSpec(**values)  # type: ignore[arg-type]
-
-
-def _box_inertia(mass: float, size: tuple[float, float, float]) -> tuple[float, float, float]:
-    x, y, z = size
-    return (
-        mass * (y * y + z * z) / 12.0,
-        mass * (x * x + z * z) / 12.0,
-        mass * (x * x + y * y) / 12.0,
-    )
-
-
-def _link_xml(name: str, size: tuple[float, float, float], center: tuple[float, float, float],
-              mass: float, rgba: str, armature: float = 0.0,
-              inertial_center: tuple[float, float, float] | None = None) -> str:
-    ixx, iyy, izz = _box_inertia(mass, size)
-    # The armature is added to all three axes (it includes the flexion axis, y): adding it to one
-    # axis alone would break the triangle inequality of an inertia tensor.
-    ixx, iyy, izz = ixx + armature, iyy + armature, izz + armature
-    xyz = " ".join(f"{v:.6g}" for v in center)
-    com = xyz if inertial_center is None else " ".join(f"{v:.6g}" for v in inertial_center)
-    box = " ".join(f"{v:.6g}" for v in size)
-    return (
-        f'  <link name="{name}">\n'
-        f'    <inertial><origin xyz="{com}"/><mass value="{mass:.6g}"/>'
-        f'<inertia ixx="{ixx:.6g}" ixy="0" ixz="0" iyy="{iyy:.6g}" iyz="0" izz="{izz:.6g}"/>'
-        "</inertial>\n"
-        f'    <visual><origin xyz="{xyz}"/><geometry><box size="{box}"/></geometry>'
-        f'<material name="{name}_colour"><color rgba="{rgba}"/></material></visual>\n'
-        f'    <collision><origin xyz="{xyz}"/><geometry><box size="{box}"/></geometry>'
-        "</collision>\n"
-        "  </link>\n"
-    )
-
-
-def _joint_xml(name: str, parent: str, child: str, xyz: tuple[float, float, float], yaw: float,
-               limits: tuple[float, float], effort: float) -> str:
-    origin = " ".join(f"{v:.6g}" for v in xyz)
-    return (
-        f'  <joint name="{name}" type="revolute">\n'
-        f'    <parent link="{parent}"/><child link="{child}"/>\n'
-        f'    <origin xyz="{origin}" rpy="0 0 {yaw:.9g}"/>\n'
-        '    <axis xyz="0 -1 0"/>\n'
-        f'    <limit lower="{limits[0]:.6g}" upper="{limits[1]:.6g}" effort="{effort:.6g}" '
-        'velocity="10"/>\n'
-        "  </joint>\n"
-    )
-
-
-def hand_urdf(spec: HandSpec) -> str:
-    """The hand as URDF text: a palm box and two box phalanges per finger.
-
-    Parameters
-    ----------
-    spec : HandSpec
-        Dimensions, masses and limits.
-
-    Returns
-    -------
-    str
-        A URDF whose joint order is :attr:`HandSpec.joint_names`.
-    """
-    px, py, pt = spec.palm_size
-    w, t = spec.finger_width, spec.finger_thickness
-    parts = ['<?xml version="1.0"?>\n<robot name="graspbo_hand">\n']
-    # The palm's inertial frame is put at the palm frame, so that PyBullet's base pose (which is
-    # the inertial frame's) is the palm pose of the convention; the palm is held by a
-    # constraint, so the 10 mm shift of its centre of mass does not matter.
-    parts.append(_link_xml("palm", (px, py, pt), (0.0, 0.0, -pt / 2.0), spec.palm_mass,
-                           "0.35 0.35 0.4 1", inertial_center=(0.0, 0.0, 0.0)))
-    for finger in spec.fingers:
-        effort = spec.torque_limit * finger.strength
-        proximal, distal = (f"{finger.name}_{phalanx}" for phalanx in PHALANGES)
-        lp, ld = spec.proximal_length, spec.distal_length
-        parts.append(_joint_xml(proximal, "palm", proximal, (*finger.base, 0.0), finger.outward,
-                                spec.proximal_limits, effort))
-        parts.append(_link_xml(proximal, (t, w, lp), (0.0, 0.0, lp / 2.0), spec.proximal_mass,
-                               "0.55 0.55 0.6 1", spec.joint_armature))
-        parts.append(_joint_xml(distal, proximal, distal, (0.0, 0.0, lp), 0.0,
-                                spec.distal_limits, effort))
-        parts.append(_link_xml(distal, (t, w, ld), (0.0, 0.0, ld / 2.0), spec.distal_mass,
-                               "0.2 0.5 0.8 1", spec.joint_armature))
-    parts.append("</robot>\n")
-    return "".join(parts)
-
-
-def write_hand_urdf(spec: HandSpec, directory: Path) -> Path:
-    """Write :func:`hand_urdf` into ``directory`` under a name unique to the spec; return it."""
-    text = hand_urdf(spec)
-    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-    path = Path(directory) / f"graspbo_hand_{digest}.urdf"
-    if not path.exists():
-        directory.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(".tmp")
-        tmp.write_text(text)
-        tmp.replace(path)
-    return path

@@ -21,11 +21,12 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import pybullet as p
 
-from graspbo.sim.arm import Arm, IKSolution
-from graspbo.sim.capability import CapabilityMap
-from graspbo.sim.kinematics import matrix_to_quaternion
+from graspbo.sim.arm.capability_map import CapabilityMap
+from graspbo.sim.arm.robot import Arm, IKSolution
+from graspbo.sim.bullet import CONTACT_LINK_B
+from graspbo.sim.bullet import pybullet as p
+from graspbo.transforms import matrix_to_quaternion
 
 
 @dataclass(frozen=True)
@@ -156,7 +157,7 @@ class FeasibilityGate:
             return False
         for row in p.getClosestPoints(self.hand, self.arm.body, margin,
                                       physicsClientId=self.arm.client):
-            if row[4] != self.arm.flange_link:  # the palm is bolted to the flange link
+            if row[CONTACT_LINK_B] != self.arm.flange_link:  # the palm is bolted to the flange link
                 return True
         return False
 

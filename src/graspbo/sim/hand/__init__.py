@@ -1,0 +1,1 @@
+"""The simulated hand: its specification (dimensions, limits, gains) and its URDF."""
