@@ -10,7 +10,7 @@ import pytest
 
 from graspbo.objective import make_evaluation
 from graspbo.outcome import INFEASIBLE_REASONS, GraspPose
-from graspbo.sim.capability import CapabilitySpec
+from graspbo.sim.arm.capability_map import CapabilitySpec
 from graspbo.sim.executor import SimExecutor, top_grasp_pose
 from graspbo.sim.mounts import ArmMount, pose_frame
 

@@ -20,15 +20,15 @@ from types import TracebackType
 from typing import Literal
 
 import numpy as np
-import pybullet as p
 
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing
+from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.closing import ClosingLaw, ClosingSettings, close_hand
 from graspbo.sim.contacts import ContactAccumulator, read_contact_points
-from graspbo.sim.hand import HandSpec
+from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.lift import LiftSettings, failed_lift, lift_and_hold
 from graspbo.sim.mounts import ArmMount, FreeMount, Mount, Placement
-from graspbo.sim.objects import ObjectModel, load_object
+from graspbo.sim.objects.catalogue import ObjectModel, load_object
 from graspbo.sim.recording import OutcomeBuilder, pose_seed, record_contacts
 from graspbo.sim.scene import PhysicsFault, Scene
 from graspbo.sim.tactile import TactileSensor, TactileSpec

@@ -14,15 +14,17 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
-import pybullet as p
 
 from graspbo.outcome import GraspPose
-from graspbo.sim.arm import Arm, ArmSpec
-from graspbo.sim.arm_feasibility import FeasibilityGate, FeasibilitySettings
-from graspbo.sim.capability import CapabilityMap, CapabilitySpec, capability_map_for
-from graspbo.sim.kinematics import matrix_to_quaternion, quaternion_to_matrix, transform
+from graspbo.sim.arm.capability_cache import capability_map_for
+from graspbo.sim.arm.capability_map import CapabilityMap, CapabilitySpec
+from graspbo.sim.arm.feasibility import FeasibilityGate, FeasibilitySettings
+from graspbo.sim.arm.robot import Arm, ArmSpec
+from graspbo.sim.bullet import CONTACT_DISTANCE, CONTACT_LINK_A
+from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.lift import LiftDrive
-from graspbo.sim.scene import POINT_DISTANCE, Scene
+from graspbo.sim.scene import Scene
+from graspbo.transforms import matrix_to_quaternion, quaternion_to_matrix, transform
 
 #: Force limit of each arm joint's position servo, N·m (the iiwa URDF's effort limit).
 ARM_JOINT_FORCE = 300.0
@@ -164,7 +166,8 @@ class ArmMount:
     def _arm_object_links(self, scene: Scene, tolerance: float) -> list[str]:
         points = p.getClosestPoints(self.arm.body, scene.object, 0.0,
                                     physicsClientId=scene.client)
-        links = sorted({row[3] for row in points if row[POINT_DISTANCE] < -tolerance})
+        links = sorted({row[CONTACT_LINK_A] for row in points
+                        if row[CONTACT_DISTANCE] < -tolerance})
         return [p.getJointInfo(self.arm.body, link,
                                physicsClientId=scene.client)[JOINT_LINK_NAME].decode()
                 if link >= 0 else "arm_base" for link in links]

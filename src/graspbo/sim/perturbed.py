@@ -42,15 +42,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pybullet as p
 
 from graspbo.grasp.contact import Contact
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
+from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.executor import MountKind, SimExecutor
 from graspbo.sim.lift import failed_lift
-from graspbo.sim.objects import ObjectModel
+from graspbo.sim.objects.catalogue import ObjectModel
 from graspbo.sim.recording import pose_seed
 from graspbo.sim.tactile import TactileSpec
+from graspbo.transforms import axis_angle, yaw_matrix
 
 
 @dataclass(frozen=True)
@@ -144,17 +145,6 @@ class Perturbation:
     stiffness_factor: float
 
 
-def _yaw_matrix(angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rotation matrix of ``angle`` about the unit vector ``axis`` (Rodrigues)."""
-    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
-    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
-
-
 class PerturbedExecutor:
     """A simulation executor seen through the sim-to-real gap (see the module docstring).
 
@@ -235,7 +225,7 @@ class PerturbedExecutor:
         # Exactly zero errors leave the pose bit-for-bit unchanged (grasp outcomes are chaotic
         # in the last digits of a pose).
         if draw.yaw != 0.0 or np.any(draw.offset != 0.0):
-            rotation = _yaw_matrix(-draw.yaw)
+            rotation = yaw_matrix(-draw.yaw)
             pivot = self._center
             shift = np.array([draw.offset[0], draw.offset[1], 0.0])
             position = rotation @ (pose.position - pivot - shift) + pivot
@@ -286,7 +276,8 @@ class PerturbedExecutor:
                 position = position + jacobian[3 * i: 3 * i + 3] @ draw.joint_error
                 for column, joint in enumerate(joints):
                     if self.hand_spec.link_finger(joint) == contact.finger:
-                        normal = _axis_rotation(axes[joint], draw.joint_error[column]) @ normal
+                        turn = axis_angle(axes[joint], [draw.joint_error[column]])[0]
+                        normal = turn @ normal
             measured.append(replace(contact, position=rotation @ position + translation,
                                     normal=rotation @ normal))
         if jacobian is not None:
@@ -296,7 +287,7 @@ class PerturbedExecutor:
 
     def _as_measured(self, outcome: GraspOutcome, draw: Perturbation) -> GraspOutcome:
         """Map a nominal-world outcome into the robot's frame through its imperfect senses."""
-        rotation = _yaw_matrix(draw.yaw)
+        rotation = yaw_matrix(draw.yaw)
         pivot = self._center
         shift = np.array([draw.offset[0], draw.offset[1], 0.0])
         translation = pivot + shift - rotation @ pivot

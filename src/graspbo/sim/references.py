@@ -18,7 +18,6 @@ import json
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 
 from graspbo.files import atomic_write
 from graspbo.grasp.contact import Contact
@@ -28,10 +27,13 @@ from graspbo.grasp.normalization import (
     MetricReferences,
     surface_triple_references,
 )
+from graspbo.sim.bullet import LINK_FRAME_ORIENTATION, LINK_FRAME_POSITION
+from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.cache import cache_dir
 from graspbo.sim.contacts import contact_jacobian
 from graspbo.sim.scene import Scene
 from graspbo.sim.tactile import TactileSpec
+from graspbo.transforms import quaternion_to_matrix
 
 #: Ray directions (Fibonacci sphere) of the surface sample.
 SURFACE_RAYS = 1024
@@ -95,9 +97,9 @@ def finger_uniformity_reference(scene: Scene, tactile: TactileSpec | None = None
             hand.reset_joints(angles)
             state = p.getLinkState(hand.body, link, computeForwardKinematics=1,
                                    physicsClientId=scene.client)
-            rotation = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+            rotation = quaternion_to_matrix(state[LINK_FRAME_ORIENTATION])
             for local in centres:
-                point = np.array(state[4]) + rotation @ local
+                point = np.array(state[LINK_FRAME_POSITION]) + rotation @ local
                 contact = Contact(position=point, normal=[0.0, 0.0, 1.0], force=1.0, finger=0,
                                   link=spec.link_name(link))
                 jacobian = contact_jacobian(hand, [contact])

@@ -9,12 +9,17 @@ closing, the lift test, the perturbed world) goes through its public methods.
 from __future__ import annotations
 
 import numpy as np
-import pybullet as p
 
+from graspbo.sim.bullet import (
+    CONTACT_DISTANCE,
+    CONTACT_NORMAL_FORCE,
+    LINK_FRAME_ORIENTATION,
+)
+from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.console import redirect_fd
-from graspbo.sim.hand import HandSpec
+from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import HandBody, hold_palm, load_hand, move_palm
-from graspbo.sim.objects import ObjectModel
+from graspbo.sim.objects.catalogue import ObjectModel
 from graspbo.sim.world import (
     PhysicsSettings,
     SavedState,
@@ -25,13 +30,12 @@ from graspbo.sim.world import (
     place_object,
     settle_object,
 )
+from graspbo.transforms import quaternion_to_matrix
 
 #: Where the hand waits while the object settles, metres above the table top.
 PARK_HEIGHT = 2.0
-#: Index of the signed distance in a ``getClosestPoints`` / ``getContactPoints`` row.
-POINT_DISTANCE = 8
-#: Index of the normal force in a ``getContactPoints`` row.
-POINT_NORMAL_FORCE = 9
+#: Index of the joint axis (in the link frame) in a ``getJointInfo`` row.
+JOINT_AXIS = 13
 
 
 class PhysicsFault(Exception):
@@ -116,8 +120,7 @@ class Scene:
                                 for y in (lower[1], upper[1]) for z in (lower[2], upper[2])])
             return float(np.linalg.norm(corners - position, axis=1).max())
         # getMeshData returns vertices in the link (inertial) frame.
-        rotation = np.array(p.getMatrixFromQuaternion(orientation.tolist())).reshape(3, 3)
-        world = vertices @ rotation.T + position
+        world = vertices @ quaternion_to_matrix(orientation).T + position
         return float(np.linalg.norm(world - position, axis=1).max())
 
     # ------------------------------------------------------------------ the settled object
@@ -199,18 +202,17 @@ class Scene:
     def palm_frame_position(self, world: np.ndarray) -> np.ndarray:
         """A world point in the palm's frame, shape (3,)."""
         position, orientation = self.hand.palm_pose()
-        rotation = np.array(p.getMatrixFromQuaternion(orientation.tolist())).reshape(3, 3)
-        return rotation.T @ (world - position)
+        return quaternion_to_matrix(orientation).T @ (world - position)
 
     def finger_joint_axes(self) -> dict[int, np.ndarray]:
         """World unit direction of every finger joint's axis in the hand's current state."""
         hand, client = self.hand, self.client
         axes = {}
         for joint in hand.joints:
-            local = np.array(p.getJointInfo(hand.body, joint, physicsClientId=client)[13])
+            local = np.array(p.getJointInfo(hand.body, joint, physicsClientId=client)[JOINT_AXIS])
             state = p.getLinkState(hand.body, joint, computeForwardKinematics=1,
                                    physicsClientId=client)
-            rotation = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+            rotation = quaternion_to_matrix(state[LINK_FRAME_ORIENTATION])
             axis = rotation @ local
             axes[joint] = axis / np.linalg.norm(axis)
         return axes
@@ -221,7 +223,7 @@ class Scene:
         kwargs = {} if link is None else {"linkIndexA": link}
         points = p.getClosestPoints(self.hand.body, body, distance=0.0,
                                     physicsClientId=self.client, **kwargs)
-        return any(row[POINT_DISTANCE] < -tolerance for row in points)
+        return any(row[CONTACT_DISTANCE] < -tolerance for row in points)
 
     def hand_touches_table(self) -> bool:
         """True when the hand touches or penetrates the table."""
@@ -237,7 +239,7 @@ class Scene:
     def object_touches(self, body: int) -> bool:
         """True when the object presses on ``body`` (a contact with positive normal force)."""
         points = p.getContactPoints(bodyA=self.object, bodyB=body, physicsClientId=self.client)
-        return any(row[POINT_NORMAL_FORCE] > 0.0 for row in points)
+        return any(row[CONTACT_NORMAL_FORCE] > 0.0 for row in points)
 
     def check_physics(self, object_position: np.ndarray, lost_distance: float) -> None:
         """Raise :class:`PhysicsFault` for a non-finite state or an object that left the table.
