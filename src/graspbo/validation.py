@@ -6,8 +6,10 @@ from typing import Any
 
 import numpy as np
 
+from graspbo.arrays import FloatArray
 
-def finite_array(value: Any, shape: tuple[int, ...] | None, name: str) -> np.ndarray:
+
+def finite_array(value: Any, shape: tuple[int, ...] | None, name: str) -> FloatArray:
     """A read-only float copy of ``value``, of ``shape`` when given, with finite entries.
 
     Raises

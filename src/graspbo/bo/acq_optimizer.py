@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
+from graspbo.arrays import BoolArray, FloatArray
 from graspbo.bo.acquisition import Acquisition
 from graspbo.bo.constants import DUPLICATE_TOLERANCE
 from graspbo.bo.design import sobol_points
@@ -52,15 +53,16 @@ class AcquisitionSearch:
             raise ValueError(f"local_scale must be positive, got {self.local_scale}")
 
 
-def is_duplicate(u: np.ndarray, observed: np.ndarray) -> np.ndarray:
+def is_duplicate(u: FloatArray, observed: FloatArray) -> BoolArray:
     """For each row of ``u (q, d)``, whether it coincides with a row of ``observed (n, d)``."""
     if observed.shape[0] == 0:
         return np.zeros(u.shape[0], dtype=bool)
     gap = np.abs(u[:, None, :] - observed[None, :, :]).max(axis=2)
-    return np.any(gap <= DUPLICATE_TOLERANCE, axis=1)
+    duplicate: BoolArray = np.any(gap <= DUPLICATE_TOLERANCE, axis=1)
+    return duplicate
 
 
-def polish(acquisition: Acquisition, starts: np.ndarray, max_iter: int) -> np.ndarray:
+def polish(acquisition: Acquisition, starts: FloatArray, max_iter: int) -> FloatArray:
     """Run L-BFGS-B from every row of ``starts (k, d)`` within the unit cube.
 
     The starts are optimized jointly, as one problem whose objective is the sum of their
@@ -69,22 +71,23 @@ def polish(acquisition: Acquisition, starts: np.ndarray, max_iter: int) -> np.nd
     """
     k, dim = starts.shape
 
-    def negative(flat: np.ndarray) -> tuple[float, np.ndarray]:
+    def negative(flat: FloatArray) -> tuple[float, FloatArray]:
         value, grad = acquisition.value_and_grad(flat.reshape(k, dim))
         return -float(value.sum()), -grad.ravel()
 
     result = minimize(negative, starts.ravel(), jac=True, method="L-BFGS-B",
                       bounds=[(0.0, 1.0)] * (k * dim), options={"maxiter": max_iter})
-    return np.clip(result.x.reshape(k, dim), 0.0, 1.0)
+    polished: FloatArray = np.clip(result.x.reshape(k, dim), 0.0, 1.0)
+    return polished
 
 
 def maximize_acquisition(
     acquisition: Acquisition,
-    observed: np.ndarray,
-    incumbent: np.ndarray,
+    observed: FloatArray,
+    incumbent: FloatArray,
     rng: np.random.Generator,
     search: AcquisitionSearch,
-) -> np.ndarray:
+) -> FloatArray:
     """Return the unit-cube point ``(d,)`` of highest acquisition not in ``observed``.
 
     ``observed (n, d)`` are the evaluated (and pending) points; ``incumbent (d,)`` the best one.
@@ -106,7 +109,8 @@ def maximize_acquisition(
     for chunk in (ranked[:16], ranked[16:]):  # the best points first; rarely more is needed
         fresh = chunk[~is_duplicate(pool[chunk], observed)]
         if fresh.size:
-            return pool[fresh[0]]
+            best: FloatArray = pool[fresh[0]]
+            return best
     # every candidate coincides with an evaluated point: take a random fresh one
     while True:
         u = rng.random(dim)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import erfcx, log_ndtr, ndtr
 
+from graspbo.arrays import FloatArray
 from graspbo.bo.constants import MIN_POSTERIOR_VARIANCE
 from graspbo.bo.gp import GaussianProcess, Posterior
 
@@ -18,7 +19,7 @@ _SQRT_HALF = float(np.sqrt(0.5))
 _TAIL = -100.0  # below: asymptotic series for log h (its truncation error ~1e-13 here)
 
 
-def log_h(z: np.ndarray) -> np.ndarray:
+def log_h(z: FloatArray) -> FloatArray:
     """``log(φ(z) + z Φ(z))``, the log of EI for unit σ, accurate for every finite ``z``.
 
     Three branches: direct evaluation for ``z > -1``; ``log φ(z) + log(1 - |z| R(|z|))`` with
@@ -42,7 +43,7 @@ def log_h(z: np.ndarray) -> np.ndarray:
     return out
 
 
-def log_h_derivative(z: np.ndarray) -> np.ndarray:
+def log_h_derivative(z: FloatArray) -> FloatArray:
     """``d log h / dz = Φ(z) / h(z)``, accurate for every finite ``z``.
 
     For ``z > -1`` it is ``exp(log Φ(z) - log h(z))``; below, with ``x = -z`` and the Mills
@@ -66,21 +67,27 @@ def log_h_derivative(z: np.ndarray) -> np.ndarray:
     return out
 
 
-def _logsumexp0(a: np.ndarray) -> np.ndarray:
+def _logsumexp0(a: FloatArray) -> FloatArray:
     """``log Σ exp(a)`` over axis 0 (a lean version for the hot path; ``a`` is finite)."""
     top = a.max(axis=0)
-    return top + np.log(np.exp(a - top).sum(axis=0))
+    total: FloatArray = top + np.log(np.exp(a - top).sum(axis=0))
+    return total
 
 
-def _std_and_grad(post: Posterior) -> tuple[np.ndarray, np.ndarray | None]:
+def _std(post: Posterior) -> FloatArray:
     var = np.maximum(post.variance, MIN_POSTERIOR_VARIANCE)
-    std = np.sqrt(var)
-    if post.variance_grad is None:
-        return std, None
+    return np.sqrt(var)
+
+
+def _std_and_grads(post: Posterior) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``std``, its gradient and the mean's gradient of a posterior predicted with gradients."""
+    if post.mean_grad is None or post.variance_grad is None:
+        raise ValueError("the posterior was predicted without gradient=True")
+    std = _std(post)
     clipped = post.variance <= MIN_POSTERIOR_VARIANCE
     std_grad = post.variance_grad / (2.0 * std[:, :, None])
     std_grad[clipped] = 0.0
-    return std, std_grad
+    return std, std_grad, post.mean_grad
 
 
 class LogExpectedImprovement:
@@ -95,27 +102,29 @@ class LogExpectedImprovement:
         self.gp = gp
         self.best = float(best)
 
-    def __call__(self, u: np.ndarray) -> np.ndarray:
+    def __call__(self, u: FloatArray) -> FloatArray:
         """Values at ``u (q, d)``, shape ``(q,)``."""
         post = self.gp.predict(u)
-        std, _ = _std_and_grad(post)
+        std = _std(post)
         per_sample = np.log(std) + log_h((post.mean - self.best) / std)
-        return _logsumexp0(per_sample) - np.log(per_sample.shape[0])
+        value: FloatArray = _logsumexp0(per_sample) - np.log(per_sample.shape[0])
+        return value
 
-    def value_and_grad(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def value_and_grad(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Values ``(q,)`` and gradients ``(q, d)`` at ``u (q, d)``."""
         post = self.gp.predict(u, gradient=True)
-        std, std_grad = _std_and_grad(post)
+        std, std_grad, mean_grad = _std_and_grads(post)
         z = (post.mean - self.best) / std
         lh = log_h(z)
         per_sample = np.log(std) + lh
-        z_grad = (post.mean_grad - z[:, :, None] * std_grad) / std[:, :, None]
+        z_grad = (mean_grad - z[:, :, None] * std_grad) / std[:, :, None]
         per_sample_grad = (std_grad / std[:, :, None]
                            + log_h_derivative(z)[:, :, None] * z_grad)
         total = _logsumexp0(per_sample)
         weights = np.exp(per_sample - total)
         value = total - np.log(per_sample.shape[0])
-        return value, np.einsum("mq,mqd->qd", weights, per_sample_grad)
+        grad: FloatArray = np.einsum("mq,mqd->qd", weights, per_sample_grad)
+        return value, grad
 
 
 class UpperConfidenceBound:
@@ -130,18 +139,20 @@ class UpperConfidenceBound:
         self.gp = gp
         self.beta = float(beta)
 
-    def __call__(self, u: np.ndarray) -> np.ndarray:
+    def __call__(self, u: FloatArray) -> FloatArray:
         """Values at ``u (q, d)``, shape ``(q,)``."""
         post = self.gp.predict(u)
-        std, _ = _std_and_grad(post)
-        return np.mean(post.mean + self.beta * std, axis=0)
+        std = _std(post)
+        value: FloatArray = np.mean(post.mean + self.beta * std, axis=0)
+        return value
 
-    def value_and_grad(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def value_and_grad(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Values ``(q,)`` and gradients ``(q, d)`` at ``u (q, d)``."""
         post = self.gp.predict(u, gradient=True)
-        std, std_grad = _std_and_grad(post)
-        value = np.mean(post.mean + self.beta * std, axis=0)
-        return value, np.mean(post.mean_grad + self.beta * std_grad, axis=0)
+        std, std_grad, mean_grad = _std_and_grads(post)
+        value: FloatArray = np.mean(post.mean + self.beta * std, axis=0)
+        grad: FloatArray = np.mean(mean_grad + self.beta * std_grad, axis=0)
+        return value, grad
 
 
 Acquisition = LogExpectedImprovement | UpperConfidenceBound

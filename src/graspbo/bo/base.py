@@ -8,11 +8,12 @@ stored pairs draws the same numbers as the run that produced them.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from graspbo.arrays import FloatArray
 from graspbo.bo.space import Space
 
 Direction = Literal["maximize", "minimize"]
@@ -27,7 +28,8 @@ class NoObservationsError(LookupError):
 
 def _seed_entropy(seed: int | None) -> int:
     if seed is None:
-        return int(np.random.SeedSequence().entropy)
+        # drawn from the OS without a given entropy, it is one int (the stub allows any seed)
+        return int(cast(int, np.random.SeedSequence().entropy))
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer or None, got {seed!r}")
     return int(seed)
@@ -61,7 +63,7 @@ class AskTellOptimizer:
         return int(self._y.size)
 
     @property
-    def observations(self) -> tuple[np.ndarray, np.ndarray]:
+    def observations(self) -> tuple[FloatArray, FloatArray]:
         """Copies of the told points ``(n, d)`` (space units) and values ``(n,)``."""
         return self._x.copy(), self._y.copy()
 
@@ -94,7 +96,7 @@ class AskTellOptimizer:
         self._y = np.concatenate([self._y, y_arr])
 
     @property
-    def best(self) -> tuple[np.ndarray, float]:
+    def best(self) -> tuple[FloatArray, float]:
         """The best observation ``(x, y)`` in the optimization direction (first among ties).
 
         Raises
@@ -108,7 +110,7 @@ class AskTellOptimizer:
         return self._x[i].copy(), float(self._y[i])
 
     # -- proposals --------------------------------------------------------------------------
-    def ask(self, batch: int | None = None) -> np.ndarray:
+    def ask(self, batch: int | None = None) -> FloatArray:
         """Propose one point ``(d,)``, or ``batch`` points ``(batch, d)``, in the space's units.
 
         Asking again without telling returns the same proposal; for parallel evaluation ask
@@ -120,7 +122,7 @@ class AskTellOptimizer:
             raise ValueError(f"batch must be a positive integer, got {batch!r}")
         return self.space.from_unit(self._propose(int(batch)))
 
-    def _propose(self, q: int) -> np.ndarray:
+    def _propose(self, q: int) -> FloatArray:
         raise NotImplementedError
 
     def _rng(self, purpose: int, index: int) -> np.random.Generator:

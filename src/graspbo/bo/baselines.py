@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from graspbo.arrays import FloatArray
 from graspbo.bo.base import AskTellOptimizer, Phase
 from graspbo.bo.design import sobol_points
 
@@ -28,7 +29,7 @@ class RandomSearch(AskTellOptimizer):
         """Always ``"init"``: no model is used."""
         return "init"
 
-    def _propose(self, q: int) -> np.ndarray:
+    def _propose(self, q: int) -> FloatArray:
         n = self.n_observations
         return np.array([self._rng(_RANDOM, n + j).random(self.space.dim) for j in range(q)])
 
@@ -44,5 +45,5 @@ class SobolSearch(AskTellOptimizer):
         """Always ``"init"``: no model is used."""
         return "init"
 
-    def _propose(self, q: int) -> np.ndarray:
+    def _propose(self, q: int) -> FloatArray:
         return sobol_points(self.space.dim, q, self._rng(_SOBOL, 0), skip=self.n_observations)

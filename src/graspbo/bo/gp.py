@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import lapack
 
+from graspbo.arrays import FloatArray
 from graspbo.bo.constants import JITTER_MAX, JITTER_START
 from graspbo.bo.hyperparameters import Hyperparameters, HyperPrior
 from graspbo.bo.kernel import matern52, matern52_and_slope, scaled_sq_distances
@@ -35,13 +36,13 @@ class Posterior:
     when requested, ``(m, q, d)``.
     """
 
-    mean: np.ndarray
-    variance: np.ndarray
-    mean_grad: np.ndarray | None = None
-    variance_grad: np.ndarray | None = None
+    mean: FloatArray
+    variance: FloatArray
+    mean_grad: FloatArray | None = None
+    variance_grad: FloatArray | None = None
 
 
-def _cholesky_with_jitter(k: np.ndarray, signal: float) -> tuple[np.ndarray, float] | None:
+def _cholesky_with_jitter(k: FloatArray, signal: float) -> tuple[FloatArray, float] | None:
     """Lower Cholesky factor of ``k``, adding diagonal jitter ×10 at a time until it works."""
     jitter = 0.0
     while True:
@@ -59,8 +60,8 @@ def _cholesky_with_jitter(k: np.ndarray, signal: float) -> tuple[np.ndarray, flo
 class _Member:
     hyper: Hyperparameters
     mean: float
-    alpha: np.ndarray
-    chol_inv: np.ndarray
+    alpha: FloatArray
+    chol_inv: FloatArray
     jitter: float
 
 
@@ -86,7 +87,7 @@ class GaussianProcess:
     """
 
     def __init__(
-        self, x: np.ndarray, y: np.ndarray, thetas: np.ndarray, prior: HyperPrior
+        self, x: FloatArray, y: FloatArray, thetas: FloatArray, prior: HyperPrior
     ) -> None:
         self.x = np.asarray(x, dtype=float)
         self.y = np.asarray(y, dtype=float)
@@ -110,7 +111,7 @@ class GaussianProcess:
         """Number of hyperparameter samples ``m``."""
         return len(self.hypers)
 
-    def _fit_member(self, theta: np.ndarray) -> _Member:
+    def _fit_member(self, theta: FloatArray) -> _Member:
         with np.errstate(over="ignore"):
             hyper = self.prior.unpack(theta)
         member = self._try_fit(hyper)
@@ -152,7 +153,7 @@ class GaussianProcess:
             return None
         return _Member(hyper=hyper, mean=mean, alpha=alpha, chol_inv=chol_inv, jitter=jitter)
 
-    def _cross_r2(self, u: np.ndarray) -> np.ndarray:
+    def _cross_r2(self, u: FloatArray) -> FloatArray:
         """Scaled squared distances ``(m, q, n)`` by the Gram identity (no ``(q, n, d)`` temp)."""
         us = u[None, :, :] * np.sqrt(self._inv_l2)[:, None, :]
         r2 = (
@@ -160,9 +161,10 @@ class GaussianProcess:
             + self._x_scaled_sq[:, None, :]
             - 2.0 * np.matmul(us, self._x_scaled.transpose(0, 2, 1))
         )
-        return np.maximum(r2, 0.0)
+        clipped: FloatArray = np.maximum(r2, 0.0)
+        return clipped
 
-    def predict(self, u: np.ndarray, *, gradient: bool = False) -> Posterior:
+    def predict(self, u: FloatArray, *, gradient: bool = False) -> Posterior:
         """Latent posterior mean and variance at unit-cube points ``u (q, d)``.
 
         With ``gradient=True`` also their derivatives w.r.t. ``u``; this builds a

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspbo.arrays import FloatArray
 from graspbo.bo.constants import DEFAULT_NOISE_VARIANCE, NOISE_FLOOR
 
 
@@ -19,7 +20,7 @@ from graspbo.bo.constants import DEFAULT_NOISE_VARIANCE, NOISE_FLOOR
 class Hyperparameters:
     """Concrete kernel hyperparameters of one GP."""
 
-    lengthscales: np.ndarray
+    lengthscales: FloatArray
     signal_variance: float
     noise_variance: float
 
@@ -81,7 +82,7 @@ class HyperPrior:
         """Length of ``theta`` for a ``dim``-dimensional input."""
         return dim + 1 + int(self.learn_noise)
 
-    def locs_scales(self, dim: int) -> tuple[np.ndarray, np.ndarray]:
+    def locs_scales(self, dim: int) -> tuple[FloatArray, FloatArray]:
         """Means and standard deviations of the normal priors on ``theta``."""
         loc = [self.lengthscale_loc_offset + 0.5 * np.log(dim)] * dim + [self.signal_loc]
         scale = [self.lengthscale_scale] * dim + [self.signal_scale]
@@ -90,20 +91,20 @@ class HyperPrior:
             scale.append(self.noise_scale)
         return np.array(loc), np.array(scale)
 
-    def bounds(self, dim: int) -> np.ndarray:
+    def bounds(self, dim: int) -> FloatArray:
         """Bounds of ``theta``, shape ``(n_params, 2)``."""
         rows = [np.log(self.lengthscale_bounds)] * dim + [np.log(self.signal_bounds)]
         if self.learn_noise:
             rows.append(np.log(self.noise_bounds))
         return np.array(rows)
 
-    def default_theta(self, dim: int) -> np.ndarray:
+    def default_theta(self, dim: int) -> FloatArray:
         """Prior medians, clipped to the bounds: the fallback hyperparameters."""
         loc, _ = self.locs_scales(dim)
         b = self.bounds(dim)
         return np.clip(loc, b[:, 0], b[:, 1])
 
-    def log_density(self, theta: np.ndarray) -> float:
+    def log_density(self, theta: FloatArray) -> float:
         """Log prior density of ``theta`` (up to a constant); ``-inf`` outside the bounds."""
         dim = theta.size - 1 - int(self.learn_noise)
         b = self.bounds(dim)
@@ -113,20 +114,20 @@ class HyperPrior:
         z = (theta - loc) / scale
         return float(-0.5 * np.dot(z, z))
 
-    def grad_log_density(self, theta: np.ndarray) -> np.ndarray:
+    def grad_log_density(self, theta: FloatArray) -> FloatArray:
         """Gradient of :meth:`log_density` inside the bounds."""
         dim = theta.size - 1 - int(self.learn_noise)
         loc, scale = self.locs_scales(dim)
         return -(theta - loc) / scale**2
 
-    def sample(self, dim: int, size: int, rng: np.random.Generator) -> np.ndarray:
+    def sample(self, dim: int, size: int, rng: np.random.Generator) -> FloatArray:
         """Prior draws of ``theta``, clipped to the bounds, shape ``(size, n_params)``."""
         loc, scale = self.locs_scales(dim)
         b = self.bounds(dim)
         draws = loc + scale * rng.standard_normal((size, loc.size))
         return np.clip(draws, b[:, 0], b[:, 1])
 
-    def unpack(self, theta: np.ndarray) -> Hyperparameters:
+    def unpack(self, theta: FloatArray) -> Hyperparameters:
         """Turn a ``theta`` vector into concrete :class:`Hyperparameters`."""
         dim = theta.size - 1 - int(self.learn_noise)
         noise = float(np.exp(theta[dim + 1])) if self.learn_noise else self.noise_variance

@@ -13,10 +13,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from graspbo.arrays import FloatArray
+
 SQRT5 = float(np.sqrt(5.0))
 
 
-def matern52(r2: np.ndarray, signal_variance: float | np.ndarray) -> np.ndarray:
+def matern52(r2: FloatArray, signal_variance: float | FloatArray) -> FloatArray:
     """Kernel value from the scaled squared distance ``r2`` (any shape, broadcasting σ²)."""
     s = np.sqrt(np.maximum(r2, 0.0))
     s *= SQRT5
@@ -32,21 +34,22 @@ def matern52(r2: np.ndarray, signal_variance: float | np.ndarray) -> np.ndarray:
 
 
 def matern52_and_slope(
-    r2: np.ndarray, signal_variance: float | np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+    r2: FloatArray, signal_variance: float | FloatArray
+) -> tuple[FloatArray, FloatArray]:
     """Kernel value ``k`` and the slope factor ``g`` (see module docstring) from ``r2``."""
     s = SQRT5 * np.sqrt(np.maximum(r2, 0.0))
     e = signal_variance * np.exp(-s)
     return e * (1.0 + s + s * s / 3.0), e * (5.0 / 3.0) * (1.0 + s)
 
 
-def per_dimension_sq_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def per_dimension_sq_distances(a: FloatArray, b: FloatArray) -> FloatArray:
     """Unscaled squared differences per dimension, shape ``(d, len(a), len(b))``."""
     diff = a.T[:, :, None] - b.T[:, None, :]
     return diff * diff
 
 
-def scaled_sq_distances(a: np.ndarray, b: np.ndarray, lengthscales: np.ndarray) -> np.ndarray:
+def scaled_sq_distances(a: FloatArray, b: FloatArray, lengthscales: FloatArray) -> FloatArray:
     """``r²`` between rows of ``a (na, d)`` and ``b (nb, d)``, exact differences, ``(na, nb)``."""
     diff = (a[:, None, :] - b[None, :, :]) / lengthscales
-    return np.einsum("ijk,ijk->ij", diff, diff)
+    r2: FloatArray = np.einsum("ijk,ijk->ij", diff, diff)
+    return r2

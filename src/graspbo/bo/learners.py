@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
+from graspbo.arrays import FloatArray
 from graspbo.bo.likelihood import MarginalLikelihood
 from graspbo.bo.slice_sampler import slice_sweep
 
@@ -21,7 +22,7 @@ def optimize_hyperparameters(
     *,
     use_prior: bool,
     n_starts: int,
-) -> np.ndarray:
+) -> FloatArray:
     """Maximize the log likelihood (plus log prior when ``use_prior``) by multi-start L-BFGS-B.
 
     Starts are the prior's medians and ``n_starts - 1`` prior draws; gradients are analytic.
@@ -31,7 +32,7 @@ def optimize_hyperparameters(
     dim = likelihood.dim
     bounds = prior.bounds(dim)
 
-    def negative(theta: np.ndarray) -> tuple[float, np.ndarray]:
+    def negative(theta: FloatArray) -> tuple[float, FloatArray]:
         value, grad = likelihood.value_and_grad(theta)
         if use_prior:
             value += prior.log_density(theta)
@@ -47,7 +48,8 @@ def optimize_hyperparameters(
                           options={"maxiter": 200})
         if result.fun < best_value:
             best_theta, best_value = result.x, float(result.fun)
-    return np.clip(best_theta, bounds[:, 0], bounds[:, 1])
+    theta: FloatArray = np.clip(best_theta, bounds[:, 0], bounds[:, 1])
+    return theta
 
 
 @dataclass(frozen=True)
@@ -68,8 +70,8 @@ class PointEstimateLearner:
         self,
         likelihood: MarginalLikelihood,
         rng: np.random.Generator,
-        previous: np.ndarray | None = None,
-    ) -> np.ndarray:
+        previous: FloatArray | None = None,
+    ) -> FloatArray:
         """Return ``theta`` of shape ``(1, n_params)``; ``previous`` is not used."""
         theta = optimize_hyperparameters(likelihood, rng, use_prior=self.use_prior,
                                          n_starts=self.n_starts)
@@ -105,15 +107,15 @@ class SliceSamplingLearner:
         self,
         likelihood: MarginalLikelihood,
         rng: np.random.Generator,
-        previous: np.ndarray | None = None,
-    ) -> np.ndarray:
+        previous: FloatArray | None = None,
+    ) -> FloatArray:
         """Return ``n_samples`` vectors ``theta``, shape ``(n_samples, n_params)``."""
         bounds = likelihood.prior.bounds(likelihood.dim)
         lower, upper = bounds[:, 0], bounds[:, 1]
         widths = np.full(lower.size, self.width)
         states, n_sweeps = self._starts(likelihood, rng, previous)
         out = np.empty_like(states)
-        fallback: np.ndarray | None = None
+        fallback: FloatArray | None = None
         for c, state in enumerate(states):
             log_p = likelihood.log_posterior(state)
             if not np.isfinite(log_p):
@@ -129,8 +131,8 @@ class SliceSamplingLearner:
 
     def _starts(
         self, likelihood: MarginalLikelihood, rng: np.random.Generator,
-        previous: np.ndarray | None,
-    ) -> tuple[np.ndarray, int]:
+        previous: FloatArray | None,
+    ) -> tuple[FloatArray, int]:
         n_params = likelihood.prior.n_params(likelihood.dim)
         if previous is not None and previous.shape == (self.n_samples, n_params):
             return np.array(previous, dtype=float), self.sweeps

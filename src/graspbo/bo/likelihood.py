@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import lapack
 
+from graspbo.arrays import FloatArray
 from graspbo.bo.constants import NOISE_FLOOR
 from graspbo.bo.hyperparameters import HyperPrior
 from graspbo.bo.kernel import SQRT5, per_dimension_sq_distances
@@ -32,7 +33,7 @@ class MarginalLikelihood:
         Defines the layout of ``theta`` and the fixed noise when it is not learned.
     """
 
-    def __init__(self, x: np.ndarray, y: np.ndarray, prior: HyperPrior) -> None:
+    def __init__(self, x: FloatArray, y: FloatArray, prior: HyperPrior) -> None:
         self.n, self.dim = x.shape
         self.prior = prior
         self._sq = per_dimension_sq_distances(x, x).reshape(self.dim, -1)
@@ -42,10 +43,10 @@ class MarginalLikelihood:
         loc, scale = prior.locs_scales(self.dim)
         self._prior_loc, self._prior_inv_scale = loc, 1.0 / scale
 
-    def _covariance(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
+    def _covariance(self, theta: FloatArray) -> tuple[FloatArray, FloatArray, float, float]:
         d = self.dim
         inv_l2 = np.exp(-2.0 * theta[:d])
-        signal = np.exp(theta[d])
+        signal = float(np.exp(theta[d]))
         if self.prior.learn_noise:
             noise = max(float(np.exp(theta[d + 1])), NOISE_FLOOR)
         else:
@@ -54,14 +55,14 @@ class MarginalLikelihood:
         e = signal * np.exp(-s)
         return e, s, signal, noise
 
-    def _solve(self, k: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    def _solve(self, k: FloatArray) -> tuple[FloatArray, FloatArray] | None:
         chol, info = lapack.dpotrf(k, lower=1, clean=0, overwrite_a=1)
         if info != 0:
             return None
         sol, _ = lapack.dpotrs(chol, self._rhs, lower=1)
         return chol, sol
 
-    def value(self, theta: np.ndarray) -> float:
+    def value(self, theta: FloatArray) -> float:
         """Log marginal likelihood; ``-inf`` when the covariance is not positive definite."""
         e, s, _, noise = self._covariance(theta)
         k = (e * (1.0 + s + s * s / 3.0)).reshape(self.n, self.n)
@@ -72,14 +73,14 @@ class MarginalLikelihood:
         chol, sol = solved
         return self._from_solution(chol, sol)[0]
 
-    def _from_solution(self, chol: np.ndarray, sol: np.ndarray) -> tuple[float, float]:
+    def _from_solution(self, chol: FloatArray, sol: FloatArray) -> tuple[float, float]:
         kiy, ki1 = sol[:, 0], sol[:, 1]
         mean = kiy.sum() / ki1.sum()
         quad = self._rhs[:, 0] @ kiy - mean * kiy.sum()
         logdet = 2.0 * np.log(np.diagonal(chol)).sum()
         return float(-0.5 * (quad + logdet + self.n * _LOG_2PI)), float(mean)
 
-    def value_and_grad(self, theta: np.ndarray) -> tuple[float, np.ndarray]:
+    def value_and_grad(self, theta: FloatArray) -> tuple[float, FloatArray]:
         """Log marginal likelihood and its gradient w.r.t. ``theta``.
 
         Returns ``(-inf, zeros)`` when the covariance is not positive definite.
@@ -106,14 +107,14 @@ class MarginalLikelihood:
             grad[d + 1] = 0.5 * noise * np.trace(w.reshape(n, n))
         return value, grad
 
-    def log_posterior(self, theta: np.ndarray) -> float:
+    def log_posterior(self, theta: FloatArray) -> float:
         """Log likelihood plus log prior; ``-inf`` outside the prior's bounds."""
         if (theta < self._lower).any() or (theta > self._upper).any():
             return -np.inf
         z = (theta - self._prior_loc) * self._prior_inv_scale
         return self.value(theta) - 0.5 * float(z @ z)
 
-    def profiled_mean(self, theta: np.ndarray) -> float:
+    def profiled_mean(self, theta: FloatArray) -> float:
         """The GLS constant mean ``m̂(theta)``; NaN when the covariance is singular."""
         e, s, _, noise = self._covariance(theta)
         k = (e * (1.0 + s + s * s / 3.0)).reshape(self.n, self.n)

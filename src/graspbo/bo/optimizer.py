@@ -9,6 +9,7 @@ from typing import Any, Literal
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from graspbo.arrays import FloatArray
 from graspbo.bo.acq_optimizer import AcquisitionSearch, maximize_acquisition
 from graspbo.bo.acquisition import Acquisition, LogExpectedImprovement, UpperConfidenceBound
 from graspbo.bo.base import AskTellOptimizer, Direction, Phase
@@ -108,7 +109,9 @@ class BOSettings:
     def from_dict(cls, data: dict[str, Any]) -> BOSettings:
         """Inverse of :meth:`to_dict`."""
         data = dict(data)
-        prior = {k: tuple(v) if isinstance(v, list) else v for k, v in data["prior"].items()}
+        prior: dict[str, Any] = {
+            k: tuple(v) if isinstance(v, list) else v for k, v in data["prior"].items()
+        }
         data["prior"] = HyperPrior(**prior)
         data["search"] = AcquisitionSearch(**data["search"])
         return cls(**data)
@@ -161,8 +164,8 @@ class BayesianOptimizer(AskTellOptimizer):
         super().__init__(space, seed=seed, direction=direction)
         self.settings = BOSettings(**settings)
         self._learner = self.settings.learner()
-        self._design: np.ndarray | None = None
-        self._learned: tuple[int, np.ndarray] | None = None
+        self._design: FloatArray | None = None
+        self._learned: tuple[int, FloatArray] | None = None
 
     @property
     def n_init(self) -> int:
@@ -175,11 +178,11 @@ class BayesianOptimizer(AskTellOptimizer):
         return "init" if self.n_observations < self.n_init else "bo"
 
     @property
-    def hyperparameter_samples(self) -> np.ndarray | None:
+    def hyperparameter_samples(self) -> FloatArray | None:
         """The last learned ``theta`` vectors ``(m, n_params)`` (see :class:`HyperPrior`)."""
         return None if self._learned is None else self._learned[1].copy()
 
-    def design(self) -> np.ndarray:
+    def design(self) -> FloatArray:
         """The initial design on the unit cube, shape ``(n_init, d)``."""
         if self._design is None:
             self._design = initial_design(self.settings.initial_design, self.space.dim,
@@ -187,7 +190,7 @@ class BayesianOptimizer(AskTellOptimizer):
         return self._design
 
     # -- proposals --------------------------------------------------------------------------
-    def _propose(self, q: int) -> np.ndarray:
+    def _propose(self, q: int) -> FloatArray:
         n = self.n_observations
         from_design = self.design()[n : n + q] if n < self.n_init else np.empty((0, 0))
         rest = q - len(from_design)
@@ -205,12 +208,13 @@ class BayesianOptimizer(AskTellOptimizer):
         with threadpool_limits(limits=1, user_api="blas"):
             return np.vstack([pending, self._model_points(rest, pending)])
 
-    def _standardized(self, y: np.ndarray) -> np.ndarray:
+    def _standardized(self, y: FloatArray) -> FloatArray:
         y = self._sign * y
         std = float(np.std(y))
-        return (y - y.mean()) / (std if std > CONSTANT_Y_STD else 1.0)
+        standardized: FloatArray = (y - y.mean()) / (std if std > CONSTANT_Y_STD else 1.0)
+        return standardized
 
-    def _thetas(self) -> np.ndarray:
+    def _thetas(self) -> FloatArray:
         n, k = self.n_observations, self.settings.relearn_every
         n_learn = n if n < self.n_init else n - (n - self.n_init) % k
         if self._learned is not None and self._learned[0] == n_learn:
@@ -222,12 +226,12 @@ class BayesianOptimizer(AskTellOptimizer):
         self._learned = (n_learn, thetas)
         return thetas
 
-    def _acquisition(self, gp: GaussianProcess, y: np.ndarray) -> Acquisition:
+    def _acquisition(self, gp: GaussianProcess, y: FloatArray) -> Acquisition:
         if self.settings.acquisition == "ucb":
             return UpperConfidenceBound(gp, self.settings.beta)
         return LogExpectedImprovement(gp, float(np.max(y)))
 
-    def _model_points(self, q: int, pending: np.ndarray) -> np.ndarray:
+    def _model_points(self, q: int, pending: FloatArray) -> FloatArray:
         """``q`` points from the model, fantasizing values at ``pending`` and at each new one."""
         n = self.n_observations
         thetas = self._thetas()
@@ -250,13 +254,14 @@ class BayesianOptimizer(AskTellOptimizer):
         return np.array(out)
 
     def _lies(
-        self, x: np.ndarray, y: np.ndarray, points: np.ndarray, thetas: np.ndarray,
+        self, x: FloatArray, y: FloatArray, points: FloatArray, thetas: FloatArray,
         floor: float, gp: GaussianProcess | None = None,
-    ) -> np.ndarray:
+    ) -> FloatArray:
         if self.settings.batch_strategy == "constant_liar":
             return np.full(len(points), floor)
         gp = gp if gp is not None else GaussianProcess(x, y, thetas, self.settings.prior)
-        return gp.predict(points).mean.mean(axis=0)
+        lies: FloatArray = gp.predict(points).mean.mean(axis=0)
+        return lies
 
     # -- state ------------------------------------------------------------------------------
     def _settings(self) -> dict[str, Any]:

@@ -6,20 +6,22 @@ from collections.abc import Callable
 
 import numpy as np
 
-LogDensity = Callable[[np.ndarray], float]
+from graspbo.arrays import FloatArray
+
+LogDensity = Callable[[FloatArray], float]
 
 
 def slice_sweep(
     log_density: LogDensity,
-    x: np.ndarray,
+    x: FloatArray,
     log_p: float,
     rng: np.random.Generator,
     *,
-    widths: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
+    widths: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
     max_steps_out: int = 8,
-) -> tuple[np.ndarray, float]:
+) -> tuple[FloatArray, float]:
     """One sweep: update every coordinate once, in a random order.
 
     Parameters
@@ -77,16 +79,16 @@ def slice_sweep(
 
 def slice_sample(
     log_density: LogDensity,
-    x0: np.ndarray,
+    x0: FloatArray,
     n_samples: int,
     rng: np.random.Generator,
     *,
-    widths: np.ndarray | float = 1.0,
-    lower: np.ndarray | float = -np.inf,
-    upper: np.ndarray | float = np.inf,
+    widths: FloatArray | float = 1.0,
+    lower: FloatArray | float = -np.inf,
+    upper: FloatArray | float = np.inf,
     burn_in: int = 0,
     thin: int = 1,
-) -> np.ndarray:
+) -> FloatArray:
     """Draw ``n_samples`` states of one chain, shape ``(n_samples, dim)``.
 
     ``burn_in`` sweeps are discarded first, then every ``thin``-th sweep is kept.

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from graspbo.arrays import FloatArray
 from graspbo.bo.constants import BOUNDS_TOLERANCE
 
 
@@ -18,8 +20,8 @@ class Space:
     Build it with :meth:`Space.box`. Points are 1-D arrays ``(dim,)`` or 2-D stacks ``(n, dim)``.
     """
 
-    lower: np.ndarray
-    upper: np.ndarray
+    lower: FloatArray
+    upper: FloatArray
     names: tuple[str, ...]
 
     @classmethod
@@ -64,20 +66,20 @@ class Space:
         return int(self.lower.size)
 
     @property
-    def width(self) -> np.ndarray:
+    def width(self) -> FloatArray:
         """``upper - lower``, shape ``(dim,)``."""
         return self.upper - self.lower
 
-    def to_unit(self, x: ArrayLike) -> np.ndarray:
+    def to_unit(self, x: ArrayLike) -> FloatArray:
         """Map points of the box to the unit cube (no validation)."""
         return (np.asarray(x, dtype=float) - self.lower) / self.width
 
-    def from_unit(self, u: ArrayLike) -> np.ndarray:
+    def from_unit(self, u: ArrayLike) -> FloatArray:
         """Map points of the unit cube to the box, clipped exactly onto the bounds."""
         x = self.lower + np.asarray(u, dtype=float) * self.width
         return np.clip(x, self.lower, self.upper)
 
-    def validate(self, x: ArrayLike) -> np.ndarray:
+    def validate(self, x: ArrayLike) -> FloatArray:
         """Return ``x`` as a float array ``(dim,)`` or ``(n, dim)`` after checking it.
 
         Points within a relative round-off of a bound are clipped onto it.
@@ -87,7 +89,7 @@ class Space:
         ValueError
             If ``x`` has the wrong shape, is not finite, or lies outside the box.
         """
-        arr = np.array(x, dtype=float)
+        arr = np.array(x, dtype=np.float64)
         if arr.ndim not in (1, 2) or arr.shape[-1] != self.dim:
             raise ValueError(
                 f"a point of this space has shape ({self.dim},) and a stack (n, {self.dim}); "
@@ -106,7 +108,7 @@ class Space:
             )
         return np.clip(arr, self.lower, self.upper)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """JSON-serializable description (inverse: :meth:`from_dict`)."""
         return {
             "lower": self.lower.tolist(),
@@ -115,7 +117,7 @@ class Space:
         }
 
     @classmethod
-    def from_dict(cls, data: dict) -> Space:
+    def from_dict(cls, data: dict[str, Any]) -> Space:
         """Rebuild a space from :meth:`to_dict` output."""
         return cls.box(data["lower"], data["upper"], data["names"])
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspbo.arrays import FloatArray
 from graspbo.bo.space import Space
 
 
@@ -17,13 +18,13 @@ class TestFunction:
     name: str
     space: Space
     minimum: float
-    function: Callable[[np.ndarray], float]
+    function: Callable[[FloatArray], float]
 
-    def __call__(self, x: np.ndarray) -> float:
+    def __call__(self, x: FloatArray) -> float:
         return float(self.function(np.asarray(x, dtype=float)))
 
 
-def branin(x: np.ndarray) -> float:
+def branin(x: FloatArray) -> float:
     """Branin–Hoo on ``[-5, 10] × [0, 15]``; minimum 0.397887 at three points."""
     a, b, c = 1.0, 5.1 / (4 * np.pi**2), 5.0 / np.pi
     r, s, t = 6.0, 10.0, 1.0 / (8 * np.pi)
@@ -45,7 +46,7 @@ _H6_P = 1e-4 * np.array([
 ])
 
 
-def hartmann(x: np.ndarray) -> float:
+def hartmann(x: FloatArray) -> float:
     """Hartmann function on ``[0, 1]^d`` for ``d = 6`` (or 4: its first four coordinates)."""
     d = x.size
     inner = np.sum(_H6_A[:, :d] * (x - _H6_P[:, :d]) ** 2, axis=1)

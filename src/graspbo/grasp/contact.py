@@ -5,11 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from graspbo.arrays import FloatArray
 from graspbo.validation import finite_array
 
 
-def _vector3(value: object, name: str) -> np.ndarray:
+def _vector3(value: ArrayLike, name: str) -> FloatArray:
     array = finite_array(value, None, f"contact {name}").reshape(-1)
     if array.shape != (3,):
         raise ValueError(f"contact {name} must have 3 components, got shape {np.shape(value)}")
@@ -35,8 +37,8 @@ class Contact:
         Name of the hand link in contact.
     """
 
-    position: np.ndarray
-    normal: np.ndarray
+    position: FloatArray
+    normal: FloatArray
     force: float = 1.0
     finger: int | None = None
     link: str | None = None

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from graspbo.arrays import FloatArray
 from graspbo.grasp.tolerances import FLATNESS_TOLERANCE, RANK_TOLERANCE
 
 #: Wrench-space dimension: three force and three (scaled) torque coordinates.
@@ -42,7 +43,7 @@ class WrenchSpace:
     reason: str | None
 
 
-def wrench_space(points: np.ndarray, *, margin: float) -> WrenchSpace:
+def wrench_space(points: FloatArray, *, margin: float) -> WrenchSpace:
     """Analyze the convex hull of primitive wrenches.
 
     Degenerate sets (fewer than 7 wrenches, rank below 6, flat sets, qhull failures) give a

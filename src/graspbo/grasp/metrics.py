@@ -53,6 +53,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from graspbo.arrays import FloatArray
 from graspbo.grasp.contact import Contact
 from graspbo.grasp.gws import WrenchSpace, wrench_space
 from graspbo.grasp.tolerances import (
@@ -99,7 +100,7 @@ class GraspMetrics:
         return asdict(self)
 
 
-def _check_model(mu: float, edges: int, center: object) -> np.ndarray:
+def _check_model(mu: float, edges: int, center: object) -> FloatArray:
     if not np.isfinite(mu) or mu < 0.0:
         raise ValueError(f"friction coefficient mu must be finite and >= 0, got {mu}")
     if isinstance(edges, bool) or not isinstance(edges, int | np.integer) or edges < 3:
@@ -124,7 +125,7 @@ def _check_positive(value: float, name: str) -> float:
     return value
 
 
-def _singular_ratio(matrix: np.ndarray, dimension: int) -> float:
+def _singular_ratio(matrix: FloatArray, dimension: int) -> float:
     """sigma_min / sigma_max over ``dimension`` singular values; 0 if degenerate or unusable."""
     if matrix.size == 0 or min(matrix.shape) < dimension or not np.all(np.isfinite(matrix)):
         return 0.0
@@ -139,14 +140,14 @@ def _singular_ratio(matrix: np.ndarray, dimension: int) -> float:
     return ratio if ratio > RANK_TOLERANCE else 0.0
 
 
-def isotropy(positions: np.ndarray, normals: np.ndarray, center: np.ndarray, scale: float) -> float:
+def isotropy(positions: FloatArray, normals: FloatArray, center: FloatArray, scale: float) -> float:
     """Grasp isotropy index sigma_6(G) / sigma_1(G) in [0, 1]."""
     with np.errstate(all="ignore"):
         matrix = grasp_matrix(positions, normals, center=center, torque_scale=scale)
     return _singular_ratio(matrix, 6)
 
 
-def uniformity(hand_jacobian: np.ndarray | None, n_contacts: int) -> float:
+def uniformity(hand_jacobian: FloatArray | None, n_contacts: int) -> float:
     """Uniformity sigma_min(J) / sigma_max(J) of the hand Jacobian, in [0, 1].
 
     Parameters
@@ -190,7 +191,7 @@ def uniformity(hand_jacobian: np.ndarray | None, n_contacts: int) -> float:
         return _singular_ratio(active, min(active.shape))
 
 
-def _default_scale(positions: np.ndarray, center: np.ndarray) -> float:
+def _default_scale(positions: FloatArray, center: FloatArray) -> float:
     """A torque scale from the contacts alone (any positive scale leaves force closure as is)."""
     with np.errstate(all="ignore"):
         radius = float(np.max(np.linalg.norm(positions - center, axis=1), initial=0.0))
@@ -198,12 +199,12 @@ def _default_scale(positions: np.ndarray, center: np.ndarray) -> float:
 
 
 def _wrench_space(
-    positions: np.ndarray,
-    normals: np.ndarray,
+    positions: FloatArray,
+    normals: FloatArray,
     *,
     mu: float,
     edges: int,
-    center: np.ndarray,
+    center: FloatArray,
     scale: float,
     margin: float,
 ) -> WrenchSpace:
@@ -270,7 +271,7 @@ def grasp_metrics(
     edges: int = DEFAULT_CONE_EDGES,
     center: object,
     torque_scale: float,
-    hand_jacobian: np.ndarray | None = None,
+    hand_jacobian: FloatArray | None = None,
     margin: float = DEFAULT_CLOSURE_MARGIN,
 ) -> GraspMetrics:
     """Force closure and the four normalized quality metrics of a grasp.

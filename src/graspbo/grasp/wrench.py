@@ -12,11 +12,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from graspbo.arrays import FloatArray
 from graspbo.grasp.contact import Contact
 from graspbo.grasp.tolerances import FRAME_GAP_TOLERANCE
 
 
-def contact_arrays(contacts: Sequence[Contact]) -> tuple[np.ndarray, np.ndarray]:
+def contact_arrays(contacts: Sequence[Contact]) -> tuple[FloatArray, FloatArray]:
     """Stack contact positions and inward unit normals.
 
     Returns
@@ -34,7 +35,7 @@ def contact_arrays(contacts: Sequence[Contact]) -> tuple[np.ndarray, np.ndarray]
     return positions, normals
 
 
-def skew(vectors: np.ndarray) -> np.ndarray:
+def skew(vectors: FloatArray) -> FloatArray:
     """Cross-product matrices ``S(v)`` with ``S(v) @ x == cross(v, x)``, shape (..., 3, 3)."""
     x, y, z = vectors[..., 0], vectors[..., 1], vectors[..., 2]
     zero = np.zeros_like(x)
@@ -48,14 +49,15 @@ def skew(vectors: np.ndarray) -> np.ndarray:
     )
 
 
-def _any_tangent(normals: np.ndarray) -> np.ndarray:
+def _any_tangent(normals: FloatArray) -> FloatArray:
     """A unit vector orthogonal to each normal, from the world axis least aligned with it."""
     axes = np.eye(3)[np.argmin(np.abs(normals), axis=1)]
     tangent = np.cross(axes, normals)
-    return tangent / np.linalg.norm(tangent, axis=1, keepdims=True)
+    unit: FloatArray = tangent / np.linalg.norm(tangent, axis=1, keepdims=True)
+    return unit
 
 
-def contact_frames(positions: np.ndarray, normals: np.ndarray, center: np.ndarray) -> np.ndarray:
+def contact_frames(positions: FloatArray, normals: FloatArray, center: FloatArray) -> FloatArray:
     """Orthonormal contact frames ``R_i = [t1 t2 n]`` (columns), shape (k, 3, 3).
 
     The tangent ``t1`` orients the linearized friction cone, which is why it is taken from the
@@ -95,7 +97,7 @@ def contact_frames(positions: np.ndarray, normals: np.ndarray, center: np.ndarra
     return np.stack([t1, t2, normals], axis=-1)
 
 
-def cone_edges(frames: np.ndarray, mu: float, edges: int) -> np.ndarray:
+def cone_edges(frames: FloatArray, mu: float, edges: int) -> FloatArray:
     """Edges of the linearized friction cones for a unit normal force, shape (k, m, 3).
 
     Edge ``j`` of contact ``i`` is ``n_i + mu (cos(2 pi j / m) t1_i + sin(2 pi j / m) t2_i)``.
@@ -111,14 +113,14 @@ def cone_edges(frames: np.ndarray, mu: float, edges: int) -> np.ndarray:
 
 
 def primitive_wrenches(
-    positions: np.ndarray,
-    normals: np.ndarray,
+    positions: FloatArray,
+    normals: FloatArray,
     *,
     mu: float,
     edges: int,
-    center: np.ndarray,
+    center: FloatArray,
     torque_scale: float,
-) -> np.ndarray:
+) -> FloatArray:
     """Primitive contact wrenches ``[s; (p - c) x s / torque_scale]``, shape (k * m, 6).
 
     One wrench per friction-cone edge ``s`` of each contact, for a unit normal force; rows are
@@ -132,8 +134,8 @@ def primitive_wrenches(
 
 
 def grasp_matrix(
-    positions: np.ndarray, normals: np.ndarray, *, center: np.ndarray, torque_scale: float
-) -> np.ndarray:
+    positions: FloatArray, normals: FloatArray, *, center: FloatArray, torque_scale: float
+) -> FloatArray:
     """Hard-finger grasp matrix ``G = [G_1 ... G_k]``, shape (6, 3k).
 
     ``G_i = [R_i; S(p_i - c) R_i / torque_scale]`` maps the contact force of contact ``i``,

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from graspbo.arrays import FloatArray
 from graspbo.objective.rotations import (
     canonical,
     quaternion_conjugate,
@@ -21,7 +22,7 @@ from graspbo.objective.rotations import (
 from graspbo.outcome import GraspPose
 
 
-def _frame(position: ArrayLike, orientation: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+def _frame(position: ArrayLike, orientation: ArrayLike) -> tuple[FloatArray, FloatArray]:
     t = np.array(position, dtype=float).reshape(-1)
     q = np.array(orientation, dtype=float).reshape(-1)
     if t.shape != (3,) or not np.all(np.isfinite(t)):

@@ -31,6 +31,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
+from graspbo.arrays import FloatArray
 from graspbo.bo.space import Space
 from graspbo.objective.rotations import axis_angle_quaternion, canonical, quaternion_multiply
 from graspbo.outcome import GraspPose
@@ -49,7 +50,7 @@ _Z_AXIS = np.array([0.0, 0.0, 1.0])
 _Y_AXIS = np.array([0.0, 1.0, 0.0])
 
 
-def aim_angles(positions: ArrayLike, center: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+def aim_angles(positions: ArrayLike, center: ArrayLike) -> tuple[FloatArray, FloatArray]:
     """Pitch and yaw that aim palm +z from ``positions`` at ``center``.
 
     Parameters
@@ -75,7 +76,7 @@ def aim_angles(positions: ArrayLike, center: ArrayLike) -> tuple[np.ndarray, np.
     return pitch, yaw
 
 
-def aim_orientation(positions: ArrayLike, center: ArrayLike, roll: ArrayLike) -> np.ndarray:
+def aim_orientation(positions: ArrayLike, center: ArrayLike, roll: ArrayLike) -> FloatArray:
     """Palm orientations ``Rz(yaw) Ry(pitch) Rz(roll)`` aimed at ``center``.
 
     Parameters
@@ -111,7 +112,7 @@ def wrap_angle(angle: float) -> float:
     return wrapped - math.pi
 
 
-def _vector3(value: ArrayLike, name: str) -> np.ndarray:
+def _vector3(value: ArrayLike, name: str) -> FloatArray:
     array = np.array(value, dtype=float).reshape(-1)
     if array.shape != (3,) or not np.all(np.isfinite(array)):
         raise ValueError(f"{name} must be a finite 3-vector, got {value!r}")

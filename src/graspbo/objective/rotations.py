@@ -9,8 +9,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from graspbo.arrays import FloatArray
 
-def quaternion_multiply(a: ArrayLike, b: ArrayLike) -> np.ndarray:
+
+def quaternion_multiply(a: ArrayLike, b: ArrayLike) -> FloatArray:
     """Hamilton product ``a b`` (the rotation ``b`` followed by ``a``), shape ``(..., 4)``."""
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
@@ -27,14 +29,14 @@ def quaternion_multiply(a: ArrayLike, b: ArrayLike) -> np.ndarray:
     )
 
 
-def quaternion_conjugate(q: ArrayLike) -> np.ndarray:
+def quaternion_conjugate(q: ArrayLike) -> FloatArray:
     """The inverse rotation of unit quaternions ``q``, shape ``(..., 4)``."""
     q = np.array(q, dtype=float)
     q[..., :3] *= -1.0
     return q
 
 
-def rotate(q: ArrayLike, v: ArrayLike) -> np.ndarray:
+def rotate(q: ArrayLike, v: ArrayLike) -> FloatArray:
     """Vectors ``v`` (``(..., 3)``) rotated by unit quaternions ``q`` (``(..., 4)``)."""
     q = np.asarray(q, dtype=float)
     v = np.asarray(v, dtype=float)
@@ -43,15 +45,15 @@ def rotate(q: ArrayLike, v: ArrayLike) -> np.ndarray:
     return v + w * t + np.cross(u, t)
 
 
-def axis_angle_quaternion(axis: ArrayLike, angle: ArrayLike) -> np.ndarray:
+def axis_angle_quaternion(axis: ArrayLike, angle: ArrayLike) -> FloatArray:
     """Rotation by ``angle`` (radians, ``(...)``) about unit ``axis`` (``(3,)`` or ``(..., 3)``)."""
     axis = np.asarray(axis, dtype=float)
     half = 0.5 * np.asarray(angle, dtype=float)[..., None]
     return np.concatenate([axis * np.sin(half), np.cos(half)], axis=-1)
 
 
-def canonical(q: ArrayLike) -> np.ndarray:
+def canonical(q: ArrayLike) -> FloatArray:
     """``q`` and ``-q`` are the same rotation: return the one with ``w >= 0``, normalized."""
-    q = np.asarray(q, dtype=float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    return np.where(q[..., 3:] < 0.0, -q, q)
+    arr = np.asarray(q, dtype=np.float64)
+    unit: FloatArray = arr / np.linalg.norm(arr, axis=-1, keepdims=True)
+    return np.where(unit[..., 3:] < 0.0, -unit, unit)
