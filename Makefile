@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test demo bench lint clean
+.PHONY: test test-fast typecheck demo bench lint clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -12,8 +12,18 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install -q -e '.[dev,dask,service]'
 	touch $(STAMP)
 
+THREADS := OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1
+
 test: $(STAMP)
-	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 $(BIN)/python -m pytest -q
+	$(THREADS) $(BIN)/python -m pytest -q
+
+# Everything but the tests marked slow (long simulations and optimizations, subprocess runs).
+test-fast: $(STAMP)
+	$(THREADS) $(BIN)/python -m pytest -q -m "not slow"
+
+# Settings in pyproject.toml ([tool.mypy]): strict on bo, grasp, objective and store.
+typecheck: $(STAMP)
+	$(BIN)/mypy src
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests bench scripts examples

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 from graspbo.cli import app
@@ -19,6 +20,7 @@ def test_branin_demo_prints_one_line_per_iteration():
     assert lines[-1].startswith("best y=")
 
 
+@pytest.mark.slow
 def test_grasp_demo_writes_pictures(tmp_path):
     result = CliRunner().invoke(app, ["demo", "--init", "3", "--iterations", "1",
                                       "--out", str(tmp_path)], env={"COLUMNS": "400"})

@@ -12,6 +12,9 @@ from pathlib import Path
 
 import pytest
 
+# Every test starts graspbo in subprocesses (seconds each).
+pytestmark = pytest.mark.slow
+
 
 def graspbo(*args, **kwargs):
     return subprocess.run([sys.executable, "-m", "graspbo", *args], capture_output=True,

@@ -82,6 +82,7 @@ def test_interrupted_campaign_resumes_partial_runs_exactly(tmp_path, serial_stor
     assert _trials(path, spec.campaign_name) == _trials(reference_path, spec.campaign_name)
 
 
+@pytest.mark.slow
 def test_two_local_workers_give_identical_results(tmp_path, serial_store) -> None:
     reference_path, spec = serial_store
     path = tmp_path / "runs.db"
@@ -90,6 +91,7 @@ def test_two_local_workers_give_identical_results(tmp_path, serial_store) -> Non
     assert _trials(path, spec.campaign_name) == _trials(reference_path, spec.campaign_name)
 
 
+@pytest.mark.slow
 def test_dask_cluster_survives_a_killed_worker_with_identical_results(tmp_path,
                                                                       serial_store) -> None:
     distributed = pytest.importorskip("distributed")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 
+import pytest
 from typer.testing import CliRunner
 
 from graspbo.cli import app
@@ -32,6 +33,7 @@ def _check_stored_campaigns(store) -> None:
                            for o in data.optimizations)
 
 
+@pytest.mark.slow
 def test_campaigns_and_report_render(tmp_path, ycb_dir) -> None:
     store = tmp_path / "runs.db"
     common = ["--reps", "1", "--init", "3", "--iterations", "2", "--objects", "chips_can",

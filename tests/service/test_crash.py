@@ -6,6 +6,7 @@ from __future__ import annotations
 import threading
 
 import numpy as np
+import pytest
 
 from conftest import BOX_STUDY, Server
 
@@ -17,6 +18,7 @@ def _objective(x: list[float]) -> float:
                  * (1.0 + 0.1 * np.cos(point[3])))
 
 
+@pytest.mark.slow
 def test_sigkill_mid_study_loses_no_told_trial_and_reissues_the_pending_one(start) -> None:
     server: Server = start()
     client = server.client()
@@ -51,6 +53,7 @@ def test_sigkill_mid_study_loses_no_told_trial_and_reissues_the_pending_one(star
     assert client.status("crash")["status"] == "finished"
 
 
+@pytest.mark.slow
 def test_two_clients_on_two_studies_at_once_both_complete(start) -> None:
     server = start()
     results: dict[str, list[float]] = {}

@@ -8,11 +8,13 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
 from loopback_robot import run_loopback
 
 
+@pytest.mark.slow
 def test_the_example_loop_completes_and_matches_the_in_process_optimizer(tmp_path) -> None:
     log = io.StringIO()
     summary = run_loopback(object_name="mustard_bottle", n_init=4, iterations=2,

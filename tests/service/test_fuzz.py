@@ -20,6 +20,7 @@ from schemathesis.checks import not_a_server_error  # noqa: E402
 EXAMPLES = 6
 
 
+@pytest.mark.slow
 def test_no_request_gives_a_server_error(shared_server: Server) -> None:
     shared_server.client().create_study("fuzz", n_init=2, iterations=1, hyperparameters="map",
                                         **BOX_STUDY)

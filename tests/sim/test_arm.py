@@ -43,6 +43,7 @@ def world(coarse_map: CapabilityMap) -> Iterator[tuple[Arm, FeasibilityGate, int
         p.disconnect(client)
 
 
+@pytest.mark.slow
 def test_numpy_forward_kinematics_matches_pybullet(world: tuple[Arm, FeasibilityGate, int]
                                                    ) -> None:
     arm, _, _ = world
@@ -68,6 +69,7 @@ def test_quaternion_conversions_agree_with_pybullet() -> None:
     np.testing.assert_allclose(np.abs(np.sum(back * quaternions, axis=1)), 1.0, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_ik_recovers_poses_of_random_configurations(world: tuple[Arm, FeasibilityGate, int]
                                                     ) -> None:
     arm, _, _ = world
@@ -87,6 +89,7 @@ def test_ik_recovers_poses_of_random_configurations(world: tuple[Arm, Feasibilit
     assert solved >= 38
 
 
+@pytest.mark.slow
 def test_pose_in_front_at_table_height_is_feasible(world: tuple[Arm, FeasibilityGate, int]
                                                    ) -> None:
     arm, gate, _ = world
@@ -102,6 +105,7 @@ def test_pose_in_front_at_table_height_is_feasible(world: tuple[Arm, Feasibility
     np.testing.assert_allclose(result.path[-1], result.solution.q)
 
 
+@pytest.mark.slow
 def test_pose_behind_the_base_is_outside_the_map(world: tuple[Arm, FeasibilityGate, int]
                                                  ) -> None:
     _, gate, _ = world
@@ -109,6 +113,7 @@ def test_pose_behind_the_base_is_outside_the_map(world: tuple[Arm, FeasibilityGa
     assert not result.feasible and result.reason == "outside_capability_map"
 
 
+@pytest.mark.slow
 def test_pose_under_the_table_top_collides_with_the_workbench(
         world: tuple[Arm, FeasibilityGate, int]) -> None:
     arm, gate, table = world
@@ -119,6 +124,7 @@ def test_pose_under_the_table_top_collides_with_the_workbench(
     assert arm.links_touching(table)
 
 
+@pytest.mark.slow
 def test_self_collision_is_reported(world: tuple[Arm, FeasibilityGate, int]) -> None:
     arm, gate, _ = world
     rng = np.random.default_rng(4)
@@ -133,6 +139,7 @@ def test_self_collision_is_reported(world: tuple[Arm, FeasibilityGate, int]) -> 
     assert gate.collision_reason() is None
 
 
+@pytest.mark.slow
 def test_approach_from_a_longer_standoff_collides(world: tuple[Arm, FeasibilityGate, int],
                                                   coarse_map: CapabilityMap) -> None:
     arm, gate, table = world
@@ -144,6 +151,7 @@ def test_approach_from_a_longer_standoff_collides(world: tuple[Arm, FeasibilityG
     assert far.check(target).reason == "approach_collision"
 
 
+@pytest.mark.slow
 def test_gate_is_deterministic(world: tuple[Arm, FeasibilityGate, int]) -> None:
     _, gate, _ = world
     rng = np.random.default_rng(5)

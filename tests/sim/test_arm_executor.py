@@ -13,6 +13,9 @@ from graspbo.sim.arm_executor import ArmExecutor, pose_frame
 from graspbo.sim.capability import CapabilitySpec
 from graspbo.sim.executor import top_grasp_pose
 
+# Every test drives the arm, with a capability map built for the module (seconds).
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def executor(ycb_dir: Path) -> Iterator[ArmExecutor]:

@@ -51,6 +51,7 @@ def test_directions_are_unit_and_spread_evenly() -> None:
     assert nearest.min() > 15.0 and nearest.max() < 35.0
 
 
+@pytest.mark.slow
 def test_map_covers_the_volume_over_the_table(coarse_map: CapabilityMap) -> None:
     lower, upper = coarse_map.lower, coarse_map.upper
     assert lower[0] <= -0.75 and upper[0] >= 0.75 and lower[1] <= -0.5 and upper[1] >= 0.5
@@ -61,6 +62,7 @@ def test_map_covers_the_volume_over_the_table(coarse_map: CapabilityMap) -> None
     assert coarse_map.index(np.array([0.0, -2.0, 0.3])) == 0.0
 
 
+@pytest.mark.slow
 def test_fresh_fk_samples_land_in_reached_cells(coarse_map: CapabilityMap, arm: Arm) -> None:
     rng = np.random.default_rng(123)  # not the build seed
     frames = arm.palm_frames(rng.uniform(arm.lower, arm.upper, (20000, arm.chain.dof)))
@@ -71,6 +73,7 @@ def test_fresh_fk_samples_land_in_reached_cells(coarse_map: CapabilityMap, arm: 
     assert hit.mean() > 0.97
 
 
+@pytest.mark.slow
 def test_index_agrees_with_direct_ik_on_random_poses(coarse_map: CapabilityMap, arm: Arm
                                                      ) -> None:
     rng = np.random.default_rng(2024)
@@ -86,6 +89,7 @@ def test_index_agrees_with_direct_ik_on_random_poses(coarse_map: CapabilityMap, 
     assert agree >= 45
 
 
+@pytest.mark.slow
 def test_witness_reaches_its_cell(coarse_map: CapabilityMap, arm: Arm) -> None:
     rng = np.random.default_rng(7)
     frames = arm.palm_frames(rng.uniform(arm.lower, arm.upper, (400, arm.chain.dof)))
@@ -106,6 +110,7 @@ def test_witness_reaches_its_cell(coarse_map: CapabilityMap, arm: Arm) -> None:
     assert checked > 20
 
 
+@pytest.mark.slow
 def test_save_and_load_round_trip(coarse_map: CapabilityMap, tmp_path: Path) -> None:
     path = coarse_map.save(tmp_path / "map.npz")
     loaded = CapabilityMap.load(path)

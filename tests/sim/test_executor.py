@@ -179,6 +179,7 @@ def test_physics_fault_becomes_failure_not_exception(chips: GraspExecutor,
     assert outcome.failure in FAILURE_REASONS
 
 
+@pytest.mark.slow
 def test_three_hundred_evaluations_do_not_grow_memory(ycb_dir) -> None:
     def rss_mb() -> float:
         with open("/proc/self/statm") as stream:
