@@ -42,4 +42,4 @@ bench: $(STAMP)
 	OMP_NUM_THREADS=1 $(BIN)/python bench/grasp_metrics.py
 
 clean:
-	rm -rf $(VENV) .pytest_cache build dist
+	rm -rf $(VENV) .pytest_cache .mypy_cache build dist
