@@ -14,6 +14,9 @@ from graspbo.sim.arm.capability_map import CapabilitySpec
 from graspbo.sim.executor import SimExecutor, top_grasp_pose
 from graspbo.sim.mounts import ArmMount, pose_frame
 
+# Every test drives the arm, with a capability map built for the module (seconds).
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def executor(ycb_dir: Path) -> Iterator[SimExecutor]:
