@@ -13,6 +13,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from graspbo.grasp.normalization import MetricReferences
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
 
 
@@ -39,6 +40,11 @@ class Executor(Protocol):
     @property
     def finger_length(self) -> float:
         """Length of the hand's fingers, palm to tip, metres (sizes the pose space)."""
+        ...
+
+    def metric_references(self, mu: float, edges: int) -> MetricReferences:
+        """The raw metric values that normalize to 1 for this object and hand, under the
+        friction model ``mu``, ``edges`` (:mod:`graspbo.grasp.normalization`)."""
         ...
 
     def check(self, pose: GraspPose) -> str | None:

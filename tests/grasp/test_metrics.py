@@ -83,7 +83,8 @@ def test_as_dict_lists_every_field():
     metrics = grasp_metrics(ring_contacts(3), mu=0.5, center=ORIGIN, torque_scale=0.05)
     assert metrics.as_dict() == {
         "iso": metrics.iso, "eps": metrics.eps, "vol": metrics.vol, "uni": metrics.uni,
-        "force_closure": True, "reason": None,
+        "force_closure": True, "reason": None, "raw_iso": metrics.raw_iso,
+        "raw_eps": metrics.raw_eps, "raw_vol": metrics.raw_vol, "raw_uni": metrics.raw_uni,
     }
 
 

@@ -14,7 +14,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from graspbo.grasp import COLLISION_PENALTY, Contact, QualityWeights, force_closure, grasp_metrics
+from graspbo.grasp import (
+    COLLISION_PENALTY,
+    RAW_REFERENCES,
+    Contact,
+    MetricReferences,
+    QualityWeights,
+    force_closure,
+    grasp_metrics,
+)
 from graspbo.objective import EVALUATION_KINDS, EvaluationFunction, make_evaluation
 from graspbo.outcome import GraspOutcome
 
@@ -250,7 +258,34 @@ def test_description_names_every_constant():
         "decay": 0.3,
         "mu": 0.7,
         "edges": 8,
+        "references": RAW_REFERENCES.as_dict(),
+        "count": "taxels",
     }
+
+
+def test_contact_count_chooses_what_n_c_counts():
+    contacts, jacobian = _force_closure_grasp()
+    outcome = make_outcome(contacts, jacobian)
+    taxels = make_evaluation("gr")(outcome)
+    fingertips = make_evaluation("gr", count="contacts")(outcome)
+    assert taxels.n_c == outcome.n_fingertip_contacts
+    assert fingertips.n_c == len(outcome.contacts)
+    with pytest.raises(ValueError, match="n_c counts"):
+        make_evaluation("gr", count="links")  # type: ignore[arg-type]  # the error under test
+
+
+def test_references_normalize_the_metrics_and_keep_the_raw_values():
+    contacts, jacobian = _force_closure_grasp()
+    outcome = make_outcome(contacts, jacobian)
+    raw = make_evaluation("simple")(outcome)
+    references = MetricReferences(iso=2 * raw.raw_iso, eps=2 * raw.raw_eps,
+                                  vol=2 * raw.raw_vol, uni=2 * raw.raw_uni)
+    halved = make_evaluation("simple", references=references)(outcome)
+    for name in ("iso", "eps", "vol", "uni"):
+        assert getattr(raw, f"raw_{name}") > 0.0
+        assert getattr(halved, f"raw_{name}") == getattr(raw, f"raw_{name}")
+        assert getattr(halved, name) == pytest.approx(0.5)
+    assert halved.eps == pytest.approx(0.5) and halved.y_simple == pytest.approx(0.5)
 
 
 @pytest.mark.parametrize(

@@ -200,3 +200,17 @@ def test_invalid_points_are_refused(x, message):
     space = PoseSpace([0.0] * 3, [0.1] * 3, [0.05] * 3, finger_length=0.1)
     with pytest.raises(ValueError, match=message):
         space.decode(x)
+
+
+def test_floor_clips_the_search_box_but_never_above_the_aim_point():
+    lower, upper, center = [-0.03, -0.03, 0.0], [0.03, 0.03, 0.1], [0.0, 0.0, 0.05]
+    plain = PoseSpace(lower, upper, center, finger_length=0.095)
+    clipped = PoseSpace(lower, upper, center, finger_length=0.095, floor=0.01)
+    assert plain.space.lower[2] == pytest.approx(-0.095)
+    assert clipped.space.lower[2] == pytest.approx(0.01)
+    np.testing.assert_array_equal(clipped.space.upper, plain.space.upper)
+    high = PoseSpace(lower, upper, center, finger_length=0.095, floor=0.2)
+    assert high.space.lower[2] == pytest.approx(0.05)  # lowered to the aim point's height
+    assert PoseSpace.from_dict(clipped.to_dict()).space.lower[2] == pytest.approx(0.01)
+    with pytest.raises(ValueError, match="floor"):
+        PoseSpace(lower, upper, center, finger_length=0.095, floor=float("nan"))

@@ -6,7 +6,7 @@ import zlib
 import numpy as np
 import pytest
 
-from graspbo.grasp import Contact
+from graspbo.grasp import RAW_REFERENCES, Contact
 from graspbo.outcome import GraspOutcome, LiftResult
 
 
@@ -28,6 +28,9 @@ class AnalyticExecutor:
 
     def check(self, pose):
         return None
+
+    def metric_references(self, mu, edges):
+        return RAW_REFERENCES
 
     def check_many(self, poses):
         return [self.check(pose) for pose in poses]

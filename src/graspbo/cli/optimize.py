@@ -40,6 +40,18 @@ def parse_weights(metric: str | None, weights: str | None) -> tuple[float, float
     return (chosen.iso, chosen.eps, chosen.vol, chosen.uni)
 
 
+def parse_object_pose(text: str) -> tuple[float, float, float]:
+    """``x,y,yaw`` of ``--object-pose`` as three floats."""
+    parts = text.split(",")
+    try:
+        values = tuple(float(part) for part in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 3:
+        raise ValueError(f"--object-pose must be x,y,yaw (three numbers); got {text!r}")
+    return values[0], values[1], values[2]
+
+
 @contextmanager
 def stdout_to_stderr() -> Iterator[None]:
     """Send everything written to file descriptor 1 (C libraries included) to stderr."""
@@ -86,6 +98,11 @@ def optimize(
     resume: str | None = typer.Option(None, help="Continue (or start) the run of this name."),
     ycb_dir: Path | None = typer.Option(None, envvar="GRASPBO_YCB_DIR",
                                         help="Directory of YCB models."),
+    scale: float = typer.Option(1.0, help="Uniform scale of the object (0.001: mm to m)."),
+    object_pose: str = typer.Option("0,0,0", help="Where the object is put on the table: "
+                                                  "x,y (metres),yaw (radians)."),
+    contact_count: str = typer.Option("taxels", help="What n_c of the Contact Reward counts: "
+                                                      "taxels or contacts."),
     output_format: str = typer.Option("table", "--format", help="table or json."),
     no_lift: bool = typer.Option(False, "--no-lift", help="Skip the lift test of the best grasp."),
     quiet: bool = typer.Option(False, "-q", "--quiet", help="No progress output."),
@@ -103,6 +120,8 @@ def optimize(
             weights=parse_weights(metric, weights), n_init=init, iterations=iterations,
             seed=seed, sensing=sensing, stiffness=stiffness, space=space, optimizer=optimizer,
             ycb_dir=None if ycb_dir is None else str(ycb_dir), lift_best=not no_lift,
+            scale=scale, object_pose=parse_object_pose(object_pose),
+            contact_count=contact_count,
         )
     except ValueError as error:
         raise fail(str(error)) from None
@@ -144,6 +163,9 @@ def run_and_summarize(
     with store:
         started = time.perf_counter()
         with GraspProblem(config) as problem, _progress(console) as progress:
+            if problem.size_warning is not None:
+                Console(stderr=True).print(f"warning: {problem.size_warning}",
+                                           highlight=False)
             task = progress.add_task("optimizing", total=config.n_trials, y="", best="")
 
             def report(trial, best, total) -> None:

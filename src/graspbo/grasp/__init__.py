@@ -11,6 +11,7 @@ from graspbo.grasp.heuristics import (
     contact_reward,
 )
 from graspbo.grasp.metrics import GraspMetrics, force_closure, grasp_metrics
+from graspbo.grasp.normalization import RAW_REFERENCES, MetricReferences
 from graspbo.grasp.tolerances import DEFAULT_CONE_EDGES, DEFAULT_FRICTION
 from graspbo.grasp.weights import QualityWeights
 
@@ -18,8 +19,10 @@ __all__ = [
     "COLLISION_PENALTY",
     "DEFAULT_CONE_EDGES",
     "DEFAULT_FRICTION",
+    "RAW_REFERENCES",
     "Contact",
     "GraspMetrics",
+    "MetricReferences",
     "QualityWeights",
     "approximation_reward",
     "collision_penalty",

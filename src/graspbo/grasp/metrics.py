@@ -10,36 +10,23 @@ measures: review and performance" (Autonomous Robots, 2015):
   radius, so every wrench coordinate is a force;
 - the L1 grasp wrench space (GWS): the convex hull of the union of all primitive wrenches.
 
-Normalizations (fixed constants, the same for every object, hand and run, so an outcome never
-drifts while a run progresses):
+Raw metrics:
 
-- ``iso`` = sigma_min(G) / sigma_max(G) of the 6 x 3k grasp matrix (Kim et al. 2001); already in
-  [0, 1]; 0 when G has rank below 6.
-- ``eps`` = min(1, d / EPS_REFERENCE), d the distance from the origin to the nearest GWS facet
-  (Ferrari & Canny 1992); 0 without force closure.
-- ``vol`` = min(1, (V / VOLUME_REFERENCE) ** (1/6)), V the 6-D GWS volume (Li & Sastry 1988);
-  the 6th root turns the volume into a length in wrench units, so that it spreads like ``eps``
-  instead of over several decades. 0 when the GWS is not full-dimensional.
+- ``iso`` = sigma_min(G) / sigma_max(G) of the 6 x 3k grasp matrix (Kim et al. 2001), in [0, 1];
+  0 when G has rank below 6.
+- ``eps`` = d, the distance from the origin to the nearest GWS facet (Ferrari & Canny 1992), in
+  scaled wrench units; 0 without force closure.
+- ``vol`` = V, the 6-D GWS volume (Li & Sastry 1988); 0 when the GWS is not full-dimensional.
 - ``uni`` = sigma_min(J) / sigma_max(J) of the hand Jacobian J from the finger joints to the
   contact points (Salisbury & Craig 1982, the "condition number of the hand Jacobian" variant of
-  Roa & Suarez's uniformity of transformation); 0 without a Jacobian.
+  Roa & Suarez's uniformity of transformation: Roa's H = G^{+T} J is rank deficient for a hand
+  whose flexion axes are all parallel, which makes the textbook Q_UT infinite); 0 without a
+  Jacobian.
 
-How the references were chosen: the paper's good grasps score 0.5-0.95 and Q_eps, Q_v reach
-0.5 in only part of the runs, so the references sit near the raw values of good three-fingertip
-grasps of the paper's objects rather than at an ideal grasp.
-
-- ``EPS_REFERENCE`` comes from the simulator: the force-closure grasps among 1024 Sobol poses
-  of the free CLASH-like hand (graspbo.sim defaults, ideal sensing) have a raw epsilon of median
-  0.018 / 0.024 and best 0.047 / 0.060 on the YCB mustard bottle / mug, and optimized arm-mode
-  grasps of the mustard bottle reach 0.035; a reference of 0.05 maps those to 0.4-0.5, 0.7, 1.
-- ``VOLUME_REFERENCE`` comes from model grasps of the CLASH-like hand (thumb opposing two
-  fingers 45 mm apart, mu = 0.5, m = 8, contacts at 0-60 mm from the centre of mass height) on
-  cylinders standing for the chips can, mustard bottle, mug and Lego brick, with the object's
-  maximum radius as torque scale: V^(1/6) of 0.31-0.58 (one to three contact points per
-  fingertip); the simulated force-closure grasps above give 0.33-0.51.
-
-For comparison, the ideal grasp of an object's bounding sphere, three contacts at 120 degrees
-on its equator, gives a raw epsilon of 0.276 and V^(1/6) of 0.655.
+Each normalized metric is ``min(1, raw / reference)`` with fixed references decided before any
+optimization (:class:`graspbo.grasp.normalization.MetricReferences`: the object's best
+three-contact surface grasp and the hand's kinematic maximum); :class:`GraspMetrics` carries
+both, so a grasp can be renormalized later.
 
 ``iso``, ``vol`` and ``uni`` are computed whether or not the grasp is in force closure; the
 paper's evaluation sets the quality to 0 without force closure, which its evaluation function
@@ -56,6 +43,7 @@ import numpy as np
 from graspbo.arrays import FloatArray
 from graspbo.grasp.contact import Contact
 from graspbo.grasp.gws import WrenchSpace, wrench_space
+from graspbo.grasp.normalization import RAW_REFERENCES, MetricReferences
 from graspbo.grasp.tolerances import (
     DEFAULT_CLOSURE_MARGIN,
     DEFAULT_CONE_EDGES,
@@ -64,24 +52,18 @@ from graspbo.grasp.tolerances import (
 )
 from graspbo.grasp.wrench import contact_arrays, grasp_matrix, primitive_wrenches
 
-#: Raw epsilon (scaled wrench units) that maps to ``eps = 1``: the best simulated fingertip
-#: grasps of the paper's objects (raw 0.047-0.060) score 0.94-1, typical ones (0.02) 0.4.
-EPS_REFERENCE = 0.05
-
-#: Raw 6-D GWS volume that maps to ``vol = 1``: ``0.6 ** 6``, so a GWS whose 6th root is 0.6
-#: (the upper end of the model grasps) scores 1 and the model grasps score 0.5-0.97.
-VOLUME_REFERENCE = 0.6**6
-
 
 @dataclass(frozen=True)
 class GraspMetrics:
-    """Normalized quality metrics of one grasp.
+    """Quality metrics of one grasp, normalized and raw.
 
     Attributes
     ----------
     iso, eps, vol, uni : float
         Grasp isotropy, largest-minimum resisted wrench, GWS volume and uniformity of the hand
-        transformation, each in [0, 1] (normalizations in :mod:`graspbo.grasp.metrics`).
+        transformation, each normalized to [0, 1] by the references they were computed with.
+    raw_iso, raw_eps, raw_vol, raw_uni : float
+        The same metrics before normalization (module docstring).
     force_closure : bool
         The origin lies strictly inside the grasp wrench space (Q_f of the paper).
     reason : str or None
@@ -94,6 +76,10 @@ class GraspMetrics:
     uni: float
     force_closure: bool
     reason: str | None = None
+    raw_iso: float = 0.0
+    raw_eps: float = 0.0
+    raw_vol: float = 0.0
+    raw_uni: float = 0.0
 
     def as_dict(self) -> dict[str, float | bool | str | None]:
         """Plain dictionary of every field (JSON-serializable)."""
@@ -273,8 +259,9 @@ def grasp_metrics(
     torque_scale: float,
     hand_jacobian: FloatArray | None = None,
     margin: float = DEFAULT_CLOSURE_MARGIN,
+    references: MetricReferences = RAW_REFERENCES,
 ) -> GraspMetrics:
-    """Force closure and the four normalized quality metrics of a grasp.
+    """Force closure and the four quality metrics of a grasp, raw and normalized.
 
     Parameters
     ----------
@@ -294,11 +281,15 @@ def grasp_metrics(
         per contact in the order of ``contacts``; ``None`` gives ``uni = 0``.
     margin : float
         Required depth of the origin inside the GWS for force closure (default 1e-6).
+    references : MetricReferences
+        The raw values that normalize to 1; default :data:`RAW_REFERENCES` (normalized =
+        raw, clipped to [0, 1]).
 
     Returns
     -------
     GraspMetrics
-        Every value finite and in [0, 1]; degenerate grasps score 0 with a reason.
+        Every value finite, the normalized ones in [0, 1]; degenerate grasps score 0 with a
+        reason.
 
     Raises
     ------
@@ -314,8 +305,11 @@ def grasp_metrics(
         positions, normals, mu=mu, edges=edges, center=center_array, scale=scale, margin=margin
     )
     iso = isotropy(positions, normals, center_array, scale) if len(positions) else 0.0
-    eps = min(1.0, space.epsilon / EPS_REFERENCE) if space.force_closure else 0.0
-    vol = min(1.0, (space.volume / VOLUME_REFERENCE) ** (1.0 / 6.0)) if space.volume > 0 else 0.0
+    eps = float(space.epsilon) if space.force_closure else 0.0
+    vol = float(space.volume) if space.volume > 0 else 0.0
     return GraspMetrics(
-        iso=iso, eps=eps, vol=vol, uni=uni, force_closure=space.force_closure, reason=space.reason
+        iso=references.normalize("iso", iso), eps=references.normalize("eps", eps),
+        vol=references.normalize("vol", vol), uni=references.normalize("uni", uni),
+        force_closure=space.force_closure, reason=space.reason,
+        raw_iso=iso, raw_eps=eps, raw_vol=vol, raw_uni=uni,
     )

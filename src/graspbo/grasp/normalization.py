@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -31,8 +32,10 @@ from graspbo.grasp.gws import wrench_space
 from graspbo.grasp.tolerances import DEFAULT_CLOSURE_MARGIN
 from graspbo.grasp.wrench import grasp_matrix, primitive_wrenches
 
-#: Contact triples sampled on an object's surface for its references.
-DEFAULT_TRIPLES = 3000
+#: Contact triples sampled on an object's surface for its references (about 3.5 ms each).
+DEFAULT_TRIPLES = 1000
+#: Contact triples of a bounding box's references (a coarser stand-in for a surface).
+BOX_TRIPLES = 300
 
 
 @dataclass(frozen=True)
@@ -193,11 +196,42 @@ def box_surface(lower: npt.ArrayLike, upper: npt.ArrayLike, n_per_face: int = 64
     return np.concatenate(points), np.concatenate(normals)
 
 
+@lru_cache(maxsize=64)
+def _box_references(lower: tuple[float, ...], upper: tuple[float, ...],
+                    center: tuple[float, ...], torque_scale: float, mu: float, edges: int,
+                    uni: float) -> MetricReferences:
+    points, normals = box_surface(lower, upper)
+    best = surface_triple_references(points, normals, center=center, torque_scale=torque_scale,
+                                     mu=mu, edges=edges, n_triples=BOX_TRIPLES)
+    return MetricReferences(
+        iso=best.iso, eps=best.eps, vol=best.vol, uni=uni,
+        source=(f"best of {BOX_TRIPLES} contact triples on the bounding box's side and top "
+                f"faces (mu {mu}, {edges} cone edges); uni reference {uni}"),
+    )
+
+
+def box_references(lower: npt.ArrayLike, upper: npt.ArrayLike, center: npt.ArrayLike, *,
+                   torque_scale: float, mu: float, edges: int,
+                   uni: float = 1.0) -> MetricReferences:
+    """References from an object's bounding box alone (what a real robot may know of it).
+
+    ``uni`` is the hand's uniformity reference (its kinematic maximum when known; 1 keeps the
+    raw ratio). Cached per box and friction model.
+    """
+    def key(values: npt.ArrayLike) -> tuple[float, ...]:
+        return tuple(float(v) for v in np.asarray(values, dtype=float).reshape(-1))
+
+    return _box_references(key(lower), key(upper), key(center), float(torque_scale),
+                           float(mu), int(edges), float(uni))
+
+
 __all__ = [
+    "BOX_TRIPLES",
     "DEFAULT_TRIPLES",
     "RAW_REFERENCES",
     "MetricReferences",
     "TripleBest",
+    "box_references",
     "box_surface",
     "surface_triple_references",
 ]

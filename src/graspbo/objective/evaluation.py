@@ -5,13 +5,18 @@ Components (every one is kept in the :class:`Evaluation`):
 - ``Q_c``: 1 when the outcome is feasible (reachable, IK found, no workbench or self collision)
   and its physics run did not fail, else 0.
 - ``Q_f``: 1 when the contacts the metrics see (``outcome.contacts``) are in force closure.
-- ``iso, eps, vol, uni``: the normalized metrics of those contacts
-  (:func:`graspbo.grasp.grasp_metrics`).
+- ``iso, eps, vol, uni``: the metrics of those contacts normalized by the function's fixed
+  references (:mod:`graspbo.grasp.normalization`); ``raw_iso`` ... ``raw_uni`` before it.
 - ``Q_m = w1 iso + w2 eps + w3 vol + w4 uni`` for a force-closure grasp and 0 otherwise: the
   paper computes the grasp quality only "when an iteration results in a grasp with force
   closure" and takes it as 0 otherwise (Sec. III-C).
 - ``AR = exp(-lambda n_j)`` for ``n_j > 0`` hand links colliding with the object, else 0;
-  ``CR = 1 - exp(-lambda n_c)`` for ``n_c`` fingertip contacts; ``CP`` the collision penalty of
+  ``CR = 1 - exp(-lambda n_c)`` for ``n_c`` fingertip contact points. The paper defines n_c as
+  "the number of contact points at the hand's fingertips" without saying what a contact point
+  of a tactile fingertip is: ``count="taxels"`` (default) counts the active taxels, as a
+  tactile fingertip reports one contact point per taxel in contact (15-25 for a firm
+  three-finger grasp, so CR spans the range of AR); ``count="contacts"`` counts one per
+  fingertip in contact (at most 3 here, CR <= 0.26); ``CP`` the collision penalty of
   Castanheira et al. (2018) for ``n_j > 0``, else 0 (:mod:`graspbo.grasp.heuristics`).
 
 Evaluation functions (``alpha`` and ``lambda`` = ``decay`` are 0.1 in the paper):
@@ -35,6 +40,8 @@ from typing import Any, Literal
 from graspbo.grasp import (
     DEFAULT_CONE_EDGES,
     DEFAULT_FRICTION,
+    RAW_REFERENCES,
+    MetricReferences,
     QualityWeights,
     approximation_reward,
     collision_penalty,
@@ -46,6 +53,8 @@ from graspbo.outcome import GraspOutcome
 
 EvaluationKind = Literal["simple", "cp", "ar", "gr"]
 EVALUATION_KINDS: tuple[EvaluationKind, ...] = ("simple", "cp", "ar", "gr")
+ContactCount = Literal["taxels", "contacts"]
+CONTACT_COUNTS: tuple[ContactCount, ...] = ("taxels", "contacts")
 
 #: Weight alpha of the heuristic terms AR and CR (the paper's value).
 DEFAULT_ALPHA = 0.1
@@ -67,6 +76,8 @@ class Evaluation:
         Feasibility and force closure, each 0 or 1.
     iso, eps, vol, uni : float
         The normalized quality metrics of the scored contacts, in [0, 1].
+    raw_iso, raw_eps, raw_vol, raw_uni : float
+        The same metrics before normalization.
     Q_m : float
         Weighted quality of a force-closure grasp, 0 without force closure.
     AR, CR, CP : float
@@ -93,6 +104,10 @@ class Evaluation:
     n_j: int
     n_c: int
     reason: str | None = None
+    raw_iso: float = 0.0
+    raw_eps: float = 0.0
+    raw_vol: float = 0.0
+    raw_uni: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         """Every field in a JSON-ready dictionary."""
@@ -118,6 +133,11 @@ class EvaluationFunction:
         :data:`graspbo.grasp.DEFAULT_FRICTION`.
     edges : int
         Edges of the linearized friction cone, default 8.
+    references : MetricReferences
+        The raw metric values that normalize to 1 (the object's and hand's; see
+        :mod:`graspbo.grasp.normalization`); default :data:`graspbo.grasp.RAW_REFERENCES`.
+    count : {"taxels", "contacts"}
+        What ``n_c`` counts (module docstring), default ``"taxels"``.
 
     Raises
     ------
@@ -131,6 +151,8 @@ class EvaluationFunction:
     decay: float = DEFAULT_DECAY
     mu: float = DEFAULT_FRICTION
     edges: int = DEFAULT_CONE_EDGES
+    references: MetricReferences = RAW_REFERENCES
+    count: ContactCount = "taxels"
 
     def __post_init__(self) -> None:
         if self.kind not in EVALUATION_KINDS:
@@ -150,6 +172,8 @@ class EvaluationFunction:
             raise ValueError(f"friction coefficient mu must be finite and >= 0, got {self.mu}")
         if isinstance(self.edges, bool) or not isinstance(self.edges, int) or self.edges < 3:
             raise ValueError(f"friction cone edges must be an integer >= 3, got {self.edges!r}")
+        if self.count not in CONTACT_COUNTS:
+            raise ValueError(f"n_c counts one of {CONTACT_COUNTS}, got {self.count!r}")
 
     def __call__(self, outcome: GraspOutcome) -> Evaluation:
         """Score ``outcome``."""
@@ -161,11 +185,12 @@ class EvaluationFunction:
             center=outcome.object_center,
             torque_scale=outcome.torque_scale,
             hand_jacobian=outcome.hand_jacobian,
+            references=self.references,
         )
         q_f = 1.0 if metrics.force_closure else 0.0
         q_m = q_f * self.weights.combine(metrics)
         n_j = outcome.n_colliding_links
-        n_c = outcome.n_fingertip_contacts
+        n_c = outcome.n_fingertip_contacts if self.count == "taxels" else len(outcome.contacts)
         ar = approximation_reward(n_j, self.decay)
         cr = contact_reward(n_c, self.decay)
         cp = collision_penalty(n_j)
@@ -195,6 +220,10 @@ class EvaluationFunction:
             n_j=n_j,
             n_c=n_c,
             reason=outcome.infeasible_reason or outcome.failure or metrics.reason,
+            raw_iso=float(metrics.raw_iso),
+            raw_eps=float(metrics.raw_eps),
+            raw_vol=float(metrics.raw_vol),
+            raw_uni=float(metrics.raw_uni),
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -206,6 +235,8 @@ class EvaluationFunction:
             "decay": self.decay,
             "mu": self.mu,
             "edges": self.edges,
+            "references": self.references.as_dict(),
+            "count": self.count,
         }
 
 
@@ -217,6 +248,8 @@ def make_evaluation(
     decay: float = DEFAULT_DECAY,
     mu: float = DEFAULT_FRICTION,
     edges: int = DEFAULT_CONE_EDGES,
+    references: MetricReferences = RAW_REFERENCES,
+    count: ContactCount = "taxels",
 ) -> EvaluationFunction:
     """The evaluation function ``kind``; ``weights`` default to ``QualityWeights()`` (w2 = 1)."""
     return EvaluationFunction(
@@ -226,4 +259,6 @@ def make_evaluation(
         decay=float(decay),
         mu=float(mu),
         edges=edges,
+        references=references,
+        count=count,
     )

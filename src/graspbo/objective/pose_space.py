@@ -4,7 +4,8 @@ Decoding a point ``(x, y, z, roll)`` (optionally ``stiffness``) into a :class:`G
 
 - The palm frame's origin (the centre of the palm's inner face, see :mod:`graspbo.sim.hand.spec`) is
   put at ``(x, y, z)``, world frame. The search box is the object's axis-aligned bounding box
-  enlarged by the finger length in every direction.
+  enlarged by the finger length in every direction, but never below ``floor`` (the support
+  plane the object rests on plus a clearance): a palm under the table top can only score 0.
 - The palm normal, palm frame +z, points from that position to the aim point ``center``: unit
   approach direction ``a = (center - p) / |center - p|``. With ``d = center - p`` the *pitch*
   ``theta = atan2(hypot(d_x, d_y), d_z)`` in ``[0, pi]`` is the angle between ``a`` and world +z
@@ -132,6 +133,10 @@ class PoseSpace:
     stiffness_range : (float, float) or None
         Bounds of the finger stiffness, N·m/rad, ``0 < low < high``, making ``stiffness`` a
         fifth parameter (space ``"pose+stiffness"``); ``None`` (default) is the paper's 4-D pose.
+    floor : float or None
+        Lowest palm height of the search box, metres (e.g. the table top plus a clearance); it
+        is lowered to the aim point's height if that is lower. ``None``: no floor (the paper's
+        box).
 
     Attributes
     ----------
@@ -154,6 +159,7 @@ class PoseSpace:
         *,
         finger_length: float,
         stiffness_range: tuple[float, float] | None = None,
+        floor: float | None = None,
     ):
         lower = _vector3(bounds_lower, "bounds_lower")
         upper = _vector3(bounds_upper, "bounds_upper")
@@ -164,6 +170,12 @@ class PoseSpace:
             raise ValueError(f"finger_length must be finite and positive, got {finger_length}")
         center = _vector3(center, "center")
         box_lower, box_upper = lower - finger_length, upper + finger_length
+        if floor is not None:
+            floor = float(floor)
+            if not math.isfinite(floor):
+                raise ValueError(f"floor must be finite, got {floor}")
+            floor = min(floor, float(center[2]))
+            box_lower[2] = max(box_lower[2], floor)
         if np.any(center < box_lower) or np.any(center > box_upper):
             raise ValueError(
                 f"center {center.tolist()} lies outside the search box "
@@ -189,6 +201,7 @@ class PoseSpace:
         self.center = center
         self.finger_length = finger_length
         self.stiffness_range = stiffness_range
+        self.floor = floor
         self.space = Space.box(low, high, names)
 
     @property
@@ -225,6 +238,7 @@ class PoseSpace:
             "center": self.center.tolist(),
             "finger_length": self.finger_length,
             "stiffness_range": None if self.stiffness_range is None else list(self.stiffness_range),
+            "floor": self.floor,
         }
 
     @classmethod
@@ -237,11 +251,12 @@ class PoseSpace:
             data["center"],
             finger_length=data["finger_length"],
             stiffness_range=None if stiffness is None else tuple(stiffness),
+            floor=data.get("floor"),
         )
 
     def __repr__(self) -> str:
         return (
             f"PoseSpace(kind={self.kind!r}, bounds_lower={self.bounds_lower.tolist()}, "
             f"bounds_upper={self.bounds_upper.tolist()}, center={self.center.tolist()}, "
-            f"finger_length={self.finger_length})"
+            f"finger_length={self.finger_length}, floor={self.floor})"
         )

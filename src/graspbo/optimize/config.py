@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass, field
 from typing import Any, Literal
 
 from graspbo.grasp import QualityWeights
+from graspbo.objective.evaluation import CONTACT_COUNTS, ContactCount
 
 Mode = Literal["free", "arm"]
 ObjectiveKind = Literal["gr", "ar", "cp", "simple"]
@@ -58,6 +60,14 @@ class OptimizeConfig:
         Directory of YCB models; ``None`` uses ``GRASPBO_YCB_DIR`` or built-in approximations.
     lift_best : bool
         Run a lift test of the best grasp at the end.
+    scale : float
+        Uniform scale of the object (e.g. 0.001 for a mesh in millimetres), default 1.
+    object_pose : (x, y, yaw)
+        Where the object is put on the table before it settles: its bounding box centred at
+        world (x, y) metres, turned by yaw radians; default (0, 0, 0).
+    contact_count : {"taxels", "contacts"}
+        What n_c of the Contact Reward counts: active taxels (default) or fingertips in contact
+        (:mod:`graspbo.objective.evaluation`).
     """
 
     object: str = "mustard_bottle"
@@ -75,6 +85,9 @@ class OptimizeConfig:
     ycb_dir: str | None = None
     lift_best: bool = True
     extra: dict[str, Any] = field(default_factory=dict)
+    contact_count: ContactCount = "taxels"
+    scale: float = 1.0
+    object_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         _choice("mode", self.mode, MODES)
@@ -83,6 +96,7 @@ class OptimizeConfig:
         _choice("space", self.space, SPACES)
         _choice("hyperparameters", self.hyperparameters, HYPERPARAMETERS)
         _choice("sensing", self.sensing, SENSING)
+        _choice("contact_count", self.contact_count, CONTACT_COUNTS)
         if not self.object:
             raise ValueError("object must be a catalogue name or a file path")
         if isinstance(self.n_init, bool) or int(self.n_init) != self.n_init or self.n_init < 1:
@@ -101,6 +115,13 @@ class OptimizeConfig:
                 f"weights must have 4 entries (iso, eps, vol, uni), got {self.weights}"
             )
         QualityWeights(*self.weights)  # raises a ValueError naming what is wrong
+        if not (math.isfinite(self.scale) and self.scale > 0.0):
+            raise ValueError(f"scale must be finite and positive, got {self.scale}")
+        pose = tuple(float(v) for v in self.object_pose)
+        if len(pose) != 3 or not all(math.isfinite(v) for v in pose):
+            raise ValueError(f"object pose must be three finite numbers x,y,yaw; got "
+                             f"{self.object_pose}")
+        object.__setattr__(self, "object_pose", pose)
 
     @property
     def n_trials(self) -> int:
@@ -116,6 +137,7 @@ class OptimizeConfig:
         """Rebuild from :meth:`to_json`'s content."""
         data = dict(data)
         data["weights"] = tuple(data.get("weights", cls.weights))
+        data["object_pose"] = tuple(data.get("object_pose", cls.object_pose))
         return cls(**data)
 
     def same_problem(self, other: OptimizeConfig) -> bool:

@@ -10,7 +10,7 @@ import numpy as np
 from graspbo.bo import BayesianOptimizer, RandomSearch, SobolSearch
 from graspbo.bo.base import AskTellOptimizer
 from graspbo.executor import Executor
-from graspbo.grasp import QualityWeights
+from graspbo.grasp import DEFAULT_CONE_EDGES, DEFAULT_FRICTION, QualityWeights
 from graspbo.objective import Evaluation, PoseSpace, make_evaluation
 from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.space import decode_pose, make_pose_space
@@ -31,8 +31,27 @@ def make_executor(config: OptimizeConfig) -> Executor:
     """Build the PyBullet executor of ``config`` (free hand or hand on the arm)."""
     from graspbo.sim.executor import SimExecutor
 
+    x, y, yaw = config.object_pose
     return SimExecutor.build(config.object, config.mode, sensing=config.sensing,
-                             ycb_dir=config.ycb_dir, seed=config.seed)
+                             ycb_dir=config.ycb_dir, seed=config.seed, scale=config.scale,
+                             object_xy=(x, y), object_yaw=yaw)
+
+
+#: Object sizes (largest bounding-box side over the finger length) outside this range are
+#: unlikely to be graspable by the hand: a mesh in other units, or the wrong object.
+GRASPABLE_SIZE_RATIO = (0.2, 5.0)
+
+
+def size_warning(lower: np.ndarray, upper: np.ndarray, finger_length: float) -> str | None:
+    """A one-line warning when the object is far outside the hand's size, else ``None``."""
+    extent = float(np.max(np.asarray(upper) - np.asarray(lower)))
+    low, high = GRASPABLE_SIZE_RATIO
+    if low * finger_length <= extent <= high * finger_length:
+        return None
+    suggestion = 2.0 * finger_length / extent
+    return (f"the object is {extent:.3f} m across, {extent / finger_length:.1f} times the "
+            f"hand's finger length ({finger_length:.3f} m): it is probably in other units or "
+            f"the wrong size; try --scale {suggestion:.3g}")
 
 
 def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace) -> AskTellOptimizer:
@@ -63,10 +82,15 @@ class GraspProblem:
         self._owns_executor = executor is None
         self.executor = executor if executor is not None else make_executor(config)
         lower, upper = self.executor.object_bounds
+        self.size_warning = size_warning(lower, upper, self.executor.finger_length)
         self.pose_space = make_pose_space(config.space, lower, upper,
                                           self.executor.object_center,
                                           self.executor.finger_length)
-        self.evaluate_outcome = make_evaluation(config.objective, QualityWeights(*config.weights))
+        self.references = self.executor.metric_references(DEFAULT_FRICTION, DEFAULT_CONE_EDGES)
+        self.evaluate_outcome = make_evaluation(
+            config.objective, QualityWeights(*config.weights), references=self.references,
+            count=config.contact_count,
+        )
 
     def decode(self, x: np.ndarray) -> GraspPose:
         """The palm pose of ``x``, with the configured stiffness when it is not optimized."""

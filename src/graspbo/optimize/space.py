@@ -10,11 +10,17 @@ from graspbo.outcome import GraspPose
 
 #: Stiffness bounds of the ``pose+stiffness`` space, N·m/rad (CLASH's soft to stiff setting).
 STIFFNESS_RANGE = (0.1, 1.0)
+#: Height of the search box's floor above the support plane the object rests on, metres: the
+#: palm's inner face no lower than this (the palm itself is 2 cm thick behind it).
+TABLE_CLEARANCE = 0.01
 
 
 def make_pose_space(space: str, lower: ArrayLike, upper: ArrayLike, center: ArrayLike,
                     finger_length: float) -> PoseSpace:
     """The pose space of a run: the paper's 4-D pose, or it plus the finger stiffness.
+
+    The object rests on its support (the table), so the bottom of its bounding box is the
+    support plane: the search box's floor is :data:`TABLE_CLEARANCE` above it.
 
     Parameters
     ----------
@@ -27,8 +33,10 @@ def make_pose_space(space: str, lower: ArrayLike, upper: ArrayLike, center: Arra
     finger_length : float
         Length of the hand's fingers, metres.
     """
+    floor = float(np.asarray(lower, dtype=float)[2]) + TABLE_CLEARANCE
     return PoseSpace(lower, upper, center, finger_length=finger_length,
-                     stiffness_range=STIFFNESS_RANGE if space == "pose+stiffness" else None)
+                     stiffness_range=STIFFNESS_RANGE if space == "pose+stiffness" else None,
+                     floor=floor)
 
 
 def decode_pose(pose_space: PoseSpace, x: np.ndarray, stiffness: float | None) -> GraspPose:

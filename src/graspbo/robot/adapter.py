@@ -12,6 +12,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from graspbo.grasp.normalization import MetricReferences, box_references
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
 from graspbo.robot.convert import report_to_outcome
 from graspbo.robot.report import RobotReport
@@ -57,6 +58,9 @@ class ReportingRobot:
         every pose counts as feasible until executed.
     finger_length : float
         Length of the hand's fingers, metres (sizes the pose space).
+    uni_reference : float
+        The hand's largest uniformity (sigma_min / sigma_max of one finger's contact Jacobian),
+        which normalizes Q_uni to 1; default 1 (the raw ratio).
     """
 
     def __init__(
@@ -71,10 +75,12 @@ class ReportingRobot:
         torque_scale: float | None = None,
         check: RobotCheck | None = None,
         finger_length: float = DEFAULT_FINGER_LENGTH,
+        uni_reference: float = 1.0,
     ) -> None:
         self.driver = driver
         self._check = check
         self.finger_length = float(finger_length)
+        self.uni_reference = float(uni_reference)
         self._bounds = (np.array(bounds_lower, dtype=float), np.array(bounds_upper, dtype=float))
         self._center = np.array(center, dtype=float)
         self.layout = layout or TaxelLayout()
@@ -97,6 +103,12 @@ class ReportingRobot:
         report = self.driver(pose, lift)
         return report_to_outcome(report, layout=self.layout, n_fingers=self.n_fingers,
                                  object_center=self._center, torque_scale=self.torque_scale)
+
+    def metric_references(self, mu: float, edges: int) -> MetricReferences:
+        """References from the object's bounding box (all a robot may know of the object)."""
+        lower, upper = self._bounds
+        return box_references(lower, upper, self._center, torque_scale=self.torque_scale,
+                              mu=mu, edges=edges, uni=self.uni_reference)
 
     def check(self, pose: GraspPose) -> str | None:
         """The robot's reachability verdict of ``pose`` (``None`` without a check function)."""

@@ -21,6 +21,7 @@ from typing import Literal
 
 import numpy as np
 
+from graspbo.grasp.normalization import MetricReferences
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.closing import ClosingLaw, ClosingSettings, close_hand
@@ -30,6 +31,7 @@ from graspbo.sim.lift import LiftSettings, failed_lift, lift_and_hold
 from graspbo.sim.mounts import ArmMount, FreeMount, Mount, Placement
 from graspbo.sim.objects.catalogue import ObjectModel, load_object
 from graspbo.sim.recording import OutcomeBuilder, pose_seed, record_contacts
+from graspbo.sim.references import scene_references
 from graspbo.sim.scene import PhysicsFault, Scene
 from graspbo.sim.tactile import TactileSensor, TactileSpec
 from graspbo.sim.world import PhysicsSettings, TableSpec
@@ -72,6 +74,7 @@ class SimExecutor:
         self.seed = int(seed)
         self.closing = closing or ClosingSettings()
         self.lift_settings = lift or LiftSettings()
+        self._references: dict[tuple[float, int], MetricReferences] = {}
         try:
             mount.attach(scene)
             scene.save()
@@ -84,6 +87,7 @@ class SimExecutor:
               hand: HandSpec | None = None, physics: PhysicsSettings | None = None,
               table: TableSpec | None = None, ycb_dir: str | Path | None = None,
               object_xy: tuple[float, float] = (0.0, 0.0), object_yaw: float = 0.0,
+              scale: float = 1.0,
               sensing: Sensing = "ideal", tactile: TactileSpec | None = None, seed: int = 0,
               closing: ClosingSettings | None = None,
               lift: LiftSettings | None = None) -> SimExecutor:
@@ -92,7 +96,8 @@ class SimExecutor:
         ``mount`` is a mount or ``"free"`` / ``"arm"`` for the default :class:`FreeMount` /
         :class:`ArmMount` (the one place where a configuration's mode picks the mount).
         ``object_xy`` is where the object's bounding box is centred before it settles,
-        ``object_yaw`` its yaw about world z; ``ycb_dir`` is where YCB objects are looked up.
+        ``object_yaw`` its yaw about world z; ``scale`` scales the object uniformly;
+        ``ycb_dir`` is where YCB objects are looked up.
         """
         if sensing not in ("ideal", "tactile"):
             raise ValueError(f"sensing must be 'ideal' or 'tactile', got {sensing!r}")
@@ -103,6 +108,8 @@ class SimExecutor:
         elif isinstance(mount, str):
             raise ValueError(f"mode must be 'free' or 'arm', got {mount!r}")
         model = obj if isinstance(obj, ObjectModel) else load_object(obj, ycb_dir=ycb_dir)
+        if scale != 1.0:
+            model = model.scaled(scale)
         scene = Scene(model, hand or HandSpec(), physics or PhysicsSettings(),
                       table or TableSpec(), object_xy=object_xy, object_yaw=object_yaw)
         return cls(scene, mount, sensing=sensing, tactile=tactile, seed=seed, closing=closing,
@@ -143,6 +150,14 @@ class SimExecutor:
         view = copy.copy(self)
         view.seed = int(seed)
         return view
+
+    def metric_references(self, mu: float, edges: int) -> MetricReferences:
+        """The object's best surface-triple metrics and the hand's uniformity maximum (cached
+        on disk per object, pose and hand; :mod:`graspbo.sim.references`)."""
+        key = (float(mu), int(edges))
+        if key not in self._references:
+            self._references[key] = scene_references(self.scene, mu=mu, edges=edges)
+        return self._references[key]
 
     def check(self, pose: GraspPose) -> str | None:
         """Why ``pose`` is infeasible (Q_c = 0) without closing the hand, or ``None``."""

@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 
 from graspbo.grasp.contact import Contact
+from graspbo.grasp.normalization import MetricReferences
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.executor import MountKind, SimExecutor
@@ -187,6 +188,10 @@ class PerturbedExecutor:
     def finger_length(self) -> float:
         """Length of the hand's fingers, metres."""
         return self.base.finger_length
+
+    def metric_references(self, mu: float, edges: int) -> MetricReferences:
+        """The nominal object's references (what the robot believes it grasps)."""
+        return self.base.metric_references(mu, edges)
 
     def check(self, pose: GraspPose) -> str | None:
         """Feasibility of ``pose``'s first attempt, next to where the object really is."""

@@ -34,6 +34,8 @@ from graspbo.transforms import quaternion_to_matrix
 
 #: Where the hand waits while the object settles, metres above the table top.
 PARK_HEIGHT = 2.0
+#: Rays per side of the grid that finds the object's surface extremes.
+BOUNDS_RAYS = 48
 #: Index of the joint axis (in the link frame) in a ``getJointInfo`` row.
 JOINT_AXIS = 13
 
@@ -96,12 +98,49 @@ class Scene:
         # Bullet pads every AABB by the collision margin; the resting object's box reaches
         # below the table top by about that margin.
         margin = float(np.clip(self.table_spec.top_height - lower[2], 0.0, 0.01))
-        self._bounds = (lower + margin, upper - margin)
+        self._bounds = self._tighten(lower + margin, upper - margin)
         position, orientation = p.getBasePositionAndOrientation(self.object, physicsClientId=client)
         self._rest_position = np.array(position)
         self._rest_orientation = np.array(orientation)
         self._torque_scale = self._max_radius()
         self._nominal_friction = self.friction
+
+    def _tighten(self, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The AABB cut to where the object's surface really is.
+
+        The AABB of a compound of convex hulls can be much larger than its hulls (the upright
+        drill's: 0.20 x 0.19 m around 0.165 x 0.124 m of geometry). A grid of rays shot at the
+        box from each side (and down from above) finds the surface's extremes; the box keeps
+        one grid step of slack, so a box that is already tight is not changed.
+        """
+        grid = np.linspace(0.0, 1.0, BOUNDS_RAYS)
+        span = upper - lower
+        step = span / (BOUNDS_RAYS - 1)
+        found_low, found_high = upper.copy(), lower.copy()
+        for axis in range(3):
+            others = [a for a in range(3) if a != axis]
+            u, v = np.meshgrid(grid, grid, indexing="ij")
+            plane = np.zeros((u.size, 3))
+            plane[:, others[0]] = lower[others[0]] + u.ravel() * span[others[0]]
+            plane[:, others[1]] = lower[others[1]] + v.ravel() * span[others[1]]
+            sides = (1.0,) if axis == 2 else (-1.0, 1.0)  # the bottom rests on the table
+            for side in sides:
+                start, end = plane.copy(), plane.copy()
+                start[:, axis] = (upper if side > 0 else lower)[axis] + 0.05 * side
+                end[:, axis] = (lower if side > 0 else upper)[axis]
+                hits = [row[3] for row in p.rayTestBatch(
+                    start.tolist(), end.tolist(), physicsClientId=self.client)
+                    if row[0] == self.object]
+                if hits:
+                    points = np.array(hits)
+                    found_low = np.minimum(found_low, points.min(axis=0))
+                    found_high = np.maximum(found_high, points.max(axis=0))
+        if np.any(found_low > found_high):
+            return lower, upper
+        tight_low = np.maximum(lower, found_low - step)
+        tight_high = np.minimum(upper, found_high + step)
+        tight_low[2] = lower[2]  # the support plane
+        return tight_low, tight_high
 
     def _max_radius(self) -> float:
         """Largest distance from the centre of mass to the object's collision geometry."""

@@ -4,7 +4,10 @@ Catalogue names
 ---------------
 - ``"mug"``, ``"lego"``: objects shipped with pybullet_data (no download needed).
 - ``"chips_can"``, ``"mustard_bottle"``, ``"ycb_mug"``, ``"power_drill"``, ``"lego_duplo"``:
-  the paper's YCB objects, looked up in a YCB directory (``ycb_dir`` or ``$GRASPBO_YCB_DIR``)
+  the paper's YCB objects (``power_drill`` standing on its battery pack, as a drill is placed
+  on a workbench; ``"power_drill_lying"`` is the YCB scan's pose, on its side, 57 mm high),
+  looked up in a YCB directory (``ycb_dir``, ``$GRASPBO_YCB_DIR``, or the folder
+  ``graspbo ycb fetch`` fills)
   in either usual layout: ``<name>.urdf`` next to ``0xx_name/google_16k/textured.obj`` with a
   V-HACD collision mesh, or a folder with ``model.urdf`` and ``collision_vhacd.obj``. Without a
   YCB directory they fall back to built-in approximations made of primitive shapes with the
@@ -23,8 +26,9 @@ decomposed; other bare meshes are decomposed the same way. Meshes are handled in
 
 from __future__ import annotations
 
+import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import pybullet_data
@@ -32,6 +36,7 @@ import pybullet_data
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.objects import ObjectNotFoundError
 from graspbo.sim.objects.urdf import approximation_urdf, mesh_urdf, prepare_urdf
+from graspbo.ycb import default_ycb_dir
 
 #: Environment variable naming the YCB directory.
 YCB_ENV = "GRASPBO_YCB_DIR"
@@ -53,8 +58,9 @@ _YCB = {
     "mustard_bottle": _YcbEntry(("mustard_bottle", "006_mustard_bottle", "YcbMustardBottle"),
                                 ("mustard_bottle.urdf", "model.urdf")),
     "ycb_mug": _YcbEntry(("mug", "025_mug", "ycb_mug", "YcbMug"), ("mug.urdf", "model.urdf")),
-    "power_drill": _YcbEntry(("power_drill", "035_power_drill", "YcbPowerDrill"),
-                             ("power_drill.urdf", "model.urdf")),
+    "power_drill": _YcbEntry(("power_drill_upright", "YcbPowerDrill"), ("model.urdf",)),
+    "power_drill_lying": _YcbEntry(("power_drill", "035_power_drill"),
+                                   ("power_drill.urdf", "model.urdf")),
     "lego_duplo": _YcbEntry(("lego_duplo", "073-a_lego_duplo", "a_lego_duplo"),
                             ("a_lego_duplo.urdf", "lego_duplo.urdf", "model.urdf")),
 }
@@ -75,12 +81,16 @@ class ObjectModel:
         approximation"``).
     approximation : bool
         True when the geometry is a built-in stand-in, not the real object's mesh.
+    scale : float
+        Uniform scale applied when loading (a mesh in other units, or an object of the wrong
+        size), default 1.
     """
 
     name: str
     urdf: Path
     source: str
     approximation: bool = False
+    scale: float = 1.0
 
     @property
     def label(self) -> str:
@@ -91,7 +101,19 @@ class ObjectModel:
              orientation: tuple[float, float, float, float]) -> int:
         """Load the object into a client; return its body id."""
         return p.loadURDF(str(self.urdf), list(position), list(orientation),
-                          physicsClientId=client)
+                          globalScaling=float(self.scale), physicsClientId=client)
+
+    def scaled(self, scale: float) -> ObjectModel:
+        """The same object loaded ``scale`` times larger.
+
+        Raises
+        ------
+        ValueError
+            For a scale that is not finite and positive.
+        """
+        if not (math.isfinite(scale) and scale > 0.0):
+            raise ValueError(f"scale must be finite and positive, got {scale}")
+        return replace(self, scale=float(scale))
 
 
 def catalogue_names() -> tuple[str, ...]:
@@ -127,6 +149,14 @@ def load_object(name_or_path: str | Path, *, ycb_dir: str | Path | None = None,
         if directory:
             urdf = _find_ycb(text, Path(directory).expanduser())
             return ObjectModel(text, prepare_urdf(urdf), str(urdf))
+        fetched = default_ycb_dir()  # what ``graspbo ycb fetch`` downloaded, if anything
+        if fetched is not None:
+            try:
+                urdf = _find_ycb(text, fetched)
+            except ObjectNotFoundError:
+                pass  # not fetched: the approximation below
+            else:
+                return ObjectModel(text, prepare_urdf(urdf), str(urdf))
         return ObjectModel(text, approximation_urdf(text), "built-in approximation",
                            approximation=True)
     path = Path(text).expanduser()

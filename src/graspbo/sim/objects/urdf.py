@@ -133,7 +133,13 @@ def _approximation_parts(name: str) -> tuple[float, list[str]]:
     if name == "ycb_mug":
         return 0.118, _mug_parts()
     if name == "power_drill":
-        # Lying on its side, as the YCB scan rests: barrel, handle and battery pack.
+        # Standing on its battery pack, as it is placed on a workbench: battery at the bottom,
+        # the handle rising from it, the barrel across the top.
+        return 0.895, [_box((0.180, 0.053, 0.055), (0.0, 0.0, 0.062)),
+                       _box((0.045, 0.048, 0.100), (0.030, 0.0, -0.010)),
+                       _box((0.085, 0.053, 0.065), (0.030, 0.0, -0.060))]
+    if name == "power_drill_lying":
+        # Lying on its side, as the YCB scan rests: the same pieces turned by 90 degrees.
         return 0.895, [_box((0.180, 0.055, 0.053), (0.0, 0.062, 0.0)),
                        _box((0.045, 0.100, 0.048), (0.030, -0.010, 0.0)),
                        _box((0.085, 0.065, 0.053), (0.030, -0.060, 0.0))]
