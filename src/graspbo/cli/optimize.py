@@ -54,11 +54,6 @@ def stdout_to_stderr() -> Iterator[None]:
         os.close(saved)
 
 
-def files_dir(store: Path, run: str) -> Path:
-    """Where a run's pictures and summary go: a folder next to the store."""
-    return store.parent / f"{store.stem}-files" / run
-
-
 def default_run_name(object_name: str, mode: str, objective: str, seed: int) -> str:
     """A fresh run name: what was optimized, and when."""
     stem = Path(object_name).stem if os.sep in object_name else object_name
@@ -134,6 +129,7 @@ def run_and_summarize(
 ) -> dict:
     """Run (or resume) the optimization, then lift-test and render its best grasp."""
     from graspbo.optimize import GraspProblem, RunConflictError, run_loop, summarize
+    from graspbo.optimize.summary import files_dir
     from graspbo.store import RunStore
 
     try:

@@ -19,6 +19,12 @@ from graspbo.store import TrialRecord
 GOOD_GRASP = 0.5
 
 
+def files_dir(store: Path, run: str) -> Path:
+    """Where the run ``run`` of the store ``store`` keeps its pictures and summary: a folder
+    next to the store (``runs.db`` -> ``runs-files/<run>``)."""
+    return store.parent / f"{store.stem}-files" / run
+
+
 def first_trial_above(trials: list[TrialRecord], threshold: float = GOOD_GRASP) -> int | None:
     """1-based count of evaluations at which y first exceeded ``threshold``; None if never."""
     for count, trial in enumerate(trials, start=1):
