@@ -6,7 +6,6 @@ import json
 
 import numpy as np
 import pytest
-
 from reference_runs import CASES, REFERENCE, run_case
 
 pytestmark = pytest.mark.slow
