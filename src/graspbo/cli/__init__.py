@@ -11,6 +11,7 @@ from graspbo import __version__
 from graspbo.cli import (  # noqa: F401  (importing a command module registers its commands)
     campaign,
     capability_map,
+    dashboard,
     demo,
     optimize,
     report,

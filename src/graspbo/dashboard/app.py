@@ -1,0 +1,141 @@
+"""The dashboard's FastAPI application: two static pages and the JSON endpoints they poll.
+
+Pages (no store data in them): ``/`` (runs, studies and campaigns) and ``/run?name=...`` (one
+run), their scripts and the vendored chart library under ``/static/``. Data: ``/api/runs``,
+``/api/run?name=...&known=N`` and ``/api/picture?name=...``. Every URL in the pages is
+relative, so the same application serves at the root (``graspbo dashboard``) or mounted under
+a prefix (``graspbo serve --dashboard``), where the service's bearer token guards the data and
+the pages send it.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from collections.abc import Callable
+from pathlib import Path
+from typing import Annotated, Any, TypeVar
+
+from fastapi import FastAPI, Query, Request
+from fastapi.responses import FileResponse, JSONResponse, Response
+from fastapi.staticfiles import StaticFiles
+
+from graspbo import __version__
+from graspbo.dashboard.reader import ReadOnlyRunStore
+from graspbo.dashboard.views import BEST_PICTURE, BestCache, overview, picture_path, run_view
+from graspbo.store import RunNotFoundError, StoreError
+
+#: The folder of the pages, their scripts and the vendored chart library.
+STATIC_DIR = Path(__file__).resolve().parent / "static"
+
+#: Where ``graspbo serve --dashboard`` mounts the dashboard.
+DEFAULT_PREFIX = "/dashboard"
+
+#: The pages, by URL path (relative to the application's root).
+PAGES = {"/": "index.html", "/run": "run.html"}
+
+T = TypeVar("T")
+
+
+def _json(payload: Any) -> Response:
+    # Encoded directly: FastAPI's generic encoder takes seconds on 10,000 trial rows.
+    body = json.dumps(payload, separators=(",", ":"), allow_nan=False)
+    return Response(body, media_type="application/json", headers={"cache-control": "no-store"})
+
+
+def create_app(store: str | Path) -> FastAPI:
+    """The dashboard of the run store ``store``, which it only reads.
+
+    Parameters
+    ----------
+    store : str or Path
+        An existing run store; opened read-only on every request, so runs written by other
+        processes show up at the next poll.
+
+    Raises
+    ------
+    graspbo.store.StoreError
+        ``store`` is not a readable graspbo run store.
+    """
+    path = Path(store)
+    ReadOnlyRunStore(path).close()
+    bests = BestCache()
+    app = FastAPI(title="graspbo dashboard", version=__version__, docs_url=None,
+                  redoc_url=None, openapi_url=None)
+
+    def read(function: Callable[[ReadOnlyRunStore], T]) -> T:
+        """``function`` of a fresh read-only store, tried once more when a checkpoint of a
+        writer that started after the store was opened ``immutable`` disturbed the read."""
+        try:
+            with ReadOnlyRunStore(path) as reader:
+                return function(reader)
+        except sqlite3.DatabaseError:
+            pass
+        with ReadOnlyRunStore(path) as reader:
+            try:
+                return function(reader)
+            except sqlite3.DatabaseError as error:
+                raise StoreError(f"cannot read run store {path}: {error}") from None
+
+    @app.exception_handler(StoreError)
+    async def _on_store(_: Request, error: StoreError) -> JSONResponse:
+        status = 404 if isinstance(error, RunNotFoundError) else 503
+        return JSONResponse(status_code=status, content={"detail": str(error)})
+
+    for route, page in PAGES.items():
+        app.add_api_route(route, _page(STATIC_DIR / page), methods=["GET"],
+                          include_in_schema=False)
+
+    @app.get("/api/runs")
+    def runs() -> Response:
+        """Every run and campaign of the store with its state and best y."""
+        return _json(read(lambda reader: overview(reader, bests)))
+
+    @app.get("/api/run")
+    def run(
+        name: Annotated[str, Query(min_length=1)],
+        known: Annotated[int | None, Query(ge=0, description="trial count the client has")]
+        = None,
+    ) -> Response:
+        """One run; its trials only when the run has other than ``known`` of them."""
+        return _json(read(lambda reader: run_view(reader, name, bests, known=known)))
+
+    @app.get("/api/picture")
+    def picture(name: Annotated[str, Query(min_length=1)]) -> Response:
+        """The picture of the run's best grasp, from its summary folder."""
+        read(lambda reader: reader.get_run(name))
+        found = picture_path(path, name)
+        if found is None:
+            return JSONResponse(status_code=404,
+                                content={"detail": f"run {name!r} has no {BEST_PICTURE}"})
+        return FileResponse(found, media_type="image/png")
+
+    app.mount("/static", StaticFiles(directory=STATIC_DIR), name="static")
+    return app
+
+
+def _page(file: Path) -> Callable[[], FileResponse]:
+    def page() -> FileResponse:
+        return FileResponse(file, media_type="text/html")
+
+    return page
+
+
+def public_paths(prefix: str = DEFAULT_PREFIX) -> frozenset[str]:
+    """The URL paths of the dashboard mounted at ``prefix`` that hold no store data: its pages
+    and static files, which a browser must load before it can send a bearer token."""
+    paths = {prefix, *(prefix + route for route in PAGES)}
+    paths |= {f"{prefix}/static/{file.name}" for file in STATIC_DIR.iterdir() if file.is_file()}
+    return frozenset(paths)
+
+
+def mount(app: FastAPI, store: str | Path, prefix: str = DEFAULT_PREFIX) -> None:
+    """Serve the dashboard of ``store`` inside ``app`` under ``prefix``.
+
+    The pages and static files of :func:`public_paths` must be let through the application's
+    token check; the JSON endpoints stay behind it.
+    """
+    app.mount(prefix, create_app(store))
+
+
+__all__ = ["DEFAULT_PREFIX", "STATIC_DIR", "create_app", "mount", "public_paths"]

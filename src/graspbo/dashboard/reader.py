@@ -1,0 +1,81 @@
+"""Read-only access to a run store, for a dashboard that must never write to it.
+
+:class:`graspbo.store.RunStore` cannot open a store read-only: it refuses a store whose
+directory is not writable, creates a missing file, and takes the write lock while it opens (to
+create or check the schema). The dashboard therefore opens the file itself with SQLite's
+``mode=ro`` URI and hands that connection to :class:`ReadOnlyRunStore`, a ``RunStore`` that
+skips the opening steps, so every read still goes through the store's public methods
+(:meth:`~graspbo.store.RunStore.list_runs`, :meth:`~graspbo.store.RunStore.get_run`,
+:meth:`~graspbo.store.RunStore.trials`) and follows its schema. The one coupling to the store's
+internals is the connection attribute those methods read (``_connection``).
+
+A store without a ``-wal`` file has no writer: it is opened ``immutable`` (SQLite then reads the
+file as it is and creates no ``-wal`` or ``-shm`` file, which a read-only directory would
+refuse). A writer that starts later is seen by the next connection, so open one per request.
+"""
+
+from __future__ import annotations
+
+import os
+import sqlite3
+from pathlib import Path
+
+from graspbo.store import SCHEMA_VERSION, RunStore, StoreError
+from graspbo.store.schema import APPLICATION_ID
+
+_SQLITE_HEADER = b"SQLite format 3\x00"
+
+#: Seconds a read waits for a lock held by a writer (a WAL reader waits only during recovery).
+READ_TIMEOUT = 5.0
+
+
+class ReadOnlyRunStore(RunStore):
+    """The read methods of :class:`RunStore` over a connection that cannot write.
+
+    Parameters
+    ----------
+    path : str or Path
+        An existing graspbo run store; nothing is created, locked for writing or changed.
+
+    Raises
+    ------
+    StoreError
+        The file is missing, not an SQLite database, another application's database, or of a
+        newer schema than this code reads.
+    """
+
+    def __init__(self, path: str | os.PathLike[str]) -> None:
+        # RunStore.__init__ is not called on purpose: it needs a writable directory and takes
+        # the write lock (see the module docstring).
+        self.path = Path(path)
+        self.busy_timeout = READ_TIMEOUT
+        self._connection = None
+        if not self.path.is_file():
+            raise StoreError(f"no run store at {self.path}")
+        try:
+            with self.path.open("rb") as handle:
+                header = handle.read(len(_SQLITE_HEADER))
+        except OSError as error:
+            raise StoreError(f"cannot read run store {self.path}: {error.strerror}") from None
+        if header != _SQLITE_HEADER:
+            raise StoreError(f"{self.path} is not a graspbo run store (not an SQLite database)")
+        wal = self.path.with_name(self.path.name + "-wal").exists()
+        uri = f"{self.path.resolve().as_uri()}?mode=ro" + ("" if wal else "&immutable=1")
+        try:
+            self._connection = sqlite3.connect(uri, uri=True, timeout=READ_TIMEOUT)
+            application_id = self._db.execute("PRAGMA application_id").fetchone()[0]
+            version = self._db.execute("PRAGMA user_version").fetchone()[0]
+        except sqlite3.DatabaseError as error:
+            self.close()
+            raise StoreError(f"cannot read run store {self.path}: {error}") from None
+        if application_id != APPLICATION_ID:
+            self.close()
+            raise StoreError(f"{self.path} is an SQLite database of another application, "
+                             "not a graspbo run store")
+        if not 1 <= version <= SCHEMA_VERSION:
+            self.close()
+            raise StoreError(f"{self.path} has store schema {version}; this graspbo reads "
+                             f"schemas 1 to {SCHEMA_VERSION}")
+
+
+__all__ = ["READ_TIMEOUT", "ReadOnlyRunStore"]
