@@ -74,6 +74,9 @@ def serve(
                                  help="Largest request body accepted, bytes."),
     ycb_dir: Path | None = typer.Option(None, envvar="GRASPBO_YCB_DIR",
                                         help="YCB models for studies created by object name."),
+    dashboard: bool = typer.Option(False, "--dashboard",
+                                   help="Also serve the web dashboard at /dashboard/ (its data "
+                                        "behind the token)."),
 ) -> None:
     """Serve the ask/tell HTTP API over a run store for robots (Ctrl-C stops)."""
     from graspbo.service import missing_service_packages
@@ -98,7 +101,14 @@ def serve(
         service = StudyService(store)
     except StoreError as error:
         raise fail(str(error)) from None
-    application = create_app(service, token=token, max_body=max_body, ycb_dir=ycb_dir)
+    if dashboard:
+        from graspbo.dashboard import DEFAULT_PREFIX, mount, public_paths
+
+        application = create_app(service, token=token, max_body=max_body, ycb_dir=ycb_dir,
+                                 open_paths=public_paths(DEFAULT_PREFIX))
+        mount(application, store, DEFAULT_PREFIX)
+    else:
+        application = create_app(service, token=token, max_body=max_body, ycb_dir=ycb_dir)
     if not _is_loopback(host):
         typer.echo(f"graspbo: warning: serving on {host}, reachable from other machines; "
                    "use TLS in front of it on an untrusted network", err=True)
@@ -107,6 +117,9 @@ def serve(
     shown = f"[{host}]" if ":" in host else host
     typer.echo(f"graspbo: serving the studies of {store} at http://{shown}:{bound} "
                "(Ctrl-C stops)", err=True)
+    if dashboard:
+        typer.echo(f"graspbo: dashboard at http://{shown}:{bound}{DEFAULT_PREFIX}/ (it asks "
+                   "for the token once per browser tab)", err=True)
     sys.stderr.flush()
     config = uvicorn.Config(application, log_level="warning", access_log=False)
     uvicorn.Server(config).run(sockets=[sock])

@@ -109,8 +109,13 @@ def create_app(
     token: str,
     max_body: int = DEFAULT_MAX_BODY,
     ycb_dir: str | Path | None = None,
+    open_paths: frozenset[str] = frozenset(),
 ) -> FastAPI:
-    """The API over ``service``, guarded by ``token`` and the body limit ``max_body`` bytes."""
+    """The API over ``service``, guarded by ``token`` and the body limit ``max_body`` bytes.
+
+    ``open_paths`` are served without the token besides ``/health``: the pages of a dashboard
+    mounted into the application (:func:`graspbo.dashboard.mount`), which hold no data.
+    """
     app = FastAPI(
         title="graspbo study service",
         version=__version__,
@@ -118,7 +123,8 @@ def create_app(
         docs_url=None,
         redoc_url=None,
     )
-    app.add_middleware(Guard, token=token, max_body=max_body)
+    app.add_middleware(Guard, token=token, max_body=max_body,
+                       open_paths=frozenset({"/health"}) | open_paths)
 
     @app.exception_handler(RequestValidationError)
     async def _on_validation(_: Request, error: RequestValidationError) -> JSONResponse:
