@@ -10,11 +10,10 @@ the pages send it.
 
 from __future__ import annotations
 
-import json
 import sqlite3
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, Any, TypeVar
+from typing import Annotated, TypeVar
 
 from fastapi import FastAPI, Query, Request
 from fastapi.responses import FileResponse, JSONResponse, Response
@@ -22,7 +21,14 @@ from fastapi.staticfiles import StaticFiles
 
 from graspbo import __version__
 from graspbo.dashboard.reader import ReadOnlyRunStore
-from graspbo.dashboard.views import BEST_PICTURE, BestCache, overview, picture_path, run_view
+from graspbo.dashboard.views import (
+    BEST_PICTURE,
+    RunCache,
+    encode,
+    overview,
+    picture_path,
+    run_view,
+)
 from graspbo.store import RunNotFoundError, StoreError
 
 #: The folder of the pages, their scripts and the vendored chart library.
@@ -37,10 +43,9 @@ PAGES = {"/": "index.html", "/run": "run.html"}
 T = TypeVar("T")
 
 
-def _json(payload: Any) -> Response:
-    # Encoded directly: FastAPI's generic encoder takes seconds on 10,000 trial rows.
-    body = json.dumps(payload, separators=(",", ":"), allow_nan=False)
-    return Response(body, media_type="application/json", headers={"cache-control": "no-store"})
+def _json(text: str) -> Response:
+    # JSON text encoded by the views: FastAPI's generic encoder takes seconds on 10,000 trials.
+    return Response(text, media_type="application/json", headers={"cache-control": "no-store"})
 
 
 def create_app(store: str | Path) -> FastAPI:
@@ -59,7 +64,7 @@ def create_app(store: str | Path) -> FastAPI:
     """
     path = Path(store)
     ReadOnlyRunStore(path).close()
-    bests = BestCache()
+    cache = RunCache()
     app = FastAPI(title="graspbo dashboard", version=__version__, docs_url=None,
                   redoc_url=None, openapi_url=None)
 
@@ -89,7 +94,7 @@ def create_app(store: str | Path) -> FastAPI:
     @app.get("/api/runs")
     def runs() -> Response:
         """Every run and campaign of the store with its state and best y."""
-        return _json(read(lambda reader: overview(reader, bests)))
+        return _json(encode(read(lambda reader: overview(reader, cache))))
 
     @app.get("/api/run")
     def run(
@@ -98,7 +103,7 @@ def create_app(store: str | Path) -> FastAPI:
         = None,
     ) -> Response:
         """One run; its trials only when the run has other than ``known`` of them."""
-        return _json(read(lambda reader: run_view(reader, name, bests, known=known)))
+        return _json(read(lambda reader: run_view(reader, name, cache, known=known)))
 
     @app.get("/api/picture")
     def picture(name: Annotated[str, Query(min_length=1)]) -> Response:

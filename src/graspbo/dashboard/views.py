@@ -1,8 +1,8 @@
 """What the dashboard's JSON endpoints return, built from a run store's records.
 
 Trials are immutable and never deleted, so a run's trial count identifies the trials it holds:
-the best trial of each run is cached under ``(name, n_trials)`` and a client that already has
-``n`` trials of a run gets no trials back while the run still has ``n``.
+what :class:`RunCache` derives from them is kept under ``(name, n_trials)``, and a client that
+already has ``n`` trials of a run gets no trials back while the run still has ``n``.
 """
 
 from __future__ import annotations
@@ -29,8 +29,8 @@ BEST_PICTURE = "best_grasp.png"
 #: Largest number of runs whose best trial is remembered.
 BEST_CACHE_SIZE = 4096
 
-Scalar = float | int | str | bool | None
-
+#: Number of runs whose trials view is remembered.
+VIEW_CACHE_SIZE = 8
 
 def run_kind(run: RunRecord) -> str:
     """The ``kind`` of the run's config (``"optimize"``, ``"study"``, ``"campaign"``, ...)."""
@@ -43,33 +43,6 @@ def best_trial(trials: list[TrialRecord]) -> TrialRecord | None:
     return max(trials, key=lambda t: (t.y, -t.index)) if trials else None
 
 
-class BestCache:
-    """Best y and trial index of runs, keyed by run name and trial count (thread-safe)."""
-
-    def __init__(self, size: int = BEST_CACHE_SIZE) -> None:
-        self.size = size
-        self._lock = threading.Lock()
-        self._entries: dict[tuple[str, int], tuple[float, int] | None] = {}
-
-    def get(self, store: RunStore, run: RunRecord) -> tuple[float, int] | None:
-        """``(best y, its trial index)`` of ``run``, ``None`` for a run without trials."""
-        key = (run.name, run.n_trials)
-        with self._lock:
-            if key in self._entries:
-                return self._entries[key]
-        best = best_trial(store.trials(run.name)) if run.n_trials else None
-        value = None if best is None else (best.y, best.index)
-        self.put(key, value)
-        return value
-
-    def put(self, key: tuple[str, int], value: tuple[float, int] | None) -> None:
-        """Remember ``value`` under ``key`` (forgetting everything when the cache is full)."""
-        with self._lock:
-            if len(self._entries) >= self.size:
-                self._entries.clear()
-            self._entries[key] = value
-
-
 def _campaign_of(name: str, campaigns: list[str]) -> str | None:
     for campaign in campaigns:
         if name.startswith(campaign + "/"):
@@ -77,13 +50,13 @@ def _campaign_of(name: str, campaigns: list[str]) -> str | None:
     return None
 
 
-def overview(store: RunStore, bests: BestCache) -> dict[str, Any]:
+def overview(store: RunStore, cache: RunCache) -> dict[str, Any]:
     """Every run with its kind, state and best y; every campaign with its runs' progress."""
     records = store.list_runs()
     campaigns = [run.name for run in records if run_kind(run) == CAMPAIGN_KIND]
     runs = []
     for run in records:
-        best = bests.get(store, run)
+        best = cache.best(store, run)
         runs.append({
             "name": run.name, "kind": run_kind(run), "status": run.status,
             "n_trials": run.n_trials, "best_y": None if best is None else best[0],
@@ -105,13 +78,6 @@ def overview(store: RunStore, bests: BestCache) -> dict[str, Any]:
     return {"store": str(store.path), "runs": runs, "campaigns": summaries}
 
 
-def _scalar(value: Any) -> Scalar:
-    """A table cell: JSON scalars as they are, anything else as its JSON text."""
-    if value is None or isinstance(value, bool | int | float | str):
-        return value
-    return json.dumps(value, sort_keys=True)
-
-
 def _parameter_names(trials: list[TrialRecord]) -> list[str]:
     """Names of the x coordinates, from the first trial's pose parameters when they are the
     pose space's (the store keeps their keys sorted, so they are put back in x's order and
@@ -129,7 +95,7 @@ def _parameter_names(trials: list[TrialRecord]) -> list[str]:
 
 
 def trial_table(trials: list[TrialRecord]) -> dict[str, Any]:
-    """The trials as columns (key, label, group) and rows of scalars, in index order.
+    """The trials as columns (key, label, group) and rows of values, in index order.
 
     Groups: ``trial`` (index, phase, y, failure), ``parameter`` (x, the optimized parameters),
     ``component`` (every component of the evaluation) and ``seconds`` (the timings).
@@ -149,13 +115,12 @@ def trial_table(trials: list[TrialRecord]) -> dict[str, Any]:
         *({"key": f"t:{n}", "label": n, "group": "seconds"} for n in timings),
     ]
     rows = []
+    padding = [None] * len(names)
     for t in trials:
-        x = list(t.x) + [None] * (len(names) - len(t.x))
-        rows.append([
-            t.index, t.phase, t.y, t.failure, *x,
-            *(_scalar(t.components.get(k)) for k in components),
-            *(t.timings.get(k) for k in timings),
-        ])
+        row = [t.index, t.phase, t.y, t.failure, *t.x, *padding[len(t.x):]]
+        row += [t.components.get(k) for k in components]
+        row += [t.timings.get(k) for k in timings]
+        rows.append(row)
     return {"columns": columns, "rows": rows}
 
 
@@ -171,11 +136,88 @@ def picture_path(store_path: Path, run: str) -> Path | None:
     return path
 
 
+def encode(payload: Any) -> str:
+    """``payload`` as compact strict JSON."""
+    return json.dumps(payload, separators=(",", ":"), allow_nan=False)
+
+
+def trials_view(run: RunRecord, trials: list[TrialRecord]) -> dict[str, Any]:
+    """The trial table, best-so-far curve and best trial of ``run``, whose trials are
+    ``trials``; the curve as ``[trial index, best y]`` where the best improved, and the last."""
+    best = best_trial(trials)
+    n_init = run.config.get("n_init")
+    curve = convergence_data([t.y for t in trials], n_init if isinstance(n_init, int) else 0)
+    values = curve.best_so_far.tolist()
+    steps = [[t.index, v] for i, (t, v) in enumerate(zip(trials, values, strict=True))
+             if i in (0, len(values) - 1) or v != values[i - 1]]
+    return {
+        "n_trials": len(trials),
+        "table": trial_table(trials),
+        "convergence": {"best_so_far": steps, "n_init": curve.n_init},
+        "best": None if best is None else {"index": best.index, "y": best.y},
+    }
+
+
+class RunCache:
+    """What the dashboard derives from a run's trials, keyed by run name and trial count.
+
+    Reading a run's trials gives both its best trial, kept for every run read (the run list
+    shows it), and its encoded :func:`trials_view`, kept for the last runs read (so a run opened
+    from the list, or polled, is not read again while its trial count stays). Thread-safe.
+
+    Parameters
+    ----------
+    size : int
+        Number of runs whose trials view is kept.
+    best_size : int
+        Number of runs whose best trial is kept (all are forgotten when it is reached).
+    """
+
+    def __init__(self, size: int = VIEW_CACHE_SIZE, best_size: int = BEST_CACHE_SIZE) -> None:
+        self.size = size
+        self.best_size = best_size
+        self._lock = threading.Lock()
+        self._bests: dict[tuple[str, int], tuple[float, int] | None] = {}
+        self._views: dict[tuple[str, int], str] = {}
+
+    def _read(self, store: RunStore, run: RunRecord) -> tuple[str, tuple[float, int] | None]:
+        trials = store.trials(run.name)
+        view = trials_view(run, trials)
+        best = None if view["best"] is None else (view["best"]["y"], view["best"]["index"])
+        text = encode(view)
+        key = (run.name, len(trials))
+        with self._lock:
+            if len(self._bests) >= self.best_size:
+                self._bests.clear()
+            self._bests[key] = best
+            self._views[key] = text
+            while len(self._views) > self.size:
+                del self._views[next(iter(self._views))]
+        return text, best
+
+    def best(self, store: RunStore, run: RunRecord) -> tuple[float, int] | None:
+        """``(best y, its trial index)`` of ``run``, ``None`` for a run without trials."""
+        with self._lock:
+            if (run.name, run.n_trials) in self._bests:
+                return self._bests[(run.name, run.n_trials)]
+        return self._read(store, run)[1] if run.n_trials else None
+
+    def encoded(self, store: RunStore, run: RunRecord) -> str:
+        """The JSON text of the trials view of ``run`` as ``store`` holds it now."""
+        key = (run.name, run.n_trials)
+        with self._lock:
+            text = self._views.pop(key, None)
+            if text is not None:
+                self._views[key] = text  # the most recently used last
+                return text
+        return self._read(store, run)[0]
+
+
 def run_view(
-    store: RunStore, name: str, bests: BestCache, *, known: int | None = None
-) -> dict[str, Any]:
-    """The run ``name``: its record and, unless the client ``known`` its trial count already,
-    its trial table, convergence curve and best trial.
+    store: RunStore, name: str, cache: RunCache, *, known: int | None = None
+) -> str:
+    """The run ``name`` as JSON text: its record, whether it has a picture and, unless the
+    client ``known`` its trial count already, its trials view (key ``trials``).
 
     Raises
     ------
@@ -183,36 +225,27 @@ def run_view(
         The store has no run of that name.
     """
     run = store.get_run(name)
-    view: dict[str, Any] = {
+    head = encode({
         "run": {**run.as_dict(), "kind": run_kind(run)},
         "picture": picture_path(store.path, name) is not None,
         "changed": known != run.n_trials,
-    }
-    if not view["changed"]:
-        return view
-    trials = store.trials(name)
-    best = best_trial(trials)
-    bests.put((name, len(trials)), None if best is None else (best.y, best.index))
-    n_init = run.config.get("n_init")
-    curve = convergence_data([t.y for t in trials], n_init if isinstance(n_init, int) else 0)
-    view["run"]["n_trials"] = len(trials)
-    view.update({
-        "table": trial_table(trials),
-        "convergence": {"best_so_far": curve.best_so_far.tolist(), "n_init": curve.n_init},
-        "best": None if best is None else {"index": best.index, "y": best.y},
     })
-    return view
+    if known == run.n_trials:
+        return head
+    return head[:-1] + ',"trials":' + cache.encoded(store, run) + "}"
 
 
 __all__ = [
     "BEST_PICTURE",
     "CAMPAIGN_KIND",
     "PARAMETER_ORDER",
-    "BestCache",
+    "RunCache",
     "best_trial",
+    "encode",
     "overview",
     "picture_path",
     "run_kind",
     "run_view",
     "trial_table",
+    "trials_view",
 ]

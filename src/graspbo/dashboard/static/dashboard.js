@@ -68,6 +68,7 @@ const dashboard = (() => {
 
   function format(value) {
     if (value === null || value === undefined) return "";
+    if (typeof value === "object") return JSON.stringify(value);
     if (typeof value === "number" && !Number.isInteger(value)) {
       return Math.abs(value) >= 1e4 || (value !== 0 && Math.abs(value) < 1e-3)
         ? value.toExponential(3) : value.toFixed(4);
@@ -133,7 +134,7 @@ const dashboard = (() => {
       let rows = this.filter ? this.rows.filter(this.filter) : this.rows.slice();
       if (this.text) {
         rows = rows.filter((row) =>
-          row.some((value) => value !== null && String(value).toLowerCase().includes(this.text)));
+          row.some((value) => format(value).toLowerCase().includes(this.text)));
       }
       if (this.sort) {
         const at = this.columns.findIndex((c) => c.key === this.sort.key);

@@ -9,9 +9,24 @@
   document.title = `${name} · graspbo dashboard`;
   document.getElementById("run-name").textContent = name;
 
-  const convergence = echarts.init(document.getElementById("convergence"));
-  const coverage = echarts.init(document.getElementById("coverage"));
-  window.addEventListener("resize", () => { convergence.resize(); coverage.resize(); });
+  // The chart library loads while the run's first data is fetched.
+  const library = new Promise((resolve, reject) => {
+    const script = element("script", { src: "static/echarts.min.js" });
+    script.onload = resolve;
+    script.onerror = () => reject(new Error("cannot load the chart library"));
+    document.head.append(script);
+  });
+  let convergence = null;
+  let coverage = null;
+
+  async function charts() {
+    await library;
+    if (convergence === null) {
+      convergence = echarts.init(document.getElementById("convergence"));
+      coverage = echarts.init(document.getElementById("coverage"));
+      window.addEventListener("resize", () => { convergence.resize(); coverage.resize(); });
+    }
+  }
 
   const table = new Table(document.getElementById("trials"));
   document.getElementById("trials-filter").addEventListener("input", (event) => {
@@ -27,13 +42,13 @@
   let known = null;
   let status = "running";
   let pictureShown = false;
+  let last = null; // the trials view last received
 
-  function facts(view) {
-    const run = view.run;
-    const best = view.best;
+  function facts(run, trials) {
+    const best = trials.best;
     const items = [
-      ["state", state(run.status)], ["kind", run.kind], ["trials", String(run.n_trials)],
-      ["best y", best ? `${format(best.y)} (trial ${best.index})` : "none yet"],
+      ["state", state(run.status)], ["kind", run.kind], ["trials", String(trials.n_trials)],
+      ["best y", best ? `${format(best.y)} (trial #${best.index})` : "none yet"],
       ["seed", run.seed === null ? "" : String(run.seed)], ["created", run.created],
       ["finished", run.finished || ""], ["code", run.code_version],
     ];
@@ -44,27 +59,28 @@
       element("div", {}, [element("dt", { text: label }), element("dd", {}, [value])])));
   }
 
-  function plotConvergence(view, ys) {
-    const trial = ys.map((_, i) => i + 1);
+  function plotConvergence(view, indices, ys) {
     const nInit = Math.min(view.convergence.n_init, ys.length);
     convergence.setOption({
       animation: false,
       grid: { left: 48, right: 16, top: 30, bottom: 40 },
       legend: { top: 0 },
       tooltip: { trigger: "axis" },
-      xAxis: { type: "value", name: "trial", nameLocation: "middle", nameGap: 26, min: 0.5,
-               max: Math.max(ys.length, 1) + 0.5, minInterval: 1 },
+      xAxis: { type: "value", name: "trial #", nameLocation: "middle", nameGap: 26, min: 0,
+               max: Math.max(indices.length ? indices[indices.length - 1] : 0, 1),
+               minInterval: 1 },
       yAxis: { type: "value", name: "y" },
       series: [
-        { name: "y per trial", type: "scatter", symbolSize: 5, color: "#1f77b4",
-          data: ys.map((y, i) => [trial[i], y]),
+        { name: "y per trial", type: "scatter", symbolSize: 5, color: "#1f77b4", large: true,
+          largeThreshold: 2000,
+          data: ys.map((y, i) => [indices[i], y]),
           markArea: nInit ? { silent: true, itemStyle: { color: "rgba(0,0,0,0.06)" },
-                              data: [[{ xAxis: 0.5, name: "initial design" },
-                                      { xAxis: nInit + 0.5 }]] } : undefined,
+                              data: [[{ xAxis: 0, name: "initial design" },
+                                      { xAxis: nInit - 0.5 }]] } : undefined,
           markLine: { silent: true, symbol: "none", lineStyle: { type: "dashed", color: "#888" },
                       data: [{ yAxis: 0.5 }], label: { show: false } } },
         { name: "best so far", type: "line", step: "end", showSymbol: false, color: "#d62728",
-          lineStyle: { width: 2 }, data: view.convergence.best_so_far.map((b, i) => [trial[i], b]) },
+          lineStyle: { width: 2 }, data: view.convergence.best_so_far },
       ],
     }, { replaceMerge: ["series"] });
   }
@@ -75,18 +91,19 @@
     const yAt = columns.findIndex((c) => c.key === "y");
     const axes = xAt.map((at, dim) => ({ dim, name: columns[at].label }));
     axes.push({ dim: xAt.length, name: "y" });
-    const high = ys.length ? Math.max(...ys) : 1;
-    const low = ys.length ? Math.min(...ys) : 0;
+    const high = ys.reduce((a, b) => Math.max(a, b), ys.length ? -Infinity : 1);
+    const low = ys.reduce((a, b) => Math.min(a, b), ys.length ? Infinity : 0);
     coverage.setOption({
       animation: false,
-      parallel: { left: 40, right: 90, top: 30, bottom: 30 },
+      parallel: { left: 40, right: 110, top: 30, bottom: 30 },
       parallelAxis: axes,
-      visualMap: { type: "continuous", dimension: xAt.length, min: low, max: high > low ? high : low + 1,
-                   calculable: true, orient: "vertical", right: 0, top: "middle",
+      visualMap: { type: "continuous", dimension: xAt.length, min: low,
+                   max: high > low ? high : low + 1, calculable: true, orient: "vertical", right: 4, top: "middle",
                    itemHeight: 140, precision: 2,
                    inRange: { color: ["#d0d7e5", "#f1a340", "#b2182b"] } },
       series: [{ name: "trials", type: "parallel", lineStyle: { width: 1, opacity: 0.55 },
-                 progressive: 2000, data: rows.map((row) => [...xAt.map((at) => row[at]), row[yAt]]) }],
+                 progressive: 1000, progressiveThreshold: 2000,
+                 data: rows.map((row) => [...xAt.map((at) => row[at]), row[yAt]]) }],
     }, { replaceMerge: ["series", "parallelAxis"] });
   }
 
@@ -97,27 +114,27 @@
     document.getElementById("picture-section").hidden = false;
   }
 
-  let last = null;
-
   async function refresh() {
     const view = await api(`api/run?${query}${known === null ? "" : `&known=${known}`}`);
     status = view.run.status;
     if (view.changed) {
-      known = view.run.n_trials;
-      const { columns, rows } = view.table;
+      last = view.trials;
+      known = last.n_trials;
+      const { columns, rows } = last.table;
       failureAt = columns.findIndex((c) => c.key === "failure");
       const yAt = columns.findIndex((c) => c.key === "y");
       const ys = rows.map((row) => row[yAt]);
-      plotConvergence(view, ys);
-      plotCoverage(view, ys);
+      const indexAt = columns.findIndex((c) => c.key === "index");
+      const indices = rows.map((row) => row[indexAt]);
+      await charts();
+      plotConvergence(last, indices, ys);
+      plotCoverage(last, ys);
       if (!table.sort) table.sort = { key: "index", direction: 1 };
       table.update(columns, rows);
-      last = view;
-    } else {
-      last.run = view.run;
     }
-    facts(last);
+    facts(view.run, last);
     await showPicture(view);
+    if (!document.body.dataset.trials) performance.mark("dashboard-drawn"); // for bench/
     document.body.dataset.trials = String(known);
   }
 
