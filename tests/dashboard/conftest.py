@@ -1,0 +1,58 @@
+"""A dashboard served on a free loopback port, and a headless Chromium driven by Playwright."""
+
+from __future__ import annotations
+
+import os
+import shutil
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+pytest.importorskip("fastapi")
+pytest.importorskip("uvicorn")
+
+from served import ConsoleLog, Served
+
+#: The browser the tests drive: Debian's chromium package, or the one this variable names.
+CHROMIUM_ENV = "GRASPBO_CHROMIUM"
+CHROMIUM = os.environ.get(CHROMIUM_ENV) or shutil.which("chromium") or "/usr/bin/chromium"
+
+
+@pytest.fixture
+def serve() -> Iterator[Callable[[Any], Served]]:
+    """Serve applications for the test (stopped at teardown)."""
+    servers: list[Served] = []
+
+    def start(application: Any) -> Served:
+        servers.append(Served(application))
+        return servers[-1]
+
+    yield start
+    for server in servers:
+        server.stop()
+
+
+@pytest.fixture(scope="session")
+def browser() -> Iterator[Any]:
+    """Headless Chromium (skips, saying why, when Playwright or the browser is missing)."""
+    sync_api = pytest.importorskip(
+        "playwright.sync_api", reason="browser tests need playwright: pip install "
+        "'graspbo[dashboard-test]'")
+    if not Path(CHROMIUM).is_file():
+        pytest.skip(f"browser tests need Chromium at {CHROMIUM} (apt-get install chromium, or "
+                    f"set {CHROMIUM_ENV})")
+    with sync_api.sync_playwright() as playwright:
+        launched = playwright.chromium.launch(executable_path=CHROMIUM, headless=True)
+        yield launched
+        launched.close()
+
+
+@pytest.fixture
+def page(browser: Any) -> Iterator[tuple[Any, ConsoleLog]]:
+    """A fresh 1400 x 1000 page and the log of its console errors."""
+    context = browser.new_context(viewport={"width": 1400, "height": 1000})
+    opened = context.new_page()
+    yield opened, ConsoleLog(opened)
+    context.close()
