@@ -9,7 +9,7 @@ STAMP := $(VENV)/.installed
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -e '.[dev,dask,service]'
+	$(BIN)/python -m pip install -q -e '.[dev,dask,service,dashboard-test]'
 	touch $(STAMP)
 
 test: $(STAMP)
