@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sqlite3
 import subprocess
 import sys
 from pathlib import Path
@@ -10,8 +11,9 @@ import pytest
 from fake_runs import write_sample_store
 from fastapi.testclient import TestClient
 
-from graspbo.dashboard import create_app, mount, public_paths
+from graspbo.dashboard import ReadOnlyRunStore, create_app, mount, public_paths
 from graspbo.optimize.summary import files_dir
+from graspbo.store import RunRecord
 
 PNG = b"\x89PNG\r\n\x1a\n" + b"\x00" * 16
 
@@ -125,3 +127,25 @@ def test_command_refuses_a_missing_store_in_one_line(tmp_path: Path) -> None:
     assert done.returncode == 2
     assert done.stderr.strip() == f"graspbo: error: no run store at {missing}"
     assert not missing.exists()
+
+
+def test_a_read_disturbed_once_is_tried_again(store: Path,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    calls: list[int] = []
+    read = ReadOnlyRunStore.list_runs
+
+    def disturbed(self: ReadOnlyRunStore, every: int) -> list[RunRecord]:
+        calls.append(1)
+        if len(calls) % every:
+            raise sqlite3.DatabaseError("database disk image is malformed")
+        return read(self)
+
+    client = TestClient(create_app(store))
+    monkeypatch.setattr(ReadOnlyRunStore, "list_runs", lambda self: disturbed(self, 2))
+    assert len(client.get("/api/runs").json()["runs"]) == 5
+    assert len(calls) == 2
+    monkeypatch.setattr(ReadOnlyRunStore, "list_runs", lambda self: disturbed(self, 1000))
+    reply = client.get("/api/runs")
+    assert reply.status_code == 503
+    assert "malformed" in reply.json()["detail"]
+    assert len(calls) == 4

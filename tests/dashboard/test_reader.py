@@ -88,14 +88,20 @@ def read_only_folder() -> Iterator[Path]:
 def _as_other_user(code: str) -> subprocess.CompletedProcess[str]:
     """Run ``code`` in a Python process that cannot write the read-only folder: this user when
     it is not root, else ``nobody`` (root would write anyway)."""
-    command = [sys.executable, "-c", code]
+    prefix: list[str] = []
     if os.geteuid() == 0:
         setpriv = shutil.which("setpriv")
         if setpriv is None:
             pytest.skip("as root, this test needs setpriv to read as another user")
-        command = [setpriv, "--reuid=65534", "--regid=65534", "--clear-groups", *command]
-    return subprocess.run(command, capture_output=True, text=True, timeout=120,
-                          env={**os.environ, "PYTHONPATH": str(SRC)})
+        prefix = [setpriv, "--reuid=65534", "--regid=65534", "--clear-groups"]
+    environment = {**os.environ, "PYTHONPATH": str(SRC)}
+    probe = subprocess.run([*prefix, sys.executable, "-c", "import graspbo.dashboard"],
+                           capture_output=True, text=True, timeout=120, env=environment)
+    if probe.returncode != 0:
+        pytest.skip(f"the reading process cannot import graspbo from {SRC}: "
+                    f"{probe.stderr.strip().splitlines()[-1:]}")
+    return subprocess.run([*prefix, sys.executable, "-c", code], capture_output=True,
+                          text=True, timeout=120, env=environment)
 
 
 READ = """

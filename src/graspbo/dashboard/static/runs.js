@@ -1,5 +1,5 @@
 // The list page: campaigns, studies and runs of the store with their state and best y,
-// refreshed every 2 s. "?campaign=NAME" lists that campaign's runs.
+// refreshed every second. "?campaign=NAME" lists that campaign's runs.
 "use strict";
 
 (() => {
@@ -57,5 +57,5 @@
       campaign !== null || !data.campaigns.length;
     campaigns.update(CAMPAIGN_COLUMNS, asRows(data.campaigns, CAMPAIGN_COLUMNS));
     document.body.dataset.runs = String(data.runs.length);
-  }, () => 2000);
+  }, () => 1000);
 })();
