@@ -1,0 +1,251 @@
+"""What the dashboard's JSON endpoints return, built from a run store's records.
+
+Trials are immutable and never deleted, so a run's trial count identifies the trials it holds:
+what :class:`RunCache` derives from them is kept under ``(name, n_trials)``, and a client that
+already has ``n`` trials of a run gets no trials back while the run still has ``n``.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from pathlib import Path
+from typing import Any
+
+from graspbo.objective.pose_space import POSE_PARAMETERS
+from graspbo.optimize.plots import convergence_data
+from graspbo.optimize.summary import files_dir
+from graspbo.store import RunRecord, RunStore, TrialRecord
+
+#: Run config ``kind`` of a campaign; its runs are named ``<campaign>/...``.
+CAMPAIGN_KIND = "campaign"
+
+#: The order of the pose-space parameters in x (the stiffness last, when optimized).
+PARAMETER_ORDER = (*POSE_PARAMETERS, "stiffness")
+
+#: File name of the picture of a run's best grasp in its summary folder.
+BEST_PICTURE = "best_grasp.png"
+
+#: Largest number of runs whose best trial is remembered.
+BEST_CACHE_SIZE = 4096
+
+#: Number of runs whose trials view is remembered.
+VIEW_CACHE_SIZE = 8
+
+def run_kind(run: RunRecord) -> str:
+    """The ``kind`` of the run's config (``"optimize"``, ``"study"``, ``"campaign"``, ...)."""
+    kind = run.config.get("kind")
+    return kind if isinstance(kind, str) else "run"
+
+
+def best_trial(trials: list[TrialRecord]) -> TrialRecord | None:
+    """The trial with the highest y, the first of equals (as a finished run reports it)."""
+    return max(trials, key=lambda t: (t.y, -t.index)) if trials else None
+
+
+def _campaign_of(name: str, campaigns: list[str]) -> str | None:
+    for campaign in campaigns:
+        if name.startswith(campaign + "/"):
+            return campaign
+    return None
+
+
+def overview(store: RunStore, cache: RunCache) -> dict[str, Any]:
+    """Every run with its kind, state and best y; every campaign with its runs' progress."""
+    records = store.list_runs()
+    campaigns = [run.name for run in records if run_kind(run) == CAMPAIGN_KIND]
+    runs = []
+    for run in records:
+        best = cache.best(store, run)
+        runs.append({
+            "name": run.name, "kind": run_kind(run), "status": run.status,
+            "n_trials": run.n_trials, "best_y": None if best is None else best[0],
+            "best_trial": None if best is None else best[1], "created": run.created,
+            "finished": run.finished, "campaign": _campaign_of(run.name, campaigns),
+        })
+    summaries = []
+    for campaign in campaigns:
+        members = [r for r in runs if r["campaign"] == campaign and r["kind"] == "optimize"]
+        ys = [r["best_y"] for r in members if r["best_y"] is not None]
+        record = next(r for r in runs if r["name"] == campaign)
+        summaries.append({
+            "name": campaign, "status": record["status"], "created": record["created"],
+            "n_runs": len(members),
+            "n_finished": sum(r["status"] == "finished" for r in members),
+            "n_trials": sum(r["n_trials"] for r in members),
+            "best_y": max(ys) if ys else None,
+        })
+    return {"store": str(store.path), "runs": runs, "campaigns": summaries}
+
+
+def _parameter_names(trials: list[TrialRecord]) -> list[str]:
+    """Names of the x coordinates, from the first trial's pose parameters when they are the
+    pose space's (the store keeps their keys sorted, so they are put back in x's order and
+    checked against x), else ``x1, x2, ...``."""
+    size = max(len(t.x) for t in trials)
+    first = trials[0]
+    params = (first.pose or {}).get("params")
+    if isinstance(params, dict):
+        names = [name for name in PARAMETER_ORDER if name in params]
+        if len(names) == len(params) == len(first.x) == size and all(
+            params[name] == value for name, value in zip(names, first.x, strict=True)
+        ):
+            return names
+    return [f"x{i + 1}" for i in range(size)]
+
+
+def trial_table(trials: list[TrialRecord]) -> dict[str, Any]:
+    """The trials as columns (key, label, group) and rows of values, in index order.
+
+    Groups: ``trial`` (index, phase, y, failure), ``parameter`` (x, the optimized parameters),
+    ``component`` (every component of the evaluation) and ``seconds`` (the timings).
+    """
+    if not trials:
+        return {"columns": [], "rows": []}
+    names = _parameter_names(trials)
+    components = list(dict.fromkeys(k for t in trials for k in t.components))
+    timings = list(dict.fromkeys(k for t in trials for k in t.timings))
+    columns = [
+        {"key": "index", "label": "#", "group": "trial"},
+        {"key": "phase", "label": "phase", "group": "trial"},
+        {"key": "y", "label": "y", "group": "trial"},
+        {"key": "failure", "label": "failure", "group": "trial"},
+        *({"key": f"x:{n}", "label": n, "group": "parameter"} for n in names),
+        *({"key": f"c:{n}", "label": n, "group": "component"} for n in components),
+        *({"key": f"t:{n}", "label": n, "group": "seconds"} for n in timings),
+    ]
+    rows = []
+    padding = [None] * len(names)
+    for t in trials:
+        row = [t.index, t.phase, t.y, t.failure, *t.x, *padding[len(t.x):]]
+        row += [t.components.get(k) for k in components]
+        row += [t.timings.get(k) for k in timings]
+        rows.append(row)
+    return {"columns": columns, "rows": rows}
+
+
+def picture_path(store_path: Path, run: str) -> Path | None:
+    """The picture of the best grasp of ``run`` when its summary folder holds one.
+
+    A run name that would lead outside the store's files folder gets ``None``.
+    """
+    root = files_dir(store_path, "").resolve()
+    path = (files_dir(store_path, run) / BEST_PICTURE).resolve()
+    if not path.is_relative_to(root) or not path.is_file():
+        return None
+    return path
+
+
+def encode(payload: Any) -> str:
+    """``payload`` as compact strict JSON."""
+    return json.dumps(payload, separators=(",", ":"), allow_nan=False)
+
+
+def trials_view(run: RunRecord, trials: list[TrialRecord]) -> dict[str, Any]:
+    """The trial table, best-so-far curve and best trial of ``run``, whose trials are
+    ``trials``; the curve as ``[trial index, best y]`` where the best improved, and the last."""
+    best = best_trial(trials)
+    n_init = run.config.get("n_init")
+    curve = convergence_data([t.y for t in trials], n_init if isinstance(n_init, int) else 0)
+    values = curve.best_so_far.tolist()
+    steps = [[t.index, v] for i, (t, v) in enumerate(zip(trials, values, strict=True))
+             if i in (0, len(values) - 1) or v != values[i - 1]]
+    return {
+        "n_trials": len(trials),
+        "table": trial_table(trials),
+        "convergence": {"best_so_far": steps, "n_init": curve.n_init},
+        "best": None if best is None else {"index": best.index, "y": best.y},
+    }
+
+
+class RunCache:
+    """What the dashboard derives from a run's trials, keyed by run name and trial count.
+
+    Reading a run's trials gives both its best trial, kept for every run read (the run list
+    shows it), and its encoded :func:`trials_view`, kept for the last runs read (so a run opened
+    from the list, or polled, is not read again while its trial count stays). Thread-safe.
+
+    Parameters
+    ----------
+    size : int
+        Number of runs whose trials view is kept.
+    best_size : int
+        Number of runs whose best trial is kept (all are forgotten when it is reached).
+    """
+
+    def __init__(self, size: int = VIEW_CACHE_SIZE, best_size: int = BEST_CACHE_SIZE) -> None:
+        self.size = size
+        self.best_size = best_size
+        self._lock = threading.Lock()
+        self._bests: dict[tuple[str, int], tuple[float, int] | None] = {}
+        self._views: dict[tuple[str, int], str] = {}
+
+    def _read(self, store: RunStore, run: RunRecord) -> tuple[str, tuple[float, int] | None]:
+        trials = store.trials(run.name)
+        view = trials_view(run, trials)
+        best = None if view["best"] is None else (view["best"]["y"], view["best"]["index"])
+        text = encode(view)
+        key = (run.name, len(trials))
+        with self._lock:
+            if len(self._bests) >= self.best_size:
+                self._bests.clear()
+            self._bests[key] = best
+            self._views[key] = text
+            while len(self._views) > self.size:
+                del self._views[next(iter(self._views))]
+        return text, best
+
+    def best(self, store: RunStore, run: RunRecord) -> tuple[float, int] | None:
+        """``(best y, its trial index)`` of ``run``, ``None`` for a run without trials."""
+        with self._lock:
+            if (run.name, run.n_trials) in self._bests:
+                return self._bests[(run.name, run.n_trials)]
+        return self._read(store, run)[1] if run.n_trials else None
+
+    def encoded(self, store: RunStore, run: RunRecord) -> str:
+        """The JSON text of the trials view of ``run`` as ``store`` holds it now."""
+        key = (run.name, run.n_trials)
+        with self._lock:
+            text = self._views.pop(key, None)
+            if text is not None:
+                self._views[key] = text  # the most recently used last
+                return text
+        return self._read(store, run)[0]
+
+
+def run_view(
+    store: RunStore, name: str, cache: RunCache, *, known: int | None = None
+) -> str:
+    """The run ``name`` as JSON text: its record, whether it has a picture and, unless the
+    client ``known`` its trial count already, its trials view (key ``trials``).
+
+    Raises
+    ------
+    graspbo.store.RunNotFoundError
+        The store has no run of that name.
+    """
+    run = store.get_run(name)
+    head = encode({
+        "run": {**run.as_dict(), "kind": run_kind(run)},
+        "picture": picture_path(store.path, name) is not None,
+        "changed": known != run.n_trials,
+    })
+    if known == run.n_trials:
+        return head
+    return head[:-1] + ',"trials":' + cache.encoded(store, run) + "}"
+
+
+__all__ = [
+    "BEST_PICTURE",
+    "CAMPAIGN_KIND",
+    "PARAMETER_ORDER",
+    "RunCache",
+    "best_trial",
+    "encode",
+    "overview",
+    "picture_path",
+    "run_kind",
+    "run_view",
+    "trial_table",
+    "trials_view",
+]
