@@ -16,10 +16,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from graspbo.arrays import FloatArray
+
 # ---------------------------------------------------------------------------- quaternions
 
 
-def quaternion_multiply(a: ArrayLike, b: ArrayLike) -> np.ndarray:
+def quaternion_multiply(a: ArrayLike, b: ArrayLike) -> FloatArray:
     """Hamilton product ``a b``: the rotation ``b`` followed by ``a``.
 
     Parameters
@@ -31,10 +33,10 @@ def quaternion_multiply(a: ArrayLike, b: ArrayLike) -> np.ndarray:
     -------
     ndarray, shape (..., 4)
     """
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    ax, ay, az, aw = np.moveaxis(a, -1, 0)
-    bx, by, bz, bw = np.moveaxis(b, -1, 0)
+    qa: FloatArray = np.asarray(a, dtype=float)
+    qb: FloatArray = np.asarray(b, dtype=float)
+    ax, ay, az, aw = np.moveaxis(qa, -1, 0)
+    bx, by, bz, bw = np.moveaxis(qb, -1, 0)
     return np.stack(
         [
             aw * bx + ax * bw + ay * bz - az * by,
@@ -46,7 +48,7 @@ def quaternion_multiply(a: ArrayLike, b: ArrayLike) -> np.ndarray:
     )
 
 
-def quaternion_conjugate(q: ArrayLike) -> np.ndarray:
+def quaternion_conjugate(q: ArrayLike) -> FloatArray:
     """The inverse rotation of unit quaternions.
 
     Parameters
@@ -57,12 +59,12 @@ def quaternion_conjugate(q: ArrayLike) -> np.ndarray:
     -------
     ndarray, shape (..., 4)
     """
-    q = np.array(q, dtype=float)
-    q[..., :3] *= -1.0
-    return q
+    conjugate: FloatArray = np.array(q, dtype=float)
+    conjugate[..., :3] *= -1.0
+    return conjugate
 
 
-def quaternion_rotate(q: ArrayLike, v: ArrayLike) -> np.ndarray:
+def quaternion_rotate(q: ArrayLike, v: ArrayLike) -> FloatArray:
     """Vectors rotated by unit quaternions.
 
     Parameters
@@ -74,14 +76,14 @@ def quaternion_rotate(q: ArrayLike, v: ArrayLike) -> np.ndarray:
     -------
     ndarray, shape (..., 3)
     """
-    q = np.asarray(q, dtype=float)
-    v = np.asarray(v, dtype=float)
-    u, w = q[..., :3], q[..., 3:]
-    t = 2.0 * np.cross(u, v)
-    return v + w * t + np.cross(u, t)
+    quaternion: FloatArray = np.asarray(q, dtype=float)
+    vector: FloatArray = np.asarray(v, dtype=float)
+    u, w = quaternion[..., :3], quaternion[..., 3:]
+    t = 2.0 * np.cross(u, vector)
+    return vector + w * t + np.cross(u, t)
 
 
-def axis_angle_quaternion(axis: ArrayLike, angle: ArrayLike) -> np.ndarray:
+def axis_angle_quaternion(axis: ArrayLike, angle: ArrayLike) -> FloatArray:
     """Quaternions of rotations by ``angle`` about a unit ``axis``.
 
     Parameters
@@ -93,12 +95,12 @@ def axis_angle_quaternion(axis: ArrayLike, angle: ArrayLike) -> np.ndarray:
     -------
     ndarray, shape (..., 4)
     """
-    axis = np.asarray(axis, dtype=float)
-    half = 0.5 * np.asarray(angle, dtype=float)[..., None]
-    return np.concatenate([axis * np.sin(half), np.cos(half)], axis=-1)
+    unit_axis: FloatArray = np.asarray(axis, dtype=float)
+    half: FloatArray = 0.5 * np.asarray(angle, dtype=float)[..., None]
+    return np.concatenate([unit_axis * np.sin(half), np.cos(half)], axis=-1)
 
 
-def canonical_quaternion(q: ArrayLike) -> np.ndarray:
+def canonical_quaternion(q: ArrayLike) -> FloatArray:
     """``q`` and ``-q`` are the same rotation: the normalized one with ``w >= 0``.
 
     Parameters
@@ -109,12 +111,12 @@ def canonical_quaternion(q: ArrayLike) -> np.ndarray:
     -------
     ndarray, shape (..., 4)
     """
-    q = np.asarray(q, dtype=float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    return np.where(q[..., 3:] < 0.0, -q, q)
+    raw: FloatArray = np.asarray(q, dtype=float)
+    unit: FloatArray = raw / np.linalg.norm(raw, axis=-1, keepdims=True)
+    return np.where(unit[..., 3:] < 0.0, -unit, unit)
 
 
-def quaternion_to_matrix(quaternion: ArrayLike) -> np.ndarray:
+def quaternion_to_matrix(quaternion: ArrayLike) -> FloatArray:
     """Rotation matrices of quaternions (normalized first).
 
     Parameters
@@ -125,8 +127,8 @@ def quaternion_to_matrix(quaternion: ArrayLike) -> np.ndarray:
     -------
     ndarray, shape (..., 3, 3)
     """
-    q = np.asarray(quaternion, dtype=float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    raw: FloatArray = np.asarray(quaternion, dtype=float)
+    q: FloatArray = raw / np.linalg.norm(raw, axis=-1, keepdims=True)
     x, y, z, w = np.moveaxis(q, -1, 0)
     return np.stack(
         [
@@ -138,7 +140,7 @@ def quaternion_to_matrix(quaternion: ArrayLike) -> np.ndarray:
     )
 
 
-def matrix_to_quaternion(rotation: ArrayLike) -> np.ndarray:
+def matrix_to_quaternion(rotation: ArrayLike) -> FloatArray:
     """Unit quaternions of rotation matrices, with ``w >= 0``.
 
     Parameters
@@ -149,7 +151,7 @@ def matrix_to_quaternion(rotation: ArrayLike) -> np.ndarray:
     -------
     ndarray, shape (..., 4)
     """
-    m = np.asarray(rotation, dtype=float)
+    m: FloatArray = np.asarray(rotation, dtype=float)
     trace = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
     # Four candidate formulas; each row uses the one with the largest (best-conditioned) pivot.
     candidates = np.stack(
@@ -176,7 +178,7 @@ def matrix_to_quaternion(rotation: ArrayLike) -> np.ndarray:
 # ---------------------------------------------------------------------------- rotation matrices
 
 
-def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> FloatArray:
     """Rotation matrix of URDF roll-pitch-yaw angles (fixed axes x, y, z): ``Rz Ry Rx``.
 
     Parameters
@@ -196,7 +198,7 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     return rz @ ry @ rx
 
 
-def yaw_matrix(angle: float) -> np.ndarray:
+def yaw_matrix(angle: float) -> FloatArray:
     """Rotation about z by ``angle``.
 
     Parameters
@@ -211,7 +213,7 @@ def yaw_matrix(angle: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def axis_angle(axis: ArrayLike, angles: ArrayLike) -> np.ndarray:
+def axis_angle(axis: ArrayLike, angles: ArrayLike) -> FloatArray:
     """Rotations about one unit ``axis`` by each of ``angles`` (Rodrigues' formula).
 
     Parameters
@@ -225,13 +227,13 @@ def axis_angle(axis: ArrayLike, angles: ArrayLike) -> np.ndarray:
     """
     x, y, z = np.asarray(axis, dtype=float)
     k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    angles = np.asarray(angles, dtype=float)
-    s = np.sin(angles)[:, None, None]
-    c = np.cos(angles)[:, None, None]
+    theta: FloatArray = np.asarray(angles, dtype=float)
+    s = np.sin(theta)[:, None, None]
+    c = np.cos(theta)[:, None, None]
     return np.eye(3) + s * k + (1.0 - c) * (k @ k)
 
 
-def rotation_angle(r_a: ArrayLike, r_b: ArrayLike) -> np.ndarray:
+def rotation_angle(r_a: ArrayLike, r_b: ArrayLike) -> FloatArray:
     """Angle of the relative rotation ``r_a^T r_b``, in ``[0, pi]``.
 
     Parameters
@@ -242,7 +244,9 @@ def rotation_angle(r_a: ArrayLike, r_b: ArrayLike) -> np.ndarray:
     -------
     ndarray, shape (...)
     """
-    relative = np.einsum("...ji,...jk->...ik", r_a, r_b)
+    a: FloatArray = np.asarray(r_a, dtype=float)
+    b: FloatArray = np.asarray(r_b, dtype=float)
+    relative = np.einsum("...ji,...jk->...ik", a, b)
     cosine = (np.trace(relative, axis1=-2, axis2=-1) - 1.0) / 2.0
     return np.arccos(np.clip(cosine, -1.0, 1.0))
 
@@ -265,7 +269,7 @@ def wrap_angle(angle: ArrayLike) -> np.ndarray:
 # ---------------------------------------------------------------------------- transforms
 
 
-def transform(rotation: ArrayLike, translation: ArrayLike) -> np.ndarray:
+def transform(rotation: ArrayLike, translation: ArrayLike) -> FloatArray:
     """Homogeneous transform of a rotation and a translation.
 
     Parameters
@@ -277,13 +281,13 @@ def transform(rotation: ArrayLike, translation: ArrayLike) -> np.ndarray:
     -------
     ndarray, shape (4, 4)
     """
-    matrix = np.eye(4)
+    matrix: FloatArray = np.eye(4)
     matrix[:3, :3] = rotation
     matrix[:3, 3] = translation
     return matrix
 
 
-def pose_transform(position: ArrayLike, quaternion: ArrayLike) -> np.ndarray:
+def pose_transform(position: ArrayLike, quaternion: ArrayLike) -> FloatArray:
     """Homogeneous transform of a position and a quaternion (PyBullet's pose pair).
 
     Parameters
@@ -298,7 +302,7 @@ def pose_transform(position: ArrayLike, quaternion: ArrayLike) -> np.ndarray:
     return transform(quaternion_to_matrix(quaternion), position)
 
 
-def invert_transform(matrix: ArrayLike) -> np.ndarray:
+def invert_transform(matrix: ArrayLike) -> FloatArray:
     """Inverse of rigid transforms, in closed form: ``[R^T, -R^T t]``.
 
     Parameters
@@ -309,16 +313,16 @@ def invert_transform(matrix: ArrayLike) -> np.ndarray:
     -------
     ndarray, shape (..., 4, 4)
     """
-    matrix = np.asarray(matrix, dtype=float)
-    rotation_t = np.swapaxes(matrix[..., :3, :3], -1, -2)
-    inverse = np.zeros_like(matrix)
+    rigid: FloatArray = np.asarray(matrix, dtype=float)
+    rotation_t = np.swapaxes(rigid[..., :3, :3], -1, -2)
+    inverse = np.zeros_like(rigid)
     inverse[..., :3, :3] = rotation_t
-    inverse[..., :3, 3] = -np.einsum("...ij,...j->...i", rotation_t, matrix[..., :3, 3])
+    inverse[..., :3, 3] = -np.einsum("...ij,...j->...i", rotation_t, rigid[..., :3, 3])
     inverse[..., 3, 3] = 1.0
     return inverse
 
 
-def apply_transform(matrix: ArrayLike, points: ArrayLike) -> np.ndarray:
+def apply_transform(matrix: ArrayLike, points: ArrayLike) -> FloatArray:
     """Points mapped by a rigid transform: ``R p + t``.
 
     Parameters
@@ -330,6 +334,6 @@ def apply_transform(matrix: ArrayLike, points: ArrayLike) -> np.ndarray:
     -------
     ndarray, shape (..., 3)
     """
-    matrix = np.asarray(matrix, dtype=float)
-    points = np.asarray(points, dtype=float)
-    return points @ matrix[:3, :3].T + matrix[:3, 3]
+    rigid: FloatArray = np.asarray(matrix, dtype=float)
+    mapped: FloatArray = np.asarray(points, dtype=float)
+    return mapped @ rigid[:3, :3].T + rigid[:3, 3]
