@@ -9,6 +9,7 @@ too large, 422 invalid field (``detail`` lists each offending field's location `
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -75,6 +76,10 @@ def _robot_report(body: ReportBody) -> RobotReport:
 
 
 def _study_config(body: StudyCreate, ycb_dir: str | Path | None) -> StudyConfig:
+    lower: Sequence[float]
+    upper: Sequence[float]
+    center: Sequence[float]
+    scale: float | None  # None: the box radius (StudyConfig's default)
     if body.object is not None:
         geometry = catalogue_geometry(body.object, ycb_dir=ycb_dir)
         lower, upper = geometry.bounds_lower, geometry.bounds_upper

@@ -11,7 +11,15 @@ import numpy as np
 from graspbo.grasp import QualityWeights
 from graspbo.objective import DEFAULT_ALPHA, EvaluationFunction, PoseSpace, make_evaluation
 from graspbo.optimize import OptimizeConfig
-from graspbo.optimize.config import HYPERPARAMETERS, OBJECTIVES, OPTIMIZERS, SPACES
+from graspbo.optimize.config import (
+    HYPERPARAMETERS,
+    OBJECTIVES,
+    OPTIMIZERS,
+    SPACES,
+    ObjectiveKind,
+    OptimizerKind,
+    SpaceKind,
+)
 from graspbo.optimize.space import decode_pose, make_pose_space
 from graspbo.outcome import GraspPose
 from graspbo.robot.adapter import DEFAULT_FINGER_LENGTH, box_radius
@@ -91,15 +99,15 @@ class StudyConfig:
     object_position: tuple[float, ...] | None = None
     object_orientation: tuple[float, ...] = (0.0, 0.0, 0.0, 1.0)
     torque_scale: float | None = None
-    objective: str = "gr"
+    objective: ObjectiveKind = "gr"
     weights: tuple[float, ...] = REAL_ROBOT_WEIGHTS
     alpha: float = DEFAULT_ALPHA
     n_init: int = 5
     iterations: int = 25
     seed: int = 0
-    optimizer: str = "bo"
+    optimizer: OptimizerKind = "bo"
     hyperparameters: str = "mcmc"
-    space: str = "pose"
+    space: SpaceKind = "pose"
     stiffness: float | None = None
     finger_length: float = DEFAULT_FINGER_LENGTH
     n_fingers: int = 3
@@ -138,15 +146,32 @@ class StudyConfig:
         self.pose_space()  # box, centre inside it, finger length
 
     @property
+    def frame_position(self) -> tuple[float, ...]:
+        """:attr:`object_position`, which construction always fills in (default the centre)."""
+        if self.object_position is None:
+            raise AssertionError("StudyConfig.__post_init__ sets object_position")
+        return self.object_position
+
+    @property
+    def object_radius(self) -> float:
+        """:attr:`torque_scale`, which construction always fills in (default the box radius)."""
+        if self.torque_scale is None:
+            raise AssertionError("StudyConfig.__post_init__ sets torque_scale")
+        return self.torque_scale
+
+    @property
     def n_trials(self) -> int:
         """Total number of trials of the study."""
         return self.n_init + self.iterations
 
     def optimize_config(self) -> OptimizeConfig:
         """The equivalent in-process optimization settings (free hand, tactile sensing)."""
+        weights = self.weights
+        if len(weights) != 4:
+            raise ValueError(f"weights must have 4 entries (iso, eps, vol, uni), got {weights}")
         return OptimizeConfig(
             object=self.object or "custom", mode="free", objective=self.objective,
-            weights=self.weights, n_init=self.n_init, iterations=self.iterations, seed=self.seed,
+            weights=weights, n_init=self.n_init, iterations=self.iterations, seed=self.seed,
             sensing="tactile", stiffness=self.stiffness, space=self.space,
             optimizer=self.optimizer, hyperparameters=self.hyperparameters, lift_best=False,
         )

@@ -55,18 +55,18 @@ class Frame(Strict):
 class TaxelLayoutBody(Strict):
     """One fingertip patch: grid, taxel pitch (m) and contact threshold (N)."""
 
-    rows: int = Field(4, ge=1, le=64)
-    cols: int = Field(4, ge=1, le=64)
-    pitch: float = Field(0.006, gt=0.0, le=0.1)
-    threshold: float = Field(0.05, ge=0.0, le=100.0)
+    rows: int = Field(default=4, ge=1, le=64)
+    cols: int = Field(default=4, ge=1, le=64)
+    pitch: float = Field(default=0.006, gt=0.0, le=0.1)
+    threshold: float = Field(default=0.05, ge=0.0, le=100.0)
 
 
 class HandBody(Strict):
     """The hand: finger count and length, fixed stiffness, fingertip patches."""
 
-    n_fingers: int = Field(3, ge=1, le=16)
-    finger_length: float = Field(DEFAULT_FINGER_LENGTH, gt=0.0, le=1.0)
-    stiffness: float | None = Field(None, gt=0.0, le=1000.0)
+    n_fingers: int = Field(default=3, ge=1, le=16)
+    finger_length: float = Field(default=DEFAULT_FINGER_LENGTH, gt=0.0, le=1.0)
+    stiffness: float | None = Field(default=None, gt=0.0, le=1000.0)
     taxels: TaxelLayoutBody = TaxelLayoutBody()
 
 
@@ -78,24 +78,24 @@ class StudyCreate(Strict):
     """
 
     name: str = Field(pattern=NAME_PATTERN)
-    object: str | None = Field(None, max_length=64, description="catalogue object name")
+    object: str | None = Field(default=None, max_length=64, description="catalogue object name")
     bounds: Box | None = None
     center: Vector3 | None = None
     object_frame: Frame | None = None
-    torque_scale: float | None = Field(None, gt=0.0, le=10.0)
+    torque_scale: float | None = Field(default=None, gt=0.0, le=10.0)
     hand: HandBody = HandBody()
     objective: Literal["gr", "ar", "cp", "simple"] = "gr"
     weights: Annotated[list[NonNegative], Field(min_length=4, max_length=4)] = list(
         REAL_ROBOT_WEIGHTS
     )
-    alpha: float = Field(0.1, ge=0.0, le=100.0)
-    n_init: int = Field(5, ge=1, le=1000)
-    iterations: int = Field(25, ge=0, le=10000)
-    seed: int = Field(0, ge=0, le=2**32 - 1)
+    alpha: float = Field(default=0.1, ge=0.0, le=100.0)
+    n_init: int = Field(default=5, ge=1, le=1000)
+    iterations: int = Field(default=25, ge=0, le=10000)
+    seed: int = Field(default=0, ge=0, le=2**32 - 1)
     optimizer: Literal["bo", "random", "sobol"] = "bo"
     hyperparameters: Literal["mcmc", "map", "ml2"] = "mcmc"
     space: Literal["pose", "pose+stiffness"] = "pose"
-    pending_timeout: float = Field(DEFAULT_PENDING_TIMEOUT, gt=0.0, le=7 * 86400.0)
+    pending_timeout: float = Field(default=DEFAULT_PENDING_TIMEOUT, gt=0.0, le=7 * 86400.0)
 
     @model_validator(mode="after")
     def _one_object(self) -> StudyCreate:
@@ -116,7 +116,7 @@ class LiftBody(Strict):
     success: bool
     rise: float = Field(ge=-10.0, le=10.0)
     slip: float = Field(ge=0.0, le=10.0)
-    reason: str | None = Field(None, max_length=64)
+    reason: str | None = Field(default=None, max_length=64)
 
 
 class FingertipBody(Strict):
@@ -146,10 +146,10 @@ class ReportBody(Strict):
 class TellRequest(Strict):
     """The result of a trial: its id (or a point of your own) and a report or a ready y."""
 
-    trial: int | None = Field(None, ge=0, le=1_000_000)
+    trial: int | None = Field(default=None, ge=0, le=1_000_000)
     x: Annotated[list[float], Field(min_length=1, max_length=16)] | None = None
     report: ReportBody | None = None
-    y: float | None = Field(None, ge=-1e6, le=1e6)
+    y: float | None = Field(default=None, ge=-1e6, le=1e6)
     seconds: NonNegative | None = None
 
     @model_validator(mode="after")

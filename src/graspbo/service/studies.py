@@ -220,7 +220,7 @@ class StudyService:
         return buffer.getvalue()
 
     def _poses(self, config: StudyConfig, pose: GraspPose) -> dict[str, Any]:
-        local = pose_in_frame(pose, config.object_position, config.object_orientation)
+        local = pose_in_frame(pose, config.frame_position, config.object_orientation)
         return {"world": _pose_json(pose), "object": _pose_json(local)}
 
     def _trial_view(self, study: _Study, trial: TrialRecord) -> dict[str, Any]:
@@ -418,7 +418,7 @@ class StudyService:
         try:
             outcome = report_to_outcome(
                 report, layout=config.layout, n_fingers=config.n_fingers,
-                object_center=config.center, torque_scale=float(config.torque_scale),
+                object_center=config.center, torque_scale=float(config.object_radius),
             )
         except ReportError as error:
             location = tuple(int(p) if p.isdigit() else p for p in error.field.split("."))
