@@ -7,6 +7,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from graspbo.files import atomic_write
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.loop import LoopResult
@@ -36,7 +38,7 @@ def summarize(
     config = problem.config
     out_dir.mkdir(parents=True, exist_ok=True)
     best = result.best
-    pose = pose_from_dict(best.pose) if best.pose else problem.decode(best.x)
+    pose = pose_from_dict(best.pose) if best.pose else problem.decode(np.asarray(best.x, dtype=float))
     start = time.perf_counter()
     lift = problem.executor.lift(pose) if config.lift_best else None
     lift_time = time.perf_counter() - start

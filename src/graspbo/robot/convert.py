@@ -61,17 +61,20 @@ def tactile_contacts(
         Rows ``3i:3i+3`` are the position Jacobian of contact ``i``; ``None`` when there are no
         contacts or a contributing fingertip reported no Jacobian.
     """
-    contacts = []
-    rows = []
+    contacts: list[Contact] = []
+    rows: list[np.ndarray] = []
+    missing_jacobian = False
     for finger, tip in enumerate(report.fingertips):
         contact = patch_contact(tip.taxels, tip.position, tip.orientation, layout,
                                 finger=finger, link=f"fingertip{finger}")
         if contact is None:
             continue
         contacts.append(contact)
-        rows.append(None if tip.jacobian is None
-                    else point_jacobian(tip.jacobian, tip.position, contact.position))
-    if not contacts or any(row is None for row in rows):
+        if tip.jacobian is None:
+            missing_jacobian = True
+        else:
+            rows.append(point_jacobian(tip.jacobian, tip.position, contact.position))
+    if not contacts or missing_jacobian:
         return tuple(contacts), None
     return tuple(contacts), np.vstack(rows)
 
@@ -107,15 +110,17 @@ def report_to_outcome(
     check_report(report, layout, n_fingers)
     reason = report.infeasible_reason
     center = report.object_center if report.object_center is not None else object_center
-    common = {
-        "sensing": "tactile",
-        "object_center": np.asarray(center, dtype=float),
-        "torque_scale": float(torque_scale),
-        "joint_angles": report.joint_angles,
-        "wall_time": report.wall_time,
-    }
+    center_array = np.asarray(center, dtype=float)
     if reason is not None:
-        return GraspOutcome(feasible=False, infeasible_reason=reason, **common)
+        return GraspOutcome(
+            feasible=False,
+            infeasible_reason=reason,
+            sensing="tactile",
+            object_center=center_array,
+            torque_scale=float(torque_scale),
+            joint_angles=report.joint_angles,
+            wall_time=report.wall_time,
+        )
     contacts, jacobian = tactile_contacts(report, layout)
     taxels = (np.stack([tip.taxels for tip in report.fingertips])
               if report.fingertips else None)
@@ -129,5 +134,9 @@ def report_to_outcome(
                                 else int(np.count_nonzero(taxels[..., 2] >= layout.threshold))),
         lift=report.lift,
         failure=report.failure,
-        **common,
+        sensing="tactile",
+        object_center=center_array,
+        torque_scale=float(torque_scale),
+        joint_angles=report.joint_angles,
+        wall_time=report.wall_time,
     )

@@ -75,6 +75,8 @@ def render_slices(slices: list[IndexSlice], base: np.ndarray, output: Path) -> N
         axis.set_title(f"z = {z:.3f} m")
         axis.set_xlabel("x [m]")
         axis.set_ylabel("y [m]")
+    if image is None:
+        raise ValueError("render_slices needs at least one slice")
     figure.colorbar(image, ax=axes[0].tolist(), label="reachability index")
     output.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(output, dpi=100)

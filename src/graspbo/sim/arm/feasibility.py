@@ -188,18 +188,20 @@ class FeasibilityGate:
         first: FeasibilityResult | None = None
         for solution in self.arm.ik_solutions(frame, first_seeds=self.map.witness_for(frame)):
             reason = self.collision_reason()
-            path: tuple[np.ndarray, ...] | str = ()
             if reason is None:
                 path = self._approach(frame, solution)
-                reason = path if isinstance(path, str) else None
-            if reason is None:
-                self.arm.set_joints(solution.q)
-                self.place_hand()
-                return FeasibilityResult(True, None, index, solution, path)  # type: ignore[arg-type]
+                if isinstance(path, str):
+                    reason = path
+                else:
+                    self.arm.set_joints(solution.q)
+                    self.place_hand()
+                    return FeasibilityResult(True, None, index, solution, path)
             if first is None:
                 first = FeasibilityResult(False, reason, index, solution)
         if first is None:
             return FeasibilityResult(False, "no_ik", index)
+        if first.solution is None:
+            raise AssertionError("an infeasible IK result is recorded with its solution")
         self.arm.set_joints(first.solution.q)
         self.place_hand()
         return first

@@ -22,6 +22,22 @@ class KinematicsError(ValueError):
     """The URDF does not describe a serial chain of revolute joints that can be used."""
 
 
+def _child(element: ET.Element, tag: str, path: str | Path) -> ET.Element:
+    """The ``tag`` child of a URDF element, which the chain needs."""
+    child = element.find(tag)
+    if child is None:
+        raise KinematicsError(f"{path}: joint {element.get('name')!r} has no <{tag}>")
+    return child
+
+
+def _attribute(element: ET.Element, name: str, path: str | Path) -> str:
+    """The ``name`` attribute of a URDF element, which the chain needs."""
+    value = element.get(name)
+    if value is None:
+        raise KinematicsError(f"{path}: <{element.tag}> has no {name!r} attribute")
+    return value
+
+
 @dataclass(frozen=True, eq=False)
 class SerialChain:
     """A chain of revolute joints from the robot's base link to its last (flange) link.
@@ -59,17 +75,21 @@ class SerialChain:
             If the file has no revolute joints, a branch, or a joint without limits.
         """
         root = ET.parse(path).getroot()
-        joints = {}
+        joints: dict[str, ET.Element] = {}
         for joint in root.findall("joint"):
-            parent = joint.find("parent").get("link")
+            parent = _attribute(_child(joint, "parent", path), "link", path)
             if parent in joints:
                 raise KinematicsError(f"{path}: link {parent!r} has several child joints")
             joints[parent] = joint
-        children = {j.find("child").get("link") for j in joints.values()}
+        children = {_attribute(_child(j, "child", path), "link", path) for j in joints.values()}
         roots = [link for link in joints if link not in children]
         if len(roots) != 1:
             raise KinematicsError(f"{path}: expected one root link, found {roots}")
-        names, origins, axes, lower, upper = [], [], [], [], []
+        names: list[str] = []
+        origins: list[np.ndarray] = []
+        axes: list[np.ndarray] = []
+        lower: list[float] = []
+        upper: list[float] = []
         pending = np.eye(4)
         link = roots[0]
         while link in joints:
@@ -83,21 +103,24 @@ class SerialChain:
                 pending = pending @ fixed
             elif kind == "revolute":
                 limit = joint.find("limit")
-                if limit is None or limit.get("lower") is None or limit.get("upper") is None:
+                low = limit.get("lower") if limit is not None else None
+                high = limit.get("upper") if limit is not None else None
+                if low is None or high is None:
                     raise KinematicsError(f"{path}: joint {joint.get('name')!r} has no limits")
                 axis_node = joint.find("axis")
-                axis = np.fromstring(axis_node.get("xyz"), sep=" ") if axis_node is not None else (
-                    np.array([1.0, 0.0, 0.0])
+                axis = (
+                    np.fromstring(_attribute(axis_node, "xyz", path), sep=" ")
+                    if axis_node is not None else np.array([1.0, 0.0, 0.0])
                 )
-                names.append(joint.get("name"))
+                names.append(_attribute(joint, "name", path))
                 origins.append(pending @ fixed)
                 axes.append(axis / np.linalg.norm(axis))
-                lower.append(float(limit.get("lower")))
-                upper.append(float(limit.get("upper")))
+                lower.append(float(low))
+                upper.append(float(high))
                 pending = np.eye(4)
             else:
                 raise KinematicsError(f"{path}: joint type {kind!r} is not supported")
-            link = joint.find("child").get("link")
+            link = _attribute(_child(joint, "child", path), "link", path)
         if not names:
             raise KinematicsError(f"{path}: no revolute joints")
         if not np.allclose(pending, np.eye(4)):

@@ -52,11 +52,13 @@ def stl_to_obj(path: Path) -> str:
             values = struct.unpack("<12f", data[84 + 50 * index: 84 + 50 * index + 48])
             triangles.append((values[3:6], values[6:9], values[9:12]))
     else:
-        corners = []
+        corners: list[tuple[float, float, float]] = []
         for line in data.decode(errors="replace").splitlines():
             words = line.split()
             if words[:1] == ["vertex"]:
-                corners.append(tuple(float(v) for v in words[1:4]))
+                if len(words) < 4:
+                    raise ObjectNotFoundError(f"{path}: vertex line {line.strip()!r} has no x y z")
+                corners.append((float(words[1]), float(words[2]), float(words[3])))
         triangles = [tuple(corners[i:i + 3]) for i in range(0, len(corners) - 2, 3)]
     if not triangles:
         raise ObjectNotFoundError(f"{path} holds no triangles")
