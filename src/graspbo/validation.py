@@ -1,8 +1,8 @@
-"""Checks of array input shared by the plain-data types (contacts, poses, robot reports)."""
+"""Checks of input shared by the plain-data types (contacts, poses, robot reports, configs)."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -27,3 +27,23 @@ def finite_array(value: Any, shape: tuple[int, ...] | None, name: str) -> FloatA
         raise ValueError(f"{name} must be finite (found NaN or infinity)")
     array.setflags(write=False)
     return array
+
+
+Choice = TypeVar("Choice", bound=str)
+
+
+def choice(name: str, value: object, allowed: tuple[Choice, ...]) -> Choice:
+    """``value`` as the member of ``allowed`` it equals, typed as ``allowed``'s members.
+
+    Narrows a plain string (a CLI option, a preset's field) to the ``Literal`` type a config
+    expects: pass the choices typed, e.g. ``MODES: tuple[Mode, ...] = get_args(Mode)``.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name`` and the choices, when ``value`` is none of them.
+    """
+    for option in allowed:
+        if value == option:
+            return option
+    raise ValueError(f"{name} must be one of {', '.join(allowed)}; got {value!r}")

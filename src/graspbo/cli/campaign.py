@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from graspbo.cli.app import app, fail
+
+if TYPE_CHECKING:  # the experiments package is imported when the command runs
+    from graspbo.experiments.campaign import Backend
+    from graspbo.experiments.tasks import TaskResult
 
 STORE_ENV = "GRASPBO_STORE"
 
@@ -23,8 +28,8 @@ def _objects(value: str | None) -> tuple[str, ...] | None:
     return names
 
 
-def _line(result: object) -> str:
-    task, summary = result.task, result.summary  # type: ignore[attr-defined]
+def _line(result: TaskResult) -> str:
+    task, summary = result.task, result.summary
     parts = [f"best y {summary['best_y']:.3f}"]
     if summary.get("best_y_simple") is not None:
         parts.append(f"y_simple {summary['best_y_simple']:.3f}")
@@ -33,7 +38,7 @@ def _line(result: object) -> str:
         parts.append(f"real lift {summary['lift_real']}")
     if "any_trial_lifts" in summary:
         parts.append("a trial lifts" if summary["any_trial_lifts"] else "no trial lifts")
-    parts.append(f"{result.wall_time:.1f} s")  # type: ignore[attr-defined]
+    parts.append(f"{result.wall_time:.1f} s")
     return f"{task.run}: " + ", ".join(parts)
 
 
@@ -94,7 +99,7 @@ def campaign(
             console.print(f"{skipped} of {total} optimizations already finished: skipped",
                           soft_wrap=True, markup=False, highlight=False)
 
-    def on_result(result: object, done: int, total: int) -> None:
+    def on_result(result: TaskResult, done: int, total: int) -> None:
         progress.console.print(_line(result), soft_wrap=True, markup=False, highlight=False)
         progress.update(bar, completed=done)
 
@@ -135,7 +140,7 @@ def _weights(preset: str, weights: str | None, transfer: str | None,
     return None
 
 
-def _backend(workers: int, dask: str | None) -> object:
+def _backend(workers: int, dask: str | None) -> Backend:
     from graspbo.experiments import LocalPoolBackend, SerialBackend
 
     if dask is not None:

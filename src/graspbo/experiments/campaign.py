@@ -26,7 +26,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Protocol, get_args
 
 from graspbo.experiments.presets import Cell, Weights, get_preset
 from graspbo.experiments.seeding import optimization_seed, world_seed
@@ -40,9 +40,16 @@ from graspbo.experiments.tasks import (
 )
 from graspbo.experiments.worlds import WorldSpec
 from graspbo.optimize import OptimizeConfig
+from graspbo.optimize.config import Mode, ObjectiveKind
+from graspbo.outcome import Sensing
 from graspbo.store import RunNotFoundError, RunStore, TrialRecord
+from graspbo.validation import choice
 
 ResultCallback = Callable[[TaskResult, int, int], None]
+
+_MODES: tuple[Mode, ...] = get_args(Mode)
+_SENSING: tuple[Sensing, ...] = get_args(Sensing)
+_OBJECTIVES: tuple[ObjectiveKind, ...] = get_args(ObjectiveKind)
 
 
 class CampaignConflictError(ValueError):
@@ -153,18 +160,22 @@ def plan(spec: CampaignSpec) -> list[Task]:
 def _task(spec: CampaignSpec, name: str, cell: Cell, rep: int, n_init: int,
           iterations: int) -> Task:
     seed = optimization_seed(spec.seed, cell.key, rep)
+    # A preset's cell holds plain strings; these are the config's Literal choices.
+    mode = choice("mode", cell.mode, _MODES)
+    sensing = choice("sensing", cell.sensing, _SENSING)
+    objective = choice("objective", cell.objective, _OBJECTIVES)
     real = None
     if cell.world == "perturbed" or cell.lift_real or cell.lift_trials:
-        real = WorldSpec("perturbed", cell.object, cell.mode, "tactile", spec.ycb_dir,
+        real = WorldSpec("perturbed", cell.object, mode, "tactile", spec.ycb_dir,
                          world_seed(spec.seed, cell.object), dict(spec.perturbation or {}))
     optimized_in = real if cell.world == "perturbed" else WorldSpec(
-        "ideal", cell.object, cell.mode, cell.sensing, spec.ycb_dir)
+        "ideal", cell.object, mode, sensing, spec.ycb_dir)
     assert optimized_in is not None
     run = f"{name}/{cell.key}/r{rep:02d}"
     config = OptimizeConfig(
-        object=cell.object, mode=cell.mode, objective=cell.objective,  # type: ignore[arg-type]
+        object=cell.object, mode=mode, objective=objective,
         weights=cell.weights, n_init=n_init, iterations=iterations, seed=seed,
-        sensing=cell.sensing, ycb_dir=spec.ycb_dir, lift_best=False,  # type: ignore[arg-type]
+        sensing=sensing, ycb_dir=spec.ycb_dir, lift_best=False,
         extra={"campaign": name, "preset": spec.preset, "cell": cell.key, "label": cell.label,
                "rep": rep, "world": optimized_in.as_dict()},
     )
@@ -346,8 +357,9 @@ def _record_session(store: RunStore, spec: CampaignSpec, name: str, backend: str
 
 def campaign_spec_from_record(record: dict[str, Any], **overrides: Any) -> CampaignSpec:
     """A :class:`CampaignSpec` from a stored campaign record (for reports and resumption)."""
-    values = {k: record.get(k) for k in ("preset", "seed", "n_init", "iterations", "mode",
-                                          "perturbation", "ycb_dir")}
+    # The record is stored JSON; CampaignSpec's __post_init__ checks what it holds.
+    keys = ("preset", "seed", "n_init", "iterations", "mode", "perturbation", "ycb_dir")
+    values: dict[str, Any] = {k: record.get(k) for k in keys}
     weights = record.get("weights")
     values["weights"] = None if weights is None else tuple(weights)
     values.update(overrides)

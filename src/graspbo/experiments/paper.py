@@ -6,6 +6,23 @@ object names (the paper's Pringles can is the YCB chips can, its Lego toy the YC
 
 from __future__ import annotations
 
+from typing import TypedDict
+
+
+class MetricsRow(TypedDict):
+    """One object of Table III: seconds per metric, and runs per metric that never got there."""
+
+    time: dict[str, float]
+    never: dict[str, int]
+
+
+class TransferRow(TypedDict):
+    """One object of Table IV: mean y_gr per metric, and real lift successes per metric."""
+
+    mean: dict[str, float]
+    success: dict[str, int]
+
+
 #: Table I: mean and maximum y_simple of the found grasps, mustard bottle.
 ABLATION = {
     "mustard_bottle": {
@@ -25,7 +42,7 @@ OBJECTS = {
 }
 
 #: Table III: seconds until y_gr > 0.5, and runs (of 10) that never got there.
-METRICS = {
+METRICS: dict[str, MetricsRow] = {
     "mustard_bottle": {"time": {"iso": 12.52, "eps": 31.00, "vol": 55.46, "uni": 18.77},
                        "never": {"iso": 0, "eps": 3, "vol": 5, "uni": 0}},
     "ycb_mug": {"time": {"iso": 21.31, "eps": 32.93, "vol": 46.13, "uni": 14.94},
@@ -36,7 +53,7 @@ METRICS = {
 METRICS_REPS = 10
 
 #: Table IV: mean y_gr of the optima and real-robot lift successes (of 5) per metric.
-TRANSFER = {
+TRANSFER: dict[str, TransferRow] = {
     "chips_can": {"mean": {"iso": 0.8023, "eps": 0.6991, "vol": 0.8913, "uni": 0.7722},
                   "success": {"iso": 3, "eps": 3, "vol": 1, "uni": 3}},
     "ycb_mug": {"mean": {"iso": 0.8943, "eps": 0.7526, "vol": 0.6972, "uni": 0.7354},

@@ -110,19 +110,20 @@ def render_gallery(data: CampaignData, path: Path, *, width: int = 320,
     from graspbo.experiments.worlds import WorldSpec, process_worlds
     from graspbo.objective.frames import pose_from_dict
 
-    entries = [(r, c, o) for r, c, o in best_per_cell(data) if o.best.pose is not None]
+    entries = [(r, c, o, o.best.pose) for r, c, o in best_per_cell(data)
+               if o.best.pose is not None]
     if not entries:
         return None
-    rows = list(dict.fromkeys(r for r, _c, _o in entries))
-    columns = list(dict.fromkeys(c for _r, c, _o in entries))
+    rows = list(dict.fromkeys(r for r, _c, _o, _p in entries))
+    columns = list(dict.fromkeys(c for _r, c, _o, _p in entries))
     figure, axes = plt.subplots(len(rows), len(columns), squeeze=False, dpi=110,
                                 figsize=(3.4 * len(columns), 1.7 * len(rows) + 0.3))
     for ax in axes.flat:
         ax.axis("off")
-    for row, column, optimization in entries:
+    for row, column, optimization, pose in entries:
         spec = WorldSpec(**optimization.world_spec)
         executor = process_worlds().executor(spec, seed=optimization.seed)
-        png = executor.render(pose_from_dict(optimization.best.pose), width=width,
+        png = executor.render(pose_from_dict(pose), width=width,
                               height=height)
         ax = axes[rows.index(row)][columns.index(column)]
         ax.imshow(mpimg.imread(io.BytesIO(png), format="png"))

@@ -62,7 +62,7 @@ def _ablation_claims(data: CampaignData) -> list[Claim]:
         claims.append(Claim("adding the arm and workbench lowers the mean outcome", fm < fh,
                             shown))
     fm, ar, gr = means["y_simple FM"], means["y_AR FM"], means["y_gr FM"]
-    if None not in (fm, ar, gr):
+    if fm is not None and ar is not None and gr is not None:
         claims.append(Claim("adding AR then CR raises the mean outcome", fm < ar < gr, shown))
     cp = means["Cas. FM"]
     if cp is not None and ar is not None:
@@ -197,9 +197,9 @@ def campaign_section(data: CampaignData, figures: Path, link_base: str, *,
                                   title=f"{data.name}: mean best-so-far, 95 % band")
         lines += [f"![convergence of {data.name}]({link_base}/{path.name})", ""]
     if gallery:
-        path = render_gallery(data, figures / f"{slug}-gallery.png")
-        if path is not None:
-            lines += [f"![best grasps of {data.name}]({link_base}/{path.name})", ""]
+        gallery_path = render_gallery(data, figures / f"{slug}-gallery.png")
+        if gallery_path is not None:
+            lines += [f"![best grasps of {data.name}]({link_base}/{gallery_path.name})", ""]
     claims = CLAIMS.get(data.preset, lambda _d: [])(data)
     if claims:
         lines += ["Paper claims:", "", *(c.markdown() for c in claims), ""]

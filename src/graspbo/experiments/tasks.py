@@ -193,13 +193,13 @@ def _lift_trials(task: Task, store: RunStore, trials: list[TrialRecord],
         store.finish_run(name)
         return
     tested = {int(t.components["trial"]) for t in done}
-    candidates = [t for t in trials if t.pose is not None and touches(t)]
-    for trial in candidates:
+    candidates = [(t, t.pose) for t in trials if t.pose is not None and touches(t)]
+    for trial, pose in candidates:
         if trial.index in tested:
             continue
         start = time.perf_counter()
         # Attempt 0: the same placement as when the trial was executed.
-        result = executor.lift(pose_from_dict(trial.pose), attempt=0)
+        result = executor.lift(pose_from_dict(pose), attempt=0)
         record = _lift_record(len(done), trial, result, 0, time.perf_counter() - start)
         done.append(store.append_trial(name, record))
         if result.success:

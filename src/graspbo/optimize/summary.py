@@ -38,7 +38,10 @@ def summarize(
     config = problem.config
     out_dir.mkdir(parents=True, exist_ok=True)
     best = result.best
-    pose = pose_from_dict(best.pose) if best.pose else problem.decode(np.asarray(best.x, dtype=float))
+    if best.pose:
+        pose = pose_from_dict(best.pose)
+    else:
+        pose = problem.decode(np.asarray(best.x, dtype=float))
     start = time.perf_counter()
     lift = problem.executor.lift(pose) if config.lift_best else None
     lift_time = time.perf_counter() - start
