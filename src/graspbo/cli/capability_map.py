@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
 from graspbo.cli.app import app, fail
+
+if TYPE_CHECKING:  # the simulator is imported when the command runs
+    from graspbo.sim.arm.capability_map import CapabilityMap
 
 capability_app = typer.Typer(
     help="Build or show the arm's capability (reachability) map over the workbench.",
@@ -38,17 +42,17 @@ def _inputs(voxel: float, directions: int, rolls: int, samples: int, seed: int) 
     return ArmSpec(), TableSpec(), HandSpec().palm_size[2], spec
 
 
-def _summary(capability_map: object, path: Path) -> dict[str, object]:
-    index = capability_map.voxel_index  # type: ignore[attr-defined]
+def _summary(capability_map: CapabilityMap, path: Path) -> dict[str, object]:
+    index = capability_map.voxel_index
     return {
-        "key": capability_map.key,  # type: ignore[attr-defined]
+        "key": capability_map.key,
         "path": str(path),
-        "voxels": list(capability_map.shape),  # type: ignore[attr-defined]
-        "directions": capability_map.n_directions,  # type: ignore[attr-defined]
-        "rolls": capability_map.n_rolls,  # type: ignore[attr-defined]
+        "voxels": list(capability_map.shape),
+        "directions": capability_map.n_directions,
+        "rolls": capability_map.n_rolls,
         "reachable_voxels": int((index > 0).sum()),
         "mean_index": round(float(index.mean()), 4),
-        "build_seconds": round(capability_map.build_seconds, 2),  # type: ignore[attr-defined]
+        "build_seconds": round(capability_map.build_seconds, 2),
     }
 
 

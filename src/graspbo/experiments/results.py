@@ -45,7 +45,10 @@ class Optimization:
     @property
     def metric(self) -> str | None:
         """The metric carrying all of Q_m's weight, if one does."""
-        return metric_of(tuple(self.weights))  # type: ignore[arg-type]
+        weights = self.weights
+        if len(weights) != 4:
+            raise ValueError(f"weights must have 4 entries (iso, eps, vol, uni), got {weights}")
+        return metric_of(weights)
 
     @property
     def best(self) -> TrialRecord:

@@ -137,6 +137,7 @@ class ReportBody(Strict):
     workbench_collision: bool = False
     colliding_links: Annotated[list[Annotated[str, Field(max_length=64)]],
                                Field(max_length=64)] = []
+    # Literal of a tuple is its members at run time (pydantic checks them); mypy needs a literal.
     failure: Literal[FAILURE_REASONS] | None = None  # type: ignore[valid-type]
     lift: LiftBody | None = None
     object_center: Vector3 | None = None

@@ -145,7 +145,8 @@ class CapabilityMap:
     @property
     def shape(self) -> tuple[int, int, int]:
         """Number of voxels along x, y, z."""
-        return self.reached.shape[:3]  # type: ignore[return-value]
+        nx, ny, nz = self.reached.shape[:3]
+        return nx, ny, nz
 
     @property
     def upper(self) -> np.ndarray:

@@ -256,4 +256,4 @@ class HandSpec:
         """A copy with some fields replaced (validated again)."""
         values = {name: getattr(self, name) for name in self.__dataclass_fields__}
         values.update(changes)
-        return HandSpec(**values)  # type: ignore[arg-type]
+        return HandSpec(**values)  # __post_init__ validates the untyped overrides
