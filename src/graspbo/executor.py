@@ -56,6 +56,11 @@ class Executor(Protocol):
         """:meth:`check` of every pose, in order."""
         ...
 
+    def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
+        """Distance from each palm along its approach axis to the object's surface, metres
+        (``inf`` when the axis misses the object): a prior on which poses can touch it."""
+        ...
+
     def execute(self, pose: GraspPose, *, lift: bool = False) -> GraspOutcome:
         """Execute ``pose`` (and a lift test when asked) and return what it produced."""
         ...

@@ -32,6 +32,11 @@ class AnalyticExecutor:
     def metric_references(self, mu, edges):
         return RAW_REFERENCES
 
+    def surface_distances(self, poses):
+        # The palm reaches the object when it is within a finger's length of its centre.
+        return np.array([float(np.linalg.norm(pose.position - self.object_center))
+                         for pose in poses])
+
     def check_many(self, poses):
         return [self.check(pose) for pose in poses]
 

@@ -13,7 +13,8 @@ from graspbo.sim.objects import ObjectNotFoundError
 from graspbo.sim.objects.catalogue import catalogue_names, load_object
 from graspbo.sim.objects.meshes import obj_group_count, stl_to_obj
 
-YCB_NAMES = ("chips_can", "mustard_bottle", "ycb_mug", "power_drill", "lego_duplo")
+YCB_NAMES = ("chips_can", "mustard_bottle", "ycb_mug", "power_drill", "power_drill_lying",
+             "lego_duplo")
 
 
 @pytest.fixture()
@@ -44,7 +45,7 @@ def test_pybullet_data_objects_load_without_download(client: int, name: str) -> 
     ("name", "size"),
     [("chips_can", (0.0748, 0.0748, 0.2416)), ("lego_duplo", (0.0634, 0.0318, 0.0238)),
      ("ycb_mug", (0.12, 0.08, 0.081)), ("mustard_bottle", (0.094, 0.06, 0.19)),
-     ("power_drill", (0.18, 0.19, 0.053))],
+     ("power_drill", (0.18, 0.053, 0.182)), ("power_drill_lying", (0.18, 0.19, 0.053))],
 )
 def test_ycb_names_without_directory_fall_back_to_labelled_approximations(
         client: int, monkeypatch: pytest.MonkeyPatch, name: str, size: tuple) -> None:

@@ -14,7 +14,7 @@ import pytest
 from typer.testing import CliRunner
 
 from graspbo.cli import app
-from graspbo.sim.objects import load_object
+from graspbo.sim.objects.catalogue import load_object
 from graspbo.ycb import OBJECTS, default_ycb_dir
 from graspbo.ycb.fetch import ATTEMPTS, STAGING
 

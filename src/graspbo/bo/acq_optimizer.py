@@ -8,6 +8,7 @@ high precision). Points already evaluated are never returned.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +36,13 @@ class AcquisitionSearch:
         Standard deviation of those starts' perturbation on the unit cube (default 1e-3).
     max_iter
         L-BFGS-B iteration limit per start (default 100).
+    max_checks
+        With a feasibility predicate, how many of the best fresh points are checked, in order
+        of acquisition, before giving up (default 64).
+    check_radius
+        Candidates closer than this (max-norm, unit cube) to a point already found infeasible,
+        or to a candidate checked before them in the same search, are passed over unchecked
+        (default 0.02: a few millimetres and degrees of a grasp pose).
     """
 
     n_candidates: int = 1024
@@ -42,6 +50,8 @@ class AcquisitionSearch:
     n_local: int = 3
     local_scale: float = 1e-3
     max_iter: int = 100
+    max_checks: int = 64
+    check_radius: float = 0.02
 
     def __post_init__(self) -> None:
         if self.n_candidates < 1 or self.n_polish < 0 or self.n_local < 0 or self.max_iter < 1:
@@ -49,6 +59,9 @@ class AcquisitionSearch:
                 "need n_candidates >= 1, n_polish >= 0, n_local >= 0, max_iter >= 1; got "
                 f"{self.n_candidates}, {self.n_polish}, {self.n_local}, {self.max_iter}"
             )
+        if self.max_checks < 1 or not self.check_radius >= 0:
+            raise ValueError(f"need max_checks >= 1 and check_radius >= 0; got "
+                             f"{self.max_checks}, {self.check_radius}")
         if not self.local_scale > 0:
             raise ValueError(f"local_scale must be positive, got {self.local_scale}")
 
@@ -81,16 +94,40 @@ def polish(acquisition: Acquisition, starts: FloatArray, max_iter: int) -> Float
     return polished
 
 
+def _first_feasible(ranked: FloatArray, feasible: Callable[[FloatArray], BoolArray],
+                    infeasible: FloatArray | None, search: AcquisitionSearch) -> FloatArray | None:
+    """The first of ``ranked (k, d)`` that ``feasible`` accepts, checking at most
+    ``search.max_checks`` points, none near a known infeasible point or an earlier one."""
+    avoid = np.empty((0, ranked.shape[1])) if infeasible is None else infeasible
+    checked = 0
+    for point in ranked:
+        if checked >= search.max_checks:
+            break
+        if len(avoid) and np.abs(avoid - point).max(axis=1).min() < search.check_radius:
+            continue
+        checked += 1
+        if feasible(point[None, :])[0]:
+            return point
+        avoid = np.vstack([avoid, point])
+    return None
+
+
 def maximize_acquisition(
     acquisition: Acquisition,
     observed: FloatArray,
     incumbent: FloatArray,
     rng: np.random.Generator,
     search: AcquisitionSearch,
-) -> FloatArray:
+    feasible: Callable[[FloatArray], BoolArray] | None = None,
+    infeasible: FloatArray | None = None,
+) -> FloatArray | None:
     """Return the unit-cube point ``(d,)`` of highest acquisition not in ``observed``.
 
     ``observed (n, d)`` are the evaluated (and pending) points; ``incumbent (d,)`` the best one.
+    With ``feasible`` (a predicate on unit-cube points), the best point it accepts among the
+    ``search.max_checks`` best fresh ones, or ``None`` when it accepts none of them; points
+    near ``infeasible (m, d)`` (points it rejected before) or near an earlier candidate are
+    not checked.
     """
     dim = incumbent.size
     candidates = sobol_points(dim, search.n_candidates, rng)
@@ -106,6 +143,9 @@ def maximize_acquisition(
         pool = np.vstack([polished[keep], candidates])
         pool_values = np.concatenate([polished_values[keep], values])
     ranked = np.argsort(-pool_values, kind="stable")
+    if feasible is not None:
+        fresh = pool[ranked[~is_duplicate(pool[ranked], observed)]]
+        return _first_feasible(fresh, feasible, infeasible, search)
     for chunk in (ranked[:16], ranked[16:]):  # the best points first; rarely more is needed
         fresh = chunk[~is_duplicate(pool[chunk], observed)]
         if fresh.size:

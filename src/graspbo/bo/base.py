@@ -8,18 +8,28 @@ stored pairs draws the same numbers as the run that produced them.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any, Literal, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from graspbo.arrays import FloatArray
+from graspbo.arrays import BoolArray, FloatArray
+from graspbo.bo.design import sobol_points
 from graspbo.bo.space import Space
 
 Direction = Literal["maximize", "minimize"]
 Phase = Literal["init", "bo"]
 
 STATE_VERSION = 1
+
+#: A predicate on candidate points: ``(n, d)`` points in the space's units -> ``(n,)`` booleans.
+PointPredicate = Callable[[FloatArray], BoolArray]
+
+#: Points of a feasible stream checked per call of the predicate.
+CHECK_CHUNK = 16
+#: How far a feasible stream is scanned for one point before giving up.
+MAX_SCAN = 4096
 
 
 class NoObservationsError(LookupError):
@@ -39,10 +49,18 @@ class AskTellOptimizer:
     """Base class: ``tell`` validated data, ``best``, seeding and ``state_dict``.
 
     Subclasses implement ``_propose(q) -> (q, d)`` unit-cube points and ``_settings()``.
+
+    Known constraints. ``feasible`` is a vectorized predicate on points (space units) that
+    says which can be evaluated at all (for a grasp: reachable, no collision with the table):
+    proposals are always feasible points, so no evaluation is spent on one the predicate
+    rejects; it is not learned, it is asked. ``preferred`` (optional, cheap) ranks points of
+    the initial design: preferred feasible points first. The predicates' verdicts are cached
+    per point; they must be deterministic.
     """
 
     def __init__(
-        self, space: Space, *, seed: int | None = None, direction: Direction = "maximize"
+        self, space: Space, *, seed: int | None = None, direction: Direction = "maximize",
+        feasible: PointPredicate | None = None, preferred: PointPredicate | None = None,
     ) -> None:
         if not isinstance(space, Space):
             raise TypeError(f"space must be a graspbo.bo.Space, got {type(space).__name__}")
@@ -55,6 +73,10 @@ class AskTellOptimizer:
         self._x = np.empty((0, space.dim))
         self._u = np.empty((0, space.dim))
         self._y = np.empty(0)
+        self.feasible = feasible
+        self.preferred = preferred
+        self._verdicts: dict[bytes, bool] = {}
+        self._streams: dict[tuple[int, int], FloatArray] = {}
 
     # -- data -------------------------------------------------------------------------------
     @property
@@ -129,6 +151,73 @@ class AskTellOptimizer:
 
     def _propose(self, q: int) -> FloatArray:
         raise NotImplementedError
+
+    # -- known constraints --------------------------------------------------------------------
+    def feasible_mask(self, u: FloatArray) -> BoolArray:
+        """Which unit-cube points ``(n, d)`` the feasibility predicate accepts (all without one).
+
+        Verdicts are cached by exact coordinates, so a point is checked once.
+        """
+        mask = np.ones(len(u), dtype=bool)
+        if self.feasible is None or len(u) == 0:
+            return mask
+        keys = [np.ascontiguousarray(row).tobytes() for row in u]
+        todo = [i for i, key in enumerate(keys) if key not in self._verdicts]
+        if todo:
+            verdicts = np.asarray(self.feasible(self.space.from_unit(u[todo])), dtype=bool)
+            if verdicts.shape != (len(todo),):
+                raise ValueError(f"the feasibility predicate must return {len(todo)} booleans, "
+                                 f"got shape {verdicts.shape}")
+            for i, verdict in zip(todo, verdicts, strict=True):
+                self._verdicts[keys[i]] = bool(verdict)
+        for i, key in enumerate(keys):
+            mask[i] = self._verdicts[key]
+        return mask
+
+    def known_infeasible(self) -> FloatArray:
+        """Unit-cube points the feasibility predicate has rejected so far, ``(m, d)``."""
+        rejected = [np.frombuffer(key, dtype=np.float64) for key, ok in self._verdicts.items()
+                    if not ok]
+        return np.array(rejected).reshape(-1, self.space.dim)
+
+    def _stream(self, purpose: int, index: int, n: int) -> FloatArray:
+        """The first ``n`` points of the scrambled Sobol stream ``(purpose, index)``."""
+        key = (purpose, index)
+        points = self._streams.get(key)
+        if points is None or len(points) < n:
+            size = max(n, 2 * (0 if points is None else len(points)), 64)
+            points = sobol_points(self.space.dim, size, self._rng(purpose, index))
+            self._streams[key] = points
+        return points[:n]
+
+    def _feasible_points(self, q: int, purpose: int, index: int, skip: int = 0,
+                         prefer: bool = False) -> FloatArray:
+        """The first ``q`` feasible points of a Sobol stream after its first ``skip`` feasible
+        ones; with ``prefer``, preferred feasible points first (the stream order otherwise).
+
+        Without a feasibility predicate these are simply the stream's points. When the scan
+        finds too few, the rest is filled with unchecked stream points (their evaluation
+        then shows they are infeasible).
+        """
+        if self.feasible is None and not (prefer and self.preferred is not None):
+            return self._stream(purpose, index, skip + q)[skip:]
+        stream = self._stream(purpose, index, MAX_SCAN)
+        order = np.arange(len(stream))
+        if prefer and self.preferred is not None:
+            liked = np.asarray(self.preferred(self.space.from_unit(stream)), dtype=bool)
+            order = np.concatenate([order[liked], order[~liked]])
+        wanted = skip + q
+        chosen: list[int] = []
+        for start in range(0, len(order), CHECK_CHUNK):
+            chunk = order[start:start + CHECK_CHUNK]
+            chosen.extend(chunk[self.feasible_mask(stream[chunk])].tolist())
+            if len(chosen) >= wanted:
+                break
+        picked = stream[chosen[skip:wanted]]
+        if len(picked) < q:
+            unused = np.setdiff1d(order, chosen, assume_unique=True)[: q - len(picked)]
+            picked = np.vstack([picked, stream[unused]])
+        return picked
 
     def _rng(self, purpose: int, index: int) -> np.random.Generator:
         """Generator for one purpose (a small int) and index (usually the data count)."""

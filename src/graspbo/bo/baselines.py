@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from graspbo.arrays import FloatArray
-from graspbo.bo.base import AskTellOptimizer, Phase
+from graspbo.bo.base import CHECK_CHUNK, MAX_SCAN, AskTellOptimizer, Phase
 from graspbo.bo.design import sobol_points
 
 _RANDOM, _SOBOL = 1, 2
@@ -13,6 +13,9 @@ _RANDOM, _SOBOL = 1, 2
 
 class RandomSearch(AskTellOptimizer):
     """Independent uniform points; point ``i`` depends only on ``(seed, i)``.
+
+    With a feasibility predicate, point ``i`` is the first feasible draw of generator
+    ``(seed, i)`` (rejection sampling).
 
     Parameters
     ----------
@@ -22,6 +25,8 @@ class RandomSearch(AskTellOptimizer):
         Seed (default None: fresh entropy, recorded in ``seed`` and the state).
     direction
         ``"maximize"`` (default) or ``"minimize"``.
+    feasible, preferred
+        Known-constraint predicates (see :class:`AskTellOptimizer`); ``preferred`` is unused.
     """
 
     @property
@@ -31,11 +36,26 @@ class RandomSearch(AskTellOptimizer):
 
     def _propose(self, q: int) -> FloatArray:
         n = self.n_observations
-        return np.array([self._rng(_RANDOM, n + j).random(self.space.dim) for j in range(q)])
+        return np.array([self._draw(n + j) for j in range(q)])
+
+    def _draw(self, i: int) -> FloatArray:
+        rng = self._rng(_RANDOM, i)
+        first: FloatArray = rng.random(self.space.dim)
+        if self.feasible is None:
+            return first
+        for _ in range(MAX_SCAN // CHECK_CHUNK):
+            batch = np.vstack([first[None, :], rng.random((CHECK_CHUNK - 1, self.space.dim))])
+            ok = self.feasible_mask(batch)
+            if ok.any():
+                found: FloatArray = batch[int(np.argmax(ok))]
+                return found
+            first = rng.random(self.space.dim)
+        return first
 
 
 class SobolSearch(AskTellOptimizer):
-    """Successive points of one scrambled Sobol sequence: point ``i`` is its ``i``-th point.
+    """Successive points of one scrambled Sobol sequence: point ``i`` is its ``i``-th point
+    (its ``i``-th feasible point with a feasibility predicate).
 
     Parameters as for :class:`RandomSearch`.
     """
@@ -46,4 +66,7 @@ class SobolSearch(AskTellOptimizer):
         return "init"
 
     def _propose(self, q: int) -> FloatArray:
-        return sobol_points(self.space.dim, q, self._rng(_SOBOL, 0), skip=self.n_observations)
+        if self.feasible is None:
+            return sobol_points(self.space.dim, q, self._rng(_SOBOL, 0),
+                                skip=self.n_observations)
+        return self._feasible_points(q, _SOBOL, 0, skip=self.n_observations)

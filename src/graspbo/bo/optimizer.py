@@ -12,7 +12,7 @@ from threadpoolctl import threadpool_limits
 from graspbo.arrays import FloatArray
 from graspbo.bo.acq_optimizer import AcquisitionSearch, maximize_acquisition
 from graspbo.bo.acquisition import Acquisition, LogExpectedImprovement, UpperConfidenceBound
-from graspbo.bo.base import AskTellOptimizer, Direction, Phase
+from graspbo.bo.base import AskTellOptimizer, Direction, Phase, PointPredicate
 from graspbo.bo.constants import CONSTANT_Y_STD
 from graspbo.bo.design import initial_design, sobol_points
 from graspbo.bo.gp import GaussianProcess
@@ -151,6 +151,14 @@ class BayesianOptimizer(AskTellOptimizer):
     Flat data. While every told value is the same (a grasp search where nothing has touched
     the object yet), a GP has nothing to model and EI would only seek the corners of the box;
     the asks then continue the scrambled Sobol sequence past the initial design.
+
+    Known constraints. With a ``feasible`` predicate the initial design is made of the first
+    feasible points of the design's Sobol stream (``preferred`` ones first), the flat-data
+    continuation skips infeasible points, and the acquisition's ranked maximizers are checked
+    in order, the first feasible one being proposed (a feasible stream point when none of
+    the :attr:`AcquisitionSearch.max_checks` best is). Candidates next to points it rejected
+    before are passed over, so a run rebuilt from stored pairs alone (which has not seen those
+    rejections) may propose differently from the uninterrupted run.
     """
 
     def __init__(
@@ -159,9 +167,12 @@ class BayesianOptimizer(AskTellOptimizer):
         *,
         seed: int | None = None,
         direction: Direction = "maximize",
+        feasible: PointPredicate | None = None,
+        preferred: PointPredicate | None = None,
         **settings: Any,
     ) -> None:
-        super().__init__(space, seed=seed, direction=direction)
+        super().__init__(space, seed=seed, direction=direction, feasible=feasible,
+                         preferred=preferred)
         self.settings = BOSettings(**settings)
         self._learner = self.settings.learner()
         self._design: FloatArray | None = None
@@ -185,8 +196,11 @@ class BayesianOptimizer(AskTellOptimizer):
     def design(self) -> FloatArray:
         """The initial design on the unit cube, shape ``(n_init, d)``."""
         if self._design is None:
-            self._design = initial_design(self.settings.initial_design, self.space.dim,
-                                          self.n_init, self._rng(_DESIGN, 0))
+            if self.feasible is None and self.preferred is None:
+                self._design = initial_design(self.settings.initial_design, self.space.dim,
+                                              self.n_init, self._rng(_DESIGN, 0))
+            else:
+                self._design = self._feasible_points(self.n_init, _DESIGN, 0, prefer=True)
         return self._design
 
     # -- proposals --------------------------------------------------------------------------
@@ -199,8 +213,11 @@ class BayesianOptimizer(AskTellOptimizer):
         if n == 0 or float(np.std(self._y)) <= CONSTANT_Y_STD:
             # Nothing to model yet (no data, or every value equal: a flat GP whose EI only
             # seeks the box's corners): continue the space-filling sequence instead.
-            extra = sobol_points(self.space.dim, rest, self._rng(_DESIGN, 1),
-                                 skip=max(n, self.n_init))
+            if self.feasible is None:
+                extra = sobol_points(self.space.dim, rest, self._rng(_DESIGN, 1),
+                                     skip=max(n, self.n_init))
+            else:
+                extra = self._feasible_points(rest, _DESIGN, 1, skip=max(n - self.n_init, 0))
             return np.vstack([from_design.reshape(-1, self.space.dim), extra])
         pending = from_design.reshape(-1, self.space.dim)
         # The matrices are small (n <= a few hundred): a multithreaded BLAS only adds thread
@@ -245,8 +262,12 @@ class BayesianOptimizer(AskTellOptimizer):
         out = []
         for j in range(q):
             gp = GaussianProcess(x, y, thetas, prior)
-            u = maximize_acquisition(self._acquisition(gp, y), x, x[int(np.argmax(y))],
-                                     self._rng(_ACQ, n * 1024 + j), self.settings.search)
+            rng = self._rng(_ACQ, n * 1024 + j)
+            found = maximize_acquisition(self._acquisition(gp, y), x, x[int(np.argmax(y))], rng,
+                                         self.settings.search,
+                                         None if self.feasible is None else self.feasible_mask,
+                                         self.known_infeasible())
+            u = found if found is not None else self._feasible_points(1, _ACQ, n * 1024 + j)[0]
             out.append(u)
             if j + 1 < q:
                 lie = self._lies(x, y, u[None, :], thetas, lie_floor, gp)

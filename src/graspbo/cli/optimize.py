@@ -20,19 +20,18 @@ from graspbo.cli.app import app, fail
 from graspbo.store import StoreError
 
 STORE_ENV = "GRASPBO_STORE"
-METRICS = ("iso", "eps", "vol", "uni")
 
 
 def parse_weights(metric: str | None, weights: str | None) -> tuple[float, float, float, float]:
     """Q_m weights from ``--metric`` or ``--weights`` (default ``w2 = 1``, the paper's)."""
     from graspbo.grasp import QualityWeights
+    from graspbo.grasp.weights import METRIC_NAMES
+    from graspbo.validation import choice
 
     if metric is not None and weights is not None:
         raise ValueError("give either --metric or --weights, not both")
     if metric is not None:
-        if metric not in METRICS:
-            raise ValueError(f"--metric must be one of {', '.join(METRICS)}; got {metric!r}")
-        chosen = QualityWeights.single(metric)
+        chosen = QualityWeights.single(choice("--metric", metric, METRIC_NAMES))
     elif weights is not None:
         chosen = QualityWeights.parse(weights)
     else:
@@ -98,12 +97,25 @@ def optimize(
                                                   "x,y (metres),yaw (radians)."),
     contact_count: str = typer.Option("taxels", help="What n_c of the Contact Reward counts: "
                                                       "taxels or contacts."),
+    strategy: str = typer.Option("graspbo", help="graspbo (skip poses the feasibility check "
+                                                 "rejects, start near the surface) or paper "
+                                                 "(plain BO: an infeasible pose costs a trial)."),
     output_format: str = typer.Option("table", "--format", help="table or json."),
     no_lift: bool = typer.Option(False, "--no-lift", help="Skip the lift test of the best grasp."),
     quiet: bool = typer.Option(False, "-q", "--quiet", help="No progress output."),
 ) -> None:
     """Optimize a grasp of OBJECT and report the best one (table, pictures, JSON)."""
+    from graspbo.objective.evaluation import CONTACT_COUNTS
     from graspbo.optimize import OptimizeConfig
+    from graspbo.optimize.config import (
+        MODES,
+        OBJECTIVES,
+        OPTIMIZERS,
+        SENSING,
+        SPACES,
+        STRATEGIES,
+    )
+    from graspbo.validation import choice
 
     if output_format not in ("table", "json"):
         raise fail(f"--format must be table or json; got {output_format!r}")
@@ -111,12 +123,16 @@ def optimize(
         raise fail("give either --name (a new run) or --resume (an existing run), not both")
     try:
         config = OptimizeConfig(
-            object=str(object_name), mode=mode, objective=objective,
+            object=str(object_name), mode=choice("--mode", mode, MODES),
+            objective=choice("--objective", objective, OBJECTIVES),
             weights=parse_weights(metric, weights), n_init=init, iterations=iterations,
-            seed=seed, sensing=sensing, stiffness=stiffness, space=space, optimizer=optimizer,
+            seed=seed, sensing=choice("--sensing", sensing, SENSING), stiffness=stiffness,
+            space=choice("--space", space, SPACES),
+            optimizer=choice("--optimizer", optimizer, OPTIMIZERS),
             ycb_dir=None if ycb_dir is None else str(ycb_dir), lift_best=not no_lift,
             scale=scale, object_pose=parse_object_pose(object_pose),
-            contact_count=contact_count,
+            contact_count=choice("--contact-count", contact_count, CONTACT_COUNTS),
+            strategy=choice("--strategy", strategy, STRATEGIES),
         )
     except ValueError as error:
         raise fail(str(error)) from None

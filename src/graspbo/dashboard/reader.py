@@ -44,6 +44,9 @@ class ReadOnlyRunStore(RunStore):
         newer schema than this code reads.
     """
 
+    def __enter__(self) -> ReadOnlyRunStore:
+        return self
+
     def __init__(self, path: str | os.PathLike[str]) -> None:
         # RunStore.__init__ is not called on purpose: it needs a writable directory and takes
         # the write lock (see the module docstring).

@@ -15,7 +15,7 @@ from typing import Any
 from graspbo.objective.pose_space import POSE_PARAMETERS
 from graspbo.optimize.plots import convergence_data
 from graspbo.optimize.summary import files_dir
-from graspbo.store import RunRecord, RunStore, TrialRecord
+from graspbo.store import RunRecord, RunStore, TrialRecord, best_trial
 
 #: Run config ``kind`` of a campaign; its runs are named ``<campaign>/...``.
 CAMPAIGN_KIND = "campaign"
@@ -38,11 +38,6 @@ def run_kind(run: RunRecord) -> str:
     return kind if isinstance(kind, str) else "run"
 
 
-def best_trial(trials: list[TrialRecord]) -> TrialRecord | None:
-    """The trial with the highest y, the first of equals (as a finished run reports it)."""
-    return max(trials, key=lambda t: (t.y, -t.index)) if trials else None
-
-
 def _campaign_of(name: str, campaigns: list[str]) -> str | None:
     for campaign in campaigns:
         if name.startswith(campaign + "/"):
@@ -54,7 +49,7 @@ def overview(store: RunStore, cache: RunCache) -> dict[str, Any]:
     """Every run with its kind, state and best y; every campaign with its runs' progress."""
     records = store.list_runs()
     campaigns = [run.name for run in records if run_kind(run) == CAMPAIGN_KIND]
-    runs = []
+    runs: list[dict[str, Any]] = []
     for run in records:
         best = cache.best(store, run)
         runs.append({
@@ -144,7 +139,7 @@ def encode(payload: Any) -> str:
 def trials_view(run: RunRecord, trials: list[TrialRecord]) -> dict[str, Any]:
     """The trial table, best-so-far curve and best trial of ``run``, whose trials are
     ``trials``; the curve as ``[trial index, best y]`` where the best improved, and the last."""
-    best = best_trial(trials)
+    best = best_trial(trials) if trials else None
     n_init = run.config.get("n_init")
     curve = convergence_data([t.y for t in trials], n_init if isinstance(n_init, int) else 0)
     values = curve.best_so_far.tolist()
@@ -240,7 +235,6 @@ __all__ = [
     "CAMPAIGN_KIND",
     "PARAMETER_ORDER",
     "RunCache",
-    "best_trial",
     "encode",
     "overview",
     "picture_path",

@@ -14,13 +14,16 @@ Mode = Literal["free", "arm"]
 ObjectiveKind = Literal["gr", "ar", "cp", "simple"]
 OptimizerKind = Literal["bo", "random", "sobol"]
 SpaceKind = Literal["pose", "pose+stiffness"]
+Strategy = Literal["graspbo", "paper"]
+SensingKind = Literal["ideal", "tactile"]
 
-MODES = ("free", "arm")
-OBJECTIVES = ("gr", "ar", "cp", "simple")
-OPTIMIZERS = ("bo", "random", "sobol")
-SPACES = ("pose", "pose+stiffness")
+STRATEGIES: tuple[Strategy, ...] = ("graspbo", "paper")
+MODES: tuple[Mode, ...] = ("free", "arm")
+OBJECTIVES: tuple[ObjectiveKind, ...] = ("gr", "ar", "cp", "simple")
+OPTIMIZERS: tuple[OptimizerKind, ...] = ("bo", "random", "sobol")
+SPACES: tuple[SpaceKind, ...] = ("pose", "pose+stiffness")
 HYPERPARAMETERS = ("mcmc", "map", "ml2")
-SENSING = ("ideal", "tactile")
+SENSING: tuple[SensingKind, ...] = ("ideal", "tactile")
 
 
 @dataclass(frozen=True)
@@ -65,6 +68,11 @@ class OptimizeConfig:
     object_pose : (x, y, yaw)
         Where the object is put on the table before it settles: its bounding box centred at
         world (x, y) metres, turned by yaw radians; default (0, 0, 0).
+    strategy : {"graspbo", "paper"}
+        ``"graspbo"`` (default): the optimizer asks the executor's cheap feasibility check
+        before proposing a pose (a trial is an executed grasp) and starts from poses aimed at
+        the object within a finger's length; ``"paper"``: plain BO as in the paper, an
+        infeasible pose costs a trial and scores 0.
     contact_count : {"taxels", "contacts"}
         What n_c of the Contact Reward counts: active taxels (default) or fingertips in contact
         (:mod:`graspbo.objective.evaluation`).
@@ -77,7 +85,7 @@ class OptimizeConfig:
     n_init: int = 20
     iterations: int = 50
     seed: int = 0
-    sensing: Literal["ideal", "tactile"] = "ideal"
+    sensing: SensingKind = "ideal"
     stiffness: float | None = None
     space: SpaceKind = "pose"
     optimizer: OptimizerKind = "bo"
@@ -86,6 +94,7 @@ class OptimizeConfig:
     lift_best: bool = True
     extra: dict[str, Any] = field(default_factory=dict)
     contact_count: ContactCount = "taxels"
+    strategy: Strategy = "graspbo"
     scale: float = 1.0
     object_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
@@ -97,6 +106,7 @@ class OptimizeConfig:
         _choice("hyperparameters", self.hyperparameters, HYPERPARAMETERS)
         _choice("sensing", self.sensing, SENSING)
         _choice("contact_count", self.contact_count, CONTACT_COUNTS)
+        _choice("strategy", self.strategy, STRATEGIES)
         if not self.object:
             raise ValueError("object must be a catalogue name or a file path")
         if isinstance(self.n_init, bool) or int(self.n_init) != self.n_init or self.n_init < 1:

@@ -94,7 +94,7 @@ def run_loop(
     config = problem.config
     start = time.perf_counter()
     trials = open_run(store, name, config, resume=resume)
-    optimizer = make_optimizer(config, problem.pose_space)
+    optimizer = make_optimizer(config, problem.pose_space, problem)
     if trials:
         optimizer.tell(np.array([t.x for t in trials]), np.array([t.y for t in trials]))
     resumed = len(trials)
@@ -102,8 +102,10 @@ def run_loop(
     for index in range(len(trials), config.n_trials):
         phase = optimizer.next_phase
         ask_start = time.perf_counter()
+        checks_before = problem.check_seconds
         x = optimizer.ask()
-        ask_time = time.perf_counter() - ask_start
+        check_time = problem.check_seconds - checks_before
+        ask_time = time.perf_counter() - ask_start - check_time
         point = problem.evaluate(x)
         outcome = point.outcome
         record = store.append_trial(name, TrialRecord(
@@ -114,7 +116,7 @@ def run_loop(
             components=point.evaluation.as_dict(),
             pose=pose_to_dict(point.pose),
             failure=outcome.failure or outcome.infeasible_reason,
-            timings={"simulation": point.seconds, "optimizer": ask_time},
+            timings={"simulation": point.seconds, "optimizer": ask_time, "checks": check_time},
         ))
         optimizer.tell(x, point.evaluation.y)
         trials.append(record)

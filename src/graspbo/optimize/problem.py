@@ -54,15 +54,26 @@ def size_warning(lower: np.ndarray, upper: np.ndarray, finger_length: float) -> 
             f"the wrong size; try --scale {suggestion:.3g}")
 
 
-def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace) -> AskTellOptimizer:
-    """The optimizer of ``config`` over ``pose_space.space`` (always maximizing y)."""
+def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
+                   problem: GraspProblem | None = None) -> AskTellOptimizer:
+    """The optimizer of ``config`` over ``pose_space.space`` (always maximizing y).
+
+    With ``problem`` and the ``"graspbo"`` strategy, the optimizer gets the executor's cheap
+    feasibility check as a known constraint (no trial on a pose it rejects) and the
+    surface-reach prior for its initial design; the ``"paper"`` strategy spends a trial, scored
+    0, on every infeasible pose as the paper does.
+    """
     space = pose_space.space
+    gated = problem is not None and config.strategy == "graspbo"
+    feasible = problem.feasible if gated and problem is not None else None
+    preferred = problem.reaches_surface if gated and problem is not None else None
     if config.optimizer == "random":
-        return RandomSearch(space, seed=config.seed, direction="maximize")
+        return RandomSearch(space, seed=config.seed, direction="maximize", feasible=feasible)
     if config.optimizer == "sobol":
-        return SobolSearch(space, seed=config.seed, direction="maximize")
+        return SobolSearch(space, seed=config.seed, direction="maximize", feasible=feasible)
     return BayesianOptimizer(space, n_init=config.n_init, seed=config.seed,
-                             direction="maximize", hyperparameters=config.hyperparameters)
+                             direction="maximize", hyperparameters=config.hyperparameters,
+                             feasible=feasible, preferred=preferred)
 
 
 class GraspProblem:
@@ -83,6 +94,8 @@ class GraspProblem:
         self.executor = executor if executor is not None else make_executor(config)
         lower, upper = self.executor.object_bounds
         self.size_warning = size_warning(lower, upper, self.executor.finger_length)
+        #: Seconds spent in feasibility checks and the surface prior (part of the optimizer).
+        self.check_seconds = 0.0
         self.pose_space = make_pose_space(config.space, lower, upper,
                                           self.executor.object_center,
                                           self.executor.finger_length)
@@ -95,6 +108,21 @@ class GraspProblem:
     def decode(self, x: np.ndarray) -> GraspPose:
         """The palm pose of ``x``, with the configured stiffness when it is not optimized."""
         return decode_pose(self.pose_space, x, self.config.stiffness)
+
+    def feasible(self, points: np.ndarray) -> np.ndarray:
+        """Which points ``(n, d)`` the executor's feasibility check accepts (no physics)."""
+        start = time.perf_counter()
+        verdicts = self.executor.check_many([self.decode(x) for x in points])
+        self.check_seconds += time.perf_counter() - start
+        return np.array([reason is None for reason in verdicts], dtype=bool)
+
+    def reaches_surface(self, points: np.ndarray) -> np.ndarray:
+        """Which points ``(n, d)`` aim the palm at the object within a finger's length: the
+        open fingers can reach its surface (the prior of the initial design)."""
+        start = time.perf_counter()
+        distances = self.executor.surface_distances([self.decode(x) for x in points])
+        self.check_seconds += time.perf_counter() - start
+        return np.asarray(distances <= self.executor.finger_length, dtype=bool)
 
     def evaluate(self, x: np.ndarray, *, lift: bool = False) -> EvaluatedPoint:
         """Execute the pose of ``x`` and score its outcome."""

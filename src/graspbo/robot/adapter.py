@@ -17,6 +17,7 @@ from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
 from graspbo.robot.convert import report_to_outcome
 from graspbo.robot.report import RobotReport
 from graspbo.robot.taxels import TaxelLayout
+from graspbo.transforms import quaternion_to_matrix
 
 #: A robot driver: execute the pose (and a lift test when the flag is set), report what happened.
 RobotDriver = Callable[[GraspPose, bool], RobotReport]
@@ -25,6 +26,19 @@ RobotCheck = Callable[[GraspPose], str | None]
 #: Finger length of the project's CLASH hand model (proximal + distal phalanx), metres, assumed
 #: when a robot does not say.
 DEFAULT_FINGER_LENGTH = 0.095
+
+
+def box_ray_distance(lower: np.ndarray, upper: np.ndarray, origin: np.ndarray,
+                     direction: np.ndarray) -> float:
+    """Distance along a ray to an axis-aligned box (slab method); 0 inside it, ``inf`` if missed."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (lower - origin) / direction
+        t2 = (upper - origin) / direction
+    near = np.nanmax(np.minimum(t1, t2))
+    far = np.nanmin(np.maximum(t1, t2))
+    if far < max(near, 0.0):
+        return float("inf")
+    return float(max(near, 0.0))
 
 
 def box_radius(lower: ArrayLike, upper: ArrayLike, center: ArrayLike) -> float:
@@ -117,6 +131,13 @@ class ReportingRobot:
     def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
         """:meth:`check` of every pose, in order."""
         return [self.check(pose) for pose in poses]
+
+    def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
+        """Distance from each palm along its approach axis to the object's bounding box."""
+        lower, upper = self._bounds
+        return np.array([box_ray_distance(lower, upper, pose.position,
+                                          quaternion_to_matrix(pose.orientation)[:, 2])
+                         for pose in poses])
 
     def lift(self, pose: GraspPose) -> LiftResult:
         """Execute ``pose`` with a lift test on the robot."""

@@ -161,11 +161,22 @@ class SimExecutor:
 
     def check(self, pose: GraspPose) -> str | None:
         """Why ``pose`` is infeasible (Q_c = 0) without closing the hand, or ``None``."""
-        return self.mount.check(self.scene, pose)
+        return self.mount.check(self.scene, pose, self.closing.penetration_tolerance)
 
     def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
         """:meth:`check` of every pose, in order."""
         return [self.check(pose) for pose in poses]
+
+    def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
+        """Distance from each palm along its approach axis (palm +z) to the object, metres.
+
+        One batch of ray tests against the settled object, the hand parked; ``inf`` where
+        the ray misses it within twice the finger length.
+        """
+        return self.scene.approach_distances(
+            np.array([pose.position for pose in poses]).reshape(-1, 3),
+            np.array([pose.orientation for pose in poses]).reshape(-1, 4),
+            2.0 * self.finger_length)
 
     def execute(self, pose: GraspPose, *, lift: bool = False) -> GraspOutcome:
         """Place the open hand at ``pose``, close it, read the contacts (and lift if asked).
@@ -258,7 +269,7 @@ def top_grasp_pose(executor: SimExecutor, *, gap: float = 0.01, roll: float = 0.
     """
     lower, upper = executor.object_bounds
     center = (lower + upper) / 2.0
-    position = [center[0] + offset[0], center[1] + offset[1], upper[2] + gap]
+    position = np.array([center[0] + offset[0], center[1] + offset[1], upper[2] + gap])
     # Palm +z (approach) along world -z: a half turn about x, then the roll about world z.
     quaternion = p.multiplyTransforms([0, 0, 0], p.getQuaternionFromEuler([0.0, 0.0, roll]),
                                       [0, 0, 0], [1.0, 0.0, 0.0, 0.0])[1]

@@ -58,8 +58,9 @@ class Mount(Protocol):
         """Add the mount's bodies to a freshly built scene (before its state is saved)."""
         ...
 
-    def check(self, scene: Scene, pose: GraspPose) -> str | None:
-        """The reason ``pose`` is infeasible, or ``None``: no closing, no stepping."""
+    def check(self, scene: Scene, pose: GraspPose, tolerance: float) -> str | None:
+        """The reason ``pose`` is infeasible, or ``None``: no closing, no stepping (exactly the
+        verdict :meth:`place` would give)."""
         ...
 
     def place(self, scene: Scene, pose: GraspPose, tolerance: float) -> Placement:
@@ -86,7 +87,7 @@ class FreeMount:
         scene.hold_palm(pose.position, pose.orientation)
         scene.detect_collisions()
 
-    def check(self, scene: Scene, pose: GraspPose) -> str | None:
+    def check(self, scene: Scene, pose: GraspPose, tolerance: float) -> str | None:
         """``"workbench_collision"`` when the open hand touches the table at the pose."""
         self._place_palm(scene, pose)
         return "workbench_collision" if scene.hand_touches_table() else None
@@ -152,10 +153,10 @@ class ArmMount:
         self.gate = FeasibilityGate(self.arm, self.capability_map, [scene.table],
                                     self.feasibility, hand=scene.hand.body)
 
-    def check(self, scene: Scene, pose: GraspPose) -> str | None:
-        """The feasibility gate's reason (map, IK, workbench, self, approach), or ``None``."""
-        scene.restore()
-        return self.gate.check(pose_frame(pose)).reason
+    def check(self, scene: Scene, pose: GraspPose, tolerance: float) -> str | None:
+        """The gate's reason (map, IK, workbench, self, approach) or an arm or approach
+        collision with the object, or ``None``: the verdict of :meth:`place`."""
+        return self.place(scene, pose, tolerance).infeasible_reason
 
     def _hold_arm(self, q: np.ndarray) -> None:
         p.setJointMotorControlArray(

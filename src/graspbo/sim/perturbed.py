@@ -201,6 +201,10 @@ class PerturbedExecutor:
         """:meth:`check` of every pose, in order."""
         return [self.check(pose) for pose in poses]
 
+    def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
+        """Approach distances to where the robot believes the object is (the nominal one)."""
+        return self.base.surface_distances(poses)
+
     def __enter__(self) -> PerturbedExecutor:
         return self
 

@@ -100,7 +100,8 @@ def finger_uniformity_reference(scene: Scene, tactile: TactileSpec | None = None
             rotation = quaternion_to_matrix(state[LINK_FRAME_ORIENTATION])
             for local in centres:
                 point = np.array(state[LINK_FRAME_POSITION]) + rotation @ local
-                contact = Contact(position=point, normal=[0.0, 0.0, 1.0], force=1.0, finger=0,
+                contact = Contact(position=point, normal=np.array([0.0, 0.0, 1.0]), force=1.0,
+                                  finger=0,
                                   link=spec.link_name(link))
                 jacobian = contact_jacobian(hand, [contact])
                 best = max(best, uniformity(jacobian, 1))

@@ -297,6 +297,31 @@ class Scene:
         if object_position[2] < self.table_spec.top_height - 0.02:
             raise PhysicsFault("object_lost")
 
+    def approach_distances(self, positions: np.ndarray, orientations: np.ndarray,
+                           reach: float) -> np.ndarray:
+        """Distance from each position along its palm +z axis to the object's surface.
+
+        Parameters
+        ----------
+        positions : ndarray, shape (n, 3)
+        orientations : ndarray, shape (n, 4)
+            Palm quaternions (x, y, z, w).
+        reach : float
+            Length of the rays, metres.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Metres; ``inf`` where the ray misses the object. The scene is restored first.
+        """
+        self.restore()
+        if len(positions) == 0:
+            return np.zeros(0)
+        axes = quaternion_to_matrix(orientations)[..., :, 2].reshape(-1, 3)
+        ends = positions + reach * axes
+        rows = p.rayTestBatch(positions.tolist(), ends.tolist(), physicsClientId=self.client)
+        return np.array([reach * row[2] if row[0] == self.object else np.inf for row in rows])
+
     def step(self) -> None:
         """Advance the simulation by one time step."""
         p.stepSimulation(physicsClientId=self.client)
