@@ -100,7 +100,8 @@ def _first_feasible(ranked: FloatArray, feasible: Callable[[FloatArray], BoolArr
     ``search.max_checks`` points, none near a known infeasible point or an earlier one."""
     avoid = np.empty((0, ranked.shape[1])) if infeasible is None else infeasible
     checked = 0
-    for point in ranked:
+    for row in range(len(ranked)):
+        point: FloatArray = ranked[row]
         if checked >= search.max_checks:
             break
         if len(avoid) and np.abs(avoid - point).max(axis=1).min() < search.check_radius:
@@ -144,8 +145,8 @@ def maximize_acquisition(
         pool_values = np.concatenate([polished_values[keep], values])
     ranked = np.argsort(-pool_values, kind="stable")
     if feasible is not None:
-        fresh = pool[ranked[~is_duplicate(pool[ranked], observed)]]
-        return _first_feasible(fresh, feasible, infeasible, search)
+        unseen = pool[ranked[~is_duplicate(pool[ranked], observed)]]
+        return _first_feasible(unseen, feasible, infeasible, search)
     for chunk in (ranked[:16], ranked[16:]):  # the best points first; rarely more is needed
         fresh = chunk[~is_duplicate(pool[chunk], observed)]
         if fresh.size:
