@@ -33,6 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from simulated_robot import SimulatedRobot
 
+from graspbo.grasp import DEFAULT_CONE_EDGES, DEFAULT_FRICTION
 from graspbo.outcome import GraspPose
 from graspbo.robot import Client
 from graspbo.service import REAL_ROBOT_WEIGHTS
@@ -68,6 +69,13 @@ def pose_from_reply(pose: dict[str, Any]) -> GraspPose:
     return GraspPose(world["position"], world["orientation"], stiffness=world["stiffness"])
 
 
+def _references(executor: SimExecutor) -> dict[str, float]:
+    """The metric references the simulator computes from the object's mesh (the service would
+    otherwise derive them from the bounding box)."""
+    references = executor.metric_references(DEFAULT_FRICTION, DEFAULT_CONE_EDGES)
+    return {name: getattr(references, name) for name in ("iso", "eps", "vol", "uni")}
+
+
 def run_over_http(client: Client, robot: SimulatedRobot, executor: SimExecutor, *,
                   study: str, settings: dict[str, Any], log: Any) -> dict[str, Any]:
     """Drive one study to completion; return its trials and best grasp with a lift test."""
@@ -77,7 +85,7 @@ def run_over_http(client: Client, robot: SimulatedRobot, executor: SimExecutor, 
         center=executor.object_center.tolist(), torque_scale=executor.torque_scale,
         hand={"finger_length": executor.hand_spec.finger_length,
               "n_fingers": executor.hand_spec.n_fingers, "taxels": robot.layout.to_dict()},
-        **settings,
+        references=_references(executor), **settings,
     )
     ys = []
     while True:
@@ -105,6 +113,9 @@ def run_in_process(executor: SimExecutor, store: Path, settings: dict[str, Any],
         weights=tuple(settings["weights"]), n_init=settings["n_init"],
         iterations=settings["iterations"], seed=settings["seed"], sensing="tactile",
         hyperparameters=settings["hyperparameters"], lift_best=False,
+        # The service proposes without a feasibility check (it does not know the robot's
+        # reachability): compare with the paper's plain search.
+        strategy="paper",
     )
     with RunStore(store) as opened:
         result = run_loop(GraspProblem(config, executor=executor), opened, "in-process")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from graspbo.executor import Executor
-from graspbo.grasp import QualityWeights
+from graspbo.grasp import DEFAULT_CONE_EDGES, DEFAULT_FRICTION, QualityWeights
 from graspbo.objective import PoseSpace, make_evaluation
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
 from graspbo.robot import ReportingRobot, report_to_outcome
@@ -80,7 +80,8 @@ def test_the_loop_runs_the_same_on_the_simulator_and_on_its_reports(executor, tm
         lambda pose, lift: robot.execute(pose, lift=lift),
         bounds_lower=executor.object_bounds[0], bounds_upper=executor.object_bounds[1],
         center=executor.object_center, layout=robot.layout,
-        torque_scale=executor.torque_scale,
+        torque_scale=executor.torque_scale, check=executor.check,
+        references=executor.metric_references(DEFAULT_FRICTION, DEFAULT_CONE_EDGES),
     )
     with RunStore(tmp_path / "runs.db") as store:
         direct = run_loop(GraspProblem(config, executor=executor), store, "simulator")

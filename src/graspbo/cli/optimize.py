@@ -97,6 +97,10 @@ def optimize(
                                                   "x,y (metres),yaw (radians)."),
     contact_count: str = typer.Option("taxels", help="What n_c of the Contact Reward counts: "
                                                       "taxels or contacts."),
+    robustness: int = typer.Option(5, help="Perturbed lift attempts of each of the best "
+                                           "grasps after the run (0: no check)."),
+    candidates: int = typer.Option(3, help="How many of the best distinct grasps the "
+                                           "robustness check lifts."),
     strategy: str = typer.Option("graspbo", help="graspbo (skip poses the feasibility check "
                                                  "rejects, start near the surface) or paper "
                                                  "(plain BO: an infeasible pose costs a trial)."),
@@ -133,6 +137,7 @@ def optimize(
             scale=scale, object_pose=parse_object_pose(object_pose),
             contact_count=choice("--contact-count", contact_count, CONTACT_COUNTS),
             strategy=choice("--strategy", strategy, STRATEGIES),
+            robustness_attempts=robustness, robustness_candidates=candidates,
         )
     except ValueError as error:
         raise fail(str(error)) from None
@@ -191,9 +196,11 @@ def run_and_summarize(
             except RunConflictError as error:
                 raise fail(str(error)) from None
             progress.update(task, completed=config.n_trials)
-            console.print("lift test of the best grasp..." if config.lift_best else "rendering...")
+            console.print(f"lift test of the best grasp, then {config.robustness_attempts} "
+                          f"perturbed lifts of each of the {config.robustness_candidates} best..."
+                          if config.lift_best else "rendering...")
             summary = summarize(problem, result, files_dir(store_path, run_name),
-                                store_path=store_path)
+                                store_path=store_path, store=store)
         summary["command_wall_time_s"] = time.perf_counter() - started
     return summary
 
@@ -234,4 +241,11 @@ def summary_table(summary: dict) -> Table:
     lift = summary["lift"]
     table.add_row("lift test", "skipped" if lift is None else (
         "success" if lift["success"] else f"failed ({lift['reason']})"))
+    robustness = summary.get("robustness")
+    if robustness is not None:
+        table.add_row("robust answer", robustness["summary"])
+        for candidate in robustness["candidates"]:
+            table.add_row(f"  trial {candidate['trial'] + 1}",
+                          f"y {candidate['y']:.3f}, lifts {candidate['lifts']} of "
+                          f"{candidate['attempts']}")
     return table

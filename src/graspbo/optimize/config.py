@@ -68,6 +68,11 @@ class OptimizeConfig:
     object_pose : (x, y, yaw)
         Where the object is put on the table before it settles: its bounding box centred at
         world (x, y) metres, turned by yaw radians; default (0, 0, 0).
+    robustness_candidates, robustness_attempts : int
+        After the run, the best ``robustness_candidates`` distinct force-closure grasps are
+        lifted ``robustness_attempts`` times each in a perturbed world and the one lifting most
+        often is the answer (default 3 and 5; attempts 0 skips the check; no check without
+        ``lift_best``).
     strategy : {"graspbo", "paper"}
         ``"graspbo"`` (default): the optimizer asks the executor's cheap feasibility check
         before proposing a pose (a trial is an executed grasp) and starts from poses aimed at
@@ -95,6 +100,8 @@ class OptimizeConfig:
     extra: dict[str, Any] = field(default_factory=dict)
     contact_count: ContactCount = "taxels"
     strategy: Strategy = "graspbo"
+    robustness_candidates: int = 3
+    robustness_attempts: int = 5
     scale: float = 1.0
     object_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
@@ -107,6 +114,11 @@ class OptimizeConfig:
         _choice("sensing", self.sensing, SENSING)
         _choice("contact_count", self.contact_count, CONTACT_COUNTS)
         _choice("strategy", self.strategy, STRATEGIES)
+        for name in ("robustness_candidates", "robustness_attempts"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or int(value) != value or value < 0:
+                raise ValueError(f"{name.replace('_', ' ')} must be an integer >= 0, got "
+                                 f"{value}")
         if not self.object:
             raise ValueError("object must be a catalogue name or a file path")
         if isinstance(self.n_init, bool) or int(self.n_init) != self.n_init or self.n_init < 1:
@@ -153,7 +165,7 @@ class OptimizeConfig:
     def same_problem(self, other: OptimizeConfig) -> bool:
         """Whether ``other`` continues the same run (everything but the budget agrees)."""
         mine, theirs = asdict(self), asdict(other)
-        for key in ("iterations", "lift_best"):
+        for key in ("iterations", "lift_best", "robustness_candidates", "robustness_attempts"):
             mine.pop(key)
             theirs.pop(key)
         return mine == theirs

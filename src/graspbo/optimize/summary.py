@@ -14,7 +14,9 @@ from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.loop import LoopResult
 from graspbo.optimize.plots import convergence_data, render_convergence
 from graspbo.optimize.problem import GraspProblem
-from graspbo.store import TrialRecord
+from graspbo.optimize.robustness import check_robustness
+from graspbo.outcome import GraspPose
+from graspbo.store import RunStore, TrialRecord
 
 #: The paper's line between below- and above-average grasps (Table III).
 GOOD_GRASP = 0.5
@@ -35,22 +37,32 @@ def first_trial_above(trials: list[TrialRecord], threshold: float = GOOD_GRASP) 
 
 
 def summarize(
-    problem: GraspProblem, result: LoopResult, out_dir: Path, *, store_path: Path
+    problem: GraspProblem, result: LoopResult, out_dir: Path, *, store_path: Path,
+    store: RunStore | None = None,
 ) -> dict[str, Any]:
-    """Lift-test and render the best grasp, plot convergence, write ``summary.json``.
+    """Lift-test and render the best grasp, check the answer's robustness, plot convergence,
+    write ``summary.json``.
 
-    Returns the summary (the JSON object also written to ``out_dir / "summary.json"``).
+    With ``store`` and a lift test asked for, the best distinct force-closure grasps are lifted
+    again under perturbations (:mod:`graspbo.optimize.robustness`) and the one that lifts most
+    often becomes the answer (pictured). Returns the summary (the JSON object also written to
+    ``out_dir / "summary.json"``).
     """
     config = problem.config
     out_dir.mkdir(parents=True, exist_ok=True)
     best = result.best
-    if best.pose:
-        pose = pose_from_dict(best.pose)
-    else:
-        pose = problem.decode(np.asarray(best.x, dtype=float))
     start = time.perf_counter()
-    lift = problem.executor.lift(pose) if config.lift_best else None
+    lift = problem.executor.lift(_pose(problem, best)) if config.lift_best else None
+    robustness = None
+    answer = best
+    if store is not None and config.lift_best and config.robustness_attempts > 0:
+        robustness = check_robustness(problem, store, result.name, result.trials,
+                                      count=config.robustness_candidates,
+                                      attempts=config.robustness_attempts)
+        if robustness.answer is not None:
+            answer = next(t for t in result.trials if t.index == robustness.answer.trial)
     lift_time = time.perf_counter() - start
+    pose = _pose(problem, answer)
 
     files: dict[str, str] = {}
     picture = out_dir / "best_grasp.png"
@@ -65,6 +77,7 @@ def summarize(
 
     simulation = sum(t.timings.get("simulation", 0.0) for t in result.trials)
     optimizer = sum(t.timings.get("optimizer", 0.0) for t in result.trials)
+    checks = sum(t.timings.get("checks", 0.0) for t in result.trials)
     components = {k: v for k, v in best.components.items() if k != "y"}
     summary: dict[str, Any] = {
         "run": result.name,
@@ -84,16 +97,28 @@ def summarize(
             "success": lift.success, "rise_m": lift.rise, "slip_m": lift.slip,
             "reason": lift.reason,
         },
+        "answer_trial": answer.index,
+        "answer_y": answer.y,
+        "answer_pose": answer.pose,
+        "robustness": None if robustness is None else robustness.as_dict(),
         "n_trials": len(result.trials),
         "resumed_trials": result.resumed_trials,
         "first_trial_above_0_5": first_trial_above(result.trials),
         "simulation_time_s": simulation,
         "optimizer_time_s": optimizer,
+        "check_time_s": checks,
+        "optimizer_to_simulation": optimizer / simulation if simulation > 0 else None,
         "lift_time_s": lift_time,
-        "wall_time_s": simulation + optimizer + lift_time,
+        "wall_time_s": simulation + optimizer + checks + lift_time,
         "files": files,
     }
     summary_path = out_dir / "summary.json"
     files["summary"] = str(summary_path)
     atomic_write(summary_path, json.dumps(summary, indent=2, sort_keys=True).encode())
     return summary
+
+
+def _pose(problem: GraspProblem, trial: TrialRecord) -> GraspPose:
+    if trial.pose:
+        return pose_from_dict(trial.pose)
+    return problem.decode(np.asarray(trial.x, dtype=float))

@@ -75,6 +75,9 @@ class ReportingRobot:
     uni_reference : float
         The hand's largest uniformity (sigma_min / sigma_max of one finger's contact Jacobian),
         which normalizes Q_uni to 1; default 1 (the raw ratio).
+    references : MetricReferences or None
+        Metric references to use instead of those from the bounding box (e.g. computed from
+        the object's mesh by the simulator).
     """
 
     def __init__(
@@ -90,11 +93,13 @@ class ReportingRobot:
         check: RobotCheck | None = None,
         finger_length: float = DEFAULT_FINGER_LENGTH,
         uni_reference: float = 1.0,
+        references: MetricReferences | None = None,
     ) -> None:
         self.driver = driver
         self._check = check
         self.finger_length = float(finger_length)
         self.uni_reference = float(uni_reference)
+        self.references = references
         self._bounds = (np.array(bounds_lower, dtype=float), np.array(bounds_upper, dtype=float))
         self._center = np.array(center, dtype=float)
         self.layout = layout or TaxelLayout()
@@ -119,7 +124,10 @@ class ReportingRobot:
                                  object_center=self._center, torque_scale=self.torque_scale)
 
     def metric_references(self, mu: float, edges: int) -> MetricReferences:
-        """References from the object's bounding box (all a robot may know of the object)."""
+        """The given references, else those of the object's bounding box (all a robot may
+        know of the object)."""
+        if self.references is not None:
+            return self.references
         lower, upper = self._bounds
         return box_references(lower, upper, self._center, torque_scale=self.torque_scale,
                               mu=mu, edges=edges, uni=self.uni_reference)

@@ -20,6 +20,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, PlainTextResponse
 
 from graspbo import __version__
+from graspbo.grasp.normalization import MetricReferences
 from graspbo.robot.report import FingertipReading, RobotReport
 from graspbo.robot.taxels import TaxelLayout
 from graspbo.service.config import StudyConfig
@@ -103,6 +104,8 @@ def _study_config(body: StudyCreate, ycb_dir: str | Path | None) -> StudyConfig:
             stiffness=hand.stiffness, finger_length=hand.finger_length,
             n_fingers=hand.n_fingers, layout=TaxelLayout(**hand.taxels.model_dump()),
             pending_timeout=body.pending_timeout,
+            references=None if body.references is None else MetricReferences(
+                **body.references.model_dump(), source="given by the client"),
         )
     except ValueError as error:
         raise InvalidInputError(("body",), str(error)) from None

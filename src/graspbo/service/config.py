@@ -8,7 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from graspbo.grasp import QualityWeights
+from graspbo.grasp import DEFAULT_CONE_EDGES, DEFAULT_FRICTION, QualityWeights
+from graspbo.grasp.normalization import MetricReferences, box_references
 from graspbo.objective import DEFAULT_ALPHA, EvaluationFunction, PoseSpace, make_evaluation
 from graspbo.optimize import OptimizeConfig
 from graspbo.optimize.config import (
@@ -90,6 +91,9 @@ class StudyConfig:
         The fingertip patches.
     pending_timeout : float
         Seconds after which an unanswered trial is handed out again.
+    references : MetricReferences or None
+        Metric references (:mod:`graspbo.grasp.normalization`); ``None``: computed from the
+        bounding box.
     """
 
     bounds_lower: tuple[float, ...]
@@ -113,6 +117,7 @@ class StudyConfig:
     n_fingers: int = 3
     layout: TaxelLayout = field(default_factory=TaxelLayout)
     pending_timeout: float = DEFAULT_PENDING_TIMEOUT
+    references: MetricReferences | None = None
 
     def __post_init__(self) -> None:
         lower = _vector(self.bounds_lower, 3, "bounds_lower")
@@ -187,7 +192,11 @@ class StudyConfig:
 
     def evaluation(self) -> EvaluationFunction:
         """The study's evaluation function."""
-        return make_evaluation(self.objective, QualityWeights(*self.weights), alpha=self.alpha)
+        references = self.references or box_references(
+            self.bounds_lower, self.bounds_upper, self.center, torque_scale=self.object_radius,
+            mu=DEFAULT_FRICTION, edges=DEFAULT_CONE_EDGES)
+        return make_evaluation(self.objective, QualityWeights(*self.weights), alpha=self.alpha,
+                               references=references)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (inverse: :meth:`from_dict`)."""
@@ -200,4 +209,6 @@ class StudyConfig:
         """Rebuild from :meth:`to_dict` output."""
         data = {k: v for k, v in data.items() if k != "kind"}
         data["layout"] = TaxelLayout.from_dict(data["layout"])
+        if data.get("references") is not None:
+            data["references"] = MetricReferences.from_dict(data["references"])
         return cls(**data)

@@ -70,6 +70,16 @@ class HandBody(Strict):
     taxels: TaxelLayoutBody = TaxelLayoutBody()
 
 
+class ReferencesBody(Strict):
+    """Raw metric values that normalize to 1 (e.g. from the object's mesh); see
+    :mod:`graspbo.grasp.normalization`."""
+
+    iso: float = Field(gt=0.0, le=1e6)
+    eps: float = Field(gt=0.0, le=1e6)
+    vol: float = Field(gt=0.0, le=1e6)
+    uni: float = Field(gt=0.0, le=1e6)
+
+
 class StudyCreate(Strict):
     """A new study: the object (a catalogue name, or its box and centre), hand, objective, budget.
 
@@ -96,6 +106,8 @@ class StudyCreate(Strict):
     hyperparameters: Literal["mcmc", "map", "ml2"] = "mcmc"
     space: Literal["pose", "pose+stiffness"] = "pose"
     pending_timeout: float = Field(default=DEFAULT_PENDING_TIMEOUT, gt=0.0, le=7 * 86400.0)
+    references: ReferencesBody | None = Field(
+        default=None, description="metric references; default: from the bounding box")
 
     @model_validator(mode="after")
     def _one_object(self) -> StudyCreate:

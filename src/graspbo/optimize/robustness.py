@@ -1,0 +1,183 @@
+"""The robustness check of a run's answer: its best grasps lifted again under perturbations.
+
+Plain EI returns the best single observation, however narrow its peak. After the budget, the
+few best distinct force-closure trials are each lift-tested ``attempts`` times in a perturbed
+world (in simulation: :class:`graspbo.sim.perturbed.PerturbedExecutor`, a fresh object
+placement, friction and finger error per attempt; on a robot: plain repeats), and the answer is
+the candidate that lifts most often (ties: the higher y). Every attempt is stored as a trial of
+the child run ``<run>/robustness`` (``y`` 1 for a lift, 0 otherwise), so an interrupted check
+resumes where it stopped and ``graspbo runs show`` lists it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from graspbo.executor import Executor
+from graspbo.objective.frames import pose_from_dict
+from graspbo.optimize.problem import GraspProblem
+from graspbo.outcome import GraspPose, LiftResult
+from graspbo.store import RunStore, TrialRecord
+
+#: Suffix of the child run holding a run's robustness check.
+ROBUSTNESS_RUN = "robustness"
+#: Candidates closer than this in the unit cube (max-norm) count as the same grasp.
+DISTINCT_RADIUS = 0.02
+
+
+class RepeatedLift(Protocol):
+    """Lift tests that differ from attempt to attempt (a perturbed world, a real robot)."""
+
+    def lift(self, pose: GraspPose, *, attempt: int = 0) -> LiftResult: ...
+
+
+@dataclass(frozen=True)
+class CandidateRobustness:
+    """How one candidate grasp fared: its trial, its y, lifts of attempts."""
+
+    trial: int
+    y: float
+    lifts: int
+    attempts: int
+
+
+@dataclass(frozen=True)
+class RobustnessReport:
+    """The robustness check of a run: every candidate and the chosen answer."""
+
+    candidates: tuple[CandidateRobustness, ...]
+    answer: CandidateRobustness | None
+    perturbation: str
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready form (the run summary's ``robustness``)."""
+        def one(c: CandidateRobustness) -> dict[str, Any]:
+            return {"trial": c.trial, "y": c.y, "lifts": c.lifts, "attempts": c.attempts}
+
+        return {
+            "perturbation": self.perturbation,
+            "candidates": [one(c) for c in self.candidates],
+            "answer": None if self.answer is None else one(self.answer),
+            "summary": self.summary(),
+        }
+
+    def summary(self) -> str:
+        """One line: ``"lifts 4 of 5 under ..."`` for the answer."""
+        if self.answer is None:
+            return "no force-closure grasp to check"
+        return (f"trial {self.answer.trial + 1} lifts {self.answer.lifts} of "
+                f"{self.answer.attempts} under {self.perturbation}")
+
+
+class _Repeats:
+    """A robot (or any executor) whose repeated lifts are its own real variation."""
+
+    def __init__(self, executor: Executor) -> None:
+        self.executor = executor
+
+    def lift(self, pose: GraspPose, *, attempt: int = 0) -> LiftResult:
+        return self.executor.lift(pose)
+
+
+def perturbed_world(problem: GraspProblem) -> tuple[RepeatedLift, str]:
+    """The world the check lifts in, and a description of its perturbations."""
+    from graspbo.sim.executor import SimExecutor
+
+    executor = problem.executor
+    if not isinstance(executor, SimExecutor):
+        return _Repeats(executor), "repeated execution"
+    from graspbo.sim.perturbed import PerturbationSpec, PerturbedExecutor
+
+    spec = PerturbationSpec()
+    world = PerturbedExecutor(executor, spec, seed=problem.config.seed)
+    low, high = spec.friction_scale
+    description = (f"object placement error sd {1e3 * spec.position_error:.0f} mm and "
+                   f"{np.degrees(spec.yaw_error):.0f} deg, friction x{low:g}-{high:g}, "
+                   f"finger joint error sd {np.degrees(spec.joint_error):.1f} deg")
+    return world, description
+
+
+def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int) -> list[TrialRecord]:
+    """The ``count`` best distinct force-closure trials: collision-free ones (``n_j = 0``, a
+    pose the hand can be brought to without pushing into the object) first, each group by y."""
+    space = problem.pose_space.space
+    ranked = sorted((t for t in trials if t.components.get("Q_f") == 1.0 and t.pose),
+                    key=lambda t: ((t.components.get("n_j") or 0) > 0, -t.y, t.index))
+    chosen: list[TrialRecord] = []
+    units: list[np.ndarray] = []
+    for trial in ranked:
+        u = space.to_unit(np.asarray(trial.x, dtype=float))
+        if any(np.abs(u - other).max() < DISTINCT_RADIUS for other in units):
+            continue
+        chosen.append(trial)
+        units.append(u)
+        if len(chosen) == count:
+            break
+    return chosen
+
+
+def check_robustness(problem: GraspProblem, store: RunStore, run: str,
+                     trials: list[TrialRecord], *, count: int,
+                     attempts: int) -> RobustnessReport:
+    """Lift the ``count`` best distinct grasps ``attempts`` times each, perturbed.
+
+    Parameters
+    ----------
+    problem : GraspProblem
+        The run's problem (its executor does the lifting).
+    store : RunStore
+        Where the attempts are stored (child run ``<run>/robustness``).
+    run : str
+        The optimization run.
+    trials : list of TrialRecord
+        Its trials.
+    count, attempts : int
+        Candidates and lift attempts per candidate.
+    """
+    world, description = perturbed_world(problem)
+    chosen = candidates(problem, trials, count)
+    name = f"{run}/{ROBUSTNESS_RUN}"
+    payload = {"kind": ROBUSTNESS_RUN, "run": run, "candidates": [t.index for t in chosen],
+               "attempts": attempts, "perturbation": description}
+    store.ensure_run(name, payload, problem.config.seed)
+    done = {(int(t.components["trial"]), int(t.components["attempt"])): t
+            for t in store.trials(name)}
+    results = []
+    for trial in chosen:
+        assert trial.pose is not None
+        pose = pose_from_dict(trial.pose)
+        lifts = 0
+        for attempt in range(1, attempts + 1):
+            record = done.get((trial.index, attempt))
+            if record is None:
+                start = time.perf_counter()
+                result = world.lift(pose, attempt=attempt)
+                record = store.append_trial(name, TrialRecord(
+                    index=len(done), phase="init", x=trial.x,
+                    y=1.0 if result.success else 0.0,
+                    components={"trial": trial.index, "attempt": attempt,
+                                "success": result.success, "reason": result.reason,
+                                "rise": result.rise, "slip": result.slip},
+                    pose=trial.pose, failure=result.reason,
+                    timings={"simulation": time.perf_counter() - start},
+                ))
+                done[(trial.index, attempt)] = record
+            lifts += int(record.y > 0.0)
+        results.append(CandidateRobustness(trial.index, trial.y, lifts, attempts))
+    store.finish_run(name)
+    answer = max(results, key=lambda c: (c.lifts, c.y)) if results else None
+    return RobustnessReport(tuple(results), answer, description)
+
+
+__all__ = [
+    "ROBUSTNESS_RUN",
+    "CandidateRobustness",
+    "RobustnessReport",
+    "candidates",
+    "check_robustness",
+    "perturbed_world",
+]

@@ -1,0 +1,75 @@
+"""The robustness check: distinct force-closure candidates lifted again; the answer lifts most."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from graspbo.objective.frames import pose_to_dict
+from graspbo.optimize import GraspProblem, OptimizeConfig
+from graspbo.optimize.robustness import candidates, check_robustness
+from graspbo.outcome import LiftResult
+from graspbo.store import RunStore, TrialRecord
+
+
+def _trial(index: int, x: list[float], y: float, closure: bool, problem) -> TrialRecord:
+    pose = problem.decode(np.array(x))
+    return TrialRecord(index=index, phase="bo", x=tuple(x), y=y,
+                       components={"Q_f": 1.0 if closure else 0.0}, pose=pose_to_dict(pose))
+
+
+@pytest.fixture
+def problem(analytic_executor):
+    config = OptimizeConfig(object="analytic", mode="free", n_init=2, iterations=0)
+    return GraspProblem(config, executor=analytic_executor)
+
+
+def test_candidates_are_distinct_force_closure_trials_best_first(problem) -> None:
+    trials = [
+        _trial(0, [0.0, 0.0, 0.15, 0.0], 0.9, True, problem),
+        _trial(1, [0.0, 0.0, 0.15, 0.001], 0.95, True, problem),  # the same grasp as trial 0
+        _trial(2, [0.05, 0.0, 0.15, 1.0], 0.5, True, problem),
+        _trial(3, [0.0, 0.05, 0.15, -1.0], 0.99, False, problem),  # no force closure
+        _trial(4, [-0.05, 0.0, 0.15, 2.0], 0.3, True, problem),
+    ]
+    assert [t.index for t in candidates(problem, trials, 3)] == [1, 2, 4]
+    assert [t.index for t in candidates(problem, trials, 1)] == [1]
+    # A hand that starts inside the object comes after every collision-free grasp.
+    colliding = TrialRecord(**{**trials[1].as_dict(), "x": trials[1].x,
+                               "components": {"Q_f": 1.0, "n_j": 2}})
+    assert [t.index for t in candidates(problem, [trials[0], colliding, trials[4]], 3)] == [
+        0, 4]
+
+
+def test_the_answer_lifts_most_often_and_the_check_resumes(tmp_path, problem,
+                                                           analytic_executor) -> None:
+    trials = [_trial(0, [0.0, 0.0, 0.15, 0.0], 0.9, True, problem),
+              _trial(1, [0.05, 0.0, 0.15, 1.0], 0.5, True, problem)]
+    slippery = trials[0].pose["position"]
+
+    def lift(pose):
+        # The higher-scoring grasp slips; the other holds.
+        held = not np.allclose(pose.position, slippery)
+        return LiftResult(success=held, rise=0.1 if held else 0.0, slip=0.0,
+                          reason=None if held else "dropped")
+
+    analytic_executor.lift = lift
+    with RunStore(tmp_path / "runs.db") as store:
+        store.create_run("r", {"kind": "optimize"}, 0)
+        report = check_robustness(problem, store, "r", trials, count=2, attempts=3)
+        stored = store.trials("r/robustness")
+        again = check_robustness(problem, store, "r", trials, count=2, attempts=3)
+    assert [(c.trial, c.lifts, c.attempts) for c in report.candidates] == [(0, 0, 3), (1, 3, 3)]
+    assert report.answer is not None and report.answer.trial == 1
+    assert "lifts 3 of 3" in report.summary()
+    assert len(stored) == 6 and sum(t.y for t in stored) == 3
+    assert again == report  # everything came from the store
+
+
+def test_no_force_closure_means_no_answer(tmp_path, problem) -> None:
+    trials = [_trial(0, [0.0, 0.0, 0.15, 0.0], 0.09, False, problem)]
+    with RunStore(tmp_path / "runs.db") as store:
+        store.create_run("r", {"kind": "optimize"}, 0)
+        report = check_robustness(problem, store, "r", trials, count=3, attempts=5)
+    assert report.answer is None and report.candidates == ()
+    assert report.summary() == "no force-closure grasp to check"
