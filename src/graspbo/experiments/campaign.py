@@ -176,6 +176,9 @@ def _task(spec: CampaignSpec, name: str, cell: Cell, rep: int, n_init: int,
         object=cell.object, mode=mode, objective=objective,
         weights=cell.weights, n_init=n_init, iterations=iterations, seed=seed,
         sensing=sensing, ycb_dir=spec.ycb_dir, lift_best=False,
+        # The presets reproduce the paper's experiments: its plain BO, where an infeasible
+        # pose costs a trial and scores 0.
+        strategy="paper",
         extra={"campaign": name, "preset": spec.preset, "cell": cell.key, "label": cell.label,
                "rep": rep, "world": optimized_in.as_dict()},
     )
