@@ -6,7 +6,6 @@ a ``results/`` folder beside it. It also checks the paper's claims that the camp
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -15,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from graspbo.experiments import paper
+from graspbo.experiments.intervals import Interval, mean_difference, proportion_difference
 from graspbo.experiments.presets import METRICS, get_preset
 from graspbo.experiments.results import (
     CampaignData,
@@ -34,7 +34,8 @@ YLABEL = {"ablation": "best y_simple so far", "objects": "best y_gr so far",
 
 @dataclass(frozen=True)
 class Claim:
-    """A statement of the paper, and whether our campaign agrees."""
+    """A statement of the paper, and whether our campaign agrees: by the 95 % interval of the
+    difference the statement is about (undecided when it contains 0)."""
 
     statement: str
     agrees: bool | None
@@ -46,27 +47,51 @@ class Claim:
         return f"- **{verdict}**: {self.statement} ({self.evidence})"
 
 
-def _mean_found(data: CampaignData, label: str, component: str = "y_simple") -> float | None:
+def _found(data: CampaignData, label: str, component: str = "y_simple") -> np.ndarray:
     runs = [o for group in data.cells().values() for o in group if o.label == label]
-    values = found_values(runs, component)
-    return float(values.mean()) if values.size else None
+    return found_values(runs, component)
+
+
+def _all_agree(intervals: list[Interval], direction: bool) -> bool | None:
+    """Agree when every interval lies on the claimed side of 0, disagree when one lies on the
+    other side, undecided otherwise."""
+    verdicts = [i.verdict() for i in intervals]
+    if any(v is (not direction) for v in verdicts):
+        return False
+    if all(v is direction for v in verdicts):
+        return True
+    return None
+
+
+def _difference(data: CampaignData, a: str, b: str) -> Interval | None:
+    x, y = _found(data, a), _found(data, b)
+    return mean_difference(x, y) if x.size >= 2 and y.size >= 2 else None
 
 
 def _ablation_claims(data: CampaignData) -> list[Claim]:
-    means = {label: _mean_found(data, label) for label in
-             ("y_simple FH", "y_simple FM", "Cas. FM", "y_AR FM", "y_gr FM")}
-    shown = ", ".join(f"{k} {v:.3f}" for k, v in means.items() if v is not None)
+    pairs = {"FM - FH": ("y_simple FM", "y_simple FH"), "AR - FM": ("y_AR FM", "y_simple FM"),
+             "gr - AR": ("y_gr FM", "y_AR FM"), "AR - CP": ("y_AR FM", "Cas. FM")}
+    diffs = {k: _difference(data, a, b) for k, (a, b) in pairs.items()}
+
+    def shown(*keys: str) -> str:
+        parts = []
+        for key in keys:
+            interval = diffs[key]
+            if interval is not None:
+                parts.append(f"{key} {interval.text()}")
+        return "; ".join(parts)
+
     claims = []
-    fh, fm = means["y_simple FH"], means["y_simple FM"]
-    if fh is not None and fm is not None:
-        claims.append(Claim("adding the arm and workbench lowers the mean outcome", fm < fh,
-                            shown))
-    fm, ar, gr = means["y_simple FM"], means["y_AR FM"], means["y_gr FM"]
-    if fm is not None and ar is not None and gr is not None:
-        claims.append(Claim("adding AR then CR raises the mean outcome", fm < ar < gr, shown))
-    cp = means["Cas. FM"]
-    if cp is not None and ar is not None:
-        claims.append(Claim("AR beats the collision penalty CP", ar > cp, shown))
+    if diffs["FM - FH"] is not None:
+        claims.append(Claim("adding the arm and workbench lowers the mean outcome",
+                            _all_agree([diffs["FM - FH"]], False), shown("FM - FH")))
+    if diffs["AR - FM"] is not None and diffs["gr - AR"] is not None:
+        claims.append(Claim("adding AR then CR raises the mean outcome",
+                            _all_agree([diffs["AR - FM"], diffs["gr - AR"]], True),
+                            shown("AR - FM", "gr - AR")))
+    if diffs["AR - CP"] is not None:
+        claims.append(Claim("AR beats the collision penalty CP",
+                            _all_agree([diffs["AR - CP"]], True), shown("AR - CP")))
     return claims
 
 
@@ -85,20 +110,33 @@ def _metrics_claims(data: CampaignData) -> list[Claim]:
                 never[metric] += 1
             else:
                 times[metric].append(reached)
-    mean_time = {m: float(np.mean(t)) if t else float("inf") for m, t in times.items()}
-    evidence = ", ".join(
-        f"{m}: {'–' if math.isinf(mean_time[m]) else f'{mean_time[m]:.1f} s'}, "
-        f"{never[m]}/{total[m]} never" for m in METRICS)
-    fastest = min(METRICS, key=lambda m: mean_time[m])
-    worst = max(METRICS, key=lambda m: (never[m], mean_time[m]))
+    counts = ", ".join(f"{m} {never[m]}/{total[m]} never" for m in METRICS)
+    others = [m for m in METRICS if m != "uni"]
+    faster = [mean_difference(times["uni"], times[m]) for m in others
+              if len(times["uni"]) >= 2 and len(times[m]) >= 2]
+    speed = "; ".join(f"t(uni) - t({m}) {i.text(1)} s" for m, i in zip(
+        [m for m in others if len(times["uni"]) >= 2 and len(times[m]) >= 2], faster,
+        strict=True))
+
+    def never_rate(a: str, b: str) -> Interval | None:
+        if total[a] and total[b]:
+            return proportion_difference(never[a], total[a], never[b], total[b])
+        return None
+
+    more_failures = [i for i in (never_rate(a, b) for a in ("eps", "vol") for b in ("iso", "uni"))
+                     if i is not None]
+    vol_worst = [i for i in (never_rate("vol", m) for m in ("iso", "eps", "uni"))
+                 if i is not None]
     return [
-        Claim("Q_uni converges fastest",
-              fastest == "uni" if any(times.values()) else None, evidence),
-        Claim("Q_uni always reaches y_gr > 0.5", never["uni"] == 0 and total["uni"] > 0,
-              evidence),
+        Claim("Q_uni converges fastest", _all_agree(faster, False) if faster else None,
+              speed or counts),
+        Claim("Q_uni always reaches y_gr > 0.5",
+              never["uni"] == 0 if total["uni"] > 0 else None, counts),
         Claim("Q_eps and Q_v fail to reach 0.5 more often than Q_iso and Q_uni",
-              min(never["eps"], never["vol"]) > max(never["iso"], never["uni"]), evidence),
-        Claim("Q_v performs worst", worst == "vol", evidence),
+              _all_agree(more_failures, True) if more_failures else None,
+              counts + "; never-rate differences " + ", ".join(i.text(2) for i in more_failures)),
+        Claim("Q_v performs worst", _all_agree(vol_worst, True) if vol_worst else None,
+              counts + "; vol minus iso, eps, uni " + ", ".join(i.text(2) for i in vol_worst)),
     ]
 
 
@@ -111,12 +149,13 @@ def _transfer_claims(data: CampaignData) -> list[Claim]:
             if metric is not None:
                 won[metric] += lift_successes(optimization.lift_real)
                 tried[metric] += len(optimization.lift_real)
-    rate = {m: won[m] / tried[m] if tried[m] else 0.0 for m in METRICS}
     evidence = ", ".join(f"{m} {won[m]}/{tried[m]}" for m in METRICS)
-    least = min(rate.values())
+    lower = [proportion_difference(won["vol"], tried["vol"], won[m], tried[m])
+             for m in ("iso", "eps", "uni") if tried["vol"] and tried[m]]
     return [Claim("Q_v is least reliable on transfer",
-                  rate["vol"] == least and sum(r == least for r in rate.values()) == 1,
-                  evidence)]
+                  _all_agree(lower, False) if lower else None,
+                  evidence + "; lift rate of vol minus iso, eps, uni "
+                  + ", ".join(i.text(2) for i in lower))]
 
 
 def _real_claims(data: CampaignData) -> list[Claim]:
