@@ -3,6 +3,7 @@
 See :class:`RunStore` for the storage contract.
 """
 
+from graspbo.store.connection import DEFAULT_BUSY_TIMEOUT
 from graspbo.store.errors import (
     DuplicateTrialError,
     PendingNotFoundError,
@@ -18,7 +19,7 @@ from graspbo.store.records import (
     TrialRecord,
     best_trial,
 )
-from graspbo.store.run_store import DEFAULT_BUSY_TIMEOUT, RunStore
+from graspbo.store.run_store import RunStore
 from graspbo.store.schema import SCHEMA_VERSION
 
 __all__ = [

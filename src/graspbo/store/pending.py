@@ -1,0 +1,114 @@
+"""The pending trials of a run store: handed out, not yet stored."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from collections.abc import Sequence
+from typing import Any
+
+from graspbo.store.connection import StoreConnection
+from graspbo.store.errors import DuplicateTrialError, PendingNotFoundError, RunNotFoundError
+from graspbo.store.records import PendingRecord, to_json
+
+_PENDING_COLUMNS = "idx, phase, x, pose, asked, issued, attempts, optimizer"
+
+
+class PendingTrials(StoreConnection):
+    """The pending-trial methods of :class:`graspbo.store.RunStore`, one transaction each."""
+
+    def pending(self, run_name: str) -> list[PendingRecord]:
+        """The pending trials of the run ``run_name`` (handed out, not stored), by index."""
+        rows = self._db.execute(
+            f"SELECT runs.id, {_PENDING_COLUMNS} FROM runs "
+            "LEFT JOIN pending ON pending.run_id = runs.id WHERE runs.name = ? ORDER BY idx",
+            (run_name,),
+        ).fetchall()
+        if not rows:
+            raise RunNotFoundError(self._missing(run_name))
+        return [self._pending_from_row(row[1:]) for row in rows if row[1] is not None]
+
+    @staticmethod
+    def _pending_from_row(row: Sequence[Any]) -> PendingRecord:
+        index, phase, x, pose, asked, issued, attempts, optimizer = row
+        return PendingRecord(
+            index=index,
+            phase=phase,
+            x=tuple(json.loads(x)),
+            pose=json.loads(pose),
+            asked=asked,
+            issued=issued,
+            attempts=attempts,
+            optimizer=optimizer,
+        )
+
+    def add_pending(self, run_name: str, record: PendingRecord) -> PendingRecord:
+        """Commit the pending trial ``record`` of the run ``run_name`` and return it.
+
+        Raises
+        ------
+        RunNotFoundError
+            No such run.
+        DuplicateTrialError
+            The run has a stored or a pending trial of this index already.
+        StoreError
+            The run is finished.
+        ValueError
+            The pose is not JSON-serializable with finite numbers.
+        """
+        if not isinstance(record, PendingRecord):
+            raise TypeError(f"add_pending expects a PendingRecord, got {type(record).__name__}")
+        x = to_json(list(record.x), "pending x")
+        pose = to_json(record.pose, "pending pose")
+        with self._write() as db:
+            run_id = self._writable_run_id(db, run_name, "pending trials")
+            stored = db.execute(
+                "SELECT COUNT(*) FROM trials WHERE run_id = ? AND idx = ?", (run_id, record.index)
+            ).fetchone()[0]
+            if stored:
+                raise DuplicateTrialError(
+                    f"run {run_name!r} already has trial index {record.index} stored; hand out "
+                    "the next free index"
+                )
+            try:
+                db.execute(
+                    f"INSERT INTO pending (run_id, {_PENDING_COLUMNS}) "
+                    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                    (run_id, record.index, record.phase, x, pose, record.asked, record.issued,
+                     record.attempts, record.optimizer),
+                )
+            except sqlite3.IntegrityError:
+                raise DuplicateTrialError(
+                    f"trial {record.index} of run {run_name!r} is pending already; reissue it "
+                    "or store its trial"
+                ) from None
+        return record
+
+    def reissue_pending(self, run_name: str, index: int, issued: float) -> PendingRecord:
+        """Record that the pending trial ``index`` of ``run_name`` is handed out again at Unix
+        time ``issued`` (one more attempt); return it as stored.
+
+        Raises
+        ------
+        RunNotFoundError
+            No such run.
+        PendingNotFoundError
+            The run has no pending trial ``index``.
+        """
+        with self._write() as db:
+            row = db.execute("SELECT id FROM runs WHERE name = ?", (run_name,)).fetchone()
+            if row is None:
+                raise RunNotFoundError(f"no run named {run_name!r} in {self.path}")
+            updated = db.execute(
+                f"UPDATE pending SET issued = ?, attempts = attempts + 1 "
+                f"WHERE run_id = ? AND idx = ? RETURNING {_PENDING_COLUMNS}",
+                (float(issued), row[0], index),
+            ).fetchall()
+            if not updated:
+                raise PendingNotFoundError(
+                    f"run {run_name!r} has no pending trial {index}; hand out a trial first"
+                )
+        return self._pending_from_row(updated[0])
+
+
+__all__ = ["PendingTrials"]
