@@ -4,9 +4,8 @@ A study is a run of the :class:`graspbo.store.RunStore` whose config has ``kind 
 told trials are the run's trials and the trial handed out and not yet told is the run's pending
 trial (:meth:`graspbo.store.RunStore.pending`), each change committed in one store transaction
 before a reply (a told trial, the removal of its pending row and, for the last trial, the end
-of the run together). Nothing else is
-kept: the optimizer of a study is rebuilt from the stored ``(x, y)`` pairs, told in index order,
-whenever the in-memory one is missing or behind (after a restart, or when another process told).
+of the run together). Nothing else is kept: the optimizer of a study is replayed from the stored
+trials (:class:`graspbo.service.study_state.StudyState`).
 
 Trials are sequential, as on a real robot: a study has at most one pending trial. ``ask`` hands
 out a new trial when none is pending, hands the pending one out again (same index, same pose)
@@ -24,20 +23,17 @@ import io
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from graspbo.objective import PoseSpace, pose_in_frame, pose_to_dict
+from graspbo.objective import pose_to_dict
 from graspbo.objective.frames import pose_from_dict
-from graspbo.optimize import make_optimizer
-from graspbo.outcome import GraspPose
-from graspbo.robot.convert import ReportError, report_to_outcome
 from graspbo.robot.report import RobotReport
 from graspbo.service.config import STUDY_KIND, StudyConfig
 from graspbo.service.errors import InvalidInputError, StudyConflictError, StudyNotFoundError
+from graspbo.service.study_state import StudyState
 from graspbo.store import (
     PendingRecord,
     RunExistsError,
@@ -46,20 +42,6 @@ from graspbo.store import (
     TrialRecord,
     best_trial,
 )
-
-
-@dataclass
-class _Study:
-    """What is known about one study in memory: its config and a synchronized optimizer."""
-
-    config: StudyConfig
-    pose_space: PoseSpace
-    optimizer: Any = None
-
-
-def _pose_json(pose: GraspPose) -> dict[str, Any]:
-    return {"position": pose.position.tolist(), "orientation": pose.orientation.tolist(),
-            "stiffness": pose.stiffness}
 
 
 class StudyService:
@@ -79,7 +61,7 @@ class StudyService:
         self._local = threading.local()
         self._guard = threading.Lock()
         self._locks: dict[str, threading.Lock] = {}
-        self._studies: dict[str, _Study] = {}
+        self._studies: dict[str, StudyState] = {}
         self._store()  # fail now, not at the first request, on an unusable store
 
     # -- resources ---------------------------------------------------------------------------
@@ -95,7 +77,7 @@ class StudyService:
         with self._guard:
             return self._locks.setdefault(name, threading.Lock())
 
-    def _study(self, store: RunStore, name: str) -> _Study:
+    def _study(self, store: RunStore, name: str) -> StudyState:
         cached = self._studies.get(name)
         if cached is not None:
             return cached
@@ -108,19 +90,9 @@ class StudyService:
                 f"run {name!r} is not a study (it was written by graspbo optimize)"
             )
         config = StudyConfig.from_dict(run.config)
-        study = _Study(config, config.pose_space())
+        study = StudyState(config, config.pose_space())
         self._studies[name] = study
         return study
-
-    def _synchronized_optimizer(self, study: _Study, trials: list[TrialRecord]) -> Any:
-        """The study's optimizer, told exactly the stored trials (rebuilt when it is not)."""
-        optimizer = study.optimizer
-        if optimizer is None or optimizer.n_observations != len(trials):
-            optimizer = make_optimizer(study.config.optimize_config(), study.pose_space)
-            if trials:
-                optimizer.tell(np.array([t.x for t in trials]), np.array([t.y for t in trials]))
-            study.optimizer = optimizer
-        return optimizer
 
     # -- studies -----------------------------------------------------------------------------
 
@@ -186,7 +158,7 @@ class StudyService:
                 "issued_at": row.issued,
                 "reissue_in": max(0.0, row.issued + config.pending_timeout - now),
             } for row in pending],
-            "best": None if best is None else self._trial_view(study, best),
+            "best": None if best is None else study.trial_view(best),
             "config": config.to_dict(),
         }
 
@@ -198,14 +170,14 @@ class StudyService:
             trials = store.trials(name)
         if not trials:
             raise StudyNotFoundError(f"study {name!r} has no told trial yet")
-        return self._trial_view(study, best_trial(trials))
+        return study.trial_view(best_trial(trials))
 
     def trials(self, name: str) -> list[dict[str, Any]]:
         """Every told trial of the study, in index order."""
         store = self._store()
         with self._lock(name):
             study = self._study(store, name)
-            return [self._trial_view(study, t) for t in store.trials(name)]
+            return [study.trial_view(t) for t in store.trials(name)]
 
     def export(self, name: str, fmt: str) -> str:
         """The study's run and trials as ``"json"`` or ``"csv"`` text (the store's export)."""
@@ -219,32 +191,7 @@ class StudyService:
                 store.export_json(buffer, [name])
         return buffer.getvalue()
 
-    def _poses(self, config: StudyConfig, pose: GraspPose) -> dict[str, Any]:
-        local = pose_in_frame(pose, config.frame_position, config.object_orientation)
-        return {"world": _pose_json(pose), "object": _pose_json(local)}
-
-    def _trial_view(self, study: _Study, trial: TrialRecord) -> dict[str, Any]:
-        pose = (pose_from_dict(trial.pose) if trial.pose
-                else study.config.decode(study.pose_space, np.array(trial.x)))
-        return {
-            "trial": trial.index, "phase": trial.phase, "x": list(trial.x),
-            "params": dict(zip(study.pose_space.space.names, trial.x, strict=True)),
-            "pose": self._poses(study.config, pose), "y": trial.y,
-            "components": trial.components, "failure": trial.failure,
-            "timings": trial.timings, "created": trial.created,
-        }
-
     # -- ask / tell --------------------------------------------------------------------------
-
-    def _ask_view(self, name: str, study: _Study, row: PendingRecord,
-                  reissued: bool) -> dict[str, Any]:
-        pose = pose_from_dict(row.pose)
-        return {
-            "study": name, "trial": row.index, "phase": row.phase, "x": list(row.x),
-            "params": dict(zip(study.pose_space.space.names, row.x, strict=True)),
-            "pose": self._poses(study.config, pose), "reissued": reissued,
-            "attempts": row.attempts, "n_told": row.index, "n_trials": study.config.n_trials,
-        }
 
     def ask(self, name: str, *, reissue: bool = False) -> dict[str, Any]:
         """Hand out the next trial of the study (or the pending one again, see the module).
@@ -268,7 +215,7 @@ class StudyService:
                 row = pending[0]
                 if reissue or now - row.issued >= config.pending_timeout:
                     row = store.reissue_pending(name, row.index, now)
-                    return self._ask_view(name, study, row, True)
+                    return study.ask_view(name, row, True)
                 raise StudyConflictError(
                     f"trial {row.index} of study {name!r} is pending (handed out "
                     f"{now - row.issued:.0f} s ago); tell it, or ask with reissue to get it "
@@ -279,7 +226,7 @@ class StudyService:
                     f"study {name!r} is complete ({len(trials)} of {config.n_trials} trials "
                     "told); read its best trial"
                 )
-            optimizer = self._synchronized_optimizer(study, trials)
+            optimizer = study.synchronized_optimizer(trials)
             phase = optimizer.next_phase
             start = time.perf_counter()
             x = np.asarray(optimizer.ask(), dtype=float)
@@ -289,7 +236,7 @@ class StudyService:
                 index=len(trials), phase=phase, x=tuple(float(v) for v in x),
                 pose=pose_to_dict(pose), asked=now, issued=now, attempts=1, optimizer=seconds,
             ))
-            return self._ask_view(name, study, row, False)
+            return study.ask_view(name, row, False)
 
     def tell(
         self,
@@ -348,12 +295,12 @@ class StudyService:
                         f"trial {pending[0].index} of study {name!r} is pending; tell it before "
                         "telling a point of your own"
                     )
-                point = self._checked_point(study, x)
-                phase = self._synchronized_optimizer(study, trials).next_phase
+                point = study.checked_point(x)
+                phase = study.synchronized_optimizer(trials).next_phase
                 pose, optimizer_seconds, asked = config.decode(study.pose_space, point), 0.0, None
             if len(trials) >= config.n_trials:
                 raise StudyConflictError(f"study {name!r} is complete; it accepts no trial")
-            components, value, failure = self._score(config, report, y)
+            components, value, failure = study.score(report, y)
             robot_seconds = seconds if seconds is not None else (
                 report.wall_time if report is not None else 0.0)
             timings = {"optimizer": optimizer_seconds, "robot": robot_seconds}
@@ -374,7 +321,7 @@ class StudyService:
             return {
                 "study": name, "trial": index, "y": value, "components": components,
                 "n_told": len(trials), "n_trials": config.n_trials, "complete": complete,
-                "best": self._trial_view(study, best),
+                "best": study.trial_view(best),
             }
 
     def _pending_row(self, name: str, trial: int, trials: list[TrialRecord],
@@ -391,39 +338,3 @@ class StudyService:
         raise StudyNotFoundError(
             f"study {name!r} has no pending trial {trial}; ask for a trial first"
         )
-
-    @staticmethod
-    def _checked_point(study: _Study, x: list[float] | None) -> np.ndarray:
-        space = study.pose_space.space
-        values = np.array(x, dtype=float)
-        if values.shape != (space.dim,):
-            raise InvalidInputError(
-                ("body", "x"), f"expected {space.dim} values ({', '.join(space.names)}), got "
-                f"{values.size}"
-            )
-        try:
-            return space.validate(values)
-        except ValueError as error:
-            outside = [i for i in range(space.dim)
-                       if not space.lower[i] <= values[i] <= space.upper[i]]
-            location: tuple[str | int, ...] = ("body", "x", *outside[:1])
-            raise InvalidInputError(location, str(error)) from None
-
-    @staticmethod
-    def _score(config: StudyConfig, report: RobotReport | None,
-               y: float | None) -> tuple[dict[str, Any], float, str | None]:
-        if report is None:
-            assert y is not None
-            return {"y": float(y), "source": "client"}, float(y), None
-        try:
-            outcome = report_to_outcome(
-                report, layout=config.layout, n_fingers=config.n_fingers,
-                object_center=config.center, torque_scale=float(config.object_radius),
-            )
-        except ReportError as error:
-            location = tuple(int(p) if p.isdigit() else p for p in error.field.split("."))
-            raise InvalidInputError(("body", "report", *location), error.message) from None
-        evaluation = config.evaluation()(outcome)
-        components = evaluation.as_dict()
-        components["source"] = "report"
-        return components, evaluation.y, outcome.infeasible_reason or outcome.failure
