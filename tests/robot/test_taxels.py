@@ -9,7 +9,6 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from graspbo.robot import TaxelLayout, patch_contact, point_jacobian, quaternion_matrix
-from graspbo.robot.taxels import patch_contact_point
 
 quaternions = st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4).filter(
     lambda q: np.linalg.norm(q) > 0.1)
@@ -70,10 +69,10 @@ def test_the_contact_is_the_normal_force_weighted_centroid() -> None:
     taxels = np.zeros(layout.shape)
     taxels[0, 0, 2] = 1.0
     taxels[3, 3, 2] = 3.0
-    centroid, total = patch_contact_point(taxels, layout)
+    contact = patch_contact(taxels, np.zeros(3), [0, 0, 0, 1], layout)
     # Corners (-1.5, 1.5) and (1.5, -1.5) pitches, weights 1 and 3.
-    np.testing.assert_allclose(centroid, [0.0075, -0.0075, 0.0], atol=1e-15)
-    assert total == pytest.approx(4.0)
+    np.testing.assert_allclose(contact.position, [0.0075, -0.0075, 0.0], atol=1e-15)
+    assert contact.force == pytest.approx(4.0)
 
 
 def test_readings_below_the_threshold_or_pulling_are_not_contact() -> None:

@@ -1,6 +1,7 @@
 """Grasp analysis from contact points: wrench spaces, force closure, quality metrics, heuristics.
 
-Pure numpy/scipy; knows nothing of simulators or robots.
+The taxel-to-contact rule of fingertip patches is :mod:`graspbo.grasp.taxels`. Pure numpy/scipy;
+knows nothing of simulators or robots.
 """
 
 from graspbo.grasp.contact import Contact

@@ -13,13 +13,14 @@ Taxel ``(r, c)`` sits at ``(pitch (c - (cols - 1) / 2), pitch ((rows - 1) / 2 - 
 the patch frame. A robot reports each patch's frame in the world frame from its forward
 kinematics; nothing else about the hand is needed to rebuild the contacts.
 
-Reconstruction (the same rule the simulated sensor uses): taxels whose normal reading is below
-the layout's threshold are inactive; a fingertip with active taxels gives one contact at the
-normal-force-weighted centroid of their centres, with the summed normal force, and with the
-normal opposite to the resultant force of the active taxels (shear and normal together): for a
-contact force inside the friction cone this is off the true normal by at most ``atan(mu)``,
-while the patch's own -z axis is off by the patch's tilt against the surface, large when a
-fingertip's edge touches a curved object. A purely normal load gives the patch's -z axis.
+Reconstruction is the rule the simulated sensor uses, :func:`graspbo.grasp.taxels.patch_force`:
+taxels whose normal reading is below the layout's threshold are inactive; a fingertip with active
+taxels gives one contact at the normal-force-weighted centroid of their centres, with the summed
+normal force, and with the normal opposite to the resultant force of the active taxels (shear and
+normal together): for a contact force inside the friction cone this is off the true normal by at
+most ``atan(mu)``, while the patch's own -z axis is off by the patch's tilt against the surface,
+large when a fingertip's edge touches a curved object. A purely normal load gives the patch's -z
+axis.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from graspbo.grasp.contact import Contact
+from graspbo.grasp.taxels import patch_force
 
 
 @dataclass(frozen=True)
@@ -116,25 +118,6 @@ def quaternion_matrix(quaternion: ArrayLike) -> np.ndarray:
     ])
 
 
-def active_normal_forces(taxels: np.ndarray, layout: TaxelLayout) -> np.ndarray:
-    """Normal readings of the active taxels, zero elsewhere, shape ``(rows, cols)``."""
-    normal = np.asarray(taxels, dtype=float)[..., 2]
-    return np.where(normal >= max(layout.threshold, np.finfo(float).tiny), normal, 0.0)
-
-
-def patch_contact_point(taxels: np.ndarray, layout: TaxelLayout) -> tuple[np.ndarray, float] | None:
-    """Centroid (patch frame, (3,)) and total normal force of a patch's active taxels.
-
-    Returns ``None`` when no taxel is active.
-    """
-    forces = active_normal_forces(taxels, layout)
-    total = float(forces.sum())
-    if total <= 0.0:
-        return None
-    centroid = (forces[..., None] * layout.centers()).sum(axis=(0, 1)) / total
-    return centroid, total
-
-
 def patch_contact(
     taxels: ArrayLike,
     position: ArrayLike,
@@ -169,18 +152,15 @@ def patch_contact(
         raise ValueError(f"taxels must have shape {layout.shape}, got {readings.shape}")
     if not np.all(np.isfinite(readings)):
         raise ValueError("taxel readings must be finite")
-    point = patch_contact_point(readings, layout)
-    if point is None:
+    measured = patch_force(readings, layout.centers(), layout.threshold)
+    if measured is None:
         return None
-    centroid, total = point
     rotation = quaternion_matrix(orientation)
     origin = np.asarray(position, dtype=float)
-    active = active_normal_forces(readings, layout) > 0.0
-    resultant = readings[active].sum(axis=0)
     return Contact(
-        position=origin + rotation @ centroid,
-        normal=-(rotation @ resultant),
-        force=total,
+        position=origin + rotation @ measured.centroid,
+        normal=-(rotation @ measured.resultant),
+        force=measured.force,
         finger=finger,
         link=link,
     )

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspbo.grasp.contact import Contact
+from graspbo.grasp.taxels import patch_force
 from graspbo.sim.bullet import LINK_FRAME_ORIENTATION, LINK_FRAME_POSITION
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.contacts import ContactPoint
@@ -177,27 +178,26 @@ class TactileSensor:
     def contacts(self, hand: HandBody, taxels: np.ndarray) -> list[Contact]:
         """One contact per fingertip with active taxels, rebuilt from the readings alone.
 
-        The contact sits at the normal-force-weighted centroid of the active taxels; its normal
-        is the direction opposite to the resultant force the tri-axial taxels measure (normal
-        and shear together), the same rule as :func:`graspbo.robot.taxels.patch_contact`. A
-        contact force inside the friction cone makes that estimate deviate from the true normal
-        by at most ``atan(mu)``, where the pad's own normal is off by the pad's tilt against
-        the surface (50-60 degrees when a fingertip's edge touches a curved object).
+        The rule of :func:`graspbo.grasp.taxels.patch_force`, which a real robot's patches use
+        too: the contact sits at the normal-force-weighted centroid of the active taxels, and
+        its normal is the direction opposite to the resultant force the tri-axial taxels measure
+        (normal and shear together). A contact force inside the friction cone makes that
+        estimate deviate from the true normal by at most ``atan(mu)``, where the pad's own
+        normal is off by the pad's tilt against the surface (50-60 degrees when a fingertip's
+        edge touches a curved object).
         """
         result = []
         for finger, link in enumerate(self.hand.distal_links):
-            normal_forces = taxels[finger, ..., 2]
-            total = float(normal_forces.sum())
-            if total <= 0.0:
+            measured = patch_force(taxels[finger], self.centers, self.spec.threshold)
+            if measured is None:
                 continue
             origin, rotation = _link_frame(hand, link)
-            local = (normal_forces[..., None] * self.centers).sum(axis=(0, 1)) / total
-            shear_x, shear_y, normal = taxels[finger].reshape(-1, 3).sum(axis=0)
+            shear_x, shear_y, normal = measured.resultant
             on_pad = np.array([normal, shear_x, shear_y])  # readings back in the link frame
             result.append(Contact(
-                position=origin + rotation @ local,
+                position=origin + rotation @ measured.centroid,
                 normal=-(rotation @ on_pad),
-                force=total,
+                force=measured.force,
                 finger=finger,
                 link=self.hand.link_name(link),
             ))
