@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import os
 import sqlite3
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from graspbo.store.errors import RunNotFoundError, StoreError
 from graspbo.store.schema import APPLICATION_ID, SCHEMA_VERSION, create, upgrade
@@ -188,6 +189,18 @@ class StoreConnection:
         names = [row[0] for row in self._db.execute("SELECT name FROM runs ORDER BY id")]
         known = ", ".join(repr(n) for n in names[:10]) if names else "none"
         return f"no run named {name!r} in {self.path} (runs: {known})"
+
+    def _rows_of_run(self, table: str, columns: str, run_name: str) -> list[Sequence[Any]]:
+        """The ``columns`` of the rows of ``table`` (``trials`` or ``pending``) that belong to
+        the run ``run_name``, ordered by index; :class:`RunNotFoundError` for a missing run."""
+        rows = self._db.execute(
+            f"SELECT runs.id, {columns} FROM runs "
+            f"LEFT JOIN {table} ON {table}.run_id = runs.id WHERE runs.name = ? ORDER BY idx",
+            (run_name,),
+        ).fetchall()
+        if not rows:
+            raise RunNotFoundError(self._missing(run_name))
+        return [row[1:] for row in rows if row[1] is not None]
 
     def _writable_run_id(self, db: sqlite3.Connection, run_name: str, what: str) -> int:
         """The id of the run ``run_name``, which must exist and not be finished."""

@@ -19,14 +19,8 @@ class PendingTrials(StoreConnection):
 
     def pending(self, run_name: str) -> list[PendingRecord]:
         """The pending trials of the run ``run_name`` (handed out, not stored), by index."""
-        rows = self._db.execute(
-            f"SELECT runs.id, {_PENDING_COLUMNS} FROM runs "
-            "LEFT JOIN pending ON pending.run_id = runs.id WHERE runs.name = ? ORDER BY idx",
-            (run_name,),
-        ).fetchall()
-        if not rows:
-            raise RunNotFoundError(self._missing(run_name))
-        return [self._pending_from_row(row[1:]) for row in rows if row[1] is not None]
+        rows = self._rows_of_run("pending", _PENDING_COLUMNS, run_name)
+        return [self._pending_from_row(row) for row in rows]
 
     @staticmethod
     def _pending_from_row(row: Sequence[Any]) -> PendingRecord:

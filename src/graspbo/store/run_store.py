@@ -288,14 +288,8 @@ class RunStore(PendingTrials):
 
     def trials(self, run_name: str) -> list[TrialRecord]:
         """Every trial of the run ``run_name``, ordered by index."""
-        rows = self._db.execute(
-            f"SELECT runs.id, {_TRIAL_COLUMNS} FROM runs "
-            "LEFT JOIN trials ON trials.run_id = runs.id WHERE runs.name = ? ORDER BY idx",
-            (run_name,),
-        ).fetchall()
-        if not rows:
-            raise RunNotFoundError(self._missing(run_name))
-        return [self._trial_from_row(row[1:]) for row in rows if row[1] is not None]
+        rows = self._rows_of_run("trials", _TRIAL_COLUMNS, run_name)
+        return [self._trial_from_row(row) for row in rows]
 
     @staticmethod
     def _trial_from_row(row: Sequence[Any]) -> TrialRecord:
