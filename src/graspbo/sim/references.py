@@ -42,7 +42,7 @@ FINGER_GRID = 12
 #: Index of the hit body, position and normal in a ``rayTestBatch`` row.
 RAY_BODY, RAY_POSITION, RAY_NORMAL = 0, 3, 4
 #: Version of the reference computation (part of the cache key).
-REFERENCE_VERSION = 1
+REFERENCE_VERSION = 2
 
 
 def _fibonacci_directions(n: int) -> np.ndarray:
@@ -90,6 +90,9 @@ def finger_uniformity_reference(scene: Scene, tactile: TactileSpec | None = None
     joints = [j for j in hand.joints if spec.link_finger(j) == 0]
     best = 0.0
     scene.restore()
+    # A canonical palm pose: PyBullet transforms contact points in single precision, so the
+    # value would otherwise depend (in its 7th digit) on where the scene parked the hand.
+    hand.reset_palm(np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]))
     for first in np.linspace(lower[joints[0]], upper[joints[0]], grid):
         for second in np.linspace(lower[joints[1]], upper[joints[1]], grid):
             angles = spec.preshape_angles.copy()
