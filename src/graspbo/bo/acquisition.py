@@ -12,6 +12,7 @@ from scipy.special import erfcx, log_ndtr, ndtr
 from graspbo.arrays import FloatArray
 from graspbo.bo.constants import MIN_POSTERIOR_VARIANCE
 from graspbo.bo.gp import GaussianProcess, Posterior
+from graspbo.bo.unscented import UnscentedTransform
 
 _LOG_SQRT_2PI = 0.5 * float(np.log(2.0 * np.pi))
 _SQRT_HALF_PI = float(np.sqrt(0.5 * np.pi))
@@ -90,6 +91,41 @@ def _std_and_grads(post: Posterior) -> tuple[FloatArray, FloatArray, FloatArray]
     return std, std_grad, post.mean_grad
 
 
+def _log_ei(post: Posterior, best: float) -> FloatArray:
+    """Per-sample log-EI over ``best``, shape ``(m, q)``."""
+    std = _std(post)
+    per_sample: FloatArray = np.log(std) + log_h((post.mean - best) / std)
+    return per_sample
+
+
+def _log_ei_and_grad(post: Posterior, best: float) -> tuple[FloatArray, FloatArray]:
+    """Per-sample log-EI ``(m, q)`` and its input gradient ``(m, q, d)``."""
+    std, std_grad, mean_grad = _std_and_grads(post)
+    z = (post.mean - best) / std
+    per_sample = np.log(std) + log_h(z)
+    z_grad = (mean_grad - z[:, :, None] * std_grad) / std[:, :, None]
+    per_sample_grad: FloatArray = (std_grad / std[:, :, None]
+                                   + log_h_derivative(z)[:, :, None] * z_grad)
+    return per_sample, per_sample_grad
+
+
+def _log_mean(terms: FloatArray, count: int) -> FloatArray:
+    """``log((1/count) Σ_k exp(terms_k))`` over axis 0 of ``terms (k, q)``."""
+    value: FloatArray = _logsumexp0(terms) - np.log(count)
+    return value
+
+
+def _log_mean_and_grad(
+    terms: FloatArray, terms_grad: FloatArray, count: int
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`_log_mean` ``(q,)`` and its gradient ``(q, d)`` from the terms' ``(k, q, d)``."""
+    total = _logsumexp0(terms)
+    weights = np.exp(terms - total)
+    grad: FloatArray = np.einsum("mq,mqd->qd", weights, terms_grad)
+    value: FloatArray = total - np.log(count)
+    return value, grad
+
+
 class LogExpectedImprovement:
     """Log of the sample-averaged Expected Improvement over ``best`` (paper, Eq. 3).
 
@@ -104,27 +140,69 @@ class LogExpectedImprovement:
 
     def __call__(self, u: FloatArray) -> FloatArray:
         """Values at ``u (q, d)``, shape ``(q,)``."""
-        post = self.gp.predict(u)
-        std = _std(post)
-        per_sample = np.log(std) + log_h((post.mean - self.best) / std)
-        value: FloatArray = _logsumexp0(per_sample) - np.log(per_sample.shape[0])
-        return value
+        per_sample = _log_ei(self.gp.predict(u), self.best)
+        return _log_mean(per_sample, per_sample.shape[0])
 
     def value_and_grad(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Values ``(q,)`` and gradients ``(q, d)`` at ``u (q, d)``."""
-        post = self.gp.predict(u, gradient=True)
-        std, std_grad, mean_grad = _std_and_grads(post)
-        z = (post.mean - self.best) / std
-        lh = log_h(z)
-        per_sample = np.log(std) + lh
-        z_grad = (mean_grad - z[:, :, None] * std_grad) / std[:, :, None]
-        per_sample_grad = (std_grad / std[:, :, None]
-                           + log_h_derivative(z)[:, :, None] * z_grad)
-        total = _logsumexp0(per_sample)
-        weights = np.exp(per_sample - total)
-        value = total - np.log(per_sample.shape[0])
-        grad: FloatArray = np.einsum("mq,mqd->qd", weights, per_sample_grad)
-        return value, grad
+        per_sample, per_sample_grad = _log_ei_and_grad(self.gp.predict(u, gradient=True),
+                                                       self.best)
+        return _log_mean_and_grad(per_sample, per_sample_grad, per_sample.shape[0])
+
+
+class UnscentedExpectedImprovement:
+    """Log of the unscented, sample-averaged Expected Improvement (Nogueira et al. 2016).
+
+    ``log((1/m) Σ_j Σ_i w_i EI_j(u^i))`` over the sigma points ``u^i`` and weights ``w_i`` of
+    ``transform`` and the GP's ``m`` hyperparameter samples, as one log-sum-exp of the terms
+    ``log w_i + log EI_j(u^i)``. Sigma points that leave the unit cube are clipped to it, so
+    the gradient has no contribution from a clipped coordinate. All ``(2d + 1) q`` sigma
+    points go to one GP prediction.
+    """
+
+    def __init__(self, gp: GaussianProcess, best: float, transform: UnscentedTransform) -> None:
+        self.gp = gp
+        self.best = float(best)
+        self.transform = transform
+
+    def _terms(self, per_point: FloatArray, q: int) -> FloatArray:
+        """``log w_i + log EI_j(u^i)`` from per-sample log-EI ``(m, s q)``, as ``(m s, q)``."""
+        m, s = per_point.shape[0], self.transform.n_points
+        terms: FloatArray = (per_point.reshape(m, s, q)
+                             + self.transform.log_weights[None, :, None]).reshape(m * s, q)
+        return terms
+
+    def __call__(self, u: FloatArray) -> FloatArray:
+        """Values at ``u (q, d)``, shape ``(q,)``."""
+        points, _ = self.transform.sigma_points(u)
+        s, q, dim = points.shape
+        per_point = _log_ei(self.gp.predict(points.reshape(s * q, dim)), self.best)
+        return _log_mean(self._terms(per_point, q), per_point.shape[0])
+
+    def screened(self, candidates: FloatArray) -> FloatArray:
+        """Values at many ``candidates (k, d)`` for about twice the cost of a plain EI.
+
+        The ``k // (2d + 1)`` candidates of highest log-EI at the point itself (over the same
+        ``best``) get their unscented value, the others ``-inf``. Since ``UEI(u) >= w_0 EI(u)``,
+        the points of high EI are among them; the acquisition maximizer uses this for its
+        global stage, so the ``2d + 1`` sigma points do not multiply that stage's cost.
+        """
+        centre = _log_mean(_log_ei(self.gp.predict(candidates), self.best), self.gp.n_members)
+        n_keep = max(1, len(candidates) // self.transform.n_points)
+        keep = np.argsort(-centre, kind="stable")[:n_keep]
+        values = np.full(len(candidates), -np.inf)
+        values[keep] = self(candidates[keep])
+        return values
+
+    def value_and_grad(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Values ``(q,)`` and gradients ``(q, d)`` at ``u (q, d)``."""
+        points, free = self.transform.sigma_points(u)
+        s, q, dim = points.shape
+        post = self.gp.predict(points.reshape(s * q, dim), gradient=True)
+        per_point, per_point_grad = _log_ei_and_grad(post, self.best)
+        m = per_point.shape[0]
+        terms_grad = (per_point_grad.reshape(m, s, q, dim) * free[None]).reshape(m * s, q, dim)
+        return _log_mean_and_grad(self._terms(per_point, q), terms_grad, m)
 
 
 class UpperConfidenceBound:
@@ -155,4 +233,4 @@ class UpperConfidenceBound:
         return value, grad
 
 
-Acquisition = LogExpectedImprovement | UpperConfidenceBound
+Acquisition = LogExpectedImprovement | UnscentedExpectedImprovement | UpperConfidenceBound

@@ -11,7 +11,12 @@ from threadpoolctl import threadpool_limits
 
 from graspbo.arrays import FloatArray
 from graspbo.bo.acq_optimizer import AcquisitionSearch, maximize_acquisition
-from graspbo.bo.acquisition import Acquisition, LogExpectedImprovement, UpperConfidenceBound
+from graspbo.bo.acquisition import (
+    Acquisition,
+    LogExpectedImprovement,
+    UnscentedExpectedImprovement,
+    UpperConfidenceBound,
+)
 from graspbo.bo.base import AskTellOptimizer, Direction, Phase, PointPredicate
 from graspbo.bo.constants import CONSTANT_Y_STD
 from graspbo.bo.design import initial_design, sobol_points
@@ -24,6 +29,7 @@ from graspbo.bo.learners import (
 )
 from graspbo.bo.likelihood import MarginalLikelihood
 from graspbo.bo.space import Space
+from graspbo.bo.unscented import UnscentedTransform
 
 _DESIGN, _LEARN, _ACQ = 10, 11, 12
 
@@ -60,6 +66,13 @@ class BOSettings:
         Hyperparameter priors, bounds and noise (default :class:`HyperPrior` ()).
     search
         Acquisition maximizer settings (default :class:`AcquisitionSearch` ()).
+    input_noise
+        Standard deviations ``(d,)`` of a Gaussian noise on the executed point, per dimension,
+        in unit-cube coordinates (default None: none). When given, the acquisition is the
+        unscented EI (Nogueira et al. 2016) over the unscented incumbent (see
+        :meth:`BayesianOptimizer.robust_best`); it requires ``acquisition="ei"``.
+    unscented_kappa
+        Spread ``κ > 0`` of the unscented transform's sigma points (default 1.0).
     """
 
     n_init: int = 20
@@ -74,6 +87,8 @@ class BOSettings:
     batch_strategy: Literal["constant_liar", "kriging_believer"] = "constant_liar"
     prior: HyperPrior = field(default_factory=HyperPrior)
     search: AcquisitionSearch = field(default_factory=AcquisitionSearch)
+    input_noise: tuple[float, ...] | None = None
+    unscented_kappa: float = 1.0
 
     def __post_init__(self) -> None:
         choices = {
@@ -93,6 +108,15 @@ class BOSettings:
             raise ValueError(f"mcmc_burn_in must be >= 0, got {self.mcmc_burn_in}")
         if not self.beta >= 0:
             raise ValueError(f"beta must be non-negative, got {self.beta}")
+        if not (np.isfinite(self.unscented_kappa) and self.unscented_kappa > 0):
+            raise ValueError(f"unscented_kappa must be positive, got {self.unscented_kappa}")
+        if self.input_noise is not None:
+            if self.acquisition != "ei":
+                raise ValueError("input_noise needs acquisition='ei' (unscented EI)")
+            UnscentedTransform(self.input_noise, self.unscented_kappa)  # validates the values
+            # stored as a tuple of floats, so the settings stay JSON-serializable
+            object.__setattr__(self, "input_noise",
+                               tuple(np.asarray(self.input_noise, dtype=float).tolist()))
 
     def learner(self) -> Learner:
         """The hyperparameter learner these settings describe."""
@@ -174,6 +198,12 @@ class BayesianOptimizer(AskTellOptimizer):
         super().__init__(space, seed=seed, direction=direction, feasible=feasible,
                          preferred=preferred)
         self.settings = BOSettings(**settings)
+        noise = self.settings.input_noise
+        if noise is not None and len(noise) != space.dim:
+            raise ValueError(f"input_noise has {len(noise)} values for a {space.dim}-dimensional "
+                             "space")
+        self._unscented = None if noise is None else UnscentedTransform(
+            noise, self.settings.unscented_kappa)
         self._learner = self.settings.learner()
         self._design: FloatArray | None = None
         self._learned: tuple[int, FloatArray] | None = None
@@ -225,13 +255,20 @@ class BayesianOptimizer(AskTellOptimizer):
         with threadpool_limits(limits=1, user_api="blas"):
             return np.vstack([pending, self._model_points(rest, pending)])
 
+    def _standardization(self, y: FloatArray) -> tuple[float, float]:
+        """Centre and scale of the signed values ``sign * y``."""
+        signed = self._sign * y
+        std = float(np.std(signed))
+        return float(signed.mean()), std if std > CONSTANT_Y_STD else 1.0
+
     def _standardized(self, y: FloatArray) -> FloatArray:
-        y = self._sign * y
-        std = float(np.std(y))
-        standardized: FloatArray = (y - y.mean()) / (std if std > CONSTANT_Y_STD else 1.0)
+        centre, scale = self._standardization(y)
+        standardized: FloatArray = (self._sign * y - centre) / scale
         return standardized
 
-    def _thetas(self) -> FloatArray:
+    def _thetas(self, *, keep: bool = True) -> FloatArray:
+        """Hyperparameter samples for the current data, learned now unless cached; ``keep``
+        caches newly learned ones (the chains' next start)."""
         n, k = self.n_observations, self.settings.relearn_every
         n_learn = n if n < self.n_init else n - (n - self.n_init) % k
         if self._learned is not None and self._learned[0] == n_learn:
@@ -240,13 +277,57 @@ class BayesianOptimizer(AskTellOptimizer):
         likelihood = MarginalLikelihood(self._u[:n_learn], self._standardized(self._y[:n_learn]),
                                         self.settings.prior)
         thetas = self._learner.learn(likelihood, self._rng(_LEARN, n_learn), previous)
-        self._learned = (n_learn, thetas)
+        if keep:
+            self._learned = (n_learn, thetas)
         return thetas
 
-    def _acquisition(self, gp: GaussianProcess, y: FloatArray) -> Acquisition:
+    def _acquisition(self, gp: GaussianProcess, y: FloatArray) -> tuple[Acquisition, FloatArray]:
+        """The acquisition on ``gp`` (data ``gp.x``, standardized ``y``) and its incumbent:
+        the best point, or with input noise the unscented incumbent."""
+        if self._unscented is not None:
+            expected = self._unscented.expected_mean(gp, gp.x)
+            i = int(np.argmax(expected))
+            return UnscentedExpectedImprovement(gp, float(expected[i]), self._unscented), gp.x[i]
+        incumbent = gp.x[int(np.argmax(y))]
         if self.settings.acquisition == "ucb":
-            return UpperConfidenceBound(gp, self.settings.beta)
-        return LogExpectedImprovement(gp, float(np.max(y)))
+            return UpperConfidenceBound(gp, self.settings.beta), incumbent
+        return LogExpectedImprovement(gp, float(np.max(y))), incumbent
+
+    def robust_best(self) -> tuple[FloatArray, float, float]:
+        """The unscented outcome: the evaluated point of best expected value under input noise.
+
+        Among the told points, the one maximizing ``Σ_i w_i μ(x^i)``, the GP posterior mean
+        (averaged over the hyperparameter samples) at the sigma points of
+        :class:`~graspbo.bo.unscented.UnscentedTransform` for ``input_noise``, clipped to the
+        box (Nogueira et al. 2016). Without input noise it is the point of best posterior mean.
+        While every told value is the same, it is :attr:`best`. Calling it does not change
+        later proposals.
+
+        Returns
+        -------
+        x, y, expected
+            The point ``(d,)`` in the space's units, its observed value, and its expected value
+            ``Σ_i w_i μ(x^i)`` in the objective's units.
+
+        Raises
+        ------
+        NoObservationsError
+            Before the first ``tell``.
+        """
+        x_best, y_best = self.best
+        if float(np.std(self._y)) <= CONSTANT_Y_STD:
+            return x_best, y_best, y_best
+        with threadpool_limits(limits=1, user_api="blas"):
+            thetas = self._thetas(keep=self.next_phase == "bo")
+            gp = GaussianProcess(self._u, self._standardized(self._y), thetas,
+                                 self.settings.prior)
+            transform = self._unscented or UnscentedTransform(np.zeros(self.space.dim),
+                                                              self.settings.unscented_kappa)
+            expected = transform.expected_mean(gp, self._u)
+        i = int(np.argmax(expected))
+        centre, scale = self._standardization(self._y)
+        value = self._sign * (centre + scale * float(expected[i]))
+        return self._x[i].copy(), float(self._y[i]), value
 
     def _model_points(self, q: int, pending: FloatArray) -> FloatArray:
         """``q`` points from the model, fantasizing values at ``pending`` and at each new one."""
@@ -263,8 +344,8 @@ class BayesianOptimizer(AskTellOptimizer):
         for j in range(q):
             gp = GaussianProcess(x, y, thetas, prior)
             rng = self._rng(_ACQ, n * 1024 + j)
-            found = maximize_acquisition(self._acquisition(gp, y), x, x[int(np.argmax(y))], rng,
-                                         self.settings.search,
+            acquisition, incumbent = self._acquisition(gp, y)
+            found = maximize_acquisition(acquisition, x, incumbent, rng, self.settings.search,
                                          None if self.feasible is None else self.feasible_mask,
                                          self.known_infeasible())
             u = found if found is not None else self._feasible_points(1, _ACQ, n * 1024 + j)[0]
