@@ -101,10 +101,10 @@ def test_analytic_optimum_reached_with_force_closure(tmp_path, analytic_executor
 def test_first_trial_above_and_convergence_data():
     trials = [TrialRecord(index=i, phase="init", x=(0.0,), y=y)
               for i, y in enumerate([0.1, 0.5, 0.7, 0.2, 0.9])]
-    assert first_trial_above(trials) == 3
+    assert first_trial_above(trials) == 2
     assert first_trial_above(trials, 0.95) is None
     data = convergence_data([t.y for t in trials], n_init=2)
-    np.testing.assert_array_equal(data.trial, [1, 2, 3, 4, 5])
+    np.testing.assert_array_equal(data.trial, [0, 1, 2, 3, 4])
     np.testing.assert_allclose(data.best_so_far, [0.1, 0.5, 0.7, 0.7, 0.9])
 
 

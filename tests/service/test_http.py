@@ -67,6 +67,8 @@ def test_unauthenticated_requests_never_reach_the_store(shared_server: Server, s
     ('{"trial": 0}', "body"),
     ('{"trial": 0, "y": 0.5, "x": [0, 0, 0, 0]}', "body"),
     ('{"trial": 0, "y": "high"}', "y"),
+    ('{"trial": 0, "y": true}', "y"),
+    ('{"trial": 0, "y": 1e9}', "y"),
     ('{"trial": 0, "report": {"fingertips": [{"taxels": [[[0, 0, NaN]]], '
      '"position": [0, 0, 0], "orientation": [0, 0, 0, 1]}]}}', "taxels"),
     ('{"trial": 0, "report": {"fingertips": [], "joint_angles": [0.1, NaN]}}', "joint_angles"),

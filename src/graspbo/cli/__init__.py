@@ -6,6 +6,8 @@ import os
 import sys
 
 import typer
+from typer._click.exceptions import NoArgsIsHelpError
+from typer._click.exceptions import UsageError as ClickUsageError
 
 from graspbo import __version__
 from graspbo.cli import (  # noqa: F401  (importing a command module registers its commands)
@@ -40,17 +42,27 @@ def _root(
 def main() -> None:
     """Console-script entry point.
 
-    An unexpected exception ends the command with one line on stderr and exit code 1; set
-    ``GRASPBO_DEBUG=1`` to see the traceback instead.
+    Bad usage (an unknown option, a value of the wrong type, a choice not offered) ends the
+    command with one line on stderr and exit code 2. An unexpected exception ends it with one
+    line on stderr and exit code 1; set ``GRASPBO_DEBUG=1`` to see the traceback instead.
     """
-    if os.environ.get("GRASPBO_DEBUG"):
-        app()
-        return
     try:
-        app()
-    except Exception as error:  # a failure, not bad input (typer exits 2 for that itself)
+        code = app(standalone_mode=False)
+    except NoArgsIsHelpError:
+        sys.exit(2)  # typer printed the help while raising it
+    except ClickUsageError as error:
+        message = " ".join(error.format_message().replace("Value error, ", "").split())
+        typer.echo(f"graspbo: error: {message}", err=True)
+        sys.exit(error.exit_code)
+    except typer.Abort:
+        typer.echo("graspbo: aborted", err=True)
+        sys.exit(1)
+    except Exception as error:  # a failure, not bad input
+        if os.environ.get("GRASPBO_DEBUG"):
+            raise
         typer.echo(f"graspbo: failed: {type(error).__name__}: {error}", err=True)
         sys.exit(1)
+    sys.exit(code if isinstance(code, int) else 0)
 
 
 __all__ = ["app", "main"]

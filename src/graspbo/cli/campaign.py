@@ -10,6 +10,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+from graspbo.choices import Mode
 from graspbo.cli.app import app, fail
 
 if TYPE_CHECKING:  # the experiments package is imported when the command runs
@@ -50,7 +51,7 @@ def campaign(
     iterations: int | None = typer.Option(None, help="BO trials (default the paper's)."),
     objects: str | None = typer.Option(None, help="Comma-separated objects (default the "
                                                   "paper's)."),
-    mode: str | None = typer.Option(None, help="Run every cell in this mode: free or arm."),
+    mode: Mode | None = typer.Option(None, help="Run every cell in this mode."),
     store: Path = typer.Option(Path(os.environ.get(STORE_ENV, "runs.db")),
                                help=f"Run store (env {STORE_ENV})."),
     name: str | None = typer.Option(None, help="Campaign name (default from the preset and "
@@ -61,8 +62,8 @@ def campaign(
     weights: str | None = typer.Option(None, help="real: Q_m weights w1,w2,w3,w4."),
     transfer: str | None = typer.Option(None, help="real: take the Q_m weights from this "
                                                    "stored transfer campaign's successes."),
-    ycb_dir: str | None = typer.Option(None, envvar="GRASPBO_YCB_DIR",
-                                       help="Directory of the YCB models."),
+    ycb_dir: Path | None = typer.Option(None, envvar="GRASPBO_YCB_DIR",
+                                        help="Directory of the YCB models."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress output."),
 ) -> None:
     """Run the paper's experiment PRESET; finished optimizations are skipped, partial resumed."""
@@ -80,7 +81,7 @@ def campaign(
         chosen = _weights(preset, weights, transfer, store)
         spec = CampaignSpec(preset, name=name, seed=seed, reps=reps, n_init=init,
                             iterations=iterations, objects=_objects(objects), mode=mode,
-                            weights=chosen, ycb_dir=ycb_dir)
+                            weights=chosen, ycb_dir=None if ycb_dir is None else str(ycb_dir))
         backend = _backend(workers, dask)
     except (ValueError, StoreError) as error:
         raise fail(str(error)) from None

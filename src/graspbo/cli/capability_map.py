@@ -4,18 +4,17 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import typer
 
-from graspbo.cli.app import app, fail
+from graspbo.cli.app import app, command_app, fail
 
 if TYPE_CHECKING:  # the simulator is imported when the command runs
     from graspbo.sim.arm.capability_map import CapabilityMap
 
-capability_app = typer.Typer(
+capability_app = command_app(
     help="Build or show the arm's capability (reachability) map over the workbench.",
-    no_args_is_help=True,
 )
 app.add_typer(capability_app, name="capability-map")
 
@@ -70,12 +69,11 @@ def build(
     voxel: float = _VOXEL, directions: int = _DIRECTIONS, rolls: int = _ROLLS,
     samples: int = _SAMPLES, seed: int = _SEED, cache_dir: Path | None = _CACHE,
     rebuild: bool = typer.Option(False, "--rebuild", help="Build even if a map is cached."),
-    output_format: str = typer.Option("table", "--format", help="table or json."),
+    output_format: Literal["table", "json"] = typer.Option("table", "--format",
+                                                          help="Table or JSON."),
     quiet: bool = typer.Option(False, "-q", "--quiet", help="No progress bar."),
 ) -> None:
     """Build the map by forward-kinematics sampling and save it in the cache."""
-    if output_format not in ("table", "json"):
-        raise fail(f"--format must be table or json, got {output_format!r}")
     from rich.console import Console
     from rich.progress import (
         BarColumn,
@@ -103,7 +101,7 @@ def build(
 
 @capability_app.command("show")
 def show(
-    output: Path = typer.Option(Path("capability_map.png"), "--output", "-o",
+    output: Path = typer.Option(Path("capability_map.png"), "--out", "-o",
                                 help="PNG file to write."),
     heights: str = typer.Option("0.05,0.15,0.3,0.45", "--heights",
                                 help="Comma-separated slice heights above the table top, m."),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 import os
 import sys
 import time
@@ -10,28 +11,48 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Literal
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-from rich.table import Table
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+from rich.table import Column, Table
 
+from graspbo.choices import (
+    ContactCount,
+    MetricName,
+    Mode,
+    ObjectiveKind,
+    OptimizerKind,
+    SensingKind,
+    SpaceKind,
+    Strategy,
+)
 from graspbo.cli.app import app, fail
+from graspbo.cli.tables import print_table
 from graspbo.store import StoreError
+from graspbo.store.names import check_run_name, safe_name_part
 
 STORE_ENV = "GRASPBO_STORE"
 
 
-def parse_weights(metric: str | None, weights: str | None) -> tuple[float, float, float, float]:
+def parse_weights(
+    metric: MetricName | None, weights: str | None
+) -> tuple[float, float, float, float]:
     """Q_m weights from ``--metric`` or ``--weights`` (default ``w2 = 1``, the paper's)."""
     from graspbo.grasp import QualityWeights
-    from graspbo.grasp.weights import METRIC_NAMES
-    from graspbo.validation import choice
 
     if metric is not None and weights is not None:
         raise ValueError("give either --metric or --weights, not both")
     if metric is not None:
-        chosen = QualityWeights.single(choice("--metric", metric, METRIC_NAMES))
+        chosen = QualityWeights.single(metric)
     elif weights is not None:
         chosen = QualityWeights.parse(weights)
     else:
@@ -66,77 +87,68 @@ def stdout_to_stderr() -> Iterator[None]:
 
 
 def default_run_name(object_name: str, mode: str, objective: str, seed: int) -> str:
-    """A fresh run name: what was optimized, and when."""
+    """A fresh run name: what was optimized, and when (a name :func:`check_run_name` accepts)."""
     stem = Path(object_name).stem if os.sep in object_name else object_name
     stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
-    return f"{stem}-{mode}-{objective}-s{seed}-{stamp}"
+    return f"{safe_name_part(stem)}-{mode}-{objective}-s{seed}-{stamp}"
 
 
 @app.command()
 def optimize(
     object_name: str = typer.Argument(..., metavar="OBJECT",
                                       help="Catalogue name, or a path to a URDF or mesh file."),
-    mode: str = typer.Option("arm", help="free (floating hand) or arm (hand on the 7-DoF arm)."),
-    objective: str = typer.Option("gr", help="Evaluation function: gr, ar, cp or simple."),
-    metric: str | None = typer.Option(None, help="A single metric (weight 1): iso|eps|vol|uni."),
+    mode: Mode = typer.Option("arm", help="free (floating hand) or arm (hand on the 7-DoF arm)."),
+    objective: ObjectiveKind = typer.Option("gr", help="Evaluation function."),
+    metric: MetricName | None = typer.Option(None, help="A single metric (weight 1)."),
     weights: str | None = typer.Option(None, help="Q_m weights w1,w2,w3,w4 (iso,eps,vol,uni)."),
     init: int = typer.Option(20, help="Initial design size."),
     iterations: int = typer.Option(50, help="Optimizer-proposed trials after the design."),
     seed: int = typer.Option(0, help="Seed of the optimization."),
-    sensing: str = typer.Option("ideal", help="Contacts from the simulator (ideal) or taxels."),
-    stiffness: float | None = typer.Option(None, help="Finger stiffness, N·m/rad."),
-    space: str = typer.Option("pose", help="pose (x, y, z, roll) or pose+stiffness."),
-    optimizer: str = typer.Option("bo", help="bo, random or sobol."),
+    sensing: SensingKind = typer.Option("ideal", help="Contacts from the simulator (ideal) or "
+                                                      "the taxels (tactile)."),
+    stiffness: float | None = typer.Option(None, help="Finger stiffness, N·m/rad, above 0 and "
+                                                      "at most 2."),
+    space: SpaceKind = typer.Option("pose", help="pose (x, y, z, roll) or pose+stiffness."),
+    optimizer: OptimizerKind = typer.Option("bo", help="Bayesian optimization or a baseline."),
     store: Path = typer.Option(Path("runs.db"), envvar=STORE_ENV, help="Run store (SQLite)."),
-    name: str | None = typer.Option(None, help="Name of the new run."),
+    name: str | None = typer.Option(None, help="Name of the new run: letters, digits, _ . -"),
     resume: str | None = typer.Option(None, help="Continue (or start) the run of this name."),
     ycb_dir: Path | None = typer.Option(None, envvar="GRASPBO_YCB_DIR",
                                         help="Directory of YCB models."),
     scale: float = typer.Option(1.0, help="Uniform scale of the object (0.001: mm to m)."),
     object_pose: str = typer.Option("0,0,0", help="Where the object is put on the table: "
                                                   "x,y (metres),yaw (radians)."),
-    contact_count: str = typer.Option("taxels", help="What n_c of the Contact Reward counts: "
-                                                      "taxels or contacts."),
+    contact_count: ContactCount = typer.Option("taxels", help="What n_c of the Contact Reward "
+                                                              "counts."),
     robustness: int = typer.Option(5, help="Perturbed lift attempts of each of the best "
                                            "grasps after the run (0: no check)."),
     candidates: int = typer.Option(3, help="How many of the best distinct grasps the "
                                            "robustness check lifts."),
-    strategy: str = typer.Option("graspbo", help="graspbo (skip poses the feasibility check "
+    strategy: Strategy = typer.Option("graspbo", help="graspbo (skip poses the feasibility check "
                                                  "rejects, start near the surface) or paper "
                                                  "(plain BO: an infeasible pose costs a trial)."),
-    output_format: str = typer.Option("table", "--format", help="table or json."),
+    output_format: Literal["table", "json"] = typer.Option("table", "--format",
+                                                          help="Table or JSON."),
     no_lift: bool = typer.Option(False, "--no-lift", help="Skip the lift test of the best grasp."),
     quiet: bool = typer.Option(False, "-q", "--quiet", help="No progress output."),
 ) -> None:
     """Optimize a grasp of OBJECT and report the best one (table, pictures, JSON)."""
-    from graspbo.objective.evaluation import CONTACT_COUNTS
     from graspbo.optimize import OptimizeConfig
-    from graspbo.optimize.config import (
-        MODES,
-        OBJECTIVES,
-        OPTIMIZERS,
-        SENSING,
-        SPACES,
-        STRATEGIES,
-    )
-    from graspbo.validation import choice
 
-    if output_format not in ("table", "json"):
-        raise fail(f"--format must be table or json; got {output_format!r}")
     if name is not None and resume is not None:
         raise fail("give either --name (a new run) or --resume (an existing run), not both")
     try:
+        if name is not None:
+            check_run_name(name, "--name")
+        if resume is not None:
+            check_run_name(resume, "--resume")
         config = OptimizeConfig(
-            object=str(object_name), mode=choice("--mode", mode, MODES),
-            objective=choice("--objective", objective, OBJECTIVES),
+            object=str(object_name), mode=mode, objective=objective,
             weights=parse_weights(metric, weights), n_init=init, iterations=iterations,
-            seed=seed, sensing=choice("--sensing", sensing, SENSING), stiffness=stiffness,
-            space=choice("--space", space, SPACES),
-            optimizer=choice("--optimizer", optimizer, OPTIMIZERS),
+            seed=seed, sensing=sensing, stiffness=stiffness, space=space, optimizer=optimizer,
             ycb_dir=None if ycb_dir is None else str(ycb_dir), lift_best=not no_lift,
             scale=scale, object_pose=parse_object_pose(object_pose),
-            contact_count=choice("--contact-count", contact_count, CONTACT_COUNTS),
-            strategy=choice("--strategy", strategy, STRATEGIES),
+            contact_count=contact_count, strategy=strategy,
             robustness_attempts=robustness, robustness_candidates=candidates,
         )
     except ValueError as error:
@@ -150,15 +162,43 @@ def optimize(
         typer.echo(json.dumps(summary, sort_keys=True))
     else:
         summary = run_and_summarize(config, store, run_name, resume is not None, console)
-        Console().print(summary_table(summary))
+        print_table(summary_table(summary))
         for label, path in summary["files"].items():
-            Console().print(f"{label}: {path}")
+            typer.echo(f"{label}: {path}")
+
+
+def mesh_problem(path: Path) -> str | None:
+    """Why the mesh file ``path`` (``.obj`` or ``.stl``) holds no surface, or ``None``.
+
+    Checked before the simulator sees the file: PyBullet loads an empty mesh with warnings on
+    stdout and an object without bounds.
+    """
+    suffix = path.suffix.lower()
+    if suffix not in (".obj", ".stl") or not path.is_file():
+        return None  # another kind of object, or a missing file the loader reports
+    data = path.read_bytes()
+    if suffix == ".obj":
+        lines = data.decode("utf-8", errors="replace").splitlines()
+        vertices = sum(1 for line in lines if line.startswith("v "))
+        faces = sum(1 for line in lines if line.startswith("f "))
+        if vertices >= 3 and faces >= 1:
+            return None
+        return f"{path} holds no surface ({vertices} vertices, {faces} faces): not a usable mesh"
+    if data.lstrip().startswith(b"solid") and b"facet" in data:
+        return None  # ASCII STL with at least one facet
+    triangles = int.from_bytes(data[80:84], "little") if len(data) >= 84 else 0
+    if triangles >= 1 and len(data) >= 84 + 50 * triangles:
+        return None
+    return f"{path} holds no triangles: not a usable STL mesh"
 
 
 def _check_object(config) -> None:
     from graspbo.sim.objects import ObjectNotFoundError
     from graspbo.sim.objects.catalogue import load_object
 
+    problem = mesh_problem(Path(config.object))
+    if problem is not None:
+        raise fail(problem)
     try:
         load_object(config.object, ycb_dir=config.ycb_dir)
     except (ObjectNotFoundError, FileNotFoundError, ValueError) as error:
@@ -179,7 +219,9 @@ def run_and_summarize(
         raise fail(str(error)) from None
     with store:
         started = time.perf_counter()
-        with GraspProblem(config) as problem, _progress(console) as progress:
+        with _announce_builds(console):
+            problem = GraspProblem(config)
+        with problem, _progress(console) as progress:
             if problem.size_warning is not None:
                 Console(stderr=True).print(f"warning: {problem.size_warning}",
                                            highlight=False)
@@ -196,6 +238,7 @@ def run_and_summarize(
             except RunConflictError as error:
                 raise fail(str(error)) from None
             progress.update(task, completed=config.n_trials)
+            progress.stop()  # its last line first, then what comes next
             console.print(f"lift test of the best grasp, then {config.robustness_attempts} "
                           f"perturbed lifts of each of the {config.robustness_candidates} best..."
                           if config.lift_best else "rendering...")
@@ -205,11 +248,47 @@ def run_and_summarize(
     return summary
 
 
+@contextmanager
+def _announce_builds(console: Console) -> Iterator[None]:
+    """Show on stderr (unless ``console`` is quiet) that a capability map is being built."""
+    from graspbo.sim.arm.capability_cache import LOG
+
+    if console.quiet:
+        yield
+        return
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    level = LOG.level
+    LOG.addHandler(handler)
+    LOG.setLevel(logging.INFO)
+    try:
+        yield
+    finally:
+        LOG.removeHandler(handler)
+        LOG.setLevel(level)
+
+
 def _progress(console: Console) -> Progress:
+    """The trial bar: count, elapsed and remaining time, last y, best y so far (with its
+    components).
+
+    Every column but the best-so-far text at the end keeps its width, so on a narrow terminal
+    only the components are cut, never the times (``0:00:…``) or the count.
+    """
+    def fixed(width: int) -> Column:
+        return Column(min_width=width, no_wrap=True)
+
     return Progress(
-        TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-        TextColumn("y {task.fields[y]}"), TextColumn("best {task.fields[best]}"),
-        TimeElapsedColumn(), console=console, transient=False, disable=console.quiet,
+        TextColumn("[bold]{task.description}", table_column=fixed(10)),
+        BarColumn(bar_width=12, table_column=fixed(12)),
+        MofNCompleteColumn(table_column=fixed(7)),
+        TimeElapsedColumn(table_column=fixed(7)),
+        TextColumn("eta", table_column=fixed(3)),
+        TimeRemainingColumn(table_column=fixed(7)),
+        TextColumn("y {task.fields[y]}", table_column=fixed(7)),
+        TextColumn("best {task.fields[best]}",
+                   table_column=Column(no_wrap=True, overflow="ellipsis")),
+        console=console, transient=False, disable=console.quiet,
     )
 
 
@@ -219,7 +298,7 @@ def summary_table(summary: dict) -> Table:
                         f"y_{summary['objective']} (run {summary['run']})", show_header=False)
     table.add_column("quantity", style="bold")
     table.add_column("value")
-    table.add_row("best y", f"{summary['best_y']:.4f} (trial {summary['best_trial'] + 1}, "
+    table.add_row("best y", f"{summary['best_y']:.4f} (trial #{summary['best_trial']}, "
                             f"{summary['best_phase']})")
     for key, value in summary["best_components"].items():
         if isinstance(value, bool) or not isinstance(value, int | float):
@@ -232,7 +311,7 @@ def summary_table(summary: dict) -> Table:
     params = pose.get("params", {})
     table.add_row("pose", ", ".join(f"{k}={v:.3f}" for k, v in params.items()))
     first = summary["first_trial_above_0_5"]
-    table.add_row("first y > 0.5", "never" if first is None else f"trial {first}")
+    table.add_row("first y > 0.5", "never" if first is None else f"trial #{first}")
     table.add_row("trials", str(summary["n_trials"]))
     table.add_row("time", f"{summary['wall_time_s']:.1f} s (simulation "
                           f"{summary['simulation_time_s']:.1f} s, optimizer "
@@ -245,7 +324,7 @@ def summary_table(summary: dict) -> Table:
     if robustness is not None:
         table.add_row("robust answer", robustness["summary"])
         for candidate in robustness["candidates"]:
-            table.add_row(f"  trial {candidate['trial'] + 1}",
+            table.add_row(f"  trial #{candidate['trial']}",
                           f"y {candidate['y']:.3f}, lifts {candidate['lifts']} of "
                           f"{candidate['attempts']}")
     return table

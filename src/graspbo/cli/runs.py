@@ -5,15 +5,17 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from typing import Literal
 
 import typer
 from rich.console import Console
 from rich.table import Table
 
-from graspbo.cli.app import app, fail
+from graspbo.cli.app import app, command_app, fail
 from graspbo.cli.optimize import STORE_ENV
+from graspbo.cli.tables import print_table
 
-runs_app = typer.Typer(help="List, show and export the runs of a store.", no_args_is_help=True)
+runs_app = command_app(help="List, show and export the runs of a store.")
 app.add_typer(runs_app, name="runs")
 
 _STORE = typer.Option(Path("runs.db"), envvar=STORE_ENV, help="Run store (SQLite).")
@@ -33,7 +35,8 @@ def _open(store: Path):
 @runs_app.command("list")
 def list_runs(
     store: Path = _STORE,
-    output_format: str = typer.Option("table", "--format", help="table or json."),
+    output_format: Literal["table", "json"] = typer.Option("table", "--format",
+                                                          help="Table or JSON."),
 ) -> None:
     """One line per run: name, status, trials, best y."""
     with _open(store) as opened:
@@ -50,14 +53,15 @@ def list_runs(
     for row in rows:
         best = "-" if row["best_y"] is None else f"{row['best_y']:.4f}"
         table.add_row(row["name"], row["status"], str(row["n_trials"]), best, row["created"])
-    Console().print(table)
+    print_table(table)
 
 
 @runs_app.command("show")
 def show_run(
     name: str = typer.Argument(..., help="Run name."),
     store: Path = _STORE,
-    output_format: str = typer.Option("table", "--format", help="table or json."),
+    output_format: Literal["table", "json"] = typer.Option("table", "--format",
+                                                          help="Table or JSON."),
 ) -> None:
     """A run's settings and every trial with its main components."""
     from graspbo.store import RunNotFoundError
@@ -81,9 +85,9 @@ def show_run(
         table.add_column(column)
     for trial in trials:
         cells = [_cell(trial.components.get(k)) for k in keys]
-        table.add_row(str(trial.index + 1), trial.phase, f"{trial.y:.4f}", *cells,
+        table.add_row(str(trial.index), trial.phase, f"{trial.y:.4f}", *cells,
                       trial.failure or "")
-    console.print(table)
+    print_table(table, console)
 
 
 def _cell(value: object) -> str:
@@ -96,17 +100,22 @@ def _cell(value: object) -> str:
 def export_runs(
     names: list[str] | None = typer.Argument(None, help="Runs to export (default all)."),
     store: Path = _STORE,
-    output_format: str = typer.Option("csv", "--format", help="csv or json."),
+    output_format: Literal["csv", "json"] = typer.Option("csv", "--format",
+                                                        help="CSV or JSON."),
     out: Path | None = typer.Option(None, help="Output file (default standard output)."),
 ) -> None:
     """Every trial with every component, as CSV (one column per value) or JSON."""
     from graspbo.store import RunNotFoundError
 
-    if output_format not in ("csv", "json"):
-        raise fail(f"--format must be csv or json; got {output_format!r}")
+    if out is not None and not out.parent.is_dir():
+        raise fail(f"--out {out}: the folder {out.parent} does not exist")
+    if out is not None and out.is_dir():
+        raise fail(f"--out {out} is a folder; give a file name")
     with _open(store) as opened:
         export = opened.export_csv if output_format == "csv" else opened.export_json
         try:
             export(sys.stdout if out is None else out, names or None)
         except RunNotFoundError as error:
             raise fail(str(error)) from None
+        except OSError as error:
+            raise fail(f"cannot write {out}: {error.strerror or error}") from None

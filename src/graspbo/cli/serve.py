@@ -139,8 +139,9 @@ def _call(function: Any, *args: Any, **kwargs: Any) -> None:
 
     try:
         reply = function(*args, **kwargs)
-    except ServiceCallError as error:
-        raise fail(str(error), code=2 if 400 <= error.status < 500 else 1) from None
+    except ServiceCallError as error:  # status 0: no server there (a wrong --url)
+        bad_input = error.status == 0 or 400 <= error.status < 500
+        raise fail(" ".join(str(error).split()), code=2 if bad_input else 1) from None
     typer.echo(json.dumps(reply, sort_keys=True))
 
 

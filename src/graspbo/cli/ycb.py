@@ -6,11 +6,10 @@ from pathlib import Path
 
 import typer
 
-from graspbo.cli.app import app, fail
+from graspbo.cli.app import app, command_app, fail
 from graspbo.ycb import DEFAULT_BASE_URL, MIRROR_ENV
 
-ycb_app = typer.Typer(help="Download the paper's YCB objects and check them.",
-                      no_args_is_help=True)
+ycb_app = command_app(help="Download the paper's YCB objects and check them.")
 app.add_typer(ycb_app, name="ycb")
 
 _DEST = typer.Option(None, "--dest", help="YCB directory (default: ycb/ in the graspbo cache).")

@@ -14,7 +14,7 @@ from typing import Any
 
 from graspbo.objective.pose_space import POSE_PARAMETERS
 from graspbo.optimize.plots import convergence_data
-from graspbo.optimize.summary import files_dir
+from graspbo.optimize.summary import files_dir, files_root
 from graspbo.store import RunRecord, RunStore, TrialRecord, best_trial
 
 #: Run config ``kind`` of a campaign; its runs are named ``<campaign>/...``.
@@ -124,8 +124,11 @@ def picture_path(store_path: Path, run: str) -> Path | None:
 
     A run name that would lead outside the store's files folder gets ``None``.
     """
-    root = files_dir(store_path, "").resolve()
-    path = (files_dir(store_path, run) / BEST_PICTURE).resolve()
+    root = files_root(store_path).resolve()
+    try:
+        path = (files_dir(store_path, run) / BEST_PICTURE).resolve()
+    except ValueError:
+        return None
     if not path.is_relative_to(root) or not path.is_file():
         return None
     return path

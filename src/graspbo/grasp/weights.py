@@ -4,12 +4,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
-from typing import Literal
 
+from graspbo.choices import METRIC_NAMES, MetricName
 from graspbo.grasp.metrics import GraspMetrics
-
-MetricName = Literal["iso", "eps", "vol", "uni"]
-METRIC_NAMES: tuple[MetricName, ...] = ("iso", "eps", "vol", "uni")
 
 #: Allowed deviation of the weight sum from 1 (round-off of user-written decimals).
 WEIGHT_SUM_TOLERANCE = 1e-9

@@ -37,6 +37,7 @@ import math
 from dataclasses import asdict, dataclass, field
 from typing import Any, Literal
 
+from graspbo.choices import CONTACT_COUNTS, ContactCount
 from graspbo.grasp import (
     DEFAULT_CONE_EDGES,
     DEFAULT_FRICTION,
@@ -53,8 +54,6 @@ from graspbo.outcome import GraspOutcome
 
 EvaluationKind = Literal["simple", "cp", "ar", "gr"]
 EVALUATION_KINDS: tuple[EvaluationKind, ...] = ("simple", "cp", "ar", "gr")
-ContactCount = Literal["taxels", "contacts"]
-CONTACT_COUNTS: tuple[ContactCount, ...] = ("taxels", "contacts")
 
 #: Weight alpha of the heuristic terms AR and CR (the paper's value).
 DEFAULT_ALPHA = 0.1

@@ -5,25 +5,33 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import asdict, dataclass, field
-from typing import Any, Literal
+from typing import Any
 
+from graspbo.choices import (
+    CONTACT_COUNTS,
+    MODES,
+    OBJECTIVES,
+    OPTIMIZERS,
+    SENSING,
+    SPACES,
+    STRATEGIES,
+    ContactCount,
+    Mode,
+    ObjectiveKind,
+    OptimizerKind,
+    SensingKind,
+    SpaceKind,
+    Strategy,
+)
 from graspbo.grasp import QualityWeights
-from graspbo.objective.evaluation import CONTACT_COUNTS, ContactCount
 
-Mode = Literal["free", "arm"]
-ObjectiveKind = Literal["gr", "ar", "cp", "simple"]
-OptimizerKind = Literal["bo", "random", "sobol"]
-SpaceKind = Literal["pose", "pose+stiffness"]
-Strategy = Literal["graspbo", "paper"]
-SensingKind = Literal["ideal", "tactile"]
-
-STRATEGIES: tuple[Strategy, ...] = ("graspbo", "paper")
-MODES: tuple[Mode, ...] = ("free", "arm")
-OBJECTIVES: tuple[ObjectiveKind, ...] = ("gr", "ar", "cp", "simple")
-OPTIMIZERS: tuple[OptimizerKind, ...] = ("bo", "random", "sobol")
-SPACES: tuple[SpaceKind, ...] = ("pose", "pose+stiffness")
 HYPERPARAMETERS = ("mcmc", "map", "ml2")
-SENSING: tuple[SensingKind, ...] = ("ideal", "tactile")
+
+#: Largest seed: NumPy's generators take seeds in [0, 2**32 - 1] (the service's bound too).
+MAX_SEED = 2**32 - 1
+#: Largest finger stiffness of a run, N·m/rad: the simulated hand's closing law was checked to
+#: settle at the default time step up to about 2 (CLASH spans 0.1, soft, to 1.0, stiff).
+MAX_STIFFNESS = 2.0
 
 
 @dataclass(frozen=True)
@@ -48,11 +56,13 @@ class OptimizeConfig:
     n_init, iterations : int
         Initial-design size and number of optimizer-proposed trials after it.
     seed : int
-        Seed of the optimizer (the initial design and every random choice it makes).
+        Seed of the optimizer (the initial design and every random choice it makes), in
+        ``[0, MAX_SEED]``.
     sensing : {"ideal", "tactile"}
         Contacts scored from the simulator's ground truth or from the taxel readings.
     stiffness : float or None
-        Finger joint stiffness, N·m/rad; ``None`` keeps the hand's default.
+        Finger joint stiffness, N·m/rad, in ``(0, MAX_STIFFNESS]``; ``None`` keeps the hand's
+        default.
     space : {"pose", "pose+stiffness"}
         The paper's 4-D pose, or the pose plus the stiffness as a fifth parameter.
     optimizer : {"bo", "random", "sobol"}
@@ -129,8 +139,15 @@ class OptimizeConfig:
             or self.iterations < 0
         ):
             raise ValueError(f"iterations must be an integer >= 0, got {self.iterations}")
-        if self.stiffness is not None and not self.stiffness > 0:
-            raise ValueError(f"stiffness must be positive, got {self.stiffness}")
+        if (
+            isinstance(self.seed, bool)
+            or int(self.seed) != self.seed
+            or not 0 <= self.seed <= MAX_SEED
+        ):
+            raise ValueError(f"seed must be an integer from 0 to {MAX_SEED}, got {self.seed}")
+        if self.stiffness is not None and not 0.0 < self.stiffness <= MAX_STIFFNESS:
+            raise ValueError(f"stiffness must be a number above 0 and at most {MAX_STIFFNESS:g} "
+                             f"N·m/rad, got {self.stiffness}")
         object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
         if len(self.weights) != 4:
             raise ValueError(

@@ -10,7 +10,7 @@ import numpy as np
 
 @dataclass(frozen=True)
 class ConvergenceData:
-    """y per trial and the best-so-far curve, trials numbered from 1."""
+    """y per trial and the best-so-far curve, trials numbered from 0 (their index)."""
 
     trial: np.ndarray
     y: np.ndarray
@@ -22,7 +22,7 @@ def convergence_data(ys: list[float] | np.ndarray, n_init: int) -> ConvergenceDa
     """The convergence curve of the outcomes ``ys`` in trial order."""
     y = np.asarray(ys, dtype=float).reshape(-1)
     return ConvergenceData(
-        trial=np.arange(1, y.size + 1),
+        trial=np.arange(y.size),
         y=y,
         best_so_far=np.maximum.accumulate(y) if y.size else y,
         n_init=int(n_init),
@@ -37,15 +37,15 @@ def render_convergence(data: ConvergenceData, path: Path, *, title: str) -> Path
     from matplotlib import pyplot as plt
 
     figure, axes = plt.subplots(figsize=(6.4, 3.6), dpi=110)
-    axes.axvspan(0.5, data.n_init + 0.5, color="0.92", label="initial design")
+    axes.axvspan(-0.5, data.n_init - 0.5, color="0.92", label="initial design")
     axes.plot(data.trial, data.y, "o", ms=3.5, color="tab:blue", alpha=0.7, label="y per trial")
     axes.step(data.trial, data.best_so_far, where="post", color="tab:red", lw=2,
               label="best so far")
     axes.axhline(0.5, color="0.4", lw=0.8, ls="--")
-    axes.set_xlabel("trial")
+    axes.set_xlabel("trial #")
     axes.set_ylabel("y")
     axes.set_title(title, fontsize=10)
-    axes.set_xlim(0.5, max(data.trial[-1] if data.trial.size else 1, 1) + 0.5)
+    axes.set_xlim(-0.5, max(data.trial[-1] if data.trial.size else 0, 0) + 0.5)
     axes.legend(loc="lower right", fontsize=8)
     figure.tight_layout()
     figure.savefig(path)

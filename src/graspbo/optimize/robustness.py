@@ -69,7 +69,7 @@ class RobustnessReport:
         """One line: ``"lifts 4 of 5 under ..."`` for the answer."""
         if self.answer is None:
             return "no force-closure grasp to check"
-        return (f"trial {self.answer.trial + 1} lifts {self.answer.lifts} of "
+        return (f"trial #{self.answer.trial} lifts {self.answer.lifts} of "
                 f"{self.answer.attempts} under {self.perturbation}")
 
 

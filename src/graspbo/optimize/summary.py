@@ -17,22 +17,34 @@ from graspbo.optimize.problem import GraspProblem
 from graspbo.optimize.robustness import check_robustness
 from graspbo.outcome import GraspPose
 from graspbo.store import RunStore, TrialRecord
+from graspbo.store.names import check_run_name
 
 #: The paper's line between below- and above-average grasps (Table III).
 GOOD_GRASP = 0.5
 
 
+def files_root(store: Path) -> Path:
+    """The folder next to the store ``store`` that holds its runs' files (``runs-files``)."""
+    return store.parent / f"{store.stem}-files"
+
+
 def files_dir(store: Path, run: str) -> Path:
     """Where the run ``run`` of the store ``store`` keeps its pictures and summary: a folder
-    next to the store (``runs.db`` -> ``runs-files/<run>``)."""
-    return store.parent / f"{store.stem}-files" / run
+    next to the store (``runs.db`` -> ``runs-files/<run>``).
+
+    Raises
+    ------
+    ValueError
+        ``run`` is not a safe single path component (:func:`graspbo.store.names.check_run_name`).
+    """
+    return files_root(store) / check_run_name(run)
 
 
 def first_trial_above(trials: list[TrialRecord], threshold: float = GOOD_GRASP) -> int | None:
-    """1-based count of evaluations at which y first exceeded ``threshold``; None if never."""
-    for count, trial in enumerate(trials, start=1):
+    """Number (index, from 0) of the first trial whose y exceeded ``threshold``; None if never."""
+    for trial in trials:
         if trial.y > threshold:
-            return count
+            return trial.index
     return None
 
 

@@ -28,7 +28,6 @@ from graspbo.service.errors import InvalidInputError, ServiceError
 from graspbo.service.guard import DEFAULT_MAX_BODY, Guard
 from graspbo.service.objects import catalogue_geometry
 from graspbo.service.schemas import (
-    NAME_PATTERN,
     AskResponse,
     Health,
     PendingView,
@@ -43,6 +42,7 @@ from graspbo.service.schemas import (
 )
 from graspbo.service.studies import StudyService
 from graspbo.store import StoreError
+from graspbo.store.names import NAME_PATTERN
 
 StudyName = Annotated[str, PathParam(pattern=NAME_PATTERN, description="study name")]
 

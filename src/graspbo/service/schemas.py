@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from graspbo.outcome import FAILURE_REASONS
 from graspbo.service.config import (
@@ -16,9 +16,11 @@ from graspbo.service.config import (
     DEFAULT_PENDING_TIMEOUT,
     REAL_ROBOT_WEIGHTS,
 )
+from graspbo.store.names import NAME_PATTERN
 
-#: Pattern of a study name: letters, digits, ``_ . -``, at most 64 characters.
-NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
+#: Largest magnitude of a ready ``y``: every evaluation function of graspbo stays within
+#: ``1 + 2 alpha`` (normalized metrics in [0, 1], ``alpha <= 100``), so more is a client's error.
+Y_LIMIT = 1000.0
 
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 Quaternion = Annotated[list[float], Field(min_length=4, max_length=4)]
@@ -162,8 +164,16 @@ class TellRequest(Strict):
     trial: int | None = Field(default=None, ge=0, le=1_000_000)
     x: Annotated[list[float], Field(min_length=1, max_length=16)] | None = None
     report: ReportBody | None = None
-    y: float | None = Field(default=None, ge=-1e6, le=1e6)
+    y: float | None = Field(default=None, ge=-Y_LIMIT, le=Y_LIMIT)
     seconds: NonNegative | None = None
+
+    @field_validator("trial", "y", "seconds", mode="before")
+    @classmethod
+    def _numbers_only(cls, value: Any) -> Any:
+        """Refuse ``true``/``false`` and strings where a number is expected (no coercion)."""
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int | float)):
+            raise ValueError("must be a number")
+        return value
 
     @model_validator(mode="after")
     def _one_each(self) -> TellRequest:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +29,10 @@ from graspbo.sim.world import TableSpec
 
 #: Version of the saved map layout; bump it when the format or construction changes.
 MAP_FORMAT = 1
+
+#: Where :func:`capability_map_for` says (level INFO) that it builds a map, which takes a while;
+#: the library prints nothing itself, a command line shows the message by handling this logger.
+LOG = logging.getLogger(__name__)
 
 
 def save_map(capability_map: CapabilityMap, path: str | Path) -> Path:
@@ -130,6 +135,8 @@ def capability_map_for(arm: ArmSpec, table: TableSpec, palm_thickness: float,
         Build even when a cached map exists (and overwrite it).
     progress : callable, optional
         Build progress callback, see :func:`build_capability_map`.
+
+    A build is announced on :data:`LOG` first.
     """
     spec = spec or CapabilitySpec()
     lower, shape = table_region(table, spec)
@@ -140,6 +147,7 @@ def capability_map_for(arm: ArmSpec, table: TableSpec, palm_thickness: float,
             return load_map(path)
         except CapabilityMapError:
             pass  # an unreadable or outdated file is rebuilt and overwritten below
+    LOG.info("building the arm's capability map (about 15 s, cached afterwards)...")
     chain = SerialChain.from_urdf(arm.urdf_path)
     built = build_capability_map(chain, arm.base_transform(table), arm.palm_mount(palm_thickness),
                                  lower, shape, spec, key=key, progress=progress)

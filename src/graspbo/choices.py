@@ -1,0 +1,28 @@
+"""The named choices of a run's settings, in a module that imports nothing heavy.
+
+The command line types its options with these (so ``--help`` lists them and typer refuses any
+other value) without importing NumPy; :class:`graspbo.optimize.OptimizeConfig`, the quality
+weights and the evaluation functions use the same definitions.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+Mode = Literal["free", "arm"]
+ObjectiveKind = Literal["gr", "ar", "cp", "simple"]
+OptimizerKind = Literal["bo", "random", "sobol"]
+SpaceKind = Literal["pose", "pose+stiffness"]
+Strategy = Literal["graspbo", "paper"]
+SensingKind = Literal["ideal", "tactile"]
+ContactCount = Literal["taxels", "contacts"]
+MetricName = Literal["iso", "eps", "vol", "uni"]
+
+STRATEGIES: tuple[Strategy, ...] = ("graspbo", "paper")
+MODES: tuple[Mode, ...] = ("free", "arm")
+OBJECTIVES: tuple[ObjectiveKind, ...] = ("gr", "ar", "cp", "simple")
+OPTIMIZERS: tuple[OptimizerKind, ...] = ("bo", "random", "sobol")
+SPACES: tuple[SpaceKind, ...] = ("pose", "pose+stiffness")
+SENSING: tuple[SensingKind, ...] = ("ideal", "tactile")
+CONTACT_COUNTS: tuple[ContactCount, ...] = ("taxels", "contacts")
+METRIC_NAMES: tuple[MetricName, ...] = ("iso", "eps", "vol", "uni")

@@ -1,0 +1,241 @@
+"""Issue 16: bad input is one line on stderr and exit code 2 with the store byte-identical and
+nothing written outside its folder; tables print whole; trial numbers are indices from 0."""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import os
+import sys
+from pathlib import Path
+
+import pytest
+from rich.console import Console
+
+from graspbo.cli import main
+from graspbo.store import RunStore, TrialRecord
+
+LONG_NAME = "a-run-name-long-enough-to-be-cut-by-an-80-column-table-s0-20250101-120000"
+
+
+def graspbo(capfd: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+            *args: str) -> tuple[int, str, str]:
+    """Run ``graspbo ARGS`` in this process: exit code, stdout, stderr."""
+    monkeypatch.setattr(sys, "argv", ["graspbo", *args])
+    monkeypatch.setenv("COLUMNS", "80")
+    with pytest.raises(SystemExit) as ended:
+        main()
+    out, err = capfd.readouterr()
+    return int(ended.value.code or 0), out, err
+
+
+def digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def listing(root: Path) -> list[str]:
+    return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
+
+
+@pytest.fixture
+def store(tmp_path: Path) -> Path:
+    """A store (in its own folder) with one finished run of two trials."""
+    path = tmp_path / "stores" / "runs.db"
+    path.parent.mkdir()
+    with RunStore(path) as opened:
+        opened.create_run(LONG_NAME, {"kind": "optimize"}, 0)
+        for index, y in enumerate((0.123456, 0.987654)):
+            opened.append_trial(LONG_NAME, TrialRecord(
+                index=index, phase="init", x=(0.1, 0.2), y=y,
+                components={"Q_c": 1.0, "Q_f": 1.0, "Q_m": 0.5, "AR": 0.0, "CR": 0.8,
+                            "n_j": 0, "n_c": 12}))
+        opened.finish_run(LONG_NAME)
+    return path
+
+
+def one_line_exit_2(code: int, err: str, *words: str) -> None:
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert code == 2, err
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    for word in words:
+        assert word in lines[0], err
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--name", "../../escaped"], ["--name"]),
+        (["--name", "a/b"], ["--name"]),
+        (["--name", ".hidden"], ["--name"]),
+        (["--resume", "../x"], ["--resume"]),
+        (["--seed", "-5"], ["seed"]),
+        (["--seed", str(2**32)], ["seed"]),
+        (["--stiffness", "inf"], ["stiffness"]),
+        (["--stiffness", "nan"], ["stiffness"]),
+        (["--stiffness", "1e9"], ["stiffness"]),
+        (["--format", "yaml"], ["--format"]),
+        (["--mode", "flying"], ["--mode"]),
+    ],
+)
+def test_bad_optimize_input_writes_nothing(capfd, monkeypatch, store, args, words):
+    before, files = digest(store), listing(store.parent.parent)
+    code, _out, err = graspbo(capfd, monkeypatch, "optimize", "lego", "--mode", "free",
+                             "--init", "2", "--iterations", "0", "--no-lift",
+                             "--store", str(store), *args)
+    one_line_exit_2(code, err, *words)
+    assert digest(store) == before
+    assert listing(store.parent.parent) == files
+
+
+@pytest.mark.parametrize("content", ["", "# only a comment\nv 0 0 0\n"])
+def test_an_empty_mesh_is_one_line(capfd, monkeypatch, store, content):
+    mesh = store.parent / "empty.obj"
+    mesh.write_text(content)
+    before, files = digest(store), listing(store.parent.parent)
+    code, out, err = graspbo(capfd, monkeypatch, "optimize", str(mesh), "--mode", "free",
+                             "--store", str(store))
+    one_line_exit_2(code, err, "empty.obj", "no surface")
+    assert out == ""
+    assert digest(store) == before
+    assert listing(store.parent.parent) == files
+
+
+def test_files_dir_refuses_names_outside_the_store_folder(tmp_path):
+    from graspbo.optimize.summary import files_dir
+
+    assert files_dir(tmp_path / "runs.db", "mug-1.b") == tmp_path / "runs-files" / "mug-1.b"
+    for bad in ("../../escaped", "a/b", "..", "", "/abs", "x" * 65):
+        with pytest.raises(ValueError, match="letters, digits"):
+            files_dir(tmp_path / "runs.db", bad)
+
+
+def test_the_service_shares_the_run_name_pattern():
+    from graspbo.service.schemas import StudyCreate
+    from graspbo.store.names import NAME_PATTERN
+
+    assert StudyCreate.model_fields["name"].metadata[0].pattern == NAME_PATTERN
+
+
+def test_default_run_names_are_valid_names():
+    from graspbo.cli.optimize import default_run_name
+    from graspbo.store.names import check_run_name
+
+    name = default_run_name(f"some dir{os.sep}my mesh (v2) ünïcode {'x' * 80}.obj", "arm",
+                            "gr", 3)
+    assert check_run_name(name) == name
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["runs", "list", "--format", "yaml"], ["--format", "yaml"]),
+        (["runs", "show", LONG_NAME, "--format", "yaml"], ["--format"]),
+        (["runs", "export", "--out", "/no/such/dir/x.csv"], ["/no/such/dir"]),
+        (["runs", "export", "--format", "xml"], ["--format"]),
+    ],
+)
+def test_bad_runs_input(capfd, monkeypatch, store, args, words):
+    before, files = digest(store), listing(store.parent.parent)
+    code, out, err = graspbo(capfd, monkeypatch, *args, "--store", str(store))
+    one_line_exit_2(code, err, *words)
+    assert out == ""
+    assert digest(store) == before
+    assert listing(store.parent.parent) == files
+
+
+def test_ask_without_a_server_is_one_line_exit_2(capfd, monkeypatch, tmp_path):
+    token = tmp_path / "token.txt"
+    token.write_text("t" * 32)
+    token.chmod(0o600)
+    code, _out, err = graspbo(capfd, monkeypatch, "ask", "study", "--url",
+                             "http://127.0.0.1:9", "--token-file", str(token))
+    one_line_exit_2(code, err)
+
+
+def test_runs_list_and_show_print_names_and_values_whole(capfd, monkeypatch, store):
+    code, out, err = graspbo(capfd, monkeypatch, "runs", "list", "--store", str(store))
+    assert code == 0, err
+    assert LONG_NAME in out and "…" not in out
+    code, out, err = graspbo(capfd, monkeypatch, "runs", "show", LONG_NAME, "--store",
+                             str(store))
+    assert code == 0, err
+    assert "0.1235" in out and "0.9877" in out and "…" not in out
+
+
+def test_trial_numbers_are_indices_from_zero(capfd, monkeypatch, store):
+    from graspbo.cli.optimize import summary_table
+
+    _code, out, _err = graspbo(capfd, monkeypatch, "runs", "show", LONG_NAME, "--store",
+                             str(store))
+    rows = [line.split("│")[1].strip() for line in out.splitlines() if "│ init" in line]
+    assert rows == ["0", "1"]
+    summary = {
+        "object": "lego", "mode": "free", "objective": "gr", "run": "r", "best_y": 0.9,
+        "best_trial": 8, "best_phase": "bo", "best_components": {}, "best_pose": None,
+        "first_trial_above_0_5": 3, "n_trials": 10, "wall_time_s": 1.0,
+        "simulation_time_s": 0.5, "optimizer_time_s": 0.4, "lift_time_s": 0.1, "lift": None,
+        "robustness": {"summary": "trial #8 lifts 2 of 2 under x", "candidates": [
+            {"trial": 8, "y": 0.9, "lifts": 2, "attempts": 2}]},
+    }
+    console = Console(width=200, record=True)
+    console.print(summary_table(summary))
+    text = console.export_text()
+    assert "trial #8, bo" in text and "trial #3" in text and "  trial #8 " in text
+    assert "trial 9" not in text
+
+
+def test_help_lists_choices_and_no_flag_types(capfd, monkeypatch):
+    for command in (["optimize"], ["runs", "list"], ["runs", "export"], ["demo"],
+                    ["capability-map", "show"], []):
+        code, out, err = graspbo(capfd, monkeypatch, *command, "--help")
+        assert code == 0, err
+        assert "<bool>" not in out, command
+    code, out, _ = graspbo(capfd, monkeypatch, "optimize", "--help")
+    for choices in ("<free|arm>", "<gr|ar|cp|simple>", "<table|json>", "<bo|random|sobol>"):
+        assert choices in out
+    code, out, _ = graspbo(capfd, monkeypatch, "capability-map", "show", "--help")
+    assert "--out" in out and "--output" not in out
+
+
+def test_a_capability_map_build_is_announced_on_stderr(capfd):
+    from graspbo.cli.optimize import _announce_builds
+    from graspbo.sim.arm.capability_cache import LOG
+
+    with _announce_builds(Console(stderr=True)):
+        LOG.info("building the arm's capability map (about 15 s, cached afterwards)...")
+    with _announce_builds(Console(stderr=True, quiet=True)):
+        LOG.info("not shown when quiet")
+    out, err = capfd.readouterr()
+    assert out == ""
+    assert err.strip() == "building the arm's capability map (about 15 s, cached afterwards)..."
+    assert LOG.level == logging.NOTSET and not LOG.handlers
+
+
+def test_the_progress_line_keeps_its_times_and_eta_at_80_columns():
+    import io
+    import time
+
+    from graspbo.cli.optimize import _progress
+
+    buffer = io.StringIO()
+    with _progress(Console(file=buffer, width=80)) as progress:
+        task = progress.add_task("optimizing", total=70, y="", best="")
+        progress.update(task, completed=33, y="0.123",
+                        best="0.523 (Q_m=0.500, AR=0.000, CR=0.876)")
+        time.sleep(0.05)
+        progress.refresh()
+    line = buffer.getvalue().splitlines()[-1]
+    assert "33/70" in line and "eta" in line
+    assert "0:00:00" in line and "…" not in line.split("eta")[0]
+
+
+def test_atomic_writes_get_the_umask_permissions(tmp_path):
+    from graspbo.files import atomic_write
+
+    umask = os.umask(0o022)
+    try:
+        path = atomic_write(tmp_path / "best_grasp.png", b"png")
+    finally:
+        os.umask(umask)
+    assert path.stat().st_mode & 0o777 == 0o644
