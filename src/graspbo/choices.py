@@ -13,12 +13,12 @@ Mode = Literal["free", "arm"]
 ObjectiveKind = Literal["gr", "ar", "cp", "simple"]
 OptimizerKind = Literal["bo", "random", "sobol"]
 SpaceKind = Literal["pose", "pose+stiffness"]
-Strategy = Literal["graspbo", "paper"]
+Strategy = Literal["graspbo", "robust", "paper"]
 SensingKind = Literal["ideal", "tactile"]
 ContactCount = Literal["taxels", "contacts"]
 MetricName = Literal["iso", "eps", "vol", "uni"]
 
-STRATEGIES: tuple[Strategy, ...] = ("graspbo", "paper")
+STRATEGIES: tuple[Strategy, ...] = ("graspbo", "robust", "paper")
 MODES: tuple[Mode, ...] = ("free", "arm")
 OBJECTIVES: tuple[ObjectiveKind, ...] = ("gr", "ar", "cp", "simple")
 OPTIMIZERS: tuple[OptimizerKind, ...] = ("bo", "random", "sobol")

@@ -73,3 +73,26 @@ def test_no_force_closure_means_no_answer(tmp_path, problem) -> None:
         report = check_robustness(problem, store, "r", trials, count=3, attempts=5)
     assert report.answer is None and report.candidates == ()
     assert report.summary() == "no force-closure grasp to check"
+
+
+def test_pose_noise_maps_the_placement_error_into_the_unit_cube(problem) -> None:
+    from graspbo.optimize.problem import pose_noise
+
+    space = problem.pose_space.space
+    width = space.upper - space.lower
+    sd = pose_noise(problem.pose_space, 0.005, 0.0)
+    assert sd == pytest.approx((0.005 / width[0], 0.005 / width[1], 0.0, 0.0))
+    turned = pose_noise(problem.pose_space, 0.005, 0.05)
+    assert turned[0] > sd[0] and turned[2] == 0.0
+    assert turned[3] == pytest.approx(0.05 / width[3])
+
+
+def test_the_robust_strategy_names_its_unscented_incumbent(tmp_path, analytic_executor) -> None:
+    from graspbo.optimize import run_loop
+
+    config = OptimizeConfig(object="analytic", mode="free", n_init=6, iterations=4, seed=1,
+                            strategy="robust", lift_best=False)
+    with RunStore(tmp_path / "runs.db") as store:
+        result = run_loop(GraspProblem(config, executor=analytic_executor), store, "r")
+    assert result.robust_trial is not None
+    assert result.robust_trial in {t.index for t in result.trials}

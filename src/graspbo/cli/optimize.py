@@ -125,8 +125,10 @@ def optimize(
     candidates: int = typer.Option(3, help="How many of the best distinct grasps the "
                                            "robustness check lifts."),
     strategy: Strategy = typer.Option("graspbo", help="graspbo (skip poses the feasibility check "
-                                                 "rejects, start near the surface) or paper "
-                                                 "(plain BO: an infeasible pose costs a trial)."),
+                                                 "rejects, start near the surface), robust "
+                                                 "(the same with unscented EI over the pose "
+                                                 "error) or paper (plain BO: an infeasible "
+                                                 "pose costs a trial)."),
     output_format: Literal["table", "json"] = typer.Option("table", "--format",
                                                           help="Table or JSON."),
     no_lift: bool = typer.Option(False, "--no-lift", help="Skip the lift test of the best grasp."),

@@ -83,11 +83,13 @@ class OptimizeConfig:
         lifted ``robustness_attempts`` times each in a perturbed world and the one lifting most
         often is the answer (default 3 and 5; attempts 0 skips the check; no check without
         ``lift_best``).
-    strategy : {"graspbo", "paper"}
+    strategy : {"graspbo", "robust", "paper"}
         ``"graspbo"`` (default): the optimizer asks the executor's cheap feasibility check
         before proposing a pose (a trial is an executed grasp) and starts from poses aimed at
-        the object within a finger's length; ``"paper"``: plain BO as in the paper, an
-        infeasible pose costs a trial and scores 0.
+        the object within a finger's length; ``"robust"``: the same with unscented EI over
+        the perturbation model's pose error (:func:`graspbo.optimize.problem.pose_noise`),
+        whose unscented incumbent leads the robustness check's candidates; ``"paper"``: plain
+        BO as in the paper, an infeasible pose costs a trial and scores 0.
     contact_count : {"taxels", "contacts"}
         What n_c of the Contact Reward counts: active taxels (default) or fingertips in contact
         (:mod:`graspbo.objective.evaluation`).

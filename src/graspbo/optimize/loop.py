@@ -14,6 +14,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from graspbo.bo import BayesianOptimizer
+from graspbo.bo.base import AskTellOptimizer
 from graspbo.objective.frames import pose_to_dict
 from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.problem import GraspProblem, make_optimizer
@@ -34,6 +36,7 @@ class LoopResult:
     trials: list[TrialRecord]
     resumed_trials: int
     wall_time: float
+    robust_trial: int | None = None
 
     @property
     def best(self) -> TrialRecord:
@@ -125,4 +128,15 @@ def run_loop(
         if on_trial is not None:
             on_trial(record, best, config.n_trials)
     store.finish_run(name)
-    return LoopResult(name, trials, resumed, time.perf_counter() - start)
+    return LoopResult(name, trials, resumed, time.perf_counter() - start,
+                      robust_trial=_unscented_incumbent(optimizer, trials))
+
+
+def _unscented_incumbent(optimizer: AskTellOptimizer, trials: list[TrialRecord]) -> int | None:
+    """Index of the trial the unscented BO takes for its answer (None without input noise)."""
+    if not (isinstance(optimizer, BayesianOptimizer) and optimizer.settings.input_noise
+            and trials):
+        return None
+    x, _, _ = optimizer.robust_best()
+    gaps = [float(np.abs(np.asarray(t.x) - x).max()) for t in trials]
+    return trials[int(np.argmin(gaps))].index

@@ -64,16 +64,42 @@ def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
     0, on every infeasible pose as the paper does.
     """
     space = pose_space.space
-    gated = problem is not None and config.strategy == "graspbo"
+    gated = problem is not None and config.strategy in ("graspbo", "robust")
     feasible = problem.feasible if gated and problem is not None else None
     preferred = problem.reaches_surface if gated and problem is not None else None
+    noise = (pose_noise(pose_space, POSE_ERROR, YAW_ERROR)
+             if config.strategy == "robust" and config.optimizer == "bo" else None)
     if config.optimizer == "random":
         return RandomSearch(space, seed=config.seed, direction="maximize", feasible=feasible)
     if config.optimizer == "sobol":
         return SobolSearch(space, seed=config.seed, direction="maximize", feasible=feasible)
     return BayesianOptimizer(space, n_init=config.n_init, seed=config.seed,
                              direction="maximize", hyperparameters=config.hyperparameters,
-                             feasible=feasible, preferred=preferred)
+                             feasible=feasible, preferred=preferred, input_noise=noise)
+
+
+#: Pose error of the robust strategy: the default perturbed world's object placement error
+#: (:class:`graspbo.sim.perturbed.PerturbationSpec`: 5 mm per horizontal axis, 0.05 rad of yaw).
+POSE_ERROR, YAW_ERROR = 0.005, 0.05
+
+
+def pose_noise(pose_space: PoseSpace, position_error: float,
+               yaw_error: float) -> tuple[float, ...]:
+    """Standard deviations of a placement error in the pose space's unit-cube coordinates.
+
+    An object displaced by ``position_error`` per horizontal axis and turned by ``yaw_error``
+    about its vertical axis moves a palm at distance r from that axis by about
+    ``hypot(position_error, r yaw_error)`` horizontally and turns it by ``yaw_error`` (about
+    the approach axis for a grasp from above, the roll). The box's half-width stands for r;
+    z and the stiffness are not perturbed.
+    """
+    space = pose_space.space
+    width = space.upper - space.lower
+    radius = 0.5 * float(np.hypot(*(pose_space.bounds_upper - pose_space.bounds_lower)[:2]))
+    horizontal = float(np.hypot(position_error, radius * yaw_error))
+    sd = [horizontal / width[0], horizontal / width[1], 0.0, yaw_error / width[3]]
+    sd += [0.0] * (space.dim - 4)
+    return tuple(sd)
 
 
 class GraspProblem:

@@ -101,12 +101,15 @@ def perturbed_world(problem: GraspProblem) -> tuple[RepeatedLift, str]:
     return world, description
 
 
-def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int) -> list[TrialRecord]:
+def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int,
+               first: int | None = None) -> list[TrialRecord]:
     """The ``count`` best distinct force-closure trials: collision-free ones (``n_j = 0``, a
-    pose the hand can be brought to without pushing into the object) first, each group by y."""
+    pose the hand can be brought to without pushing into the object) first, each group by y;
+    the trial of index ``first`` (the unscented incumbent) ahead of all when it closes."""
     space = problem.pose_space.space
     ranked = sorted((t for t in trials if t.components.get("Q_f") == 1.0 and t.pose),
-                    key=lambda t: ((t.components.get("n_j") or 0) > 0, -t.y, t.index))
+                    key=lambda t: (t.index != first,
+                                   (t.components.get("n_j") or 0) > 0, -t.y, t.index))
     chosen: list[TrialRecord] = []
     units: list[np.ndarray] = []
     for trial in ranked:
@@ -122,7 +125,7 @@ def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int) -> 
 
 def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                      trials: list[TrialRecord], *, count: int,
-                     attempts: int) -> RobustnessReport:
+                     attempts: int, first: int | None = None) -> RobustnessReport:
     """Lift the ``count`` best distinct grasps ``attempts`` times each, perturbed.
 
     Parameters
@@ -137,9 +140,11 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
         Its trials.
     count, attempts : int
         Candidates and lift attempts per candidate.
+    first : int or None
+        A trial to check first (the unscented incumbent of a robust search).
     """
     world, description = perturbed_world(problem)
-    chosen = candidates(problem, trials, count)
+    chosen = candidates(problem, trials, count, first)
     name = f"{run}/{ROBUSTNESS_RUN}"
     payload = {"kind": ROBUSTNESS_RUN, "run": run, "candidates": [t.index for t in chosen],
                "attempts": attempts, "perturbation": description}

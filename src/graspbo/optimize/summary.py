@@ -70,7 +70,8 @@ def summarize(
     if store is not None and config.lift_best and config.robustness_attempts > 0:
         robustness = check_robustness(problem, store, result.name, result.trials,
                                       count=config.robustness_candidates,
-                                      attempts=config.robustness_attempts)
+                                      attempts=config.robustness_attempts,
+                                      first=result.robust_trial)
         if robustness.answer is not None:
             answer = next(t for t in result.trials if t.index == robustness.answer.trial)
     lift_time = time.perf_counter() - start
