@@ -1,0 +1,137 @@
+"""Do the returned grasps lift? The answer of each search, lifted in fresh perturbed placements.
+
+For every object and seed, a full ``graspbo optimize`` run (arm mode, y_gr with w2 = 1, YCB
+meshes, 20 + 50 trials, lift test and robustness check: 3 candidates x 5 perturbed lifts) with
+the gated search (``graspbo``) and with unscented BO on top of it (``robust``). Then two grasps
+of each run are lifted in 5 *fresh* perturbed placements (attempts 101-105, never seen by the
+check, so the choice is not scored on the draws that made it): the best-y trial (what plain EI
+returns) and the run's answer (the candidate that lifted most often in the check).
+
+Run: ``python bench/robust_answers.py --seeds 4 --workers 2 --output docs/bench_robust.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from graspbo.experiments.intervals import proportion_difference
+
+OBJECTS = ("chips_can", "ycb_mug", "mustard_bottle", "lego_duplo", "power_drill")
+STRATEGIES = ("graspbo", "robust")
+FRESH = range(101, 106)
+DEFAULT_YCB = Path(__file__).resolve().parents[2] / "shared" / "ycb"
+
+
+@dataclass(frozen=True)
+class AnswerLifts:
+    """Fresh perturbed lifts of one run's best-y trial and of its answer."""
+
+    object: str
+    strategy: str
+    seed: int
+    best_lifts: int
+    answer_lifts: int
+    attempts: int
+    closure: bool
+    seconds: float
+
+
+def one_run(job: tuple[str, str, int, str]) -> AnswerLifts:
+    """Optimize, check, then lift the best and the answer in fresh placements."""
+    obj, strategy, seed, ycb_dir = job
+    from graspbo.objective.frames import pose_from_dict
+    from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop, summarize
+    from graspbo.optimize.robustness import perturbed_world
+    from graspbo.store import RunStore
+
+    config = OptimizeConfig(object=obj, mode="arm", seed=seed, strategy=strategy,
+                            ycb_dir=ycb_dir)
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory() as directory, \
+            RunStore(Path(directory) / "runs.db") as store, GraspProblem(config) as problem:
+        result = run_loop(problem, store, "bench")
+        summary = summarize(problem, result, Path(directory) / "files",
+                            store_path=Path(directory) / "runs.db", store=store)
+        world, _ = perturbed_world(problem)
+        by_index = {t.index: t for t in result.trials}
+        answer = by_index[summary["answer_trial"]]
+
+        def lifts(pose: dict[str, Any] | None) -> int:
+            if pose is None:
+                return 0
+            grasp = pose_from_dict(pose)
+            return sum(world.lift(grasp, attempt=a).success for a in FRESH)
+
+        closure = any(t.components.get("Q_f") == 1.0 for t in result.trials)
+        return AnswerLifts(obj, strategy, seed, lifts(result.best.pose), lifts(answer.pose),
+                           len(FRESH), closure, time.perf_counter() - start)
+
+
+def table(results: list[AnswerLifts]) -> str:
+    """Per object and strategy: lift rates of the best-y trial and of the answer."""
+    lines = ["| object | strategy | runs with force closure | best-y trial lifts | "
+             "answer lifts |", "|---|---|---|---|---|"]
+    for obj in (*OBJECTS, "all"):
+        for strategy in STRATEGIES:
+            runs = [r for r in results if r.strategy == strategy
+                    and (obj == "all" or r.object == obj)]
+            if not runs:
+                continue
+            n = sum(r.attempts for r in runs)
+            best = sum(r.best_lifts for r in runs)
+            answer = sum(r.answer_lifts for r in runs)
+            lines.append(f"| {obj} | {strategy} | {sum(r.closure for r in runs)}/{len(runs)} | "
+                         f"{best}/{n} ({best / n:.0%}) | {answer}/{n} ({answer / n:.0%}) |")
+    pooled = {s: [r for r in results if r.strategy == s] for s in STRATEGIES}
+    notes = []
+    for strategy, runs in pooled.items():
+        if runs:
+            n = sum(r.attempts for r in runs)
+            diff = proportion_difference(sum(r.answer_lifts for r in runs), n,
+                                         sum(r.best_lifts for r in runs), n)
+            notes.append(f"- {strategy}: answer minus best-y lift rate {diff.text(2)} "
+                         "(95 % interval, Newcombe; placements pooled)")
+    if all(pooled.values()):
+        n_g = sum(r.attempts for r in pooled["graspbo"])
+        n_r = sum(r.attempts for r in pooled["robust"])
+        diff = proportion_difference(sum(r.answer_lifts for r in pooled["robust"]), n_r,
+                                     sum(r.answer_lifts for r in pooled["graspbo"]), n_g)
+        notes.append(f"- robust minus graspbo answer lift rate {diff.text(2)}")
+    return "\n".join(lines) + "\n\n" + "\n".join(notes)
+
+
+def main() -> None:
+    """Run every object x strategy x seed and print (and optionally write) the table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=4)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--ycb-dir", default=str(DEFAULT_YCB))
+    parser.add_argument("--output", type=Path, default=None)
+    args = parser.parse_args()
+    jobs = [(obj, strategy, seed, args.ycb_dir) for obj in OBJECTS for strategy in STRATEGIES
+            for seed in range(args.seeds)]
+    start = time.perf_counter()
+    with ProcessPoolExecutor(args.workers) as pool:
+        results = list(pool.map(one_run, jobs))
+    machine = (f"{platform.machine()}, {os.cpu_count()} cores, Python "
+               f"{platform.python_version()}, load average {os.getloadavg()[0]:.1f} at the "
+               f"end; {len(jobs)} runs in {(time.perf_counter() - start) / 60:.1f} min with "
+               f"{args.workers} workers")
+    text = (f"Arm mode, y_gr (w2 = 1), YCB meshes, 20 + 50 trials, seeds 0-{args.seeds - 1}, "
+            f"5 fresh perturbed placements per grasp (default PerturbationSpec). {machine}."
+            f"\n\n{table(results)}\n")
+    print(text)
+    if args.output is not None:
+        args.output.write_text(text)
+
+
+if __name__ == "__main__":
+    main()
