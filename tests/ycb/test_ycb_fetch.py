@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import shutil
 import socket
@@ -221,3 +222,19 @@ def test_unwritable_destination(mirror, tmp_path, mount, message):
 def test_bad_input(tmp_path, args, message):
     assert message in one_error_line(ycb("fetch", *args, "--dest", str(tmp_path)))
     assert snapshot(tmp_path) == {}
+
+
+@pytest.mark.slow
+def test_after_fetch_optimize_grasps_the_mesh_without_a_flag(mirror, tmp_path, monkeypatch):
+    monkeypatch.setenv("GRASPBO_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("GRASPBO_YCB_DIR", raising=False)
+    assert ycb("fetch", "mustard_bottle").exit_code == 0
+    command = [sys.executable, "-m", "graspbo", "optimize", "mustard_bottle", "--mode", "free",
+               "--init", "2", "--iterations", "0", "--no-lift", "--format", "json", "-q",
+               "--store", str(tmp_path / "runs.db")]
+    done = subprocess.run(command, capture_output=True, text=True, check=False,
+                          env={**os.environ, "GRASPBO_CACHE_DIR": str(tmp_path / "cache")})
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(done.stdout)
+    assert summary["object_source"] == str(tmp_path / "cache" / "ycb" / "mustard_bottle" /
+                                           "mustard_bottle.urdf")

@@ -300,6 +300,8 @@ def summary_table(summary: dict) -> Table:
                         f"y_{summary['objective']} (run {summary['run']})", show_header=False)
     table.add_column("quantity", style="bold")
     table.add_column("value")
+    if summary.get("object_source"):
+        table.add_row("object", str(summary["object_source"]))
     table.add_row("best y", f"{summary['best_y']:.4f} (trial #{summary['best_trial']}, "
                             f"{summary['best_phase']})")
     for key, value in summary["best_components"].items():

@@ -135,6 +135,16 @@ class GraspProblem:
         """The palm pose of ``x``, with the configured stiffness when it is not optimized."""
         return decode_pose(self.pose_space, x, self.config.stiffness)
 
+    @property
+    def object_source(self) -> str | None:
+        """Where the object's geometry comes from (a mesh or URDF file, ``"built-in
+        approximation"``...), when the executor is the simulator."""
+        from graspbo.sim.executor import SimExecutor
+
+        if isinstance(self.executor, SimExecutor):
+            return self.executor.scene.model.source
+        return None
+
     def feasible(self, points: np.ndarray) -> np.ndarray:
         """Which points ``(n, d)`` the executor's feasibility check accepts (no physics)."""
         start = time.perf_counter()

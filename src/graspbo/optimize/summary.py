@@ -96,6 +96,7 @@ def summarize(
         "run": result.name,
         "store": str(store_path),
         "object": config.object,
+        "object_source": problem.object_source,
         "mode": config.mode,
         "objective": config.objective,
         "weights": list(config.weights),
