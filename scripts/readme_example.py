@@ -1,6 +1,7 @@
 """Regenerate the README's "Optimize a grasp" example from a real run.
 
-Runs ``graspbo optimize`` with the command shown in the README, copies its two pictures to
+Runs ``graspbo optimize`` with the command shown in the README (with the real YCB meshes when
+``GRASPBO_YCB_DIR`` names their folder, shown as ``<ycb>``), copies its two pictures to
 ``docs/images/`` and replaces the text between the README's example markers with the command
 and the table it printed. Run from the repository root:
 ``.venv/bin/python scripts/readme_example.py``.
@@ -37,6 +38,11 @@ def main() -> int:
     table = "\n".join(line for line in table.splitlines() if not line.startswith(
         ("best_grasp:", "convergence:", "summary:")))
     table = re.sub(r"/tmp/\S+", "...", table).rstrip()
+    # The YCB meshes' folder is the reader's own (what `graspbo ycb fetch` filled).
+    ycb = os.environ.get("GRASPBO_YCB_DIR")
+    if ycb:
+        table = table.replace(str(Path(ycb).resolve()) + "/", "<ycb>/").replace(
+            ycb.rstrip("/") + "/", "<ycb>/")
     block = "\n".join([
         START,
         "```",
