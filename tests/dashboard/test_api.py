@@ -11,9 +11,9 @@ import pytest
 from fake_runs import write_sample_store
 from fastapi.testclient import TestClient
 
-from graspbo.dashboard import ReadOnlyRunStore, create_app, mount, public_paths
+from graspbo.dashboard import create_app, mount, public_paths
 from graspbo.optimize.summary import files_dir
-from graspbo.store import RunRecord
+from graspbo.store import ReadOnlyRunStore, RunRecord
 
 PNG = b"\x89PNG\r\n\x1a\n" + b"\x00" * 16
 

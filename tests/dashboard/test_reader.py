@@ -17,8 +17,7 @@ from pathlib import Path
 import pytest
 from fake_runs import fake_trial, write_run, write_sample_store
 
-from graspbo.dashboard import ReadOnlyRunStore
-from graspbo.store import RunStore, StoreError
+from graspbo.store import ReadOnlyRunStore, RunStore, StoreError
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 

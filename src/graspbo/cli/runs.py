@@ -22,12 +22,12 @@ _STORE = typer.Option(Path("runs.db"), envvar=STORE_ENV, help="Run store (SQLite
 
 
 def _open(store: Path):
-    from graspbo.store import RunStore, StoreError
+    from graspbo.store import ReadOnlyRunStore, StoreError
 
     if not store.is_file():
         raise fail(f"no run store at {store}")
     try:
-        return RunStore(store)
+        return ReadOnlyRunStore(store)
     except StoreError as error:
         raise fail(str(error)) from None
 

@@ -8,6 +8,5 @@ it under ``/dashboard`` behind the service's bearer token. Needs the ``service``
 """
 
 from graspbo.dashboard.app import DEFAULT_PREFIX, create_app, mount, public_paths
-from graspbo.dashboard.reader import ReadOnlyRunStore
 
-__all__ = ["DEFAULT_PREFIX", "ReadOnlyRunStore", "create_app", "mount", "public_paths"]
+__all__ = ["DEFAULT_PREFIX", "create_app", "mount", "public_paths"]

@@ -20,7 +20,6 @@ from fastapi.responses import FileResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 
 from graspbo import __version__
-from graspbo.dashboard.reader import ReadOnlyRunStore
 from graspbo.dashboard.views import (
     BEST_PICTURE,
     RunCache,
@@ -29,7 +28,7 @@ from graspbo.dashboard.views import (
     picture_path,
     run_view,
 )
-from graspbo.store import RunNotFoundError, StoreError
+from graspbo.store import ReadOnlyRunStore, RunNotFoundError, StoreError
 
 #: The folder of the pages, their scripts and the vendored chart library.
 STATIC_DIR = Path(__file__).resolve().parent / "static"

@@ -25,7 +25,7 @@ from graspbo.experiments.results import (
     time_to_threshold,
 )
 from graspbo.experiments.tables import campaign_table
-from graspbo.store import RunStore
+from graspbo.store import ReadOnlyRunStore
 
 YLABEL = {"ablation": "best y_simple so far", "objects": "best y_gr so far",
           "metrics": "best y_gr so far", "transfer": "best y_gr so far",
@@ -257,7 +257,7 @@ def write_report(store_path: str | Path, out_dir: str | Path, *,
     out = Path(out_dir)
     figures = out / "results"
     figures.mkdir(parents=True, exist_ok=True)
-    with RunStore(store_path) as store:
+    with ReadOnlyRunStore(store_path) as store:
         names = campaigns or campaign_names(store)
         if not names:
             raise ValueError(f"{store_path} holds no campaign; run `graspbo campaign` first")

@@ -11,6 +11,7 @@ from graspbo.store.errors import (
     RunNotFoundError,
     StoreError,
 )
+from graspbo.store.readonly import ReadOnlyRunStore
 from graspbo.store.records import (
     PHASES,
     RUN_STATUSES,
@@ -30,6 +31,7 @@ __all__ = [
     "DuplicateTrialError",
     "PendingNotFoundError",
     "PendingRecord",
+    "ReadOnlyRunStore",
     "RunExistsError",
     "RunNotFoundError",
     "RunRecord",

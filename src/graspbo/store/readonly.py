@@ -1,13 +1,12 @@
-"""Read-only access to a run store, for a dashboard that must never write to it.
+"""Read-only access to a run store: for readers that must never write to it (the dashboard,
+``graspbo runs list|show|export``, ``graspbo report``), and for stores in read-only folders.
 
-:class:`graspbo.store.RunStore` cannot open a store read-only: it refuses a store whose
-directory is not writable, creates a missing file, and takes the write lock while it opens (to
-create or check the schema). The dashboard therefore opens the file itself with SQLite's
-``mode=ro`` URI and hands that connection to :class:`ReadOnlyRunStore`, a ``RunStore`` that
-skips the opening steps, so every read still goes through the store's public methods
+:class:`graspbo.store.RunStore` opens a store for writing: it refuses a store whose directory is
+not writable, creates a missing file, and takes the write lock while it opens (to create or
+upgrade the schema). :class:`ReadOnlyRunStore` opens the file with SQLite's ``mode=ro`` URI
+instead and skips those steps, so every read goes through the store's own methods
 (:meth:`~graspbo.store.RunStore.list_runs`, :meth:`~graspbo.store.RunStore.get_run`,
-:meth:`~graspbo.store.RunStore.trials`) and follows its schema. The one coupling to the store's
-internals is the connection attribute those methods read (``_connection``).
+:meth:`~graspbo.store.RunStore.trials`) and follows its schema.
 
 A store without a ``-wal`` file has no writer: it is opened ``immutable`` (SQLite then reads the
 file as it is and creates no ``-wal`` or ``-shm`` file, which a read-only directory would
@@ -20,8 +19,9 @@ import os
 import sqlite3
 from pathlib import Path
 
-from graspbo.store import SCHEMA_VERSION, RunStore, StoreError
-from graspbo.store.schema import APPLICATION_ID
+from graspbo.store.errors import StoreError
+from graspbo.store.run_store import RunStore
+from graspbo.store.schema import APPLICATION_ID, SCHEMA_VERSION
 
 _SQLITE_HEADER = b"SQLite format 3\x00"
 
