@@ -15,6 +15,7 @@ from graspbo.cli import (  # noqa: F401  (importing a command module registers i
     capability_map,
     dashboard,
     demo,
+    fit_weights,
     optimize,
     report,
     runs,

@@ -46,18 +46,44 @@ STORE_ENV = "GRASPBO_STORE"
 def parse_weights(
     metric: MetricName | None, weights: str | None
 ) -> tuple[float, float, float, float]:
-    """Q_m weights from ``--metric`` or ``--weights`` (default ``w2 = 1``, the paper's)."""
+    """Q_m weights from ``--metric`` or ``--weights`` (default ``w2 = 1``, the paper's).
+
+    ``weights`` is ``"w1,w2,w3,w4"`` or ``"@FILE"``, a file whose one line is ``w1,w2,w3,w4``
+    (as ``graspbo fit-weights`` writes it).
+
+    Raises
+    ------
+    ValueError
+        Both given, malformed weights, or a weights file that is missing, unreadable or not
+        one line of weights.
+    """
     from graspbo.grasp import QualityWeights
 
     if metric is not None and weights is not None:
         raise ValueError("give either --metric or --weights, not both")
     if metric is not None:
         chosen = QualityWeights.single(metric)
+    elif weights is not None and weights.startswith("@"):
+        chosen = QualityWeights.parse(_weights_file(Path(weights[1:])))
     elif weights is not None:
         chosen = QualityWeights.parse(weights)
     else:
         chosen = QualityWeights()
     return (chosen.iso, chosen.eps, chosen.vol, chosen.uni)
+
+
+def _weights_file(path: Path) -> str:
+    """The one line ``w1,w2,w3,w4`` of the weights file ``path``."""
+    try:
+        lines = path.read_text(encoding="utf-8").strip().splitlines()
+    except FileNotFoundError:
+        raise ValueError(f"weights file {path} does not exist") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f"cannot read the weights file {path}: {error}") from None
+    if len(lines) != 1:
+        raise ValueError(f"weights file {path} must hold one line w1,w2,w3,w4; "
+                         f"it has {len(lines)}")
+    return lines[0]
 
 
 def parse_object_pose(text: str) -> tuple[float, float, float]:
@@ -100,7 +126,8 @@ def optimize(
     mode: Mode = typer.Option("arm", help="free (floating hand) or arm (hand on the 7-DoF arm)."),
     objective: ObjectiveKind = typer.Option("gr", help="Evaluation function."),
     metric: MetricName | None = typer.Option(None, help="A single metric (weight 1)."),
-    weights: str | None = typer.Option(None, help="Q_m weights w1,w2,w3,w4 (iso,eps,vol,uni)."),
+    weights: str | None = typer.Option(None, help="Q_m weights w1,w2,w3,w4 (iso,eps,vol,uni), "
+                                                  "or @FILE holding that line (fit-weights)."),
     init: int = typer.Option(20, help="Initial design size."),
     iterations: int = typer.Option(50, help="Optimizer-proposed trials after the design."),
     seed: int = typer.Option(0, help="Seed of the optimization."),

@@ -1,0 +1,70 @@
+"""``graspbo fit-weights STORE``: Q_m weights learned from the lift outcomes in a run store."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import typer
+from rich.table import Table
+
+from graspbo.cli.app import app, fail
+from graspbo.cli.tables import print_table
+
+if TYPE_CHECKING:
+    from graspbo.experiments.weight_fit import WeightFit
+
+#: File name of the weights written next to the store when ``--out`` is not given.
+DEFAULT_WEIGHTS_FILE = "weights.txt"
+
+
+@app.command("fit-weights")
+def fit_weights(
+    store: Path = typer.Argument(..., help="Run store holding lift tests (campaigns' lift "
+                                           "runs, robustness checks)."),
+    out: Path | None = typer.Option(None, "--out", help="Weights file for `optimize --weights "
+                                                        "@FILE` (default: weights.txt next to "
+                                                        "the store)."),
+    folds: int = typer.Option(5, help="Folds of the cross-validation, grouped by grasp."),
+    seed: int = typer.Option(0, help="Seed of the folds and the bootstrap."),
+) -> None:
+    """Fit Q_m weights to lift outcomes, validate them held-out, and write them."""
+    from graspbo.experiments.weight_fit import fit_weights as fit
+    from graspbo.experiments.weight_fit import lift_outcomes
+    from graspbo.files import atomic_write
+    from graspbo.store import RunStore, StoreError
+
+    if not store.is_file():
+        raise fail(f"no run store at {store}")
+    try:
+        with RunStore(store) as opened:
+            outcomes = lift_outcomes(opened)
+        result = fit(outcomes, folds=folds, seed=seed)
+    except (StoreError, ValueError) as error:
+        raise fail(str(error)) from None
+    print_table(_table(result))
+    typer.echo("delta: fitted minus the row's model on the same held-out grasps, 95 % bootstrap "
+               "interval over grasps; the fitted weights predict better where delta log-loss "
+               "< 0 and delta AUC > 0")
+    target = out if out is not None else store.parent / DEFAULT_WEIGHTS_FILE
+    try:
+        atomic_write(target, result.weights_line() + "\n")
+    except OSError as error:
+        raise fail(f"cannot write the weights to {target}: {error}", code=1) from None
+    typer.echo(f"weights: {target} (use: graspbo optimize OBJECT --weights @{target})")
+
+
+def _table(result: WeightFit) -> Table:
+    """The fitted and single-metric models' weights and held-out scores."""
+    table = Table(title=f"Q_m weights from {result.n_outcomes} lift outcomes of "
+                        f"{result.n_grasps} force-closure grasps ({result.n_lifts} lifted, "
+                        f"{result.excluded} without force closure left out), "
+                        f"{result.folds}-fold CV grouped by grasp")
+    for column in ("model", "w1 iso", "w2 eps", "w3 vol", "w4 uni", "log-loss",
+                   "delta log-loss", "AUC", "delta AUC"):
+        table.add_column(column, justify="left" if column == "model" else "right")
+    for score in (result.fitted, *result.singles):
+        deltas = ["-" if d is None else d.text() for d in (score.delta_log_loss, score.delta_auc)]
+        table.add_row(score.name, *(f"{w:.3f}" for w in score.model.weights),
+                      f"{score.log_loss:.3f}", deltas[0], f"{score.auc:.3f}", deltas[1])
+    return table

@@ -1,0 +1,59 @@
+"""A run store of synthetic lift outcomes with known (w, a, b), written as campaigns and
+robustness checks write theirs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from scipy import special
+
+from graspbo.store import RunStore, TrialRecord
+
+TRUE_WEIGHTS = (0.6, 0.0, 0.0, 0.4)
+TRUE_A, TRUE_B = -5.0, 10.0
+
+
+def write_lift_store(path: Path, *, runs: int = 40, grasps: int = 8, attempts: int = 3,
+                     seed: int = 0, weights=TRUE_WEIGHTS, a: float = TRUE_A,
+                     b: float = TRUE_B) -> RunStore:
+    """Parent runs of force-closure trials (and one without closure each), every closing trial
+    lifted ``attempts`` times in a ``robustness`` child run, except the last, which goes to
+    ``lift-real`` (and once more to ``lift-touching``); outcomes drawn from the model."""
+    rng = np.random.default_rng(seed)
+    store = RunStore(path)
+    for r in range(runs):
+        run = f"camp/cell{r}/s{r}"
+        store.create_run(run, {"kind": "synthetic"}, r)
+        features = rng.uniform(0.0, 1.0, (grasps, 4))
+        for index, metrics in enumerate(features):
+            components = dict(zip(("iso", "eps", "vol", "uni"), map(float, metrics),
+                                  strict=True))
+            store.append_trial(run, TrialRecord(index=index, phase="init", x=(0.0,), y=0.5,
+                                                components={**components, "Q_f": 1.0}))
+        store.append_trial(run, TrialRecord(index=grasps, phase="bo", x=(0.0,), y=0.0,
+                                            components={"iso": 0.9, "eps": 0.9, "vol": 0.9,
+                                                        "uni": 0.9, "Q_f": 0.0}))
+        p = special.expit(a + b * features @ np.asarray(weights))
+        lifts = rng.uniform(size=(grasps, attempts)) < p[:, None]
+        for child, trials in (("robustness", range(grasps - 1)), ("lift-real", [grasps - 1])):
+            name = f"{run}/{child}"
+            store.create_run(name, {"kind": child, "run": run})
+            count = 0
+            for trial in trials:
+                for attempt in range(attempts):
+                    success = bool(lifts[trial, attempt])
+                    store.append_trial(name, TrialRecord(
+                        index=count, phase="init", x=(0.0,), y=float(success),
+                        components={"trial": trial, "attempt": attempt + 1,
+                                    "success": success}))
+                    count += 1
+            store.finish_run(name)
+        touching = f"{run}/lift-touching"
+        store.create_run(touching, {"kind": "lift-touching"})
+        for count, trial in enumerate((grasps, grasps - 1)):  # no closure: left out
+            success = bool(rng.uniform() < p[trial if trial < grasps else 0])
+            store.append_trial(touching, TrialRecord(
+                index=count, phase="init", x=(0.0,), y=float(success),
+                components={"trial": trial, "attempt": 0, "success": success}))
+    return store

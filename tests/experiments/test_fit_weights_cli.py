@@ -1,0 +1,85 @@
+"""``graspbo fit-weights STORE`` end to end on a synthetic store, and ``--weights @FILE``."""
+
+from __future__ import annotations
+
+import pytest
+from lift_store import TRUE_WEIGHTS, write_lift_store
+from typer.testing import CliRunner
+
+from graspbo.cli import app
+from graspbo.cli.optimize import parse_weights
+from graspbo.store import RunStore
+
+
+def test_fit_weights_prints_the_table_and_writes_what_optimize_reads(tmp_path) -> None:
+    path = tmp_path / "runs.db"
+    write_lift_store(path, runs=12, attempts=2).close()
+    result = CliRunner().invoke(app, ["fit-weights", str(path)], env={"COLUMNS": "200"})
+    assert result.exit_code == 0, result.output
+    for text in ("fitted", "iso", "eps", "vol", "uni", "log-loss", "AUC",
+                 "204 lift outcomes of 96 force-closure grasps", "5-fold CV grouped by grasp"):
+        assert text in result.output
+    written = tmp_path / "weights.txt"
+    assert f"weights: {written}" in result.output
+    line = written.read_text()
+    assert line.endswith("\n") and line.count("\n") == 1
+    weights = parse_weights(None, f"@{written}")
+    assert sum(weights) == pytest.approx(1.0, abs=1e-12)
+    assert weights == pytest.approx(TRUE_WEIGHTS, abs=0.2)
+    assert not list(tmp_path.glob(".weights.txt.*"))  # the atomic write left no temporary
+
+
+def test_out_chooses_the_weights_file(tmp_path) -> None:
+    path = tmp_path / "runs.db"
+    write_lift_store(path, runs=10, attempts=1).close()
+    out = tmp_path / "sub" / "w.txt"
+    result = CliRunner().invoke(app, ["fit-weights", str(path), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert parse_weights(None, f"@{out}") == pytest.approx(
+        [float(v) for v in out.read_text().split(",")])
+    assert not (tmp_path / "weights.txt").exists()
+
+
+@pytest.mark.parametrize("setup", ["empty", "missing"])
+def test_too_few_outcomes_is_one_line_exit_2(tmp_path, setup) -> None:
+    path = tmp_path / "runs.db"
+    if setup == "empty":
+        write_lift_store(path, runs=1, attempts=2).close()  # 17 outcomes
+    result = CliRunner().invoke(app, ["fit-weights", str(path)])
+    assert result.exit_code == 2
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("graspbo: error: ")
+    assert ("at least 20" if setup == "empty" else "no run store") in lines[0]
+    assert not (tmp_path / "weights.txt").exists()
+
+
+def test_weights_at_file(tmp_path) -> None:
+    good = tmp_path / "w.txt"
+    good.write_text("0.25,0.25,0.5,0\n")
+    assert parse_weights(None, f"@{good}") == (0.25, 0.25, 0.5, 0.0)
+    assert parse_weights(None, "0,0,1,0") == (0.0, 0.0, 1.0, 0.0)
+
+
+@pytest.mark.parametrize(("content", "message"), [
+    (None, "does not exist"),
+    ("", "one line"),
+    ("0.5,0.5,0,0\n0,1,0,0\n", "one line"),
+    ("0.5,0.5,0\n", "four comma-separated"),
+    ("0.5,0.6,0,0\n", "sum to 1"),
+    (b"\xff\xfe\n", "cannot read"),
+])
+def test_bad_weights_file_is_one_line_exit_2(tmp_path, content, message) -> None:
+    path = tmp_path / "w.txt"
+    if isinstance(content, bytes):
+        path.write_bytes(content)
+    elif content is not None:
+        path.write_text(content)
+    with pytest.raises(ValueError, match=message):
+        parse_weights(None, f"@{path}")
+    store = tmp_path / "runs.db"
+    RunStore(store).close()
+    result = CliRunner().invoke(app, ["optimize", "lego", "--weights", f"@{path}",
+                                      "--store", str(store)])
+    assert result.exit_code == 2
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert len(lines) == 1 and message in lines[0]
