@@ -1,4 +1,4 @@
-"""``runs list|show|export`` and ``report`` read a store in a folder they cannot write."""
+"""``runs list|show|export`` read a store in a folder they cannot write."""
 
 from __future__ import annotations
 
@@ -6,18 +6,13 @@ import hashlib
 import json
 import os
 import shutil
-import stat
 import subprocess
 import sys
-import tempfile
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
 from graspbo.store import RunStore, TrialRecord
-
-SRC = Path(__file__).resolve().parents[2] / "src"
 
 
 def _write_store(path: Path) -> None:
@@ -29,55 +24,47 @@ def _write_store(path: Path) -> None:
         store.finish_run("mug-run")
 
 
-def _reader_prefix() -> list[str]:
-    """Run as this user when it is not root, else as ``nobody`` (root writes anywhere)."""
-    if os.geteuid() != 0:
-        return []
-    setpriv = shutil.which("setpriv")
-    if setpriv is None:
-        pytest.skip("as root, this test needs setpriv to read as another user")
-    return [setpriv, "--reuid=65534", "--regid=65534", "--clear-groups"]
+def _read_only(folder: Path, command: list[str]) -> list[str]:
+    """``command`` run where ``folder`` cannot be written: in a private mount namespace with
+    the folder bind-mounted read-only for root (root ignores file modes), else with the
+    folder's write bits cleared."""
+    if os.geteuid() == 0:
+        if shutil.which("unshare") is None:
+            pytest.skip("as root, this test needs unshare for a read-only bind mount")
+        mount = f'mount --bind "{folder}" "{folder}" && mount -o remount,bind,ro "{folder}"'
+        return ["unshare", "-m", "sh", "-c", f'{mount} && exec "$@"', "sh", *command]
+    folder.chmod(0o555)
+    return command
 
 
-def _graspbo(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([*_reader_prefix(), sys.executable, "-m", "graspbo", *args],
-                          capture_output=True, text=True, timeout=300, cwd=cwd,
-                          env={**os.environ, "PYTHONPATH": str(SRC),
-                               "GRASPBO_CACHE_DIR": str(cwd / "cache")})
-
-
-@pytest.fixture
-def tmp_path() -> Iterator[Path]:
-    """A scratch folder another user can reach (pytest's own lie under a private folder)."""
-    with tempfile.TemporaryDirectory() as directory:
-        os.chmod(directory, 0o755)
-        yield Path(directory)
+def _graspbo(folder: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    command = _read_only(folder, [sys.executable, "-m", "graspbo", *args])
+    return subprocess.run(command, capture_output=True, text=True, timeout=300)
 
 
 def test_a_store_in_a_read_only_folder_can_be_listed_shown_and_exported(tmp_path) -> None:
     folder = tmp_path / "ro"
     folder.mkdir()
-    _write_store(folder / "runs.db")
-    out = tmp_path / "out"
-    out.mkdir()
-    os.chmod(out, 0o777)  # the reader writes its export here
+    store = folder / "runs.db"
+    _write_store(store)
     before = {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in folder.iterdir()}
-    os.chmod(folder, stat.S_IRUSR | stat.S_IXUSR | stat.S_IRGRP | stat.S_IXGRP | stat.S_IROTH
-             | stat.S_IXOTH)
-    os.chmod(folder / "runs.db", 0o444)
     try:
-        listed = _graspbo("runs", "list", "--store", str(folder / "runs.db"), "--format",
-                          "json", cwd=out)
-        shown = _graspbo("runs", "show", "mug-run", "--store", str(folder / "runs.db"),
-                         cwd=out)
-        exported = _graspbo("runs", "export", "--store", str(folder / "runs.db"), "--out",
-                            str(out / "trials.csv"), cwd=out)
+        probe = _graspbo(folder, "runs", "list", "--store", str(store), "--format", "json")
+        if probe.returncode != 0 and "mount" in probe.stderr:
+            pytest.skip(f"no read-only bind mount here: {probe.stderr.strip()}")
+        shown = _graspbo(folder, "runs", "show", "mug-run", "--store", str(store))
+        exported = _graspbo(folder, "runs", "export", "--store", str(store), "--out",
+                            str(tmp_path / "trials.csv"))
+        refused = _graspbo(folder, "runs", "export", "--store", str(store), "--out",
+                           str(folder / "trials.csv"))
     finally:
-        os.chmod(folder, 0o755)
-    assert listed.returncode == 0, listed.stderr
-    assert [r["name"] for r in json.loads(listed.stdout)] == ["mug-run"]
+        folder.chmod(0o755)
+    assert probe.returncode == 0, probe.stderr
+    assert [r["name"] for r in json.loads(probe.stdout)] == ["mug-run"]
     assert shown.returncode == 0 and "mug-run" in shown.stdout, shown.stderr
     assert exported.returncode == 0, exported.stderr
-    assert len((out / "trials.csv").read_text().splitlines()) == 4  # header + 3 trials
+    assert len((tmp_path / "trials.csv").read_text().splitlines()) == 4  # header + 3 trials
+    # The folder really is read-only for the commands: an export into it is refused.
+    assert refused.returncode == 2 and len(refused.stderr.strip().splitlines()) == 1
     after = {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in folder.iterdir()}
     assert after == before

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import re
+import sys
 
 import pytest
 from typer.testing import CliRunner
 
-from graspbo.cli import app
+from graspbo.cli import app, main
 from graspbo.experiments.presets import PRESETS
 from graspbo.experiments.results import campaign_names, load_campaign
 from graspbo.experiments.tasks import touches
@@ -66,7 +67,7 @@ def test_campaigns_and_report_render(tmp_path, ycb_dir) -> None:
         assert (out / "results" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_bad_input_is_one_line_with_exit_code_2(tmp_path) -> None:
+def test_bad_input_is_one_line_with_exit_code_2(tmp_path, capfd, monkeypatch) -> None:
     store = tmp_path / "runs.db"
     cases = [
         ["campaign", "tables", "--store", str(store)],
@@ -78,8 +79,12 @@ def test_bad_input_is_one_line_with_exit_code_2(tmp_path) -> None:
         ["report", str(tmp_path / "missing.db"), "--out", str(tmp_path / "out")],
     ]
     for arguments in cases:
-        result = runner.invoke(app, arguments)
-        assert result.exit_code == 2, (arguments, result.output)
-        lines = result.output.strip().splitlines()
-        assert len(lines) == 1 and lines[0].startswith("graspbo: error:"), result.output
+        # Through the console script's entry point, which turns usage errors into one line.
+        monkeypatch.setattr(sys, "argv", ["graspbo", *arguments])
+        with pytest.raises(SystemExit) as ended:
+            main()
+        out, err = capfd.readouterr()
+        assert ended.value.code == 2, (arguments, out, err)
+        lines = (out + err).strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("graspbo: error:"), (out, err)
     assert not store.exists()
