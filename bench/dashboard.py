@@ -17,9 +17,7 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -34,24 +32,11 @@ from grasp_peers.machine import machine_description  # bench/ is on sys.path as 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "dashboard"))
 from fake_runs import fake_trial, write_run
 
+from graspbo.dashboard.process import start_dashboard
 from graspbo.store import RunStore
 
 RUN = "bench/mug/free/r00"
-READY = re.compile(r"at (http://\S+/) ")
 CHROMIUM = os.environ.get("GRASPBO_CHROMIUM", "/usr/bin/chromium")
-
-
-def _serve(store: Path) -> tuple[subprocess.Popen[str], str]:
-    process = subprocess.Popen(
-        [sys.executable, "-m", "graspbo", "dashboard", "--store", str(store), "--port", "0"],
-        stderr=subprocess.PIPE, text=True)
-    assert process.stderr is not None
-    line = process.stderr.readline()
-    found = READY.search(line)
-    if found is None:
-        process.kill()
-        raise SystemExit(f"graspbo dashboard did not start: {line.strip()}")
-    return process, found.group(1)
 
 
 def _timed(action: Callable[[], tuple[float, str]], repeats: int,
@@ -119,7 +104,7 @@ def main() -> None:
         with RunStore(store) as writing:
             write_run(writing, RUN, args.trials, n_init=20, finish=False)
         written = time.perf_counter() - start
-        process, url = _serve(store)
+        process, url = start_dashboard(store)
         name = quote(RUN, safe="")
         appended = [args.trials]
 

@@ -12,30 +12,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
-import subprocess
-import sys
 import time
 from pathlib import Path
 from urllib.parse import quote
 
 from playwright.sync_api import sync_playwright
 
-READY = re.compile(r"at (http://\S+/) ")
-
-
-def _start(store: Path) -> tuple[subprocess.Popen[str], str]:
-    """A ``graspbo dashboard`` process on a free loopback port and its address."""
-    process = subprocess.Popen(
-        [sys.executable, "-m", "graspbo", "dashboard", "--store", str(store), "--port", "0"],
-        stderr=subprocess.PIPE, text=True)
-    assert process.stderr is not None
-    line = process.stderr.readline()
-    found = READY.search(line)
-    if found is None:
-        process.kill()
-        raise SystemExit(f"graspbo dashboard did not start: {line.strip()}")
-    return process, found.group(1)
+from graspbo.dashboard.process import start_dashboard
 
 
 def main() -> None:
@@ -46,7 +29,7 @@ def main() -> None:
     parser.add_argument("--chromium", default=os.environ.get("GRASPBO_CHROMIUM",
                                                              "/usr/bin/chromium"))
     args = parser.parse_args()
-    process, url = _start(args.store)
+    process, url = start_dashboard(args.store)
     try:
         with sync_playwright() as playwright:
             browser = playwright.chromium.launch(executable_path=args.chromium)
