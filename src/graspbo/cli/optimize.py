@@ -346,8 +346,9 @@ def summary_table(summary: dict) -> Table:
     table.add_row("trials", str(summary["n_trials"]))
     table.add_row("time", f"{summary['wall_time_s']:.1f} s (simulation "
                           f"{summary['simulation_time_s']:.1f} s, optimizer "
-                          f"{summary['optimizer_time_s']:.1f} s, "
-                          f"lift {summary['lift_time_s']:.1f} s)")
+                          f"{summary['optimizer_time_s']:.1f} s, feasibility checks "
+                          f"{summary.get('check_time_s', 0.0):.1f} s, "
+                          f"lifts {summary['lift_time_s']:.1f} s)")
     lift = summary["lift"]
     table.add_row("lift test", "skipped" if lift is None else (
         "success" if lift["success"] else f"failed ({lift['reason']})"))
