@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike
 
 from graspbo.grasp.contact import Contact
 from graspbo.grasp.taxels import patch_force
+from graspbo.transforms import quaternion_to_matrix
 
 
 @dataclass(frozen=True)
@@ -110,12 +111,7 @@ def quaternion_matrix(quaternion: ArrayLike) -> np.ndarray:
     norm = float(np.linalg.norm(q)) if q.shape == (4,) else 0.0
     if not (math.isfinite(norm) and norm > 1e-9):
         raise ValueError(f"orientation must be a non-zero quaternion (x, y, z, w), got {q}")
-    x, y, z, w = q / norm
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return quaternion_to_matrix(q)
 
 
 def patch_contact(

@@ -18,18 +18,20 @@ import numpy as np
 from graspbo.outcome import GraspPose
 from graspbo.sim.arm.capability_cache import capability_map_for
 from graspbo.sim.arm.capability_map import CapabilityMap, CapabilitySpec
-from graspbo.sim.arm.feasibility import FeasibilityGate, FeasibilitySettings
+from graspbo.sim.arm.feasibility import FeasibilityGate, FeasibilityResult, FeasibilitySettings
 from graspbo.sim.arm.robot import Arm, ArmSpec
 from graspbo.sim.bullet import CONTACT_DISTANCE, CONTACT_LINK_A
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.lift import LiftDrive
 from graspbo.sim.scene import Scene
-from graspbo.transforms import matrix_to_quaternion, quaternion_to_matrix, transform
+from graspbo.transforms import matrix_to_quaternion, pose_transform
 
 #: Force limit of each arm joint's position servo, N·m (the iiwa URDF's effort limit).
 ARM_JOINT_FORCE = 300.0
 #: Number of IK waypoints of the arm's lift path.
 LIFT_WAYPOINTS = 5
+#: Gate verdicts an arm mount remembers (the poses checked since the last executions).
+GATE_MEMORY = 256
 #: Index of the link name in a ``getJointInfo`` row.
 JOINT_LINK_NAME = 12
 
@@ -112,7 +114,7 @@ class FreeMount:
 
 def pose_frame(pose: GraspPose) -> np.ndarray:
     """World palm pose (4, 4) of a :class:`GraspPose`."""
-    return transform(quaternion_to_matrix(pose.orientation), pose.position)
+    return pose_transform(pose.position, pose.orientation)
 
 
 class ArmMount:
@@ -137,6 +139,9 @@ class ArmMount:
         self.arm_spec = arm or ArmSpec()
         self._capability = capability
         self.feasibility = feasibility or FeasibilitySettings()
+        # The gate's verdicts of recent poses: a pose is checked before it is executed, and the
+        # gate's IK search is the expensive part of both.
+        self._verdicts: dict[bytes, FeasibilityResult] = {}
 
     def attach(self, scene: Scene) -> None:
         """Load the arm beside the table, bolt the hand to its flange, set up the gate."""
@@ -183,6 +188,21 @@ class ArmMount:
                 return True
         return False
 
+    def _gate(self, frame: np.ndarray) -> FeasibilityResult:
+        """The gate's verdict of a palm pose, the arm left in the configuration it found
+        (the first IK solution of an infeasible pose); recent verdicts are reused."""
+        key = frame.tobytes()
+        result = self._verdicts.get(key)
+        if result is None:
+            result = self.gate.check(frame)
+            if len(self._verdicts) >= GATE_MEMORY:
+                del self._verdicts[next(iter(self._verdicts))]
+            self._verdicts[key] = result
+        elif result.solution is not None:
+            self.arm.set_joints(result.solution.q)
+            self.gate.place_hand()
+        return result
+
     def place(self, scene: Scene, pose: GraspPose, tolerance: float) -> Placement:
         """Run the gate; on a feasible pose put the arm in its grasp configuration.
 
@@ -192,7 +212,7 @@ class ArmMount:
         the pose infeasible.
         """
         scene.restore()
-        result = self.gate.check(pose_frame(pose))
+        result = self._gate(pose_frame(pose))
         if not result.feasible or result.solution is None:
             return Placement(infeasible_reason=result.reason)
         q = result.solution.q

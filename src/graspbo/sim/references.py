@@ -27,6 +27,7 @@ from graspbo.grasp.normalization import (
     MetricReferences,
     surface_triple_references,
 )
+from graspbo.sim.arm.capability_map import fibonacci_directions
 from graspbo.sim.bullet import LINK_FRAME_ORIENTATION, LINK_FRAME_POSITION
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.cache import cache_dir
@@ -45,14 +46,6 @@ RAY_BODY, RAY_POSITION, RAY_NORMAL = 0, 3, 4
 REFERENCE_VERSION = 2
 
 
-def _fibonacci_directions(n: int) -> np.ndarray:
-    index = np.arange(n) + 0.5
-    polar = np.arccos(1.0 - 2.0 * index / n)
-    azimuth = np.pi * (1.0 + 5.0**0.5) * index
-    return np.stack([np.cos(azimuth) * np.sin(polar), np.sin(azimuth) * np.sin(polar),
-                     np.cos(polar)], axis=1)
-
-
 def sample_surface(scene: Scene, n_rays: int = SURFACE_RAYS) -> tuple[np.ndarray, np.ndarray]:
     """Points of the settled object's surface and their inward normals, world frame.
 
@@ -65,7 +58,7 @@ def sample_surface(scene: Scene, n_rays: int = SURFACE_RAYS) -> tuple[np.ndarray
     """
     scene.restore()
     center = scene.object_center
-    directions = _fibonacci_directions(n_rays)
+    directions = fibonacci_directions(n_rays)
     starts = center + 2.0 * scene.torque_scale * directions
     rows = p.rayTestBatch(starts.tolist(), [center.tolist()] * n_rays,
                           physicsClientId=scene.client)

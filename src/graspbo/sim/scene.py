@@ -30,7 +30,7 @@ from graspbo.sim.world import (
     place_object,
     settle_object,
 )
-from graspbo.transforms import quaternion_to_matrix
+from graspbo.transforms import apply_transform, pose_transform, quaternion_to_matrix
 
 #: Where the hand waits while the object settles, metres above the table top.
 PARK_HEIGHT = 2.0
@@ -159,7 +159,7 @@ class Scene:
                                 for y in (lower[1], upper[1]) for z in (lower[2], upper[2])])
             return float(np.linalg.norm(corners - position, axis=1).max())
         # getMeshData returns vertices in the link (inertial) frame.
-        world = vertices @ quaternion_to_matrix(orientation).T + position
+        world = apply_transform(pose_transform(position, orientation), vertices)
         return float(np.linalg.norm(world - position, axis=1).max())
 
     # ------------------------------------------------------------------ the settled object
