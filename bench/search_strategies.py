@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import statistics
@@ -23,7 +24,8 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
+
+from graspbo.experiments.results import mean_ci
 
 OBJECTS = ("mustard_bottle", "ycb_mug", "chips_can", "power_drill", "lego_duplo")
 #: name -> (optimizer, strategy)
@@ -74,16 +76,6 @@ def one_run(job: tuple[str, str, str, int, str]) -> BenchRun:
     )
 
 
-def interval(values: list[float]) -> tuple[float, float]:
-    """The 95 % t interval ``(low, high)`` of the mean of ``values``."""
-    mean = float(np.mean(values))
-    if len(values) < 2:
-        return mean, mean
-    half = float(stats.t.ppf(0.975, len(values) - 1) * np.std(values, ddof=1)
-                 / np.sqrt(len(values)))
-    return mean - half, mean + half
-
-
 def first_above(y: list[float], threshold: float = 0.5) -> int | None:
     """Executed trials until the first y above ``threshold`` (1-based)."""
     hits = np.flatnonzero(np.array(y) > threshold)
@@ -103,7 +95,9 @@ def table(results: list[BenchRun]) -> str:
             if not runs:
                 continue
             best = [max(r.y) for r in runs]
-            low, high = interval(best)
+            mean, half = mean_ci(best)
+            half = 0.0 if math.isnan(half) else half  # one seed: no interval to show
+            low, high = mean - half, mean + half
             no_closure = sum(not any(r.closure) for r in runs)
             reached = [f for f in (first_above(r.y) for r in runs) if f is not None]
             median = (f"{statistics.median(reached):.0f} ({len(reached)}/{len(runs)})"
