@@ -67,8 +67,13 @@ def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
     gated = problem is not None and config.strategy in ("graspbo", "robust")
     feasible = problem.feasible if gated and problem is not None else None
     preferred = problem.reaches_surface if gated and problem is not None else None
-    noise = (pose_noise(pose_space, POSE_ERROR, YAW_ERROR)
-             if config.strategy == "robust" and config.optimizer == "bo" else None)
+    noise = None
+    if config.strategy == "robust" and config.optimizer == "bo":
+        from graspbo.sim.perturbed import PerturbationSpec
+
+        # The pose error of the perturbed world the robustness check lifts in.
+        spec = PerturbationSpec()
+        noise = pose_noise(pose_space, spec.position_error, spec.yaw_error)
     if config.optimizer == "random":
         return RandomSearch(space, seed=config.seed, direction="maximize", feasible=feasible)
     if config.optimizer == "sobol":
@@ -76,11 +81,6 @@ def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
     return BayesianOptimizer(space, n_init=config.n_init, seed=config.seed,
                              direction="maximize", hyperparameters=config.hyperparameters,
                              feasible=feasible, preferred=preferred, input_noise=noise)
-
-
-#: Pose error of the robust strategy: the default perturbed world's object placement error
-#: (:class:`graspbo.sim.perturbed.PerturbationSpec`: 5 mm per horizontal axis, 0.05 rad of yaw).
-POSE_ERROR, YAW_ERROR = 0.005, 0.05
 
 
 def pose_noise(pose_space: PoseSpace, position_error: float,
@@ -120,7 +120,8 @@ class GraspProblem:
         self.executor = executor if executor is not None else make_executor(config)
         lower, upper = self.executor.object_bounds
         self.size_warning = size_warning(lower, upper, self.executor.finger_length)
-        #: Seconds spent in feasibility checks and the surface prior (part of the optimizer).
+        #: Seconds spent in feasibility checks and the surface prior (asked by the optimizer,
+        #: recorded apart from its own time).
         self.check_seconds = 0.0
         self.pose_space = make_pose_space(config.space, lower, upper,
                                           self.executor.object_center,
