@@ -1,7 +1,8 @@
 """Maximization of an acquisition over the unit cube.
 
-Global stage: a scrambled Sobol set of candidates, evaluated in one batch (the unscented EI
-only at the candidates its screen keeps, see :meth:`UnscentedExpectedImprovement.screened`).
+Global stage: a scrambled Sobol set of candidates, evaluated in one batch through the
+acquisition's ``screened`` (the unscented EI only at the candidates its screen keeps, see
+:meth:`UnscentedExpectedImprovement.screened`).
 Local stage: L-BFGS-B with analytic gradients from the best few candidates and from a few
 points around the incumbent (tiny Gaussian perturbations, so optima next to the best
 observation are polished to high precision). Points already evaluated are never returned.
@@ -16,7 +17,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from graspbo.arrays import BoolArray, FloatArray
-from graspbo.bo.acquisition import Acquisition, UnscentedExpectedImprovement
+from graspbo.bo.acquisition import Acquisition
 from graspbo.bo.constants import DUPLICATE_TOLERANCE
 from graspbo.bo.design import sobol_points
 
@@ -133,10 +134,7 @@ def maximize_acquisition(
     """
     dim = incumbent.size
     candidates = sobol_points(dim, search.n_candidates, rng)
-    if isinstance(acquisition, UnscentedExpectedImprovement):
-        values = acquisition.screened(candidates)
-    else:
-        values = acquisition(candidates)
+    values = acquisition.screened(candidates)
     order = np.argsort(-values, kind="stable")
     local = incumbent + search.local_scale * rng.standard_normal((search.n_local, dim))
     starts = np.vstack([candidates[order[: search.n_polish]], np.clip(local, 0.0, 1.0)])

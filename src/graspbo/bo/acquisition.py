@@ -143,6 +143,10 @@ class LogExpectedImprovement:
         per_sample = _log_ei(self.gp.predict(u), self.best)
         return _log_mean(per_sample, per_sample.shape[0])
 
+    def screened(self, candidates: FloatArray) -> FloatArray:
+        """Values at the global stage's many ``candidates (k, d)``: plainly its values."""
+        return self(candidates)
+
     def value_and_grad(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Values ``(q,)`` and gradients ``(q, d)`` at ``u (q, d)``."""
         per_sample, per_sample_grad = _log_ei_and_grad(self.gp.predict(u, gradient=True),
@@ -223,6 +227,10 @@ class UpperConfidenceBound:
         std = _std(post)
         value: FloatArray = np.mean(post.mean + self.beta * std, axis=0)
         return value
+
+    def screened(self, candidates: FloatArray) -> FloatArray:
+        """Values at the global stage's many ``candidates (k, d)``: plainly its values."""
+        return self(candidates)
 
     def value_and_grad(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Values ``(q,)`` and gradients ``(q, d)`` at ``u (q, d)``."""
