@@ -1,4 +1,5 @@
-"""A dashboard served on a free loopback port, and a headless Chromium driven by Playwright."""
+"""A dashboard served on a free loopback port, a headless Chromium driven by Playwright, and
+stores written by graspbo's own code (a simulated run, a campaign, a robustness check)."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import pytest
 pytest.importorskip("fastapi")
 pytest.importorskip("uvicorn")
 
+from made_runs import CHECKED_RUN, SIM_RUN, write_campaign, write_checked_run, write_sim_run
 from served import ConsoleLog, Served
 
 #: The browser the tests drive: Debian's chromium package, or the one this variable names.
@@ -56,3 +58,14 @@ def page(browser: Any) -> Iterator[tuple[Any, ConsoleLog]]:
     opened = context.new_page()
     yield opened, ConsoleLog(opened)
     context.close()
+
+
+@pytest.fixture(scope="session")
+def made_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A store holding a tiny simulated run (``SIM_RUN``), a small campaign and a run with
+    its robustness check and summary (``CHECKED_RUN``); only read by the tests."""
+    path = tmp_path_factory.mktemp("made") / "runs.db"
+    write_sim_run(path, SIM_RUN)
+    write_campaign(path)
+    write_checked_run(path, CHECKED_RUN)
+    return path

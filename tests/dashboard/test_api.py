@@ -89,7 +89,7 @@ def test_picture_from_the_summary_folder_and_nowhere_else(store: Path) -> None:
 
 def test_pages_and_vendored_chart_library_are_served(store: Path) -> None:
     client = TestClient(create_app(store))
-    for path in ("/", "/run?name=mug-free"):
+    for path in ("/", "/run?name=mug-free", "/campaign?name=camp"):
         reply = client.get(path)
         assert reply.status_code == 200
         assert reply.headers["content-type"].startswith("text/html")
@@ -112,6 +112,10 @@ def test_mounted_in_the_service_only_its_pages_are_open(store: Path) -> None:
     assert client.get("/dashboard/static/run.js").status_code == 200
     assert client.get("/dashboard/api/runs").status_code == 401
     assert client.get("/dashboard/api/picture", params={"name": "mug-free"}).status_code == 401
+    assert client.get("/dashboard/api/campaign", params={"name": "camp"}).status_code == 401
+    assert client.get("/dashboard/runs/mug-free/trials/0/picture.png").status_code == 401
+    assert client.get("/dashboard/campaign").status_code == 200
+    assert client.get("/dashboard/static/campaign.js").status_code == 200
     assert client.get("/studies").status_code == 401
     authorized = {"Authorization": f"Bearer {token}"}
     runs = client.get("/dashboard/api/runs", headers=authorized)

@@ -98,7 +98,9 @@ def test_pages_load_without_console_errors(
     assert tab.locator("#runs tbody tr").count() == 1
     assert tab.locator("#studies tbody tr").count() == 1
     assert tab.locator("#campaigns tbody tr").count() == 1
-    tab.get_by_role("link", name="camp", exact=True).click()
+    assert tab.get_by_role("link", name="camp", exact=True).get_attribute("href") == (
+        "campaign?name=camp")
+    tab.locator("#campaigns").get_by_role("link", name="runs", exact=True).click()
     tab.wait_for_function("() => document.querySelectorAll('#runs tbody tr').length === 2")
     tab.get_by_role("link", name="camp/mug/eps/r00", exact=True).click()
     tab.wait_for_function("() => document.body.dataset.trials === '6'")
@@ -137,9 +139,17 @@ def test_a_run_written_by_another_process_shows_up_and_grows_without_reload(
 
 
 def _column(tab: Any, key: str) -> list[str]:
-    at = tab.evaluate(f"""() => [...document.querySelectorAll('#trials thead tr:last-child th')]
-        .findIndex((th) => th.dataset.key === '{key}')""")
-    return tab.locator(f"#trials tbody tr td:nth-child({at + 1})").all_inner_texts()
+    """The texts of a column of the trial table (without the rows' picture buttons)."""
+    return tab.evaluate(f"""() => {{
+        const at = [...document.querySelectorAll('#trials thead tr:last-child th')]
+            .findIndex((th) => th.dataset.key === '{key}');
+        return [...document.querySelectorAll(`#trials tbody tr td:nth-child(${{at + 1}})`)]
+            .map((cell) => {{
+                const copy = cell.cloneNode(true);
+                copy.querySelectorAll('button').forEach((button) => button.remove());
+                return copy.textContent.trim();
+            }});
+    }}""")
 
 
 def test_trial_table_sorts_and_filters(

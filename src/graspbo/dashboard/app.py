@@ -1,11 +1,13 @@
-"""The dashboard's FastAPI application: two static pages and the JSON endpoints they poll.
+"""The dashboard's FastAPI application: three static pages and the endpoints they poll.
 
-Pages (no store data in them): ``/`` (runs, studies and campaigns) and ``/run?name=...`` (one
-run), their scripts and the vendored chart library under ``/static/``. Data: ``/api/runs``,
-``/api/run?name=...&known=N`` and ``/api/picture?name=...``. Every URL in the pages is
-relative, so the same application serves at the root (``graspbo dashboard``) or mounted under
-a prefix (``graspbo serve --dashboard``), where the service's bearer token guards the data and
-the pages send it.
+Pages (no store data in them): ``/`` (runs, studies and campaigns), ``/run?name=...`` (one
+run) and ``/campaign?name=...`` (one campaign), their scripts and the vendored chart library
+under ``/static/``. Data: ``/api/runs``, ``/api/run?name=...&known=N``,
+``/api/campaign?name=...``, ``/api/picture?name=...`` (a run's best grasp) and
+``/runs/{name}/trials/{index}/picture.png`` (any trial, rendered on demand). Every URL in the
+pages is relative, so the same application serves at the root (``graspbo dashboard``) or
+mounted under a prefix (``graspbo serve --dashboard``), where the service's bearer token guards
+the data and the pages send it.
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from fastapi.responses import FileResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 
 from graspbo import __version__
+from graspbo.dashboard.campaigns import CampaignCache
+from graspbo.dashboard.trial_pictures import PictureUnavailableError, TrialPictures
 from graspbo.dashboard.views import (
     BEST_PICTURE,
     RunCache,
@@ -28,7 +32,7 @@ from graspbo.dashboard.views import (
     picture_path,
     run_view,
 )
-from graspbo.store import ReadOnlyRunStore, RunNotFoundError, StoreError
+from graspbo.store import ReadOnlyRunStore, RunNotFoundError, StoreError, TrialRecord
 
 #: The folder of the pages, their scripts and the vendored chart library.
 STATIC_DIR = Path(__file__).resolve().parent / "static"
@@ -37,7 +41,7 @@ STATIC_DIR = Path(__file__).resolve().parent / "static"
 DEFAULT_PREFIX = "/dashboard"
 
 #: The pages, by URL path (relative to the application's root).
-PAGES = {"/": "index.html", "/run": "run.html"}
+PAGES = {"/": "index.html", "/run": "run.html", "/campaign": "campaign.html"}
 
 T = TypeVar("T")
 
@@ -47,7 +51,7 @@ def _json(text: str) -> Response:
     return Response(text, media_type="application/json", headers={"cache-control": "no-store"})
 
 
-def create_app(store: str | Path) -> FastAPI:
+def create_app(store: str | Path, *, picture_cache: Path | None = None) -> FastAPI:
     """The dashboard of the run store ``store``, which it only reads.
 
     Parameters
@@ -55,6 +59,9 @@ def create_app(store: str | Path) -> FastAPI:
     store : str or Path
         An existing run store; opened read-only on every request, so runs written by other
         processes show up at the next poll.
+    picture_cache : Path or None
+        Folder of the rendered trial pictures; default
+        :class:`graspbo.dashboard.trial_pictures.TrialPictures`'s, in the user's cache.
 
     Raises
     ------
@@ -64,6 +71,8 @@ def create_app(store: str | Path) -> FastAPI:
     path = Path(store)
     ReadOnlyRunStore(path).close()
     cache = RunCache()
+    campaigns = CampaignCache()
+    pictures = TrialPictures(path, picture_cache)
     app = FastAPI(title="graspbo dashboard", version=__version__, docs_url=None,
                   redoc_url=None, openapi_url=None)
 
@@ -85,6 +94,10 @@ def create_app(store: str | Path) -> FastAPI:
     async def _on_store(_: Request, error: StoreError) -> JSONResponse:
         status = 404 if isinstance(error, RunNotFoundError) else 503
         return JSONResponse(status_code=status, content={"detail": str(error)})
+
+    @app.exception_handler(PictureUnavailableError)
+    async def _on_picture(_: Request, error: PictureUnavailableError) -> JSONResponse:
+        return JSONResponse(status_code=404, content={"detail": f"no picture: {error}"})
 
     for route, page in PAGES.items():
         app.add_api_route(route, _page(STATIC_DIR / page), methods=["GET"],
@@ -113,6 +126,22 @@ def create_app(store: str | Path) -> FastAPI:
             return JSONResponse(status_code=404,
                                 content={"detail": f"run {name!r} has no {BEST_PICTURE}"})
         return FileResponse(found, media_type="image/png")
+
+    @app.get("/api/campaign")
+    def campaign(name: Annotated[str, Query(min_length=1)]) -> Response:
+        """One campaign: its table "ours (paper)", claims and convergence bands."""
+        return _json(read(lambda reader: campaigns.encoded(reader, name)))
+
+    @app.get("/runs/{name:path}/trials/{index}/picture.png")
+    def trial_picture(name: str, index: int) -> Response:
+        """The picture of one trial, rendered by the run's simulator on first request."""
+        run = read(lambda reader: reader.get_run(name))
+
+        def trial() -> TrialRecord | None:
+            trials = read(lambda reader: reader.trials(name))
+            return next((t for t in trials if t.index == index), None)
+
+        return Response(pictures.picture(run, index, trial), media_type="image/png")
 
     app.mount("/static", StaticFiles(directory=STATIC_DIR), name="static")
     return app

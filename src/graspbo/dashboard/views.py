@@ -12,6 +12,7 @@ import threading
 from pathlib import Path
 from typing import Any
 
+from graspbo.dashboard.robustness import robustness_view
 from graspbo.objective.pose_space import POSE_PARAMETERS
 from graspbo.optimize.plots import convergence_data
 from graspbo.optimize.summary import files_dir, files_root
@@ -25,6 +26,9 @@ PARAMETER_ORDER = (*POSE_PARAMETERS, "stiffness")
 
 #: File name of the picture of a run's best grasp in its summary folder.
 BEST_PICTURE = "best_grasp.png"
+
+#: File name of a run's summary (best grasp, lift test, robustness check) in that folder.
+SUMMARY = "summary.json"
 
 #: Largest number of runs whose best trial is remembered.
 BEST_CACHE_SIZE = 4096
@@ -119,19 +123,36 @@ def trial_table(trials: list[TrialRecord]) -> dict[str, Any]:
     return {"columns": columns, "rows": rows}
 
 
-def picture_path(store_path: Path, run: str) -> Path | None:
-    """The picture of the best grasp of ``run`` when its summary folder holds one.
+def run_file(store_path: Path, run: str, file: str) -> Path | None:
+    """The file ``file`` of the summary folder of ``run`` when it holds one.
 
     A run name that would lead outside the store's files folder gets ``None``.
     """
     root = files_root(store_path).resolve()
     try:
-        path = (files_dir(store_path, run) / BEST_PICTURE).resolve()
+        path = (files_dir(store_path, run) / file).resolve()
     except ValueError:
         return None
     if not path.is_relative_to(root) or not path.is_file():
         return None
     return path
+
+
+def picture_path(store_path: Path, run: str) -> Path | None:
+    """The picture of the best grasp of ``run`` when its summary folder holds one."""
+    return run_file(store_path, run, BEST_PICTURE)
+
+
+def run_summary(store_path: Path, run: str) -> dict[str, Any] | None:
+    """The ``summary.json`` that ``graspbo optimize`` wrote for ``run``, when it is readable."""
+    path = run_file(store_path, run, SUMMARY)
+    if path is None:
+        return None
+    try:
+        summary = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return summary if isinstance(summary, dict) else None
 
 
 def encode(payload: Any) -> str:
@@ -214,8 +235,9 @@ class RunCache:
 def run_view(
     store: RunStore, name: str, cache: RunCache, *, known: int | None = None
 ) -> str:
-    """The run ``name`` as JSON text: its record, whether it has a picture and, unless the
-    client ``known`` its trial count already, its trials view (key ``trials``).
+    """The run ``name`` as JSON text: its record, whether it has a picture, its robustness
+    check once the run finished (:func:`graspbo.dashboard.robustness.robustness_view`) and,
+    unless the client ``known`` its trial count already, its trials view (key ``trials``).
 
     Raises
     ------
@@ -226,6 +248,9 @@ def run_view(
     head = encode({
         "run": {**run.as_dict(), "kind": run_kind(run)},
         "picture": picture_path(store.path, name) is not None,
+        # graspbo optimize checks the answer's robustness after the run finished.
+        "robustness": robustness_view(store, name, run_summary(store.path, name))
+        if run.status == "finished" else None,
         "changed": known != run.n_trials,
     })
     if known == run.n_trials:
@@ -237,11 +262,14 @@ __all__ = [
     "BEST_PICTURE",
     "CAMPAIGN_KIND",
     "PARAMETER_ORDER",
+    "SUMMARY",
     "RunCache",
     "encode",
     "overview",
     "picture_path",
+    "run_file",
     "run_kind",
+    "run_summary",
     "run_view",
     "trial_table",
     "trials_view",

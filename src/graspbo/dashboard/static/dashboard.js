@@ -51,6 +51,19 @@ const dashboard = (() => {
     return URL.createObjectURL(await (await fetchOk(path)).blob());
   }
 
+  // The chart library, loaded on first use (while a page's first data is fetched).
+  let library = null;
+  function charts() {
+    if (library === null) {
+      library = new Promise((resolve, reject) => {
+        const script = element("script", { src: "static/echarts.min.js" });
+        script.onload = resolve;
+        script.onerror = () => reject(new Error("cannot load the chart library"));
+        document.head.append(script);
+      });
+    }
+    return library;
+  }
   // Call step() now and again after delay() milliseconds once it settled; show its errors.
   function poll(step, delay) {
     const status = document.getElementById("status");
@@ -208,5 +221,5 @@ const dashboard = (() => {
     }
   }
 
-  return { Unauthorized, api, imageUrl, poll, format, element, state, Table };
+  return { Unauthorized, api, imageUrl, charts, poll, format, element, state, Table };
 })();

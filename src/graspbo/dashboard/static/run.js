@@ -1,21 +1,16 @@
 // One run: its facts, convergence plot, pose-space coverage (parallel coordinates), picture of
-// the best grasp and trial table; polled every second while the run runs.
+// the best grasp, robustness check and trial table, each trial's picture on demand; polled
+// every second while the run runs.
 "use strict";
 
 (() => {
-  const { api, element, format, imageUrl, poll, state, Table } = dashboard;
+  const { api, charts: chartLibrary, element, format, imageUrl, poll, state, Table } = dashboard;
   const name = new URLSearchParams(window.location.search).get("name") || "";
   const query = `name=${encodeURIComponent(name)}`;
   document.title = `${name} · graspbo dashboard`;
   document.getElementById("run-name").textContent = name;
 
-  // The chart library loads while the run's first data is fetched.
-  const library = new Promise((resolve, reject) => {
-    const script = element("script", { src: "static/echarts.min.js" });
-    script.onload = resolve;
-    script.onerror = () => reject(new Error("cannot load the chart library"));
-    document.head.append(script);
-  });
+  const library = chartLibrary(); // loads while the run's first data is fetched
   let convergence = null;
   let coverage = null;
 
@@ -43,6 +38,83 @@
   let status = "running";
   let pictureShown = false;
   let last = null; // the trials view last received
+  let yOf = new Map(); // trial index -> y
+  // The picture of one trial, rendered by the run's simulator, in a dialog; the answer of the
+  // last click wins over slower ones.
+  const dialog = document.getElementById("trial-picture");
+  const dialogImage = document.getElementById("trial-picture-image");
+  const dialogStatus = document.getElementById("trial-picture-status");
+  let asked = 0;
+  async function showTrialPicture(index) {
+    const ticket = ++asked;
+    document.getElementById("trial-picture-title").textContent = `Trial #${index}`;
+    dialogStatus.textContent = "rendering in the simulator…";
+    dialogImage.hidden = true;
+    if (!dialog.open) dialog.showModal();
+    try {
+      const url = await imageUrl(
+        `runs/${encodeURIComponent(name)}/trials/${index}/picture.png`);
+      if (ticket !== asked) { URL.revokeObjectURL(url); return; }
+      if (dialogImage.src) URL.revokeObjectURL(dialogImage.src);
+      dialogImage.src = url;
+      await dialogImage.decode();
+      dialogImage.hidden = false;
+      dialogStatus.textContent =
+        `y ${format(yOf.get(index))}; the trial's pose executed again in a fresh simulator`;
+    } catch (error) {
+      if (ticket !== asked) return;
+      dialogStatus.textContent = error.message.startsWith("no picture")
+        ? error.message : `no picture: ${error.message}`;
+    }
+  }
+  function pictureButton(index) {
+    const button = element("button", { type: "button", class: "picture",
+                                       title: `picture of trial #${index}`,
+                                       "aria-label": `picture of trial #${index}`,
+                                       text: "picture" });
+    button.addEventListener("click", () => showTrialPicture(index));
+    return button;
+  }
+  const indexCell = (value) => element("span", { class: "index" },
+                                       [String(value), " ", pictureButton(value)]);
+  function attemptMark(attempt) {
+    const why = attempt.success ? "lifted" : `failed: ${attempt.reason || "no lift"}`;
+    return element("span", { class: `attempt ${attempt.success ? "lifted" : "dropped"}`,
+                             title: `attempt ${attempt.attempt}: ${why}`,
+                             text: attempt.success ? "✓" : "✗" });
+  }
+  function showRobustness(check) {
+    document.getElementById("robustness-section").hidden = check === null;
+    if (check === null) return;
+    const tried = check.candidates.reduce((n, c) => n + c.tried, 0);
+    const planned = check.candidates.length * (check.attempts || 0);
+    document.getElementById("robustness-state").textContent = check.status === "finished"
+      ? `(${check.candidates.length} candidates × ${check.attempts} perturbed lifts)`
+      : `(${check.status}: ${tried} of ${planned} lifts)`;
+    document.getElementById("robustness-perturbation").textContent =
+      `Each candidate is lifted ${check.attempts} times, each attempt perturbed afresh: `
+      + `${check.perturbation}.`;
+    const head = element("tr", {}, ["candidate", "y", "lifts", "attempts", ""].map((label) =>
+      element("th", { text: label })));
+    const rows = check.candidates.map((c) => element("tr",
+      c.trial === check.answer ? { class: "answer" } : {}, [
+        element("td", {}, [indexCell(c.trial)]),
+        element("td", { class: "num", text: format(yOf.get(c.trial)) }),
+        element("td", { class: "num", text: `${c.lifts} of ${c.tried}` }),
+        element("td", {}, c.attempts.map(attemptMark)),
+        element("td", {}, c.trial === check.answer
+          ? [element("span", { class: "state finished", text: "answer" })] : []),
+      ]));
+    document.getElementById("robustness").replaceChildren(
+      element("table", {}, [element("thead", {}, [head]), element("tbody", {}, rows)]));
+    let conclusion = "";
+    if (check.summary) conclusion = `Answer: ${check.summary}.`;
+    else if (!check.candidates.length) conclusion = "No force-closure grasp to check.";
+    else if (check.status === "finished") {
+      conclusion = "The chosen answer is not known: the run's summary.json is missing.";
+    }
+    document.getElementById("robustness-summary").textContent = conclusion;
+  }
 
   function facts(run, trials) {
     const best = trials.best;
@@ -126,13 +198,16 @@
       const ys = rows.map((row) => row[yAt]);
       const indexAt = columns.findIndex((c) => c.key === "index");
       const indices = rows.map((row) => row[indexAt]);
+      yOf = new Map(indices.map((index, i) => [index, ys[i]]));
       await charts();
       plotConvergence(last, indices, ys);
       plotCoverage(last, ys);
       if (!table.sort) table.sort = { key: "index", direction: 1 };
-      table.update(columns, rows);
+      table.update(columns.map((c) => (c.key === "index" ? { ...c, cell: indexCell } : c)),
+                   rows);
     }
     facts(view.run, last);
+    showRobustness(view.robustness);
     await showPicture(view);
     if (!document.body.dataset.trials) performance.mark("dashboard-drawn"); // for bench/
     document.body.dataset.trials = String(known);

@@ -1,5 +1,6 @@
 // The list page: campaigns, studies and runs of the store with their state and best y,
-// refreshed every second. "?campaign=NAME" lists that campaign's runs.
+// refreshed every second. "?campaign=NAME" lists that campaign's runs; a campaign's name leads
+// to its page (tables and plots).
 "use strict";
 
 (() => {
@@ -8,7 +9,9 @@
   const runLink = (name) => element("a", { href: `run?name=${encodeURIComponent(name)}`,
                                            text: name });
   const campaignLink = (name) => element("a", {
-    href: `./?campaign=${encodeURIComponent(name)}`, text: name });
+    href: `campaign?name=${encodeURIComponent(name)}`, text: name });
+  const campaignRunsLink = (name) => element("a", {
+    href: `./?campaign=${encodeURIComponent(name)}`, text: "runs" });
 
   const RUN_COLUMNS = [
     { key: "name", label: "run", cell: runLink },
@@ -25,6 +28,7 @@
     { key: "status", label: "state", cell: state },
     { key: "n_finished", label: "finished runs" },
     { key: "n_runs", label: "runs" },
+    { key: "runs_link", label: "", cell: (_, row) => campaignRunsLink(row[0]) },
     { key: "n_trials", label: "trials" },
     { key: "best_y", label: "best y", cell: (v) => format(v) },
     { key: "created", label: "created" },
@@ -39,7 +43,7 @@
   });
   if (campaign) {
     document.getElementById("runs-title").replaceChildren(
-      "Runs of campaign ", element("strong", { text: campaign }), " (",
+      "Runs of campaign ", campaignLink(campaign), " (",
       element("a", { href: "./", text: "all runs" }), ")");
   }
 

@@ -1,0 +1,109 @@
+"""The campaign page, the robustness check and trial pictures in a real headless Chromium.
+
+Each test saves a full-page screenshot in its folder (``campaign.png``, ``robustness.png``,
+``trial_picture.png``) for a person to look at.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from fake_runs import write_sample_store
+from made_runs import CAMPAIGN, CHECKED_RUN, SCRIPT, SIM_RUN
+from served import ConsoleLog, Served
+
+from graspbo.dashboard import create_app
+
+#: Series of each chart on the campaign page.
+SERIES = """() => [...document.querySelectorAll('#panels .chart')].map((box) =>
+    echarts.getInstanceByDom(box).getOption().series.length)"""
+
+
+def _screenshot(tab: Any, path: Path) -> None:
+    shot = tab.screenshot(full_page=True)
+    assert shot[:8] == b"\x89PNG\r\n\x1a\n"
+    path.write_bytes(shot)
+
+
+def test_the_campaign_page_shows_its_table_claims_and_bands(
+    made_store: Path, tmp_path: Path, serve: Callable[[Any], Served],
+    page: tuple[Any, ConsoleLog],
+) -> None:
+    tab, log = page
+    url = serve(create_app(made_store)).url
+    tab.goto(url + "/")
+    tab.wait_for_function("() => document.body.dataset.runs")
+    tab.get_by_role("link", name=CAMPAIGN.name, exact=True).click()
+    tab.wait_for_function("() => document.body.dataset.campaign === '8/8'")
+    assert tab.locator("#table-title").inner_text().startswith("Table IV.")
+    assert tab.locator("#paper-table tbody tr").count() == 3
+    assert tab.locator("#paper-table tbody tr").first.locator("td .paper").count() == 4
+    assert tab.locator("#claims li").count() == 1
+    assert tab.evaluate(SERIES) == [12]  # four metrics: band edge, band, mean
+    assert tab.get_by_role("link", name="the campaign's runs").get_attribute("href") == (
+        f"./?campaign={CAMPAIGN.name}")
+    _screenshot(tab, tmp_path / "campaign.png")
+    assert log.errors == []
+
+
+def test_the_robustness_check_shows_candidates_lifts_and_the_answer(
+    made_store: Path, tmp_path: Path, serve: Callable[[Any], Served],
+    page: tuple[Any, ConsoleLog],
+) -> None:
+    tab, log = page
+    tab.goto(serve(create_app(made_store)).url + f"/run?name={CHECKED_RUN}")
+    tab.wait_for_function("() => document.body.dataset.trials")
+    rows = tab.locator("#robustness tbody tr")
+    assert rows.count() == 3
+    lifts = [rows.nth(i).locator("td").nth(2).inner_text() for i in range(3)]
+    assert lifts == [f"{sum(s)} of 5" for s in SCRIPT]
+    assert tab.locator("#robustness .attempt.lifted").count() == sum(map(sum, SCRIPT))
+    assert tab.locator("#robustness tr.answer").count() == 1
+    assert rows.nth(1).get_attribute("class") == "answer"
+    assert "repeated execution" in tab.locator("#robustness-perturbation").inner_text()
+    assert tab.locator("#robustness-summary").inner_text().startswith("Answer: trial #")
+    _screenshot(tab, tmp_path / "robustness.png")
+    assert log.errors == []
+
+
+def test_a_rows_picture_button_shows_the_trial_rendered(
+    made_store: Path, tmp_path: Path, serve: Callable[[Any], Served],
+    page: tuple[Any, ConsoleLog],
+) -> None:
+    tab, log = page
+    application = create_app(made_store, picture_cache=tmp_path / "pictures")
+    tab.goto(serve(application).url + f"/run?name={SIM_RUN}")
+    tab.wait_for_function("() => document.body.dataset.trials === '2'")
+    tab.locator("#trials tbody tr").nth(1).get_by_role("button").click()
+    tab.wait_for_function("""() => {
+        const image = document.getElementById('trial-picture-image');
+        return !image.hidden && image.naturalWidth === 960;
+    }""", timeout=60_000)
+    assert tab.locator("#trial-picture").is_visible()
+    assert tab.locator("#trial-picture-title").inner_text() == "Trial #1"
+    assert tab.locator("#trial-picture-status").inner_text().startswith("y ")
+    _screenshot(tab, tmp_path / "trial_picture.png")
+    tab.get_by_role("button", name="close").click()
+    assert not tab.locator("#trial-picture").is_visible()
+    assert len(list((tmp_path / "pictures").glob("*.png"))) == 1
+    assert log.errors == []
+
+
+def test_a_run_without_a_simulator_shows_no_picture(
+    tmp_path: Path, serve: Callable[[Any], Served], page: tuple[Any, ConsoleLog]
+) -> None:
+    store = tmp_path / "runs.db"
+    write_sample_store(store)
+    tab, log = page
+    tab.goto(serve(create_app(store, picture_cache=tmp_path / "pictures")).url
+             + "/run?name=robot-study")
+    tab.wait_for_function("() => document.body.dataset.trials === '4'")
+    tab.locator("#trials tbody tr").first.get_by_role("button").click()
+    status = tab.locator("#trial-picture-status")
+    status.filter(has_text="no picture").wait_for()
+    assert status.inner_text().startswith("no picture: run 'robot-study' is a study run")
+    assert tab.locator("#trial-picture-image").is_hidden()
+    # The refused request is the one console error, logged by the browser itself.
+    assert len(log.errors) == 1 and "404" in log.errors[0]
