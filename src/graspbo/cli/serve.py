@@ -150,7 +150,8 @@ def ask(
     study: str = typer.Argument(..., help="Study name."),
     url: str = _URL,
     token_file: Path = _TOKEN_FILE,
-    reissue: bool = typer.Option(False, "--reissue", help="Hand out the pending trial again."),
+    reissue: bool = typer.Option(False, "--reissue",
+                                 help="Hand out the pending trial asked longest ago again."),
 ) -> None:
     """Ask the server for the next trial; print it as JSON (trial id, pose, x)."""
     with _client(url, token_file) as client:

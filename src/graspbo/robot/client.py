@@ -113,7 +113,8 @@ class Client:
         return self._call("GET", "/health")
 
     def create_study(self, name: str, **settings: Any) -> dict[str, Any]:
-        """Create the study ``name`` (settings as in the API's ``StudyCreate``); its status.
+        """Create the study ``name`` (settings as in the API's ``StudyCreate``, e.g.
+        ``max_pending=4`` for four robots sharing it); its status.
 
         An existing study with the same settings is returned unchanged.
         """
@@ -124,12 +125,13 @@ class Client:
         return self._call("GET", "/studies")["studies"]
 
     def status(self, study: str) -> dict[str, Any]:
-        """Progress, pending trial, best trial and settings of ``study``."""
+        """Progress, pending trials, best trial and settings of ``study``."""
         return self._call("GET", f"/studies/{study}")
 
     def ask(self, study: str, *, reissue: bool = False) -> dict[str, Any]:
         """The next trial: ``trial`` id, ``phase``, ``x``, ``params`` and ``pose`` (world and
-        object frames). With ``reissue`` the pending trial is handed out again."""
+        object frames). With ``reissue`` the pending trial handed out longest ago is handed out
+        again."""
         return self._call("POST", f"/studies/{study}/ask",
                           params={"reissue": "true"} if reissue else None)
 

@@ -2,9 +2,9 @@
 
 Every route but ``GET /health`` needs ``Authorization: Bearer <token>`` (see
 :mod:`graspbo.service.guard`). Errors are JSON ``{"detail": ...}``: 401 token, 404 unknown
-study or trial, 409 state conflict (trial told twice, trial pending, study complete), 413 body
-too large, 422 invalid field (``detail`` lists each offending field's location ``loc`` and
-``msg``), 503 store busy.
+study or trial, 409 state conflict (trial told twice, as many trials pending as the study
+allows, study complete), 413 body too large, 422 invalid field (``detail`` lists each offending
+field's location ``loc`` and ``msg``), 503 store busy.
 """
 
 from __future__ import annotations
@@ -103,7 +103,7 @@ def _study_config(body: StudyCreate, ycb_dir: str | Path | None) -> StudyConfig:
             optimizer=body.optimizer, hyperparameters=body.hyperparameters, space=body.space,
             stiffness=hand.stiffness, finger_length=hand.finger_length,
             n_fingers=hand.n_fingers, layout=TaxelLayout(**hand.taxels.model_dump()),
-            pending_timeout=body.pending_timeout,
+            pending_timeout=body.pending_timeout, max_pending=body.max_pending,
             references=None if body.references is None else MetricReferences(
                 **body.references.model_dump(), source="given by the client"),
         )
@@ -175,14 +175,15 @@ def create_app(
 
     @app.get("/studies/{name}", response_model=StudyStatus, responses=_ERRORS, tags=["studies"])
     def study_status(name: StudyName) -> dict[str, Any]:
-        """Progress, pending trial, best trial and settings of a study."""
+        """Progress, pending trials, best trial and settings of a study."""
         return service.status(name)
 
     @app.post("/studies/{name}/ask", response_model=AskResponse, responses=_ERRORS,
               tags=["trials"])
     def ask(
         name: StudyName,
-        reissue: Annotated[bool, Query(description="hand out the pending trial again")] = False,
+        reissue: Annotated[bool, Query(
+            description="hand out the pending trial asked longest ago again")] = False,
     ) -> dict[str, Any]:
         """The next trial to execute: its id and palm pose in the world and object frames."""
         return service.ask(name, reissue=reissue)

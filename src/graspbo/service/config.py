@@ -91,6 +91,9 @@ class StudyConfig:
         The fingertip patches.
     pending_timeout : float
         Seconds after which an unanswered trial is handed out again.
+    max_pending : int
+        Trials handed out and not told at one time (default 1: one robot, one trial at a time;
+        more for several robots or simulators sharing the study).
     references : MetricReferences or None
         Metric references (:mod:`graspbo.grasp.normalization`); ``None``: computed from the
         bounding box.
@@ -117,6 +120,7 @@ class StudyConfig:
     n_fingers: int = 3
     layout: TaxelLayout = field(default_factory=TaxelLayout)
     pending_timeout: float = DEFAULT_PENDING_TIMEOUT
+    max_pending: int = 1
     references: MetricReferences | None = None
 
     def __post_init__(self) -> None:
@@ -142,6 +146,9 @@ class StudyConfig:
             raise ValueError(f"n_fingers must be an integer in [1, 16], got {self.n_fingers}")
         if not (math.isfinite(self.pending_timeout) and self.pending_timeout > 0.0):
             raise ValueError(f"pending_timeout must be positive, got {self.pending_timeout}")
+        if isinstance(self.max_pending, bool) or not isinstance(self.max_pending, int) \
+                or self.max_pending < 1:
+            raise ValueError(f"max_pending must be an integer >= 1, got {self.max_pending!r}")
         object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
         _choice("objective", self.objective, OBJECTIVES)
         _choice("optimizer", self.optimizer, OPTIMIZERS)

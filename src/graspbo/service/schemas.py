@@ -108,6 +108,8 @@ class StudyCreate(Strict):
     hyperparameters: Literal["mcmc", "map", "ml2"] = "mcmc"
     space: Literal["pose", "pose+stiffness"] = "pose"
     pending_timeout: float = Field(default=DEFAULT_PENDING_TIMEOUT, gt=0.0, le=7 * 86400.0)
+    max_pending: int = Field(default=1, ge=1, le=64,
+                             description="trials handed out and not told at one time")
     references: ReferencesBody | None = Field(
         default=None, description="metric references; default: from the bounding box")
 
@@ -256,7 +258,7 @@ class PendingView(BaseModel):
 
 
 class StudyStatus(BaseModel):
-    """A study's progress, pending trial, best trial and settings."""
+    """A study's progress, pending trials, best trial and settings."""
 
     name: str
     status: Literal["running", "finished", "failed"]

@@ -7,11 +7,14 @@ before a reply (a told trial, the removal of its pending row and, for the last t
 of the run together). Nothing else is kept: the optimizer of a study is replayed from the stored
 trials (:class:`graspbo.service.study_state.StudyState`).
 
-Trials are sequential, as on a real robot: a study has at most one pending trial. ``ask`` hands
-out a new trial when none is pending, hands the pending one out again (same index, same pose)
-once ``pending_timeout`` seconds have passed since it was last handed out or when the caller
-asks for the pending work (``reissue``), and refuses otherwise. A told trial is immutable: a
-second ``tell`` of it is refused.
+A study has at most ``max_pending`` pending trials (default 1: sequential, as on one real
+robot; more let several robots or simulators share it, each proposal fantasizing the others, see
+:mod:`graspbo.service.study_state`). ``ask`` hands a pending trial out again (same index, same
+pose) once ``pending_timeout`` seconds have passed since it was last handed out, or when the
+caller asks for the pending work (``reissue``: the one handed out longest ago); otherwise it
+hands out a new trial while fewer than ``max_pending`` are pending and the budget is not all
+told or pending, and refuses. Pending trials may be told in any order. A told trial is
+immutable: a second ``tell`` of it is refused.
 
 Threads: one :class:`StudyService` may be called from many threads; each thread gets its own
 store connection, and the calls on one study are serialized by a per-study lock.
@@ -194,49 +197,55 @@ class StudyService:
     # -- ask / tell --------------------------------------------------------------------------
 
     def ask(self, name: str, *, reissue: bool = False) -> dict[str, Any]:
-        """Hand out the next trial of the study (or the pending one again, see the module).
+        """Hand out the next trial of the study (or a pending one again, see the module).
 
         Raises
         ------
         StudyNotFoundError
             No such study.
         StudyConflictError
-            The study is complete, or its pending trial is still within its timeout and
-            ``reissue`` is false.
+            Every remaining trial of the study is told or pending, or ``max_pending`` trials are
+            pending within their timeout and ``reissue`` is false.
         """
         store = self._store()
         with self._lock(name):
             study = self._study(store, name)
             config = study.config
             trials = store.trials(name)
-            pending = store.pending(name)
+            pending = sorted(store.pending(name), key=lambda row: (row.issued, row.index))
             now = self.clock()
-            if pending:
-                row = pending[0]
-                if reissue or now - row.issued >= config.pending_timeout:
-                    row = store.reissue_pending(name, row.index, now)
-                    return study.ask_view(name, row, True)
-                raise StudyConflictError(
-                    f"trial {row.index} of study {name!r} is pending (handed out "
-                    f"{now - row.issued:.0f} s ago); tell it, or ask with reissue to get it "
-                    f"again (it is handed out again by itself after {config.pending_timeout:g} s)"
-                )
+            if pending and (reissue or now - pending[0].issued >= config.pending_timeout):
+                row = store.reissue_pending(name, pending[0].index, now)
+                return study.ask_view(name, row, True, len(trials))
             if len(trials) >= config.n_trials:
                 raise StudyConflictError(
                     f"study {name!r} is complete ({len(trials)} of {config.n_trials} trials "
                     "told); read its best trial"
                 )
-            optimizer = study.synchronized_optimizer(trials)
-            phase = optimizer.next_phase
+            if len(trials) + len(pending) >= config.n_trials:
+                raise StudyConflictError(
+                    f"the last {len(pending)} trial(s) of study {name!r} are pending; tell them, "
+                    "or ask with reissue to get one again"
+                )
+            if len(pending) >= config.max_pending:
+                oldest = pending[0]
+                raise StudyConflictError(
+                    f"trial {oldest.index} of study {name!r} is pending (handed out "
+                    f"{now - oldest.issued:.0f} s ago; {len(pending)} pending, at most "
+                    f"{config.max_pending}); tell it, or ask with reissue to get it again (it is "
+                    f"handed out again by itself after {config.pending_timeout:g} s)"
+                )
             start = time.perf_counter()
-            x = np.asarray(optimizer.ask(), dtype=float)
+            x, phase = study.propose(trials, pending)
             seconds = time.perf_counter() - start
             pose = config.decode(study.pose_space, x)
+            index = 1 + max([t.index for t in trials] + [row.index for row in pending],
+                            default=-1)
             row = store.add_pending(name, PendingRecord(
-                index=len(trials), phase=phase, x=tuple(float(v) for v in x),
+                index=index, phase=phase, x=tuple(float(v) for v in x),
                 pose=pose_to_dict(pose), asked=now, issued=now, attempts=1, optimizer=seconds,
             ))
-            return study.ask_view(name, row, False)
+            return study.ask_view(name, row, False, len(trials))
 
     def tell(
         self,
@@ -307,6 +316,7 @@ class StudyService:
             if asked is not None:
                 timings["turnaround"] = max(0.0, self.clock() - asked)
             index = trial if trial is not None else len(trials)
+            in_order = all(told.index < index for told in trials)
             complete = len(trials) + 1 >= config.n_trials
             record = store.append_trial(name, TrialRecord(
                 index=index, phase=phase, x=tuple(float(v) for v in point), y=value,
@@ -315,7 +325,12 @@ class StudyService:
             ), finish=complete)
             trials.append(record)
             optimizer = study.optimizer
-            if optimizer is not None and optimizer.n_observations == len(trials) - 1:
+            if not in_order:
+                # Told before a pending trial of a lower index: the optimizer is rebuilt in
+                # index order, as after a restart, so that the proposals are a function of the
+                # stored trials (the order of the data changes roundings, and they can grow).
+                study.optimizer = None
+            elif optimizer is not None and optimizer.n_observations == len(trials) - 1:
                 optimizer.tell(point, value)
             best = best_trial(trials)
             return {

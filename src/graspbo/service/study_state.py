@@ -4,6 +4,14 @@ checks and scores of its trials that :class:`graspbo.service.StudyService` repli
 The optimizer is the only state kept: it is rebuilt from the stored ``(x, y)`` pairs, told in
 index order, whenever it is missing or behind the store (after a restart, or when another process
 told a trial).
+
+Trials handed out and not told yet are fantasized when the next one is proposed (the constant
+liar of Ginsbourger et al. 2010, the engine's own batch strategy): a copy of the optimizer is
+told each pending point with the worst value told so far, so the model sees them as evaluated
+and poor and proposes a point away from them (the copy learns its hyperparameters with these
+values too: the engine's ask takes no pending points of its own). The initial design and the
+Sobol and random baselines then continue with their next point, since theirs depend only on the
+count of points told.
 """
 
 from __future__ import annotations
@@ -22,6 +30,7 @@ from graspbo.robot.report import RobotReport
 from graspbo.service.config import StudyConfig
 from graspbo.service.errors import InvalidInputError
 from graspbo.store import PendingRecord, TrialRecord
+from graspbo.store.records import Phase
 
 
 def _pose_json(pose: GraspPose) -> dict[str, Any]:
@@ -57,6 +66,17 @@ class StudyState:
             self.optimizer = optimizer
         return optimizer
 
+    def propose(self, trials: list[TrialRecord],
+                pending: list[PendingRecord]) -> tuple[np.ndarray, Phase]:
+        """The next point to hand out and its phase, with the ``pending`` points fantasized
+        (see the module)."""
+        optimizer = self.synchronized_optimizer(trials)
+        if pending:
+            optimizer = type(optimizer).from_state(optimizer.state_dict())
+            lie = min((t.y for t in trials), default=0.0)
+            optimizer.tell(np.array([row.x for row in pending]), np.full(len(pending), lie))
+        return np.asarray(optimizer.ask(), dtype=float), optimizer.next_phase
+
     # -- views -------------------------------------------------------------------------------
 
     def poses(self, pose: GraspPose) -> dict[str, Any]:
@@ -76,14 +96,16 @@ class StudyState:
             "timings": trial.timings, "created": trial.created,
         }
 
-    def ask_view(self, name: str, row: PendingRecord, reissued: bool) -> dict[str, Any]:
-        """The reply to an ask of the study ``name`` that handed out the pending trial ``row``."""
+    def ask_view(self, name: str, row: PendingRecord, reissued: bool,
+                 n_told: int) -> dict[str, Any]:
+        """The reply to an ask of the study ``name`` that handed out the pending trial ``row``
+        when ``n_told`` trials were told."""
         pose = pose_from_dict(row.pose)
         return {
             "study": name, "trial": row.index, "phase": row.phase, "x": list(row.x),
             "params": dict(zip(self.pose_space.space.names, row.x, strict=True)),
             "pose": self.poses(pose), "reissued": reissued,
-            "attempts": row.attempts, "n_told": row.index, "n_trials": self.config.n_trials,
+            "attempts": row.attempts, "n_told": n_told, "n_trials": self.config.n_trials,
         }
 
     # -- told results ------------------------------------------------------------------------
