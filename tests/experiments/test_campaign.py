@@ -24,7 +24,7 @@ def _trials(store_path, name):
         return {run.name: [(t.index, t.x, t.y, t.components.get("y_simple"))
                            for t in store.trials(run.name)]
                 for run in store.list_runs()
-                if run.name.startswith(f"{name}/") and "/session-" not in run.name}
+                if run.name.startswith(f"{name}/")}
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,10 @@
-"""A store of schema 1, written by the code of that version, is upgraded in place when opened."""
+"""Stores of schemas 1 and 2, written by the code of those versions, are upgraded in place when
+opened, and read through an upgraded copy when opened read-only."""
 
 from __future__ import annotations
 
+import io
+import json
 import os
 import shutil
 import sqlite3
@@ -10,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from graspbo.service import StudyService
-from graspbo.store import SCHEMA_VERSION, PendingRecord, RunStore, StoreError
+from graspbo.store import SCHEMA_VERSION, PendingRecord, ReadOnlyRunStore, RunStore, StoreError
 
 #: Written by ``data/make_schema_v1_with_pending.py`` with the code of schema 1.
 FIXTURE = Path(__file__).with_name("data") / "schema_v1_with_pending.db"
@@ -66,8 +69,8 @@ def test_a_schema_1_store_is_upgraded_in_place_and_loses_nothing(v1_store):
 
     RunStore(v1_store).close()
 
-    assert _version(v1_store) == SCHEMA_VERSION == 2
-    assert _tables(v1_store) == ["pending", "runs", "trials"]
+    assert _version(v1_store) == SCHEMA_VERSION == 3
+    assert _tables(v1_store) == ["pending", "runs", "sessions", "trials"]
     assert _read(v1_store, "SELECT * FROM runs ORDER BY id",
                  "SELECT * FROM trials ORDER BY run_id, idx", _NEW_PENDING) == [
         runs, trials, pending]
@@ -129,3 +132,65 @@ def test_a_schema_1_store_that_cannot_be_written_is_refused_before_it_is_read(v1
     with pytest.raises(StoreError, match="not readable and writable"):
         RunStore(v1_store)
     assert v1_store.read_bytes() == before and _version(v1_store) == 1
+
+
+#: Written by ``data/make_schema_v2_with_sessions.py`` with the code of schema 2.
+FIXTURE_V2 = Path(__file__).with_name("data") / "schema_v2_with_sessions.db"
+
+_KEPT_RUNS = "SELECT * FROM runs WHERE name NOT LIKE '%/session-%' ORDER BY id"
+_KEPT_TRIALS = ("SELECT trials.* FROM trials JOIN runs ON runs.id = trials.run_id "
+                "WHERE runs.name NOT LIKE '%/session-%' ORDER BY run_id, idx")
+
+
+@pytest.fixture
+def v2_store(tmp_path: Path) -> Path:
+    path = tmp_path / "runs.db"
+    shutil.copyfile(FIXTURE_V2, path)
+    assert _version(path) == 2 and "sessions" not in _tables(path)
+    return path
+
+
+def test_a_schema_2_store_moves_its_session_runs_into_sessions(v2_store):
+    runs, trials = _read(v2_store, _KEPT_RUNS, _KEPT_TRIALS)
+    assert [row[1] for row in runs] == ["objects-5+5", "objects-5+5/chips_can/r00", "plain"]
+
+    with RunStore(v2_store) as store:
+        assert [r.name for r in store.list_runs()] == [row[1] for row in runs]
+        sessions = store.sessions("objects-5+5")
+        buffer = io.StringIO()
+        store.export_json(buffer)
+
+    assert _version(v2_store) == SCHEMA_VERSION
+    assert _read(v2_store, "SELECT * FROM runs ORDER BY id",
+                 "SELECT * FROM trials ORDER BY run_id, idx") == [runs, trials]
+    assert [(s.started, s.wall_time, s.backend, s.code) for s in sessions] == [
+        ("2024-05-01T10:00:00+00:00", 4.009, "2 local processes", "abc1234"),
+        ("2024-05-01T11:00:00+00:00", 2.5, "2 local processes", "abc1234"),
+    ]
+    assert sessions[0].machine["cores"] >= 1
+    assert sessions[0].details == {"reps": 1, "objects": ["chips_can"], "seed": 0,
+                                   "tasks_run": 0, "tasks_skipped": 1, "new_trials": 0}
+    exported = json.loads(buffer.getvalue())
+    assert sorted(t["y"] for run in exported["runs"] for t in run["trials"]) == [0.25, 0.5, 0.75]
+
+
+def test_a_schema_2_store_is_read_with_its_sessions_without_being_changed(v2_store):
+    before = {p.name: p.read_bytes() for p in v2_store.parent.iterdir()}
+    with ReadOnlyRunStore(v2_store) as store:
+        assert [r.name for r in store.list_runs()] == [
+            "objects-5+5", "objects-5+5/chips_can/r00", "plain"]
+        assert [s.wall_time for s in store.sessions("objects-5+5")] == [4.009, 2.5]
+        with pytest.raises(sqlite3.OperationalError, match="readonly"):
+            store._db.execute("DELETE FROM sessions")
+    assert {p.name: p.read_bytes() for p in v2_store.parent.iterdir()} == before
+
+
+def test_a_session_run_whose_campaign_is_missing_stays_a_run(v2_store):
+    _edit(v2_store, "UPDATE runs SET name = 'renamed' WHERE name = 'objects-5+5'")
+    with RunStore(v2_store) as store:
+        names = [r.name for r in store.list_runs()]
+        assert store.sessions("renamed") == []
+    assert names == ["renamed", "objects-5+5/chips_can/r00",
+                     "objects-5+5/session-2024-05-01T10:00:00+00:00",
+                     "objects-5+5/session-2024-05-01T11:00:00+00:00",
+                     "objects-5+5/session-2024-05-01T12:00:00+00:00", "plain"]

@@ -239,8 +239,8 @@ def run_and_summarize(
 ) -> dict:
     """Run (or resume) the optimization, then lift-test and render its best grasp."""
     from graspbo.optimize import GraspProblem, RunConflictError, run_loop, summarize
-    from graspbo.optimize.summary import files_dir
     from graspbo.store import RunStore
+    from graspbo.store.run_files import files_dir
 
     try:
         store = RunStore(store_path)

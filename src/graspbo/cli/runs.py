@@ -1,11 +1,17 @@
-"""``graspbo runs list|show|export``: look into a run store."""
+"""``graspbo runs list|show|export|delete|rename``: look into a run store, and delete or rename
+whole runs.
+
+``delete`` and ``rename`` ask a read-only handle first what the change would do or why it is
+refused, and open the store for writing only to make it: a refused change leaves even a store
+of an older schema byte for byte as it was (opening it for writing upgrades it).
+"""
 
 from __future__ import annotations
 
 import json
 import sys
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import typer
 from rich.console import Console
@@ -15,7 +21,10 @@ from graspbo.cli.app import app, command_app, fail
 from graspbo.cli.optimize import STORE_ENV
 from graspbo.cli.tables import print_table
 
-runs_app = command_app(help="List, show and export the runs of a store.")
+if TYPE_CHECKING:
+    from graspbo.store import RunRecord, RunStore
+
+runs_app = command_app(help="List, show, export, delete and rename the runs of a store.")
 app.add_typer(runs_app, name="runs")
 
 _STORE = typer.Option(Path("runs.db"), envvar=STORE_ENV, help="Run store (SQLite).")
@@ -119,3 +128,86 @@ def export_runs(
             raise fail(str(error)) from None
         except OSError as error:
             raise fail(f"cannot write {out}: {error.strerror or error}") from None
+
+
+def _count(n: int, what: str) -> str:
+    return f"{n} {what}{'' if n == 1 else 's'}"
+
+
+def _run_and_children(name: str, n_runs: int) -> str:
+    """``run 'X'``, or ``run 'X' and 2 child runs``."""
+    children = f" and {_count(n_runs - 1, 'child run')}" if n_runs > 1 else ""
+    return f"run {name!r}{children}"
+
+
+def _describe(runs: list[RunRecord]) -> str:
+    """``run 'X' (12 trials)``, or ``run 'X' and 2 child runs (40 trials)``."""
+    trials = sum(run.n_trials for run in runs)
+    return f"{_run_and_children(runs[0].name, len(runs))} ({_count(trials, 'trial')})"
+
+
+def _writable(store: Path) -> RunStore:
+    from graspbo.store import RunStore, StoreError
+
+    try:
+        return RunStore(store)
+    except StoreError as error:
+        raise fail(str(error)) from None
+
+
+_FORCE = typer.Option(False, "--force",
+                      help="Act on a run still running too (a crashed run stays running).")
+
+
+@runs_app.command("delete")
+def delete_run(
+    name: str = typer.Argument(..., help="Run name."),
+    store: Path = _STORE,
+    recursive: bool = typer.Option(False, "--recursive",
+                                   help="Also delete its child runs (NAME/...)."),
+    force: bool = _FORCE,
+    yes: bool = typer.Option(False, "--yes", "-y", help="Delete without asking."),
+) -> None:
+    """Delete a run with its trials, pending trials, sessions and folder of files.
+
+    A run with child runs (NAME/robustness, a campaign's optimizations) needs --recursive, a
+    running run --force; refused, nothing changes.
+    """
+    from graspbo.store import StoreError
+
+    with _open(store) as opened:
+        try:
+            doomed = opened.deletion(name, recursive=recursive, force=force)
+        except StoreError as error:
+            raise fail(str(error)) from None
+    if not yes and not typer.confirm(f"delete {_describe(doomed)} from {store}?"):
+        raise fail("nothing deleted", code=1)
+    with _writable(store) as writable:
+        try:
+            writable.delete_run(name, recursive=recursive, force=force)
+        except StoreError as error:
+            raise fail(str(error)) from None
+    typer.echo(f"deleted {_describe(doomed)}")
+
+
+@runs_app.command("rename")
+def rename_run(
+    old: str = typer.Argument(..., help="Run name."),
+    new: str = typer.Argument(..., help="New name (letters, digits, '_', '.', '-')."),
+    store: Path = _STORE,
+    force: bool = _FORCE,
+) -> None:
+    """Rename a run with its child runs (OLD/... becomes NEW/...) and its folder of files."""
+    from graspbo.store import StoreError
+
+    with _open(store) as opened:
+        try:
+            moves = opened.renaming(old, new, force=force)
+        except (StoreError, ValueError) as error:
+            raise fail(str(error)) from None
+    with _writable(store) as writable:
+        try:
+            writable.rename_run(old, new, force=force)
+        except (StoreError, ValueError) as error:
+            raise fail(str(error)) from None
+    typer.echo(f"renamed {_run_and_children(old, len(moves))} to {new!r}")

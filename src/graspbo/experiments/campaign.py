@@ -8,8 +8,8 @@ A campaign named ``NAME`` lives in a run store as
   ``extra`` naming the campaign, cell and repetition), with its lift tests in
   ``.../lift-real`` and ``.../lift-touching`` (kind ``"lift"``, one trial per lift: y = 1 on
   success);
-- one run ``NAME/session-<time>`` per invocation (kind ``"campaign_session"``, the machine and
-  worker count) whose single trial records the invocation's wall time.
+- one session of the run ``NAME`` per invocation that ran tasks (its wall time, machine,
+  backend, code revision; :meth:`graspbo.store.RunStore.sessions`), which is not a trial.
 
 Re-running a campaign skips its finished optimizations and resumes the partial ones from their
 stored trials. Seeds come from :mod:`graspbo.experiments.seeding`, so the results do not depend
@@ -42,7 +42,7 @@ from graspbo.experiments.worlds import WorldSpec
 from graspbo.optimize import OptimizeConfig
 from graspbo.optimize.config import Mode, ObjectiveKind
 from graspbo.outcome import Sensing
-from graspbo.store import RunNotFoundError, RunStore, TrialRecord
+from graspbo.store import RunStore, SessionRecord
 from graspbo.validation import choice
 
 ResultCallback = Callable[[TaskResult, int, int], None]
@@ -334,28 +334,14 @@ def run_campaign(
 def _record_session(store: RunStore, spec: CampaignSpec, name: str, backend: str, started: str,
                     report: CampaignReport) -> None:
     reps, _n_init, _iterations = spec.budget
-    session = f"{name}/session-{started}"
-    config = {"kind": "campaign_session", "campaign": name, "started": started,
-              "backend": backend, "machine": machine_description(), "reps": reps,
-              "code": report.code,
-              "objects": None if spec.objects is None else list(spec.objects)}
-    suffix = 1
-    while True:
-        try:
-            store.get_run(session)
-        except RunNotFoundError:
-            break
-        suffix += 1
-        session = f"{name}/session-{started}-{suffix}"
-    store.create_run(session, config, spec.seed)
-    new_trials = sum(r.new_trials for r in report.results)
-    store.append_trial(session, TrialRecord(
-        index=0, phase="bo", x=(), y=report.wall_time,
-        components={"tasks_run": len(report.results), "tasks_skipped": report.skipped,
-                    "new_trials": new_trials},
-        timings={"wall": report.wall_time},
+    store.add_session(name, SessionRecord(
+        started=started, wall_time=report.wall_time, backend=backend,
+        machine=machine_description(), code=report.code,
+        details={"reps": reps, "objects": None if spec.objects is None else list(spec.objects),
+                 "seed": int(spec.seed), "tasks_run": len(report.results),
+                 "tasks_skipped": report.skipped,
+                 "new_trials": sum(r.new_trials for r in report.results)},
     ))
-    store.finish_run(session)
 
 
 def campaign_spec_from_record(record: dict[str, Any], **overrides: Any) -> CampaignSpec:

@@ -203,11 +203,11 @@ def _budget(data: CampaignData) -> str:
 def _machine(data: CampaignData) -> str:
     if not data.sessions:
         return "no recorded session"
-    machine = data.sessions[-1]["machine"]
-    backends = sorted({s["backend"] for s in data.sessions})
+    machine = data.sessions[-1].machine
+    backends = sorted({s.backend for s in data.sessions})
     load = machine.get("load_1min")
     load_text = f", load {load:.1f} at start" if load is not None else ""
-    codes = sorted({s["code"] for s in data.sessions if s.get("code")})
+    codes = sorted({s.code for s in data.sessions if s.code})
     code_text = f"; code {', '.join(codes)}" if codes else ""
     return (f"{machine.get('cpu')}, {machine.get('cores')} cores{load_text}; "
             f"{', '.join(backends)}{code_text}")

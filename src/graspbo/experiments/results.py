@@ -15,7 +15,7 @@ from scipy import stats
 
 from graspbo.experiments.presets import METRICS, metric_of
 from graspbo.experiments.tasks import LIFT_REAL, LIFT_TRIALS
-from graspbo.store import RunNotFoundError, RunStore, TrialRecord, best_trial
+from graspbo.store import RunNotFoundError, RunStore, SessionRecord, TrialRecord, best_trial
 
 #: The paper's threshold between below- and above-average grasps.
 GOOD_GRASP = 0.5
@@ -69,7 +69,7 @@ class CampaignData:
     name: str
     record: dict[str, Any]
     optimizations: list[Optimization] = field(default_factory=list)
-    sessions: list[dict[str, Any]] = field(default_factory=list)
+    sessions: list[SessionRecord] = field(default_factory=list)
 
     @property
     def preset(self) -> str:
@@ -79,7 +79,7 @@ class CampaignData:
     @property
     def wall_time(self) -> float:
         """Seconds spent in every invocation of the campaign, summed."""
-        return float(sum(s["wall_time"] for s in self.sessions))
+        return float(sum(s.wall_time for s in self.sessions))
 
     def cells(self) -> dict[str, list[Optimization]]:
         """Finished optimizations grouped by cell key, in campaign order."""
@@ -120,7 +120,7 @@ def load_campaign(store: RunStore, name: str) -> CampaignData:
     if campaign is None or campaign.config.get("kind") != "campaign":
         known = ", ".join(campaign_names(store)) or "none"
         raise ValueError(f"no campaign named {name!r} in {store.path} (campaigns: {known})")
-    data = CampaignData(name, campaign.config)
+    data = CampaignData(name, campaign.config, sessions=store.sessions(name))
     for run in runs:
         config = run.config
         extra = config.get("extra") or {}
@@ -135,14 +135,6 @@ def load_campaign(store: RunStore, name: str) -> CampaignData:
                 lift_trials=_lift_trials(store, f"{run.name}/{LIFT_TRIALS}"),
                 world_spec=dict(extra["world"]),
             ))
-        elif config.get("kind") == "campaign_session" and config.get("campaign") == name:
-            trials = store.trials(run.name)
-            if trials:
-                data.sessions.append({"started": config["started"], "backend": config["backend"],
-                                      "machine": config["machine"],
-                                      "wall_time": trials[0].timings.get("wall", trials[0].y),
-                                      "tasks_run": trials[0].components.get("tasks_run"),
-                                      "code": config.get("code")})
     return data
 
 

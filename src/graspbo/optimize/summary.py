@@ -17,27 +17,14 @@ from graspbo.optimize.problem import GraspProblem
 from graspbo.optimize.robustness import check_robustness
 from graspbo.outcome import GraspPose
 from graspbo.store import RunStore, TrialRecord
-from graspbo.store.names import check_run_name
+
+# The run folder's convention belongs to the store (a rename or deletion moves the folder);
+# the dashboard still imports it from here.
+from graspbo.store.run_files import files_dir as files_dir
+from graspbo.store.run_files import files_root as files_root
 
 #: The paper's line between below- and above-average grasps (Table III).
 GOOD_GRASP = 0.5
-
-
-def files_root(store: Path) -> Path:
-    """The folder next to the store ``store`` that holds its runs' files (``runs-files``)."""
-    return store.parent / f"{store.stem}-files"
-
-
-def files_dir(store: Path, run: str) -> Path:
-    """Where the run ``run`` of the store ``store`` keeps its pictures and summary: a folder
-    next to the store (``runs.db`` -> ``runs-files/<run>``).
-
-    Raises
-    ------
-    ValueError
-        ``run`` is not a safe single path component (:func:`graspbo.store.names.check_run_name`).
-    """
-    return files_root(store) / check_run_name(run)
 
 
 def first_trial_above(trials: list[TrialRecord], threshold: float = GOOD_GRASP) -> int | None:

@@ -1,10 +1,12 @@
-"""Crash-safe storage of optimization runs, their trials and pending trials in one SQLite file.
+"""Crash-safe storage of optimization runs, their trials, pending trials and sessions in one
+SQLite file.
 
 See :class:`RunStore` for the storage contract.
 """
 
 from graspbo.store.connection import DEFAULT_BUSY_TIMEOUT
 from graspbo.store.errors import (
+    ChangeRefusedError,
     DuplicateTrialError,
     PendingNotFoundError,
     RunExistsError,
@@ -17,6 +19,7 @@ from graspbo.store.records import (
     RUN_STATUSES,
     PendingRecord,
     RunRecord,
+    SessionRecord,
     TrialRecord,
     best_trial,
 )
@@ -28,6 +31,7 @@ __all__ = [
     "PHASES",
     "RUN_STATUSES",
     "SCHEMA_VERSION",
+    "ChangeRefusedError",
     "DuplicateTrialError",
     "PendingNotFoundError",
     "PendingRecord",
@@ -36,6 +40,7 @@ __all__ = [
     "RunNotFoundError",
     "RunRecord",
     "RunStore",
+    "SessionRecord",
     "StoreError",
     "TrialRecord",
     "best_trial",

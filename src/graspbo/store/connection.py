@@ -191,7 +191,7 @@ class StoreConnection:
         return f"no run named {name!r} in {self.path} (runs: {known})"
 
     def _rows_of_run(self, table: str, columns: str, run_name: str) -> list[Sequence[Any]]:
-        """The ``columns`` of the rows of ``table`` (``trials`` or ``pending``) that belong to
+        """The ``columns`` of the rows of ``table`` (``trials``, ``pending``, ``sessions``) of
         the run ``run_name``, ordered by index; :class:`RunNotFoundError` for a missing run."""
         rows = self._db.execute(
             f"SELECT runs.id, {columns} FROM runs "

@@ -22,5 +22,10 @@ class DuplicateTrialError(StoreError):
     """A trial with that index is already stored for the run; stored trials are immutable."""
 
 
+class ChangeRefusedError(StoreError):
+    """A deletion or rename the runs' state does not allow (a run still running, child runs,
+    a campaign); the message says how to go ahead."""
+
+
 class PendingNotFoundError(StoreError):
     """The run has no pending trial of the requested index (never handed out, or stored)."""

@@ -11,6 +11,10 @@ instead and skips those steps, so every read goes through the store's own method
 A store without a ``-wal`` file has no writer: it is opened ``immutable`` (SQLite then reads the
 file as it is and creates no ``-wal`` or ``-shm`` file, which a read-only directory would
 refuse). A writer that starts later is seen by the next connection, so open one per request.
+
+A store of an older schema is read through a copy in memory upgraded to the current one (the
+file is not changed), so its readers see what they would after the upgrade: its sessions
+among the sessions, not among the runs.
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ from pathlib import Path
 
 from graspbo.store.errors import StoreError
 from graspbo.store.run_store import RunStore
-from graspbo.store.schema import APPLICATION_ID, SCHEMA_VERSION
+from graspbo.store.schema import APPLICATION_ID, SCHEMA_VERSION, upgrade
 
 _SQLITE_HEADER = b"SQLite format 3\x00"
 
@@ -79,6 +83,25 @@ class ReadOnlyRunStore(RunStore):
             self.close()
             raise StoreError(f"{self.path} has store schema {version}; this graspbo reads "
                              f"schemas 1 to {SCHEMA_VERSION}")
+        if version < SCHEMA_VERSION:
+            self._read_upgraded_copy(version)
+
+    def _read_upgraded_copy(self, version: int) -> None:
+        """Replace the connection by one to a copy in memory upgraded from schema ``version``."""
+        copy = sqlite3.connect(":memory:", isolation_level=None)
+        try:
+            self._db.backup(copy)
+            copy.execute("BEGIN")
+            upgrade(copy, version)
+            copy.execute("COMMIT")
+            copy.execute("PRAGMA query_only = ON")  # writes would be lost with the copy
+        except (sqlite3.Error, StoreError) as error:
+            copy.close()
+            self.close()
+            raise StoreError(f"cannot read run store {self.path} of schema {version}: "
+                             f"{error}") from None
+        self.close()
+        self._connection = copy
 
 
 __all__ = ["READ_TIMEOUT", "ReadOnlyRunStore"]

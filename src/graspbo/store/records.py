@@ -206,3 +206,44 @@ class RunRecord:
             "code_version": self.code_version,
             "n_trials": self.n_trials,
         }
+
+
+@dataclass(frozen=True)
+class SessionRecord:
+    """One invocation of the work a run stands for (a ``graspbo campaign`` call of a campaign):
+    bookkeeping of where and how long it ran, not an evaluated point.
+
+    Parameters
+    ----------
+    started : str
+        UTC time the invocation started (ISO 8601).
+    wall_time : float
+        Seconds it took, ``>= 0``.
+    backend : str
+        Where its work ran (e.g. ``"2 local processes"``).
+    machine : dict
+        The machine it ran on (JSON values: CPU, cores, load, platform).
+    code : str or None
+        Revision of the code that ran, if known.
+    details : dict
+        Anything else worth keeping (JSON values), e.g. the tasks it ran and skipped.
+    created : str or None
+        UTC time the session was stored (ISO 8601); set by the store, ignored on add.
+    """
+
+    started: str
+    wall_time: float
+    backend: str
+    machine: dict[str, Any] = field(default_factory=dict)
+    code: str | None = None
+    details: dict[str, Any] = field(default_factory=dict)
+    created: str | None = None
+
+    def __post_init__(self) -> None:
+        wall_time = float(self.wall_time)
+        if not (math.isfinite(wall_time) and wall_time >= 0.0):
+            raise ValueError(f"session wall_time must be finite and >= 0, got {self.wall_time!r}")
+        object.__setattr__(self, "wall_time", wall_time)
+        for name in ("started", "backend"):
+            if not isinstance(getattr(self, name), str):
+                raise ValueError(f"session {name} must be a string, got {getattr(self, name)!r}")

@@ -1,7 +1,9 @@
-"""The SQLite run store: runs, their trials and pending trials, each change one transaction.
+"""The SQLite run store: runs, their trials, pending trials and sessions, each change one
+transaction.
 
 :class:`RunStore` builds on :mod:`graspbo.store.connection` (opening a file, its schema, write
-transactions) and :mod:`graspbo.store.pending` (the pending-trial methods).
+transactions), :mod:`graspbo.store.pending` (the pending-trial methods) and
+:mod:`graspbo.store.sessions` (the session methods).
 """
 
 from __future__ import annotations
@@ -16,15 +18,32 @@ from types import TracebackType
 from typing import IO, Any
 
 from graspbo import __version__
-from graspbo.store.errors import DuplicateTrialError, RunExistsError, RunNotFoundError, StoreError
+from graspbo.store.errors import (
+    ChangeRefusedError,
+    DuplicateTrialError,
+    RunExistsError,
+    RunNotFoundError,
+    StoreError,
+)
 from graspbo.store.export import write_csv, write_json
+from graspbo.store.names import check_run_name
 from graspbo.store.pending import PendingTrials
 from graspbo.store.records import RunRecord, TrialRecord, to_json
+from graspbo.store.run_files import (
+    check_files_free,
+    move_files,
+    remove_files,
+    restore_files,
+    set_files_aside,
+)
+from graspbo.store.sessions import RunSessions
 
 _RUN_COLUMNS = (
     "name, config, seed, status, created, finished, code_version, "
     "(SELECT COUNT(*) FROM trials WHERE trials.run_id = runs.id)"
 )
+#: The runs named ``?1`` or below it (``?1/...``: its child runs).
+_FAMILY = "(name = ?1 OR substr(name, 1, length(?1) + 1) = ?1 || '/')"
 _TRIAL_COLUMNS = "idx, phase, x, pose, y, components, failure, timings, trials.created"
 
 
@@ -32,9 +51,9 @@ def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="microseconds")
 
 
-class RunStore(PendingTrials):
-    """Runs, their trials and pending trials in one SQLite file (WAL mode, schema version in
-    ``user_version``).
+class RunStore(PendingTrials, RunSessions):
+    """Runs, their trials, pending trials and sessions in one SQLite file (WAL mode, schema
+    version in ``user_version``).
 
     Storage contract
     ----------------
@@ -47,9 +66,14 @@ class RunStore(PendingTrials):
       nothing. Appending a trial resolves (deletes) the run's pending trial of the same index in
       the same transaction, so a store never holds a pending trial whose trial is stored.
     - Immutable once written: a trial (every field; updates and deletes are refused by the
-      schema itself), a run's name, config, seed, creation time and code version. A run's status
-      moves ``running -> finished | failed`` and ``failed -> running`` (resuming); a finished run
-      accepts no more trials.
+      schema itself), a session, a run's config, seed, creation time and code version. A run's
+      status moves ``running -> finished | failed`` and ``failed -> running`` (resuming); a
+      finished run accepts no more trials.
+    - Whole runs only: :meth:`rename_run` renames a run with its child runs (``<run>/...``) and
+      :meth:`delete_run` deletes a run with its trials, pending trials and sessions (its child
+      runs only when asked); both refuse a running run unless forced, and move or remove the
+      run's folder of files next to the store (:mod:`graspbo.store.run_files`) with it.
+      Nothing else changes a name or removes a trial.
     - Uniqueness: run names are unique in the store; trial indices are unique within a run
       (a duplicate index raises :class:`DuplicateTrialError`, the stored trial is kept).
     - Processes: any number of processes may open the same store and read and write at the same
@@ -228,6 +252,154 @@ class RunStore(PendingTrials):
                 "UPDATE runs SET status = ?, finished = ? WHERE name = ?", (status, _now(), name)
             )
         return self.get_run(name)
+
+    # -- deleting and renaming whole runs ---------------------------------------------------
+
+    def _family(self, db: sqlite3.Connection, name: str) -> list[tuple[int, RunRecord]]:
+        """The run ``name`` and its child runs (``name/...``) with their ids, the run first."""
+        rows = db.execute(
+            f"SELECT id, {_RUN_COLUMNS} FROM runs WHERE {_FAMILY} ORDER BY name != ?1, id",
+            (name,),
+        ).fetchall()
+        if not rows or rows[0][1] != name:
+            raise RunNotFoundError(self._missing(name))
+        return [(int(row[0]), self._run_from_row(row[1:])) for row in rows]
+
+    @staticmethod
+    def _refuse_running(family: list[tuple[int, RunRecord]], what: str, force: bool) -> None:
+        running = [run.name for _, run in family if run.status == "running"]
+        if running and not force:
+            raise ChangeRefusedError(
+                f"run {running[0]!r} is running, and a process may still be writing to it; "
+                f"stop it first, or {what} it anyway (force, --force: a crashed run stays "
+                "running)"
+            )
+
+    def _deletion(self, db: sqlite3.Connection, name: str, recursive: bool,
+                  force: bool) -> list[tuple[int, RunRecord]]:
+        family = self._family(db, name)
+        children = [run.name for _, run in family[1:]]
+        if children and not recursive:
+            shown = ", ".join(repr(n) for n in children[:3]) + (", ..." if len(children) > 3
+                                                                 else "")
+            raise ChangeRefusedError(
+                f"run {name!r} has {len(children)} child run(s) ({shown}); delete them with it "
+                "(recursive, --recursive) or keep the run"
+            )
+        self._refuse_running(family, "delete", force)
+        return family
+
+    def deletion(self, name: str, *, recursive: bool = False,
+                 force: bool = False) -> list[RunRecord]:
+        """The runs :meth:`delete_run` would delete with these arguments (the run first), or
+        the refusal it would raise; reads only, so a read-only store answers it too."""
+        return [run for _, run in self._deletion(self._db, name, recursive, force)]
+
+    def delete_run(self, name: str, *, recursive: bool = False,
+                   force: bool = False) -> list[RunRecord]:
+        """Delete the run ``name`` with its trials, pending trials, sessions and folder of files
+        (:mod:`graspbo.store.run_files`), in one transaction; return the deleted runs.
+
+        Parameters
+        ----------
+        name : str
+            The run.
+        recursive : bool
+            Also delete its child runs (``name/...``: robustness checks, lift tests, a
+            campaign's optimizations); without it a run that has any is refused.
+        force : bool
+            Also delete runs still ``running`` (a process may be writing to them; a crashed
+            run stays ``running``).
+
+        Raises
+        ------
+        RunNotFoundError
+            No such run.
+        ChangeRefusedError
+            The run has child runs and ``recursive`` is false, or a run to delete is running
+            and ``force`` is false. Nothing is changed.
+        StoreError
+            The folder could not be removed (nothing is deleted).
+        """
+        aside = None
+        try:
+            with self._write() as db:
+                family = self._deletion(db, name, recursive, force)
+                marks = ", ".join("?" * len(family))
+                ids = [run_id for run_id, _ in family]
+                # The trials go after their runs (the schema's trigger), so the foreign keys
+                # are checked at the commit.
+                db.execute("PRAGMA defer_foreign_keys = ON")
+                for table in ("sessions", "pending", "runs", "trials"):
+                    column = "id" if table == "runs" else "run_id"
+                    db.execute(f"DELETE FROM {table} WHERE {column} IN ({marks})", ids)
+                aside = set_files_aside(self.path, name)  # last: a failure rolls back the rows
+        except BaseException:
+            restore_files(self.path, name, aside)
+            raise
+        remove_files(aside)
+        return [run for _, run in family]
+
+    def _renaming(self, db: sqlite3.Connection, old: str, new: str,
+                  force: bool) -> list[tuple[int, RunRecord, str]]:
+        check_run_name(new, "the new run name")
+        family = self._family(db, old)
+        run = family[0][1]
+        if "/" in old:
+            raise ChangeRefusedError(f"run {old!r} belongs to run {old.split('/')[0]!r}; "
+                                     "rename that run")
+        if run.config.get("kind") == "campaign":
+            raise ChangeRefusedError(
+                f"run {old!r} is a campaign: the configs of its runs name it, so a renamed one "
+                "could not be continued; run the campaign again under another name instead"
+            )
+        self._refuse_running(family, "rename", force)
+        taken = db.execute(f"SELECT name FROM runs WHERE {_FAMILY} ORDER BY id LIMIT 1",
+                           (new,)).fetchone()
+        if taken is not None:
+            raise RunExistsError(f"run {taken[0]!r} exists in {self.path}; choose another name")
+        check_files_free(self.path, new)
+        return [(run_id, record, new + record.name[len(old):]) for run_id, record in family]
+
+    def renaming(self, old: str, new: str, *, force: bool = False) -> list[tuple[str, str]]:
+        """The ``(old, new)`` names :meth:`rename_run` would give, or the refusal it would
+        raise; reads only, so a read-only store answers it too."""
+        return [(run.name, target) for _, run, target in self._renaming(self._db, old, new,
+                                                                          force)]
+
+    def rename_run(self, old: str, new: str, *, force: bool = False) -> RunRecord:
+        """Rename the run ``old`` to ``new`` with its child runs (``old/...`` becomes
+        ``new/...``) and its folder of files, in one transaction; return the renamed run.
+
+        Its trials, pending trials and sessions stay with it; its config (immutable) keeps
+        what it said.
+
+        Raises
+        ------
+        ValueError
+            ``new`` is not a valid run name (:func:`graspbo.store.names.check_run_name`).
+        RunNotFoundError
+            No run ``old``.
+        RunExistsError
+            A run ``new`` (or one of its future child names), or the folder of ``new``, exists.
+        ChangeRefusedError
+            ``old`` is a child run or a campaign, or a run to rename is running and ``force``
+            is false. Nothing is changed.
+        StoreError
+            The folder could not be moved (nothing is renamed).
+        """
+        moved = False
+        try:
+            with self._write() as db:
+                for run_id, _, target in self._renaming(db, old, new, force):
+                    db.execute("UPDATE runs SET name = ? WHERE id = ?", (target, run_id))
+                move_files(self.path, old, new)  # last: a failure rolls back the names
+                moved = True
+        except BaseException:
+            if moved:
+                move_files(self.path, new, old)
+            raise
+        return self.get_run(new)
 
     # -- trials -----------------------------------------------------------------------------
 

@@ -21,12 +21,13 @@ fails changes nothing.
 
 from __future__ import annotations
 
+import json
 import sqlite3
 from collections.abc import Callable
 
 from graspbo.store.errors import StoreError
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 #: ``PRAGMA application_id`` of a graspbo store: the ASCII bytes "GRBO".
 APPLICATION_ID = 0x4752424F
@@ -126,8 +127,83 @@ def _upgrade_1_to_2(db: sqlite3.Connection) -> None:
     db.execute("DROP TABLE service_pending")
 
 
+#: The version-3 trigger keeping trials: deleted only after their run (in its transaction, as
+#: the runs' foreign keys require).
+TRIALS_KEPT_WITH_THEIR_RUN = """
+CREATE TRIGGER trials_are_kept BEFORE DELETE ON trials
+WHEN EXISTS (SELECT 1 FROM runs WHERE runs.id = OLD.run_id)
+BEGIN
+    SELECT RAISE(ABORT, 'stored trials are immutable; only deleting their run removes them');
+END
+"""
+
+#: Table of the version-3 schema holding the sessions (invocations) of runs.
+SESSIONS_TABLE = """
+CREATE TABLE sessions (
+    run_id    INTEGER NOT NULL REFERENCES runs (id),
+    idx       INTEGER NOT NULL CHECK (idx >= 0),
+    started   TEXT NOT NULL,
+    wall_time REAL NOT NULL CHECK (wall_time >= 0),
+    backend   TEXT NOT NULL,
+    machine   TEXT NOT NULL,
+    code      TEXT,
+    details   TEXT NOT NULL,
+    created   TEXT NOT NULL,
+    PRIMARY KEY (run_id, idx)
+) WITHOUT ROWID
+"""
+
+#: Appends a session to its run's: the values of every column but ``idx``, which is the next.
+INSERT_SESSION = (
+    "INSERT INTO sessions (run_id, idx, started, wall_time, backend, machine, code, details, "
+    "created) SELECT ?1, COUNT(*), ?2, ?3, ?4, ?5, ?6, ?7, ?8 FROM sessions WHERE run_id = ?1"
+)
+
+#: The run config ``kind`` of a campaign's session in schema 2.
+_SESSION_RUN_KIND = "campaign_session"
+
+
+def _move_session_run(db: sqlite3.Connection, run_id: int, campaign_id: int,
+                      config: dict[str, object], seed: int | None, created: str) -> None:
+    """Store the schema-2 session run ``run_id`` as a session of ``campaign_id``; delete it."""
+    trial = db.execute("SELECT y, components, timings FROM trials WHERE run_id = ? "
+                       "ORDER BY idx LIMIT 1", (run_id,)).fetchone()
+    if trial is not None:
+        y, components, timings = trial
+        details = {"reps": config.get("reps"), "objects": config.get("objects"), "seed": seed,
+                   **json.loads(components)}
+        db.execute(
+            INSERT_SESSION,
+            (campaign_id, str(config.get("started", created)),
+             float(json.loads(timings).get("wall", y)), str(config.get("backend", "")),
+             json.dumps(config.get("machine") or {}, sort_keys=True), config.get("code"),
+             json.dumps(details, sort_keys=True), created),
+        )
+    db.execute("DELETE FROM pending WHERE run_id = ?", (run_id,))
+    db.execute("DELETE FROM runs WHERE id = ?", (run_id,))
+    db.execute("DELETE FROM trials WHERE run_id = ?", (run_id,))
+
+
+def _upgrade_2_to_3(db: sqlite3.Connection) -> None:
+    """Create ``sessions``, let a run's deletion take its trials, move the session runs."""
+    db.execute(SESSIONS_TABLE)
+    db.execute("DROP TRIGGER trials_are_kept")
+    db.execute(TRIALS_KEPT_WITH_THEIR_RUN)
+    runs = db.execute("SELECT id, name, config, seed, created FROM runs ORDER BY id").fetchall()
+    ids = {name: run_id for run_id, name, _config, _seed, _created in runs}
+    for run_id, _name, text, seed, created in runs:
+        config = json.loads(text)
+        if config.get("kind") != _SESSION_RUN_KIND:
+            continue
+        campaign_id = ids.get(str(config.get("campaign")))
+        if campaign_id is not None:
+            _move_session_run(db, run_id, campaign_id, config, seed, created)
+
+
 #: ``_UPGRADES[v]`` migrates a store of schema ``v`` to ``v + 1``.
-_UPGRADES: dict[int, Callable[[sqlite3.Connection], None]] = {1: _upgrade_1_to_2}
+_UPGRADES: dict[int, Callable[[sqlite3.Connection], None]] = {
+    1: _upgrade_1_to_2, 2: _upgrade_2_to_3,
+}
 
 
 def upgrade(db: sqlite3.Connection, version: int) -> None:
