@@ -1,7 +1,7 @@
 """NumPy array types for annotations, named by element type.
 
 The numerical code works in float64 throughout (``np.asarray(x, dtype=float)``); boolean masks
-are the only other element type its functions return.
+and integer indices are the only other element types its functions use.
 """
 
 from __future__ import annotations
@@ -13,3 +13,4 @@ import numpy.typing as npt
 
 FloatArray: TypeAlias = npt.NDArray[np.float64]
 BoolArray: TypeAlias = npt.NDArray[np.bool_]
+IntArray: TypeAlias = npt.NDArray[np.int64]

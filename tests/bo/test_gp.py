@@ -112,6 +112,31 @@ def test_marginal_likelihood_matches_gaussian_logpdf_and_fd(data, learn_noise):
         np.testing.assert_allclose(grad, fd, rtol=1e-5, atol=1e-5)
 
 
+def test_batched_likelihood_matches_logpdf_row_by_row(data):
+    """One batch holding factorizable rows, a non-finite covariance and a row outside the
+    prior's bounds: each row gets the dense log density (or -inf), as if evaluated alone."""
+    x, y, _ = data
+    prior = HyperPrior()
+    lik = MarginalLikelihood(x, y, prior)
+    thetas = thetas_for(prior, np.random.default_rng(5), 3, 5)
+    thetas[2] = [0.0, 0.0, 0.0, 800.0]  # signal variance overflows
+    thetas[4] = prior.bounds(3)[:, 1] + 1.0
+    expected = []
+    for theta in thetas[[0, 1, 3]]:
+        h = prior.unpack(theta)
+        _, _, m, k = dense_posterior(x, y, x[:1], h.lengthscales, h.signal_variance,
+                                     h.noise_variance)
+        expected.append(multivariate_normal(mean=np.full(len(y), m), cov=k).logpdf(y))
+    values = lik.values(thetas)
+    np.testing.assert_allclose(values[[0, 1, 3]], expected, atol=1e-8)
+    assert values[2] == -np.inf
+    posteriors = lik.log_posteriors(thetas)
+    z = (thetas[[0, 1, 3]] - prior.locs_scales(3)[0]) / prior.locs_scales(3)[1]
+    np.testing.assert_allclose(posteriors[[0, 1, 3]],
+                               np.array(expected) - 0.5 * (z * z).sum(axis=1), atol=1e-8)
+    assert posteriors[2] == -np.inf and posteriors[4] == -np.inf
+
+
 def test_profiled_mean_maximizes_likelihood(data):
     x, y, _ = data
     prior = HyperPrior()

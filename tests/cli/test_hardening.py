@@ -102,7 +102,7 @@ def test_an_empty_mesh_is_one_line(capfd, monkeypatch, store, content):
 
 
 def test_files_dir_refuses_names_outside_the_store_folder(tmp_path):
-    from graspbo.optimize.summary import files_dir
+    from graspbo.store.run_files import files_dir
 
     assert files_dir(tmp_path / "runs.db", "mug-1.b") == tmp_path / "runs-files" / "mug-1.b"
     for bad in ("../../escaped", "a/b", "..", "", "/abs", "x" * 65):

@@ -62,7 +62,7 @@ class ScriptedLifts:
 def write_checked_run(store: Path, name: str, *, summary: bool = True) -> RobustnessReport:
     """A fake run of 12 trials, its robustness check (3 candidates x 5 scripted lifts) and,
     with ``summary``, its ``summary.json`` as ``graspbo optimize`` writes it."""
-    from graspbo.optimize.summary import files_dir
+    from graspbo.store.run_files import files_dir
 
     with RunStore(store) as writing:
         write_run(writing, name, 12)

@@ -12,8 +12,8 @@ from fake_runs import write_sample_store
 from fastapi.testclient import TestClient
 
 from graspbo.dashboard import create_app, mount, public_paths
-from graspbo.optimize.summary import files_dir
 from graspbo.store import ReadOnlyRunStore, RunRecord
+from graspbo.store.run_files import files_dir
 
 PNG = b"\x89PNG\r\n\x1a\n" + b"\x00" * 16
 

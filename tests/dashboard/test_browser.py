@@ -14,8 +14,8 @@ from fake_runs import write_run, write_sample_store
 from served import ConsoleLog, Served
 
 from graspbo.dashboard import create_app
-from graspbo.optimize.summary import files_dir
 from graspbo.store import RunStore
+from graspbo.store.run_files import files_dir
 
 WRITER = Path(__file__).with_name("store_writer.py")
 

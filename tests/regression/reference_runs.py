@@ -1,8 +1,8 @@
 """Short seeded grasp optimizations whose trials are pinned in ``data/reference_trials.json``.
 
-The reference file was written by the code before the simulator's redesign (one executor
-contract, composition in ``graspbo.sim``); ``test_reference_runs.py`` checks that the same seeds
-still give the same trials. Rewrite the file with ``python tests/regression/reference_runs.py``
+The reference file was last written after the BO engine's batched slice sampler and per-start
+acquisition polish (which change the random streams and the proposals, not the simulator);
+``test_reference_runs.py`` checks that the same seeds still give the same trials. Rewrite the file with ``python tests/regression/reference_runs.py``
 only when a change of behaviour is intended, and say so in the commit.
 """
 

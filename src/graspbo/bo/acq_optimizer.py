@@ -3,9 +3,10 @@
 Global stage: a scrambled Sobol set of candidates, evaluated in one batch through the
 acquisition's ``screened`` (the unscented EI only at the candidates its screen keeps, see
 :meth:`UnscentedExpectedImprovement.screened`).
-Local stage: L-BFGS-B with analytic gradients from the best few candidates and from a few
-points around the incumbent (tiny Gaussian perturbations, so optima next to the best
-observation are polished to high precision). Points already evaluated are never returned.
+Local stage: a box-constrained L-BFGS, one run per start with their evaluations batched (see
+:mod:`graspbo.bo.box_newton`), from the best few candidates and from a few points around the
+incumbent (tiny Gaussian perturbations, so optima next to the best observation are polished to
+high precision). Points already evaluated are never returned.
 """
 
 from __future__ import annotations
@@ -14,10 +15,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from graspbo.arrays import BoolArray, FloatArray
 from graspbo.bo.acquisition import Acquisition
+from graspbo.bo.box_newton import minimize_batch
 from graspbo.bo.constants import DUPLICATE_TOLERANCE
 from graspbo.bo.design import sobol_points
 
@@ -80,20 +81,15 @@ def is_duplicate(u: FloatArray, observed: FloatArray) -> BoolArray:
 def polish(acquisition: Acquisition, starts: FloatArray, max_iter: int) -> FloatArray:
     """Run L-BFGS-B from every row of ``starts (k, d)`` within the unit cube.
 
-    The starts are optimized jointly, as one problem whose objective is the sum of their
-    acquisition values: the problem separates, so each block converges to its own local
-    optimum, while one vectorized evaluation serves all starts. Returns ``(k, d)``.
+    Each start is its own problem (see :mod:`graspbo.bo.box_newton`), and one vectorized
+    acquisition evaluation serves all the unfinished starts at each step. Returns ``(k, d)``.
     """
-    k, dim = starts.shape
+    def negative(points: FloatArray) -> tuple[FloatArray, FloatArray]:
+        value, grad = acquisition.value_and_grad(points)
+        return -value, -grad
 
-    def negative(flat: FloatArray) -> tuple[float, FloatArray]:
-        value, grad = acquisition.value_and_grad(flat.reshape(k, dim))
-        return -float(value.sum()), -grad.ravel()
-
-    result = minimize(negative, starts.ravel(), jac=True, method="L-BFGS-B",
-                      bounds=[(0.0, 1.0)] * (k * dim), options={"maxiter": max_iter})
-    polished: FloatArray = np.clip(result.x.reshape(k, dim), 0.0, 1.0)
-    return polished
+    dim = starts.shape[1]
+    return minimize_batch(negative, starts, np.zeros(dim), np.ones(dim), max_iter=max_iter).x
 
 
 def _first_feasible(ranked: FloatArray, feasible: Callable[[FloatArray], BoolArray],

@@ -167,14 +167,13 @@ class GaussianProcess:
     def predict(self, u: FloatArray, *, gradient: bool = False) -> Posterior:
         """Latent posterior mean and variance at unit-cube points ``u (q, d)``.
 
-        With ``gradient=True`` also their derivatives w.r.t. ``u``; this builds a
-        ``(m, q, n, d)`` temporary, so use it for few points.
+        With ``gradient=True`` also their derivatives w.r.t. ``u`` (exact differences, no Gram
+        identity; meant for the few points of a local search).
         """
         u = np.atleast_2d(np.asarray(u, dtype=float))
         if gradient:
-            diff = u[None, :, None, :] - self.x[None, None, :, :]  # (1, q, n, d)
-            scaled = diff * self._inv_l2[:, None, None, :]  # Δ/ℓ², (m, q, n, d)
-            r2 = np.einsum("mqnd,qnd->mqn", scaled, diff[0])
+            diff = u[:, None, :] - self.x[None, :, :]  # Δ, (q, n, d)
+            r2 = np.matmul(diff * diff, self._inv_l2.T).transpose(2, 0, 1)  # (m, q, n)
             k, slope = matern52_and_slope(r2, self._signal[:, None, None])
         else:
             k = matern52(self._cross_r2(u), self._signal[:, None, None])
@@ -184,6 +183,11 @@ class GaussianProcess:
         if not gradient:
             return Posterior(mean=mean, variance=variance)
         w = np.matmul(v, self._chol_inv)  # K⁻¹k*, (m, q, n)
-        mean_grad = -np.matmul((slope * self._alpha[:, None, :])[:, :, None, :], scaled)[:, :, 0]
-        variance_grad = 2.0 * np.matmul((slope * w)[:, :, None, :], scaled)[:, :, 0]
+        # ∂k/∂u = -g Δ/ℓ²: both gradients are sums over the data of g-weighted differences,
+        # taken for all members at once per query point: (q, 2m, n) @ (q, n, d)
+        m = self.n_members
+        weights = np.concatenate([-slope * self._alpha[:, None, :], 2.0 * slope * w], axis=0)
+        sums = np.matmul(weights.transpose(1, 0, 2), diff).transpose(1, 0, 2)  # (2m, q, d)
+        mean_grad = sums[:m] * self._inv_l2[:, None, :]
+        variance_grad = sums[m:] * self._inv_l2[:, None, :]
         return Posterior(mean, variance, mean_grad, variance_grad)

@@ -114,20 +114,16 @@ class SliceSamplingLearner:
         lower, upper = bounds[:, 0], bounds[:, 1]
         widths = np.full(lower.size, self.width)
         states, n_sweeps = self._starts(likelihood, rng, previous)
-        out = np.empty_like(states)
-        fallback: FloatArray | None = None
-        for c, state in enumerate(states):
-            log_p = likelihood.log_posterior(state)
-            if not np.isfinite(log_p):
-                if fallback is None:
-                    fallback = optimize_hyperparameters(likelihood, rng, use_prior=True,
-                                                        n_starts=self.map_starts)
-                state, log_p = fallback, likelihood.log_posterior(fallback)
-            for _ in range(n_sweeps):
-                state, log_p = slice_sweep(likelihood.log_posterior, state, log_p, rng,
-                                           widths=widths, lower=lower, upper=upper)
-            out[c] = state
-        return out
+        log_p = likelihood.log_posteriors(states)
+        lost = ~np.isfinite(log_p)
+        if lost.any():  # a chain whose state the new data rules out restarts at the MAP
+            states[lost] = optimize_hyperparameters(likelihood, rng, use_prior=True,
+                                                    n_starts=self.map_starts)
+            log_p[lost] = likelihood.log_posterior(states[lost][0])
+        for _ in range(n_sweeps):
+            states, log_p = slice_sweep(likelihood.log_posteriors, states, log_p, rng,
+                                        widths=widths, lower=lower, upper=upper)
+        return states
 
     def _starts(
         self, likelihood: MarginalLikelihood, rng: np.random.Generator,

@@ -41,10 +41,10 @@ def _machine(data: CampaignData) -> dict[str, Any] | None:
     """The machine of the campaign's last invocation."""
     if not data.sessions:
         return None
-    machine = data.sessions[-1]["machine"]
+    machine = data.sessions[-1].machine
     return {"cpu": machine.get("cpu"), "cores": machine.get("cores"),
-            "backends": sorted({s["backend"] for s in data.sessions}),
-            "code": sorted({s["code"] for s in data.sessions if s.get("code")})}
+            "backends": sorted({s.backend for s in data.sessions}),
+            "code": sorted({s.code for s in data.sessions if s.code})}
 
 
 def campaign_view(store: RunStore, name: str) -> dict[str, Any]:

@@ -15,8 +15,8 @@ from typing import Any
 from graspbo.dashboard.robustness import robustness_view
 from graspbo.objective.pose_space import POSE_PARAMETERS
 from graspbo.optimize.plots import convergence_data
-from graspbo.optimize.summary import files_dir, files_root
 from graspbo.store import RunRecord, RunStore, TrialRecord, best_trial
+from graspbo.store.run_files import files_dir, files_root
 
 #: Run config ``kind`` of a campaign; its runs are named ``<campaign>/...``.
 CAMPAIGN_KIND = "campaign"

@@ -20,8 +20,6 @@ from graspbo.store import RunStore, TrialRecord
 
 # The run folder's convention belongs to the store (a rename or deletion moves the folder);
 # the dashboard still imports it from here.
-from graspbo.store.run_files import files_dir as files_dir
-from graspbo.store.run_files import files_root as files_root
 
 #: The paper's line between below- and above-average grasps (Table III).
 GOOD_GRASP = 0.5
