@@ -35,6 +35,7 @@ from graspbo.sim.references import scene_references
 from graspbo.sim.scene import PhysicsFault, Scene
 from graspbo.sim.tactile import TactileSensor, TactileSpec
 from graspbo.sim.world import PhysicsSettings, TableSpec
+from graspbo.transforms import quaternion_to_matrix
 
 MountKind = Literal["free", "arm"]
 
@@ -200,14 +201,16 @@ class SimExecutor:
 
     def render(self, pose: GraspPose, *, width: int = 320, height: int = 240,
                closed: bool = True) -> bytes:
-        """PNG of two TinyRenderer views of the hand at ``pose`` (closed around the object)."""
+        """PNG of two TinyRenderer views of the hand at ``pose`` (closed around the object,
+        the contacts the metrics score ringed), each showing the whole object and hand."""
         if closed:
-            self.execute(pose)
+            contacts = self.execute(pose).contacts
         else:
             self.mount.place(self.scene, pose, self.closing.penetration_tolerance)
-        target = (self.scene.object_center + pose.position) / 2.0
-        return self.scene.render(target, width=width, height=height,
-                                 distance=self.mount.render_distance)
+            contacts = ()
+        approach = quaternion_to_matrix(pose.orientation)[:, 2]
+        return self.scene.render(np.array([c.position for c in contacts]).reshape(-1, 3),
+                                 approach, width=width, height=height)
 
     def close(self) -> None:
         """Disconnect the scene's client (idempotent)."""

@@ -53,9 +53,6 @@ class Placement:
 class Mount(Protocol):
     """What carries the hand: placement, feasibility and the lift motion."""
 
-    #: Camera distance of the mount's pictures, metres.
-    render_distance: float
-
     def attach(self, scene: Scene) -> None:
         """Add the mount's bodies to a freshly built scene (before its state is saved)."""
         ...
@@ -77,8 +74,6 @@ class Mount(Protocol):
 
 class FreeMount:
     """A free-floating hand, held at the pose by a force-limited constraint."""
-
-    render_distance = 0.45
 
     def attach(self, scene: Scene) -> None:
         """Nothing to add: the scene's hand is already free-floating."""
@@ -130,8 +125,6 @@ class ArmMount:
     feasibility : FeasibilitySettings
         Map threshold, stand-off and approach steps (default :class:`FeasibilitySettings` ()).
     """
-
-    render_distance = 0.6
 
     def __init__(self, arm: ArmSpec | None = None,
                  capability: CapabilitySpec | CapabilityMap | None = None,

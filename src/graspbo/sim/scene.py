@@ -330,11 +330,29 @@ class Scene:
         """Update the contact and overlap queries for the current poses without stepping."""
         p.performCollisionDetection(physicsClientId=self.client)
 
-    def render(self, target: np.ndarray, *, width: int, height: int, distance: float) -> bytes:
-        """PNG of two TinyRenderer views of the scene as it is, looking at ``target``."""
-        from graspbo.sim.render import render_views
+    def render(self, contacts: np.ndarray, approach: np.ndarray, *, width: int,
+               height: int) -> bytes:
+        """PNG of the two views of the scene as it is that best show the hand, whole object
+        and hand in each, ``contacts`` (k, 3) ringed (:func:`graspbo.sim.render.render_grasp`);
+        ``approach`` is the palm's approach axis."""
+        from graspbo.sim.render import render_grasp
 
-        return render_views(self.client, target, width=width, height=height, distance=distance)
+        hand, client = self.hand, self.client
+        # The object's tight box where the object now is (Bullet's AABB of a compound can be
+        # far larger than the object), and the hand's links.
+        shift = self.object_position() - self._rest_position
+        boxes = [(self._bounds[0] + shift, self._bounds[1] + shift)]
+        boxes += [p.getAABB(hand.body, link, physicsClientId=client)
+                  for link in [-1, *hand.joints]]
+        subject = (np.min([box[0] for box in boxes], axis=0),
+                   np.max([box[1] for box in boxes], axis=0))
+        links = np.array([state[0] for state in p.getLinkStates(hand.body, hand.joints,
+                                                                physicsClientId=client)])
+        marks = np.asarray(contacts, dtype=float).reshape(-1, 3)
+        return render_grasp(client, subject, approach=approach,
+                            hand_points=np.vstack([links, marks]), contacts=marks,
+                            table_height=self.table_spec.top_height, width=width,
+                            height=height)
 
 
 __all__ = ["PARK_HEIGHT", "PhysicsFault", "Scene"]
