@@ -3,6 +3,7 @@
 from graspbo.objective.evaluation import (
     DEFAULT_ALPHA,
     EVALUATION_KINDS,
+    GOOD_GRASP,
     Evaluation,
     EvaluationFunction,
     make_evaluation,
@@ -21,6 +22,7 @@ __all__ = [
     "AIM_TOLERANCE",
     "DEFAULT_ALPHA",
     "EVALUATION_KINDS",
+    "GOOD_GRASP",
     "POSE_PARAMETERS",
     "SPACE_KINDS",
     "Evaluation",

@@ -57,6 +57,8 @@ EVALUATION_KINDS: tuple[EvaluationKind, ...] = ("simple", "cp", "ar", "gr")
 
 #: Weight alpha of the heuristic terms AR and CR (the paper's value).
 DEFAULT_ALPHA = 0.1
+#: The paper's line between below- and above-average grasps (Table III).
+GOOD_GRASP = 0.5
 
 
 @dataclass(frozen=True)

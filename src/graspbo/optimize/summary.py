@@ -10,17 +10,16 @@ from typing import Any
 import numpy as np
 
 from graspbo.files import atomic_write
+from graspbo.objective import GOOD_GRASP
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.loop import LoopResult
+from graspbo.optimize.picture import captioned_png, grasp_caption
 from graspbo.optimize.plots import convergence_data, render_convergence
 from graspbo.optimize.problem import GraspProblem
 from graspbo.optimize.robustness import check_robustness
 from graspbo.outcome import GraspPose
 from graspbo.store import RunStore, TrialRecord
 from graspbo.store.names import check_run_name
-
-#: The paper's line between below- and above-average grasps (Table III).
-GOOD_GRASP = 0.5
 
 
 def files_root(store: Path) -> Path:
@@ -79,7 +78,8 @@ def summarize(
 
     files: dict[str, str] = {}
     picture = out_dir / "best_grasp.png"
-    atomic_write(picture, problem.executor.render(pose, width=480, height=360))
+    atomic_write(picture, captioned_png(problem.executor.render(pose, width=480, height=360),
+                                        grasp_caption(config.object, answer)))
     files["best_grasp"] = str(picture)
     plot = render_convergence(
         convergence_data([t.y for t in result.trials], config.n_init),
