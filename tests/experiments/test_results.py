@@ -60,6 +60,14 @@ def test_band_is_monotone_and_brackets_the_mean(curves) -> None:
     assert band.mean[-1] == pytest.approx(np.mean([max(c) for c in curves]))
 
 
+@settings(max_examples=50, deadline=None)
+@given(st.lists(st.lists(st.floats(0, 1), min_size=3, max_size=3), min_size=2, max_size=4))
+def test_band_stays_in_the_score_range(curves) -> None:
+    band = best_so_far_band([np.array(c) for c in curves])
+    assert np.all(band.lower >= 0.0) and np.all(band.upper <= 1.0)
+    assert best_so_far_band([np.array([0.0, 1.0]), np.array([1.0, 1.0])]).lower[0] == 0.0
+
+
 def test_time_to_threshold_counts_seconds_until_the_first_good_trial() -> None:
     trials = [_trial(0, 0.1, 2.0), _trial(1, 0.5, 3.0), _trial(2, 0.7, 4.0), _trial(3, 0.9)]
     assert time_to_threshold(trials) == pytest.approx(9.0)  # strictly above 0.5

@@ -3,18 +3,28 @@
 from __future__ import annotations
 
 import io
+import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from graspbo.experiments.presets import METRIC_LABELS
 from graspbo.experiments.results import Band, CampaignData, Optimization, best_so_far_band
 from graspbo.experiments.tables import object_name
+from graspbo.objective import GOOD_GRASP
+from graspbo.optimize.picture import trial_facts
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: Which trial value each preset's convergence figure follows.
 COMPONENT = {"ablation": "y_simple", "objects": "y", "metrics": "y", "transfer": "y",
              "real": "y"}
+#: Fewest runs whose 95 % band is drawn: with two, the t-interval spans about 25 standard
+#: errors (t = 12.7), which says nothing about a score in [0, 1].
+MIN_BAND_RUNS = 3
 
 
 @dataclass(frozen=True)
@@ -59,40 +69,89 @@ def convergence_panels(data: CampaignData) -> list[Panel]:
             for title, lines in panels.items()]
 
 
-def render_convergence(panels: list[Panel], path: Path, *, ylabel: str, title: str) -> Path:
-    """Draw ``panels`` side by side: mean best-so-far with its 95 % band; write a PNG."""
-    import matplotlib
+def band_label(label: str, band: Band) -> str:
+    """The legend entry of a line: its label, its number of runs, and whether it has a band."""
+    if band.n_runs < MIN_BAND_RUNS:
+        return f"{label} (n={band.n_runs}, too few runs for a band)"
+    return f"{label} (n={band.n_runs})"
 
-    matplotlib.use("Agg")
-    from matplotlib import pyplot as plt
 
-    figure, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.4), dpi=110,
-                                squeeze=False, sharey=True)
-    for ax, panel in zip(axes[0], panels, strict=True):
-        ax.axvspan(0.5, panel.n_init + 0.5, color="0.93")
+def convergence_figure(panels: list[Panel], *, ylabel: str, title: str) -> Figure:
+    """``panels`` side by side: mean best-so-far with its 95 % band (drawn for
+    :data:`MIN_BAND_RUNS` runs or more), the initial design shaded, the y = 0.5 line; each
+    panel's legend under it, where it covers no line."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(4.2 * len(panels), 4.2), dpi=110, layout="constrained")
+    FigureCanvasAgg(figure)
+    axes = figure.subplots(1, len(panels), squeeze=False, sharey=True)[0]
+    for ax, panel in zip(axes, panels, strict=True):
+        ax.axvspan(0.5, panel.n_init + 0.5, color="0.93", label="initial design")
         for label, band in panel.lines:
-            (line,) = ax.plot(band.trial, band.mean, lw=1.8, label=f"{label} (n={band.n_runs})")
-            ax.fill_between(band.trial, band.lower, band.upper, color=line.get_color(),
-                            alpha=0.2, lw=0)
-        ax.axhline(0.5, color="0.4", lw=0.8, ls="--")
+            (line,) = ax.plot(band.trial, band.mean, lw=1.8, label=band_label(label, band))
+            if band.n_runs >= MIN_BAND_RUNS:
+                ax.fill_between(band.trial, band.lower, band.upper, color=line.get_color(),
+                                alpha=0.2, lw=0)
+        ax.axhline(GOOD_GRASP, color="0.4", lw=0.8, ls="--", label=f"y = {GOOD_GRASP}")
         ax.set_title(panel.title, fontsize=10)
         ax.set_xlabel("trial")
-        ax.legend(fontsize=7, loc="lower right")
-    axes[0][0].set_ylabel(ylabel)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncols=2,
+                  frameon=False)
+    axes[0].set_ylabel(ylabel)
     figure.suptitle(title, fontsize=11)
-    figure.tight_layout()
-    figure.savefig(path)
-    plt.close(figure)
+    return figure
+
+
+def render_convergence(panels: list[Panel], path: Path, *, ylabel: str, title: str) -> Path:
+    """Write the :func:`convergence_figure` of ``panels`` as a PNG to ``path``."""
+    convergence_figure(panels, ylabel=ylabel, title=title).savefig(path)
     return path
 
 
-def best_per_cell(data: CampaignData) -> list[tuple[str, str, Optimization]]:
-    """``(row, column, optimization)``: the best-scoring optimization of every cell."""
-    chosen = []
-    for optimizations in data.cells().values():
-        best = max(optimizations, key=lambda o: (o.best.y, -o.rep))
-        chosen.append((object_name(best.object), _line_label(best, data.preset), best))
-    return chosen
+def best_per_cell(data: CampaignData) -> list[Optimization]:
+    """The best-scoring optimization of every cell, in campaign order."""
+    return [max(optimizations, key=lambda o: (o.best.y, -o.rep))
+            for optimizations in data.cells().values()]
+
+
+def gallery_title(optimization: Optimization) -> str:
+    """The title of a cell's best grasp: object and cell label, run, seed, trial and facts."""
+    best = optimization.best
+    return (f"{object_name(optimization.object)}: {optimization.label}\n"
+            f"run r{optimization.rep:02d} (seed {optimization.seed}), trial #{best.index}\n"
+            f"{trial_facts(best)}")
+
+
+def gallery_grid(count: int) -> tuple[int, int]:
+    """Rows and columns of a gallery of ``count`` pictures: the squarest grid that holds them
+    (columns first), so no row but the last has an empty slot."""
+    if count < 1:
+        raise ValueError(f"a gallery needs at least one picture, got {count}")
+    columns = math.ceil(math.sqrt(count))
+    return math.ceil(count / columns), columns
+
+
+def gallery_figure(pictures: list[tuple[str, bytes]]) -> Figure:
+    """The ``(title, png)`` pictures in a :func:`gallery_grid`, each under its title."""
+    from matplotlib import image as mpimg
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    images = [(title, mpimg.imread(io.BytesIO(png), format="png")) for title, png in pictures]
+    rows, columns = gallery_grid(len(images))
+    height, width = images[0][1].shape[:2]
+    panel = 3.6
+    figure = Figure(figsize=(panel * columns, rows * (panel * height / width + 0.55)), dpi=110,
+                    layout="constrained")
+    FigureCanvasAgg(figure)
+    axes = figure.subplots(rows, columns, squeeze=False)
+    for ax in axes.flat:
+        ax.set_axis_off()
+    for ax, (title, picture) in zip(axes.flat, images, strict=False):
+        ax.imshow(picture)
+        ax.set_title(title, fontsize=7)
+    return figure
 
 
 def render_gallery(data: CampaignData, path: Path, *, width: int = 320,
@@ -101,35 +160,19 @@ def render_gallery(data: CampaignData, path: Path, *, width: int = 320,
 
     Returns ``None`` when no optimization has a stored pose.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from matplotlib import image as mpimg
-    from matplotlib import pyplot as plt
-
     from graspbo.experiments.worlds import WorldSpec, process_worlds
     from graspbo.objective.frames import pose_from_dict
 
-    entries = [(r, c, o, o.best.pose) for r, c, o in best_per_cell(data)
-               if o.best.pose is not None]
-    if not entries:
-        return None
-    rows = list(dict.fromkeys(r for r, _c, _o, _p in entries))
-    columns = list(dict.fromkeys(c for _r, c, _o, _p in entries))
-    figure, axes = plt.subplots(len(rows), len(columns), squeeze=False, dpi=110,
-                                figsize=(3.4 * len(columns), 1.7 * len(rows) + 0.3))
-    for ax in axes.flat:
-        ax.axis("off")
-    for row, column, optimization, pose in entries:
+    pictures = []
+    for optimization in best_per_cell(data):
+        pose = optimization.best.pose
+        if pose is None:
+            continue
         spec = WorldSpec(**optimization.world_spec)
         executor = process_worlds().executor(spec, seed=optimization.seed)
-        png = executor.render(pose_from_dict(pose), width=width,
-                              height=height)
-        ax = axes[rows.index(row)][columns.index(column)]
-        ax.imshow(mpimg.imread(io.BytesIO(png), format="png"))
-        ax.set_title(f"{row}, {column}\ny = {optimization.best.y:.3f} "
-                     f"(run r{optimization.rep:02d})", fontsize=7)
-    figure.tight_layout()
-    figure.savefig(path)
-    plt.close(figure)
+        pictures.append((gallery_title(optimization),
+                         executor.render(pose_from_dict(pose), width=width, height=height)))
+    if not pictures:
+        return None
+    gallery_figure(pictures).savefig(path)
     return path

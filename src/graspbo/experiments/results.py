@@ -15,10 +15,12 @@ from scipy import stats
 
 from graspbo.experiments.presets import METRICS, metric_of
 from graspbo.experiments.tasks import LIFT_REAL, LIFT_TRIALS
+from graspbo.objective import GOOD_GRASP
 from graspbo.store import RunNotFoundError, RunStore, TrialRecord, best_trial
 
-#: The paper's threshold between below- and above-average grasps.
-GOOD_GRASP = 0.5
+#: The range of the scores a report plots, where its bands are cut: y_simple and Q_m lie in
+#: [0, 1] (the heuristic bonus of y_gr can lift a mean above 1; the band then ends there).
+SCORE_RANGE = (0.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -170,10 +172,13 @@ class Band:
     n_runs: int
 
 
-def best_so_far_band(curves: list[np.ndarray], level: float = 0.95) -> Band:
+def best_so_far_band(curves: list[np.ndarray], level: float = 0.95, *,
+                     bounds: tuple[float, float] = SCORE_RANGE) -> Band:
     """Mean and ``level`` t-interval of the best-so-far of each curve, trial by trial.
 
-    Curves of unequal length are cut to the shortest.
+    Curves of unequal length are cut to the shortest. The interval is cut to ``bounds``, the
+    range of the score (with few runs the t-interval of a mean of scores in [0, 1] reaches far
+    outside it), but never so far that it leaves out the mean.
     """
     if not curves:
         raise ValueError("best_so_far_band needs at least one curve")
@@ -185,7 +190,9 @@ def best_so_far_band(curves: list[np.ndarray], level: float = 0.95) -> Band:
         half = stats.t.ppf(0.5 + level / 2.0, best.shape[0] - 1) * scale
     else:
         half = np.zeros(length)
-    return Band(np.arange(1, length + 1), mean, mean - half, mean + half, best.shape[0])
+    lower = np.minimum(np.maximum(mean - half, bounds[0]), mean)
+    upper = np.maximum(np.minimum(mean + half, bounds[1]), mean)
+    return Band(np.arange(1, length + 1), mean, lower, upper, best.shape[0])
 
 
 def time_to_threshold(trials: tuple[TrialRecord, ...] | list[TrialRecord],

@@ -4,8 +4,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from graspbo.objective import GOOD_GRASP
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 
 @dataclass(frozen=True)
@@ -29,25 +35,30 @@ def convergence_data(ys: list[float] | np.ndarray, n_init: int) -> ConvergenceDa
     )
 
 
-def render_convergence(data: ConvergenceData, path: Path, *, title: str) -> Path:
-    """Write ``data`` as a PNG plot to ``path``."""
-    import matplotlib
+def convergence_figure(data: ConvergenceData, *, title: str) -> Figure:
+    """The figure of ``data``: y per trial, best so far, the initial design shaded and the
+    y = 0.5 line; the legend under the axes, where it covers no point."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    from matplotlib import pyplot as plt
-
-    figure, axes = plt.subplots(figsize=(6.4, 3.6), dpi=110)
+    figure = Figure(figsize=(6.4, 3.9), dpi=110, layout="constrained")
+    FigureCanvasAgg(figure)
+    axes = figure.add_subplot()
     axes.axvspan(-0.5, data.n_init - 0.5, color="0.92", label="initial design")
     axes.plot(data.trial, data.y, "o", ms=3.5, color="tab:blue", alpha=0.7, label="y per trial")
     axes.step(data.trial, data.best_so_far, where="post", color="tab:red", lw=2,
               label="best so far")
-    axes.axhline(0.5, color="0.4", lw=0.8, ls="--")
+    axes.axhline(GOOD_GRASP, color="0.4", lw=0.8, ls="--",
+                 label=f"y = {GOOD_GRASP} (above-average grasp)")
     axes.set_xlabel("trial #")
     axes.set_ylabel("y")
     axes.set_title(title, fontsize=10)
     axes.set_xlim(-0.5, max(data.trial[-1] if data.trial.size else 0, 0) + 0.5)
-    axes.legend(loc="lower right", fontsize=8)
-    figure.tight_layout()
-    figure.savefig(path)
-    plt.close(figure)
+    figure.legend(loc="outside lower center", ncols=4, fontsize=8, frameon=False)
+    return figure
+
+
+def render_convergence(data: ConvergenceData, path: Path, *, title: str) -> Path:
+    """Write the :func:`convergence_figure` of ``data`` as a PNG to ``path``."""
+    convergence_figure(data, title=title).savefig(path)
     return path
