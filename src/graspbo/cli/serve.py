@@ -5,11 +5,14 @@ from __future__ import annotations
 
 import ipaddress
 import json
+import signal
 import socket
 import stat
 import sys
+from contextlib import ExitStack
 from pathlib import Path
-from typing import Any
+from types import FrameType
+from typing import Any, TextIO
 
 import typer
 
@@ -77,8 +80,13 @@ def serve(
     dashboard: bool = typer.Option(False, "--dashboard",
                                    help="Also serve the web dashboard at /dashboard/ (its data "
                                         "behind the token)."),
+    log: str | None = typer.Option(None, "--log",
+                                   help="Access log (a line per request: method, path, status, "
+                                        "duration): a file, or '-' for standard error; default "
+                                        "<store>-access.log beside the store."),
 ) -> None:
-    """Serve the ask/tell HTTP API over a run store for robots (Ctrl-C stops)."""
+    """Serve the ask/tell HTTP API over a run store for robots (Ctrl-C or SIGTERM stops it,
+    after the requests in flight are answered, with exit code 0)."""
     from graspbo.service import missing_service_packages
 
     missing = missing_service_packages()
@@ -94,6 +102,7 @@ def serve(
     import uvicorn
 
     from graspbo.service import StudyService
+    from graspbo.service.access_log import AccessLog
     from graspbo.service.app import create_app
     from graspbo.store import StoreError
 
@@ -112,17 +121,39 @@ def serve(
     if not _is_loopback(host):
         typer.echo(f"graspbo: warning: serving on {host}, reachable from other machines; "
                    "use TLS in front of it on an untrusted network", err=True)
-    sock = _listen(host, port)
-    bound = sock.getsockname()[1]
-    shown = f"[{host}]" if ":" in host else host
-    typer.echo(f"graspbo: serving the studies of {store} at http://{shown}:{bound} "
-               "(Ctrl-C stops)", err=True)
-    if dashboard:
-        typer.echo(f"graspbo: dashboard at http://{shown}:{bound}{DEFAULT_PREFIX}/ (it asks "
-                   "for the token once per browser tab)", err=True)
-    sys.stderr.flush()
-    config = uvicorn.Config(application, log_level="warning", access_log=False)
-    uvicorn.Server(config).run(sockets=[sock])
+    log_path = store.with_name(f"{store.stem}-access.log") if log is None else Path(log)
+    with ExitStack() as stack:
+        stream = sys.stderr if log == "-" else stack.enter_context(_open_log(log_path))
+        application.add_middleware(AccessLog, stream=stream)
+        sock = _listen(host, port)
+        bound = sock.getsockname()[1]
+        shown = f"[{host}]" if ":" in host else host
+        where = "standard error" if log == "-" else str(log_path)
+        typer.echo(f"graspbo: serving the studies of {store} at http://{shown}:{bound} "
+                   f"(access log: {where}; Ctrl-C stops)", err=True)
+        if dashboard:
+            typer.echo(f"graspbo: dashboard at http://{shown}:{bound}{DEFAULT_PREFIX}/ (it "
+                       "asks for the token once per browser tab)", err=True)
+        sys.stderr.flush()
+        # Uvicorn re-raises the signal it stopped for once it has shut down; a stop asked for
+        # is how a serve ends, not a failure, so the process then ends with exit code 0.
+        for stop in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(stop, _stopped)
+        config = uvicorn.Config(application, log_level="warning", access_log=False)
+        uvicorn.Server(config).run(sockets=[sock])
+
+
+def _stopped(signum: int, frame: FrameType | None) -> None:
+    """The handler uvicorn's re-raised stop signal meets: the server is down, nothing to do."""
+
+
+def _open_log(path: Path) -> TextIO:
+    """``path`` opened for appending lines (created with its folder when missing)."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return path.open("a", encoding="utf-8", buffering=1)
+    except OSError as error:
+        raise fail(f"cannot open the access log {path}: {error}") from None
 
 
 def _client(url: str, token_file: Path) -> Any:
