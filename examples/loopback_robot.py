@@ -1,18 +1,21 @@
 """The paper's optimization on the real robot, with the simulator playing the robot, over HTTP.
 
-A ``graspbo serve`` process is started on loopback with a fresh token; this script is then the
-robot's controller: it creates a study from the object's bounding box and centre (what a depth
-camera would give), and for each trial asks the server for a palm pose, executes it in PyBullet
-with tactile fingertips (:class:`simulated_robot.SimulatedRobot`), and tells the server the raw
-report (taxel readings, patch frames, joint angles, flags), which the server scores with
-``y_gr``. Defaults: 5 initial and 25 BO trials, the paper's real-robot weights, the Pringles
-can (``chips_can``).
+This script is the robot's controller: it creates a study from the object's bounding box and
+centre (what a depth camera would give), and for each trial asks the server for a palm pose,
+executes it in PyBullet with tactile fingertips (:class:`simulated_robot.SimulatedRobot`), and
+tells the server the raw report (taxel readings, patch frames, joint angles, flags), which the
+server scores with ``y_gr``. Defaults: 5 initial and 25 BO trials, the paper's real-robot
+weights, the Pringles can (``chips_can``).
+
+The server is the one at ``--url`` (with the token in ``--token-file``), as a real robot's
+controller would use it; without ``--url`` the script starts its own ``graspbo serve`` on a
+free loopback port with a fresh token, and stops it at the end.
 
 With ``--compare`` the same optimization also runs in-process (``graspbo.optimize.run_loop``
 with the same seed and tactile sensing) and both are reported side by side.
 
 Run:  python examples/loopback_robot.py [--object chips_can] [--init 5] [--iterations 25]
-      [--compare] [--json]
+      [--url http://127.0.0.1:8765 --token-file token.txt] [--study NAME] [--compare] [--json]
 """
 
 from __future__ import annotations
@@ -26,6 +29,8 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -35,7 +40,7 @@ from simulated_robot import SimulatedRobot
 
 from graspbo.grasp import DEFAULT_CONE_EDGES, DEFAULT_FRICTION
 from graspbo.outcome import GraspPose
-from graspbo.robot import Client
+from graspbo.robot import Client, ServiceCallError, read_token
 from graspbo.service import REAL_ROBOT_WEIGHTS
 from graspbo.sim import SimExecutor
 
@@ -74,6 +79,20 @@ def _references(executor: SimExecutor) -> dict[str, float]:
     otherwise derive them from the bounding box)."""
     references = executor.metric_references(DEFAULT_FRICTION, DEFAULT_CONE_EDGES)
     return {name: getattr(references, name) for name in ("iso", "eps", "vol", "uni")}
+
+
+def wait_until_up(client: Client, timeout: float = 30.0) -> None:
+    """Wait for the server to answer its health check (started in the background a moment
+    ago, it may still be importing)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            client.health()
+            return
+        except ServiceCallError as error:  # status 0: nothing listening yet
+            if error.status != 0 or time.monotonic() > deadline:
+                raise
+            time.sleep(0.2)
 
 
 def run_over_http(client: Client, robot: SimulatedRobot, executor: SimExecutor, *,
@@ -124,40 +143,59 @@ def run_in_process(executor: SimExecutor, store: Path, settings: dict[str, Any],
         "trial": best.index, "y": best.y, "x": list(best.x), "components": best.components}}
 
 
+@contextmanager
+def own_server(directory: Path) -> Iterator[tuple[str, str]]:
+    """A ``graspbo serve`` of ``directory / "studies.db"`` with a fresh token, stopped on exit:
+    its address and token."""
+    token_file = directory / "token.txt"
+    token = secrets.token_urlsafe(32)
+    token_file.write_text(token + "\n")
+    os.chmod(token_file, 0o600)
+    server, url = start_server(directory / "studies.db", token_file)
+    try:
+        yield url, token
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+
+
 def run_loopback(*, object_name: str = "chips_can", n_init: int = 5, iterations: int = 25,
                  seed: int = 0, hyperparameters: str = "mcmc", compare: bool = False,
-                 workdir: Path | None = None, log: Any = sys.stderr) -> dict[str, Any]:
-    """Run the whole example; return its summary (see the module docstring)."""
+                 url: str | None = None, token_file: Path | None = None,
+                 study: str | None = None, workdir: Path | None = None,
+                 log: Any = sys.stderr) -> dict[str, Any]:
+    """Run the whole example; return its summary (see the module docstring).
+
+    ``url`` and ``token_file`` name a running server (default: start one); ``study`` names
+    the study (default ``<object>-<seed>``).
+    """
+    if url is not None and token_file is None:
+        raise ValueError("a server at --url needs its --token-file")
     settings = {"objective": "gr", "weights": list(REAL_ROBOT_WEIGHTS), "n_init": n_init,
                 "iterations": iterations, "seed": seed, "hyperparameters": hyperparameters}
     with tempfile.TemporaryDirectory() as scratch:
         directory = Path(workdir) if workdir is not None else Path(scratch)
         directory.mkdir(parents=True, exist_ok=True)
-        token_file = directory / "token.txt"
-        token = secrets.token_urlsafe(32)
-        token_file.write_text(token + "\n")
-        os.chmod(token_file, 0o600)
-        server, url = start_server(directory / "studies.db", token_file)
-        start = time.perf_counter()
-        try:
-            with SimExecutor.build(object_name, sensing="tactile", seed=seed) as executor, \
-                    Client(url, token=token) as client:
-                robot = SimulatedRobot(executor)
-                http = run_over_http(client, robot, executor, study=f"{object_name}-{seed}",
-                                     settings=settings, log=log)
-                http["wall_time_s"] = time.perf_counter() - start
-                summary: dict[str, Any] = {"object": object_name, "url": url, "http": http}
-                if compare:
-                    summary["in_process"] = run_in_process(
-                        executor, directory / "in_process.db", settings, object_name)
-        finally:
-            server.terminate()
-            server.wait(timeout=30)
+        server = (own_server(directory) if url is None
+                  else nullcontext((url, read_token(token_file))))
+        with server as (address, token), \
+                SimExecutor.build(object_name, sensing="tactile", seed=seed) as executor, \
+                Client(address, token=token) as client:
+            wait_until_up(client)
+            start = time.perf_counter()
+            robot = SimulatedRobot(executor)
+            http = run_over_http(client, robot, executor, study=study or f"{object_name}-{seed}",
+                                 settings=settings, log=log)
+            http["wall_time_s"] = time.perf_counter() - start
+            summary: dict[str, Any] = {"object": object_name, "url": address, "http": http}
+            if compare:
+                summary["in_process"] = run_in_process(
+                    executor, directory / "in_process.db", settings, object_name)
     return summary
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Command line of the example."""
+def build_parser() -> argparse.ArgumentParser:
+    """The example's command-line options."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--object", default="chips_can",
                         help="catalogue object (default chips_can, the Pringles can)")
@@ -167,13 +205,28 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--hyperparameters", default="mcmc", choices=("mcmc", "map", "ml2"))
     parser.add_argument("--compare", action="store_true",
                         help="also run the in-process optimizer with the same seed")
+    parser.add_argument("--url", default=None,
+                        help="a running graspbo serve (default: start one on a free port)")
+    parser.add_argument("--token-file", type=Path, default=None,
+                        help="the token of the server at --url")
+    parser.add_argument("--study", default=None, help="study name (default <object>-<seed>)")
     parser.add_argument("--workdir", type=Path, default=None,
-                        help="keep the store and token here (default a temporary directory)")
+                        help="keep the stores (and the own server's token) here (default a "
+                             "temporary directory)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Command line of the example."""
+    parser = build_parser()
     args = parser.parse_args(argv)
+    if args.url is not None and args.token_file is None:
+        parser.error("--url needs --token-file")
     summary = run_loopback(object_name=args.object, n_init=args.init,
                            iterations=args.iterations, seed=args.seed,
                            hyperparameters=args.hyperparameters, compare=args.compare,
+                           url=args.url, token_file=args.token_file, study=args.study,
                            workdir=args.workdir)
     if args.json:
         print(json.dumps(summary, sort_keys=True))

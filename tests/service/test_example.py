@@ -1,5 +1,6 @@
 """The loopback example: the simulator plays the robot over HTTP, scored by the server, and
-finds what the in-process optimizer finds with the same seed."""
+finds what the in-process optimizer finds with the same seed; with ``url`` it drives a running
+server, as the README's steps do."""
 
 from __future__ import annotations
 
@@ -31,3 +32,15 @@ def test_the_example_loop_completes_and_matches_the_in_process_optimizer(tmp_pat
     assert best_http["components"]["source"] == "report"
     assert isinstance(http["lift_success"], bool)
     assert (tmp_path / "studies.db").is_file()
+
+
+@pytest.mark.slow
+def test_the_example_drives_a_running_server_given_its_url(start, tmp_path) -> None:
+    server = start()
+    summary = run_loopback(object_name="mustard_bottle", n_init=2, iterations=1,
+                           hyperparameters="map", url=server.url, token_file=server.token_file,
+                           study="readme", workdir=tmp_path / "work", log=io.StringIO())
+    assert summary["url"] == server.url and len(summary["http"]["ys"]) == 3
+    status = server.client().status("readme")
+    assert status["n_told"] == 3 and status["status"] == "finished"
+    assert not (tmp_path / "work" / "studies.db").exists()  # no server of its own
