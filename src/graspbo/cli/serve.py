@@ -135,12 +135,14 @@ def serve(
             typer.echo(f"graspbo: dashboard at http://{shown}:{bound}{DEFAULT_PREFIX}/ (it "
                        "asks for the token once per browser tab)", err=True)
         sys.stderr.flush()
-        # Uvicorn re-raises the signal it stopped for once it has shut down; a stop asked for
-        # is how a serve ends, not a failure, so the process then ends with exit code 0.
+        server = uvicorn.Server(uvicorn.Config(application, log_level="warning",
+                                               access_log=False))
+        # Uvicorn takes the stop signals over as it starts and, once it has shut down,
+        # re-raises the one it stopped for; a stop asked for is how a serve ends, not a
+        # failure, so that signal then meets a handler that lets the process end with 0.
         for stop in (signal.SIGINT, signal.SIGTERM):
             signal.signal(stop, _stopped)
-        config = uvicorn.Config(application, log_level="warning", access_log=False)
-        uvicorn.Server(config).run(sockets=[sock])
+        server.run(sockets=[sock])
 
 
 def _stopped(signum: int, frame: FrameType | None) -> None:
