@@ -48,7 +48,7 @@ def _seed_entropy(seed: int | None) -> int:
 class AskTellOptimizer:
     """Base class: ``tell`` validated data, ``best``, seeding and ``state_dict``.
 
-    Subclasses implement ``_propose(q) -> (q, d)`` unit-cube points and ``_settings()``.
+    Subclasses implement ``_propose(q, pending) -> (q, d)`` unit-cube points and ``_settings()``.
 
     Known constraints. ``feasible`` is a vectorized predicate on points (space units) that
     says which can be evaluated at all (for a grasp: reachable, no collision with the table):
@@ -135,21 +135,37 @@ class AskTellOptimizer:
     @property
     def next_phase(self) -> Phase:
         """What produces the next proposal: the initial design (``"init"``) or the model."""
+        return self.phase_after(0)
+
+    def phase_after(self, n_pending: int) -> Phase:
+        """What produces the proposal that follows ``n_pending`` pending points."""
         raise NotImplementedError
 
-    def ask(self, batch: int | None = None) -> FloatArray:
+    def ask(self, batch: int | None = None, pending: ArrayLike | None = None) -> FloatArray:
         """Propose one point ``(d,)``, or ``batch`` points ``(batch, d)``, in the space's units.
 
         Asking again without telling returns the same proposal; for parallel evaluation ask
-        for a batch.
+        for a batch. ``pending (p, d)`` are points handed out earlier and not told yet (other
+        workers are evaluating them): the proposal is the one that would follow them in a batch
+        ``p + batch`` long, so a model-based optimizer fantasizes them (see its batch strategy)
+        and a sequence continues after them.
         """
-        if batch is None:
-            return self.space.from_unit(self._propose(1)[0])
-        if isinstance(batch, bool) or not isinstance(batch, (int, np.integer)) or batch < 1:
+        if batch is not None and (isinstance(batch, bool)
+                                  or not isinstance(batch, (int, np.integer)) or batch < 1):
             raise ValueError(f"batch must be a positive integer, got {batch!r}")
-        return self.space.from_unit(self._propose(int(batch)))
+        if pending is None:
+            waiting = np.empty((0, self.space.dim))
+        else:
+            points = np.atleast_2d(np.asarray(pending, dtype=float))
+            if points.ndim != 2 or points.shape[1] != self.space.dim:
+                raise ValueError(f"pending must have shape (p, {self.space.dim}), "
+                                 f"got {np.shape(pending)}")
+            waiting = self.space.to_unit(points)
+        proposed = self._propose(1 if batch is None else int(batch), waiting)
+        return self.space.from_unit(proposed[0] if batch is None else proposed)
 
-    def _propose(self, q: int) -> FloatArray:
+    def _propose(self, q: int, pending: FloatArray) -> FloatArray:
+        """``q`` unit-cube points to follow the told ones and the ``pending`` unit-cube ones."""
         raise NotImplementedError
 
     # -- known constraints --------------------------------------------------------------------

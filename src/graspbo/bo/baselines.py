@@ -29,13 +29,12 @@ class RandomSearch(AskTellOptimizer):
         Known-constraint predicates (see :class:`AskTellOptimizer`); ``preferred`` is unused.
     """
 
-    @property
-    def next_phase(self) -> Phase:
+    def phase_after(self, n_pending: int) -> Phase:
         """Always ``"init"``: no model is used."""
         return "init"
 
-    def _propose(self, q: int) -> FloatArray:
-        n = self.n_observations
+    def _propose(self, q: int, pending: FloatArray) -> FloatArray:
+        n = self.n_observations + len(pending)
         return np.array([self._draw(n + j) for j in range(q)])
 
     def _draw(self, i: int) -> FloatArray:
@@ -60,13 +59,12 @@ class SobolSearch(AskTellOptimizer):
     Parameters as for :class:`RandomSearch`.
     """
 
-    @property
-    def next_phase(self) -> Phase:
+    def phase_after(self, n_pending: int) -> Phase:
         """Always ``"init"``: no model is used."""
         return "init"
 
-    def _propose(self, q: int) -> FloatArray:
+    def _propose(self, q: int, pending: FloatArray) -> FloatArray:
+        n = self.n_observations + len(pending)
         if self.feasible is None:
-            return sobol_points(self.space.dim, q, self._rng(_SOBOL, 0),
-                                skip=self.n_observations)
-        return self._feasible_points(q, _SOBOL, 0, skip=self.n_observations)
+            return sobol_points(self.space.dim, q, self._rng(_SOBOL, 0), skip=n)
+        return self._feasible_points(q, _SOBOL, 0, skip=n)

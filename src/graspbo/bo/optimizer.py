@@ -213,10 +213,10 @@ class BayesianOptimizer(AskTellOptimizer):
         """Size of the initial design."""
         return self.settings.n_init
 
-    @property
-    def next_phase(self) -> Phase:
-        """``"init"`` while the next ask returns a design point, then ``"bo"``."""
-        return "init" if self.n_observations < self.n_init else "bo"
+    def phase_after(self, n_pending: int) -> Phase:
+        """``"init"`` while the ask after ``n_pending`` pending points returns a design point,
+        then ``"bo"``."""
+        return "init" if self.n_observations + n_pending < self.n_init else "bo"
 
     @property
     def hyperparameter_samples(self) -> FloatArray | None:
@@ -234,26 +234,28 @@ class BayesianOptimizer(AskTellOptimizer):
         return self._design
 
     # -- proposals --------------------------------------------------------------------------
-    def _propose(self, q: int) -> FloatArray:
+    def _propose(self, q: int, pending: FloatArray) -> FloatArray:
         n = self.n_observations
-        from_design = self.design()[n : n + q] if n < self.n_init else np.empty((0, 0))
+        start = n + len(pending)  # the design points already handed out are the pending ones
+        from_design = (self.design()[start : start + q] if start < self.n_init
+                       else np.empty((0, self.space.dim)))
         rest = q - len(from_design)
         if rest == 0:
             return from_design.copy()
         if n == 0 or float(np.std(self._y)) <= CONSTANT_Y_STD:
             # Nothing to model yet (no data, or every value equal: a flat GP whose EI only
             # seeks the box's corners): continue the space-filling sequence instead.
+            skip = max(start, self.n_init)
             if self.feasible is None:
-                extra = sobol_points(self.space.dim, rest, self._rng(_DESIGN, 1),
-                                     skip=max(n, self.n_init))
+                extra = sobol_points(self.space.dim, rest, self._rng(_DESIGN, 1), skip=skip)
             else:
-                extra = self._feasible_points(rest, _DESIGN, 1, skip=max(n - self.n_init, 0))
-            return np.vstack([from_design.reshape(-1, self.space.dim), extra])
-        pending = from_design.reshape(-1, self.space.dim)
+                extra = self._feasible_points(rest, _DESIGN, 1, skip=skip - self.n_init)
+            return np.vstack([from_design, extra])
+        fantasized = np.vstack([pending, from_design])
         # The matrices are small (n <= a few hundred): a multithreaded BLAS only adds thread
         # traffic, 5-7x slower per ask when the simulator or another worker shares the cores.
         with threadpool_limits(limits=1, user_api="blas"):
-            return np.vstack([pending, self._model_points(rest, pending)])
+            return np.vstack([from_design, self._model_points(rest, fantasized)])
 
     def _standardization(self, y: FloatArray) -> tuple[float, float]:
         """Centre and scale of the signed values ``sign * y``."""

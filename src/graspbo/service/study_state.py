@@ -5,13 +5,11 @@ The optimizer is the only state kept: it is rebuilt from the stored ``(x, y)`` p
 index order, whenever it is missing or behind the store (after a restart, or when another process
 told a trial).
 
-Trials handed out and not told yet are fantasized when the next one is proposed (the constant
-liar of Ginsbourger et al. 2010, the engine's own batch strategy): a copy of the optimizer is
-told each pending point with the worst value told so far, so the model sees them as evaluated
-and poor and proposes a point away from them (the copy learns its hyperparameters with these
-values too: the engine's ask takes no pending points of its own). The initial design and the
-Sobol and random baselines then continue with their next point, since theirs depend only on the
-count of points told.
+Trials handed out and not told yet are passed to the optimizer's ``ask`` as pending points: the
+model fantasizes them with its batch strategy (by default the constant liar of Ginsbourger et
+al. 2010: each gets the worst value told so far, so the proposal keeps away from them; the
+hyperparameters are learned from the told trials only), and the initial design and the Sobol and
+random baselines continue after them.
 """
 
 from __future__ import annotations
@@ -71,11 +69,9 @@ class StudyState:
         """The next point to hand out and its phase, with the ``pending`` points fantasized
         (see the module)."""
         optimizer = self.synchronized_optimizer(trials)
-        if pending:
-            optimizer = type(optimizer).from_state(optimizer.state_dict())
-            lie = min((t.y for t in trials), default=0.0)
-            optimizer.tell(np.array([row.x for row in pending]), np.full(len(pending), lie))
-        return np.asarray(optimizer.ask(), dtype=float), optimizer.next_phase
+        waiting = np.array([row.x for row in pending]) if pending else None
+        return (np.asarray(optimizer.ask(pending=waiting), dtype=float),
+                optimizer.phase_after(len(pending)))
 
     # -- views -------------------------------------------------------------------------------
 
