@@ -1,12 +1,33 @@
-"""Search strategies on the grasp objective: gated BO (graspbo's default) against the paper's
-plain BO and gated random and Sobol search, at equal budgets of 20 + 50 trials.
+"""Search strategies on the grasp objective at equal executed grasps: gated BO (graspbo's
+default) against the paper's plain BO, gated random and Sobol search, and the peers TPE, CMA-ES
+and BoTorch gated by rejection, each with 20 + 50 executed trials.
 
-Every run is a full ``graspbo optimize`` loop (arm mode, y_gr with w2 = 1, YCB meshes) without
-its lift test. For each object and strategy the table gives the mean final best y with a 95 %
-interval over seeds, the runs that found no force-closure grasp, the median number of
-executed trials to the first y > 0.5, and the optimizer's time over the simulation's.
+graspbo's strategies are full ``graspbo optimize`` loops (arm mode, y_gr with w2 = 1, YCB
+meshes) without the lift test. A peer (``bench/peers``) runs on the same ``GraspProblem``
+through its ask/tell interface over the unit cube, with the same feasibility check by rejection
+(:class:`peers.gated.RejectionGate`): a point the executor's cheap check rejects is told
+y = 0 (the paper's value of an infeasible pose, so the peer learns the region is bad) and the
+peer is asked again, before any physics and without spending a trial. Only executed grasps
+count toward the budget; a run with 2,000 rejections gives up with the trials it has. A peer's
+start-up phase (TPE's start-up trials, BoTorch's Sobol design) counts told points, rejected
+ones included. Executed trials are scored by ``GraspProblem.evaluate`` as in the loop; a
+peer's optimizer time is its ask + tell time.
 
-Run: ``python bench/search_strategies.py --seeds 5 --workers 2 --output docs/bench_search.md``.
+The first table gives, per object and strategy, the mean final best y with a 95 % interval
+over seeds, the runs that found no force-closure grasp, the median number of executed trials
+to the first y > 0.5, the rejected points per run, the optimizer's time over the simulation's
+and the check seconds. The second pools objects and seeds per strategy: the mean final best y,
+the paired difference graspbo BO - strategy (same object and seed) with its 95 % t interval,
+and the median trials to y > 0.5.
+
+Finished runs are appended to a JSON-lines cache (``--cache``) keyed by object, strategy,
+seed, budget and a hash of the problem's code, so a rerun only does the missing runs (delete
+the file after changing an optimizer). A peer whose packages are missing (the ``compare``
+extra) is skipped with a note in the header.
+
+Run: ``python bench/search_strategies.py --seeds 10 --workers 2 --output docs/bench_search.md``
+(``--objects`` and ``--strategies`` take comma-separated subsets; the hidden
+``--budget INIT,ITER``, default ``20,50``, is for quick checks).
 """
 
 from __future__ import annotations
@@ -15,65 +36,247 @@ import argparse
 import json
 import math
 import os
-import platform
 import statistics
+import sys
 import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Collection, Iterable
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from grasp_peers.machine import machine_description, versions
+from grasp_peers.problems import code_hash
 from graspbo.experiments.results import mean_ci
+from graspbo.optimize import EvaluatedPoint, GraspProblem, OptimizeConfig, run_loop
+from graspbo.store import RunStore
+from peers import OPTIMIZERS
+from peers.gated import MAX_REJECTIONS, RejectionGate
 
 OBJECTS = ("mustard_bottle", "ycb_mug", "chips_can", "power_drill", "lego_duplo")
-#: name -> (optimizer, strategy)
-STRATEGIES = {
-    "graspbo BO (gated, surface prior)": ("bo", "graspbo"),
-    "paper BO (infeasible poses cost trials)": ("bo", "paper"),
-    "random search, gated": ("random", "graspbo"),
-    "Sobol search, gated": ("sobol", "graspbo"),
+REPO = Path(__file__).resolve().parents[1]
+DEFAULT_YCB = REPO.parent / "shared" / "ycb"
+DEFAULT_CACHE = REPO / "out" / "bench" / "search_strategies.jsonl"
+#: A run's identity in the cache: object, strategy, seed, n_init, iterations, problem hash.
+RunKey = tuple[str, str, int, int, int, str]
+#: The strategy the paired differences are taken against.
+REFERENCE = "graspbo"
+
+
+@dataclass(frozen=True)
+class LoopStrategy:
+    """A full ``graspbo optimize`` loop of graspbo's ``optimizer`` and ``strategy``."""
+
+    label: str
+    optimizer: str
+    strategy: str
+
+    def missing(self) -> list[str]:
+        """Nothing: graspbo's loops need no extra module."""
+        return []
+
+    def run(self, job: Job) -> BenchRun:
+        """Run ``job`` with this loop."""
+        return loop_run(job, self.optimizer, self.strategy)
+
+
+@dataclass(frozen=True)
+class PeerStrategy:
+    """The peer ``peer`` (a key of ``peers.OPTIMIZERS``) gated by rejection."""
+
+    label: str
+    peer: str
+
+    def missing(self) -> list[str]:
+        """The modules the peer needs that are not installed."""
+        return OPTIMIZERS[self.peer].missing()
+
+    def run(self, job: Job) -> BenchRun:
+        """Run ``job`` with this peer."""
+        return peer_run(job, self.peer)
+
+
+STRATEGIES: dict[str, LoopStrategy | PeerStrategy] = {
+    "graspbo": LoopStrategy("graspbo BO (gated, surface prior)", "bo", "graspbo"),
+    "paper": LoopStrategy("paper BO (infeasible poses cost trials)", "bo", "paper"),
+    "random": LoopStrategy("random search, gated", "random", "graspbo"),
+    "sobol": LoopStrategy("Sobol search, gated", "sobol", "graspbo"),
+    "tpe": PeerStrategy("TPE (Optuna), gated by rejection", "tpe"),
+    "cmaes": PeerStrategy("CMA-ES (cma), gated by rejection", "cma-es"),
+    "botorch": PeerStrategy("BoTorch GP + LogEI, gated by rejection", "botorch"),
 }
-DEFAULT_YCB = Path(__file__).resolve().parents[2] / "shared" / "ycb"
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run to do: object, strategy key, seed, budget, meshes and the problem's code hash."""
+
+    object: str
+    strategy: str
+    seed: int
+    n_init: int
+    iterations: int
+    ycb_dir: str
+    problem: str
+
+    @property
+    def key(self) -> RunKey:
+        """What identifies the run in the cache."""
+        return (self.object, self.strategy, self.seed, self.n_init, self.iterations,
+                self.problem)
+
+    @property
+    def n_trials(self) -> int:
+        """The executed trials of the budget."""
+        return self.n_init + self.iterations
+
+    def config(self, optimizer: str = "bo", strategy: str = "graspbo") -> OptimizeConfig:
+        """The run's settings (the optimizer fields matter to graspbo's loops only)."""
+        return OptimizeConfig(object=self.object, mode="arm", seed=self.seed,
+                              n_init=self.n_init, iterations=self.iterations,
+                              optimizer=optimizer, strategy=strategy, ycb_dir=self.ycb_dir,
+                              lift_best=False)
 
 
 @dataclass(frozen=True)
 class BenchRun:
-    """One run: its trial values and closures, and where its time went (seconds)."""
+    """One finished run: its executed trials' values and closures, where its time went
+    (seconds) and, for a peer, its rejected points and whether it gave up."""
 
     object: str
-    optimizer: str
     strategy: str
     seed: int
+    n_init: int
+    iterations: int
+    problem: str
     y: list[float]
     closure: list[bool]
     simulation: float
     optimizer_s: float
     checks: float
     wall: float
+    rejected: int | None = None
+    gave_up: bool = False
+
+    @property
+    def key(self) -> RunKey:
+        """What identifies the run in the cache (as :attr:`Job.key`)."""
+        return (self.object, self.strategy, self.seed, self.n_init, self.iterations,
+                self.problem)
+
+    @property
+    def best(self) -> float:
+        """Best executed y (0 when the run executed nothing)."""
+        return max(self.y, default=0.0)
 
 
-def one_run(job: tuple[str, str, str, int, str]) -> BenchRun:
-    """One 70-trial optimization; its trial values, closures and timings."""
-    obj, optimizer, strategy, seed, ycb_dir = job
-    from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
-    from graspbo.store import RunStore
+def force_closure(components: dict[str, Any]) -> bool:
+    """Whether a scored trial's components record force closure."""
+    return components.get("Q_f") == 1.0
 
-    config = OptimizeConfig(object=obj, mode="arm", seed=seed, optimizer=optimizer,
-                            strategy=strategy, ycb_dir=ycb_dir, lift_best=False)
+
+def loop_run(job: Job, optimizer: str, strategy: str) -> BenchRun:
+    """A full ``graspbo optimize`` loop of ``job`` with graspbo's optimizer and strategy."""
     with tempfile.TemporaryDirectory() as directory, \
-            RunStore(Path(directory) / "runs.db") as store, GraspProblem(config) as problem:
+            RunStore(Path(directory) / "runs.db") as store, \
+            GraspProblem(job.config(optimizer, strategy)) as problem:
         start = time.perf_counter()
         trials = run_loop(problem, store, "bench").trials
         wall = time.perf_counter() - start
     return BenchRun(
-        object=obj, optimizer=optimizer, strategy=strategy, seed=seed,
-        y=[t.y for t in trials], closure=[t.components.get("Q_f") == 1.0 for t in trials],
+        **_identity(job), y=[t.y for t in trials],
+        closure=[force_closure(t.components) for t in trials],
         simulation=sum(t.timings["simulation"] for t in trials),
         optimizer_s=sum(t.timings["optimizer"] for t in trials),
         checks=sum(t.timings.get("checks", 0.0) for t in trials), wall=wall,
     )
+
+
+def gated_trials(problem: GraspProblem, gate: RejectionGate, n_trials: int
+                 ) -> list[EvaluatedPoint]:
+    """Up to ``n_trials`` executed points of the gated peer (fewer when it gives up)."""
+    space = problem.pose_space.space
+    points: list[EvaluatedPoint] = []
+    while len(points) < n_trials:
+        u = gate.ask()
+        if u is None:
+            break
+        point = problem.evaluate(space.from_unit(u))
+        gate.tell(u, point.evaluation.y)
+        points.append(point)
+    return points
+
+
+def peer_run(job: Job, peer: str) -> BenchRun:
+    """The peer ``peer`` on ``job``'s grasp problem, gated by rejection."""
+    with GraspProblem(job.config()) as problem:
+        space = problem.pose_space.space
+        start = time.perf_counter()
+        optimizer = OPTIMIZERS[peer].make(space.dim, seed=job.seed, n_init=job.n_init)
+        gate = RejectionGate(optimizer,
+                             lambda u: bool(problem.feasible(space.from_unit(u)[None, :])[0]))
+        points = gated_trials(problem, gate, job.n_trials)
+        wall = time.perf_counter() - start
+    return BenchRun(
+        **_identity(job), y=[p.evaluation.y for p in points],
+        closure=[force_closure(p.evaluation.as_dict()) for p in points],
+        simulation=sum(p.seconds for p in points), optimizer_s=gate.optimizer_seconds,
+        checks=problem.check_seconds, wall=wall, rejected=gate.rejected,
+        gave_up=len(points) < job.n_trials,
+    )
+
+
+def _identity(job: Job) -> dict[str, Any]:
+    """The fields a run shares with its job."""
+    fields = asdict(job)
+    fields.pop("ycb_dir")
+    return fields
+
+
+def one_run(job: Job) -> BenchRun:
+    """Run ``job`` with its strategy (in a worker process)."""
+    return STRATEGIES[job.strategy].run(job)
+
+
+class RunCache:
+    """Finished runs, one JSON object a line, appended as each run ends.
+
+    A line cut short by an interrupted write is ignored (that run is redone).
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+
+    def load(self) -> dict[RunKey, BenchRun]:
+        """Every readable run by its key (a later line replaces an earlier one)."""
+        if not self.path.is_file():
+            return {}
+        runs = {}
+        for line in self.path.read_text().splitlines():
+            try:
+                run = BenchRun(**json.loads(line))
+            except json.JSONDecodeError:
+                continue
+            runs[run.key] = run
+        return runs
+
+    def append(self, run: BenchRun) -> None:
+        """Add a finished run on a line of its own (after a line cut short, a new one)."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        start = "" if self._ends_with_newline() else "\n"
+        with self.path.open("a") as file:
+            file.write(start + json.dumps(asdict(run)) + "\n")
+
+    def _ends_with_newline(self) -> bool:
+        """Whether the file is empty or absent, or its last line is complete."""
+        if not self.path.is_file() or self.path.stat().st_size == 0:
+            return True
+        with self.path.open("rb") as file:
+            file.seek(-1, os.SEEK_END)
+            return file.read(1) == b"\n"
 
 
 def first_above(y: list[float], threshold: float = 0.5) -> int | None:
@@ -82,61 +285,170 @@ def first_above(y: list[float], threshold: float = 0.5) -> int | None:
     return int(hits[0]) + 1 if hits.size else None
 
 
-def table(results: list[BenchRun]) -> str:
+def median_first(runs: list[BenchRun]) -> str:
+    """Median executed trials to the first y > 0.5 over the runs reaching it, with their count."""
+    reached = [f for f in (first_above(r.y) for r in runs) if f is not None]
+    if not reached:
+        return f"never (0/{len(runs)})"
+    return f"{statistics.median(reached):.0f} ({len(reached)}/{len(runs)})"
+
+
+def interval_text(values: list[float], sign: str = "") -> str:
+    """``"0.512 [0.401, 0.623]"``: the mean and its 95 % t interval (none for one value)."""
+    mean, half = mean_ci(values)
+    if math.isnan(half):
+        return f"{mean:{sign}.3f} (n = 1)"
+    return f"{mean:{sign}.3f} [{mean - half:.3f}, {mean + half:.3f}]"
+
+
+def rejections_text(runs: list[BenchRun]) -> str:
+    """Mean rejected points per run and the runs that gave up (a dash for graspbo's loops)."""
+    counts = [r.rejected for r in runs if r.rejected is not None]
+    if not counts:
+        return "–"
+    return f"{statistics.mean(counts):.0f} ({sum(r.gave_up for r in runs)}/{len(runs)})"
+
+
+def object_table(results: list[BenchRun], objects: Iterable[str],
+                 strategies: Iterable[str]) -> str:
     """The markdown table of every object and strategy."""
     lines = ["| object | strategy | final best y, mean [95 % CI] | runs without force closure "
-             "| median trials to y > 0.5 (runs reaching it) | optimizer / simulation | "
-             "checks s per run |",
-             "|---|---|---|---|---|---|---|"]
-    for obj in OBJECTS:
-        for label, (optimizer, strategy) in STRATEGIES.items():
-            runs = [r for r in results if r.object == obj and r.optimizer == optimizer
-                    and r.strategy == strategy]
+             "| median trials to y > 0.5 (runs reaching it) | rejected points per run (runs "
+             "giving up) | optimizer / simulation | checks s per run |",
+             "|---|---|---|---|---|---|---|---|"]
+    for obj in objects:
+        for key in strategies:
+            runs = [r for r in results if r.object == obj and r.strategy == key]
             if not runs:
                 continue
-            best = [max(r.y) for r in runs]
-            mean, half = mean_ci(best)
-            half = 0.0 if math.isnan(half) else half  # one seed: no interval to show
-            low, high = mean - half, mean + half
             no_closure = sum(not any(r.closure) for r in runs)
-            reached = [f for f in (first_above(r.y) for r in runs) if f is not None]
-            median = (f"{statistics.median(reached):.0f} ({len(reached)}/{len(runs)})"
-                      if reached else f"never (0/{len(runs)})")
             ratio = sum(r.optimizer_s for r in runs) / sum(r.simulation for r in runs)
             checks = statistics.mean(r.checks for r in runs)
-            lines.append(f"| {obj} | {label} | {np.mean(best):.3f} [{low:.3f}, {high:.3f}] | "
-                         f"{no_closure}/{len(runs)} | {median} | {ratio:.2f} | {checks:.1f} |")
+            lines.append(f"| {obj} | {STRATEGIES[key].label} | "
+                         f"{interval_text([r.best for r in runs])} | {no_closure}/{len(runs)} | "
+                         f"{median_first(runs)} | {rejections_text(runs)} | {ratio:.2f} | "
+                         f"{checks:.1f} |")
     return "\n".join(lines)
 
 
-def main() -> None:
-    """Run every object x strategy x seed and print (and optionally write) the table."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=5)
+def paired_differences(results: list[BenchRun], key: str) -> list[float]:
+    """Final best y of graspbo BO minus that of ``key``, per object and seed both ran."""
+    reference = {(r.object, r.seed): r.best for r in results if r.strategy == REFERENCE}
+    return [reference[(r.object, r.seed)] - r.best for r in results
+            if r.strategy == key and (r.object, r.seed) in reference]
+
+
+def pooled_table(results: list[BenchRun], strategies: Iterable[str]) -> str:
+    """The markdown table of every strategy pooled over objects and seeds."""
+    lines = ["| strategy | runs | final best y, mean [95 % CI] | graspbo BO - strategy, paired "
+             "mean [95 % CI] | pairs | median trials to y > 0.5 (runs reaching it) |",
+             "|---|---|---|---|---|---|"]
+    for key in strategies:
+        runs = [r for r in results if r.strategy == key]
+        if not runs:
+            continue
+        differences = [] if key == REFERENCE else paired_differences(results, key)
+        paired = interval_text(differences, "+") if differences else "–"
+        lines.append(f"| {STRATEGIES[key].label} | {len(runs)} | "
+                     f"{interval_text([r.best for r in runs])} | {paired} | "
+                     f"{len(differences) or '–'} | {median_first(runs)} |")
+    return "\n".join(lines)
+
+
+def run_missing(jobs: list[Job], cache: RunCache, workers: int) -> None:
+    """Run the jobs in ``workers`` processes, caching each run as it finishes."""
+    with ProcessPoolExecutor(workers) as pool:
+        futures = {pool.submit(one_run, job): job for job in jobs}
+        for done, future in enumerate(as_completed(futures), start=1):
+            run = future.result()
+            cache.append(run)
+            print(f"[{done}/{len(jobs)}] {run.object} {run.strategy} seed {run.seed}: best "
+                  f"{run.best:.3f}, {len(run.y)} trials, {run.wall:.0f} s", file=sys.stderr)
+
+
+def skipped_note(skipped: list[str]) -> str:
+    """The header's note of the requested peers that could not run."""
+    if not skipped:
+        return ""
+    names = "; ".join(f"{STRATEGIES[key].label} (needs {', '.join(STRATEGIES[key].missing())})"
+                      for key in skipped)
+    return f" **Skipped, not installed (`pip install graspbo[compare]`): {names}.**"
+
+
+def header(args: argparse.Namespace, skipped: list[str], ran: int, total: int,
+           minutes: float) -> str:
+    """The paragraph above the tables: setting, gating rule, skipped peers, machine."""
+    n_init, iterations = args.budget
+    packages = ", ".join(f"{name} {version}" for name, version in versions().items())
+    return (f"Arm mode, y_gr (w2 = 1), YCB meshes, {n_init} + {iterations} executed trials, "
+            f"seeds 0-{args.seeds - 1}. Peers are gated by rejection: a point the cheap "
+            "feasibility check rejects is told y = 0 and the peer asked again, without a "
+            f"trial; a run gives up after {MAX_REJECTIONS} rejections. A peer's optimizer time "
+            f"is its ask + tell time.{skipped_note(skipped)} {machine_description()}; "
+            f"{packages}; {total} runs: {ran} run now in {minutes:.1f} min (--workers "
+            f"{args.workers}), {total - ran} from the cache.")
+
+
+def comma_list(text: str, allowed: Collection[str] = ()) -> list[str]:
+    """The entries of a comma-separated option (checked against ``allowed`` unless empty)."""
+    items = [item for item in text.split(",") if item]
+    unknown = [item for item in items if allowed and item not in allowed]
+    if unknown:
+        raise argparse.ArgumentTypeError(f"unknown {', '.join(unknown)}; choose from "
+                                         f"{', '.join(allowed)}")
+    return items
+
+
+def budget(text: str) -> tuple[int, int]:
+    """``"INIT,ITER"`` as two integers."""
+    n_init, iterations = (int(v) for v in text.split(","))
+    return n_init, iterations
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    """The command line."""
+    parser = argparse.ArgumentParser(description="Grasp search strategies and peers gated by "
+                                     "rejection, at equal executed grasps.")
+    parser.add_argument("--seeds", type=int, default=5, help="seeds 0..N-1 (default 5)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--ycb-dir", default=str(DEFAULT_YCB))
-    parser.add_argument("--objects", nargs="*", default=list(OBJECTS))
+    parser.add_argument("--objects", type=comma_list, default=list(OBJECTS),
+                        help=f"comma-separated (default {','.join(OBJECTS)})")
+    parser.add_argument("--strategies", type=lambda t: comma_list(t, STRATEGIES),
+                        default=list(STRATEGIES),
+                        help=f"comma-separated subset of {','.join(STRATEGIES)} (default all)")
     parser.add_argument("--output", type=Path, default=None)
-    parser.add_argument("--raw", type=Path, default=None, help="JSON file of every run")
-    args = parser.parse_args()
-    jobs = [(obj, optimizer, strategy, seed, args.ycb_dir) for obj in args.objects
-            for optimizer, strategy in STRATEGIES.values() for seed in range(args.seeds)]
-    start = time.perf_counter()
+    parser.add_argument("--cache", type=Path, default=DEFAULT_CACHE,
+                        help="JSON-lines file of finished runs (default out/bench/...)")
+    parser.add_argument("--budget", type=budget, default=(20, 50), help=argparse.SUPPRESS)
+    return parser.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run the missing object x strategy x seed runs and print (and optionally write) the
+    tables."""
+    args = parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    with ProcessPoolExecutor(args.workers) as pool:
-        results = list(pool.map(one_run, jobs))
-    elapsed = time.perf_counter() - start
-    machine = (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-               f"Python {platform.python_version()}, load average {os.getloadavg()[0]:.1f} "
-               f"at the end; {len(jobs)} runs in {elapsed / 60:.1f} min with "
-               f"{args.workers} workers")
-    text = (f"Arm mode, y_gr (w2 = 1), YCB meshes, 20 + 50 trials, seeds 0-{args.seeds - 1}. "
-            f"{machine}.\n\n{table(results)}\n")
+    skipped = [key for key in args.strategies if STRATEGIES[key].missing()]
+    strategies = [key for key in args.strategies if key not in skipped]
+    problem = code_hash()
+    jobs = [Job(obj, key, seed, *args.budget, args.ycb_dir, problem) for obj in args.objects
+            for key in strategies for seed in range(args.seeds)]
+    cache = RunCache(args.cache)
+    done = cache.load()
+    todo = [job for job in jobs if job.key not in done]
+    start = time.perf_counter()
+    if todo:
+        run_missing(todo, cache, args.workers)
+    minutes = (time.perf_counter() - start) / 60
+    finished = cache.load()
+    results = [finished[job.key] for job in jobs]
+    text = (f"{header(args, skipped, len(todo), len(jobs), minutes)}\n\n"
+            f"{object_table(results, args.objects, strategies)}\n\n"
+            f"Pooled over objects and seeds:\n\n{pooled_table(results, strategies)}\n")
     print(text)
     if args.output is not None:
         args.output.write_text(text)
-    if args.raw is not None:
-        args.raw.write_text(json.dumps([asdict(r) for r in results]))
 
 
 if __name__ == "__main__":

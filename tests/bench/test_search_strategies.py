@@ -1,0 +1,93 @@
+"""The search-strategies benchmark's gate by rejection, run cache and pooled table (no physics)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from peers import OPTIMIZERS
+from peers.gated import REJECTED_Y, RejectionGate
+from search_strategies import BenchRun, RunCache, paired_differences, pooled_table
+
+
+class Recorder:
+    """A unit-cube optimizer that proposes seeded uniform points and records what it is told."""
+
+    def __init__(self, seed: int = 0) -> None:
+        self.rng = np.random.default_rng(seed)
+        self.told: list[tuple[np.ndarray, float]] = []
+
+    def ask(self) -> np.ndarray:
+        return self.rng.random(2)
+
+    def tell(self, u: np.ndarray, y: float) -> None:
+        self.told.append((u, y))
+
+
+def left_half(u: np.ndarray) -> bool:
+    return bool(u[0] < 0.5)
+
+
+def test_the_gate_returns_accepted_points_and_tells_rejected_ones_zero():
+    recorder = Recorder()
+    gate = RejectionGate(recorder, left_half)
+    accepted = []
+    for _ in range(10):
+        u = gate.ask()
+        assert u is not None and left_half(u)
+        gate.tell(u, 1.0)
+        accepted.append(u)
+    rejected = [(u, y) for u, y in recorder.told if not left_half(u)]
+    assert len(rejected) == gate.rejected > 0
+    assert all(y == REJECTED_Y for _, y in rejected)
+    assert len(recorder.told) == 10 + gate.rejected
+    assert gate.optimizer_seconds > 0.0
+
+
+def test_the_gate_gives_up_after_its_rejections():
+    recorder = Recorder()
+    gate = RejectionGate(recorder, lambda u: False, max_rejections=7)
+    assert gate.ask() is None
+    assert gate.rejected == 7 and len(recorder.told) == 7
+
+
+@pytest.mark.parametrize("key", ["tpe", "cma-es"])
+def test_a_gated_peer_learns_from_rejections(key):
+    if OPTIMIZERS[key].missing():
+        pytest.skip(f"{key} needs {', '.join(OPTIMIZERS[key].missing())} (the compare extra)")
+    gate = RejectionGate(OPTIMIZERS[key].make(2, seed=0, n_init=5), left_half)
+    for _ in range(40):
+        u = gate.ask()
+        assert u is not None
+        gate.tell(u, float(1.0 - u[1]))
+    # told that the right half is worth 0, the peer stops asking there: fewer rejections in
+    # 40 accepted points than the 40 a blind sampler would expect
+    assert gate.rejected < 30
+
+
+def bench_run(strategy: str, seed: int, y: list[float], obj: str = "ycb_mug") -> BenchRun:
+    return BenchRun(object=obj, strategy=strategy, seed=seed, n_init=2, iterations=1,
+                    problem="abc", y=y, closure=[False] * len(y), simulation=1.0,
+                    optimizer_s=0.5, checks=0.1, wall=2.0, rejected=3)
+
+
+def test_the_cache_skips_a_line_cut_short_and_appends_after_it(tmp_path):
+    cache = RunCache(tmp_path / "runs.jsonl")
+    first = bench_run("tpe", 0, [0.1, 0.6, 0.2])
+    cache.append(first)
+    with cache.path.open("a") as file:
+        file.write('{"object": "ycb_mug", "stra')
+    second = bench_run("tpe", 1, [0.3])
+    cache.append(second)
+    assert cache.load() == {first.key: first, second.key: second}
+
+
+def test_paired_differences_match_object_and_seed():
+    runs = [bench_run("graspbo", 0, [0.9]), bench_run("graspbo", 1, [0.5]),
+            bench_run("tpe", 0, [0.4]), bench_run("tpe", 1, [0.7]),
+            bench_run("tpe", 0, [0.2], obj="chips_can")]
+    assert paired_differences(runs, "tpe") == pytest.approx([0.5, -0.2])
+    table = pooled_table(runs, ["graspbo", "tpe"])
+    # tpe: 3 runs, mean 0.433; the two pairs' mean +0.150 with its t interval
+    assert "| TPE (Optuna), gated by rejection | 3 | 0.433 [" in table
+    assert "| +0.150 [-4.297, 4.597] | 2 |" in table
