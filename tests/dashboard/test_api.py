@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import signal
 import sqlite3
 import subprocess
 import sys
+import time
 from pathlib import Path
 
+import httpx
 import pytest
 from fake_runs import write_sample_store
 from fastapi.testclient import TestClient
@@ -153,3 +156,21 @@ def test_a_read_disturbed_once_is_tried_again(store: Path,
     assert reply.status_code == 503
     assert "malformed" in reply.json()["detail"]
     assert len(calls) == 4
+
+
+def test_command_stops_on_sigterm_with_exit_code_0(store: Path) -> None:
+    process = subprocess.Popen([sys.executable, "-m", "graspbo", "dashboard", "--store",
+                                str(store), "--port", "0"], stderr=subprocess.PIPE, text=True)
+    try:
+        assert process.stderr is not None
+        banner = process.stderr.readline()  # printed once the socket listens
+        url = banner.split(" at ")[1].split()[0]
+        assert httpx.get(f"{url}api/runs", timeout=10).status_code == 200
+        began = time.monotonic()
+        process.send_signal(signal.SIGTERM)
+        code = process.wait(timeout=30)
+    finally:
+        process.kill()
+        process.wait()
+    assert time.monotonic() - began < 2.0
+    assert code == 0

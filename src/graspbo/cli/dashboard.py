@@ -8,8 +8,8 @@ from pathlib import Path
 import typer
 
 from graspbo.cli.app import app, fail
+from graspbo.cli.listening import is_loopback, listen, run_until_stopped
 from graspbo.cli.optimize import STORE_ENV
-from graspbo.cli.serve import _is_loopback, _listen
 
 #: Where ``graspbo dashboard`` listens by default (``graspbo serve`` takes 8765).
 DEFAULT_PORT = 8766
@@ -29,8 +29,6 @@ def dashboard(
     missing = missing_service_packages()
     if missing:
         raise fail(f"the dashboard needs {', '.join(missing)}: install graspbo[service]")
-    import uvicorn
-
     from graspbo.dashboard import create_app
     from graspbo.store import StoreError
 
@@ -38,15 +36,14 @@ def dashboard(
         application = create_app(store)
     except StoreError as error:
         raise fail(str(error)) from None
-    if not _is_loopback(host):
+    if not is_loopback(host):
         typer.echo(f"graspbo: warning: the dashboard on {host} shows the store to anyone who "
                    "reaches it, without a token (graspbo serve --dashboard asks for one)",
                    err=True)
-    sock = _listen(host, port)
+    sock = listen(host, port)
     bound = sock.getsockname()[1]
     shown = f"[{host}]" if ":" in host else host
     typer.echo(f"graspbo: dashboard of {store} at http://{shown}:{bound}/ (Ctrl-C stops)",
                err=True)
     sys.stderr.flush()
-    config = uvicorn.Config(application, log_level="warning", access_log=False)
-    uvicorn.Server(config).run(sockets=[sock])
+    run_until_stopped(application, sock)

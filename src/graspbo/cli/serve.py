@@ -3,20 +3,17 @@
 
 from __future__ import annotations
 
-import ipaddress
 import json
-import signal
-import socket
 import stat
 import sys
 from contextlib import ExitStack
 from pathlib import Path
-from types import FrameType
 from typing import Any, TextIO
 
 import typer
 
 from graspbo.cli.app import app, fail
+from graspbo.cli.listening import is_loopback, listen, run_until_stopped
 from graspbo.cli.optimize import STORE_ENV
 
 #: Environment variables ``ask`` and ``tell`` read the server address and token file from.
@@ -42,29 +39,6 @@ def _token(path: Path) -> str:
         return read_token(path)
     except ValueError as error:
         raise fail(str(error)) from None
-
-
-def _is_loopback(host: str) -> bool:
-    if host == "localhost":
-        return True
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
-        return False
-
-
-def _listen(host: str, port: int) -> socket.socket:
-    """A listening socket on ``host:port`` (port 0 picks a free one)."""
-    try:
-        family, kind, proto, _, address = socket.getaddrinfo(
-            host, port, type=socket.SOCK_STREAM)[0]
-        sock = socket.socket(family, kind, proto)
-        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        sock.bind(address)
-        sock.listen(128)
-    except OSError as error:
-        raise fail(f"cannot listen on {host}:{port}: {error}") from None
-    return sock
 
 
 @app.command("serve")
@@ -99,8 +73,6 @@ def serve(
     if token_file.stat().st_mode & (stat.S_IRWXG | stat.S_IRWXO):
         typer.echo(f"graspbo: warning: {token_file} is readable by other users "
                    f"(chmod 600 {token_file})", err=True)
-    import uvicorn
-
     from graspbo.service import StudyService
     from graspbo.service.access_log import AccessLog
     from graspbo.service.app import create_app
@@ -118,14 +90,14 @@ def serve(
         mount(application, store, DEFAULT_PREFIX)
     else:
         application = create_app(service, token=token, max_body=max_body, ycb_dir=ycb_dir)
-    if not _is_loopback(host):
+    if not is_loopback(host):
         typer.echo(f"graspbo: warning: serving on {host}, reachable from other machines; "
                    "use TLS in front of it on an untrusted network", err=True)
     log_path = store.with_name(f"{store.stem}-access.log") if log is None else Path(log)
     with ExitStack() as stack:
         stream = sys.stderr if log == "-" else stack.enter_context(_open_log(log_path))
         application.add_middleware(AccessLog, stream=stream)
-        sock = _listen(host, port)
+        sock = listen(host, port)
         bound = sock.getsockname()[1]
         shown = f"[{host}]" if ":" in host else host
         where = "standard error" if log == "-" else str(log_path)
@@ -135,18 +107,7 @@ def serve(
             typer.echo(f"graspbo: dashboard at http://{shown}:{bound}{DEFAULT_PREFIX}/ (it "
                        "asks for the token once per browser tab)", err=True)
         sys.stderr.flush()
-        server = uvicorn.Server(uvicorn.Config(application, log_level="warning",
-                                               access_log=False))
-        # Uvicorn takes the stop signals over as it starts and, once it has shut down,
-        # re-raises the one it stopped for; a stop asked for is how a serve ends, not a
-        # failure, so that signal then meets a handler that lets the process end with 0.
-        for stop in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(stop, _stopped)
-        server.run(sockets=[sock])
-
-
-def _stopped(signum: int, frame: FrameType | None) -> None:
-    """The handler uvicorn's re-raised stop signal meets: the server is down, nothing to do."""
+        run_until_stopped(application, sock)
 
 
 def _open_log(path: Path) -> TextIO:
