@@ -27,7 +27,7 @@ def _screenshot(tab: Any, path: Path) -> None:
     path.write_bytes(shot)
 
 
-def test_the_campaign_page_shows_its_table_claims_and_bands(
+def test_the_campaign_page_shows_its_table_claims_and_lines(
     made_store: Path, tmp_path: Path, serve: Callable[[Any], Served],
     page: tuple[Any, ConsoleLog],
 ) -> None:
@@ -41,7 +41,11 @@ def test_the_campaign_page_shows_its_table_claims_and_bands(
     assert tab.locator("#paper-table tbody tr").count() == 3
     assert tab.locator("#paper-table tbody tr").first.locator("td .paper").count() == 4
     assert tab.locator("#claims li").count() == 1
-    assert tab.evaluate(SERIES) == [12]  # four metrics: band edge, band, mean
+    # four metrics of two runs each: a mean line apiece, too few runs for a band
+    assert tab.evaluate(SERIES) == [4]
+    names = tab.evaluate("""() => echarts.getInstanceByDom(document.querySelector(
+        '#panels .chart')).getOption().series.map((series) => series.name)""")
+    assert names == [f"w{i} = 1 (n=2, too few runs for a band)" for i in range(1, 5)]
     assert tab.get_by_role("link", name="the campaign's runs").get_attribute("href") == (
         f"./?campaign={CAMPAIGN.name}")
     _screenshot(tab, tmp_path / "campaign.png")

@@ -55,6 +55,8 @@ def test_convergence_is_the_mean_best_so_far_with_a_band_in_0_1(made_store: Path
         best = np.array([[max(t.y for t in o.trials[: i + 1]) for i in range(3)] for o in runs])
         points = np.array(line["points"])
         assert line["n_runs"] == len(runs) == 2
+        assert line["band"] is False  # two runs: the chart leaves the band out
+        assert line["legend"] == f"{line['label']} (n=2, too few runs for a band)"
         assert points[:, 0].tolist() == [1, 2, 3]
         assert np.allclose(points[:, 1], best.mean(axis=0))
         half = 12.7062047 * best.std(axis=0, ddof=1) / np.sqrt(2)  # t(0.975, 1 dof)

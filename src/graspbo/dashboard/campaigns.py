@@ -3,7 +3,8 @@
 The table and claims are the report's (:func:`graspbo.experiments.tables.campaign_table`, every
 cell "ours (paper)"; :data:`graspbo.experiments.report.CLAIMS`), the convergence bands its
 figure's (:func:`graspbo.experiments.plots.convergence_panels`: mean best-so-far over the
-repetitions with a 95 % t-interval, per panel and line), clipped to [0, 1] for the chart.
+repetitions with a 95 % t-interval, per panel and line), clipped to [0, 1] for the chart and
+left out below the report's minimum number of runs.
 A campaign's view is kept while none of its runs changed.
 """
 
@@ -15,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from graspbo.dashboard.views import encode
-from graspbo.experiments.plots import Panel, convergence_panels
+from graspbo.experiments.plots import MIN_BAND_RUNS, Panel, band_label, convergence_panels
 from graspbo.experiments.presets import get_preset
 from graspbo.experiments.report import CLAIMS, YLABEL
 from graspbo.experiments.results import CampaignData, load_campaign
@@ -27,13 +28,15 @@ CAMPAIGN_CACHE_SIZE = 4
 
 
 def _panel(panel: Panel) -> dict[str, Any]:
-    """One panel's lines as ``[trial, mean, lower, upper]`` rows, clipped to [0, 1]."""
+    """One panel's lines as ``[trial, mean, lower, upper]`` rows, clipped to [0, 1]; a line of
+    fewer than :data:`MIN_BAND_RUNS` runs is drawn without its band, as in the report."""
     lines = []
     for label, band in panel.lines:
         columns = [np.clip(values, 0.0, 1.0) for values in (band.mean, band.lower, band.upper)]
         rows = [[int(trial), *map(float, values)]
                 for trial, *values in zip(band.trial, *columns, strict=True)]
-        lines.append({"label": label, "n_runs": band.n_runs, "points": rows})
+        lines.append({"label": label, "legend": band_label(label, band), "n_runs": band.n_runs,
+                      "band": band.n_runs >= MIN_BAND_RUNS, "points": rows})
     return {"title": panel.title, "n_init": panel.n_init, "lines": lines}
 
 

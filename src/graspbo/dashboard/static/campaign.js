@@ -77,19 +77,21 @@
     }));
   }
 
-  // One line's three series: the band's lower edge (invisible), its width stacked on it (the
-  // shaded band) and the mean; one legend entry toggles all three.
+  // One line's series: the mean, and with enough runs for a band its lower edge (invisible)
+  // and its width stacked on it (the shaded band); one legend entry toggles all of them.
   function lineSeries(line, color, at) {
-    const label = `${line.label} (n=${line.n_runs})`;
+    const label = line.legend;
+    const mean = { name: label, type: "line", symbol: "none", color, lineStyle: { width: 2 },
+                   data: line.points.map((p) => p[1]) };
+    if (!line.band) return [mean];
     const stack = `band-${at}`;
     const edge = { type: "line", stack, symbol: "none", silent: true, color,
                    lineStyle: { opacity: 0 } };
     return [
+      mean,
       { ...edge, name: label, data: line.points.map((p) => p[2]) },
       { ...edge, name: label, data: line.points.map((p) => p[3] - p[2]),
         areaStyle: { color, opacity: 0.14 } },
-      { name: label, type: "line", symbol: "none", color, lineStyle: { width: 2 },
-        data: line.points.map((p) => p[1]) },
     ];
   }
 
@@ -109,7 +111,7 @@
     const trials = Array.from({ length }, (_, i) => String(i + 1));
     const series = panel.lines.flatMap((line, at) =>
       lineSeries(line, COLORS[at % COLORS.length], at));
-    const mean = series[2];
+    const mean = series[0];
     mean.markLine = { silent: true, symbol: "none", label: { show: false },
                       lineStyle: { type: "dashed", color: "#888" }, data: [{ yAxis: 0.5 }] };
     if (panel.n_init > 0) {
