@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import io
+import threading
 
 import pytest
 
@@ -19,7 +20,21 @@ def _run(app, scope: dict) -> list[dict]:
     async def send(message: dict) -> None:
         sent.append(message)
 
-    asyncio.run(app(scope, receive, send))
+    # in a thread of its own: a test before this one (a browser test's driver) may have left
+    # an event loop running in this thread, where asyncio.run refuses to start another
+    failures: list[BaseException] = []
+
+    def call() -> None:
+        try:
+            asyncio.run(app(scope, receive, send))
+        except BaseException as error:  # re-raised in the test's thread
+            failures.append(error)
+
+    thread = threading.Thread(target=call)
+    thread.start()
+    thread.join()
+    if failures:
+        raise failures[0]
     return sent
 
 
