@@ -6,13 +6,16 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
+import pybullet as p
 import pytest
 
 from graspbo.objective import make_evaluation
+from graspbo.objective.pose_space import aim_orientation
 from graspbo.outcome import INFEASIBLE_REASONS, GraspPose
 from graspbo.sim.arm.capability_map import CapabilitySpec
 from graspbo.sim.executor import SimExecutor, top_grasp_pose
 from graspbo.sim.mounts import ArmMount, pose_frame
+from graspbo.transforms import matrix_to_quaternion
 
 # Every test drives the arm, with a capability map built for the module (seconds).
 pytestmark = pytest.mark.slow
@@ -75,3 +78,71 @@ def test_same_pose_gives_the_same_outcome(executor: SimExecutor) -> None:
     np.testing.assert_array_equal([c.force for c in first.contacts],
                                   [c.force for c in second.contacts])
     assert pose_frame(pose)[2, 2] == pytest.approx(-1.0)
+
+
+def test_a_hand_deep_in_the_table_is_rejected_without_an_ik_search(
+        executor: SimExecutor, monkeypatch: pytest.MonkeyPatch) -> None:
+    gate = executor.mount.gate
+    down = top_grasp_pose(executor).orientation
+    sunk = GraspPose(position=[0.2, -0.15, -0.03], orientation=down)
+
+    def no_search(*_args: object, **_kwargs: object) -> None:
+        raise AssertionError("the IK was searched for a hand inside the table")
+
+    monkeypatch.setattr(gate.arm, "ik_solutions", no_search)
+    result = gate.check(pose_frame(sunk))
+    assert not result.feasible and result.reason == "workbench_collision"
+
+
+def test_the_hand_only_workbench_test_changes_no_verdict(
+        executor: SimExecutor, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Over poses spread through the box around the object, down to the table, the gate
+    accepts exactly the poses it accepts without its hand-only workbench test."""
+    gate = executor.mount.gate
+    rng = np.random.default_rng(11)
+    low, high = (np.asarray(bound) for bound in executor.object_bounds)
+    positions = rng.uniform(low - 0.06, high + 0.06, size=(40, 3))
+    orientations = aim_orientation(positions, executor.object_center,
+                                   rng.uniform(-np.pi, np.pi, size=40))
+    frames = [pose_frame(GraspPose(position=position, orientation=orientation))
+              for position, orientation in zip(positions, orientations, strict=True)]
+    with_test = [gate.check(frame).feasible for frame in frames]
+    monkeypatch.setattr(gate, "_hand_sinks_into_workbench_at", lambda frame: False)
+    without = [gate.check(frame).feasible for frame in frames]
+    assert with_test == without
+    assert 0 < sum(with_test) < len(frames)
+
+
+def _hand_points(gate) -> np.ndarray:
+    """World positions of the hand's base and link frames."""
+    client = gate.arm.client
+    points = [p.getBasePositionAndOrientation(gate.hand, physicsClientId=client)[0]]
+    points += [p.getLinkState(gate.hand, link, physicsClientId=client)[4]
+               for link in range(p.getNumJoints(gate.hand, physicsClientId=client))]
+    return np.array(points)
+
+
+def test_an_ik_solution_moves_no_point_of_the_hand_farther_than_the_slack(
+        executor: SimExecutor) -> None:
+    """The bound the hand-only workbench test relies on, from reachable poses with the IK
+    error the arm's tolerances allow."""
+    gate = executor.mount.gate
+    rng = np.random.default_rng(5)
+    centre = np.asarray(executor.object_center)
+    checked = 0
+    for position in centre + rng.uniform(-0.12, 0.12, size=(30, 3)) + [0, 0, 0.08]:
+        frame = pose_frame(GraspPose(position=position, orientation=aim_orientation(
+            position, centre, rng.uniform(-np.pi, np.pi))))
+        result = gate.check(frame)
+        if result.solution is None:
+            continue
+        gate.arm.set_joints(result.solution.q)
+        gate.place_hand()
+        reached = _hand_points(gate)
+        p.resetBasePositionAndOrientation(gate.hand, frame[:3, 3].tolist(),
+                                          matrix_to_quaternion(frame[:3, :3]).tolist(),
+                                          physicsClientId=gate.arm.client)
+        exact = _hand_points(gate)
+        assert np.linalg.norm(reached - exact, axis=1).max() <= gate.ik_slack
+        checked += 1
+    assert checked >= 5

@@ -122,6 +122,12 @@ class FeasibilityGate:
         self.settings = settings or FeasibilitySettings()
         self.workbench = [*workbench, arm.pedestal]
         self.hand = hand
+        #: How far an IK solution within the arm's tolerances can move a point of the hand
+        #: from where the exact pose puts it: position tolerance plus angle tolerance times the
+        #: hand's reach from its palm origin.
+        self.ik_slack = (arm.spec.position_tolerance
+                         + arm.spec.angle_tolerance * _reach(hand, arm.client)
+                         if hand is not None else 0.0)
 
     # --- collision queries in the current configuration ---------------------------------------
 
@@ -147,6 +153,19 @@ class FeasibilityGate:
                                                             physicsClientId=client):
                 return True
         return False
+
+    def _hand_sinks_into_workbench_at(self, frame: np.ndarray) -> bool:
+        """True when the hand alone, its palm at ``frame``, penetrates the table or the
+        pedestal deeper than the arm's IK tolerance can move any point of it
+        (:attr:`ik_slack`): then the hand of every IK solution of the pose touches the
+        workbench, and the verdict is :meth:`touches_workbench`'s without the IK search."""
+        if self.hand is None:
+            return False
+        p.resetBasePositionAndOrientation(self.hand, frame[:3, 3].tolist(), _quaternion(frame),
+                                          physicsClientId=self.arm.client)
+        return any(p.getClosestPoints(self.hand, body, -self.ik_slack,
+                                      physicsClientId=self.arm.client)
+                   for body in self.workbench)
 
     def in_self_collision(self) -> bool:
         """True when arm links collide with each other, or the hand with an arm link."""
@@ -182,6 +201,9 @@ class FeasibilityGate:
         index = self.map.pose_index(frame)
         if index < self.settings.map_threshold:
             return FeasibilityResult(False, "outside_capability_map", index)
+        if self._hand_sinks_into_workbench_at(frame):
+            # whatever the arm does, its hand at the pose is in the workbench: no IK search
+            return FeasibilityResult(False, "workbench_collision", index)
         # A redundant arm reaches most poses in many ways: try the IK solutions in seed order
         # and keep the first one that is free of collisions on the pose and on the approach;
         # if none is, report what stopped the first.
@@ -220,6 +242,16 @@ class FeasibilityGate:
             configurations.append(step.q)
             previous = step.q
         return tuple(reversed(configurations))
+
+
+def _reach(body: int, client: int) -> float:
+    """Largest distance from the base of ``body`` to a corner of one of its links' boxes."""
+    origin = np.array(p.getBasePositionAndOrientation(body, physicsClientId=client)[0])
+    corners = []
+    for link in range(-1, p.getNumJoints(body, physicsClientId=client)):
+        low, high = (np.array(c) for c in p.getAABB(body, link, physicsClientId=client))
+        corners.extend([low, high])
+    return float(np.max(np.linalg.norm(np.array(corners) - origin, axis=1)))
 
 
 def _quaternion(frame: np.ndarray) -> list[float]:
