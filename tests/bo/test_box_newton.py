@@ -87,3 +87,37 @@ def test_a_start_where_the_objective_is_not_finite_is_left_alone():
     assert result.x[0, 0] == pytest.approx(0.05)
     assert result.iterations[0] == 0
     assert result.x[1, 0] == pytest.approx(0.5, abs=1e-6)
+
+
+def two_loop(s: np.ndarray, y: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """H g by the L-BFGS two-loop recursion (pairs newest first), the textbook algorithm."""
+    q, alphas = g.copy(), []
+    for si, yi in zip(s, y, strict=True):
+        alpha = (si @ q) / (si @ yi)
+        alphas.append(alpha)
+        q -= alpha * yi
+    r = (s[0] @ y[0]) / (y[0] @ y[0]) * q
+    for si, yi, alpha in reversed(list(zip(s, y, alphas, strict=True))):
+        r += (alpha - (yi @ r) / (si @ yi)) * si
+    return r
+
+
+def test_compact_inverse_hessian_matches_the_two_loop_recursion():
+    from graspbo.bo.box_newton import _Pairs
+
+    rng = np.random.default_rng(2)
+    dim, memory = 4, 6
+    pairs = _Pairs(3, memory, dim)
+    a = rng.standard_normal((dim, dim))
+    hessian = a @ a.T + dim * np.eye(dim)  # positive curvature along every step
+    for _ in range(8):  # more steps than the memory holds
+        steps = rng.standard_normal((3, dim))
+        pairs.add(np.arange(3), steps, steps @ hessian)
+    pairs.count[2] = 2  # a row that kept only its two newest pairs
+    gradient = rng.standard_normal((3, dim))
+    free = np.ones((3, dim), dtype=bool)
+    found = pairs.direction(np.arange(3), gradient, free)
+    for row in range(3):
+        n = pairs.count[row]
+        expected = -two_loop(pairs.s[row, :n], pairs.y[row, :n], gradient[row])
+        np.testing.assert_allclose(found[row], expected, rtol=1e-10, atol=1e-12)

@@ -65,7 +65,13 @@ def minimize_batch(
     ftol: float = 2.2e-9,
     xtol: float = 1e-10,
 ) -> BatchResult:
-    """Minimize from every row of ``starts (k, d)`` within ``[lower, upper]`` (see module)."""
+    """Minimize from every row of ``starts (k, d)`` within ``[lower, upper]`` (see module).
+
+    Every round evaluates one trial point per unfinished row: the first point along a new
+    direction, or the next halving of a line search that has not yet found a sufficient
+    decrease. Rows are at different stages of their own runs, so the rounds needed are those of
+    the longest run, not a sum over iterations of the slowest line search.
+    """
     x = np.clip(np.array(starts, dtype=float), lower, upper)
     k, dim = x.shape
     f, g = objective(x)
@@ -73,24 +79,46 @@ def minimize_batch(
     pairs = _Pairs(k, memory, dim)
     running = np.isfinite(f)
     iterations = np.zeros(k, dtype=np.int64)
-    for _ in range(max_iter):
+    direction = np.zeros((k, dim))
+    step_length = np.ones(k)
+    halvings = np.zeros(k, dtype=np.int64)
+    searching = np.zeros(k, dtype=bool)  # in a line search (its direction is set)
+    while True:
+        # rows between iterations: stop the converged ones, give the others a direction
+        fresh = running & ~searching
         free = _free(x, g, lower, upper)
         projected = np.where(free, g, 0.0)
-        running &= np.abs(projected).max(axis=1) > gtol
+        converged = fresh & (np.abs(projected).max(axis=1) <= gtol)
+        exhausted = fresh & (iterations >= max_iter)
+        running &= ~(converged | exhausted)
+        fresh &= running
+        rows = np.flatnonzero(fresh)
+        if rows.size:
+            direction[rows] = pairs.direction(rows, projected[rows], free[rows])
+            step_length[rows], halvings[rows] = 1.0, 0
+            iterations[rows] += 1
+            searching[rows] = True
         rows = np.flatnonzero(running)
         if not rows.size:
             break
-        iterations[rows] += 1
-        direction = pairs.direction(rows, projected[rows], free[rows])
-        x_new, f_new, g_new, found = _line_search(objective, x[rows], f[rows], g[rows],
-                                                  direction, lower, upper)
-        step = x_new - x[rows]
-        magnitude = np.maximum.reduce([np.abs(f[rows]), np.abs(f_new), np.ones(rows.size)])
-        small_decrease = f[rows] - f_new <= ftol * magnitude
-        pairs.add(rows[found], step[found], (g_new - g[rows])[found])
-        x[rows], f[rows], g[rows] = x_new, f_new, g_new
-        done = ~found | small_decrease | (np.abs(step).max(axis=1) <= xtol)
-        running[rows[done]] = False
+        trial = np.clip(x[rows] + step_length[rows, None] * direction[rows], lower, upper)
+        f_trial, g_trial = objective(trial)
+        step = trial - x[rows]
+        predicted = np.einsum("ki,ki->k", g[rows], step)
+        accept = (np.isfinite(f_trial) & (predicted < 0.0)
+                  & (f_trial <= f[rows] + _ARMIJO * predicted))
+        done = rows[accept]
+        magnitude = np.maximum.reduce([np.abs(f[done]), np.abs(f_trial[accept]),
+                                       np.ones(done.size)])
+        small_decrease = f[done] - f_trial[accept] <= ftol * magnitude
+        pairs.add(done, step[accept], g_trial[accept] - g[done])
+        x[done], f[done], g[done] = trial[accept], f_trial[accept], g_trial[accept]
+        searching[done] = False
+        running[done[small_decrease | (np.abs(step[accept]).max(axis=1) <= xtol)]] = False
+        backtrack = rows[~accept]
+        step_length[backtrack] *= 0.5
+        halvings[backtrack] += 1
+        running[backtrack[halvings[backtrack] >= _MAX_HALVINGS]] = False  # the search failed
     return BatchResult(x=x, f=f, iterations=iterations)
 
 
@@ -117,57 +145,40 @@ class _Pairs:
         self.count[rows] = np.minimum(self.count[rows] + 1, self.s.shape[1])
 
     def direction(self, rows: IntArray, gradient: FloatArray, free: BoolArray) -> FloatArray:
-        """``-H g`` over the free variables of ``rows`` by the two-loop recursion; a scaled
-        steepest-descent step where a row has no usable pair or the result is no descent."""
-        s = self.s[rows] * free[:, None, :]
-        y = self.y[rows] * free[:, None, :]
-        sy = np.einsum("kmi,kmi->km", s, y)
-        usable = (np.arange(s.shape[1])[None, :] < self.count[rows][:, None]) & (sy > 0.0)
-        rho = np.where(usable, 1.0 / np.where(usable, sy, 1.0), 0.0)
-        q = gradient.copy()
-        alpha = np.zeros(rho.shape)
-        for j in range(s.shape[1]):  # newest to oldest
-            alpha[:, j] = rho[:, j] * np.einsum("ki,ki->k", s[:, j], q)
-            q -= alpha[:, j, None] * y[:, j]
-        newest = np.argmax(usable, axis=1)  # the first usable pair is the newest one
+        """``-H g`` over the free variables of ``rows``, with the L-BFGS inverse Hessian in its
+        compact form (Byrd, Nocedal & Schnabel 1994; Nocedal & Wright 2006, Eq. 7.24), so the
+        cost does not grow with the memory; a scaled steepest-descent step where a row has no
+        usable pair or the result is no descent."""
+        # pairs oldest first, restricted to the free variables; unusable ones zeroed
+        s = (self.s[rows] * free[:, None, :])[:, ::-1]
+        y = (self.y[rows] * free[:, None, :])[:, ::-1]
+        memory = s.shape[1]
+        sy = np.einsum("kmi,kni->kmn", s, y)  # sᵢᵀyⱼ
+        curvature = np.diagonal(sy, axis1=1, axis2=2)
+        stored = np.arange(memory)[::-1][None, :] < self.count[rows][:, None]
+        usable = stored & (curvature > 0.0)
+        s, y = s * usable[:, :, None], y * usable[:, :, None]
         has_pair = usable.any(axis=1)
-        s0, y0 = s[np.arange(len(rows)), newest], y[np.arange(len(rows)), newest]
-        yy = np.einsum("ki,ki->k", y0, y0)
-        gamma = np.where(has_pair, np.einsum("ki,ki->k", s0, y0) / np.where(has_pair, yy, 1.0),
-                         1.0)
-        r = gamma[:, None] * q
-        for j in reversed(range(s.shape[1])):  # oldest to newest
-            beta = rho[:, j] * np.einsum("ki,ki->k", y[:, j], r)
-            r += (alpha[:, j] - beta)[:, None] * s[:, j]
-        direction = -r * free
+        newest = memory - 1 - np.argmax(usable[:, ::-1], axis=1)
+        at = np.arange(len(rows))
+        s_new, y_new = s[at, newest], y[at, newest]
+        yy_new = np.einsum("ki,ki->k", y_new, y_new)
+        gamma = np.where(has_pair, np.einsum("ki,ki->k", s_new, y_new)
+                         / np.where(has_pair, yy_new, 1.0), 1.0)
+        both = usable[:, :, None] & usable[:, None, :]
+        upper = np.triu(np.where(both, sy, 0.0))
+        upper[:, np.arange(memory), np.arange(memory)] = np.where(usable, curvature, 1.0)
+        diagonal = np.where(usable, curvature, 0.0)
+        s_g = np.einsum("kmi,ki->km", s, gradient)
+        y_g = np.einsum("kmi,ki->km", y, gradient)
+        inner = np.linalg.solve(upper, s_g[:, :, None])[:, :, 0]  # R⁻¹ Sᵀg
+        middle = (diagonal * inner + gamma[:, None] * np.einsum("kmi,kni,kn->km", y, y, inner)
+                  - gamma[:, None] * y_g)
+        outer = np.linalg.solve(upper.transpose(0, 2, 1), middle[:, :, None])[:, :, 0]
+        hg = (gamma[:, None] * gradient + np.einsum("kmi,km->ki", s, outer)
+              - gamma[:, None] * np.einsum("kmi,km->ki", y, inner))
+        direction: FloatArray = -hg * free
         steepest = ~has_pair | (np.einsum("ki,ki->k", direction, gradient) >= 0.0)
         first_step = _FIRST_STEP / np.abs(gradient[steepest]).max(axis=1)
         direction[steepest] = -gradient[steepest] * first_step[:, None]
-        out: FloatArray = direction
-        return out
-
-
-def _line_search(    objective: BatchObjective, x: FloatArray, f: FloatArray, g: FloatArray,
-    direction: FloatArray, lower: FloatArray, upper: FloatArray,
-) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray]:
-    """Backtracking along the projected path ``P(x + t d)``, ``t = 1, 1/2, ...``: the first
-    point with ``f <= f(x) + c g·(P(x + t d) - x)``, for every row at once. Rows whose search
-    fails keep their point (``found`` False)."""
-    x_new, f_new, g_new = x.copy(), f.copy(), g.copy()
-    found = np.zeros(len(x), dtype=bool)
-    searching = np.arange(len(x))
-    t = np.ones(len(x))
-    for _ in range(_MAX_HALVINGS):
-        trial = np.clip(x[searching] + t[searching, None] * direction[searching], lower, upper)
-        f_trial, g_trial = objective(trial)
-        predicted = np.einsum("ki,ki->k", g[searching], trial - x[searching])
-        accept = np.isfinite(f_trial) & (f_trial <= f[searching] + _ARMIJO * predicted)
-        accept &= predicted < 0.0
-        done = searching[accept]
-        x_new[done], f_new[done], g_new[done] = trial[accept], f_trial[accept], g_trial[accept]
-        found[done] = True
-        searching = searching[~accept]
-        if not searching.size:
-            break
-        t[searching] *= 0.5
-    return x_new, f_new, g_new, found
+        return direction
