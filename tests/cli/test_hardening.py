@@ -101,6 +101,30 @@ def test_an_empty_mesh_is_one_line(capfd, monkeypatch, store, content):
     assert listing(store.parent.parent) == files
 
 
+@pytest.mark.slow
+def test_an_object_that_falls_off_the_table_is_one_line(capfd, monkeypatch, store):
+    """PyBullet's duck mesh in its own units (2 m across, its URDF scales it by 0.05) falls off
+    the table while settling: one line naming --scale, the store unchanged; scaled, it rests."""
+    import pybullet_data
+
+    from graspbo.sim.executor import SimExecutor
+    from graspbo.sim.objects import ObjectPlacementError
+
+    duck = Path(pybullet_data.getDataPath()) / "duck_vhacd.obj"
+    before, files = digest(store), listing(store.parent.parent)
+    code, out, err = graspbo(capfd, monkeypatch, "optimize", str(duck), "--mode", "free",
+                             "--store", str(store))
+    one_line_exit_2(code, err, "duck_vhacd", "did not come to rest", "--scale")
+    assert out == ""
+    assert digest(store) == before
+    assert listing(store.parent.parent) == files
+    with pytest.raises(ObjectPlacementError):
+        SimExecutor.build(str(duck), "free").close()
+    with SimExecutor.build(str(duck), "free", scale=0.05) as scaled:
+        low, high = scaled.object_bounds
+        assert 0.05 < max(high - low) < 0.15
+
+
 def test_files_dir_refuses_names_outside_the_store_folder(tmp_path):
     from graspbo.store.run_files import files_dir
 

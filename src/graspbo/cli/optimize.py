@@ -239,6 +239,7 @@ def run_and_summarize(
 ) -> dict:
     """Run (or resume) the optimization, then lift-test and render its best grasp."""
     from graspbo.optimize import GraspProblem, RunConflictError, run_loop, summarize
+    from graspbo.sim.objects import ObjectPlacementError
     from graspbo.store import RunStore
     from graspbo.store.run_files import files_dir
 
@@ -249,7 +250,10 @@ def run_and_summarize(
     with store:
         started = time.perf_counter()
         with _announce_builds(console):
-            problem = GraspProblem(config)
+            try:
+                problem = GraspProblem(config)
+            except ObjectPlacementError as error:
+                raise fail(str(error)) from None
         with problem, _progress(console) as progress:
             if problem.size_warning is not None:
                 Console(stderr=True).print(f"warning: {problem.size_warning}",

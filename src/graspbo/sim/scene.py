@@ -19,6 +19,7 @@ from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.console import redirect_fd
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import HandBody, hold_palm, load_hand, move_palm
+from graspbo.sim.objects import ObjectPlacementError
 from graspbo.sim.objects.catalogue import ObjectModel
 from graspbo.sim.world import (
     PhysicsSettings,
@@ -31,6 +32,10 @@ from graspbo.sim.world import (
     settle_object,
 )
 from graspbo.transforms import apply_transform, pose_transform, quaternion_to_matrix
+
+#: How far (m) the settled object's lowest surface point may be from the table top; more than a
+#: centimetre (a resting contact penetrates by millimetres) means it is not resting there.
+RESTING_TOLERANCE = 0.01
 
 #: Where the hand waits while the object settles, metres above the table top.
 PARK_HEIGHT = 2.0
@@ -99,11 +104,25 @@ class Scene:
         # below the table top by about that margin.
         margin = float(np.clip(self.table_spec.top_height - lower[2], 0.0, 0.01))
         self._bounds = self._tighten(lower + margin, upper - margin)
+        self._check_resting(*self._bounds)
         position, orientation = p.getBasePositionAndOrientation(self.object, physicsClientId=client)
         self._rest_position = np.array(position)
         self._rest_orientation = np.array(orientation)
         self._torque_scale = self._max_radius()
         self._nominal_friction = self.friction
+
+    def _check_resting(self, lower: np.ndarray, upper: np.ndarray) -> None:
+        """Raise :class:`ObjectPlacementError` when the settled object's lowest point (of its
+        tightened bounds) is not on the table top (within :data:`RESTING_TOLERANCE`): it fell
+        off or sank through."""
+        top = self.table_spec.top_height
+        if abs(lower[2] - top) <= RESTING_TOLERANCE:
+            return
+        extent = float(np.max(upper - lower))
+        raise ObjectPlacementError(
+            f"the object {self.model.label!r} ({extent:.2f} m across) did not come to rest on "
+            f"the table (its lowest point ended {lower[2] - top:+.2f} m from the table top): "
+            "check its units (--scale) and where it is put (--object-pose)")
 
     def _tighten(self, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The AABB cut to where the object's surface really is.

@@ -3,3 +3,7 @@
 
 class ObjectNotFoundError(ValueError):
     """An object name or path could not be resolved to loadable geometry."""
+
+
+class ObjectPlacementError(ValueError):
+    """The object did not come to rest on the table (it fell off, or sank through it)."""
