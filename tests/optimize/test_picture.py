@@ -36,3 +36,15 @@ def test_the_caption_goes_under_the_picture_which_it_leaves_as_it_was() -> None:
     np.testing.assert_array_equal(np.round(captioned[:60, :, :3] * 255), rgb)
     band = captioned[60:, :, :3]
     assert band.min() < 0.5 < band.max()  # dark text on a light band
+
+
+def test_a_long_caption_wraps_inside_the_picture_width() -> None:
+    rgb = np.full((60, 240, 3), 128, dtype=np.uint8)
+    caption = grasp_caption("/a/long/path/to/some/objects/bunny.obj", _trial())
+    assert caption.startswith("bunny.obj, trial #7")
+    captioned = image.imread(io.BytesIO(captioned_png(encode_png(rgb), caption + " " + caption)),
+                             format="png")
+    assert captioned.shape[0] > 60 + CAPTION_HEIGHT  # more than one line
+    band = captioned[60:, :, :3]
+    assert band.min() < 0.5  # text drawn
+    assert band[:, :3].min() > 0.9 and band[:, -3:].min() > 0.9  # no line runs off an edge
