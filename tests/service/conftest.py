@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest.importorskip("fastapi")
@@ -28,6 +29,26 @@ BOX_STUDY = {
     "bounds": {"lower": [-0.04, -0.03, 0.0], "upper": [0.04, 0.03, 0.10]},
     "center": [0.0, 0.0, 0.05],
 }
+
+
+#: The same box as study settings for :class:`graspbo.service.StudyConfig`.
+BOX = {"bounds_lower": (-0.04, -0.03, 0.0), "bounds_upper": (0.04, 0.03, 0.1),
+       "center": (0.0, 0.0, 0.05)}
+
+
+class Clock:
+    """A settable clock."""
+
+    def __init__(self) -> None:
+        self.now = 1000.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def box_y(x: list[float]) -> float:
+    """A smooth score of a point, best 1 cm from the origin along each axis."""
+    return float(-np.sum((np.asarray(x[:3]) - 0.01) ** 2))
 
 
 @dataclass

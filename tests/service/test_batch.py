@@ -9,27 +9,10 @@ from itertools import combinations
 import numpy as np
 import pytest
 
-from conftest import BOX_STUDY, Server
+from conftest import BOX, BOX_STUDY, Clock, Server, box_y
 from graspbo.robot import Client, ServiceCallError
 from graspbo.service import StudyConfig, StudyConflictError, StudyService
 from graspbo.store import RunStore
-
-BOX = {"bounds_lower": (-0.04, -0.03, 0.0), "bounds_upper": (0.04, 0.03, 0.1),
-       "center": (0.0, 0.0, 0.05)}
-
-
-class Clock:
-    """A settable clock."""
-
-    def __init__(self) -> None:
-        self.now = 1000.0
-
-    def __call__(self) -> float:
-        return self.now
-
-
-def _y(x: list[float]) -> float:
-    return float(-np.sum((np.asarray(x[:3]) - 0.01) ** 2))
 
 
 def _distinct(points: list[list[float]]) -> bool:
@@ -64,7 +47,7 @@ def test_four_concurrent_clients_get_four_pending_trials_all_told_none_twice(sta
                         except ServiceCallError as error:
                             refused.append(error.status)
                     barrier.wait()
-                    reply = client.tell("shared", trial["trial"], y=_y(trial["x"]))
+                    reply = client.tell("shared", trial["trial"], y=box_y(trial["x"]))
                     with lock:
                         told.append(reply)
                     barrier.wait()
@@ -113,7 +96,7 @@ def test_a_proposal_fantasizes_the_pending_points(tmp_path) -> None:
     for service in (batch, single):
         for _ in range(2):
             trial = service.ask("s")
-            service.tell("s", trial=trial["trial"], y=_y(trial["x"]))
+            service.tell("s", trial=trial["trial"], y=box_y(trial["x"]))
     asked = [batch.ask("s") for _ in range(3)]
     assert [t["trial"] for t in asked] == [2, 3, 4]
     assert [t["phase"] for t in asked] == ["bo"] * 3
@@ -159,11 +142,11 @@ def test_a_study_told_out_of_order_proposes_what_one_told_in_order_would(tmp_pat
     service.create("s", config)
     asked = [service.ask("s"), service.ask("s")]
     for trial in reversed(asked):
-        service.tell("s", trial=trial["trial"], y=_y(trial["x"]))
+        service.tell("s", trial=trial["trial"], y=box_y(trial["x"]))
     asked.append(service.ask("s"))
-    service.tell("s", trial=2, y=_y(asked[2]["x"]))
+    service.tell("s", trial=2, y=box_y(asked[2]["x"]))
     asked += [service.ask("s"), service.ask("s")]
-    service.tell("s", trial=4, y=_y(asked[4]["x"]))  # before trial 3
+    service.tell("s", trial=4, y=box_y(asked[4]["x"]))  # before trial 3
     asked.append(service.ask("s"))
     # The same states reached by tells in index order give the same proposals: the optimizer
     # is told the trials in index order whatever order they came in.
@@ -172,4 +155,4 @@ def test_a_study_told_out_of_order_proposes_what_one_told_in_order_would(tmp_pat
     for trial in asked:
         np.testing.assert_allclose(replay.ask("s")["x"], trial["x"], rtol=0, atol=1e-12)
         if trial["trial"] not in (3, 5):
-            replay.tell("s", trial=trial["trial"], y=_y(trial["x"]))
+            replay.tell("s", trial=trial["trial"], y=box_y(trial["x"]))

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from conftest import BOX, Clock, box_y
 from graspbo.robot import FingertipReading, RobotReport
 from graspbo.service import (
     InvalidInputError,
@@ -15,23 +16,6 @@ from graspbo.service import (
     StudyService,
 )
 from graspbo.store import RunStore, TrialRecord
-
-BOX = {"bounds_lower": (-0.04, -0.03, 0.0), "bounds_upper": (0.04, 0.03, 0.1),
-       "center": (0.0, 0.0, 0.05)}
-
-
-class Clock:
-    """A settable clock."""
-
-    def __init__(self) -> None:
-        self.now = 1000.0
-
-    def __call__(self) -> float:
-        return self.now
-
-
-def _y(x: list[float]) -> float:
-    return float(-np.sum((np.asarray(x[:3]) - 0.01) ** 2))
 
 
 def test_pending_trial_is_handed_out_again_only_after_its_timeout(tmp_path) -> None:
@@ -66,7 +50,7 @@ def test_a_restarted_service_proposes_what_the_uninterrupted_one_would(tmp_path,
     for _ in range(config.n_trials):
         trial = reference.ask("s")
         expected.append(trial["x"])
-        reference.tell("s", trial=trial["trial"], y=_y(trial["x"]))
+        reference.tell("s", trial=trial["trial"], y=box_y(trial["x"]))
     proposed = []
     service = StudyService(tmp_path / "b.db")
     service.create("s", config)
@@ -75,7 +59,7 @@ def test_a_restarted_service_proposes_what_the_uninterrupted_one_would(tmp_path,
             service = StudyService(tmp_path / "b.db")
         trial = service.ask("s")
         proposed.append(trial["x"])
-        service.tell("s", trial=trial["trial"], y=_y(trial["x"]))
+        service.tell("s", trial=trial["trial"], y=box_y(trial["x"]))
     np.testing.assert_allclose(proposed, expected, rtol=0, atol=1e-9)
 
 
