@@ -133,24 +133,30 @@ class FeasibilityGate:
 
     def place_hand(self) -> None:
         """Move the hand's palm to the arm's current palm frame."""
-        if self.hand is None:
-            return
-        frame = self.arm.palm_frame()
+        if self.hand is not None:
+            self._put_hand(self.arm.palm_frame())
+
+    def _put_hand(self, frame: np.ndarray) -> None:
+        """Move the hand's palm to the world frame ``frame`` (4, 4)."""
         p.resetBasePositionAndOrientation(
             self.hand, frame[:3, 3].tolist(), _quaternion(frame), physicsClientId=self.arm.client)
+
+    def _hand_within(self, body: int, distance: float) -> bool:
+        """True when the hand comes closer than ``distance`` to ``body`` (negative: penetrates
+        it deeper than ``-distance``)."""
+        return bool(p.getClosestPoints(self.hand, body, distance,
+                                       physicsClientId=self.arm.client))
 
     def touches_workbench(self) -> bool:
         """True when the arm (above its base) or the hand touches the table or the pedestal."""
         margin = self.settings.collision_margin
-        client = self.arm.client
         for body in self.workbench:
             links = self.arm.links_touching(body, margin=margin)
             if body == self.arm.pedestal:
                 links = [link for link in links if link != -1]  # the base stands on it
             if links:
                 return True
-            if self.hand is not None and p.getClosestPoints(self.hand, body, margin,
-                                                            physicsClientId=client):
+            if self.hand is not None and self._hand_within(body, margin):
                 return True
         return False
 
@@ -161,11 +167,8 @@ class FeasibilityGate:
         workbench, and the verdict is :meth:`touches_workbench`'s without the IK search."""
         if self.hand is None:
             return False
-        p.resetBasePositionAndOrientation(self.hand, frame[:3, 3].tolist(), _quaternion(frame),
-                                          physicsClientId=self.arm.client)
-        return any(p.getClosestPoints(self.hand, body, -self.ik_slack,
-                                      physicsClientId=self.arm.client)
-                   for body in self.workbench)
+        self._put_hand(frame)
+        return any(self._hand_within(body, -self.ik_slack) for body in self.workbench)
 
     def in_self_collision(self) -> bool:
         """True when arm links collide with each other, or the hand with an arm link."""
