@@ -85,16 +85,14 @@ def minimize_batch(
     searching = np.zeros(k, dtype=bool)  # in a line search (its direction is set)
     while True:
         # rows between iterations: stop the converged ones, give the others a direction
-        fresh = running & ~searching
-        free = _free(x, g, lower, upper)
-        projected = np.where(free, g, 0.0)
-        converged = fresh & (np.abs(projected).max(axis=1) <= gtol)
-        exhausted = fresh & (iterations >= max_iter)
-        running &= ~(converged | exhausted)
-        fresh &= running
-        rows = np.flatnonzero(fresh)
+        rows = np.flatnonzero(running & ~searching)
+        free = _free(x[rows], g[rows], lower, upper)
+        projected = np.where(free, g[rows], 0.0)
+        going = (np.abs(projected).max(axis=1) > gtol) & (iterations[rows] < max_iter)
+        running[rows[~going]] = False  # converged, or out of iterations
+        rows, free, projected = rows[going], free[going], projected[going]
         if rows.size:
-            direction[rows] = pairs.direction(rows, projected[rows], free[rows])
+            direction[rows] = pairs.direction(rows, projected, free)
             step_length[rows], halvings[rows] = 1.0, 0
             iterations[rows] += 1
             searching[rows] = True
