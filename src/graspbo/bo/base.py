@@ -14,7 +14,7 @@ from typing import Any, Literal, cast
 import numpy as np
 from numpy.typing import ArrayLike
 
-from graspbo.arrays import BoolArray, FloatArray
+from graspbo.arrays import BoolArray, FloatArray, IntArray
 from graspbo.bo.design import sobol_points
 from graspbo.bo.space import Space
 
@@ -25,6 +25,11 @@ STATE_VERSION = 1
 
 #: A predicate on candidate points: ``(n, d)`` points in the space's units -> ``(n,)`` booleans.
 PointPredicate = Callable[[FloatArray], BoolArray]
+#: A score of candidate points: ``(n, d)`` points in the space's units -> ``(n,)`` floats.
+PointScore = Callable[[FloatArray], FloatArray]
+#: How a feasible stream is ordered: as drawn; promising points (score <= 0) first, each part
+#: in stream order; or by ascending score.
+StreamOrder = Literal["stream", "promising", "score"]
 
 #: Points of a feasible stream checked per call of the predicate.
 CHECK_CHUNK = 16
@@ -53,14 +58,16 @@ class AskTellOptimizer:
     Known constraints. ``feasible`` is a vectorized predicate on points (space units) that
     says which can be evaluated at all (for a grasp: reachable, no collision with the table):
     proposals are always feasible points, so no evaluation is spent on one the predicate
-    rejects; it is not learned, it is asked. ``preferred`` (optional, cheap) ranks points of
-    the initial design: preferred feasible points first. The predicates' verdicts are cached
-    per point; they must be deterministic.
+    rejects; it is not learned, it is asked. ``preference`` (optional, cheap) scores how far a
+    point is from looking promising before any evaluation (for a grasp: how far the palm is
+    beyond the fingers' reach of the surface): a score <= 0 is promising, lower is better.
+    Subclasses use it where the data say nothing yet (see :class:`BayesianOptimizer`). The
+    predicates' verdicts are cached per point; both must be deterministic.
     """
 
     def __init__(
         self, space: Space, *, seed: int | None = None, direction: Direction = "maximize",
-        feasible: PointPredicate | None = None, preferred: PointPredicate | None = None,
+        feasible: PointPredicate | None = None, preference: PointScore | None = None,
     ) -> None:
         if not isinstance(space, Space):
             raise TypeError(f"space must be a graspbo.bo.Space, got {type(space).__name__}")
@@ -74,9 +81,10 @@ class AskTellOptimizer:
         self._u = np.empty((0, space.dim))
         self._y = np.empty(0)
         self.feasible = feasible
-        self.preferred = preferred
+        self.preference = preference
         self._verdicts: dict[bytes, bool] = {}
         self._streams: dict[tuple[int, int], FloatArray] = {}
+        self._orders: dict[tuple[int, int, StreamOrder], IntArray] = {}
 
     # -- data -------------------------------------------------------------------------------
     @property
@@ -207,33 +215,52 @@ class AskTellOptimizer:
         return points[:n]
 
     def _feasible_points(self, q: int, purpose: int, index: int, skip: int = 0,
-                         prefer: bool = False) -> FloatArray:
-        """The first ``q`` feasible points of a Sobol stream after its first ``skip`` feasible
-        ones; with ``prefer``, preferred feasible points first (the stream order otherwise).
+                         order: StreamOrder = "stream") -> FloatArray:
+        """The first ``q`` feasible points of a Sobol stream, in ``order``, after its first
+        ``skip`` feasible ones (``order`` other than ``"stream"`` needs a preference score).
 
-        Without a feasibility predicate these are simply the stream's points. When the scan
-        finds too few, the rest is filled with unchecked stream points (their evaluation
-        then shows they are infeasible).
+        Without a feasibility predicate and in stream order these are simply the stream's
+        points. When the scan finds too few, the rest is filled with unchecked stream points
+        (their evaluation then shows they are infeasible).
         """
-        if self.feasible is None and not (prefer and self.preferred is not None):
+        if self.preference is None:
+            order = "stream"
+        if self.feasible is None and order == "stream":
             return self._stream(purpose, index, skip + q)[skip:]
         stream = self._stream(purpose, index, MAX_SCAN)
-        order = np.arange(len(stream))
-        if prefer and self.preferred is not None:
-            liked = np.asarray(self.preferred(self.space.from_unit(stream)), dtype=bool)
-            order = np.concatenate([order[liked], order[~liked]])
+        ranked = self._stream_order(stream, purpose, index, order)
         wanted = skip + q
         chosen: list[int] = []
-        for start in range(0, len(order), CHECK_CHUNK):
-            chunk = order[start:start + CHECK_CHUNK]
+        for start in range(0, len(ranked), CHECK_CHUNK):
+            chunk = ranked[start:start + CHECK_CHUNK]
             chosen.extend(chunk[self.feasible_mask(stream[chunk])].tolist())
             if len(chosen) >= wanted:
                 break
         picked = stream[chosen[skip:wanted]]
         if len(picked) < q:
-            unused = np.setdiff1d(order, chosen, assume_unique=True)[: q - len(picked)]
+            unused = np.setdiff1d(ranked, chosen, assume_unique=True)[: q - len(picked)]
             picked = np.vstack([picked, stream[unused]])
         return picked
+
+    def _stream_order(self, stream: FloatArray, purpose: int, index: int,
+                      order: StreamOrder) -> IntArray:
+        """Indices of ``stream`` (the stream ``(purpose, index)``) in ``order``, cached."""
+        key = (purpose, index, order)
+        ranked = self._orders.get(key)
+        if ranked is None:
+            ranked = np.arange(len(stream))
+            if order != "stream" and self.preference is not None:
+                score = np.asarray(self.preference(self.space.from_unit(stream)), dtype=float)
+                if score.shape != (len(stream),):
+                    raise ValueError(f"the preference score must return {len(stream)} "
+                                     f"values, got shape {score.shape}")
+                if order == "promising":
+                    promising = score <= 0.0
+                    ranked = np.concatenate([ranked[promising], ranked[~promising]])
+                else:
+                    ranked = np.argsort(score, kind="stable")
+            self._orders[key] = ranked
+        return ranked
 
     def _rng(self, purpose: int, index: int) -> np.random.Generator:
         """Generator for one purpose (a small int) and index (usually the data count)."""

@@ -25,8 +25,9 @@ class RandomSearch(AskTellOptimizer):
         Seed (default None: fresh entropy, recorded in ``seed`` and the state).
     direction
         ``"maximize"`` (default) or ``"minimize"``.
-    feasible, preferred
-        Known-constraint predicates (see :class:`AskTellOptimizer`); ``preferred`` is unused.
+    feasible, preference
+        Known constraint and prior score (see :class:`AskTellOptimizer`); ``preference`` is
+        unused.
     """
 
     def phase_after(self, n_pending: int) -> Phase:

@@ -17,7 +17,7 @@ from graspbo.bo.acquisition import (
     UnscentedExpectedImprovement,
     UpperConfidenceBound,
 )
-from graspbo.bo.base import AskTellOptimizer, Direction, Phase, PointPredicate
+from graspbo.bo.base import AskTellOptimizer, Direction, Phase, PointPredicate, PointScore
 from graspbo.bo.constants import CONSTANT_Y_STD
 from graspbo.bo.design import initial_design, sobol_points
 from graspbo.bo.gp import GaussianProcess
@@ -174,15 +174,21 @@ class BayesianOptimizer(AskTellOptimizer):
 
     Flat data. While every told value is the same (a grasp search where nothing has touched
     the object yet), a GP has nothing to model and EI would only seek the corners of the box;
-    the asks then continue the scrambled Sobol sequence past the initial design.
+    the asks then continue with a second scrambled Sobol stream.
 
     Known constraints. With a ``feasible`` predicate the initial design is made of the first
-    feasible points of the design's Sobol stream (``preferred`` ones first), the flat-data
-    continuation skips infeasible points, and the acquisition's ranked maximizers are checked
-    in order, the first feasible one being proposed (a feasible stream point when none of
-    the :attr:`AcquisitionSearch.max_checks` best is). Candidates next to points it rejected
+    feasible points of the design's Sobol stream, the flat-data continuation skips infeasible
+    points, and the acquisition's ranked maximizers are checked in order, the first feasible
+    one being proposed (a feasible stream point when none of the
+    :attr:`AcquisitionSearch.max_checks` best is). Candidates next to points it rejected
     before are passed over, so a run rebuilt from stored pairs alone (which has not seen those
     rejections) may propose differently from the uninterrupted run.
+
+    Prior. With a ``preference`` score the design takes the promising feasible points (score
+    <= 0) first, in stream order, so it still fills the promising region; and the flat-data
+    continuation takes the feasible points of its stream in ascending score: when the design
+    found nothing (for a grasp: no pose touched the object), the next trials go where the
+    prior is surest (the palms nearest to the surface) instead of anywhere.
     """
 
     def __init__(
@@ -192,11 +198,11 @@ class BayesianOptimizer(AskTellOptimizer):
         seed: int | None = None,
         direction: Direction = "maximize",
         feasible: PointPredicate | None = None,
-        preferred: PointPredicate | None = None,
+        preference: PointScore | None = None,
         **settings: Any,
     ) -> None:
         super().__init__(space, seed=seed, direction=direction, feasible=feasible,
-                         preferred=preferred)
+                         preference=preference)
         self.settings = BOSettings(**settings)
         noise = self.settings.input_noise
         if noise is not None and len(noise) != space.dim:
@@ -226,11 +232,12 @@ class BayesianOptimizer(AskTellOptimizer):
     def design(self) -> FloatArray:
         """The initial design on the unit cube, shape ``(n_init, d)``."""
         if self._design is None:
-            if self.feasible is None and self.preferred is None:
+            if self.feasible is None and self.preference is None:
                 self._design = initial_design(self.settings.initial_design, self.space.dim,
                                               self.n_init, self._rng(_DESIGN, 0))
             else:
-                self._design = self._feasible_points(self.n_init, _DESIGN, 0, prefer=True)
+                self._design = self._feasible_points(self.n_init, _DESIGN, 0,
+                                                      order="promising")
         return self._design
 
     # -- proposals --------------------------------------------------------------------------
@@ -246,10 +253,11 @@ class BayesianOptimizer(AskTellOptimizer):
             # Nothing to model yet (no data, or every value equal: a flat GP whose EI only
             # seeks the box's corners): continue the space-filling sequence instead.
             skip = max(start, self.n_init)
-            if self.feasible is None:
+            if self.feasible is None and self.preference is None:
                 extra = sobol_points(self.space.dim, rest, self._rng(_DESIGN, 1), skip=skip)
             else:
-                extra = self._feasible_points(rest, _DESIGN, 1, skip=skip - self.n_init)
+                extra = self._feasible_points(rest, _DESIGN, 1, skip=skip - self.n_init,
+                                              order="score")
             return np.vstack([from_design, extra])
         fantasized = np.vstack([pending, from_design])
         # The matrices are small (n <= a few hundred): a multithreaded BLAS only adds thread

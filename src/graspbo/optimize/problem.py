@@ -60,13 +60,14 @@ def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
 
     With ``problem`` and the ``"graspbo"`` strategy, the optimizer gets the executor's cheap
     feasibility check as a known constraint (no trial on a pose it rejects) and the
-    surface-reach prior for its initial design; the ``"paper"`` strategy spends a trial, scored
+    surface-reach prior (:meth:`GraspProblem.reach_gap`) for its initial design and for the
+    trials after a design that touched nothing; the ``"paper"`` strategy spends a trial, scored
     0, on every infeasible pose as the paper does.
     """
     space = pose_space.space
     gated = problem is not None and config.strategy in ("graspbo", "robust")
     feasible = problem.feasible if gated and problem is not None else None
-    preferred = problem.reaches_surface if gated and problem is not None else None
+    preference = problem.reach_gap if gated and problem is not None else None
     noise = None
     if config.strategy == "robust" and config.optimizer == "bo":
         from graspbo.sim.perturbed import PerturbationSpec
@@ -80,7 +81,7 @@ def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
         return SobolSearch(space, seed=config.seed, direction="maximize", feasible=feasible)
     return BayesianOptimizer(space, n_init=config.n_init, seed=config.seed,
                              direction="maximize", hyperparameters=config.hyperparameters,
-                             feasible=feasible, preferred=preferred, input_noise=noise)
+                             feasible=feasible, preference=preference, input_noise=noise)
 
 
 def pose_noise(pose_space: PoseSpace, position_error: float,
@@ -153,13 +154,15 @@ class GraspProblem:
         self.check_seconds += time.perf_counter() - start
         return np.array([reason is None for reason in verdicts], dtype=bool)
 
-    def reaches_surface(self, points: np.ndarray) -> np.ndarray:
-        """Which points ``(n, d)`` aim the palm at the object within a finger's length: the
-        open fingers can reach its surface (the prior of the initial design)."""
+    def reach_gap(self, points: np.ndarray) -> np.ndarray:
+        """How far, metres, each palm of ``points (n, d)`` is beyond a finger's length from the
+        object along its approach axis (<= 0: the open fingers can reach the surface; ``inf``
+        when the axis misses the object): the search's prior score, lower first."""
         start = time.perf_counter()
         distances = self.executor.surface_distances([self.decode(x) for x in points])
         self.check_seconds += time.perf_counter() - start
-        return np.asarray(distances <= self.executor.finger_length, dtype=bool)
+        gap: np.ndarray = distances - self.executor.finger_length
+        return gap
 
     def evaluate(self, x: np.ndarray, *, lift: bool = False) -> EvaluatedPoint:
         """Execute the pose of ``x`` and score its outcome."""
