@@ -64,6 +64,8 @@ DEFAULT_CACHE = REPO / "out" / "bench" / "search_strategies.jsonl"
 RunKey = tuple[str, str, int, int, int, str]
 #: The strategy the paired differences are taken against.
 REFERENCE = "graspbo"
+#: Seed of the dense search's Sobol stream (the strategies' seeds are 0..N-1).
+DENSE_SEED = 12_345
 
 
 @dataclass(frozen=True)
@@ -108,6 +110,8 @@ STRATEGIES: dict[str, LoopStrategy | PeerStrategy] = {
     "cmaes": PeerStrategy("CMA-ES (cma), gated by rejection", "cma-es"),
     "botorch": PeerStrategy("BoTorch GP + LogEI, gated by rejection", "botorch"),
 }
+#: The limit: a long gated Sobol search of one seed, whose best is each run's reference.
+DENSE = LoopStrategy("dense limit: gated Sobol search", "sobol", "graspbo")
 
 
 @dataclass(frozen=True)
@@ -238,7 +242,7 @@ def _identity(job: Job) -> dict[str, Any]:
 
 def one_run(job: Job) -> BenchRun:
     """Run ``job`` with its strategy (in a worker process)."""
-    return STRATEGIES[job.strategy].run(job)
+    return (DENSE if job.strategy == "dense" else STRATEGIES[job.strategy]).run(job)
 
 
 class RunCache:
@@ -309,13 +313,29 @@ def rejections_text(runs: list[BenchRun]) -> str:
     return f"{statistics.mean(counts):.0f} ({sum(r.gave_up for r in runs)}/{len(runs)})"
 
 
+def percent_of_limit(run: BenchRun, limits: dict[str, float]) -> float:
+    """The run's final best as a percentage of its object's dense limit (NaN without one)."""
+    limit = limits.get(run.object, 0.0)
+    return 100.0 * run.best / limit if limit > 0.0 else math.nan
+
+
+def percent_text(runs: list[BenchRun], limits: dict[str, float]) -> str:
+    """Mean % of the dense limit with its 95 % interval (a dash without a limit)."""
+    values = [percent_of_limit(r, limits) for r in runs]
+    if any(math.isnan(v) for v in values):
+        return "–"
+    mean, half = mean_ci(values)
+    return f"{mean:.0f} % [{mean - half:.0f}, {mean + half:.0f}]" if not math.isnan(half) \
+        else f"{mean:.0f} %"
+
+
 def object_table(results: list[BenchRun], objects: Iterable[str],
-                 strategies: Iterable[str]) -> str:
+                 strategies: Iterable[str], limits: dict[str, float]) -> str:
     """The markdown table of every object and strategy."""
-    lines = ["| object | strategy | final best y, mean [95 % CI] | runs without force closure "
-             "| median trials to y > 0.5 (runs reaching it) | rejected points per run (runs "
-             "giving up) | optimizer / simulation | checks s per run |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| object | strategy | final best y, mean [95 % CI] | % of the dense limit | runs "
+             "without force closure | median trials to y > 0.5 (runs reaching it) | rejected "
+             "points per run (runs giving up) | optimizer / simulation | checks s per run |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for obj in objects:
         for key in strategies:
             runs = [r for r in results if r.object == obj and r.strategy == key]
@@ -325,33 +345,63 @@ def object_table(results: list[BenchRun], objects: Iterable[str],
             ratio = sum(r.optimizer_s for r in runs) / sum(r.simulation for r in runs)
             checks = statistics.mean(r.checks for r in runs)
             lines.append(f"| {obj} | {STRATEGIES[key].label} | "
-                         f"{interval_text([r.best for r in runs])} | {no_closure}/{len(runs)} | "
+                         f"{interval_text([r.best for r in runs])} | "
+                         f"{percent_text(runs, limits)} | {no_closure}/{len(runs)} | "
                          f"{median_first(runs)} | {rejections_text(runs)} | {ratio:.2f} | "
                          f"{checks:.1f} |")
     return "\n".join(lines)
 
 
-def paired_differences(results: list[BenchRun], key: str) -> list[float]:
-    """Final best y of graspbo BO minus that of ``key``, per object and seed both ran."""
-    reference = {(r.object, r.seed): r.best for r in results if r.strategy == REFERENCE}
-    return [reference[(r.object, r.seed)] - r.best for r in results
+def paired_differences(results: list[BenchRun], key: str,
+                       limits: dict[str, float] | None = None) -> list[float]:
+    """Final best y of graspbo BO minus that of ``key``, per object and seed both ran (in
+    points of % of the dense limit with ``limits``)."""
+    def value(run: BenchRun) -> float:
+        return run.best if limits is None else percent_of_limit(run, limits)
+
+    reference = {(r.object, r.seed): value(r) for r in results if r.strategy == REFERENCE}
+    return [reference[(r.object, r.seed)] - value(r) for r in results
             if r.strategy == key and (r.object, r.seed) in reference]
 
 
-def pooled_table(results: list[BenchRun], strategies: Iterable[str]) -> str:
+def pooled_table(results: list[BenchRun], strategies: Iterable[str],
+                 limits: dict[str, float]) -> str:
     """The markdown table of every strategy pooled over objects and seeds."""
+    with_limits = all(r.object in limits for r in results)
     lines = ["| strategy | runs | final best y, mean [95 % CI] | graspbo BO - strategy, paired "
-             "mean [95 % CI] | pairs | median trials to y > 0.5 (runs reaching it) |",
-             "|---|---|---|---|---|---|"]
+             "mean [95 % CI] | % of the dense limit | graspbo BO - strategy, % points "
+             "[95 % CI] | pairs | median trials to y > 0.5 (runs reaching it) |",
+             "|---|---|---|---|---|---|---|---|"]
     for key in strategies:
         runs = [r for r in results if r.strategy == key]
         if not runs:
             continue
         differences = [] if key == REFERENCE else paired_differences(results, key)
         paired = interval_text(differences, "+") if differences else "–"
+        points = "–"
+        if differences and with_limits:
+            mean, half = mean_ci(paired_differences(results, key, limits))
+            points = f"{mean:+.1f} [{mean - half:.1f}, {mean + half:.1f}]"
         lines.append(f"| {STRATEGIES[key].label} | {len(runs)} | "
                      f"{interval_text([r.best for r in runs])} | {paired} | "
+                     f"{percent_text(runs, limits) if with_limits else '–'} | {points} | "
                      f"{len(differences) or '–'} | {median_first(runs)} |")
+    return "\n".join(lines)
+
+
+def limit_table(dense: list[BenchRun], results: list[BenchRun]) -> str:
+    """The markdown table of each object's dense limit and the best any run found."""
+    lines = ["| object | executed feasible poses | the limit: best y | share with y > 0 "
+             "| share in force closure | best of any run (strategy) |",
+             "|---|---|---|---|---|---|"]
+    for run in dense:
+        others = [r for r in results if r.object == run.object]
+        best = max(others, key=lambda r: r.best, default=None)
+        best_text = "–" if best is None else \
+            f"{best.best:.3f} ({STRATEGIES[best.strategy].label}, seed {best.seed})"
+        lines.append(f"| {run.object} | {len(run.y)} | {run.best:.3f} | "
+                     f"{np.mean(np.array(run.y) > 0):.1%} | {np.mean(run.closure):.1%} | "
+                     f"{best_text} |")
     return "\n".join(lines)
 
 
@@ -421,6 +471,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--cache", type=Path, default=DEFAULT_CACHE,
                         help="JSON-lines file of finished runs (default out/bench/...)")
     parser.add_argument("--budget", type=budget, default=(20, 50), help=argparse.SUPPRESS)
+    parser.add_argument("--dense", type=int, default=2048,
+                        help="executed poses of the dense limit per object (0: none)")
     return parser.parse_args(argv)
 
 
@@ -434,18 +486,27 @@ def main(argv: list[str] | None = None) -> None:
     problem = code_hash()
     jobs = [Job(obj, key, seed, *args.budget, args.ycb_dir, problem) for obj in args.objects
             for key in strategies for seed in range(args.seeds)]
+    dense_jobs = [Job(obj, "dense", DENSE_SEED, args.budget[0], args.dense - args.budget[0],
+                      args.ycb_dir, problem) for obj in args.objects] if args.dense else []
     cache = RunCache(args.cache)
     done = cache.load()
-    todo = [job for job in jobs if job.key not in done]
+    # the long dense runs first, so the pool does not wait on them at the end
+    todo = [job for job in dense_jobs + jobs if job.key not in done]
     start = time.perf_counter()
     if todo:
         run_missing(todo, cache, args.workers)
     minutes = (time.perf_counter() - start) / 60
     finished = cache.load()
     results = [finished[job.key] for job in jobs]
-    text = (f"{header(args, skipped, len(todo), len(jobs), minutes)}\n\n"
-            f"{object_table(results, args.objects, strategies)}\n\n"
-            f"Pooled over objects and seeds:\n\n{pooled_table(results, strategies)}\n")
+    dense = [finished[job.key] for job in dense_jobs]
+    limits = {run.object: run.best for run in dense}
+    text = (f"{header(args, skipped, len(todo), len(jobs) + len(dense_jobs), minutes)}\n\n"
+            f"{object_table(results, args.objects, strategies, limits)}\n\n"
+            f"Pooled over objects and seeds:\n\n{pooled_table(results, strategies, limits)}\n")
+    if dense:
+        text += (f"\nThe dense limit: a gated Sobol search of {args.dense} executed feasible "
+                 f"poses per object (seed {DENSE_SEED}); a run may exceed it.\n\n"
+                 f"{limit_table(dense, results)}\n")
     print(text)
     if args.output is not None:
         args.output.write_text(text)

@@ -87,7 +87,21 @@ def test_paired_differences_match_object_and_seed():
             bench_run("tpe", 0, [0.4]), bench_run("tpe", 1, [0.7]),
             bench_run("tpe", 0, [0.2], obj="chips_can")]
     assert paired_differences(runs, "tpe") == pytest.approx([0.5, -0.2])
-    table = pooled_table(runs, ["graspbo", "tpe"])
+    table = pooled_table(runs, ["graspbo", "tpe"], {})
     # tpe: 3 runs, mean 0.433; the two pairs' mean +0.150 with its t interval
     assert "| TPE (Optuna), gated by rejection | 3 | 0.433 [" in table
-    assert "| +0.150 [-4.297, 4.597] | 2 |" in table
+    assert "| +0.150 [-4.297, 4.597] | – | – | 2 |" in table
+
+
+def test_percent_of_the_dense_limit_is_per_object_and_paired_in_points():
+    runs = [bench_run("graspbo", 0, [0.4]), bench_run("graspbo", 1, [0.5]),
+            bench_run("tpe", 0, [0.2]), bench_run("tpe", 1, [0.6]),
+            bench_run("graspbo", 0, [0.1], obj="chips_can"),
+            bench_run("tpe", 0, [0.2], obj="chips_can")]
+    limits = {"ycb_mug": 0.8, "chips_can": 0.25}
+    # graspbo: 50, 62.5, 40 %; tpe: 25, 75, 80 %: differences +25, -12.5, -40 points
+    assert paired_differences(runs, "tpe", limits) == pytest.approx([25.0, -12.5, -40.0])
+    table = pooled_table(runs, ["graspbo", "tpe"], limits)
+    half = 4.302653 * np.std([25.0, -12.5, -40.0], ddof=1) / np.sqrt(3)
+    assert f"| -9.2 [{-9.1667 - half:.1f}, {-9.1667 + half:.1f}] | 3 |" in table
+    assert "| 60 % [" in table  # tpe's mean of 25, 75 and 80 %
