@@ -36,16 +36,19 @@ def test_the_campaign_page_shows_its_table_claims_and_lines(
     tab.goto(url + "/")
     tab.wait_for_function("() => document.body.dataset.runs")
     tab.get_by_role("link", name=CAMPAIGN.name, exact=True).click()
-    tab.wait_for_function("() => document.body.dataset.campaign === '8/8'")
+    tab.wait_for_function("() => document.body.dataset.campaign === '16/16'")
     assert tab.locator("#table-title").inner_text().startswith("Table IV.")
-    assert tab.locator("#paper-table tbody tr").count() == 3
+    # mean and success rows, the paper's and the robust twins', and the two totals
+    assert tab.locator("#paper-table tbody tr").count() == 6
     assert tab.locator("#paper-table tbody tr").first.locator("td .paper").count() == 4
-    assert tab.locator("#claims li").count() == 1
-    # four metrics of two runs each: a mean line apiece, too few runs for a band
-    assert tab.evaluate(SERIES) == [4]
+    assert tab.locator("#claims li").count() == 2
+    # four metrics of two runs each, paper's and robust: a mean line apiece, too few runs
+    # for a band
+    assert tab.evaluate(SERIES) == [8]
     names = tab.evaluate("""() => echarts.getInstanceByDom(document.querySelector(
         '#panels .chart')).getOption().series.map((series) => series.name)""")
-    assert names == [f"w{i} = 1 (n=2, too few runs for a band)" for i in range(1, 5)]
+    assert names == [f"w{i} = 1{robust} (n=2, too few runs for a band)"
+                     for robust in ("", ", robust") for i in range(1, 5)]
     assert tab.get_by_role("link", name="the campaign's runs").get_attribute("href") == (
         f"./?campaign={CAMPAIGN.name}")
     _screenshot(tab, tmp_path / "campaign.png")

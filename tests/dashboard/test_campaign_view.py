@@ -36,22 +36,28 @@ def test_the_table_is_the_reports_with_the_papers_values(made_store: Path, view:
     theirs = paper.TRANSFER["chips_can"]["mean"]
     for cell, metric in zip(means[2:], ("iso", "eps", "vol", "uni"), strict=True):
         assert re.fullmatch(rf"\d\.\d{{4}} \({theirs[metric]:.4f}\)", cell)
-    assert (view["runs"], view["finished"], view["trials"]) == (8, 8, 24)
+    # 4 metrics x 2 reps x 3 trials, for the paper's cells and their robust twins
+    assert (view["runs"], view["finished"], view["trials"]) == (16, 16, 48)
+    assert view["table"]["rows"][2][1] == "Mean outcome, robust"
     assert view["preset"]["table"] == "Table IV" and view["problem"] is None
     assert [claim["statement"] for claim in view["claims"]] == [
-        "Q_v is least reliable on transfer"]
+        "Q_v is least reliable on transfer",
+        "(graspbo, not the paper) the robust answers lift more often than the paper's optima"]
 
 
 def test_convergence_is_the_mean_best_so_far_with_a_band_in_0_1(made_store: Path,
                                                                 view: dict) -> None:
     (panel,) = view["convergence"]["panels"]
     assert panel["title"] == "Pringles (chips can)" and panel["n_init"] == 2
-    assert [line["label"] for line in panel["lines"]] == ["w1 = 1", "w2 = 1", "w3 = 1",
-                                                          "w4 = 1"]
+    labels = ["w1 = 1", "w2 = 1", "w3 = 1", "w4 = 1"]
+    assert [line["label"] for line in panel["lines"]] == labels + [f"{label}, robust"
+                                                                   for label in labels]
     with ReadOnlyRunStore(made_store) as reader:
         data = load_campaign(reader, CAMPAIGN.name)
-    for line, weights in zip(panel["lines"], np.eye(4), strict=True):
-        runs = [o for o in data.optimizations if np.allclose(o.weights, weights)]
+    for line, (robust, weights) in zip(panel["lines"], [(r, w) for r in (False, True)
+                                                        for w in np.eye(4)], strict=True):
+        runs = [o for o in data.optimizations
+                if np.allclose(o.weights, weights) and o.robust == robust]
         best = np.array([[max(t.y for t in o.trials[: i + 1]) for i in range(3)] for o in runs])
         points = np.array(line["points"])
         assert line["n_runs"] == len(runs) == 2

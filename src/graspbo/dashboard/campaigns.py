@@ -1,7 +1,8 @@
 """A campaign as its dashboard page shows it: the paper's table, its claims, its convergence.
 
-The table and claims are the report's (:func:`graspbo.experiments.tables.campaign_table`, every
-cell "ours (paper)"; :data:`graspbo.experiments.report.CLAIMS`), the convergence bands its
+The table and claims are the report's (:func:`graspbo.experiments.tables.campaign_table`,
+every cell "ours (paper)"; :func:`graspbo.experiments.report.campaign_claims`), the
+convergence bands its
 figure's (:func:`graspbo.experiments.plots.convergence_panels`: mean best-so-far over the
 repetitions with a 95 % t-interval, per panel and line), clipped to [0, 1] for the chart and
 left out below the report's minimum number of runs.
@@ -18,7 +19,7 @@ import numpy as np
 from graspbo.dashboard.views import encode
 from graspbo.experiments.plots import MIN_BAND_RUNS, Panel, band_label, convergence_panels
 from graspbo.experiments.presets import get_preset
-from graspbo.experiments.report import CLAIMS, YLABEL
+from graspbo.experiments.report import YLABEL, campaign_claims
 from graspbo.experiments.results import CampaignData, load_campaign
 from graspbo.experiments.tables import campaign_table
 from graspbo.store import RunNotFoundError, RunStore
@@ -88,7 +89,7 @@ def campaign_view(store: RunStore, name: str) -> dict[str, Any]:
     view["table"] = {"title": table.title, "header": table.header, "rows": table.rows,
                      "note": table.note}
     view["claims"] = [{"statement": c.statement, "agrees": c.agrees, "evidence": c.evidence}
-                      for c in CLAIMS.get(data.preset, lambda _d: [])(data)]
+                      for c in campaign_claims(data)]
     view["convergence"] = {"ylabel": YLABEL[data.preset],
                            "panels": [_panel(p) for p in convergence_panels(data)]}
     return view

@@ -28,6 +28,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, Protocol, get_args
 
+from graspbo.choices import Strategy
 from graspbo.experiments.presets import Cell, Weights, get_preset
 from graspbo.experiments.seeding import optimization_seed, world_seed
 from graspbo.experiments.tasks import (
@@ -50,6 +51,7 @@ ResultCallback = Callable[[TaskResult, int, int], None]
 _MODES: tuple[Mode, ...] = get_args(Mode)
 _SENSING: tuple[Sensing, ...] = get_args(Sensing)
 _OBJECTIVES: tuple[ObjectiveKind, ...] = get_args(ObjectiveKind)
+_STRATEGIES: tuple[Strategy, ...] = get_args(Strategy)
 
 
 class CampaignConflictError(ValueError):
@@ -159,7 +161,7 @@ def plan(spec: CampaignSpec) -> list[Task]:
 
 def _task(spec: CampaignSpec, name: str, cell: Cell, rep: int, n_init: int,
           iterations: int) -> Task:
-    seed = optimization_seed(spec.seed, cell.key, rep)
+    seed = optimization_seed(spec.seed, cell.seed_key, rep)
     # A preset's cell holds plain strings; these are the config's Literal choices.
     mode = choice("mode", cell.mode, _MODES)
     sensing = choice("sensing", cell.sensing, _SENSING)
@@ -176,14 +178,14 @@ def _task(spec: CampaignSpec, name: str, cell: Cell, rep: int, n_init: int,
         object=cell.object, mode=mode, objective=objective,
         weights=cell.weights, n_init=n_init, iterations=iterations, seed=seed,
         sensing=sensing, ycb_dir=spec.ycb_dir, lift_best=False,
-        # The presets reproduce the paper's experiments: its plain BO, where an infeasible
-        # pose costs a trial and scores 0.
-        strategy="paper",
+        # The paper's cells use its plain BO, where an infeasible pose costs a trial and
+        # scores 0; their robust twins the default search.
+        strategy=choice("strategy", cell.strategy, _STRATEGIES),
         extra={"campaign": name, "preset": spec.preset, "cell": cell.key, "label": cell.label,
-               "rep": rep, "world": optimized_in.as_dict()},
+               "rep": rep, "world": optimized_in.as_dict(), "strategy": cell.strategy},
     )
     return Task(name, run, cell.key, cell.label, rep, config, optimized_in, real,
-                cell.lift_real, cell.lift_trials)
+                cell.lift_real, cell.lift_trials, cell.robust)
 
 
 def task_is_done(payloads: list[RunPayload], task: Task) -> bool:

@@ -37,12 +37,13 @@ class Panel:
 
 
 def _line_label(optimization: Optimization, preset: str) -> str:
+    suffix = ", robust" if optimization.robust else ""
     if preset in ("metrics", "transfer"):
         metric = optimization.metric
-        return METRIC_LABELS[metric] if metric else optimization.label
+        return (METRIC_LABELS[metric] if metric else optimization.label) + suffix
     if preset in ("objects", "real"):
-        return object_name(optimization.object)
-    return optimization.label
+        return object_name(optimization.object) + suffix
+    return optimization.label + suffix
 
 
 def convergence_panels(data: CampaignData) -> list[Panel]:
@@ -164,7 +165,7 @@ def render_gallery(data: CampaignData, path: Path, *, width: int = 320,
     from graspbo.objective.frames import pose_from_dict
 
     pictures = []
-    for optimization in best_per_cell(data):
+    for optimization in best_per_cell(data.part(robust=False)):
         pose = optimization.best.pose
         if pose is None:
             continue

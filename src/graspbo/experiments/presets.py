@@ -1,10 +1,16 @@
 """The paper's experiments as campaign presets: which optimizations each one runs.
 
-A campaign is a grid of *cells* (object, mode, evaluation function, Q_m weights, world), each
-optimized ``reps`` times with its own seed. After an optimization some cells test its optimum:
-``lift_real`` lifts it in the perturbed "real" world (see :mod:`graspbo.sim.perturbed`), and
-``lift_trials`` lifts there the run's trials whose fingertips touched the object, in order,
-until one holds.
+A campaign is a grid of *cells* (object, mode, evaluation function, Q_m weights, world,
+search strategy), each optimized ``reps`` times with its own seed. After an optimization some
+cells test its answer: ``lift_real`` lifts it in the perturbed "real" world (see
+:mod:`graspbo.sim.perturbed`), and ``lift_trials`` lifts there the run's trials whose fingertips
+touched the object, in order, until one holds.
+
+The cells reproduce the paper with its plain BO (``strategy="paper"``: an infeasible pose costs
+a trial, the answer is the best trial). Tables IV and V also have a *robust* twin of each cell:
+graspbo's default search (no trial on a pose the cheap check rejects, the surface prior) whose
+answer is chosen by the robustness check (the best distinct grasps lifted under perturbations,
+see :mod:`graspbo.optimize.robustness`), run on the same seeds as the paper's cell.
 """
 
 from __future__ import annotations
@@ -58,6 +64,9 @@ class Cell:
         Lift attempts of the optimum in the perturbed world after the optimization.
     lift_trials : bool
         Lift the run's touching trials in the perturbed world until one holds.
+    strategy : {"paper", "graspbo", "robust"}
+        The search (see :class:`graspbo.optimize.OptimizeConfig`); other than ``"paper"``,
+        the answer is the one the robustness check chooses.
     """
 
     object: str
@@ -68,6 +77,7 @@ class Cell:
     world: str = "ideal"
     lift_real: int = 0
     lift_trials: bool = False
+    strategy: str = "paper"
 
     @property
     def sensing(self) -> str:
@@ -75,10 +85,21 @@ class Cell:
         return "tactile" if self.world == "perturbed" else "ideal"
 
     @property
-    def key(self) -> str:
-        """Stable identifier of the cell, also part of its runs' names and of their seeds."""
+    def seed_key(self) -> str:
+        """What the cell's seeds derive from: its settings without the strategy, so a robust
+        twin runs on the paper cell's seeds."""
         weights = ",".join(f"{w:g}" for w in self.weights)
         return f"{self.object}/{self.objective}-{self.mode}-{self.world}-w{weights}"
+
+    @property
+    def key(self) -> str:
+        """Stable identifier of the cell, also part of its runs' names."""
+        return self.seed_key if self.strategy == "paper" else f"{self.seed_key}-{self.strategy}"
+
+    @property
+    def robust(self) -> bool:
+        """Whether the robustness check chooses the answer (every strategy but the paper's)."""
+        return self.strategy != "paper"
 
 
 @dataclass(frozen=True)
@@ -136,9 +157,14 @@ def _metrics(objects: tuple[str, ...], mode: str | None, _w: Weights | None) -> 
             for obj in objects for m in METRICS]
 
 
+#: The strategy of the robust twin cells of Tables IV and V: the default of ``graspbo optimize``.
+ROBUST_STRATEGY = "graspbo"
+
+
 def _transfer(objects: tuple[str, ...], mode: str | None, _w: Weights | None) -> list[Cell]:
-    return [Cell(obj, mode or "arm", "gr", single(m), METRIC_LABELS[m], lift_real=1)
-            for obj in objects for m in METRICS]
+    return [Cell(obj, mode or "arm", "gr", single(m), METRIC_LABELS[m], lift_real=1,
+                 strategy=strategy)
+            for strategy in ("paper", ROBUST_STRATEGY) for obj in objects for m in METRICS]
 
 
 #: Q_m weights of the ``real`` preset when no transfer campaign is given: the paper's shares
@@ -149,7 +175,8 @@ PAPER_REAL_WEIGHTS: Weights = (8 / 31, 9 / 31, 5 / 31, 9 / 31)
 def _real(objects: tuple[str, ...], mode: str | None, weights: Weights | None) -> list[Cell]:
     chosen = weights or PAPER_REAL_WEIGHTS
     return [Cell(obj, mode or "arm", "gr", chosen, "y_gr, Q_m from transfer", world="perturbed",
-                 lift_real=1, lift_trials=True) for obj in objects]
+                 lift_real=1, lift_trials=True, strategy=strategy)
+            for strategy in ("paper", ROBUST_STRATEGY) for obj in objects]
 
 
 PRESETS: dict[str, Preset] = {

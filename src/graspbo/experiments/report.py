@@ -183,6 +183,31 @@ CLAIMS: dict[str, Callable[[CampaignData], list[Claim]]] = {
 }
 
 
+def _robust_claims(data: CampaignData) -> list[Claim]:
+    """The project's own claim for campaigns with robust twin cells: their answers lift more
+    often than the paper's optima (Newcombe's interval of the difference of lift rates)."""
+    robust = [o for o in data.part(robust=True).optimizations if o.finished]
+    plain = [o for o in data.part(robust=False).optimizations if o.finished]
+    won_r, tried_r = (sum(lift_successes(o.lift_real) for o in robust),
+                      sum(len(o.lift_real) for o in robust))
+    won_p, tried_p = (sum(lift_successes(o.lift_real) for o in plain),
+                      sum(len(o.lift_real) for o in plain))
+    if not (tried_r and tried_p):
+        return []
+    difference = proportion_difference(won_r, tried_r, won_p, tried_p)
+    return [Claim("(graspbo, not the paper) the robust answers lift more often than the "
+                  "paper's optima", difference.verdict(),
+                  f"robust {won_r}/{tried_r}, paper's search {won_p}/{tried_p}; difference of "
+                  f"lift rates {difference.text(2)}")]
+
+
+def campaign_claims(data: CampaignData) -> list[Claim]:
+    """The paper's claims of the campaign's preset, judged on its paper cells, then the
+    comparison of its robust cells with them."""
+    paper_claims = CLAIMS.get(data.preset, lambda _d: [])(data.part(robust=False))
+    return paper_claims + _robust_claims(data)
+
+
 def _slug(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.+-]+", "-", name)
 
@@ -239,7 +264,7 @@ def campaign_section(data: CampaignData, figures: Path, link_base: str, *,
         gallery_path = render_gallery(data, figures / f"{slug}-gallery.png")
         if gallery_path is not None:
             lines += [f"![best grasps of {data.name}]({link_base}/{gallery_path.name})", ""]
-    claims = CLAIMS.get(data.preset, lambda _d: [])(data)
+    claims = campaign_claims(data)
     if claims:
         lines += ["Paper claims:", "", *(c.markdown() for c in claims), ""]
     return "\n".join(lines)

@@ -16,6 +16,7 @@ from scipy import stats
 from graspbo.experiments.presets import METRICS, metric_of
 from graspbo.experiments.tasks import LIFT_REAL, LIFT_TRIALS
 from graspbo.objective import GOOD_GRASP
+from graspbo.optimize.robustness import ROBUSTNESS_RUN
 from graspbo.store import RunNotFoundError, RunStore, SessionRecord, TrialRecord, best_trial
 
 #: The range of the scores a report plots, where its bands are cut: y_simple and Q_m lie in
@@ -43,6 +44,14 @@ class Optimization:
     lift_real: tuple[TrialRecord, ...] = ()
     lift_trials: tuple[TrialRecord, ...] = ()
     world_spec: dict[str, Any] = field(default_factory=dict)
+    strategy: str = "paper"
+    robustness: tuple[TrialRecord, ...] = ()
+
+    @property
+    def robust(self) -> bool:
+        """Whether the robustness check chose the run's answer (every strategy but the
+        paper's)."""
+        return self.strategy != "paper"
 
     @property
     def metric(self) -> str | None:
@@ -54,8 +63,17 @@ class Optimization:
 
     @property
     def best(self) -> TrialRecord:
-        """The trial with the highest y (the first of equals): the grasp the run found."""
+        """The trial with the highest y (the first of equals)."""
         return best_trial(self.trials)
+
+    @property
+    def answer(self) -> TrialRecord:
+        """The grasp the run found: the trial its lift test took (the robustness check's
+        choice in a robust cell), else the best trial."""
+        index = self.lift_real[0].components.get("trial") if self.lift_real else None
+        if index is None:
+            return self.best
+        return next(t for t in self.trials if t.index == int(index))
 
     def values(self, component: str = "y") -> np.ndarray:
         """``component`` of every trial in order (``"y"`` or an Evaluation field)."""
@@ -94,6 +112,11 @@ class CampaignData:
     def objects(self) -> list[str]:
         """The objects in campaign order."""
         return list(dict.fromkeys(o.object for o in self.optimizations))
+
+    def part(self, *, robust: bool) -> CampaignData:
+        """The campaign restricted to its robust cells, or to the paper's."""
+        return CampaignData(self.name, self.record,
+                            [o for o in self.optimizations if o.robust == robust], self.sessions)
 
 
 def campaign_names(store: RunStore) -> list[str]:
@@ -135,7 +158,8 @@ def load_campaign(store: RunStore, name: str) -> CampaignData:
                 trials=tuple(store.trials(run.name)), finished=run.status == "finished",
                 lift_real=_lift_trials(store, f"{run.name}/{LIFT_REAL}"),
                 lift_trials=_lift_trials(store, f"{run.name}/{LIFT_TRIALS}"),
-                world_spec=dict(extra["world"]),
+                world_spec=dict(extra["world"]), strategy=str(extra.get("strategy", "paper")),
+                robustness=_lift_trials(store, f"{run.name}/{ROBUSTNESS_RUN}"),
             ))
     return data
 
@@ -199,11 +223,12 @@ def time_to_threshold(trials: tuple[TrialRecord, ...] | list[TrialRecord],
 
 
 def found_values(optimizations: list[Optimization], component: str = "y") -> np.ndarray:
-    """``component`` of each optimization's found grasp (its best trial by its own y)."""
+    """``component`` of each optimization's found grasp (:attr:`Optimization.answer`)."""
     values = []
     for optimization in optimizations:
-        best = optimization.best
-        values.append(best.y if component == "y" else float(best.components.get(component) or 0))
+        found = optimization.answer
+        values.append(found.y if component == "y"
+                      else float(found.components.get(component) or 0))
     return np.array(values, dtype=float)
 
 
@@ -213,9 +238,10 @@ def lift_successes(records: tuple[TrialRecord, ...]) -> int:
 
 
 def transfer_successes(data: CampaignData) -> dict[str, int]:
-    """Successful perturbed-world lifts of the optima, per metric, over all objects."""
+    """Successful perturbed-world lifts of the optima of the paper's cells, per metric, over
+    all objects."""
     counts = dict.fromkeys(METRICS, 0)
-    for optimization in data.optimizations:
+    for optimization in data.part(robust=False).optimizations:
         metric = optimization.metric
         if metric is not None and optimization.finished:
             counts[metric] += lift_successes(optimization.lift_real)

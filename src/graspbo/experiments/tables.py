@@ -135,70 +135,92 @@ def metrics_table(data: CampaignData) -> Table:
 
 
 def transfer_table(data: CampaignData) -> Table:
-    """Table IV: mean y_gr of the optima and their lift successes in the perturbed world."""
-    groups = _by(data, "object", "metric")
+    """Table IV: mean y_gr of the optima and their lift successes in the perturbed world, for
+    the paper's search and (rows "robust") for the robust twin cells."""
+    parts = [("", data.part(robust=False)), (", robust", data.part(robust=True))]
+    parts = [(suffix, part) for suffix, part in parts if part.optimizations]
     rows = []
-    totals = dict.fromkeys(METRICS, 0)
-    counts = dict.fromkeys(METRICS, 0)
+    totals: dict[str, dict[str, int]] = {}
+    counts: dict[str, dict[str, int]] = {}
     for obj in data.objects():
         theirs = paper.TRANSFER.get(obj)
-        means, successes = [object_name(obj), "Mean outcome"], ["", "Success"]
-        for metric in METRICS:
-            runs = groups.get((obj, metric), [])
-            values = found_values(runs)
-            won = sum(lift_successes(r.lift_real) for r in runs)
-            tried = sum(len(r.lift_real) for r in runs)
-            totals[metric] += won
-            counts[metric] += tried
-            means.append(cell(_number(float(values.mean()) if values.size else None, 4),
-                              None if theirs is None else _number(theirs["mean"][metric], 4)))
-            successes.append(cell(f"{won}/{tried}", None if theirs is None
-                                  else f"{theirs['success'][metric]}/{paper.TRANSFER_REPS}"))
-        rows += [means, successes]
+        for i, (suffix, part) in enumerate(parts):
+            groups = _by(part, "object", "metric")
+            reference = None if suffix else theirs
+            totals.setdefault(suffix, dict.fromkeys(METRICS, 0))
+            counts.setdefault(suffix, dict.fromkeys(METRICS, 0))
+            means = [object_name(obj) if i == 0 else "", f"Mean outcome{suffix}"]
+            successes = ["", f"Success{suffix}"]
+            for metric in METRICS:
+                runs = groups.get((obj, metric), [])
+                values = found_values(runs)
+                won = sum(lift_successes(r.lift_real) for r in runs)
+                tried = sum(len(r.lift_real) for r in runs)
+                totals[suffix][metric] += won
+                counts[suffix][metric] += tried
+                means.append(cell(
+                    _number(float(values.mean()) if values.size else None, 4),
+                    None if reference is None else _number(reference["mean"][metric], 4)))
+                successes.append(cell(
+                    f"{won}/{tried}", None if reference is None
+                    else f"{reference['success'][metric]}/{paper.TRANSFER_REPS}"))
+            rows += [means, successes]
     paper_totals = {m: sum(paper.TRANSFER[o]["success"][m] for o in paper.TRANSFER)
                     for m in METRICS}
     paper_total_n = paper.TRANSFER_REPS * len(paper.TRANSFER)
-    rows.append(["Total success", ""] + [
-        cell(f"{totals[m]}/{counts[m]}", f"{paper_totals[m]}/{paper_total_n}") for m in METRICS
-    ])
+    for suffix, _part in parts:
+        rows.append([f"Total success{suffix}", ""] + [
+            cell(f"{totals[suffix][m]}/{counts[suffix][m]}",
+                 None if suffix else f"{paper_totals[m]}/{paper_total_n}") for m in METRICS
+        ])
+    robust_note = (" Robust rows: graspbo's default search on the same seeds (no trial on a "
+                   "pose the cheap check rejects, the surface prior), its answer chosen by "
+                   "the robustness check (the best distinct force-closure grasps lifted under "
+                   "perturbations) and lifted like the paper's." if len(parts) > 1 else "")
     return Table("Table IV. Optimized in the ideal simulation, lifted in the perturbed world",
                  ["object", "", *(METRIC_LABELS[m] for m in METRICS)], rows,
                  "Mean outcome: mean y_gr of the optima in simulation. Success: lift (raise, "
-                 "hold 5 s, never back on the table) of each optimum in the perturbed world. "
-                 + _runs_note(data))
+                 "hold 5 s, never back on the table) of each optimum in the perturbed world."
+                 + robust_note + " " + _runs_note(data))
 
 
 def real_table(data: CampaignData) -> Table:
-    """Table V: optimization in the perturbed world."""
-    groups = _by(data, "object")
+    """Table V: optimization in the perturbed world, for the paper's search and (rows
+    "robust") for the robust twin cells."""
     rows = []
     for obj in data.objects():
-        runs = groups.get((obj,), [])
-        values = found_values(runs)
-        theirs = paper.REAL.get(obj)
-        won = sum(lift_successes(r.lift_real) for r in runs)
-        feasible = sum(1 for r in runs if lift_successes(r.lift_trials) > 0)
-        n = len(runs)
-        rows.append([
-            object_name(obj),
-            cell(_number(float(values.mean()) if n else None, 4),
-                 None if theirs is None else _number(theirs["mean"], 4)),
-            cell(_number(float(values.max()) if n else None, 4),
-                 None if theirs is None else _number(theirs["best"], 4)),
-            cell(f"{won}/{n}", None if theirs is None
-                 else f"{theirs['success']}/{paper.REAL_REPS}"),
-            cell(f"{feasible}/{n}", None if theirs is None
-                 else f"{theirs['feasible']}/{paper.REAL_REPS}"),
-        ])
+        for robust in (False, True):
+            runs = _by(data.part(robust=robust), "object").get((obj,), [])
+            if not runs:
+                continue
+            values = found_values(runs)
+            theirs = None if robust else paper.REAL.get(obj)
+            won = sum(lift_successes(r.lift_real) for r in runs)
+            feasible = sum(1 for r in runs if lift_successes(r.lift_trials) > 0)
+            n = len(runs)
+            rows.append([
+                object_name(obj) + (", robust" if robust else ""),
+                cell(_number(float(values.mean()), 4),
+                     None if theirs is None else _number(theirs["mean"], 4)),
+                cell(_number(float(values.max()), 4),
+                     None if theirs is None else _number(theirs["best"], 4)),
+                cell(f"{won}/{n}", None if theirs is None
+                     else f"{theirs['success']}/{paper.REAL_REPS}"),
+                cell(f"{feasible}/{n}", None if theirs is None
+                     else f"{theirs['feasible']}/{paper.REAL_REPS}"),
+            ])
     weights = data.record.get("weights")
     shown = "the paper's transfer shares" if weights is None else ", ".join(
         f"{w:.3f}" for w in weights)
+    robust_note = (" Robust rows: graspbo's default search on the same seeds, its answer "
+                   "chosen by the robustness check (placements other than the test's)."
+                   if data.part(robust=True).optimizations else "")
     return Table("Table V. Optimization in the perturbed world: y_gr and lift successes",
                  ["object", "Mean outcome", "Best outcome", "Success over n",
                   "Feasible grasp found"], rows,
                  f"Q_m weights (w1..w4): {shown}. Success: lift of each run's optimum in a "
-                 "fresh placement; feasible grasp found: some trial's grasp lifted. "
-                 + _runs_note(data))
+                 "fresh placement; feasible grasp found: some trial's grasp lifted."
+                 + robust_note + " " + _runs_note(data))
 
 
 def _runs_note(data: CampaignData) -> str:

@@ -21,6 +21,7 @@ from graspbo.experiments.worlds import WorldCache, WorldSpec, process_worlds
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
 from graspbo.optimize.loop import open_run
+from graspbo.optimize.robustness import ROBUSTNESS_RUN, check_robustness
 from graspbo.store import RunNotFoundError, RunStore, TrialRecord, best_trial
 
 #: Suffixes of a task's lift-test runs.
@@ -53,6 +54,9 @@ class Task:
     lift_trials : bool
         Lift the trials whose fingertips touched the object (feasible, collision free) in
         ``real_world``, in order, until one holds.
+    robust : bool
+        The answer the lift tests take is the one the robustness check chooses (stored as
+        ``<run>/robustness``), not the best trial.
     """
 
     campaign: str
@@ -65,10 +69,13 @@ class Task:
     real_world: WorldSpec | None = None
     lift_real: int = 0
     lift_trials: bool = False
+    robust: bool = False
 
     def run_names(self) -> list[str]:
         """Every run this task writes, the optimization first."""
         names = [self.run]
+        if self.robust:
+            names.append(f"{self.run}/{ROBUSTNESS_RUN}")
         if self.lift_real:
             names.append(f"{self.run}/{LIFT_REAL}")
         if self.lift_trials:
@@ -235,9 +242,20 @@ def execute_task(task: Task, store: RunStore,
     executor = worlds.executor(task.world, seed=seed)
     problem = GraspProblem(config, executor=executor)
     trials = open_run(store, task.run, config, resume=True)
+    robust_trial = None
     if len(trials) < config.n_trials or store.get_run(task.run).status != "finished":
-        trials = run_loop(problem, store, task.run, resume=True).trials
+        result = run_loop(problem, store, task.run, resume=True)
+        trials, robust_trial = result.trials, result.robust_trial
     best = best_trial(trials)
+    if task.robust:
+        # the check's placements come after the lift test's (attempts 1..lift_real), so in a
+        # perturbed-world optimization it never sees the placement the answer is tested in
+        report = check_robustness(problem, store, task.run, trials,
+                                  count=config.robustness_candidates,
+                                  attempts=config.robustness_attempts, first=robust_trial,
+                                  first_attempt=task.lift_real + 1)
+        if report.answer is not None:
+            best = next(t for t in trials if t.index == report.answer.trial)
     if task.lift_real:
         _lift_optimum(task, store, best, worlds)
     if task.lift_trials:

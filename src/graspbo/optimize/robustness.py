@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -22,6 +22,9 @@ from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.problem import GraspProblem
 from graspbo.outcome import GraspPose, LiftResult
 from graspbo.store import RunStore, TrialRecord
+
+if TYPE_CHECKING:
+    from graspbo.sim.perturbed import PerturbationSpec
 
 #: Suffix of the child run holding a run's robustness check.
 ROBUSTNESS_RUN = "robustness"
@@ -84,21 +87,28 @@ class _Repeats:
 
 
 def perturbed_world(problem: GraspProblem) -> tuple[RepeatedLift, str]:
-    """The world the check lifts in, and a description of its perturbations."""
+    """The world the check lifts in, and a description of its perturbations: a perturbed copy
+    of a simulated world, the perturbed world itself when the run optimized in one, plain
+    repeats on any other executor (a robot)."""
     from graspbo.sim.executor import SimExecutor
-
-    executor = problem.executor
-    if not isinstance(executor, SimExecutor):
-        return _Repeats(executor), "repeated execution"
     from graspbo.sim.perturbed import PerturbationSpec, PerturbedExecutor
 
+    executor = problem.executor
+    if isinstance(executor, PerturbedExecutor):
+        return executor, describe_perturbation(executor.spec)
+    if not isinstance(executor, SimExecutor):
+        return _Repeats(executor), "repeated execution"
     spec = PerturbationSpec()
-    world = PerturbedExecutor(executor, spec, seed=problem.config.seed)
+    return (PerturbedExecutor(executor, spec, seed=problem.config.seed),
+            describe_perturbation(spec))
+
+
+def describe_perturbation(spec: PerturbationSpec) -> str:
+    """One phrase naming the magnitudes of ``spec``."""
     low, high = spec.friction_scale
-    description = (f"object placement error sd {1e3 * spec.position_error:.0f} mm and "
-                   f"{np.degrees(spec.yaw_error):.0f} deg, friction x{low:g}-{high:g}, "
-                   f"finger joint error sd {np.degrees(spec.joint_error):.1f} deg")
-    return world, description
+    return (f"object placement error sd {1e3 * spec.position_error:.0f} mm and "
+            f"{np.degrees(spec.yaw_error):.0f} deg, friction x{low:g}-{high:g}, "
+            f"finger joint error sd {np.degrees(spec.joint_error):.1f} deg")
 
 
 def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int,
@@ -124,8 +134,8 @@ def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int,
 
 
 def check_robustness(problem: GraspProblem, store: RunStore, run: str,
-                     trials: list[TrialRecord], *, count: int,
-                     attempts: int, first: int | None = None) -> RobustnessReport:
+                     trials: list[TrialRecord], *, count: int, attempts: int,
+                     first: int | None = None, first_attempt: int = 1) -> RobustnessReport:
     """Lift the ``count`` best distinct grasps ``attempts`` times each, perturbed.
 
     Parameters
@@ -142,12 +152,17 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
         Candidates and lift attempts per candidate.
     first : int or None
         A trial to check first (the unscented incumbent of a robust search).
+    first_attempt : int
+        Number of the first attempt (a perturbed world's placement ``attempt``): start past
+        the placements a later test will use, so the check never sees them.
     """
     world, description = perturbed_world(problem)
     chosen = candidates(problem, trials, count, first)
     name = f"{run}/{ROBUSTNESS_RUN}"
     payload = {"kind": ROBUSTNESS_RUN, "run": run, "candidates": [t.index for t in chosen],
                "attempts": attempts, "perturbation": description}
+    if first_attempt != 1:
+        payload["first_attempt"] = first_attempt
     store.ensure_run(name, payload, problem.config.seed)
     done = {(int(t.components["trial"]), int(t.components["attempt"])): t
             for t in store.trials(name)}
@@ -156,7 +171,7 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
         assert trial.pose is not None
         pose = pose_from_dict(trial.pose)
         lifts = 0
-        for attempt in range(1, attempts + 1):
+        for attempt in range(first_attempt, first_attempt + attempts):
             record = done.get((trial.index, attempt))
             if record is None:
                 start = time.perf_counter()
@@ -184,5 +199,6 @@ __all__ = [
     "RobustnessReport",
     "candidates",
     "check_robustness",
+    "describe_perturbation",
     "perturbed_world",
 ]
