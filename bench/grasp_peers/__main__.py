@@ -51,7 +51,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                         help="directory of cached completed runs")
     parser.add_argument("--no-cache", action="store_true", help="rerun every optimizer run")
     parser.add_argument("--no-profile", action="store_true")
-    parser.add_argument("--output", type=Path, default=REPO / "docs" / "benchmarks.md")
+    parser.add_argument("--output", type=Path, default=REPO / "docs" / "bench_ungated.md")
     parser.add_argument("--images", type=Path, default=None,
                         help="image directory (default: images/ beside the output)")
     args = parser.parse_args(argv)
