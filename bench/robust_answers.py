@@ -7,7 +7,8 @@ of each run are lifted in 5 *fresh* perturbed placements (attempts 101-105, neve
 check, so the choice is not scored on the draws that made it): the best-y trial (what plain EI
 returns) and the run's answer (the candidate that lifted most often in the check).
 
-Run: ``python bench/robust_answers.py --seeds 4 --workers 2 --output docs/bench_robust.md``.
+Run: ``python bench/robust_answers.py --seeds 4 --workers 2 --output docs/bench_robust.md``
+(``--strategies graspbo`` runs the default search alone).
 """
 
 from __future__ import annotations
@@ -115,8 +116,14 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--ycb-dir", default=str(DEFAULT_YCB))
     parser.add_argument("--output", type=Path, default=None)
+    parser.add_argument("--strategies", default=",".join(STRATEGIES),
+                        help=f"comma-separated subset of {','.join(STRATEGIES)}")
     args = parser.parse_args()
-    jobs = [(obj, strategy, seed, args.ycb_dir) for obj in OBJECTS for strategy in STRATEGIES
+    strategies = [s for s in args.strategies.split(",") if s]
+    unknown = sorted(set(strategies) - set(STRATEGIES))
+    if unknown:
+        parser.error(f"unknown strategies {', '.join(unknown)}")
+    jobs = [(obj, strategy, seed, args.ycb_dir) for obj in OBJECTS for strategy in strategies
             for seed in range(args.seeds)]
     start = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
