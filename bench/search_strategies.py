@@ -297,6 +297,16 @@ def median_first(runs: list[BenchRun]) -> str:
     return f"{statistics.median(reached):.0f} ({len(reached)}/{len(runs)})"
 
 
+def median_all(runs: list[BenchRun]) -> str:
+    """Median executed trials to the first y > 0.5 over every run, a run that never got there
+    counting as later than any that did ("never" when half or more never did)."""
+    firsts = sorted(f for f in (first_above(r.y) for r in runs) if f is not None)
+    never = len(runs) - len(firsts)
+    ordered = [float(f) for f in firsts] + [math.inf] * never
+    middle = statistics.median(ordered) if ordered else math.inf
+    return "never" if math.isinf(middle) else f"{middle:.0f}"
+
+
 def interval_text(values: list[float], sign: str = "") -> str:
     """``"0.512 [0.401, 0.623]"``: the mean and its 95 % t interval (none for one value)."""
     mean, half = mean_ci(values)
@@ -370,8 +380,9 @@ def pooled_table(results: list[BenchRun], strategies: Iterable[str],
     with_limits = all(r.object in limits for r in results)
     lines = ["| strategy | runs | final best y, mean [95 % CI] | graspbo BO - strategy, paired "
              "mean [95 % CI] | % of the dense limit | graspbo BO - strategy, % points "
-             "[95 % CI] | pairs | median trials to y > 0.5 (runs reaching it) |",
-             "|---|---|---|---|---|---|---|---|"]
+             "[95 % CI] | pairs | median trials to y > 0.5 (runs reaching it) | median "
+             "trials to y > 0.5, all runs |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for key in strategies:
         runs = [r for r in results if r.strategy == key]
         if not runs:
@@ -385,7 +396,8 @@ def pooled_table(results: list[BenchRun], strategies: Iterable[str],
         lines.append(f"| {STRATEGIES[key].label} | {len(runs)} | "
                      f"{interval_text([r.best for r in runs])} | {paired} | "
                      f"{percent_text(runs, limits) if with_limits else '–'} | {points} | "
-                     f"{len(differences) or '–'} | {median_first(runs)} |")
+                     f"{len(differences) or '–'} | {median_first(runs)} | "
+                     f"{median_all(runs)} |")
     return "\n".join(lines)
 
 

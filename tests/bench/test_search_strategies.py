@@ -7,7 +7,7 @@ import pytest
 
 from peers import OPTIMIZERS
 from peers.gated import REJECTED_Y, RejectionGate
-from search_strategies import BenchRun, RunCache, paired_differences, pooled_table
+from search_strategies import BenchRun, RunCache, median_all, paired_differences, pooled_table
 
 
 class Recorder:
@@ -91,6 +91,15 @@ def test_paired_differences_match_object_and_seed():
     # tpe: 3 runs, mean 0.433; the two pairs' mean +0.150 with its t interval
     assert "| TPE (Optuna), gated by rejection | 3 | 0.433 [" in table
     assert "| +0.150 [-4.297, 4.597] | – | – | 2 |" in table
+    # graspbo: y > 0.5 at trial 1 in seed 0, never in seed 1: the median of (1, never) is never
+    assert table.splitlines()[2].endswith("| 1 (1/2) | never |")
+
+
+def test_the_median_over_all_runs_counts_never_as_latest():
+    runs = [bench_run("tpe", s, y) for s, y in enumerate(
+        [[0.6], [0.1, 0.7], [0.1, 0.1, 0.9], [0.2], [0.3]])]
+    assert median_all(runs) == "3"  # 1, 2, 3, never, never
+    assert median_all(runs[2:]) == "never"  # 3, never, never
 
 
 def test_percent_of_the_dense_limit_is_per_object_and_paired_in_points():
