@@ -28,7 +28,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, Protocol, get_args
 
-from graspbo.choices import Strategy
+from graspbo.choices import ContactCount, Strategy
 from graspbo.experiments.presets import Cell, Weights, get_preset
 from graspbo.experiments.seeding import optimization_seed, world_seed
 from graspbo.experiments.tasks import (
@@ -52,6 +52,9 @@ _MODES: tuple[Mode, ...] = get_args(Mode)
 _SENSING: tuple[Sensing, ...] = get_args(Sensing)
 _OBJECTIVES: tuple[ObjectiveKind, ...] = get_args(ObjectiveKind)
 _STRATEGIES: tuple[Strategy, ...] = get_args(Strategy)
+_COUNTS: tuple[ContactCount, ...] = get_args(ContactCount)
+#: n_c of the cells that do not say: the default of ``OptimizeConfig``.
+DEFAULT_COUNT: ContactCount = OptimizeConfig.contact_count
 
 
 class CampaignConflictError(ValueError):
@@ -181,6 +184,7 @@ def _task(spec: CampaignSpec, name: str, cell: Cell, rep: int, n_init: int,
         # The paper's cells use its plain BO, where an infeasible pose costs a trial and
         # scores 0; their robust twins the default search.
         strategy=choice("strategy", cell.strategy, _STRATEGIES),
+        contact_count=choice("contact_count", cell.contact_count or DEFAULT_COUNT, _COUNTS),
         extra={"campaign": name, "preset": spec.preset, "cell": cell.key, "label": cell.label,
                "rep": rep, "world": optimized_in.as_dict(), "strategy": cell.strategy},
     )

@@ -67,6 +67,8 @@ class Cell:
     strategy : {"paper", "graspbo", "robust"}
         The search (see :class:`graspbo.optimize.OptimizeConfig`); other than ``"paper"``,
         the answer is the one the robustness check chooses.
+    contact_count : {"taxels", "contacts"} or None
+        What n_c of the Contact Reward counts (None: the default, active taxels).
     """
 
     object: str
@@ -78,6 +80,7 @@ class Cell:
     lift_real: int = 0
     lift_trials: bool = False
     strategy: str = "paper"
+    contact_count: str | None = None
 
     @property
     def sensing(self) -> str:
@@ -89,7 +92,8 @@ class Cell:
         """What the cell's seeds derive from: its settings without the strategy, so a robust
         twin runs on the paper cell's seeds."""
         weights = ",".join(f"{w:g}" for w in self.weights)
-        return f"{self.object}/{self.objective}-{self.mode}-{self.world}-w{weights}"
+        count = "" if self.contact_count is None else f"-nc-{self.contact_count}"
+        return f"{self.object}/{self.objective}-{self.mode}-{self.world}-w{weights}{count}"
 
     @property
     def key(self) -> str:
@@ -144,8 +148,12 @@ class Preset:
 def _ablation(objects: tuple[str, ...], mode: str | None, _w: Weights | None) -> list[Cell]:
     variants = (("simple", "free", "y_simple FH"), ("simple", "arm", "y_simple FM"),
                 ("cp", "arm", "Cas. FM"), ("ar", "arm", "y_AR FM"), ("gr", "arm", "y_gr FM"))
+    # n_c of the Contact Reward: the paper's text allows counting contacts or active taxels
+    # (the default); the ablation measures the other reading too
     return [Cell(obj, mode or m, objective, W2, label)
-            for obj in objects for objective, m, label in variants]
+            for obj in objects for objective, m, label in variants] + [
+        Cell(obj, mode or "arm", "gr", W2, "y_gr FM, n_c contacts", contact_count="contacts")
+        for obj in objects]
 
 
 def _objects(objects: tuple[str, ...], mode: str | None, _w: Weights | None) -> list[Cell]:
