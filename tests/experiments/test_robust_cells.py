@@ -11,6 +11,7 @@ from graspbo.experiments import CampaignSpec, run_campaign
 from graspbo.experiments.campaign import plan
 from graspbo.experiments.results import load_campaign
 from graspbo.experiments.tables import campaign_table
+from graspbo.optimize.robustness import ROBUSTNESS_RUN
 from graspbo.store import RunStore
 
 
@@ -44,19 +45,20 @@ def test_the_robust_answer_is_the_candidate_lifting_most_and_is_what_is_tested(
     path, spec = real_campaign
     with RunStore(path) as store:
         data = load_campaign(store, spec.campaign_name)
-    (robust,) = data.part(robust=True).optimizations
-    (plain,) = data.part(robust=False).optimizations
+        (robust,) = data.part(robust=True).optimizations
+        (plain,) = data.part(robust=False).optimizations
+        check = store.trials(f"{robust.run}/{ROBUSTNESS_RUN}")
     assert robust.seed == plain.seed
-    assert robust.robustness, "the robustness check lifted no candidate"
+    assert check, "the robustness check lifted no candidate"
     # independently of check_robustness: the candidate with most lifts, ties by the higher y
-    lifts = Counter(int(r.components["trial"]) for r in robust.robustness if r.y > 0)
-    tried = {int(r.components["trial"]) for r in robust.robustness}
+    lifts = Counter(int(r.components["trial"]) for r in check if r.y > 0)
+    tried = {int(r.components["trial"]) for r in check}
     y = {t.index: t.y for t in robust.trials}
     chosen = max(sorted(tried), key=lambda i: (lifts[i], y[i]))
     assert [int(t.components["trial"]) for t in robust.lift_real] == [chosen]
     assert robust.answer.index == chosen
     # the check never used the test's placement (attempt 1)
-    assert min(int(r.components["attempt"]) for r in robust.robustness) == 2
+    assert min(int(r.components["attempt"]) for r in check) == 2
     assert plain.answer.index == plain.best.index
 
 

@@ -21,6 +21,7 @@ from graspbo.experiments.results import (
     campaign_names,
     found_values,
     lift_successes,
+    lift_tally,
     load_campaign,
     time_to_threshold,
 )
@@ -188,10 +189,8 @@ def _robust_claims(data: CampaignData) -> list[Claim]:
     often than the paper's optima (Newcombe's interval of the difference of lift rates)."""
     robust = [o for o in data.part(robust=True).optimizations if o.finished]
     plain = [o for o in data.part(robust=False).optimizations if o.finished]
-    won_r, tried_r = (sum(lift_successes(o.lift_real) for o in robust),
-                      sum(len(o.lift_real) for o in robust))
-    won_p, tried_p = (sum(lift_successes(o.lift_real) for o in plain),
-                      sum(len(o.lift_real) for o in plain))
+    won_r, tried_r = lift_tally(robust)
+    won_p, tried_p = lift_tally(plain)
     if not (tried_r and tried_p):
         return []
     difference = proportion_difference(won_r, tried_r, won_p, tried_p)

@@ -16,7 +16,6 @@ from scipy import stats
 from graspbo.experiments.presets import METRICS, metric_of
 from graspbo.experiments.tasks import LIFT_REAL, LIFT_TRIALS
 from graspbo.objective import GOOD_GRASP
-from graspbo.optimize.robustness import ROBUSTNESS_RUN
 from graspbo.store import RunNotFoundError, RunStore, SessionRecord, TrialRecord, best_trial
 
 #: The range of the scores a report plots, where its bands are cut: y_simple and Q_m lie in
@@ -45,7 +44,6 @@ class Optimization:
     lift_trials: tuple[TrialRecord, ...] = ()
     world_spec: dict[str, Any] = field(default_factory=dict)
     strategy: str = "paper"
-    robustness: tuple[TrialRecord, ...] = ()
 
     @property
     def robust(self) -> bool:
@@ -159,7 +157,6 @@ def load_campaign(store: RunStore, name: str) -> CampaignData:
                 lift_real=_lift_trials(store, f"{run.name}/{LIFT_REAL}"),
                 lift_trials=_lift_trials(store, f"{run.name}/{LIFT_TRIALS}"),
                 world_spec=dict(extra["world"]), strategy=str(extra.get("strategy", "paper")),
-                robustness=_lift_trials(store, f"{run.name}/{ROBUSTNESS_RUN}"),
             ))
     return data
 
@@ -235,6 +232,12 @@ def found_values(optimizations: list[Optimization], component: str = "y") -> np.
 def lift_successes(records: tuple[TrialRecord, ...]) -> int:
     """Number of successful lifts among lift-test records."""
     return sum(1 for record in records if record.y > 0.0)
+
+
+def lift_tally(optimizations: list[Optimization]) -> tuple[int, int]:
+    """Successful and attempted perturbed-world lifts of the optimizations' answers."""
+    return (sum(lift_successes(o.lift_real) for o in optimizations),
+            sum(len(o.lift_real) for o in optimizations))
 
 
 def transfer_successes(data: CampaignData) -> dict[str, int]:

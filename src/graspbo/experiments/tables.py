@@ -18,6 +18,7 @@ from graspbo.experiments.results import (
     Optimization,
     found_values,
     lift_successes,
+    lift_tally,
     time_to_threshold,
 )
 
@@ -140,22 +141,19 @@ def transfer_table(data: CampaignData) -> Table:
     parts = [("", data.part(robust=False)), (", robust", data.part(robust=True))]
     parts = [(suffix, part) for suffix, part in parts if part.optimizations]
     rows = []
-    totals: dict[str, dict[str, int]] = {}
-    counts: dict[str, dict[str, int]] = {}
+    groups = {suffix: _by(part, "object", "metric") for suffix, part in parts}
+    totals = {suffix: dict.fromkeys(METRICS, 0) for suffix, _part in parts}
+    counts = {suffix: dict.fromkeys(METRICS, 0) for suffix, _part in parts}
     for obj in data.objects():
         theirs = paper.TRANSFER.get(obj)
-        for i, (suffix, part) in enumerate(parts):
-            groups = _by(part, "object", "metric")
+        for i, (suffix, _part) in enumerate(parts):
             reference = None if suffix else theirs
-            totals.setdefault(suffix, dict.fromkeys(METRICS, 0))
-            counts.setdefault(suffix, dict.fromkeys(METRICS, 0))
             means = [object_name(obj) if i == 0 else "", f"Mean outcome{suffix}"]
             successes = ["", f"Success{suffix}"]
             for metric in METRICS:
-                runs = groups.get((obj, metric), [])
+                runs = groups[suffix].get((obj, metric), [])
                 values = found_values(runs)
-                won = sum(lift_successes(r.lift_real) for r in runs)
-                tried = sum(len(r.lift_real) for r in runs)
+                won, tried = lift_tally(runs)
                 totals[suffix][metric] += won
                 counts[suffix][metric] += tried
                 means.append(cell(
@@ -188,9 +186,10 @@ def real_table(data: CampaignData) -> Table:
     """Table V: optimization in the perturbed world, for the paper's search and (rows
     "robust") for the robust twin cells."""
     rows = []
+    groups = {robust: _by(data.part(robust=robust), "object") for robust in (False, True)}
     for obj in data.objects():
         for robust in (False, True):
-            runs = _by(data.part(robust=robust), "object").get((obj,), [])
+            runs = groups[robust].get((obj,), [])
             if not runs:
                 continue
             values = found_values(runs)
@@ -214,7 +213,7 @@ def real_table(data: CampaignData) -> Table:
         f"{w:.3f}" for w in weights)
     robust_note = (" Robust rows: graspbo's default search on the same seeds, its answer "
                    "chosen by the robustness check (placements other than the test's)."
-                   if data.part(robust=True).optimizations else "")
+                   if groups[True] else "")
     return Table("Table V. Optimization in the perturbed world: y_gr and lift successes",
                  ["object", "Mean outcome", "Best outcome", "Success over n",
                   "Feasible grasp found"], rows,
