@@ -335,8 +335,9 @@ def percent_text(runs: list[BenchRun], limits: dict[str, float]) -> str:
     if any(math.isnan(v) for v in values):
         return "–"
     mean, half = mean_ci(values)
-    return f"{mean:.0f} % [{mean - half:.0f}, {mean + half:.0f}]" if not math.isnan(half) \
-        else f"{mean:.0f} %"
+    if math.isnan(half):
+        return f"{mean:.0f} %"
+    return f"{mean:.0f} % [{mean - half:.0f}, {mean + half:.0f}]"
 
 
 def object_table(results: list[BenchRun], objects: Iterable[str],
