@@ -89,9 +89,15 @@ def test_json_output_is_one_object(tmp_path):
 
 
 def _stored_indices(path: Path, run: str) -> list[int]:
+    """The stored trial indices of ``run``; none while the store file or its schema is not there
+    yet (the writer creates the file, then its tables in one transaction)."""
     if not path.exists():
         return []
     with sqlite3.connect(path) as db:
+        listed = db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")
+        tables = {row[0] for row in listed}
+        if not {"runs", "trials"} <= tables:
+            return []
         rows = db.execute("SELECT idx FROM trials JOIN runs ON runs.id = trials.run_id "
                           "WHERE runs.name = ? ORDER BY idx", (run,)).fetchall()
     return [row[0] for row in rows]
