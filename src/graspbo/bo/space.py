@@ -72,12 +72,14 @@ class Space:
 
     def to_unit(self, x: ArrayLike) -> FloatArray:
         """Map points of the box to the unit cube (no validation)."""
-        return (np.asarray(x, dtype=float) - self.lower) / self.width
+        unit: FloatArray = (np.asarray(x, dtype=float) - self.lower) / self.width
+        return unit
 
     def from_unit(self, u: ArrayLike) -> FloatArray:
         """Map points of the unit cube to the box, clipped exactly onto the bounds."""
         x = self.lower + np.asarray(u, dtype=float) * self.width
-        return np.clip(x, self.lower, self.upper)
+        clipped: FloatArray = np.clip(x, self.lower, self.upper)
+        return clipped
 
     def validate(self, x: ArrayLike) -> FloatArray:
         """Return ``x`` as a float array ``(dim,)`` or ``(n, dim)`` after checking it.
