@@ -109,6 +109,25 @@ def test_transform_invert_and_apply_round_trip(q: tuple[float, ...], t: tuple[fl
     np.testing.assert_allclose(moved, position, atol=1e-5)
 
 
+def test_one_rotation_converts_bit_for_bit_as_in_a_stack() -> None:
+    # A single quaternion or matrix takes a scalar path; it must give exactly the stacked result,
+    # for every pivot of the matrix conversion (each axis flip by pi and the identity among them).
+    rng = np.random.default_rng(7)
+    quaternions = rng.normal(size=(400, 4)) * rng.choice([1e-3, 1.0, 30.0], size=(400, 1))
+    quaternions[::5, 3] = 0.0
+    pivots = [np.eye(3), np.diag([1.0, -1.0, -1.0]), np.diag([-1.0, 1.0, -1.0]),
+              np.diag([-1.0, -1.0, 1.0])]
+    matrices = np.concatenate([quaternion_to_matrix(quaternions), pivots])
+    stacked_matrices = quaternion_to_matrix(quaternions)
+    for quaternion, stacked in zip(quaternions, stacked_matrices, strict=True):
+        np.testing.assert_array_equal(quaternion_to_matrix(quaternion), stacked)
+    stacked_quaternions = matrix_to_quaternion(matrices)
+    for matrix, stacked in zip(matrices, stacked_quaternions, strict=True):
+        one = matrix_to_quaternion(matrix)
+        np.testing.assert_array_equal(one, stacked)
+        np.testing.assert_array_equal(np.signbit(one), np.signbit(stacked))
+
+
 def test_transforms_broadcast_over_leading_axes() -> None:
     rng = np.random.default_rng(0)
     q = rng.normal(size=(5, 2, 4))

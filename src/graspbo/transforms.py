@@ -13,6 +13,8 @@ simulator, the arm's kinematics and the pose space of the optimizer.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -128,6 +130,8 @@ def quaternion_to_matrix(quaternion: ArrayLike) -> FloatArray:
     ndarray, shape (..., 3, 3)
     """
     raw: FloatArray = np.asarray(quaternion, dtype=float)
+    if raw.shape == (4,):
+        return _quaternion_to_matrix_one(raw)
     q: FloatArray = raw / np.linalg.norm(raw, axis=-1, keepdims=True)
     x, y, z, w = np.moveaxis(q, -1, 0)
     return np.stack(
@@ -152,6 +156,8 @@ def matrix_to_quaternion(rotation: ArrayLike) -> FloatArray:
     ndarray, shape (..., 4)
     """
     m: FloatArray = np.asarray(rotation, dtype=float)
+    if m.shape == (3, 3):
+        return _matrix_to_quaternion_one(m)
     trace = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
     # Four candidate formulas; each row uses the one with the largest (best-conditioned) pivot.
     candidates = np.stack(
@@ -173,6 +179,45 @@ def matrix_to_quaternion(rotation: ArrayLike) -> FloatArray:
     chosen = np.take_along_axis(candidates, best[..., None, None], axis=-2)[..., 0, :]
     chosen = chosen / np.linalg.norm(chosen, axis=-1, keepdims=True)
     return np.where(chosen[..., 3:4] < 0, -chosen, chosen)
+
+
+def _norm4(a: float, b: float, c: float, d: float) -> float:
+    """The Euclidean norm of four floats, summed in the order of NumPy's reduction over them."""
+    return math.sqrt(a * a + b * b + c * c + d * d)
+
+
+def _quaternion_to_matrix_one(raw: FloatArray) -> FloatArray:
+    """:func:`quaternion_to_matrix` of one quaternion ``(4,)``, in Python floats (the closing and
+    lifting loops convert one pose per simulation step, where the array path's overhead is
+    most of the cost); bit-equal to the array path."""
+    x0, y0, z0, w0 = (float(v) for v in raw)
+    norm = _norm4(x0, y0, z0, w0)
+    x, y, z, w = x0 / norm, y0 / norm, z0 / norm, w0 / norm
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def _matrix_to_quaternion_one(m: FloatArray) -> FloatArray:
+    """:func:`matrix_to_quaternion` of one matrix ``(3, 3)``, in Python floats; bit-equal to
+    the array path (the same pivot, formulas and normalization)."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = m.tolist()
+    trace = m00 + m11 + m22
+    pivots = (trace, m00, m11, m22)
+    best = pivots.index(max(pivots))
+    if best == 0:
+        q = (m21 - m12, m02 - m20, m10 - m01, 1 + trace)
+    elif best == 1:
+        q = (1 + m00 - m11 - m22, m01 + m10, m02 + m20, m21 - m12)
+    elif best == 2:
+        q = (m01 + m10, 1 + m11 - m00 - m22, m12 + m21, m02 - m20)
+    else:
+        q = (m02 + m20, m12 + m21, 1 + m22 - m00 - m11, m10 - m01)
+    norm = _norm4(*q)
+    sign = -1.0 if q[3] / norm < 0 else 1.0
+    return np.array([sign * (v / norm) for v in q])
 
 
 # ---------------------------------------------------------------------------- rotation matrices

@@ -136,6 +136,24 @@ def test_vectorised_orientation_matches_single_points():
     np.testing.assert_allclose(batch, single, atol=1e-15)
 
 
+@pytest.mark.parametrize("stiffness_range", [None, (0.1, 1.0)])
+def test_decode_many_gives_each_point_its_decode(stiffness_range):
+    space = PoseSpace([0, 0, 0], [0.1, 0.08, 0.2], [0.05, 0.03, 0.1], finger_length=0.09,
+                      stiffness_range=stiffness_range)
+    u = np.random.default_rng(11).random((40, space.space.dim))
+    points = space.space.lower + u * (space.space.upper - space.space.lower)
+    many = space.decode_many(points)
+    assert len(many) == len(points)
+    for point, pose in zip(points, many, strict=True):
+        alone = space.decode(point)
+        np.testing.assert_array_equal(pose.position, alone.position)
+        np.testing.assert_allclose(pose.orientation, alone.orientation, rtol=0, atol=1e-15)
+        assert pose.params == alone.params and pose.stiffness == alone.stiffness
+    assert space.decode_many(np.empty((0, space.space.dim))) == []
+    with pytest.raises(ValueError, match="stack"):
+        space.decode_many(points[0])
+
+
 def test_stiffness_is_the_fifth_parameter():
     space = PoseSpace(
         [0, 0, 0], [0.1, 0.1, 0.2], [0.05, 0.05, 0.1], finger_length=0.095, stiffness_range=(0.1, 1)

@@ -220,14 +220,38 @@ class PoseSpace:
         point = self.space.validate(x)
         if point.ndim != 1:
             raise ValueError(f"decode takes one point ({self.space.dim},), got {point.shape}")
-        position = point[:3]
-        orientation = aim_orientation(position, self.center, wrap_angle(float(point[3])))
-        return GraspPose(
-            position=position,
-            orientation=orientation,
-            stiffness=float(point[4]) if self.stiffness_range is not None else None,
-            params={name: float(v) for name, v in zip(self.space.names, point, strict=True)},
-        )
+        return self._poses(point[np.newaxis])[0]
+
+    def decode_many(self, points: ArrayLike) -> list[GraspPose]:
+        """The palm poses of the points ``(n, dim)``, as :meth:`decode` gives each one, with
+        the aiming computed for all of them at once.
+
+        Raises
+        ------
+        ValueError
+            If ``points`` is not a finite stack ``(n, dim)`` of points of :attr:`space`.
+        """
+        stack = self.space.validate(points)
+        if stack.ndim != 2:
+            raise ValueError(
+                f"decode_many takes a stack (n, {self.space.dim}), got {stack.shape}"
+            )
+        return self._poses(stack)
+
+    def _poses(self, stack: FloatArray) -> list[GraspPose]:
+        """The poses of a validated stack ``(n, dim)``."""
+        orientations = aim_orientation(stack[:, :3], self.center, wrap_angle(stack[:, 3]))
+        optimized_stiffness = self.stiffness_range is not None
+        names = self.space.names
+        return [
+            GraspPose(
+                position=point[:3],
+                orientation=orientation,
+                stiffness=float(point[4]) if optimized_stiffness else None,
+                params={name: float(v) for name, v in zip(names, point, strict=True)},
+            )
+            for point, orientation in zip(stack, orientations, strict=True)
+        ]
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready description (inverse: :meth:`from_dict`), e.g. for a run's config."""

@@ -13,7 +13,7 @@ from graspbo.executor import Executor
 from graspbo.grasp import DEFAULT_CONE_EDGES, DEFAULT_FRICTION, QualityWeights
 from graspbo.objective import Evaluation, PoseSpace, make_evaluation
 from graspbo.optimize.config import OptimizeConfig
-from graspbo.optimize.space import decode_pose, make_pose_space
+from graspbo.optimize.space import decode_pose, decode_poses, make_pose_space
 from graspbo.outcome import GraspOutcome, GraspPose
 
 
@@ -137,6 +137,10 @@ class GraspProblem:
         """The palm pose of ``x``, with the configured stiffness when it is not optimized."""
         return decode_pose(self.pose_space, x, self.config.stiffness)
 
+    def decode_many(self, points: np.ndarray) -> list[GraspPose]:
+        """The palm poses of the stack ``points (n, d)``, as :meth:`decode` gives each."""
+        return decode_poses(self.pose_space, points, self.config.stiffness)
+
     @property
     def object_source(self) -> str | None:
         """Where the object's geometry comes from (a mesh or URDF file, ``"built-in
@@ -150,7 +154,7 @@ class GraspProblem:
     def feasible(self, points: np.ndarray) -> np.ndarray:
         """Which points ``(n, d)`` the executor's feasibility check accepts (no physics)."""
         start = time.perf_counter()
-        verdicts = self.executor.check_many([self.decode(x) for x in points])
+        verdicts = self.executor.check_many(self.decode_many(points))
         self.check_seconds += time.perf_counter() - start
         return np.array([reason is None for reason in verdicts], dtype=bool)
 
@@ -159,7 +163,7 @@ class GraspProblem:
         object along its approach axis (<= 0: the open fingers can reach the surface; ``inf``
         when the axis misses the object): the search's prior score, lower first."""
         start = time.perf_counter()
-        distances = self.executor.surface_distances([self.decode(x) for x in points])
+        distances = self.executor.surface_distances(self.decode_many(points))
         self.check_seconds += time.perf_counter() - start
         gap: np.ndarray = distances - self.executor.finger_length
         return gap

@@ -41,11 +41,20 @@ def make_pose_space(space: str, lower: ArrayLike, upper: ArrayLike, center: Arra
 
 def decode_pose(pose_space: PoseSpace, x: np.ndarray, stiffness: float | None) -> GraspPose:
     """The palm pose of ``x``, carrying the fixed ``stiffness`` when it is not optimized."""
-    pose = pose_space.decode(x)
+    return _with_stiffness(pose_space.decode(x), stiffness)
+
+
+def decode_poses(pose_space: PoseSpace, points: np.ndarray,
+                 stiffness: float | None) -> list[GraspPose]:
+    """The palm poses of the stack ``points (n, d)``, as :func:`decode_pose` gives each."""
+    return [_with_stiffness(pose, stiffness) for pose in pose_space.decode_many(points)]
+
+
+def _with_stiffness(pose: GraspPose, stiffness: float | None) -> GraspPose:
     if pose.stiffness is None and stiffness is not None:
-        pose = GraspPose(pose.position, pose.orientation, stiffness=stiffness,
+        return GraspPose(pose.position, pose.orientation, stiffness=stiffness,
                          params=pose.params)
     return pose
 
 
-__all__ = ["STIFFNESS_RANGE", "decode_pose", "make_pose_space"]
+__all__ = ["STIFFNESS_RANGE", "decode_pose", "decode_poses", "make_pose_space"]

@@ -14,6 +14,7 @@ free hand and the arm-mounted hand.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -103,33 +104,40 @@ class ClosingLaw:
         if self.stiffness is not None and not (np.isfinite(self.stiffness) and self.stiffness > 0):
             raise ValueError(f"stiffness must be positive, got {self.stiffness}")
 
-    @property
+    @cached_property
     def k(self) -> np.ndarray:
         """Per-joint stiffness, N·m/rad."""
         base = self.spec.stiffness if self.stiffness is None else self.stiffness
         return base * self.spec.joint_strength
 
-    @property
+    @cached_property
     def d(self) -> np.ndarray:
         """Per-joint damping, N·m·s/rad: ``damping_ratio`` of critical for each joint."""
         return 2.0 * self.spec.damping_ratio * np.sqrt(self.k * joint_inertias(self.spec))
 
-    @property
+    @cached_property
     def torque_limit(self) -> np.ndarray:
         """Per-joint torque limit, N·m."""
         return self.spec.torque_limit * self.spec.joint_strength
 
-    @property
+    @cached_property
     def closing_duration(self) -> float:
         """Seconds for the reference to travel from the preshape to the target."""
-        travel = np.abs(self.spec.target_angles - self.spec.preshape_angles).max()
+        start, target = self._end_points
+        travel = np.abs(target - start).max()
         return float(travel / self.spec.closing_speed)
+
+    @cached_property
+    def _end_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """The preshape and target joint angles, as arrays, shape (n_joints,) each."""
+        return (np.asarray(self.spec.preshape_angles, dtype=float),
+                np.asarray(self.spec.target_angles, dtype=float))
 
     def reference(self, t: float) -> np.ndarray:
         """Joint reference at time ``t`` after the closing started, shape (n_joints,)."""
         duration = self.closing_duration
         s = 1.0 if duration <= 0.0 else min(max(t / duration, 0.0), 1.0)
-        start, target = self.spec.preshape_angles, self.spec.target_angles
+        start, target = self._end_points
         return start + s * (target - start)
 
     def torques(self, q: np.ndarray, qdot: np.ndarray, t: float) -> np.ndarray:
