@@ -2,7 +2,8 @@
 
 The reference file was last written after the BO engine's batched slice sampler and per-start
 acquisition polish (which change the random streams and the proposals, not the simulator);
-``test_reference_runs.py`` checks that the same seeds still give the same trials. Rewrite the
+``test_reference_runs.py`` replays each layer of those trials (poses scored, proposals made from
+the pinned history, the top grasp's lift) and checks they still agree. Rewrite the
 file with ``python tests/regression/reference_runs.py`` only when a change of behaviour is
 intended, and say so in the commit.
 """

@@ -1,14 +1,31 @@
-"""The same seeds give the same trials as the reference file (written before the redesign)."""
+"""The same seeds give the same trials as the reference file (written before the redesign).
+
+A closed-loop comparison of whole runs cannot hold across machines: the simulator maps a pose
+change of 1e-17 to a different grasp (measured: one ULP of NumPy's AVX-512 arithmetic in a
+proposal turned a later trial's y from 0.49 into 0.83), and every later proposal follows that
+y. So each layer is replayed against the pinned data on its own: the reference poses executed
+and scored give the reference components, the optimizer told the reference history proposes
+the reference's next poses, and the top grasp lifts as pinned. Floating-point values agree to
+1e-9 (rounding differences of SIMD and BLAS kernels are 1e-15; a change of behaviour moves
+them by far more), discrete ones exactly.
+"""
 
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import numpy as np
 import pytest
-from reference_runs import CASES, REFERENCE, run_case
+from reference_runs import CASES, REFERENCE
+
+from graspbo.optimize import GraspProblem, OptimizeConfig
+from graspbo.optimize.problem import make_optimizer
+from graspbo.sim.executor import top_grasp_pose
 
 pytestmark = pytest.mark.slow
+
+TOLERANCE = 1e-9
 
 
 def _assert_same(actual: object, expected: object, where: str) -> None:
@@ -22,12 +39,50 @@ def _assert_same(actual: object, expected: object, where: str) -> None:
             _assert_same(a, e, f"{where}[{i}]")
     elif isinstance(expected, float) and not isinstance(actual, bool):
         assert isinstance(actual, int | float), where
-        np.testing.assert_allclose(actual, expected, rtol=0.0, atol=1e-12, err_msg=where)
+        np.testing.assert_allclose(actual, expected, rtol=0.0, atol=TOLERANCE, err_msg=where)
     else:
         assert actual == expected, where
 
 
+def _reference(name: str) -> dict[str, Any]:
+    reference: dict[str, Any] = json.loads(REFERENCE.read_text())[name]
+    return reference
+
+
+def _config(name: str) -> OptimizeConfig:
+    return OptimizeConfig(**CASES[name], ycb_dir=None, lift_best=False)  # type: ignore[arg-type]
+
+
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_seeded_run_matches_reference(name: str) -> None:
-    expected = json.loads(REFERENCE.read_text())[name]
-    _assert_same(run_case(CASES[name]), expected, name)
+def test_reference_poses_score_as_pinned(name: str) -> None:
+    trials = _reference(name)["trials"]
+    with GraspProblem(_config(name)) as problem:
+        for i, trial in enumerate(trials):
+            point = problem.evaluate(np.array(trial["x"]))
+            _assert_same(point.evaluation.y, trial["y"], f"{name}.trials[{i}].y")
+            _assert_same(point.evaluation.as_dict(), trial["components"],
+                         f"{name}.trials[{i}].components")
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_optimizer_told_the_reference_history_proposes_its_poses(name: str) -> None:
+    trials = _reference(name)["trials"]
+    config = _config(name)
+    with GraspProblem(config) as problem:
+        optimizer = make_optimizer(config, problem.pose_space)
+        for i, trial in enumerate(trials):
+            x = optimizer.ask()
+            _assert_same([float(v) for v in x], trial["x"], f"{name}.trials[{i}].x")
+            optimizer.tell(np.array(trial["x"]), trial["y"])
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_top_grasp_lifts_as_pinned(name: str) -> None:
+    expected = _reference(name)["top_grasp"]
+    with GraspProblem(_config(name)) as problem:
+        outcome = problem.executor.execute(top_grasp_pose(problem.executor), lift=True)
+        assert outcome.lift is not None
+        actual = {"components": problem.evaluate_outcome(outcome).as_dict(),
+                  "lift": {"success": outcome.lift.success, "rise": outcome.lift.rise,
+                           "slip": outcome.lift.slip, "reason": outcome.lift.reason}}
+    _assert_same(actual, expected, f"{name}.top_grasp")
