@@ -21,9 +21,11 @@ the paired difference graspbo BO - strategy (same object and seed) with its 95 %
 and the median trials to y > 0.5.
 
 Finished runs are appended to a JSON-lines cache (``--cache``) keyed by object, strategy,
-seed, budget and a hash of the problem's code, so a rerun only does the missing runs (delete
-the file after changing an optimizer). A peer whose packages are missing (the ``compare``
-extra) is skipped with a note in the header.
+seed, budget, a hash of the problem's code and a hash of the strategy's own code (graspbo's
+``bo`` and ``optimize`` for its loops, ``bench/peers`` for a peer), so a rerun only does the
+missing runs and a changed optimizer is run again (a peer's package version is not
+hashed). A peer whose packages are missing (the ``compare`` extra) is skipped with a note in
+the header.
 
 Run: ``python bench/search_strategies.py --seeds 10 --workers 2 --output docs/benchmarks.md``
 (``--objects`` and ``--strategies`` take comma-separated subsets; the hidden
@@ -60,8 +62,9 @@ OBJECTS = ("mustard_bottle", "ycb_mug", "chips_can", "power_drill", "lego_duplo"
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_YCB = REPO.parent / "shared" / "ycb"
 DEFAULT_CACHE = REPO / "out" / "bench" / "search_strategies.jsonl"
-#: A run's identity in the cache: object, strategy, seed, n_init, iterations, problem hash.
-RunKey = tuple[str, str, int, int, int, str]
+#: A run's identity in the cache: object, strategy, seed, n_init, iterations, problem hash,
+#: search hash.
+RunKey = tuple[str, str, int, int, int, str, str]
 #: The strategy the paired differences are taken against.
 REFERENCE = "graspbo"
 #: Seed of the dense search's Sobol stream (the strategies' seeds are 0..N-1).
@@ -80,6 +83,10 @@ class LoopStrategy:
         """Nothing: graspbo's loops need no extra module."""
         return []
 
+    def code(self) -> str:
+        """Hash of the code the loop searches with: graspbo's engine and loop."""
+        return code_hash(("bo", "optimize"))
+
     def run(self, job: Job) -> BenchRun:
         """Run ``job`` with this loop."""
         return loop_run(job, self.optimizer, self.strategy)
@@ -95,6 +102,10 @@ class PeerStrategy:
     def missing(self) -> list[str]:
         """The modules the peer needs that are not installed."""
         return OPTIMIZERS[self.peer].missing()
+
+    def code(self) -> str:
+        """Hash of the code the peer searches with: the peers' wrappers and gate."""
+        return code_hash(("peers",), REPO / "bench")
 
     def run(self, job: Job) -> BenchRun:
         """Run ``job`` with this peer."""
@@ -116,7 +127,8 @@ DENSE = LoopStrategy("dense limit: gated Sobol search", "sobol", "graspbo")
 
 @dataclass(frozen=True)
 class Job:
-    """One run to do: object, strategy key, seed, budget, meshes and the problem's code hash."""
+    """One run to do: object, strategy key, seed, budget, meshes and the hashes of the problem's
+    and the strategy's code."""
 
     object: str
     strategy: str
@@ -125,12 +137,13 @@ class Job:
     iterations: int
     ycb_dir: str
     problem: str
+    search: str
 
     @property
     def key(self) -> RunKey:
         """What identifies the run in the cache."""
         return (self.object, self.strategy, self.seed, self.n_init, self.iterations,
-                self.problem)
+                self.problem, self.search)
 
     @property
     def n_trials(self) -> int:
@@ -148,7 +161,8 @@ class Job:
 @dataclass(frozen=True)
 class BenchRun:
     """One finished run: its executed trials' values and closures, where its time went
-    (seconds) and, for a peer, its rejected points and whether it gave up."""
+    (seconds), for a peer its rejected points and whether it gave up, and the hash of the
+    strategy's code (empty in a cache written before it was recorded: such a run is redone)."""
 
     object: str
     strategy: str
@@ -164,12 +178,13 @@ class BenchRun:
     wall: float
     rejected: int | None = None
     gave_up: bool = False
+    search: str = ""
 
     @property
     def key(self) -> RunKey:
         """What identifies the run in the cache (as :attr:`Job.key`)."""
         return (self.object, self.strategy, self.seed, self.n_init, self.iterations,
-                self.problem)
+                self.problem, self.search)
 
     @property
     def best(self) -> float:
@@ -497,10 +512,12 @@ def main(argv: list[str] | None = None) -> None:
     skipped = [key for key in args.strategies if STRATEGIES[key].missing()]
     strategies = [key for key in args.strategies if key not in skipped]
     problem = code_hash()
-    jobs = [Job(obj, key, seed, *args.budget, args.ycb_dir, problem) for obj in args.objects
-            for key in strategies for seed in range(args.seeds)]
+    search = {key: STRATEGIES[key].code() for key in strategies}
+    jobs = [Job(obj, key, seed, *args.budget, args.ycb_dir, problem, search[key])
+            for obj in args.objects for key in strategies for seed in range(args.seeds)]
     dense_jobs = [Job(obj, "dense", DENSE_SEED, args.budget[0], args.dense - args.budget[0],
-                      args.ycb_dir, problem) for obj in args.objects] if args.dense else []
+                      args.ycb_dir, problem, DENSE.code())
+                  for obj in args.objects] if args.dense else []
     cache = RunCache(args.cache)
     done = cache.load()
     # the long dense runs first, so the pool does not wait on them at the end

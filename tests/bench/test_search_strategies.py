@@ -2,12 +2,24 @@
 
 from __future__ import annotations
 
+import json
+from dataclasses import asdict
+
 import numpy as np
 import pytest
 
 from peers import OPTIMIZERS
 from peers.gated import REJECTED_Y, RejectionGate
-from search_strategies import BenchRun, RunCache, median_all, paired_differences, pooled_table
+from search_strategies import (
+    DENSE,
+    STRATEGIES,
+    BenchRun,
+    Job,
+    RunCache,
+    median_all,
+    paired_differences,
+    pooled_table,
+)
 
 
 class Recorder:
@@ -80,6 +92,24 @@ def test_the_cache_skips_a_line_cut_short_and_appends_after_it(tmp_path):
     second = bench_run("tpe", 1, [0.3])
     cache.append(second)
     assert cache.load() == {first.key: first, second.key: second}
+
+
+def test_a_run_cached_without_the_search_hash_is_not_taken_for_a_job(tmp_path):
+    cache = RunCache(tmp_path / "runs.jsonl")
+    old = asdict(bench_run("graspbo", 0, [0.4]))
+    del old["search"]  # a line of a cache written before the search code was hashed
+    cache.path.write_text(json.dumps(old) + "\n")
+    job = Job("ycb_mug", "graspbo", 0, 2, 1, "unused", "abc", STRATEGIES["graspbo"].code())
+    loaded = cache.load()
+    assert len(loaded) == 1 and job.key not in loaded
+    cache.append(BenchRun(**{**old, "search": job.search}))
+    assert job.key in cache.load()
+
+
+def test_the_search_hash_separates_graspbo_loops_from_peers():
+    loop, peer = STRATEGIES["graspbo"].code(), STRATEGIES["tpe"].code()
+    assert loop == STRATEGIES["paper"].code() == DENSE.code()  # one engine and loop
+    assert loop != peer and len(loop) == len(peer) == 12
 
 
 def test_paired_differences_match_object_and_seed():
