@@ -32,14 +32,14 @@ demo: $(STAMP)
 	$(BIN)/graspbo demo
 
 # The grasp benchmarks: search_strategies (graspbo's gated BO against the paper's BO and every peer
-# gated by rejection, and the dense limit, five objects, 10 seeds; about 1.5 h on 2 cores) writes
+# gated by rejection, and the dense limit, five objects, 20 seeds; about 65 min on 2 cores) writes
 # docs/benchmarks.md; grasp_peers (the first release's un-gated comparison, throughput,
 # determinism, profile) docs/bench_ungated.md and docs/images/bench_*.png.
 # Finished runs are cached under out/bench/, so a rerun with the same code only does the rest.
 bench: $(STAMP)
 	$(BIN)/python -m pip install -q -e '.[dev,compare]'
 	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=bench \
-		$(BIN)/python bench/search_strategies.py --seeds 10 --workers 2 --output docs/benchmarks.md
+		$(BIN)/python bench/search_strategies.py --seeds 20 --workers 2 --output docs/benchmarks.md
 	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 PYTHONPATH=bench \
 		$(BIN)/python -m grasp_peers --output docs/bench_ungated.md
 	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 $(BIN)/python bench/bo_engine.py

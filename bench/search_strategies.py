@@ -27,7 +27,7 @@ missing runs and a changed optimizer is run again (a peer's package version is n
 hashed). A peer whose packages are missing (the ``compare`` extra) is skipped with a note in
 the header.
 
-Run: ``python bench/search_strategies.py --seeds 10 --workers 2 --output docs/benchmarks.md``
+Run: ``python bench/search_strategies.py --seeds 20 --workers 2 --output docs/benchmarks.md``
 (``--objects`` and ``--strategies`` take comma-separated subsets; the hidden
 ``--budget INIT,ITER``, default ``20,50``, is for quick checks).
 """
