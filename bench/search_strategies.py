@@ -515,8 +515,9 @@ def main(argv: list[str] | None = None) -> None:
     search = {key: STRATEGIES[key].code() for key in strategies}
     jobs = [Job(obj, key, seed, *args.budget, args.ycb_dir, problem, search[key])
             for obj in args.objects for key in strategies for seed in range(args.seeds)]
+    dense_search = DENSE.code()
     dense_jobs = [Job(obj, "dense", DENSE_SEED, args.budget[0], args.dense - args.budget[0],
-                      args.ycb_dir, problem, DENSE.code())
+                      args.ycb_dir, problem, dense_search)
                   for obj in args.objects] if args.dense else []
     cache = RunCache(args.cache)
     done = cache.load()

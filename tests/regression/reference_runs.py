@@ -27,10 +27,24 @@ CASES = {
 }
 
 
+def case_config(settings: dict[str, object]) -> OptimizeConfig:
+    """The run settings of a case: built-in objects, no lift test of the best grasp."""
+    return OptimizeConfig(**settings, ycb_dir=None, lift_best=False)  # type: ignore[arg-type]
+
+
+def top_grasp(problem: GraspProblem) -> dict[str, object]:
+    """The components and lift of a grasp of the problem's object from above."""
+    outcome = problem.executor.execute(top_grasp_pose(problem.executor), lift=True)
+    assert outcome.lift is not None
+    return {"components": problem.evaluate_outcome(outcome).as_dict(),
+            "lift": {"success": outcome.lift.success, "rise": outcome.lift.rise,
+                     "slip": outcome.lift.slip, "reason": outcome.lift.reason}}
+
+
 def run_case(settings: dict[str, object]) -> dict[str, object]:
     """Ask, evaluate and tell the case's full budget (every trial's x, y and components), then
     grasp the object from above with a lift test (which the short run may not reach)."""
-    config = OptimizeConfig(**settings, ycb_dir=None, lift_best=False)  # type: ignore[arg-type]
+    config = case_config(settings)
     trials = []
     with GraspProblem(config) as problem:
         optimizer = make_optimizer(config, problem.pose_space)
@@ -40,11 +54,7 @@ def run_case(settings: dict[str, object]) -> dict[str, object]:
             optimizer.tell(x, point.evaluation.y)
             trials.append({"x": [float(v) for v in x], "y": point.evaluation.y,
                            "components": point.evaluation.as_dict()})
-        outcome = problem.executor.execute(top_grasp_pose(problem.executor), lift=True)
-        assert outcome.lift is not None
-        top = {"components": problem.evaluate_outcome(outcome).as_dict(),
-               "lift": {"success": outcome.lift.success, "rise": outcome.lift.rise,
-                        "slip": outcome.lift.slip, "reason": outcome.lift.reason}}
+        top = top_grasp(problem)
     return {"trials": trials, "top_grasp": top}
 
 

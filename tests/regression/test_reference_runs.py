@@ -17,11 +17,10 @@ from typing import Any
 
 import numpy as np
 import pytest
-from reference_runs import CASES, REFERENCE
+from reference_runs import CASES, REFERENCE, case_config, top_grasp
 
-from graspbo.optimize import GraspProblem, OptimizeConfig
+from graspbo.optimize import GraspProblem
 from graspbo.optimize.problem import make_optimizer
-from graspbo.sim.executor import top_grasp_pose
 
 pytestmark = pytest.mark.slow
 
@@ -49,14 +48,10 @@ def _reference(name: str) -> dict[str, Any]:
     return reference
 
 
-def _config(name: str) -> OptimizeConfig:
-    return OptimizeConfig(**CASES[name], ycb_dir=None, lift_best=False)  # type: ignore[arg-type]
-
-
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_reference_poses_score_as_pinned(name: str) -> None:
     trials = _reference(name)["trials"]
-    with GraspProblem(_config(name)) as problem:
+    with GraspProblem(case_config(CASES[name])) as problem:
         for i, trial in enumerate(trials):
             point = problem.evaluate(np.array(trial["x"]))
             _assert_same(point.evaluation.y, trial["y"], f"{name}.trials[{i}].y")
@@ -67,7 +62,7 @@ def test_reference_poses_score_as_pinned(name: str) -> None:
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_optimizer_told_the_reference_history_proposes_its_poses(name: str) -> None:
     trials = _reference(name)["trials"]
-    config = _config(name)
+    config = case_config(CASES[name])
     with GraspProblem(config) as problem:
         optimizer = make_optimizer(config, problem.pose_space)
         for i, trial in enumerate(trials):
@@ -79,10 +74,6 @@ def test_optimizer_told_the_reference_history_proposes_its_poses(name: str) -> N
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_top_grasp_lifts_as_pinned(name: str) -> None:
     expected = _reference(name)["top_grasp"]
-    with GraspProblem(_config(name)) as problem:
-        outcome = problem.executor.execute(top_grasp_pose(problem.executor), lift=True)
-        assert outcome.lift is not None
-        actual = {"components": problem.evaluate_outcome(outcome).as_dict(),
-                  "lift": {"success": outcome.lift.success, "rise": outcome.lift.rise,
-                           "slip": outcome.lift.slip, "reason": outcome.lift.reason}}
+    with GraspProblem(case_config(CASES[name])) as problem:
+        actual = top_grasp(problem)
     _assert_same(actual, expected, f"{name}.top_grasp")
