@@ -1,4 +1,4 @@
-"""The batched box-constrained quasi-Newton minimizer against closed forms and SciPy."""
+"""The batched box-constrained Newton minimizer against closed forms and SciPy."""
 
 from __future__ import annotations
 
@@ -6,7 +6,12 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize, rosen, rosen_der
 
-from graspbo.bo.box_newton import minimize_batch
+from graspbo.bo.box_newton import (
+    difference_steps,
+    evaluate_with_hessian,
+    minimize_batch,
+    newton_directions,
+)
 
 
 def quadratic(centre: np.ndarray, curvature: np.ndarray):
@@ -89,35 +94,59 @@ def test_a_start_where_the_objective_is_not_finite_is_left_alone():
     assert result.x[1, 0] == pytest.approx(0.5, abs=1e-6)
 
 
-def two_loop(s: np.ndarray, y: np.ndarray, g: np.ndarray) -> np.ndarray:
-    """H g by the L-BFGS two-loop recursion (pairs newest first), the textbook algorithm."""
-    q, alphas = g.copy(), []
-    for si, yi in zip(s, y, strict=True):
-        alpha = (si @ q) / (si @ yi)
-        alphas.append(alpha)
-        q -= alpha * yi
-    r = (s[0] @ y[0]) / (y[0] @ y[0]) * q
-    for si, yi, alpha in reversed(list(zip(s, y, alphas, strict=True))):
-        r += (alpha - (yi @ r) / (si @ yi)) * si
-    return r
+def smooth(x):
+    """f = Σ sin(3 x_i) + x_0² x_1 with its gradient, and its Hessian in closed form."""
+    value = np.sin(3 * x).sum(axis=1) + x[:, 0] ** 2 * x[:, 1]
+    grad = 3 * np.cos(3 * x)
+    grad[:, 0] += 2 * x[:, 0] * x[:, 1]
+    grad[:, 1] += x[:, 0] ** 2
+    return value, grad
 
 
-def test_compact_inverse_hessian_matches_the_two_loop_recursion():
-    from graspbo.bo.box_newton import _Pairs
+def smooth_hessian(x):
+    hessian = np.zeros((len(x), x.shape[1], x.shape[1]))
+    idx = np.arange(x.shape[1])
+    hessian[:, idx, idx] = -9 * np.sin(3 * x)
+    hessian[:, 0, 0] += 2 * x[:, 1]
+    hessian[:, 0, 1] += 2 * x[:, 0]
+    hessian[:, 1, 0] += 2 * x[:, 0]
+    return hessian
 
-    rng = np.random.default_rng(2)
-    dim, memory = 4, 6
-    pairs = _Pairs(3, memory, dim)
-    a = rng.standard_normal((dim, dim))
-    hessian = a @ a.T + dim * np.eye(dim)  # positive curvature along every step
-    for _ in range(8):  # more steps than the memory holds
-        steps = rng.standard_normal((3, dim))
-        pairs.add(np.arange(3), steps, steps @ hessian)
-    pairs.count[2] = 2  # a row that kept only its two newest pairs
-    gradient = rng.standard_normal((3, dim))
-    free = np.ones((3, dim), dtype=bool)
-    found = pairs.direction(np.arange(3), gradient, free)
-    for row in range(3):
-        n = pairs.count[row]
-        expected = -two_loop(pairs.s[row, :n], pairs.y[row, :n], gradient[row])
-        np.testing.assert_allclose(found[row], expected, rtol=1e-10, atol=1e-12)
+
+def test_finite_difference_hessian_matches_the_closed_form():
+    x = np.random.default_rng(3).random((5, 3))
+    x[0] = [1.0, 1.0, 0.0]  # at the upper bound: backward differences
+    steps = difference_steps(x, np.zeros(3), np.ones(3), 1e-6)
+    assert np.all(steps[0, :2] < 0) and steps[0, 2] > 0
+    assert np.all((x + steps >= 0) & (x + steps <= 1))
+    f, g, hessian = evaluate_with_hessian(smooth, x, steps)
+    np.testing.assert_allclose(f, smooth(x)[0])
+    np.testing.assert_allclose(g, smooth(x)[1])
+    np.testing.assert_allclose(hessian, smooth_hessian(x), atol=1e-4)
+    np.testing.assert_array_equal(hessian, hessian.transpose(0, 2, 1))
+
+
+def test_a_quadratic_is_solved_by_one_newton_step():
+    centre = np.array([0.3, 0.7, 0.55, 0.1])
+    objective = quadratic(centre, np.array([1.0, 30.0, 300.0, 3.0]))
+    starts = np.random.default_rng(4).random((6, 4))
+    result = minimize_batch(objective, starts, np.zeros(4), np.ones(4))
+    np.testing.assert_allclose(result.x, np.tile(centre, (6, 1)), atol=1e-8)
+    assert result.iterations.max() <= 2  # the step, then the test that nothing is left
+
+
+def test_an_indefinite_hessian_still_gives_a_descent_step_and_held_variables_stay():
+    rng = np.random.default_rng(5)
+    gradient = rng.standard_normal((4, 3))
+    a = rng.standard_normal((4, 3, 3))
+    hessian = a + a.transpose(0, 2, 1)  # symmetric, indefinite in general
+    assert np.any(np.linalg.eigvalsh(hessian) < 0)
+    free = np.ones((4, 3), dtype=bool)
+    free[1, 2] = False
+    direction = newton_directions(gradient, hessian, free)
+    assert np.all(np.einsum("ki,ki->k", direction, gradient) < 0)
+    assert direction[1, 2] == 0.0
+    # where the Hessian is positive definite the step is Newton's own
+    spd = np.eye(3) * 2.0 + 0.1
+    newton = newton_directions(gradient[:1], spd[None], free[:1])
+    np.testing.assert_allclose(newton[0], -np.linalg.solve(spd, gradient[0]))

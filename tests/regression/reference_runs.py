@@ -1,7 +1,7 @@
 """Short seeded grasp optimizations whose trials are pinned in ``data/reference_trials.json``.
 
-The reference file was last written after the BO engine's batched slice sampler and per-start
-acquisition polish (which change the random streams and the proposals, not the simulator);
+The reference file was last written after the acquisition polish became a batched Newton method
+(which changes the proposals, not the simulator);
 ``test_reference_runs.py`` replays each layer of those trials (poses scored, proposals made from
 the pinned history, the top grasp's lift) and checks they still agree. Rewrite the
 file with ``python tests/regression/reference_runs.py`` only when a change of behaviour is

@@ -3,7 +3,8 @@
 Global stage: a scrambled Sobol set of candidates, evaluated in one batch through the
 acquisition's ``screened`` (the unscented EI only at the candidates its screen keeps, see
 :meth:`UnscentedExpectedImprovement.screened`).
-Local stage: a box-constrained L-BFGS, one run per start with their evaluations batched (see
+Local stage: a box-constrained Newton method (Hessians by finite differences of the analytic
+gradient), one run per start with their evaluations batched (see
 :mod:`graspbo.bo.box_newton`), from the best few candidates and from a few points around the
 incumbent (tiny Gaussian perturbations, so optima next to the best observation are polished to
 high precision). Points already evaluated are never returned.
@@ -32,13 +33,13 @@ class AcquisitionSearch:
     n_candidates
         Sobol candidates of the global stage (default 1024).
     n_polish
-        Best distinct candidates polished by L-BFGS-B (default 5).
+        Best distinct candidates polished by the local stage (default 5).
     n_local
-        L-BFGS-B starts around the incumbent (default 3).
+        Local-stage starts around the incumbent (default 3).
     local_scale
         Standard deviation of those starts' perturbation on the unit cube (default 1e-3).
     max_iter
-        L-BFGS-B iteration limit per start (default 100).
+        Newton iteration limit per start (default 100).
     max_checks
         With a feasibility predicate, how many of the best fresh points are checked, in order
         of acquisition, before giving up (default 64).
@@ -79,7 +80,8 @@ def is_duplicate(u: FloatArray, observed: FloatArray) -> BoolArray:
 
 
 def polish(acquisition: Acquisition, starts: FloatArray, max_iter: int) -> FloatArray:
-    """Run L-BFGS-B from every row of ``starts (k, d)`` within the unit cube.
+    """Run the box-constrained Newton method from every row of ``starts (k, d)`` within the
+    unit cube.
 
     Each start is its own problem (see :mod:`graspbo.bo.box_newton`), and one vectorized
     acquisition evaluation serves all the unfinished starts at each step. Returns ``(k, d)``.

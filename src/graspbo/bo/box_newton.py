@@ -1,19 +1,27 @@
-"""Many independent box-constrained quasi-Newton minimizations, advanced together.
+"""Many independent box-constrained Newton minimizations, advanced together.
 
 Polishing the starts of an acquisition as one joint problem (the sum of their values, one SciPy
 L-BFGS-B run) couples problems that separate: one shared curvature model and line search, so a
-start on a flat stretch slows every other one and the joint run ends at its iteration limit
-before most starts have converged. Here each start has its own limited-memory BFGS estimate
-(its last ``memory`` curvature pairs), its own projected line search and its own stopping test,
-while every step evaluates all the unfinished starts in one vectorized call of the objective.
+start on a flat stretch slows every other one. Here each start has its own Newton iteration,
+line search and stopping test, while every round evaluates all the unfinished starts in one
+vectorized call of the objective.
 
-Per start, an iteration is a projected quasi-Newton step for bound constraints (Bertsekas
-1982): variables at a bound whose gradient points outward are held, the L-BFGS direction (the
-two-loop recursion, Nocedal & Wright 2006, Alg. 7.4, over the free variables) is taken in the
-free ones, and a backtracking (Armijo) search along the projected path picks the step. Because
-the initial scaling comes from the latest pair and old pairs are dropped, one wild pair (a first
-step off a steep slope onto a plateau) does not shrink every later step, and a step that meets
-no positive curvature (a concave stretch) restarts the memory.
+An acquisition in a few dimensions costs about as much for forty points as for eight (the
+call's fixed overhead dominates), so each round also evaluates the gradient at ``d`` points a
+small step ``h`` from every trial point, one per coordinate. Their differences give the Hessian
+at the trial point (forward differences of the analytic gradient, symmetrized), and an accepted
+trial point starts the next iteration with an exact-to-``O(h)`` Hessian: Newton's method, which
+converges quadratically near a minimum, in a handful of iterations where a quasi-Newton method
+needs tens.
+
+Per start, an iteration is a projected Newton step for bound constraints (Bertsekas 1982):
+variables at a bound whose gradient points outward are held, and the step in the free ones
+solves the Newton system with the Hessian's eigenvalues replaced by their absolute values,
+floored (Nocedal & Wright 2006, Sec. 3.4; the "saddle-free" form, Dauphin et al. 2014), so a
+concave or indefinite stretch still gives a descent step whose length follows the curvature. A
+backtracking (Armijo) search along the projected path picks the step, each reduction by the
+minimizer of the quadratic through ``f(0)``, ``f'(0)`` and the rejected value, kept within
+``[0.1, 0.5]`` of the last trial (Nocedal & Wright 2006, Sec. 3.5).
 
 Stops: the projected gradient below ``gtol`` (sup norm), a relative decrease of ``f`` below
 ``ftol`` (SciPy's default ``factr`` test), a step below ``xtol``, a failed line search or
@@ -33,8 +41,9 @@ from graspbo.arrays import BoolArray, FloatArray, IntArray
 BatchObjective = Callable[[FloatArray], tuple[FloatArray, FloatArray]]
 
 _ARMIJO = 1e-4  # sufficient-decrease constant of the line search
-_MAX_HALVINGS = 30
-_FIRST_STEP = 0.1  # sup-norm length of the first (steepest-descent) step, in box units
+_MAX_REDUCTIONS = 30
+_SHRINK_BOUNDS = (0.1, 0.5)  # a rejected step is cut to this range of its length
+_EIGEN_FLOOR = 1e-8  # eigenvalues below this fraction of the largest one are raised to it
 
 
 @dataclass(frozen=True)
@@ -53,6 +62,50 @@ def _free(x: FloatArray, g: FloatArray, lower: FloatArray, upper: FloatArray) ->
     return free
 
 
+def difference_steps(x: FloatArray, lower: FloatArray, upper: FloatArray,
+                     relative_step: float) -> FloatArray:
+    """Signed finite-difference steps ``(k, d)``: ``relative_step`` times the box width,
+    backward where a forward step would leave the box."""
+    h = relative_step * (upper - lower)
+    steps: FloatArray = np.where(x + h <= upper, h, -h)
+    return steps
+
+
+def evaluate_with_hessian(objective: BatchObjective, x: FloatArray, steps: FloatArray
+                          ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Values ``(k,)``, gradients ``(k, d)`` and finite-difference Hessians ``(k, d, d)`` at
+    ``x (k, d)``, from one objective call at the ``k (d + 1)`` points ``x`` and
+    ``x + steps_i e_i``."""
+    k, dim = x.shape
+    shifted = x[:, None, :] + steps[:, :, None] * np.eye(dim)[None, :, :]  # (k, d, d)
+    values, grads = objective(np.vstack([x, shifted.reshape(k * dim, dim)]))
+    f, g = np.array(values[:k], dtype=float), np.array(grads[:k], dtype=float)
+    columns = (grads[k:].reshape(k, dim, dim) - g[:, None, :]) / steps[:, :, None]
+    hessian = 0.5 * (columns + columns.transpose(0, 2, 1))
+    return f, g, hessian
+
+
+def newton_directions(gradient: FloatArray, hessian: FloatArray, free: BoolArray) -> FloatArray:
+    """Newton steps ``(k, d)`` in the free variables, with ``|eigenvalues|`` floored.
+
+    The Hessian is restricted to the free variables (held ones get an identity block and a zero
+    gradient, so their step is zero); a Hessian with a non-finite entry gives the steepest
+    descent direction instead.
+    """
+    both = free[:, :, None] & free[:, None, :]
+    dim = gradient.shape[1]
+    restricted = np.where(both, hessian, 0.0) + np.where(free, 0.0, 1.0)[:, :, None] * np.eye(dim)
+    finite = np.all(np.isfinite(restricted), axis=(1, 2))
+    restricted[~finite] = np.eye(dim)
+    eigenvalues, vectors = np.linalg.eigh(restricted)
+    magnitude = np.abs(eigenvalues)
+    floor = _EIGEN_FLOOR * np.maximum(magnitude.max(axis=1, keepdims=True), 1e-300)
+    projected = np.where(free, gradient, 0.0)
+    coordinates = np.einsum("kij,ki->kj", vectors, projected) / np.maximum(magnitude, floor)
+    direction: FloatArray = -np.einsum("kij,kj->ki", vectors, coordinates) * free
+    return direction
+
+
 def minimize_batch(
     objective: BatchObjective,
     starts: FloatArray,
@@ -60,29 +113,35 @@ def minimize_batch(
     upper: FloatArray,
     *,
     max_iter: int = 100,
-    memory: int = 10,
     gtol: float = 1e-5,
     ftol: float = 2.2e-9,
     xtol: float = 1e-10,
+    relative_step: float = 1e-6,
 ) -> BatchResult:
     """Minimize from every row of ``starts (k, d)`` within ``[lower, upper]`` (see module).
 
-    Every round evaluates one trial point per unfinished row: the first point along a new
-    direction, or the next halving of a line search that has not yet found a sufficient
-    decrease. Rows are at different stages of their own runs, so the rounds needed are those of
-    the longest run, not a sum over iterations of the slowest line search.
+    Every round evaluates one trial point per unfinished row (the Newton point of a new
+    iteration, or the next reduction of a line search that has not yet found a sufficient
+    decrease) together with its ``d`` finite-difference neighbours. Rows are at different
+    stages of their own runs, so the rounds needed are those of the longest run.
+
+    Parameters
+    ----------
+    relative_step
+        Finite-difference step of the Hessian, as a fraction of the box's width (default 1e-6).
     """
+    lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
     x = np.clip(np.array(starts, dtype=float), lower, upper)
     k, dim = x.shape
-    f, g = objective(x)
-    f, g = np.array(f, dtype=float), np.array(g, dtype=float)
-    pairs = _Pairs(k, memory, dim)
-    running = np.isfinite(f)
+    f, g, hessian = evaluate_with_hessian(objective, x,
+                                          difference_steps(x, lower, upper, relative_step))
+    running = np.isfinite(f) & np.all(np.isfinite(g), axis=1)
     iterations = np.zeros(k, dtype=np.int64)
     direction = np.zeros((k, dim))
     step_length = np.ones(k)
-    halvings = np.zeros(k, dtype=np.int64)
+    reductions = np.zeros(k, dtype=np.int64)
     searching = np.zeros(k, dtype=bool)  # in a line search (its direction is set)
+    width = upper - lower
     while True:
         # rows between iterations: stop the converged ones, give the others a direction
         rows = np.flatnonzero(running & ~searching)
@@ -90,93 +149,49 @@ def minimize_batch(
         projected = np.where(free, g[rows], 0.0)
         going = (np.abs(projected).max(axis=1) > gtol) & (iterations[rows] < max_iter)
         running[rows[~going]] = False  # converged, or out of iterations
-        rows, free, projected = rows[going], free[going], projected[going]
+        rows, free = rows[going], free[going]
         if rows.size:
-            direction[rows] = pairs.direction(rows, projected, free)
-            step_length[rows], halvings[rows] = 1.0, 0
+            newton = newton_directions(g[rows], hessian[rows], free)
+            # no first trial point farther than the box is wide
+            reach = np.max(np.abs(newton) / width, axis=1)
+            direction[rows] = newton / np.maximum(reach, 1.0)[:, None]
+            step_length[rows], reductions[rows] = 1.0, 0
             iterations[rows] += 1
             searching[rows] = True
         rows = np.flatnonzero(running)
         if not rows.size:
             break
         trial = np.clip(x[rows] + step_length[rows, None] * direction[rows], lower, upper)
-        f_trial, g_trial = objective(trial)
+        neighbours = difference_steps(trial, lower, upper, relative_step)
+        f_trial, g_trial, h_trial = evaluate_with_hessian(objective, trial, neighbours)
         step = trial - x[rows]
         predicted = np.einsum("ki,ki->k", g[rows], step)
-        accept = (np.isfinite(f_trial) & (predicted < 0.0)
-                  & (f_trial <= f[rows] + _ARMIJO * predicted))
+        finite = np.isfinite(f_trial) & np.all(np.isfinite(g_trial), axis=1)
+        accept = finite & (predicted < 0.0) & (f_trial <= f[rows] + _ARMIJO * predicted)
         done = rows[accept]
         magnitude = np.maximum.reduce([np.abs(f[done]), np.abs(f_trial[accept]),
                                        np.ones(done.size)])
         small_decrease = f[done] - f_trial[accept] <= ftol * magnitude
-        pairs.add(done, step[accept], g_trial[accept] - g[done])
         x[done], f[done], g[done] = trial[accept], f_trial[accept], g_trial[accept]
+        hessian[done] = h_trial[accept]
         searching[done] = False
         running[done[small_decrease | (np.abs(step[accept]).max(axis=1) <= xtol)]] = False
-        backtrack = rows[~accept]
-        step_length[backtrack] *= 0.5
-        halvings[backtrack] += 1
-        running[backtrack[halvings[backtrack] >= _MAX_HALVINGS]] = False  # the search failed
+        reject = ~accept
+        backtrack = rows[reject]
+        step_length[backtrack] *= _shrink_factors(f[backtrack], f_trial[reject],
+                                                  predicted[reject])
+        reductions[backtrack] += 1
+        running[backtrack[reductions[backtrack] >= _MAX_REDUCTIONS]] = False  # search failed
     return BatchResult(x=x, f=f, iterations=iterations)
 
 
-class _Pairs:
-    """The last ``memory`` curvature pairs ``(s, y)`` of every row, newest first."""
-
-    def __init__(self, n_rows: int, memory: int, dim: int) -> None:
-        self.s = np.zeros((n_rows, memory, dim))
-        self.y = np.zeros((n_rows, memory, dim))
-        self.count = np.zeros(n_rows, dtype=np.int64)
-
-    def add(self, rows: IntArray, step: FloatArray, change: FloatArray) -> None:
-        """Store the pairs of ``rows`` whose curvature ``sᵀy`` is positive; a row whose step met
-        no positive curvature (a concave stretch) forgets its pairs, so its next step is a
-        scaled steepest-descent one again instead of one shrunk by stale curvature."""
-        curvature = np.einsum("ki,ki->k", step, change)
-        scale = np.linalg.norm(step, axis=1) * np.linalg.norm(change, axis=1)
-        keep = curvature > 1e-12 * scale
-        self.count[rows[~keep]] = 0
-        rows = rows[keep]
-        self.s[rows] = np.roll(self.s[rows], 1, axis=1)
-        self.y[rows] = np.roll(self.y[rows], 1, axis=1)
-        self.s[rows, 0], self.y[rows, 0] = step[keep], change[keep]
-        self.count[rows] = np.minimum(self.count[rows] + 1, self.s.shape[1])
-
-    def direction(self, rows: IntArray, gradient: FloatArray, free: BoolArray) -> FloatArray:
-        """``-H g`` over the free variables of ``rows``, with the L-BFGS inverse Hessian in its
-        compact form (Byrd, Nocedal & Schnabel 1994; Nocedal & Wright 2006, Eq. 7.24), so the
-        cost does not grow with the memory; a scaled steepest-descent step where a row has no
-        usable pair or the result is no descent."""
-        # pairs oldest first, restricted to the free variables; unusable ones zeroed
-        s = (self.s[rows] * free[:, None, :])[:, ::-1]
-        y = (self.y[rows] * free[:, None, :])[:, ::-1]
-        memory = s.shape[1]
-        sy = np.einsum("kmi,kni->kmn", s, y)  # sᵢᵀyⱼ
-        curvature = np.diagonal(sy, axis1=1, axis2=2)
-        stored = np.arange(memory)[::-1][None, :] < self.count[rows][:, None]
-        usable = stored & (curvature > 0.0)
-        s, y = s * usable[:, :, None], y * usable[:, :, None]
-        has_pair = usable.any(axis=1)
-        newest = memory - 1 - np.argmax(usable[:, ::-1], axis=1)
-        at = np.arange(len(rows))
-        s_new, y_new = s[at, newest], y[at, newest]
-        yy_new = np.einsum("ki,ki->k", y_new, y_new)
-        gamma = np.where(has_pair, np.einsum("ki,ki->k", s_new, y_new)
-                         / np.where(has_pair, yy_new, 1.0), 1.0)
-        both = usable[:, :, None] & usable[:, None, :]
-        upper = np.triu(np.where(both, sy, 0.0))
-        upper[:, np.arange(memory), np.arange(memory)] = np.where(usable, curvature, 1.0)
-        diagonal = np.where(usable, curvature, 0.0)
-        s_g = np.einsum("kmi,ki->km", s, gradient)
-        y_g = np.einsum("kmi,ki->km", y, gradient)
-        inner = np.linalg.solve(upper, s_g[:, :, None])[:, :, 0]  # R⁻¹ Sᵀg
-        middle = (diagonal * inner + gamma[:, None] * np.einsum("kmi,kni,kn->km", y, y, inner)
-                  - gamma[:, None] * y_g)
-        outer = np.linalg.solve(upper.transpose(0, 2, 1), middle[:, :, None])[:, :, 0]
-        hg = (gamma[:, None] * gradient + np.einsum("kmi,km->ki", s, outer)
-              - gamma[:, None] * np.einsum("kmi,km->ki", y, inner))
-        direction: FloatArray = -hg * free
-        steepest = ~has_pair | (np.einsum("ki,ki->k", direction, gradient) >= 0.0)
-        first_step = _FIRST_STEP / np.abs(gradient[steepest]).max(axis=1)
-        direction[steepest] = -gradient[steepest] * first_step[:, None]
-        return direction
+def _shrink_factors(f: FloatArray, f_trial: FloatArray, predicted: FloatArray) -> FloatArray:
+    """Factors ``(k,)`` that cut rejected steps: the minimizer of the quadratic through the
+    value ``f``, the slope along the step (``predicted``, its first-order change) and the
+    trial value, within :data:`_SHRINK_BOUNDS`; the largest cut where that is undefined."""
+    curvature = f_trial - f - predicted
+    with np.errstate(divide="ignore", invalid="ignore"):
+        factor = np.where(curvature > 0.0, -predicted / (2.0 * curvature), _SHRINK_BOUNDS[0])
+    factor = np.where(np.isfinite(factor) & (predicted < 0.0), factor, _SHRINK_BOUNDS[0])
+    clipped: FloatArray = np.clip(factor, *_SHRINK_BOUNDS)
+    return clipped
