@@ -94,16 +94,20 @@ def polish(acquisition: Acquisition, starts: FloatArray, max_iter: int) -> Float
     return minimize_batch(negative, starts, np.zeros(dim), np.ones(dim), max_iter=max_iter).x
 
 
-def _first_feasible(ranked: FloatArray, feasible: Callable[[FloatArray], BoolArray],
-                    infeasible: FloatArray | None, search: AcquisitionSearch) -> FloatArray | None:
-    """The first of ``ranked (k, d)`` that ``feasible`` accepts, checking at most
-    ``search.max_checks`` points, none near a known infeasible point or an earlier one."""
+def _first_feasible(ranked: FloatArray, observed: FloatArray,
+                    feasible: Callable[[FloatArray], BoolArray], infeasible: FloatArray | None,
+                    search: AcquisitionSearch) -> FloatArray | None:
+    """The first of ``ranked (k, d)`` not in ``observed`` that ``feasible`` accepts, checking
+    at most ``search.max_checks`` points, none near a known infeasible point or an earlier one
+    (rows are tested in order, so the search usually stops after a few)."""
     avoid = np.empty((0, ranked.shape[1])) if infeasible is None else infeasible
     checked = 0
     for row in range(len(ranked)):
         point: FloatArray = ranked[row]
         if checked >= search.max_checks:
             break
+        if is_duplicate(point[None, :], observed)[0]:
+            continue
         if len(avoid) and np.abs(avoid - point).max(axis=1).min() < search.check_radius:
             continue
         checked += 1
@@ -145,8 +149,7 @@ def maximize_acquisition(
         pool_values = np.concatenate([polished_values[keep], values])
     ranked = np.argsort(-pool_values, kind="stable")
     if feasible is not None:
-        unseen = pool[ranked[~is_duplicate(pool[ranked], observed)]]
-        return _first_feasible(unseen, feasible, infeasible, search)
+        return _first_feasible(pool[ranked], observed, feasible, infeasible, search)
     for chunk in (ranked[:16], ranked[16:]):  # the best points first; rarely more is needed
         fresh = chunk[~is_duplicate(pool[chunk], observed)]
         if fresh.size:
