@@ -11,8 +11,10 @@ call's fixed overhead dominates), so each round also evaluates the gradient at `
 small step ``h`` from every trial point, one per coordinate. Their differences give the Hessian
 at the trial point (forward differences of the analytic gradient, symmetrized), and an accepted
 trial point starts the next iteration with an exact-to-``O(h)`` Hessian: Newton's method, which
-converges quadratically near a minimum, in a handful of iterations where a quasi-Newton method
-needs tens.
+converges quadratically near a minimum (on a grasp search's rugged log-EI, a median of 10
+iterations per start where the compact L-BFGS it replaced took 26). Where the call is dominated
+by arithmetic instead (many data points, or unscented EI's sigma points on a smooth function),
+the ``d + 1`` points per round cost more than the rounds saved.
 
 Per start, an iteration is a projected Newton step for bound constraints (Bertsekas 1982):
 variables at a bound whose gradient points outward are held, and the step in the free ones
