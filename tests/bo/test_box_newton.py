@@ -26,15 +26,14 @@ def rosenbrock(x):
     return np.array([rosen(row) for row in x]), np.array([rosen_der(row) for row in x])
 
 
-def test_interior_minimum_of_an_ill_conditioned_quadratic_from_every_start():
+def test_interior_minimum_of_an_ill_conditioned_quadratic_is_one_newton_step_from_every_start():
     centre = np.array([0.3, 0.7, 0.55, 0.1])
     objective = quadratic(centre, np.array([1.0, 30.0, 300.0, 3.0]))
     starts = np.random.default_rng(0).random((12, 4))
     result = minimize_batch(objective, starts, np.zeros(4), np.ones(4))
-    # ftol 2.2e-9 on f, as SciPy's default factr: x to sqrt(2 ftol / smallest curvature)
-    np.testing.assert_allclose(result.x, np.tile(centre, (12, 1)), atol=7e-5)
+    np.testing.assert_allclose(result.x, np.tile(centre, (12, 1)), atol=1e-8)
     np.testing.assert_allclose(result.f, objective(result.x)[0])
-    assert result.iterations.max() < 40
+    assert result.iterations.max() <= 2  # the step, then the test that nothing is left
 
 
 def test_minimum_outside_the_box_ends_on_its_projection():
@@ -124,15 +123,6 @@ def test_finite_difference_hessian_matches_the_closed_form():
     np.testing.assert_allclose(g, smooth(x)[1])
     np.testing.assert_allclose(hessian, smooth_hessian(x), atol=1e-4)
     np.testing.assert_array_equal(hessian, hessian.transpose(0, 2, 1))
-
-
-def test_a_quadratic_is_solved_by_one_newton_step():
-    centre = np.array([0.3, 0.7, 0.55, 0.1])
-    objective = quadratic(centre, np.array([1.0, 30.0, 300.0, 3.0]))
-    starts = np.random.default_rng(4).random((6, 4))
-    result = minimize_batch(objective, starts, np.zeros(4), np.ones(4))
-    np.testing.assert_allclose(result.x, np.tile(centre, (6, 1)), atol=1e-8)
-    assert result.iterations.max() <= 2  # the step, then the test that nothing is left
 
 
 def test_an_indefinite_hessian_still_gives_a_descent_step_and_held_variables_stay():

@@ -64,6 +64,12 @@ def _free(x: FloatArray, g: FloatArray, lower: FloatArray, upper: FloatArray) ->
     return free
 
 
+def _finite(f: FloatArray, g: FloatArray) -> BoolArray:
+    """Rows whose value and every gradient entry are finite."""
+    finite: BoolArray = np.isfinite(f) & np.all(np.isfinite(g), axis=1)
+    return finite
+
+
 def difference_steps(x: FloatArray, lower: FloatArray, upper: FloatArray,
                      relative_step: float) -> FloatArray:
     """Signed finite-difference steps ``(k, d)``: ``relative_step`` times the box width,
@@ -137,7 +143,7 @@ def minimize_batch(
     k, dim = x.shape
     f, g, hessian = evaluate_with_hessian(objective, x,
                                           difference_steps(x, lower, upper, relative_step))
-    running = np.isfinite(f) & np.all(np.isfinite(g), axis=1)
+    running = _finite(f, g)
     iterations = np.zeros(k, dtype=np.int64)
     direction = np.zeros((k, dim))
     step_length = np.ones(k)
@@ -168,8 +174,8 @@ def minimize_batch(
         f_trial, g_trial, h_trial = evaluate_with_hessian(objective, trial, neighbours)
         step = trial - x[rows]
         predicted = np.einsum("ki,ki->k", g[rows], step)
-        finite = np.isfinite(f_trial) & np.all(np.isfinite(g_trial), axis=1)
-        accept = finite & (predicted < 0.0) & (f_trial <= f[rows] + _ARMIJO * predicted)
+        accept = (_finite(f_trial, g_trial) & (predicted < 0.0)
+                  & (f_trial <= f[rows] + _ARMIJO * predicted))
         done = rows[accept]
         magnitude = np.maximum.reduce([np.abs(f[done]), np.abs(f_trial[accept]),
                                        np.ones(done.size)])
@@ -193,7 +199,7 @@ def _shrink_factors(f: FloatArray, f_trial: FloatArray, predicted: FloatArray) -
     trial value, within :data:`_SHRINK_BOUNDS`; the largest cut where that is undefined."""
     curvature = f_trial - f - predicted
     with np.errstate(divide="ignore", invalid="ignore"):
-        factor = np.where(curvature > 0.0, -predicted / (2.0 * curvature), _SHRINK_BOUNDS[0])
-    factor = np.where(np.isfinite(factor) & (predicted < 0.0), factor, _SHRINK_BOUNDS[0])
-    clipped: FloatArray = np.clip(factor, *_SHRINK_BOUNDS)
+        factor = -predicted / (2.0 * curvature)
+    defined = (curvature > 0.0) & (predicted < 0.0) & np.isfinite(factor)
+    clipped: FloatArray = np.clip(np.where(defined, factor, _SHRINK_BOUNDS[0]), *_SHRINK_BOUNDS)
     return clipped
