@@ -23,6 +23,9 @@ from graspbo.bo.box_newton import minimize_batch
 from graspbo.bo.constants import DUPLICATE_TOLERANCE
 from graspbo.bo.design import sobol_points
 
+#: Random draws tried for a fresh point when every candidate is too close to the data.
+_RANDOM_TRIES = 1000
+
 
 @dataclass(frozen=True)
 class AcquisitionSearch:
@@ -70,12 +73,14 @@ class AcquisitionSearch:
             raise ValueError(f"local_scale must be positive, got {self.local_scale}")
 
 
-def is_duplicate(u: FloatArray, observed: FloatArray) -> BoolArray:
-    """For each row of ``u (q, d)``, whether it coincides with a row of ``observed (n, d)``."""
+def is_duplicate(u: FloatArray, observed: FloatArray,
+                 tolerance: float = DUPLICATE_TOLERANCE) -> BoolArray:
+    """For each row of ``u (q, d)``, whether it lies within ``tolerance`` (max-norm) of a row
+    of ``observed (n, d)``; by default, whether it coincides with one."""
     if observed.shape[0] == 0:
         return np.zeros(u.shape[0], dtype=bool)
     gap = np.abs(u[:, None, :] - observed[None, :, :]).max(axis=2)
-    duplicate: BoolArray = np.any(gap <= DUPLICATE_TOLERANCE, axis=1)
+    duplicate: BoolArray = np.any(gap <= tolerance, axis=1)
     return duplicate
 
 
@@ -96,17 +101,18 @@ def polish(acquisition: Acquisition, starts: FloatArray, max_iter: int) -> Float
 
 def _first_feasible(ranked: FloatArray, observed: FloatArray,
                     feasible: Callable[[FloatArray], BoolArray], infeasible: FloatArray | None,
-                    search: AcquisitionSearch) -> FloatArray | None:
-    """The first of ``ranked (k, d)`` not in ``observed`` that ``feasible`` accepts, checking
-    at most ``search.max_checks`` points, none near a known infeasible point or an earlier one
-    (rows are tested in order, so the search usually stops after a few)."""
+                    search: AcquisitionSearch, tolerance: float) -> FloatArray | None:
+    """The first of ``ranked (k, d)`` farther than ``tolerance`` from ``observed`` that
+    ``feasible`` accepts, checking at most ``search.max_checks`` points, none near a known
+    infeasible point or an earlier one (rows are tested in order, so the search usually stops
+    after a few)."""
     avoid = np.empty((0, ranked.shape[1])) if infeasible is None else infeasible
     checked = 0
     for row in range(len(ranked)):
         point: FloatArray = ranked[row]
         if checked >= search.max_checks:
             break
-        if is_duplicate(point[None, :], observed)[0]:
+        if is_duplicate(point[None, :], observed, tolerance)[0]:
             continue
         if len(avoid) and np.abs(avoid - point).max(axis=1).min() < search.check_radius:
             continue
@@ -125,10 +131,13 @@ def maximize_acquisition(
     search: AcquisitionSearch,
     feasible: Callable[[FloatArray], BoolArray] | None = None,
     infeasible: FloatArray | None = None,
+    spacing: float = 0.0,
 ) -> FloatArray | None:
     """Return the unit-cube point ``(d,)`` of highest acquisition not in ``observed``.
 
     ``observed (n, d)`` are the evaluated (and pending) points; ``incumbent (d,)`` the best one.
+    With ``spacing > 0`` the point also keeps more than that max-norm distance from every
+    observed point.
     With ``feasible`` (a predicate on unit-cube points), the best point it accepts among the
     ``search.max_checks`` best fresh ones, or ``None`` when it accepts none of them; points
     near ``infeasible (m, d)`` (points it rejected before) or near an earlier candidate are
@@ -148,15 +157,17 @@ def maximize_acquisition(
         pool = np.vstack([polished[keep], candidates])
         pool_values = np.concatenate([polished_values[keep], values])
     ranked = np.argsort(-pool_values, kind="stable")
+    tolerance = max(spacing, DUPLICATE_TOLERANCE)
     if feasible is not None:
-        return _first_feasible(pool[ranked], observed, feasible, infeasible, search)
+        return _first_feasible(pool[ranked], observed, feasible, infeasible, search, tolerance)
     for chunk in (ranked[:16], ranked[16:]):  # the best points first; rarely more is needed
-        fresh = chunk[~is_duplicate(pool[chunk], observed)]
+        fresh = chunk[~is_duplicate(pool[chunk], observed, tolerance)]
         if fresh.size:
             best: FloatArray = pool[fresh[0]]
             return best
-    # every candidate coincides with an evaluated point: take a random fresh one
-    while True:
+    # every candidate is too close to an evaluated point: take a random fresh one
+    for _ in range(_RANDOM_TRIES):
         u = rng.random(dim)
-        if not is_duplicate(u[None, :], observed)[0]:
+        if not is_duplicate(u[None, :], observed, tolerance)[0]:
             return u
+    return u  # the spacing leaves no room in the box: a point near the data, still a new one

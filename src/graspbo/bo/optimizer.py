@@ -213,6 +213,24 @@ class BayesianOptimizer(AskTellOptimizer):
         self._learner = self.settings.learner()
         self._design: FloatArray | None = None
         self._learned: tuple[int, FloatArray] | None = None
+        self._spacing = 0.0
+
+    @property
+    def spacing(self) -> float:
+        """Max-norm distance on the unit cube that the model's proposals keep from every
+        evaluated and pending point (default 0: only exact duplicates are avoided).
+
+        A run-time knob, not a setting: the caller may change it between asks (a grasp search
+        sets it while no trial has closed the hand, see
+        :func:`graspbo.optimize.problem.plateau_spacing`). It is not stored in the state.
+        """
+        return self._spacing
+
+    @spacing.setter
+    def spacing(self, value: float) -> None:
+        if not (np.isfinite(value) and 0.0 <= value < 1.0):
+            raise ValueError(f"spacing must be in [0, 1), got {value!r}")
+        self._spacing = float(value)
 
     @property
     def n_init(self) -> int:
@@ -357,7 +375,7 @@ class BayesianOptimizer(AskTellOptimizer):
             acquisition, incumbent = self._acquisition(gp, y)
             found = maximize_acquisition(acquisition, x, incumbent, rng, self.settings.search,
                                          None if self.feasible is None else self.feasible_mask,
-                                         self.known_infeasible())
+                                         self.known_infeasible(), self._spacing)
             u = found if found is not None else self._feasible_points(1, _ACQ, n * 1024 + j)[0]
             out.append(u)
             if j + 1 < q:

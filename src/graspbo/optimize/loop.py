@@ -18,7 +18,7 @@ from graspbo.bo import BayesianOptimizer
 from graspbo.bo.base import AskTellOptimizer
 from graspbo.objective.frames import pose_to_dict
 from graspbo.optimize.config import OptimizeConfig
-from graspbo.optimize.problem import GraspProblem, make_optimizer
+from graspbo.optimize.problem import GraspProblem, make_optimizer, plateau_spacing
 from graspbo.store import RunExistsError, RunStore, TrialRecord, best_trial
 
 TrialCallback = Callable[[TrialRecord, TrialRecord, int], None]
@@ -106,6 +106,8 @@ def run_loop(
         phase = optimizer.next_phase
         ask_start = time.perf_counter()
         checks_before = problem.check_seconds
+        if isinstance(optimizer, BayesianOptimizer):
+            optimizer.spacing = plateau_spacing(config, trials)
         x = optimizer.ask()
         check_time = problem.check_seconds - checks_before
         ask_time = time.perf_counter() - ask_start - check_time

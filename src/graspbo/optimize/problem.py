@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,6 +16,28 @@ from graspbo.objective import Evaluation, PoseSpace, make_evaluation
 from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.space import decode_pose, decode_poses, make_pose_space
 from graspbo.outcome import GraspOutcome, GraspPose
+from graspbo.store import TrialRecord
+
+#: Max-norm distance on the unit cube that a gated search's proposals keep from every executed
+#: trial until one closes the hand: about 3 mm and 4 degrees of a palm pose, under the
+#: perturbation model's execution error (5 mm, 0.05 rad), so a finer step cannot decide whether
+#: a real hand closes.
+PLATEAU_SPACING = 0.01
+
+
+def plateau_spacing(config: OptimizeConfig, trials: Sequence[TrialRecord]) -> float:
+    """The spacing (see :attr:`BayesianOptimizer.spacing`) of the next proposal of ``config``'s
+    search after ``trials``.
+
+    Until a trial reaches force closure the objective only counts contacts (the Contact and
+    Approximation Rewards' plateau), and a model fitted to it, nearly interpolating, proposes
+    point after point a fraction of a millimetre from the best touching pose. A gated search
+    then keeps :data:`PLATEAU_SPACING` from its trials, which spreads those proposals over the
+    plateau; after the first closure, and for the paper's plain BO, it is 0.
+    """
+    if config.strategy == "paper" or any(t.components.get("Q_f") == 1.0 for t in trials):
+        return 0.0
+    return PLATEAU_SPACING
 
 
 @dataclass(frozen=True)
