@@ -118,12 +118,17 @@ def main() -> None:
     parser.add_argument("--output", type=Path, default=None)
     parser.add_argument("--strategies", default=",".join(STRATEGIES),
                         help=f"comma-separated subset of {','.join(STRATEGIES)}")
+    parser.add_argument("--objects", default=",".join(OBJECTS),
+                        help=f"comma-separated subset of {','.join(OBJECTS)}")
     args = parser.parse_args()
     strategies = [s for s in args.strategies.split(",") if s]
     unknown = sorted(set(strategies) - set(STRATEGIES))
     if unknown:
         parser.error(f"unknown strategies {', '.join(unknown)}")
-    jobs = [(obj, strategy, seed, args.ycb_dir) for obj in OBJECTS for strategy in strategies
+    objects = [o for o in args.objects.split(",") if o]
+    if sorted(set(objects) - set(OBJECTS)):
+        parser.error(f"unknown objects {', '.join(sorted(set(objects) - set(OBJECTS)))}")
+    jobs = [(obj, strategy, seed, args.ycb_dir) for obj in objects for strategy in strategies
             for seed in range(args.seeds)]
     start = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
