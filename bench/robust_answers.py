@@ -1,11 +1,12 @@
 """Do the returned grasps lift? The answer of each search, lifted in fresh perturbed placements.
 
 For every object and seed, a full ``graspbo optimize`` run (arm mode, y_gr with w2 = 1, YCB
-meshes, 20 + 50 trials, lift test and robustness check: 3 candidates x 5 perturbed lifts) with
-the gated search (``graspbo``) and with unscented BO on top of it (``robust``). Then two grasps
-of each run are lifted in 5 *fresh* perturbed placements (attempts 101-105, never seen by the
-check, so the choice is not scored on the draws that made it): the best-y trial (what plain EI
-returns) and the run's answer (the candidate that lifted most often in the check).
+meshes, 20 + 50 trials, lift test and robustness check: ``--candidates``, by default the
+optimizer's 5, x 5 perturbed lifts) with the gated search (``graspbo``) and with unscented BO
+on top of it (``robust``). Then two grasps of each run are lifted in 5 *fresh* perturbed
+placements (attempts 101-105, never seen by the check, so the choice is not scored on the draws
+that made it): the best-y trial (what plain EI returns) and the run's answer (the candidate that
+lifted most often in the check).
 
 Run: ``python bench/robust_answers.py --seeds 4 --workers 2 --output docs/bench_robust.md``
 (``--strategies graspbo`` runs the default search alone).
@@ -24,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from graspbo.experiments.intervals import proportion_difference
+from graspbo.optimize import OptimizeConfig
 
 OBJECTS = ("chips_can", "ycb_mug", "mustard_bottle", "lego_duplo", "power_drill")
 STRATEGIES = ("graspbo", "robust")
@@ -45,16 +47,16 @@ class AnswerLifts:
     seconds: float
 
 
-def one_run(job: tuple[str, str, int, str]) -> AnswerLifts:
+def one_run(job: tuple[str, str, int, str, int]) -> AnswerLifts:
     """Optimize, check, then lift the best and the answer in fresh placements."""
-    obj, strategy, seed, ycb_dir = job
+    obj, strategy, seed, ycb_dir, candidates = job
     from graspbo.objective.frames import pose_from_dict
     from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop, summarize
     from graspbo.optimize.robustness import perturbed_world
     from graspbo.store import RunStore
 
     config = OptimizeConfig(object=obj, mode="arm", seed=seed, strategy=strategy,
-                            ycb_dir=ycb_dir)
+                            ycb_dir=ycb_dir, robustness_candidates=candidates)
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as directory, \
             RunStore(Path(directory) / "runs.db") as store, GraspProblem(config) as problem:
@@ -120,6 +122,9 @@ def main() -> None:
                         help=f"comma-separated subset of {','.join(STRATEGIES)}")
     parser.add_argument("--objects", default=",".join(OBJECTS),
                         help=f"comma-separated subset of {','.join(OBJECTS)}")
+    parser.add_argument("--candidates", type=int,
+                        default=OptimizeConfig.robustness_candidates,
+                        help="candidates of the robustness check")
     args = parser.parse_args()
     strategies = [s for s in args.strategies.split(",") if s]
     unknown = sorted(set(strategies) - set(STRATEGIES))
@@ -128,8 +133,8 @@ def main() -> None:
     objects = [o for o in args.objects.split(",") if o]
     if sorted(set(objects) - set(OBJECTS)):
         parser.error(f"unknown objects {', '.join(sorted(set(objects) - set(OBJECTS)))}")
-    jobs = [(obj, strategy, seed, args.ycb_dir) for obj in objects for strategy in strategies
-            for seed in range(args.seeds)]
+    jobs = [(obj, strategy, seed, args.ycb_dir, args.candidates) for obj in objects
+            for strategy in strategies for seed in range(args.seeds)]
     start = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(one_run, jobs))

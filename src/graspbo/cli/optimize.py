@@ -149,7 +149,7 @@ def optimize(
                                                               "counts."),
     robustness: int = typer.Option(5, help="Perturbed lift attempts of each of the best "
                                            "grasps after the run (0: no check)."),
-    candidates: int = typer.Option(3, help="How many of the best distinct grasps the "
+    candidates: int = typer.Option(5, help="How many of the best distinct grasps the "
                                            "robustness check lifts."),
     strategy: Strategy = typer.Option("graspbo", help="graspbo (skip poses the feasibility check "
                                                  "rejects, start near the surface), robust "

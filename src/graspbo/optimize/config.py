@@ -81,7 +81,7 @@ class OptimizeConfig:
     robustness_candidates, robustness_attempts : int
         After the run, the best ``robustness_candidates`` distinct force-closure grasps are
         lifted ``robustness_attempts`` times each in a perturbed world and the one lifting most
-        often is the answer (default 3 and 5; attempts 0 skips the check; no check without
+        often is the answer (default 5 and 5; attempts 0 skips the check; no check without
         ``lift_best``).
     strategy : {"graspbo", "robust", "paper"}
         ``"graspbo"`` (default): the optimizer asks the executor's cheap feasibility check
@@ -112,7 +112,7 @@ class OptimizeConfig:
     extra: dict[str, Any] = field(default_factory=dict)
     contact_count: ContactCount = "taxels"
     strategy: Strategy = "graspbo"
-    robustness_candidates: int = 3
+    robustness_candidates: int = 5
     robustness_attempts: int = 5
     scale: float = 1.0
     object_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
