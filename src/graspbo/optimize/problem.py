@@ -19,9 +19,9 @@ from graspbo.outcome import GraspOutcome, GraspPose
 from graspbo.store import TrialRecord
 
 #: Max-norm distance on the unit cube that a gated search's proposals keep from every executed
-#: trial until one closes the hand: about 3 mm and 4 degrees of a palm pose, under the
-#: perturbation model's execution error (5 mm, 0.05 rad), so a finer step cannot decide whether
-#: a real hand closes.
+#: trial until one closes the hand: 1-3 mm of palm position (the boxes are 0.1-0.3 m a side)
+#: and 3.6 degrees of roll, under the perturbation model's execution error (5 mm, 0.05 rad), so
+#: a finer step cannot decide whether a real hand closes.
 PLATEAU_SPACING = 0.01
 
 
@@ -31,7 +31,7 @@ def plateau_spacing(config: OptimizeConfig, trials: Sequence[TrialRecord]) -> fl
 
     Until a trial reaches force closure the objective only counts contacts (the Contact and
     Approximation Rewards' plateau), and a model fitted to it, nearly interpolating, proposes
-    point after point a fraction of a millimetre from the best touching pose. A gated search
+    point after point within a millimetre or two of the best touching pose. A gated search
     then keeps :data:`PLATEAU_SPACING` from its trials, which spreads those proposals over the
     plateau; after the first closure, and for the paper's plain BO, it is 0.
     """
