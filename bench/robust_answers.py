@@ -50,8 +50,9 @@ class AnswerLifts:
 def one_run(job: tuple[str, str, int, str, int]) -> AnswerLifts:
     """Optimize, check, then lift the best and the answer in fresh placements."""
     obj, strategy, seed, ycb_dir, candidates = job
+    from graspbo.objective import records_force_closure
     from graspbo.objective.frames import pose_from_dict
-    from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop, summarize
+    from graspbo.optimize import GraspProblem, run_loop, summarize
     from graspbo.optimize.robustness import perturbed_world
     from graspbo.store import RunStore
 
@@ -73,7 +74,7 @@ def one_run(job: tuple[str, str, int, str, int]) -> AnswerLifts:
             grasp = pose_from_dict(pose)
             return sum(world.lift(grasp, attempt=a).success for a in FRESH)
 
-        closure = any(t.components.get("Q_f") == 1.0 for t in result.trials)
+        closure = any(records_force_closure(t.components) for t in result.trials)
         return AnswerLifts(obj, strategy, seed, lifts(result.best.pose), lifts(answer.pose),
                            len(FRESH), closure, time.perf_counter() - start)
 

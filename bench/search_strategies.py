@@ -53,6 +53,7 @@ import numpy as np
 from grasp_peers.machine import machine_description, versions
 from grasp_peers.problems import code_hash
 from graspbo.experiments.results import mean_ci
+from graspbo.objective import records_force_closure
 from graspbo.optimize import EvaluatedPoint, GraspProblem, OptimizeConfig, run_loop
 from graspbo.store import RunStore
 from peers import OPTIMIZERS
@@ -192,11 +193,6 @@ class BenchRun:
         return max(self.y, default=0.0)
 
 
-def force_closure(components: dict[str, Any]) -> bool:
-    """Whether a scored trial's components record force closure."""
-    return components.get("Q_f") == 1.0
-
-
 def loop_run(job: Job, optimizer: str, strategy: str) -> BenchRun:
     """A full ``graspbo optimize`` loop of ``job`` with graspbo's optimizer and strategy."""
     with tempfile.TemporaryDirectory() as directory, \
@@ -207,7 +203,7 @@ def loop_run(job: Job, optimizer: str, strategy: str) -> BenchRun:
         wall = time.perf_counter() - start
     return BenchRun(
         **_identity(job), y=[t.y for t in trials],
-        closure=[force_closure(t.components) for t in trials],
+        closure=[records_force_closure(t.components) for t in trials],
         simulation=sum(t.timings["simulation"] for t in trials),
         optimizer_s=sum(t.timings["optimizer"] for t in trials),
         checks=sum(t.timings.get("checks", 0.0) for t in trials), wall=wall,
@@ -241,7 +237,7 @@ def peer_run(job: Job, peer: str) -> BenchRun:
         wall = time.perf_counter() - start
     return BenchRun(
         **_identity(job), y=[p.evaluation.y for p in points],
-        closure=[force_closure(p.evaluation.as_dict()) for p in points],
+        closure=[records_force_closure(p.evaluation.as_dict()) for p in points],
         simulation=sum(p.seconds for p in points), optimizer_s=gate.optimizer_seconds,
         checks=problem.check_seconds, wall=wall, rejected=gate.rejected,
         gave_up=len(points) < job.n_trials,

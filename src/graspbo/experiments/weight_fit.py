@@ -29,6 +29,7 @@ from scipy import optimize, special
 from graspbo.choices import METRIC_NAMES
 from graspbo.experiments.intervals import Interval
 from graspbo.experiments.tasks import LIFT_REAL, LIFT_TRIALS
+from graspbo.objective import records_force_closure
 from graspbo.optimize.robustness import ROBUSTNESS_RUN
 from graspbo.store import RunStore
 
@@ -97,7 +98,7 @@ def lift_outcomes(store: RunStore) -> LiftOutcomes:
         for lift in store.trials(name):
             index = int(lift.components["trial"])
             lifted = parents[parent].get(index)
-            if lifted is None or lifted.get("Q_f") != 1.0:
+            if lifted is None or not records_force_closure(lifted):
                 excluded += 1
                 continue
             rows.append([float(lifted[metric]) for metric in METRIC_NAMES])

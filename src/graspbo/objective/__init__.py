@@ -7,6 +7,7 @@ from graspbo.objective.evaluation import (
     Evaluation,
     EvaluationFunction,
     make_evaluation,
+    records_force_closure,
 )
 from graspbo.objective.frames import pose_from_dict, pose_from_frame, pose_in_frame, pose_to_dict
 from graspbo.objective.pose_space import (
@@ -35,4 +36,5 @@ __all__ = [
     "pose_from_frame",
     "pose_in_frame",
     "pose_to_dict",
+    "records_force_closure",
 ]

@@ -34,6 +34,7 @@ Evaluation functions (``alpha`` and ``lambda`` = ``decay`` are 0.1 in the paper)
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any, Literal
 
@@ -113,6 +114,12 @@ class Evaluation:
     def as_dict(self) -> dict[str, Any]:
         """Every field in a JSON-ready dictionary."""
         return asdict(self)
+
+
+def records_force_closure(components: Mapping[str, Any]) -> bool:
+    """Whether the components of an evaluation (:meth:`Evaluation.as_dict`, as stored with a
+    trial) record force closure (``Q_f = 1``)."""
+    return components.get("Q_f") == 1.0
 
 
 @dataclass(frozen=True)

@@ -12,11 +12,15 @@ from graspbo.bo import BayesianOptimizer, RandomSearch, SobolSearch
 from graspbo.bo.base import AskTellOptimizer
 from graspbo.executor import Executor
 from graspbo.grasp import DEFAULT_CONE_EDGES, DEFAULT_FRICTION, QualityWeights
-from graspbo.objective import Evaluation, PoseSpace, make_evaluation
+from graspbo.objective import Evaluation, PoseSpace, make_evaluation, records_force_closure
 from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.space import decode_pose, decode_poses, make_pose_space
 from graspbo.outcome import GraspOutcome, GraspPose
 from graspbo.store import TrialRecord
+
+#: The strategies that ask the executor's cheap check before proposing a pose (a trial is an
+#: executed grasp); ``"paper"`` spends a trial, scored 0, on an infeasible one.
+GATED_STRATEGIES = ("graspbo", "robust")
 
 #: Max-norm distance on the unit cube that a gated search's proposals keep from every executed
 #: trial until one closes the hand: 1-3 mm of palm position (the boxes are 0.1-0.3 m a side)
@@ -35,7 +39,8 @@ def plateau_spacing(config: OptimizeConfig, trials: Sequence[TrialRecord]) -> fl
     then keeps :data:`PLATEAU_SPACING` from its trials, which spreads those proposals over the
     plateau; after the first closure, and for the paper's plain BO, it is 0.
     """
-    if config.strategy == "paper" or any(t.components.get("Q_f") == 1.0 for t in trials):
+    if config.strategy not in GATED_STRATEGIES or any(records_force_closure(t.components)
+                                                      for t in trials):
         return 0.0
     return PLATEAU_SPACING
 
@@ -88,7 +93,7 @@ def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
     0, on every infeasible pose as the paper does.
     """
     space = pose_space.space
-    gated = problem is not None and config.strategy in ("graspbo", "robust")
+    gated = problem is not None and config.strategy in GATED_STRATEGIES
     feasible = problem.feasible if gated and problem is not None else None
     preference = problem.reach_gap if gated and problem is not None else None
     noise = None

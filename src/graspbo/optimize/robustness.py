@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 
 from graspbo.executor import Executor
+from graspbo.objective import records_force_closure
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.problem import GraspProblem
 from graspbo.outcome import GraspPose, LiftResult
@@ -117,7 +118,7 @@ def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int,
     pose the hand can be brought to without pushing into the object) first, each group by y;
     the trial of index ``first`` (the unscented incumbent) ahead of all when it closes."""
     space = problem.pose_space.space
-    ranked = sorted((t for t in trials if t.components.get("Q_f") == 1.0 and t.pose),
+    ranked = sorted((t for t in trials if records_force_closure(t.components) and t.pose),
                     key=lambda t: (t.index != first,
                                    (t.components.get("n_j") or 0) > 0, -t.y, t.index))
     chosen: list[TrialRecord] = []
