@@ -1,4 +1,4 @@
-"""A run store of synthetic lift outcomes with known (w, a, b), written as campaigns and
+"""A run store of synthetic lift outcomes with known (w, a_o, b), written as campaigns and
 robustness checks write theirs."""
 
 from __future__ import annotations
@@ -12,20 +12,33 @@ from graspbo.store import RunStore, TrialRecord
 
 TRUE_WEIGHTS = (0.6, 0.0, 0.0, 0.4)
 TRUE_A, TRUE_B = -5.0, 10.0
+#: Two objects that confound a fit blind to the object: the brick's grasps have the higher
+#: metrics (features in [0.5, 1] against [0, 0.5]) and lift less often (about 15 % of its
+#: grasps against 85 %). Name, intercept, lowest feature value.
+CONFOUNDED = (("brick", TRUE_A - 4.5, 0.5), ("can", TRUE_A + 4.5, 0.0))
 
 
 def write_lift_store(path: Path, *, runs: int = 40, grasps: int = 8, attempts: int = 3,
                      seed: int = 0, weights=TRUE_WEIGHTS, a: float = TRUE_A,
-                     b: float = TRUE_B) -> RunStore:
+                     b: float = TRUE_B,
+                     objects: tuple[tuple[str, float, float], ...] | None = None) -> RunStore:
     """Parent runs of force-closure trials (and one without closure each), every closing trial
     lifted ``attempts`` times in a ``robustness`` child run, except the last, which goes to
-    ``lift-real`` (and once more to ``lift-touching``); outcomes drawn from the model."""
+    ``lift-real`` (and once more to ``lift-touching``); outcomes drawn from the model.
+
+    Without ``objects`` every run's object is "thing", with intercept ``a`` and features
+    uniform in [0, 1]; with ``objects`` (name, intercept, low) the runs take them in turn, each
+    with its intercept and features uniform in [low, low + 0.5].
+    """
     rng = np.random.default_rng(seed)
     store = RunStore(path)
+    kinds = objects if objects is not None else (("thing", a, 0.0),)
     for r in range(runs):
         run = f"camp/cell{r}/s{r}"
-        store.create_run(run, {"kind": "synthetic"}, r)
-        features = rng.uniform(0.0, 1.0, (grasps, 4))
+        name, a, low = kinds[r % len(kinds)]
+        store.create_run(run, {"kind": "synthetic", "object": name}, r)
+        width = 1.0 if objects is None else 0.5
+        features = rng.uniform(low, low + width, (grasps, 4))
         for index, metrics in enumerate(features):
             components = dict(zip(("iso", "eps", "vol", "uni"), map(float, metrics),
                                   strict=True))

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from lift_store import TRUE_WEIGHTS, write_lift_store
+from lift_store import CONFOUNDED, TRUE_A, TRUE_B, TRUE_WEIGHTS, write_lift_store
 from typer.testing import CliRunner
 
 from graspbo.cli import app
@@ -16,9 +16,11 @@ def test_fit_weights_prints_the_table_and_writes_what_optimize_reads(tmp_path) -
     write_lift_store(path, runs=12, attempts=2).close()
     result = CliRunner().invoke(app, ["fit-weights", str(path)], env={"COLUMNS": "200"})
     assert result.exit_code == 0, result.output
-    for text in ("fitted", "iso", "eps", "vol", "uni", "log-loss", "AUC",
-                 "204 lift outcomes of 96 force-closure grasps", "5-fold CV grouped by grasp"):
-        assert text in result.output
+    words = " ".join(result.output.split())  # the table's title may wrap
+    for text in ("fitted", "iso", "eps", "vol", "uni", "slope", "log-loss", "AUC",
+                 "204 lift outcomes of 96 force-closure grasps", "1 object(s) (thing)",
+                 "5-fold CV grouped by grasp", "one intercept per object"):
+        assert text in words
     written = tmp_path / "weights.txt"
     assert f"weights: {written}" in result.output
     line = written.read_text()
@@ -37,6 +39,35 @@ def test_out_chooses_the_weights_file(tmp_path) -> None:
     assert result.exit_code == 0, result.output
     assert parse_weights(None, f"@{out}") == pytest.approx(
         [float(v) for v in out.read_text().split(",")])
+    assert not (tmp_path / "weights.txt").exists()
+
+
+def test_object_fits_one_objects_outcomes(tmp_path) -> None:
+    path = tmp_path / "runs.db"
+    write_lift_store(path, runs=20, attempts=2, objects=CONFOUNDED).close()
+    runner = CliRunner()
+    both = runner.invoke(app, ["fit-weights", str(path)], env={"COLUMNS": "250"})
+    assert both.exit_code == 0, both.output
+    assert "2 object(s) (brick, can)" in " ".join(both.output.split())
+    one = runner.invoke(app, ["fit-weights", str(path), "--object", "can"],
+                        env={"COLUMNS": "250"})
+    assert one.exit_code == 0, one.output
+    words = " ".join(one.output.split())
+    assert "170 lift outcomes of 80 force-closure grasps" in words  # 10 of the 20 runs
+    assert "1 object(s) (can)" in words
+    missing = runner.invoke(app, ["fit-weights", str(path), "--object", "mug"])
+    assert missing.exit_code == 2
+    assert "no lift outcomes of object 'mug' (objects: brick, can)" in missing.output
+
+
+def test_outcomes_that_favour_no_weighting_write_nothing(tmp_path) -> None:
+    path = tmp_path / "runs.db"
+    write_lift_store(path, runs=12, attempts=2, a=-TRUE_A, b=-TRUE_B).close()
+    result = CliRunner().invoke(app, ["fit-weights", str(path)], env={"COLUMNS": "200"})
+    assert result.exit_code == 1
+    assert "fitted" in result.output  # the table still shows what was measured
+    last = [line for line in result.output.splitlines() if line.strip()][-1]
+    assert last.startswith("graspbo: error: the lift outcomes favour no weighting")
     assert not (tmp_path / "weights.txt").exists()
 
 

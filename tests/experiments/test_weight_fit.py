@@ -1,10 +1,11 @@
-"""Q_m weights fitted to lift outcomes: recovery of known weights, AUC, grouped folds, refusals."""
+"""Q_m weights fitted to lift outcomes: recovery of known weights (also when the objects
+confound them), AUC within objects, grouped folds, refusals."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from lift_store import TRUE_A, TRUE_B, TRUE_WEIGHTS, write_lift_store
+from lift_store import CONFOUNDED, TRUE_A, TRUE_B, TRUE_WEIGHTS, write_lift_store
 from scipy import special, stats
 
 from graspbo.experiments.weight_fit import (
@@ -12,6 +13,7 @@ from graspbo.experiments.weight_fit import (
     InsufficientDataError,
     LiftOutcomes,
     auc,
+    fit_lift_model,
     fit_weights,
     format_weights,
     grouped_folds,
@@ -40,9 +42,11 @@ def test_outcomes_are_read_from_lift_and_robustness_runs(lift_store) -> None:
 def test_fit_recovers_known_weights_and_beats_single_metrics(lift_store) -> None:
     result = fit_weights(lift_outcomes(lift_store), replicates=300)
     model = result.fitted.model
+    assert result.object_names == ("thing",)
     assert model.weights == pytest.approx(TRUE_WEIGHTS, abs=0.08)
-    assert model.intercept == pytest.approx(TRUE_A, abs=1.5)
+    assert model.intercepts[0] == pytest.approx(TRUE_A, abs=1.5)
     assert model.slope == pytest.approx(TRUE_B, abs=3.0)
+    assert model.favours_weights
     for single in result.singles:
         assert single.delta_log_loss is not None and single.delta_auc is not None
         assert single.delta_log_loss.high < 0.0, single.name
@@ -50,6 +54,66 @@ def test_fit_recovers_known_weights_and_beats_single_metrics(lift_store) -> None
         assert single.delta_log_loss.estimate == pytest.approx(
             result.fitted.log_loss - single.log_loss)
     QualityWeights.parse(result.weights_line())  # sums to 1 within the parser's tolerance
+
+
+@pytest.fixture(scope="module")
+def confounded(tmp_path_factory):
+    path = tmp_path_factory.mktemp("confounded") / "runs.db"
+    with write_lift_store(path, runs=80, attempts=3, objects=CONFOUNDED) as store:
+        yield lift_outcomes(store)
+
+
+def test_objects_that_confound_the_metrics_do_not_fool_the_fit(confounded) -> None:
+    assert confounded.object_names == ("brick", "can")
+    result = fit_weights(confounded, replicates=300)
+    model = result.fitted.model
+    assert model.weights == pytest.approx(TRUE_WEIGHTS, abs=0.1)
+    assert model.slope == pytest.approx(TRUE_B, abs=4.0)
+    brick, can = (a for name, a, _ in CONFOUNDED)
+    assert model.intercepts == pytest.approx((brick, can), abs=2.5)
+    for single in result.singles:
+        assert single.delta_auc is not None and single.delta_auc.low > 0.0, single.name
+    # The same outcomes with the objects merged: the brick's high metrics and rare lifts make
+    # the metrics look harmful, and the fit, held to a non-negative slope, learns nothing.
+    blind = fit_lift_model(confounded.features, confounded.success,
+                           np.zeros(confounded.success.size, dtype=int))
+    assert blind.slope < 0.5 * TRUE_B
+
+
+def test_one_objects_outcomes_alone(confounded) -> None:
+    can = confounded.of_object("can")
+    assert can.object_names == ("can",) and set(can.objects) == {0}
+    assert can.success.size == int((confounded.objects == 1).sum())
+    assert (can.excluded, confounded.excluded) == (40, 80)  # one lift without closure a run
+    np.testing.assert_array_equal(can.features, confounded.features[confounded.objects == 1])
+    with pytest.raises(InsufficientDataError, match="no lift outcomes of object 'mug'"):
+        confounded.of_object("mug")
+
+
+def test_metrics_that_predict_drops_give_no_weights(tmp_path) -> None:
+    with write_lift_store(tmp_path / "runs.db", runs=20, b=-TRUE_B, a=-TRUE_A) as store:
+        result = fit_weights(lift_outcomes(store), replicates=50)
+    assert result.fitted.model.slope == 0.0 and not result.fitted.model.favours_weights
+    for single in result.singles:
+        if single.name in ("iso", "uni"):  # the metrics of nonzero true weight
+            assert single.model.slope == 0.0
+            assert single.auc == pytest.approx(0.5)  # a zero slope ranks every grasp alike
+
+
+def test_unseen_objects_get_the_default_intercept() -> None:
+    rng = np.random.default_rng(1)
+    features = rng.uniform(size=(200, 4))
+    objects = np.repeat([0, 2], 100)  # object 1 has no outcomes
+    success = rng.uniform(size=200) < special.expit(np.where(objects == 0, -1.0, 1.0)
+                                                    + 2.0 * features[:, 0])
+    model = fit_lift_model(features, success, objects, n_objects=3)
+    assert np.isnan(model.intercepts[1])
+    assert model.default_intercept == pytest.approx(np.nanmean(model.intercepts))
+    quality = features[:3] @ np.asarray(model.weights)
+    expected = special.expit(model.default_intercept + model.slope * quality)
+    for unseen in (1, 7):
+        got = model.probability(features[:3], np.full(3, unseen))
+        np.testing.assert_allclose(got, expected, rtol=1e-12)
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -73,6 +137,21 @@ def test_weighted_auc_counts_repeated_outcomes() -> None:
     assert np.isnan(auc(scores, np.ones(30, dtype=bool)))
 
 
+def test_auc_within_objects_counts_only_same_object_pairs() -> None:
+    rng = np.random.default_rng(4)
+    scores, success = rng.normal(size=80), rng.uniform(size=80) < 0.6
+    objects = rng.integers(0, 3, 80)
+    per_object = [(auc(scores[objects == o], success[objects == o]),
+                   success[objects == o].sum() * (~success[objects == o]).sum())
+                  for o in range(3)]
+    expected = sum(a * p for a, p in per_object) / sum(p for _, p in per_object)
+    assert auc(scores, success, objects=objects) == pytest.approx(expected, rel=1e-12)
+    shifted = scores + 10.0 * objects  # a per-object shift changes no within-object pair
+    assert auc(shifted, success, objects=objects) == pytest.approx(expected, rel=1e-12)
+    assert auc(shifted, success) != pytest.approx(expected)
+    assert auc(scores, success, objects=np.zeros(80)) == pytest.approx(auc(scores, success))
+
+
 def test_folds_never_split_a_grasps_attempts() -> None:
     rng = np.random.default_rng(0)
     groups = np.repeat(rng.permutation(50), rng.integers(1, 6, 50))
@@ -86,15 +165,16 @@ def test_folds_never_split_a_grasps_attempts() -> None:
 
 
 def _outcomes(n: int, success: np.ndarray) -> LiftOutcomes:
-    return LiftOutcomes(np.random.default_rng(0).uniform(size=(n, 4)), success, np.arange(n))
+    return LiftOutcomes(np.random.default_rng(0).uniform(size=(n, 4)), success, np.arange(n),
+                        np.zeros(n, dtype=int), ("thing",))
 
 
 @pytest.mark.parametrize(("outcomes", "message"), [
     (_outcomes(MIN_OUTCOMES - 1, np.arange(MIN_OUTCOMES - 1) % 2 == 0), "at least 20"),
     (_outcomes(40, np.ones(40, dtype=bool)), "all 40 lift outcomes are lifts"),
     (_outcomes(40, np.zeros(40, dtype=bool)), "are drops"),
-    (LiftOutcomes(np.zeros((30, 4)), np.arange(30) % 2 == 0, np.arange(30) % 3),
-     "one grasp per fold"),
+    (LiftOutcomes(np.zeros((30, 4)), np.arange(30) % 2 == 0, np.arange(30) % 3,
+                  np.zeros(30, dtype=int), ("thing",)), "one grasp per fold"),
 ])
 def test_too_few_outcomes_are_refused(outcomes: LiftOutcomes, message: str) -> None:
     with pytest.raises(InsufficientDataError, match=message):

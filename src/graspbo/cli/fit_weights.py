@@ -27,6 +27,8 @@ def fit_weights(
                                                         "the store)."),
     folds: int = typer.Option(5, help="Folds of the cross-validation, grouped by grasp."),
     seed: int = typer.Option(0, help="Seed of the folds and the bootstrap."),
+    object_name: str | None = typer.Option(None, "--object", help="Fit to this object's lift "
+                                                                  "outcomes alone."),
 ) -> None:
     """Fit Q_m weights to lift outcomes, validate them held-out, and write them."""
     from graspbo.experiments.weight_fit import fit_weights as fit
@@ -39,13 +41,20 @@ def fit_weights(
     try:
         with RunStore(store) as opened:
             outcomes = lift_outcomes(opened)
+        if object_name is not None:
+            outcomes = outcomes.of_object(object_name)
         result = fit(outcomes, folds=folds, seed=seed)
     except (StoreError, ValueError) as error:
         raise fail(str(error)) from None
     print_table(_table(result))
-    typer.echo("delta: fitted minus the row's model on the same held-out grasps, 95 % bootstrap "
-               "interval over grasps; the fitted weights predict better where delta log-loss "
-               "< 0 and delta AUC > 0")
+    typer.echo("one intercept per object; AUC: of a lift and a drop of the same object (in the "
+               "same held-out fold), how often the lift has the higher Q_m. delta: fitted minus "
+               "the row's model on the same held-out grasps, 95 % bootstrap interval over "
+               "grasps; the fitted weights predict better where delta log-loss < 0 and delta "
+               "AUC > 0")
+    if not result.fitted.model.favours_weights:
+        raise fail("the lift outcomes favour no weighting (every metric goes with drops, or "
+                   "with nothing: fitted slope 0); no weights written", code=1)
     target = out if out is not None else store.parent / DEFAULT_WEIGHTS_FILE
     try:
         atomic_write(target, result.weights_line() + "\n")
@@ -56,15 +65,18 @@ def fit_weights(
 
 def _table(result: WeightFit) -> Table:
     """The fitted and single-metric models' weights and held-out scores."""
+    objects = ", ".join(result.object_names)
     table = Table(title=f"Q_m weights from {result.n_outcomes} lift outcomes of "
                         f"{result.n_grasps} force-closure grasps ({result.n_lifts} lifted, "
-                        f"{result.excluded} without force closure left out), "
+                        f"{result.excluded} without force closure left out) of "
+                        f"{len(result.object_names)} object(s) ({objects}), "
                         f"{result.folds}-fold CV grouped by grasp")
-    for column in ("model", "w1 iso", "w2 eps", "w3 vol", "w4 uni", "log-loss",
+    for column in ("model", "w1 iso", "w2 eps", "w3 vol", "w4 uni", "slope", "log-loss",
                    "delta log-loss", "AUC", "delta AUC"):
         table.add_column(column, justify="left" if column == "model" else "right")
     for score in (result.fitted, *result.singles):
         deltas = ["-" if d is None else d.text() for d in (score.delta_log_loss, score.delta_auc)]
         table.add_row(score.name, *(f"{w:.3f}" for w in score.model.weights),
-                      f"{score.log_loss:.3f}", deltas[0], f"{score.auc:.3f}", deltas[1])
+                      f"{score.model.slope:.2f}", f"{score.log_loss:.3f}", deltas[0],
+                      f"{score.auc:.3f}", deltas[1])
     return table
