@@ -245,13 +245,40 @@ def test_the_progress_line_keeps_its_times_and_eta_at_80_columns():
     buffer = io.StringIO()
     with _progress(Console(file=buffer, width=80)) as progress:
         task = progress.add_task("optimizing", total=70, y="", best="")
-        progress.update(task, completed=33, y="0.123",
-                        best="0.523 (Q_m=0.500, AR=0.000, CR=0.876)")
+        progress.update(task, completed=33, y="y 0.123",
+                        best="best 0.523 (Q_m=0.500, AR=0.000, CR=0.876)")
         time.sleep(0.05)
         progress.refresh()
     line = buffer.getvalue().splitlines()[-1]
-    assert "33/70" in line and "eta" in line
+    assert "33/70" in line and "eta" in line and "y 0.123" in line and "best 0.523" in line
     assert "0:00:00" in line and "…" not in line.split("eta")[0]
+
+
+def test_the_check_gets_a_bar_of_its_own_below_the_trials(tmp_path, monkeypatch):
+    """`graspbo optimize` shows the robustness check's lift attempts as they happen."""
+    import io
+
+    import graspbo.cli.optimize as cli
+    from graspbo.optimize import OptimizeConfig
+
+    seen: list[tuple[int, int]] = []
+
+    def summarize(problem, result, out_dir, *, store_path, store, on_check_attempt):
+        for done in range(1, 7):
+            on_check_attempt(done, 6)
+            seen.append((done, 6))
+        return {}
+
+    monkeypatch.setattr("graspbo.optimize.summarize", summarize)
+    buffer = io.StringIO()
+    config = OptimizeConfig(object="lego", mode="free", n_init=2, iterations=0,
+                            robustness_candidates=2, robustness_attempts=3)
+    cli.run_and_summarize(config, tmp_path / "runs.db", "r", False,
+                          Console(file=buffer, width=100, force_terminal=False))
+    assert seen == [(d, 6) for d in range(1, 7)]
+    lines = buffer.getvalue().splitlines()
+    assert any(line.startswith("checking") and "6/6" in line for line in lines), lines
+    assert any(line.startswith("optimizing") and "2/2" in line for line in lines), lines
 
 
 def test_atomic_writes_get_the_umask_permissions(tmp_path):

@@ -263,20 +263,27 @@ def run_and_summarize(
             def report(trial, best, total) -> None:
                 parts = ", ".join(f"{k}={best.components[k]:.3f}"
                                   for k in ("Q_m", "AR", "CR") if k in best.components)
-                progress.update(task, completed=trial.index + 1, y=f"{trial.y:.3f}",
-                                best=f"{best.y:.3f} ({parts})")
+                progress.update(task, completed=trial.index + 1, y=f"y {trial.y:.3f}",
+                                best=f"best {best.y:.3f} ({parts})")
 
             try:
                 result = run_loop(problem, store, run_name, resume=resume, on_trial=report)
             except RunConflictError as error:
                 raise fail(str(error)) from None
             progress.update(task, completed=config.n_trials)
-            progress.stop()  # its last line first, then what comes next
-            console.print(f"lift test of the best grasp, then {config.robustness_attempts} "
-                          f"perturbed lifts of each of the {config.robustness_candidates} best..."
-                          if config.lift_best else "rendering...")
+            on_check_attempt = None
+            if config.lift_best and config.robustness_attempts > 0:
+                checking = progress.add_task(
+                    "checking", total=config.robustness_candidates * config.robustness_attempts,
+                    y="", best=f"{config.robustness_attempts} perturbed lifts of each of the "
+                               f"{config.robustness_candidates} best distinct grasps")
+
+                def on_check_attempt(done: int, planned: int) -> None:
+                    progress.update(checking, completed=done, total=planned)
+
             summary = summarize(problem, result, files_dir(store_path, run_name),
-                                store_path=store_path, store=store)
+                                store_path=store_path, store=store,
+                                on_check_attempt=on_check_attempt)
         summary["command_wall_time_s"] = time.perf_counter() - started
     return summary
 
@@ -303,7 +310,7 @@ def _announce_builds(console: Console) -> Iterator[None]:
 
 def _progress(console: Console) -> Progress:
     """The trial bar: count, elapsed and remaining time, last y, best y so far (with its
-    components).
+    components); the robustness check's bar below it counts lift attempts.
 
     Every column but the best-so-far text at the end keeps its width, so on a narrow terminal
     only the components are cut, never the times (``0:00:…``) or the count.
@@ -318,8 +325,8 @@ def _progress(console: Console) -> Progress:
         TimeElapsedColumn(table_column=fixed(7)),
         TextColumn("eta", table_column=fixed(3)),
         TimeRemainingColumn(table_column=fixed(7)),
-        TextColumn("y {task.fields[y]}", table_column=fixed(7)),
-        TextColumn("best {task.fields[best]}",
+        TextColumn("{task.fields[y]}", table_column=fixed(7)),
+        TextColumn("{task.fields[best]}",
                    table_column=Column(no_wrap=True, overflow="ellipsis")),
         console=console, transient=False, disable=console.quiet,
     )

@@ -12,6 +12,7 @@ resumes where it stopped and ``graspbo runs show`` lists it.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -134,9 +135,14 @@ def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int,
     return chosen
 
 
+#: Called after each lift attempt of a check with the attempts done and planned so far.
+CheckProgress = Callable[[int, int], None]
+
+
 def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                      trials: list[TrialRecord], *, count: int, attempts: int,
-                     first: int | None = None, first_attempt: int = 1) -> RobustnessReport:
+                     first: int | None = None, first_attempt: int = 1,
+                     on_attempt: CheckProgress | None = None) -> RobustnessReport:
     """Lift the ``count`` best distinct grasps ``attempts`` times each, perturbed.
 
     Parameters
@@ -156,6 +162,9 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     first_attempt : int
         Number of the first attempt (a perturbed world's placement ``attempt``): start past
         the placements a later test will use, so the check never sees them.
+    on_attempt : callable or None
+        Progress: called after every attempt (stored ones included) with the attempts done and
+        planned.
     """
     world, description = perturbed_world(problem)
     chosen = candidates(problem, trials, count, first)
@@ -167,7 +176,8 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     store.ensure_run(name, payload, problem.config.seed)
     done = {(int(t.components["trial"]), int(t.components["attempt"])): t
             for t in store.trials(name)}
-    results = []
+    results: list[CandidateRobustness] = []
+    planned = len(chosen) * attempts
     for trial in chosen:
         assert trial.pose is not None
         pose = pose_from_dict(trial.pose)
@@ -188,6 +198,8 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                 ))
                 done[(trial.index, attempt)] = record
             lifts += int(record.y > 0.0)
+            if on_attempt is not None:
+                on_attempt(len(results) * attempts + attempt - first_attempt + 1, planned)
         results.append(CandidateRobustness(trial.index, trial.y, lifts, attempts))
     store.finish_run(name)
     answer = max(results, key=lambda c: (c.lifts, c.y)) if results else None
@@ -197,6 +209,7 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
 __all__ = [
     "ROBUSTNESS_RUN",
     "CandidateRobustness",
+    "CheckProgress",
     "RobustnessReport",
     "candidates",
     "check_robustness",

@@ -16,7 +16,7 @@ from graspbo.optimize.loop import LoopResult
 from graspbo.optimize.picture import captioned_png, grasp_caption
 from graspbo.optimize.plots import convergence_data, render_convergence
 from graspbo.optimize.problem import GraspProblem
-from graspbo.optimize.robustness import check_robustness
+from graspbo.optimize.robustness import CheckProgress, check_robustness
 from graspbo.outcome import GraspPose
 from graspbo.store import RunStore, TrialRecord
 
@@ -34,15 +34,15 @@ def first_trial_above(trials: list[TrialRecord], threshold: float = GOOD_GRASP) 
 
 def summarize(
     problem: GraspProblem, result: LoopResult, out_dir: Path, *, store_path: Path,
-    store: RunStore | None = None,
+    store: RunStore | None = None, on_check_attempt: CheckProgress | None = None,
 ) -> dict[str, Any]:
     """Lift-test and render the best grasp, check the answer's robustness, plot convergence,
     write ``summary.json``.
 
     With ``store`` and a lift test asked for, the best distinct force-closure grasps are lifted
-    again under perturbations (:mod:`graspbo.optimize.robustness`) and the one that lifts most
-    often becomes the answer (pictured). Returns the summary (the JSON object also written to
-    ``out_dir / "summary.json"``).
+    again under perturbations (:mod:`graspbo.optimize.robustness`; ``on_check_attempt`` follows
+    its progress) and the one that lifts most often becomes the answer (pictured). Returns the
+    summary (the JSON object also written to ``out_dir / "summary.json"``).
     """
     config = problem.config
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -55,7 +55,7 @@ def summarize(
         robustness = check_robustness(problem, store, result.name, result.trials,
                                       count=config.robustness_candidates,
                                       attempts=config.robustness_attempts,
-                                      first=result.robust_trial)
+                                      first=result.robust_trial, on_attempt=on_check_attempt)
         if robustness.answer is not None:
             answer = next(t for t in result.trials if t.index == robustness.answer.trial)
     lift_time = time.perf_counter() - start
