@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy import stats
 
 from graspbo.objective.frames import pose_to_dict
 from graspbo.optimize import GraspProblem, OptimizeConfig
-from graspbo.optimize.robustness import candidates, check_robustness
+from graspbo.optimize.robustness import candidates, check_robustness, lift_rate_interval
 from graspbo.outcome import LiftResult
 from graspbo.store import RunStore, TrialRecord
 
@@ -61,7 +62,9 @@ def test_the_answer_lifts_most_often_and_the_check_resumes(tmp_path, problem,
         again = check_robustness(problem, store, "r", trials, count=2, attempts=3)
     assert [(c.trial, c.lifts, c.attempts) for c in report.candidates] == [(0, 0, 3), (1, 3, 3)]
     assert report.answer is not None and report.answer.trial == 1
-    assert "lifts 3 of 3" in report.summary()
+    assert "lifts 3 of 3 (lift rate 29-100 % at 95 %)" in report.summary()
+    assert report.as_dict()["candidates"][1]["lift_rate_interval"] == pytest.approx(
+        [0.025 ** (1 / 3), 1.0])
     assert len(stored) == 6 and sum(t.y for t in stored) == 3
     assert again == report  # everything came from the store
 
@@ -96,3 +99,16 @@ def test_the_robust_strategy_names_its_unscented_incumbent(tmp_path, analytic_ex
         result = run_loop(GraspProblem(config, executor=analytic_executor), store, "r")
     assert result.robust_trial is not None
     assert result.robust_trial in {t.index for t in result.trials}
+
+
+@pytest.mark.parametrize("attempts", [1, 3, 5, 10])
+def test_lift_rate_intervals_are_exact_binomial_ones(attempts: int) -> None:
+    # All lifts: the lower end p solves p^n = 0.025; no lift: the upper end 1 - 0.025^(1/n).
+    assert lift_rate_interval(attempts, attempts) == pytest.approx((0.025 ** (1 / attempts), 1.0))
+    assert lift_rate_interval(0, attempts) == pytest.approx((0.0, 1 - 0.025 ** (1 / attempts)))
+    for lifts in range(1, attempts):
+        low, high = lift_rate_interval(lifts, attempts)
+        # Clopper-Pearson: P(X >= k | low) = 0.025 and P(X <= k | high) = 0.025.
+        assert stats.binom.sf(lifts - 1, attempts, low) == pytest.approx(0.025, rel=1e-6)
+        assert stats.binom.cdf(lifts, attempts, high) == pytest.approx(0.025, rel=1e-6)
+        assert low < lifts / attempts < high

@@ -365,9 +365,12 @@ def summary_table(summary: dict) -> Table:
         "success" if lift["success"] else f"failed ({lift['reason']})"))
     robustness = summary.get("robustness")
     if robustness is not None:
+        from graspbo.optimize.robustness import lift_rate_interval
+
         table.add_row("robust answer", robustness["summary"])
         for candidate in robustness["candidates"]:
+            low, high = lift_rate_interval(candidate["lifts"], candidate["attempts"])
             table.add_row(f"  trial #{candidate['trial']}",
                           f"y {candidate['y']:.3f}, lifts {candidate['lifts']} of "
-                          f"{candidate['attempts']}")
+                          f"{candidate['attempts']} ({100 * low:.0f}-{100 * high:.0f} %)")
     return table

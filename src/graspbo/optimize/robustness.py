@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
+from scipy import stats
 
 from graspbo.executor import Executor
 from graspbo.objective import records_force_closure
@@ -32,12 +33,25 @@ if TYPE_CHECKING:
 ROBUSTNESS_RUN = "robustness"
 #: Candidates closer than this in the unit cube (max-norm) count as the same grasp.
 DISTINCT_RADIUS = 0.02
+#: Confidence level of the lift-rate intervals the check reports.
+INTERVAL_LEVEL = 0.95
 
 
 class RepeatedLift(Protocol):
     """Lift tests that differ from attempt to attempt (a perturbed world, a real robot)."""
 
     def lift(self, pose: GraspPose, *, attempt: int = 0) -> LiftResult: ...
+
+
+def lift_rate_interval(lifts: int, attempts: int,
+                       level: float = INTERVAL_LEVEL) -> tuple[float, float]:
+    """Clopper-Pearson (exact) interval of a lift rate from ``lifts`` of ``attempts``.
+
+    Exact rather than asymptotic because a check makes a handful of attempts: 5 of 5 says the
+    rate is above 0.48 at 95 %, not that it is 1.
+    """
+    interval = stats.binomtest(lifts, attempts).proportion_ci(level, method="exact")
+    return float(interval.low), float(interval.high)
 
 
 @dataclass(frozen=True)
@@ -48,6 +62,17 @@ class CandidateRobustness:
     y: float
     lifts: int
     attempts: int
+
+    @property
+    def interval(self) -> tuple[float, float]:
+        """The 95 % interval of its lift rate (:func:`lift_rate_interval`)."""
+        return lift_rate_interval(self.lifts, self.attempts)
+
+    def text(self) -> str:
+        """``"lifts 4 of 5 (lift rate 28-99 % at 95 %)"``."""
+        low, high = self.interval
+        return (f"lifts {self.lifts} of {self.attempts} (lift rate {100 * low:.0f}-"
+                f"{100 * high:.0f} % at {100 * INTERVAL_LEVEL:.0f} %)")
 
 
 @dataclass(frozen=True)
@@ -61,7 +86,8 @@ class RobustnessReport:
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready form (the run summary's ``robustness``)."""
         def one(c: CandidateRobustness) -> dict[str, Any]:
-            return {"trial": c.trial, "y": c.y, "lifts": c.lifts, "attempts": c.attempts}
+            return {"trial": c.trial, "y": c.y, "lifts": c.lifts, "attempts": c.attempts,
+                    "lift_rate_interval": list(c.interval)}
 
         return {
             "perturbation": self.perturbation,
@@ -71,11 +97,11 @@ class RobustnessReport:
         }
 
     def summary(self) -> str:
-        """One line: ``"lifts 4 of 5 under ..."`` for the answer."""
+        """One line: ``"trial #12 lifts 4 of 5 (lift rate 28-99 % at 95 %) under ..."`` for
+        the answer."""
         if self.answer is None:
             return "no force-closure grasp to check"
-        return (f"trial #{self.answer.trial} lifts {self.answer.lifts} of "
-                f"{self.answer.attempts} under {self.perturbation}")
+        return f"trial #{self.answer.trial} {self.answer.text()} under {self.perturbation}"
 
 
 class _Repeats:
@@ -214,5 +240,6 @@ __all__ = [
     "candidates",
     "check_robustness",
     "describe_perturbation",
+    "lift_rate_interval",
     "perturbed_world",
 ]
