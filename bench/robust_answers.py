@@ -26,8 +26,10 @@ from typing import Any
 
 from graspbo.experiments.intervals import proportion_difference
 from graspbo.optimize import OptimizeConfig
+from graspbo.sim.objects.catalogue import catalogue_names
 
 OBJECTS = ("chips_can", "ycb_mug", "mustard_bottle", "lego_duplo", "power_drill")
+OBJECT_FILES = (".urdf", ".obj", ".stl")
 STRATEGIES = ("graspbo", "robust")
 FRESH = range(101, 106)
 DEFAULT_YCB = Path(__file__).resolve().parents[2] / "shared" / "ycb"
@@ -83,7 +85,8 @@ def table(results: list[AnswerLifts]) -> str:
     """Per object and strategy: lift rates of the best-y trial and of the answer."""
     lines = ["| object | strategy | runs with force closure | best-y trial lifts | "
              "answer lifts |", "|---|---|---|---|---|"]
-    for obj in (*OBJECTS, "all"):
+    objects = list(dict.fromkeys(r.object for r in results))  # in the order they were run
+    for obj in (*objects, "all"):
         for strategy in STRATEGIES:
             runs = [r for r in results if r.strategy == strategy
                     and (obj == "all" or r.object == obj)]
@@ -92,7 +95,8 @@ def table(results: list[AnswerLifts]) -> str:
             n = sum(r.attempts for r in runs)
             best = sum(r.best_lifts for r in runs)
             answer = sum(r.answer_lifts for r in runs)
-            lines.append(f"| {obj} | {strategy} | {sum(r.closure for r in runs)}/{len(runs)} | "
+            label = Path(obj).stem if obj.endswith(OBJECT_FILES) else obj
+            lines.append(f"| {label} | {strategy} | {sum(r.closure for r in runs)}/{len(runs)} | "
                          f"{best}/{n} ({best / n:.0%}) | {answer}/{n} ({answer / n:.0%}) |")
     pooled = {s: [r for r in results if r.strategy == s] for s in STRATEGIES}
     notes = []
@@ -122,7 +126,8 @@ def main() -> None:
     parser.add_argument("--strategies", default=",".join(STRATEGIES),
                         help=f"comma-separated subset of {','.join(STRATEGIES)}")
     parser.add_argument("--objects", default=",".join(OBJECTS),
-                        help=f"comma-separated subset of {','.join(OBJECTS)}")
+                        help="comma-separated catalogue names or object files (.urdf, .obj, "
+                             f".stl); default {','.join(OBJECTS)}")
     parser.add_argument("--candidates", type=int,
                         default=OptimizeConfig.robustness_candidates,
                         help="candidates of the robustness check")
@@ -132,8 +137,10 @@ def main() -> None:
     if unknown:
         parser.error(f"unknown strategies {', '.join(unknown)}")
     objects = [o for o in args.objects.split(",") if o]
-    if sorted(set(objects) - set(OBJECTS)):
-        parser.error(f"unknown objects {', '.join(sorted(set(objects) - set(OBJECTS)))}")
+    unknown = [o for o in objects if o not in catalogue_names()
+               and not (o.endswith(OBJECT_FILES) and Path(o).is_file())]
+    if unknown:
+        parser.error(f"unknown objects {', '.join(unknown)}")
     jobs = [(obj, strategy, seed, args.ycb_dir, args.candidates) for obj in objects
             for strategy in strategies for seed in range(args.seeds)]
     start = time.perf_counter()
