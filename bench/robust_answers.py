@@ -54,7 +54,7 @@ def one_run(job: tuple[str, str, int, str, int]) -> AnswerLifts:
     obj, strategy, seed, ycb_dir, candidates = job
     from graspbo.objective import records_force_closure
     from graspbo.objective.frames import pose_from_dict
-    from graspbo.optimize import GraspProblem, run_loop, summarize
+    from graspbo.optimize import GraspProblem, run_and_check, summarize
     from graspbo.optimize.robustness import perturbed_world
     from graspbo.store import RunStore
 
@@ -63,9 +63,10 @@ def one_run(job: tuple[str, str, int, str, int]) -> AnswerLifts:
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as directory, \
             RunStore(Path(directory) / "runs.db") as store, GraspProblem(config) as problem:
-        result = run_loop(problem, store, "bench")
-        summary = summarize(problem, result, Path(directory) / "files",
-                            store_path=Path(directory) / "runs.db", store=store)
+        checked = run_and_check(problem, store, "bench")
+        result = checked.result
+        summary = summarize(problem, checked, Path(directory) / "files",
+                            store_path=Path(directory) / "runs.db")
         world, _ = perturbed_world(problem)
         by_index = {t.index: t for t in result.trials}
         answer = by_index[summary["answer_trial"]]

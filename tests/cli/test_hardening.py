@@ -259,17 +259,19 @@ def test_the_check_gets_a_bar_of_its_own_below_the_trials(tmp_path, monkeypatch)
     import io
 
     import graspbo.cli.optimize as cli
-    from graspbo.optimize import OptimizeConfig
+    from graspbo.optimize import CheckedRun, OptimizeConfig, run_loop
 
     seen: list[tuple[int, int]] = []
 
-    def summarize(problem, result, out_dir, *, store_path, store, on_check_attempt):
+    def run_and_check(problem, store, name, *, resume, on_trial, on_check_attempt):
+        result = run_loop(problem, store, name, on_trial=on_trial)
         for done in range(1, 7):
             on_check_attempt(done, 6)
             seen.append((done, 6))
-        return {}
+        return CheckedRun(result, None)
 
-    monkeypatch.setattr("graspbo.optimize.summarize", summarize)
+    monkeypatch.setattr("graspbo.optimize.run_and_check", run_and_check)
+    monkeypatch.setattr("graspbo.optimize.summarize", lambda *args, **kwargs: {})
     buffer = io.StringIO()
     config = OptimizeConfig(object="lego", mode="free", n_init=2, iterations=0,
                             robustness_candidates=2, robustness_attempts=3)

@@ -151,6 +151,8 @@ def optimize(
                                            "grasps after the run (0: no check)."),
     candidates: int = typer.Option(5, help="How many of the best distinct grasps the "
                                            "robustness check lifts."),
+    extend: int = typer.Option(20, help="More trials, once, when the check's answer does not "
+                                        "lift in every attempt; then a new check (0: never)."),
     strategy: Strategy = typer.Option("graspbo", help="graspbo (skip poses the feasibility check "
                                                  "rejects, start near the surface), robust "
                                                  "(the same with unscented EI over the pose "
@@ -179,6 +181,7 @@ def optimize(
             scale=scale, object_pose=parse_object_pose(object_pose),
             contact_count=contact_count, strategy=strategy,
             robustness_attempts=robustness, robustness_candidates=candidates,
+            robustness_extension=extend,
         )
     except ValueError as error:
         raise fail(str(error)) from None
@@ -238,7 +241,7 @@ def run_and_summarize(
     config, store_path: Path, run_name: str, resume: bool, console: Console
 ) -> dict:
     """Run (or resume) the optimization, then lift-test and render its best grasp."""
-    from graspbo.optimize import GraspProblem, RunConflictError, run_loop, summarize
+    from graspbo.optimize import GraspProblem, RunConflictError, run_and_check, summarize
     from graspbo.sim.objects import ObjectPlacementError
     from graspbo.store import RunStore
     from graspbo.store.run_files import files_dir
@@ -263,27 +266,28 @@ def run_and_summarize(
             def report(trial, best, total) -> None:
                 parts = ", ".join(f"{k}={best.components[k]:.3f}"
                                   for k in ("Q_m", "AR", "CR") if k in best.components)
-                progress.update(task, completed=trial.index + 1, y=f"y {trial.y:.3f}",
-                                best=f"best {best.y:.3f} ({parts})")
+                progress.update(task, completed=trial.index + 1, total=total,
+                                y=f"y {trial.y:.3f}", best=f"best {best.y:.3f} ({parts})")
 
-            try:
-                result = run_loop(problem, store, run_name, resume=resume, on_trial=report)
-            except RunConflictError as error:
-                raise fail(str(error)) from None
-            progress.update(task, completed=config.n_trials)
             on_check_attempt = None
             if config.lift_best and config.robustness_attempts > 0:
                 checking = progress.add_task(
                     "checking", total=config.robustness_candidates * config.robustness_attempts,
-                    y="", best=f"{config.robustness_attempts} perturbed lifts of each of the "
-                               f"{config.robustness_candidates} best distinct grasps")
+                    start=False, y="",
+                    best=f"{config.robustness_attempts} perturbed lifts of each of the "
+                         f"{config.robustness_candidates} best distinct grasps")
 
                 def on_check_attempt(done: int, planned: int) -> None:
+                    progress.start_task(checking)  # its clock starts with the first lift
                     progress.update(checking, completed=done, total=planned)
 
-            summary = summarize(problem, result, files_dir(store_path, run_name),
-                                store_path=store_path, store=store,
-                                on_check_attempt=on_check_attempt)
+            try:
+                checked = run_and_check(problem, store, run_name, resume=resume,
+                                        on_trial=report, on_check_attempt=on_check_attempt)
+            except RunConflictError as error:
+                raise fail(str(error)) from None
+            summary = summarize(problem, checked, files_dir(store_path, run_name),
+                                store_path=store_path)
         summary["command_wall_time_s"] = time.perf_counter() - started
     return summary
 
@@ -367,6 +371,10 @@ def summary_table(summary: dict) -> Table:
     if robustness is not None:
         from graspbo.optimize.robustness import lift_rate_interval
 
+        if summary.get("extended_trials"):
+            table.add_row("extended", f"+{summary['extended_trials']} trials: after "
+                                      f"{summary['n_trials'] - summary['extended_trials']}, "
+                                      f"{summary['first_check']}")
         table.add_row("robust answer", robustness["summary"])
         for candidate in robustness["candidates"]:
             low, high = lift_rate_interval(candidate["lifts"], candidate["attempts"])

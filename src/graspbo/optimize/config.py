@@ -83,6 +83,10 @@ class OptimizeConfig:
         lifted ``robustness_attempts`` times each in a perturbed world and the one lifting most
         often is the answer (default 5 and 5; attempts 0 skips the check; no check without
         ``lift_best``).
+    robustness_extension : int
+        Trials the run continues for, once, when the check's answer does not lift in every
+        attempt (or no trial closed the hand); the check is then made again over all the trials
+        (default 20; 0 never extends; :mod:`graspbo.optimize.checked_run`).
     strategy : {"graspbo", "robust", "paper"}
         ``"graspbo"`` (default): the optimizer asks the executor's cheap feasibility check
         before proposing a pose (a trial is an executed grasp) and starts from poses aimed at
@@ -114,6 +118,7 @@ class OptimizeConfig:
     strategy: Strategy = "graspbo"
     robustness_candidates: int = 5
     robustness_attempts: int = 5
+    robustness_extension: int = 20
     scale: float = 1.0
     object_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
@@ -126,7 +131,7 @@ class OptimizeConfig:
         _choice("sensing", self.sensing, SENSING)
         _choice("contact_count", self.contact_count, CONTACT_COUNTS)
         _choice("strategy", self.strategy, STRATEGIES)
-        for name in ("robustness_candidates", "robustness_attempts"):
+        for name in ("robustness_candidates", "robustness_attempts", "robustness_extension"):
             value = getattr(self, name)
             if isinstance(value, bool) or int(value) != value or value < 0:
                 raise ValueError(f"{name.replace('_', ' ')} must be an integer >= 0, got "
@@ -184,7 +189,8 @@ class OptimizeConfig:
     def same_problem(self, other: OptimizeConfig) -> bool:
         """Whether ``other`` continues the same run (everything but the budget agrees)."""
         mine, theirs = asdict(self), asdict(other)
-        for key in ("iterations", "lift_best", "robustness_candidates", "robustness_attempts"):
+        for key in ("iterations", "lift_best", "robustness_candidates", "robustness_attempts",
+                    "robustness_extension"):
             mine.pop(key)
             theirs.pop(key)
         return mine == theirs

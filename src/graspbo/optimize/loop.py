@@ -78,6 +78,8 @@ def run_loop(
     *,
     resume: bool = False,
     on_trial: TrialCallback | None = None,
+    budget: int | None = None,
+    finish: bool = True,
 ) -> LoopResult:
     """Run (or continue) the optimization ``name`` of ``problem.config`` to its full budget.
 
@@ -93,8 +95,13 @@ def run_loop(
         Continue the run ``name`` when it exists (start it otherwise).
     on_trial : callable or None
         Called after each new trial with ``(trial, best_so_far, n_total)``.
+    budget : int or None
+        Trials to reach (default ``config.n_trials``); trials stored beyond it are kept.
+    finish : bool
+        Mark the run finished at the end (a caller that may extend it later says no).
     """
     config = problem.config
+    n_total = config.n_trials if budget is None else budget
     start = time.perf_counter()
     trials = open_run(store, name, config, resume=resume)
     optimizer = make_optimizer(config, problem.pose_space, problem)
@@ -102,7 +109,7 @@ def run_loop(
         optimizer.tell(np.array([t.x for t in trials]), np.array([t.y for t in trials]))
     resumed = len(trials)
     best = best_trial(trials) if trials else None
-    for index in range(len(trials), config.n_trials):
+    for index in range(len(trials), n_total):
         phase = optimizer.next_phase
         ask_start = time.perf_counter()
         checks_before = problem.check_seconds
@@ -128,8 +135,9 @@ def run_loop(
         if best is None or record.y > best.y:
             best = record
         if on_trial is not None:
-            on_trial(record, best, config.n_trials)
-    store.finish_run(name)
+            on_trial(record, best, n_total)
+    if finish:
+        store.finish_run(name)
     return LoopResult(name, trials, resumed, time.perf_counter() - start,
                       robust_trial=_unscented_incumbent(optimizer, trials))
 

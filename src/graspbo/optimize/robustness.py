@@ -12,7 +12,7 @@ resumes where it stopped and ``graspbo runs show`` lists it.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -96,6 +96,11 @@ class RobustnessReport:
             "summary": self.summary(),
         }
 
+    @property
+    def answer_always_lifts(self) -> bool:
+        """Whether there is an answer and it lifted in every attempt."""
+        return self.answer is not None and self.answer.lifts == self.answer.attempts
+
     def summary(self) -> str:
         """One line: ``"trial #12 lifts 4 of 5 (lift rate 28-99 % at 95 %) under ..."`` for
         the answer."""
@@ -168,7 +173,8 @@ CheckProgress = Callable[[int, int], None]
 def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                      trials: list[TrialRecord], *, count: int, attempts: int,
                      first: int | None = None, first_attempt: int = 1,
-                     on_attempt: CheckProgress | None = None) -> RobustnessReport:
+                     on_attempt: CheckProgress | None = None,
+                     finish: bool = True, include: Sequence[int] = ()) -> RobustnessReport:
     """Lift the ``count`` best distinct grasps ``attempts`` times each, perturbed.
 
     Parameters
@@ -191,9 +197,18 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     on_attempt : callable or None
         Progress: called after every attempt (stored ones included) with the attempts done and
         planned.
+    finish : bool
+        Mark the child run finished at the end (a caller that may check again says no; a later
+        check reuses every stored attempt).
+    include : sequence of int
+        Trials lifted too, after the candidates, when they are not among them (an earlier
+        check's candidates, whose attempts are stored).
     """
     world, description = perturbed_world(problem)
     chosen = candidates(problem, trials, count, first)
+    by_index = {t.index: t for t in trials}
+    chosen += [by_index[i] for i in dict.fromkeys(include)
+               if i in by_index and all(t.index != i for t in chosen)]
     name = f"{run}/{ROBUSTNESS_RUN}"
     payload = {"kind": ROBUSTNESS_RUN, "run": run, "candidates": [t.index for t in chosen],
                "attempts": attempts, "perturbation": description}
@@ -227,7 +242,8 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
             if on_attempt is not None:
                 on_attempt(len(results) * attempts + attempt - first_attempt + 1, planned)
         results.append(CandidateRobustness(trial.index, trial.y, lifts, attempts))
-    store.finish_run(name)
+    if finish:
+        store.finish_run(name)
     answer = max(results, key=lambda c: (c.lifts, c.y)) if results else None
     return RobustnessReport(tuple(results), answer, description)
 

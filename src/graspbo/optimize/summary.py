@@ -12,13 +12,13 @@ import numpy as np
 from graspbo.files import atomic_write
 from graspbo.objective import GOOD_GRASP
 from graspbo.objective.frames import pose_from_dict
+from graspbo.optimize.checked_run import CheckedRun
 from graspbo.optimize.loop import LoopResult
 from graspbo.optimize.picture import captioned_png, grasp_caption
 from graspbo.optimize.plots import convergence_data, render_convergence
 from graspbo.optimize.problem import GraspProblem
-from graspbo.optimize.robustness import CheckProgress, check_robustness
 from graspbo.outcome import GraspPose
-from graspbo.store import RunStore, TrialRecord
+from graspbo.store import TrialRecord
 
 # The run folder's convention belongs to the store (a rename or deletion moves the folder);
 # the dashboard still imports it from here.
@@ -33,32 +33,27 @@ def first_trial_above(trials: list[TrialRecord], threshold: float = GOOD_GRASP) 
 
 
 def summarize(
-    problem: GraspProblem, result: LoopResult, out_dir: Path, *, store_path: Path,
-    store: RunStore | None = None, on_check_attempt: CheckProgress | None = None,
+    problem: GraspProblem, run: CheckedRun | LoopResult, out_dir: Path, *, store_path: Path,
 ) -> dict[str, Any]:
-    """Lift-test and render the best grasp, check the answer's robustness, plot convergence,
+    """Lift-test and render the best grasp, report the robustness check, plot convergence,
     write ``summary.json``.
 
-    With ``store`` and a lift test asked for, the best distinct force-closure grasps are lifted
-    again under perturbations (:mod:`graspbo.optimize.robustness`; ``on_check_attempt`` follows
-    its progress) and the one that lifts most often becomes the answer (pictured). Returns the
-    summary (the JSON object also written to ``out_dir / "summary.json"``).
+    ``run`` is a run and its check (:func:`~graspbo.optimize.checked_run.run_and_check`), or a
+    bare loop result (no check); with a check, the answer is the candidate that lifted most
+    often (pictured). Returns the summary (the JSON object also written to
+    ``out_dir / "summary.json"``).
     """
+    checked = run if isinstance(run, CheckedRun) else CheckedRun(run, None)
+    result, robustness = checked.result, checked.report
     config = problem.config
     out_dir.mkdir(parents=True, exist_ok=True)
     best = result.best
     start = time.perf_counter()
     lift = problem.executor.lift(_pose(problem, best)) if config.lift_best else None
-    robustness = None
     answer = best
-    if store is not None and config.lift_best and config.robustness_attempts > 0:
-        robustness = check_robustness(problem, store, result.name, result.trials,
-                                      count=config.robustness_candidates,
-                                      attempts=config.robustness_attempts,
-                                      first=result.robust_trial, on_attempt=on_check_attempt)
-        if robustness.answer is not None:
-            answer = next(t for t in result.trials if t.index == robustness.answer.trial)
-    lift_time = time.perf_counter() - start
+    if robustness is not None and robustness.answer is not None:
+        answer = next(t for t in result.trials if t.index == robustness.answer.trial)
+    lift_time = time.perf_counter() - start + checked.check_seconds
     pose = _pose(problem, answer)
 
     files: dict[str, str] = {}
@@ -100,6 +95,9 @@ def summarize(
         "answer_y": answer.y,
         "answer_pose": answer.pose,
         "robustness": None if robustness is None else robustness.as_dict(),
+        "extended_trials": checked.extended,
+        "first_check": (None if checked.first_report is None or not checked.extended
+                        else checked.first_report.summary()),
         "n_trials": len(result.trials),
         "resumed_trials": result.resumed_trials,
         "first_trial_above_0_5": first_trial_above(result.trials),

@@ -1,0 +1,124 @@
+"""A run and its robustness check, extended once when the check's answer does not always lift.
+
+After the budget the robustness check lifts the best distinct force-closure grasps in a
+perturbed world (:mod:`graspbo.optimize.robustness`). When its answer lifts in every attempt,
+that is the run's answer. When it does not (or no trial closed the hand), the search has not
+yet found a grasp that holds under the perturbations, and more trials are the remedy: the run
+continues for ``config.robustness_extension`` trials (resumed like any stored run: the same
+search, its MCMC chains restarted) and the check is made again over the best grasps of all its
+trials and the first check's candidates, reusing every stored attempt, so the answer never
+lifts less often in the check than the first one did (what it buys is measured in
+docs/bench_robust.md).
+
+Crash safety follows the loop's: the run and its check are marked finished only at the very
+end, the first check is always made over the first ``config.n_trials`` trials (after a restart,
+from its stored attempts), and a resumed run that holds more trials was being extended, so a
+resumed run decides as the uninterrupted one did.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+from graspbo.optimize.loop import LoopResult, TrialCallback, run_loop
+from graspbo.optimize.problem import GraspProblem
+from graspbo.optimize.robustness import (
+    ROBUSTNESS_RUN,
+    CheckProgress,
+    RobustnessReport,
+    check_robustness,
+)
+from graspbo.store import RunStore
+
+
+@dataclass(frozen=True)
+class CheckedRun:
+    """A run, its robustness check, and the check that extended it.
+
+    Attributes
+    ----------
+    result : LoopResult
+        Every trial of the run, the extension's included.
+    report : RobustnessReport or None
+        The final check; ``None`` when the run makes none (no lift test, or no attempts).
+    first_report : RobustnessReport or None
+        The check over the first ``config.n_trials`` trials, when it led to the extension.
+    extended : int
+        Trials the extension added (0 without one).
+    check_seconds : float
+        Wall time of the checks (their lift attempts).
+    """
+
+    result: LoopResult
+    report: RobustnessReport | None
+    first_report: RobustnessReport | None = None
+    extended: int = 0
+    check_seconds: float = 0.0
+
+
+def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: bool = False,
+                  on_trial: TrialCallback | None = None,
+                  on_check_attempt: CheckProgress | None = None) -> CheckedRun:
+    """Run (or continue) the optimization ``name``, check its answer, extend it once if needed.
+
+    Parameters
+    ----------
+    problem : GraspProblem
+        The run's problem; its config gives the budget, the check and the extension.
+    store : RunStore
+        Where the trials and the check's attempts are stored.
+    name : str
+        The run's name.
+    resume : bool
+        Continue the run ``name`` when it exists.
+    on_trial, on_check_attempt : callable or None
+        Progress of the trials (:func:`~graspbo.optimize.loop.run_loop`) and of the checks'
+        lift attempts (:func:`~graspbo.optimize.robustness.check_robustness`).
+    """
+    config = problem.config
+    checking = config.lift_best and config.robustness_attempts > 0
+    result = run_loop(problem, store, name, resume=resume, on_trial=on_trial,
+                      finish=not checking)
+    if not checking:
+        return CheckedRun(result, None)
+    extending = config.robustness_extension > 0
+    start = time.perf_counter()
+    first_report = _check(problem, store, result, config.n_trials, on_check_attempt,
+                          finish=not extending)
+    seconds = time.perf_counter() - start
+    # More trials stored than the budget: the run was being extended when it stopped.
+    if not extending or (first_report.answer_always_lifts
+                         and len(result.trials) <= config.n_trials):
+        _finish(store, name, extending)
+        return CheckedRun(result, first_report, check_seconds=seconds)
+    more = run_loop(problem, store, name, resume=True, on_trial=on_trial,
+                    budget=config.n_trials + config.robustness_extension, finish=False)
+    result = replace(more, resumed_trials=result.resumed_trials,
+                     wall_time=result.wall_time + more.wall_time)
+    start = time.perf_counter()
+    report = _check(problem, store, result, len(result.trials), on_check_attempt, finish=True,
+                    include=[c.trial for c in first_report.candidates])
+    store.finish_run(name)
+    return CheckedRun(result, report, first_report, len(result.trials) - config.n_trials,
+                      seconds + time.perf_counter() - start)
+
+
+def _check(problem: GraspProblem, store: RunStore, result: LoopResult, n_trials: int,
+           on_attempt: CheckProgress | None, *, finish: bool,
+           include: Sequence[int] = ()) -> RobustnessReport:
+    config = problem.config
+    return check_robustness(problem, store, result.name, result.trials[:n_trials],
+                            count=config.robustness_candidates,
+                            attempts=config.robustness_attempts, first=result.robust_trial,
+                            on_attempt=on_attempt, finish=finish, include=include)
+
+
+def _finish(store: RunStore, name: str, check_left_open: bool) -> None:
+    if check_left_open:
+        store.finish_run(f"{name}/{ROBUSTNESS_RUN}")
+    store.finish_run(name)
+
+
+__all__ = ["CheckedRun", "run_and_check"]
