@@ -92,6 +92,23 @@ def test_the_extended_check_keeps_a_better_first_answer(tmp_path, analytic_execu
     assert len(checked.report.candidates) > len(checked.first_report.candidates)
 
 
+@pytest.mark.parametrize("extends", [False, True])
+def test_a_finished_run_shown_again_is_not_run_again(tmp_path, analytic_executor,
+                                                    extends: bool) -> None:
+    world = Lifts()
+    world.extended = not extends  # every lift holds: no extension
+    analytic_executor.lift = world.lift
+    with RunStore(tmp_path / "runs.db") as store:
+        done = run_and_check(GraspProblem(_config(), executor=analytic_executor), store, "r",
+                             on_trial=world.on_trial)
+        calls, executed = world.calls, analytic_executor.calls
+        again = run_and_check(GraspProblem(_config(), executor=analytic_executor), store, "r",
+                              resume=True, on_trial=world.on_trial)
+    assert done.extended == (EXTENSION if extends else 0)
+    assert (again.report, again.extended) == (done.report, done.extended)
+    assert (world.calls, analytic_executor.calls) == (calls, executed)  # nothing lifted, run
+
+
 def test_no_extension_when_it_is_off(tmp_path, analytic_executor) -> None:
     world = Lifts()
     analytic_executor.lift = world.lift

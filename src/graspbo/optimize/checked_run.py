@@ -30,7 +30,7 @@ from graspbo.optimize.robustness import (
     RobustnessReport,
     check_robustness,
 )
-from graspbo.store import RunStore
+from graspbo.store import RunNotFoundError, RunStore
 
 
 @dataclass(frozen=True)
@@ -79,30 +79,40 @@ def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: 
     """
     config = problem.config
     checking = config.lift_best and config.robustness_attempts > 0
+    finished = resume and _finished(store, name)  # a complete run, shown again
     result = run_loop(problem, store, name, resume=resume, on_trial=on_trial,
                       finish=not checking)
     if not checking:
         return CheckedRun(result, None)
-    extending = config.robustness_extension > 0
+    extending = config.robustness_extension > 0 and not finished
     start = time.perf_counter()
     first_report = _check(problem, store, result, config.n_trials, on_check_attempt,
                           finish=not extending)
     seconds = time.perf_counter() - start
-    # More trials stored than the budget: the run was being extended when it stopped.
-    if not extending or (first_report.answer_always_lifts
-                         and len(result.trials) <= config.n_trials):
+    # More trials stored than the budget: the run was extended (or being extended).
+    was_extended = len(result.trials) > config.n_trials
+    if not was_extended and (not extending or first_report.answer_always_lifts):
         _finish(store, name, extending)
         return CheckedRun(result, first_report, check_seconds=seconds)
-    more = run_loop(problem, store, name, resume=True, on_trial=on_trial,
-                    budget=config.n_trials + config.robustness_extension, finish=False)
-    result = replace(more, resumed_trials=result.resumed_trials,
-                     wall_time=result.wall_time + more.wall_time)
+    if not finished:
+        more = run_loop(problem, store, name, resume=True, on_trial=on_trial,
+                        budget=config.n_trials + config.robustness_extension, finish=False)
+        result = replace(more, resumed_trials=result.resumed_trials,
+                         wall_time=result.wall_time + more.wall_time)
     start = time.perf_counter()
-    report = _check(problem, store, result, len(result.trials), on_check_attempt, finish=True,
-                    include=[c.trial for c in first_report.candidates])
-    store.finish_run(name)
+    report = _check(problem, store, result, len(result.trials), on_check_attempt,
+                    finish=not finished, include=[c.trial for c in first_report.candidates])
+    if not finished:
+        store.finish_run(name)
     return CheckedRun(result, report, first_report, len(result.trials) - config.n_trials,
                       seconds + time.perf_counter() - start)
+
+
+def _finished(store: RunStore, name: str) -> bool:
+    try:
+        return store.get_run(name).status == "finished"
+    except RunNotFoundError:
+        return False
 
 
 def _check(problem: GraspProblem, store: RunStore, result: LoopResult, n_trials: int,
