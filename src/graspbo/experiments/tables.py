@@ -171,10 +171,11 @@ def transfer_table(data: CampaignData) -> Table:
             cell(f"{totals[suffix][m]}/{counts[suffix][m]}",
                  None if suffix else f"{paper_totals[m]}/{paper_total_n}") for m in METRICS
         ])
-    robust_note = (" Robust rows: graspbo's default search on the same seeds (no trial on a "
-                   "pose the cheap check rejects, the surface prior), its answer chosen by "
-                   "the robustness check (the best distinct force-closure grasps lifted under "
-                   "perturbations) and lifted like the paper's." if len(parts) > 1 else "")
+    robust_note = (" Robust rows: graspbo's default search on the same seeds and budget (no "
+                   "trial on a pose the cheap check rejects, the surface prior; no extension "
+                   "after the check), its answer chosen by the robustness check (the best "
+                   "distinct force-closure grasps lifted under perturbations) and lifted like "
+                   "the paper's." if len(parts) > 1 else "")
     return Table("Table IV. Optimized in the ideal simulation, lifted in the perturbed world",
                  ["object", "", *(METRIC_LABELS[m] for m in METRICS)], rows,
                  "Mean outcome: mean y_gr of the optima in simulation. Success: lift (raise, "
@@ -211,8 +212,9 @@ def real_table(data: CampaignData) -> Table:
     weights = data.record.get("weights")
     shown = "the paper's transfer shares" if weights is None else ", ".join(
         f"{w:.3f}" for w in weights)
-    robust_note = (" Robust rows: graspbo's default search on the same seeds, its answer "
-                   "chosen by the robustness check (placements other than the test's)."
+    robust_note = (" Robust rows: graspbo's default search on the same seeds and budget (no "
+                   "extension after the check), its answer chosen by the robustness check "
+                   "(placements other than the test's)."
                    if groups[True] else "")
     return Table("Table V. Optimization in the perturbed world: y_gr and lift successes",
                  ["object", "Mean outcome", "Best outcome", "Success over n",
