@@ -109,6 +109,15 @@ def test_a_finished_run_shown_again_is_not_run_again(tmp_path, analytic_executor
     assert (world.calls, analytic_executor.calls) == (calls, executed)  # nothing lifted, run
 
 
+def test_a_short_run_is_extended_by_at_most_its_budget(tmp_path, analytic_executor) -> None:
+    world = Lifts()  # never lifts: every run is extended
+    analytic_executor.lift = world.lift
+    config = _config(n_init=2, iterations=1, robustness_extension=20)
+    with RunStore(tmp_path / "runs.db") as store:
+        checked = run_and_check(GraspProblem(config, executor=analytic_executor), store, "r")
+    assert checked.extended == 3 and len(checked.result.trials) == 6
+
+
 def test_no_extension_when_it_is_off(tmp_path, analytic_executor) -> None:
     world = Lifts()
     analytic_executor.lift = world.lift

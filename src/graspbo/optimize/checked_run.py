@@ -4,7 +4,8 @@ After the budget the robustness check lifts the best distinct force-closure gras
 perturbed world (:mod:`graspbo.optimize.robustness`). When its answer lifts in every attempt,
 that is the run's answer. When it does not (or no trial closed the hand), the search has not
 yet found a grasp that holds under the perturbations, and more trials are the remedy: the run
-continues for ``config.robustness_extension`` trials (resumed like any stored run: the same
+continues for ``config.robustness_extension`` trials, at most its budget (resumed like any
+stored run: the same
 search, its MCMC chains restarted) and the check is made again over the best grasps of all its
 trials and the first check's candidates, reusing every stored attempt, so the answer never
 lifts less often in the check than the first one did (what it buys is measured in
@@ -22,6 +23,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
+from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.loop import LoopResult, TrialCallback, run_loop
 from graspbo.optimize.problem import GraspProblem
 from graspbo.optimize.robustness import (
@@ -96,7 +98,7 @@ def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: 
         return CheckedRun(result, first_report, check_seconds=seconds)
     if not finished:
         more = run_loop(problem, store, name, resume=True, on_trial=on_trial,
-                        budget=config.n_trials + config.robustness_extension, finish=False)
+                        budget=config.n_trials + extension_trials(config), finish=False)
         result = replace(more, resumed_trials=result.resumed_trials,
                          wall_time=result.wall_time + more.wall_time)
     start = time.perf_counter()
@@ -106,6 +108,12 @@ def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: 
         store.finish_run(name)
     return CheckedRun(result, report, first_report, len(result.trials) - config.n_trials,
                       seconds + time.perf_counter() - start)
+
+
+def extension_trials(config: OptimizeConfig) -> int:
+    """Trials an extension adds: ``config.robustness_extension``, at most the run's budget (a
+    short run is not made several times longer)."""
+    return min(config.robustness_extension, config.n_trials)
 
 
 def _finished(store: RunStore, name: str) -> bool:
@@ -131,4 +139,4 @@ def _finish(store: RunStore, name: str, check_left_open: bool) -> None:
     store.finish_run(name)
 
 
-__all__ = ["CheckedRun", "run_and_check"]
+__all__ = ["CheckedRun", "extension_trials", "run_and_check"]

@@ -84,8 +84,8 @@ class OptimizeConfig:
         often is the answer (default 5 and 5; attempts 0 skips the check; no check without
         ``lift_best``).
     robustness_extension : int
-        Trials the run continues for, once, when the check's answer does not lift in every
-        attempt (or no trial closed the hand); the check is then made again over all the trials
+        Trials the run continues for (at most its budget), once, when the check's answer does
+        not lift in every attempt (or no trial closed the hand); the check is then made again
         (default 20; 0 never extends; :mod:`graspbo.optimize.checked_run`).
     strategy : {"graspbo", "robust", "paper"}
         ``"graspbo"`` (default): the optimizer asks the executor's cheap feasibility check
