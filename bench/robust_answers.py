@@ -15,16 +15,20 @@ Run: ``python bench/robust_answers.py --seeds 4 --workers 2 --output docs/bench_
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from graspbo.experiments.intervals import proportion_difference
+import numpy as np
+from scipy import stats
+
+from graspbo.experiments.intervals import Interval, proportion_difference
 from graspbo.optimize import OptimizeConfig
 from graspbo.sim.objects.catalogue import catalogue_names
 
@@ -47,11 +51,14 @@ class AnswerLifts:
     attempts: int
     closure: bool
     seconds: float
+    extended: int = 0
+    first_answer_lifts: int = 0
 
 
-def one_run(job: tuple[str, str, int, str, int]) -> AnswerLifts:
-    """Optimize, check, then lift the best and the answer in fresh placements."""
-    obj, strategy, seed, ycb_dir, candidates = job
+def one_run(job: tuple[str, str, int, str, int, int]) -> AnswerLifts:
+    """Optimize, check, then lift the best and the answer in fresh placements (and, when the
+    check extended the run, the first check's answer too)."""
+    obj, strategy, seed, ycb_dir, candidates, extension = job
     from graspbo.objective import records_force_closure
     from graspbo.objective.frames import pose_from_dict
     from graspbo.optimize import GraspProblem, run_and_check, summarize
@@ -59,7 +66,8 @@ def one_run(job: tuple[str, str, int, str, int]) -> AnswerLifts:
     from graspbo.store import RunStore
 
     config = OptimizeConfig(object=obj, mode="arm", seed=seed, strategy=strategy,
-                            ycb_dir=ycb_dir, robustness_candidates=candidates)
+                            ycb_dir=ycb_dir, robustness_candidates=candidates,
+                            robustness_extension=extension)
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as directory, \
             RunStore(Path(directory) / "runs.db") as store, GraspProblem(config) as problem:
@@ -78,14 +86,23 @@ def one_run(job: tuple[str, str, int, str, int]) -> AnswerLifts:
             return sum(world.lift(grasp, attempt=a).success for a in FRESH)
 
         closure = any(records_force_closure(t.components) for t in result.trials)
-        return AnswerLifts(obj, strategy, seed, lifts(result.best.pose), lifts(answer.pose),
-                           len(FRESH), closure, time.perf_counter() - start)
+        answer_lifts = lifts(answer.pose)
+        first = checked.first_report
+        first_lifts = answer_lifts
+        if checked.extended and first is not None:
+            first_lifts = (0 if first.answer is None else answer_lifts
+                           if first.answer.trial == answer.index
+                           else lifts(by_index[first.answer.trial].pose))
+        return AnswerLifts(obj, strategy, seed, lifts(result.best.pose), answer_lifts,
+                           len(FRESH), closure, time.perf_counter() - start, checked.extended,
+                           first_lifts)
 
 
 def table(results: list[AnswerLifts]) -> str:
     """Per object and strategy: lift rates of the best-y trial and of the answer."""
-    lines = ["| object | strategy | runs with force closure | best-y trial lifts | "
-             "answer lifts |", "|---|---|---|---|---|"]
+    lines = ["| object | strategy | runs with force closure | runs extended | best-y trial lifts "
+             "| answer lifts without the extension | answer lifts |",
+             "|---|---|---|---|---|---|---|"]
     objects = list(dict.fromkeys(r.object for r in results))  # in the order they were run
     for obj in (*objects, "all"):
         for strategy in STRATEGIES:
@@ -96,9 +113,12 @@ def table(results: list[AnswerLifts]) -> str:
             n = sum(r.attempts for r in runs)
             best = sum(r.best_lifts for r in runs)
             answer = sum(r.answer_lifts for r in runs)
+            first = sum(r.first_answer_lifts for r in runs)
             label = Path(obj).stem if obj.endswith(OBJECT_FILES) else obj
             lines.append(f"| {label} | {strategy} | {sum(r.closure for r in runs)}/{len(runs)} | "
-                         f"{best}/{n} ({best / n:.0%}) | {answer}/{n} ({answer / n:.0%}) |")
+                         f"{sum(r.extended > 0 for r in runs)}/{len(runs)} | "
+                         f"{best}/{n} ({best / n:.0%}) | {first}/{n} ({first / n:.0%}) | "
+                         f"{answer}/{n} ({answer / n:.0%}) |")
     pooled = {s: [r for r in results if r.strategy == s] for s in STRATEGIES}
     notes = []
     for strategy, runs in pooled.items():
@@ -108,6 +128,10 @@ def table(results: list[AnswerLifts]) -> str:
                                          sum(r.best_lifts for r in runs), n)
             notes.append(f"- {strategy}: answer minus best-y lift rate {diff.text(2)} "
                          "(95 % interval, Newcombe; placements pooled)")
+            gain = paired_gain(runs)
+            if gain is not None:
+                notes.append(f"- {strategy}: the extension's gain in the answer's lift rate "
+                             f"{gain.text(3)} (paired by run, t interval over runs)")
     if all(pooled.values()):
         n_g = sum(r.attempts for r in pooled["graspbo"])
         n_r = sum(r.attempts for r in pooled["robust"])
@@ -115,6 +139,17 @@ def table(results: list[AnswerLifts]) -> str:
                                      sum(r.answer_lifts for r in pooled["graspbo"]), n_g)
         notes.append(f"- robust minus graspbo answer lift rate {diff.text(2)}")
     return "\n".join(lines) + "\n\n" + "\n".join(notes)
+
+
+def paired_gain(runs: list[AnswerLifts]) -> Interval | None:
+    """Mean per-run gain of the answer's lift rate over the first check's answer, with its
+    95 % t interval (paired: the same run, the same fresh placements); ``None`` before two runs.
+    """
+    if len(runs) < 2:
+        return None
+    gains = np.array([(r.answer_lifts - r.first_answer_lifts) / r.attempts for r in runs])
+    half = float(stats.t.ppf(0.975, len(gains) - 1) * gains.std(ddof=1) / np.sqrt(len(gains)))
+    return Interval(float(gains.mean()), float(gains.mean()) - half, float(gains.mean()) + half)
 
 
 def main() -> None:
@@ -132,6 +167,11 @@ def main() -> None:
     parser.add_argument("--candidates", type=int,
                         default=OptimizeConfig.robustness_candidates,
                         help="candidates of the robustness check")
+    parser.add_argument("--extend", type=int, default=OptimizeConfig.robustness_extension,
+                        help="trials of the extension after a check whose answer drops")
+    parser.add_argument("--first-seed", type=int, default=0, help="seeds run from this one")
+    parser.add_argument("--runs", type=Path, default=None, help="write every run's lifts "
+                                                                "as JSON here")
     args = parser.parse_args()
     strategies = [s for s in args.strategies.split(",") if s]
     unknown = sorted(set(strategies) - set(STRATEGIES))
@@ -142,8 +182,9 @@ def main() -> None:
                and not (o.endswith(OBJECT_FILES) and Path(o).is_file())]
     if unknown:
         parser.error(f"unknown objects {', '.join(unknown)}")
-    jobs = [(obj, strategy, seed, args.ycb_dir, args.candidates) for obj in objects
-            for strategy in strategies for seed in range(args.seeds)]
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    jobs = [(obj, strategy, seed, args.ycb_dir, args.candidates, args.extend) for obj in objects
+            for strategy in strategies for seed in seeds]
     start = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(one_run, jobs))
@@ -151,12 +192,15 @@ def main() -> None:
                f"{platform.python_version()}, load average {os.getloadavg()[0]:.1f} at the "
                f"end; {len(jobs)} runs in {(time.perf_counter() - start) / 60:.1f} min with "
                f"{args.workers} workers")
-    text = (f"Arm mode, y_gr (w2 = 1), YCB meshes, 20 + 50 trials, seeds 0-{args.seeds - 1}, "
+    text = (f"Arm mode, y_gr (w2 = 1), YCB meshes, 20 + 50 trials (extension "
+            f"{args.extend}), seeds {seeds.start}-{seeds.stop - 1}, "
             f"5 fresh perturbed placements per grasp (default PerturbationSpec). {machine}."
             f"\n\n{table(results)}\n")
     print(text)
     if args.output is not None:
         args.output.write_text(text)
+    if args.runs is not None:
+        args.runs.write_text(json.dumps([asdict(r) for r in results], indent=1))
 
 
 if __name__ == "__main__":
