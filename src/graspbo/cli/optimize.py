@@ -151,9 +151,9 @@ def optimize(
                                            "grasps after the run (0: no check)."),
     candidates: int = typer.Option(5, help="How many of the best distinct grasps the "
                                            "robustness check lifts."),
-    extend: int = typer.Option(20, help="More trials (at most the budget), once, when the "
-                                        "check's answer does not lift in every attempt; then "
-                                        "a new check (0: never)."),
+    extend: int = typer.Option(0, help="More trials (at most the budget), once, when the "
+                                       "check's answer does not lift in every attempt; then a "
+                                       "new check (0: never)."),
     strategy: Strategy = typer.Option("graspbo", help="graspbo (skip poses the feasibility check "
                                                  "rejects, start near the surface), robust "
                                                  "(the same with unscented EI over the pose "

@@ -86,7 +86,7 @@ class OptimizeConfig:
     robustness_extension : int
         Trials the run continues for (at most its budget), once, when the check's answer does
         not lift in every attempt (or no trial closed the hand); the check is then made again
-        (default 20; 0 never extends; :mod:`graspbo.optimize.checked_run`).
+        (default 0: never; :mod:`graspbo.optimize.checked_run`).
     strategy : {"graspbo", "robust", "paper"}
         ``"graspbo"`` (default): the optimizer asks the executor's cheap feasibility check
         before proposing a pose (a trial is an executed grasp) and starts from poses aimed at
@@ -118,7 +118,7 @@ class OptimizeConfig:
     strategy: Strategy = "graspbo"
     robustness_candidates: int = 5
     robustness_attempts: int = 5
-    robustness_extension: int = 20
+    robustness_extension: int = 0
     scale: float = 1.0
     object_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
