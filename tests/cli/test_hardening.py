@@ -240,18 +240,21 @@ def test_the_progress_line_keeps_its_times_and_eta_at_80_columns():
     import io
     import time
 
-    from graspbo.cli.optimize import _progress
+    from graspbo.cli.optimize import _progress, check_caption
 
     buffer = io.StringIO()
     with _progress(Console(file=buffer, width=80)) as progress:
         task = progress.add_task("optimizing", total=70, y="", best="")
+        progress.add_task("checking", total=100, start=False, y="",
+                          best=check_caption(10, 10))
         progress.update(task, completed=33, y="y 0.123",
                         best="best 0.523 (Q_m=0.500, AR=0.000, CR=0.876)")
         time.sleep(0.05)
         progress.refresh()
-    line = buffer.getvalue().splitlines()[-1]
+    line, check = buffer.getvalue().splitlines()[-2:]
     assert "33/70" in line and "eta" in line and "y 0.123" in line and "best 0.523" in line
     assert "0:00:00" in line and "…" not in line.split("eta")[0]
+    assert "0/100" in check and "eta" in check and "10 lifts x 10 grasps" in check
 
 
 def test_the_check_gets_a_bar_of_its_own_below_the_trials(tmp_path, monkeypatch):

@@ -57,7 +57,9 @@ def test_the_answer_lifts_most_often_and_the_check_resumes(tmp_path, problem,
     analytic_executor.lift = lift
     with RunStore(tmp_path / "runs.db") as store:
         store.create_run("r", {"kind": "optimize"}, 0)
-        report = check_robustness(problem, store, "r", trials, count=2, attempts=3)
+        progress: list[tuple[int, int]] = []
+        report = check_robustness(problem, store, "r", trials, count=2, attempts=3,
+                                  on_attempt=lambda done, planned: progress.append((done, planned)))
         stored = store.trials("r/robustness")
         again = check_robustness(problem, store, "r", trials, count=2, attempts=3)
     assert [(c.trial, c.lifts, c.attempts) for c in report.candidates] == [(0, 0, 3), (1, 3, 3)]
@@ -67,14 +69,18 @@ def test_the_answer_lifts_most_often_and_the_check_resumes(tmp_path, problem,
         [0.025 ** (1 / 3), 1.0])
     assert len(stored) == 6 and sum(t.y for t in stored) == 3
     assert again == report  # everything came from the store
+    assert progress == [(done, 6) for done in range(7)]
 
 
 def test_no_force_closure_means_no_answer(tmp_path, problem) -> None:
     trials = [_trial(0, [0.0, 0.0, 0.15, 0.0], 0.09, False, problem)]
     with RunStore(tmp_path / "runs.db") as store:
         store.create_run("r", {"kind": "optimize"}, 0)
-        report = check_robustness(problem, store, "r", trials, count=3, attempts=5)
+        progress: list[tuple[int, int]] = []
+        report = check_robustness(problem, store, "r", trials, count=3, attempts=5,
+                                  on_attempt=lambda done, planned: progress.append((done, planned)))
     assert report.answer is None and report.candidates == ()
+    assert progress == [(0, 0)]  # the bar says there is nothing to lift
     assert report.summary() == "no force-closure grasp to check"
 
 

@@ -274,9 +274,8 @@ def run_and_summarize(
             if config.lift_best and config.robustness_attempts > 0:
                 checking = progress.add_task(
                     "checking", total=config.robustness_candidates * config.robustness_attempts,
-                    start=False, y="",
-                    best=f"{config.robustness_attempts} perturbed lifts of each of the "
-                         f"{config.robustness_candidates} best distinct grasps")
+                    start=False, y="", best=check_caption(config.robustness_attempts,
+                                                          config.robustness_candidates))
 
                 def on_check_attempt(done: int, planned: int) -> None:
                     progress.start_task(checking)  # its clock starts with the first lift
@@ -311,6 +310,12 @@ def _announce_builds(console: Console) -> Iterator[None]:
     finally:
         LOG.removeHandler(handler)
         LOG.setLevel(level)
+
+
+def check_caption(attempts: int, candidates: int) -> str:
+    """The check's bar's text, short enough that both bars keep every column at 80 columns
+    (a longer text makes the table drop the "eta" column)."""
+    return f"{attempts} lifts x {candidates} grasps"
 
 
 def _progress(console: Console) -> Progress:

@@ -195,8 +195,8 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
         Number of the first attempt (a perturbed world's placement ``attempt``): start past
         the placements a later test will use, so the check never sees them.
     on_attempt : callable or None
-        Progress: called after every attempt (stored ones included) with the attempts done and
-        planned.
+        Progress: called with the attempts done and planned before the first attempt (``0``,
+        and ``0`` planned when nothing closed) and after every attempt, stored ones included.
     finish : bool
         Mark the child run finished at the end (a caller that may check again says no; a later
         check reuses every stored attempt).
@@ -219,6 +219,8 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
             for t in store.trials(name)}
     results: list[CandidateRobustness] = []
     planned = len(chosen) * attempts
+    if on_attempt is not None:
+        on_attempt(0, planned)
     for trial in chosen:
         assert trial.pose is not None
         pose = pose_from_dict(trial.pose)
