@@ -25,10 +25,8 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-from scipy import stats
-
 from graspbo.experiments.intervals import Interval, proportion_difference
+from graspbo.experiments.results import mean_ci
 from graspbo.optimize import OptimizeConfig
 from graspbo.sim.objects.catalogue import catalogue_names
 
@@ -87,12 +85,13 @@ def one_run(job: tuple[str, str, int, str, int, int]) -> AnswerLifts:
 
         closure = any(records_force_closure(t.components) for t in result.trials)
         answer_lifts = lifts(answer.pose)
-        first = checked.first_report
-        first_lifts = answer_lifts
-        if checked.extended and first is not None:
-            first_lifts = (0 if first.answer is None else answer_lifts
-                           if first.answer.trial == answer.index
-                           else lifts(by_index[first.answer.trial].pose))
+        first = None if checked.first_report is None else checked.first_report.answer
+        if checked.first_report is None or (first is not None and first.trial == answer.index):
+            first_lifts = answer_lifts  # not extended, or the same answer
+        elif first is None:
+            first_lifts = 0  # nothing closed within the first budget
+        else:
+            first_lifts = lifts(by_index[first.trial].pose)
         return AnswerLifts(obj, strategy, seed, lifts(result.best.pose), answer_lifts,
                            len(FRESH), closure, time.perf_counter() - start, checked.extended,
                            first_lifts)
@@ -147,9 +146,8 @@ def paired_gain(runs: list[AnswerLifts]) -> Interval | None:
     """
     if len(runs) < 2:
         return None
-    gains = np.array([(r.answer_lifts - r.first_answer_lifts) / r.attempts for r in runs])
-    half = float(stats.t.ppf(0.975, len(gains) - 1) * gains.std(ddof=1) / np.sqrt(len(gains)))
-    return Interval(float(gains.mean()), float(gains.mean()) - half, float(gains.mean()) + half)
+    mean, half = mean_ci([(r.answer_lifts - r.first_answer_lifts) / r.attempts for r in runs])
+    return Interval(mean, mean - half, mean + half)
 
 
 def main() -> None:

@@ -145,11 +145,11 @@ def test_auc_within_objects_counts_only_same_object_pairs() -> None:
                    success[objects == o].sum() * (~success[objects == o]).sum())
                   for o in range(3)]
     expected = sum(a * p for a, p in per_object) / sum(p for _, p in per_object)
-    assert auc(scores, success, objects=objects) == pytest.approx(expected, rel=1e-12)
+    assert auc(scores, success, strata=objects) == pytest.approx(expected, rel=1e-12)
     shifted = scores + 10.0 * objects  # a per-object shift changes no within-object pair
-    assert auc(shifted, success, objects=objects) == pytest.approx(expected, rel=1e-12)
+    assert auc(shifted, success, strata=objects) == pytest.approx(expected, rel=1e-12)
     assert auc(shifted, success) != pytest.approx(expected)
-    assert auc(scores, success, objects=np.zeros(80)) == pytest.approx(auc(scores, success))
+    assert auc(scores, success, strata=np.zeros(80)) == pytest.approx(auc(scores, success))
 
 
 def test_folds_never_split_a_grasps_attempts() -> None:

@@ -273,19 +273,19 @@ def log_loss(probability: np.ndarray, success: np.ndarray,
 
 
 def auc(scores: np.ndarray, success: np.ndarray, weights: np.ndarray | None = None,
-        objects: np.ndarray | None = None) -> float:
+        strata: np.ndarray | None = None) -> float:
     """Area under the ROC curve: P(score of a lift > score of a drop), ties counting half.
 
     The Mann-Whitney U statistic over ``n_lifts * n_drops``, from the drops' weight below and
     at each distinct score; ``weights`` (default all 1) counts each outcome that many times.
-    With ``objects`` (one label per outcome) only pairs of a lift and a drop of the same object
-    count: the pair-weighted mean of the per-object AUCs, blind to any per-object shift of the
-    scores. ``nan`` when no pair is left.
+    With ``strata`` (one label per outcome: its object, or its object and fold) only pairs of a
+    lift and a drop of the same stratum count: the pair-weighted mean of the per-stratum AUCs,
+    blind to any per-stratum shift of the scores. ``nan`` when no pair is left.
     """
     y = np.asarray(success, dtype=bool)
     w = np.ones(y.size) if weights is None else np.asarray(weights, dtype=float)
     x = np.asarray(scores, dtype=float)
-    labels = np.zeros(y.size, dtype=int) if objects is None else np.asarray(objects)
+    labels = np.zeros(y.size, dtype=int) if strata is None else np.asarray(strata)
     wins = pairs = 0.0
     for label in np.unique(labels):
         mine = labels == label
@@ -384,16 +384,16 @@ def _bootstrap(outcomes: LiftOutcomes, pairing: np.ndarray, fitted: np.ndarray,
     """Intervals of the fitted model's log-loss and AUC (over the pairs within each label of
     ``pairing``) minus each other model's, from the same ``replicates`` resamples of the grasps
     (each grasp counted as often as it is drawn, all its outcomes with it)."""
-    success, objects = outcomes.success, pairing
+    success = outcomes.success
     _, group_index = np.unique(outcomes.groups, return_inverse=True)
     n_groups = int(group_index.max()) + 1
     counts = rng.multinomial(n_groups, np.full(n_groups, 1.0 / n_groups), size=replicates)
     draws: dict[str, tuple[list[float], list[float]]] = {name: ([], []) for name in others}
     for weights in counts[:, group_index].astype(float):
-        base = log_loss(fitted, success, weights), auc(fitted, success, weights, objects)
+        base = log_loss(fitted, success, weights), auc(fitted, success, weights, pairing)
         for name, other in others.items():
             draws[name][0].append(base[0] - log_loss(other, success, weights))
-            draws[name][1].append(base[1] - auc(other, success, weights, objects))
+            draws[name][1].append(base[1] - auc(other, success, weights, pairing))
 
     def interval(estimate: float, values: list[float]) -> Interval:
         low, high = np.nanpercentile(values, [2.5, 97.5])
@@ -404,8 +404,8 @@ def _bootstrap(outcomes: LiftOutcomes, pairing: np.ndarray, fitted: np.ndarray,
         losses, aucs = draws[name]
         intervals[name] = (
             interval(log_loss(fitted, success) - log_loss(other, success), losses),
-            interval(auc(fitted, success, objects=objects)
-                     - auc(other, success, objects=objects), aucs))
+            interval(auc(fitted, success, strata=pairing)
+                     - auc(other, success, strata=pairing), aucs))
     return intervals
 
 
@@ -467,7 +467,7 @@ def fit_weights(outcomes: LiftOutcomes, *, folds: int = 5, seed: int = 0,
         model = fit_lift_model(x, y, objects, n_objects=n_objects, weights=candidates[name],
                                penalty=penalty)
         return ModelScore(name, model, log_loss(probability, y),
-                          auc(probability, y, objects=pairing), *intervals)
+                          auc(probability, y, strata=pairing), *intervals)
 
     return WeightFit(score("fitted", p),
                      tuple(score(name, q, deltas[name]) for name, q in held_out.items()),

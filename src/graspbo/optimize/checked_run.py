@@ -5,11 +5,10 @@ perturbed world (:mod:`graspbo.optimize.robustness`). When its answer lifts in e
 that is the run's answer. When it does not (or no trial closed the hand), the search has not
 yet found a grasp that holds under the perturbations, and more trials are the remedy: the run
 continues for ``config.robustness_extension`` trials, at most its budget (resumed like any
-stored run: the same
-search, its MCMC chains restarted) and the check is made again over the best grasps of all its
-trials and the first check's candidates, reusing every stored attempt, so the answer never
-lifts less often in the check than the first one did (what it buys is measured in
-docs/bench_robust.md).
+stored run: the same search, its MCMC chains restarted), and the check is made again over the
+best grasps of all its trials and the first check's candidates, reusing every stored attempt,
+so the answer never lifts less often in the check than the first one did (what it buys is
+measured in docs/bench_robust.md).
 
 Crash safety follows the loop's: the run and its check are marked finished only at the very
 end, the first check is always made over the first ``config.n_trials`` trials (after a restart,

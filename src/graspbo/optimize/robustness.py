@@ -166,7 +166,8 @@ def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int,
     return chosen
 
 
-#: Called after each lift attempt of a check with the attempts done and planned so far.
+#: Progress of a check: called with the attempts done and planned, before the first attempt
+#: and after each one.
 CheckProgress = Callable[[int, int], None]
 
 

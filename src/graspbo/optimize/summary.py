@@ -96,7 +96,7 @@ def summarize(
         "answer_pose": answer.pose,
         "robustness": None if robustness is None else robustness.as_dict(),
         "extended_trials": checked.extended,
-        "first_check": (None if checked.first_report is None or not checked.extended
+        "first_check": (None if checked.first_report is None
                         else checked.first_report.summary()),
         "n_trials": len(result.trials),
         "resumed_trials": result.resumed_trials,
