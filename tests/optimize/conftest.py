@@ -64,9 +64,22 @@ class AnalyticExecutor:
         self.closed = True
 
 
+class GatedAnalyticExecutor(AnalyticExecutor):
+    """The stand-in whose cheap check rejects every pose on one side of the object, so a gated
+    search's asks meet rejections."""
+
+    def check(self, pose):
+        return "outside the capability map" if pose.position[0] > 0.02 else None
+
+
 @pytest.fixture
 def analytic_executor():
     return AnalyticExecutor()
+
+
+@pytest.fixture
+def gated_analytic_executor():
+    return GatedAnalyticExecutor()
 
 
 def tiny_png() -> bytes:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_and_check, summarize
@@ -134,16 +133,16 @@ class Interrupted(Exception):
     pass
 
 
+@pytest.mark.parametrize("hyperparameters", ["map", "mcmc"])
 @pytest.mark.parametrize("stop_at", [N_INIT + ITERATIONS - 1, N_INIT + ITERATIONS + 2])
 def test_a_run_killed_before_or_during_its_extension_resumes_to_the_same_trials(
-        tmp_path, analytic_executor, stop_at: int) -> None:
-    # MAP hyperparameters: asks depend only on the seed and the data, so a resumed run repeats
-    # the trials exactly (MCMC restarts its chains on any resume: equivalent proposals only).
+        tmp_path, analytic_executor, stop_at: int, hyperparameters: str) -> None:
+    # The resumed run replays its stored trials (MCMC chains included), so it repeats them.
     world = Lifts()
     analytic_executor.lift = world.lift
 
     def config() -> OptimizeConfig:
-        return _config(hyperparameters="map")
+        return _config(hyperparameters=hyperparameters)
 
     with RunStore(tmp_path / "runs.db") as store:
         whole = run_and_check(GraspProblem(config(), executor=analytic_executor), store, "a",
@@ -163,7 +162,8 @@ def test_a_run_killed_before_or_during_its_extension_resumes_to_the_same_trials(
         world.extended = stop_at >= N_INIT + ITERATIONS
         resumed = run_and_check(GraspProblem(config(), executor=analytic_executor), store,
                                 "b", resume=True, on_trial=world.on_trial)
-    np.testing.assert_allclose([t.x for t in resumed.result.trials],
-                               [t.x for t in whole.result.trials], atol=1e-9)
+    assert [t.x for t in resumed.result.trials] == [t.x for t in whole.result.trials]
+    assert resumed.result.replayed_trials == stop_at + 1
+    assert whole.result.replayed_trials is None  # not resumed
     assert resumed.extended == whole.extended == EXTENSION
     assert resumed.report == whole.report

@@ -5,6 +5,7 @@ import pytest
 
 from graspbo.optimize import GraspProblem, OptimizeConfig, RunConflictError, run_loop, summarize
 from graspbo.optimize.plots import convergence_data
+from graspbo.optimize.problem import make_optimizer
 from graspbo.optimize.summary import first_trial_above
 from graspbo.store import RunStore, TrialRecord
 
@@ -38,29 +39,67 @@ def test_loop_stores_every_trial_before_telling(tmp_path, analytic_executor):
     assert analytic_executor.calls == 10
 
 
-@pytest.mark.parametrize("hyperparameters", ["map", "mcmc"])
-def test_resume_replays_and_completes_exact_budget(tmp_path, analytic_executor, hyperparameters):
-    path = tmp_path / "runs.db"
-    config = _config(hyperparameters=hyperparameters)
-    with RunStore(path) as store:
+def _died_after(store, uninterrupted, config, stored):
+    """A copy ``b`` of the run ``uninterrupted`` that died after ``stored`` trials."""
+    store.create_run("b", {"kind": "optimize", **asdict(config)}, config.seed)
+    for trial in uninterrupted.trials[:stored]:
+        store.append_trial("b", TrialRecord(**{**trial.as_dict(), "x": tuple(trial.x)}))
+
+
+@pytest.mark.parametrize(("hyperparameters", "executor_name", "stored"), [
+    ("map", "analytic_executor", 6), ("mcmc", "analytic_executor", 6),
+    ("mcmc", "analytic_executor", 8), ("mcmc", "gated_analytic_executor", 7),
+])
+def test_resume_repeats_the_uninterrupted_run(tmp_path, request, hyperparameters, executor_name,
+                                              stored):
+    """A run that died after some trials continues with the very trials the uninterrupted run
+    made: the replay repeats the MCMC chains' path and the rejections of a gated search."""
+    config = _config(hyperparameters=hyperparameters, iterations=7)
+    executor = request.getfixturevalue(executor_name)
+    with RunStore(tmp_path / "runs.db") as store:
+        uninterrupted = run_loop(GraspProblem(config, executor=executor), store, "a")
+        _died_after(store, uninterrupted, config, stored)
+        calls_before = executor.calls
+        resumed = run_loop(GraspProblem(config, executor=executor), store, "b", resume=True)
+    assert resumed.resumed_trials == resumed.replayed_trials == stored
+    assert executor.calls - calls_before == 12 - stored
+    assert [t.index for t in resumed.trials] == list(range(12))
+    assert [t.x for t in resumed.trials] == [t.x for t in uninterrupted.trials]
+    assert [t.y for t in resumed.trials] == [t.y for t in uninterrupted.trials]
+
+
+def test_gated_resume_from_the_data_alone_would_differ(tmp_path, gated_analytic_executor):
+    """What the replay is for: the same gated MCMC run rebuilt from its stored pairs alone (no
+    asks) proposes other points, so the test above can fail."""
+    config = _config(hyperparameters="mcmc", iterations=7)
+    executor = gated_analytic_executor
+    with RunStore(tmp_path / "runs.db") as store:
+        uninterrupted = run_loop(GraspProblem(config, executor=executor), store, "a")
+    problem = GraspProblem(config, executor=executor)
+    optimizer = make_optimizer(config, problem.pose_space, problem)
+    optimizer.tell(np.array([t.x for t in uninterrupted.trials[:7]]),
+                   np.array([t.y for t in uninterrupted.trials[:7]]))
+    assert not np.array_equal(optimizer.ask(), uninterrupted.trials[7].x)
+
+
+def test_resume_of_a_run_made_otherwise_continues_from_its_data(tmp_path, analytic_executor):
+    """A stored trial that this code would not have proposed (another version or machine) ends
+    the replay there; the rest is told as stored and the run still completes its budget."""
+    config = _config(hyperparameters="map")
+    with RunStore(tmp_path / "runs.db") as store:
         uninterrupted = run_loop(GraspProblem(config, executor=analytic_executor), store, "a")
-        # a run that died after 6 stored trials: copy its first 6 trials into a new run
-        store.create_run("b", {"kind": "optimize", **asdict(config)}, 3)
+        store.create_run("b", {"kind": "optimize", **asdict(config)}, config.seed)
         for trial in uninterrupted.trials[:6]:
-            store.append_trial("b", TrialRecord(**{**trial.as_dict(), "x": tuple(trial.x)}))
-        calls_before = analytic_executor.calls
+            x = tuple(trial.x)
+            if trial.index == 3:
+                x = (x[0] + 1e-3, *x[1:])
+            store.append_trial("b", TrialRecord(**{**trial.as_dict(), "x": x}))
         resumed = run_loop(GraspProblem(config, executor=analytic_executor), store, "b",
                            resume=True)
     assert resumed.resumed_trials == 6
-    assert analytic_executor.calls - calls_before == 4
+    assert resumed.replayed_trials == 3
     assert [t.index for t in resumed.trials] == list(range(10))
-    np.testing.assert_allclose([t.x for t in resumed.trials[:6]],
-                               [t.x for t in uninterrupted.trials[:6]])
-    if hyperparameters == "map":
-        # MAP asks depend only on the seed and the data: the resumed run repeats the original
-        # (MCMC restarts its chains on resume, so its proposals are only equivalent)
-        np.testing.assert_allclose([t.x for t in resumed.trials],
-                                   [t.x for t in uninterrupted.trials], atol=1e-9)
+    assert resumed.trials[3].x[0] == pytest.approx(uninterrupted.trials[3].x[0] + 1e-3)
 
 
 def test_name_clash_and_config_clash_are_refused(tmp_path, analytic_executor):

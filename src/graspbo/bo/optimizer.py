@@ -168,7 +168,9 @@ class BayesianOptimizer(AskTellOptimizer):
     uninterrupted run proposed with ``"map"`` and ``"ml2"``. With ``"mcmc"`` the chains continue
     from their previous samples; a rebuild from pairs alone has lost them and restarts the
     chains from the MAP estimate, so its proposals are statistically equivalent but not equal.
-    :meth:`state_dict` stores the chains, and :meth:`from_state` reproduces the run exactly.
+    :meth:`state_dict` stores the chains, and :meth:`from_state` reproduces the run exactly;
+    so does a rebuild that asks before telling each stored point, as the uninterrupted run did
+    (what :func:`graspbo.optimize.loop.replay` does on resume).
     The told points need not be the design points: with ``n`` observations and ``n < n_init``
     the next ask returns the design's point ``n``.
 

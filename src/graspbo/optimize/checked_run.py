@@ -5,7 +5,7 @@ perturbed world (:mod:`graspbo.optimize.robustness`). When its answer lifts in e
 that is the run's answer. When it does not (or no trial closed the hand), the search has not
 yet found a grasp that holds under the perturbations, and more trials are the remedy: the run
 continues for ``config.robustness_extension`` trials, at most its budget (resumed like any
-stored run: the same search, its MCMC chains restarted), and the check is made again over the
+stored run: the same search, replayed to where it stopped), and the check is made again over the
 best grasps of all its trials and the first check's candidates, reusing every stored attempt,
 so the answer never lifts less often in the check than the first one did (what it buys is
 measured in docs/bench_robust.md).
@@ -98,7 +98,11 @@ def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: 
     if not finished:
         more = run_loop(problem, store, name, resume=True, on_trial=on_trial,
                         budget=config.n_trials + extension_trials(config), finish=False)
+        # a resumed run's replay, and the extension's own (of the trials made before it)
+        replays = [n for n in (result.replayed_trials, more.replayed_trials) if n is not None]
         result = replace(more, resumed_trials=result.resumed_trials,
+                         replayed_trials=min(replays) if replays and result.resumed_trials
+                         else None,
                          wall_time=result.wall_time + more.wall_time)
     start = time.perf_counter()
     report = _check(problem, store, result, len(result.trials), on_check_attempt,

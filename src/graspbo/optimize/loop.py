@@ -4,6 +4,14 @@ Nothing is told to the optimizer before it is stored, and a resumed run replays 
 trials into a fresh optimizer, so a run killed at any point (``kill -9`` in the middle of an
 evaluation included) continues without losing or re-evaluating a stored trial; the trial that
 was being evaluated when the process died was never stored, and is proposed and run again.
+
+The replay repeats the optimizer's side of the run: before each stored trial is told, the
+fresh optimizer is asked for its proposal, as the uninterrupted run was (no physics). So it
+learns what that run learned on the way (MCMC chains that continue from ask to ask, points
+the feasibility check rejected) and a resumed run proposes what the uninterrupted one would
+have, trial for trial. Where a proposal differs from the stored trial (another code version or
+machine), the replay stops asking and the rest is told as stored: the continuation is then
+equivalent, not identical, and :attr:`LoopResult.replayed_trials` says where it parted.
 """
 
 from __future__ import annotations
@@ -37,6 +45,9 @@ class LoopResult:
     resumed_trials: int
     wall_time: float
     robust_trial: int | None = None
+    replayed_trials: int | None = None
+    """Of the resumed trials, how many the replay proposed again as stored (all of them when
+    the continuation is exact); None when no stored trial was replayed."""
 
     @property
     def best(self) -> TrialRecord:
@@ -105,7 +116,10 @@ def run_loop(
     start = time.perf_counter()
     trials = open_run(store, name, config, resume=resume)
     optimizer = make_optimizer(config, problem.pose_space, problem)
-    if trials:
+    replayed = None
+    if trials and len(trials) < n_total:
+        replayed = replay(optimizer, config, trials)
+    elif trials:  # nothing left to propose: the data alone
         optimizer.tell(np.array([t.x for t in trials]), np.array([t.y for t in trials]))
     resumed = len(trials)
     best = best_trial(trials) if trials else None
@@ -139,7 +153,27 @@ def run_loop(
     if finish:
         store.finish_run(name)
     return LoopResult(name, trials, resumed, time.perf_counter() - start,
-                      robust_trial=_unscented_incumbent(optimizer, trials))
+                      robust_trial=_unscented_incumbent(optimizer, trials),
+                      replayed_trials=replayed)
+
+
+def replay(optimizer: AskTellOptimizer, config: OptimizeConfig,
+           trials: list[TrialRecord]) -> int:
+    """Tell the stored ``trials`` to a fresh ``optimizer``, asking before each as the loop did.
+
+    Returns how many of them the optimizer proposed again exactly. At the first proposal that
+    differs, that trial and the rest are told as stored without asking.
+    """
+    for position, trial in enumerate(trials):
+        if isinstance(optimizer, BayesianOptimizer):
+            optimizer.spacing = plateau_spacing(config, trials[:position])
+        proposal = optimizer.ask()
+        if not np.array_equal(proposal, np.asarray(trial.x)):
+            rest = trials[position:]
+            optimizer.tell(np.array([t.x for t in rest]), np.array([t.y for t in rest]))
+            return position
+        optimizer.tell(proposal, trial.y)
+    return len(trials)
 
 
 def _unscented_incumbent(optimizer: AskTellOptimizer, trials: list[TrialRecord]) -> int | None:

@@ -100,6 +100,7 @@ def summarize(
                         else checked.first_report.summary()),
         "n_trials": len(result.trials),
         "resumed_trials": result.resumed_trials,
+        "replayed_trials": result.replayed_trials,
         "first_trial_above_0_5": first_trial_above(result.trials),
         "simulation_time_s": simulation,
         "optimizer_time_s": optimizer,
