@@ -66,6 +66,9 @@ def test_the_robustness_check_shows_candidates_lifts_and_the_answer(
     assert rows.count() == 3
     lifts = [rows.nth(i).locator("td").nth(2).inner_text() for i in range(3)]
     assert lifts == [f"{sum(s)} of 5" for s in SCRIPT]
+    # 2, 4 and 0 of 5: Clopper-Pearson 95 % intervals, in whole percent
+    rates = [rows.nth(i).locator("td").nth(3).inner_text() for i in range(3)]
+    assert rates == ["5–85 %", "28–99 %", "0–52 %"]
     assert tab.locator("#robustness .attempt.lifted").count() == sum(map(sum, SCRIPT))
     assert tab.locator("#robustness tr.answer").count() == 1
     assert rows.nth(1).get_attribute("class") == "answer"

@@ -4,10 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 from fastapi.testclient import TestClient
 from made_runs import CHECKED_RUN, SCRIPT, SIM_RUN, write_checked_run
+from scipy.stats import beta
 
 from graspbo.dashboard import create_app
+from graspbo.optimize.robustness import ROBUSTNESS_RUN
+from graspbo.store import RunStore, TrialRecord
 
 
 def _check(store: Path, run: str) -> dict | None:
@@ -24,6 +28,11 @@ def test_candidates_lifts_and_the_answer_of_the_stored_check(made_store: Path,
     assert [c["trial"] for c in check["candidates"]] == [c.trial for c in report.candidates]
     assert [c["lifts"] for c in check["candidates"]] == [sum(s) for s in SCRIPT] == [2, 4, 0]
     assert all(c["tried"] == 5 for c in check["candidates"])
+    for candidate in check["candidates"]:  # Clopper-Pearson from the beta quantiles
+        k = candidate["lifts"]
+        low = beta.ppf(0.025, k, 6 - k) if k > 0 else 0.0
+        high = beta.ppf(0.975, k + 1, 5 - k) if k < 5 else 1.0
+        np.testing.assert_allclose(candidate["rate_interval"], [low, high], atol=1e-9)
     first = check["candidates"][0]["attempts"]
     assert [a["attempt"] for a in first] == [1, 2, 3, 4, 5]
     assert [a["success"] for a in first] == list(SCRIPT[0])
@@ -43,6 +52,26 @@ def test_without_a_summary_the_lifts_show_and_the_answer_is_unknown(tmp_path: Pa
     assert check is not None
     assert [c["lifts"] for c in check["candidates"]] == [2, 4, 0]
     assert check["answer"] is None and check["summary"] is None
+
+
+def test_a_check_in_progress_has_no_interval_for_a_candidate_not_lifted_yet(
+        tmp_path: Path) -> None:
+    store_path = tmp_path / "runs.db"
+    with RunStore(store_path) as store:
+        store.create_run("p", {"kind": "optimize"}, 0)
+        store.finish_run("p")  # the check runs after its run finished
+        child = f"p/{ROBUSTNESS_RUN}"
+        store.create_run(child, {"kind": ROBUSTNESS_RUN, "run": "p", "candidates": [3, 5],
+                                 "attempts": 5, "perturbation": "repeated execution"}, 0)
+        store.append_trial(child, TrialRecord(
+            index=0, phase="init", x=(0.0,), y=1.0, failure=None, timings={},
+            components={"trial": 3, "attempt": 1, "success": True, "rise": 0.1, "slip": 0.0}))
+    check = _check(store_path, "p")
+    assert check is not None and check["status"] == "running"
+    first, second = check["candidates"]
+    assert (first["lifts"], first["tried"]) == (1, 1)
+    np.testing.assert_allclose(first["rate_interval"], [0.025, 1.0], atol=1e-12)  # 1 of 1
+    assert (second["tried"], second["rate_interval"]) == (0, None)
 
 
 def test_a_run_without_a_check_has_none(made_store: Path) -> None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from graspbo.optimize.robustness import ROBUSTNESS_RUN
+from graspbo.optimize.robustness import ROBUSTNESS_RUN, lift_rate_interval
 from graspbo.store import RunNotFoundError, RunStore, TrialRecord
 
 
@@ -34,6 +34,13 @@ def _answer(summary: dict[str, Any] | None) -> tuple[int | None, str | None]:
             line if isinstance(line, str) else None)
 
 
+def _candidate(index: int, tried: list[dict[str, Any]]) -> dict[str, Any]:
+    lifts = sum(a["success"] for a in tried)
+    return {"trial": index, "lifts": lifts, "tried": len(tried),
+            "rate_interval": list(lift_rate_interval(lifts, len(tried))) if tried else None,
+            "attempts": sorted(tried, key=lambda a: a["attempt"] or 0)}
+
+
 def robustness_view(store: RunStore, run: str,
                     summary: dict[str, Any] | None) -> dict[str, Any] | None:
     """The robustness check of ``run``, or ``None`` when it has none.
@@ -52,9 +59,10 @@ def robustness_view(store: RunStore, run: str,
     dict or None
         ``status`` of the check, ``perturbation`` (the magnitudes, as the check describes
         them), ``attempts`` per candidate, ``candidates`` in the check's order (each with its
-        ``trial`` index, ``lifts``, ``tried`` and every attempt's ``success``, ``reason``,
-        ``rise`` and ``slip``), the ``answer`` trial and the check's ``summary`` line (both
-        ``None`` until ``summary.json`` holds them).
+        ``trial`` index, ``lifts``, ``tried``, the 95 % ``rate_interval`` of its lift rate
+        (Clopper-Pearson, ``None`` before its first attempt) and every attempt's ``success``,
+        ``reason``, ``rise`` and ``slip``), the ``answer`` trial and the check's ``summary``
+        line (both ``None`` until ``summary.json`` holds them).
     """
     try:
         child = store.get_run(f"{run}/{ROBUSTNESS_RUN}")
@@ -71,11 +79,7 @@ def robustness_view(store: RunStore, run: str,
         "status": child.status,
         "perturbation": config.get("perturbation"),
         "attempts": config.get("attempts"),
-        "candidates": [
-            {"trial": index, "lifts": sum(a["success"] for a in tried), "tried": len(tried),
-             "attempts": sorted(tried, key=lambda a: a["attempt"] or 0)}
-            for index, tried in attempts.items()
-        ],
+        "candidates": [_candidate(index, tried) for index, tried in attempts.items()],
         "answer": answer,
         "summary": line,
     }

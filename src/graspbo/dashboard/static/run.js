@@ -94,13 +94,17 @@
     document.getElementById("robustness-perturbation").textContent =
       `Each candidate is lifted ${check.attempts} times, each attempt perturbed afresh: `
       + `${check.perturbation}.`;
-    const head = element("tr", {}, ["candidate", "y", "lifts", "attempts", ""].map((label) =>
-      element("th", { text: label })));
+    const head = element("tr", {}, ["candidate", "y", "lifts", "lift rate, 95 %", "attempts", ""]
+      .map((label) => element("th", { text: label })));
+    const percent = (rate) => Math.round(100 * rate);
+    const interval = (c) => c.rate_interval === null ? "–"
+      : `${percent(c.rate_interval[0])}–${percent(c.rate_interval[1])} %`;
     const rows = check.candidates.map((c) => element("tr",
       c.trial === check.answer ? { class: "answer" } : {}, [
         element("td", {}, [indexCell(c.trial)]),
         element("td", { class: "num", text: format(yOf.get(c.trial)) }),
         element("td", { class: "num", text: `${c.lifts} of ${c.tried}` }),
+        element("td", { class: "num", text: interval(c) }),
         element("td", {}, c.attempts.map(attemptMark)),
         element("td", {}, c.trial === check.answer
           ? [element("span", { class: "state finished", text: "answer" })] : []),
