@@ -21,6 +21,7 @@ import time
 import warnings
 from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
 
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
@@ -32,6 +33,8 @@ from scipy import stats  # noqa: E402
 from graspbo.bo import BayesianOptimizer, RandomSearch, SobolSearch  # noqa: E402
 from graspbo.bo.design import sobol_points  # noqa: E402
 from graspbo.bo.testfunctions import BRANIN, HARTMANN4, HARTMANN6, TestFunction  # noqa: E402
+
+T = TypeVar("T")
 
 N_INIT, N_BO = 20, 50
 FUNCTIONS = (BRANIN, HARTMANN6, HARTMANN4)
@@ -66,8 +69,13 @@ def run_ours(f: TestFunction, seed: int, kind: str) -> tuple[float, list[float]]
     return opt.best[1], times
 
 
-def ask_time(hyperparameters: str, n: int, repeats: int) -> float:
-    """Median seconds of one ask with ``n`` Hartmann-4 observations (chains already warm)."""
+#: The phases of an ask (:attr:`BayesianOptimizer.ask_timings`), in the order of the table.
+PHASES = ("hyperparameters", "surrogate", "global", "local")
+
+
+def ask_time(hyperparameters: str, n: int, repeats: int) -> tuple[float, dict[str, float]]:
+    """Median seconds of one ask with ``n`` Hartmann-4 observations (chains already warm), and
+    the median seconds of each of its phases."""
     f = HARTMANN4
     u = sobol_points(4, n + repeats, np.random.default_rng(123))
     x = f.space.from_unit(u)
@@ -77,12 +85,17 @@ def ask_time(hyperparameters: str, n: int, repeats: int) -> float:
     opt.tell(x[: n - 1], y[: n - 1])
     opt.ask()  # a cold start (MAP + burn-in) happens once per run; not what is timed
     times = []
+    phases: dict[str, list[float]] = {name: [] for name in (*PHASES, "rest")}
     for i in range(n - 1, n - 1 + repeats):
         opt.tell(x[i], y[i])
         start = time.perf_counter()
         opt.ask()
         times.append(time.perf_counter() - start)
-    return float(np.median(times))
+        split = opt.ask_timings
+        for name in PHASES:
+            phases[name].append(split.get(name, 0.0))
+        phases["rest"].append(times[-1] - sum(split.values()))
+    return float(np.median(times)), {name: float(np.median(v)) for name, v in phases.items()}
 
 
 # -- BoTorch ------------------------------------------------------------------------------------
@@ -169,7 +182,7 @@ def machine() -> str:
     return ", ".join(parts)
 
 
-def timed(label: str, fn: Callable[[], object]) -> object:
+def timed(label: str, fn: Callable[[], T]) -> T:
     start = time.perf_counter()
     out = fn()
     print(f"  [{label}: {time.perf_counter() - start:.1f} s]", flush=True)
@@ -189,10 +202,12 @@ def main() -> None:
 
     print("timing asks ...", flush=True)
     sizes = (20, 70, 200)
-    timing = {}
+    timing: dict[tuple[str, int], float] = {}
+    phase_split: dict[int, dict[str, float]] = {}
     for n in sizes:
-        timing[("mcmc", n)] = timed(f"mcmc n={n}", lambda n=n: ask_time("mcmc", n, args.repeats))
-        timing[("ml2", n)] = timed(f"ml2 n={n}", lambda n=n: ask_time("ml2", n, args.repeats))
+        timing[("mcmc", n)], phase_split[n] = timed(
+            f"mcmc n={n}", lambda n=n: ask_time("mcmc", n, args.repeats))
+        timing[("ml2", n)] = timed(f"ml2 n={n}", lambda n=n: ask_time("ml2", n, args.repeats))[0]
         if use_botorch:
             timing[("botorch", n)] = timed(f"botorch n={n}",
                                            lambda n=n: botorch_step_time(n, 5))
@@ -232,6 +247,15 @@ def main() -> None:
             ratio = timing[("botorch", n)] / timing[("mcmc", n)]
             row += f" {timing[('botorch', n)]:.4f} | {ratio:.1f}x |"
         lines.append(row)
+    lines += ["", "Where an MCMC ask's time goes: median milliseconds of each phase "
+              "(`BayesianOptimizer.ask_timings`) over the same asks, and of the rest "
+              "(bookkeeping).",
+              "", "| n | ask | " + " | ".join(PHASES) + " | rest |",
+              "|---|---|" + "---|" * (len(PHASES) + 1)]
+    for n in sizes:
+        split = phase_split[n]
+        cells = " | ".join(f"{1000 * split[name]:.1f}" for name in (*PHASES, "rest"))
+        lines.append(f"| {n} | {1000 * timing[('mcmc', n)]:.1f} | {cells} |")
     if functions:
         lines += quality_tables(args.seeds, methods, use_botorch, results, step_times)
     table = "\n".join(lines)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -79,6 +80,28 @@ def test_initial_design_then_bo_and_phase():
     assert opt.next_phase == "bo"
     x = opt.ask()
     assert not np.any(np.all(np.isclose(design, x), axis=1))
+
+
+@pytest.mark.parametrize("gated", [False, True])
+def test_ask_timings_split_a_model_ask_and_are_empty_for_the_design(gated):
+    def feasible(points):  # a predicate that takes a known time per call
+        time.sleep(0.002)
+        return SPACE.to_unit(points)[:, 0] < 0.8
+
+    opt = make(hyperparameters="mcmc", feasible=feasible if gated else None)
+    run(opt, 5)
+    assert opt.ask_timings == {}  # the design's last point
+    start = time.perf_counter()
+    opt.ask()
+    wall = time.perf_counter() - start
+    timings = opt.ask_timings
+    phases = {"hyperparameters", "surrogate", "global", "local"} | ({"feasibility"} if gated
+                                                                       else set())
+    assert set(timings) == phases
+    assert all(seconds > 0.0 for seconds in timings.values())
+    assert sum(timings.values()) <= wall
+    if gated:  # the proposal was checked, at 2 ms a call
+        assert timings["feasibility"] >= 0.002
 
 
 def test_rebuild_from_pairs_skips_design_and_repeats_point_estimate_run():

@@ -127,6 +127,16 @@ def test_summary_files_and_fields(tmp_path, analytic_executor):
     assert summary["lift_success"] is True
     for path in summary["files"].values():
         assert (tmp_path / "files" / path.split("/")[-1]).stat().st_size > 0
+    # the model asks' optimizer time by phase: every trial's split, summed, within its total
+    phases = summary["optimizer_phases_s"]
+    assert set(phases) == {"hyperparameters", "surrogate", "global", "local"}
+    for name, seconds in phases.items():
+        by_trial = [t.timings.get(f"optimizer_{name}", 0.0) for t in result.trials]
+        assert seconds == pytest.approx(sum(by_trial))
+        assert all(v == 0.0 for v in by_trial[:5])  # the design's asks have no model phases
+    for trial in result.trials:
+        split = sum(v for k, v in trial.timings.items() if k.startswith("optimizer_"))
+        assert split <= trial.timings["optimizer"]
 
 
 def test_analytic_optimum_reached_with_force_closure(tmp_path, analytic_executor):

@@ -22,6 +22,7 @@ from graspbo.bo.acquisition import Acquisition
 from graspbo.bo.box_newton import minimize_batch
 from graspbo.bo.constants import DUPLICATE_TOLERANCE
 from graspbo.bo.design import sobol_points
+from graspbo.bo.timing import PhaseTimer
 
 #: Random draws tried for a fresh point when every candidate is too close to the data.
 _RANDOM_TRIES = 1000
@@ -132,6 +133,7 @@ def maximize_acquisition(
     feasible: Callable[[FloatArray], BoolArray] | None = None,
     infeasible: FloatArray | None = None,
     spacing: float = 0.0,
+    timer: PhaseTimer | None = None,
 ) -> FloatArray | None:
     """Return the unit-cube point ``(d,)`` of highest acquisition not in ``observed``.
 
@@ -141,25 +143,31 @@ def maximize_acquisition(
     With ``feasible`` (a predicate on unit-cube points), the best point it accepts among the
     ``search.max_checks`` best fresh ones, or ``None`` when it accepts none of them; points
     near ``infeasible (m, d)`` (points it rejected before) or near an earlier candidate are
-    not checked.
+    not checked. A ``timer`` gets the time of the ``"global"`` and ``"local"`` stages and of
+    the ``"feasibility"`` checks.
     """
+    timer = timer if timer is not None else PhaseTimer()
     dim = incumbent.size
-    candidates = sobol_points(dim, search.n_candidates, rng)
-    values = acquisition.screened(candidates)
-    order = np.argsort(-values, kind="stable")
+    with timer.phase("global"):
+        candidates = sobol_points(dim, search.n_candidates, rng)
+        values = acquisition.screened(candidates)
+        order = np.argsort(-values, kind="stable")
     local = incumbent + search.local_scale * rng.standard_normal((search.n_local, dim))
     starts = np.vstack([candidates[order[: search.n_polish]], np.clip(local, 0.0, 1.0)])
     pool, pool_values = candidates, values
     if len(starts):
-        polished = polish(acquisition, starts, search.max_iter)
-        polished_values = acquisition(polished)
+        with timer.phase("local"):
+            polished = polish(acquisition, starts, search.max_iter)
+            polished_values = acquisition(polished)
         keep = np.isfinite(polished_values)
         pool = np.vstack([polished[keep], candidates])
         pool_values = np.concatenate([polished_values[keep], values])
     ranked = np.argsort(-pool_values, kind="stable")
     tolerance = max(spacing, DUPLICATE_TOLERANCE)
     if feasible is not None:
-        return _first_feasible(pool[ranked], observed, feasible, infeasible, search, tolerance)
+        with timer.phase("feasibility"):
+            return _first_feasible(pool[ranked], observed, feasible, infeasible, search,
+                                   tolerance)
     for chunk in (ranked[:16], ranked[16:]):  # the best points first; rarely more is needed
         fresh = chunk[~is_duplicate(pool[chunk], observed, tolerance)]
         if fresh.size:

@@ -29,6 +29,7 @@ from graspbo.bo.learners import (
 )
 from graspbo.bo.likelihood import MarginalLikelihood
 from graspbo.bo.space import Space
+from graspbo.bo.timing import PhaseTimer
 from graspbo.bo.unscented import UnscentedTransform
 
 _DESIGN, _LEARN, _ACQ = 10, 11, 12
@@ -213,6 +214,7 @@ class BayesianOptimizer(AskTellOptimizer):
         self._unscented = None if noise is None else UnscentedTransform(
             noise, self.settings.unscented_kappa)
         self._learner = self.settings.learner()
+        self._timer = PhaseTimer()
         self._design: FloatArray | None = None
         self._learned: tuple[int, FloatArray] | None = None
         self._spacing = 0.0
@@ -233,6 +235,16 @@ class BayesianOptimizer(AskTellOptimizer):
         if not (np.isfinite(value) and 0.0 <= value < 1.0):
             raise ValueError(f"spacing must be in [0, 1), got {value!r}")
         self._spacing = float(value)
+
+    @property
+    def ask_timings(self) -> dict[str, float]:
+        """Seconds the last ask spent in each phase of its model proposals (empty when it
+        returned design or space-filling points): ``"hyperparameters"`` (learning them),
+        ``"surrogate"`` (the GP and the acquisition's incumbent), the acquisition maximizer's
+        ``"global"`` and ``"local"`` stages, and ``"feasibility"`` (the predicate's checks of
+        its ranked points, with a feasibility predicate). For profiles: where an ask's time
+        goes."""
+        return dict(self._timer.seconds)
 
     @property
     def n_init(self) -> int:
@@ -262,6 +274,7 @@ class BayesianOptimizer(AskTellOptimizer):
 
     # -- proposals --------------------------------------------------------------------------
     def _propose(self, q: int, pending: FloatArray) -> FloatArray:
+        self._timer = PhaseTimer()
         n = self.n_observations
         start = n + len(pending)  # the design points already handed out are the pending ones
         from_design = (self.design()[start : start + q] if start < self.n_init
@@ -362,7 +375,9 @@ class BayesianOptimizer(AskTellOptimizer):
     def _model_points(self, q: int, pending: FloatArray) -> FloatArray:
         """``q`` points from the model, fantasizing values at ``pending`` and at each new one."""
         n = self.n_observations
-        thetas = self._thetas()
+        timer = self._timer
+        with timer.phase("hyperparameters"):
+            thetas = self._thetas()
         x = self._u
         y = self._standardized(self._y)
         prior = self.settings.prior
@@ -372,12 +387,13 @@ class BayesianOptimizer(AskTellOptimizer):
                                                                              thetas, lie_floor)])
         out = []
         for j in range(q):
-            gp = GaussianProcess(x, y, thetas, prior)
+            with timer.phase("surrogate"):
+                gp = GaussianProcess(x, y, thetas, prior)
+                acquisition, incumbent = self._acquisition(gp, y)
             rng = self._rng(_ACQ, n * 1024 + j)
-            acquisition, incumbent = self._acquisition(gp, y)
             found = maximize_acquisition(acquisition, x, incumbent, rng, self.settings.search,
                                          None if self.feasible is None else self.feasible_mask,
-                                         self.known_infeasible(), self._spacing)
+                                         self.known_infeasible(), self._spacing, timer)
             u = found if found is not None else self._feasible_points(1, _ACQ, n * 1024 + j)[0]
             out.append(u)
             if j + 1 < q:

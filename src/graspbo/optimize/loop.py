@@ -132,6 +132,7 @@ def run_loop(
         x = optimizer.ask()
         check_time = problem.check_seconds - checks_before
         ask_time = time.perf_counter() - ask_start - check_time
+        phases = optimizer_phases(optimizer)
         point = problem.evaluate(x)
         outcome = point.outcome
         record = store.append_trial(name, TrialRecord(
@@ -142,7 +143,8 @@ def run_loop(
             components=point.evaluation.as_dict(),
             pose=pose_to_dict(point.pose),
             failure=outcome.failure or outcome.infeasible_reason,
-            timings={"simulation": point.seconds, "optimizer": ask_time, "checks": check_time},
+            timings={"simulation": point.seconds, "optimizer": ask_time, "checks": check_time,
+                     **phases},
         ))
         optimizer.tell(x, point.evaluation.y)
         trials.append(record)
@@ -155,6 +157,19 @@ def run_loop(
     return LoopResult(name, trials, resumed, time.perf_counter() - start,
                       robust_trial=_unscented_incumbent(optimizer, trials),
                       replayed_trials=replayed)
+
+
+#: Prefix of the keys of a trial's timings that split its ask's optimizer time by phase.
+PHASE_PREFIX = "optimizer_"
+
+
+def optimizer_phases(optimizer: AskTellOptimizer) -> dict[str, float]:
+    """The last ask's optimizer time by phase (:attr:`BayesianOptimizer.ask_timings`, without
+    the feasibility checks, which the trial's ``checks`` time counts), keyed ``optimizer_*``."""
+    if not isinstance(optimizer, BayesianOptimizer):
+        return {}
+    return {PHASE_PREFIX + name: seconds for name, seconds in optimizer.ask_timings.items()
+            if name != "feasibility"}
 
 
 def replay(optimizer: AskTellOptimizer, config: OptimizeConfig,

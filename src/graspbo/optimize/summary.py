@@ -13,7 +13,7 @@ from graspbo.files import atomic_write
 from graspbo.objective import GOOD_GRASP
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.checked_run import CheckedRun
-from graspbo.optimize.loop import LoopResult
+from graspbo.optimize.loop import PHASE_PREFIX, LoopResult
 from graspbo.optimize.picture import captioned_png, grasp_caption
 from graspbo.optimize.plots import convergence_data, render_convergence
 from graspbo.optimize.problem import GraspProblem
@@ -71,6 +71,12 @@ def summarize(
     simulation = sum(t.timings.get("simulation", 0.0) for t in result.trials)
     optimizer = sum(t.timings.get("optimizer", 0.0) for t in result.trials)
     checks = sum(t.timings.get("checks", 0.0) for t in result.trials)
+    phases: dict[str, float] = {}
+    for trial in result.trials:
+        for key, seconds in trial.timings.items():
+            if key.startswith(PHASE_PREFIX):
+                name = key.removeprefix(PHASE_PREFIX)
+                phases[name] = phases.get(name, 0.0) + seconds
     components = {k: v for k, v in best.components.items() if k != "y"}
     summary: dict[str, Any] = {
         "run": result.name,
@@ -104,6 +110,7 @@ def summarize(
         "first_trial_above_0_5": first_trial_above(result.trials),
         "simulation_time_s": simulation,
         "optimizer_time_s": optimizer,
+        "optimizer_phases_s": phases,
         "check_time_s": checks,
         "optimizer_to_simulation": optimizer / simulation if simulation > 0 else None,
         "lift_time_s": lift_time,
