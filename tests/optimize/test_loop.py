@@ -60,8 +60,11 @@ def test_resume_repeats_the_uninterrupted_run(tmp_path, request, hyperparameters
         uninterrupted = run_loop(GraspProblem(config, executor=executor), store, "a")
         _died_after(store, uninterrupted, config, stored)
         calls_before = executor.calls
-        resumed = run_loop(GraspProblem(config, executor=executor), store, "b", resume=True)
+        progress = []
+        resumed = run_loop(GraspProblem(config, executor=executor), store, "b", resume=True,
+                           on_replay=lambda done, total: progress.append((done, total)))
     assert resumed.resumed_trials == resumed.replayed_trials == stored
+    assert progress == [(i, stored) for i in range(stored + 1)]
     assert executor.calls - calls_before == 12 - stored
     assert [t.index for t in resumed.trials] == list(range(12))
     assert [t.x for t in resumed.trials] == [t.x for t in uninterrupted.trials]
@@ -94,10 +97,13 @@ def test_resume_of_a_run_made_otherwise_continues_from_its_data(tmp_path, analyt
             if trial.index == 3:
                 x = (x[0] + 1e-3, *x[1:])
             store.append_trial("b", TrialRecord(**{**trial.as_dict(), "x": x}))
+        progress = []
         resumed = run_loop(GraspProblem(config, executor=analytic_executor), store, "b",
-                           resume=True)
+                           resume=True,
+                           on_replay=lambda done, total: progress.append((done, total)))
     assert resumed.resumed_trials == 6
     assert resumed.replayed_trials == 3
+    assert progress == [(0, 6), (1, 6), (2, 6), (3, 6), (6, 6)]  # done once it parted
     assert [t.index for t in resumed.trials] == list(range(10))
     assert resumed.trials[3].x[0] == pytest.approx(uninterrupted.trials[3].x[0] + 1e-3)
 

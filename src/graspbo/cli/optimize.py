@@ -270,6 +270,11 @@ def run_and_summarize(
                 progress.update(task, completed=trial.index + 1, total=total,
                                 y=f"y {trial.y:.3f}", best=f"best {best.y:.3f} ({parts})")
 
+            def on_replay(done: int, stored: int) -> None:
+                # a resumed run first asks again for its stored trials (no physics)
+                progress.update(task, completed=done, y="replaying",
+                                best=f"{done}/{stored} stored")
+
             on_check_attempt = None
             if config.lift_best and config.robustness_attempts > 0:
                 checking = progress.add_task(
@@ -283,7 +288,8 @@ def run_and_summarize(
 
             try:
                 checked = run_and_check(problem, store, run_name, resume=resume,
-                                        on_trial=report, on_check_attempt=on_check_attempt)
+                                        on_trial=report, on_check_attempt=on_check_attempt,
+                                        on_replay=on_replay)
             except RunConflictError as error:
                 raise fail(str(error)) from None
             summary = summarize(problem, checked, files_dir(store_path, run_name),

@@ -23,7 +23,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 from graspbo.optimize.config import OptimizeConfig
-from graspbo.optimize.loop import LoopResult, TrialCallback, run_loop
+from graspbo.optimize.loop import LoopResult, ReplayCallback, TrialCallback, run_loop
 from graspbo.optimize.problem import GraspProblem
 from graspbo.optimize.robustness import (
     ROBUSTNESS_RUN,
@@ -61,7 +61,8 @@ class CheckedRun:
 
 def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: bool = False,
                   on_trial: TrialCallback | None = None,
-                  on_check_attempt: CheckProgress | None = None) -> CheckedRun:
+                  on_check_attempt: CheckProgress | None = None,
+                  on_replay: ReplayCallback | None = None) -> CheckedRun:
     """Run (or continue) the optimization ``name``, check its answer, extend it once if needed.
 
     Parameters
@@ -74,14 +75,15 @@ def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: 
         The run's name.
     resume : bool
         Continue the run ``name`` when it exists.
-    on_trial, on_check_attempt : callable or None
-        Progress of the trials (:func:`~graspbo.optimize.loop.run_loop`) and of the checks'
-        lift attempts (:func:`~graspbo.optimize.robustness.check_robustness`).
+    on_trial, on_check_attempt, on_replay : callable or None
+        Progress of the trials (:func:`~graspbo.optimize.loop.run_loop`), of the checks'
+        lift attempts (:func:`~graspbo.optimize.robustness.check_robustness`) and of a resumed
+        run's replay of its stored trials (``run_loop``; not the extension's).
     """
     config = problem.config
     checking = config.lift_best and config.robustness_attempts > 0
     finished = resume and _finished(store, name)  # a complete run, shown again
-    result = run_loop(problem, store, name, resume=resume, on_trial=on_trial,
+    result = run_loop(problem, store, name, resume=resume, on_trial=on_trial, on_replay=on_replay,
                       finish=not checking)
     if not checking:
         return CheckedRun(result, None)

@@ -30,6 +30,8 @@ from graspbo.optimize.problem import GraspProblem, make_optimizer, plateau_spaci
 from graspbo.store import RunExistsError, RunStore, TrialRecord, best_trial
 
 TrialCallback = Callable[[TrialRecord, TrialRecord, int], None]
+#: Progress of a resumed run's replay: stored trials replayed so far, and how many are stored.
+ReplayCallback = Callable[[int, int], None]
 
 
 class RunConflictError(ValueError):
@@ -91,6 +93,7 @@ def run_loop(
     on_trial: TrialCallback | None = None,
     budget: int | None = None,
     finish: bool = True,
+    on_replay: ReplayCallback | None = None,
 ) -> LoopResult:
     """Run (or continue) the optimization ``name`` of ``problem.config`` to its full budget.
 
@@ -110,6 +113,9 @@ def run_loop(
         Trials to reach (default ``config.n_trials``); trials stored beyond it are kept.
     finish : bool
         Mark the run finished at the end (a caller that may extend it later says no).
+    on_replay : callable or None
+        Progress of a resumed run's replay (see the module), called with ``(replayed,
+        stored)`` before the first stored trial is replayed and after each.
     """
     config = problem.config
     n_total = config.n_trials if budget is None else budget
@@ -118,7 +124,7 @@ def run_loop(
     optimizer = make_optimizer(config, problem.pose_space, problem)
     replayed = None
     if trials and len(trials) < n_total:
-        replayed = replay(optimizer, config, trials)
+        replayed = replay(optimizer, config, trials, on_replay)
     elif trials:  # nothing left to propose: the data alone
         optimizer.tell(np.array([t.x for t in trials]), np.array([t.y for t in trials]))
     resumed = len(trials)
@@ -172,23 +178,30 @@ def optimizer_phases(optimizer: AskTellOptimizer) -> dict[str, float]:
             if name != "feasibility"}
 
 
-def replay(optimizer: AskTellOptimizer, config: OptimizeConfig,
-           trials: list[TrialRecord]) -> int:
+def replay(optimizer: AskTellOptimizer, config: OptimizeConfig, trials: list[TrialRecord],
+           on_replay: ReplayCallback | None = None) -> int:
     """Tell the stored ``trials`` to a fresh ``optimizer``, asking before each as the loop did.
 
     Returns how many of them the optimizer proposed again exactly. At the first proposal that
-    differs, that trial and the rest are told as stored without asking.
+    differs, that trial and the rest are told as stored without asking. ``on_replay`` gets the
+    progress (see :func:`run_loop`).
     """
+    replayed = len(trials)
     for position, trial in enumerate(trials):
+        if on_replay is not None:
+            on_replay(position, len(trials))
         if isinstance(optimizer, BayesianOptimizer):
             optimizer.spacing = plateau_spacing(config, trials[:position])
         proposal = optimizer.ask()
         if not np.array_equal(proposal, np.asarray(trial.x)):
             rest = trials[position:]
             optimizer.tell(np.array([t.x for t in rest]), np.array([t.y for t in rest]))
-            return position
+            replayed = position
+            break
         optimizer.tell(proposal, trial.y)
-    return len(trials)
+    if on_replay is not None:
+        on_replay(len(trials), len(trials))
+    return replayed
 
 
 def _unscented_incumbent(optimizer: AskTellOptimizer, trials: list[TrialRecord]) -> int | None:
