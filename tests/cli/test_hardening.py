@@ -295,3 +295,12 @@ def test_atomic_writes_get_the_umask_permissions(tmp_path):
     finally:
         os.umask(umask)
     assert path.stat().st_mode & 0o777 == 0o644
+
+
+def test_a_resume_that_parts_from_its_stored_trials_is_said_in_one_line():
+    from graspbo.cli.optimize import replay_warning
+
+    assert replay_warning(0, None) is None  # a new run
+    assert replay_warning(35, 35) is None  # replayed exactly
+    line = replay_warning(35, 12)
+    assert line is not None and "#12" in line and "\n" not in line

@@ -292,10 +292,23 @@ def run_and_summarize(
                                         on_replay=on_replay)
             except RunConflictError as error:
                 raise fail(str(error)) from None
+            parted = replay_warning(checked.result.resumed_trials,
+                                    checked.result.replayed_trials)
+            if parted is not None:
+                Console(stderr=True).print(f"warning: {parted}", highlight=False)
             summary = summarize(problem, checked, files_dir(store_path, run_name),
                                 store_path=store_path)
         summary["command_wall_time_s"] = time.perf_counter() - started
     return summary
+
+
+def replay_warning(resumed: int, replayed: int | None) -> str | None:
+    """One line when a resumed run's replay parted from its stored trials, else ``None``."""
+    if replayed is None or replayed >= resumed:
+        return None
+    return (f"stored trial #{replayed} is not what this graspbo proposes there (the run was "
+            "made by another version or on another machine): the run continues from its "
+            "stored trials, equivalent to, not the same as, an uninterrupted run")
 
 
 @contextmanager
