@@ -200,7 +200,9 @@ def test_trial_numbers_are_indices_from_zero(capfd, monkeypatch, store):
         "first_trial_above_0_5": 3, "n_trials": 10, "wall_time_s": 1.0,
         "simulation_time_s": 0.5, "optimizer_time_s": 0.4, "lift_time_s": 0.1, "lift": None,
         "robustness": {"summary": "trial #8 lifts 2 of 2 under x", "candidates": [
-            {"trial": 8, "y": 0.9, "lifts": 2, "attempts": 2}]},
+            # 2 of 2: Clopper-Pearson's lower bound is 0.025 ** (1 / 2)
+            {"trial": 8, "y": 0.9, "lifts": 2, "attempts": 2,
+             "lift_rate_interval": [0.025 ** 0.5, 1.0]}]},
     }
     console = Console(width=200, record=True)
     console.print(summary_table(summary))

@@ -394,15 +394,13 @@ def summary_table(summary: dict) -> Table:
         "success" if lift["success"] else f"failed ({lift['reason']})"))
     robustness = summary.get("robustness")
     if robustness is not None:
-        from graspbo.optimize.robustness import lift_rate_interval
-
         if summary.get("extended_trials"):
             table.add_row("extended", f"+{summary['extended_trials']} trials: after "
                                       f"{summary['n_trials'] - summary['extended_trials']}, "
                                       f"{summary['first_check']}")
         table.add_row("robust answer", robustness["summary"])
         for candidate in robustness["candidates"]:
-            low, high = lift_rate_interval(candidate["lifts"], candidate["attempts"])
+            low, high = candidate["lift_rate_interval"]
             table.add_row(f"  trial #{candidate['trial']}",
                           f"y {candidate['y']:.3f}, lifts {candidate['lifts']} of "
                           f"{candidate['attempts']} ({100 * low:.0f}-{100 * high:.0f} %)")
