@@ -133,9 +133,7 @@ def run_loop(
         phase = optimizer.next_phase
         ask_start = time.perf_counter()
         checks_before = problem.check_seconds
-        if isinstance(optimizer, BayesianOptimizer):
-            optimizer.spacing = plateau_spacing(config, trials)
-        x = optimizer.ask()
+        x = _ask(optimizer, config, trials)
         check_time = problem.check_seconds - checks_before
         ask_time = time.perf_counter() - ask_start - check_time
         phases = optimizer_phases(optimizer)
@@ -178,6 +176,15 @@ def optimizer_phases(optimizer: AskTellOptimizer) -> dict[str, float]:
             if name != "feasibility"}
 
 
+def _ask(optimizer: AskTellOptimizer, config: OptimizeConfig,
+         trials: list[TrialRecord]) -> np.ndarray:
+    """The loop's proposal after ``trials`` (the run's and the replay's: they must agree)."""
+    if isinstance(optimizer, BayesianOptimizer):
+        optimizer.spacing = plateau_spacing(config, trials)
+    proposal: np.ndarray = optimizer.ask()
+    return proposal
+
+
 def replay(optimizer: AskTellOptimizer, config: OptimizeConfig, trials: list[TrialRecord],
            on_replay: ReplayCallback | None = None) -> int:
     """Tell the stored ``trials`` to a fresh ``optimizer``, asking before each as the loop did.
@@ -190,9 +197,7 @@ def replay(optimizer: AskTellOptimizer, config: OptimizeConfig, trials: list[Tri
     for position, trial in enumerate(trials):
         if on_replay is not None:
             on_replay(position, len(trials))
-        if isinstance(optimizer, BayesianOptimizer):
-            optimizer.spacing = plateau_spacing(config, trials[:position])
-        proposal = optimizer.ask()
+        proposal = _ask(optimizer, config, trials[:position])
         if not np.array_equal(proposal, np.asarray(trial.x)):
             rest = trials[position:]
             optimizer.tell(np.array([t.x for t in rest]), np.array([t.y for t in rest]))
