@@ -9,7 +9,9 @@ that made it): the best-y trial (what plain EI returns) and the run's answer (th
 lifted most often in the check).
 
 Run: ``python bench/robust_answers.py --seeds 4 --workers 2 --output docs/bench_robust.md``
-(``--strategies graspbo`` runs the default search alone).
+(``--strategies graspbo`` runs the default search alone). ``--weights "0,1,0,0;0,0,0,0,1"`` runs
+every search once per Q_m weighting (``;``-separated, as ``graspbo optimize --weights`` reads
+them) on the same seeds and compares their lift rates.
 """
 
 from __future__ import annotations
@@ -51,12 +53,14 @@ class AnswerLifts:
     seconds: float
     extended: int = 0
     first_answer_lifts: int = 0
+    weights: str = "0,1,0,0"
 
 
-def one_run(job: tuple[str, str, int, str, int, int]) -> AnswerLifts:
+def one_run(job: tuple[str, str, int, str, int, int, str]) -> AnswerLifts:
     """Optimize, check, then lift the best and the answer in fresh placements (and, when the
     check extended the run, the first check's answer too)."""
-    obj, strategy, seed, ycb_dir, candidates, extension = job
+    obj, strategy, seed, ycb_dir, candidates, extension, weights = job
+    from graspbo.grasp import QualityWeights
     from graspbo.objective import records_force_closure
     from graspbo.objective.frames import pose_from_dict
     from graspbo.optimize import GraspProblem, run_and_check, summarize
@@ -65,7 +69,8 @@ def one_run(job: tuple[str, str, int, str, int, int]) -> AnswerLifts:
 
     config = OptimizeConfig(object=obj, mode="arm", seed=seed, strategy=strategy,
                             ycb_dir=ycb_dir, robustness_candidates=candidates,
-                            robustness_extension=extension)
+                            robustness_extension=extension,
+                            weights=QualityWeights.parse(weights).as_tuple())
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as directory, \
             RunStore(Path(directory) / "runs.db") as store, GraspProblem(config) as problem:
@@ -94,18 +99,19 @@ def one_run(job: tuple[str, str, int, str, int, int]) -> AnswerLifts:
             first_lifts = lifts(by_index[first.trial].pose)
         return AnswerLifts(obj, strategy, seed, lifts(result.best.pose), answer_lifts,
                            len(FRESH), closure, time.perf_counter() - start, checked.extended,
-                           first_lifts)
+                           first_lifts, weights)
 
 
 def table(results: list[AnswerLifts]) -> str:
     """Per object and strategy: lift rates of the best-y trial and of the answer."""
-    lines = ["| object | strategy | runs with force closure | runs extended | best-y trial lifts "
-             "| answer lifts without the extension | answer lifts |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| object | strategy | Q_m weights | runs with force closure | runs extended "
+             "| best-y trial lifts | answer lifts without the extension | answer lifts |",
+             "|---|---|---|---|---|---|---|---|"]
     objects = list(dict.fromkeys(r.object for r in results))  # in the order they were run
+    weightings = list(dict.fromkeys(r.weights for r in results))
     for obj in (*objects, "all"):
-        for strategy in STRATEGIES:
-            runs = [r for r in results if r.strategy == strategy
+        for strategy, weights in ((s, w) for s in STRATEGIES for w in weightings):
+            runs = [r for r in results if r.strategy == strategy and r.weights == weights
                     and (obj == "all" or r.object == obj)]
             if not runs:
                 continue
@@ -114,12 +120,14 @@ def table(results: list[AnswerLifts]) -> str:
             answer = sum(r.answer_lifts for r in runs)
             first = sum(r.first_answer_lifts for r in runs)
             label = Path(obj).stem if obj.endswith(OBJECT_FILES) else obj
-            lines.append(f"| {label} | {strategy} | {sum(r.closure for r in runs)}/{len(runs)} | "
+            lines.append(f"| {label} | {strategy} | {weights} | "
+                         f"{sum(r.closure for r in runs)}/{len(runs)} | "
                          f"{sum(r.extended > 0 for r in runs)}/{len(runs)} | "
                          f"{best}/{n} ({best / n:.0%}) | {first}/{n} ({first / n:.0%}) | "
                          f"{answer}/{n} ({answer / n:.0%}) |")
-    pooled = {s: [r for r in results if r.strategy == s] for s in STRATEGIES}
-    notes = []
+    notes = weighting_notes(results, weightings)
+    pooled = {s: [r for r in results if r.strategy == s and r.weights == weightings[0]]
+              for s in STRATEGIES}
     for strategy, runs in pooled.items():
         if runs:
             n = sum(r.attempts for r in runs)
@@ -138,6 +146,25 @@ def table(results: list[AnswerLifts]) -> str:
                                      sum(r.answer_lifts for r in pooled["graspbo"]), n_g)
         notes.append(f"- robust minus graspbo answer lift rate {diff.text(2)}")
     return "\n".join(lines) + "\n\n" + "\n".join(notes)
+
+
+def weighting_notes(results: list[AnswerLifts], weightings: list[str]) -> list[str]:
+    """Per strategy, each later weighting's best-y and answer lift rates minus the first's
+    (the same seeds and objects; Newcombe intervals, placements pooled)."""
+    notes = []
+    for strategy in STRATEGIES:
+        base = [r for r in results if r.strategy == strategy and r.weights == weightings[0]]
+        for weights in weightings[1:]:
+            other = [r for r in results if r.strategy == strategy and r.weights == weights]
+            if not base or not other:
+                continue
+            n_b, n_o = sum(r.attempts for r in base), sum(r.attempts for r in other)
+            for what, field in (("best-y trial", "best_lifts"), ("answer", "answer_lifts")):
+                diff = proportion_difference(sum(getattr(r, field) for r in other), n_o,
+                                             sum(getattr(r, field) for r in base), n_b)
+                notes.append(f"- {strategy}: {what} lift rate with weights {weights} minus "
+                             f"{weightings[0]}: {diff.text(2)} (95 % interval, Newcombe)")
+    return notes
 
 
 def paired_gain(runs: list[AnswerLifts]) -> Interval | None:
@@ -170,6 +197,8 @@ def main() -> None:
     parser.add_argument("--first-seed", type=int, default=0, help="seeds run from this one")
     parser.add_argument("--runs", type=Path, default=None, help="write every run's lifts "
                                                                 "as JSON here")
+    parser.add_argument("--weights", default="0,1,0,0",
+                        help="Q_m weightings, ';'-separated (default the paper's w2 = 1)")
     args = parser.parse_args()
     strategies = [s for s in args.strategies.split(",") if s]
     unknown = sorted(set(strategies) - set(STRATEGIES))
@@ -180,9 +209,17 @@ def main() -> None:
                and not (o.endswith(OBJECT_FILES) and Path(o).is_file())]
     if unknown:
         parser.error(f"unknown objects {', '.join(unknown)}")
+    weightings = [w.strip() for w in args.weights.split(";") if w.strip()]
+    from graspbo.grasp import QualityWeights
+    for weights in weightings:
+        try:
+            QualityWeights.parse(weights)
+        except ValueError as error:
+            parser.error(str(error))
     seeds = range(args.first_seed, args.first_seed + args.seeds)
-    jobs = [(obj, strategy, seed, args.ycb_dir, args.candidates, args.extend) for obj in objects
-            for strategy in strategies for seed in seeds]
+    jobs = [(obj, strategy, seed, args.ycb_dir, args.candidates, args.extend, weights)
+            for obj in objects for strategy in strategies for weights in weightings
+            for seed in seeds]
     start = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(one_run, jobs))
@@ -190,7 +227,8 @@ def main() -> None:
                f"{platform.python_version()}, load average {os.getloadavg()[0]:.1f} at the "
                f"end; {len(jobs)} runs in {(time.perf_counter() - start) / 60:.1f} min with "
                f"{args.workers} workers")
-    text = (f"Arm mode, y_gr (w2 = 1), YCB meshes, 20 + 50 trials (extension "
+    text = (f"Arm mode, y_gr (Q_m weights {' and '.join(weightings)}), YCB meshes, 20 + 50 "
+            f"trials (extension "
             f"{args.extend}), seeds {seeds.start}-{seeds.stop - 1}, "
             f"5 fresh perturbed placements per grasp (default PerturbationSpec). {machine}."
             f"\n\n{table(results)}\n")

@@ -17,6 +17,7 @@ Strategy = Literal["graspbo", "robust", "paper"]
 SensingKind = Literal["ideal", "tactile"]
 ContactCount = Literal["taxels", "contacts"]
 MetricName = Literal["iso", "eps", "vol", "uni"]
+QualityTerm = Literal["iso", "eps", "vol", "uni", "sup"]
 
 STRATEGIES: tuple[Strategy, ...] = ("graspbo", "robust", "paper")
 MODES: tuple[Mode, ...] = ("free", "arm")
@@ -25,4 +26,9 @@ OPTIMIZERS: tuple[OptimizerKind, ...] = ("bo", "random", "sobol")
 SPACES: tuple[SpaceKind, ...] = ("pose", "pose+stiffness")
 SENSING: tuple[SensingKind, ...] = ("ideal", "tactile")
 CONTACT_COUNTS: tuple[ContactCount, ...] = ("taxels", "contacts")
+#: The paper's four metrics.
 METRIC_NAMES: tuple[MetricName, ...] = ("iso", "eps", "vol", "uni")
+#: The terms Q_m can weight: the paper's four and the gravity support ``sup``
+#: (:mod:`graspbo.grasp.metrics`), which the paper does not have and weights leave at 0 unless
+#: given five.
+QUALITY_TERMS: tuple[QualityTerm, ...] = (*METRIC_NAMES, "sup")

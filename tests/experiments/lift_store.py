@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 from scipy import special
 
+from graspbo.choices import QUALITY_TERMS
 from graspbo.store import RunStore, TrialRecord
 
 TRUE_WEIGHTS = (0.6, 0.0, 0.0, 0.4)
@@ -28,8 +29,10 @@ def write_lift_store(path: Path, *, runs: int = 40, grasps: int = 8, attempts: i
 
     Without ``objects`` every run's object is "thing", with intercept ``a`` and features
     uniform in [0, 1]; with ``objects`` (name, intercept, low) the runs take them in turn, each
-    with its intercept and features uniform in [low, low + 0.5].
+    with its intercept and features uniform in [low, low + 0.5]. The trials record the first
+    ``len(weights)`` of :data:`QUALITY_TERMS` (four weights: a store from before ``sup``).
     """
+    terms = QUALITY_TERMS[:len(weights)]
     rng = np.random.default_rng(seed)
     store = RunStore(path)
     kinds = objects if objects is not None else (("thing", a, 0.0),)
@@ -38,15 +41,14 @@ def write_lift_store(path: Path, *, runs: int = 40, grasps: int = 8, attempts: i
         name, a, low = kinds[r % len(kinds)]
         store.create_run(run, {"kind": "synthetic", "object": name}, r)
         width = 1.0 if objects is None else 0.5
-        features = rng.uniform(low, low + width, (grasps, 4))
+        features = rng.uniform(low, low + width, (grasps, len(terms)))
         for index, metrics in enumerate(features):
-            components = dict(zip(("iso", "eps", "vol", "uni"), map(float, metrics),
-                                  strict=True))
+            components = dict(zip(terms, map(float, metrics), strict=True))
             store.append_trial(run, TrialRecord(index=index, phase="init", x=(0.0,), y=0.5,
                                                 components={**components, "Q_f": 1.0}))
         store.append_trial(run, TrialRecord(index=grasps, phase="bo", x=(0.0,), y=0.0,
-                                            components={"iso": 0.9, "eps": 0.9, "vol": 0.9,
-                                                        "uni": 0.9, "Q_f": 0.0}))
+                                            components={**dict.fromkeys(terms, 0.9),
+                                                        "Q_f": 0.0}))
         p = special.expit(a + b * features @ np.asarray(weights))
         lifts = rng.uniform(size=(grasps, attempts)) < p[:, None]
         for child, trials in (("robustness", range(grasps - 1)), ("lift-real", [grasps - 1])):

@@ -89,6 +89,10 @@ def test_weights_at_file(tmp_path) -> None:
     good.write_text("0.25,0.25,0.5,0\n")
     assert parse_weights(None, f"@{good}") == (0.25, 0.25, 0.5, 0.0)
     assert parse_weights(None, "0,0,1,0") == (0.0, 0.0, 1.0, 0.0)
+    # five values weight the gravity support too; a zero fifth weight is the paper's four
+    assert parse_weights(None, "0,0.25,0,0,0.75") == (0.0, 0.25, 0.0, 0.0, 0.75)
+    assert parse_weights(None, "0,1,0,0,0") == (0.0, 1.0, 0.0, 0.0)
+    assert parse_weights("sup", None) == (0.0, 0.0, 0.0, 0.0, 1.0)
 
 
 @pytest.mark.parametrize(("content", "message"), [
@@ -96,6 +100,7 @@ def test_weights_at_file(tmp_path) -> None:
     ("", "one line"),
     ("0.5,0.5,0,0\n0,1,0,0\n", "one line"),
     ("0.5,0.5,0\n", "four comma-separated"),
+    ("0.2,0.2,0.2,0.2,0.1,0.1\n", "or five with w5"),
     ("0.5,0.6,0,0\n", "sum to 1"),
     (b"\xff\xfe\n", "cannot read"),
 ])

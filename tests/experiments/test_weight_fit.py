@@ -8,6 +8,7 @@ import pytest
 from lift_store import CONFOUNDED, TRUE_A, TRUE_B, TRUE_WEIGHTS, write_lift_store
 from scipy import special, stats
 
+from graspbo.choices import METRIC_NAMES, QUALITY_TERMS
 from graspbo.experiments.weight_fit import (
     MIN_OUTCOMES,
     InsufficientDataError,
@@ -33,6 +34,7 @@ def test_outcomes_are_read_from_lift_and_robustness_runs(lift_store) -> None:
     outcomes = lift_outcomes(lift_store)
     # 30 runs x (7 robustness grasps + 1 lift-real grasp) x 2 attempts + 1 lift-touching each
     assert outcomes.features.shape == (30 * (8 * 2 + 1), 4)
+    assert outcomes.terms == METRIC_NAMES  # the store's trials predate the gravity support
     assert outcomes.n_grasps == 30 * 8
     assert outcomes.excluded == 30  # the lift-touching lift of a grasp without force closure
     # The lift-touching lift of the last grasp joins that grasp's lift-real attempts.
@@ -54,6 +56,22 @@ def test_fit_recovers_known_weights_and_beats_single_metrics(lift_store) -> None
         assert single.delta_log_loss.estimate == pytest.approx(
             result.fitted.log_loss - single.log_loss)
     QualityWeights.parse(result.weights_line())  # sums to 1 within the parser's tolerance
+    assert result.weights_line().count(",") == 3  # four weights, as the store has four terms
+
+
+def test_a_store_with_the_support_fits_five_weights(tmp_path) -> None:
+    truth = (0.0, 0.3, 0.0, 0.0, 0.7)
+    with write_lift_store(tmp_path / "runs.db", runs=30, attempts=2, weights=truth) as store:
+        outcomes = lift_outcomes(store)
+    assert outcomes.terms == QUALITY_TERMS and outcomes.features.shape[1] == 5
+    result = fit_weights(outcomes, replicates=200)
+    assert result.fitted.model.weights == pytest.approx(truth, abs=0.1)
+    assert [single.name for single in result.singles] == list(QUALITY_TERMS)
+    for single in result.singles:
+        assert single.delta_auc is not None and single.delta_auc.low > 0.0, single.name
+    written = QualityWeights.parse(result.weights_line())
+    assert written.sup == pytest.approx(truth[-1], abs=0.1)
+    assert written.as_tuple() == pytest.approx(result.fitted.model.weights, abs=1e-4)
 
 
 @pytest.fixture(scope="module")
@@ -165,7 +183,7 @@ def test_folds_never_split_a_grasps_attempts() -> None:
 
 
 def _outcomes(n: int, success: np.ndarray) -> LiftOutcomes:
-    return LiftOutcomes(np.random.default_rng(0).uniform(size=(n, 4)), success, np.arange(n),
+    return LiftOutcomes(np.random.default_rng(0).uniform(size=(n, 5)), success, np.arange(n),
                         np.zeros(n, dtype=int), ("thing",))
 
 
@@ -173,7 +191,7 @@ def _outcomes(n: int, success: np.ndarray) -> LiftOutcomes:
     (_outcomes(MIN_OUTCOMES - 1, np.arange(MIN_OUTCOMES - 1) % 2 == 0), "at least 20"),
     (_outcomes(40, np.ones(40, dtype=bool)), "all 40 lift outcomes are lifts"),
     (_outcomes(40, np.zeros(40, dtype=bool)), "are drops"),
-    (LiftOutcomes(np.zeros((30, 4)), np.arange(30) % 2 == 0, np.arange(30) % 3,
+    (LiftOutcomes(np.zeros((30, 5)), np.arange(30) % 2 == 0, np.arange(30) % 3,
                   np.zeros(30, dtype=int), ("thing",)), "one grasp per fold"),
 ])
 def test_too_few_outcomes_are_refused(outcomes: LiftOutcomes, message: str) -> None:
@@ -184,3 +202,9 @@ def test_too_few_outcomes_are_refused(outcomes: LiftOutcomes, message: str) -> N
 def test_written_weights_sum_to_one() -> None:
     assert format_weights((1 / 3, 1 / 3, 1 / 3, 0.0)) == "0.3334,0.3333,0.3333,0.0000"
     assert format_weights((0.0, 1.0, 0.0, 0.0)) == "0.0000,1.0000,0.0000,0.0000"
+
+
+def test_outcomes_name_one_term_per_feature_column() -> None:
+    with pytest.raises(ValueError, match="5 feature columns for 4 terms"):
+        LiftOutcomes(np.zeros((4, 5)), np.zeros(4, dtype=bool), np.arange(4),
+                     np.zeros(4, dtype=int), ("thing",), terms=METRIC_NAMES)

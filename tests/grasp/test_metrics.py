@@ -85,6 +85,7 @@ def test_as_dict_lists_every_field():
         "iso": metrics.iso, "eps": metrics.eps, "vol": metrics.vol, "uni": metrics.uni,
         "force_closure": True, "reason": None, "raw_iso": metrics.raw_iso,
         "raw_eps": metrics.raw_eps, "raw_vol": metrics.raw_vol, "raw_uni": metrics.raw_uni,
+        "sup": metrics.sup, "raw_sup": metrics.raw_sup,
     }
 
 

@@ -12,7 +12,7 @@ from graspbo.grasp import RAW_REFERENCES, Contact, MetricReferences, grasp_metri
 from graspbo.grasp.normalization import box_surface, surface_triple_references
 
 ORIGIN = np.zeros(3)
-REFERENCES = MetricReferences(iso=0.5, eps=0.4, vol=0.2, uni=0.36, source="test")
+REFERENCES = MetricReferences(iso=0.5, eps=0.4, vol=0.2, uni=0.36, sup=0.8, source="test")
 
 
 @given(raw=st.floats(0.0, 10.0), reference=st.floats(1e-6, 10.0))
@@ -28,7 +28,7 @@ def test_normalized_metrics_are_the_raw_ones_over_the_references() -> None:
     raw = grasp_metrics(contacts, mu=0.5, center=ORIGIN, torque_scale=0.05)
     scaled = grasp_metrics(contacts, mu=0.5, center=ORIGIN, torque_scale=0.05,
                            references=REFERENCES)
-    for name in ("iso", "eps", "vol", "uni"):
+    for name in ("iso", "eps", "vol", "uni", "sup"):
         assert getattr(raw, name) == getattr(raw, f"raw_{name}")  # RAW_REFERENCES: unchanged
         assert getattr(scaled, f"raw_{name}") == getattr(raw, f"raw_{name}")
         expected = min(1.0, getattr(raw, f"raw_{name}") / getattr(REFERENCES, name))
@@ -45,7 +45,10 @@ def test_references_must_be_finite_and_positive(bad: float) -> None:
 
 def test_references_round_trip_through_a_dict() -> None:
     assert MetricReferences.from_dict(REFERENCES.as_dict()) == REFERENCES
-    assert RAW_REFERENCES.eps == 1.0
+    assert RAW_REFERENCES.eps == 1.0 and RAW_REFERENCES.sup == 1.0
+    # references stored before the gravity support normalize it by 1 (its raw value)
+    older = {k: v for k, v in REFERENCES.as_dict().items() if k != "sup"}
+    assert MetricReferences.from_dict(older).sup == 1.0
 
 
 def _sphere(n: int, radius: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -67,6 +70,8 @@ def test_triple_best_is_the_best_of_the_same_triples_scored_one_by_one() -> None
     assert best.iso == pytest.approx(max(m.raw_iso for m in scored), rel=1e-9)
     assert best.eps == pytest.approx(max(m.raw_eps for m in scored), rel=1e-9)
     assert best.vol == pytest.approx(max(m.raw_vol for m in scored), rel=1e-9)
+    assert best.sup == pytest.approx(max(m.raw_sup for m in scored), rel=1e-9)
+    assert best.sup > 0.0
     assert best.n_force_closure == sum(m.force_closure for m in scored)
 
 

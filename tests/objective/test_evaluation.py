@@ -82,6 +82,7 @@ def expected_values(
         + weights.eps * metrics.eps
         + weights.vol * metrics.vol
         + weights.uni * metrics.uni
+        + weights.sup * metrics.sup
     )
     q_m = weighted if q_f == 1.0 else 0.0  # quality is only computed for force closure
     n_j, n_c = len(outcome.colliding_links), len(contacts)
@@ -95,6 +96,7 @@ def expected_values(
         "eps": metrics.eps,
         "vol": metrics.vol,
         "uni": metrics.uni,
+        "sup": metrics.sup,
         "Q_m": q_m,
         "AR": ar,
         "CR": cr,
@@ -115,12 +117,12 @@ def check(outcome, weights, alpha, decay, mu) -> None:
         assert evaluation.kind == kind
         assert evaluation.y == pytest.approx(expected[kind], rel=1e-12, abs=1e-15)
         assert evaluation.y_simple == pytest.approx(expected["simple"], rel=1e-12, abs=1e-15)
-        for name in ("Q_c", "Q_f", "iso", "eps", "vol", "uni", "Q_m", "AR", "CR", "CP"):
+        for name in ("Q_c", "Q_f", "iso", "eps", "vol", "uni", "sup", "Q_m", "AR", "CR", "CP"):
             assert getattr(evaluation, name) == pytest.approx(expected[name], rel=1e-12, abs=1e-15)
         assert (evaluation.n_j, evaluation.n_c) == (expected["n_j"], expected["n_c"])
 
 
-simplex = st.lists(st.floats(0.0, 1.0), min_size=4, max_size=4).filter(lambda w: sum(w) > 1e-3)
+simplex = st.lists(st.floats(0.0, 1.0), min_size=5, max_size=5).filter(lambda w: sum(w) > 1e-3)
 
 
 @settings(max_examples=120, deadline=None)
@@ -139,8 +141,8 @@ def test_every_function_equals_its_equation(
 ):
     rng = np.random.default_rng(seed)
     contacts, jacobian = random_contacts(rng, k) if k else ([], None)
-    w1, w2, w3, _ = (w / sum(raw_weights) for w in raw_weights)
-    weights = QualityWeights(w1, w2, w3, max(0.0, 1.0 - w1 - w2 - w3))
+    w1, w2, w3, w4, _ = (w / sum(raw_weights) for w in raw_weights)
+    weights = QualityWeights(w1, w2, w3, w4, max(0.0, 1.0 - w1 - w2 - w3 - w4))
     outcome = make_outcome(
         contacts,
         jacobian,

@@ -71,8 +71,9 @@ def _table(result: WeightFit) -> Table:
                         f"{result.excluded} without force closure left out) of "
                         f"{len(result.object_names)} object(s) ({objects}), "
                         f"{result.folds}-fold CV grouped by grasp")
-    for column in ("model", "w1 iso", "w2 eps", "w3 vol", "w4 uni", "slope", "log-loss",
-                   "delta log-loss", "AUC", "delta AUC"):
+    weights = [f"w{k} {term}" for k, term in enumerate(result.terms, start=1)]
+    for column in ("model", *weights, "slope", "log-loss", "delta log-loss", "AUC",
+                   "delta AUC"):
         table.add_column(column, justify="left" if column == "model" else "right")
     for score in (result.fitted, *result.singles):
         deltas = ["-" if d is None else d.text() for d in (score.delta_log_loss, score.delta_auc)]

@@ -27,10 +27,10 @@ from rich.table import Column, Table
 
 from graspbo.choices import (
     ContactCount,
-    MetricName,
     Mode,
     ObjectiveKind,
     OptimizerKind,
+    QualityTerm,
     SensingKind,
     SpaceKind,
     Strategy,
@@ -43,13 +43,12 @@ from graspbo.store.names import check_run_name, safe_name_part
 STORE_ENV = "GRASPBO_STORE"
 
 
-def parse_weights(
-    metric: MetricName | None, weights: str | None
-) -> tuple[float, float, float, float]:
+def parse_weights(metric: QualityTerm | None, weights: str | None) -> tuple[float, ...]:
     """Q_m weights from ``--metric`` or ``--weights`` (default ``w2 = 1``, the paper's).
 
-    ``weights`` is ``"w1,w2,w3,w4"`` or ``"@FILE"``, a file whose one line is ``w1,w2,w3,w4``
-    (as ``graspbo fit-weights`` writes it).
+    ``weights`` is ``"w1,w2,w3,w4"`` (or five values, with the gravity support's ``w5``) or
+    ``"@FILE"``, a file whose one line holds them (as ``graspbo fit-weights`` writes it). Four
+    values come back unless ``w5`` is not 0.
 
     Raises
     ------
@@ -69,11 +68,11 @@ def parse_weights(
         chosen = QualityWeights.parse(weights)
     else:
         chosen = QualityWeights()
-    return (chosen.iso, chosen.eps, chosen.vol, chosen.uni)
+    return chosen.as_tuple()
 
 
 def _weights_file(path: Path) -> str:
-    """The one line ``w1,w2,w3,w4`` of the weights file ``path``."""
+    """The one line of weights (``w1,w2,w3,w4[,w5]``) of the weights file ``path``."""
     try:
         lines = path.read_text(encoding="utf-8").strip().splitlines()
     except FileNotFoundError:
@@ -81,7 +80,7 @@ def _weights_file(path: Path) -> str:
     except (OSError, UnicodeDecodeError) as error:
         raise ValueError(f"cannot read the weights file {path}: {error}") from None
     if len(lines) != 1:
-        raise ValueError(f"weights file {path} must hold one line w1,w2,w3,w4; "
+        raise ValueError(f"weights file {path} must hold one line w1,w2,w3,w4[,w5]; "
                          f"it has {len(lines)}")
     return lines[0]
 
@@ -125,9 +124,11 @@ def optimize(
                                       help="Catalogue name, or a path to a URDF or mesh file."),
     mode: Mode = typer.Option("arm", help="free (floating hand) or arm (hand on the 7-DoF arm)."),
     objective: ObjectiveKind = typer.Option("gr", help="Evaluation function."),
-    metric: MetricName | None = typer.Option(None, help="A single metric (weight 1)."),
-    weights: str | None = typer.Option(None, help="Q_m weights w1,w2,w3,w4 (iso,eps,vol,uni), "
-                                                  "or @FILE holding that line (fit-weights)."),
+    metric: QualityTerm | None = typer.Option(None, help="A single metric (weight 1); sup: the "
+                                                         "gravity support (not the paper's)."),
+    weights: str | None = typer.Option(None, help="Q_m weights w1,w2,w3,w4 (iso,eps,vol,uni) "
+                                                  "and optionally w5 (sup), or @FILE holding "
+                                                  "that line (fit-weights)."),
     init: int = typer.Option(20, help="Initial design size."),
     iterations: int = typer.Option(50, help="Optimizer-proposed trials after the design."),
     seed: int = typer.Option(0, help="Seed of the optimization."),

@@ -3,12 +3,15 @@
 The paper notes that its metric weights "can also be optimized by other methods making Q_m more
 robust". Here a lift of a force-closure grasp of object ``o`` is modelled as
 
-    P(lift) = sigmoid(a_o + b Q_m(w)),    Q_m(w) = w1 Q_iso + w2 Q_eps + w3 Q_v + w4 Q_uni,
+    P(lift) = sigmoid(a_o + b Q_m(w)),  Q_m(w) = w1 Q_iso + w2 Q_eps + w3 Q_v + w4 Q_uni + w5 Q_sup,
 
-with ``w`` on the simplex (a softmax of free parameters), one intercept ``a_o`` per object and a
-slope ``b >= 0``, fitted by maximizing the Bernoulli likelihood with a small L2 penalty on the
-free parameters and on ``b``. A grasp without force closure has ``Q_m = 0`` whatever the
-weights, so only force-closure grasps enter.
+over the paper's four metrics and the gravity support ``sup`` (:mod:`graspbo.grasp.metrics`:
+the weight the grasp holds per unit of grip force, which a lift tests and none of the four
+measures), with ``w`` on the simplex (a softmax of free parameters), one intercept ``a_o`` per
+object and a slope ``b >= 0``, fitted by maximizing the Bernoulli likelihood with a small L2
+penalty on the free parameters and on ``b``. A grasp without force closure has ``Q_m = 0``
+whatever the weights, so only force-closure grasps enter. A store whose grasps were scored
+before ``sup`` was recorded is fitted over the four metrics alone (:attr:`LiftOutcomes.terms`).
 
 Why one intercept per object: the weights are used to rank the grasps of one object within an
 optimization, and objects differ both in how often their grasps lift and in the typical values
@@ -33,11 +36,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy import optimize, special
 
-from graspbo.choices import METRIC_NAMES
+from graspbo.choices import METRIC_NAMES, QUALITY_TERMS
 from graspbo.experiments.intervals import Interval
 from graspbo.experiments.tasks import LIFT_REAL, LIFT_TRIALS
 from graspbo.objective import records_force_closure
@@ -66,8 +70,8 @@ class LiftOutcomes:
 
     Attributes
     ----------
-    features : ndarray of shape (n, 4)
-        The lifted grasp's normalized ``iso``, ``eps``, ``vol``, ``uni``.
+    features : ndarray of shape (n, len(terms))
+        The lifted grasp's normalized metrics, one column per term.
     success : ndarray of shape (n,), bool
         Whether the attempt lifted the object.
     groups : ndarray of shape (n,), int
@@ -79,6 +83,9 @@ class LiftOutcomes:
     excluded_by_object : dict of str to int
         Per object, the lift outcomes left out: their grasp had no force closure, or its trial
         is not stored.
+    terms : tuple of str
+        The metric of each column of ``features``: :data:`graspbo.choices.QUALITY_TERMS`, or
+        the paper's four when some lifted grasp's record predates ``sup``.
     """
 
     features: np.ndarray
@@ -87,6 +94,13 @@ class LiftOutcomes:
     objects: np.ndarray
     object_names: tuple[str, ...]
     excluded_by_object: dict[str, int] = field(default_factory=dict)
+    terms: tuple[str, ...] = QUALITY_TERMS
+
+    def __post_init__(self) -> None:
+        columns = self.features.shape[1] if self.features.ndim == 2 else -1
+        if columns != len(self.terms):
+            raise ValueError(f"{columns} feature columns for {len(self.terms)} terms "
+                             f"{self.terms}")
 
     @property
     def n_grasps(self) -> int:
@@ -112,7 +126,8 @@ class LiftOutcomes:
         keep = self.objects == self.object_names.index(name)
         excluded = {name: self.excluded_by_object[name]} if name in self.excluded_by_object else {}
         return LiftOutcomes(self.features[keep], self.success[keep], self.groups[keep],
-                            np.zeros(int(keep.sum()), dtype=int), (name,), excluded)
+                            np.zeros(int(keep.sum()), dtype=int), (name,), excluded,
+                            self.terms)
 
 
 def lift_outcomes(store: RunStore) -> LiftOutcomes:
@@ -125,7 +140,7 @@ def lift_outcomes(store: RunStore) -> LiftOutcomes:
     """
     runs = {run.name: run for run in store.list_runs()}
     parents: dict[str, dict[int, dict]] = {}
-    rows: list[list[float]] = []
+    rows: list[dict[str, Any]] = []
     success: list[bool] = []
     groups: list[int] = []
     objects: list[str] = []
@@ -144,15 +159,17 @@ def lift_outcomes(store: RunStore) -> LiftOutcomes:
             if lifted is None or not records_force_closure(lifted):
                 excluded[lifted_object] = excluded.get(lifted_object, 0) + 1
                 continue
-            rows.append([float(lifted[metric]) for metric in METRIC_NAMES])
+            rows.append(lifted)
             success.append(bool(lift.components["success"]))
             groups.append(group_ids.setdefault((parent, index), len(group_ids)))
             objects.append(lifted_object)
     names, object_index = np.unique(np.asarray(objects, dtype=str), return_inverse=True)
-    return LiftOutcomes(np.asarray(rows, dtype=float).reshape(-1, len(METRIC_NAMES)),
+    terms = QUALITY_TERMS if all("sup" in row for row in rows) else METRIC_NAMES
+    features = [[float(row[term]) for term in terms] for row in rows]
+    return LiftOutcomes(np.asarray(features, dtype=float).reshape(-1, len(terms)),
                         np.asarray(success, dtype=bool), np.asarray(groups, dtype=int),
                         np.asarray(object_index, dtype=int).reshape(-1),
-                        tuple(str(n) for n in names), excluded)
+                        tuple(str(n) for n in names), excluded, terms)
 
 
 @dataclass(frozen=True)
@@ -164,13 +181,13 @@ class LiftModel:
     intercepts) stands in.
     """
 
-    weights: tuple[float, float, float, float]
+    weights: tuple[float, ...]
     intercepts: tuple[float, ...]
     slope: float
     default_intercept: float
 
     def probability(self, features: np.ndarray, objects: np.ndarray) -> np.ndarray:
-        """P(lift) of each row of ``features`` (shape ``(n, 4)``), the grasp of object
+        """P(lift) of each row of ``features`` (one column per weight), the grasp of object
         ``objects[i]`` (an index; one without an intercept gets ``default_intercept``)."""
         quality = np.asarray(features, dtype=float) @ np.asarray(self.weights)
         known = np.append(np.asarray(self.intercepts, dtype=float), np.nan)
@@ -198,8 +215,8 @@ def fit_lift_model(features: np.ndarray, success: np.ndarray, objects: np.ndarra
 
     Parameters
     ----------
-    features : ndarray of shape (n, 4)
-        Normalized ``iso``, ``eps``, ``vol``, ``uni`` of each lifted grasp.
+    features : ndarray of shape (n, m)
+        The normalized metrics of each lifted grasp (:attr:`LiftOutcomes.terms`).
     success : ndarray of shape (n,)
         Lift outcomes.
     objects : ndarray of shape (n,)
@@ -207,7 +224,7 @@ def fit_lift_model(features: np.ndarray, success: np.ndarray, objects: np.ndarra
     n_objects : int or None
         How many intercepts (default ``max(objects) + 1``); an object without outcomes gets a
         NaN intercept (see :class:`LiftModel`).
-    weights : sequence of 4 floats or None
+    weights : sequence of m floats or None
         Fixed weights (only the intercepts and ``b`` are fitted), or ``None`` to fit the weights
         too.
     penalty : float
@@ -223,7 +240,7 @@ def fit_lift_model(features: np.ndarray, success: np.ndarray, objects: np.ndarra
     index = np.asarray(objects, dtype=int)
     count = int(index.max()) + 1 if n_objects is None else int(n_objects)
     fixed = None if weights is None else np.asarray(weights, dtype=float)
-    free = len(METRIC_NAMES) if fixed is None else 0
+    free = x.shape[1] if fixed is None else 0
 
     def objective(params: np.ndarray) -> tuple[float, np.ndarray]:
         a, b, theta = params[:count], params[count], params[count + 1:]
@@ -253,11 +270,10 @@ def fit_lift_model(features: np.ndarray, success: np.ndarray, objects: np.ndarra
             best = result
     assert best is not None
     chosen = _softmax(best.x[count + 1:]) if fixed is None else fixed
-    w1, w2, w3, w4 = (float(v) for v in chosen)
     sizes = np.bincount(index, minlength=count)
     intercepts = np.where(sizes > 0, best.x[:count], np.nan)
     default = float(sizes[sizes > 0] @ intercepts[sizes > 0] / sizes.sum())
-    return LiftModel((w1, w2, w3, w4), tuple(float(a) for a in intercepts),
+    return LiftModel(tuple(float(v) for v in chosen), tuple(float(a) for a in intercepts),
                      max(float(best.x[count]), 0.0), default)
 
 
@@ -365,14 +381,16 @@ class WeightFit:
     folds: int
     excluded: int
     object_names: tuple[str, ...]
+    terms: tuple[str, ...] = QUALITY_TERMS
 
     def weights_line(self) -> str:
-        """The fitted weights as ``"w1,w2,w3,w4"`` (4 decimals, summing to exactly 1)."""
+        """The fitted weights as ``"w1,w2,w3,w4"`` or ``"w1,w2,w3,w4,w5"`` (one per term, 4
+        decimals, summing to exactly 1), as ``--weights`` reads them."""
         return format_weights(self.fitted.model.weights)
 
 
 def format_weights(weights: Sequence[float]) -> str:
-    """``"w1,w2,w3,w4"`` rounded to 4 decimals, the largest adjusted so they sum to 1."""
+    """``"w1,w2,..."`` rounded to 4 decimals, the largest adjusted so they sum to 1."""
     rounded = np.round(np.asarray(weights, dtype=float) * 1e4).astype(int)
     rounded[int(np.argmax(rounded))] += 10_000 - int(rounded.sum())
     return ",".join(f"{int(v) // 10_000}.{int(v) % 10_000:04d}" for v in rounded)
@@ -444,9 +462,10 @@ def fit_weights(outcomes: LiftOutcomes, *, folds: int = 5, seed: int = 0,
     except ValueError as error:
         raise InsufficientDataError(str(error)) from None
     n_objects = len(outcomes.object_names)
+    terms = outcomes.terms
     candidates: dict[str, tuple[float, ...] | None] = {"fitted": None}
-    for k, metric in enumerate(METRIC_NAMES):
-        candidates[metric] = tuple(float(i == k) for i in range(len(METRIC_NAMES)))
+    for k, metric in enumerate(terms):
+        candidates[metric] = tuple(float(i == k) for i in range(len(terms)))
     held_out = {name: np.empty(y.size) for name in candidates}
     for k in range(folds):
         train, test = fold != k, fold == k
@@ -472,7 +491,7 @@ def fit_weights(outcomes: LiftOutcomes, *, folds: int = 5, seed: int = 0,
     return WeightFit(score("fitted", p),
                      tuple(score(name, q, deltas[name]) for name, q in held_out.items()),
                      int(y.size), outcomes.n_grasps, int(y.sum()), folds, outcomes.excluded,
-                     outcomes.object_names)
+                     outcomes.object_names, terms)
 
 
 __all__ = [

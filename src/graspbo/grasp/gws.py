@@ -12,6 +12,9 @@ from graspbo.grasp.tolerances import FLATNESS_TOLERANCE, RANK_TOLERANCE
 
 #: Wrench-space dimension: three force and three (scaled) torque coordinates.
 WRENCH_DIM = 6
+#: The wrench that holds an object against gravity in a z-up world: an upward force through
+#: the centre of mass (no torque about it).
+UP_WRENCH = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
 
 #: Qhull options. Joggled input ("QJ") yields simplicial facets and, in 6-D, runs about twice as
 #: fast as exact merging ("Qx", GraspIt!'s choice); it is deterministic and moves epsilon and
@@ -35,15 +38,23 @@ class WrenchSpace:
         The origin lies inside every facet by more than the margin.
     reason : str or None
         Why there is no force closure.
+    support : float
+        How far the hull reaches from the origin along the support direction (by default
+        :data:`UP_WRENCH`) when the grasp is in force closure, else 0: the largest upward force
+        through the centre of mass the contacts can apply with unit total normal force, i.e.
+        the object's weight they hold per unit of grip force. Scaled wrench units, like
+        ``epsilon``, which is the same distance minimized over every direction.
     """
 
     epsilon: float
     volume: float
     force_closure: bool
     reason: str | None
+    support: float = 0.0
 
 
-def wrench_space(points: FloatArray, *, margin: float) -> WrenchSpace:
+def wrench_space(points: FloatArray, *, margin: float,
+                 support: FloatArray = UP_WRENCH) -> WrenchSpace:
     """Analyze the convex hull of primitive wrenches.
 
     Degenerate sets (fewer than 7 wrenches, rank below 6, flat sets, qhull failures) give a
@@ -55,6 +66,9 @@ def wrench_space(points: FloatArray, *, margin: float) -> WrenchSpace:
         Primitive wrenches.
     margin : float
         Required distance of the origin inside every facet for force closure.
+    support : ndarray, shape (6,)
+        The direction of :attr:`WrenchSpace.support` (need not be a unit vector: the reach is
+        measured in multiples of it).
     """
     count = len(points)
     if count <= WRENCH_DIM:
@@ -92,4 +106,15 @@ def wrench_space(points: FloatArray, *, margin: float) -> WrenchSpace:
             f"origin not strictly inside the grasp wrench space (depth {depth:.3g} <= margin "
             f"{margin:.3g})",
         )
-    return WrenchSpace(depth, volume, True, None)
+    return WrenchSpace(depth, volume, True, None, _reach(hull.equations, support))
+
+
+def _reach(equations: FloatArray, direction: FloatArray) -> float:
+    """The largest ``t`` with ``t * direction`` inside the hull of facets ``equations`` (rows
+    ``[n_f, b_f]``, inside ``n_f . w + b_f <= 0``) that holds the origin: the nearest facet the
+    ray crosses, ``min(-b_f / (n_f . direction))`` over the facets it leaves through."""
+    along = equations[:, :WRENCH_DIM] @ np.asarray(direction, dtype=float)
+    leaving = along > 0.0
+    if not np.any(leaving):
+        return 0.0
+    return float(np.min(-equations[leaving, -1] / along[leaving]))

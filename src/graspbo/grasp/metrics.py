@@ -23,6 +23,15 @@ Raw metrics:
   whose flexion axes are all parallel, which makes the textbook Q_UT infinite); 0 without a
   Jacobian.
 
+One more, not the paper's, kept beside its four and weighted 0 unless asked for:
+
+- ``sup`` = the reach of the GWS from the origin along an upward force through the centre of mass
+  (:attr:`graspbo.grasp.gws.WrenchSpace.support`), i.e. the object weight the grasp holds per
+  unit of total normal force; 0 without force closure. It is Ferrari and Canny's distance taken
+  along the one wrench a lift must resist instead of the worst direction (the task-wrench form
+  of the measure, Borst, Fischer & Hirzinger 2004, with gravity as the task). The world's z axis
+  points up, as in PyBullet and in the frame a robot adapter reports contacts in.
+
 Each normalized metric is ``min(1, raw / reference)`` with fixed references decided before any
 optimization (:class:`graspbo.grasp.normalization.MetricReferences`: the object's best
 three-contact surface grasp and the hand's kinematic maximum); :class:`GraspMetrics` carries
@@ -64,6 +73,8 @@ class GraspMetrics:
         transformation, each normalized to [0, 1] by the references they were computed with.
     raw_iso, raw_eps, raw_vol, raw_uni : float
         The same metrics before normalization (module docstring).
+    sup, raw_sup : float
+        Gravity support, normalized and raw (module docstring).
     force_closure : bool
         The origin lies strictly inside the grasp wrench space (Q_f of the paper).
     reason : str or None
@@ -80,6 +91,8 @@ class GraspMetrics:
     raw_eps: float = 0.0
     raw_vol: float = 0.0
     raw_uni: float = 0.0
+    sup: float = 0.0
+    raw_sup: float = 0.0
 
     def as_dict(self) -> dict[str, float | bool | str | None]:
         """Plain dictionary of every field (JSON-serializable)."""
@@ -261,7 +274,8 @@ def grasp_metrics(
     margin: float = DEFAULT_CLOSURE_MARGIN,
     references: MetricReferences = RAW_REFERENCES,
 ) -> GraspMetrics:
-    """Force closure and the four quality metrics of a grasp, raw and normalized.
+    """Force closure and the quality metrics of a grasp (the paper's four and ``sup``), raw
+    and normalized.
 
     Parameters
     ----------
@@ -307,9 +321,11 @@ def grasp_metrics(
     iso = isotropy(positions, normals, center_array, scale) if len(positions) else 0.0
     eps = float(space.epsilon) if space.force_closure else 0.0
     vol = float(space.volume) if space.volume > 0 else 0.0
+    sup = float(space.support) if space.force_closure else 0.0
     return GraspMetrics(
         iso=references.normalize("iso", iso), eps=references.normalize("eps", eps),
         vol=references.normalize("vol", vol), uni=references.normalize("uni", uni),
         force_closure=space.force_closure, reason=space.reason,
         raw_iso=iso, raw_eps=eps, raw_vol=vol, raw_uni=uni,
+        sup=references.normalize("sup", sup), raw_sup=sup,
     )

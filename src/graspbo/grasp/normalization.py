@@ -1,10 +1,10 @@
-"""Fixed references that normalize the four grasp metrics to [0, 1].
+"""Fixed references that normalize the grasp metrics to [0, 1].
 
 The paper normalizes its metrics "between 0 and 1" without giving formulas. Here every metric is
 divided by a reference decided before any optimization, then clipped to [0, 1]:
 
-- ``iso``, ``eps`` and ``vol``: the best raw value over random three-contact triples on the
-  object's surface (:func:`surface_triple_references`): how good a three-fingertip grasp of
+- ``iso``, ``eps``, ``vol`` and ``sup``: the best raw value over random three-contact triples on
+  the object's surface (:func:`surface_triple_references`): how good a three-fingertip grasp of
   this object can be, whatever the hand. Simox GraspStudio's whole-surface object wrench space
   is the other common reference; on three-fingertip grasps it keeps eps below 0.13 and vol below
   0.005, so no grasp could reach the paper's 0.5 threshold with it.
@@ -40,13 +40,16 @@ BOX_TRIPLES = 300
 
 @dataclass(frozen=True)
 class MetricReferences:
-    """Raw values of the four metrics that map to 1.
+    """Raw values of the metrics that map to 1.
 
     Parameters
     ----------
     iso, eps, vol, uni : float
         Positive references of the isotropy index, the epsilon quality (scaled wrench units),
         the 6-D GWS volume and the uniformity.
+    sup : float
+        Positive reference of the gravity support (scaled wrench units); 1, the raw value, when
+        a producer gives none (a support cannot exceed ``sqrt(1 + mu^2)``).
     source : str
         Where the references come from (recorded with a run).
 
@@ -60,10 +63,11 @@ class MetricReferences:
     eps: float
     vol: float
     uni: float
+    sup: float = 1.0
     source: str = ""
 
     def __post_init__(self) -> None:
-        for name in ("iso", "eps", "vol", "uni"):
+        for name in ("iso", "eps", "vol", "uni", "sup"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
                 raise ValueError(f"MetricReferences.{name} must be finite and positive, "
@@ -81,11 +85,12 @@ class MetricReferences:
     def from_dict(cls, data: dict[str, Any]) -> MetricReferences:
         """Rebuild from :meth:`as_dict` output."""
         return cls(iso=float(data["iso"]), eps=float(data["eps"]), vol=float(data["vol"]),
-                   uni=float(data["uni"]), source=str(data.get("source", "")))
+                   uni=float(data["uni"]), sup=float(data.get("sup", 1.0)),
+                   source=str(data.get("source", "")))
 
 
 #: References of 1: the normalized metrics are the raw values (clipped to [0, 1]).
-RAW_REFERENCES = MetricReferences(1.0, 1.0, 1.0, 1.0, source="raw values (no normalization)")
+RAW_REFERENCES = MetricReferences(1.0, 1.0, 1.0, 1.0, 1.0, source="raw values (no normalization)")
 
 
 @dataclass(frozen=True)
@@ -97,6 +102,7 @@ class TripleBest:
     vol: float
     n_triples: int
     n_force_closure: int
+    sup: float = 0.0
 
 
 def surface_triple_references(
@@ -111,7 +117,8 @@ def surface_triple_references(
     seed: int = 0,
     margin: float = DEFAULT_CLOSURE_MARGIN,
 ) -> TripleBest:
-    """Best isotropy, epsilon and volume over random triples of surface contacts.
+    """Best isotropy, epsilon, volume and gravity support over random triples of surface
+    contacts.
 
     Parameters
     ----------
@@ -150,7 +157,7 @@ def surface_triple_references(
     n = n / np.linalg.norm(n, axis=1, keepdims=True)
     rng = np.random.default_rng(seed)
     triples = np.array([rng.choice(len(p), size=3, replace=False) for _ in range(n_triples)])
-    best_iso = best_eps = best_vol = 0.0
+    best_iso = best_eps = best_vol = best_sup = 0.0
     closing = 0
     for triple in triples:
         positions, inward = p[triple], n[triple]
@@ -166,7 +173,8 @@ def surface_triple_references(
         if space.force_closure:
             closing += 1
             best_eps = max(best_eps, float(space.epsilon))
-    return TripleBest(best_iso, best_eps, best_vol, int(n_triples), closing)
+            best_sup = max(best_sup, float(space.support))
+    return TripleBest(best_iso, best_eps, best_vol, int(n_triples), closing, best_sup)
 
 
 def box_surface(lower: npt.ArrayLike, upper: npt.ArrayLike, n_per_face: int = 64,
@@ -204,7 +212,7 @@ def _box_references(lower: tuple[float, ...], upper: tuple[float, ...],
     best = surface_triple_references(points, normals, center=center, torque_scale=torque_scale,
                                      mu=mu, edges=edges, n_triples=BOX_TRIPLES)
     return MetricReferences(
-        iso=best.iso, eps=best.eps, vol=best.vol, uni=uni,
+        iso=best.iso, eps=best.eps, vol=best.vol, uni=uni, sup=best.sup,
         source=(f"best of {BOX_TRIPLES} contact triples on the bounding box's side and top "
                 f"faces (mu {mu}, {edges} cone edges); uni reference {uni}"),
     )

@@ -1,11 +1,16 @@
-"""Weights of the combined quality metric Q_m = w1 Q_iso + w2 Q_eps + w3 Q_v + w4 Q_uni."""
+"""Weights of the quality metric Q_m = w1 Q_iso + w2 Q_eps + w3 Q_v + w4 Q_uni (+ w5 Q_sup).
+
+The paper's Q_m weights its four metrics. A fifth weight, on the gravity support ``sup``
+(:mod:`graspbo.grasp.metrics`; not the paper's), is 0 unless five weights are given, e.g. the
+ones ``graspbo fit-weights`` learns from lift outcomes.
+"""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
 
-from graspbo.choices import METRIC_NAMES, MetricName
+from graspbo.choices import METRIC_NAMES, QUALITY_TERMS, QualityTerm
 from graspbo.grasp.metrics import GraspMetrics
 
 #: Allowed deviation of the weight sum from 1 (round-off of user-written decimals).
@@ -14,13 +19,15 @@ WEIGHT_SUM_TOLERANCE = 1e-9
 
 @dataclass(frozen=True)
 class QualityWeights:
-    """Non-negative weights of the four metrics, summing to 1 (the paper's Eq. for Q_m).
+    """Non-negative weights of the metrics, summing to 1 (the paper's Eq. for Q_m).
 
     Parameters
     ----------
     iso, eps, vol, uni : float
         Weights w1..w4 of Q_iso, Q_eps, Q_v and Q_uni. The default, ``eps=1``, is the paper's
         main setting (w2 = 1).
+    sup : float
+        Weight w5 of the gravity support Q_sup (not the paper's; default 0).
 
     Raises
     ------
@@ -32,6 +39,7 @@ class QualityWeights:
     eps: float = 1.0
     vol: float = 0.0
     uni: float = 0.0
+    sup: float = 0.0
 
     def __post_init__(self) -> None:
         for item in fields(self):
@@ -41,29 +49,29 @@ class QualityWeights:
             if not math.isfinite(value) or value < 0.0:
                 raise ValueError(f"weight {item.name} must be finite and >= 0, got {value}")
             object.__setattr__(self, item.name, float(value))
-        total = self.iso + self.eps + self.vol + self.uni
+        total = self.iso + self.eps + self.vol + self.uni + self.sup
         if abs(total - 1.0) > WEIGHT_SUM_TOLERANCE:
-            raise ValueError(
-                f"weights must sum to 1, got iso + eps + vol + uni = {total!r}"
-            )
+            terms = " + ".join(QUALITY_TERMS if self.sup else METRIC_NAMES)
+            raise ValueError(f"weights must sum to 1, got {terms} = {total!r}")
 
     @classmethod
-    def single(cls, name: MetricName) -> QualityWeights:
-        """All weight on one metric: ``"iso"``, ``"eps"``, ``"vol"`` or ``"uni"``."""
-        if name not in METRIC_NAMES:
-            raise ValueError(f"unknown metric {name!r}; expected one of {METRIC_NAMES}")
-        values = dict.fromkeys(METRIC_NAMES, 0.0)
+    def single(cls, name: QualityTerm) -> QualityWeights:
+        """All weight on one metric: ``"iso"``, ``"eps"``, ``"vol"``, ``"uni"`` or ``"sup"``."""
+        if name not in QUALITY_TERMS:
+            raise ValueError(f"unknown metric {name!r}; expected one of {QUALITY_TERMS}")
+        values = dict.fromkeys(QUALITY_TERMS, 0.0)
         values[name] = 1.0
         return cls(**values)
 
     @classmethod
     def parse(cls, text: str) -> QualityWeights:
-        """Weights from ``"w1,w2,w3,w4"`` (iso, eps, vol, uni), e.g. ``"0,1,0,0"``."""
+        """Weights from ``"w1,w2,w3,w4"`` (iso, eps, vol, uni), e.g. ``"0,1,0,0"``, or
+        ``"w1,w2,w3,w4,w5"`` with the gravity support's weight."""
         parts = [part.strip() for part in str(text).split(",")]
-        if len(parts) != 4:
+        if len(parts) not in (len(METRIC_NAMES), len(QUALITY_TERMS)):
             raise ValueError(
                 f"weights must be four comma-separated numbers w1,w2,w3,w4 (iso, eps, vol, "
-                f"uni), got {text!r}"
+                f"uni), or five with w5 (sup), got {text!r}"
             )
         try:
             values = [float(part) for part in parts]
@@ -81,8 +89,10 @@ class QualityWeights:
             + self.eps * metrics.eps
             + self.vol * metrics.vol
             + self.uni * metrics.uni
+            + self.sup * metrics.sup
         )
 
-    def as_tuple(self) -> tuple[float, float, float, float]:
-        """``(w1, w2, w3, w4)``."""
-        return (self.iso, self.eps, self.vol, self.uni)
+    def as_tuple(self) -> tuple[float, ...]:
+        """``(w1, w2, w3, w4)``, and ``w5`` after them when it is not 0."""
+        paper = (self.iso, self.eps, self.vol, self.uni)
+        return (*paper, self.sup) if self.sup else paper

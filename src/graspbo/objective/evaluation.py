@@ -6,10 +6,11 @@ Components (every one is kept in the :class:`Evaluation`):
   and its physics run did not fail, else 0.
 - ``Q_f``: 1 when the contacts the metrics see (``outcome.contacts``) are in force closure.
 - ``iso, eps, vol, uni``: the metrics of those contacts normalized by the function's fixed
-  references (:mod:`graspbo.grasp.normalization`); ``raw_iso`` ... ``raw_uni`` before it.
-- ``Q_m = w1 iso + w2 eps + w3 vol + w4 uni`` for a force-closure grasp and 0 otherwise: the
-  paper computes the grasp quality only "when an iteration results in a grasp with force
-  closure" and takes it as 0 otherwise (Sec. III-C).
+  references (:mod:`graspbo.grasp.normalization`); ``raw_iso`` ... ``raw_uni`` before it;
+  ``sup`` and ``raw_sup`` the gravity support (not the paper's; :mod:`graspbo.grasp.metrics`).
+- ``Q_m = w1 iso + w2 eps + w3 vol + w4 uni (+ w5 sup)`` for a force-closure grasp and 0
+  otherwise: the paper computes the grasp quality only "when an iteration results in a grasp
+  with force closure" and takes it as 0 otherwise (Sec. III-C).
 - ``AR = exp(-lambda n_j)`` for ``n_j > 0`` hand links colliding with the object, else 0;
   ``CR = 1 - exp(-lambda n_c)`` for ``n_c`` fingertip contact points. The paper defines n_c as
   "the number of contact points at the hand's fingertips" without saying what a contact point
@@ -80,6 +81,8 @@ class Evaluation:
         The normalized quality metrics of the scored contacts, in [0, 1].
     raw_iso, raw_eps, raw_vol, raw_uni : float
         The same metrics before normalization.
+    sup, raw_sup : float
+        The gravity support, normalized and raw.
     Q_m : float
         Weighted quality of a force-closure grasp, 0 without force closure.
     AR, CR, CP : float
@@ -110,6 +113,8 @@ class Evaluation:
     raw_eps: float = 0.0
     raw_vol: float = 0.0
     raw_uni: float = 0.0
+    sup: float = 0.0
+    raw_sup: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         """Every field in a JSON-ready dictionary."""
@@ -232,6 +237,8 @@ class EvaluationFunction:
             raw_eps=float(metrics.raw_eps),
             raw_vol=float(metrics.raw_vol),
             raw_uni=float(metrics.raw_uni),
+            sup=float(metrics.sup),
+            raw_sup=float(metrics.raw_sup),
         )
 
     def to_dict(self) -> dict[str, Any]:

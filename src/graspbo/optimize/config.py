@@ -51,8 +51,9 @@ class OptimizeConfig:
     objective : {"gr", "ar", "cp", "simple"}
         Evaluation function: ``y_gr`` (Eq. 6), ``y_ar`` (Eq. 8), the collision-penalty baseline,
         ``y_simple`` (Eq. 7).
-    weights : tuple of 4 floats
-        Q_m weights (w1 iso, w2 eps, w3 vol, w4 uni), non-negative, summing to 1.
+    weights : tuple of 4 or 5 floats
+        Q_m weights (w1 iso, w2 eps, w3 vol, w4 uni, and w5 sup when given), non-negative,
+        summing to 1.
     n_init, iterations : int
         Initial-design size and number of optimizer-proposed trials after it.
     seed : int
@@ -102,7 +103,7 @@ class OptimizeConfig:
     object: str = "mustard_bottle"
     mode: Mode = "arm"
     objective: ObjectiveKind = "gr"
-    weights: tuple[float, float, float, float] = (0.0, 1.0, 0.0, 0.0)
+    weights: tuple[float, ...] = (0.0, 1.0, 0.0, 0.0)
     n_init: int = 20
     iterations: int = 50
     seed: int = 0
@@ -156,10 +157,9 @@ class OptimizeConfig:
             raise ValueError(f"stiffness must be a number above 0 and at most {MAX_STIFFNESS:g} "
                              f"N·m/rad, got {self.stiffness}")
         object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
-        if len(self.weights) != 4:
-            raise ValueError(
-                f"weights must have 4 entries (iso, eps, vol, uni), got {self.weights}"
-            )
+        if len(self.weights) not in (4, 5):
+            raise ValueError(f"weights must have 4 entries (iso, eps, vol, uni) or 5 (and "
+                             f"sup), got {self.weights}")
         QualityWeights(*self.weights)  # raises a ValueError naming what is wrong
         if not (math.isfinite(self.scale) and self.scale > 0.0):
             raise ValueError(f"scale must be finite and positive, got {self.scale}")

@@ -71,8 +71,8 @@ class StudyConfig:
         to the farthest corner of the box.
     objective : {"gr", "ar", "cp", "simple"}
         The evaluation function.
-    weights : 4 floats
-        Q_m weights (iso, eps, vol, uni).
+    weights : 4 or 5 floats
+        Q_m weights (iso, eps, vol, uni, and sup when given).
     alpha : float
         Weight of the heuristic terms AR and CR.
     n_init, iterations : int
@@ -178,12 +178,9 @@ class StudyConfig:
 
     def optimize_config(self) -> OptimizeConfig:
         """The equivalent in-process optimization settings (free hand, tactile sensing)."""
-        weights = self.weights
-        if len(weights) != 4:
-            raise ValueError(f"weights must have 4 entries (iso, eps, vol, uni), got {weights}")
         return OptimizeConfig(
             object=self.object or "custom", mode="free", objective=self.objective,
-            weights=weights, n_init=self.n_init, iterations=self.iterations, seed=self.seed,
+            weights=self.weights, n_init=self.n_init, iterations=self.iterations, seed=self.seed,
             sensing="tactile", stiffness=self.stiffness, space=self.space,
             optimizer=self.optimizer, hyperparameters=self.hyperparameters, lift_best=False,
         )

@@ -80,6 +80,7 @@ class ReferencesBody(Strict):
     eps: float = Field(gt=0.0, le=1e6)
     vol: float = Field(gt=0.0, le=1e6)
     uni: float = Field(gt=0.0, le=1e6)
+    sup: float = Field(default=1.0, gt=0.0, le=1e6)
 
 
 class StudyCreate(Strict):
@@ -97,7 +98,7 @@ class StudyCreate(Strict):
     torque_scale: float | None = Field(default=None, gt=0.0, le=10.0)
     hand: HandBody = HandBody()
     objective: Literal["gr", "ar", "cp", "simple"] = "gr"
-    weights: Annotated[list[NonNegative], Field(min_length=4, max_length=4)] = list(
+    weights: Annotated[list[NonNegative], Field(min_length=4, max_length=5)] = list(
         REAL_ROBOT_WEIGHTS
     )
     alpha: float = Field(default=0.1, ge=0.0, le=100.0)

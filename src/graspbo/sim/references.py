@@ -3,7 +3,7 @@
 - The object's surface is sampled by ray tests from a sphere around it toward its centre of
   mass (what the rays hit first; the face resting on the table is out of reach, as it is for
   the hand); :func:`graspbo.grasp.normalization.surface_triple_references` then gives the best
-  isotropy, epsilon and volume of three-contact grasps on it.
+  isotropy, epsilon, volume and gravity support of three-contact grasps on it.
 - The hand's uniformity reference is the largest sigma_min / sigma_max of one finger's contact
   Jacobian over the finger's joint range and the points of its tactile pad.
 
@@ -43,7 +43,7 @@ FINGER_GRID = 12
 #: Index of the hit body, position and normal in a ``rayTestBatch`` row.
 RAY_BODY, RAY_POSITION, RAY_NORMAL = 0, 3, 4
 #: Version of the reference computation (part of the cache key).
-REFERENCE_VERSION = 2
+REFERENCE_VERSION = 3
 
 
 def sample_surface(scene: Scene, n_rays: int = SURFACE_RAYS) -> tuple[np.ndarray, np.ndarray]:
@@ -147,7 +147,7 @@ def scene_references(scene: Scene, *, mu: float, edges: int,
         best = surface_triple_references(points, normals, center=scene.object_center,
                                          torque_scale=scene.torque_scale, mu=mu, edges=edges,
                                          n_triples=n_triples)
-        triple = {"iso": best.iso, "eps": best.eps, "vol": best.vol,
+        triple = {"iso": best.iso, "eps": best.eps, "vol": best.vol, "sup": best.sup,
                   "n_force_closure": best.n_force_closure}
         atomic_write(object_path, json.dumps(triple))
     hand_path = directory / ("hand-" + _key(REFERENCE_VERSION, repr(scene.hand_spec)) + ".json")
@@ -157,6 +157,7 @@ def scene_references(scene: Scene, *, mu: float, edges: int,
         atomic_write(hand_path, json.dumps(hand))
     return MetricReferences(
         iso=triple["iso"], eps=triple["eps"], vol=triple["vol"], uni=hand["uni"],
+        sup=triple["sup"],
         source=(f"best of {n_triples} surface contact triples of {scene.model.label} "
                 f"({len(points)} ray hits; mu {mu}, {edges} cone edges); uni: the hand's "
                 "single-finger kinematic maximum"),
