@@ -209,6 +209,10 @@ def test_trial_numbers_are_indices_from_zero(capfd, monkeypatch, store):
     text = console.export_text()
     assert "trial #8, bo" in text and "trial #3" in text and "  trial #8 " in text
     assert "trial 9" not in text
+    assert "Q_m weights" not in text  # a summary without weights gets no row
+    console = Console(width=200, record=True)
+    console.print(summary_table({**summary, "weights": [0.0, 0.25, 0.0, 0.0, 0.75]}))
+    assert "iso 0, eps 0.25, vol 0, uni 0, sup 0.75" in console.export_text()
 
 
 def test_help_lists_choices_and_no_flag_types(capfd, monkeypatch):

@@ -93,6 +93,7 @@ def test_weights_at_file(tmp_path) -> None:
     assert parse_weights(None, "0,0.25,0,0,0.75") == (0.0, 0.25, 0.0, 0.0, 0.75)
     assert parse_weights(None, "0,1,0,0,0") == (0.0, 1.0, 0.0, 0.0)
     assert parse_weights("sup", None) == (0.0, 0.0, 0.0, 0.0, 1.0)
+    assert parse_weights(None, None) == ()  # the strategy's default (OptimizeConfig)
 
 
 @pytest.mark.parametrize(("content", "message"), [

@@ -184,3 +184,18 @@ def test_config_round_trips_through_json():
 
     config = _config(weights=(0.25, 0.25, 0.25, 0.25), stiffness=0.4)
     assert OptimizeConfig.from_dict(json.loads(config.to_json())) == config
+
+
+def test_default_weights_are_the_strategys():
+    from graspbo.grasp import LIFT_WEIGHTS, QualityWeights
+
+    assert OptimizeConfig().weights == LIFT_WEIGHTS.as_tuple()
+    assert OptimizeConfig(strategy="robust").weights == LIFT_WEIGHTS.as_tuple()
+    assert OptimizeConfig(strategy="paper").weights == QualityWeights().as_tuple()
+    assert OptimizeConfig(strategy="paper", weights=(1.0, 0.0, 0.0, 0.0)).weights == (
+        1.0, 0.0, 0.0, 0.0)
+    # the learned weights are mostly uniformity and gravity support, and sum to 1
+    assert LIFT_WEIGHTS.uni + LIFT_WEIGHTS.sup > 0.9
+    stored = OptimizeConfig.from_dict({k: v for k, v in asdict(OptimizeConfig()).items()
+                                       if k != "weights"})
+    assert stored.weights == LIFT_WEIGHTS.as_tuple()

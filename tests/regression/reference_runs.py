@@ -20,10 +20,14 @@ from graspbo.sim.executor import top_grasp_pose
 
 REFERENCE = Path(__file__).with_name("data") / "reference_trials.json"
 
-#: The pinned runs: built-in object approximations (no YCB files needed), both mounts.
+#: The pinned runs: built-in object approximations (no YCB files needed), both mounts; the
+#: paper's w2 = 1, the weights the references were first written with.
+PAPER_WEIGHTS = (0.0, 1.0, 0.0, 0.0)
 CASES = {
-    "free_mustard": dict(object="mustard_bottle", mode="free", n_init=6, iterations=3, seed=4),
-    "arm_chips_can": dict(object="chips_can", mode="arm", n_init=6, iterations=3, seed=2),
+    "free_mustard": dict(object="mustard_bottle", mode="free", n_init=6, iterations=3, seed=4,
+                         weights=PAPER_WEIGHTS),
+    "arm_chips_can": dict(object="chips_can", mode="arm", n_init=6, iterations=3, seed=2,
+                          weights=PAPER_WEIGHTS),
 }
 
 

@@ -26,6 +26,7 @@ from rich.progress import (
 from rich.table import Column, Table
 
 from graspbo.choices import (
+    QUALITY_TERMS,
     ContactCount,
     Mode,
     ObjectiveKind,
@@ -44,7 +45,8 @@ STORE_ENV = "GRASPBO_STORE"
 
 
 def parse_weights(metric: QualityTerm | None, weights: str | None) -> tuple[float, ...]:
-    """Q_m weights from ``--metric`` or ``--weights`` (default ``w2 = 1``, the paper's).
+    """Q_m weights from ``--metric`` or ``--weights``; ``()`` when neither is given (the
+    strategy's default, :func:`graspbo.optimize.config.default_weights`).
 
     ``weights`` is ``"w1,w2,w3,w4"`` (or five values, with the gravity support's ``w5``) or
     ``"@FILE"``, a file whose one line holds them (as ``graspbo fit-weights`` writes it). Four
@@ -67,7 +69,7 @@ def parse_weights(metric: QualityTerm | None, weights: str | None) -> tuple[floa
     elif weights is not None:
         chosen = QualityWeights.parse(weights)
     else:
-        chosen = QualityWeights()
+        return ()
     return chosen.as_tuple()
 
 
@@ -128,7 +130,9 @@ def optimize(
                                                          "gravity support (not the paper's)."),
     weights: str | None = typer.Option(None, help="Q_m weights w1,w2,w3,w4 (iso,eps,vol,uni) "
                                                   "and optionally w5 (sup), or @FILE holding "
-                                                  "that line (fit-weights)."),
+                                                  "that line (fit-weights). Default: weights "
+                                                  "learned from lifts (mostly uni and sup); "
+                                                  "the paper's w2 = 1 with --strategy paper."),
     init: int = typer.Option(20, help="Initial design size."),
     iterations: int = typer.Option(50, help="Optimizer-proposed trials after the design."),
     seed: int = typer.Option(0, help="Seed of the optimization."),
@@ -379,6 +383,10 @@ def summary_table(summary: dict) -> Table:
     reason = summary["best_components"].get("reason")
     if reason:
         table.add_row("  no force closure", str(reason))
+    weights = summary.get("weights")
+    if weights:
+        terms = zip(QUALITY_TERMS, weights, strict=False)
+        table.add_row("Q_m weights", ", ".join(f"{term} {w:g}" for term, w in terms))
     pose = summary["best_pose"] or {}
     params = pose.get("params", {})
     table.add_row("pose", ", ".join(f"{k}={v:.3f}" for k, v in params.items()))

@@ -14,12 +14,13 @@ from graspbo.grasp.heuristics import (
 from graspbo.grasp.metrics import GraspMetrics, force_closure, grasp_metrics
 from graspbo.grasp.normalization import RAW_REFERENCES, MetricReferences
 from graspbo.grasp.tolerances import DEFAULT_CONE_EDGES, DEFAULT_FRICTION
-from graspbo.grasp.weights import QualityWeights
+from graspbo.grasp.weights import LIFT_WEIGHTS, QualityWeights
 
 __all__ = [
     "COLLISION_PENALTY",
     "DEFAULT_CONE_EDGES",
     "DEFAULT_FRICTION",
+    "LIFT_WEIGHTS",
     "RAW_REFERENCES",
     "Contact",
     "GraspMetrics",

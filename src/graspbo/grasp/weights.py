@@ -96,3 +96,12 @@ class QualityWeights:
         """``(w1, w2, w3, w4)``, and ``w5`` after them when it is not 0."""
         paper = (self.iso, self.eps, self.vol, self.uni)
         return (*paper, self.sup) if self.sup else paper
+
+
+#: Q_m weights learned from lifts: ``graspbo fit-weights`` on 2,428 perturbed lifts of the 607
+#: distinct force-closure grasps of 30 default runs (chips can, mug, mustard bottle, Duplo,
+#: upright drill; seeds 300-305), docs/lift_weights.md. Held out, they predict lifts better
+#: than each of the paper's single metrics (log-loss), and runs that maximize them return
+#: grasps that lift more often than with the paper's w2 = 1 (docs/bench_robust.md). The default
+#: of graspbo's own searches; the paper's strategy keeps w2 = 1.
+LIFT_WEIGHTS = QualityWeights(iso=0.0017, eps=0.0071, vol=0.0017, uni=0.5553, sup=0.4342)

@@ -23,7 +23,7 @@ from graspbo.choices import (
     SpaceKind,
     Strategy,
 )
-from graspbo.grasp import QualityWeights
+from graspbo.grasp import LIFT_WEIGHTS, QualityWeights
 
 HYPERPARAMETERS = ("mcmc", "map", "ml2")
 
@@ -51,9 +51,10 @@ class OptimizeConfig:
     objective : {"gr", "ar", "cp", "simple"}
         Evaluation function: ``y_gr`` (Eq. 6), ``y_ar`` (Eq. 8), the collision-penalty baseline,
         ``y_simple`` (Eq. 7).
-    weights : tuple of 4 or 5 floats
+    weights : tuple of 4 or 5 floats, or ()
         Q_m weights (w1 iso, w2 eps, w3 vol, w4 uni, and w5 sup when given), non-negative,
-        summing to 1.
+        summing to 1. Empty (the default): the strategy's, the paper's w2 = 1 for ``"paper"``
+        and :data:`graspbo.grasp.LIFT_WEIGHTS`, learned from lifts, for graspbo's searches.
     n_init, iterations : int
         Initial-design size and number of optimizer-proposed trials after it.
     seed : int
@@ -103,7 +104,7 @@ class OptimizeConfig:
     object: str = "mustard_bottle"
     mode: Mode = "arm"
     objective: ObjectiveKind = "gr"
-    weights: tuple[float, ...] = (0.0, 1.0, 0.0, 0.0)
+    weights: tuple[float, ...] = ()
     n_init: int = 20
     iterations: int = 50
     seed: int = 0
@@ -156,7 +157,8 @@ class OptimizeConfig:
         if self.stiffness is not None and not 0.0 < self.stiffness <= MAX_STIFFNESS:
             raise ValueError(f"stiffness must be a number above 0 and at most {MAX_STIFFNESS:g} "
                              f"N·m/rad, got {self.stiffness}")
-        object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
+        weights = self.weights or default_weights(self.strategy)
+        object.__setattr__(self, "weights", tuple(float(w) for w in weights))
         if len(self.weights) not in (4, 5):
             raise ValueError(f"weights must have 4 entries (iso, eps, vol, uni) or 5 (and "
                              f"sup), got {self.weights}")
@@ -182,7 +184,7 @@ class OptimizeConfig:
     def from_dict(cls, data: dict[str, Any]) -> OptimizeConfig:
         """Rebuild from :meth:`to_json`'s content."""
         data = dict(data)
-        data["weights"] = tuple(data.get("weights", cls.weights))
+        data["weights"] = tuple(data.get("weights", ()))
         data["object_pose"] = tuple(data.get("object_pose", cls.object_pose))
         return cls(**data)
 
@@ -194,6 +196,13 @@ class OptimizeConfig:
             mine.pop(key)
             theirs.pop(key)
         return mine == theirs
+
+
+def default_weights(strategy: str) -> tuple[float, ...]:
+    """The Q_m weights of ``strategy`` when none are given: the paper's ``w2 = 1`` for its
+    plain BO, the weights learned from lifts for graspbo's searches."""
+    chosen = QualityWeights() if strategy == "paper" else LIFT_WEIGHTS
+    return chosen.as_tuple()
 
 
 def _choice(name: str, value: object, allowed: tuple[str, ...]) -> None:
