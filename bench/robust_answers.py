@@ -1,17 +1,18 @@
 """Do the returned grasps lift? The answer of each search, lifted in fresh perturbed placements.
 
-For every object and seed, a full ``graspbo optimize`` run (arm mode, y_gr with w2 = 1, YCB
-meshes, 20 + 50 trials, lift test and robustness check: ``--candidates``, by default the
-optimizer's 5, x 5 perturbed lifts) with the gated search (``graspbo``) and with unscented BO
-on top of it (``robust``). Then two grasps of each run are lifted in 5 *fresh* perturbed
-placements (attempts 101-105, never seen by the check, so the choice is not scored on the draws
-that made it): the best-y trial (what plain EI returns) and the run's answer (the candidate that
-lifted most often in the check).
+For every object and seed, a full ``graspbo optimize`` run (arm mode, y_gr with the search's
+default Q_m weights, YCB meshes, 20 + 50 trials, lift test and robustness check:
+``--candidates``, by default the optimizer's 5, x 5 perturbed lifts) with the gated search
+(``graspbo``) and with unscented BO on top of it (``robust``). Then two grasps of each run are
+lifted in 5 *fresh* perturbed placements (attempts 101-105, never seen by the check, so the
+choice is not scored on the draws that made it): the best-y trial (what plain EI returns) and
+the run's answer (the candidate that lifted most often in the check).
 
 Run: ``python bench/robust_answers.py --seeds 4 --workers 2 --output docs/bench_robust.md``
-(``--strategies graspbo`` runs the default search alone). ``--weights "0,1,0,0;0,0,0,0,1"`` runs
+(``--strategies graspbo`` runs the default search alone). ``--weights "default;0,1,0,0"`` runs
 every search once per Q_m weighting (``;``-separated, as ``graspbo optimize --weights`` reads
-them) on the same seeds and compares their lift rates.
+them; ``default``: the search's own, :func:`graspbo.optimize.config.default_weights`) on the
+same seeds and compares their lift rates.
 """
 
 from __future__ import annotations
@@ -36,6 +37,8 @@ OBJECTS = ("chips_can", "ycb_mug", "mustard_bottle", "lego_duplo", "power_drill"
 OBJECT_FILES = (".urdf", ".obj", ".stl")
 STRATEGIES = ("graspbo", "robust")
 FRESH = range(101, 106)
+#: The ``--weights`` entry that leaves the search its own default weights.
+DEFAULT_WEIGHTS = "default"
 DEFAULT_YCB = Path(__file__).resolve().parents[2] / "shared" / "ycb"
 
 
@@ -53,7 +56,7 @@ class AnswerLifts:
     seconds: float
     extended: int = 0
     first_answer_lifts: int = 0
-    weights: str = "0,1,0,0"
+    weights: str = DEFAULT_WEIGHTS
 
 
 def one_run(job: tuple[str, str, int, str, int, int, str]) -> AnswerLifts:
@@ -70,7 +73,8 @@ def one_run(job: tuple[str, str, int, str, int, int, str]) -> AnswerLifts:
     config = OptimizeConfig(object=obj, mode="arm", seed=seed, strategy=strategy,
                             ycb_dir=ycb_dir, robustness_candidates=candidates,
                             robustness_extension=extension,
-                            weights=QualityWeights.parse(weights).as_tuple())
+                            weights=() if weights == DEFAULT_WEIGHTS
+                            else QualityWeights.parse(weights).as_tuple())
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as directory, \
             RunStore(Path(directory) / "runs.db") as store, GraspProblem(config) as problem:
@@ -197,8 +201,8 @@ def main() -> None:
     parser.add_argument("--first-seed", type=int, default=0, help="seeds run from this one")
     parser.add_argument("--runs", type=Path, default=None, help="write every run's lifts "
                                                                 "as JSON here")
-    parser.add_argument("--weights", default="0,1,0,0",
-                        help="Q_m weightings, ';'-separated (default the paper's w2 = 1)")
+    parser.add_argument("--weights", default=DEFAULT_WEIGHTS,
+                        help="Q_m weightings, ';'-separated (default: the search's own)")
     args = parser.parse_args()
     strategies = [s for s in args.strategies.split(",") if s]
     unknown = sorted(set(strategies) - set(STRATEGIES))
@@ -211,7 +215,7 @@ def main() -> None:
         parser.error(f"unknown objects {', '.join(unknown)}")
     weightings = [w.strip() for w in args.weights.split(";") if w.strip()]
     from graspbo.grasp import QualityWeights
-    for weights in weightings:
+    for weights in (w for w in weightings if w != DEFAULT_WEIGHTS):
         try:
             QualityWeights.parse(weights)
         except ValueError as error:
