@@ -73,6 +73,22 @@ def parse_weights(metric: QualityTerm | None, weights: str | None) -> tuple[floa
     return chosen.as_tuple()
 
 
+def stored_weights(store_path: Path, run: str) -> tuple[float, ...]:
+    """The Q_m weights the stored run ``run`` was started with, or ``()`` when the store or the
+    run does not exist: a run resumed without ``--metric`` or ``--weights`` keeps its weights,
+    whatever the default of this version."""
+    from graspbo.store import RunNotFoundError, RunStore
+
+    if not store_path.is_file():
+        return ()
+    try:
+        with RunStore(store_path) as store:
+            weights = store.get_run(run).config.get("weights") or ()
+    except (RunNotFoundError, StoreError):
+        return ()  # a new run, or a store the run itself will report on
+    return tuple(float(w) for w in weights)
+
+
 def _weights_file(path: Path) -> str:
     """The one line of weights (``w1,w2,w3,w4[,w5]``) of the weights file ``path``."""
     try:
@@ -179,9 +195,12 @@ def optimize(
             check_run_name(name, "--name")
         if resume is not None:
             check_run_name(resume, "--resume")
+        chosen = parse_weights(metric, weights)
+        if not chosen and resume is not None:
+            chosen = stored_weights(store, resume)
         config = OptimizeConfig(
             object=str(object_name), mode=mode, objective=objective,
-            weights=parse_weights(metric, weights), n_init=init, iterations=iterations,
+            weights=chosen, n_init=init, iterations=iterations,
             seed=seed, sensing=sensing, stiffness=stiffness, space=space, optimizer=optimizer,
             ycb_dir=None if ycb_dir is None else str(ycb_dir), lift_best=not no_lift,
             scale=scale, object_pose=parse_object_pose(object_pose),
