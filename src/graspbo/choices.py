@@ -29,6 +29,5 @@ CONTACT_COUNTS: tuple[ContactCount, ...] = ("taxels", "contacts")
 #: The paper's four metrics.
 METRIC_NAMES: tuple[MetricName, ...] = ("iso", "eps", "vol", "uni")
 #: The terms Q_m can weight: the paper's four and the gravity support ``sup``
-#: (:mod:`graspbo.grasp.metrics`), which the paper does not have and weights leave at 0 unless
-#: given five.
+#: (:mod:`graspbo.grasp.metrics`), which the paper does not have (four weights leave it at 0).
 QUALITY_TERMS: tuple[QualityTerm, ...] = (*METRIC_NAMES, "sup")

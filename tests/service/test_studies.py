@@ -121,6 +121,11 @@ def test_study_config_round_trips_and_validates() -> None:
     assert config.torque_scale == pytest.approx(np.linalg.norm(corner))
     with pytest.raises(ValueError, match="weights"):
         StudyConfig(**BOX, weights=(0.5, 0.6, 0.0, 0.0))
+    with pytest.raises(ValueError, match="4 entries"):
+        StudyConfig(**BOX, weights=())
+    supported = StudyConfig(**BOX, weights=(0.0, 0.5, 0.0, 0.0, 0.5))
+    assert StudyConfig.from_dict(supported.to_dict()) == supported
+    assert supported.optimize_config().weights == (0.0, 0.5, 0.0, 0.0, 0.5)
     with pytest.raises(ValueError, match="center"):
         StudyConfig(**{**BOX, "center": (1.0, 0.0, 0.05)})
     with pytest.raises(ValueError, match="objective"):

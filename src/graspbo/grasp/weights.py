@@ -1,8 +1,9 @@
 """Weights of the quality metric Q_m = w1 Q_iso + w2 Q_eps + w3 Q_v + w4 Q_uni (+ w5 Q_sup).
 
 The paper's Q_m weights its four metrics. A fifth weight, on the gravity support ``sup``
-(:mod:`graspbo.grasp.metrics`; not the paper's), is 0 unless five weights are given, e.g. the
-ones ``graspbo fit-weights`` learns from lift outcomes.
+(:mod:`graspbo.grasp.metrics`; not the paper's), is 0 unless five weights are given, as in
+:data:`LIFT_WEIGHTS`, the weights ``graspbo fit-weights`` learned from lift outcomes that
+graspbo's searches use by default.
 """
 
 from __future__ import annotations

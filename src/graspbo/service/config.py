@@ -150,6 +150,9 @@ class StudyConfig:
                 or self.max_pending < 1:
             raise ValueError(f"max_pending must be an integer >= 1, got {self.max_pending!r}")
         object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
+        if len(self.weights) not in (4, 5):  # a study names its weights: no strategy default
+            raise ValueError(f"weights must have 4 entries (iso, eps, vol, uni) or 5 (and "
+                             f"sup), got {self.weights}")
         _choice("objective", self.objective, OBJECTIVES)
         _choice("optimizer", self.optimizer, OPTIMIZERS)
         _choice("hyperparameters", self.hyperparameters, HYPERPARAMETERS)
