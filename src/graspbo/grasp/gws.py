@@ -39,11 +39,11 @@ class WrenchSpace:
     reason : str or None
         Why there is no force closure.
     support : float
-        How far the hull reaches from the origin along the support direction (by default
-        :data:`UP_WRENCH`) when the grasp is in force closure, else 0: the largest upward force
-        through the centre of mass the contacts can apply with unit total normal force, i.e.
-        the object's weight they hold per unit of grip force. Scaled wrench units, like
-        ``epsilon``, which is the same distance minimized over every direction.
+        How far the hull reaches from the origin along :data:`UP_WRENCH` when the grasp is in
+        force closure, else 0: the largest upward force through the centre of mass the
+        contacts can apply with unit total normal force, i.e. the object's weight they hold per
+        unit of grip force. Scaled wrench units, like ``epsilon``, which is the same distance
+        minimized over every direction.
     """
 
     epsilon: float
@@ -53,8 +53,7 @@ class WrenchSpace:
     support: float = 0.0
 
 
-def wrench_space(points: FloatArray, *, margin: float,
-                 support: FloatArray = UP_WRENCH) -> WrenchSpace:
+def wrench_space(points: FloatArray, *, margin: float) -> WrenchSpace:
     """Analyze the convex hull of primitive wrenches.
 
     Degenerate sets (fewer than 7 wrenches, rank below 6, flat sets, qhull failures) give a
@@ -66,9 +65,6 @@ def wrench_space(points: FloatArray, *, margin: float,
         Primitive wrenches.
     margin : float
         Required distance of the origin inside every facet for force closure.
-    support : ndarray, shape (6,)
-        The direction of :attr:`WrenchSpace.support` (need not be a unit vector: the reach is
-        measured in multiples of it).
     """
     count = len(points)
     if count <= WRENCH_DIM:
@@ -106,7 +102,7 @@ def wrench_space(points: FloatArray, *, margin: float,
             f"origin not strictly inside the grasp wrench space (depth {depth:.3g} <= margin "
             f"{margin:.3g})",
         )
-    return WrenchSpace(depth, volume, True, None, _reach(hull.equations, support))
+    return WrenchSpace(depth, volume, True, None, _reach(hull.equations, UP_WRENCH))
 
 
 def _reach(equations: FloatArray, direction: FloatArray) -> float:

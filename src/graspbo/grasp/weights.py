@@ -9,6 +9,7 @@ graspbo's searches use by default.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
 
 from graspbo.choices import METRIC_NAMES, QUALITY_TERMS, QualityTerm
@@ -65,6 +66,21 @@ class QualityWeights:
         return cls(**values)
 
     @classmethod
+    def of(cls, values: Sequence[float]) -> QualityWeights:
+        """Weights from a sequence of four (iso, eps, vol, uni) or five (and sup) numbers, as
+        run and study settings store them.
+
+        Raises
+        ------
+        ValueError
+            For another count, or weights :class:`QualityWeights` refuses.
+        """
+        if len(values) not in (len(METRIC_NAMES), len(QUALITY_TERMS)):
+            raise ValueError(f"weights must have 4 entries (iso, eps, vol, uni) or 5 (and "
+                             f"sup), got {tuple(values)}")
+        return cls(*values)
+
+    @classmethod
     def parse(cls, text: str) -> QualityWeights:
         """Weights from ``"w1,w2,w3,w4"`` (iso, eps, vol, uni), e.g. ``"0,1,0,0"``, or
         ``"w1,w2,w3,w4,w5"`` with the gravity support's weight."""
@@ -78,7 +94,7 @@ class QualityWeights:
             values = [float(part) for part in parts]
         except ValueError:
             raise ValueError(f"weights must be numbers, got {text!r}") from None
-        return cls(*values)
+        return cls.of(values)
 
     def combine(self, metrics: GraspMetrics) -> float:
         """Q_m, the weighted sum of the metrics, in [0, 1].

@@ -159,10 +159,7 @@ class OptimizeConfig:
                              f"N·m/rad, got {self.stiffness}")
         weights = self.weights or default_weights(self.strategy)
         object.__setattr__(self, "weights", tuple(float(w) for w in weights))
-        if len(self.weights) not in (4, 5):
-            raise ValueError(f"weights must have 4 entries (iso, eps, vol, uni) or 5 (and "
-                             f"sup), got {self.weights}")
-        QualityWeights(*self.weights)  # raises a ValueError naming what is wrong
+        QualityWeights.of(self.weights)  # raises a ValueError naming what is wrong
         if not (math.isfinite(self.scale) and self.scale > 0.0):
             raise ValueError(f"scale must be finite and positive, got {self.scale}")
         pose = tuple(float(v) for v in self.object_pose)

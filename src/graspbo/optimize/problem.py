@@ -157,7 +157,7 @@ class GraspProblem:
                                           self.executor.finger_length)
         self.references = self.executor.metric_references(DEFAULT_FRICTION, DEFAULT_CONE_EDGES)
         self.evaluate_outcome = make_evaluation(
-            config.objective, QualityWeights(*config.weights), references=self.references,
+            config.objective, QualityWeights.of(config.weights), references=self.references,
             count=config.contact_count,
         )
 

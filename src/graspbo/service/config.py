@@ -150,9 +150,7 @@ class StudyConfig:
                 or self.max_pending < 1:
             raise ValueError(f"max_pending must be an integer >= 1, got {self.max_pending!r}")
         object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
-        if len(self.weights) not in (4, 5):  # a study names its weights: no strategy default
-            raise ValueError(f"weights must have 4 entries (iso, eps, vol, uni) or 5 (and "
-                             f"sup), got {self.weights}")
+        QualityWeights.of(self.weights)  # a study names its weights: no strategy default
         _choice("objective", self.objective, OBJECTIVES)
         _choice("optimizer", self.optimizer, OPTIMIZERS)
         _choice("hyperparameters", self.hyperparameters, HYPERPARAMETERS)
@@ -202,7 +200,7 @@ class StudyConfig:
         references = self.references or box_references(
             self.bounds_lower, self.bounds_upper, self.center, torque_scale=self.object_radius,
             mu=DEFAULT_FRICTION, edges=DEFAULT_CONE_EDGES)
-        return make_evaluation(self.objective, QualityWeights(*self.weights), alpha=self.alpha,
+        return make_evaluation(self.objective, QualityWeights.of(self.weights), alpha=self.alpha,
                                references=references)
 
     def to_dict(self) -> dict[str, Any]:
