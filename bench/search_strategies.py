@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 
 from grasp_peers.machine import machine_description, versions
-from grasp_peers.problems import code_hash
+from grasp_peers.problems import BENCH_WEIGHTS, code_hash
 from graspbo.experiments.results import mean_ci
 from graspbo.objective import records_force_closure
 from graspbo.optimize import EvaluatedPoint, GraspProblem, OptimizeConfig, run_loop
@@ -152,11 +152,12 @@ class Job:
         return self.n_init + self.iterations
 
     def config(self, optimizer: str = "bo", strategy: str = "graspbo") -> OptimizeConfig:
-        """The run's settings (the optimizer fields matter to graspbo's loops only)."""
+        """The run's settings (the optimizer fields matter to graspbo's loops only), scored
+        with :data:`BENCH_WEIGHTS` whatever the strategy's default weights."""
         return OptimizeConfig(object=self.object, mode="arm", seed=self.seed,
                               n_init=self.n_init, iterations=self.iterations,
-                              optimizer=optimizer, strategy=strategy, ycb_dir=self.ycb_dir,
-                              lift_best=False)
+                              optimizer=optimizer, strategy=strategy, weights=BENCH_WEIGHTS,
+                              ycb_dir=self.ycb_dir, lift_best=False)
 
 
 @dataclass(frozen=True)
@@ -463,6 +464,12 @@ def header(args: argparse.Namespace, skipped: list[str], ran: int, total: int,
             f"{args.workers}), {total - ran} from the cache.")
 
 
+def problem_key() -> str:
+    """The problem's part of a run's cache key: the hash of the code that computes the values
+    and the weights they are scored with (a run cached under other weights is redone)."""
+    return f"{code_hash()}-w{','.join(f'{w:g}' for w in BENCH_WEIGHTS)}"
+
+
 def comma_list(text: str, allowed: Collection[str] = ()) -> list[str]:
     """The entries of a comma-separated option (checked against ``allowed`` unless empty)."""
     items = [item for item in text.split(",") if item]
@@ -507,7 +514,7 @@ def main(argv: list[str] | None = None) -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     skipped = [key for key in args.strategies if STRATEGIES[key].missing()]
     strategies = [key for key in args.strategies if key not in skipped]
-    problem = code_hash()
+    problem = problem_key()
     search = {key: STRATEGIES[key].code() for key in strategies}
     jobs = [Job(obj, key, seed, *args.budget, args.ycb_dir, problem, search[key])
             for obj in args.objects for key in strategies for seed in range(args.seeds)]

@@ -15,6 +15,9 @@ SOURCE_ROOT = Path(__file__).resolve().parents[2] / "src" / "graspbo"
 
 #: The code that defines a grasp problem's values: hashed into the dense search's cache key.
 PROBLEM_CODE = ("sim", "objective", "grasp", "outcome.py")
+#: The Q_m weights every benchmarked search is scored with: the paper's w2 = 1 (Q_eps alone),
+#: given explicitly so no strategy's default weights enter the comparison.
+BENCH_WEIGHTS = (0.0, 1.0, 0.0, 0.0)
 
 
 def code_hash(parts: tuple[str, ...] = PROBLEM_CODE, root: Path = SOURCE_ROOT) -> str:
@@ -59,7 +62,7 @@ def open_problem(obj: str, mode: str, *, ycb_dir: str | None) -> BenchProblem:
     The key identifies the problem instance: the object, mode and objective, the pose space
     derived from the settled object, and a hash of the code that computes the values.
     """
-    config = OptimizeConfig(object=obj, mode=mode, objective="gr", weights=(0.0, 1.0, 0.0, 0.0),
+    config = OptimizeConfig(object=obj, mode=mode, objective="gr", weights=BENCH_WEIGHTS,
                             ycb_dir=ycb_dir, lift_best=False)
     start = time.perf_counter()
     problem = GraspProblem(config)

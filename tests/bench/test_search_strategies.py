@@ -8,6 +8,7 @@ from dataclasses import asdict
 import numpy as np
 import pytest
 
+from grasp_peers.problems import BENCH_WEIGHTS
 from peers import OPTIMIZERS
 from peers.gated import REJECTED_Y, RejectionGate
 from search_strategies import (
@@ -15,10 +16,12 @@ from search_strategies import (
     STRATEGIES,
     BenchRun,
     Job,
+    LoopStrategy,
     RunCache,
     median_all,
     paired_differences,
     pooled_table,
+    problem_key,
 )
 
 
@@ -144,3 +147,14 @@ def test_percent_of_the_dense_limit_is_per_object_and_paired_in_points():
     half = 4.302653 * np.std([25.0, -12.5, -40.0], ddof=1) / np.sqrt(3)
     assert f"| -9.2 [{-9.1667 - half:.1f}, {-9.1667 + half:.1f}] | 3 |" in table
     assert "| 60 % [" in table  # tpe's mean of 25, 75 and 80 %
+
+
+def test_every_strategy_is_scored_with_the_benchmark_weights():
+    # graspbo's searches default to other weights than the paper's BO: no strategy's default
+    # may decide what a run is scored with (peers run on job.config() as it comes)
+    job = Job("ycb_mug", "graspbo", 0, 20, 50, "", "problem", "search")
+    loops = [s for s in [*STRATEGIES.values(), DENSE] if isinstance(s, LoopStrategy)]
+    configs = [job.config(), *(job.config(s.optimizer, s.strategy) for s in loops)]
+    assert {"graspbo", "paper"} <= {s.strategy for s in loops}
+    assert {config.weights for config in configs} == {BENCH_WEIGHTS} == {(0.0, 1.0, 0.0, 0.0)}
+    assert problem_key().endswith("-w0,1,0,0")  # a run cached under other weights is redone
