@@ -8,6 +8,10 @@ gradient), one run per start with their evaluations batched (see
 :mod:`graspbo.bo.box_newton`), from the best few candidates and from a few points around the
 incumbent (tiny Gaussian perturbations, so optima next to the best observation are polished to
 high precision). Points already evaluated are never returned.
+
+Periodic coordinates (circles, 0 and 1 the same point): the polish runs across the interval's
+ends there (the acquisition being periodic in them) and its end points are wrapped back into
+``[0, 1)``; distances to evaluated and rejected points go the short way round.
 """
 
 from __future__ import annotations
@@ -74,20 +78,40 @@ class AcquisitionSearch:
             raise ValueError(f"local_scale must be positive, got {self.local_scale}")
 
 
+def max_norm_gaps(u: FloatArray, points: FloatArray,
+                  periodic: BoolArray | None = None) -> FloatArray:
+    """Max-norm distances ``(q, n)`` between the rows of ``u (q, d)`` and ``points (n, d)``,
+    the short way round in the ``periodic (d,)`` coordinates."""
+    gap = np.abs(u[:, None, :] - points[None, :, :])
+    if periodic is not None:
+        gap = np.where(periodic, np.minimum(gap, 1.0 - gap), gap)
+    gaps: FloatArray = gap.max(axis=2)
+    return gaps
+
+
 def is_duplicate(u: FloatArray, observed: FloatArray,
-                 tolerance: float = DUPLICATE_TOLERANCE) -> BoolArray:
+                 tolerance: float = DUPLICATE_TOLERANCE,
+                 periodic: BoolArray | None = None) -> BoolArray:
     """For each row of ``u (q, d)``, whether it lies within ``tolerance`` (max-norm) of a row
     of ``observed (n, d)``; by default, whether it coincides with one."""
     if observed.shape[0] == 0:
         return np.zeros(u.shape[0], dtype=bool)
-    gap = np.abs(u[:, None, :] - observed[None, :, :]).max(axis=2)
-    duplicate: BoolArray = np.any(gap <= tolerance, axis=1)
+    duplicate: BoolArray = np.any(max_norm_gaps(u, observed, periodic) <= tolerance, axis=1)
     return duplicate
 
 
-def polish(acquisition: Acquisition, starts: FloatArray, max_iter: int) -> FloatArray:
+def wrap(u: FloatArray, periodic: BoolArray | None) -> FloatArray:
+    """``u (..., d)`` with its periodic coordinates taken modulo 1, into ``[0, 1)``."""
+    if periodic is None:
+        return u
+    wrapped: FloatArray = np.where(periodic, np.mod(u, 1.0), u)
+    return wrapped
+
+
+def polish(acquisition: Acquisition, starts: FloatArray, max_iter: int,
+           periodic: BoolArray | None = None) -> FloatArray:
     """Run the box-constrained Newton method from every row of ``starts (k, d)`` within the
-    unit cube.
+    unit cube (across the ends of the ``periodic (d,)`` coordinates, wrapped back after).
 
     Each start is its own problem (see :mod:`graspbo.bo.box_newton`), and one vectorized
     acquisition evaluation serves all the unfinished starts at each step. Returns ``(k, d)``.
@@ -97,12 +121,16 @@ def polish(acquisition: Acquisition, starts: FloatArray, max_iter: int) -> Float
         return -value, -grad
 
     dim = starts.shape[1]
-    return minimize_batch(negative, starts, np.zeros(dim), np.ones(dim), max_iter=max_iter).x
+    lower, upper = np.zeros(dim), np.ones(dim)
+    if periodic is not None:  # a full turn either way: no bound is ever met
+        lower, upper = np.where(periodic, -1.0, lower), np.where(periodic, 2.0, upper)
+    return wrap(minimize_batch(negative, starts, lower, upper, max_iter=max_iter).x, periodic)
 
 
 def _first_feasible(ranked: FloatArray, observed: FloatArray,
                     feasible: Callable[[FloatArray], BoolArray], infeasible: FloatArray | None,
-                    search: AcquisitionSearch, tolerance: float) -> FloatArray | None:
+                    search: AcquisitionSearch, tolerance: float,
+                    periodic: BoolArray | None) -> FloatArray | None:
     """The first of ``ranked (k, d)`` farther than ``tolerance`` from ``observed`` that
     ``feasible`` accepts, checking at most ``search.max_checks`` points, none near a known
     infeasible point or an earlier one (rows are tested in order, so the search usually stops
@@ -113,9 +141,10 @@ def _first_feasible(ranked: FloatArray, observed: FloatArray,
         point: FloatArray = ranked[row]
         if checked >= search.max_checks:
             break
-        if is_duplicate(point[None, :], observed, tolerance)[0]:
+        if is_duplicate(point[None, :], observed, tolerance, periodic)[0]:
             continue
-        if len(avoid) and np.abs(avoid - point).max(axis=1).min() < search.check_radius:
+        near = max_norm_gaps(point[None, :], avoid, periodic)
+        if near.size and near.min() < search.check_radius:
             continue
         checked += 1
         if feasible(point[None, :])[0]:
@@ -134,6 +163,7 @@ def maximize_acquisition(
     infeasible: FloatArray | None = None,
     spacing: float = 0.0,
     timer: PhaseTimer | None = None,
+    periodic: BoolArray | None = None,
 ) -> FloatArray | None:
     """Return the unit-cube point ``(d,)`` of highest acquisition not in ``observed``.
 
@@ -144,7 +174,7 @@ def maximize_acquisition(
     ``search.max_checks`` best fresh ones, or ``None`` when it accepts none of them; points
     near ``infeasible (m, d)`` (points it rejected before) or near an earlier candidate are
     not checked. A ``timer`` gets the time of the ``"global"`` and ``"local"`` stages and of
-    the ``"feasibility"`` checks.
+    the ``"feasibility"`` checks. ``periodic (d,)`` marks the coordinates that are circles.
     """
     timer = timer if timer is not None else PhaseTimer()
     dim = incumbent.size
@@ -153,11 +183,13 @@ def maximize_acquisition(
         values = acquisition.screened(candidates)
         order = np.argsort(-values, kind="stable")
     local = incumbent + search.local_scale * rng.standard_normal((search.n_local, dim))
-    starts = np.vstack([candidates[order[: search.n_polish]], np.clip(local, 0.0, 1.0)])
+    local = np.clip(local, 0.0, 1.0) if periodic is None else np.where(
+        periodic, np.mod(local, 1.0), np.clip(local, 0.0, 1.0))
+    starts = np.vstack([candidates[order[: search.n_polish]], local])
     pool, pool_values = candidates, values
     if len(starts):
         with timer.phase("local"):
-            polished = polish(acquisition, starts, search.max_iter)
+            polished = polish(acquisition, starts, search.max_iter, periodic)
             polished_values = acquisition(polished)
         keep = np.isfinite(polished_values)
         pool = np.vstack([polished[keep], candidates])
@@ -167,15 +199,15 @@ def maximize_acquisition(
     if feasible is not None:
         with timer.phase("feasibility"):
             return _first_feasible(pool[ranked], observed, feasible, infeasible, search,
-                                   tolerance)
+                                   tolerance, periodic)
     for chunk in (ranked[:16], ranked[16:]):  # the best points first; rarely more is needed
-        fresh = chunk[~is_duplicate(pool[chunk], observed, tolerance)]
+        fresh = chunk[~is_duplicate(pool[chunk], observed, tolerance, periodic)]
         if fresh.size:
             best: FloatArray = pool[fresh[0]]
             return best
     # every candidate is too close to an evaluated point: take a random fresh one
     for _ in range(_RANDOM_TRIES):
         u = rng.random(dim)
-        if not is_duplicate(u[None, :], observed, tolerance)[0]:
+        if not is_duplicate(u[None, :], observed, tolerance, periodic)[0]:
             return u
     return u  # the spacing leaves no room in the box: a point near the data, still a new one

@@ -14,10 +14,18 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import lapack
 
-from graspbo.arrays import FloatArray
+from graspbo.arrays import BoolArray, FloatArray
 from graspbo.bo.constants import JITTER_MAX, JITTER_START
 from graspbo.bo.hyperparameters import Hyperparameters, HyperPrior
-from graspbo.bo.kernel import matern52, matern52_and_slope, scaled_sq_distances
+from graspbo.bo.kernel import (
+    chords,
+    embed_periodic,
+    embed_scales,
+    half_slopes,
+    matern52,
+    matern52_and_slope,
+    scaled_sq_distances,
+)
 
 
 class GPFitWarning(RuntimeWarning):
@@ -78,6 +86,10 @@ class GaussianProcess:
         Hyperparameter vectors (layout of :class:`HyperPrior`), shape ``(m, n_params)``.
     prior
         Gives the vector layout and the fallback (default) hyperparameters.
+    periodic
+        Which coordinates ``(d,)`` are circles (0 and 1 the same point; see
+        :mod:`graspbo.bo.kernel`); default none. Queries may then lie outside ``[0, 1]`` in
+        those coordinates.
 
     Notes
     -----
@@ -87,9 +99,12 @@ class GaussianProcess:
     """
 
     def __init__(
-        self, x: FloatArray, y: FloatArray, thetas: FloatArray, prior: HyperPrior
+        self, x: FloatArray, y: FloatArray, thetas: FloatArray, prior: HyperPrior,
+        periodic: BoolArray | None = None,
     ) -> None:
         self.x = np.asarray(x, dtype=float)
+        self.periodic = None if periodic is None or not np.any(periodic) else np.asarray(
+            periodic, dtype=bool)
         self.y = np.asarray(y, dtype=float)
         thetas = np.atleast_2d(np.asarray(thetas, dtype=float))
         self.prior = prior
@@ -102,7 +117,8 @@ class GaussianProcess:
         self._chol_inv = np.stack([m.chol_inv for m in members])
         self._inv_l2 = np.stack([1.0 / m.hyper.lengthscales**2 for m in members])
         self._signal = np.array([m.hyper.signal_variance for m in members])
-        scaled = self.x[None, :, :] * np.sqrt(self._inv_l2)[:, None, :]
+        self._root_inv_l2 = np.sqrt(embed_scales(self._inv_l2, self.periodic))
+        scaled = embed_periodic(self.x, self.periodic)[None, :, :] * self._root_inv_l2[:, None, :]
         self._x_scaled = scaled
         self._x_scaled_sq = np.einsum("mnd,mnd->mn", scaled, scaled)
 
@@ -133,7 +149,7 @@ class GaussianProcess:
 
     def _try_fit(self, hyper: Hyperparameters) -> _Member | None:
         n = self.x.shape[0]
-        k = matern52(scaled_sq_distances(self.x, self.x, hyper.lengthscales),
+        k = matern52(scaled_sq_distances(self.x, self.x, hyper.lengthscales, self.periodic),
                      hyper.signal_variance)
         k.flat[:: n + 1] += hyper.noise_variance
         if not np.all(np.isfinite(k)):
@@ -155,7 +171,7 @@ class GaussianProcess:
 
     def _cross_r2(self, u: FloatArray) -> FloatArray:
         """Scaled squared distances ``(m, q, n)`` by the Gram identity (no ``(q, n, d)`` temp)."""
-        us = u[None, :, :] * np.sqrt(self._inv_l2)[:, None, :]
+        us = embed_periodic(u, self.periodic)[None, :, :] * self._root_inv_l2[:, None, :]
         r2 = (
             np.einsum("mqd,mqd->mq", us, us)[:, :, None]
             + self._x_scaled_sq[:, None, :]
@@ -173,7 +189,8 @@ class GaussianProcess:
         u = np.atleast_2d(np.asarray(u, dtype=float))
         if gradient:
             diff = u[:, None, :] - self.x[None, :, :]  # Δ, (q, n, d)
-            r2 = np.matmul(diff * diff, self._inv_l2.T).transpose(2, 0, 1)  # (m, q, n)
+            seen = chords(diff, self.periodic)
+            r2 = np.matmul(seen * seen, self._inv_l2.T).transpose(2, 0, 1)  # (m, q, n)
             k, slope = matern52_and_slope(r2, self._signal[:, None, None])
         else:
             k = matern52(self._cross_r2(u), self._signal[:, None, None])
@@ -187,7 +204,8 @@ class GaussianProcess:
         # taken for all members at once per query point: (q, 2m, n) @ (q, n, d)
         m = self.n_members
         weights = np.concatenate([-slope * self._alpha[:, None, :], 2.0 * slope * w], axis=0)
-        sums = np.matmul(weights.transpose(1, 0, 2), diff).transpose(1, 0, 2)  # (2m, q, d)
+        slopes = half_slopes(diff, self.periodic)  # Δ, or its periodic counterpart
+        sums = np.matmul(weights.transpose(1, 0, 2), slopes).transpose(1, 0, 2)  # (2m, q, d)
         mean_grad = sums[:m] * self._inv_l2[:, None, :]
         variance_grad = sums[m:] * self._inv_l2[:, None, :]
         return Posterior(mean, variance, mean_grad, variance_grad)

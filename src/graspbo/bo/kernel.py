@@ -7,13 +7,19 @@ With ``r² = Σ_k (x_k - x'_k)² / ℓ_k²`` and ``s = √5 r``::
     ∂k/∂x_k = -g Δ_k / ℓ_k²   and   ∂k/∂log ℓ_k = g Δ_k² / ℓ_k²   (Δ = x - x').
 
 ``g`` has no singularity at ``r = 0``, which keeps every gradient finite at data points.
+
+Periodic coordinates. A coordinate whose unit interval is a circle (0 and 1 the same point, an
+angle's full turn) enters ``r²`` through its chord instead of its difference: ``δ = sin(πΔ)/π``,
+the distance of the points ``e(u) = (cos 2πu, sin 2πu) / 2π`` (:func:`embed_periodic`), so the
+kernel stays positive definite, equals the plain one for small ``Δ`` and is periodic in each
+such coordinate. Then ``∂δ²/∂x = 2 δ cos(πΔ)`` takes the place of ``2Δ``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from graspbo.arrays import FloatArray
+from graspbo.arrays import BoolArray, FloatArray
 
 SQRT5 = float(np.sqrt(5.0))
 
@@ -42,14 +48,59 @@ def matern52_and_slope(
     return e * (1.0 + s + s * s / 3.0), e * (5.0 / 3.0) * (1.0 + s)
 
 
-def per_dimension_sq_distances(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Unscaled squared differences per dimension, shape ``(d, len(a), len(b))``."""
-    diff = a.T[:, :, None] - b.T[:, None, :]
+def chords(diff: FloatArray, periodic: BoolArray | None) -> FloatArray:
+    """The differences ``diff (..., d)`` as the kernel sees them: unchanged, and the chord
+    ``sin(πΔ)/π`` in the coordinates where ``periodic (d,)`` is true."""
+    if periodic is None or not periodic.any():
+        return diff
+    seen: FloatArray = np.where(periodic, np.sin(np.pi * diff) / np.pi, diff)
+    return seen
+
+
+def half_slopes(diff: FloatArray, periodic: BoolArray | None) -> FloatArray:
+    """Half the derivative of each coordinate's squared distance w.r.t. the first point:
+    ``Δ``, and ``δ cos(πΔ) = sin(2πΔ) / 2π`` in the periodic coordinates."""
+    if periodic is None or not periodic.any():
+        return diff
+    slopes: FloatArray = np.where(periodic, np.sin(2.0 * np.pi * diff) / (2.0 * np.pi), diff)
+    return slopes
+
+
+def embed_periodic(u: FloatArray, periodic: BoolArray | None) -> FloatArray:
+    """Points ``u (q, d)`` with every periodic coordinate replaced by its two circle coordinates
+    ``(cos 2πu, sin 2πu) / 2π``, appended after the other coordinates: ``(q, d + p)``. Squared
+    distances of the embedded points are those of :func:`chords`, per coordinate."""
+    if periodic is None or not periodic.any():
+        return u
+    angle = 2.0 * np.pi * u[:, periodic]
+    embedded: FloatArray = np.hstack([u[:, ~periodic], np.cos(angle) / (2.0 * np.pi),
+                                      np.sin(angle) / (2.0 * np.pi)])
+    return embedded
+
+
+def embed_scales(per_coordinate: FloatArray, periodic: BoolArray | None) -> FloatArray:
+    """Per-coordinate factors ``(..., d)`` (e.g. ``1/ℓ²``) laid out like
+    :func:`embed_periodic`'s coordinates: ``(..., d + p)``."""
+    if periodic is None or not periodic.any():
+        return per_coordinate
+    circle = per_coordinate[..., periodic]
+    scales: FloatArray = np.concatenate([per_coordinate[..., ~periodic], circle, circle],
+                                        axis=-1)
+    return scales
+
+
+def per_dimension_sq_distances(a: FloatArray, b: FloatArray,
+                               periodic: BoolArray | None = None) -> FloatArray:
+    """Unscaled squared distances per dimension, shape ``(d, len(a), len(b))`` (chords in the
+    ``periodic (d,)`` coordinates)."""
+    diff = chords(a[:, None, :] - b[None, :, :], periodic).transpose(2, 0, 1)
     return diff * diff
 
 
-def scaled_sq_distances(a: FloatArray, b: FloatArray, lengthscales: FloatArray) -> FloatArray:
-    """``r²`` between rows of ``a (na, d)`` and ``b (nb, d)``, exact differences, ``(na, nb)``."""
-    diff = (a[:, None, :] - b[None, :, :]) / lengthscales
+def scaled_sq_distances(a: FloatArray, b: FloatArray, lengthscales: FloatArray,
+                        periodic: BoolArray | None = None) -> FloatArray:
+    """``r²`` between rows of ``a (na, d)`` and ``b (nb, d)``, exact differences (chords in
+    the ``periodic (d,)`` coordinates), ``(na, nb)``."""
+    diff = chords(a[:, None, :] - b[None, :, :], periodic) / lengthscales
     r2: FloatArray = np.einsum("ijk,ijk->ij", diff, diff)
     return r2

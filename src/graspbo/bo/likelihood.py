@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import lapack
 
-from graspbo.arrays import FloatArray
+from graspbo.arrays import BoolArray, FloatArray
 from graspbo.bo.constants import NOISE_FLOOR
 from graspbo.bo.hyperparameters import HyperPrior
 from graspbo.bo.kernel import SQRT5, per_dimension_sq_distances
@@ -31,13 +31,16 @@ class MarginalLikelihood:
         Standardized outputs, shape ``(n,)``.
     prior
         Defines the layout of ``theta`` and the fixed noise when it is not learned.
+    periodic
+        Which coordinates ``(d,)`` are circles (see :mod:`graspbo.bo.kernel`); default none.
     """
 
-    def __init__(self, x: FloatArray, y: FloatArray, prior: HyperPrior) -> None:
+    def __init__(self, x: FloatArray, y: FloatArray, prior: HyperPrior,
+                 periodic: BoolArray | None = None) -> None:
         self.n, self.dim = x.shape
         self.prior = prior
         n = self.n
-        sq = per_dimension_sq_distances(x, x)
+        sq = per_dimension_sq_distances(x, x, periodic)
         self._sq = sq.reshape(self.dim, -1)
         rows, cols = np.tril_indices(n, -1)
         self._sq_below = sq[:, rows, cols]

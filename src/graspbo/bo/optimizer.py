@@ -9,7 +9,7 @@ from typing import Any, Literal
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from graspbo.arrays import FloatArray
+from graspbo.arrays import BoolArray, FloatArray
 from graspbo.bo.acq_optimizer import AcquisitionSearch, maximize_acquisition
 from graspbo.bo.acquisition import (
     Acquisition,
@@ -74,6 +74,10 @@ class BOSettings:
         :meth:`BayesianOptimizer.robust_best`); it requires ``acquisition="ei"``.
     unscented_kappa
         Spread ``κ > 0`` of the unscented transform's sigma points (default 1.0).
+    periodic
+        Indices of the dimensions that are circles, their interval's ends the same point (an
+        angle's full turn; default none): the kernel measures them by the chord (see
+        :mod:`graspbo.bo.kernel`) and the acquisition's search crosses their ends.
     """
 
     n_init: int = 20
@@ -90,6 +94,7 @@ class BOSettings:
     search: AcquisitionSearch = field(default_factory=AcquisitionSearch)
     input_noise: tuple[float, ...] | None = None
     unscented_kappa: float = 1.0
+    periodic: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
         choices = {
@@ -118,6 +123,12 @@ class BOSettings:
             # stored as a tuple of floats, so the settings stay JSON-serializable
             object.__setattr__(self, "input_noise",
                                tuple(np.asarray(self.input_noise, dtype=float).tolist()))
+        indices = tuple(self.periodic)
+        if any(isinstance(i, bool) or not isinstance(i, (int, np.integer)) or i < 0
+               for i in indices) or len(set(indices)) != len(indices):
+            raise ValueError(f"periodic must be distinct dimension indices >= 0, got "
+                             f"{self.periodic!r}")
+        object.__setattr__(self, "periodic", tuple(int(i) for i in indices))
 
     def learner(self) -> Learner:
         """The hyperparameter learner these settings describe."""
@@ -211,8 +222,14 @@ class BayesianOptimizer(AskTellOptimizer):
         if noise is not None and len(noise) != space.dim:
             raise ValueError(f"input_noise has {len(noise)} values for a {space.dim}-dimensional "
                              "space")
+        if any(i >= space.dim for i in self.settings.periodic):
+            raise ValueError(f"periodic names dimension {max(self.settings.periodic)} of a "
+                             f"{space.dim}-dimensional space")
+        self._periodic: BoolArray | None = None
+        if self.settings.periodic:
+            self._periodic = np.isin(np.arange(space.dim), self.settings.periodic)
         self._unscented = None if noise is None else UnscentedTransform(
-            noise, self.settings.unscented_kappa)
+            noise, self.settings.unscented_kappa, self._periodic)
         self._learner = self.settings.learner()
         self._timer = PhaseTimer()
         self._design: FloatArray | None = None
@@ -318,7 +335,7 @@ class BayesianOptimizer(AskTellOptimizer):
             return self._learned[1]
         previous = self._learned[1] if self._learned is not None else None
         likelihood = MarginalLikelihood(self._u[:n_learn], self._standardized(self._y[:n_learn]),
-                                        self.settings.prior)
+                                        self.settings.prior, self._periodic)
         thetas = self._learner.learn(likelihood, self._rng(_LEARN, n_learn), previous)
         if keep:
             self._learned = (n_learn, thetas)
@@ -363,9 +380,9 @@ class BayesianOptimizer(AskTellOptimizer):
         with threadpool_limits(limits=1, user_api="blas"):
             thetas = self._thetas(keep=self.next_phase == "bo")
             gp = GaussianProcess(self._u, self._standardized(self._y), thetas,
-                                 self.settings.prior)
-            transform = self._unscented or UnscentedTransform(np.zeros(self.space.dim),
-                                                              self.settings.unscented_kappa)
+                                 self.settings.prior, self._periodic)
+            transform = self._unscented or UnscentedTransform(
+                np.zeros(self.space.dim), self.settings.unscented_kappa, self._periodic)
             expected = transform.expected_mean(gp, self._u)
         i = int(np.argmax(expected))
         centre, scale = self._standardization(self._y)
@@ -388,12 +405,13 @@ class BayesianOptimizer(AskTellOptimizer):
         out = []
         for j in range(q):
             with timer.phase("surrogate"):
-                gp = GaussianProcess(x, y, thetas, prior)
+                gp = GaussianProcess(x, y, thetas, prior, self._periodic)
                 acquisition, incumbent = self._acquisition(gp, y)
             rng = self._rng(_ACQ, n * 1024 + j)
             found = maximize_acquisition(acquisition, x, incumbent, rng, self.settings.search,
                                          None if self.feasible is None else self.feasible_mask,
-                                         self.known_infeasible(), self._spacing, timer)
+                                         self.known_infeasible(), self._spacing, timer,
+                                         self._periodic)
             u = found if found is not None else self._feasible_points(1, _ACQ, n * 1024 + j)[0]
             out.append(u)
             if j + 1 < q:
@@ -407,7 +425,8 @@ class BayesianOptimizer(AskTellOptimizer):
     ) -> FloatArray:
         if self.settings.batch_strategy == "constant_liar":
             return np.full(len(points), floor)
-        gp = gp if gp is not None else GaussianProcess(x, y, thetas, self.settings.prior)
+        gp = gp if gp is not None else GaussianProcess(x, y, thetas, self.settings.prior,
+                                                       self._periodic)
         lies: FloatArray = gp.predict(points).mean.mean(axis=0)
         return lies
 

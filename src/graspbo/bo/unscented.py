@@ -26,6 +26,9 @@ class UnscentedTransform:
         shape ``(d,)``; zero for a dimension without noise.
     kappa
         Spread parameter ``κ > 0`` (default 1.0, as BayesOpt's ``criteria_uei``).
+    periodic
+        Which coordinates ``(d,)`` are circles (default none): sigma points are not clipped in
+        them, the GP being periodic there.
 
     Attributes
     ----------
@@ -36,7 +39,8 @@ class UnscentedTransform:
         Their weights, shape ``(2d + 1,)``, positive, summing to one.
     """
 
-    def __init__(self, std: ArrayLike, kappa: float = 1.0) -> None:
+    def __init__(self, std: ArrayLike, kappa: float = 1.0,
+                 periodic: BoolArray | None = None) -> None:
         sd = np.asarray(std, dtype=float)
         if sd.ndim != 1 or sd.size == 0 or not np.all(np.isfinite(sd)) or np.any(sd < 0):
             raise ValueError(f"input-noise standard deviations must be a non-empty 1-D array of "
@@ -50,6 +54,8 @@ class UnscentedTransform:
             [[kappa / (dim + kappa)], np.full(2 * dim, 0.5 / (dim + kappa))]
         )
         self.log_weights: FloatArray = np.log(self.weights)
+        self.periodic: BoolArray = (np.zeros(dim, dtype=bool) if periodic is None
+                                    else np.asarray(periodic, dtype=bool))
 
     @property
     def n_points(self) -> int:
@@ -57,20 +63,21 @@ class UnscentedTransform:
         return int(self.weights.size)
 
     def sigma_points(self, u: FloatArray) -> tuple[FloatArray, BoolArray]:
-        """Sigma points of each row of ``u (q, d)``, clipped to the unit cube.
+        """Sigma points of each row of ``u (q, d)``, clipped to the unit cube but in the
+        periodic coordinates.
 
         Returns
         -------
         points
             Shape ``(2d + 1, q, d)``; coordinates that leave ``[0, 1]`` are clipped to it (the
-            noise model then no longer has the stated covariance there).
+            noise model then no longer has the stated covariance there) unless periodic.
         free
             Shape ``(2d + 1, q, d)``: where no clipping happened, i.e. where the point's
             coordinate moves with ``u`` (its derivative is 1 there and 0 elsewhere).
         """
         raw = np.asarray(u, dtype=float)[None, :, :] + self.offsets[:, None, :]
-        free: BoolArray = (raw >= 0.0) & (raw <= 1.0)
-        points: FloatArray = np.clip(raw, 0.0, 1.0)
+        free: BoolArray = ((raw >= 0.0) & (raw <= 1.0)) | self.periodic
+        points: FloatArray = np.where(self.periodic, raw, np.clip(raw, 0.0, 1.0))
         return points, free
 
     def expected_mean(self, gp: GaussianProcess, u: FloatArray) -> FloatArray:

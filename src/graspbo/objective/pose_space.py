@@ -205,6 +205,12 @@ class PoseSpace:
         self.space = Space.box(low, high, names)
 
     @property
+    def periodic(self) -> tuple[int, ...]:
+        """Indices of the parameters that are angles over a full turn (the roll: ``-pi`` and
+        ``pi`` are the same pose), for an optimizer that treats them as circles."""
+        return (POSE_PARAMETERS.index("roll"),)
+
+    @property
     def kind(self) -> SpaceKind:
         """``"pose"`` or ``"pose+stiffness"``."""
         return "pose" if self.stiffness_range is None else "pose+stiffness"
