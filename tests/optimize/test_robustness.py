@@ -42,6 +42,15 @@ def test_candidates_are_distinct_force_closure_trials_best_first(problem) -> Non
         0, 4]
 
 
+def test_candidates_at_either_end_of_the_roll_are_the_same_grasp(problem) -> None:
+    # roll -pi and pi (the unit interval's ends) are one pose: distinct only by a full turn
+    near_pi = 3.14159 - 0.01
+    trials = [_trial(0, [0.0, 0.0, 0.15, near_pi], 0.9, True, problem),
+              _trial(1, [0.0, 0.0, 0.15, -near_pi], 0.8, True, problem),
+              _trial(2, [0.0, 0.0, 0.15, 0.0], 0.7, True, problem)]
+    assert [t.index for t in candidates(problem, trials, 3)] == [0, 2]
+
+
 def test_the_answer_lifts_most_often_and_the_check_resumes(tmp_path, problem,
                                                            analytic_executor) -> None:
     trials = [_trial(0, [0.0, 0.0, 0.15, 0.0], 0.9, True, problem),

@@ -18,13 +18,12 @@ from graspbo.arrays import BoolArray, FloatArray
 from graspbo.bo.constants import JITTER_MAX, JITTER_START
 from graspbo.bo.hyperparameters import Hyperparameters, HyperPrior
 from graspbo.bo.kernel import (
-    chords,
     embed_periodic,
     embed_scales,
-    half_slopes,
     matern52,
     matern52_and_slope,
     scaled_sq_distances,
+    squares_and_half_slopes,
 )
 
 
@@ -189,8 +188,8 @@ class GaussianProcess:
         u = np.atleast_2d(np.asarray(u, dtype=float))
         if gradient:
             diff = u[:, None, :] - self.x[None, :, :]  # Δ, (q, n, d)
-            seen = chords(diff, self.periodic)
-            r2 = np.matmul(seen * seen, self._inv_l2.T).transpose(2, 0, 1)  # (m, q, n)
+            squares, slopes = squares_and_half_slopes(diff, self.periodic)  # Δ², Δ if plain
+            r2 = np.matmul(squares, self._inv_l2.T).transpose(2, 0, 1)  # (m, q, n)
             k, slope = matern52_and_slope(r2, self._signal[:, None, None])
         else:
             k = matern52(self._cross_r2(u), self._signal[:, None, None])
@@ -204,7 +203,6 @@ class GaussianProcess:
         # taken for all members at once per query point: (q, 2m, n) @ (q, n, d)
         m = self.n_members
         weights = np.concatenate([-slope * self._alpha[:, None, :], 2.0 * slope * w], axis=0)
-        slopes = half_slopes(diff, self.periodic)  # Δ, or its periodic counterpart
         sums = np.matmul(weights.transpose(1, 0, 2), slopes).transpose(1, 0, 2)  # (2m, q, d)
         mean_grad = sums[:m] * self._inv_l2[:, None, :]
         variance_grad = sums[m:] * self._inv_l2[:, None, :]

@@ -53,17 +53,25 @@ def chords(diff: FloatArray, periodic: BoolArray | None) -> FloatArray:
     ``sin(πΔ)/π`` in the coordinates where ``periodic (d,)`` is true."""
     if periodic is None or not periodic.any():
         return diff
-    seen: FloatArray = np.where(periodic, np.sin(np.pi * diff) / np.pi, diff)
+    seen = diff.copy()
+    seen[..., periodic] = np.sin(np.pi * diff[..., periodic]) / np.pi
     return seen
 
 
-def half_slopes(diff: FloatArray, periodic: BoolArray | None) -> FloatArray:
-    """Half the derivative of each coordinate's squared distance w.r.t. the first point:
-    ``Δ``, and ``δ cos(πΔ) = sin(2πΔ) / 2π`` in the periodic coordinates."""
+def squares_and_half_slopes(diff: FloatArray, periodic: BoolArray | None
+                            ) -> tuple[FloatArray, FloatArray]:
+    """Per coordinate of ``diff (..., d)``, the squared distance the kernel sees and half its
+    derivative w.r.t. the first point: ``Δ²`` and ``Δ``, and in the periodic coordinates
+    ``δ²`` and ``δ cos(πΔ) = sin(2πΔ) / 2π``."""
+    squares = diff * diff
     if periodic is None or not periodic.any():
-        return diff
-    slopes: FloatArray = np.where(periodic, np.sin(2.0 * np.pi * diff) / (2.0 * np.pi), diff)
-    return slopes
+        return squares, diff
+    angle = np.pi * diff[..., periodic]
+    sine, cosine = np.sin(angle), np.cos(angle)
+    squares[..., periodic] = (sine / np.pi) ** 2
+    slopes = diff.copy()
+    slopes[..., periodic] = sine * cosine / np.pi
+    return squares, slopes
 
 
 def embed_periodic(u: FloatArray, periodic: BoolArray | None) -> FloatArray:

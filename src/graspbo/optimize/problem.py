@@ -89,9 +89,10 @@ def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
     With ``problem`` and the ``"graspbo"`` strategy, the optimizer gets the executor's cheap
     feasibility check as a known constraint (no trial on a pose it rejects) and the
     surface-reach prior (:meth:`GraspProblem.reach_gap`) for its initial design and for the
-    trials after a design that touched nothing, and its BO treats the roll as the circle it
-    is (:attr:`PoseSpace.periodic`); the ``"paper"`` strategy spends a trial, scored 0, on every
-    infeasible pose as the paper does, its kernel measuring the roll as a plain interval.
+    trials after a design that touched nothing; the ``"paper"`` strategy spends a trial, scored
+    0, on every infeasible pose as the paper does. No strategy's kernel treats the roll as a
+    circle (``periodic``): measured on the search benchmark it bought nothing
+    (docs/benchmarks.md).
     """
     space = pose_space.space
     gated = problem is not None and config.strategy in GATED_STRATEGIES
@@ -108,11 +109,9 @@ def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
         return RandomSearch(space, seed=config.seed, direction="maximize", feasible=feasible)
     if config.optimizer == "sobol":
         return SobolSearch(space, seed=config.seed, direction="maximize", feasible=feasible)
-    periodic = pose_space.periodic if config.strategy in GATED_STRATEGIES else ()
     return BayesianOptimizer(space, n_init=config.n_init, seed=config.seed,
                              direction="maximize", hyperparameters=config.hyperparameters,
-                             feasible=feasible, preference=preference, input_noise=noise,
-                             periodic=periodic)
+                             feasible=feasible, preference=preference, input_noise=noise)
 
 
 def pose_noise(pose_space: PoseSpace, position_error: float,

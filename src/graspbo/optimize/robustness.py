@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 from scipy import stats
 
+from graspbo.bo.acq_optimizer import max_norm_gaps
 from graspbo.executor import Executor
 from graspbo.objective import records_force_closure
 from graspbo.objective.frames import pose_from_dict
@@ -148,8 +149,11 @@ def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int,
                first: int | None = None) -> list[TrialRecord]:
     """The ``count`` best distinct force-closure trials: collision-free ones (``n_j = 0``, a
     pose the hand can be brought to without pushing into the object) first, each group by y;
-    the trial of index ``first`` (the unscented incumbent) ahead of all when it closes."""
+    the trial of index ``first`` (the unscented incumbent) ahead of all when it closes. Two
+    trials within :data:`DISTINCT_RADIUS` of each other (max-norm in the unit cube, the roll
+    the short way round) are the same grasp."""
     space = problem.pose_space.space
+    periodic = np.isin(np.arange(space.dim), problem.pose_space.periodic)
     ranked = sorted((t for t in trials if records_force_closure(t.components) and t.pose),
                     key=lambda t: (t.index != first,
                                    (t.components.get("n_j") or 0) > 0, -t.y, t.index))
@@ -157,7 +161,7 @@ def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int,
     units: list[np.ndarray] = []
     for trial in ranked:
         u = space.to_unit(np.asarray(trial.x, dtype=float))
-        if any(np.abs(u - other).max() < DISTINCT_RADIUS for other in units):
+        if units and max_norm_gaps(u[None, :], np.array(units), periodic).min() < DISTINCT_RADIUS:
             continue
         chosen.append(trial)
         units.append(u)
