@@ -76,6 +76,7 @@ def one_line_exit_2(code: int, err: str, *words: str) -> None:
         (["--stiffness", "1e9"], ["stiffness"]),
         (["--format", "yaml"], ["--format"]),
         (["--mode", "flying"], ["--mode"]),
+        (["--workers", "0"], ["--workers"]),
     ],
 )
 def test_bad_optimize_input_writes_nothing(capfd, monkeypatch, store, args, words):
@@ -272,7 +273,9 @@ def test_the_check_gets_a_bar_of_its_own_below_the_trials(tmp_path, monkeypatch)
 
     seen: list[tuple[int, int]] = []
 
-    def run_and_check(problem, store, name, *, resume, on_trial, on_check_attempt, on_replay):
+    def run_and_check(problem, store, name, *, resume, on_trial, on_check_attempt, on_replay,
+                      lift_workers):
+        assert lift_workers == 3  # what the command was given
         result = run_loop(problem, store, name, on_trial=on_trial, on_replay=on_replay)
         for done in range(1, 7):
             on_check_attempt(done, 6)
@@ -285,7 +288,7 @@ def test_the_check_gets_a_bar_of_its_own_below_the_trials(tmp_path, monkeypatch)
     config = OptimizeConfig(object="lego", mode="free", n_init=2, iterations=0,
                             robustness_candidates=2, robustness_attempts=3)
     cli.run_and_summarize(config, tmp_path / "runs.db", "r", False,
-                          Console(file=buffer, width=100, force_terminal=False))
+                          Console(file=buffer, width=100, force_terminal=False), 3)
     assert seen == [(d, 6) for d in range(1, 7)]
     lines = buffer.getvalue().splitlines()
     assert any(line.startswith("checking") and "6/6" in line for line in lines), lines

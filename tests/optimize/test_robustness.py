@@ -51,8 +51,10 @@ def test_candidates_at_either_end_of_the_roll_are_the_same_grasp(problem) -> Non
     assert [t.index for t in candidates(problem, trials, 3)] == [0, 2]
 
 
-def test_the_answer_lifts_most_often_and_the_check_resumes(tmp_path, problem,
-                                                           analytic_executor) -> None:
+@pytest.mark.parametrize("workers", [1, 2])
+def test_the_answer_lifts_most_often_and_the_check_resumes(tmp_path, problem, analytic_executor,
+                                                           workers) -> None:
+    # workers=2 with a given executor (no config to rebuild it from) lifts here all the same
     trials = [_trial(0, [0.0, 0.0, 0.15, 0.0], 0.9, True, problem),
               _trial(1, [0.05, 0.0, 0.15, 1.0], 0.5, True, problem)]
     slippery = trials[0].pose["position"]
@@ -68,7 +70,8 @@ def test_the_answer_lifts_most_often_and_the_check_resumes(tmp_path, problem,
         store.create_run("r", {"kind": "optimize"}, 0)
         progress: list[tuple[int, int]] = []
         report = check_robustness(problem, store, "r", trials, count=2, attempts=3,
-                                  on_attempt=lambda done, planned: progress.append((done, planned)))
+                                  on_attempt=lambda done, planned: progress.append((done, planned)),
+                                  workers=workers)
         stored = store.trials("r/robustness")
         again = check_robustness(problem, store, "r", trials, count=2, attempts=3)
     assert [(c.trial, c.lifts, c.attempts) for c in report.candidates] == [(0, 0, 3), (1, 3, 3)]
@@ -79,6 +82,38 @@ def test_the_answer_lifts_most_often_and_the_check_resumes(tmp_path, problem,
     assert len(stored) == 6 and sum(t.y for t in stored) == 3
     assert again == report  # everything came from the store
     assert progress == [(done, 6) for done in range(7)]
+
+
+def test_a_check_needs_a_worker(tmp_path, problem) -> None:
+    with RunStore(tmp_path / "runs.db") as store, pytest.raises(ValueError, match="workers"):
+        check_robustness(problem, store, "r", [], count=1, attempts=1, workers=0)
+
+
+@pytest.mark.slow
+def test_lifts_in_worker_processes_are_the_ones_made_here(tmp_path) -> None:
+    # the simulator's built-in mustard bottle, rebuilt from the config in each worker
+    from graspbo.sim.executor import top_grasp_pose
+
+    config = OptimizeConfig(object="mustard_bottle", mode="free", n_init=2, iterations=0,
+                            seed=3)
+    with GraspProblem(config) as problem:
+        poses = [top_grasp_pose(problem.executor, gap=gap, offset=(dx, 0.0))
+                 for gap, dx in ((0.01, 0.0), (0.02, 0.03))]
+        space = problem.pose_space.space  # x only tells the two grasps apart here
+        trials = [TrialRecord(index=i, phase="bo", x=tuple(x), y=0.5 - 0.1 * i,
+                              components={"Q_f": 1.0}, pose=pose_to_dict(pose))
+                  for i, (x, pose) in enumerate(zip((space.lower, space.upper), poses,
+                                                    strict=True))]
+        stored = []
+        for workers, path in ((1, "here.db"), (2, "workers.db")):
+            with RunStore(tmp_path / path) as store:
+                store.create_run("r", {"kind": "optimize"}, 0)
+                report = check_robustness(problem, store, "r", trials, count=2, attempts=2,
+                                          workers=workers)
+                stored.append([(t.index, t.y, t.components, t.pose)
+                               for t in store.trials("r/robustness")])
+    assert len(stored[0]) == 4 and stored[0] == stored[1]
+    assert report.answer is not None
 
 
 def test_no_force_closure_means_no_answer(tmp_path, problem) -> None:

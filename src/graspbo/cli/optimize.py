@@ -42,6 +42,9 @@ from graspbo.store import StoreError
 from graspbo.store.names import check_run_name, safe_name_part
 
 STORE_ENV = "GRASPBO_STORE"
+#: Processes the robustness check lifts in by default: this machine's cores, at most four (a
+#: check makes 25 lifts of about half a second; more workers spend their start-up on few lifts).
+DEFAULT_LIFT_WORKERS = max(1, min(4, os.cpu_count() or 1))
 
 
 def parse_weights(metric: QualityTerm | None, weights: str | None) -> tuple[float, ...]:
@@ -175,6 +178,9 @@ def optimize(
     extend: int = typer.Option(0, help="More trials (at most the budget), once, when the "
                                        "check's answer does not lift in every attempt; then a "
                                        "new check (0: never)."),
+    workers: int = typer.Option(DEFAULT_LIFT_WORKERS,
+                                help="Processes the robustness check lifts in (each with its "
+                                     "own copy of the world; the same answer, sooner)."),
     strategy: Strategy = typer.Option("graspbo", help="graspbo (skip poses the feasibility check "
                                                  "rejects, start near the surface), robust "
                                                  "(the same with unscented EI over the pose "
@@ -190,6 +196,8 @@ def optimize(
 
     if name is not None and resume is not None:
         raise fail("give either --name (a new run) or --resume (an existing run), not both")
+    if workers < 1:
+        raise fail(f"--workers must be at least 1, got {workers}")
     try:
         if name is not None:
             check_run_name(name, "--name")
@@ -215,10 +223,12 @@ def optimize(
     console = Console(stderr=output_format == "json" or quiet, quiet=quiet)
     if output_format == "json":
         with stdout_to_stderr():  # keep stdout for the one JSON object (pybullet prints there)
-            summary = run_and_summarize(config, store, run_name, resume is not None, console)
+            summary = run_and_summarize(config, store, run_name, resume is not None, console,
+                                        workers)
         typer.echo(json.dumps(summary, sort_keys=True))
     else:
-        summary = run_and_summarize(config, store, run_name, resume is not None, console)
+        summary = run_and_summarize(config, store, run_name, resume is not None, console,
+                                    workers)
         print_table(summary_table(summary))
         for label, path in summary["files"].items():
             typer.echo(f"{label}: {path}")
@@ -263,9 +273,11 @@ def _check_object(config) -> None:
 
 
 def run_and_summarize(
-    config, store_path: Path, run_name: str, resume: bool, console: Console
+    config, store_path: Path, run_name: str, resume: bool, console: Console,
+    lift_workers: int = 1,
 ) -> dict:
-    """Run (or resume) the optimization, then lift-test and render its best grasp."""
+    """Run (or resume) the optimization, then lift-test (the robustness check's lifts in
+    ``lift_workers`` processes) and render its best grasp."""
     from graspbo.optimize import GraspProblem, RunConflictError, run_and_check, summarize
     from graspbo.sim.objects import ObjectPlacementError
     from graspbo.store import RunStore
@@ -313,7 +325,7 @@ def run_and_summarize(
             try:
                 checked = run_and_check(problem, store, run_name, resume=resume,
                                         on_trial=report, on_check_attempt=on_check_attempt,
-                                        on_replay=on_replay)
+                                        on_replay=on_replay, lift_workers=lift_workers)
             except RunConflictError as error:
                 raise fail(str(error)) from None
             parted = replay_warning(checked.result.resumed_trials,

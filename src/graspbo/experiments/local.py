@@ -3,28 +3,12 @@
 from __future__ import annotations
 
 import multiprocessing
-import os
 from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from contextlib import contextmanager
 from pathlib import Path
 
-from graspbo.experiments.tasks import RunPayload, Task, TaskResult, run_task, worker_environment
-
-
-@contextmanager
-def _worker_environment() -> Iterator[None]:
-    """Set the workers' thread limits in this process's environment while the pool spawns."""
-    saved = {name: os.environ.get(name) for name in worker_environment()}
-    os.environ.update(worker_environment())
-    try:
-        yield
-    finally:
-        for name, value in saved.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
+from graspbo.experiments.tasks import RunPayload, Task, TaskResult, run_task
+from graspbo.workers import spawning_workers
 
 
 class LocalPoolBackend:
@@ -56,7 +40,7 @@ class LocalPoolBackend:
         if not tasks:
             return
         context = multiprocessing.get_context("spawn")
-        with _worker_environment(), ProcessPoolExecutor(
+        with spawning_workers(), ProcessPoolExecutor(
             max_workers=min(self.workers, len(tasks)), mp_context=context
         ) as pool:
             running: set[Future[TaskResult]] = {

@@ -10,7 +10,6 @@ from its last stored trial.
 
 from __future__ import annotations
 
-import os
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -291,14 +290,3 @@ def run_task(task: Task, store_path: str | None = None,
                 payloads = read_payloads(store, task.run_names())
     return TaskResult(task, tuple(payloads), new, time.perf_counter() - start, summary)
 
-
-def worker_environment() -> dict[str, str]:
-    """Environment of worker processes: one BLAS/OpenMP thread each, so N workers use N cores."""
-    return {name: "1" for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
-                                    "MKL_NUM_THREADS", "VECLIB_MAXIMUM_THREADS",
-                                    "NUMEXPR_NUM_THREADS")}
-
-
-def limit_threads() -> None:
-    """Apply :func:`worker_environment` to this process (before it imports numpy)."""
-    os.environ.update(worker_environment())

@@ -62,7 +62,7 @@ class CheckedRun:
 def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: bool = False,
                   on_trial: TrialCallback | None = None,
                   on_check_attempt: CheckProgress | None = None,
-                  on_replay: ReplayCallback | None = None) -> CheckedRun:
+                  on_replay: ReplayCallback | None = None, lift_workers: int = 1) -> CheckedRun:
     """Run (or continue) the optimization ``name``, check its answer, extend it once if needed.
 
     Parameters
@@ -79,6 +79,9 @@ def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: 
         Progress of the trials (:func:`~graspbo.optimize.loop.run_loop`), of the checks'
         lift attempts (:func:`~graspbo.optimize.robustness.check_robustness`) and of a resumed
         run's replay of its stored trials (``run_loop``; not the extension's).
+    lift_workers : int
+        Processes the checks lift in (default 1; see
+        :func:`~graspbo.optimize.robustness.check_robustness`): the same answer, sooner.
     """
     config = problem.config
     checking = config.lift_best and config.robustness_attempts > 0
@@ -90,7 +93,7 @@ def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: 
     extending = config.robustness_extension > 0 and not finished
     start = time.perf_counter()
     first_report = _check(problem, store, result, config.n_trials, on_check_attempt,
-                          finish=not extending)
+                          finish=not extending, workers=lift_workers)
     seconds = time.perf_counter() - start
     # More trials stored than the budget: the run was extended (or being extended).
     was_extended = len(result.trials) > config.n_trials
@@ -108,7 +111,8 @@ def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: 
                          wall_time=result.wall_time + more.wall_time)
     start = time.perf_counter()
     report = _check(problem, store, result, len(result.trials), on_check_attempt,
-                    finish=not finished, include=[c.trial for c in first_report.candidates])
+                    finish=not finished, include=[c.trial for c in first_report.candidates],
+                    workers=lift_workers)
     if not finished:
         store.finish_run(name)
     return CheckedRun(result, report, first_report, len(result.trials) - config.n_trials,
@@ -130,12 +134,13 @@ def _finished(store: RunStore, name: str) -> bool:
 
 def _check(problem: GraspProblem, store: RunStore, result: LoopResult, n_trials: int,
            on_attempt: CheckProgress | None, *, finish: bool,
-           include: Sequence[int] = ()) -> RobustnessReport:
+           include: Sequence[int] = (), workers: int = 1) -> RobustnessReport:
     config = problem.config
     return check_robustness(problem, store, result.name, result.trials[:n_trials],
                             count=config.robustness_candidates,
                             attempts=config.robustness_attempts, first=result.robust_trial,
-                            on_attempt=on_attempt, finish=finish, include=include)
+                            on_attempt=on_attempt, finish=finish, include=include,
+                            workers=workers)
 
 
 def _finish(store: RunStore, name: str, check_left_open: bool) -> None:

@@ -172,6 +172,12 @@ class GraspProblem:
         return decode_poses(self.pose_space, points, self.config.stiffness)
 
     @property
+    def built_from_config(self) -> bool:
+        """Whether the executor was built from :attr:`config` (so another process can build
+        the same one), rather than given."""
+        return self._owns_executor
+
+    @property
     def object_source(self) -> str | None:
         """Where the object's geometry comes from (a mesh or URDF file, ``"built-in
         approximation"``...), when the executor is the simulator."""

@@ -12,7 +12,7 @@ resumes where it stopped and ``graspbo runs show`` lists it.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -23,6 +23,7 @@ from graspbo.bo.acq_optimizer import max_norm_gaps
 from graspbo.executor import Executor
 from graspbo.objective import records_force_closure
 from graspbo.objective.frames import pose_from_dict
+from graspbo.optimize.lift_pool import lifts_in_workers
 from graspbo.optimize.problem import GraspProblem
 from graspbo.outcome import GraspPose, LiftResult
 from graspbo.store import RunStore, TrialRecord
@@ -179,7 +180,8 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                      trials: list[TrialRecord], *, count: int, attempts: int,
                      first: int | None = None, first_attempt: int = 1,
                      on_attempt: CheckProgress | None = None,
-                     finish: bool = True, include: Sequence[int] = ()) -> RobustnessReport:
+                     finish: bool = True, include: Sequence[int] = (),
+                     workers: int = 1) -> RobustnessReport:
     """Lift the ``count`` best distinct grasps ``attempts`` times each, perturbed.
 
     Parameters
@@ -208,7 +210,15 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     include : sequence of int
         Trials lifted too, after the candidates, when they are not among them (an earlier
         check's candidates, whose attempts are stored).
+    workers : int
+        Processes to lift in (default 1: this one). With more, and a problem built from its
+        config, the lifts not yet stored are made in that many worker processes, each with its
+        own copy of the world (:mod:`graspbo.optimize.lift_pool`); a lift depends only on its
+        pose and attempt, so the check's outcome is the same, and they are stored in the same
+        order.
     """
+    if isinstance(workers, bool) or int(workers) != workers or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     world, description = perturbed_world(problem)
     chosen = candidates(problem, trials, count, first)
     by_index = {t.index: t for t in trials}
@@ -224,17 +234,17 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
             for t in store.trials(name)}
     results: list[CandidateRobustness] = []
     planned = len(chosen) * attempts
+    numbers = range(first_attempt, first_attempt + attempts)
+    lifted = _lifts(problem, world, [(t, attempt) for t in chosen for attempt in numbers
+                                     if (t.index, attempt) not in done], workers)
     if on_attempt is not None:
         on_attempt(0, planned)
     for trial in chosen:
-        assert trial.pose is not None
-        pose = pose_from_dict(trial.pose)
         lifts = 0
-        for attempt in range(first_attempt, first_attempt + attempts):
+        for attempt in numbers:
             record = done.get((trial.index, attempt))
             if record is None:
-                start = time.perf_counter()
-                result = world.lift(pose, attempt=attempt)
+                result, seconds = next(lifted)
                 record = store.append_trial(name, TrialRecord(
                     index=len(done), phase="init", x=trial.x,
                     y=1.0 if result.success else 0.0,
@@ -242,7 +252,7 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                                 "success": result.success, "reason": result.reason,
                                 "rise": result.rise, "slip": result.slip},
                     pose=trial.pose, failure=result.reason,
-                    timings={"simulation": time.perf_counter() - start},
+                    timings={"simulation": seconds},
                 ))
                 done[(trial.index, attempt)] = record
             lifts += int(record.y > 0.0)
@@ -253,6 +263,25 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
         store.finish_run(name)
     answer = max(results, key=lambda c: (c.lifts, c.y)) if results else None
     return RobustnessReport(tuple(results), answer, description)
+
+
+def _lifts(problem: GraspProblem, world: RepeatedLift,
+           jobs: list[tuple[TrialRecord, int]], workers: int
+           ) -> Iterator[tuple[LiftResult, float]]:
+    """The lift of every ``(trial, attempt)`` job and its seconds, in order: in ``workers``
+    processes when there are several jobs and the problem can be rebuilt there, else here."""
+    if workers > 1 and len(jobs) > 1 and problem.built_from_config:
+        yield from lifts_in_workers(problem.config, [(_pose(t), a) for t, a in jobs], workers)
+        return
+    for trial, attempt in jobs:
+        start = time.perf_counter()
+        result = world.lift(pose_from_dict(_pose(trial)), attempt=attempt)
+        yield result, time.perf_counter() - start
+
+
+def _pose(trial: TrialRecord) -> dict[str, Any]:
+    assert trial.pose is not None  # candidates are trials with a pose
+    return trial.pose
 
 
 __all__ = [

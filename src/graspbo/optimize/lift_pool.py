@@ -1,0 +1,75 @@
+"""Lift tests in worker processes, each with its own copy of a run's perturbed world.
+
+A perturbed world's lift depends only on the pose and the attempt number (its draws are seeded
+by them, and every execution starts from the same scene; see :mod:`graspbo.sim.perturbed`), so
+a check's lifts can be spread over processes and give what one process gives, lift for lift.
+Workers are spawned (PyBullet clients do not survive a fork) with one BLAS thread each, build
+the world once from the run's settings, and lift the poses handed to them; the caller receives
+the results in the order it asked for them and stores them itself.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import time
+from collections.abc import Iterator, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor
+from typing import Any
+
+from graspbo.objective.frames import pose_from_dict
+from graspbo.optimize.config import OptimizeConfig
+from graspbo.outcome import LiftResult
+from graspbo.workers import spawning_workers
+
+#: A lift to make: the pose (as stored with a trial) and the attempt number.
+LiftJob = tuple[dict[str, Any], int]
+
+_world: Any = None  # the worker's perturbed world (RepeatedLift), built by _start_worker
+
+
+def _start_worker(config: OptimizeConfig) -> None:
+    """Build the run's perturbed world in this worker process."""
+    global _world
+    from graspbo.optimize.problem import GraspProblem
+    from graspbo.optimize.robustness import perturbed_world
+
+    _world, _ = perturbed_world(GraspProblem(config))
+
+
+def _lift(job: LiftJob) -> tuple[LiftResult, float]:
+    """One lift in the worker's world, and its seconds."""
+    pose, attempt = job
+    start = time.perf_counter()
+    result = _world.lift(pose_from_dict(pose), attempt=attempt)
+    return result, time.perf_counter() - start
+
+
+def lifts_in_workers(config: OptimizeConfig, jobs: Sequence[LiftJob],
+                     workers: int) -> Iterator[tuple[LiftResult, float]]:
+    """Lift every job's pose in up to ``workers`` processes; yield ``(result, seconds)`` per
+    job, in the order of ``jobs`` (each as soon as it and the ones before it are done).
+
+    The world is rebuilt from ``config`` in each worker, so it must describe the executor that
+    made the run (the simulator, not an injected executor). The pool is shut down when the
+    iterator is exhausted or closed.
+    """
+    if isinstance(workers, bool) or int(workers) != workers or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    if not jobs:
+        return
+    pool = ProcessPoolExecutor(max_workers=min(int(workers), len(jobs)),
+                               mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_start_worker, initargs=(config,))
+    with pool:
+        with spawning_workers():  # the workers spawn as the jobs are submitted
+            futures: list[Future[tuple[LiftResult, float]]] = [pool.submit(_lift, job)
+                                                               for job in jobs]
+        try:
+            for future in futures:
+                yield future.result()
+        finally:
+            for future in futures:
+                future.cancel()
+
+
+__all__ = ["LiftJob", "lifts_in_workers"]
