@@ -42,9 +42,12 @@ from graspbo.store import StoreError
 from graspbo.store.names import check_run_name, safe_name_part
 
 STORE_ENV = "GRASPBO_STORE"
-#: Processes the robustness check lifts in by default: this machine's cores, at most four (a
-#: check makes 25 lifts of about half a second; more workers spend their start-up on few lifts).
-DEFAULT_LIFT_WORKERS = max(1, min(4, os.cpu_count() or 1))
+#: Processes the robustness check lifts in by default: the cores this process may run on, at
+#: most four (a check makes 25 lifts of about half a second; more workers would spend their
+#: start-up, about a second each, on few lifts).
+_USABLE_CORES = (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+                 else os.cpu_count() or 1)
+DEFAULT_LIFT_WORKERS = max(1, min(4, _USABLE_CORES))
 
 
 def parse_weights(metric: QualityTerm | None, weights: str | None) -> tuple[float, ...]:
