@@ -182,8 +182,9 @@ def optimize(
                                        "check's answer does not lift in every attempt; then a "
                                        "new check (0: never)."),
     workers: int = typer.Option(DEFAULT_LIFT_WORKERS,
-                                help="Processes the robustness check lifts in (each with its "
-                                     "own copy of the world; the same answer, sooner)."),
+                                help="Processes the robustness check lifts in, this one "
+                                     "included (each with its own copy of the world; the same "
+                                     "answer, sooner)."),
     strategy: Strategy = typer.Option("graspbo", help="graspbo (skip poses the feasibility check "
                                                  "rejects, start near the surface), robust "
                                                  "(the same with unscented EI over the pose "

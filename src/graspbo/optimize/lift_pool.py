@@ -4,15 +4,16 @@ A perturbed world's lift depends only on the pose and the attempt number (its dr
 by them, and every execution starts from the same scene; see :mod:`graspbo.sim.perturbed`), so
 a check's lifts can be spread over processes and give what one process gives, lift for lift.
 Workers are spawned (PyBullet clients do not survive a fork) with one BLAS thread each, build
-the world once from the run's settings, and lift the poses handed to them; the caller receives
-the results in the order it asked for them and stores them itself.
+the world once from the run's settings, and lift the poses handed to them, while the calling
+process lifts too; it receives the results in the order it asked for them and stores them
+itself.
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from typing import Any
 
@@ -44,32 +45,44 @@ def _lift(job: LiftJob) -> tuple[LiftResult, float]:
     return result, time.perf_counter() - start
 
 
-def lifts_in_workers(config: OptimizeConfig, jobs: Sequence[LiftJob],
-                     workers: int) -> Iterator[tuple[LiftResult, float]]:
-    """Lift every job's pose in up to ``workers`` processes; yield ``(result, seconds)`` per
-    job, in the order of ``jobs`` (each as soon as it and the ones before it are done).
+def shared_lifts(config: OptimizeConfig, jobs: Sequence[LiftJob], workers: int,
+                 lift_here: Callable[[LiftJob], tuple[LiftResult, float]],
+                 ) -> Iterator[tuple[LiftResult, float]]:
+    """Lift every job's pose in ``workers`` processes, this one included; yield ``(result,
+    seconds)`` per job, in the order of ``jobs`` (each as soon as it and the ones before it are
+    done).
 
-    The world is rebuilt from ``config`` in each worker, so it must describe the executor that
-    made the run (the simulator, not an injected executor). The pool is shut down when the
-    iterator is exhausted or closed.
+    The ``workers - 1`` spawned processes take the jobs from the front; while the next result
+    is not ready, this process lifts the last jobs none of them has taken, with ``lift_here``
+    (so it works while they start up). The world is rebuilt from ``config`` in each spawned
+    process, so it must describe the executor that made the run (the simulator, not an
+    injected executor). The pool is shut down when the iterator is exhausted or closed.
     """
     if isinstance(workers, bool) or int(workers) != workers or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
-    if not jobs:
+    if workers == 1 or len(jobs) < 2:
+        for job in jobs:
+            yield lift_here(job)
         return
-    pool = ProcessPoolExecutor(max_workers=min(int(workers), len(jobs)),
+    pool = ProcessPoolExecutor(max_workers=min(int(workers) - 1, len(jobs) - 1),
                                mp_context=multiprocessing.get_context("spawn"),
                                initializer=_start_worker, initargs=(config,))
     with pool:
         with spawning_workers():  # the workers spawn as the jobs are submitted
             futures: list[Future[tuple[LiftResult, float]]] = [pool.submit(_lift, job)
                                                                for job in jobs]
+        here: dict[int, tuple[LiftResult, float]] = {}
+        last = len(jobs) - 1  # the last job not yet taken from the pool's queue
         try:
-            for future in futures:
-                yield future.result()
+            for i, future in enumerate(futures):
+                while i not in here and not future.done() and last > i \
+                        and futures[last].cancel():
+                    here[last] = lift_here(jobs[last])
+                    last -= 1
+                yield here.pop(i) if i in here else future.result()
         finally:
             for future in futures:
                 future.cancel()
 
 
-__all__ = ["LiftJob", "lifts_in_workers"]
+__all__ = ["LiftJob", "shared_lifts"]

@@ -23,7 +23,7 @@ from graspbo.bo.acq_optimizer import max_norm_gaps
 from graspbo.executor import Executor
 from graspbo.objective import records_force_closure
 from graspbo.objective.frames import pose_from_dict
-from graspbo.optimize.lift_pool import lifts_in_workers
+from graspbo.optimize.lift_pool import LiftJob, shared_lifts
 from graspbo.optimize.problem import GraspProblem
 from graspbo.outcome import GraspPose, LiftResult
 from graspbo.store import RunStore, TrialRecord
@@ -211,11 +211,11 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
         Trials lifted too, after the candidates, when they are not among them (an earlier
         check's candidates, whose attempts are stored).
     workers : int
-        Processes to lift in (default 1: this one). With more, and a problem built from its
-        config, the lifts not yet stored are made in that many worker processes, each with its
-        own copy of the world (:mod:`graspbo.optimize.lift_pool`); a lift depends only on its
-        pose and attempt, so the check's outcome is the same, and they are stored in the same
-        order.
+        Processes to lift in, this one included (default 1: this one). With more, and a
+        problem built from its config, the lifts not yet stored are shared with that many
+        less one worker processes, each with its own copy of the world
+        (:mod:`graspbo.optimize.lift_pool`); a lift depends only on its pose and attempt, so
+        the check's outcome is the same, and they are stored in the same order.
     """
     if isinstance(workers, bool) or int(workers) != workers or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
@@ -269,14 +269,16 @@ def _lifts(problem: GraspProblem, world: RepeatedLift,
            jobs: list[tuple[TrialRecord, int]], workers: int
            ) -> Iterator[tuple[LiftResult, float]]:
     """The lift of every ``(trial, attempt)`` job and its seconds, in order: in ``workers``
-    processes when there are several jobs and the problem can be rebuilt there, else here."""
-    if workers > 1 and len(jobs) > 1 and problem.built_from_config:
-        yield from lifts_in_workers(problem.config, [(_pose(t), a) for t, a in jobs], workers)
-        return
-    for trial, attempt in jobs:
+    processes, this one included, when the problem can be rebuilt in the others, else here."""
+    def lift_here(job: LiftJob) -> tuple[LiftResult, float]:
+        pose, attempt = job
         start = time.perf_counter()
-        result = world.lift(pose_from_dict(_pose(trial)), attempt=attempt)
-        yield result, time.perf_counter() - start
+        result = world.lift(pose_from_dict(pose), attempt=attempt)
+        return result, time.perf_counter() - start
+
+    lifts = [(_pose(trial), attempt) for trial, attempt in jobs]
+    yield from shared_lifts(problem.config, lifts,
+                            workers if problem.built_from_config else 1, lift_here)
 
 
 def _pose(trial: TrialRecord) -> dict[str, Any]:
