@@ -277,8 +277,8 @@ def _lifts(problem: GraspProblem, world: RepeatedLift,
         return result, time.perf_counter() - start
 
     lifts = [(_pose(trial), attempt) for trial, attempt in jobs]
-    yield from shared_lifts(problem.config, lifts,
-                            workers if problem.built_from_config else 1, lift_here)
+    shared = workers > 1 and problem.built_from_config
+    yield from shared_lifts(problem.config, lifts, workers if shared else 1, lift_here)
 
 
 def _pose(trial: TrialRecord) -> dict[str, Any]:
