@@ -13,8 +13,10 @@ from __future__ import annotations
 
 import multiprocessing
 import time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from graspbo.objective.frames import pose_from_dict
@@ -56,7 +58,8 @@ def shared_lifts(config: OptimizeConfig, jobs: Sequence[LiftJob], workers: int,
     is not ready, this process lifts the last jobs none of them has taken, with ``lift_here``
     (so it works while they start up). The world is rebuilt from ``config`` in each spawned
     process, so it must describe the executor that made the run (the simulator, not an
-    injected executor). The pool is shut down when the iterator is exhausted or closed.
+    injected executor); if a worker dies (or cannot build it), this process lifts the jobs left,
+    with a warning. The pool is shut down when the iterator is exhausted or closed.
     """
     if isinstance(workers, bool) or int(workers) != workers or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
@@ -73,13 +76,25 @@ def shared_lifts(config: OptimizeConfig, jobs: Sequence[LiftJob], workers: int,
                                                                for job in jobs]
         here: dict[int, tuple[LiftResult, float]] = {}
         last = len(jobs) - 1  # the last job not yet taken from the pool's queue
+        broken = False
         try:
             for i, future in enumerate(futures):
                 while i not in here and not future.done() and last > i \
                         and futures[last].cancel():
                     here[last] = lift_here(jobs[last])
                     last -= 1
-                yield here.pop(i) if i in here else future.result()
+                if i in here:
+                    yield here.pop(i)
+                    continue
+                try:
+                    result = future.result()
+                except BrokenProcessPool as error:  # a worker died: the rest are lifted here
+                    if not broken:
+                        warnings.warn(f"a lift worker stopped ({error}); lifting the rest in "
+                                      "this process", RuntimeWarning, stacklevel=2)
+                    broken = True
+                    result = lift_here(jobs[i])
+                yield result
         finally:
             for future in futures:
                 future.cancel()
