@@ -47,6 +47,13 @@ def _lift(job: LiftJob) -> tuple[LiftResult, float]:
     return result, time.perf_counter() - start
 
 
+def _refused() -> Future[tuple[LiftResult, float]]:
+    """A future standing for a job a broken pool refused."""
+    future: Future[tuple[LiftResult, float]] = Future()
+    future.set_exception(BrokenProcessPool("the lift workers stopped before taking this lift"))
+    return future
+
+
 def shared_lifts(config: OptimizeConfig, jobs: Sequence[LiftJob], workers: int,
                  lift_here: Callable[[LiftJob], tuple[LiftResult, float]],
                  ) -> Iterator[tuple[LiftResult, float]]:
@@ -72,8 +79,10 @@ def shared_lifts(config: OptimizeConfig, jobs: Sequence[LiftJob], workers: int,
                                initializer=_start_worker, initargs=(config,))
     with pool:
         with spawning_workers():  # the workers spawn as the jobs are submitted
-            futures: list[Future[tuple[LiftResult, float]]] = [pool.submit(_lift, job)
-                                                               for job in jobs]
+            try:
+                futures = [pool.submit(_lift, job) for job in jobs]
+            except BrokenProcessPool:  # a worker failed already: every job is lifted here
+                futures = [_refused() for _ in jobs]
         here: dict[int, tuple[LiftResult, float]] = {}
         last = len(jobs) - 1  # the last job not yet taken from the pool's queue
         broken = False
