@@ -21,9 +21,10 @@ test: $(STAMP)
 test-fast: $(STAMP)
 	$(THREADS) $(BIN)/python -m pytest -q -m "not slow"
 
-# Settings in pyproject.toml ([tool.mypy]): strict on bo, grasp, objective and store.
+# Settings in pyproject.toml ([tool.mypy]): src and bench, strict on bo, grasp, objective and
+# store.
 typecheck: $(STAMP)
-	$(BIN)/mypy src
+	$(BIN)/mypy
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests bench scripts examples

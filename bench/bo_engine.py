@@ -20,6 +20,7 @@ import platform
 import time
 import warnings
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import TypeVar
 
@@ -30,7 +31,12 @@ import numpy as np  # noqa: E402
 import scipy  # noqa: E402
 from scipy import stats  # noqa: E402
 
-from graspbo.bo import BayesianOptimizer, RandomSearch, SobolSearch  # noqa: E402
+from graspbo.bo import (  # noqa: E402
+    AskTellOptimizer,
+    BayesianOptimizer,
+    RandomSearch,
+    SobolSearch,
+)
 from graspbo.bo.design import sobol_points  # noqa: E402
 from graspbo.bo.testfunctions import BRANIN, HARTMANN4, HARTMANN6, TestFunction  # noqa: E402
 
@@ -53,6 +59,7 @@ def botorch_available() -> bool:
 # -- this engine and the baselines --------------------------------------------------------------
 def run_ours(f: TestFunction, seed: int, kind: str) -> tuple[float, list[float]]:
     """Best value after N_INIT + N_BO evaluations and the wall time of each model-based ask."""
+    opt: AskTellOptimizer
     if kind == "bo":
         opt = BayesianOptimizer(f.space, n_init=N_INIT, seed=seed, direction="minimize")
     elif kind == "random":
@@ -206,11 +213,10 @@ def main() -> None:
     phase_split: dict[int, dict[str, float]] = {}
     for n in sizes:
         timing[("mcmc", n)], phase_split[n] = timed(
-            f"mcmc n={n}", lambda n=n: ask_time("mcmc", n, args.repeats))
-        timing[("ml2", n)] = timed(f"ml2 n={n}", lambda n=n: ask_time("ml2", n, args.repeats))[0]
+            f"mcmc n={n}", partial(ask_time, "mcmc", n, args.repeats))
+        timing[("ml2", n)] = timed(f"ml2 n={n}", partial(ask_time, "ml2", n, args.repeats))[0]
         if use_botorch:
-            timing[("botorch", n)] = timed(f"botorch n={n}",
-                                           lambda n=n: botorch_step_time(n, 5))
+            timing[("botorch", n)] = timed(f"botorch n={n}", partial(botorch_step_time, n, 5))
 
     methods = ["bo", "random", "sobol"] + (["botorch"] if use_botorch else [])
     functions = () if args.timing_only else FUNCTIONS

@@ -42,8 +42,10 @@ def fingertip_grasp(count: int, rng: np.random.Generator) -> tuple[list[Contact]
                                               (np.pi + 0.6, 0.02))):
         for _ in range(max(1, count // 3)):
             a = angle + rng.normal(scale=0.1)
-            position = [0.035 * np.cos(a), 0.035 * np.sin(a), height + rng.normal(scale=0.004)]
-            contacts.append(Contact(position=position, normal=[-np.cos(a), -np.sin(a), 0.0],
+            position = np.array([0.035 * np.cos(a), 0.035 * np.sin(a),
+                                 height + rng.normal(scale=0.004)])
+            contacts.append(Contact(position=position,
+                                    normal=np.array([-np.cos(a), -np.sin(a), 0.0]),
                                     finger=finger))
     return contacts, 0.11
 

@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from graspbo.choices import Strategy
 from graspbo.experiments.intervals import Interval, proportion_difference
 from graspbo.experiments.results import mean_ci
 from graspbo.optimize import OptimizeConfig
@@ -35,7 +36,7 @@ from graspbo.sim.objects.catalogue import catalogue_names
 
 OBJECTS = ("chips_can", "ycb_mug", "mustard_bottle", "lego_duplo", "power_drill")
 OBJECT_FILES = (".urdf", ".obj", ".stl")
-STRATEGIES = ("graspbo", "robust")
+STRATEGIES: tuple[Strategy, ...] = ("graspbo", "robust")
 FRESH = range(101, 106)
 #: The ``--weights`` entry that leaves the search its own default weights.
 DEFAULT_WEIGHTS = "default"
@@ -59,7 +60,7 @@ class AnswerLifts:
     weights: str = DEFAULT_WEIGHTS
 
 
-def one_run(job: tuple[str, str, int, str, int, int, str]) -> AnswerLifts:
+def one_run(job: tuple[str, Strategy, int, str, int, int, str]) -> AnswerLifts:
     """Optimize, check, then lift the best and the answer in fresh placements (and, when the
     check extended the run, the first check's answer too)."""
     obj, strategy, seed, ycb_dir, candidates, extension, weights = job
@@ -204,10 +205,12 @@ def main() -> None:
     parser.add_argument("--weights", default=DEFAULT_WEIGHTS,
                         help="Q_m weightings, ';'-separated (default: the search's own)")
     args = parser.parse_args()
-    strategies = [s for s in args.strategies.split(",") if s]
-    unknown = sorted(set(strategies) - set(STRATEGIES))
+    named = [s for s in args.strategies.split(",") if s]
+    unknown = sorted(set(named) - set(STRATEGIES))
     if unknown:
         parser.error(f"unknown strategies {', '.join(unknown)}")
+    known: dict[str, Strategy] = {s: s for s in STRATEGIES}
+    strategies = [known[s] for s in named]
     objects = [o for o in args.objects.split(",") if o]
     unknown = [o for o in objects if o not in catalogue_names()
                and not (o.endswith(OBJECT_FILES) and Path(o).is_file())]

@@ -52,6 +52,7 @@ import numpy as np
 
 from grasp_peers.machine import machine_description, versions
 from grasp_peers.problems import BENCH_WEIGHTS, code_hash
+from graspbo.choices import OptimizerKind, Strategy
 from graspbo.experiments.results import mean_ci
 from graspbo.objective import records_force_closure
 from graspbo.optimize import EvaluatedPoint, GraspProblem, OptimizeConfig, run_loop
@@ -77,8 +78,8 @@ class LoopStrategy:
     """A full ``graspbo optimize`` loop of graspbo's ``optimizer`` and ``strategy``."""
 
     label: str
-    optimizer: str
-    strategy: str
+    optimizer: OptimizerKind
+    strategy: Strategy
 
     def missing(self) -> list[str]:
         """Nothing: graspbo's loops need no extra module."""
@@ -151,7 +152,8 @@ class Job:
         """The executed trials of the budget."""
         return self.n_init + self.iterations
 
-    def config(self, optimizer: str = "bo", strategy: str = "graspbo") -> OptimizeConfig:
+    def config(self, optimizer: OptimizerKind = "bo",
+               strategy: Strategy = "graspbo") -> OptimizeConfig:
         """The run's settings (the optimizer fields matter to graspbo's loops only), scored
         with :data:`BENCH_WEIGHTS` whatever the strategy's default weights."""
         return OptimizeConfig(object=self.object, mode="arm", seed=self.seed,
@@ -194,7 +196,7 @@ class BenchRun:
         return max(self.y, default=0.0)
 
 
-def loop_run(job: Job, optimizer: str, strategy: str) -> BenchRun:
+def loop_run(job: Job, optimizer: OptimizerKind, strategy: Strategy) -> BenchRun:
     """A full ``graspbo optimize`` loop of ``job`` with graspbo's optimizer and strategy."""
     with tempfile.TemporaryDirectory() as directory, \
             RunStore(Path(directory) / "runs.db") as store, \
@@ -516,7 +518,8 @@ def main(argv: list[str] | None = None) -> None:
     strategies = [key for key in args.strategies if key not in skipped]
     problem = problem_key()
     search = {key: STRATEGIES[key].code() for key in strategies}
-    jobs = [Job(obj, key, seed, *args.budget, args.ycb_dir, problem, search[key])
+    n_init, iterations = args.budget
+    jobs = [Job(obj, key, seed, n_init, iterations, args.ycb_dir, problem, search[key])
             for obj in args.objects for key in strategies for seed in range(args.seeds)]
     dense_search = DENSE.code()
     dense_jobs = [Job(obj, "dense", DENSE_SEED, args.budget[0], args.dense - args.budget[0],

@@ -183,11 +183,11 @@ def _notes(results: BenchResults, rows: list[dict[str, str]]) -> str:
         runs = [r for o in results.objects for r in o.runs.get(key, [])]
         if not runs:
             continue
-        late = [np.array(r.y[n_init:]) for r in runs]
+        tails = [np.array(r.y[n_init:]) for r in runs]
         repeated = np.mean([np.mean([y > 0 and y in set(r.y[:n_init + i])
                                      for i, y in enumerate(tail)])
-                            for r, tail in zip(runs, late, strict=True) if tail.size])
-        zero = np.mean([np.mean(tail <= 0.0) for tail in late if tail.size])
+                            for r, tail in zip(runs, tails, strict=True) if tail.size])
+        zero = np.mean([np.mean(tail <= 0.0) for tail in tails if tail.size])
         boundary = [np.mean(np.any((np.array(r.u[n_init:]) < 1e-3)
                                    | (np.array(r.u[n_init:]) > 1 - 1e-3), axis=1))
                     for r in runs if len(r.u) > n_init]

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from graspbo.choices import Mode
 from graspbo.optimize import EvaluatedPoint, GraspProblem, OptimizeConfig
 
 SOURCE_ROOT = Path(__file__).resolve().parents[2] / "src" / "graspbo"
@@ -56,7 +57,7 @@ class BenchProblem:
         self.problem.close()
 
 
-def open_problem(obj: str, mode: str, *, ycb_dir: str | None) -> BenchProblem:
+def open_problem(obj: str, mode: Mode, *, ycb_dir: str | None) -> BenchProblem:
     """Build the grasp problem of ``obj`` in ``mode``: y_gr with w2 = 1, ideal contact sensing.
 
     The key identifies the problem instance: the object, mode and objective, the pose space

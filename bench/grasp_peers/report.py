@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -43,7 +44,7 @@ class BenchResults:
 
     machine: str
     versions: dict[str, str]
-    settings: dict[str, object]
+    settings: dict[str, Any]
     objects: list[ObjectResult]
     skipped: dict[str, list[str]]
     throughput: list[Throughput]
@@ -51,7 +52,7 @@ class BenchResults:
     seconds: float
 
 
-def _fmt(value: float | None, digits: int = 3) -> str:
+def _fmt(value: float | np.floating[Any] | None, digits: int = 3) -> str:
     return "—" if value is None or not np.isfinite(value) else f"{value:.{digits}f}"
 
 

@@ -11,7 +11,7 @@ from typing import Protocol
 
 import numpy as np
 
-from graspbo.bo import BayesianOptimizer, RandomSearch, SobolSearch, Space
+from graspbo.bo import AskTellOptimizer, BayesianOptimizer, RandomSearch, SobolSearch, Space
 
 
 class UnitCubeOptimizer(Protocol):
@@ -54,6 +54,7 @@ class GraspboOptimizer:
     def __init__(self, kind: str, dim: int, *, seed: int, n_init: int = 20,
                  hyperparameters: str = "mcmc") -> None:
         space = unit_cube(dim)
+        self.inner: AskTellOptimizer
         if kind == "bo":
             self.inner = BayesianOptimizer(space, n_init=n_init, seed=seed,
                                            direction="maximize", hyperparameters=hyperparameters)

@@ -36,8 +36,9 @@ class TPEOptimizer:
 
     def ask(self) -> np.ndarray:
         """Start a trial and return its parameters."""
-        self._trial = self._study.ask(self._distributions)
-        return np.array([self._trial.params[name] for name in self._names])
+        trial = self._study.ask(self._distributions)
+        self._trial = trial
+        return np.array([trial.params[name] for name in self._names])
 
     def tell(self, u: np.ndarray, y: float) -> None:
         """Complete the open trial with ``y``."""
