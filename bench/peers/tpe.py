@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from optuna.distributions import BaseDistribution
+    from optuna.trial import Trial
 
 
 class TPEOptimizer:
@@ -31,8 +37,9 @@ class TPEOptimizer:
                                              multivariate=True)
         self._study = optuna.create_study(direction="maximize", sampler=sampler)
         self._names = [f"u{i}" for i in range(dim)]
-        self._distributions = {name: FloatDistribution(0.0, 1.0) for name in self._names}
-        self._trial = None
+        self._distributions: dict[str, BaseDistribution] = {
+            name: FloatDistribution(0.0, 1.0) for name in self._names}
+        self._trial: Trial | None = None
 
     def ask(self) -> np.ndarray:
         """Start a trial and return its parameters."""
