@@ -9,7 +9,12 @@ import typer
 from rich.console import Console
 
 from graspbo.cli.app import app, fail
-from graspbo.cli.optimize import default_run_name, run_and_summarize, summary_table
+from graspbo.cli.optimize import (
+    DEFAULT_LIFT_WORKERS,
+    default_run_name,
+    run_and_summarize,
+    summary_table,
+)
 
 
 @app.command()
@@ -37,7 +42,8 @@ def demo(
     except OSError as error:
         raise fail(f"cannot create {out}: {error.strerror}") from None
     name = default_run_name(config.object, config.mode, config.objective, seed)
-    summary = run_and_summarize(config, out / "runs.db", name, False, console)
+    summary = run_and_summarize(config, out / "runs.db", name, False, console,
+                                DEFAULT_LIFT_WORKERS)
     console.print(summary_table(summary))
     console.print("pictures: " + ", ".join(summary["files"][k] for k in ("best_grasp",
                                                                          "convergence")))
