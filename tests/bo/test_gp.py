@@ -6,6 +6,7 @@ import warnings
 
 import numpy as np
 import pytest
+from gradient_checks import assert_posterior_gradients_match_differences
 from scipy.stats import multivariate_normal
 
 from graspbo.bo.gp import GaussianProcess, GPFitWarning
@@ -69,16 +70,7 @@ def test_posterior_gradients_match_finite_differences(data):
     x, y, u = data
     prior = HyperPrior()
     gp = GaussianProcess(x, y, thetas_for(prior, np.random.default_rng(1), 3, 3), prior)
-    post = gp.predict(u, gradient=True)
-    h = 1e-6
-    for k in range(3):
-        step = np.zeros(3)
-        step[k] = h
-        hi, lo = gp.predict(u + step), gp.predict(u - step)
-        np.testing.assert_allclose(post.mean_grad[:, :, k], (hi.mean - lo.mean) / (2 * h),
-                                   rtol=1e-5, atol=1e-6)
-        np.testing.assert_allclose(post.variance_grad[:, :, k],
-                                   (hi.variance - lo.variance) / (2 * h), rtol=1e-5, atol=1e-6)
+    assert_posterior_gradients_match_differences(gp, u)
 
 
 def test_gradient_finite_at_a_data_point(data):

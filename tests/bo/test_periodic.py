@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from gradient_checks import assert_posterior_gradients_match_differences
 from scipy.stats import multivariate_normal
 
 from graspbo.bo import BayesianOptimizer
@@ -65,14 +66,7 @@ def test_posterior_is_periodic_and_differentiable_across_the_ends(data):
     a, b = gp.predict(u), gp.predict(shifted)
     np.testing.assert_allclose(a.mean, b.mean, atol=1e-10)
     np.testing.assert_allclose(gp.predict(u[2:] - [0, 1, 0]).mean, a.mean[:, 2:], atol=1e-10)
-    post, h = gp.predict(u, gradient=True), 1e-6
-    for k in range(3):
-        step = np.eye(3)[k] * h
-        hi, lo = gp.predict(u + step), gp.predict(u - step)
-        np.testing.assert_allclose(post.mean_grad[:, :, k], (hi.mean - lo.mean) / (2 * h),
-                                   rtol=1e-5, atol=1e-6)
-        np.testing.assert_allclose(post.variance_grad[:, :, k],
-                                   (hi.variance - lo.variance) / (2 * h), rtol=1e-5, atol=1e-6)
+    assert_posterior_gradients_match_differences(gp, u)
 
 
 def test_likelihood_equals_the_gaussian_density_on_the_circle(data):
