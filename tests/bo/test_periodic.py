@@ -13,7 +13,7 @@ from gradient_checks import assert_posterior_gradients_match_differences
 from scipy.stats import multivariate_normal
 
 from graspbo.bo import BayesianOptimizer
-from graspbo.bo.acq_optimizer import is_duplicate, max_norm_gaps, wrap
+from graspbo.bo.acq_optimizer import into_cube, is_duplicate, max_norm_gaps
 from graspbo.bo.gp import GaussianProcess
 from graspbo.bo.hyperparameters import HyperPrior
 from graspbo.bo.likelihood import MarginalLikelihood
@@ -102,7 +102,11 @@ def test_distances_go_the_short_way_round():
     np.testing.assert_allclose(max_norm_gaps(u, points), [[0.98, 0.49]], atol=1e-12)
     assert is_duplicate(np.array([[0.5, 1.0, 0.5]]), np.array([[0.5, 0.0, 0.5]]),
                         periodic=PERIODIC)[0]
-    np.testing.assert_allclose(wrap(np.array([[1.2, -0.25, 1.0]]), PERIODIC), [[1.2, 0.75, 1.0]])
+    # plain coordinates are clipped into the cube, periodic ones wrapped
+    np.testing.assert_array_equal(into_cube(np.array([[1.2, -0.25, 1.0]]), PERIODIC),
+                                  [[1.0, 0.75, 1.0]])
+    np.testing.assert_array_equal(into_cube(np.array([[1.2, -0.25, 1.0]]), None),
+                                  [[1.0, 0.0, 1.0]])
 
 
 def test_sigma_points_are_not_clipped_in_a_periodic_coordinate():

@@ -100,12 +100,14 @@ def is_duplicate(u: FloatArray, observed: FloatArray,
     return duplicate
 
 
-def wrap(u: FloatArray, periodic: BoolArray | None) -> FloatArray:
-    """``u (..., d)`` with its periodic coordinates taken modulo 1, into ``[0, 1)``."""
+def into_cube(u: FloatArray, periodic: BoolArray | None) -> FloatArray:
+    """``u (..., d)`` in the unit cube: clipped to ``[0, 1]``, and in the ``periodic (d,)``
+    coordinates taken modulo 1, into ``[0, 1)``."""
+    clipped: FloatArray = np.clip(u, 0.0, 1.0)
     if periodic is None:
-        return u
-    wrapped: FloatArray = np.where(periodic, np.mod(u, 1.0), u)
-    return wrapped
+        return clipped
+    inside: FloatArray = np.where(periodic, np.mod(u, 1.0), clipped)
+    return inside
 
 
 def polish(acquisition: Acquisition, starts: FloatArray, max_iter: int,
@@ -124,7 +126,8 @@ def polish(acquisition: Acquisition, starts: FloatArray, max_iter: int,
     lower, upper = np.zeros(dim), np.ones(dim)
     if periodic is not None:  # a full turn either way: no bound is ever met
         lower, upper = np.where(periodic, -1.0, lower), np.where(periodic, 2.0, upper)
-    return wrap(minimize_batch(negative, starts, lower, upper, max_iter=max_iter).x, periodic)
+    return into_cube(minimize_batch(negative, starts, lower, upper, max_iter=max_iter).x,
+                     periodic)
 
 
 def _first_feasible(ranked: FloatArray, observed: FloatArray,
@@ -183,9 +186,7 @@ def maximize_acquisition(
         values = acquisition.screened(candidates)
         order = np.argsort(-values, kind="stable")
     local = incumbent + search.local_scale * rng.standard_normal((search.n_local, dim))
-    local = np.clip(local, 0.0, 1.0) if periodic is None else np.where(
-        periodic, np.mod(local, 1.0), np.clip(local, 0.0, 1.0))
-    starts = np.vstack([candidates[order[: search.n_polish]], local])
+    starts = np.vstack([candidates[order[: search.n_polish]], into_cube(local, periodic)])
     pool, pool_values = candidates, values
     if len(starts):
         with timer.phase("local"):
