@@ -1,10 +1,24 @@
-"""The environment of worker processes: one BLAS/OpenMP thread each, so N workers use N cores."""
+"""Worker processes: how many (checked), and their environment: one BLAS/OpenMP thread each,
+so N workers use N cores."""
 
 from __future__ import annotations
 
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
+
+
+def checked_workers(workers: int) -> int:
+    """``workers`` as an integer, if it is one ``>= 1``.
+
+    Raises
+    ------
+    ValueError
+        For anything else (a bool, a fraction, zero or less).
+    """
+    if isinstance(workers, bool) or int(workers) != workers or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    return int(workers)
 
 
 def worker_environment() -> dict[str, str]:

@@ -8,7 +8,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from pathlib import Path
 
 from graspbo.experiments.tasks import RunPayload, Task, TaskResult, run_task
-from graspbo.workers import spawning_workers
+from graspbo.workers import checked_workers, spawning_workers
 
 
 class LocalPoolBackend:
@@ -25,9 +25,7 @@ class LocalPoolBackend:
     """
 
     def __init__(self, workers: int) -> None:
-        if isinstance(workers, bool) or int(workers) != workers or workers < 1:
-            raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
-        self.workers = int(workers)
+        self.workers = checked_workers(workers)
 
     @property
     def description(self) -> str:

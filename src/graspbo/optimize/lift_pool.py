@@ -22,7 +22,7 @@ from typing import Any
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.config import OptimizeConfig
 from graspbo.outcome import LiftResult
-from graspbo.workers import spawning_workers
+from graspbo.workers import checked_workers, spawning_workers
 
 #: A lift to make: the pose (as stored with a trial) and the attempt number.
 LiftJob = tuple[dict[str, Any], int]
@@ -68,13 +68,12 @@ def shared_lifts(config: OptimizeConfig, jobs: Sequence[LiftJob], workers: int,
     injected executor); if a worker dies (or cannot build it), this process lifts the jobs left,
     with a warning. The pool is shut down when the iterator is exhausted or closed.
     """
-    if isinstance(workers, bool) or int(workers) != workers or workers < 1:
-        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    workers = checked_workers(workers)
     if workers == 1 or len(jobs) < 2:
         for job in jobs:
             yield lift_here(job)
         return
-    pool = ProcessPoolExecutor(max_workers=min(int(workers) - 1, len(jobs) - 1),
+    pool = ProcessPoolExecutor(max_workers=min(workers - 1, len(jobs) - 1),
                                mp_context=multiprocessing.get_context("spawn"),
                                initializer=_start_worker, initargs=(config,))
     with pool:

@@ -27,6 +27,7 @@ from graspbo.optimize.lift_pool import LiftJob, shared_lifts
 from graspbo.optimize.problem import GraspProblem
 from graspbo.outcome import GraspPose, LiftResult
 from graspbo.store import RunStore, TrialRecord
+from graspbo.workers import checked_workers
 
 if TYPE_CHECKING:
     from graspbo.sim.perturbed import PerturbationSpec
@@ -217,8 +218,7 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
         (:mod:`graspbo.optimize.lift_pool`); a lift depends only on its pose and attempt, so
         the check's outcome is the same, and they are stored in the same order.
     """
-    if isinstance(workers, bool) or int(workers) != workers or workers < 1:
-        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    workers = checked_workers(workers)
     world, description = perturbed_world(problem)
     chosen = candidates(problem, trials, count, first)
     by_index = {t.index: t for t in trials}
