@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import pytest
 
 from graspbo.optimize import OptimizeConfig
@@ -36,3 +39,43 @@ def test_a_worker_that_cannot_build_its_world_leaves_the_lifts_to_this_process(t
 def test_workers_are_counted_from_one():
     with pytest.raises(ValueError, match="workers"):
         list(shared_lifts(OptimizeConfig(), JOBS, 0, scripted))
+
+
+UNGUARDED_SCRIPT = """
+import time
+import warnings
+
+from graspbo.objective.frames import pose_to_dict
+from graspbo.optimize import GraspProblem, OptimizeConfig
+from graspbo.optimize.lift_pool import shared_lifts
+from graspbo.outcome import LiftResult
+from graspbo.sim.executor import top_grasp_pose
+
+warnings.simplefilter("error")  # a worker that fails to start warns: fail the script
+config = OptimizeConfig(object="mustard_bottle", mode="free")
+with GraspProblem(config) as problem:
+    pose = pose_to_dict(top_grasp_pose(problem.executor))
+
+
+def slow_here(job):
+    time.sleep(1.0)  # leaves the workers time to start and take lifts
+    return LiftResult(success=False, rise=-1.0, slip=0.0, reason="here"), 0.0
+
+
+results = list(shared_lifts(config, [(pose, attempt) for attempt in range(8)], 2, slow_here))
+print("lifted by a worker:", sum(result.reason != "here" for result, _ in results))
+"""
+
+
+@pytest.mark.slow
+def test_a_script_without_a_main_guard_gets_its_workers(tmp_path):
+    # a spawned worker that imported the script as its main module would run it again and
+    # fail to start; the workers skip the main module, so the script needs no guard
+    script = tmp_path / "unguarded.py"
+    script.write_text(UNGUARDED_SCRIPT)
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=300, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "Traceback" not in done.stderr
+    lifted = int(done.stdout.rsplit(":", 1)[1])
+    assert 1 <= lifted <= 7  # the worker lifted from the front, this process from the back

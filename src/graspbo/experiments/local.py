@@ -38,12 +38,12 @@ class LocalPoolBackend:
         if not tasks:
             return
         context = multiprocessing.get_context("spawn")
-        with spawning_workers(), ProcessPoolExecutor(
-            max_workers=min(self.workers, len(tasks)), mp_context=context
-        ) as pool:
-            running: set[Future[TaskResult]] = {
-                pool.submit(run_task, task, str(store_path)) for task, _prefix in tasks
-            }
+        with ProcessPoolExecutor(max_workers=min(self.workers, len(tasks)),
+                                 mp_context=context) as pool:
+            with spawning_workers():  # the workers spawn as the tasks are submitted
+                running: set[Future[TaskResult]] = {
+                    pool.submit(run_task, task, str(store_path)) for task, _prefix in tasks
+                }
             while running:
                 finished, running = wait(running, return_when=FIRST_COMPLETED)
                 for future in finished:
