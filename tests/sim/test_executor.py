@@ -64,6 +64,27 @@ def test_object_rests_on_table_with_known_bounds(chips: SimExecutor) -> None:
     assert 0.5 * half_diagonal < chips.torque_scale <= 1.5 * half_diagonal
 
 
+def test_an_object_that_rolls_while_settling_rests_with_its_real_bottom() -> None:
+    # PyBullet's blob 241 rolls as it settles; Bullet's box of its turned hull then reaches
+    # centimetres below the table it rests on
+    import pybullet_data
+
+    from graspbo.sim.scene import RESTING_TOLERANCE
+
+    blob = f"{pybullet_data.getDataPath()}/random_urdfs/241/241.urdf"
+    with SimExecutor.build(blob, "free") as executor:
+        scene = executor.scene
+        top = scene.table_spec.top_height
+        box_low, _ = p.getAABB(scene.object, -1, physicsClientId=scene.client)
+        assert box_low[2] < top - 2 * RESTING_TOLERANCE
+        touching = p.getContactPoints(scene.object, scene.table, physicsClientId=scene.client)
+        lowest_contact = min(row[5][2] for row in touching)  # on the object
+        lower, upper = executor.object_bounds
+        assert lower[2] == pytest.approx(lowest_contact, abs=3e-3)
+        assert lower[2] == pytest.approx(top, abs=3e-3)
+        assert np.all(lower < executor.object_center) and np.all(executor.object_center < upper)
+
+
 def test_far_pose_gives_no_contact(chips: SimExecutor) -> None:
     _, upper = chips.object_bounds
     pose = GraspPose(position=[upper[0] + 0.4, 0.0, 0.3], orientation=[1.0, 0.0, 0.0, 0.0])

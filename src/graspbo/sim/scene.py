@@ -103,13 +103,28 @@ class Scene:
         # Bullet pads every AABB by the collision margin; the resting object's box reaches
         # below the table top by about that margin.
         margin = float(np.clip(self.table_spec.top_height - lower[2], 0.0, 0.01))
-        self._bounds = self._tighten(lower + margin, upper - margin)
-        self._check_resting(*self._bounds)
         position, orientation = p.getBasePositionAndOrientation(self.object, physicsClientId=client)
         self._rest_position = np.array(position)
         self._rest_orientation = np.array(orientation)
+        low, high = self._tighten(lower + margin, upper - margin)
+        low[2] = self._bottom(low[2])
+        self._bounds = (low, high)
+        self._check_resting(low, high)
         self._torque_scale = self._max_radius()
         self._nominal_friction = self.friction
+
+    def _bottom(self, box_bottom: float) -> float:
+        """The settled object's lowest point: its box's, unless that is more than
+        :data:`RESTING_TOLERANCE` from the table top, then its lowest collision vertex.
+
+        Bullet's box of a convex hull is the hull's own box turned with the body, so an object
+        that rolled while settling (a blob) has a box reaching centimetres below the table
+        it rests on; the vertices are where the geometry really is.
+        """
+        if abs(box_bottom - self.table_spec.top_height) <= RESTING_TOLERANCE:
+            return box_bottom
+        vertices = self._collision_vertices()
+        return box_bottom if vertices is None else float(vertices[:, 2].min())
 
     def _check_resting(self, lower: np.ndarray, upper: np.ndarray) -> None:
         """Raise :class:`ObjectPlacementError` when the settled object's lowest point (of its
@@ -161,24 +176,30 @@ class Scene:
         tight_low[2] = lower[2]  # the support plane
         return tight_low, tight_high
 
-    def _max_radius(self) -> float:
-        """Largest distance from the centre of mass to the object's collision geometry."""
-        vertices = None
+    def _collision_vertices(self) -> np.ndarray | None:
+        """World positions ``(n, 3)`` of the settled object's collision mesh vertices, or
+        ``None`` when PyBullet has none for it (a primitive shape)."""
         try:
             with redirect_fd(1):  # PyBullet prints "?" for primitive shapes
                 count, data = p.getMeshData(self.object, -1, physicsClientId=self.client)
-            if count > 0:
-                vertices = np.array(data)
         except p.error:
-            vertices = None
-        position, orientation = self._rest_position, self._rest_orientation
-        if vertices is None or vertices.ndim != 2:
+            return None
+        vertices = np.array(data)
+        if count == 0 or vertices.ndim != 2:
+            return None
+        # getMeshData returns vertices in the link (inertial) frame.
+        return apply_transform(pose_transform(self._rest_position, self._rest_orientation),
+                               vertices)
+
+    def _max_radius(self) -> float:
+        """Largest distance from the centre of mass to the object's collision geometry."""
+        position = self._rest_position
+        world = self._collision_vertices()
+        if world is None:
             lower, upper = self._bounds
             corners = np.array([[x, y, z] for x in (lower[0], upper[0])
                                 for y in (lower[1], upper[1]) for z in (lower[2], upper[2])])
             return float(np.linalg.norm(corners - position, axis=1).max())
-        # getMeshData returns vertices in the link (inertial) frame.
-        world = apply_transform(pose_transform(position, orientation), vertices)
         return float(np.linalg.norm(world - position, axis=1).max())
 
     # ------------------------------------------------------------------ the settled object
