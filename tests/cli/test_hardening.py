@@ -126,6 +126,42 @@ def test_an_object_that_falls_off_the_table_is_one_line(capfd, monkeypatch, stor
         assert 0.05 < max(high - low) < 0.15
 
 
+def test_an_object_put_off_the_table_creates_no_store(capfd, monkeypatch, tmp_path):
+    # the world is built before the store is opened: a new store path stays absent
+    folder = tmp_path / "fresh"
+    folder.mkdir()
+    code, out, err = graspbo(capfd, monkeypatch, "optimize", "lego", "--mode", "free",
+                             "--object-pose", "5,5,0", "--store", str(folder / "runs.db"))
+    one_line_exit_2(code, err, "did not come to rest", "--object-pose")
+    assert out == ""
+    assert listing(folder) == []
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("<robot", ["not readable XML"]),
+        ("<robot name='empty'></robot>", ["not a URDF with a link", "0 links"]),
+        ("<model><link name='a'/></model>", ["not a URDF with a link", "<model>"]),
+        # well-formed, but its joint names a child link that does not exist
+        ("<robot name='x'><link name='a'/><joint name='j' type='fixed'><parent link='a'/>"
+         "<child link='missing'/></joint></robot>",
+         ["PyBullet cannot load", "Cannot find child link for joint j"]),
+    ],
+    ids=["unclosed", "no-link", "not-a-robot", "pybullet-refuses"],
+)
+def test_a_broken_urdf_is_one_line(capfd, monkeypatch, store, text, words):
+    urdf = store.parent / "broken.urdf"
+    urdf.write_text(text)
+    before, files = digest(store), listing(store.parent.parent)
+    code, out, err = graspbo(capfd, monkeypatch, "optimize", str(urdf), "--mode", "free",
+                             "--store", str(store))
+    one_line_exit_2(code, err, "broken.urdf", *words)
+    assert out == ""
+    assert digest(store) == before
+    assert listing(store.parent.parent) == files
+
+
 def test_files_dir_refuses_names_outside_the_store_folder(tmp_path):
     from graspbo.store.run_files import files_dir
 

@@ -283,22 +283,22 @@ def run_and_summarize(
     """Run (or resume) the optimization, then lift-test (the robustness check's lifts in
     ``lift_workers`` processes) and render its best grasp."""
     from graspbo.optimize import GraspProblem, RunConflictError, run_and_check, summarize
-    from graspbo.sim.objects import ObjectPlacementError
+    from graspbo.sim.objects import ObjectNotFoundError, ObjectPlacementError
     from graspbo.store import RunStore
     from graspbo.store.run_files import files_dir
 
-    try:
-        store = RunStore(store_path)
-    except StoreError as error:
-        raise fail(str(error)) from None
-    with store:
-        started = time.perf_counter()
-        with _announce_builds(console):
-            try:
-                problem = GraspProblem(config)
-            except ObjectPlacementError as error:
-                raise fail(str(error)) from None
-        with problem, _progress(console) as progress:
+    started = time.perf_counter()
+    with _announce_builds(console):
+        try:
+            problem = GraspProblem(config)
+        except (ObjectNotFoundError, ObjectPlacementError) as error:
+            raise fail(str(error)) from None
+    with problem:
+        try:
+            store = RunStore(store_path)  # opened once the world stands: nothing written before
+        except StoreError as error:
+            raise fail(str(error)) from None
+        with store, _progress(console) as progress:
             if problem.size_warning is not None:
                 Console(stderr=True).print(f"warning: {problem.size_warning}",
                                            highlight=False)

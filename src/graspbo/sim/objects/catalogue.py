@@ -28,12 +28,15 @@ from __future__ import annotations
 
 import math
 import os
+import re
+import tempfile
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import pybullet_data
 
 from graspbo.sim.bullet import pybullet as p
+from graspbo.sim.console import redirect_fd
 from graspbo.sim.objects import ObjectNotFoundError
 from graspbo.sim.objects.urdf import approximation_urdf, mesh_urdf, prepare_urdf
 from graspbo.ycb import default_ycb_dir
@@ -99,9 +102,25 @@ class ObjectModel:
 
     def load(self, client: int, position: tuple[float, float, float],
              orientation: tuple[float, float, float, float]) -> int:
-        """Load the object into a client; return its body id."""
-        return p.loadURDF(str(self.urdf), list(position), list(orientation),
-                          globalScaling=float(self.scale), physicsClientId=client)
+        """Load the object into a client; return its body id.
+
+        Raises
+        ------
+        ObjectNotFoundError
+            When PyBullet cannot load the object's URDF.
+        """
+        with tempfile.TemporaryDirectory() as folder:
+            said = Path(folder) / "pybullet.out"
+            try:
+                with redirect_fd(1, said):  # PyBullet's importer reports on stdout
+                    body: int = p.loadURDF(str(self.urdf), list(position), list(orientation),
+                                           globalScaling=float(self.scale),
+                                           physicsClientId=client)
+            except p.error as error:
+                reasons = _importer_errors(said.read_text(errors="replace")) or str(error)
+                raise ObjectNotFoundError(
+                    f"PyBullet cannot load {self.source}: {reasons}") from None
+        return body
 
     def scaled(self, scale: float) -> ObjectModel:
         """The same object loaded ``scale`` times larger.
@@ -114,6 +133,16 @@ class ObjectModel:
         if not (math.isfinite(scale) and scale > 0.0):
             raise ValueError(f"scale must be finite and positive, got {scale}")
         return replace(self, scale=float(scale))
+
+
+def _importer_errors(output: str) -> str:
+    """The messages of PyBullet's URDF importer's errors in its console ``output``, as one
+    line (each ``b3Error[file,line]:`` marker opens a piece of a message; its warnings are
+    left out)."""
+    pieces = re.split(r"(b3(?:Error|Warning)\[[^\]]*\]:)", output)
+    errors = [text for marker, text in zip(pieces[1::2], pieces[2::2], strict=True)
+              if marker.startswith("b3Error")]
+    return " ".join(" ".join(errors).split())
 
 
 def catalogue_names() -> tuple[str, ...]:

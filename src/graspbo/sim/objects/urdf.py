@@ -49,8 +49,15 @@ def prepare_urdf(source: Path) -> Path:
     """
     source = source.resolve()
     base = source.parent
-    tree = ElementTree.parse(source)
-    for link in tree.getroot().iter("link"):
+    try:
+        tree = ElementTree.parse(source)
+    except ElementTree.ParseError as error:
+        raise ObjectNotFoundError(f"{source} is not readable XML ({error})") from None
+    root = tree.getroot()
+    if root.tag != "robot" or root.find("link") is None:
+        raise ObjectNotFoundError(f"{source} is not a URDF with a link (its root element is "
+                                  f"<{root.tag}> with {len(root.findall('link'))} links)")
+    for link in root.iter("link"):
         collision_meshes = [m for c in link.iter("collision") for m in c.iter("mesh")]
         visual_meshes = [m for v in link.iter("visual") for m in v.iter("mesh")]
         visual_obj = next(
@@ -75,7 +82,7 @@ def prepare_urdf(source: Path) -> Path:
                 mesh.set("filename", fallback)
             else:
                 raise ObjectNotFoundError(f"visual mesh {path} of {source} does not exist")
-    text = ElementTree.tostring(tree.getroot(), encoding="unicode")
+    text = ElementTree.tostring(root, encoding="unicode")
     return _cached(source.stem, text, str(source).encode())
 
 
