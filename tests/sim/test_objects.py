@@ -11,7 +11,7 @@ import pytest
 
 from graspbo.sim.objects import ObjectNotFoundError
 from graspbo.sim.objects.catalogue import catalogue_names, load_object
-from graspbo.sim.objects.meshes import obj_group_count, stl_to_obj
+from graspbo.sim.objects.meshes import obj_group_count, solid_problem, stl_to_obj
 
 YCB_NAMES = ("chips_can", "mustard_bottle", "ycb_mug", "power_drill", "power_drill_lying",
              "lego_duplo")
@@ -125,3 +125,48 @@ def test_unknown_names_and_missing_files_raise_actionable_errors(tmp_path: Path)
         load_object(tmp_path / "missing.urdf")
     with pytest.raises(ObjectNotFoundError, match="not found"):
         load_object("power_drill", ycb_dir=tmp_path)
+
+
+TETRAHEDRON = "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+
+
+def test_a_mesh_that_encloses_a_volume_passes_the_solid_check() -> None:
+    assert solid_problem(TETRAHEDRON) is None
+    # texture and normal references, negative (relative) numbers, a line written as a face
+    relative = TETRAHEDRON.replace("f 1 3 2", "f -4/1/1 -2/2/2 -3/3/3") + "f 1 2\n"
+    assert solid_problem(relative) is None
+
+
+@pytest.mark.parametrize(
+    ("text", "reason"),
+    [
+        (TETRAHEDRON.replace("v 0 0 0.05", "v 0.05 0.05 0"), "flat"),  # four corners, one plane
+        ("v 0 0 0\nv 0.01 0.01 0.01\nv 0.02 0.02 0.02\nv 0.04 0.04 0.04\nf 1 2 3\nf 2 3 4\n",
+         "flat"),  # four on one line
+        (TETRAHEDRON.replace("v 0.05 0 0", "v nan 0 0"), "not three finite numbers"),
+        (TETRAHEDRON.replace("v 0.05 0 0", "v 0.05 0"), "not three finite numbers"),
+        (TETRAHEDRON + "f 1 2 9\n", "vertex 9 of its 4"),
+        (TETRAHEDRON + "f 0 1 2\n", "does not have"),
+        (TETRAHEDRON.replace("f 1 3 2", "f -5 1 2"), "does not have"),
+        (TETRAHEDRON.replace("f 1 3 2", "f a b c"), "not vertex numbers"),
+        ("\n".join(line for line in TETRAHEDRON.splitlines() if line[0] == "v"), "0 faces"),
+    ],
+    ids=["plane", "line", "nan", "two-coordinates", "past-the-end", "zero", "before-the-first",
+         "words", "no-face"],
+)
+def test_a_mesh_that_cannot_enclose_a_volume_is_named(text: str, reason: str) -> None:
+    problem = solid_problem(text)
+    assert problem is not None and reason in problem
+
+
+@pytest.mark.timeout(60)
+def test_a_flat_bare_mesh_is_refused_before_the_decomposition(tmp_path: Path) -> None:
+    # V-HACD did not return on such meshes (a square sheet, a face past the last vertex)
+    sheet = tmp_path / "sheet.obj"
+    sheet.write_text("v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0.05 0.05 0\nf 1 2 3\nf 2 4 3\n")
+    with pytest.raises(ObjectNotFoundError, match=r"sheet\.obj is flat"):
+        load_object(sheet)
+    broken = tmp_path / "broken.obj"
+    broken.write_text(TETRAHEDRON + "f 1 2 9\n")
+    with pytest.raises(ObjectNotFoundError, match=r"broken\.obj has a face on vertex 9"):
+        load_object(broken)

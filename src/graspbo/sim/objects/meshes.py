@@ -1,4 +1,5 @@
-"""Meshes of objects: STL to OBJ, V-HACD compounds (cached) and the group count of an OBJ.
+"""Meshes of objects: STL to OBJ, V-HACD compounds (cached, of meshes that can enclose a
+volume) and the group count of an OBJ.
 
 PyBullet turns a collision mesh stored as one STL into a single convex hull; V-HACD splits a mesh
 into convex hulls, one OBJ group each, which PyBullet loads as a compound.
@@ -7,9 +8,12 @@ into convex hulls, one OBJ group each, which PyBullet loads as a compound.
 from __future__ import annotations
 
 import hashlib
+import math
 import struct
 import tempfile
 from pathlib import Path
+
+import numpy as np
 
 from graspbo.files import atomic_write
 from graspbo.sim.bullet import pybullet as p
@@ -77,6 +81,50 @@ def stl_to_obj(path: Path) -> str:
     return "\n".join([*lines, *faces]) + "\n"
 
 
+#: Smallest extent across the flattest direction of a mesh's vertices, as a fraction of the
+#: widest: below, the mesh is a sheet with no inside (V-HACD did not return on one in 5 min).
+FLATNESS_LIMIT = 1e-6
+
+
+def solid_problem(obj_text: str) -> str | None:
+    """Why the OBJ mesh ``obj_text`` cannot enclose a volume, or ``None``: a vertex coordinate
+    that is not a finite number, a face on a vertex the file does not have, no face, or all
+    vertices in one plane (or line)."""
+    vertices: list[list[float]] = []
+    faces = 0
+    highest = 0  # the highest vertex number a face uses
+    for line in obj_text.splitlines():
+        words = line.split()
+        if words[:1] == ["v"]:
+            try:
+                vertex = [float(word) for word in words[1:4]]
+            except ValueError:
+                vertex = []
+            if len(vertex) != 3 or not all(map(math.isfinite, vertex)):
+                return f"has a vertex that is not three finite numbers ({line.strip()!r})"
+            vertices.append(vertex)
+        elif words[:1] == ["f"]:
+            corners = [corner.split("/")[0] for corner in words[1:]]
+            try:
+                indices = [int(corner) for corner in corners]
+            except ValueError:
+                return f"has a face that is not vertex numbers ({line.strip()!r})"
+            # a negative number counts back from the last vertex read so far
+            if indices and (0 in indices or min(indices) < -len(vertices)):
+                return f"has a face on a vertex it does not have ({line.strip()!r})"
+            highest = max(highest, *indices, 0)
+            faces += 1 if len(indices) >= 3 else 0  # a line written as a face encloses nothing
+    if highest > len(vertices):
+        return f"has a face on vertex {highest} of its {len(vertices)}"
+    if faces == 0 or len(vertices) < 4:
+        return f"has {len(vertices)} vertices and {faces} faces, too few to enclose a volume"
+    points = np.array(vertices)
+    spread = np.linalg.svd(points - points.mean(axis=0), compute_uv=False)
+    if spread[-1] <= FLATNESS_LIMIT * spread[0]:
+        return "is flat: its vertices lie in one plane, with no inside to grasp"
+    return None
+
+
 def vhacd_compound(mesh: Path) -> Path:
     """V-HACD decomposition of a mesh into an OBJ with one convex hull per group, cached.
 
@@ -89,6 +137,12 @@ def vhacd_compound(mesh: Path) -> Path:
     -------
     Path
         The cached compound OBJ (same coordinates and units as ``mesh``).
+
+    Raises
+    ------
+    ObjectNotFoundError
+        For a mesh that cannot enclose a volume (:func:`solid_problem`), or one V-HACD could
+        not decompose.
     """
     source = mesh.read_bytes()
     key = digest(b"vhacd-v1", str(VHACD_RESOLUTION).encode(), source)
@@ -102,6 +156,9 @@ def vhacd_compound(mesh: Path) -> Path:
             source_obj.write_text(stl_to_obj(mesh))
         else:
             source_obj = mesh
+        problem = solid_problem(source_obj.read_text(errors="replace"))
+        if problem is not None:
+            raise ObjectNotFoundError(f"{mesh} {problem}")
         output = work_path / "output.obj"
         with redirect_fd(1, work_path / "vhacd.out"):
             p.vhacd(str(source_obj), str(output), str(work_path / "vhacd.log"),
