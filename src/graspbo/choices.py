@@ -20,6 +20,9 @@ MetricName = Literal["iso", "eps", "vol", "uni"]
 QualityTerm = Literal["iso", "eps", "vol", "uni", "sup"]
 
 STRATEGIES: tuple[Strategy, ...] = ("graspbo", "robust", "paper")
+#: The strategies that ask the executor's cheap check before proposing a pose (a trial is an
+#: executed grasp); ``"paper"`` spends a trial, scored 0, on an infeasible one.
+GATED_STRATEGIES: tuple[Strategy, ...] = ("graspbo", "robust")
 MODES: tuple[Mode, ...] = ("free", "arm")
 OBJECTIVES: tuple[ObjectiveKind, ...] = ("gr", "ar", "cp", "simple")
 OPTIMIZERS: tuple[OptimizerKind, ...] = ("bo", "random", "sobol")

@@ -88,6 +88,21 @@ def test_json_output_is_one_object(tmp_path):
         assert Path(path).stat().st_size > 0
 
 
+def test_an_object_out_of_the_arms_reach_is_said(tmp_path):
+    # the Lego put at a corner of the table, where the capability map has no pose for it
+    result = graspbo("optimize", "lego", "--object-pose", "0.35,0.35,0", "--init", "2",
+                     "--iterations", "2", "--store", str(tmp_path / "runs.db"),
+                     "--format", "json", "--no-lift")
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout)
+    infeasible = summary["infeasible_trials"]
+    assert sum(infeasible.values()) >= 2
+    assert set(infeasible) <= {"outside_capability_map", "no_ik", "workbench_collision",
+                               "self_collision", "arm_collision", "approach_collision"}
+    assert "poses the arm cannot reach" in result.stderr
+    assert "--object-pose" in result.stderr
+
+
 def _stored_indices(path: Path, run: str) -> list[int]:
     """The stored trial indices of ``run``; none while the store file or its schema is not there
     yet (the writer creates the file, then its tables in one transaction)."""

@@ -26,6 +26,7 @@ from rich.progress import (
 from rich.table import Column, Table
 
 from graspbo.choices import (
+    GATED_STRATEGIES,
     QUALITY_TERMS,
     ContactCount,
     Mode,
@@ -338,8 +339,37 @@ def run_and_summarize(
                 Console(stderr=True).print(f"warning: {parted}", highlight=False)
             summary = summarize(problem, checked, files_dir(store_path, run_name),
                                 store_path=store_path)
+            unreachable = reach_warning(summary)
+            if unreachable is not None:
+                Console(stderr=True).print(f"warning: {unreachable}", highlight=False)
         summary["command_wall_time_s"] = time.perf_counter() - started
     return summary
+
+
+def trials_text(n_trials: int, infeasible: dict[str, int] | None) -> str:
+    """The trial count, with the infeasible poses among them by reason when there are any."""
+    if not infeasible:
+        return str(n_trials)
+    reasons = ", ".join(f"{reason} {count}" for reason, count in infeasible.items())
+    return f"{n_trials} ({sum(infeasible.values())} infeasible poses: {reasons})"
+
+
+#: Infeasibility reasons that mean the arm cannot bring the hand to the pose at all.
+UNREACHABLE = ("outside_capability_map", "no_ik")
+
+
+def reach_warning(summary: dict) -> str | None:
+    """One line when at least half of a gated arm run's trials were poses out of the arm's
+    reach, else ``None``. (A gated search spends a trial on an infeasible pose only when it
+    finds no feasible one; the paper's search spends them by design.)"""
+    infeasible = summary.get("infeasible_trials") or {}
+    unreachable = sum(infeasible.get(reason, 0) for reason in UNREACHABLE)
+    trials = summary.get("n_trials", 0)
+    if (unreachable == 0 or summary.get("mode") != "arm"
+            or summary.get("strategy") not in GATED_STRATEGIES or 2 * unreachable < trials):
+        return None
+    return (f"{unreachable} of {trials} trials were poses the arm cannot reach: "
+            "the object may be too far from the arm; move it (--object-pose) or use --mode free")
 
 
 def replay_warning(resumed: int, replayed: int | None) -> str | None:
@@ -427,7 +457,7 @@ def summary_table(summary: dict) -> Table:
     table.add_row("pose", ", ".join(f"{k}={v:.3f}" for k, v in params.items()))
     first = summary["first_trial_above_0_5"]
     table.add_row("first y > 0.5", "never" if first is None else f"trial #{first}")
-    table.add_row("trials", str(summary["n_trials"]))
+    table.add_row("trials", trials_text(summary["n_trials"], summary.get("infeasible_trials")))
     table.add_row("time", f"{summary['wall_time_s']:.1f} s (simulation "
                           f"{summary['simulation_time_s']:.1f} s, optimizer "
                           f"{summary['optimizer_time_s']:.1f} s, feasibility checks "

@@ -10,6 +10,7 @@ import numpy as np
 
 from graspbo.bo import BayesianOptimizer, RandomSearch, SobolSearch
 from graspbo.bo.base import AskTellOptimizer
+from graspbo.choices import GATED_STRATEGIES
 from graspbo.executor import Executor
 from graspbo.grasp import DEFAULT_CONE_EDGES, DEFAULT_FRICTION, QualityWeights
 from graspbo.objective import Evaluation, PoseSpace, make_evaluation, records_force_closure
@@ -17,10 +18,6 @@ from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.space import decode_pose, decode_poses, make_pose_space
 from graspbo.outcome import GraspOutcome, GraspPose
 from graspbo.store import TrialRecord
-
-#: The strategies that ask the executor's cheap check before proposing a pose (a trial is an
-#: executed grasp); ``"paper"`` spends a trial, scored 0, on an infeasible one.
-GATED_STRATEGIES = ("graspbo", "robust")
 
 #: Max-norm distance on the unit cube that a gated search's proposals keep from every executed
 #: trial until one closes the hand: 1-3 mm of palm position (the boxes are 0.1-0.3 m a side)

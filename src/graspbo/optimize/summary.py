@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +18,7 @@ from graspbo.optimize.loop import PHASE_PREFIX, LoopResult
 from graspbo.optimize.picture import captioned_png, grasp_caption
 from graspbo.optimize.plots import convergence_data, render_convergence
 from graspbo.optimize.problem import GraspProblem
-from graspbo.outcome import GraspPose
+from graspbo.outcome import INFEASIBLE_REASONS, GraspPose
 from graspbo.store import TrialRecord
 
 # The run folder's convention belongs to the store (a rename or deletion moves the folder);
@@ -30,6 +31,13 @@ def first_trial_above(trials: list[TrialRecord], threshold: float = GOOD_GRASP) 
         if trial.y > threshold:
             return trial.index
     return None
+
+
+def infeasible_counts(trials: list[TrialRecord]) -> dict[str, int]:
+    """How many ``trials`` were infeasible poses (``Q_c = 0`` before any physics), by reason
+    (:data:`~graspbo.outcome.INFEASIBLE_REASONS`), the most frequent first."""
+    counts = Counter(t.failure for t in trials if t.failure in INFEASIBLE_REASONS)
+    return {reason: count for reason, count in counts.most_common() if reason is not None}
 
 
 def summarize(
@@ -85,6 +93,7 @@ def summarize(
         "object_source": problem.object_source,
         "mode": config.mode,
         "objective": config.objective,
+        "strategy": config.strategy,
         "weights": list(config.weights),
         "seed": config.seed,
         "best_y": best.y,
@@ -105,6 +114,7 @@ def summarize(
         "first_check": (None if checked.first_report is None
                         else checked.first_report.summary()),
         "n_trials": len(result.trials),
+        "infeasible_trials": infeasible_counts(result.trials),
         "resumed_trials": result.resumed_trials,
         "replayed_trials": result.replayed_trials,
         "first_trial_above_0_5": first_trial_above(result.trials),
