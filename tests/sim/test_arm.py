@@ -85,6 +85,36 @@ def test_ik_recovers_poses_of_random_configurations(world: tuple[Arm, Feasibilit
     assert solved >= 38
 
 
+def test_tracking_steps_from_the_previous_configuration_only(
+        world: tuple[Arm, FeasibilityGate, int], monkeypatch: pytest.MonkeyPatch) -> None:
+    arm, _, _ = world
+    rng = np.random.default_rng(4)
+    start = rng.uniform(0.5 * arm.lower, 0.5 * arm.upper)
+    step = start + rng.uniform(-0.02, 0.02, start.size)  # the next configuration of a path
+    target = arm.palm_frames(step[None])[0]
+    solution = arm.track(target, start)
+    assert solution is not None
+    # verified by the NumPy chain, and on the path: near where it started
+    position_error, angle_error = pose_error(arm.palm_frames(solution.q[None])[0], target)
+    assert position_error < 0.005 and angle_error < math.radians(3.0)
+    assert np.max(np.abs(solution.q - start)) < 0.2
+    calls = []
+    solve = p.calculateInverseKinematics
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(p, "calculateInverseKinematics", counted)
+    far = target.copy()
+    far[:3, 3] += [5.0, 0.0, 0.0]  # out of reach: every attempt fails
+    assert arm.track(far, start) is None
+    assert len(calls) == arm.spec.ik_rounds  # one seed's rounds
+    calls.clear()
+    assert arm.solve_ik(far, first_seeds=start) is None
+    assert len(calls) == (arm.spec.ik_restarts + 1) * arm.spec.ik_rounds
+
+
 @pytest.mark.slow
 def test_pose_in_front_at_table_height_is_feasible(world: tuple[Arm, FeasibilityGate, int]
                                                    ) -> None:

@@ -237,7 +237,7 @@ class FeasibilityGate:
         previous = solution.q
         for distance in self.settings.approach_offsets():
             waypoint = backed_off(frame, distance)
-            step = self.arm.solve_ik(waypoint, first_seeds=previous)
+            step = self.arm.track(waypoint, previous)
             if step is None or np.max(np.abs(step.q - previous)) > self.settings.max_joint_step:
                 return "no_ik"
             if self.collision_reason() is not None:
