@@ -106,16 +106,18 @@ class Scene:
         position, orientation = p.getBasePositionAndOrientation(self.object, physicsClientId=client)
         self._rest_position = np.array(position)
         self._rest_orientation = np.array(orientation)
+        vertices = self._collision_vertices()
         low, high = self._tighten(lower + margin, upper - margin)
-        low[2] = self._bottom(low[2])
+        low[2] = self._bottom(low[2], vertices)
         self._bounds = (low, high)
         self._check_resting(low, high)
-        self._torque_scale = self._max_radius()
+        self._torque_scale = self._max_radius(vertices)
         self._nominal_friction = self.friction
 
-    def _bottom(self, box_bottom: float) -> float:
+    def _bottom(self, box_bottom: float, vertices: np.ndarray | None) -> float:
         """The settled object's lowest point: its box's, unless that is more than
-        :data:`RESTING_TOLERANCE` from the table top, then its lowest collision vertex.
+        :data:`RESTING_TOLERANCE` from the table top, then its lowest collision vertex (of
+        ``vertices``, :meth:`_collision_vertices`).
 
         Bullet's box of a convex hull is the hull's own box turned with the body, so an object
         that rolled while settling (a blob) has a box reaching centimetres below the table
@@ -123,7 +125,6 @@ class Scene:
         """
         if abs(box_bottom - self.table_spec.top_height) <= RESTING_TOLERANCE:
             return box_bottom
-        vertices = self._collision_vertices()
         return box_bottom if vertices is None else float(vertices[:, 2].min())
 
     def _check_resting(self, lower: np.ndarray, upper: np.ndarray) -> None:
@@ -191,10 +192,10 @@ class Scene:
         return apply_transform(pose_transform(self._rest_position, self._rest_orientation),
                                vertices)
 
-    def _max_radius(self) -> float:
-        """Largest distance from the centre of mass to the object's collision geometry."""
+    def _max_radius(self, world: np.ndarray | None) -> float:
+        """Largest distance from the centre of mass to the object's collision geometry (its
+        vertices ``world``, or the corners of its bounds when it has none)."""
         position = self._rest_position
-        world = self._collision_vertices()
         if world is None:
             lower, upper = self._bounds
             corners = np.array([[x, y, z] for x in (lower[0], upper[0])
