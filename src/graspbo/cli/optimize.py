@@ -239,39 +239,11 @@ def optimize(
             typer.echo(f"{label}: {path}")
 
 
-def mesh_problem(path: Path) -> str | None:
-    """Why the mesh file ``path`` (``.obj`` or ``.stl``) holds no surface, or ``None``.
-
-    Checked before the simulator sees the file: PyBullet loads an empty mesh with warnings on
-    stdout and an object without bounds.
-    """
-    suffix = path.suffix.lower()
-    if suffix not in (".obj", ".stl") or not path.is_file():
-        return None  # another kind of object, or a missing file the loader reports
-    data = path.read_bytes()
-    if suffix == ".obj":
-        lines = data.decode("utf-8", errors="replace").splitlines()
-        vertices = sum(1 for line in lines if line.startswith("v "))
-        faces = sum(1 for line in lines if line.startswith("f "))
-        if vertices >= 3 and faces >= 1:
-            return None
-        return f"{path} holds no surface ({vertices} vertices, {faces} faces): not a usable mesh"
-    if data.lstrip().startswith(b"solid") and b"facet" in data:
-        return None  # ASCII STL with at least one facet
-    triangles = int.from_bytes(data[80:84], "little") if len(data) >= 84 else 0
-    if triangles >= 1 and len(data) >= 84 + 50 * triangles:
-        return None
-    return f"{path} holds no triangles: not a usable STL mesh"
-
-
 def _check_object(config) -> None:
     from graspbo.sim.objects import ObjectNotFoundError
     from graspbo.sim.objects.catalogue import load_object
 
-    problem = mesh_problem(Path(config.object))
-    if problem is not None:
-        raise fail(problem)
-    try:
+    try:  # a bare mesh is checked (graspbo.sim.objects.meshes.solid_problem) and decomposed
         load_object(config.object, ycb_dir=config.ycb_dir)
     except (ObjectNotFoundError, FileNotFoundError, ValueError) as error:
         raise fail(str(error).splitlines()[0]) from None

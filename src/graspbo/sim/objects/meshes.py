@@ -116,8 +116,10 @@ def solid_problem(obj_text: str) -> str | None:
             faces += 1 if len(indices) >= 3 else 0  # a line written as a face encloses nothing
     if highest > len(vertices):
         return f"has a face on vertex {highest} of its {len(vertices)}"
-    if faces == 0 or len(vertices) < 4:
-        return f"has {len(vertices)} vertices and {faces} faces, too few to enclose a volume"
+    if faces == 0:
+        return f"holds no surface ({len(vertices)} vertices, 0 faces)"
+    if len(vertices) < 4:
+        return f"has {len(vertices)} vertices, too few to enclose a volume"
     points = np.array(vertices)
     spread = np.linalg.svd(points - points.mean(axis=0), compute_uv=False)
     if spread[-1] <= FLATNESS_LIMIT * spread[0]:
