@@ -86,13 +86,15 @@ def read_only_folder() -> Iterator[Path]:
 
 def _as_other_user(code: str) -> subprocess.CompletedProcess[str]:
     """Run ``code`` in a Python process that cannot write the read-only folder: this user when
-    it is not root, else ``nobody`` (root would write anyway)."""
+    it is not root, else root without its capabilities (root would write anyway; without
+    ``CAP_DAC_OVERRIDE`` the files' modes bind it as they bind their owner, and it can still
+    read a checkout in a folder only root may enter)."""
     prefix: list[str] = []
     if os.geteuid() == 0:
         setpriv = shutil.which("setpriv")
         if setpriv is None:
-            pytest.skip("as root, this test needs setpriv to read as another user")
-        prefix = [setpriv, "--reuid=65534", "--regid=65534", "--clear-groups"]
+            pytest.skip("as root, this test needs setpriv to drop root's capabilities")
+        prefix = [setpriv, "--bounding-set=-all", "--inh-caps=-all"]
     environment = {**os.environ, "PYTHONPATH": str(SRC)}
     probe = subprocess.run([*prefix, sys.executable, "-c", "import graspbo.dashboard"],
                            capture_output=True, text=True, timeout=120, env=environment)
