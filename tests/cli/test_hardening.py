@@ -162,6 +162,36 @@ def test_a_broken_urdf_is_one_line(capfd, monkeypatch, store, text, words):
     assert listing(store.parent.parent) == files
 
 
+SHEET_URDF = """<robot name="sheet"><link name="base">
+<inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/>
+</inertial><collision><geometry><mesh filename="{mesh}"/></geometry></collision></link></robot>"""
+
+
+def test_a_urdf_whose_collision_mesh_is_flat_is_one_line(capfd, monkeypatch, store):
+    """A URDF's flat collision mesh loads as a hull without an inside (it used to run to "no
+    contacts" without a word); the same footprint 2 cm thick is an object."""
+    from graspbo.sim.executor import SimExecutor
+
+    corners = [(-0.05, -0.05), (0.05, -0.05), (0.05, 0.05), (-0.05, 0.05)]
+    flat = "".join(f"v {x} {y} 0\n" for x, y in corners) + "f 1 2 3\nf 1 3 4\n"
+    (store.parent / "sheet.obj").write_text(flat)
+    urdf = store.parent / "sheet.urdf"
+    urdf.write_text(SHEET_URDF.format(mesh="sheet.obj"))
+    before, files = digest(store), listing(store.parent.parent)
+    code, out, err = graspbo(capfd, monkeypatch, "optimize", str(urdf), "--mode", "free",
+                             "--store", str(store))
+    one_line_exit_2(code, err, "'sheet'", "is flat", "no inside to grasp")
+    assert out == ""
+    assert digest(store) == before
+    assert listing(store.parent.parent) == files
+    slab = flat + "".join(f"v {x} {y} 0.02\n" for x, y in corners) + "f 5 6 7\nf 5 7 8\n"
+    (store.parent / "slab.obj").write_text(slab)
+    (store.parent / "slab.urdf").write_text(SHEET_URDF.format(mesh="slab.obj"))
+    with SimExecutor.build(str(store.parent / "slab.urdf"), "free") as executor:
+        low, high = executor.object_bounds
+        assert 0.015 < high[2] - low[2] < 0.03
+
+
 def test_files_dir_refuses_names_outside_the_store_folder(tmp_path):
     from graspbo.store.run_files import files_dir
 

@@ -21,6 +21,7 @@ from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import HandBody, hold_palm, load_hand, move_palm
 from graspbo.sim.objects import ObjectPlacementError
 from graspbo.sim.objects.catalogue import ObjectModel
+from graspbo.sim.objects.meshes import is_flat
 from graspbo.sim.world import (
     PhysicsSettings,
     SavedState,
@@ -107,6 +108,7 @@ class Scene:
         self._rest_position = np.array(position)
         self._rest_orientation = np.array(orientation)
         vertices = self._collision_vertices()
+        self._check_solid(vertices)
         low, high = self._tighten(lower + margin, upper - margin)
         low[2] = self._bottom(low[2], vertices)
         self._bounds = (low, high)
@@ -126,6 +128,17 @@ class Scene:
         if abs(box_bottom - self.table_spec.top_height) <= RESTING_TOLERANCE:
             return box_bottom
         return box_bottom if vertices is None else float(vertices[:, 2].min())
+
+    def _check_solid(self, vertices: np.ndarray | None) -> None:
+        """Raise :class:`ObjectPlacementError` when the object's collision mesh (its
+        ``vertices``) is flat: a URDF's sheet becomes a hull without an inside, which the hand
+        can touch but never close on (a bare mesh is refused before it is loaded, see
+        :func:`~graspbo.sim.objects.meshes.solid_problem`)."""
+        if vertices is not None and is_flat(vertices):
+            extent = float(np.ptp(vertices, axis=0).max())
+            raise ObjectPlacementError(
+                f"the object {self.model.label!r} ({extent:.2f} m across) is flat: its "
+                "collision shape's vertices lie in one plane, with no inside to grasp")
 
     def _check_resting(self, lower: np.ndarray, upper: np.ndarray) -> None:
         """Raise :class:`ObjectPlacementError` when the settled object's lowest point (of its

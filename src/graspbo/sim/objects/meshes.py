@@ -120,11 +120,16 @@ def solid_problem(obj_text: str) -> str | None:
         return f"holds no surface ({len(vertices)} vertices, 0 faces)"
     if len(vertices) < 4:
         return f"has {len(vertices)} vertices, too few to enclose a volume"
-    points = np.array(vertices)
-    spread = np.linalg.svd(points - points.mean(axis=0), compute_uv=False)
-    if spread[-1] <= FLATNESS_LIMIT * spread[0]:
+    if is_flat(np.array(vertices)):
         return "is flat: its vertices lie in one plane, with no inside to grasp"
     return None
+
+
+def is_flat(points: np.ndarray) -> bool:
+    """Whether the points ``(n, 3)`` lie in one plane (or line, or point): their smallest
+    spread about their mean is at most :data:`FLATNESS_LIMIT` of their largest."""
+    spread = np.linalg.svd(points - points.mean(axis=0), compute_uv=False)
+    return bool(spread[-1] <= FLATNESS_LIMIT * spread[0])
 
 
 def vhacd_compound(mesh: Path) -> Path:
