@@ -282,6 +282,23 @@ def test_trial_numbers_are_indices_from_zero(capfd, monkeypatch, store):
     assert "iso 0, eps 0.25, vol 0, uni 0, sup 0.75" in console.export_text()
 
 
+def test_a_file_object_is_named_by_its_file_in_the_title_and_by_its_path_in_a_row():
+    from graspbo.cli.optimize import summary_table
+
+    path = "/data/objects/scans/2026/blob_513/blob_513.urdf"
+    summary = {
+        "object": path, "object_source": path, "mode": "arm", "objective": "gr", "run": "r",
+        "best_y": 0.7, "best_trial": 4, "best_phase": "bo", "best_components": {},
+        "best_pose": None, "first_trial_above_0_5": None, "n_trials": 10, "wall_time_s": 1.0,
+        "simulation_time_s": 0.5, "optimizer_time_s": 0.4, "lift_time_s": 0.0, "lift": None,
+    }
+    console = Console(width=120, record=True)
+    console.print(summary_table(summary))
+    lines = console.export_text().splitlines()
+    assert "best grasp of blob_513.urdf, arm mode" in lines[0]
+    assert any(path in line and "object" in line for line in lines[1:])
+
+
 def test_help_lists_choices_and_no_flag_types(capfd, monkeypatch):
     for command in (["optimize"], ["runs", "list"], ["runs", "export"], ["demo"],
                     ["capability-map", "show"], []):

@@ -404,8 +404,12 @@ def _progress(console: Console) -> Progress:
 
 
 def summary_table(summary: dict) -> Table:
-    """The end-of-run table: best y, its components and pose, timings, lift test."""
-    table = Table(title=f"best grasp of {summary['object']}, {summary['mode']} mode, "
+    """The end-of-run table: best y, its components and pose, timings, lift test.
+
+    An object given as a file is named by the file's name in the title, by its path in the
+    ``object`` row.
+    """
+    table = Table(title=f"best grasp of {Path(summary['object']).name}, {summary['mode']} mode, "
                         f"y_{summary['objective']} (run {summary['run']})", show_header=False)
     table.add_column("quantity", style="bold")
     table.add_column("value")
