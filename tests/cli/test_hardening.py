@@ -396,3 +396,31 @@ def test_a_resume_that_parts_from_its_stored_trials_is_said_in_one_line():
     assert replay_warning(35, 35) is None  # replayed exactly
     line = replay_warning(35, 12)
     assert line is not None and "#12" in line and "\n" not in line
+
+
+def test_a_resume_of_another_kind_of_run_or_other_settings_is_one_line_before_any_build(
+        capfd, monkeypatch, tmp_path):
+    from dataclasses import asdict
+
+    from graspbo.optimize import OptimizeConfig
+
+    def no_world(*_args, **_kwargs):
+        raise AssertionError("the world was built for a resume that is refused")
+
+    monkeypatch.setattr("graspbo.optimize.GraspProblem", no_world)
+    monkeypatch.delenv("GRASPBO_YCB_DIR", raising=False)
+    store = tmp_path / "runs.db"
+    with RunStore(store) as runs:
+        runs.create_run("camp", {"kind": "campaign", "preset": "metrics", "seed": 0}, 0)
+        started = OptimizeConfig(object="lego", mode="free", seed=7)
+        runs.create_run("opt", {"kind": "optimize", **asdict(started)}, 7)
+    before = digest(store)
+    code, out, err = graspbo(capfd, monkeypatch, "optimize", "lego", "--mode", "free",
+                             "--resume", "camp", "--store", str(store))
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "run 'camp' is a campaign run, not an optimization" in err
+    code, out, err = graspbo(capfd, monkeypatch, "optimize", "lego", "--mode", "free",
+                             "--seed", "9", "--resume", "opt", "--store", str(store))
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "was started with other settings: seed 7 (now 9); resume it" in err
+    assert digest(store) == before

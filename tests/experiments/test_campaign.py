@@ -48,9 +48,10 @@ def test_rerun_skips_finished_optimizations(serial_store) -> None:
 
 def test_same_name_with_other_settings_is_refused(serial_store) -> None:
     path, spec = serial_store
-    with pytest.raises(CampaignConflictError, match="other settings"):
+    with pytest.raises(CampaignConflictError,
+                       match=r"other settings: seed 0 \(now 5\); give another --name"):
         run_campaign(CampaignSpec("metrics", name=spec.campaign_name, seed=5, mode="free",
-                                  n_init=3, iterations=2), path)
+                                  n_init=3, iterations=2, ycb_dir=spec.ycb_dir), path)
 
 
 def test_interrupted_campaign_resumes_partial_runs_exactly(tmp_path, serial_store,

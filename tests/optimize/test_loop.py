@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from graspbo.optimize import GraspProblem, OptimizeConfig, RunConflictError, run_loop, summarize
+from graspbo.optimize.config import settings_differences
 from graspbo.optimize.plots import convergence_data
 from graspbo.optimize.problem import make_optimizer
 from graspbo.optimize.summary import first_trial_above
@@ -113,10 +114,24 @@ def test_name_clash_and_config_clash_are_refused(tmp_path, analytic_executor):
         run_loop(GraspProblem(_config(iterations=0), executor=analytic_executor), store, "r")
         with pytest.raises(RunConflictError, match="--resume"):
             run_loop(GraspProblem(_config(), executor=analytic_executor), store, "r")
-        with pytest.raises(RunConflictError, match="other settings"):
+        with pytest.raises(RunConflictError,
+                           match=r"other settings: seed 3 \(now 4\); resume it") as refused:
             run_loop(GraspProblem(_config(seed=4), executor=analytic_executor), store, "r",
                      resume=True)
+        assert "object" not in str(refused.value).split(";")[0]  # only what differs
         assert len(store.trials("r")) == 5
+
+
+def test_settings_differences_name_each_differing_key_with_both_values():
+    stored = {"seed": 7, "object": "mug", "weights": [0.0, 1.0], "mode": "arm"}
+    given = {"mode": "arm", "object": "ycb_mug", "weights": [0.0, 1.0], "seed": 9,
+             "space": "pose"}
+    assert settings_differences(stored, given) == (
+        'seed 7 (now 9), object "mug" (now "ycb_mug"), space null (now "pose")')
+    assert settings_differences(given, dict(given)) == ""
+    config = _config()
+    assert config.problem_differences(_config(iterations=40, lift_best=False)) == ""
+    assert config.problem_differences(_config(n_init=6)) == "n_init 5 (now 6)"
 
 
 def test_summary_files_and_fields(tmp_path, analytic_executor):

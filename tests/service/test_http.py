@@ -177,7 +177,7 @@ def test_conflicts_get_409_with_a_clear_message(shared_server: Server) -> None:
     assert client.status("seq")["status"] == "finished"
     with pytest.raises(ServiceCallError) as error:
         client.create_study("seq", n_init=2, iterations=0, **BOX_STUDY)
-    assert error.value.status == 409 and "other settings" in error.value.message
+    assert error.value.status == 409 and "other settings: n_init 1 (now 2);" in error.value.message
     assert client.create_study("seq", n_init=1, iterations=0, **BOX_STUDY)["n_told"] == 1
 
 

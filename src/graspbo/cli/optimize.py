@@ -80,19 +80,25 @@ def parse_weights(metric: QualityTerm | None, weights: str | None) -> tuple[floa
     return chosen.as_tuple()
 
 
+def stored_config(store_path: Path, run: str) -> dict | None:
+    """The config the stored run ``run`` was started with, or None when the store or the run
+    does not exist (a new run) or the store cannot be read (the run itself reports on it)."""
+    from graspbo.store import RunNotFoundError, RunStore
+
+    if not store_path.is_file():
+        return None
+    try:
+        with RunStore(store_path) as store:
+            return store.get_run(run).config
+    except (RunNotFoundError, StoreError):
+        return None
+
+
 def stored_weights(store_path: Path, run: str) -> tuple[float, ...]:
     """The Q_m weights the stored run ``run`` was started with, or ``()`` when the store or the
     run does not exist: a run resumed without ``--metric`` or ``--weights`` keeps its weights,
     whatever the default of this version."""
-    from graspbo.store import RunNotFoundError, RunStore
-
-    if not store_path.is_file():
-        return ()
-    try:
-        with RunStore(store_path) as store:
-            weights = store.get_run(run).config.get("weights") or ()
-    except (RunNotFoundError, StoreError):
-        return ()  # a new run, or a store the run itself will report on
+    weights = (stored_config(store_path, run) or {}).get("weights") or ()
     return tuple(float(w) for w in weights)
 
 
@@ -198,6 +204,7 @@ def optimize(
 ) -> None:
     """Optimize a grasp of OBJECT and report the best one (table, pictures, JSON)."""
     from graspbo.optimize import OptimizeConfig
+    from graspbo.optimize.loop import resume_conflict
 
     if name is not None and resume is not None:
         raise fail("give either --name (a new run) or --resume (an existing run), not both")
@@ -223,6 +230,11 @@ def optimize(
         )
     except ValueError as error:
         raise fail(str(error)) from None
+    stored = None if resume is None else stored_config(store, resume)
+    if resume is not None and stored is not None:  # refused before the world is built
+        conflict = resume_conflict(resume, stored, config)
+        if conflict is not None:
+            raise fail(conflict)
     _check_object(config)
     run_name = resume or name or default_run_name(config.object, mode, objective, seed)
     console = Console(stderr=output_format == "json" or quiet, quiet=quiet)

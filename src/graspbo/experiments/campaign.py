@@ -41,7 +41,7 @@ from graspbo.experiments.tasks import (
 )
 from graspbo.experiments.worlds import WorldSpec
 from graspbo.optimize import OptimizeConfig
-from graspbo.optimize.config import Mode, ObjectiveKind
+from graspbo.optimize.config import Mode, ObjectiveKind, settings_differences
 from graspbo.outcome import Sensing
 from graspbo.store import RunStore, SessionRecord
 from graspbo.validation import choice
@@ -272,10 +272,11 @@ def open_campaign(store: RunStore, spec: CampaignSpec) -> str:
     name = spec.campaign_name
     record = spec.record()
     run, _created = store.ensure_run(name, record, spec.seed)
-    if run.config != record:
+    differences = settings_differences(run.config, record)
+    if differences:
         raise CampaignConflictError(
-            f"campaign {name!r} in {store.path} was started with other settings "
-            f"({run.config}); give another --name or the same settings"
+            f"campaign {name!r} in {store.path} was started with other settings: "
+            f"{differences}; give another --name or the same settings"
         )
     return name
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -185,14 +186,35 @@ class OptimizeConfig:
         data["object_pose"] = tuple(data.get("object_pose", cls.object_pose))
         return cls(**data)
 
-    def same_problem(self, other: OptimizeConfig) -> bool:
-        """Whether ``other`` continues the same run (everything but the budget agrees)."""
+    def problem_differences(self, other: OptimizeConfig) -> str:
+        """What keeps ``other`` from continuing this run, as :func:`settings_differences`
+        words it (empty when it may: only the budget and the answer's check differ)."""
         mine, theirs = asdict(self), asdict(other)
         for key in ("iterations", "lift_best", "robustness_candidates", "robustness_attempts",
                     "robustness_extension"):
             mine.pop(key)
             theirs.pop(key)
-        return mine == theirs
+        return settings_differences(mine, theirs)
+
+
+def settings_differences(stored: Mapping[str, Any], given: Mapping[str, Any]) -> str:
+    """The settings on which a stored record and a new one differ, for an error message.
+
+    Returns
+    -------
+    str
+        ``'seed 7 (now 9), object "mug" (now "ycb_mug")'``: each differing key with its stored
+        value and, in brackets, the given one (values as JSON, a key one record lacks as
+        null), in the stored record's key order; empty when the records agree.
+    """
+    keys = list(stored) + [key for key in given if key not in stored]
+    return ", ".join(
+        f"{key} {_json(stored.get(key))} (now {_json(given.get(key))})"
+        for key in keys if stored.get(key) != given.get(key))
+
+
+def _json(value: object) -> str:
+    return json.dumps(value, ensure_ascii=False)
 
 
 def default_weights(strategy: str) -> tuple[float, ...]:

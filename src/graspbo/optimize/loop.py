@@ -17,8 +17,9 @@ equivalent, not identical, and :attr:`LoopResult.replayed_trials` says where it 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
@@ -75,13 +76,27 @@ def open_run(
             raise RunConflictError(f"{error} (pass --resume {name} to continue it)") from None
         return []
     run, _created = store.ensure_run(name, payload, config.seed)
-    stored = OptimizeConfig.from_dict({k: v for k, v in run.config.items() if k != "kind"})
-    if not stored.same_problem(config):
-        raise RunConflictError(
-            f"run {name!r} was started with other settings ({stored.to_json()}); resume it with "
-            "the same object, mode, objective, weights, init, seed, sensing and space"
-        )
+    conflict = resume_conflict(name, run.config, config)
+    if conflict is not None:
+        raise RunConflictError(conflict)
     return store.trials(name)
+
+
+def resume_conflict(name: str, stored: Mapping[str, Any], config: OptimizeConfig) -> str | None:
+    """Why ``config`` cannot continue the stored run ``name`` whose config is ``stored``: the
+    run is not an optimization (a campaign, a study...) or was started with other settings
+    (said one by one). None when it can: only the budget and the answer's check differ."""
+    kind = stored.get("kind")
+    if kind != "optimize":
+        return (f"run {name!r} is a {kind} run, not an optimization; give --resume the name "
+                "of an optimization run, or --name a new one")
+    differences = OptimizeConfig.from_dict(
+        {key: value for key, value in stored.items() if key != "kind"}
+    ).problem_differences(config)
+    if differences:
+        return (f"run {name!r} was started with other settings: {differences}; resume it "
+                "with the same object, mode, objective, weights, init, seed, sensing and space")
+    return None
 
 
 def run_loop(

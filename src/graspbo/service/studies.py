@@ -33,6 +33,7 @@ import numpy as np
 
 from graspbo.objective import pose_to_dict
 from graspbo.objective.frames import pose_from_dict
+from graspbo.optimize.config import settings_differences
 from graspbo.robot.report import RobotReport
 from graspbo.service.config import STUDY_KIND, StudyConfig
 from graspbo.service.errors import InvalidInputError, StudyConflictError, StudyNotFoundError
@@ -126,10 +127,12 @@ class StudyService:
                     raise StudyConflictError(
                         f"run {name!r} exists and is not a study; choose another name"
                     ) from None
-                if StudyConfig.from_dict(existing) != config:
+                differences = settings_differences(
+                    StudyConfig.from_dict(existing).to_dict(), config.to_dict())
+                if differences:
                     raise StudyConflictError(
-                        f"study {name!r} exists with other settings; choose another name or "
-                        "create it with the same settings"
+                        f"study {name!r} exists with other settings: {differences}; choose "
+                        "another name or create it with the same settings"
                     ) from None
                 created = False
         return self.status(name), created
