@@ -418,7 +418,7 @@ def test_a_resume_of_another_kind_of_run_or_other_settings_is_one_line_before_an
     code, out, err = graspbo(capfd, monkeypatch, "optimize", "lego", "--mode", "free",
                              "--resume", "camp", "--store", str(store))
     assert code == 2 and out == "" and err.count("\n") == 1
-    assert "run 'camp' is a campaign run, not an optimization" in err
+    assert "run 'camp' is of kind 'campaign', not an optimization" in err
     code, out, err = graspbo(capfd, monkeypatch, "optimize", "lego", "--mode", "free",
                              "--seed", "9", "--resume", "opt", "--store", str(store))
     assert code == 2 and out == "" and err.count("\n") == 1

@@ -54,6 +54,18 @@ def test_same_name_with_other_settings_is_refused(serial_store) -> None:
                                   n_init=3, iterations=2, ycb_dir=spec.ycb_dir), path)
 
 
+def test_a_name_taken_by_a_run_of_another_kind_is_refused(tmp_path) -> None:
+    path = tmp_path / "runs.db"
+    with RunStore(path) as store:
+        store.create_run("taken", {"kind": "optimize", "object": "mug"}, 0)
+    with pytest.raises(CampaignConflictError,
+                       match=r"run 'taken' in .* is of kind 'optimize', not a campaign; give"):
+        run_campaign(CampaignSpec("metrics", name="taken", mode="free", n_init=3,
+                                  iterations=2), path)
+    with RunStore(path) as store:
+        assert [run.name for run in store.list_runs()] == ["taken"]
+
+
 def test_interrupted_campaign_resumes_partial_runs_exactly(tmp_path, serial_store,
                                                            monkeypatch) -> None:
     reference_path, spec = serial_store

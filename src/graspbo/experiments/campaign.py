@@ -272,6 +272,11 @@ def open_campaign(store: RunStore, spec: CampaignSpec) -> str:
     name = spec.campaign_name
     record = spec.record()
     run, _created = store.ensure_run(name, record, spec.seed)
+    kind = run.config.get("kind")
+    if kind != "campaign":
+        raise CampaignConflictError(
+            f"run {name!r} in {store.path} is of kind {kind!r}, not a campaign; give another "
+            "--name")
     differences = settings_differences(run.config, record)
     if differences:
         raise CampaignConflictError(

@@ -88,8 +88,8 @@ def resume_conflict(name: str, stored: Mapping[str, Any], config: OptimizeConfig
     (said one by one). None when it can: only the budget and the answer's check differ."""
     kind = stored.get("kind")
     if kind != "optimize":
-        return (f"run {name!r} is a {kind} run, not an optimization; give --resume the name "
-                "of an optimization run, or --name a new one")
+        return (f"run {name!r} is of kind {kind!r}, not an optimization; give --resume the "
+                "name of an optimization run, or --name a new one")
     differences = OptimizeConfig.from_dict(
         {key: value for key, value in stored.items() if key != "kind"}
     ).problem_differences(config)
