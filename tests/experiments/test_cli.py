@@ -88,3 +88,20 @@ def test_bad_input_is_one_line_with_exit_code_2(tmp_path, capfd, monkeypatch) ->
         lines = (out + err).strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("graspbo: error:"), (out, err)
     assert not store.exists()
+
+
+def test_a_name_taken_by_another_kind_of_run_is_one_line_without_a_bar(tmp_path, capfd,
+                                                                        monkeypatch) -> None:
+    store = tmp_path / "runs.db"
+    with RunStore(store) as opened:
+        opened.create_run("taken", {"kind": "optimize", "object": "mug"}, 0)
+    before = store.read_bytes()
+    monkeypatch.setattr(sys, "argv", ["graspbo", "campaign", "ablation", "--name", "taken",
+                                      "--store", str(store)])
+    with pytest.raises(SystemExit) as ended:
+        main()
+    out, err = capfd.readouterr()
+    assert ended.value.code == 2
+    lines = (out + err).strip().splitlines()
+    assert len(lines) == 1 and "is of kind 'optimize', not a campaign" in lines[0], (out, err)
+    assert store.read_bytes() == before

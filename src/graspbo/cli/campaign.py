@@ -95,6 +95,7 @@ def campaign(
     bar = progress.add_task(spec.campaign_name, total=None)
 
     def on_plan(total: int, skipped: int) -> None:
+        progress.start()  # the campaign's run is open: no bar before a refusal
         progress.update(bar, total=total, completed=skipped)
         if skipped:
             console.print(f"{skipped} of {total} optimizations already finished: skipped",
@@ -105,13 +106,14 @@ def campaign(
         progress.update(bar, completed=done)
 
     try:
-        with progress:
-            report = run_campaign(spec, store, backend=backend, on_result=on_result,
-                                  on_plan=on_plan)
+        report = run_campaign(spec, store, backend=backend, on_result=on_result,
+                              on_plan=on_plan)
     except (CampaignConflictError, StoreError) as error:
         raise fail(str(error)) from None
     except (ConnectionError, OSError) as error:
         raise fail(str(error), code=1) from None
+    finally:
+        progress.stop()
     console.print(f"campaign {report.name}: {len(report.results)} optimizations run, "
                   f"{report.skipped} skipped, {report.wall_time:.1f} s; store {store}",
                   soft_wrap=True, markup=False, highlight=False)
