@@ -62,6 +62,18 @@ def one_line_exit_2(code: int, err: str, *words: str) -> None:
         assert word in lines[0], err
 
 
+def optimize_refuses(capfd, monkeypatch, store: Path, obj: str, *words: str) -> None:
+    """``graspbo optimize OBJ --mode free`` on ``store`` ends in one line holding ``words``,
+    exit 2, with nothing on stdout and the store and its folder unchanged."""
+    before, files = digest(store), listing(store.parent.parent)
+    code, out, err = graspbo(capfd, monkeypatch, "optimize", obj, "--mode", "free",
+                             "--store", str(store))
+    one_line_exit_2(code, err, *words)
+    assert out == ""
+    assert digest(store) == before
+    assert listing(store.parent.parent) == files
+
+
 @pytest.mark.parametrize(
     ("args", "words"),
     [
@@ -93,13 +105,7 @@ def test_bad_optimize_input_writes_nothing(capfd, monkeypatch, store, args, word
 def test_an_empty_mesh_is_one_line(capfd, monkeypatch, store, content):
     mesh = store.parent / "empty.obj"
     mesh.write_text(content)
-    before, files = digest(store), listing(store.parent.parent)
-    code, out, err = graspbo(capfd, monkeypatch, "optimize", str(mesh), "--mode", "free",
-                             "--store", str(store))
-    one_line_exit_2(code, err, "empty.obj", "no surface")
-    assert out == ""
-    assert digest(store) == before
-    assert listing(store.parent.parent) == files
+    optimize_refuses(capfd, monkeypatch, store, str(mesh), "empty.obj", "no surface")
 
 
 @pytest.mark.slow
@@ -112,13 +118,8 @@ def test_an_object_that_falls_off_the_table_is_one_line(capfd, monkeypatch, stor
     from graspbo.sim.objects import ObjectPlacementError
 
     duck = Path(pybullet_data.getDataPath()) / "duck_vhacd.obj"
-    before, files = digest(store), listing(store.parent.parent)
-    code, out, err = graspbo(capfd, monkeypatch, "optimize", str(duck), "--mode", "free",
-                             "--store", str(store))
-    one_line_exit_2(code, err, "duck_vhacd", "did not come to rest", "--scale")
-    assert out == ""
-    assert digest(store) == before
-    assert listing(store.parent.parent) == files
+    optimize_refuses(capfd, monkeypatch, store, str(duck), "duck_vhacd", "did not come to rest",
+                     "--scale")
     with pytest.raises(ObjectPlacementError):
         SimExecutor.build(str(duck), "free").close()
     with SimExecutor.build(str(duck), "free", scale=0.05) as scaled:
@@ -153,13 +154,7 @@ def test_an_object_put_off_the_table_creates_no_store(capfd, monkeypatch, tmp_pa
 def test_a_broken_urdf_is_one_line(capfd, monkeypatch, store, text, words):
     urdf = store.parent / "broken.urdf"
     urdf.write_text(text)
-    before, files = digest(store), listing(store.parent.parent)
-    code, out, err = graspbo(capfd, monkeypatch, "optimize", str(urdf), "--mode", "free",
-                             "--store", str(store))
-    one_line_exit_2(code, err, "broken.urdf", *words)
-    assert out == ""
-    assert digest(store) == before
-    assert listing(store.parent.parent) == files
+    optimize_refuses(capfd, monkeypatch, store, str(urdf), "broken.urdf", *words)
 
 
 SHEET_URDF = """<robot name="sheet"><link name="base">
@@ -177,13 +172,8 @@ def test_a_urdf_whose_collision_mesh_is_flat_is_one_line(capfd, monkeypatch, sto
     (store.parent / "sheet.obj").write_text(flat)
     urdf = store.parent / "sheet.urdf"
     urdf.write_text(SHEET_URDF.format(mesh="sheet.obj"))
-    before, files = digest(store), listing(store.parent.parent)
-    code, out, err = graspbo(capfd, monkeypatch, "optimize", str(urdf), "--mode", "free",
-                             "--store", str(store))
-    one_line_exit_2(code, err, "'sheet'", "is flat", "no inside to grasp")
-    assert out == ""
-    assert digest(store) == before
-    assert listing(store.parent.parent) == files
+    optimize_refuses(capfd, monkeypatch, store, str(urdf), "'sheet'", "is flat",
+                     "no inside to grasp")
     slab = flat + "".join(f"v {x} {y} 0.02\n" for x, y in corners) + "f 5 6 7\nf 5 7 8\n"
     (store.parent / "slab.obj").write_text(slab)
     (store.parent / "slab.urdf").write_text(SHEET_URDF.format(mesh="slab.obj"))
