@@ -123,19 +123,21 @@ def test_bad_weights_file_is_one_line_exit_2(tmp_path, content, message) -> None
 
 
 def test_a_resumed_run_keeps_the_weights_it_was_started_with(tmp_path) -> None:
-    from graspbo.cli.optimize import stored_weights
+    from graspbo.cli.optimize import stored_config, stored_weights
     from graspbo.optimize import OptimizeConfig
     from graspbo.optimize.loop import open_run
 
     path = tmp_path / "runs.db"
-    assert stored_weights(path, "old") == ()  # no store: nothing to keep, nothing created
+    # no store: nothing to keep, nothing created
+    assert stored_weights(stored_config(path, "old")) == ()
     assert not path.exists()
     paper = OptimizeConfig(object="lego", mode="free", weights=(0.0, 1.0, 0.0, 0.0))
     with RunStore(path) as store:
         open_run(store, "old", paper, resume=False)
-    assert stored_weights(path, "old") == (0.0, 1.0, 0.0, 0.0)
-    assert stored_weights(path, "new") == ()
+    assert stored_weights(stored_config(path, "old")) == (0.0, 1.0, 0.0, 0.0)
+    assert stored_weights(stored_config(path, "new")) == ()
     # resuming with the weights the CLI would now pass is the same problem again
     with RunStore(path) as store:
-        again = OptimizeConfig(object="lego", mode="free", weights=stored_weights(path, "old"))
+        again = OptimizeConfig(object="lego", mode="free",
+                               weights=stored_weights(stored_config(path, "old")))
         assert open_run(store, "old", again, resume=True) == []

@@ -94,11 +94,11 @@ def stored_config(store_path: Path, run: str) -> dict | None:
         return None
 
 
-def stored_weights(store_path: Path, run: str) -> tuple[float, ...]:
-    """The Q_m weights the stored run ``run`` was started with, or ``()`` when the store or the
-    run does not exist: a run resumed without ``--metric`` or ``--weights`` keeps its weights,
-    whatever the default of this version."""
-    weights = (stored_config(store_path, run) or {}).get("weights") or ()
+def stored_weights(stored: dict | None) -> tuple[float, ...]:
+    """The Q_m weights a stored run was started with (its config ``stored``, from
+    :func:`stored_config`), or ``()`` without one: a run resumed without ``--metric`` or
+    ``--weights`` keeps its weights, whatever the default of this version."""
+    weights = (stored or {}).get("weights") or ()
     return tuple(float(w) for w in weights)
 
 
@@ -213,11 +213,11 @@ def optimize(
     try:
         if name is not None:
             check_run_name(name, "--name")
+        stored = None
         if resume is not None:
             check_run_name(resume, "--resume")
-        chosen = parse_weights(metric, weights)
-        if not chosen and resume is not None:
-            chosen = stored_weights(store, resume)
+            stored = stored_config(store, resume)
+        chosen = parse_weights(metric, weights) or stored_weights(stored)
         config = OptimizeConfig(
             object=str(object_name), mode=mode, objective=objective,
             weights=chosen, n_init=init, iterations=iterations,
@@ -230,7 +230,6 @@ def optimize(
         )
     except ValueError as error:
         raise fail(str(error)) from None
-    stored = None if resume is None else stored_config(store, resume)
     if resume is not None and stored is not None:  # refused before the world is built
         conflict = resume_conflict(resume, stored, config)
         if conflict is not None:
