@@ -129,10 +129,12 @@ def _client(url: str, token_file: Path) -> Any:
 
 
 def _call(function: Any, *args: Any, **kwargs: Any) -> None:
-    from graspbo.robot.client import ServiceCallError
+    from graspbo.robot.client import NonFiniteError, ServiceCallError
 
     try:
         reply = function(*args, **kwargs)
+    except NonFiniteError as error:  # NaN or infinity in a told field: refused before sending
+        raise fail(str(error)) from None
     except ServiceCallError as error:  # status 0: no server there (a wrong --url)
         bad_input = error.status == 0 or 400 <= error.status < 500
         raise fail(" ".join(str(error).split()), code=2 if bad_input else 1) from None

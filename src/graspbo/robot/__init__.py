@@ -8,7 +8,7 @@ only.
 from __future__ import annotations
 
 from graspbo.robot.adapter import ReportingRobot, RobotCheck, RobotDriver, box_radius
-from graspbo.robot.client import Client, ServiceCallError, read_token
+from graspbo.robot.client import Client, NonFiniteError, ServiceCallError, read_token
 from graspbo.robot.convert import ReportError, check_report, report_to_outcome, tactile_contacts
 from graspbo.robot.report import FingertipReading, RobotReport
 from graspbo.robot.taxels import TaxelLayout, patch_contact, point_jacobian, quaternion_matrix
@@ -16,6 +16,7 @@ from graspbo.robot.taxels import TaxelLayout, patch_contact, point_jacobian, qua
 __all__ = [
     "Client",
     "FingertipReading",
+    "NonFiniteError",
     "ReportError",
     "ReportingRobot",
     "RobotCheck",

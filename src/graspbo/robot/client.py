@@ -2,11 +2,13 @@
 
 Needs ``httpx`` (the ``service`` extra). Every method returns the server's JSON reply as plain
 Python data; an error reply raises :class:`ServiceCallError` carrying the status code and the
-server's message, which names the offending field for a 422.
+server's message, which names the offending field for a 422. A body holding a number JSON cannot
+carry (NaN, an infinity) is not sent: :class:`NonFiniteError` names its field.
 """
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from types import TracebackType
@@ -22,6 +24,36 @@ class ServiceCallError(RuntimeError):
         super().__init__(f"HTTP {status}: {message}" if status else message)
         self.status = status
         self.message = message
+
+
+class NonFiniteError(ValueError):
+    """A request body holds NaN or an infinity, which JSON cannot carry; nothing was sent.
+
+    Parameters
+    ----------
+    location : str
+        The field, as the server names fields (``body.y``, ``body.report.fingertips.0.taxels...``).
+    value : float
+        The offending number.
+    """
+
+    def __init__(self, location: str, value: float) -> None:
+        super().__init__(f"{location}: {value} is not a finite number (JSON cannot carry it); "
+                         "nothing was sent")
+        self.location = location
+        self.value = value
+
+
+def _check_finite(value: Any, location: str) -> None:
+    """Raise :class:`NonFiniteError` for the first NaN or infinity in the JSON-ready ``value``."""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise NonFiniteError(location, value)
+    if isinstance(value, dict):
+        for key, item in value.items():
+            _check_finite(item, f"{location}.{key}")
+    elif isinstance(value, list | tuple):
+        for index, item in enumerate(value):
+            _check_finite(item, f"{location}.{index}")
 
 
 def read_token(path: str | os.PathLike[str]) -> str:
@@ -94,6 +126,7 @@ class Client:
         self.close()
 
     def _call(self, method: str, path: str, **kwargs: Any) -> Any:
+        _check_finite(kwargs.get("json"), "body")
         try:
             response = self._http.request(method, path, **kwargs)
         except self._httpx.HTTPError as error:
@@ -148,6 +181,13 @@ class Client:
         """Tell a trial's result: a robot report (scored by the server) or a ready ``y``.
 
         ``x`` instead of ``trial`` tells a point of the client's own choice.
+
+        Raises
+        ------
+        NonFiniteError
+            A NaN or an infinity anywhere in the body (nothing is sent).
+        ServiceCallError
+            The server refused it, or could not be reached.
         """
         body: dict[str, Any] = {}
         if trial is not None:
