@@ -69,8 +69,8 @@ def test_a_schema_1_store_is_upgraded_in_place_and_loses_nothing(v1_store):
 
     RunStore(v1_store).close()
 
-    assert _version(v1_store) == SCHEMA_VERSION == 3
-    assert _tables(v1_store) == ["pending", "runs", "sessions", "trials"]
+    assert _version(v1_store) == SCHEMA_VERSION == 4
+    assert _tables(v1_store) == ["owners", "pending", "runs", "sessions", "trials"]
     assert _read(v1_store, "SELECT * FROM runs ORDER BY id",
                  "SELECT * FROM trials ORDER BY run_id, idx", _NEW_PENDING) == [
         runs, trials, pending]

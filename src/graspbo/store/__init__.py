@@ -13,6 +13,7 @@ from graspbo.store.errors import (
     RunNotFoundError,
     StoreError,
 )
+from graspbo.store.owners import OwnerRecord, RunState, run_state
 from graspbo.store.readonly import ReadOnlyRunStore
 from graspbo.store.records import (
     PHASES,
@@ -33,15 +34,18 @@ __all__ = [
     "SCHEMA_VERSION",
     "ChangeRefusedError",
     "DuplicateTrialError",
+    "OwnerRecord",
     "PendingNotFoundError",
     "PendingRecord",
     "ReadOnlyRunStore",
     "RunExistsError",
     "RunNotFoundError",
     "RunRecord",
+    "RunState",
     "RunStore",
     "SessionRecord",
     "StoreError",
     "TrialRecord",
     "best_trial",
+    "run_state",
 ]

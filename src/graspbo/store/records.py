@@ -12,6 +12,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+from graspbo.store.owners import OwnerRecord, RunState, run_state
+
 Phase = Literal["init", "bo"]
 RunStatus = Literal["running", "finished", "failed"]
 
@@ -172,7 +174,8 @@ class RunRecord:
     name : str
         Unique name within the store.
     config : dict
-        The run's configuration as given at creation (JSON values); immutable.
+        The run's configuration as given at creation (JSON values); immutable but for its
+        budget (:meth:`graspbo.store.RunStore.update_run_config`).
     seed : int or None
         The run's random seed; immutable.
     status : {"running", "finished", "failed"}
@@ -183,6 +186,8 @@ class RunRecord:
         Version of graspbo that created the run.
     n_trials : int
         Number of trials stored for the run when the record was read.
+    owner : OwnerRecord or None
+        The process that works or worked on it (:mod:`graspbo.store.owners`), if one claimed it.
     """
 
     name: str
@@ -193,9 +198,18 @@ class RunRecord:
     finished: str | None
     code_version: str
     n_trials: int = 0
+    owner: OwnerRecord | None = None
+
+    @property
+    def state(self) -> RunState:
+        """What the run is doing now: its status, or for a running run whether its process
+        still works on it (:func:`graspbo.store.owners.run_state`)."""
+        return run_state(self.status, self.owner)
 
     def as_dict(self) -> dict[str, Any]:
-        """The record as a JSON-ready dictionary."""
+        """The record as a JSON-ready dictionary, with its :attr:`state` (``state``,
+        ``state_text``)."""
+        state = self.state
         return {
             "name": self.name,
             "config": dict(self.config),
@@ -205,6 +219,8 @@ class RunRecord:
             "finished": self.finished,
             "code_version": self.code_version,
             "n_trials": self.n_trials,
+            "state": state.label,
+            "state_text": state.text,
         }
 
 

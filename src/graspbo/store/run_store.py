@@ -27,6 +27,7 @@ from graspbo.store.errors import (
 )
 from graspbo.store.export import write_csv, write_json
 from graspbo.store.names import check_run_name
+from graspbo.store.owners import OWNER_COLUMNS, RunOwners, owner_from_columns
 from graspbo.store.pending import PendingTrials
 from graspbo.store.records import RunRecord, TrialRecord, to_json
 from graspbo.store.run_files import (
@@ -40,7 +41,7 @@ from graspbo.store.sessions import RunSessions
 
 _RUN_COLUMNS = (
     "name, config, seed, status, created, finished, code_version, "
-    "(SELECT COUNT(*) FROM trials WHERE trials.run_id = runs.id)"
+    "(SELECT COUNT(*) FROM trials WHERE trials.run_id = runs.id), " + OWNER_COLUMNS
 )
 #: The runs named ``?1`` or below it (``?1/...``: its child runs).
 _FAMILY = "(name = ?1 OR substr(name, 1, length(?1) + 1) = ?1 || '/')"
@@ -51,7 +52,7 @@ def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="microseconds")
 
 
-class RunStore(PendingTrials, RunSessions):
+class RunStore(PendingTrials, RunSessions, RunOwners):
     """Runs, their trials, pending trials and sessions in one SQLite file (WAL mode, schema
     version in ``user_version``).
 
@@ -66,9 +67,13 @@ class RunStore(PendingTrials, RunSessions):
       nothing. Appending a trial resolves (deletes) the run's pending trial of the same index in
       the same transaction, so a store never holds a pending trial whose trial is stored.
     - Immutable once written: a trial (every field; updates and deletes are refused by the
-      schema itself), a session, a run's config, seed, creation time and code version. A run's
-      status moves ``running -> finished | failed`` and ``failed -> running`` (resuming); a
-      finished run accepts no more trials.
+      schema itself), a session, a run's seed, creation time and code version; a run's config
+      but for a larger budget (:meth:`update_run_config`). A run's status moves ``running ->
+      finished | failed``, ``failed -> running`` (resuming) and ``finished -> running`` (a
+      larger budget); a finished run accepts no more trials.
+    - Owners: the process working on a run claims it, beats and says when it stops early
+      (:mod:`graspbo.store.owners`); :attr:`RunRecord.state` tells a running run from one whose
+      process is gone. The owner is bookkeeping, deleted with its run.
     - Whole runs only: :meth:`rename_run` renames a run with its child runs (``<run>/...``) and
       :meth:`delete_run` deletes a run with its trials, pending trials and sessions (its child
       runs only when asked); both refuse a running run unless forced, and move or remove the
@@ -121,7 +126,7 @@ class RunStore(PendingTrials, RunSessions):
 
     @staticmethod
     def _run_from_row(row: Sequence[Any]) -> RunRecord:
-        name, config, seed, status, created, finished, code_version, n_trials = row
+        name, config, seed, status, created, finished, code_version, n_trials = row[:8]
         return RunRecord(
             name=name,
             config=json.loads(config),
@@ -131,6 +136,7 @@ class RunStore(PendingTrials, RunSessions):
             finished=finished,
             code_version=code_version,
             n_trials=n_trials,
+            owner=owner_from_columns(row[8:]),
         )
 
     def _find_run(self, db: sqlite3.Connection, name: str) -> RunRecord | None:
@@ -253,6 +259,34 @@ class RunStore(PendingTrials, RunSessions):
             )
         return self.get_run(name)
 
+    def update_run_config(self, name: str, config: dict[str, Any], *,
+                          reopen: bool = False) -> RunRecord:
+        """Replace the stored config of the run ``name`` by ``config``; with ``reopen``, a
+        finished run is set back to ``running``.
+
+        The one change of a stored run's settings the callers make: a larger budget (``graspbo
+        optimize --resume ... --extend-budget``), which must be stored before the trials it
+        pays for, so that a crash mid-extension resumes to the new budget.
+
+        Raises
+        ------
+        RunNotFoundError
+            No such run.
+        ValueError
+            ``config`` is not a dict of JSON values with finite numbers.
+        """
+        if not isinstance(config, dict):
+            raise ValueError(f"run config must be a dict, got {type(config).__name__}")
+        text = to_json(config, "run config")
+        with self._write() as db:
+            if self._find_run(db, name) is None:
+                raise RunNotFoundError(self._missing(name))
+            db.execute("UPDATE runs SET config = ? WHERE name = ?", (text, name))
+            if reopen:
+                db.execute("UPDATE runs SET status = 'running', finished = NULL "
+                           "WHERE name = ? AND status = 'finished'", (name,))
+        return self.get_run(name)
+
     # -- deleting and renaming whole runs ---------------------------------------------------
 
     def _family(self, db: sqlite3.Connection, name: str) -> list[tuple[int, RunRecord]]:
@@ -330,7 +364,7 @@ class RunStore(PendingTrials, RunSessions):
                 # The trials go after their runs (the schema's trigger), so the foreign keys
                 # are checked at the commit.
                 db.execute("PRAGMA defer_foreign_keys = ON")
-                for table in ("sessions", "pending", "runs", "trials"):
+                for table in ("sessions", "pending", "owners", "runs", "trials"):
                     column = "id" if table == "runs" else "run_id"
                     db.execute(f"DELETE FROM {table} WHERE {column} IN ({marks})", ids)
                 aside = set_files_aside(self.path, name)  # last: a failure rolls back the rows

@@ -13,6 +13,10 @@ Versions
    migration from 1 copies the rows of a ``service_pending`` table into it, except rows whose
    trial is already stored (left by a version-1 server killed between storing a trial and
    deleting its row; version 1 dropped them when it read them), and drops ``service_pending``.
+3. Table ``sessions`` (a campaign's invocations, which schema 2 kept as runs); a run's
+   deletion takes its trials.
+4. Table ``owners``: the process working on a run (pid, host, its last heartbeat, and how it
+   ended), so a run whose process is gone can be told from one still running.
 
 A new store is created at version 1 and migrated, so every store has gone through the same
 steps. :func:`create` and :func:`upgrade` run inside the caller's transaction: an upgrade that
@@ -27,7 +31,7 @@ from collections.abc import Callable
 
 from graspbo.store.errors import StoreError
 
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 
 #: ``PRAGMA application_id`` of a graspbo store: the ASCII bytes "GRBO".
 APPLICATION_ID = 0x4752424F
@@ -200,9 +204,29 @@ def _upgrade_2_to_3(db: sqlite3.Connection) -> None:
             _move_session_run(db, run_id, campaign_id, config, seed, created)
 
 
+#: Table of the version-4 schema holding the process that works on a run: one row per run,
+#: replaced when another process takes the run over.
+OWNERS_TABLE = """
+CREATE TABLE owners (
+    run_id  INTEGER PRIMARY KEY REFERENCES runs (id),
+    pid     INTEGER NOT NULL,
+    host    TEXT NOT NULL,
+    started TEXT NOT NULL,
+    beat    TEXT NOT NULL,
+    ended   TEXT,
+    reason  TEXT
+)
+"""
+
+
+def _upgrade_3_to_4(db: sqlite3.Connection) -> None:
+    """Create ``owners`` (runs of older stores have no known owner)."""
+    db.execute(OWNERS_TABLE)
+
+
 #: ``_UPGRADES[v]`` migrates a store of schema ``v`` to ``v + 1``.
 _UPGRADES: dict[int, Callable[[sqlite3.Connection], None]] = {
-    1: _upgrade_1_to_2, 2: _upgrade_2_to_3,
+    1: _upgrade_1_to_2, 2: _upgrade_2_to_3, 3: _upgrade_3_to_4,
 }
 
 
