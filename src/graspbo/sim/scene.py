@@ -22,6 +22,7 @@ from graspbo.sim.hand_body import HandBody, hold_palm, load_hand, move_palm
 from graspbo.sim.objects import ObjectPlacementError
 from graspbo.sim.objects.catalogue import ObjectModel
 from graspbo.sim.objects.meshes import is_flat
+from graspbo.sim.objects.units import units_hint
 from graspbo.sim.world import (
     PhysicsSettings,
     SavedState,
@@ -148,10 +149,13 @@ class Scene:
         if abs(lower[2] - top) <= RESTING_TOLERANCE:
             return
         extent = float(np.max(upper - lower))
+        hint = units_hint(extent, self.hand_spec.finger_length, self.model.scale)
+        advice = ("check its units (--scale) and where it is put (--object-pose)" if hint is None
+                  else f"{hint}; else check where it is put (--object-pose)")
         raise ObjectPlacementError(
             f"the object {self.model.label!r} ({extent:.2f} m across) did not come to rest on "
             f"the table (its lowest point ended {lower[2] - top:+.2f} m from the table top): "
-            "check its units (--scale) and where it is put (--object-pose)")
+            f"{advice}")
 
     def _tighten(self, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The AABB cut to where the object's surface really is.

@@ -26,6 +26,7 @@ decomposed; other bare meshes are decomposed the same way. Meshes are handled in
 
 from __future__ import annotations
 
+import difflib
 import math
 import os
 import re
@@ -150,6 +151,19 @@ def catalogue_names() -> tuple[str, ...]:
     return (*_PYBULLET_DATA, *_YCB)
 
 
+def closest_name(text: str) -> str | None:
+    """The catalogue name ``text`` was most likely meant to be, or ``None``.
+
+    ``text`` is compared (:func:`difflib.get_close_matches`) with the catalogue names and the
+    YCB set's own names of the catalogue's YCB objects (their folder names, such as
+    ``006_mustard_bottle`` or ``YcbMustardBottle``), each standing for its catalogue name.
+    """
+    meant = {folder: name for name, entry in _YCB.items() for folder in entry.folders}
+    meant.update({name: name for name in catalogue_names()})
+    matches = difflib.get_close_matches(text, meant, n=1)
+    return meant[matches[0]] if matches else None
+
+
 def load_object(name_or_path: str | Path, *, ycb_dir: str | Path | None = None,
                 mass: float | None = None) -> ObjectModel:
     """Resolve a catalogue name or a ``.urdf``/``.obj``/``.stl`` path to an :class:`ObjectModel`.
@@ -191,9 +205,10 @@ def load_object(name_or_path: str | Path, *, ycb_dir: str | Path | None = None,
     path = Path(text).expanduser()
     suffix = path.suffix.lower()
     if suffix not in (".urdf", ".obj", ".stl"):
+        guess = closest_name(text)
         raise ObjectNotFoundError(
-            f"unknown object {text!r}: give one of {', '.join(catalogue_names())} "
-            "or a path to a .urdf, .obj or .stl file"
+            f"unknown object {text!r}{'' if guess is None else f' (did you mean {guess!r}?)'}: "
+            f"give one of {', '.join(catalogue_names())} or a path to a .urdf, .obj or .stl file"
         )
     if not path.is_file():
         raise ObjectNotFoundError(f"object file {path} does not exist")

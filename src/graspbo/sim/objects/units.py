@@ -1,0 +1,70 @@
+"""The units a mesh far from the hand's size was likely written in, and the scale that fixes it.
+
+A mesh file carries no units: PyBullet reads its numbers as metres, so a mustard bottle modelled
+in millimetres loads 190 m tall and falls through or off the table. Of the usual modelling units
+(:data:`UNITS`), the ones whose conversion brings the object's size into the range the hand can
+plausibly grasp (:data:`GRASPABLE_SIZE_RATIO` times its finger length) are the likely ones.
+"""
+
+from __future__ import annotations
+
+import math
+
+#: Object sizes (largest side over the hand's finger length) the hand can plausibly grasp;
+#: outside them the object is in other units, or the wrong object.
+GRASPABLE_SIZE_RATIO = (0.2, 5.0)
+
+#: Units meshes are commonly modelled in, with the ``--scale`` that converts each to metres.
+UNITS = (("millimetres", 0.001), ("centimetres", 0.01), ("inches", 0.0254))
+
+
+def likely_units(extent: float, finger_length: float) -> list[tuple[str, float]]:
+    """The units of :data:`UNITS` an object ``extent`` metres across was likely modelled in.
+
+    Parameters
+    ----------
+    extent : float
+        The object's largest side as loaded (its numbers read as metres), metres.
+    finger_length : float
+        The hand's finger length, metres.
+
+    Returns
+    -------
+    list of (str, float)
+        ``(unit, scale)`` of every unit whose conversion brings ``extent`` into the graspable
+        range, the one bringing it nearest the range's geometric middle first; empty when the
+        object is already in that range or no unit brings it there.
+    """
+    low, high = (ratio * finger_length for ratio in GRASPABLE_SIZE_RATIO)
+    if low <= extent <= high:
+        return []
+    middle = math.sqrt(low * high)
+    fitting = [(unit, scale) for unit, scale in UNITS if low <= extent * scale <= high]
+    return sorted(fitting, key=lambda pair: abs(math.log(extent * pair[1] / middle)))
+
+
+def units_hint(extent: float, finger_length: float, scale: float = 1.0) -> str | None:
+    """The ``--scale`` advice for an object ``extent`` metres across, or ``None``.
+
+    Parameters
+    ----------
+    extent : float
+        The object's largest side as loaded, metres.
+    finger_length : float
+        The hand's finger length, metres.
+    scale : float
+        The scale the object was loaded with (the advice multiplies it).
+
+    Returns
+    -------
+    str or None
+        E.g. ``"if its mesh is in millimetres, give --scale 0.001 (then 0.190 m across)"``, one
+        clause per likely unit (:func:`likely_units`), likeliest first; ``None`` when no unit
+        is likely.
+    """
+    units = likely_units(extent, finger_length)
+    if not units:
+        return None
+    clauses = [f"in {unit}, give --scale {scale * factor:.3g} (then {extent * factor:.3f} m "
+               "across)" for unit, factor in units]
+    return "if its mesh is " + "; if ".join(clauses)
