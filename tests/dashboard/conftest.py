@@ -14,7 +14,14 @@ import pytest
 pytest.importorskip("fastapi")
 pytest.importorskip("uvicorn")
 
-from made_runs import CHECKED_RUN, SIM_RUN, write_campaign, write_checked_run, write_sim_run
+from made_runs import (
+    CHECKED_RUN,
+    OBJECTS_CAMPAIGN,
+    SIM_RUN,
+    write_campaign,
+    write_checked_run,
+    write_sim_run,
+)
 from served import ConsoleLog, Served
 
 #: The browser the tests drive: Debian's chromium package, or the one this variable names.
@@ -62,10 +69,12 @@ def page(browser: Any) -> Iterator[tuple[Any, ConsoleLog]]:
 
 @pytest.fixture(scope="session")
 def made_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A store holding a tiny simulated run (``SIM_RUN``), a small campaign and a run with
-    its robustness check and summary (``CHECKED_RUN``); only read by the tests."""
+    """A store holding a tiny simulated run (``SIM_RUN``), a small campaign of Table IV, a
+    tinier one of Table II and a run with its robustness check and summary (``CHECKED_RUN``);
+    only read by the tests."""
     path = tmp_path_factory.mktemp("made") / "runs.db"
     write_sim_run(path, SIM_RUN)
     write_campaign(path)
+    write_campaign(path, OBJECTS_CAMPAIGN)
     write_checked_run(path, CHECKED_RUN)
     return path

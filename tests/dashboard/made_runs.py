@@ -30,6 +30,10 @@ SIM_CONFIG = OptimizeConfig(object="chips_can", mode="free", n_init=2, iteration
 CAMPAIGN = CampaignSpec("transfer", name="transfer-tiny", objects=("chips_can",), reps=2,
                         n_init=2, iterations=1, mode="free")
 
+#: A campaign of Table II (a row label, then a column per object): one run of two trials.
+OBJECTS_CAMPAIGN = CampaignSpec("objects", name="objects-tiny", objects=("chips_can",), reps=1,
+                                n_init=2, iterations=0, mode="free")
+
 #: Lifts of the robustness check's candidates, best first: the second lifts most often.
 SCRIPT = ((True, False, True, False, False), (True, True, True, True, False),
           (False, False, False, False, False))
@@ -41,9 +45,9 @@ def write_sim_run(store: Path, name: str) -> None:
         run_loop(problem, writing, name)
 
 
-def write_campaign(store: Path) -> str:
-    """Run :data:`CAMPAIGN` into ``store``; its name."""
-    return run_campaign(CAMPAIGN, store).name
+def write_campaign(store: Path, spec: CampaignSpec = CAMPAIGN) -> str:
+    """Run the campaign ``spec`` into ``store``; its name."""
+    return run_campaign(spec, store).name
 
 
 class ScriptedLifts:

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from fake_runs import write_sample_store
-from made_runs import CAMPAIGN, CHECKED_RUN, SCRIPT, SIM_RUN
+from made_runs import CAMPAIGN, CHECKED_RUN, OBJECTS_CAMPAIGN, SCRIPT, SIM_RUN
 from served import ConsoleLog, Served
 
 from graspbo.dashboard import create_app
@@ -19,6 +19,24 @@ from graspbo.dashboard import create_app
 #: Series of each chart on the campaign page.
 SERIES = """() => [...document.querySelectorAll('#panels .chart')].map((box) =>
     echarts.getInstanceByDom(box).getOption().series.length)"""
+
+
+#: Per labelled header of the paper's table: its text, and whether it stands over the text of
+#: its column's first row (their horizontal extents overlap).
+HEADERS_OVER_CELLS = """() => {
+    const extent = (node) => {
+        const range = document.createRange();
+        range.selectNodeContents(node);
+        return range.getBoundingClientRect();
+    };
+    const table = document.querySelector('#paper-table table');
+    const first = table.querySelector('tbody tr');
+    return [...table.querySelectorAll('thead th')].filter((th) => th.textContent)
+        .map((th) => {
+            const head = extent(th), cell = extent(first.cells[th.cellIndex]);
+            return [th.textContent, head.left < cell.right && cell.left < head.right];
+        });
+}"""
 
 
 def _screenshot(tab: Any, path: Path) -> None:
@@ -51,7 +69,22 @@ def test_the_campaign_page_shows_its_table_claims_and_lines(
                      for robust in ("", ", robust") for i in range(1, 5)]
     assert tab.get_by_role("link", name="the campaign's runs").get_attribute("href") == (
         f"./?campaign={CAMPAIGN.name}")
+    assert tab.evaluate("""() => echarts.getInstanceByDom(document.querySelector(
+        '#panels .chart')).getOption().xAxis[0].data""") == ["0", "1", "2"]
     _screenshot(tab, tmp_path / "campaign.png")
+    assert log.errors == []
+
+
+def test_table_ii_puts_each_object_over_its_own_column(
+    made_store: Path, tmp_path: Path, serve: Callable[[Any], Served],
+    page: tuple[Any, ConsoleLog],
+) -> None:
+    tab, log = page
+    tab.goto(serve(create_app(made_store)).url + f"/campaign?name={OBJECTS_CAMPAIGN.name}")
+    tab.wait_for_function("() => document.body.dataset.campaign === '1/1'")
+    assert tab.locator("#table-title").inner_text().startswith("Table II.")
+    assert tab.evaluate(HEADERS_OVER_CELLS) == [["Pringles (chips can)", True]]
+    _screenshot(tab, tmp_path / "table_ii.png")
     assert log.errors == []
 
 

@@ -63,7 +63,7 @@ def test_convergence_is_the_mean_best_so_far_with_a_band_in_0_1(made_store: Path
         assert line["n_runs"] == len(runs) == 2
         assert line["band"] is False  # two runs: the chart leaves the band out
         assert line["legend"] == f"{line['label']} (n=2, too few runs for a band)"
-        assert points[:, 0].tolist() == [1, 2, 3]
+        assert points[:, 0].tolist() == [0, 1, 2]  # trial numbers start at 0
         assert np.allclose(points[:, 1], best.mean(axis=0))
         half = 12.7062047 * best.std(axis=0, ddof=1) / np.sqrt(2)  # t(0.975, 1 dof)
         assert np.allclose(points[:, 2], np.clip(best.mean(axis=0) - half, 0, 1), atol=1e-6)

@@ -29,13 +29,14 @@ CAMPAIGN_CACHE_SIZE = 4
 
 
 def _panel(panel: Panel) -> dict[str, Any]:
-    """One panel's lines as ``[trial, mean, lower, upper]`` rows, clipped to [0, 1]; a line of
-    fewer than :data:`MIN_BAND_RUNS` runs is drawn without its band, as in the report."""
+    """One panel's lines as ``[trial, mean, lower, upper]`` rows, clipped to [0, 1], trials
+    numbered from 0 as everywhere else in graspbo; a line of fewer than :data:`MIN_BAND_RUNS`
+    runs is drawn without its band, as in the report."""
     lines = []
     for label, band in panel.lines:
         columns = [np.clip(values, 0.0, 1.0) for values in (band.mean, band.lower, band.upper)]
-        rows = [[int(trial), *map(float, values)]
-                for trial, *values in zip(band.trial, *columns, strict=True)]
+        rows = [[trial, *map(float, values)]
+                for trial, values in enumerate(zip(*columns, strict=True))]
         lines.append({"label": label, "legend": band_label(label, band), "n_runs": band.n_runs,
                       "band": band.n_runs >= MIN_BAND_RUNS, "points": rows})
     return {"title": panel.title, "n_init": panel.n_init, "lines": lines}

@@ -46,19 +46,24 @@
 
   // "0.512 (0.640)", "3/5 (1/5)", "– (0.640)": ours, then the paper's in a muted span; a
   // label ("Pringles (chips can)") stays as it is.
+  const PAPER_CELL = /^([\d–]\S*) \(([^()]*)\)$/;
   function paperCell(text) {
-    const found = /^([\d–]\S*) \(([^()]*)\)$/.exec(text);
+    const found = PAPER_CELL.exec(text);
     if (!found) return element("td", { text });
     return element("td", { class: "num" }, [
       found[1], " ", element("span", { class: "paper", text: `(${found[2]})` })]);
   }
 
+  // A column of "ours (paper)" cells is right-aligned, its header too, so that each header
+  // stands over its own numbers (left-aligned, an object's name stood over the row labels).
   function showTable(table) {
     document.getElementById("table-section").hidden = table === null;
     if (table === null) return;
     document.getElementById("table-title").textContent = table.title;
-    const head = element("thead", {}, [element("tr", {}, table.header.map((label) =>
-      element("th", { text: label })))]);
+    const numeric = table.header.map((_, at) => table.rows.some((row) =>
+      PAPER_CELL.test(row[at] || "")));
+    const head = element("thead", {}, [element("tr", {}, table.header.map((label, at) =>
+      element("th", numeric[at] ? { class: "num", text: label } : { text: label })))]);
     const body = element("tbody", {}, table.rows.map((row) =>
       element("tr", {}, row.map(paperCell))));
     document.getElementById("paper-table").replaceChildren(
@@ -102,21 +107,22 @@
         const [, mean, low, high] = line.points[at];
         return `${line.label}: ${format(mean)} [${format(low)}, ${format(high)}]`;
       });
-      return [`trial ${at + 1}`, ...lines].join("<br>");
+      return [`trial #${at}`, ...lines].join("<br>");
     };
   }
 
   function plotPanel(chart, panel, ylabel) {
     const length = Math.max(...panel.lines.map((line) => line.points.length));
-    const trials = Array.from({ length }, (_, i) => String(i + 1));
+    const trials = Array.from({ length }, (_, i) => String(i)); // trial numbers start at 0
     const series = panel.lines.flatMap((line, at) =>
       lineSeries(line, COLORS[at % COLORS.length], at));
     const mean = series[0];
     mean.markLine = { silent: true, symbol: "none", label: { show: false },
                       lineStyle: { type: "dashed", color: "#888" }, data: [{ yAxis: 0.5 }] };
     if (panel.n_init > 0) {
+      const last = String(Math.min(panel.n_init, length) - 1);
       mean.markArea = { silent: true, itemStyle: { color: "rgba(0,0,0,0.06)" },
-                        data: [[{ xAxis: "1" }, { xAxis: String(Math.min(panel.n_init, length)) }]] };
+                        data: [[{ xAxis: "0" }, { xAxis: last }]] };
     }
     chart.setOption({
       animation: false,
@@ -124,7 +130,7 @@
       grid: { left: 56, right: 16, top: 64, bottom: 40 },
       legend: { top: 24, type: "scroll" },
       tooltip: { trigger: "axis", formatter: tooltip(panel) },
-      xAxis: { type: "category", boundaryGap: false, data: trials, name: "trial",
+      xAxis: { type: "category", boundaryGap: false, data: trials, name: "trial #",
                nameLocation: "middle", nameGap: 26 },
       yAxis: { type: "value", min: 0, max: 1, name: ylabel, nameLocation: "middle",
                nameGap: 36 },
