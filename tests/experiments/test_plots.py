@@ -1,10 +1,12 @@
 """Report figures as data: bands inside the score's range, no band from two runs, legends
-under the axes, gallery titles that are unique and grids without empty rows."""
+under the axes and inside the figure, trial numbers from 0 on integer ticks, gallery titles that
+are unique and grids without empty rows."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from figure_checks import legends_outside_the_figure, visible_trial_ticks
 
 from graspbo.experiments.plots import (
     Panel,
@@ -13,6 +15,7 @@ from graspbo.experiments.plots import (
     gallery_figure,
     gallery_grid,
     gallery_title,
+    trial_range,
 )
 from graspbo.experiments.results import CampaignData, Optimization, best_so_far_band
 from graspbo.experiments.tables import object_name
@@ -59,6 +62,41 @@ def test_each_legend_sits_under_its_axes() -> None:
     for axes in figure.axes:
         legend, frame = axes.get_legend().get_window_extent(), axes.get_window_extent()
         assert not legend.overlaps(frame) and legend.y1 <= frame.y0
+
+
+def _one_run_panel(title: str, labels: list[str], trials: int = 5) -> Panel:
+    """A campaign of one repetition: one run per line, too few for a band."""
+    return Panel(title, [(label, best_so_far_band([np.linspace(0.0, 0.3, trials)]))
+                         for label in labels], n_init=3)
+
+
+def test_band_trials_are_numbered_from_0() -> None:
+    band = best_so_far_band([np.array([0.1, 0.4, 0.2]), np.array([0.0, 0.0, 0.9])])
+    assert band.trial.tolist() == [0, 1, 2]
+    assert trial_range(Panel("mug", [("iso", band)], n_init=2)) == (-0.5, 2.5)
+
+
+@pytest.mark.parametrize("panels", [1, 2, 5])
+def test_one_repetition_gives_legends_inside_the_figure(panels) -> None:
+    labels = ["Pringles (chips can)", "Mug", "Power drill (standing on its battery)"]
+    figure = convergence_figure([_one_run_panel(f"object {i}", labels) for i in range(panels)],
+                                ylabel="best y_gr so far", title="objects: mean best-so-far")
+    assert legends_outside_the_figure(figure) == []
+    for axes in figure.axes:  # and the panel is not squeezed to a sliver by its legend
+        assert axes.get_window_extent().width > 0.5 * figure.bbox.width / panels
+
+
+def test_the_trial_axis_has_integer_ticks_from_0_and_shades_the_initial_design() -> None:
+    figure = convergence_figure([_one_run_panel("y_gr", ["Mug"])], ylabel="y", title="t")
+    (ticks,) = visible_trial_ticks(figure)
+    assert ticks and all(t == int(t) for t in ticks) and ticks[0] == 0.0, ticks
+    (axes,) = figure.axes
+    assert axes.get_xlim() == (-0.5, 4.5)
+    (line,) = axes.get_lines()[:1]
+    assert line.get_xdata().tolist() == [0, 1, 2, 3, 4]
+    shade = axes.patches[0].get_extents()
+    x0, x1 = axes.transData.inverted().transform([(shade.x0, 0), (shade.x1, 0)])[:, 0]
+    assert (x0, x1) == pytest.approx((-0.5, 2.5))  # trials #0-#2: the 3 initial ones
 
 
 def test_gallery_titles_are_unique_and_name_each_object_once() -> None:

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from graspbo.experiments.report import campaign_heading
 from graspbo.experiments.results import (
     CampaignData,
     Optimization,
@@ -106,3 +107,15 @@ def test_metrics_and_transfer_tables_count_runs() -> None:
     assert transfer_successes(data) == {"iso": 1, "eps": 0, "vol": 0, "uni": 0}
     transfer = transfer_table(CampaignData("t", {"preset": "transfer"}, runs))
     assert transfer.rows[-1][2] == cell("1/2", "8/15")
+
+
+@pytest.mark.parametrize(("objects", "named"), [
+    (("chips_can", "ycb_mug"), "2 objects: Pringles (chips can), Mug"),
+    (("lego_duplo",), "1 object: Lego (Duplo)"),
+])
+def test_the_heading_counts_the_objects_the_campaign_ran(objects, named) -> None:
+    data = CampaignData("objects-3+2", {"preset": "objects"},
+                        [_optimization("y_gr w2 = 1", [0.1, 0.2], obj=obj, rep=rep)
+                         for obj in objects for rep in range(2)])
+    heading = campaign_heading(data)
+    assert heading == f"## Table II: objects-3+2 (y_gr with w2 = 1 on the arm; {named})"

@@ -25,6 +25,10 @@ COMPONENT = {"ablation": "y_simple", "objects": "y", "metrics": "y", "transfer":
 #: Fewest runs whose 95 % band is drawn: with two, the t-interval spans about 25 standard
 #: errors (t = 12.7), which says nothing about a score in [0, 1].
 MIN_BAND_RUNS = 3
+#: Inches of a convergence panel: its least width, and its height without the legend under it.
+PANEL_WIDTH, PANEL_HEIGHT = 4.2, 3.6
+#: Inches a panel is wider than its legend (the y axis' labels of the first).
+LEGEND_MARGIN = 0.8
 
 
 @dataclass(frozen=True)
@@ -77,18 +81,31 @@ def band_label(label: str, band: Band) -> str:
     return f"{label} (n={band.n_runs})"
 
 
+def trial_range(panel: Panel) -> tuple[float, float]:
+    """The trial axis of ``panel``: every trial number (from 0) with half a trial either side,
+    as the run's own convergence plot (:mod:`graspbo.optimize.plots`) shows it."""
+    last = max((int(band.trial[-1]) for _label, band in panel.lines if band.trial.size),
+               default=0)
+    return -0.5, last + 0.5
+
+
 def convergence_figure(panels: list[Panel], *, ylabel: str, title: str) -> Figure:
     """``panels`` side by side: mean best-so-far with its 95 % band (drawn for
-    :data:`MIN_BAND_RUNS` runs or more), the initial design shaded, the y = 0.5 line; each
-    panel's legend under it, where it covers no line."""
+    :data:`MIN_BAND_RUNS` runs or more), the initial design shaded, the y = 0.5 line, integer
+    trial numbers from 0 on the x axis; each panel's legend under it, one entry a row, where it
+    covers no line. The figure is made as wide and as tall as the legends need, so none is
+    cut, however few panels or long labels there are."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
 
-    figure = Figure(figsize=(4.2 * len(panels), 4.2), dpi=110, layout="constrained")
-    FigureCanvasAgg(figure)
+    figure = Figure(figsize=(PANEL_WIDTH * len(panels), PANEL_HEIGHT), dpi=110,
+                    layout="constrained")
+    canvas = FigureCanvasAgg(figure)
     axes = figure.subplots(1, len(panels), squeeze=False, sharey=True)[0]
+    legends = []
     for ax, panel in zip(axes, panels, strict=True):
-        ax.axvspan(0.5, panel.n_init + 0.5, color="0.93", label="initial design")
+        ax.axvspan(-0.5, panel.n_init - 0.5, color="0.93", label="initial design")
         for label, band in panel.lines:
             (line,) = ax.plot(band.trial, band.mean, lw=1.8, label=band_label(label, band))
             if band.n_runs >= MIN_BAND_RUNS:
@@ -96,11 +113,19 @@ def convergence_figure(panels: list[Panel], *, ylabel: str, title: str) -> Figur
                                 alpha=0.2, lw=0)
         ax.axhline(GOOD_GRASP, color="0.4", lw=0.8, ls="--", label=f"y = {GOOD_GRASP}")
         ax.set_title(panel.title, fontsize=10)
-        ax.set_xlabel("trial")
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncols=2,
-                  frameon=False)
+        ax.set_xlabel("trial #")
+        ax.set_xlim(*trial_range(panel))
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        legends.append(ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16),
+                                 ncols=1, frameon=False))
     axes[0].set_ylabel(ylabel)
     figure.suptitle(title, fontsize=11)
+    # a legend's size does not depend on the figure's: measure them, then make room
+    renderer = canvas.get_renderer()
+    extents = [legend.get_window_extent(renderer) for legend in legends]
+    width = max(PANEL_WIDTH, max(e.width for e in extents) / figure.dpi + LEGEND_MARGIN)
+    height = PANEL_HEIGHT + max(e.height for e in extents) / figure.dpi
+    figure.set_size_inches(width * len(panels), height)
     return figure
 
 

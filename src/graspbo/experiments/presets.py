@@ -117,7 +117,8 @@ class Preset:
     table : str
         The paper's table it reproduces.
     description : str
-        One line on what it runs.
+        One line on what it runs, naming no object (a campaign may run other objects: its
+        report's heading names them).
     objects : tuple of str
         The paper's objects.
     reps, n_init, iterations : int
@@ -191,9 +192,9 @@ PRESETS: dict[str, Preset] = {
     preset.name: preset
     for preset in (
         Preset("ablation", "Table I",
-               "mustard bottle, w2 = 1: y_simple free hand and arm, CP, y_AR, y_gr on the arm",
+               "w2 = 1: y_simple free hand and arm, CP, y_AR, y_gr on the arm",
                ("mustard_bottle",), 10, 20, 50, _ablation),
-        Preset("objects", "Table II", "y_gr with w2 = 1 on the arm for three objects",
+        Preset("objects", "Table II", "y_gr with w2 = 1 on the arm",
                ("mustard_bottle", "ycb_mug", "power_drill"), 10, 20, 50, _objects),
         Preset("metrics", "Table III",
                "y_gr on the arm with each metric alone: time until y_gr > 0.5",

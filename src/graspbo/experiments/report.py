@@ -25,7 +25,7 @@ from graspbo.experiments.results import (
     load_campaign,
     time_to_threshold,
 )
-from graspbo.experiments.tables import campaign_table
+from graspbo.experiments.tables import campaign_table, object_name
 from graspbo.store import ReadOnlyRunStore
 
 YLABEL = {"ablation": "best y_simple so far", "objects": "best y_gr so far",
@@ -224,6 +224,16 @@ def _budget(data: CampaignData) -> str:
            f"{label}{forced}"
 
 
+def campaign_heading(data: CampaignData) -> str:
+    """The Markdown heading of a campaign's section: its table, name, what the preset runs and
+    the objects this campaign ran (``2 objects: Pringles (chips can), Mug``)."""
+    preset = get_preset(data.preset)
+    objects = data.objects()
+    count = "1 object" if len(objects) == 1 else f"{len(objects)} objects"
+    names = ", ".join(object_name(o) for o in objects)
+    return f"## {preset.table}: {data.name} ({preset.description}; {count}: {names})"
+
+
 def _machine(data: CampaignData) -> str:
     if not data.sessions:
         return "no recorded session"
@@ -246,8 +256,7 @@ def campaign_section(data: CampaignData, figures: Path, link_base: str, *,
         render_gallery,
     )
 
-    preset = get_preset(data.preset)
-    lines = [f"## {preset.table}: {data.name} ({preset.description})", "",
+    lines = [campaign_heading(data), "",
              f"- Budget: {_budget(data)}",
              f"- Machine: {_machine(data)}",
              f"- Wall time: {data.wall_time:.0f} s over {len(data.sessions)} invocation(s)",

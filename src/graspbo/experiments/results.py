@@ -176,7 +176,8 @@ def mean_ci(values: np.ndarray | list[float], level: float = 0.95) -> tuple[floa
 
 @dataclass(frozen=True)
 class Band:
-    """Mean best-so-far curve over repetitions with its confidence band, trials from 1."""
+    """Mean best-so-far curve over repetitions with its confidence band; ``trial`` holds the
+    trial numbers, from 0 (a trial's index in the store, as everywhere in graspbo)."""
 
     trial: np.ndarray
     mean: np.ndarray
@@ -205,7 +206,7 @@ def best_so_far_band(curves: list[np.ndarray], level: float = 0.95, *,
         half = np.zeros(length)
     lower = np.minimum(np.maximum(mean - half, bounds[0]), mean)
     upper = np.maximum(np.minimum(mean + half, bounds[1]), mean)
-    return Band(np.arange(1, length + 1), mean, lower, upper, best.shape[0])
+    return Band(np.arange(length), mean, lower, upper, best.shape[0])
 
 
 def time_to_threshold(trials: tuple[TrialRecord, ...] | list[TrialRecord],
