@@ -244,6 +244,15 @@ def test_runs_list_and_show_print_names_and_values_whole(capfd, monkeypatch, sto
     assert "0.1235" in out and "0.9877" in out and "…" not in out
 
 
+def _answer(trial: int, y: float, phase: str, *, best: int) -> dict:
+    """A best-y answer as RunAnswer.as_dict() gives it."""
+    return {"source": "best_y", "trial": trial, "phase": phase, "y": y,
+            "pose": {"position": [0.0, 0.0, 0.2], "quaternion": [0.0, 0.0, 0.0, 1.0],
+                     "params": {"x": 0.0}},
+            "lifts": None, "attempts": None, "lift_rate_interval": None, "perturbation": None,
+            "note": None, "best_y": {"trial": best, "y": y, "phase": phase}}
+
+
 def test_trial_numbers_are_indices_from_zero(capfd, monkeypatch, store):
     from graspbo.cli.optimize import summary_table
 
@@ -254,6 +263,7 @@ def test_trial_numbers_are_indices_from_zero(capfd, monkeypatch, store):
     summary = {
         "object": "lego", "mode": "free", "objective": "gr", "run": "r", "best_y": 0.9,
         "best_trial": 8, "best_phase": "bo", "best_components": {}, "best_pose": None,
+        "answer": _answer(8, 0.9, "bo", best=8),
         "first_trial_above_0_5": 3, "n_trials": 10, "wall_time_s": 1.0,
         "simulation_time_s": 0.5, "optimizer_time_s": 0.4, "lift_time_s": 0.1, "lift": None,
         "robustness": {"summary": "trial #8 lifts 2 of 2 under x", "candidates": [
@@ -264,7 +274,7 @@ def test_trial_numbers_are_indices_from_zero(capfd, monkeypatch, store):
     console = Console(width=200, record=True)
     console.print(summary_table(summary))
     text = console.export_text()
-    assert "trial #8, bo" in text and "trial #3" in text and "  trial #8 " in text
+    assert "trial #8 (bo)" in text and "trial #3" in text and "  trial #8 " in text
     assert "trial 9" not in text
     assert "Q_m weights" not in text  # a summary without weights gets no row
     console = Console(width=200, record=True)
@@ -279,13 +289,14 @@ def test_a_file_object_is_named_by_its_file_in_the_title_and_by_its_path_in_a_ro
     summary = {
         "object": path, "object_source": path, "mode": "arm", "objective": "gr", "run": "r",
         "best_y": 0.7, "best_trial": 4, "best_phase": "bo", "best_components": {},
+        "answer": _answer(4, 0.7, "bo", best=4),
         "best_pose": None, "first_trial_above_0_5": None, "n_trials": 10, "wall_time_s": 1.0,
         "simulation_time_s": 0.5, "optimizer_time_s": 0.4, "lift_time_s": 0.0, "lift": None,
     }
     console = Console(width=120, record=True)
     console.print(summary_table(summary))
     lines = console.export_text().splitlines()
-    assert "best grasp of blob_513.urdf, arm mode" in lines[0]
+    assert "answer for blob_513.urdf, arm mode" in lines[0]
     assert any(path in line and "object" in line for line in lines[1:])
 
 

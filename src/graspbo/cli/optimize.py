@@ -23,11 +23,10 @@ from rich.progress import (
     TimeElapsedColumn,
     TimeRemainingColumn,
 )
-from rich.table import Column, Table
+from rich.table import Column
 
 from graspbo.choices import (
     GATED_STRATEGIES,
-    QUALITY_TERMS,
     ContactCount,
     Mode,
     ObjectiveKind,
@@ -38,6 +37,7 @@ from graspbo.choices import (
     Strategy,
 )
 from graspbo.cli.app import app, fail
+from graspbo.cli.run_summary import summary_table
 from graspbo.cli.tables import print_table
 from graspbo.store import StoreError
 from graspbo.store.names import check_run_name, safe_name_part
@@ -236,15 +236,13 @@ def optimize(
             raise fail(conflict)
     _check_object(config)
     run_name = resume or name or default_run_name(config.object, mode, objective, seed)
-    console = Console(stderr=output_format == "json" or quiet, quiet=quiet)
-    if output_format == "json":
-        with stdout_to_stderr():  # keep stdout for the one JSON object (pybullet prints there)
-            summary = run_and_summarize(config, store, run_name, resume is not None, console,
-                                        workers)
-        typer.echo(json.dumps(summary, sort_keys=True))
-    else:
+    console = Console(stderr=True, quiet=quiet)  # progress and warnings: stdout is the result
+    with stdout_to_stderr():  # keep stdout for the result (pybullet prints there)
         summary = run_and_summarize(config, store, run_name, resume is not None, console,
                                     workers)
+    if output_format == "json":
+        typer.echo(json.dumps(summary, sort_keys=True))
+    else:
         print_table(summary_table(summary))
         for label, path in summary["files"].items():
             typer.echo(f"{label}: {path}")
@@ -308,7 +306,9 @@ def run_and_summarize(
 
                 def on_check_attempt(done: int, planned: int) -> None:
                     progress.start_task(checking)  # its clock starts with the first lift
-                    progress.update(checking, completed=done, total=planned)
+                    grasps = planned // config.robustness_attempts  # fewer may have closed
+                    progress.update(checking, completed=done, total=planned,
+                                    best=check_caption(config.robustness_attempts, grasps))
 
             try:
                 checked = run_and_check(problem, store, run_name, resume=resume,
@@ -327,14 +327,6 @@ def run_and_summarize(
                 Console(stderr=True).print(f"warning: {unreachable}", highlight=False)
         summary["command_wall_time_s"] = time.perf_counter() - started
     return summary
-
-
-def trials_text(n_trials: int, infeasible: dict[str, int] | None) -> str:
-    """The trial count, with the infeasible poses among them by reason when there are any."""
-    if not infeasible:
-        return str(n_trials)
-    reasons = ", ".join(f"{reason} {count}" for reason, count in infeasible.items())
-    return f"{n_trials} ({sum(infeasible.values())} infeasible poses: {reasons})"
 
 
 #: Infeasibility reasons that mean the arm cannot bring the hand to the pose at all.
@@ -412,57 +404,3 @@ def _progress(console: Console) -> Progress:
                    table_column=Column(no_wrap=True, overflow="ellipsis")),
         console=console, transient=False, disable=console.quiet,
     )
-
-
-def summary_table(summary: dict) -> Table:
-    """The end-of-run table: best y, its components and pose, timings, lift test.
-
-    An object given as a file is named by the file's name in the title, by its path in the
-    ``object`` row.
-    """
-    table = Table(title=f"best grasp of {Path(summary['object']).name}, {summary['mode']} mode, "
-                        f"y_{summary['objective']} (run {summary['run']})", show_header=False)
-    table.add_column("quantity", style="bold")
-    table.add_column("value")
-    if summary.get("object_source"):
-        table.add_row("object", str(summary["object_source"]))
-    table.add_row("best y", f"{summary['best_y']:.4f} (trial #{summary['best_trial']}, "
-                            f"{summary['best_phase']})")
-    for key, value in summary["best_components"].items():
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            continue  # the kind is in the title; a reason only where there is one
-        table.add_row(f"  {key}", f"{value:.4f}" if isinstance(value, float) else str(value))
-    reason = summary["best_components"].get("reason")
-    if reason:
-        table.add_row("  no force closure", str(reason))
-    weights = summary.get("weights")
-    if weights:
-        terms = zip(QUALITY_TERMS, weights, strict=False)
-        table.add_row("Q_m weights", ", ".join(f"{term} {w:g}" for term, w in terms))
-    pose = summary["best_pose"] or {}
-    params = pose.get("params", {})
-    table.add_row("pose", ", ".join(f"{k}={v:.3f}" for k, v in params.items()))
-    first = summary["first_trial_above_0_5"]
-    table.add_row("first y > 0.5", "never" if first is None else f"trial #{first}")
-    table.add_row("trials", trials_text(summary["n_trials"], summary.get("infeasible_trials")))
-    table.add_row("time", f"{summary['wall_time_s']:.1f} s (simulation "
-                          f"{summary['simulation_time_s']:.1f} s, optimizer "
-                          f"{summary['optimizer_time_s']:.1f} s, feasibility checks "
-                          f"{summary.get('check_time_s', 0.0):.1f} s, "
-                          f"lifts {summary['lift_time_s']:.1f} s)")
-    lift = summary["lift"]
-    table.add_row("lift test", "skipped" if lift is None else (
-        "success" if lift["success"] else f"failed ({lift['reason']})"))
-    robustness = summary.get("robustness")
-    if robustness is not None:
-        if summary.get("extended_trials"):
-            table.add_row("extended", f"+{summary['extended_trials']} trials: after "
-                                      f"{summary['n_trials'] - summary['extended_trials']}, "
-                                      f"{summary['first_check']}")
-        table.add_row("robust answer", robustness["summary"])
-        for candidate in robustness["candidates"]:
-            low, high = candidate["lift_rate_interval"]
-            table.add_row(f"  trial #{candidate['trial']}",
-                          f"y {candidate['y']:.3f}, lifts {candidate['lifts']} of "
-                          f"{candidate['attempts']} ({100 * low:.0f}-{100 * high:.0f} %)")
-    return table

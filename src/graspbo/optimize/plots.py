@@ -16,28 +16,41 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class ConvergenceData:
-    """y per trial and the best-so-far curve, trials numbered from 0 (their index)."""
+    """y per trial and the best-so-far curve, trials numbered from 0 (their index), and the
+    index of the run's answer (``None``: not marked)."""
 
     trial: np.ndarray
     y: np.ndarray
     best_so_far: np.ndarray
     n_init: int
+    answer: int | None = None
 
 
-def convergence_data(ys: list[float] | np.ndarray, n_init: int) -> ConvergenceData:
-    """The convergence curve of the outcomes ``ys`` in trial order."""
+def convergence_data(ys: list[float] | np.ndarray, n_init: int,
+                     answer: int | None = None) -> ConvergenceData:
+    """The convergence curve of the outcomes ``ys`` in trial order, the trial ``answer``
+    marked.
+
+    Raises
+    ------
+    ValueError
+        ``answer`` is not the index of one of ``ys``.
+    """
     y = np.asarray(ys, dtype=float).reshape(-1)
+    if answer is not None and not 0 <= answer < y.size:
+        raise ValueError(f"answer trial #{answer} is not one of the {y.size} trials")
     return ConvergenceData(
         trial=np.arange(y.size),
         y=y,
         best_so_far=np.maximum.accumulate(y) if y.size else y,
         n_init=int(n_init),
+        answer=answer,
     )
 
 
 def convergence_figure(data: ConvergenceData, *, title: str) -> Figure:
     """The figure of ``data``: y per trial, best so far, the initial design shaded and the
-    y = 0.5 line; the legend under the axes, where it covers no point."""
+    y = 0.5 line, the answer starred; the legend under the axes, where it covers no point."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -50,11 +63,14 @@ def convergence_figure(data: ConvergenceData, *, title: str) -> Figure:
               label="best so far")
     axes.axhline(GOOD_GRASP, color="0.4", lw=0.8, ls="--",
                  label=f"y = {GOOD_GRASP} (above-average grasp)")
+    if data.answer is not None:
+        axes.plot([data.answer], [data.y[data.answer]], "*", ms=13, color="tab:green",
+                  markeredgecolor="black", label=f"answer (trial #{data.answer})")
     axes.set_xlabel("trial #")
     axes.set_ylabel("y")
     axes.set_title(title, fontsize=10)
     axes.set_xlim(-0.5, max(data.trial[-1] if data.trial.size else 0, 0) + 0.5)
-    figure.legend(loc="outside lower center", ncols=4, fontsize=8, frameon=False)
+    figure.legend(loc="outside lower center", ncols=3, fontsize=8, frameon=False)
     return figure
 
 

@@ -1,4 +1,4 @@
-"""What a finished run reports: its best grasp, a lift test of it, pictures and a JSON summary."""
+"""What a finished run reports: its answer, a lift test of it, pictures and a JSON summary."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ import numpy as np
 from graspbo.files import atomic_write
 from graspbo.objective import GOOD_GRASP
 from graspbo.objective.frames import pose_from_dict
+from graspbo.optimize.answer import RunAnswer
 from graspbo.optimize.checked_run import CheckedRun
 from graspbo.optimize.loop import PHASE_PREFIX, LoopResult
 from graspbo.optimize.picture import captioned_png, grasp_caption
@@ -43,12 +44,14 @@ def infeasible_counts(trials: list[TrialRecord]) -> dict[str, int]:
 def summarize(
     problem: GraspProblem, run: CheckedRun | LoopResult, out_dir: Path, *, store_path: Path,
 ) -> dict[str, Any]:
-    """Lift-test and render the best grasp, report the robustness check, plot convergence,
+    """Lift-test and render the run's answer, report the robustness check, plot convergence,
     write ``summary.json``.
 
     ``run`` is a run and its check (:func:`~graspbo.optimize.checked_run.run_and_check`), or a
     bare loop result (no check); with a check, the answer is the candidate that lifted most
-    often (pictured). Returns the summary (the JSON object also written to
+    often, else the best-y trial (:class:`~graspbo.optimize.answer.RunAnswer`, the summary's
+    ``answer``); it is the grasp lifted (``lift``, naming its ``trial``) and pictured.
+    Returns the summary (the JSON object also written to
     ``out_dir / "summary.json"``).
     """
     checked = run if isinstance(run, CheckedRun) else CheckedRun(run, None)
@@ -56,13 +59,12 @@ def summarize(
     config = problem.config
     out_dir.mkdir(parents=True, exist_ok=True)
     best = result.best
-    start = time.perf_counter()
-    lift = problem.executor.lift(_pose(problem, best)) if config.lift_best else None
-    answer = best
-    if robustness is not None and robustness.answer is not None:
-        answer = next(t for t in result.trials if t.index == robustness.answer.trial)
-    lift_time = time.perf_counter() - start + checked.check_seconds
+    chosen = RunAnswer.of(result.trials, robustness)
+    answer = chosen.trial
     pose = _pose(problem, answer)
+    start = time.perf_counter()
+    lift = problem.executor.lift(pose) if config.lift_best else None
+    lift_time = time.perf_counter() - start + checked.check_seconds
 
     files: dict[str, str] = {}
     picture = out_dir / "best_grasp.png"
@@ -70,7 +72,7 @@ def summarize(
                                         grasp_caption(config.object, answer)))
     files["best_grasp"] = str(picture)
     plot = render_convergence(
-        convergence_data([t.y for t in result.trials], config.n_init),
+        convergence_data([t.y for t in result.trials], config.n_init, answer.index),
         out_dir / "convergence.png",
         title=f"{config.object}, {config.mode} mode, y_{config.objective} (seed {config.seed})",
     )
@@ -103,12 +105,14 @@ def summarize(
         "best_pose": best.pose,
         "lift_success": None if lift is None else lift.success,
         "lift": None if lift is None else {
-            "success": lift.success, "rise_m": lift.rise, "slip_m": lift.slip,
-            "reason": lift.reason,
+            "trial": answer.index, "success": lift.success, "rise_m": lift.rise,
+            "slip_m": lift.slip, "reason": lift.reason,
         },
+        "answer": chosen.as_dict(),
         "answer_trial": answer.index,
         "answer_y": answer.y,
         "answer_pose": answer.pose,
+        "answer_components": {k: v for k, v in answer.components.items() if k != "y"},
         "robustness": None if robustness is None else robustness.as_dict(),
         "extended_trials": checked.extended,
         "first_check": (None if checked.first_report is None

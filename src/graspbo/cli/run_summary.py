@@ -1,0 +1,121 @@
+"""The end-of-run table of ``graspbo optimize`` and ``graspbo demo``: the answer first."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from rich.table import Table
+
+from graspbo.choices import QUALITY_TERMS
+
+
+def trials_text(n_trials: int, infeasible: dict[str, int] | None) -> str:
+    """The trial count, with the infeasible poses among them by reason when there are any."""
+    if not infeasible:
+        return str(n_trials)
+    reasons = ", ".join(f"{reason} {count}" for reason, count in infeasible.items())
+    return f"{n_trials} ({sum(infeasible.values())} infeasible poses: {reasons})"
+
+
+def answer_text(answer: Mapping[str, Any]) -> str:
+    """The answer in one line (a summary's ``answer``, :meth:`RunAnswer.as_dict`):
+    ``"trial #24 (bo), y 0.8123, lifts 5 of 5 (48-100 % at 95 %)"``, or for a best-y answer
+    ``"trial #18 (bo), y 0.8609: the best y (not checked)"``."""
+    text = f"trial #{answer['trial']} ({answer['phase']}), y {answer['y']:.4f}"
+    if answer["source"] == "robustness_check":
+        low, high = answer["lift_rate_interval"]
+        return (f"{text}, lifts {answer['lifts']} of {answer['attempts']} "
+                f"({100 * low:.0f}-{100 * high:.0f} % at 95 %)")
+    return f"{text}: the best y ({answer.get('note') or 'not checked'})"
+
+
+def pose_rows(pose: Mapping[str, Any]) -> list[tuple[str, str]]:
+    """The rows of a pose (an answer's ``pose``): position, quaternion, parameters."""
+    rows = []
+    position = pose.get("position")
+    if position:
+        rows.append(("  position", "x {:.4f}, y {:.4f}, z {:.4f} m (world)".format(*position)))
+    quaternion = pose.get("quaternion")
+    if quaternion:
+        rows.append(("  quaternion", "x {:.4f}, y {:.4f}, z {:.4f}, w {:.4f}".format(*quaternion)))
+    params = pose.get("params") or {}
+    rows.append(("  parameters", ", ".join(f"{k}={v:.3f}" for k, v in params.items())))
+    return rows
+
+
+def _component_rows(components: Mapping[str, Any]) -> list[tuple[str, str]]:
+    rows = []
+    for key, value in components.items():
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            continue  # the kind is in the title; a reason only where there is one
+        rows.append((f"  {key}", f"{value:.4f}" if isinstance(value, float) else str(value)))
+    reason = components.get("reason")
+    if reason:
+        rows.append(("  no force closure", str(reason)))
+    return rows
+
+
+def _candidate_order(candidate: Mapping[str, Any]) -> tuple[float, float, int]:
+    """The check's ranking: most lifts, then the highest y, then the earliest trial."""
+    return (-candidate["lifts"], -candidate["y"], candidate["trial"])
+
+
+def summary_table(summary: Mapping[str, Any]) -> Table:
+    """The end-of-run table of a run summary (:func:`graspbo.optimize.summarize`).
+
+    It leads with the answer, the grasp to execute (its trial, y, lifts in the check, pose as
+    position and quaternion and as the optimized parameters, components); the best-y trial
+    follows on its own labelled line when it is another. An object given as a file is named
+    by the file's name in the title, by its path in the ``object`` row. The check's candidates
+    are listed in its ranking (most lifts first, then y).
+    """
+    answer = summary["answer"]
+    table = Table(title=f"answer for {Path(summary['object']).name}, {summary['mode']} mode, "
+                        f"y_{summary['objective']} (run {summary['run']})", show_header=False)
+    table.add_column("quantity", style="bold")
+    table.add_column("value")
+    if summary.get("object_source"):
+        table.add_row("object", str(summary["object_source"]))
+    table.add_row("answer", answer_text(answer))
+    for row in pose_rows(answer["pose"]):
+        table.add_row(*row)
+    for row in _component_rows(summary.get("answer_components") or {}):
+        table.add_row(*row)
+    best = answer["best_y"]
+    if best["trial"] != answer["trial"]:
+        table.add_row("best y", f"{best['y']:.4f} (trial #{best['trial']}, {best['phase']}): "
+                                "the highest y, not the answer")
+    weights = summary.get("weights")
+    if weights:
+        terms = zip(QUALITY_TERMS, weights, strict=False)
+        table.add_row("Q_m weights", ", ".join(f"{term} {w:g}" for term, w in terms))
+    first = summary["first_trial_above_0_5"]
+    table.add_row("first y > 0.5", "never" if first is None else f"trial #{first}")
+    table.add_row("trials", trials_text(summary["n_trials"], summary.get("infeasible_trials")))
+    table.add_row("time", f"{summary['wall_time_s']:.1f} s (simulation "
+                          f"{summary['simulation_time_s']:.1f} s, optimizer "
+                          f"{summary['optimizer_time_s']:.1f} s, feasibility checks "
+                          f"{summary.get('check_time_s', 0.0):.1f} s, "
+                          f"lifts {summary['lift_time_s']:.1f} s)")
+    lift = summary["lift"]
+    table.add_row("lift test", "skipped" if lift is None else (
+        f"trial #{lift['trial']}: "
+        + ("success" if lift["success"] else f"failed ({lift['reason']})")))
+    robustness = summary.get("robustness")
+    if robustness is not None:
+        if summary.get("extended_trials"):
+            table.add_row("extended", f"+{summary['extended_trials']} trials: after "
+                                      f"{summary['n_trials'] - summary['extended_trials']}, "
+                                      f"{summary['first_check']}")
+        table.add_row("robustness check", robustness["summary"])
+        for candidate in sorted(robustness["candidates"], key=_candidate_order):
+            low, high = candidate["lift_rate_interval"]
+            table.add_row(f"  trial #{candidate['trial']}",
+                          f"y {candidate['y']:.3f}, lifts {candidate['lifts']} of "
+                          f"{candidate['attempts']} ({100 * low:.0f}-{100 * high:.0f} %)")
+    return table
+
+
+__all__ = ["answer_text", "pose_rows", "summary_table", "trials_text"]

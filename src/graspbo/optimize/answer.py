@@ -1,0 +1,181 @@
+"""A run's answer: the grasp a user should execute, and how it was chosen.
+
+With a robustness check (:mod:`graspbo.optimize.robustness`) the answer is the candidate that
+lifted most often in the perturbed world (ties: the higher y); without one (a run made with
+``--robustness 0``, a study of the service, a check not yet finished) it is the best-y trial,
+and says so. Both the end of ``graspbo optimize`` and every reader of a store (``graspbo runs
+best``, the dashboard, the service) build it here, so they cannot disagree: the check's answer
+is rebuilt from the attempts stored in the child run ``<run>/robustness`` by the same rule the
+check applied.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from graspbo.optimize.robustness import (
+    ROBUSTNESS_RUN,
+    CandidateRobustness,
+    RobustnessReport,
+)
+from graspbo.store import RunNotFoundError, RunStore, TrialRecord, best_trial
+
+#: How an answer was chosen: by the robustness check's lifts, or as the highest y.
+AnswerSource = Literal["robustness_check", "best_y"]
+
+
+@dataclass(frozen=True)
+class RunAnswer:
+    """The grasp to execute, with the best-y trial beside it.
+
+    Attributes
+    ----------
+    source : {"robustness_check", "best_y"}
+        How ``trial`` was chosen.
+    trial : TrialRecord
+        The answer.
+    best : TrialRecord
+        The trial of the highest y (the same as ``trial`` when it is the answer).
+    check : CandidateRobustness or None
+        The answer's lifts in the check; ``None`` for a best-y answer.
+    perturbation : str or None
+        The check's perturbations, in words; ``None`` without a check.
+    note : str or None
+        Why a run with a check (begun or planned) answers by y: ``"check not finished"``,
+        ``"no force-closure grasp to check"``.
+    """
+
+    source: AnswerSource
+    trial: TrialRecord
+    best: TrialRecord
+    check: CandidateRobustness | None = None
+    perturbation: str | None = None
+    note: str | None = None
+
+    @classmethod
+    def of(cls, trials: Sequence[TrialRecord], report: RobustnessReport | None,
+           note: str | None = None) -> RunAnswer:
+        """The answer of a run of ``trials`` whose check (if any) reported ``report``.
+
+        Raises
+        ------
+        ValueError
+            ``trials`` is empty, or the report's answer is not among them.
+        """
+        best = best_trial(trials)
+        if report is None or report.answer is None:
+            if report is not None and note is None:
+                note = "no force-closure grasp to check"
+            return cls("best_y", best, best, note=note)
+        chosen = next((t for t in trials if t.index == report.answer.trial), None)
+        if chosen is None:
+            raise ValueError(f"the check's answer, trial #{report.answer.trial}, is not a "
+                             "trial of the run")
+        return cls("robustness_check", chosen, best, report.answer, report.perturbation)
+
+    @property
+    def params(self) -> dict[str, float]:
+        """The answer's optimized parameters by name (x, y, z, roll, ...)."""
+        return {str(k): float(v) for k, v in ((self.trial.pose or {}).get("params") or {}).items()}
+
+    def headline(self) -> str:
+        """One line: ``"trial #24, y 0.8123, lifts 5 of 5 (lift rate 48-100 % at 95 %)"``, or
+        ``"trial #18, y 0.8609 (best y; not checked)"``."""
+        text = f"trial #{self.trial.index}, y {self.trial.y:.4f}"
+        if self.check is not None:
+            return f"{text}, {self.check.text()}"
+        why = "not checked" if self.note is None else self.note
+        return f"{text} (best y; {why})"
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready form, shared by the run summary, ``graspbo runs best`` and the service:
+        ``source``, ``trial``, ``phase``, ``y``, ``pose`` (``position``, ``quaternion`` x, y, z,
+        w, ``params``), ``lifts``, ``attempts``, ``lift_rate_interval``, ``perturbation``,
+        ``note`` and ``best_y`` (``trial``, ``y``, ``phase`` of the best-y trial)."""
+        pose = self.trial.pose or {}
+        check = self.check
+        return {
+            "source": self.source,
+            "trial": self.trial.index,
+            "phase": self.trial.phase,
+            "y": self.trial.y,
+            "pose": {"position": pose.get("position"), "quaternion": pose.get("orientation"),
+                     "params": self.params},
+            "lifts": None if check is None else check.lifts,
+            "attempts": None if check is None else check.attempts,
+            "lift_rate_interval": None if check is None else list(check.interval),
+            "perturbation": self.perturbation,
+            "note": self.note,
+            "best_y": {"trial": self.best.index, "y": self.best.y, "phase": self.best.phase},
+        }
+
+
+def stored_check(store: RunStore, name: str) -> RobustnessReport | None:
+    """The finished robustness check of the run ``name``, rebuilt from its stored attempts;
+    ``None`` when the run has no check or its check is not finished.
+
+    Each candidate's lifts count its attempts numbered ``first_attempt`` to ``first_attempt +
+    attempts - 1``; candidates are in the order of their first stored attempt (the check's
+    order; an extended run's second check stores its new candidates after the first's), and
+    the answer is the first of the most lifts, then the highest y, as the check chose it.
+    """
+    try:
+        child = store.get_run(f"{name}/{ROBUSTNESS_RUN}")
+    except RunNotFoundError:
+        return None
+    if child.status != "finished":
+        return None
+    attempts = int(child.config.get("attempts") or 0)
+    first = int(child.config.get("first_attempt", 1))
+    numbers = range(first, first + attempts)
+    lifts: dict[int, int] = {}
+    tried: dict[int, int] = {}
+    for attempt in store.trials(child.name):
+        index = int(attempt.components["trial"])
+        lifts.setdefault(index, 0)
+        tried.setdefault(index, 0)
+        if int(attempt.components["attempt"]) in numbers:
+            lifts[index] += int(attempt.y > 0.0)
+            tried[index] += 1
+    ys = {t.index: t.y for t in store.trials(name)}
+    results = tuple(CandidateRobustness(index, ys[index], lifts[index], attempts)
+                    for index in lifts if tried[index] == attempts and index in ys)
+    answer = max(results, key=lambda c: (c.lifts, c.y)) if results else None
+    return RobustnessReport(results, answer, str(child.config.get("perturbation") or ""))
+
+
+def run_answer(store: RunStore, name: str) -> RunAnswer:
+    """The answer of the stored run ``name`` (see the module's docstring).
+
+    Raises
+    ------
+    graspbo.store.RunNotFoundError
+        No run ``name``.
+    ValueError
+        The run has no trials yet.
+    """
+    run = store.get_run(name)
+    trials = store.trials(name)
+    if not trials:
+        raise ValueError(f"run {name!r} has no trials yet")
+    report = stored_check(store, name)
+    note = None
+    if report is None and _check_planned(store, run.config, name):
+        note = "check not finished"
+    return RunAnswer.of(trials, report, note)
+
+
+def _check_planned(store: RunStore, config: dict[str, Any], name: str) -> bool:
+    """Whether the run ``name`` has begun a check, or its config asks for one."""
+    try:
+        store.get_run(f"{name}/{ROBUSTNESS_RUN}")
+        return True
+    except RunNotFoundError:
+        pass
+    return (config.get("kind") == "optimize" and bool(config.get("lift_best", False))
+            and int(config.get("robustness_attempts") or 0) > 0)
+
+
+__all__ = ["AnswerSource", "RunAnswer", "run_answer", "stored_check"]
