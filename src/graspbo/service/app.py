@@ -169,8 +169,10 @@ def create_app(
         **_ERRORS, 200: {"model": StudyStatus, "description": "the study existed already"},
     }, tags=["studies"])
     def create_study(body: StudyCreate) -> Any:
-        """Create a study; an existing one with the same settings is returned with 200."""
-        status, created = service.create(body.name, _study_config(body, ycb_dir))
+        """Create a study; an existing one with the same settings is returned with 200 (with
+        another budget: 409, unless ``extend_budget`` stores the new one)."""
+        status, created = service.create(body.name, _study_config(body, ycb_dir),
+                                         extend_budget=body.extend_budget)
         return status if created else JSONResponse(status_code=200, content=status)
 
     @app.get("/studies/{name}", response_model=StudyStatus, responses=_ERRORS, tags=["studies"])

@@ -113,6 +113,9 @@ class StudyCreate(Strict):
                              description="trials handed out and not told at one time")
     references: ReferencesBody | None = Field(
         default=None, description="metric references; default: from the bounding box")
+    extend_budget: bool = Field(
+        default=False, description="an existing study given another iterations: store the new "
+        "budget and continue to it (refused otherwise, and below the trials told)")
 
     @model_validator(mode="after")
     def _one_object(self) -> StudyCreate:

@@ -26,6 +26,7 @@ import io
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -65,7 +66,7 @@ class StudyService:
         self._local = threading.local()
         self._guard = threading.Lock()
         self._locks: dict[str, threading.Lock] = {}
-        self._studies: dict[str, StudyState] = {}
+        self._studies: dict[str, tuple[dict[str, Any], StudyState]] = {}  # by config
         self._store()  # fail now, not at the first request, on an unusable store
 
     # -- resources ---------------------------------------------------------------------------
@@ -82,9 +83,8 @@ class StudyService:
             return self._locks.setdefault(name, threading.Lock())
 
     def _study(self, store: RunStore, name: str) -> StudyState:
-        cached = self._studies.get(name)
-        if cached is not None:
-            return cached
+        """The study ``name`` in memory, rebuilt when its stored config changed (a new budget,
+        stored by this service or another process sharing the store)."""
         try:
             run = store.get_run(name)
         except RunNotFoundError:
@@ -93,15 +93,24 @@ class StudyService:
             raise StudyNotFoundError(
                 f"run {name!r} is not a study (it was written by graspbo optimize)"
             )
+        cached = self._studies.get(name)
+        if cached is not None and cached[0] == run.config:
+            return cached[1]
         config = StudyConfig.from_dict(run.config)
         study = StudyState(config, config.pose_space())
-        self._studies[name] = study
+        self._studies[name] = (run.config, study)
         return study
 
     # -- studies -----------------------------------------------------------------------------
 
-    def create(self, name: str, config: StudyConfig) -> tuple[dict[str, Any], bool]:
+    def create(self, name: str, config: StudyConfig, *,
+               extend_budget: bool = False) -> tuple[dict[str, Any], bool]:
         """Create the study ``name``; an existing one with the same config is returned as is.
+
+        An existing study given another budget (``iterations``) is refused unless
+        ``extend_budget``: then the new budget is stored (a finished study runs again when it
+        allows more trials) and the study continues to it; a budget below the trials told or
+        pending is refused even then.
 
         Returns
         -------
@@ -113,7 +122,8 @@ class StudyService:
         Raises
         ------
         StudyConflictError
-            A run of that name exists with another config (or is not a study).
+            A run of that name exists with another config (or is not a study), or with another
+            budget and ``extend_budget`` is false or the budget is too small.
         """
         store = self._store()
         payload = {"kind": STUDY_KIND, **config.to_dict()}
@@ -127,15 +137,40 @@ class StudyService:
                     raise StudyConflictError(
                         f"run {name!r} exists and is not a study; choose another name"
                     ) from None
-                differences = settings_differences(
-                    StudyConfig.from_dict(existing).to_dict(), config.to_dict())
-                if differences:
-                    raise StudyConflictError(
-                        f"study {name!r} exists with other settings: {differences}; choose "
-                        "another name or create it with the same settings"
-                    ) from None
+                stored = StudyConfig.from_dict(existing)
+                if stored != config:
+                    told = self._change_budget(store, name, stored, config, extend_budget)
+                    store.update_run_config(name, payload, reopen=told < config.n_trials)
+                    if told >= config.n_trials:
+                        store.finish_run(name)
                 created = False
         return self.status(name), created
+
+    @staticmethod
+    def _change_budget(store: RunStore, name: str, stored: StudyConfig, given: StudyConfig,
+                       extend_budget: bool) -> int:
+        """Check that the study ``name``, stored with ``stored``, may take the budget of
+        ``given``, which differs from it (see :meth:`create`); the number of its told trials."""
+        differences = settings_differences(stored.to_dict(), given.to_dict())
+        if replace(stored, iterations=given.iterations) != given:
+            raise StudyConflictError(
+                f"study {name!r} exists with other settings: {differences}; choose another "
+                "name or create it with the same settings"
+            )
+        if not extend_budget:
+            raise StudyConflictError(
+                f"study {name!r} exists with another budget: {differences}; create it with "
+                f"extend_budget: true to store the new budget ({given.n_trials} trials), or "
+                f"with iterations {stored.iterations} to continue it"
+            )
+        told, pending = len(store.trials(name)), len(store.pending(name))
+        if given.n_trials < told + pending:
+            out = f" and {pending} pending" if pending else ""
+            raise StudyConflictError(
+                f"study {name!r} has {told} trials told{out}; a budget of {given.n_trials} "
+                f"trials (iterations {given.iterations}) is smaller, even with extend_budget"
+            )
+        return told
 
     def names(self) -> list[str]:
         """Names of the store's studies, in creation order."""
