@@ -30,6 +30,11 @@ def snapshot(root: Path) -> dict[str, str]:
             for path in sorted(root.rglob("*")) if path.is_file()}
 
 
+def tree(root: Path) -> list[str]:
+    """Every file and folder under ``root`` (hidden ones too)."""
+    return sorted(str(path.relative_to(root)) for path in root.rglob("*"))
+
+
 def listing(*args: str) -> dict[str, tuple[str, str]]:
     """``graspbo ycb list``: object name -> (state, "verified/files")."""
     result = ycb("list", *args)
@@ -171,17 +176,51 @@ def test_not_found_on_the_mirror(mirror, tmp_path):
     line = one_error_line(ycb("fetch", "chips_can", "--dest", str(tmp_path / "ycb"),
                               "--mirror", f"{mirror.url}/no-such-mirror"))
     assert "HTTP 404" in line
-    assert snapshot(tmp_path) == {}
+    assert tree(tmp_path) == []  # not even an empty ycb/
+
+
+def closed_port() -> int:
+    """A port on 127.0.0.1 nothing listens on."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
 
 
 def test_no_network(tmp_path):
-    with socket.socket() as probe:  # a port nothing listens on
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
-    line = one_error_line(ycb("fetch", "--dest", str(tmp_path / "ycb"),
-                              "--mirror", f"http://127.0.0.1:{port}"))
+    line = one_error_line(ycb("fetch", "--dest", str(tmp_path / "new" / "ycb"),
+                              "--mirror", f"http://127.0.0.1:{closed_port()}"))
     assert "cannot reach" in line and "refused" in line
-    assert snapshot(tmp_path) == {}
+    assert tree(tmp_path) == []  # the folders it made are gone: no new/, no ycb/
+
+
+def test_no_network_into_the_cache_leaves_no_ycb_folder(tmp_path, monkeypatch):
+    monkeypatch.setenv("GRASPBO_CACHE_DIR", str(tmp_path / "cache"))
+    one_error_line(ycb("fetch", "mustard_bottle", "--mirror",
+                       f"http://127.0.0.1:{closed_port()}"))
+    assert not (tmp_path / "cache" / "ycb").exists()
+    assert default_ycb_dir() is None
+
+
+def test_a_failure_after_a_fetched_object_keeps_the_folder_and_removes_only_its_own(mirror,
+                                                                                     tmp_path):
+    dest = tmp_path / "ycb"
+    assert ycb("fetch", "lego_duplo", "--dest", str(dest)).exit_code == 0
+    before = tree(dest)
+    mirror.corrupt.add("texture_map.jpg")
+    one_error_line(ycb("fetch", "mustard_bottle", "--dest", str(dest)))
+    assert tree(dest) == before  # no mustard_bottle/ folder, no .partial/
+
+
+def test_a_cut_off_transfer_into_a_new_folder_keeps_only_what_the_resume_needs(mirror,
+                                                                               tmp_path):
+    dest = tmp_path / "new" / "ycb"
+    mirror.cuts["textured.obj"] = ATTEMPTS
+    assert "cut off" in one_error_line(ycb("fetch", "mustard_bottle", "--dest", str(dest)))
+    part = "new/ycb/.partial/mustard_bottle__006_mustard_bottle__google_16k__textured.obj.part"
+    assert tree(tmp_path) == ["new", "new/ycb", "new/ycb/.partial", part]
+    result = ycb("fetch", "mustard_bottle", "--dest", str(dest))
+    assert result.exit_code == 0, result.output
+    assert STAGING not in tree(dest)
 
 
 @pytest.mark.parametrize(("mount", "message"), [

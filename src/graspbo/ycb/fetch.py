@@ -3,8 +3,9 @@
 A file is downloaded into ``DIR/.partial/`` (resuming a cut-off transfer with an HTTP Range
 request), checked against its sha256, and moved into place only when every file of its object
 has been checked, the URDF last: a YCB directory never holds a file that does not verify, and a
-URDF there means its meshes are there too. A failed fetch removes what it staged, except the
-bytes of a transfer that was cut off, which the next fetch resumes from.
+URDF there means its meshes are there too. A failed fetch removes what it staged and the
+folders it created, except the bytes of a transfer that was cut off (and the folders holding
+them), which the next fetch resumes from.
 """
 
 from __future__ import annotations
@@ -126,35 +127,57 @@ def fetch_object(obj: YcbObject, root: Path, base_url: str) -> int:
     FetchError
         Unreachable server, an HTTP error, a checksum mismatch, a transfer cut off
         :data:`ATTEMPTS` times, or a destination that cannot be written. Nothing of ``obj`` is
-        moved into place then.
+        moved into place then, and the folders the call created are removed again but for
+        those holding a cut-off transfer's bytes.
     """
     todo = [f for f in (*obj.source.notices, *obj.files) if not _verifies(root / f.path, f)]
     if not todo:
         return 0
     staging = root / STAGING
+    created = _missing_dirs(staging)  # what a failure removes again when it is left empty
     staged: list[tuple[YcbFile, Path]] = []
     try:
         staging.mkdir(parents=True, exist_ok=True)
         for file in todo:
             staged.append((file, _stage(file, obj.source.url(file, base_url), staging)))
         for file, path in staged:
-            (root / file.path).parent.mkdir(parents=True, exist_ok=True)
+            folder = (root / file.path).parent
+            created += _missing_dirs(folder)
+            folder.mkdir(parents=True, exist_ok=True)
             os.replace(path, root / file.path)
     except OSError as error:
-        _discard(staged)
+        _discard(staged, created)
         raise FetchError(f"cannot write to {root}: {error.strerror or error}") from None
     except FetchError:
-        _discard(staged)
+        _discard(staged, created)
         raise
     finally:
-        if staging.is_dir() and not any(staging.iterdir()):
-            staging.rmdir()
+        _remove_empty([staging])
     return len(todo)
 
 
-def _discard(staged: list[tuple[YcbFile, Path]]) -> None:
+def _discard(staged: list[tuple[YcbFile, Path]], created: list[Path]) -> None:
+    """Remove the ``staged`` files of a failed fetch and the folders it ``created`` that are
+    left empty (a staging folder holding a cut-off transfer's bytes stays, and its parents)."""
     for _, path in staged:
         path.unlink(missing_ok=True)
+    _remove_empty(created)
+
+
+def _missing_dirs(path: Path) -> list[Path]:
+    """``path`` and those of its ancestors that do not exist yet."""
+    missing = []
+    while not path.exists() and path != path.parent:
+        missing.append(path)
+        path = path.parent
+    return missing
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    """Remove each of ``folders`` that is an empty directory, the deepest first."""
+    for folder in sorted(set(folders), key=lambda path: len(path.parts), reverse=True):
+        if folder.is_dir() and not any(folder.iterdir()):
+            folder.rmdir()
 
 
 def _stage(file: YcbFile, url: str, staging: Path) -> Path:
