@@ -6,8 +6,12 @@ a ``results/`` folder beside it. It also checks the paper's claims that the camp
 
 from __future__ import annotations
 
+import os
 import re
-from collections.abc import Callable
+import shutil
+import tempfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -278,28 +282,116 @@ def campaign_section(data: CampaignData, figures: Path, link_base: str, *,
     return "\n".join(lines)
 
 
-def write_report(store_path: str | Path, out_dir: str | Path, *,
-                 campaigns: list[str] | None = None, gallery: bool = True) -> Path:
-    """Write ``out_dir/results.md`` and its figures for ``campaigns`` (default all, in the
-    order of the paper's tables).
+#: The folder of a report's figures, beside its ``results.md``.
+FIGURES = "results"
+
+
+class ReportDestinationError(ValueError):
+    """The report cannot be written where it was asked for (checked before anything is)."""
+
+
+def read_campaigns(store_path: str | Path,
+                   campaigns: list[str] | None = None) -> list[CampaignData]:
+    """The ``campaigns`` of the store (default all, in the order of the paper's tables), read
+    without writing anything.
 
     Raises
     ------
     ValueError
-        The store holds no campaign, or none of the given names.
+        The store holds no campaign, none of the given names, or a campaign of a preset this
+        graspbo does not know.
+    StoreError
+        The file is not a readable run store.
     """
-    out = Path(out_dir)
-    figures = out / "results"
-    figures.mkdir(parents=True, exist_ok=True)
     with ReadOnlyRunStore(store_path) as store:
         names = campaigns or campaign_names(store)
         if not names:
             raise ValueError(f"{store_path} holds no campaign; run `graspbo campaign` first")
         data = [load_campaign(store, name) for name in names]
+    for campaign in data:
+        try:
+            get_preset(campaign.preset)
+        except ValueError as error:
+            raise ValueError(f"campaign {campaign.name!r}: {error}") from None
     if not campaigns:
         # the paper's order (Tables I to V), whatever order the campaigns ran in
         order = list(PRESETS)
-        data.sort(key=lambda d: order.index(d.preset) if d.preset in order else len(order))
+        data.sort(key=lambda d: order.index(d.preset))
+    return data
+
+
+def _nearest_existing(path: Path) -> Path:
+    """``path`` or the closest of its ancestors that exists."""
+    return next(p for p in (path, *path.parents) if p.exists())
+
+
+def check_destination(out: Path) -> None:
+    """Refuse a report folder ``out`` that cannot take ``results.md`` and its figures: a file,
+    or a folder (or, where they do not exist yet, the closest existing ancestor) that this
+    process may not write.
+
+    Raises
+    ------
+    ReportDestinationError
+        One line naming the path that stands in the way.
+    """
+    for path in (out, out / FIGURES):
+        if path.exists() and not path.is_dir():
+            raise ReportDestinationError(f"cannot write the report to {out}: {path} is not a "
+                                         "folder")
+    if (out / "results.md").is_dir():
+        raise ReportDestinationError(f"cannot write the report to {out}: {out / 'results.md'} "
+                                     "is a folder")
+    for path in (out, out / FIGURES):
+        folder = _nearest_existing(path.absolute())
+        if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+            raise ReportDestinationError(f"cannot write the report to {out}: {folder} is not "
+                                         "writable")
+
+
+@contextmanager
+def _staging(out: Path) -> Iterator[Path]:
+    """A private folder on ``out``'s file system (in ``out`` or its closest existing ancestor)
+    to write the report into; removed at the end, whatever happened."""
+    stage = Path(tempfile.mkdtemp(prefix=".graspbo-report-",
+                                  dir=_nearest_existing(out.absolute())))
+    try:
+        yield stage
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def _publish(stage: Path, out: Path) -> Path:
+    """Move the staged figures into ``out/results`` and then ``results.md`` into ``out``, each
+    file replaced in one step; return the path of ``results.md``."""
+    figures = out / FIGURES
+    figures.mkdir(parents=True, exist_ok=True)
+    for figure in sorted((stage / FIGURES).iterdir()):
+        os.replace(figure, figures / figure.name)
+    path = out / "results.md"
+    os.replace(stage / "results.md", path)
+    return path
+
+
+def write_report(store_path: str | Path, out_dir: str | Path, *,
+                 campaigns: list[str] | None = None, gallery: bool = True) -> Path:
+    """Write ``out_dir/results.md`` and its figures (in ``out_dir/results``) for
+    ``campaigns`` (default all, in the order of the paper's tables).
+
+    Everything is checked and read first, then drawn into a private folder, and only a report
+    drawn whole is moved into ``out_dir``: a refusal or a failure writes nothing there.
+
+    Raises
+    ------
+    ValueError
+        The store holds no campaign, or none of the given names
+        (:class:`ReportDestinationError`: ``out_dir`` cannot be written).
+    StoreError
+        The file is not a readable run store.
+    """
+    data = read_campaigns(store_path, campaigns)
+    out = Path(out_dir)
+    check_destination(out)
     sections = [
         "# Reproduced results", "",
         "Generated by `graspbo report` from the campaigns in the run store "
@@ -317,7 +409,9 @@ def write_report(store_path: str | Path, out_dir: str | Path, *,
         "with the paper's real-robot numbers (Tables IV and V) as a model of that gap, not as "
         "a replacement for the robot.", "",
     ]
-    sections += [campaign_section(d, figures, figures.name, gallery=gallery) for d in data]
-    path = out / "results.md"
-    path.write_text("\n".join(sections).rstrip() + "\n", encoding="utf-8")
-    return path
+    with _staging(out) as stage:
+        figures = stage / FIGURES
+        figures.mkdir()
+        sections += [campaign_section(d, figures, FIGURES, gallery=gallery) for d in data]
+        (stage / "results.md").write_text("\n".join(sections).rstrip() + "\n", encoding="utf-8")
+        return _publish(stage, out)
