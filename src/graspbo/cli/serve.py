@@ -1,5 +1,6 @@
-"""``graspbo serve`` (the study service for real robots) and ``graspbo ask`` / ``graspbo tell``
-(its client for robots driven from shell scripts: JSON in, JSON out)."""
+"""``graspbo serve`` (the study service for real robots), ``graspbo ask`` / ``graspbo tell`` (its
+client for robots driven from shell scripts: JSON in, JSON out) and ``graspbo status`` (a study
+at a glance, led by its answer)."""
 
 from __future__ import annotations
 
@@ -8,13 +9,15 @@ import stat
 import sys
 from contextlib import ExitStack
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any, Literal, TextIO
 
 import typer
+from rich.table import Table
 
 from graspbo.cli.app import app, fail
 from graspbo.cli.listening import is_loopback, listen, run_until_stopped
 from graspbo.cli.optimize import STORE_ENV
+from graspbo.cli.tables import print_table
 
 #: Environment variables ``ask`` and ``tell`` read the server address and token file from.
 URL_ENV = "GRASPBO_URL"
@@ -128,17 +131,22 @@ def _client(url: str, token_file: Path) -> Any:
         raise fail(str(error)) from None
 
 
-def _call(function: Any, *args: Any, **kwargs: Any) -> None:
+def _reply(function: Any, *args: Any, **kwargs: Any) -> Any:
+    """The server's reply to ``function(*args, **kwargs)``, a client method; an error is one
+    line (exit 2 for the caller's mistakes and an unreachable server, 1 for the server's)."""
     from graspbo.robot.client import NonFiniteError, ServiceCallError
 
     try:
-        reply = function(*args, **kwargs)
+        return function(*args, **kwargs)
     except NonFiniteError as error:  # NaN or infinity in a told field: refused before sending
         raise fail(str(error)) from None
     except ServiceCallError as error:  # status 0: no server there (a wrong --url)
         bad_input = error.status == 0 or 400 <= error.status < 500
         raise fail(" ".join(str(error).split()), code=2 if bad_input else 1) from None
-    typer.echo(json.dumps(reply, sort_keys=True))
+
+
+def _call(function: Any, *args: Any, **kwargs: Any) -> None:
+    typer.echo(json.dumps(_reply(function, *args, **kwargs), sort_keys=True))
 
 
 @app.command("ask")
@@ -180,3 +188,55 @@ def tell(
             raise fail(f"the report {report} must be a JSON object")
     with _client(url, token_file) as client:
         _call(client.tell, study, trial, report=body, y=y, seconds=seconds)
+
+
+@app.command("status")
+def status(
+    study: str = typer.Argument(..., help="Study name."),
+    url: str = _URL,
+    token_file: Path = _TOKEN_FILE,
+    output_format: Literal["table", "json"] = typer.Option("table", "--format",
+                                                          help="Table or JSON."),
+) -> None:
+    """A study at a glance: its answer (the grasp to execute: trial, pose, y, lifts), the
+    best-y trial, progress and pending trials."""
+    with _client(url, token_file) as client:
+        reply = _reply(client.status, study)
+    if output_format == "json":
+        typer.echo(json.dumps(reply, sort_keys=True))
+        return
+    print_table(_status_table(reply))
+
+
+def _status_table(status: dict[str, Any]) -> Table:
+    """The table of ``graspbo status``: the answer's rows first, then the best-y trial."""
+    from graspbo.optimize.robustness import INTERVAL_LEVEL
+
+    table = Table(title=f"study {status['name']}: {status['n_told']} of {status['n_trials']} "
+                        f"trials told, {status['status']}", show_header=False)
+    table.add_column("quantity", style="bold")
+    table.add_column("value")
+    answer = status["answer"]
+    if answer is None:
+        table.add_row("answer", "none yet (no trial told)")
+    else:
+        how = ("robustness check" if answer["source"] == "robustness_check"
+               else "best y; a study has no robustness check")
+        table.add_row("answer", f"trial #{answer['trial']} ({how}), y {answer['y']:.4f}, "
+                                f"{answer['phase']}")
+        if answer["lifts"] is not None:
+            low, high = answer["lift_rate_interval"]
+            table.add_row("  lifts", f"{answer['lifts']} of {answer['attempts']} (lift rate "
+                                     f"{100 * low:.0f}-{100 * high:.0f} % at "
+                                     f"{100 * INTERVAL_LEVEL:.0f} %)")
+        pose = answer["pose"]
+        table.add_row("  position", ", ".join(f"{v:.4f}" for v in pose["position"]) + " m")
+        table.add_row("  quaternion", ", ".join(f"{v:.4f}" for v in pose["quaternion"])
+                      + " (x, y, z, w)")
+        table.add_row("  params", ", ".join(f"{k}={v:.4f}" for k, v in pose["params"].items()))
+        best = answer["best_y"]
+        table.add_row("best y", f"trial #{best['trial']}, y {best['y']:.4f}, {best['phase']}")
+    pending = ", ".join(f"trial {row['trial']} (handed out again in {row['reissue_in']:.0f} s)"
+                        for row in status["pending"])
+    table.add_row("pending", pending or "none")
+    return table

@@ -177,7 +177,8 @@ def create_app(
 
     @app.get("/studies/{name}", response_model=StudyStatus, responses=_ERRORS, tags=["studies"])
     def study_status(name: StudyName) -> dict[str, Any]:
-        """Progress, pending trials, best trial and settings of a study."""
+        """A study's answer (the grasp to execute), progress, pending trials, best trial and
+        settings."""
         return service.status(name)
 
     @app.post("/studies/{name}/ask", response_model=AskResponse, responses=_ERRORS,

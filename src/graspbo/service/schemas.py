@@ -261,9 +261,45 @@ class PendingView(BaseModel):
     reissue_in: float
 
 
-class StudyStatus(BaseModel):
-    """A study's progress, pending trials, best trial and settings."""
+class AnswerPose(BaseModel):
+    """The answer's palm pose, world frame: position (m), quaternion (x, y, z, w) and the
+    optimized parameters by name."""
 
+    position: list[float]
+    quaternion: list[float]
+    params: dict[str, float]
+
+
+class BestY(BaseModel):
+    """The trial of the highest y."""
+
+    trial: int
+    y: float
+    phase: Literal["init", "bo"]
+
+
+class AnswerView(BaseModel):
+    """The grasp to execute and how it was chosen (:class:`graspbo.optimize.answer.RunAnswer`):
+    a study's is its best-y trial (``source`` ``"best_y"``), with the robot's lift test of it
+    as ``lifts`` of ``attempts`` when one was told."""
+
+    source: Literal["robustness_check", "best_y"]
+    trial: int
+    phase: Literal["init", "bo"]
+    y: float
+    pose: AnswerPose
+    lifts: int | None
+    attempts: int | None
+    lift_rate_interval: list[float] | None
+    perturbation: str | None
+    note: str | None = None
+    best_y: BestY
+
+
+class StudyStatus(BaseModel):
+    """A study's answer, progress, pending trials, best trial and settings."""
+
+    answer: AnswerView | None
     name: str
     status: Literal["running", "finished", "failed"]
     n_told: int

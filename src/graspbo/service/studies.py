@@ -34,7 +34,9 @@ import numpy as np
 
 from graspbo.objective import pose_to_dict
 from graspbo.objective.frames import pose_from_dict
+from graspbo.optimize.answer import run_answer
 from graspbo.optimize.config import settings_differences
+from graspbo.optimize.robustness import lift_rate_interval
 from graspbo.robot.report import RobotReport
 from graspbo.service.config import STUDY_KIND, StudyConfig
 from graspbo.service.errors import InvalidInputError, StudyConflictError, StudyNotFoundError
@@ -178,17 +180,20 @@ class StudyService:
         return [run.name for run in store.list_runs() if run.config.get("kind") == STUDY_KIND]
 
     def status(self, name: str) -> dict[str, Any]:
-        """State of the study: progress, pending trials, best trial and settings."""
+        """State of the study, led by its answer (:func:`_answer`; ``None`` before a trial is
+        told): progress, pending trials, best trial and settings."""
         store = self._store()
         with self._lock(name):
             study = self._study(store, name)
             trials = store.trials(name)
             pending = store.pending(name)
             run = store.get_run(name)
+            answer = _answer(store, name, study.pose_space.space.names) if trials else None
         now = self.clock()
         config = study.config
         best = best_trial(trials) if trials else None
         return {
+            "answer": answer,
             "name": name,
             "status": run.status,
             "n_told": len(trials),
@@ -391,3 +396,23 @@ class StudyService:
         raise StudyNotFoundError(
             f"study {name!r} has no pending trial {trial}; ask for a trial first"
         )
+
+
+def _answer(store: RunStore, name: str, names: tuple[str, ...]) -> dict[str, Any]:
+    """The answer of the study ``name``, which has a told trial, as
+    :meth:`graspbo.optimize.answer.RunAnswer.as_dict` (the shape every graspbo answer has),
+    its parameters in the order of the study's space, whose parameter ``names`` these are.
+
+    A study has no robustness check: its answer is its best-y trial (``source`` is
+    ``"best_y"``), and when the robot told a lift test of that trial, its ``lifts`` of
+    ``attempts`` (1 or 0 of 1) and their ``lift_rate_interval`` are that test's.
+    """
+    answer = run_answer(store, name)
+    view = answer.as_dict()
+    params = view["pose"]["params"]
+    view["pose"]["params"] = {**{key: params[key] for key in names if key in params}, **params}
+    lift = answer.trial.components.get("lift")
+    if view["lifts"] is None and isinstance(lift, dict):
+        lifts = int(bool(lift["success"]))
+        view.update(lifts=lifts, attempts=1, lift_rate_interval=list(lift_rate_interval(lifts, 1)))
+    return view

@@ -14,7 +14,7 @@ random baselines continue after them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -133,6 +133,9 @@ class StudyState:
               y: float | None) -> tuple[dict[str, Any], float, str | None]:
         """Components, objective value and failure of a told result: a report or a ready ``y``.
 
+        The components of a report hold its lift test as ``lift`` (``success``, ``rise``,
+        ``slip``, ``reason``) when the robot ran one.
+
         Raises
         ------
         InvalidInputError
@@ -153,6 +156,8 @@ class StudyState:
         evaluation = config.evaluation()(outcome)
         components = evaluation.as_dict()
         components["source"] = "report"
+        if outcome.lift is not None:  # the robot's lift test, read by the study's answer
+            components["lift"] = asdict(outcome.lift)
         return components, evaluation.y, outcome.infeasible_reason or outcome.failure
 
 
