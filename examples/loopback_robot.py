@@ -96,15 +96,19 @@ def wait_until_up(client: Client, timeout: float = 30.0) -> None:
 
 
 def run_over_http(client: Client, robot: SimulatedRobot, executor: SimExecutor, *,
-                  study: str, settings: dict[str, Any], log: Any) -> dict[str, Any]:
-    """Drive one study to completion; return its trials and best grasp with a lift test."""
+                  study: str, settings: dict[str, Any], log: Any,
+                  extend_budget: bool = False) -> dict[str, Any]:
+    """Drive one study to completion; return its trials and best grasp with a lift test.
+
+    An existing study given another budget is refused by the server unless ``extend_budget``.
+    """
     lower, upper = executor.object_bounds
     client.create_study(
         study, bounds={"lower": lower.tolist(), "upper": upper.tolist()},
         center=executor.object_center.tolist(), torque_scale=executor.torque_scale,
         hand={"finger_length": executor.hand_spec.finger_length,
               "n_fingers": executor.hand_spec.n_fingers, "taxels": robot.layout.to_dict()},
-        references=_references(executor), **settings,
+        references=_references(executor), extend_budget=extend_budget, **settings,
     )
     ys = []
     while True:
@@ -163,11 +167,12 @@ def run_loopback(*, object_name: str = "chips_can", n_init: int = 5, iterations:
                  seed: int = 0, hyperparameters: str = "mcmc", compare: bool = False,
                  url: str | None = None, token_file: Path | None = None,
                  study: str | None = None, workdir: Path | None = None,
-                 log: Any = sys.stderr) -> dict[str, Any]:
+                 extend_budget: bool = False, log: Any = sys.stderr) -> dict[str, Any]:
     """Run the whole example; return its summary (see the module docstring).
 
     ``url`` and ``token_file`` name a running server (default: start one); ``study`` names
-    the study (default ``<object>-<seed>``).
+    the study (default ``<object>-<seed>``); ``extend_budget`` lets an existing study of that
+    name take the budget given here.
     """
     if url is not None and token_file is None:
         raise ValueError("a server at --url needs its --token-file")
@@ -185,7 +190,7 @@ def run_loopback(*, object_name: str = "chips_can", n_init: int = 5, iterations:
             start = time.perf_counter()
             robot = SimulatedRobot(executor)
             http = run_over_http(client, robot, executor, study=study or f"{object_name}-{seed}",
-                                 settings=settings, log=log)
+                                 settings=settings, log=log, extend_budget=extend_budget)
             http["wall_time_s"] = time.perf_counter() - start
             summary: dict[str, Any] = {"object": object_name, "url": address, "http": http}
             if compare:
@@ -210,6 +215,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--token-file", type=Path, default=None,
                         help="the token of the server at --url")
     parser.add_argument("--study", default=None, help="study name (default <object>-<seed>)")
+    parser.add_argument("--extend-budget", action="store_true",
+                        help="an existing study of that name takes the budget given here "
+                             "(refused otherwise when it differs)")
     parser.add_argument("--workdir", type=Path, default=None,
                         help="keep the stores (and the own server's token) here (default a "
                              "temporary directory)")
@@ -223,11 +231,14 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if args.url is not None and args.token_file is None:
         parser.error("--url needs --token-file")
-    summary = run_loopback(object_name=args.object, n_init=args.init,
-                           iterations=args.iterations, seed=args.seed,
-                           hyperparameters=args.hyperparameters, compare=args.compare,
-                           url=args.url, token_file=args.token_file, study=args.study,
-                           workdir=args.workdir)
+    try:
+        summary = run_loopback(object_name=args.object, n_init=args.init,
+                               iterations=args.iterations, seed=args.seed,
+                               hyperparameters=args.hyperparameters, compare=args.compare,
+                               url=args.url, token_file=args.token_file, study=args.study,
+                               workdir=args.workdir, extend_budget=args.extend_budget)
+    except ServiceCallError as error:  # the server refused (a study of another budget...)
+        parser.exit(2, f"{parser.prog}: error: {error}\n")
     if args.json:
         print(json.dumps(summary, sort_keys=True))
         return

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
-from loopback_robot import run_loopback
+from loopback_robot import main, run_loopback
 
 
 @pytest.mark.slow
@@ -44,3 +44,23 @@ def test_the_example_drives_a_running_server_given_its_url(start, tmp_path) -> N
     status = server.client().status("readme")
     assert status["n_told"] == 3 and status["status"] == "finished"
     assert not (tmp_path / "work" / "studies.db").exists()  # no server of its own
+
+
+@pytest.mark.slow
+def test_the_example_resumes_a_study_to_another_budget_only_when_told(start, tmp_path,
+                                                                      capsys) -> None:
+    server = start()
+    options = ["--object", "mustard_bottle", "--init", "2", "--hyperparameters", "map",
+               "--url", server.url, "--token-file", str(server.token_file), "--study", "grow",
+               "--json"]
+    main([*options, "--iterations", "0"])
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as refused:
+        main([*options, "--iterations", "1"])
+    assert refused.value.code == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and "iterations 0 (now 1)" in error
+    assert "extend_budget: true" in error
+    main([*options, "--iterations", "1", "--extend-budget"])
+    status = server.client().status("grow")
+    assert (status["n_told"], status["n_trials"], status["status"]) == (3, 3, "finished")
