@@ -1,7 +1,9 @@
-"""``graspbo demo``: the grasp demo writes its pictures; ``--branin`` runs the engine alone."""
+"""``graspbo demo``: the grasp demo writes its pictures (grasping the built-in approximation
+when the YCB meshes cannot be fetched); ``--branin`` runs the engine alone."""
 
 from __future__ import annotations
 
+import socket
 from pathlib import Path
 
 import pytest
@@ -21,10 +23,23 @@ def test_branin_demo_prints_one_line_per_iteration():
 
 
 @pytest.mark.slow
-def test_grasp_demo_writes_pictures(tmp_path):
+def test_grasp_demo_without_network_grasps_the_approximation_and_writes_pictures(
+        tmp_path, private_cache, monkeypatch):
+    monkeypatch.delenv("GRASPBO_YCB_DIR", raising=False)
+    with socket.socket() as probe:  # the YCB mirror: a port nothing listens on
+        probe.bind(("127.0.0.1", 0))
+        mirror = f"http://127.0.0.1:{probe.getsockname()[1]}"
     result = CliRunner().invoke(app, ["demo", "--init", "3", "--iterations", "1",
-                                      "--out", str(tmp_path)], env={"COLUMNS": "400"})
+                                      "--out", str(tmp_path)],
+                                env={"COLUMNS": "400", "GRASPBO_YCB_MIRROR": mirror})
     assert result.exit_code == 0, result.output
+    fallback = [line for line in result.stderr.splitlines() if "YCB" in line]
+    assert len(fallback) == 1 and fallback[0].startswith(f"cannot fetch the YCB meshes "
+                                                         f"(cannot reach {mirror}/")
+    assert fallback[0].endswith("using the built-in approximation of mustard_bottle; "
+                                "`graspbo ycb fetch` gets the real mesh")
+    assert "│ object" in result.stdout and "built-in approximation" in result.stdout
+    assert not (private_cache / "ycb").exists()
     line = next(line for line in result.output.splitlines() if line.startswith("pictures: "))
     pictures = [Path(p.strip()) for p in line.removeprefix("pictures: ").split(",")]
     assert len(pictures) == 2

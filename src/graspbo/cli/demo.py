@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
 
@@ -15,6 +16,12 @@ from graspbo.cli.optimize import (
     run_and_summarize,
     summary_table,
 )
+from graspbo.cli.ycb import fetch_and_report
+from graspbo.ycb import DEFAULT_BASE_URL, MIRROR_ENV
+
+#: Socket timeout of the demo's fetch of the YCB meshes, seconds: without a network it gives up
+#: this fast (``graspbo ycb fetch`` waits :data:`graspbo.ycb.fetch.TIMEOUT`).
+FETCH_TIMEOUT = 3.0
 
 
 @app.command()
@@ -35,8 +42,8 @@ def demo(
     config = OptimizeConfig(n_init=n_init, iterations=iterations, seed=seed)
     console = Console()
     console.print(f"graspbo demo: {config.object} ({config.mode} mode, y_{config.objective}, "
-                  f"{n_init} initial + {iterations} BO trials); no YCB directory is needed: "
-                  "without one the YCB names use built-in approximations")
+                  f"{n_init} initial + {iterations} BO trials)")
+    fetch_meshes(config.object)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
@@ -48,6 +55,34 @@ def demo(
     console.print("pictures: " + ", ".join(summary["files"][k] for k in ("best_grasp",
                                                                          "convergence")))
     console.print(f"trials: graspbo runs show {name} --store {out / 'runs.db'}")
+
+
+def fetch_meshes(name: str) -> None:
+    """Fetch the paper's YCB meshes (``name``'s first) when the catalogue would approximate the
+    YCB object ``name``: no ``$GRASPBO_YCB_DIR`` and not fetched yet.
+
+    The files are verified and stored as ``graspbo ycb fetch`` stores them, from its mirror
+    (``$GRASPBO_YCB_MIRROR``), with a socket timeout of :data:`FETCH_TIMEOUT`. When they cannot
+    be fetched, one line on standard error says why and what the demo grasps instead.
+    """
+    from graspbo.sim.objects.catalogue import YCB_ENV
+    from graspbo.ycb import OBJECTS, FetchError, fetch_dir, object_status
+
+    root = fetch_dir()
+    if name not in OBJECTS or os.environ.get(YCB_ENV) or not object_status(
+            OBJECTS[name], root).missing:
+        return
+    chosen = [OBJECTS[name], *(obj for obj in OBJECTS.values() if obj.paper and obj.name != name)]
+    try:
+        fetch_and_report(chosen, root, os.environ.get(MIRROR_ENV, DEFAULT_BASE_URL),
+                         FETCH_TIMEOUT)
+    except FetchError as error:
+        if object_status(OBJECTS[name], root).missing:
+            instead = (f"using the built-in approximation of {name}; `graspbo ycb fetch` gets "
+                       "the real mesh")
+        else:
+            instead = f"{name} is fetched; `graspbo ycb fetch` gets the others"
+        typer.echo(f"cannot fetch the YCB meshes ({error}): {instead}", err=True)
 
 
 def _branin(seed: int, n_init: int, iterations: int) -> None:

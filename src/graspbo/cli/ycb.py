@@ -7,7 +7,8 @@ from pathlib import Path
 import typer
 
 from graspbo.cli.app import app, command_app, fail
-from graspbo.ycb import DEFAULT_BASE_URL, MIRROR_ENV
+from graspbo.ycb import DEFAULT_BASE_URL, MIRROR_ENV, YcbObject
+from graspbo.ycb.fetch import TIMEOUT
 
 ycb_app = command_app(help="Download the paper's YCB objects and check them.")
 app.add_typer(ycb_app, name="ycb")
@@ -34,8 +35,7 @@ def fetch(
 
     Files go where the catalogue finds them; licence and citation lines end the output.
     """
-    from graspbo.ycb import OBJECTS, FetchError, fetch_object
-    from graspbo.ycb.manifest import CITATION, DATA_LICENCE
+    from graspbo.ycb import OBJECTS, FetchError
 
     if objects and all_objects:
         raise fail("give object names or --all, not both")
@@ -47,11 +47,38 @@ def fetch(
     root = _root(dest)
     total = sum(obj.size for obj in chosen) / 1e6
     typer.echo(f"fetching {len(chosen)} YCB objects ({total:.1f} MB) into {root} from {mirror}")
+    try:
+        fetch_and_report(chosen, root, mirror)
+    except FetchError as error:
+        raise fail(str(error)) from None
+
+
+def fetch_and_report(chosen: list[YcbObject], root: Path, mirror: str,
+                     timeout: float = TIMEOUT) -> None:
+    """Fetch the ``chosen`` objects into ``root`` from ``mirror``, printing a line per object,
+    then the licences of what was fetched and the papers to cite.
+
+    Parameters
+    ----------
+    chosen : list of YcbObject
+        The objects, in the order they are fetched.
+    root : Path
+        The YCB directory.
+    mirror : str
+        Base URL of the sources.
+    timeout : float
+        Socket timeout, seconds (default :data:`graspbo.ycb.fetch.TIMEOUT`).
+
+    Raises
+    ------
+    FetchError
+        From :func:`graspbo.ycb.fetch_object`: the objects fetched before it stay fetched.
+    """
+    from graspbo.ycb import fetch_object
+    from graspbo.ycb.manifest import CITATION, DATA_LICENCE
+
     for obj in chosen:
-        try:
-            written = fetch_object(obj, root, mirror)
-        except FetchError as error:
-            raise fail(str(error)) from None
+        written = fetch_object(obj, root, mirror, timeout)
         done = f"{written} files fetched and verified" if written else "already present, verified"
         typer.echo(f"  {obj.name}: {done} ({root / obj.folder})")
     for source in dict.fromkeys(obj.source for obj in chosen):

@@ -104,7 +104,7 @@ def object_status(obj: YcbObject, root: Path) -> ObjectStatus:
     return ObjectStatus(obj, len(obj.files) - len(missing) - len(modified), missing, modified)
 
 
-def fetch_object(obj: YcbObject, root: Path, base_url: str) -> int:
+def fetch_object(obj: YcbObject, root: Path, base_url: str, timeout: float = TIMEOUT) -> int:
     """Download the files of ``obj`` (and its source's licence notices) that ``root`` lacks or
     holds modified, verify them and move them into place.
 
@@ -116,6 +116,9 @@ def fetch_object(obj: YcbObject, root: Path, base_url: str) -> int:
         The YCB directory (created when missing).
     base_url : str
         Base URL of the sources (see :data:`graspbo.ycb.manifest.DEFAULT_BASE_URL`).
+    timeout : float
+        Socket timeout, seconds: how long a connection or a read may wait (default
+        :data:`TIMEOUT`).
 
     Returns
     -------
@@ -139,7 +142,8 @@ def fetch_object(obj: YcbObject, root: Path, base_url: str) -> int:
     try:
         staging.mkdir(parents=True, exist_ok=True)
         for file in todo:
-            staged.append((file, _stage(file, obj.source.url(file, base_url), staging)))
+            staged.append((file, _stage(file, obj.source.url(file, base_url), staging,
+                                        timeout)))
         for file, path in staged:
             folder = (root / file.path).parent
             created += _missing_dirs(folder)
@@ -180,7 +184,7 @@ def _remove_empty(folders: list[Path]) -> None:
             folder.rmdir()
 
 
-def _stage(file: YcbFile, url: str, staging: Path) -> Path:
+def _stage(file: YcbFile, url: str, staging: Path, timeout: float) -> Path:
     """Download ``url`` into ``staging``, patch and verify it; return the verified file."""
     staged = staging / file.path.replace("/", "__")
     if _verifies(staged, file):
@@ -188,7 +192,7 @@ def _stage(file: YcbFile, url: str, staging: Path) -> Path:
     part = staged.with_name(staged.name + ".part")
     for attempt in range(1, ATTEMPTS + 1):
         try:
-            _download(url, part)
+            _download(url, part, timeout)
             break
         except _Interrupted as error:
             if attempt == ATTEMPTS:
@@ -212,7 +216,7 @@ def _stage(file: YcbFile, url: str, staging: Path) -> Path:
     return staged
 
 
-def _download(url: str, part: Path) -> None:
+def _download(url: str, part: Path, timeout: float) -> None:
     """Append the rest of ``url`` to ``part``, asking for the bytes it lacks with a Range."""
     have = part.stat().st_size if part.exists() else 0
     headers = {"User-Agent": f"graspbo/{__version__}"}
@@ -220,11 +224,11 @@ def _download(url: str, part: Path) -> None:
         headers["Range"] = f"bytes={have}-"
     try:
         response = urllib.request.urlopen(urllib.request.Request(url, headers=headers),
-                                          timeout=TIMEOUT)
+                                          timeout=timeout)
     except urllib.error.HTTPError as error:
         if error.code == 416 and have:  # the part is no prefix of the file: start again
             part.unlink()
-            _download(url, part)
+            _download(url, part, timeout)
             return
         raise FetchError(f"{url}: HTTP {error.code} {error.reason}") from None
     except (OSError, http.client.HTTPException, ValueError) as error:
