@@ -254,8 +254,9 @@ def test_unwritable_destination(mirror, tmp_path, mount, message):
 
 
 @pytest.mark.parametrize(("args", "message"), [
-    (["no_such_object"], "unknown YCB object 'no_such_object'"),
-    (["mug"], "unknown YCB object 'mug'"),
+    (["no_such_object"], "unknown YCB object 'no_such_object': give one of chips_can"),
+    (["mug"], "unknown YCB object 'mug' (did you mean 'ycb_mug'?): give one of"),
+    (["mustard"], "unknown YCB object 'mustard' (did you mean 'mustard_bottle'?)"),
     (["chips_can", "--all"], "not both"),
 ])
 def test_bad_input(tmp_path, args, message):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 from pathlib import Path
 
 import typer
@@ -41,7 +42,9 @@ def fetch(
         raise fail("give object names or --all, not both")
     unknown = [name for name in objects or () if name not in OBJECTS]
     if unknown:
-        raise fail(f"unknown YCB object {unknown[0]!r}: give one of {', '.join(OBJECTS)}")
+        guess = difflib.get_close_matches(unknown[0], OBJECTS, n=1)
+        meant = f" (did you mean {guess[0]!r}?)" if guess else ""
+        raise fail(f"unknown YCB object {unknown[0]!r}{meant}: give one of {', '.join(OBJECTS)}")
     chosen = [OBJECTS[name] for name in dict.fromkeys(objects)] if objects else [
         obj for obj in OBJECTS.values() if obj.paper or all_objects]
     root = _root(dest)
