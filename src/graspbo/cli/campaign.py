@@ -64,9 +64,16 @@ def campaign(
                                                    "stored transfer campaign's successes."),
     ycb_dir: Path | None = typer.Option(None, envvar="GRASPBO_YCB_DIR",
                                         help="Directory of the YCB models."),
+    extend_budget: bool = typer.Option(False, "--extend-budget",
+                                       help="Resume a stored campaign with more --reps than "
+                                            "it has: store the new number and run them."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress output."),
 ) -> None:
-    """Run the paper's experiment PRESET; finished optimizations are skipped, partial resumed."""
+    """Run the paper's experiment PRESET; finished optimizations are skipped, partial resumed.
+
+    Resuming with another budget is refused in one line before any work, unless it is more
+    repetitions per cell and --extend-budget is given.
+    """
     from graspbo.experiments import CampaignConflictError, CampaignSpec, run_campaign
     from graspbo.experiments.presets import PRESETS
     from graspbo.store import StoreError
@@ -107,7 +114,7 @@ def campaign(
 
     try:
         report = run_campaign(spec, store, backend=backend, on_result=on_result,
-                              on_plan=on_plan)
+                              on_plan=on_plan, extend_budget=extend_budget)
     except (CampaignConflictError, StoreError) as error:
         raise fail(str(error)) from None
     except (ConnectionError, OSError) as error:

@@ -12,8 +12,12 @@ A campaign named ``NAME`` lives in a run store as
   backend, code revision; :meth:`graspbo.store.RunStore.sessions`), which is not a trial.
 
 Re-running a campaign skips its finished optimizations and resumes the partial ones from their
-stored trials. Seeds come from :mod:`graspbo.experiments.seeding`, so the results do not depend
-on the backend or the number of workers.
+stored trials. Its budget is decided before any work: a campaign resumed with more repetitions
+per cell (``reps``) than it has is refused unless ``extend_budget`` is given, which stores the
+new number and runs the new repetitions; fewer repetitions, or other BO trials per optimization
+(``iterations``: its optimizations' lift tests and checks are of the answers of that budget),
+are refused even then. Seeds come from :mod:`graspbo.experiments.seeding`, so the results do
+not depend on the backend or the number of workers.
 """
 
 from __future__ import annotations
@@ -58,7 +62,7 @@ DEFAULT_COUNT: ContactCount = OptimizeConfig.contact_count
 
 
 class CampaignConflictError(ValueError):
-    """The campaign name is taken by a campaign with other settings."""
+    """The campaign name is taken by a campaign with other settings, or another budget."""
 
 
 @dataclass(frozen=True)
@@ -142,10 +146,11 @@ class CampaignSpec:
         return self.name or self.default_name()
 
     def record(self) -> dict[str, Any]:
-        """The campaign run's config: what every optimization of it depends on."""
-        _reps, n_init, iterations = self.budget
+        """The campaign run's config: what every optimization of it depends on, and its
+        number of repetitions per cell."""
+        reps, n_init, iterations = self.budget
         return {"kind": "campaign", "preset": self.preset, "seed": int(self.seed),
-                "n_init": n_init, "iterations": iterations, "mode": self.mode,
+                "reps": reps, "n_init": n_init, "iterations": iterations, "mode": self.mode,
                 "weights": None if self.weights is None else list(self.weights),
                 "perturbation": self.perturbation, "ycb_dir": self.ycb_dir}
 
@@ -261,13 +266,61 @@ def code_revision() -> str | None:
     return commit.stdout.strip() + ("+dirty" if status.stdout.strip() else "")
 
 
-def open_campaign(store: RunStore, spec: CampaignSpec) -> str:
+#: The keys of a campaign's record that are its budget, decided apart from its settings.
+BUDGET_KEYS = ("reps", "iterations")
+
+
+def budget_refusal(where: str, stored: dict[str, Any], given: dict[str, Any], *,
+                   extend: bool) -> str | None:
+    """Why the campaign ``where`` (``"campaign 'x' in runs.db"``), recorded as ``stored``,
+    cannot continue to the budget of the record ``given``, or None when it can (the same
+    budget, or more repetitions per cell with ``extend``).
+
+    Its optimizations' BO trials are never changed (their lift tests and robustness checks are
+    of the answers of that budget), nor are repetitions taken away (they are stored).
+    """
+    if stored.get("iterations") != given["iterations"]:
+        difference = settings_differences({"iterations": stored.get("iterations")},
+                                          {"iterations": given["iterations"]})
+        return (f"{where} was started with another budget: {difference}; the BO trials of a "
+                "campaign's optimizations are not extended (those finished, and their lift "
+                f"tests, are of that budget): give --iterations {stored.get('iterations')} to "
+                "continue it, or another --name for a new campaign")
+    had, asked = stored["reps"], given["reps"]
+    if asked == had:
+        return None
+    if asked < had:
+        return (f"{where} has {had} repetitions per cell, more than --reps {asked}; a budget "
+                f"is not reduced, even with --extend-budget: give --reps {had} to continue it")
+    difference = settings_differences({"reps": had}, {"reps": asked})
+    if not extend:
+        return (f"{where} was started with another budget: {difference}; give "
+                f"--extend-budget to store the new budget ({asked} repetitions per cell), or "
+                f"--reps {had} to continue it as it is")
+    return None
+
+
+def _stored_reps(store: RunStore, name: str, record: dict[str, Any]) -> int | None:
+    """The repetitions per cell of the campaign ``name``: its record's, or for a record made
+    before graspbo stored them, the most any of its sessions ran (None without a session)."""
+    if "reps" in record:
+        return int(record["reps"])
+    ran = [s.details.get("reps") for s in store.sessions(name)]
+    return max((int(r) for r in ran if isinstance(r, int)), default=None)
+
+
+def open_campaign(store: RunStore, spec: CampaignSpec, *, extend_budget: bool = False) -> str:
     """Create (or check) the campaign's run; return the campaign name.
+
+    A campaign resumed with more repetitions per cell and ``extend_budget`` gets the new
+    number stored in its record (and is running again until they are done).
 
     Raises
     ------
     CampaignConflictError
-        A campaign of that name exists with other settings.
+        A run of that name is not a campaign, or a campaign with other settings, or another
+        budget that ``extend_budget`` does not allow (:func:`budget_refusal`). Nothing is
+        changed then.
     """
     name = spec.campaign_name
     record = spec.record()
@@ -277,12 +330,24 @@ def open_campaign(store: RunStore, spec: CampaignSpec) -> str:
         raise CampaignConflictError(
             f"run {name!r} in {store.path} is of kind {kind!r}, not a campaign; give another "
             "--name")
-    differences = settings_differences(run.config, record)
+    stored = dict(run.config)
+    differences = settings_differences(
+        {k: v for k, v in stored.items() if k not in BUDGET_KEYS},
+        {k: v for k, v in record.items() if k not in BUDGET_KEYS})
     if differences:
         raise CampaignConflictError(
             f"campaign {name!r} in {store.path} was started with other settings: "
             f"{differences}; give another --name or the same settings"
         )
+    reps = _stored_reps(store, name, stored)
+    stored["reps"] = record["reps"] if reps is None else reps
+    refusal = budget_refusal(f"campaign {name!r} in {store.path}", stored, record,
+                             extend=extend_budget)
+    if refusal is not None:
+        raise CampaignConflictError(refusal)
+    if run.config.get("reps") != record["reps"]:
+        store.update_run_config(name, {**run.config, "reps": record["reps"]},
+                                reopen=stored["reps"] != record["reps"])
     return name
 
 
@@ -293,6 +358,7 @@ def run_campaign(
     backend: Backend | None = None,
     on_result: ResultCallback | None = None,
     on_plan: Callable[[int, int], None] | None = None,
+    extend_budget: bool = False,
 ) -> CampaignReport:
     """Run the campaign ``spec`` into the store at ``store_path``.
 
@@ -311,6 +377,9 @@ def run_campaign(
         Called with ``(result, n_done, n_total)`` after each finished task.
     on_plan : callable or None
         Called with ``(n_total, n_skipped)`` once the plan is known.
+    extend_budget : bool
+        Let a stored campaign of fewer repetitions per cell take ``spec``'s (stored before
+        any task runs); without it another budget is refused (:func:`open_campaign`).
     """
     start = time.perf_counter()
     started = datetime.now(UTC).isoformat(timespec="seconds")
@@ -318,7 +387,7 @@ def run_campaign(
     backend = backend or SerialBackend()
     tasks = plan(spec)
     with RunStore(store_path) as store:
-        name = open_campaign(store, spec)
+        name = open_campaign(store, spec, extend_budget=extend_budget)
         pending = []
         for task in tasks:
             payloads = read_payloads(store, task.run_names())
@@ -359,7 +428,8 @@ def _record_session(store: RunStore, spec: CampaignSpec, name: str, backend: str
 def campaign_spec_from_record(record: dict[str, Any], **overrides: Any) -> CampaignSpec:
     """A :class:`CampaignSpec` from a stored campaign record (for reports and resumption)."""
     # The record is stored JSON; CampaignSpec's __post_init__ checks what it holds.
-    keys = ("preset", "seed", "n_init", "iterations", "mode", "perturbation", "ycb_dir")
+    keys = ("preset", "seed", "reps", "n_init", "iterations", "mode", "perturbation",
+            "ycb_dir")
     values: dict[str, Any] = {k: record.get(k) for k in keys}
     weights = record.get("weights")
     values["weights"] = None if weights is None else tuple(weights)
