@@ -1,7 +1,8 @@
 """The campaign report: the paper's tables "ours (paper)", convergence figures and galleries.
 
 ``write_report`` reads campaigns from a run store and writes ``results.md`` with the figures in
-a ``results/`` folder beside it. It also checks the paper's claims that the campaign can test.
+a ``results/`` folder beside it, all checked before anything is written and moved into place
+only when whole. It also checks the paper's claims that the campaign can test.
 """
 
 from __future__ import annotations
