@@ -87,6 +87,7 @@ def test_a_refused_report_writes_nothing(one_rep_store, tmp_path, capfd, monkeyp
         ([str(one_rep_store), "--out", str(tmp_path / "r"), "--campaign", "nope"],
          "no campaign named 'nope'"),
         ([str(one_rep_store), "--out", str(a_file)], f"{a_file} is not a folder"),
+        ([str(one_rep_store), "--out", str(a_file / "r")], f"{a_file} is not a folder"),
         ([str(tmp_path), "--out", str(tmp_path / "r")], "is not a file"),
     ]
     before = _tree(tmp_path)

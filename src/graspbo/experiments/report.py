@@ -345,7 +345,10 @@ def check_destination(out: Path) -> None:
                                      "is a folder")
     for path in (out, out / FIGURES):
         folder = _nearest_existing(path.absolute())
-        if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+        if not folder.is_dir():
+            raise ReportDestinationError(f"cannot write the report to {out}: {folder} is not "
+                                         "a folder")
+        if not os.access(folder, os.W_OK | os.X_OK):
             raise ReportDestinationError(f"cannot write the report to {out}: {folder} is not "
                                          "writable")
 
