@@ -19,6 +19,9 @@ ContactCount = Literal["taxels", "contacts"]
 MetricName = Literal["iso", "eps", "vol", "uni"]
 QualityTerm = Literal["iso", "eps", "vol", "uni", "sup"]
 
+#: The budget of a run when none is given: the paper's 20 initial and 50 proposed trials.
+DEFAULT_N_INIT, DEFAULT_ITERATIONS = 20, 50
+
 STRATEGIES: tuple[Strategy, ...] = ("graspbo", "robust", "paper")
 #: The strategies that ask the executor's cheap check before proposing a pose (a trial is an
 #: executed grasp); ``"paper"`` spends a trial, scored 0, on an infeasible one.

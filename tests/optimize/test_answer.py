@@ -10,7 +10,7 @@ from graspbo.cli.run_summary import summary_table
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_and_check, summarize
 from graspbo.optimize.answer import run_answer
 from graspbo.outcome import LiftResult
-from graspbo.store import RunStore, best_trial
+from graspbo.store import RunStore, TrialRecord, best_trial
 
 
 def _config(**changes) -> OptimizeConfig:
@@ -113,3 +113,16 @@ def test_an_unfinished_check_answers_with_the_best_y_and_names_why(
         answer = run_answer(store, "r")
     assert answer.source == "best_y" and answer.note == "check not finished"
     assert "(best y; check not finished)" in answer.headline()
+
+
+def test_the_answers_parameters_come_in_the_pose_spaces_order(tmp_path) -> None:
+    with RunStore(tmp_path / "runs.db") as store:
+        store.create_run("r", {"kind": "optimize"})
+        params = {"roll": 0.3, "stiffness": 0.5, "x": 0.1, "y": 0.2, "z": 0.4}
+        store.append_trial("r", TrialRecord(index=0, phase="init", x=(0.0,), y=0.5,
+                                            pose={"position": [0, 0, 0],
+                                                  "orientation": [0, 0, 0, 1],
+                                                  "params": params}))
+        answer = run_answer(store, "r")
+    assert list(answer.params) == ["x", "y", "z", "roll", "stiffness"]
+    assert answer.params == params

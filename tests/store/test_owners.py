@@ -131,3 +131,17 @@ def test_update_run_config_replaces_the_config_and_reopens_a_finished_run(tmp_pa
         assert store.get_run("r").config == {"iterations": 12}
         with pytest.raises(RunNotFoundError):
             store.update_run_config("nope", {})
+
+
+def test_a_runs_check_is_owned_beaten_and_released_with_it(tmp_path):
+    with RunStore(tmp_path / "runs.db") as store:
+        store.create_run("r", {})
+        store.create_run("rx", {})  # a name that starts alike is another family
+        store.claim_run("r")
+        store.create_run("r/robustness", {"kind": "robustness"})
+        assert store.get_run("r/robustness").owner is None
+        store.beat("r")  # the check started since the claim: claimed at the next beat
+        assert store.get_run("r/robustness").owner is not None
+        store.release_run("r", "interrupted")
+        assert [run.state.label for run in store.list_runs()] == [
+            "interrupted", "running", "interrupted"]

@@ -177,3 +177,18 @@ def test_trials_are_still_immutable_outside_a_deletion_of_their_run(store) -> No
     finally:
         connection.rollback()
         connection.close()
+
+
+def test_a_runs_own_check_and_lift_tests_are_deleted_with_it_unasked(tmp_path, rng) -> None:
+    path = tmp_path / "runs.db"
+    with RunStore(path) as opened:
+        for name, kind in (("mug", "optimize"), ("mug/robustness", "robustness"),
+                           ("mug/lift-real", "lift"), ("camp", "campaign"),
+                           ("camp/run", "optimize")):
+            opened.create_run(name, {"kind": kind}, 0)
+            opened.append_trial(name, make_trial(0, rng), finish=True)
+        deleted = opened.delete_run("mug")
+        assert [run.name for run in deleted] == ["mug", "mug/robustness", "mug/lift-real"]
+        with pytest.raises(ChangeRefusedError, match="'camp/run'"):
+            opened.delete_run("camp")  # a campaign's runs are runs of their own
+        assert [run.name for run in opened.list_runs()] == ["camp", "camp/run"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import logging
 import os
+import shlex
 import sys
 import time
 from collections.abc import Iterator
@@ -26,6 +27,8 @@ from rich.progress import (
 from rich.table import Column
 
 from graspbo.choices import (
+    DEFAULT_ITERATIONS,
+    DEFAULT_N_INIT,
     GATED_STRATEGIES,
     ContactCount,
     Mode,
@@ -43,6 +46,8 @@ from graspbo.store import StoreError
 from graspbo.store.names import check_run_name, safe_name_part
 
 STORE_ENV = "GRASPBO_STORE"
+#: Exit code of a command stopped by Ctrl-C (128 + SIGINT, as shells report it).
+INTERRUPTED = 130
 #: Processes the robustness check lifts in by default: the cores this process may run on, at
 #: most four (a check makes 25 lifts of about half a second; more workers would spend their
 #: start-up, about a second each, on few lifts).
@@ -162,8 +167,15 @@ def optimize(
                                                   "that line (fit-weights). Default: weights "
                                                   "learned from lifts (mostly uni and sup); "
                                                   "the paper's w2 = 1 with --strategy paper."),
-    init: int = typer.Option(20, help="Initial design size."),
-    iterations: int = typer.Option(50, help="Optimizer-proposed trials after the design."),
+    init: int | None = typer.Option(None, help=f"Initial design size (default {DEFAULT_N_INIT}; "
+                                               "a resumed run's own)."),
+    iterations: int | None = typer.Option(None, help="Optimizer-proposed trials after the "
+                                                     f"design (default {DEFAULT_ITERATIONS}; "
+                                                     "a resumed run's own)."),
+    extend_budget: bool = typer.Option(False, "--extend-budget",
+                                       help="With --resume: grow the run to the --iterations "
+                                            "given (stored as its new budget), finished or "
+                                            "not."),
     seed: int = typer.Option(0, help="Seed of the optimization."),
     sensing: SensingKind = typer.Option("ideal", help="Contacts from the simulator (ideal) or "
                                                       "the taxels (tactile)."),
@@ -204,7 +216,7 @@ def optimize(
 ) -> None:
     """Optimize a grasp of OBJECT and report the best one (table, pictures, JSON)."""
     from graspbo.optimize import OptimizeConfig
-    from graspbo.optimize.loop import resume_conflict
+    from graspbo.optimize.loop import budget_conflict, resume_conflict
 
     if name is not None and resume is not None:
         raise fail("give either --name (a new run) or --resume (an existing run), not both")
@@ -217,10 +229,13 @@ def optimize(
         if resume is not None:
             check_run_name(resume, "--resume")
             stored = stored_config(store, resume)
+        if extend_budget and resume is None:
+            raise ValueError("--extend-budget grows a stored run: give it with --resume NAME")
         chosen = parse_weights(metric, weights) or stored_weights(stored)
         config = OptimizeConfig(
-            object=str(object_name), mode=mode, objective=objective,
-            weights=chosen, n_init=init, iterations=iterations,
+            object=str(object_name), mode=mode, objective=objective, weights=chosen,
+            n_init=_budget(init, stored, "n_init", DEFAULT_N_INIT),
+            iterations=_budget(iterations, stored, "iterations", DEFAULT_ITERATIONS),
             seed=seed, sensing=sensing, stiffness=stiffness, space=space, optimizer=optimizer,
             ycb_dir=None if ycb_dir is None else str(ycb_dir), lift_best=not no_lift,
             scale=scale, object_pose=parse_object_pose(object_pose),
@@ -230,22 +245,76 @@ def optimize(
         )
     except ValueError as error:
         raise fail(str(error)) from None
+    grow = False
     if resume is not None and stored is not None:  # refused before the world is built
-        conflict = resume_conflict(resume, stored, config)
+        conflict = (resume_conflict(resume, stored, config)
+                    or budget_conflict(resume, stored, config, extend=extend_budget))
         if conflict is not None:
             raise fail(conflict)
+        grow = extend_budget and config.iterations != stored.get("iterations")
     _check_object(config)
     run_name = resume or name or default_run_name(config.object, mode, objective, seed)
     console = Console(stderr=True, quiet=quiet)  # progress and warnings: stdout is the result
-    with stdout_to_stderr():  # keep stdout for the result (pybullet prints there)
-        summary = run_and_summarize(config, store, run_name, resume is not None, console,
-                                    workers)
+    try:
+        with stdout_to_stderr():  # keep stdout for the result (pybullet prints there)
+            summary = run_and_summarize(config, store, run_name, resume is not None, console,
+                                        workers, grow=grow)
+    except KeyboardInterrupt:
+        typer.echo(f"graspbo: {interrupted_message(store, run_name, sys.argv[1:])}", err=True)
+        raise typer.Exit(INTERRUPTED) from None
     if output_format == "json":
         typer.echo(json.dumps(summary, sort_keys=True))
     else:
         print_table(summary_table(summary))
         for label, path in summary["files"].items():
             typer.echo(f"{label}: {path}")
+
+
+def _budget(given: int | None, stored: dict | None, key: str, default: int) -> int:
+    """A budget option: as given, else the resumed run's own, else the default."""
+    if given is not None:
+        return given
+    if stored is not None and isinstance(stored.get(key), int):
+        return int(stored[key])
+    return default
+
+
+def interrupted_message(store_path: Path, name: str, argv: list[str]) -> str:
+    """The line printed when Ctrl-C stops a run: trials stored, and the command (``argv``,
+    this command's arguments, with ``--resume NAME`` for ``--name``) that continues it."""
+    from graspbo.optimize.robustness import ROBUSTNESS_RUN
+    from graspbo.store import ReadOnlyRunStore, RunNotFoundError
+
+    try:
+        with ReadOnlyRunStore(store_path) as store:
+            stored = f"{store.get_run(name).n_trials} trial(s)"
+            try:
+                lifts = store.get_run(f"{name}/{ROBUSTNESS_RUN}").n_trials
+                stored += f" and {lifts} lift attempt(s) of its check"
+            except RunNotFoundError:
+                pass
+    except (RunNotFoundError, StoreError):
+        return f"interrupted before run {name!r} was stored; nothing to continue"
+    return (f"interrupted: run {name!r} has {stored} stored; continue it with: "
+            + shlex.join(["graspbo", *resume_arguments(argv, name)]))
+
+
+def resume_arguments(argv: list[str], name: str) -> list[str]:
+    """``argv`` (a ``graspbo optimize`` command's arguments) with ``--name``/``--resume`` and
+    their values replaced by ``--resume name``."""
+    kept: list[str] = []
+    skip = False
+    for argument in argv:
+        if skip:
+            skip = False
+            continue
+        if argument in ("--name", "--resume"):
+            skip = True
+            continue
+        if argument.startswith(("--name=", "--resume=")):
+            continue
+        kept.append(argument)
+    return [*kept, "--resume", name]
 
 
 def _check_object(config) -> None:
@@ -260,11 +329,14 @@ def _check_object(config) -> None:
 
 def run_and_summarize(
     config, store_path: Path, run_name: str, resume: bool, console: Console,
-    lift_workers: int = 1,
+    lift_workers: int = 1, *, grow: bool = False,
 ) -> dict:
     """Run (or resume) the optimization, then lift-test (the robustness check's lifts in
-    ``lift_workers`` processes) and render its best grasp."""
+    ``lift_workers`` processes) and render its answer. With ``grow``, the resumed run's
+    budget becomes ``config``'s first (:func:`graspbo.optimize.loop.grow_budget`)."""
     from graspbo.optimize import GraspProblem, RunConflictError, run_and_check, summarize
+    from graspbo.optimize.heartbeat import owned_run
+    from graspbo.optimize.loop import grow_budget
     from graspbo.sim.objects import ObjectNotFoundError, ObjectPlacementError
     from graspbo.store import RunStore
     from graspbo.store.run_files import files_dir
@@ -311,9 +383,12 @@ def run_and_summarize(
                                     best=check_caption(config.robustness_attempts, grasps))
 
             try:
-                checked = run_and_check(problem, store, run_name, resume=resume,
-                                        on_trial=report, on_check_attempt=on_check_attempt,
-                                        on_replay=on_replay, lift_workers=lift_workers)
+                with owned_run(store, run_name):
+                    if grow:
+                        grow_budget(store, run_name, config)
+                    checked = run_and_check(problem, store, run_name, resume=resume,
+                                            on_trial=report, on_check_attempt=on_check_attempt,
+                                            on_replay=on_replay, lift_workers=lift_workers)
             except RunConflictError as error:
                 raise fail(str(error)) from None
             parted = replay_warning(checked.result.resumed_trials,

@@ -1,5 +1,5 @@
-"""``graspbo runs list|show|export|delete|rename``: look into a run store, and delete or rename
-whole runs.
+"""``graspbo runs list|show|best|export|delete|rename``: look into a run store, and delete or
+rename whole runs.
 
 ``delete`` and ``rename`` ask a read-only handle first what the change would do or why it is
 refused, and open the store for writing only to make it: a refused change leaves even a store
@@ -24,7 +24,8 @@ from graspbo.cli.tables import print_table
 if TYPE_CHECKING:
     from graspbo.store import RunRecord, RunStore
 
-runs_app = command_app(help="List, show, export, delete and rename the runs of a store.")
+runs_app = command_app(help="List, show, export, delete and rename the runs of a store, "
+                            "and give a run's answer.")
 app.add_typer(runs_app, name="runs")
 
 _STORE = typer.Option(Path("runs.db"), envvar=STORE_ENV, help="Run store (SQLite).")
@@ -47,7 +48,8 @@ def list_runs(
     output_format: Literal["table", "json"] = typer.Option("table", "--format",
                                                           help="Table or JSON."),
 ) -> None:
-    """One line per run: name, status, trials, best y."""
+    """One line per run: name, state (a running run whose process is gone is "interrupted"
+    or "stale"), trials, best y, object, creation time."""
     with _open(store) as opened:
         rows = []
         for run in opened.list_runs():
@@ -57,11 +59,59 @@ def list_runs(
         typer.echo(json.dumps(rows, sort_keys=True))
         return
     table = Table(title=f"runs in {store}")
-    for column in ("name", "status", "trials", "best y", "created"):
+    for column in ("name", "state", "trials", "best y", "object", "created"):
         table.add_column(column)
     for row in rows:
         best = "-" if row["best_y"] is None else f"{row['best_y']:.4f}"
-        table.add_row(row["name"], row["status"], str(row["n_trials"]), best, row["created"])
+        table.add_row(row["name"], row["state_text"], str(row["n_trials"]), best,
+                      _object(row["config"]), _time(row["created"]))
+    print_table(table)
+
+
+def _object(config: dict) -> str:
+    """The object a run grasps, by name (a file by its file name); empty for other runs."""
+    name = config.get("object")
+    return Path(name).name if isinstance(name, str) else ""
+
+
+def _time(iso: str) -> str:
+    """A stored UTC time as people read it: ``2026-12-24 01:02:03``."""
+    return iso[:19].replace("T", " ")
+
+
+@runs_app.command("best")
+def best_of_run(
+    name: str = typer.Argument(..., help="Run name."),
+    store: Path = _STORE,
+    output_format: Literal["table", "json"] = typer.Option("table", "--format",
+                                                          help="Table or JSON."),
+) -> None:
+    """The run's answer, the grasp to execute: the robustness check's (most lifts), or the
+    best-y trial for a run without a finished check, saying which."""
+    from graspbo.cli.run_summary import answer_text, pose_rows
+    from graspbo.optimize.answer import run_answer
+    from graspbo.store import RunNotFoundError
+
+    with _open(store) as opened:
+        try:
+            answer = run_answer(opened, name).as_dict()
+        except (RunNotFoundError, ValueError) as error:
+            raise fail(str(error)) from None
+    if output_format == "json":
+        typer.echo(json.dumps(answer, sort_keys=True))
+        return
+    table = Table(title=f"answer of run {name}", show_header=False)
+    table.add_column("quantity", style="bold")
+    table.add_column("value")
+    table.add_row("answer", answer_text(answer))
+    for row in pose_rows(answer["pose"]):
+        table.add_row(*row)
+    if answer["perturbation"]:
+        table.add_row("  checked under", answer["perturbation"])
+    best = answer["best_y"]
+    if best["trial"] != answer["trial"]:
+        table.add_row("best y", f"{best['y']:.4f} (trial #{best['trial']}, {best['phase']}): "
+                                "the highest y, not the answer")
     print_table(table)
 
 
@@ -170,8 +220,9 @@ def delete_run(
 ) -> None:
     """Delete a run with its trials, pending trials, sessions and folder of files.
 
-    A run with child runs (NAME/robustness, a campaign's optimizations) needs --recursive, a
-    running run --force; refused, nothing changes.
+    Its own robustness check and lift tests (NAME/robustness, NAME/lift-*) go with it; a run
+    with other child runs (a campaign's optimizations) needs --recursive, a running run
+    --force; refused, nothing changes.
     """
     from graspbo.store import StoreError
 
@@ -197,7 +248,9 @@ def rename_run(
     store: Path = _STORE,
     force: bool = _FORCE,
 ) -> None:
-    """Rename a run with its child runs (OLD/... becomes NEW/...) and its folder of files."""
+    """Rename a run with its child runs (OLD/... becomes NEW/...) and its folder of files
+    (its summary.json then names the new run and paths)."""
+    from graspbo.optimize.summary import rename_in_summary
     from graspbo.store import StoreError
 
     with _open(store) as opened:
@@ -210,4 +263,5 @@ def rename_run(
             writable.rename_run(old, new, force=force)
         except (StoreError, ValueError) as error:
             raise fail(str(error)) from None
+    rename_in_summary(store, old, new)
     typer.echo(f"renamed {_run_and_children(old, len(moves))} to {new!r}")

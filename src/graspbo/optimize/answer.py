@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from graspbo.objective.pose_space import POSE_PARAMETERS
 from graspbo.optimize.robustness import (
     ROBUSTNESS_RUN,
     CandidateRobustness,
@@ -77,8 +78,12 @@ class RunAnswer:
 
     @property
     def params(self) -> dict[str, float]:
-        """The answer's optimized parameters by name (x, y, z, roll, ...)."""
-        return {str(k): float(v) for k, v in ((self.trial.pose or {}).get("params") or {}).items()}
+        """The answer's optimized parameters by name, in the pose space's order (x, y, z,
+        roll, then any other, as the store keeps them sorted by name)."""
+        stored = (self.trial.pose or {}).get("params") or {}
+        order = {name: rank for rank, name in enumerate(POSE_PARAMETERS)}
+        names = sorted(stored, key=lambda name: (order.get(name, len(order)), name))
+        return {str(name): float(stored[name]) for name in names}
 
     def headline(self) -> str:
         """One line: ``"trial #24, y 0.8123, lifts 5 of 5 (lift rate 48-100 % at 95 %)"``, or

@@ -10,6 +10,8 @@ from typing import Any
 
 from graspbo.choices import (
     CONTACT_COUNTS,
+    DEFAULT_ITERATIONS,
+    DEFAULT_N_INIT,
     MODES,
     OBJECTIVES,
     OPTIMIZERS,
@@ -106,8 +108,8 @@ class OptimizeConfig:
     mode: Mode = "arm"
     objective: ObjectiveKind = "gr"
     weights: tuple[float, ...] = ()
-    n_init: int = 20
-    iterations: int = 50
+    n_init: int = DEFAULT_N_INIT
+    iterations: int = DEFAULT_ITERATIONS
     seed: int = 0
     sensing: SensingKind = "ideal"
     stiffness: float | None = None

@@ -28,7 +28,8 @@ from graspbo.bo.base import AskTellOptimizer
 from graspbo.objective.frames import pose_to_dict
 from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.problem import GraspProblem, make_optimizer, plateau_spacing
-from graspbo.store import RunExistsError, RunStore, TrialRecord, best_trial
+from graspbo.optimize.robustness import ROBUSTNESS_RUN
+from graspbo.store import RunExistsError, RunNotFoundError, RunStore, TrialRecord, best_trial
 
 TrialCallback = Callable[[TrialRecord, TrialRecord, int], None]
 #: Progress of a resumed run's replay: stored trials replayed so far, and how many are stored.
@@ -97,6 +98,42 @@ def resume_conflict(name: str, stored: Mapping[str, Any], config: OptimizeConfig
         return (f"run {name!r} was started with other settings: {differences}; resume it "
                 "with the same object, mode, objective, weights, init, seed, sensing and space")
     return None
+
+
+def budget_conflict(name: str, stored: Mapping[str, Any], config: OptimizeConfig, *,
+                    extend: bool) -> str | None:
+    """Why ``config``'s budget cannot continue the stored run ``name`` (config ``stored``), or
+    None when it can.
+
+    A resume keeps the run's budget: another number of iterations is refused, naming
+    ``--extend-budget``; with ``extend``, a larger one is taken (stored by
+    :func:`grow_budget`) and a smaller one still refused, as the trials it would leave out are
+    already stored.
+    """
+    had = stored.get("iterations")
+    if not isinstance(had, int) or config.iterations == had:
+        return None
+    if not extend:
+        return (f"run {name!r} has a budget of {had} iterations (now {config.iterations}): "
+                f"resume it without --iterations to continue it as it was started, or add "
+                f"--extend-budget to grow it to {config.iterations}")
+    if config.iterations < had:
+        return (f"run {name!r} has a budget of {had} iterations (now {config.iterations}): "
+                "a budget can grow, not shrink")
+    return None
+
+
+def grow_budget(store: RunStore, name: str, config: OptimizeConfig) -> None:
+    """Store ``config`` (a larger budget, :func:`budget_conflict`) as the run ``name``'s, and
+    reopen the run and its robustness check when they were finished, so the run continues to
+    the new budget and checks again; stored before any new trial, so a resume after a crash
+    continues to it."""
+    store.update_run_config(name, {"kind": "optimize", **asdict(config)}, reopen=True)
+    try:
+        check = store.get_run(f"{name}/{ROBUSTNESS_RUN}")
+    except RunNotFoundError:
+        return
+    store.update_run_config(check.name, check.config, reopen=True)
 
 
 def run_loop(

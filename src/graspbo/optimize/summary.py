@@ -21,6 +21,7 @@ from graspbo.optimize.plots import convergence_data, render_convergence
 from graspbo.optimize.problem import GraspProblem
 from graspbo.outcome import INFEASIBLE_REASONS, GraspPose
 from graspbo.store import TrialRecord
+from graspbo.store.run_files import files_dir
 
 # The run folder's convention belongs to the store (a rename or deletion moves the folder);
 # the dashboard still imports it from here.
@@ -141,3 +142,22 @@ def _pose(problem: GraspProblem, trial: TrialRecord) -> GraspPose:
     if trial.pose:
         return pose_from_dict(trial.pose)
     return problem.decode(np.asarray(trial.x, dtype=float))
+
+
+def rename_in_summary(store_path: Path, old: str, new: str) -> None:
+    """Make the ``summary.json`` of a run renamed from ``old`` to ``new`` (its folder already
+    moved, :meth:`graspbo.store.RunStore.rename_run`) name the run and its files by the new
+    name; nothing to do for a run without one."""
+    path = files_dir(store_path, new) / "summary.json"
+    try:
+        summary = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return  # no summary (a study, a campaign) or one this version cannot read
+    summary["run"] = new
+    moved = {}
+    for label, file in (summary.get("files") or {}).items():
+        where = Path(file)
+        moved[label] = str(where.parent.with_name(new) / where.name
+                           if where.parent.name == old else where)
+    summary["files"] = moved
+    atomic_write(path, json.dumps(summary, indent=2, sort_keys=True).encode())

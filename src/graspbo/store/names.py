@@ -60,3 +60,8 @@ def safe_name_part(text: str, limit: int = 24) -> str:
     """
     cleaned = re.sub(r"[^A-Za-z0-9_.-]", "_", text).lstrip("_.-")[:limit]
     return cleaned or "object"
+
+
+#: SQL condition on ``runs.name`` selecting the run named ``?1`` and its child runs
+#: (``?1/...``).
+FAMILY_SQL = "(name = ?1 OR substr(name, 1, length(?1) + 1) = ?1 || '/')"

@@ -26,6 +26,7 @@ from typing import Any, Literal
 
 from graspbo.store.connection import StoreConnection
 from graspbo.store.errors import RunNotFoundError
+from graspbo.store.names import FAMILY_SQL
 
 #: Seconds between two heartbeats of a working process.
 BEAT_INTERVAL = 10.0
@@ -143,42 +144,64 @@ def owner_from_columns(values: Sequence[Any]) -> OwnerRecord | None:
     return OwnerRecord(int(pid), str(host), str(started), str(beat), ended, reason)
 
 
-class RunOwners(StoreConnection):
-    """The owner methods of :class:`graspbo.store.RunStore`, one transaction each."""
+#: The running runs of the family ``?1`` (the run and its child runs) this process, pid ``?2``
+#: on host ``?3``, does not own yet, or owns only as a stopped owner.
+_UNCLAIMED = (
+    f"SELECT id FROM runs WHERE {FAMILY_SQL} AND status = 'running' AND NOT EXISTS ("
+    "SELECT 1 FROM owners WHERE owners.run_id = runs.id AND pid = ?2 AND host = ?3 "
+    "AND ended IS NULL)"
+)
+#: The family ``?1``'s runs this process (``?2`` on ``?3``) owns and works on.
+_OWNED = (
+    f"run_id IN (SELECT id FROM runs WHERE {FAMILY_SQL}) AND pid = ?2 AND host = ?3 "
+    "AND ended IS NULL"
+)
 
-    def _run_id(self, name: str) -> int:
-        row = self._db.execute("SELECT id FROM runs WHERE name = ?", (name,)).fetchone()
-        if row is None:
+
+class RunOwners(StoreConnection):
+    """The owner methods of :class:`graspbo.store.RunStore`, one transaction each.
+
+    Each acts on a run with its child runs (``name/...``: its robustness check, lift tests),
+    which the owner of the run works on too.
+    """
+
+    def _me(self, name: str) -> tuple[str, int, str]:
+        if self._db.execute("SELECT 1 FROM runs WHERE name = ?", (name,)).fetchone() is None:
             raise RunNotFoundError(self._missing(name))
-        return int(row[0])
+        return name, os.getpid(), socket.gethostname()
 
     def claim_run(self, name: str) -> OwnerRecord:
-        """Make this process the owner of the run ``name`` (replacing an earlier owner)."""
-        run_id = self._run_id(name)
+        """Make this process the owner of the run ``name`` and of its running child runs
+        (replacing earlier owners); return the run's owner record."""
+        me = self._me(name)
         now = _now()
-        owner = OwnerRecord(os.getpid(), socket.gethostname(), now, now)
         with self._write() as db:
-            db.execute("INSERT OR REPLACE INTO owners (run_id, pid, host, started, beat, ended, "
-                       "reason) VALUES (?, ?, ?, ?, ?, NULL, NULL)",
-                       (run_id, owner.pid, owner.host, now, now))
-        return owner
+            for (run_id,) in db.execute(_UNCLAIMED, me).fetchall():
+                db.execute("INSERT OR REPLACE INTO owners (run_id, pid, host, started, beat, "
+                           "ended, reason) VALUES (?, ?, ?, ?, ?, NULL, NULL)",
+                           (run_id, me[1], me[2], now, now))
+        return OwnerRecord(me[1], me[2], now, now)
 
     def beat(self, name: str) -> None:
-        """Record a heartbeat of the run ``name``'s owner, if this process owns it."""
-        run_id = self._run_id(name)
-        with self._write() as db:
-            db.execute("UPDATE owners SET beat = ? WHERE run_id = ? AND pid = ? AND host = ? "
-                       "AND ended IS NULL", (_now(), run_id, os.getpid(), socket.gethostname()))
-
-    def release_run(self, name: str, reason: str) -> None:
-        """Say that this process stopped working on the run ``name`` before finishing it,
-        because of ``reason`` (``"interrupted"``, ``"failed"``)."""
-        run_id = self._run_id(name)
+        """Record a heartbeat of the run ``name`` and of its child runs that this process owns,
+        and claim its running child runs created since (a check that started)."""
+        me = self._me(name)
         now = _now()
         with self._write() as db:
-            db.execute("UPDATE owners SET beat = ?, ended = ?, reason = ? WHERE run_id = ? "
-                       "AND pid = ? AND host = ?",
-                       (now, now, reason, run_id, os.getpid(), socket.gethostname()))
+            db.execute(f"UPDATE owners SET beat = ?4 WHERE {_OWNED}", (*me, now))
+            db.execute("INSERT OR IGNORE INTO owners (run_id, pid, host, started, beat) "
+                       f"SELECT id, ?2, ?3, ?4, ?4 FROM runs WHERE {FAMILY_SQL} "
+                       "AND status = 'running' AND id NOT IN (SELECT run_id FROM owners)",
+                       (*me, now))
+
+    def release_run(self, name: str, reason: str) -> None:
+        """Say that this process stopped working on the run ``name`` (and its child runs)
+        before finishing it, because of ``reason`` (``"interrupted"``, ``"failed"``)."""
+        me = self._me(name)
+        now = _now()
+        with self._write() as db:
+            db.execute(f"UPDATE owners SET beat = ?4, ended = ?4, reason = ?5 WHERE {_OWNED}",
+                       (*me, now, reason))
 
 
 __all__ = [

@@ -26,7 +26,7 @@ from graspbo.store.errors import (
     StoreError,
 )
 from graspbo.store.export import write_csv, write_json
-from graspbo.store.names import check_run_name
+from graspbo.store.names import FAMILY_SQL, check_run_name
 from graspbo.store.owners import OWNER_COLUMNS, RunOwners, owner_from_columns
 from graspbo.store.pending import PendingTrials
 from graspbo.store.records import RunRecord, TrialRecord, to_json
@@ -43,9 +43,12 @@ _RUN_COLUMNS = (
     "name, config, seed, status, created, finished, code_version, "
     "(SELECT COUNT(*) FROM trials WHERE trials.run_id = runs.id), " + OWNER_COLUMNS
 )
-#: The runs named ``?1`` or below it (``?1/...``: its child runs).
-_FAMILY = "(name = ?1 OR substr(name, 1, length(?1) + 1) = ?1 || '/')"
 _TRIAL_COLUMNS = "idx, phase, x, pose, y, components, failure, timings, trials.created"
+
+
+#: Config kinds of the child runs that are part of their parent (its robustness check, its
+#: lift tests): deleted with it without being asked for.
+PART_KINDS = ("robustness", "lift")
 
 
 def _now() -> str:
@@ -292,7 +295,7 @@ class RunStore(PendingTrials, RunSessions, RunOwners):
     def _family(self, db: sqlite3.Connection, name: str) -> list[tuple[int, RunRecord]]:
         """The run ``name`` and its child runs (``name/...``) with their ids, the run first."""
         rows = db.execute(
-            f"SELECT id, {_RUN_COLUMNS} FROM runs WHERE {_FAMILY} ORDER BY name != ?1, id",
+            f"SELECT id, {_RUN_COLUMNS} FROM runs WHERE {FAMILY_SQL} ORDER BY name != ?1, id",
             (name,),
         ).fetchall()
         if not rows or rows[0][1] != name:
@@ -301,7 +304,8 @@ class RunStore(PendingTrials, RunSessions, RunOwners):
 
     @staticmethod
     def _refuse_running(family: list[tuple[int, RunRecord]], what: str, force: bool) -> None:
-        running = [run.name for _, run in family if run.status == "running"]
+        # A run whose process is known to be gone is no longer written to.
+        running = [run.name for _, run in family if run.state.label in ("running", "stale")]
         if running and not force:
             raise ChangeRefusedError(
                 f"run {running[0]!r} is running, and a process may still be writing to it; "
@@ -312,7 +316,8 @@ class RunStore(PendingTrials, RunSessions, RunOwners):
     def _deletion(self, db: sqlite3.Connection, name: str, recursive: bool,
                   force: bool) -> list[tuple[int, RunRecord]]:
         family = self._family(db, name)
-        children = [run.name for _, run in family[1:]]
+        children = [run.name for _, run in family[1:]
+                    if run.config.get("kind") not in PART_KINDS]
         if children and not recursive:
             shown = ", ".join(repr(n) for n in children[:3]) + (", ..." if len(children) > 3
                                                                  else "")
@@ -339,19 +344,20 @@ class RunStore(PendingTrials, RunSessions, RunOwners):
         name : str
             The run.
         recursive : bool
-            Also delete its child runs (``name/...``: robustness checks, lift tests, a
-            campaign's optimizations); without it a run that has any is refused.
+            Also delete its child runs (``name/...``: a campaign's optimizations); without it
+            a run that has any is refused. The children that are part of the run (its
+            robustness check and lift tests, :data:`PART_KINDS`) go with it either way.
         force : bool
-            Also delete runs still ``running`` (a process may be writing to them; a crashed
-            run stays ``running``).
+            Also delete runs still ``running`` (a process may be writing to them); not
+            needed for a run whose process is known to be gone (state ``interrupted``).
 
         Raises
         ------
         RunNotFoundError
             No such run.
         ChangeRefusedError
-            The run has child runs and ``recursive`` is false, or a run to delete is running
-            and ``force`` is false. Nothing is changed.
+            The run has child runs (not its parts) and ``recursive`` is false, or a run to
+            delete is running and ``force`` is false. Nothing is changed.
         StoreError
             The folder could not be removed (nothing is deleted).
         """
@@ -388,7 +394,7 @@ class RunStore(PendingTrials, RunSessions, RunOwners):
                 "could not be continued; run the campaign again under another name instead"
             )
         self._refuse_running(family, "rename", force)
-        taken = db.execute(f"SELECT name FROM runs WHERE {_FAMILY} ORDER BY id LIMIT 1",
+        taken = db.execute(f"SELECT name FROM runs WHERE {FAMILY_SQL} ORDER BY id LIMIT 1",
                            (new,)).fetchone()
         if taken is not None:
             raise RunExistsError(f"run {taken[0]!r} exists in {self.path}; choose another name")

@@ -1,0 +1,88 @@
+"""This process's claim on a run while it works on it: a heartbeat, and a word when it stops.
+
+:func:`owned_run` claims the run in the store (:mod:`graspbo.store.owners`) once the run
+exists, beats every :data:`~graspbo.store.owners.BEAT_INTERVAL` seconds from a thread of its
+own (with its own connection: a store object belongs to its thread), and when the block is
+left by an exception before the run is finished (Ctrl-C, a failure) records that the process
+stopped, so readers show the run as interrupted instead of running forever.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+from graspbo.store import RunNotFoundError, RunStore, StoreError
+from graspbo.store.owners import BEAT_INTERVAL
+
+#: Seconds between two looks for a run not yet created (the loop creates it when it starts).
+_CLAIM_RETRY = 0.2
+
+
+class _Heart(threading.Thread):
+    """Claims the run ``name`` as soon as it exists, then beats until stopped."""
+
+    def __init__(self, store_path: Path, name: str, interval: float) -> None:
+        super().__init__(name=f"heartbeat of {name}", daemon=True)
+        self.store_path, self.run_name, self.interval = store_path, name, interval
+        self.stopped = threading.Event()
+
+    def run(self) -> None:
+        try:
+            with RunStore(self.store_path) as store:
+                while not self.stopped.is_set():
+                    try:
+                        store.claim_run(self.run_name)
+                        break
+                    except RunNotFoundError:
+                        self.stopped.wait(_CLAIM_RETRY)
+                while not self.stopped.wait(self.interval):
+                    store.beat(self.run_name)
+        except StoreError:
+            pass  # a store that cannot take a beat (locked for long) must not stop the run
+
+
+@contextmanager
+def owned_run(store: RunStore, name: str, *,
+              interval: float = BEAT_INTERVAL) -> Iterator[None]:
+    """Own the run ``name`` of ``store`` while the block runs (see the module docstring).
+
+    Parameters
+    ----------
+    store : RunStore
+        The store the block writes the run to (its path is opened again by the heartbeat's
+        thread).
+    name : str
+        The run; it may not exist yet when the block starts.
+    interval : float
+        Seconds between heartbeats.
+    """
+    heart = _Heart(store.path, name, interval)
+    heart.start()
+    try:
+        yield
+    except BaseException as error:
+        heart.stopped.set()
+        heart.join()
+        _record_stop(store, name, "interrupted" if isinstance(error, KeyboardInterrupt)
+                     else "failed")
+        raise
+    heart.stopped.set()
+    heart.join()
+
+
+def _record_stop(store: RunStore, name: str, reason: str) -> None:
+    """Record that this process stopped working on ``name``, unless the run is finished (or
+    was never created)."""
+    try:
+        if store.get_run(name).status == "finished":
+            return
+        store.claim_run(name)  # the beat thread may not have claimed it yet
+        store.release_run(name, reason)
+    except (RunNotFoundError, StoreError):
+        pass
+
+
+__all__ = ["owned_run"]

@@ -1,0 +1,147 @@
+"""Interruptions as a user meets them: a resume with another budget, Ctrl-C, a killed process."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shlex
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from graspbo.cli.optimize import resume_arguments
+from graspbo.store import ReadOnlyRunStore
+
+FAST = ["--mode", "free", "--init", "3", "--robustness", "0"]
+
+
+def graspbo(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "graspbo", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+def digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_resume_arguments_replace_the_name_by_the_resume():
+    assert resume_arguments(["optimize", "lego", "--name", "a", "--seed", "2"], "a") == [
+        "optimize", "lego", "--seed", "2", "--resume", "a"]
+    assert resume_arguments(["optimize", "lego", "--resume=a"], "a") == [
+        "optimize", "lego", "--resume", "a"]
+    assert resume_arguments(["optimize", "lego"], "lego-free") == [
+        "optimize", "lego", "--resume", "lego-free"]
+
+
+@pytest.fixture(scope="module")
+def finished_store(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("budget") / "runs.db"
+    result = graspbo("optimize", "lego", *FAST, "--iterations", "1", "--store", str(path),
+                     "--name", "boxR", "--no-lift", "-q")
+    assert result.returncode == 0, result.stderr
+    return path
+
+
+@pytest.mark.slow
+def test_another_budget_on_resume_is_refused_up_front_naming_extend_budget(finished_store):
+    before = digest(finished_store)
+    result = graspbo("optimize", "lego", *FAST, "--iterations", "3", "--store",
+                     str(finished_store), "--resume", "boxR", "--no-lift")
+    assert result.returncode == 2, result.stderr
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, result.stderr  # no progress bar before it
+    assert "budget of 1 iterations (now 3)" in lines[0] and "--extend-budget" in lines[0]
+    assert result.stdout == ""
+    assert digest(finished_store) == before
+    shrink = graspbo("optimize", "lego", *FAST, "--iterations", "0", "--store",
+                     str(finished_store), "--resume", "boxR", "--extend-budget", "--no-lift")
+    assert shrink.returncode == 2 and "grow, not shrink" in shrink.stderr
+    assert digest(finished_store) == before
+
+
+@pytest.mark.slow
+def test_extend_budget_grows_a_finished_run_and_stores_its_budget(finished_store, tmp_path):
+    copy = tmp_path / "runs.db"
+    copy.write_bytes(finished_store.read_bytes())
+    result = graspbo("optimize", "lego", *FAST, "--iterations", "3", "--store", str(copy),
+                     "--resume", "boxR", "--extend-budget", "--no-lift", "-q",
+                     "--format", "json")
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["n_trials"] == 6
+    with ReadOnlyRunStore(copy) as store:
+        run = store.get_run("boxR")
+        assert run.status == "finished" and run.config["iterations"] == 3
+        assert [t.index for t in store.trials("boxR")] == list(range(6))
+    again = graspbo("optimize", "lego", *FAST, "--store", str(copy), "--resume", "boxR",
+                    "--no-lift", "-q", "--format", "json")  # the stored budget is the run's
+    assert again.returncode == 0, again.stderr
+    assert json.loads(again.stdout)["n_trials"] == 6
+
+
+def _trials(path: Path, run: str) -> int:
+    try:
+        with ReadOnlyRunStore(path) as store:
+            return store.get_run(run).n_trials
+    except Exception:  # the store or the run does not exist yet
+        return 0
+
+
+@pytest.mark.slow
+def test_ctrl_c_says_what_is_stored_and_how_to_continue(tmp_path):
+    store = tmp_path / "runs.db"
+    args = ["optimize", "lego", *FAST, "--iterations", "30", "--store", str(store),
+            "--name", "cut", "--no-lift"]
+    process = subprocess.Popen([sys.executable, "-m", "graspbo", *args], text=True,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               cwd=tmp_path)
+    deadline = time.monotonic() + 240
+    while _trials(store, "cut") < 2 and time.monotonic() < deadline:
+        assert process.poll() is None, process.communicate()
+        time.sleep(0.05)
+    with ReadOnlyRunStore(store) as reader:
+        assert reader.get_run("cut").state.label == "running"
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert out == ""
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("graspbo: interrupted: ")
+    stored = _trials(store, "cut")
+    assert f"run 'cut' has {stored} trial(s) stored" in last
+    assert "Traceback" not in err
+    with ReadOnlyRunStore(store) as reader:
+        run = reader.get_run("cut")
+    assert run.status == "running" and run.state.label == "interrupted"
+    command = shlex.split(last.split("continue it with: ")[1])
+    assert command[0] == "graspbo" and command[-2:] == ["--resume", "cut"]
+    assert "--name" not in command
+    # the printed command continues the run to its budget
+    resumed = subprocess.run([sys.executable, "-m", "graspbo", *command[1:], "-q"],
+                             capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert resumed.returncode == 0, resumed.stderr
+    with ReadOnlyRunStore(store) as reader:
+        run = reader.get_run("cut")
+    assert run.n_trials == 33 and run.state.label == "finished"
+
+
+@pytest.mark.slow
+def test_a_killed_run_shows_as_interrupted_not_running(tmp_path):
+    store = tmp_path / "runs.db"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "graspbo", "optimize", "lego", *FAST, "--iterations", "30",
+         "--store", str(store), "--name", "dead", "--no-lift", "-q"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 240
+    while _trials(store, "dead") < 1 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    listed = graspbo("runs", "list", "--store", str(store))
+    assert listed.returncode == 0, listed.stderr
+    row = next(line for line in listed.stdout.splitlines() if "dead" in line)
+    assert "interrupted" in row and "running" not in row
