@@ -52,12 +52,15 @@ def test_the_likely_units_bring_the_size_into_the_graspable_range(extent, units)
         assert 0.2 <= extent * scale / FINGER <= 5.0
 
 
-def test_the_hint_names_the_scale_and_multiplies_a_given_one():
+def test_the_hint_names_the_scale_judged_on_the_mesh_own_numbers():
     assert units_hint(85.0, FINGER) == ("if its mesh is in millimetres, give --scale 0.001 "
                                         "(then 0.085 m across)")
-    assert units_hint(85.0, FINGER, scale=2.0) == ("if its mesh is in millimetres, give "
-                                                   "--scale 0.002 (then 0.085 m across)")
-    assert units_hint(0.085, FINGER) is None
+    # --scale 0.01 given to a mesh in mm: 0.85 m as loaded, 85 in its own numbers
+    assert units_hint(0.85, FINGER, scale=0.01) == ("if its mesh is in millimetres, give "
+                                                    "--scale 0.001 (then 0.085 m across)")
+    assert units_hint(0.085, FINGER) is None  # graspable as it is
+    assert units_hint(0.085, FINGER, scale=0.001) is None  # graspable as scaled
+    assert units_hint(5000.0, FINGER) is None  # no usual unit makes it graspable
 
 
 @pytest.mark.parametrize(("size", "unit", "scale"), [

@@ -18,13 +18,21 @@ GRASPABLE_SIZE_RATIO = (0.2, 5.0)
 UNITS = (("millimetres", 0.001), ("centimetres", 0.01), ("inches", 0.0254))
 
 
+def graspable_size(extent: float, finger_length: float) -> bool:
+    """Whether an object ``extent`` metres across (its largest side) is within
+    :data:`GRASPABLE_SIZE_RATIO` of the hand's ``finger_length``."""
+    low, high = GRASPABLE_SIZE_RATIO
+    return low * finger_length <= extent <= high * finger_length
+
+
 def likely_units(extent: float, finger_length: float) -> list[tuple[str, float]]:
-    """The units of :data:`UNITS` an object ``extent`` metres across was likely modelled in.
+    """The units of :data:`UNITS` a mesh ``extent`` across in its own numbers was likely
+    modelled in.
 
     Parameters
     ----------
     extent : float
-        The object's largest side as loaded (its numbers read as metres), metres.
+        The mesh's largest side in its own numbers (read as metres).
     finger_length : float
         The hand's finger length, metres.
 
@@ -32,19 +40,18 @@ def likely_units(extent: float, finger_length: float) -> list[tuple[str, float]]
     -------
     list of (str, float)
         ``(unit, scale)`` of every unit whose conversion brings ``extent`` into the graspable
-        range, the one bringing it nearest the range's geometric middle first; empty when the
-        object is already in that range or no unit brings it there.
+        range (:func:`graspable_size`), the one bringing it nearest the range's geometric
+        middle first; empty when none does (a mesh already in metres, or one no usual unit
+        explains).
     """
-    low, high = (ratio * finger_length for ratio in GRASPABLE_SIZE_RATIO)
-    if low <= extent <= high:
-        return []
-    middle = math.sqrt(low * high)
-    fitting = [(unit, scale) for unit, scale in UNITS if low <= extent * scale <= high]
+    middle = finger_length * math.sqrt(math.prod(GRASPABLE_SIZE_RATIO))
+    fitting = [(unit, scale) for unit, scale in UNITS
+               if graspable_size(extent * scale, finger_length)]
     return sorted(fitting, key=lambda pair: abs(math.log(extent * pair[1] / middle)))
 
 
 def units_hint(extent: float, finger_length: float, scale: float = 1.0) -> str | None:
-    """The ``--scale`` advice for an object ``extent`` metres across, or ``None``.
+    """The ``--scale`` advice for an object loaded ``extent`` metres across, or ``None``.
 
     Parameters
     ----------
@@ -53,18 +60,21 @@ def units_hint(extent: float, finger_length: float, scale: float = 1.0) -> str |
     finger_length : float
         The hand's finger length, metres.
     scale : float
-        The scale the object was loaded with (the advice multiplies it).
+        The scale it was loaded with: the units are judged on the mesh's own numbers,
+        ``extent / scale``.
 
     Returns
     -------
     str or None
         E.g. ``"if its mesh is in millimetres, give --scale 0.001 (then 0.190 m across)"``, one
-        clause per likely unit (:func:`likely_units`), likeliest first; ``None`` when no unit
-        is likely.
+        clause per likely unit (:func:`likely_units`), likeliest first; ``None`` when the object
+        is of a graspable size as loaded (with a given scale the units suggest), or no unit is
+        likely.
     """
-    units = likely_units(extent, finger_length)
+    own = extent / scale
+    units = [] if graspable_size(extent, finger_length) else likely_units(own, finger_length)
     if not units:
         return None
-    clauses = [f"in {unit}, give --scale {scale * factor:.3g} (then {extent * factor:.3f} m "
-               "across)" for unit, factor in units]
+    clauses = [f"in {unit}, give --scale {factor:g} (then {own * factor:.3f} m across)"
+               for unit, factor in units]
     return "if its mesh is " + "; if ".join(clauses)
