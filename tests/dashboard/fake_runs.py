@@ -30,10 +30,11 @@ def fake_trial(index: int, *, n_init: int = 5) -> TrialRecord:
 
 
 def write_run(store: RunStore, name: str, n_trials: int, *, kind: str = "optimize",
-              n_init: int = 5, finish: bool = True) -> None:
-    """Create the run ``name`` of config ``kind`` holding ``n_trials`` fake trials."""
-    store.create_run(name, {"kind": kind, "n_init": n_init, "object": "mug", "mode": "free"},
-                     seed=0)
+              n_init: int = 5, finish: bool = True, **settings: str) -> None:
+    """Create the run ``name`` of config ``kind`` holding ``n_trials`` fake trials; its object
+    the mug and its mode free unless ``settings`` say otherwise."""
+    store.create_run(name, {"kind": kind, "n_init": n_init, "object": "mug", "mode": "free",
+                            **settings}, seed=0)
     for index in range(n_trials):
         store.append_trial(name, fake_trial(index, n_init=n_init))
     if finish:
@@ -48,3 +49,18 @@ def write_sample_store(path: Path) -> None:
         store.create_run("camp", {"kind": "campaign", "preset": "smoke"}, seed=0)
         write_run(store, "camp/mug/eps/r00", 6)
         write_run(store, "camp/mug/eps/r01", 3, finish=False)
+
+
+def write_varied_store(path: Path) -> None:
+    """:func:`write_sample_store`'s runs, and runs of other objects, modes and strategies
+    (``drill-arm``, ``drill-arm-2``, ``drill-arm-3``), a run of one trial (``one-trial``) and
+    a run whose process said it stopped (``stopped``)."""
+    write_sample_store(path)
+    with RunStore(path) as store:
+        for name, n_trials in (("drill-arm", 8), ("drill-arm-2", 10), ("drill-arm-3", 6)):
+            write_run(store, name, n_trials, object="power_drill", mode="arm",
+                      strategy="paper")
+        write_run(store, "one-trial", 1)
+        write_run(store, "stopped", 3, finish=False)
+        store.claim_run("stopped")
+        store.release_run("stopped", "interrupted by Ctrl-C")

@@ -22,13 +22,15 @@ WRITER = Path(__file__).with_name("store_writer.py")
 #: A picture of a grasp, shown as a run's best.
 PICTURE = Path(__file__).resolve().parents[2] / "docs" / "images" / "optimize_best_grasp.png"
 
-#: What the run page's charts hold: the points of the convergence scatter, the lines of the
-#: parallel-coordinates plot.
-CHART_SIZES = """() => [
-    echarts.getInstanceByDom(document.getElementById('convergence')).getOption()
-        .series[0].data.length,
-    echarts.getInstanceByDom(document.getElementById('coverage')).getOption()
-        .series[0].data.length]"""
+#: What the run page's charts hold: the points of the convergence scatters (executed grasps
+#: and infeasible poses), the lines of the parallel-coordinates plot.
+CHART_SIZES = """() => {
+    const series = echarts.getInstanceByDom(document.getElementById('convergence'))
+        .getOption().series;
+    return [series[0].data.length + series[1].data.length,
+            echarts.getInstanceByDom(document.getElementById('coverage')).getOption()
+                .series[0].data.length];
+}"""
 
 
 class Writer:

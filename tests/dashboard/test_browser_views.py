@@ -134,7 +134,7 @@ def test_a_rows_picture_button_shows_the_trial_rendered(
     assert log.errors == []
 
 
-def test_a_run_without_a_simulator_shows_no_picture(
+def test_a_run_without_a_simulator_shows_no_picture_button(
     tmp_path: Path, serve: Callable[[Any], Served], page: tuple[Any, ConsoleLog]
 ) -> None:
     store = tmp_path / "runs.db"
@@ -143,10 +143,8 @@ def test_a_run_without_a_simulator_shows_no_picture(
     tab.goto(serve(create_app(store, picture_cache=tmp_path / "pictures")).url
              + "/run?name=robot-study")
     tab.wait_for_function("() => document.body.dataset.trials === '4'")
-    tab.locator("#trials tbody tr").first.get_by_role("button").click()
-    status = tab.locator("#trial-picture-status")
-    status.filter(has_text="no picture").wait_for()
-    assert status.inner_text().startswith("no picture: run 'robot-study' is a study run")
-    assert tab.locator("#trial-picture-image").is_hidden()
-    # The refused request is the one console error, logged by the browser itself.
-    assert len(log.errors) == 1 and "404" in log.errors[0]
+    assert tab.locator("#trials tbody tr").count() == 4
+    assert tab.locator("#trials button.picture").count() == 0
+    assert tab.locator("#no-pictures").inner_text().startswith(
+        "No trial pictures: run 'robot-study' is a study run")
+    assert log.errors == []

@@ -1,13 +1,15 @@
 """The dashboard's FastAPI application: three static pages and the endpoints they poll.
 
 Pages (no store data in them): ``/`` (runs, studies and campaigns), ``/run?name=...`` (one
-run) and ``/campaign?name=...`` (one campaign), their scripts and the vendored chart library
-under ``/static/``. Data: ``/api/runs``, ``/api/run?name=...&known=N``,
-``/api/campaign?name=...``, ``/api/picture?name=...`` (a run's best grasp) and
-``/runs/{name}/trials/{index}/picture.png`` (any trial, rendered on demand). Every URL in the
-pages is relative, so the same application serves at the root (``graspbo dashboard``) or
-mounted under a prefix (``graspbo serve --dashboard``), where the service's bearer token guards
-the data and the pages send it.
+run), ``/campaign?name=...`` (one campaign) and ``/compare?name=...&name=...`` (runs on one
+chart), their scripts and the vendored chart library under ``/static/``. Data:
+``/api/runs``, ``/api/run?name=...&known=N``, ``/api/campaign?name=...``,
+``/api/compare?name=...&group=...``, ``/api/importance?name=...``, ``/api/picture?name=...``
+(a run's best grasp), ``/runs/{name}/trials/{index}/picture.png`` (any trial, rendered on
+demand), and the downloads ``/api/trials.csv?name=...`` and ``/api/summary?name=...``.
+Every URL in the pages is relative, so the same application serves at the root
+(``graspbo dashboard``) or mounted under a prefix (``graspbo serve --dashboard``), where the
+service's bearer token guards the data and the pages send it.
 """
 
 from __future__ import annotations
@@ -22,16 +24,14 @@ from fastapi.responses import FileResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 
 from graspbo import __version__
+from graspbo.dashboard.answers import AnswerCache
 from graspbo.dashboard.campaigns import CampaignCache
+from graspbo.dashboard.compare import Grouping, compare_view
+from graspbo.dashboard.downloads import summary, trials_csv
+from graspbo.dashboard.importance_view import ImportanceCache
+from graspbo.dashboard.listing import overview
 from graspbo.dashboard.trial_pictures import PictureUnavailableError, TrialPictures
-from graspbo.dashboard.views import (
-    BEST_PICTURE,
-    RunCache,
-    encode,
-    overview,
-    picture_path,
-    run_view,
-)
+from graspbo.dashboard.views import BEST_PICTURE, RunCache, encode, picture_path, run_view
 from graspbo.store import ReadOnlyRunStore, RunNotFoundError, StoreError, TrialRecord
 
 #: The folder of the pages, their scripts and the vendored chart library.
@@ -41,7 +41,8 @@ STATIC_DIR = Path(__file__).resolve().parent / "static"
 DEFAULT_PREFIX = "/dashboard"
 
 #: The pages, by URL path (relative to the application's root).
-PAGES = {"/": "index.html", "/run": "run.html", "/campaign": "campaign.html"}
+PAGES = {"/": "index.html", "/run": "run.html", "/campaign": "campaign.html",
+         "/compare": "compare.html"}
 
 T = TypeVar("T")
 
@@ -71,6 +72,8 @@ def create_app(store: str | Path, *, picture_cache: Path | None = None) -> FastA
     path = Path(store)
     ReadOnlyRunStore(path).close()
     cache = RunCache()
+    answers = AnswerCache()
+    importance = ImportanceCache()
     campaigns = CampaignCache()
     pictures = TrialPictures(path, picture_cache)
     app = FastAPI(title="graspbo dashboard", version=__version__, docs_url=None,
@@ -106,7 +109,7 @@ def create_app(store: str | Path, *, picture_cache: Path | None = None) -> FastA
     @app.get("/api/runs")
     def runs() -> Response:
         """Every run and campaign of the store with its state and best y."""
-        return _json(encode(read(lambda reader: overview(reader, cache))))
+        return _json(encode(read(lambda reader: overview(reader, cache, answers))))
 
     @app.get("/api/run")
     def run(
@@ -115,7 +118,31 @@ def create_app(store: str | Path, *, picture_cache: Path | None = None) -> FastA
         = None,
     ) -> Response:
         """One run; its trials only when the run has other than ``known`` of them."""
-        return _json(read(lambda reader: run_view(reader, name, cache, known=known)))
+        return _json(read(lambda reader: run_view(reader, name, cache, answers, known=known)))
+
+    @app.get("/api/compare")
+    def compare(
+        name: Annotated[list[str], Query(min_length=1)],
+        group: Annotated[Grouping, Query(description="what puts runs in one band")] = "run",
+    ) -> Response:
+        """The runs ``name`` on one convergence chart, grouped by ``group``."""
+        return _json(encode(read(lambda reader: compare_view(reader, name, group))))
+
+    @app.get("/api/importance")
+    def parameter_importance(name: Annotated[str, Query(min_length=1)]) -> Response:
+        """Each parameter's share of the variance of the run's y (a GP of its trials)."""
+        return _json(read(lambda reader: importance.encoded(reader, reader.get_run(name))))
+
+    @app.get("/api/trials.csv")
+    def trials(name: Annotated[list[str], Query(min_length=1)]) -> Response:
+        """The trials of the runs ``name`` as CSV."""
+        return Response(read(lambda reader: trials_csv(reader, name)), media_type="text/csv",
+                        headers={"content-disposition": 'attachment; filename="trials.csv"'})
+
+    @app.get("/api/summary")
+    def run_summary(name: Annotated[str, Query(min_length=1)]) -> Response:
+        """The run's record, answer, failures and summary in one JSON document."""
+        return _json(encode(read(lambda reader: summary(reader, name, answers))))
 
     @app.get("/api/picture")
     def picture(name: Annotated[str, Query(min_length=1)]) -> Response:

@@ -19,10 +19,11 @@ from collections.abc import Callable
 from pathlib import Path
 
 from graspbo import __version__
-from graspbo.dashboard.views import run_kind
+from graspbo.dashboard.kinds import run_kind
 from graspbo.files import atomic_write
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.config import OptimizeConfig
+from graspbo.outcome import INFEASIBLE_REASONS
 from graspbo.store import RunRecord, TrialRecord
 
 #: Run config ``kind`` whose settings rebuild the simulator its trials ran in.
@@ -57,13 +58,40 @@ def simulator_config(run: RunRecord) -> OptimizeConfig:
             f"the settings of run {run.name!r} do not rebuild a simulator: {error}") from None
 
 
+def world_problem(run: RunRecord) -> str | None:
+    """Why no trial of ``run`` can be pictured, found without building its world (``None``
+    when one may be): it stores no simulator (:func:`simulator_config`), or its object is
+    neither a catalogue name nor an existing file."""
+    from graspbo.sim.objects.catalogue import catalogue_names
+
+    try:
+        config = simulator_config(run)
+    except PictureUnavailableError as error:
+        return str(error)
+    if config.object in catalogue_names() or Path(config.object).expanduser().is_file():
+        return None
+    return f"cannot build the simulator of {config.object!r}: no such object or file"
+
+
+def trial_problem(trial: TrialRecord) -> str | None:
+    """Why ``trial`` has no picture (``None`` when it may have one): it stored no pose, or its
+    pose was infeasible (:data:`graspbo.outcome.INFEASIBLE_REASONS`), never executed."""
+    if trial.pose is None:
+        return f"trial #{trial.index} stored no pose"
+    if trial.failure in INFEASIBLE_REASONS:
+        return (f"trial #{trial.index} is an infeasible pose ({trial.failure}): it was never "
+                "executed")
+    return None
+
+
 def _render(config: OptimizeConfig, trial: TrialRecord, width: int, height: int) -> bytes:
     """PNG of ``trial``'s pose executed in a fresh simulator of ``config``."""
     from graspbo.optimize.problem import make_executor
     from graspbo.sim.objects import ObjectNotFoundError
 
-    if trial.pose is None:
-        raise PictureUnavailableError(f"trial #{trial.index} stored no pose")
+    problem = trial_problem(trial)
+    if problem is not None or trial.pose is None:
+        raise PictureUnavailableError(problem or f"trial #{trial.index} stored no pose")
     try:
         executor = make_executor(config)
     except (ObjectNotFoundError, FileNotFoundError, ValueError) as error:
@@ -131,7 +159,8 @@ class TrialPictures:
         Raises
         ------
         PictureUnavailableError
-            No simulator can be built for the run, or the trial is missing or has no pose.
+            No simulator can be built for the run, or the trial is missing, has no pose or
+            was infeasible.
         """
         path = self._cached(run, index)
         if path is not None and path.is_file():
@@ -151,4 +180,4 @@ class TrialPictures:
 
 
 __all__ = ["HEIGHT", "SIMULATED_KIND", "WIDTH", "PictureUnavailableError", "TrialPictures",
-           "simulator_config"]
+           "simulator_config", "trial_problem", "world_problem"]

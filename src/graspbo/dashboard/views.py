@@ -12,14 +12,15 @@ import threading
 from pathlib import Path
 from typing import Any
 
+from graspbo.dashboard.answers import AnswerCache
+from graspbo.dashboard.kinds import run_kind, stored_campaign
 from graspbo.dashboard.robustness import robustness_view
+from graspbo.dashboard.trial_pictures import trial_problem, world_problem
 from graspbo.objective.pose_space import POSE_PARAMETERS
 from graspbo.optimize.plots import convergence_data
+from graspbo.outcome import INFEASIBLE_REASONS
 from graspbo.store import RunRecord, RunStore, TrialRecord, best_trial
 from graspbo.store.run_files import files_dir, files_root
-
-#: Run config ``kind`` of a campaign; its runs are named ``<campaign>/...``.
-CAMPAIGN_KIND = "campaign"
 
 #: The order of the pose-space parameters in x (the stiffness last, when optimized).
 PARAMETER_ORDER = (*POSE_PARAMETERS, "stiffness")
@@ -36,48 +37,8 @@ BEST_CACHE_SIZE = 4096
 #: Number of runs whose trials view is remembered.
 VIEW_CACHE_SIZE = 8
 
-def run_kind(run: RunRecord) -> str:
-    """The ``kind`` of the run's config (``"optimize"``, ``"study"``, ``"campaign"``, ...)."""
-    kind = run.config.get("kind")
-    return kind if isinstance(kind, str) else "run"
 
-
-def _campaign_of(name: str, campaigns: list[str]) -> str | None:
-    for campaign in campaigns:
-        if name.startswith(campaign + "/"):
-            return campaign
-    return None
-
-
-def overview(store: RunStore, cache: RunCache) -> dict[str, Any]:
-    """Every run with its kind, state and best y; every campaign with its runs' progress."""
-    records = store.list_runs()
-    campaigns = [run.name for run in records if run_kind(run) == CAMPAIGN_KIND]
-    runs: list[dict[str, Any]] = []
-    for run in records:
-        best = cache.best(store, run)
-        runs.append({
-            "name": run.name, "kind": run_kind(run), "status": run.status,
-            "n_trials": run.n_trials, "best_y": None if best is None else best[0],
-            "best_trial": None if best is None else best[1], "created": run.created,
-            "finished": run.finished, "campaign": _campaign_of(run.name, campaigns),
-        })
-    summaries = []
-    for campaign in campaigns:
-        members = [r for r in runs if r["campaign"] == campaign and r["kind"] == "optimize"]
-        ys = [r["best_y"] for r in members if r["best_y"] is not None]
-        record = next(r for r in runs if r["name"] == campaign)
-        summaries.append({
-            "name": campaign, "status": record["status"], "created": record["created"],
-            "n_runs": len(members),
-            "n_finished": sum(r["status"] == "finished" for r in members),
-            "n_trials": sum(r["n_trials"] for r in members),
-            "best_y": max(ys) if ys else None,
-        })
-    return {"store": str(store.path), "runs": runs, "campaigns": summaries}
-
-
-def _parameter_names(trials: list[TrialRecord]) -> list[str]:
+def parameter_names(trials: list[TrialRecord]) -> list[str]:
     """Names of the x coordinates, from the first trial's pose parameters when they are the
     pose space's (the store keeps their keys sorted, so they are put back in x's order and
     checked against x), else ``x1, x2, ...``."""
@@ -101,7 +62,7 @@ def trial_table(trials: list[TrialRecord]) -> dict[str, Any]:
     """
     if not trials:
         return {"columns": [], "rows": []}
-    names = _parameter_names(trials)
+    names = parameter_names(trials)
     components = list(dict.fromkeys(k for t in trials for k in t.components))
     timings = list(dict.fromkeys(k for t in trials for k in t.timings))
     columns = [
@@ -162,7 +123,10 @@ def encode(payload: Any) -> str:
 
 def trials_view(run: RunRecord, trials: list[TrialRecord]) -> dict[str, Any]:
     """The trial table, best-so-far curve and best trial of ``run``, whose trials are
-    ``trials``; the curve as ``[trial index, best y]`` where the best improved, and the last."""
+    ``trials``; the curve as ``[trial index, best y]`` where the best improved, and the last.
+    ``infeasible`` names the failures of poses that were never executed
+    (:data:`graspbo.outcome.INFEASIBLE_REASONS`), ``no_picture`` the trials that cannot be
+    pictured whatever the run (:func:`graspbo.dashboard.trial_pictures.trial_problem`)."""
     best = best_trial(trials) if trials else None
     n_init = run.config.get("n_init")
     curve = convergence_data([t.y for t in trials], n_init if isinstance(n_init, int) else 0)
@@ -174,6 +138,8 @@ def trials_view(run: RunRecord, trials: list[TrialRecord]) -> dict[str, Any]:
         "table": trial_table(trials),
         "convergence": {"best_so_far": steps, "n_init": curve.n_init},
         "best": None if best is None else {"index": best.index, "y": best.y},
+        "infeasible": list(INFEASIBLE_REASONS),
+        "no_picture": [t.index for t in trials if trial_problem(t) is not None],
     }
 
 
@@ -233,11 +199,15 @@ class RunCache:
 
 
 def run_view(
-    store: RunStore, name: str, cache: RunCache, *, known: int | None = None
+    store: RunStore, name: str, cache: RunCache, answers: AnswerCache, *,
+    known: int | None = None,
 ) -> str:
-    """The run ``name`` as JSON text: its record, whether it has a picture, its robustness
-    check once the run finished (:func:`graspbo.dashboard.robustness.robustness_view`) and,
-    unless the client ``known`` its trial count already, its trials view (key ``trials``).
+    """The run ``name`` as JSON text: its record (with its state), the campaign it belongs to,
+    its answer (:meth:`graspbo.optimize.answer.RunAnswer.as_dict`, ``None`` before the first
+    trial), whether it has a picture of its best grasp, why its trials cannot be pictured
+    (``pictures``, ``None`` when they can), its robustness check once the run finished
+    (:func:`graspbo.dashboard.robustness.robustness_view`) and, unless the client ``known``
+    its trial count already, its trials view (key ``trials``).
 
     Raises
     ------
@@ -247,7 +217,10 @@ def run_view(
     run = store.get_run(name)
     head = encode({
         "run": {**run.as_dict(), "kind": run_kind(run)},
+        "campaign": stored_campaign(store, name),
+        "answer": answers.answer(store, run),
         "picture": picture_path(store.path, name) is not None,
+        "pictures": world_problem(run),
         # graspbo optimize checks the answer's robustness after the run finished.
         "robustness": robustness_view(store, name, run_summary(store.path, name))
         if run.status == "finished" else None,
@@ -260,15 +233,13 @@ def run_view(
 
 __all__ = [
     "BEST_PICTURE",
-    "CAMPAIGN_KIND",
     "PARAMETER_ORDER",
     "SUMMARY",
     "RunCache",
     "encode",
-    "overview",
+    "parameter_names",
     "picture_path",
     "run_file",
-    "run_kind",
     "run_summary",
     "run_view",
     "trial_table",

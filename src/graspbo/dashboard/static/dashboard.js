@@ -1,5 +1,6 @@
-// graspbo dashboard: what both pages share (API calls with the bearer token, polling, the
-// sortable and filterable table). Charts are drawn by the vendored ECharts library.
+// graspbo dashboard: what the pages share (API calls with the bearer token, downloads,
+// polling, times and states as people read them, the colour range of y, the sortable and
+// filterable table). Charts are drawn by the vendored ECharts library.
 "use strict";
 
 const dashboard = (() => {
@@ -51,6 +52,36 @@ const dashboard = (() => {
     return URL.createObjectURL(await (await fetchOk(path)).blob());
   }
 
+  // Nor can a link: a download is fetched too, and saved from a blob as `file`.
+  async function download(path, file) {
+    const url = URL.createObjectURL(await (await fetchOk(path)).blob());
+    const link = element("a", { href: url, download: file });
+    document.body.append(link);
+    link.click();
+    link.remove();
+    setTimeout(() => URL.revokeObjectURL(url), 1000);
+  }
+
+  // A stored ISO time as people read it, in UTC to the second: "2026-12-24 01:02:03 UTC".
+  function when(iso) {
+    if (!iso) return "";
+    const time = new Date(iso);
+    if (Number.isNaN(time.getTime())) return String(iso);
+    return `${time.toISOString().slice(0, 19).replace("T", " ")} UTC`;
+  }
+
+  // The range a colour scale of the values `ys` spans: their [min, max]; when they are all
+  // one value, half a unit either side of it, cut to [0, 1] when every value lies in it.
+  function valueRange(ys) {
+    if (!ys.length) return [0, 1];
+    let low = ys.reduce((a, b) => Math.min(a, b));
+    let high = ys.reduce((a, b) => Math.max(a, b));
+    if (high > low) return [low, high];
+    const unit = low >= 0 && high <= 1;
+    [low, high] = [low - 0.5, high + 0.5];
+    return unit ? [Math.max(low, 0), Math.min(high, 1)] : [low, high];
+  }
+
   // The chart library, loaded on first use (while a page's first data is fetched).
   let library = null;
   function charts() {
@@ -99,8 +130,13 @@ const dashboard = (() => {
     return node;
   }
 
-  function state(status) {
-    return element("span", { class: `state ${status}`, text: status });
+  // A run's state ("running", "finished", "failed", "interrupted", "stale") as a badge; its
+  // phrase ("stale since ...") as the badge's title and beside it when it says more.
+  function state(label, text = "") {
+    const badge = element("span", { class: `state ${label}`, text: label });
+    if (!text || text === label) return badge;
+    badge.title = text;
+    return element("span", {}, [badge, " ", element("span", { class: "muted", text })]);
   }
 
   // Nulls sort last either way; numbers numerically, anything else as text.
@@ -221,5 +257,6 @@ const dashboard = (() => {
     }
   }
 
-  return { Unauthorized, api, imageUrl, charts, poll, format, element, state, Table };
+  return { Unauthorized, api, imageUrl, download, charts, poll, format, element, state, when,
+           valueRange, Table };
 })();

@@ -1,10 +1,12 @@
-// One run: its facts, convergence plot, pose-space coverage (parallel coordinates), picture of
-// the best grasp, robustness check and trial table, each trial's picture on demand; polled
-// every second while the run runs.
+// One run: its answer (the grasp to execute, with its pose, lifts and interval; the best-y
+// trial beside it), facts, convergence, pose-space coverage, parameter importance and slice
+// plots (drawn by run_charts.js), picture of the best grasp, robustness check and trial table,
+// each executed trial's picture on demand; polled every second while the run runs.
 "use strict";
 
 (() => {
-  const { api, charts: chartLibrary, element, format, imageUrl, poll, state, Table } = dashboard;
+  const { api, charts: chartLibrary, download, element, format, imageUrl, poll, state, when,
+          Table } = dashboard;
   const name = new URLSearchParams(window.location.search).get("name") || "";
   const query = `name=${encodeURIComponent(name)}`;
   document.title = `${name} · graspbo dashboard`;
@@ -13,13 +15,18 @@
   const library = chartLibrary(); // loads while the run's first data is fetched
   let convergence = null;
   let coverage = null;
+  let importance = null;
+  let slices = [];
 
   async function charts() {
     await library;
     if (convergence === null) {
       convergence = echarts.init(document.getElementById("convergence"));
       coverage = echarts.init(document.getElementById("coverage"));
-      window.addEventListener("resize", () => { convergence.resize(); coverage.resize(); });
+      importance = echarts.init(document.getElementById("importance"));
+      window.addEventListener("resize", () => {
+        [convergence, coverage, importance, ...slices].forEach((chart) => chart.resize());
+      });
     }
   }
 
@@ -33,12 +40,20 @@
     table.setFilter(choice === "all" ? null
       : (row) => (row[failureAt] === null) === (choice === "ok"));
   });
+  document.getElementById("download-summary").addEventListener("click", () =>
+    download(`api/summary?${query}`, `${name.replaceAll("/", "_")}-summary.json`));
+  document.getElementById("download-trials").addEventListener("click", () =>
+    download(`api/trials.csv?${query}`, `${name.replaceAll("/", "_")}-trials.csv`));
 
   let known = null;
-  let status = "running";
+  let live = true; // the run's process still works on it
   let pictureShown = false;
   let last = null; // the trials view last received
+  let trials = null; // its columns as the charts take them
+  let plotted = null; // the answer trial the convergence chart marks
   let yOf = new Map(); // trial index -> y
+  let noPicture = new Set(); // trials that cannot be pictured
+  let picturesProblem = null; // why no trial of the run can be pictured
   // The picture of one trial, rendered by the run's simulator, in a dialog; the answer of the
   // last click wins over slower ones.
   const dialog = document.getElementById("trial-picture");
@@ -75,17 +90,22 @@
     button.addEventListener("click", () => showTrialPicture(index));
     return button;
   }
+  // A trial's number, with its picture button when a picture of it can exist.
   const indexCell = (value) => element("span", { class: "index" },
-                                       [String(value), " ", pictureButton(value)]);
+    picturesProblem === null && !noPicture.has(value)
+      ? [String(value), " ", pictureButton(value)] : [String(value)]);
   function attemptMark(attempt) {
     const why = attempt.success ? "lifted" : `failed: ${attempt.reason || "no lift"}`;
     return element("span", { class: `attempt ${attempt.success ? "lifted" : "dropped"}`,
                              title: `attempt ${attempt.attempt}: ${why}`,
                              text: attempt.success ? "✓" : "✗" });
   }
-  function showRobustness(check) {
+  // The check's candidates; the answer's row is marked (the store's answer, which is the
+  // check's once it finished).
+  function showRobustness(check, answer) {
     document.getElementById("robustness-section").hidden = check === null;
     if (check === null) return;
+    const chosen = answer && answer.source === "robustness_check" ? answer.trial : check.answer;
     const tried = check.candidates.reduce((n, c) => n + c.tried, 0);
     const planned = check.candidates.length * (check.attempts || 0);
     document.getElementById("robustness-state").textContent = check.status === "finished"
@@ -100,13 +120,13 @@
     const interval = (c) => c.rate_interval === null ? "–"
       : `${percent(c.rate_interval[0])}–${percent(c.rate_interval[1])} %`;
     const rows = check.candidates.map((c) => element("tr",
-      c.trial === check.answer ? { class: "answer" } : {}, [
+      c.trial === chosen ? { class: "answer" } : {}, [
         element("td", {}, [indexCell(c.trial)]),
         element("td", { class: "num", text: format(yOf.get(c.trial)) }),
         element("td", { class: "num", text: `${c.lifts} of ${c.tried}` }),
         element("td", { class: "num", text: interval(c) }),
         element("td", {}, c.attempts.map(attemptMark)),
-        element("td", {}, c.trial === check.answer
+        element("td", {}, c.trial === chosen
           ? [element("span", { class: "state finished", text: "answer" })] : []),
       ]));
     document.getElementById("robustness").replaceChildren(
@@ -114,73 +134,114 @@
     let conclusion = "";
     if (check.summary) conclusion = `Answer: ${check.summary}.`;
     else if (!check.candidates.length) conclusion = "No force-closure grasp to check.";
-    else if (check.status === "finished") {
-      conclusion = "The chosen answer is not known: the run's summary.json is missing.";
-    }
+    else if (chosen !== null) conclusion = `Answer: trial #${chosen}.`;
     document.getElementById("robustness-summary").textContent = conclusion;
   }
 
-  function facts(run, trials) {
-    const best = trials.best;
+  const percent = (rate) => Math.round(100 * rate);
+  const vector = (values) => `(${values.map((v) => format(v)).join(", ")})`;
+  const fact = ([label, value]) =>
+    element("div", {}, [element("dt", { text: label }), element("dd", {}, [value])]);
+
+  // The grasp to execute first: trial, y, lifts and interval, pose; the best-y trial second,
+  // with its lifts when the check lifted it too.
+  function showAnswer(answer, check) {
+    document.getElementById("answer-section").hidden = answer === null;
+    if (answer === null) return;
+    const checked = answer.source === "robustness_check";
+    document.getElementById("answer-source").textContent = checked
+      ? "(chosen by the robustness check)"
+      : `(the best-y trial; ${answer.note || "no robustness check"})`;
+    let line = `trial #${answer.trial} (${answer.phase}), y ${format(answer.y)}`;
+    if (checked) {
+      const [low, high] = answer.lift_rate_interval;
+      line += `, lifts ${answer.lifts} of ${answer.attempts} `
+              + `(lift rate ${percent(low)}–${percent(high)} % at 95 %)`;
+    }
+    document.getElementById("answer-line").textContent = line;
+    const pose = answer.pose;
+    const given = Object.keys(pose.params || {});
+    const order = trials ? trials.names.filter((key) => given.includes(key)) : [];
+    const params = [...order, ...given.filter((key) => !order.includes(key))]
+      .map((key) => `${key} ${format(pose.params[key])}`).join(", ");
+    document.getElementById("answer-pose").replaceChildren(...[
+      ["position (m)", pose.position ? vector(pose.position) : "not stored"],
+      ["quaternion (x, y, z, w)", pose.quaternion ? vector(pose.quaternion) : "not stored"],
+      ["parameters", params || "not stored"],
+    ].map(fact));
+    const best = answer.best_y;
+    const lifted = check && check.candidates.find((c) => c.trial === best.trial);
+    let second = "";
+    if (best.trial === answer.trial) {
+      if (checked) second = `It is also the best-y trial (y ${format(best.y)}).`;
+    } else {
+      second = `best y ${format(best.y)} (trial #${best.trial}), `
+               + (lifted ? `lifted ${lifted.lifts} of ${lifted.tried} in the check`
+                         : "not checked");
+    }
+    document.getElementById("answer-best").textContent = second;
+  }
+
+  function facts(view) {
+    const run = view.run;
     const items = [
-      ["state", state(run.status)], ["kind", run.kind], ["trials", String(trials.n_trials)],
-      ["best y", best ? `${format(best.y)} (trial #${best.index})` : "none yet"],
-      ["seed", run.seed === null ? "" : String(run.seed)], ["created", run.created],
-      ["finished", run.finished || ""], ["code", run.code_version],
+      ["state", state(run.state, run.state_text)], ["kind", run.kind],
+      ["trials", String(last ? last.n_trials : run.n_trials)],
+      ["seed", run.seed === null ? "" : String(run.seed)], ["created", when(run.created)],
+      ["finished", when(run.finished)], ["code", run.code_version],
     ];
-    for (const key of ["object", "mode", "objective", "optimizer"]) {
+    for (const key of ["object", "mode", "strategy", "objective", "optimizer"]) {
       if (typeof run.config[key] === "string") items.push([key, run.config[key]]);
     }
-    document.getElementById("facts").replaceChildren(...items.map(([label, value]) =>
-      element("div", {}, [element("dt", { text: label }), element("dd", {}, [value])])));
+    if (view.campaign) {
+      items.push(["campaign", element("a", {
+        href: `campaign?name=${encodeURIComponent(view.campaign)}`, text: view.campaign })]);
+    }
+    document.getElementById("facts").replaceChildren(...items.map(fact));
   }
 
-  function plotConvergence(view, indices, ys) {
-    const nInit = Math.min(view.convergence.n_init, ys.length);
-    convergence.setOption({
-      animation: false,
-      grid: { left: 48, right: 16, top: 30, bottom: 40 },
-      legend: { top: 0 },
-      tooltip: { trigger: "axis" },
-      xAxis: { type: "value", name: "trial #", nameLocation: "middle", nameGap: 26, min: 0,
-               max: Math.max(indices.length ? indices[indices.length - 1] : 0, 1),
-               minInterval: 1 },
-      yAxis: { type: "value", name: "y" },
-      series: [
-        { name: "y per trial", type: "scatter", symbolSize: 5, color: "#1f77b4", large: true,
-          largeThreshold: 2000,
-          data: ys.map((y, i) => [indices[i], y]),
-          markArea: nInit ? { silent: true, itemStyle: { color: "rgba(0,0,0,0.06)" },
-                              data: [[{ xAxis: 0, name: "initial design" },
-                                      { xAxis: nInit - 0.5 }]] } : undefined,
-          markLine: { silent: true, symbol: "none", lineStyle: { type: "dashed", color: "#888" },
-                      data: [{ yAxis: 0.5 }], label: { show: false } } },
-        { name: "best so far", type: "line", step: "end", showSymbol: false, color: "#d62728",
-          lineStyle: { width: 2 }, data: view.convergence.best_so_far },
-      ],
-    }, { replaceMerge: ["series"] });
-  }
-
-  function plotCoverage(view, ys) {
+  // The trials' columns as the charts take them.
+  function columnsOf(view) {
     const { columns, rows } = view.table;
+    const at = (key) => columns.findIndex((c) => c.key === key);
     const xAt = columns.flatMap((c, i) => (c.group === "parameter" ? [i] : []));
-    const yAt = columns.findIndex((c) => c.key === "y");
-    const axes = xAt.map((at, dim) => ({ dim, name: columns[at].label }));
-    axes.push({ dim: xAt.length, name: "y" });
-    const high = ys.reduce((a, b) => Math.max(a, b), ys.length ? -Infinity : 1);
-    const low = ys.reduce((a, b) => Math.min(a, b), ys.length ? Infinity : 0);
-    coverage.setOption({
-      animation: false,
-      parallel: { left: 40, right: 110, top: 30, bottom: 30 },
-      parallelAxis: axes,
-      visualMap: { type: "continuous", dimension: xAt.length, min: low,
-                   max: high > low ? high : low + 1, calculable: true, orient: "vertical", right: 4, top: "middle",
-                   itemHeight: 140, precision: 2,
-                   inRange: { color: ["#d0d7e5", "#f1a340", "#b2182b"] } },
-      series: [{ name: "trials", type: "parallel", lineStyle: { width: 1, opacity: 0.55 },
-                 progressive: 1000, progressiveThreshold: 2000,
-                 data: rows.map((row) => [...xAt.map((at) => row[at]), row[yAt]]) }],
-    }, { replaceMerge: ["series", "parallelAxis"] });
+    const infeasible = new Set(view.infeasible);
+    return {
+      indices: rows.map((row) => row[at("index")]),
+      ys: rows.map((row) => row[at("y")]),
+      infeasible: rows.map((row) => infeasible.has(row[at("failure")])),
+      names: xAt.map((i) => columns[i].label),
+      xs: rows.map((row) => xAt.map((i) => row[i])),
+    };
+  }
+
+  // One small chart per parameter: y against it.
+  function plotSlices() {
+    if (slices.length !== trials.names.length) {
+      slices.forEach((chart) => chart.dispose());
+      const boxes = trials.names.map(() => element("div", { class: "chart" }));
+      document.getElementById("slices").replaceChildren(...boxes);
+      slices = boxes.map((box) => echarts.init(box));
+    }
+    slices.forEach((chart, at) => runCharts.slice(chart, trials, at));
+  }
+
+  // The importance is fitted anew for a grown run at most every 15 s while it runs.
+  let importanceAt = { trials: -1, time: 0 };
+  async function showImportance() {
+    const due = known !== importanceAt.trials
+                && (!live || performance.now() - importanceAt.time > 15000);
+    if (!due || known < 2) return;
+    importanceAt = { trials: known, time: performance.now() };
+    const shares = await api(`api/importance?${query}`);
+    document.getElementById("importance-section").hidden = false;
+    document.getElementById("importance-note").textContent = shares.problem
+      ? `(${shares.problem})`
+      : `(variance share of each parameter's main effect in a GP of ${shares.n_trials} `
+        + "trials, fANOVA-style; beside it y against each parameter)";
+    if (!shares.problem) runCharts.importance(importance, shares);
+    plotSlices();
+    document.body.dataset.importance = String(known);
   }
 
   async function showPicture(view) {
@@ -192,30 +253,38 @@
 
   async function refresh() {
     const view = await api(`api/run?${query}${known === null ? "" : `&known=${known}`}`);
-    status = view.run.status;
+    live = view.run.state === "running";
+    picturesProblem = view.pictures;
+    const note = document.getElementById("no-pictures");
+    note.hidden = picturesProblem === null;
+    note.textContent = picturesProblem ? `No trial pictures: ${picturesProblem}.` : "";
+    const answer = view.answer;
     if (view.changed) {
       last = view.trials;
       known = last.n_trials;
-      const { columns, rows } = last.table;
-      failureAt = columns.findIndex((c) => c.key === "failure");
-      const yAt = columns.findIndex((c) => c.key === "y");
-      const ys = rows.map((row) => row[yAt]);
-      const indexAt = columns.findIndex((c) => c.key === "index");
-      const indices = rows.map((row) => row[indexAt]);
-      yOf = new Map(indices.map((index, i) => [index, ys[i]]));
+      trials = columnsOf(last);
+      failureAt = last.table.columns.findIndex((c) => c.key === "failure");
+      yOf = new Map(trials.indices.map((index, i) => [index, trials.ys[i]]));
+      noPicture = new Set(last.no_picture);
       await charts();
-      plotConvergence(last, indices, ys);
-      plotCoverage(last, ys);
+      runCharts.coverage(coverage, trials);
       if (!table.sort) table.sort = { key: "index", direction: 1 };
-      table.update(columns.map((c) => (c.key === "index" ? { ...c, cell: indexCell } : c)),
-                   rows);
+      table.update(last.table.columns.map((c) => (c.key === "index"
+        ? { ...c, cell: indexCell } : c)), last.table.rows);
     }
-    facts(view.run, last);
-    showRobustness(view.robustness);
+    const marked = answer === null ? null : `${answer.source}:${answer.trial}`;
+    if (view.changed || marked !== plotted) {
+      runCharts.convergence(convergence, trials, last.convergence, answer);
+      plotted = marked;
+    }
+    facts(view);
+    showAnswer(answer, view.robustness);
+    showRobustness(view.robustness, answer);
     await showPicture(view);
     if (!document.body.dataset.trials) performance.mark("dashboard-drawn"); // for bench/
     document.body.dataset.trials = String(known);
+    await showImportance();
   }
 
-  poll(refresh, () => (status === "running" ? 1000 : 5000));
+  poll(refresh, () => (live ? 1000 : 5000));
 })();
