@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from graspbo.cli.optimize import resume_arguments
+from graspbo.cli.interruptions import resume_arguments
 from graspbo.store import ReadOnlyRunStore
 
 FAST = ["--mode", "free", "--init", "3", "--robustness", "0"]

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import logging
 import os
-import shlex
 import sys
 import time
 from collections.abc import Iterator
@@ -40,14 +39,13 @@ from graspbo.choices import (
     Strategy,
 )
 from graspbo.cli.app import app, fail
+from graspbo.cli.interruptions import interrupted, resume_arguments
 from graspbo.cli.run_summary import summary_table
 from graspbo.cli.tables import print_table
 from graspbo.store import StoreError
 from graspbo.store.names import check_run_name, safe_name_part
 
 STORE_ENV = "GRASPBO_STORE"
-#: Exit code of a command stopped by Ctrl-C (128 + SIGINT, as shells report it).
-INTERRUPTED = 130
 #: Processes the robustness check lifts in by default: the cores this process may run on, at
 #: most four (a check makes 25 lifts of about half a second; more workers would spend their
 #: start-up, about a second each, on few lifts).
@@ -260,8 +258,8 @@ def optimize(
             summary = run_and_summarize(config, store, run_name, resume is not None, console,
                                         workers, grow=grow)
     except KeyboardInterrupt:
-        typer.echo(f"graspbo: {interrupted_message(store, run_name, sys.argv[1:])}", err=True)
-        raise typer.Exit(INTERRUPTED) from None
+        command = ["graspbo", *resume_arguments(sys.argv[1:], run_name)]
+        raise interrupted(store, run_name, command) from None
     if output_format == "json":
         typer.echo(json.dumps(summary, sort_keys=True))
     else:
@@ -277,44 +275,6 @@ def _budget(given: int | None, stored: dict | None, key: str, default: int) -> i
     if stored is not None and isinstance(stored.get(key), int):
         return int(stored[key])
     return default
-
-
-def interrupted_message(store_path: Path, name: str, argv: list[str]) -> str:
-    """The line printed when Ctrl-C stops a run: trials stored, and the command (``argv``,
-    this command's arguments, with ``--resume NAME`` for ``--name``) that continues it."""
-    from graspbo.optimize.robustness import ROBUSTNESS_RUN
-    from graspbo.store import ReadOnlyRunStore, RunNotFoundError
-
-    try:
-        with ReadOnlyRunStore(store_path) as store:
-            stored = f"{store.get_run(name).n_trials} trial(s)"
-            try:
-                lifts = store.get_run(f"{name}/{ROBUSTNESS_RUN}").n_trials
-                stored += f" and {lifts} lift attempt(s) of its check"
-            except RunNotFoundError:
-                pass
-    except (RunNotFoundError, StoreError):
-        return f"interrupted before run {name!r} was stored; nothing to continue"
-    return (f"interrupted: run {name!r} has {stored} stored; continue it with: "
-            + shlex.join(["graspbo", *resume_arguments(argv, name)]))
-
-
-def resume_arguments(argv: list[str], name: str) -> list[str]:
-    """``argv`` (a ``graspbo optimize`` command's arguments) with ``--name``/``--resume`` and
-    their values replaced by ``--resume name``."""
-    kept: list[str] = []
-    skip = False
-    for argument in argv:
-        if skip:
-            skip = False
-            continue
-        if argument in ("--name", "--resume"):
-            skip = True
-            continue
-        if argument.startswith(("--name=", "--resume=")):
-            continue
-        kept.append(argument)
-    return [*kept, "--resume", name]
 
 
 def _check_object(config) -> None:
@@ -383,7 +343,7 @@ def run_and_summarize(
                                     best=check_caption(config.robustness_attempts, grasps))
 
             try:
-                with owned_run(store, run_name):
+                with owned_run(store_path, run_name):
                     if grow:
                         grow_budget(store, run_name, config)
                     checked = run_and_check(problem, store, run_name, resume=resume,

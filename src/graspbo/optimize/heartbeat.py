@@ -45,42 +45,43 @@ class _Heart(threading.Thread):
 
 
 @contextmanager
-def owned_run(store: RunStore, name: str, *,
+def owned_run(store_path: Path, name: str, *,
               interval: float = BEAT_INTERVAL) -> Iterator[None]:
-    """Own the run ``name`` of ``store`` while the block runs (see the module docstring).
+    """Own the run ``name`` of the store ``store_path`` while the block runs (see the module
+    docstring), with its child runs (``name/...``: a check, a campaign's optimizations).
 
     Parameters
     ----------
-    store : RunStore
-        The store the block writes the run to (its path is opened again by the heartbeat's
-        thread).
+    store_path : Path
+        The store the block writes the run to.
     name : str
         The run; it may not exist yet when the block starts.
     interval : float
         Seconds between heartbeats.
     """
-    heart = _Heart(store.path, name, interval)
+    heart = _Heart(store_path, name, interval)
     heart.start()
     try:
         yield
     except BaseException as error:
         heart.stopped.set()
         heart.join()
-        _record_stop(store, name, "interrupted" if isinstance(error, KeyboardInterrupt)
+        _record_stop(store_path, name, "interrupted" if isinstance(error, KeyboardInterrupt)
                      else "failed")
         raise
     heart.stopped.set()
     heart.join()
 
 
-def _record_stop(store: RunStore, name: str, reason: str) -> None:
+def _record_stop(store_path: Path, name: str, reason: str) -> None:
     """Record that this process stopped working on ``name``, unless the run is finished (or
     was never created)."""
     try:
-        if store.get_run(name).status == "finished":
-            return
-        store.claim_run(name)  # the beat thread may not have claimed it yet
-        store.release_run(name, reason)
+        with RunStore(store_path) as store:
+            if store.get_run(name).status == "finished":
+                return
+            store.claim_run(name)  # the beat thread may not have claimed it (all) yet
+            store.release_run(name, reason)
     except (RunNotFoundError, StoreError):
         pass
 

@@ -17,6 +17,7 @@ from graspbo.objective import Evaluation, PoseSpace, make_evaluation, records_fo
 from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.space import decode_pose, decode_poses, make_pose_space
 from graspbo.outcome import GraspOutcome, GraspPose
+from graspbo.sim.objects.units import graspable_size, units_hint
 from graspbo.store import TrialRecord
 
 #: Max-norm distance on the unit cube that a gated search's proposals keep from every executed
@@ -62,21 +63,19 @@ def make_executor(config: OptimizeConfig) -> Executor:
                              object_xy=(x, y), object_yaw=yaw)
 
 
-#: Object sizes (largest bounding-box side over the finger length) outside this range are
-#: unlikely to be graspable by the hand: a mesh in other units, or the wrong object.
-GRASPABLE_SIZE_RATIO = (0.2, 5.0)
-
-
-def size_warning(lower: np.ndarray, upper: np.ndarray, finger_length: float) -> str | None:
-    """A one-line warning when the object is far outside the hand's size, else ``None``."""
+def size_warning(lower: np.ndarray, upper: np.ndarray, finger_length: float,
+                 scale: float = 1.0) -> str | None:
+    """A one-line warning when the object (loaded with ``scale``) is far outside the hand's
+    size (:func:`graspbo.sim.objects.units.graspable_size`), naming the likely ``--scale``
+    (:func:`~graspbo.sim.objects.units.units_hint`) when a common unit explains it; else
+    ``None``."""
     extent = float(np.max(np.asarray(upper) - np.asarray(lower)))
-    low, high = GRASPABLE_SIZE_RATIO
-    if low * finger_length <= extent <= high * finger_length:
+    if graspable_size(extent, finger_length):
         return None
-    suggestion = 2.0 * finger_length / extent
+    hint = units_hint(extent, finger_length, scale)
     return (f"the object is {extent:.3f} m across, {extent / finger_length:.1f} times the "
-            f"hand's finger length ({finger_length:.3f} m): it is probably in other units or "
-            f"the wrong size; try --scale {suggestion:.3g}")
+            f"hand's finger length ({finger_length:.3f} m): "
+            + (hint if hint is not None else "it may be the wrong object or size"))
 
 
 def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
@@ -147,7 +146,8 @@ class GraspProblem:
         self._owns_executor = executor is None
         self.executor = executor if executor is not None else make_executor(config)
         lower, upper = self.executor.object_bounds
-        self.size_warning = size_warning(lower, upper, self.executor.finger_length)
+        self.size_warning = size_warning(lower, upper, self.executor.finger_length,
+                                         config.scale)
         #: Seconds spent in feasibility checks and the surface prior (asked by the optimizer,
         #: recorded apart from its own time).
         self.check_seconds = 0.0

@@ -144,18 +144,27 @@ def owner_from_columns(values: Sequence[Any]) -> OwnerRecord | None:
     return OwnerRecord(int(pid), str(host), str(started), str(beat), ended, reason)
 
 
-#: The running runs of the family ``?1`` (the run and its child runs) this process, pid ``?2``
-#: on host ``?3``, does not own yet, or owns only as a stopped owner.
-_UNCLAIMED = (
-    f"SELECT id FROM runs WHERE {FAMILY_SQL} AND status = 'running' AND NOT EXISTS ("
-    "SELECT 1 FROM owners WHERE owners.run_id = runs.id AND pid = ?2 AND host = ?3 "
-    "AND ended IS NULL)"
+#: The running runs of the family ``?1`` (the run and its child runs), with their owners.
+_RUNNING_FAMILY = (
+    "SELECT runs.id, " + ", ".join(f"owners.{column}" for column in
+                                   ("pid", "host", "started", "beat", "ended", "reason"))
+    + f" FROM runs LEFT JOIN owners ON owners.run_id = runs.id WHERE {FAMILY_SQL} "
+    "AND status = 'running'"
 )
 #: The family ``?1``'s runs this process (``?2`` on ``?3``) owns and works on.
 _OWNED = (
     f"run_id IN (SELECT id FROM runs WHERE {FAMILY_SQL}) AND pid = ?2 AND host = ?3 "
     "AND ended IS NULL"
 )
+
+
+def _claimable(owner: OwnerRecord | None, pid: int, host: str) -> bool:
+    """Whether a running run owned by ``owner`` may be claimed by the process ``pid`` of
+    ``host``: it has no owner, is its own, or its owner is gone or silent; never a live
+    owner's."""
+    if owner is None or (owner.pid, owner.host) == (pid, host):
+        return True
+    return run_state("running", owner, host=host).label in ("interrupted", "stale")
 
 
 class RunOwners(StoreConnection):
@@ -170,17 +179,25 @@ class RunOwners(StoreConnection):
             raise RunNotFoundError(self._missing(name))
         return name, os.getpid(), socket.gethostname()
 
-    def claim_run(self, name: str) -> OwnerRecord:
-        """Make this process the owner of the run ``name`` and of its running child runs
-        (replacing earlier owners); return the run's owner record."""
-        me = self._me(name)
+    def claim_run(self, name: str) -> OwnerRecord | None:
+        """Make this process the owner of the run ``name`` and of its running child runs,
+        replacing owners that are gone or silent, never a live one (another process working
+        on the run). Returns the run's owner as claimed, ``None`` when a live owner keeps it
+        (or the run is not running)."""
+        _, pid, host = me = self._me(name)
         now = _now()
+        claimed = None
         with self._write() as db:
-            for (run_id,) in db.execute(_UNCLAIMED, me).fetchall():
+            for row in db.execute(_RUNNING_FAMILY, me[:1]).fetchall():
+                if not _claimable(owner_from_columns(row[1:]), pid, host):
+                    continue
                 db.execute("INSERT OR REPLACE INTO owners (run_id, pid, host, started, beat, "
                            "ended, reason) VALUES (?, ?, ?, ?, ?, NULL, NULL)",
-                           (run_id, me[1], me[2], now, now))
-        return OwnerRecord(me[1], me[2], now, now)
+                           (row[0], pid, host, now, now))
+                if db.execute("SELECT name FROM runs WHERE id = ?", (row[0],)).fetchone()[0] \
+                        == name:
+                    claimed = OwnerRecord(pid, host, now, now)
+        return claimed
 
     def beat(self, name: str) -> None:
         """Record a heartbeat of the run ``name`` and of its child runs that this process owns,
