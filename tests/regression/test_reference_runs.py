@@ -7,7 +7,11 @@ y. So each layer is replayed against the pinned data on its own: the reference p
 and scored give the reference components, the optimizer told the reference history proposes
 the reference's next poses, and the top grasp lifts as pinned. Floating-point values agree to
 1e-9 (rounding differences of SIMD and BLAS kernels are 1e-15; a change of behaviour moves
-them by far more), discrete ones exactly.
+them by far more), discrete ones exactly; proposals to :data:`PROPOSAL_TOLERANCE`, as the
+acquisition polish that ends them stops on a relative decrease of 2.2e-9 (``box_newton``'s
+``ftol``), which lets a rounding difference move its end point further (measured on an AMD
+EPYC without AVX-512: the seventh free_mustard proposal 2.9e-8 from the pinned one, the
+later ones 1e-13; a change of the search moves proposals by millimetres).
 """
 
 from __future__ import annotations
@@ -25,6 +29,8 @@ from graspbo.optimize.problem import make_optimizer
 pytestmark = pytest.mark.slow
 
 TOLERANCE = 1e-9
+#: How far a proposal (metres, radians) may be from the pinned one: 1 micrometre.
+PROPOSAL_TOLERANCE = 1e-6
 
 
 def _assert_same(actual: object, expected: object, where: str) -> None:
@@ -67,7 +73,8 @@ def test_optimizer_told_the_reference_history_proposes_its_poses(name: str) -> N
         optimizer = make_optimizer(config, problem.pose_space)
         for i, trial in enumerate(trials):
             x = optimizer.ask()
-            _assert_same([float(v) for v in x], trial["x"], f"{name}.trials[{i}].x")
+            np.testing.assert_allclose(x, trial["x"], rtol=0.0, atol=PROPOSAL_TOLERANCE,
+                                       err_msg=f"{name}.trials[{i}].x")
             optimizer.tell(np.array(trial["x"]), trial["y"])
 
 
