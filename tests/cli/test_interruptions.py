@@ -145,3 +145,34 @@ def test_a_killed_run_shows_as_interrupted_not_running(tmp_path):
     assert listed.returncode == 0, listed.stderr
     row = next(line for line in listed.stdout.splitlines() if "dead" in line)
     assert "interrupted" in row and "running" not in row
+
+
+def _family_trials(path: Path, name: str) -> int:
+    try:
+        with ReadOnlyRunStore(path) as store:
+            return sum(run.n_trials for run in store.list_runs()
+                       if run.name.startswith(f"{name}/"))
+    except Exception:  # the store does not exist yet
+        return 0
+
+
+@pytest.mark.slow
+def test_ctrl_c_of_a_campaign_says_how_to_go_on(tmp_path):
+    store = tmp_path / "runs.db"
+    args = ["campaign", "objects", "--init", "3", "--iterations", "30", "--objects",
+            "chips_can", "--mode", "free", "--reps", "1", "--store", str(store)]
+    process = subprocess.Popen([sys.executable, "-m", "graspbo", *args], text=True,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+    deadline = time.monotonic() + 240
+    while _family_trials(store, "objects-3+30-free") < 2 and time.monotonic() < deadline:
+        assert process.poll() is None, process.communicate()
+        time.sleep(0.05)
+    process.send_signal(signal.SIGINT)
+    _out, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("graspbo: interrupted: run 'objects-3+30-free' has 1 optimization(s)")
+    assert last.endswith(shlex.join(["graspbo", *args]))
+    with ReadOnlyRunStore(store) as reader:
+        states = {run.name: run.state.label for run in reader.list_runs()}
+    assert set(states.values()) == {"interrupted"}, states

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -12,6 +13,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from graspbo.choices import Mode
 from graspbo.cli.app import app, fail
+from graspbo.cli.interruptions import interrupted
 
 if TYPE_CHECKING:  # the experiments package is imported when the command runs
     from graspbo.experiments.campaign import Backend
@@ -76,6 +78,7 @@ def campaign(
     """
     from graspbo.experiments import CampaignConflictError, CampaignSpec, run_campaign
     from graspbo.experiments.presets import PRESETS
+    from graspbo.optimize.heartbeat import owned_run
     from graspbo.store import StoreError
 
     if preset not in PRESETS:
@@ -102,7 +105,8 @@ def campaign(
     bar = progress.add_task(spec.campaign_name, total=None)
 
     def on_plan(total: int, skipped: int) -> None:
-        progress.start()  # the campaign's run is open: no bar before a refusal
+        ownership.start()  # the campaign's run is open: it is ours, and
+        progress.start()  # no bar before a refusal
         progress.update(bar, total=total, completed=skipped)
         if skipped:
             console.print(f"{skipped} of {total} optimizations already finished: skipped",
@@ -113,8 +117,13 @@ def campaign(
         progress.update(bar, completed=done)
 
     try:
-        report = run_campaign(spec, store, backend=backend, on_result=on_result,
-                              on_plan=on_plan, extend_budget=extend_budget)
+        with owned_run(store, spec.campaign_name) as ownership:
+            report = run_campaign(spec, store, backend=backend, on_result=on_result,
+                                  on_plan=on_plan, extend_budget=extend_budget)
+    except KeyboardInterrupt:
+        progress.stop()
+        # the same command continues: finished optimizations are skipped, partial resumed
+        raise interrupted(store, spec.campaign_name, ["graspbo", *sys.argv[1:]]) from None
     except (CampaignConflictError, StoreError) as error:
         raise fail(str(error)) from None
     except (ConnectionError, OSError) as error:

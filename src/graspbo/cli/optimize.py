@@ -319,12 +319,14 @@ def run_and_summarize(
             task = progress.add_task("optimizing", total=config.n_trials, y="", best="")
 
             def report(trial, best, total) -> None:
+                ownership.start()
                 parts = ", ".join(f"{k}={best.components[k]:.3f}"
                                   for k in ("Q_m", "AR", "CR") if k in best.components)
                 progress.update(task, completed=trial.index + 1, total=total,
                                 y=f"y {trial.y:.3f}", best=f"best {best.y:.3f} ({parts})")
 
             def on_replay(done: int, stored: int) -> None:
+                ownership.start()
                 # a resumed run first asks again for its stored trials (no physics)
                 progress.update(task, completed=done, y="replaying",
                                 best=f"{done}/{stored} stored")
@@ -337,15 +339,17 @@ def run_and_summarize(
                                                           config.robustness_candidates))
 
                 def on_check_attempt(done: int, planned: int) -> None:
+                    ownership.start()
                     progress.start_task(checking)  # its clock starts with the first lift
                     grasps = planned // config.robustness_attempts  # fewer may have closed
                     progress.update(checking, completed=done, total=planned,
                                     best=check_caption(config.robustness_attempts, grasps))
 
             try:
-                with owned_run(store_path, run_name):
+                with owned_run(store_path, run_name) as ownership:
                     if grow:
                         grow_budget(store, run_name, config)
+                        ownership.start()
                     checked = run_and_check(problem, store, run_name, resume=resume,
                                             on_trial=report, on_check_attempt=on_check_attempt,
                                             on_replay=on_replay, lift_workers=lift_workers)

@@ -1,8 +1,8 @@
 """This process's claim on a run while it works on it: a heartbeat, and a word when it stops.
 
-:func:`owned_run` claims the run in the store (:mod:`graspbo.store.owners`) once the run
-exists, beats every :data:`~graspbo.store.owners.BEAT_INTERVAL` seconds from a thread of its
-own (with its own connection: a store object belongs to its thread), and when the block is
+:func:`owned_run` claims the run in the store (:mod:`graspbo.store.owners`) once the run is
+open and exists, beats every :data:`~graspbo.store.owners.BEAT_INTERVAL` seconds from a thread
+of its own (with its own connection: a store object belongs to its thread), and when the block is
 left by an exception before the run is finished (Ctrl-C, a failure) records that the process
 stopped, so readers show the run as interrupted instead of running forever.
 """
@@ -44,11 +44,37 @@ class _Heart(threading.Thread):
             pass  # a store that cannot take a beat (locked for long) must not stop the run
 
 
+class Ownership:
+    """The handle :func:`owned_run` yields: :meth:`start` once the run is open for work."""
+
+    def __init__(self, store_path: Path, name: str, interval: float) -> None:
+        self._heart = _Heart(store_path, name, interval)
+
+    @property
+    def started(self) -> bool:
+        """Whether :meth:`start` was called."""
+        return self._heart.is_alive() or self._heart.stopped.is_set()
+
+    def start(self) -> None:
+        """Claim the run (as soon as it exists) and beat; calls after the first do nothing."""
+        if not self.started:
+            self._heart.start()
+
+    def stop(self) -> None:
+        """Stop beating (the run ended, or the block left)."""
+        self._heart.stopped.set()
+        if self._heart.is_alive():
+            self._heart.join()
+
+
 @contextmanager
 def owned_run(store_path: Path, name: str, *,
-              interval: float = BEAT_INTERVAL) -> Iterator[None]:
-    """Own the run ``name`` of the store ``store_path`` while the block runs (see the module
-    docstring), with its child runs (``name/...``: a check, a campaign's optimizations).
+              interval: float = BEAT_INTERVAL) -> Iterator[Ownership]:
+    """Own the run ``name`` of the store ``store_path`` while the block works on it (see the
+    module docstring), with its child runs (``name/...``: a check, a campaign's optimizations).
+
+    Nothing is written until the block calls :meth:`Ownership.start` (once the run is open: a
+    refusal before that leaves the store as it was), but for Ctrl-C, which is always recorded.
 
     Parameters
     ----------
@@ -59,18 +85,20 @@ def owned_run(store_path: Path, name: str, *,
     interval : float
         Seconds between heartbeats.
     """
-    heart = _Heart(store_path, name, interval)
-    heart.start()
+    ownership = Ownership(store_path, name, interval)
     try:
-        yield
-    except BaseException as error:
-        heart.stopped.set()
-        heart.join()
-        _record_stop(store_path, name, "interrupted" if isinstance(error, KeyboardInterrupt)
-                     else "failed")
+        yield ownership
+    except KeyboardInterrupt:
+        ownership.stop()
+        _record_stop(store_path, name, "interrupted")
         raise
-    heart.stopped.set()
-    heart.join()
+    except BaseException:
+        started = ownership.started
+        ownership.stop()
+        if started:
+            _record_stop(store_path, name, "failed")
+        raise
+    ownership.stop()
 
 
 def _record_stop(store_path: Path, name: str, reason: str) -> None:
@@ -86,4 +114,4 @@ def _record_stop(store_path: Path, name: str, reason: str) -> None:
         pass
 
 
-__all__ = ["owned_run"]
+__all__ = ["Ownership", "owned_run"]
