@@ -31,7 +31,7 @@ def test_grasp_demo_without_network_grasps_the_approximation_and_writes_pictures
         mirror = f"http://127.0.0.1:{probe.getsockname()[1]}"
     result = CliRunner().invoke(app, ["demo", "--init", "3", "--iterations", "1",
                                       "--out", str(tmp_path)],
-                                env={"COLUMNS": "400", "GRASPBO_YCB_MIRROR": mirror})
+                                env={"COLUMNS": "80", "GRASPBO_YCB_MIRROR": mirror})
     assert result.exit_code == 0, result.output
     fallback = [line for line in result.stderr.splitlines() if "YCB" in line]
     assert len(fallback) == 1 and fallback[0].startswith(f"cannot fetch the YCB meshes "
@@ -46,3 +46,10 @@ def test_grasp_demo_without_network_grasps_the_approximation_and_writes_pictures
     for picture in pictures:
         assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (tmp_path / "runs.db").is_file()
+    # the progress is on stderr; at 80 columns the commands to copy stay whole lines
+    assert "optimizing" not in result.stdout and "optimizing" in result.stderr
+    store = tmp_path / "runs.db"
+    for command in ("runs best", "runs show"):
+        line = next(line for line in result.stdout.splitlines() if f"graspbo {command}" in line)
+        assert line.endswith(f"--store {store}")
+    assert "│ answer" in result.stdout

@@ -10,12 +10,15 @@ import typer
 from rich.console import Console
 
 from graspbo.cli.app import app, fail
+from graspbo.cli.interruptions import interrupted
 from graspbo.cli.optimize import (
     DEFAULT_LIFT_WORKERS,
     default_run_name,
     run_and_summarize,
-    summary_table,
+    stdout_to_stderr,
 )
+from graspbo.cli.run_summary import summary_table
+from graspbo.cli.tables import print_table
 from graspbo.cli.ycb import fetch_and_report
 from graspbo.ycb import DEFAULT_BASE_URL, MIRROR_ENV
 
@@ -49,12 +52,25 @@ def demo(
     except OSError as error:
         raise fail(f"cannot create {out}: {error.strerror}") from None
     name = default_run_name(config.object, config.mode, config.objective, seed)
-    summary = run_and_summarize(config, out / "runs.db", name, False, console,
-                                DEFAULT_LIFT_WORKERS)
-    console.print(summary_table(summary))
+    store = out / "runs.db"
+    try:  # progress on stderr, the result on stdout
+        with stdout_to_stderr():
+            summary = run_and_summarize(config, store, name, False, Console(stderr=True),
+                                        DEFAULT_LIFT_WORKERS)
+    except KeyboardInterrupt:
+        command = ["graspbo", "optimize", config.object, "--init", str(n_init),
+                   "--iterations", str(iterations), "--seed", str(seed), "--store", str(store),
+                   "--resume", name]
+        raise interrupted(store, name, command) from None
+    print_table(summary_table(summary), console)
+    # whole lines: a wrapped command cannot be copied
     console.print("pictures: " + ", ".join(summary["files"][k] for k in ("best_grasp",
-                                                                         "convergence")))
-    console.print(f"trials: graspbo runs show {name} --store {out / 'runs.db'}")
+                                                                         "convergence")),
+                  soft_wrap=True, highlight=False)
+    console.print(f"answer: graspbo runs best {name} --store {store}", soft_wrap=True,
+                  highlight=False)
+    console.print(f"trials: graspbo runs show {name} --store {store}", soft_wrap=True,
+                  highlight=False)
 
 
 def fetch_meshes(name: str) -> None:
