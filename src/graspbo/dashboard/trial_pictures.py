@@ -132,7 +132,7 @@ class TrialPictures:
         folder. Trials never change, so the run's name and creation time and the trial's index
         identify the picture."""
         if self._directory is None:
-            from graspbo.sim.cache import cache_dir
+            from graspbo.cache import cache_dir
 
             try:
                 self._directory = cache_dir() / "dashboard-pictures"

@@ -1,22 +1,13 @@
-"""Where generated files (hand URDFs, V-HACD decompositions, rewritten object URDFs) are cached."""
+"""The cache directory under its former name; it lives in :mod:`graspbo.cache`.
+
+:func:`graspbo.cache.cache_dir` moved below the layers so that :mod:`graspbo.ycb` reaches it
+without importing :mod:`graspbo.sim`. This name stays while docstrings of ``sim.objects``,
+``sim.arm`` and ``dashboard`` still cite ``graspbo.sim.cache.cache_dir`` (issue 33); new code
+imports :mod:`graspbo.cache`.
+"""
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
+from graspbo.cache import CACHE_ENV, cache_dir
 
-#: Environment variable overriding the cache directory.
-CACHE_ENV = "GRASPBO_CACHE_DIR"
-
-
-def cache_dir() -> Path:
-    """The cache directory: ``$GRASPBO_CACHE_DIR``, else ``$XDG_CACHE_HOME/graspbo``, else
-    ``~/.cache/graspbo``. Created when missing."""
-    override = os.environ.get(CACHE_ENV)
-    if override:
-        path = Path(override).expanduser()
-    else:
-        base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-        path = Path(base) / "graspbo"
-    path.mkdir(parents=True, exist_ok=True)
-    return path
+__all__ = ["CACHE_ENV", "cache_dir"]

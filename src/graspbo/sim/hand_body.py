@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from graspbo.cache import cache_dir
 from graspbo.sim.bullet import pybullet as p
-from graspbo.sim.cache import cache_dir
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand.urdf import write_hand_urdf
 

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from graspbo.cache import cache_dir
 from graspbo.files import atomic_write
 from graspbo.grasp.contact import Contact
 from graspbo.grasp.metrics import uniformity
@@ -30,7 +31,6 @@ from graspbo.grasp.normalization import (
 from graspbo.sim.arm.capability_map import fibonacci_directions
 from graspbo.sim.bullet import LINK_FRAME_ORIENTATION, LINK_FRAME_POSITION
 from graspbo.sim.bullet import pybullet as p
-from graspbo.sim.cache import cache_dir
 from graspbo.sim.contacts import contact_jacobian
 from graspbo.sim.scene import Scene
 from graspbo.sim.tactile import TactileSpec

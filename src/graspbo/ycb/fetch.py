@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from graspbo import __version__
+from graspbo.cache import cache_dir
 from graspbo.ycb.manifest import OBJECTS, YcbFile, YcbObject
 
 #: Environment variable replacing the base URL (a mirror or a test server).
@@ -46,10 +47,8 @@ class _Interrupted(Exception):
 
 def fetch_dir() -> Path:
     """Where ``graspbo ycb fetch`` stores the objects by default: ``ycb/`` in the cache
-    directory of :func:`graspbo.sim.cache.cache_dir` (``$GRASPBO_CACHE_DIR``, else
+    directory of :func:`graspbo.cache.cache_dir` (``$GRASPBO_CACHE_DIR``, else
     ``$XDG_CACHE_HOME/graspbo``, else ``~/.cache/graspbo``)."""
-    from graspbo.sim.cache import cache_dir  # graspbo.sim imports PyBullet: only when needed
-
     return cache_dir() / "ycb"
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from graspbo.cache import cache_dir
 from graspbo.files import atomic_writer
 from graspbo.sim.arm.capability_map import (
     CapabilityMap,
@@ -24,7 +25,6 @@ from graspbo.sim.arm.capability_map import (
 )
 from graspbo.sim.arm.kinematics import SerialChain
 from graspbo.sim.arm.robot import ArmSpec
-from graspbo.sim.cache import cache_dir
 from graspbo.sim.world import TableSpec
 
 #: Version of the saved map layout; bump it when the format or construction changes.

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
+from graspbo.cache import cache_dir
 from graspbo.files import atomic_write
 from graspbo.sim.bullet import pybullet as p
-from graspbo.sim.cache import cache_dir
 from graspbo.sim.console import redirect_fd
 from graspbo.sim.objects import ObjectNotFoundError
 

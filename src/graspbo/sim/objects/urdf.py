@@ -7,9 +7,9 @@ import math
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
+from graspbo.cache import cache_dir
 from graspbo.files import atomic_write
 from graspbo.sim import urdf
-from graspbo.sim.cache import cache_dir
 from graspbo.sim.objects import ObjectNotFoundError
 from graspbo.sim.objects.meshes import digest, obj_group_count, vhacd_compound
 
