@@ -1,7 +1,8 @@
 """Crash-safe storage of optimization runs, their trials, pending trials and sessions in one
 SQLite file.
 
-See :class:`RunStore` for the storage contract.
+See :class:`RunStore` for the storage contract; readers that never write type against
+:class:`RunReader`, which both :class:`RunStore` and :class:`ReadOnlyRunStore` are.
 """
 
 from graspbo.store.connection import DEFAULT_BUSY_TIMEOUT
@@ -14,6 +15,7 @@ from graspbo.store.errors import (
     StoreError,
 )
 from graspbo.store.owners import OwnerRecord, RunState, run_state
+from graspbo.store.reader import RunReader
 from graspbo.store.readonly import ReadOnlyRunStore
 from graspbo.store.records import (
     PHASES,
@@ -40,6 +42,7 @@ __all__ = [
     "ReadOnlyRunStore",
     "RunExistsError",
     "RunNotFoundError",
+    "RunReader",
     "RunRecord",
     "RunState",
     "RunStore",

@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import os
 import sqlite3
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
 
 from graspbo.store.errors import RunNotFoundError, StoreError
+from graspbo.store.reader import RunReader
 from graspbo.store.schema import APPLICATION_ID, SCHEMA_VERSION, create, upgrade
 
 _SQLITE_HEADER = b"SQLite format 3\x00"
@@ -93,10 +93,11 @@ def _check_writable_location(path: Path) -> None:
         raise StoreError(f"cannot write run store {path}: the file is not readable and writable")
 
 
-class StoreConnection:
-    """The writable connection of a run store, its write transactions and the run lookups its
-    methods share; the base of :class:`graspbo.store.RunStore`, whose docstring gives the
-    parameters, the refusals and the storage contract.
+class StoreConnection(RunReader):
+    """The writable connection of a run store and its write transactions, over the read
+    methods of :class:`~graspbo.store.reader.RunReader`; the base of the writers of
+    :class:`graspbo.store.RunStore`, whose docstring gives the parameters, the refusals and the
+    storage contract.
     """
 
     def __init__(self, path: str | os.PathLike[str], *, busy_timeout: float = DEFAULT_BUSY_TIMEOUT):
@@ -128,18 +129,6 @@ class StoreConnection:
         except StoreError:
             self.close()
             raise
-
-    def close(self) -> None:
-        """Close the connection; the store object cannot be used afterwards."""
-        if self._connection is not None:
-            self._connection.close()
-            self._connection = None
-
-    @property
-    def _db(self) -> sqlite3.Connection:
-        if self._connection is None:
-            raise StoreError(f"run store {self.path} is closed")
-        return self._connection
 
     @contextmanager
     def _write(self) -> Iterator[sqlite3.Connection]:
@@ -183,24 +172,6 @@ class StoreConnection:
                     f"{SCHEMA_VERSION} (application id {application_id}, version {version})"
                 )
             create(db)
-
-    def _missing(self, name: str) -> str:
-        """The message of a missing run ``name``, naming the store's first runs."""
-        names = [row[0] for row in self._db.execute("SELECT name FROM runs ORDER BY id")]
-        known = ", ".join(repr(n) for n in names[:10]) if names else "none"
-        return f"no run named {name!r} in {self.path} (runs: {known})"
-
-    def _rows_of_run(self, table: str, columns: str, run_name: str) -> list[Sequence[Any]]:
-        """The ``columns`` of the rows of ``table`` (``trials``, ``pending``, ``sessions``) of
-        the run ``run_name``, ordered by index; :class:`RunNotFoundError` for a missing run."""
-        rows = self._db.execute(
-            f"SELECT runs.id, {columns} FROM runs "
-            f"LEFT JOIN {table} ON {table}.run_id = runs.id WHERE runs.name = ? ORDER BY idx",
-            (run_name,),
-        ).fetchall()
-        if not rows:
-            raise RunNotFoundError(self._missing(run_name))
-        return [row[1:] for row in rows if row[1] is not None]
 
     def _writable_run_id(self, db: sqlite3.Connection, run_name: str, what: str) -> int:
         """The id of the run ``run_name``, which must exist and not be finished."""

@@ -2,39 +2,17 @@
 
 from __future__ import annotations
 
-import json
 import sqlite3
-from collections.abc import Sequence
-from typing import Any
 
 from graspbo.store.connection import StoreConnection
 from graspbo.store.errors import DuplicateTrialError, PendingNotFoundError, RunNotFoundError
+from graspbo.store.reader import PENDING_COLUMNS
 from graspbo.store.records import PendingRecord, to_json
-
-_PENDING_COLUMNS = "idx, phase, x, pose, asked, issued, attempts, optimizer"
 
 
 class PendingTrials(StoreConnection):
-    """The pending-trial methods of :class:`graspbo.store.RunStore`, one transaction each."""
-
-    def pending(self, run_name: str) -> list[PendingRecord]:
-        """The pending trials of the run ``run_name`` (handed out, not stored), by index."""
-        rows = self._rows_of_run("pending", _PENDING_COLUMNS, run_name)
-        return [self._pending_from_row(row) for row in rows]
-
-    @staticmethod
-    def _pending_from_row(row: Sequence[Any]) -> PendingRecord:
-        index, phase, x, pose, asked, issued, attempts, optimizer = row
-        return PendingRecord(
-            index=index,
-            phase=phase,
-            x=tuple(json.loads(x)),
-            pose=json.loads(pose),
-            asked=asked,
-            issued=issued,
-            attempts=attempts,
-            optimizer=optimizer,
-        )
+    """The pending-trial writers of :class:`graspbo.store.RunStore`, one transaction each (the
+    reader is :meth:`~graspbo.store.reader.RunReader.pending`)."""
 
     def add_pending(self, run_name: str, record: PendingRecord) -> PendingRecord:
         """Commit the pending trial ``record`` of the run ``run_name`` and return it.
@@ -66,7 +44,7 @@ class PendingTrials(StoreConnection):
                 )
             try:
                 db.execute(
-                    f"INSERT INTO pending (run_id, {_PENDING_COLUMNS}) "
+                    f"INSERT INTO pending (run_id, {PENDING_COLUMNS}) "
                     "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
                     (run_id, record.index, record.phase, x, pose, record.asked, record.issued,
                      record.attempts, record.optimizer),
@@ -95,7 +73,7 @@ class PendingTrials(StoreConnection):
                 raise RunNotFoundError(f"no run named {run_name!r} in {self.path}")
             updated = db.execute(
                 f"UPDATE pending SET issued = ?, attempts = attempts + 1 "
-                f"WHERE run_id = ? AND idx = ? RETURNING {_PENDING_COLUMNS}",
+                f"WHERE run_id = ? AND idx = ? RETURNING {PENDING_COLUMNS}",
                 (float(issued), row[0], index),
             ).fetchall()
             if not updated:

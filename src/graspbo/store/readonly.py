@@ -4,9 +4,11 @@
 :class:`graspbo.store.RunStore` opens a store for writing: it refuses a store whose directory is
 not writable, creates a missing file, and takes the write lock while it opens (to create or
 upgrade the schema). :class:`ReadOnlyRunStore` opens the file with SQLite's ``mode=ro`` URI
-instead and skips those steps, so every read goes through the store's own methods
-(:meth:`~graspbo.store.RunStore.list_runs`, :meth:`~graspbo.store.RunStore.get_run`,
-:meth:`~graspbo.store.RunStore.trials`) and follows its schema.
+instead and skips those steps. It is a :class:`~graspbo.store.reader.RunReader`, as
+:class:`~graspbo.store.RunStore` is, so every read goes through the store's own methods
+(:meth:`~graspbo.store.reader.RunReader.list_runs`,
+:meth:`~graspbo.store.reader.RunReader.get_run`, :meth:`~graspbo.store.reader.RunReader.trials`,
+...) and follows its schema; it has none of the writers.
 
 A store without a ``-wal`` file has no writer: it is opened ``immutable`` (SQLite then reads the
 file as it is and creates no ``-wal`` or ``-shm`` file, which a read-only directory would
@@ -24,7 +26,7 @@ import sqlite3
 from pathlib import Path
 
 from graspbo.store.errors import StoreError
-from graspbo.store.run_store import RunStore
+from graspbo.store.reader import RunReader
 from graspbo.store.schema import APPLICATION_ID, SCHEMA_VERSION, upgrade
 
 _SQLITE_HEADER = b"SQLite format 3\x00"
@@ -33,8 +35,9 @@ _SQLITE_HEADER = b"SQLite format 3\x00"
 READ_TIMEOUT = 5.0
 
 
-class ReadOnlyRunStore(RunStore):
-    """The read methods of :class:`RunStore` over a connection that cannot write.
+class ReadOnlyRunStore(RunReader):
+    """The read methods of a run store (:class:`~graspbo.store.reader.RunReader`) over a
+    connection that cannot write.
 
     Parameters
     ----------
@@ -48,12 +51,7 @@ class ReadOnlyRunStore(RunStore):
         newer schema than this code reads.
     """
 
-    def __enter__(self) -> ReadOnlyRunStore:
-        return self
-
     def __init__(self, path: str | os.PathLike[str]) -> None:
-        # RunStore.__init__ is not called on purpose: it needs a writable directory and takes
-        # the write lock (see the module docstring).
         self.path = Path(path)
         self.busy_timeout = READ_TIMEOUT
         self._connection = None

@@ -1,61 +1,36 @@
 """The SQLite run store: runs, their trials, pending trials and sessions, each change one
 transaction.
 
-:class:`RunStore` builds on :mod:`graspbo.store.connection` (opening a file, its schema, write
-transactions), :mod:`graspbo.store.pending` (the pending-trial methods) and
-:mod:`graspbo.store.sessions` (the session methods).
+:class:`RunStore` builds on :mod:`graspbo.store.reader` (every read method),
+:mod:`graspbo.store.connection` (opening a file, its schema, write transactions),
+:mod:`graspbo.store.pending` (the pending-trial writers), :mod:`graspbo.store.sessions` (the
+session writer), :mod:`graspbo.store.owners` (the owner writers) and
+:mod:`graspbo.store.changes` (deleting and renaming whole runs); it adds the writers of runs
+and trials.
 """
 
 from __future__ import annotations
 
-import json
-import os
 import sqlite3
-from collections.abc import Sequence
 from dataclasses import replace
 from datetime import UTC, datetime
-from types import TracebackType
-from typing import IO, Any
+from typing import Any
 
 from graspbo import __version__
-from graspbo.store.errors import (
-    ChangeRefusedError,
-    DuplicateTrialError,
-    RunExistsError,
-    RunNotFoundError,
-    StoreError,
-)
-from graspbo.store.export import write_csv, write_json
-from graspbo.store.names import FAMILY_SQL, check_run_name
-from graspbo.store.owners import OWNER_COLUMNS, RunOwners, owner_from_columns
+from graspbo.store.changes import RunChanges
+from graspbo.store.claims import RunOwners
+from graspbo.store.errors import DuplicateTrialError, RunExistsError, RunNotFoundError, StoreError
 from graspbo.store.pending import PendingTrials
+from graspbo.store.reader import PART_KINDS
 from graspbo.store.records import RunRecord, TrialRecord, to_json
-from graspbo.store.run_files import (
-    check_files_free,
-    move_files,
-    remove_files,
-    restore_files,
-    set_files_aside,
-)
 from graspbo.store.sessions import RunSessions
-
-_RUN_COLUMNS = (
-    "name, config, seed, status, created, finished, code_version, "
-    "(SELECT COUNT(*) FROM trials WHERE trials.run_id = runs.id), " + OWNER_COLUMNS
-)
-_TRIAL_COLUMNS = "idx, phase, x, pose, y, components, failure, timings, trials.created"
-
-
-#: Config kinds of the child runs that are part of their parent (its robustness check, its
-#: lift tests): deleted with it without being asked for.
-PART_KINDS = ("robustness", "lift")
 
 
 def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="microseconds")
 
 
-class RunStore(PendingTrials, RunSessions, RunOwners):
+class RunStore(PendingTrials, RunSessions, RunOwners, RunChanges):
     """Runs, their trials, pending trials and sessions in one SQLite file (WAL mode, schema
     version in ``user_version``).
 
@@ -110,41 +85,6 @@ class RunStore(PendingTrials, RunSessions, RunOwners):
     StoreError
         The path cannot be written, or the file is not a usable graspbo store.
     """
-
-    def __enter__(self) -> RunStore:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        traceback: TracebackType | None,
-    ) -> None:
-        self.close()
-
-    def __repr__(self) -> str:
-        return f"RunStore({str(self.path)!r})"
-
-    # -- runs -------------------------------------------------------------------------------
-
-    @staticmethod
-    def _run_from_row(row: Sequence[Any]) -> RunRecord:
-        name, config, seed, status, created, finished, code_version, n_trials = row[:8]
-        return RunRecord(
-            name=name,
-            config=json.loads(config),
-            seed=seed,
-            status=status,
-            created=created,
-            finished=finished,
-            code_version=code_version,
-            n_trials=n_trials,
-            owner=owner_from_columns(row[8:]),
-        )
-
-    def _find_run(self, db: sqlite3.Connection, name: str) -> RunRecord | None:
-        row = db.execute(f"SELECT {_RUN_COLUMNS} FROM runs WHERE name = ?", (name,)).fetchone()
-        return None if row is None else self._run_from_row(row)
 
     def _insert_run(
         self,
@@ -230,18 +170,6 @@ class RunStore(PendingTrials, RunSessions, RunOwners):
                 )
         return self.get_run(name), existing is None
 
-    def get_run(self, name: str) -> RunRecord:
-        """The run ``name``; :class:`RunNotFoundError` when the store has none of that name."""
-        run = self._find_run(self._db, name)
-        if run is None:
-            raise RunNotFoundError(self._missing(name))
-        return run
-
-    def list_runs(self) -> list[RunRecord]:
-        """Every run, in creation order."""
-        rows = self._db.execute(f"SELECT {_RUN_COLUMNS} FROM runs ORDER BY id").fetchall()
-        return [self._run_from_row(row) for row in rows]
-
     def finish_run(self, name: str, status: str = "finished") -> RunRecord:
         """End the run ``name`` with ``status`` ``"finished"`` or ``"failed"``.
 
@@ -289,157 +217,6 @@ class RunStore(PendingTrials, RunSessions, RunOwners):
                 db.execute("UPDATE runs SET status = 'running', finished = NULL "
                            "WHERE name = ? AND status = 'finished'", (name,))
         return self.get_run(name)
-
-    # -- deleting and renaming whole runs ---------------------------------------------------
-
-    def _family(self, db: sqlite3.Connection, name: str) -> list[tuple[int, RunRecord]]:
-        """The run ``name`` and its child runs (``name/...``) with their ids, the run first."""
-        rows = db.execute(
-            f"SELECT id, {_RUN_COLUMNS} FROM runs WHERE {FAMILY_SQL} ORDER BY name != ?1, id",
-            (name,),
-        ).fetchall()
-        if not rows or rows[0][1] != name:
-            raise RunNotFoundError(self._missing(name))
-        return [(int(row[0]), self._run_from_row(row[1:])) for row in rows]
-
-    @staticmethod
-    def _refuse_running(family: list[tuple[int, RunRecord]], what: str, force: bool) -> None:
-        # A run whose process is known to be gone is no longer written to.
-        running = [run.name for _, run in family if run.state.label in ("running", "stale")]
-        if running and not force:
-            raise ChangeRefusedError(
-                f"run {running[0]!r} is running, and a process may still be writing to it; "
-                f"stop it first, or {what} it anyway (force, --force: a crashed run stays "
-                "running)"
-            )
-
-    def _deletion(self, db: sqlite3.Connection, name: str, recursive: bool,
-                  force: bool) -> list[tuple[int, RunRecord]]:
-        family = self._family(db, name)
-        children = [run.name for _, run in family[1:]
-                    if run.config.get("kind") not in PART_KINDS]
-        if children and not recursive:
-            shown = ", ".join(repr(n) for n in children[:3]) + (", ..." if len(children) > 3
-                                                                 else "")
-            raise ChangeRefusedError(
-                f"run {name!r} has {len(children)} child run(s) ({shown}); delete them with it "
-                "(recursive, --recursive) or keep the run"
-            )
-        self._refuse_running(family, "delete", force)
-        return family
-
-    def deletion(self, name: str, *, recursive: bool = False,
-                 force: bool = False) -> list[RunRecord]:
-        """The runs :meth:`delete_run` would delete with these arguments (the run first), or
-        the refusal it would raise; reads only, so a read-only store answers it too."""
-        return [run for _, run in self._deletion(self._db, name, recursive, force)]
-
-    def delete_run(self, name: str, *, recursive: bool = False,
-                   force: bool = False) -> list[RunRecord]:
-        """Delete the run ``name`` with its trials, pending trials, sessions and folder of files
-        (:mod:`graspbo.store.run_files`), in one transaction; return the deleted runs.
-
-        Parameters
-        ----------
-        name : str
-            The run.
-        recursive : bool
-            Also delete its child runs (``name/...``: a campaign's optimizations); without it
-            a run that has any is refused. The children that are part of the run (its
-            robustness check and lift tests, :data:`PART_KINDS`) go with it either way.
-        force : bool
-            Also delete runs still ``running`` (a process may be writing to them); not
-            needed for a run whose process is known to be gone (state ``interrupted``).
-
-        Raises
-        ------
-        RunNotFoundError
-            No such run.
-        ChangeRefusedError
-            The run has child runs (not its parts) and ``recursive`` is false, or a run to
-            delete is running and ``force`` is false. Nothing is changed.
-        StoreError
-            The folder could not be removed (nothing is deleted).
-        """
-        aside = None
-        try:
-            with self._write() as db:
-                family = self._deletion(db, name, recursive, force)
-                marks = ", ".join("?" * len(family))
-                ids = [run_id for run_id, _ in family]
-                # The trials go after their runs (the schema's trigger), so the foreign keys
-                # are checked at the commit.
-                db.execute("PRAGMA defer_foreign_keys = ON")
-                for table in ("sessions", "pending", "owners", "runs", "trials"):
-                    column = "id" if table == "runs" else "run_id"
-                    db.execute(f"DELETE FROM {table} WHERE {column} IN ({marks})", ids)
-                aside = set_files_aside(self.path, name)  # last: a failure rolls back the rows
-        except BaseException:
-            restore_files(self.path, name, aside)
-            raise
-        remove_files(aside)
-        return [run for _, run in family]
-
-    def _renaming(self, db: sqlite3.Connection, old: str, new: str,
-                  force: bool) -> list[tuple[int, RunRecord, str]]:
-        check_run_name(new, "the new run name")
-        family = self._family(db, old)
-        run = family[0][1]
-        if "/" in old:
-            raise ChangeRefusedError(f"run {old!r} belongs to run {old.split('/')[0]!r}; "
-                                     "rename that run")
-        if run.config.get("kind") == "campaign":
-            raise ChangeRefusedError(
-                f"run {old!r} is a campaign: the configs of its runs name it, so a renamed one "
-                "could not be continued; run the campaign again under another name instead"
-            )
-        self._refuse_running(family, "rename", force)
-        taken = db.execute(f"SELECT name FROM runs WHERE {FAMILY_SQL} ORDER BY id LIMIT 1",
-                           (new,)).fetchone()
-        if taken is not None:
-            raise RunExistsError(f"run {taken[0]!r} exists in {self.path}; choose another name")
-        check_files_free(self.path, new)
-        return [(run_id, record, new + record.name[len(old):]) for run_id, record in family]
-
-    def renaming(self, old: str, new: str, *, force: bool = False) -> list[tuple[str, str]]:
-        """The ``(old, new)`` names :meth:`rename_run` would give, or the refusal it would
-        raise; reads only, so a read-only store answers it too."""
-        return [(run.name, target) for _, run, target in self._renaming(self._db, old, new,
-                                                                          force)]
-
-    def rename_run(self, old: str, new: str, *, force: bool = False) -> RunRecord:
-        """Rename the run ``old`` to ``new`` with its child runs (``old/...`` becomes
-        ``new/...``) and its folder of files, in one transaction; return the renamed run.
-
-        Its trials, pending trials and sessions stay with it; its config (immutable) keeps
-        what it said.
-
-        Raises
-        ------
-        ValueError
-            ``new`` is not a valid run name (:func:`graspbo.store.names.check_run_name`).
-        RunNotFoundError
-            No run ``old``.
-        RunExistsError
-            A run ``new`` (or one of its future child names), or the folder of ``new``, exists.
-        ChangeRefusedError
-            ``old`` is a child run or a campaign, or a run to rename is running and ``force``
-            is false. Nothing is changed.
-        StoreError
-            The folder could not be moved (nothing is renamed).
-        """
-        moved = False
-        try:
-            with self._write() as db:
-                for run_id, _, target in self._renaming(db, old, new, force):
-                    db.execute("UPDATE runs SET name = ? WHERE id = ?", (target, run_id))
-                move_files(self.path, old, new)  # last: a failure rolls back the names
-                moved = True
-        except BaseException:
-            if moved:
-                move_files(self.path, new, old)
-            raise
-        return self.get_run(new)
 
     # -- trials -----------------------------------------------------------------------------
 
@@ -498,49 +275,6 @@ class RunStore(PendingTrials, RunSessions, RunOwners):
                 )
         return replace(trial, created=created)
 
-    def trials(self, run_name: str) -> list[TrialRecord]:
-        """Every trial of the run ``run_name``, ordered by index."""
-        rows = self._rows_of_run("trials", _TRIAL_COLUMNS, run_name)
-        return [self._trial_from_row(row) for row in rows]
 
-    @staticmethod
-    def _trial_from_row(row: Sequence[Any]) -> TrialRecord:
-        index, phase, x, pose, y, components, failure, timings, created = row
-        return TrialRecord(
-            index=index,
-            phase=phase,
-            x=tuple(json.loads(x)),
-            y=y,
-            components=json.loads(components),
-            pose=None if pose is None else json.loads(pose),
-            failure=failure,
-            timings=json.loads(timings),
-            created=created,
-        )
-
-    # -- export -----------------------------------------------------------------------------
-
-    def _selected(
-        self, run_names: Sequence[str] | None
-    ) -> list[tuple[RunRecord, list[TrialRecord]]]:
-        runs = self.list_runs() if run_names is None else [self.get_run(n) for n in run_names]
-        return [(run, self.trials(run.name)) for run in runs]
-
-    def export_csv(
-        self, destination: str | os.PathLike[str] | IO[str], run_names: Sequence[str] | None = None
-    ) -> int:
-        """Write the trials of ``run_names`` (default all runs) as CSV; return the row count.
-
-        One row per trial; every component, pose field, parameter and timing is its own column
-        (see :func:`graspbo.store.export.trial_rows`).
-        """
-        return write_csv(self._selected(run_names), destination)
-
-    def export_json(
-        self, destination: str | os.PathLike[str] | IO[str], run_names: Sequence[str] | None = None
-    ) -> int:
-        """Write runs ``run_names`` (default all) and their trials as JSON; return trial count."""
-        return write_json(self._selected(run_names), destination)
-
-
-__all__ = ["RunStore"]
+# PART_KINDS moved to graspbo.store.reader; importable from here as before.
+__all__ = ["PART_KINDS", "RunStore"]

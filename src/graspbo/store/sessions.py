@@ -2,22 +2,18 @@
 
 from __future__ import annotations
 
-import json
-from collections.abc import Sequence
 from dataclasses import replace
 from datetime import UTC, datetime
-from typing import Any
 
 from graspbo.store.connection import StoreConnection
 from graspbo.store.errors import RunNotFoundError
 from graspbo.store.records import SessionRecord, to_json
 from graspbo.store.schema import INSERT_SESSION
 
-_SESSION_COLUMNS = "started, wall_time, backend, machine, code, details, sessions.created"
-
 
 class RunSessions(StoreConnection):
-    """The session methods of :class:`graspbo.store.RunStore`, one transaction each."""
+    """The session writer of :class:`graspbo.store.RunStore` (the reader is
+    :meth:`~graspbo.store.reader.RunReader.sessions`)."""
 
     def add_session(self, run_name: str, record: SessionRecord) -> SessionRecord:
         """Commit the session ``record`` as the run ``run_name``'s last; return it as stored.
@@ -44,18 +40,6 @@ class RunSessions(StoreConnection):
             db.execute(INSERT_SESSION, (row[0], record.started, record.wall_time,
                                         record.backend, machine, record.code, details, created))
         return replace(record, created=created)
-
-    def sessions(self, run_name: str) -> list[SessionRecord]:
-        """The sessions of the run ``run_name``, in the order they were stored."""
-        rows = self._rows_of_run("sessions", _SESSION_COLUMNS, run_name)
-        return [self._session_from_row(row) for row in rows]
-
-    @staticmethod
-    def _session_from_row(row: Sequence[Any]) -> SessionRecord:
-        started, wall_time, backend, machine, code, details, created = row
-        return SessionRecord(started=started, wall_time=wall_time, backend=backend,
-                             machine=json.loads(machine), code=code,
-                             details=json.loads(details), created=created)
 
 
 __all__ = ["RunSessions"]
