@@ -9,17 +9,9 @@ from lift_store import CONFOUNDED, TRUE_A, TRUE_B, TRUE_WEIGHTS, write_lift_stor
 from scipy import special, stats
 
 from graspbo.choices import METRIC_NAMES, QUALITY_TERMS
-from graspbo.experiments.weight_fit import (
-    MIN_OUTCOMES,
-    InsufficientDataError,
-    LiftOutcomes,
-    auc,
-    fit_lift_model,
-    fit_weights,
-    format_weights,
-    grouped_folds,
-    lift_outcomes,
-)
+from graspbo.experiments.lift_data import InsufficientDataError, LiftOutcomes, lift_outcomes
+from graspbo.experiments.lift_model import auc, fit_lift_model, grouped_folds
+from graspbo.experiments.weight_fit import MIN_OUTCOMES, fit_weights, format_weights
 from graspbo.grasp import QualityWeights
 
 

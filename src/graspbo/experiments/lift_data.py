@@ -1,0 +1,150 @@
+"""The lift outcomes a run store holds: the data of the Q_m weight fit
+(:mod:`graspbo.experiments.weight_fit`).
+
+The data are the lift tests a run store already holds: a campaign's lift runs
+(``<run>/lift-real``, ``<run>/lift-touching``) and robustness checks (``<run>/robustness``),
+each lift naming the trial of the parent run it lifted (whose components hold the normalized
+metrics); the object is the parent run's ``object`` setting. A grasp without force closure has
+``Q_m = 0`` whatever the weights, so only force-closure grasps enter. A store whose grasps were
+scored before ``sup`` was recorded is fitted over the four metrics alone
+(:attr:`LiftOutcomes.terms`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from graspbo.choices import METRIC_NAMES, QUALITY_TERMS
+from graspbo.experiments.tasks import LIFT_REAL, LIFT_TRIALS
+from graspbo.objective import records_force_closure
+from graspbo.optimize.robustness import ROBUSTNESS_RUN
+from graspbo.store import RunReader
+
+#: Child runs whose trials are lift outcomes of a trial of their parent run.
+LIFT_RUN_SUFFIXES = (LIFT_REAL, LIFT_TRIALS, ROBUSTNESS_RUN)
+#: The object name of outcomes whose parent run names none (e.g. a robot study).
+UNNAMED_OBJECT = "(unnamed)"
+
+
+class InsufficientDataError(ValueError):
+    """Too few lift outcomes (or only lifts, or only drops) to fit and validate weights."""
+
+
+@dataclass(frozen=True)
+class LiftOutcomes:
+    """Lift outcomes of force-closure grasps, one row per lift attempt.
+
+    Attributes
+    ----------
+    features : ndarray of shape (n, len(terms))
+        The lifted grasp's normalized metrics, one column per term.
+    success : ndarray of shape (n,), bool
+        Whether the attempt lifted the object.
+    groups : ndarray of shape (n,), int
+        Which grasp was lifted (one id per parent run and trial).
+    objects : ndarray of shape (n,), int
+        Which object was lifted, an index into ``object_names``.
+    object_names : tuple of str
+        The objects, sorted.
+    excluded_by_object : dict of str to int
+        Per object, the lift outcomes left out: their grasp had no force closure, or its trial
+        is not stored.
+    terms : tuple of str
+        The metric of each column of ``features``: :data:`graspbo.choices.QUALITY_TERMS`, or
+        the paper's four when some lifted grasp's record predates ``sup``.
+    """
+
+    features: np.ndarray
+    success: np.ndarray
+    groups: np.ndarray
+    objects: np.ndarray
+    object_names: tuple[str, ...]
+    excluded_by_object: dict[str, int] = field(default_factory=dict)
+    terms: tuple[str, ...] = QUALITY_TERMS
+
+    def __post_init__(self) -> None:
+        columns = self.features.shape[1] if self.features.ndim == 2 else -1
+        if columns != len(self.terms):
+            raise ValueError(f"{columns} feature columns for {len(self.terms)} terms "
+                             f"{self.terms}")
+
+    @property
+    def n_grasps(self) -> int:
+        """Distinct grasps lifted."""
+        return int(np.unique(self.groups).size)
+
+    @property
+    def excluded(self) -> int:
+        """Lift outcomes left out, of every object."""
+        return sum(self.excluded_by_object.values())
+
+    def of_object(self, name: str) -> LiftOutcomes:
+        """The outcomes of object ``name`` alone.
+
+        Raises
+        ------
+        InsufficientDataError
+            When the outcomes hold no lift of that object.
+        """
+        if name not in self.object_names:
+            known = ", ".join(self.object_names) or "none"
+            raise InsufficientDataError(f"no lift outcomes of object {name!r} (objects: {known})")
+        keep = self.objects == self.object_names.index(name)
+        excluded = {name: self.excluded_by_object[name]} if name in self.excluded_by_object else {}
+        return LiftOutcomes(self.features[keep], self.success[keep], self.groups[keep],
+                            np.zeros(int(keep.sum()), dtype=int), (name,), excluded,
+                            self.terms)
+
+
+def lift_outcomes(store: RunReader) -> LiftOutcomes:
+    """Every lift outcome of a force-closure grasp in ``store`` (module docstring).
+
+    Parameters
+    ----------
+    store : RunReader
+        The store holding optimization runs and their lift and robustness child runs.
+    """
+    runs = {run.name: run for run in store.list_runs()}
+    parents: dict[str, dict[int, dict]] = {}
+    rows: list[dict[str, Any]] = []
+    success: list[bool] = []
+    groups: list[int] = []
+    objects: list[str] = []
+    group_ids: dict[tuple[str, int], int] = {}
+    excluded: dict[str, int] = {}
+    for name in sorted(runs):
+        parent, _, suffix = name.rpartition("/")
+        if suffix not in LIFT_RUN_SUFFIXES or parent not in runs:
+            continue
+        if parent not in parents:
+            parents[parent] = {t.index: t.components for t in store.trials(parent)}
+        lifted_object = str(runs[parent].config.get("object") or UNNAMED_OBJECT)
+        for lift in store.trials(name):
+            index = int(lift.components["trial"])
+            lifted = parents[parent].get(index)
+            if lifted is None or not records_force_closure(lifted):
+                excluded[lifted_object] = excluded.get(lifted_object, 0) + 1
+                continue
+            rows.append(lifted)
+            success.append(bool(lift.components["success"]))
+            groups.append(group_ids.setdefault((parent, index), len(group_ids)))
+            objects.append(lifted_object)
+    names, object_index = np.unique(np.asarray(objects, dtype=str), return_inverse=True)
+    terms = QUALITY_TERMS if all("sup" in row for row in rows) else METRIC_NAMES
+    features = [[float(row[term]) for term in terms] for row in rows]
+    return LiftOutcomes(np.asarray(features, dtype=float).reshape(-1, len(terms)),
+                        np.asarray(success, dtype=bool), np.asarray(groups, dtype=int),
+                        np.asarray(object_index, dtype=int).reshape(-1),
+                        tuple(str(n) for n in names), excluded, terms)
+
+
+__all__ = [
+    "LIFT_RUN_SUFFIXES",
+    "UNNAMED_OBJECT",
+    "InsufficientDataError",
+    "LiftOutcomes",
+    "lift_outcomes",
+]
