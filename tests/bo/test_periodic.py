@@ -17,7 +17,7 @@ from graspbo.bo.acq_optimizer import into_cube, is_duplicate, max_norm_gaps
 from graspbo.bo.gp import GaussianProcess
 from graspbo.bo.hyperparameters import HyperPrior
 from graspbo.bo.likelihood import MarginalLikelihood
-from graspbo.bo.optimizer import BOSettings
+from graspbo.bo.settings import BOSettings
 from graspbo.bo.space import Space
 from graspbo.bo.unscented import UnscentedTransform
 

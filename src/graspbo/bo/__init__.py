@@ -18,7 +18,8 @@ from graspbo.bo.base import AskTellOptimizer, NoObservationsError
 from graspbo.bo.baselines import RandomSearch, SobolSearch
 from graspbo.bo.gp import GaussianProcess, GPFitError, GPFitWarning, Posterior
 from graspbo.bo.hyperparameters import Hyperparameters, HyperPrior
-from graspbo.bo.optimizer import BayesianOptimizer, BOSettings
+from graspbo.bo.optimizer import BayesianOptimizer
+from graspbo.bo.settings import BOSettings
 from graspbo.bo.space import Space
 
 __all__ = [
