@@ -2,7 +2,8 @@
 
 ``write_report`` reads campaigns from a run store and writes ``results.md`` with the figures in
 a ``results/`` folder beside it, all checked before anything is written and moved into place
-only when whole. It also checks the paper's claims that the campaign can test.
+only when whole. It also checks the paper's claims that the campaign can test
+(:mod:`graspbo.experiments.claims`).
 """
 
 from __future__ import annotations
@@ -11,205 +12,19 @@ import os
 import re
 import shutil
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
-from graspbo.experiments import paper
-from graspbo.experiments.intervals import Interval, mean_difference, proportion_difference
-from graspbo.experiments.presets import METRICS, PRESETS, get_preset
-from graspbo.experiments.results import (
-    CampaignData,
-    campaign_names,
-    found_values,
-    lift_successes,
-    lift_tally,
-    load_campaign,
-    time_to_threshold,
-)
+from graspbo.experiments.claims import campaign_claims
+from graspbo.experiments.presets import PRESETS, get_preset
+from graspbo.experiments.results import CampaignData, campaign_names, load_campaign
 from graspbo.experiments.tables import campaign_table, object_name
 from graspbo.store import ReadOnlyRunStore
 
 YLABEL = {"ablation": "best y_simple so far", "objects": "best y_gr so far",
           "metrics": "best y_gr so far", "transfer": "best y_gr so far",
           "real": "best y_gr so far"}
-
-
-@dataclass(frozen=True)
-class Claim:
-    """A statement of the paper, and whether our campaign agrees: by the 95 % interval of the
-    difference the statement is about (undecided when it contains 0)."""
-
-    statement: str
-    agrees: bool | None
-    evidence: str
-
-    def markdown(self) -> str:
-        """One bullet: verdict, statement, evidence."""
-        verdict = {True: "agrees", False: "disagrees", None: "undecided"}[self.agrees]
-        return f"- **{verdict}**: {self.statement} ({self.evidence})"
-
-
-def _found(data: CampaignData, label: str, component: str = "y_simple") -> np.ndarray:
-    runs = [o for group in data.cells().values() for o in group if o.label == label]
-    return found_values(runs, component)
-
-
-def _all_agree(intervals: list[Interval], direction: bool) -> bool | None:
-    """Agree when every interval lies on the claimed side of 0, disagree when one lies on the
-    other side, undecided otherwise."""
-    verdicts = [i.verdict() for i in intervals]
-    if any(v is (not direction) for v in verdicts):
-        return False
-    if all(v is direction for v in verdicts):
-        return True
-    return None
-
-
-def _difference(data: CampaignData, a: str, b: str) -> Interval | None:
-    x, y = _found(data, a), _found(data, b)
-    return mean_difference(x, y) if x.size >= 2 and y.size >= 2 else None
-
-
-def _ablation_claims(data: CampaignData) -> list[Claim]:
-    pairs = {"FM - FH": ("y_simple FM", "y_simple FH"), "AR - FM": ("y_AR FM", "y_simple FM"),
-             "gr - AR": ("y_gr FM", "y_AR FM"), "AR - CP": ("y_AR FM", "Cas. FM")}
-    diffs = {k: _difference(data, a, b) for k, (a, b) in pairs.items()}
-
-    def shown(*keys: str) -> str:
-        parts = []
-        for key in keys:
-            interval = diffs[key]
-            if interval is not None:
-                parts.append(f"{key} {interval.text()}")
-        return "; ".join(parts)
-
-    claims = []
-    if diffs["FM - FH"] is not None:
-        claims.append(Claim("adding the arm and workbench lowers the mean outcome",
-                            _all_agree([diffs["FM - FH"]], False), shown("FM - FH")))
-    if diffs["AR - FM"] is not None and diffs["gr - AR"] is not None:
-        claims.append(Claim("adding AR then CR raises the mean outcome",
-                            _all_agree([diffs["AR - FM"], diffs["gr - AR"]], True),
-                            shown("AR - FM", "gr - AR")))
-    if diffs["AR - CP"] is not None:
-        claims.append(Claim("AR beats the collision penalty CP",
-                            _all_agree([diffs["AR - CP"]], True), shown("AR - CP")))
-    return claims
-
-
-def _metrics_claims(data: CampaignData) -> list[Claim]:
-    times: dict[str, list[float]] = {m: [] for m in METRICS}
-    never: dict[str, int] = dict.fromkeys(METRICS, 0)
-    total: dict[str, int] = dict.fromkeys(METRICS, 0)
-    for group in data.cells().values():
-        for optimization in group:
-            metric = optimization.metric
-            if metric is None:
-                continue
-            total[metric] += 1
-            reached = time_to_threshold(optimization.trials)
-            if reached is None:
-                never[metric] += 1
-            else:
-                times[metric].append(reached)
-    counts = ", ".join(f"{m} {never[m]}/{total[m]} never" for m in METRICS)
-    others = [m for m in METRICS if m != "uni"]
-    faster = [mean_difference(times["uni"], times[m]) for m in others
-              if len(times["uni"]) >= 2 and len(times[m]) >= 2]
-    speed = "; ".join(f"t(uni) - t({m}) {i.text(1)} s" for m, i in zip(
-        [m for m in others if len(times["uni"]) >= 2 and len(times[m]) >= 2], faster,
-        strict=True))
-
-    def never_rate(a: str, b: str) -> Interval | None:
-        if total[a] and total[b]:
-            return proportion_difference(never[a], total[a], never[b], total[b])
-        return None
-
-    more_failures = [i for i in (never_rate(a, b) for a in ("eps", "vol") for b in ("iso", "uni"))
-                     if i is not None]
-    vol_worst = [i for i in (never_rate("vol", m) for m in ("iso", "eps", "uni"))
-                 if i is not None]
-    return [
-        Claim("Q_uni converges fastest", _all_agree(faster, False) if faster else None,
-              speed or counts),
-        Claim("Q_uni always reaches y_gr > 0.5",
-              never["uni"] == 0 if total["uni"] > 0 else None, counts),
-        Claim("Q_eps and Q_v fail to reach 0.5 more often than Q_iso and Q_uni",
-              _all_agree(more_failures, True) if more_failures else None,
-              counts + "; never-rate differences " + ", ".join(i.text(2) for i in more_failures)),
-        Claim("Q_v performs worst", _all_agree(vol_worst, True) if vol_worst else None,
-              counts + "; vol minus iso, eps, uni " + ", ".join(i.text(2) for i in vol_worst)),
-    ]
-
-
-def _transfer_claims(data: CampaignData) -> list[Claim]:
-    won = dict.fromkeys(METRICS, 0)
-    tried = dict.fromkeys(METRICS, 0)
-    for group in data.cells().values():
-        for optimization in group:
-            metric = optimization.metric
-            if metric is not None:
-                won[metric] += lift_successes(optimization.lift_real)
-                tried[metric] += len(optimization.lift_real)
-    evidence = ", ".join(f"{m} {won[m]}/{tried[m]}" for m in METRICS)
-    lower = [proportion_difference(won["vol"], tried["vol"], won[m], tried[m])
-             for m in ("iso", "eps", "uni") if tried["vol"] and tried[m]]
-    return [Claim("Q_v is least reliable on transfer",
-                  _all_agree(lower, False) if lower else None,
-                  evidence + "; lift rate of vol minus iso, eps, uni "
-                  + ", ".join(i.text(2) for i in lower))]
-
-
-def _real_claims(data: CampaignData) -> list[Claim]:
-    runs = [o for group in data.cells().values() for o in group]
-    won = sum(lift_successes(o.lift_real) for o in runs)
-    feasible = sum(1 for o in runs if lift_successes(o.lift_trials) > 0)
-    n = len(runs)
-    paper_rate = sum(v["success"] for v in paper.REAL.values()) / (
-        paper.REAL_REPS * len(paper.REAL))
-    rate = won / n if n else 0.0
-    return [
-        Claim(f"optimizing in the real world lifts the optimum in about {paper_rate:.0%} of "
-              "the runs", abs(rate - paper_rate) <= 0.2 if n else None,
-              f"ours {won}/{n} = {rate:.0%}"),
-        Claim("every real-world optimization found some grasp that lifts", feasible == n,
-              f"ours {feasible}/{n}"),
-    ]
-
-
-CLAIMS: dict[str, Callable[[CampaignData], list[Claim]]] = {
-    "ablation": _ablation_claims,
-    "metrics": _metrics_claims,
-    "transfer": _transfer_claims,
-    "real": _real_claims,
-}
-
-
-def _robust_claims(data: CampaignData) -> list[Claim]:
-    """The project's own claim for campaigns with robust twin cells: their answers lift more
-    often than the paper's optima (Newcombe's interval of the difference of lift rates)."""
-    robust = [o for o in data.part(robust=True).optimizations if o.finished]
-    plain = [o for o in data.part(robust=False).optimizations if o.finished]
-    won_r, tried_r = lift_tally(robust)
-    won_p, tried_p = lift_tally(plain)
-    if not (tried_r and tried_p):
-        return []
-    difference = proportion_difference(won_r, tried_r, won_p, tried_p)
-    return [Claim("(graspbo, not the paper) the robust answers lift more often than the "
-                  "paper's optima", difference.verdict(),
-                  f"robust {won_r}/{tried_r}, paper's search {won_p}/{tried_p}; difference of "
-                  f"lift rates {difference.text(2)}")]
-
-
-def campaign_claims(data: CampaignData) -> list[Claim]:
-    """The paper's claims of the campaign's preset, judged on its paper cells, then the
-    comparison of its robust cells with them."""
-    paper_claims = CLAIMS.get(data.preset, lambda _d: [])(data.part(robust=False))
-    return paper_claims + _robust_claims(data)
 
 
 def _slug(name: str) -> str:
@@ -419,3 +234,18 @@ def write_report(store_path: str | Path, out_dir: str | Path, *,
         sections += [campaign_section(d, figures, FIGURES, gallery=gallery) for d in data]
         (stage / "results.md").write_text("\n".join(sections).rstrip() + "\n", encoding="utf-8")
         return _publish(stage, out)
+
+
+# campaign_claims moved to graspbo.experiments.claims; importable from here for
+# graspbo.dashboard.campaigns until it imports it from there.
+__all__ = [
+    "FIGURES",
+    "YLABEL",
+    "ReportDestinationError",
+    "campaign_claims",
+    "campaign_heading",
+    "campaign_section",
+    "check_destination",
+    "read_campaigns",
+    "write_report",
+]
