@@ -26,7 +26,7 @@ from graspbo.optimize.robustness import lift_rate_interval
 from graspbo.service.config import STUDY_KIND, StudyConfig
 from graspbo.service.errors import StudyConflictError, StudyNotFoundError
 from graspbo.service.study_state import StudyState
-from graspbo.store import RunExistsError, RunNotFoundError, RunStore, best_trial
+from graspbo.store import RunExistsError, RunNotFoundError, RunReader, RunStore, best_trial
 
 
 class StudyRegistry:
@@ -128,7 +128,7 @@ class StudyRegistry:
         return self.status(name), created
 
     @staticmethod
-    def _change_budget(store: RunStore, name: str, stored: StudyConfig, given: StudyConfig,
+    def _change_budget(store: RunReader, name: str, stored: StudyConfig, given: StudyConfig,
                        extend_budget: bool) -> int:
         """Check that the study ``name``, stored with ``stored``, may take the budget of
         ``given``, which differs from it (see :meth:`create`); the number of its told trials."""
