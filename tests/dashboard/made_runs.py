@@ -73,7 +73,7 @@ def write_checked_run(store: Path, name: str, *, summary: bool = True) -> Robust
         trials = writing.trials(name)
         space = make_pose_space("pose", [-0.1, -0.1, 0.0], [0.1, 0.1, 0.1], [0.0, 0.0, 0.05],
                                 0.095)
-        problem = SimpleNamespace(pose_space=space, config=SimpleNamespace(seed=0))
+        problem = SimpleNamespace(pose_space=space, config=SimpleNamespace(seed=0), world=None)
         chosen = candidates(problem, trials, 3)  # type: ignore[arg-type]
         problem.executor = ScriptedLifts([tuple(np.asarray(t.pose["position"]))
                                           for t in chosen if t.pose])

@@ -6,6 +6,7 @@ Each test saves a full-page screenshot in its folder (``campaign.png``, ``robust
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -71,6 +72,9 @@ def test_the_campaign_page_shows_its_table_claims_and_lines(
         f"./?campaign={CAMPAIGN.name}")
     assert tab.evaluate("""() => echarts.getInstanceByDom(document.querySelector(
         '#panels .chart')).getOption().xAxis[0].data""") == ["0", "1", "2"]
+    facts = tab.locator("#facts").inner_text()
+    assert re.search(r"created\s+\d{4}-\d\d-\d\d \d\d:\d\d:\d\d UTC", facts)
+    assert tab.locator("#facts .state").inner_text() == "finished"
     _screenshot(tab, tmp_path / "campaign.png")
     assert log.errors == []
 

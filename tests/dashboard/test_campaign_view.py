@@ -40,6 +40,7 @@ def test_the_table_is_the_reports_with_the_papers_values(made_store: Path, view:
     assert (view["runs"], view["finished"], view["trials"]) == (16, 16, 48)
     assert view["table"]["rows"][2][1] == "Mean outcome, robust"
     assert view["preset"]["table"] == "Table IV" and view["problem"] is None
+    assert (view["status"], view["state"], view["state_text"]) == ("finished",) * 3
     assert [claim["statement"] for claim in view["claims"]] == [
         "Q_v is least reliable on transfer",
         "(graspbo, not the paper) the robust answers lift more often than the paper's optima"]

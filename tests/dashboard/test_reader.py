@@ -34,8 +34,7 @@ def test_reads_runs_and_trials_and_changes_no_file(tmp_path: Path) -> None:
         assert [r.name for r in reader.list_runs()][:2] == ["mug-free", "robot-study"]
         assert reader.get_run("mug-free").n_trials == 12
         assert [t.index for t in reader.trials("mug-free")] == list(range(12))
-        with pytest.raises(sqlite3.OperationalError, match="readonly"):
-            reader.create_run("new", {})
+        assert not hasattr(reader, "create_run")  # a reader has no writers
     assert _snapshot(tmp_path) == before
 
 

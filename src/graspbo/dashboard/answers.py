@@ -14,7 +14,7 @@ from typing import Any
 
 from graspbo.dashboard.kinds import check_of
 from graspbo.optimize.answer import run_answer
-from graspbo.store import RunRecord, RunStore
+from graspbo.store import RunReader, RunRecord
 
 #: Number of runs whose answer is kept (all are forgotten when it is reached).
 ANSWER_CACHE_SIZE = 4096
@@ -34,13 +34,13 @@ class AnswerCache:
         self._lock = threading.Lock()
         self._answers: dict[str, tuple[tuple[Any, ...], dict[str, Any] | None]] = {}
 
-    def answer(self, store: RunStore, run: RunRecord,
+    def answer(self, store: RunReader, run: RunRecord,
                check: RunRecord | None = None) -> dict[str, Any] | None:
         """The answer of ``run`` as ``store`` holds it now, ``None`` before its first trial.
 
         Parameters
         ----------
-        store : RunStore
+        store : RunReader
             The store of ``run``.
         run : RunRecord
             The run.

@@ -22,7 +22,7 @@ from graspbo.experiments.presets import get_preset
 from graspbo.experiments.report import YLABEL, campaign_claims
 from graspbo.experiments.results import CampaignData, load_campaign
 from graspbo.experiments.tables import campaign_table
-from graspbo.store import RunNotFoundError, RunStore
+from graspbo.store import RunNotFoundError, RunReader
 
 #: Number of campaigns whose view is remembered.
 CAMPAIGN_CACHE_SIZE = 4
@@ -52,7 +52,7 @@ def _machine(data: CampaignData) -> dict[str, Any] | None:
             "code": sorted({s.code for s in data.sessions if s.code})}
 
 
-def campaign_view(store: RunStore, name: str) -> dict[str, Any]:
+def campaign_view(store: RunReader, name: str) -> dict[str, Any]:
     """The campaign ``name``: settings, progress, table, claims and convergence panels.
 
     A campaign of a preset this graspbo does not know gets ``table`` and ``claims`` ``None``
@@ -70,7 +70,8 @@ def campaign_view(store: RunStore, name: str) -> dict[str, Any]:
     record = store.get_run(name)
     finished = [o for o in data.optimizations if o.finished]
     view: dict[str, Any] = {
-        "name": name, "status": record.status, "created": record.created,
+        "name": name, "status": record.status, "state": record.state.label,
+        "state_text": record.state.text, "created": record.created,
         "settings": data.record,
         "runs": len(data.optimizations), "finished": len(finished),
         "trials": sum(len(o.trials) for o in data.optimizations),
@@ -97,8 +98,8 @@ def campaign_view(store: RunStore, name: str) -> dict[str, Any]:
 
 
 class CampaignCache:
-    """Encoded campaign views, kept while the campaign's runs keep their trial counts and
-    states. Thread-safe.
+    """Encoded campaign views, kept while the campaign's runs keep their trial counts,
+    statuses and states (a run whose process is gone turns interrupted or stale). Thread-safe.
 
     Parameters
     ----------
@@ -111,9 +112,9 @@ class CampaignCache:
         self._lock = threading.Lock()
         self._views: dict[str, tuple[tuple[Any, ...], str]] = {}
 
-    def encoded(self, store: RunStore, name: str) -> str:
+    def encoded(self, store: RunReader, name: str) -> str:
         """The JSON text of :func:`campaign_view` of ``name`` as ``store`` holds it now."""
-        signature = tuple((r.name, r.n_trials, r.status) for r in store.list_runs()
+        signature = tuple((r.name, r.n_trials, r.status, r.state.text) for r in store.list_runs()
                           if r.name == name or r.name.startswith(name + "/"))
         with self._lock:
             kept = self._views.get(name)

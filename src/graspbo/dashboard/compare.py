@@ -18,7 +18,7 @@ import numpy as np
 
 from graspbo.experiments.plots import MIN_BAND_RUNS
 from graspbo.experiments.results import SCORE_RANGE, best_so_far_band
-from graspbo.store import RunRecord, RunStore
+from graspbo.store import RunReader, RunRecord
 
 #: What runs can be grouped by.
 Grouping = Literal["run", "cell", "object", "mode", "strategy", "settings"]
@@ -58,7 +58,7 @@ def _group(label: str, curves: list[np.ndarray]) -> dict[str, Any]:
             "points": points}
 
 
-def compare_view(store: RunStore, names: list[str], grouping: str = "run") -> dict[str, Any]:
+def compare_view(store: RunReader, names: list[str], grouping: str = "run") -> dict[str, Any]:
     """The runs ``names`` side by side: each one's best-so-far (trials from 0) and settings,
     and, when ``grouping`` puts several runs together, each group's mean and band.
 

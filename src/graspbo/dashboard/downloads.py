@@ -10,11 +10,11 @@ from typing import Any
 from graspbo.dashboard.answers import AnswerCache
 from graspbo.dashboard.views import run_summary
 from graspbo.outcome import INFEASIBLE_REASONS
-from graspbo.store import RunStore
+from graspbo.store import RunReader
 from graspbo.store.export import write_csv
 
 
-def trials_csv(store: RunStore, names: list[str]) -> str:
+def trials_csv(store: RunReader, names: list[str]) -> str:
     """The trials of the runs ``names`` as CSV, one row a trial, as ``graspbo runs export``
     writes them.
 
@@ -29,7 +29,7 @@ def trials_csv(store: RunStore, names: list[str]) -> str:
     return text.getvalue()
 
 
-def summary(store: RunStore, name: str, answers: AnswerCache) -> dict[str, Any]:
+def summary(store: RunReader, name: str, answers: AnswerCache) -> dict[str, Any]:
     """The run ``name`` in one document: its record (with its state), its answer, its trials
     counted by failure (the infeasible poses apart) and the ``summary.json`` that
     ``graspbo optimize`` wrote, when there is one.

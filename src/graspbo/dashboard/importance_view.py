@@ -9,13 +9,13 @@ import numpy as np
 
 from graspbo.dashboard.importance import variance_shares
 from graspbo.dashboard.views import encode, parameter_names
-from graspbo.store import RunRecord, RunStore
+from graspbo.store import RunReader, RunRecord
 
 #: Number of runs whose importance is kept.
 IMPORTANCE_CACHE_SIZE = 8
 
 
-def importance_view(store: RunStore, run: RunRecord) -> dict[str, object]:
+def importance_view(store: RunReader, run: RunRecord) -> dict[str, object]:
     """The variance share of each parameter of ``run``'s trials; ``problem`` says why there
     is none (fewer than two trials, or trials of different lengths)."""
     trials = store.trials(run.name)
@@ -42,7 +42,7 @@ class ImportanceCache:
         self._lock = threading.Lock()
         self._views: dict[tuple[str, str, int], str] = {}
 
-    def encoded(self, store: RunStore, run: RunRecord) -> str:
+    def encoded(self, store: RunReader, run: RunRecord) -> str:
         """The JSON text of :func:`importance_view` of ``run`` as ``store`` holds it now."""
         key = (run.name, run.created, run.n_trials)
         with self._lock:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from graspbo.optimize.robustness import ROBUSTNESS_RUN
-from graspbo.store import RunNotFoundError, RunRecord, RunStore
+from graspbo.store import RunNotFoundError, RunReader, RunRecord
 
 #: Run config ``kind`` of a campaign; its runs are named ``<campaign>/...``.
 CAMPAIGN_KIND = "campaign"
@@ -35,7 +35,7 @@ def campaign_of(name: str, campaigns: Iterable[str]) -> str | None:
     return next((c for c in campaigns if name.startswith(c + "/")), None)
 
 
-def stored_campaign(store: RunStore, name: str) -> str | None:
+def stored_campaign(store: RunReader, name: str) -> str | None:
     """The campaign of ``store`` that the run ``name`` belongs to, else ``None``: the
     shortest ``/``-prefix of the name that is a stored run of kind campaign."""
     parts = name.split("/")
@@ -49,7 +49,7 @@ def stored_campaign(store: RunStore, name: str) -> str | None:
     return None
 
 
-def check_of(store: RunStore, name: str) -> RunRecord | None:
+def check_of(store: RunReader, name: str) -> RunRecord | None:
     """The robustness check of the run ``name`` (its child run), when it has one."""
     try:
         return store.get_run(f"{name}/{ROBUSTNESS_RUN}")

@@ -13,7 +13,7 @@ from typing import Any
 from graspbo.dashboard.answers import AnswerCache
 from graspbo.dashboard.kinds import CAMPAIGN_KIND, campaign_of, check_parent, run_kind
 from graspbo.dashboard.views import RunCache
-from graspbo.store import RunRecord, RunStore
+from graspbo.store import RunReader, RunRecord
 
 #: The settings of a run's config the list shows and filters by.
 SETTINGS = ("object", "mode", "strategy")
@@ -29,7 +29,7 @@ def _check(answer: dict[str, Any] | None, check: RunRecord | None) -> dict[str, 
                for key in ("trial", "lifts", "attempts")}}
 
 
-def _row(store: RunStore, run: RunRecord, check: RunRecord | None, campaign: str | None,
+def _row(store: RunReader, run: RunRecord, check: RunRecord | None, campaign: str | None,
          cache: RunCache, answers: AnswerCache) -> dict[str, Any]:
     best = cache.best(store, run)
     state = run.state
@@ -45,7 +45,7 @@ def _row(store: RunStore, run: RunRecord, check: RunRecord | None, campaign: str
     }
 
 
-def overview(store: RunStore, cache: RunCache, answers: AnswerCache) -> dict[str, Any]:
+def overview(store: RunReader, cache: RunCache, answers: AnswerCache) -> dict[str, Any]:
     """Every run but the robustness checks, with its kind, settings, state, best y and
     check; every campaign with its runs' progress."""
     records = store.list_runs()

@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import Any
 
 from graspbo.optimize.robustness import ROBUSTNESS_RUN, lift_rate_interval
-from graspbo.store import RunNotFoundError, RunStore, TrialRecord
+from graspbo.store import RunNotFoundError, RunReader, TrialRecord
 
 
 def _attempt(trial: TrialRecord) -> dict[str, Any]:
@@ -41,13 +41,13 @@ def _candidate(index: int, tried: list[dict[str, Any]]) -> dict[str, Any]:
             "attempts": sorted(tried, key=lambda a: a["attempt"] or 0)}
 
 
-def robustness_view(store: RunStore, run: str,
+def robustness_view(store: RunReader, run: str,
                     summary: dict[str, Any] | None) -> dict[str, Any] | None:
     """The robustness check of ``run``, or ``None`` when it has none.
 
     Parameters
     ----------
-    store : RunStore
+    store : RunReader
         The store holding ``run`` and its child run ``<run>/robustness``.
     run : str
         The optimization run.

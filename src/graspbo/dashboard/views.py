@@ -19,7 +19,7 @@ from graspbo.dashboard.trial_pictures import trial_problem, world_problem
 from graspbo.objective.pose_space import POSE_PARAMETERS
 from graspbo.optimize.plots import convergence_data
 from graspbo.outcome import INFEASIBLE_REASONS
-from graspbo.store import RunRecord, RunStore, TrialRecord, best_trial
+from graspbo.store import RunReader, RunRecord, TrialRecord, best_trial
 from graspbo.store.run_files import files_dir, files_root
 
 #: The order of the pose-space parameters in x (the stiffness last, when optimized).
@@ -165,7 +165,7 @@ class RunCache:
         self._bests: dict[tuple[str, int], tuple[float, int] | None] = {}
         self._views: dict[tuple[str, int], str] = {}
 
-    def _read(self, store: RunStore, run: RunRecord) -> tuple[str, tuple[float, int] | None]:
+    def _read(self, store: RunReader, run: RunRecord) -> tuple[str, tuple[float, int] | None]:
         trials = store.trials(run.name)
         view = trials_view(run, trials)
         best = None if view["best"] is None else (view["best"]["y"], view["best"]["index"])
@@ -180,14 +180,14 @@ class RunCache:
                 del self._views[next(iter(self._views))]
         return text, best
 
-    def best(self, store: RunStore, run: RunRecord) -> tuple[float, int] | None:
+    def best(self, store: RunReader, run: RunRecord) -> tuple[float, int] | None:
         """``(best y, its trial index)`` of ``run``, ``None`` for a run without trials."""
         with self._lock:
             if (run.name, run.n_trials) in self._bests:
                 return self._bests[(run.name, run.n_trials)]
         return self._read(store, run)[1] if run.n_trials else None
 
-    def encoded(self, store: RunStore, run: RunRecord) -> str:
+    def encoded(self, store: RunReader, run: RunRecord) -> str:
         """The JSON text of the trials view of ``run`` as ``store`` holds it now."""
         key = (run.name, run.n_trials)
         with self._lock:
@@ -199,7 +199,7 @@ class RunCache:
 
 
 def run_view(
-    store: RunStore, name: str, cache: RunCache, answers: AnswerCache, *,
+    store: RunReader, name: str, cache: RunCache, answers: AnswerCache, *,
     known: int | None = None,
 ) -> str:
     """The run ``name`` as JSON text: its record (with its state), the campaign it belongs to,

@@ -3,7 +3,7 @@
 // a 95 % band, per panel and line); polled every 2 s while the campaign runs.
 "use strict";
 (() => {
-  const { api, charts, element, format, poll, state } = dashboard;
+  const { api, charts, element, format, poll, state, when } = dashboard;
   const name = new URLSearchParams(window.location.search).get("name") || "";
   document.title = `${name} · graspbo dashboard`;
   document.getElementById("campaign-name").textContent = name;
@@ -19,7 +19,7 @@
     const budget = `${settings.n_init} initial + ${settings.iterations} BO trials`;
     const preset = view.preset;
     const items = [
-      ["state", state(view.status)],
+      ["state", state(view.state, view.state_text)],
       ["preset", preset ? `${settings.preset} (${preset.table}: ${preset.description})`
         : String(settings.preset)],
       ["budget", preset && (settings.n_init !== preset.n_init
@@ -31,7 +31,7 @@
       ["objects", view.objects.join(", ")],
       ["wall time", `${view.wall_time.toFixed(0)} s over ${view.sessions} invocation(s)`],
       ["seed", String(settings.seed)],
-      ["created", view.created],
+      ["created", when(view.created)],
       ["runs", element("a", { href: `./?campaign=${encodeURIComponent(name)}`,
                               text: "the campaign's runs" })],
     ];
@@ -157,7 +157,7 @@
     const view = await api(`api/campaign?name=${encodeURIComponent(name)}`);
     const text = JSON.stringify(view);
     if (text === shown) return;
-    status = view.status;
+    status = view.state;
     facts(view);
     showTable(view.table);
     showClaims(view.claims);

@@ -19,7 +19,8 @@ const runCharts = (() => {
     return { executed, infeasible };
   }
 
-  function pointSeries(points, large = true) {
+  function pointSeries(points) {
+    const large = true; // thousands of trials draw fast, without a hover per point
     return [
       { name: "executed grasp", type: "scatter", symbolSize: 5, color: EXECUTED, large,
         largeThreshold: 2000, data: points.executed },
@@ -110,7 +111,7 @@ const runCharts = (() => {
                  + `${format(item.value[0])}: y ${format(item.value[1])}` },
       xAxis: { type: "value", scale: true },
       yAxis: { type: "value" },
-      series: pointSeries(points, false),
+      series: pointSeries(points),
     }, { notMerge: true });
   }
 
