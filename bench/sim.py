@@ -23,6 +23,7 @@ import pybullet as p
 from grasp_peers.machine import cpu_model  # bench/ is on sys.path when run as a script
 from graspbo.outcome import GraspPose
 from graspbo.sim.executor import MountKind, SimExecutor, top_grasp_pose
+from graspbo.world import ObjectSpec, RobotSpec, WorldSpec, build_world
 
 Row = dict[str, str]
 RowFunction = Callable[[argparse.Namespace], Row]
@@ -36,7 +37,10 @@ def _grasp_row(mode: MountKind, case: str, name: str,
 
     def row(args: argparse.Namespace) -> Row:
         start = time.perf_counter()
-        with SimExecutor.build(name, mode, ycb_dir=args.ycb_dir) as executor:
+        executor = build_world(WorldSpec(ObjectSpec(name, ycb_dir=str(args.ycb_dir)),
+                                         RobotSpec(mount=mode)))
+        assert isinstance(executor, SimExecutor)  # an unperturbed world: the simulator's own
+        with executor:
             build = time.perf_counter() - start
             grasp = pose(executor)
             evaluations = [executor.execute(grasp) for _ in range(args.evaluations)]

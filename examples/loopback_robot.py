@@ -43,6 +43,7 @@ from graspbo.outcome import GraspPose
 from graspbo.robot import Client, ServiceCallError, read_token
 from graspbo.service import REAL_ROBOT_WEIGHTS
 from graspbo.sim import SimExecutor
+from graspbo.world import ObjectSpec, WorldSpec, build_world
 
 _READY = re.compile(r"at (http://\S+) ")
 
@@ -147,6 +148,14 @@ def run_in_process(executor: SimExecutor, store: Path, settings: dict[str, Any],
         "trial": best.index, "y": best.y, "x": list(best.x), "components": best.components}}
 
 
+
+def simulated_world(object_name: str, seed: int) -> SimExecutor:
+    """The simulated "robot" of the example: the free hand at ``object_name``, sensing through
+    its taxels (a real robot reports taxels too), built by the one world factory."""
+    executor = build_world(WorldSpec(ObjectSpec(object_name), sensing="tactile", seed=seed))
+    assert isinstance(executor, SimExecutor)  # an unperturbed world: the simulator's own
+    return executor
+
 @contextmanager
 def own_server(directory: Path) -> Iterator[tuple[str, str]]:
     """A ``graspbo serve`` of ``directory / "studies.db"`` with a fresh token, stopped on exit:
@@ -184,7 +193,7 @@ def run_loopback(*, object_name: str = "chips_can", n_init: int = 5, iterations:
         server = (own_server(directory) if url is None
                   else nullcontext((url, read_token(token_file))))
         with server as (address, token), \
-                SimExecutor.build(object_name, sensing="tactile", seed=seed) as executor, \
+                simulated_world(object_name, seed) as executor, \
                 Client(address, token=token) as client:
             wait_until_up(client)
             start = time.perf_counter()

@@ -11,8 +11,8 @@ from fake_runs import write_run
 from fastapi.testclient import TestClient
 from made_runs import CAMPAIGN, SIM_RUN
 
+import graspbo.world as world_module
 from graspbo.dashboard import create_app
-from graspbo.optimize import problem as problem_module
 from graspbo.store import ReadOnlyRunStore, RunStore, TrialRecord
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -32,13 +32,13 @@ def _size(png: bytes) -> tuple[int, int]:
 def _count_builds(monkeypatch: pytest.MonkeyPatch) -> list[str]:
     """Record every simulator the dashboard builds."""
     built: list[str] = []
-    build = problem_module.make_executor
+    build = world_module.build_world
 
-    def counted(config):  # type: ignore[no-untyped-def]
-        built.append(config.object)
-        return build(config)
+    def counted(spec):  # type: ignore[no-untyped-def]
+        built.append(spec.object.source)
+        return build(spec)
 
-    monkeypatch.setattr(problem_module, "make_executor", counted)
+    monkeypatch.setattr(world_module, "build_world", counted)
     return built
 
 

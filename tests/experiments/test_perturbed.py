@@ -7,9 +7,10 @@ import pybullet as p
 import pytest
 from scipy.spatial.transform import Rotation
 
+from graspbo.experiments.worlds import perturbed_world
 from graspbo.sim import SimExecutor, TactileSpec
 from graspbo.sim.executor import top_grasp_pose
-from graspbo.sim.perturbed import PerturbationSpec, perturbed_executor
+from graspbo.world import PerturbationSpec, build_world
 
 #: Only the joint errors: contacts move, the physics does not change.
 JOINTS_ONLY = PerturbationSpec(taxel_noise=0.0, friction_scale=(1.0, 1.0), position_error=0.0,
@@ -18,14 +19,15 @@ JOINTS_ONLY = PerturbationSpec(taxel_noise=0.0, friction_scale=(1.0, 1.0), posit
 
 @pytest.fixture(scope="module")
 def real(ycb_dir):
-    with perturbed_executor("chips_can", ycb_dir=ycb_dir, seed=11) as executor:
+    with build_world(perturbed_world("chips_can", "free", PerturbationSpec(), ycb_dir,
+                                     seed=11)) as executor:
         yield executor
 
 
 @pytest.fixture(scope="module")
 def exact(ycb_dir):
-    with perturbed_executor("chips_can", ycb_dir=ycb_dir, seed=11,
-                            spec=PerturbationSpec.none()) as executor:
+    with build_world(perturbed_world("chips_can", "free", PerturbationSpec.none(), ycb_dir,
+                                     seed=11)) as executor:
         yield executor
 
 
@@ -70,7 +72,8 @@ def test_no_perturbation_equals_the_simulation(exact, ycb_dir) -> None:
 
 
 def test_joint_error_moves_contacts_by_the_jacobian(ycb_dir) -> None:
-    with perturbed_executor("chips_can", ycb_dir=ycb_dir, seed=5, spec=JOINTS_ONLY) as real, \
+    with build_world(perturbed_world("chips_can", "free", JOINTS_ONLY, ycb_dir,
+                                     seed=5)) as real, \
             SimExecutor.build("chips_can", ycb_dir=ycb_dir, seed=5, sensing="tactile",
                                   tactile=TactileSpec(noise_std=0.0)) as simulation:
         pose = top_grasp_pose(simulation, gap=0.01)
@@ -101,7 +104,7 @@ def test_joint_error_moves_contacts_by_the_jacobian(ycb_dir) -> None:
 def test_pose_error_is_a_rigid_planar_motion_of_the_contacts(ycb_dir) -> None:
     spec = PerturbationSpec(taxel_noise=0.0, friction_scale=(1.0, 1.0), position_error=0.004,
                             yaw_error=0.05, joint_error=0.0, stiffness_scale=(1.0, 1.0))
-    with perturbed_executor("chips_can", ycb_dir=ycb_dir, seed=2, spec=spec) as real:
+    with build_world(perturbed_world("chips_can", "free", spec, ycb_dir, seed=2)) as real:
         pose = top_grasp_pose(real.base, gap=0.03)
         draw = real.draw(pose)
         simulated = real.base.execute(real.simulated_pose(pose, draw))

@@ -23,22 +23,22 @@ JOBS = [({"position": [0.0, 0.0, 0.1]}, attempt) for attempt in range(6)]
 
 
 def test_one_worker_is_this_process():
-    results = list(shared_lifts(OptimizeConfig(), JOBS, 1, scripted))
+    results = list(shared_lifts(OptimizeConfig().world, JOBS, 1, scripted))
     assert [r.rise for r, _ in results] == [float(a) for _, a in JOBS]
 
 
 def test_a_worker_that_cannot_build_its_world_leaves_the_lifts_to_this_process(tmp_path):
-    # the worker's world is built from the config: a missing mesh makes every worker fail
+    # the worker's world is built from its spec: a missing mesh makes every worker fail
     config = OptimizeConfig(object=str(tmp_path / "missing.obj"), mode="free")
     with pytest.warns(RuntimeWarning, match="lift worker stopped"):
-        results = list(shared_lifts(config, JOBS, 2, scripted))
+        results = list(shared_lifts(config.world, JOBS, 2, scripted))
     assert [r.rise for r, _ in results] == [float(a) for _, a in JOBS]  # every job, in order
     assert [r.success for r, _ in results] == [a % 2 == 0 for _, a in JOBS]
 
 
 def test_workers_are_counted_from_one():
     with pytest.raises(ValueError, match="workers"):
-        list(shared_lifts(OptimizeConfig(), JOBS, 0, scripted))
+        list(shared_lifts(OptimizeConfig().world, JOBS, 0, scripted))
 
 
 UNGUARDED_SCRIPT = """
@@ -50,6 +50,7 @@ from graspbo.optimize import GraspProblem, OptimizeConfig
 from graspbo.optimize.lift_pool import shared_lifts
 from graspbo.outcome import LiftResult
 from graspbo.sim.executor import top_grasp_pose
+from graspbo.world import PerturbationSpec
 
 warnings.simplefilter("error")  # a worker that fails to start warns: fail the script
 config = OptimizeConfig(object="mustard_bottle", mode="free")
@@ -62,7 +63,8 @@ def slow_here(job):
     return LiftResult(success=False, rise=-1.0, slip=0.0, reason="here"), 0.0
 
 
-results = list(shared_lifts(config, [(pose, attempt) for attempt in range(8)], 2, slow_here))
+results = list(shared_lifts(config.world.perturbed(PerturbationSpec()),
+                            [(pose, attempt) for attempt in range(8)], 2, slow_here))
 print("lifted by a worker:", sum(result.reason != "here" for result, _ in results))
 """
 

@@ -1,9 +1,9 @@
 """Pictures of any trial on demand: the trial's pose executed again in a fresh simulator.
 
 A run of ``graspbo optimize`` (or a campaign's optimization) stores the settings that build its
-simulator (:func:`graspbo.optimize.problem.make_executor`) and every trial's palm pose, so the
+simulator (:func:`graspbo.world.build_world`) and every trial's palm pose, so the
 dashboard can rebuild the world, close the hand at the pose and render it. Pictures are cached
-as PNG files in the user's cache directory (:func:`graspbo.sim.cache.cache_dir`, never next to
+as PNG files in the user's cache directory (:func:`graspbo.cache.cache_dir`, never next to
 the store, which the dashboard only reads), keyed by the store, the run, the trial and the code
 version. One simulator at a time is built: a lock serializes the renderings, and a request that
 waited for it finds the picture another request just made.
@@ -86,14 +86,14 @@ def trial_problem(trial: TrialRecord) -> str | None:
 
 def _render(config: OptimizeConfig, trial: TrialRecord, width: int, height: int) -> bytes:
     """PNG of ``trial``'s pose executed in a fresh simulator of ``config``."""
-    from graspbo.optimize.problem import make_executor
     from graspbo.sim.objects import ObjectNotFoundError
+    from graspbo.world import build_world
 
     problem = trial_problem(trial)
     if problem is not None or trial.pose is None:
         raise PictureUnavailableError(problem or f"trial #{trial.index} stored no pose")
     try:
-        executor = make_executor(config)
+        executor = build_world(config.world)
     except (ObjectNotFoundError, FileNotFoundError, ValueError) as error:
         first = str(error).splitlines()[0] if str(error) else type(error).__name__
         raise PictureUnavailableError(f"cannot build the simulator of {config.object!r}: "
@@ -112,7 +112,7 @@ class TrialPictures:
     store : Path
         The run store whose trials are pictured (part of the cache key).
     directory : Path or None
-        The cache folder; default ``dashboard-pictures`` in :func:`graspbo.sim.cache.cache_dir`,
+        The cache folder; default ``dashboard-pictures`` in :func:`graspbo.cache.cache_dir`,
         looked up at the first picture (a dashboard whose user cannot write a cache still
         serves its pages, and its pictures uncached).
     width, height : int

@@ -43,12 +43,13 @@ from graspbo.experiments.tasks import (
     run_task,
     write_payloads,
 )
-from graspbo.experiments.worlds import WorldSpec
+from graspbo.experiments.worlds import ideal_world, perturbed_world, world_record
 from graspbo.optimize import OptimizeConfig
 from graspbo.optimize.config import Mode, ObjectiveKind, settings_differences
 from graspbo.outcome import Sensing
 from graspbo.store import RunStore, SessionRecord
 from graspbo.validation import choice
+from graspbo.world import PerturbationSpec
 
 ResultCallback = Callable[[TaskResult, int, int], None]
 
@@ -116,8 +117,6 @@ class CampaignSpec:
             raise ValueError(f"mode must be 'free' or 'arm', got {self.mode!r}")
         if self.objects is not None and not self.objects:
             raise ValueError("objects must name at least one object")
-        from graspbo.sim.perturbed import PerturbationSpec
-
         spec = PerturbationSpec.from_dict(self.perturbation or {})
         object.__setattr__(self, "perturbation", spec.as_dict())
 
@@ -176,10 +175,11 @@ def _task(spec: CampaignSpec, name: str, cell: Cell, rep: int, n_init: int,
     objective = choice("objective", cell.objective, _OBJECTIVES)
     real = None
     if cell.world == "perturbed" or cell.lift_real or cell.lift_trials:
-        real = WorldSpec("perturbed", cell.object, mode, "tactile", spec.ycb_dir,
-                         world_seed(spec.seed, cell.object), dict(spec.perturbation or {}))
-    optimized_in = real if cell.world == "perturbed" else WorldSpec(
-        "ideal", cell.object, mode, sensing, spec.ycb_dir)
+        real = perturbed_world(cell.object, mode,
+                               PerturbationSpec.from_dict(spec.perturbation or {}),
+                               spec.ycb_dir, world_seed(spec.seed, cell.object))
+    optimized_in = real if cell.world == "perturbed" else ideal_world(
+        cell.object, mode, sensing, spec.ycb_dir, seed)
     assert optimized_in is not None
     run = f"{name}/{cell.key}/r{rep:02d}"
     config = OptimizeConfig(
@@ -191,7 +191,8 @@ def _task(spec: CampaignSpec, name: str, cell: Cell, rep: int, n_init: int,
         strategy=choice("strategy", cell.strategy, _STRATEGIES),
         contact_count=choice("contact_count", cell.contact_count or DEFAULT_COUNT, _COUNTS),
         extra={"campaign": name, "preset": spec.preset, "cell": cell.key, "label": cell.label,
-               "rep": rep, "world": optimized_in.as_dict(), "strategy": cell.strategy},
+               "rep": rep, "world": world_record(optimized_in),
+               "strategy": cell.strategy},
     )
     return Task(name, run, cell.key, cell.label, rep, config, optimized_in, real,
                 cell.lift_real, cell.lift_trials, cell.robust)

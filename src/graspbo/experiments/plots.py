@@ -186,7 +186,7 @@ def render_gallery(data: CampaignData, path: Path, *, width: int = 320,
 
     Returns ``None`` when no optimization has a stored pose.
     """
-    from graspbo.experiments.worlds import WorldSpec, process_worlds
+    from graspbo.experiments.worlds import process_worlds, world_from_record
     from graspbo.objective.frames import pose_from_dict
 
     pictures = []
@@ -194,8 +194,8 @@ def render_gallery(data: CampaignData, path: Path, *, width: int = 320,
         pose = optimization.best.pose
         if pose is None:
             continue
-        spec = WorldSpec(**optimization.world_spec)
-        executor = process_worlds().executor(spec, seed=optimization.seed)
+        spec = world_from_record(optimization.world_spec, optimization.seed)
+        executor = process_worlds().executor(spec)
         pictures.append((gallery_title(optimization),
                          executor.render(pose_from_dict(pose), width=width, height=height)))
     if not pictures:

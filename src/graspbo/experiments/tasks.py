@@ -16,12 +16,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from graspbo.experiments.worlds import WorldCache, WorldSpec, process_worlds
+from graspbo.experiments.worlds import WorldCache, process_worlds
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
 from graspbo.optimize.loop import open_run
 from graspbo.optimize.robustness import ROBUSTNESS_RUN, check_robustness
 from graspbo.store import RunNotFoundError, RunStore, TrialRecord, best_trial
+from graspbo.world import WorldSpec
 
 #: Suffixes of a task's lift-test runs.
 LIFT_REAL = "lift-real"
@@ -237,8 +238,7 @@ def execute_task(task: Task, store: RunStore,
     worlds = worlds or process_worlds()
     config = task.config
     before = sum(len(p.trials) for p in read_payloads(store, task.run_names()))
-    seed = config.seed if task.world.kind == "ideal" else None
-    executor = worlds.executor(task.world, seed=seed)
+    executor = worlds.executor(task.world)
     problem = GraspProblem(config, executor=executor)
     trials = open_run(store, task.run, config, resume=True)
     robust_trial = None

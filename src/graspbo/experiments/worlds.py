@@ -1,9 +1,12 @@
-"""Simulation worlds reused across the optimizations of a process: building one costs a few
-tenths of a second.
+"""A campaign's worlds: their specs, how its runs store them, and the executors reused across
+the optimizations of a process (building one costs a few tenths of a second).
 
-A :class:`WorldCache` keeps one executor per world (object, mode, sensing; a perturbed world's
-seed and magnitudes) and hands out views of it: an ideal world seeded for the optimization about
-to use it (:meth:`graspbo.sim.executor.SimExecutor.reseeded`, the cached executor itself is never
+A campaign optimizes in ideal worlds (:func:`ideal_world`) or perturbed ones
+(:func:`perturbed_world`), both :class:`graspbo.world.WorldSpec`; its runs store them as the
+flat record campaigns have always stored (:func:`world_record`). A :class:`WorldCache` keeps one
+executor per world, built by :func:`graspbo.world.build_world`, and hands out views of it: an
+ideal world seeded for the optimization about to use it
+(:meth:`graspbo.sim.executor.SimExecutor.reseeded`, the cached executor itself is never
 changed). An executor restores its saved state before every evaluation, so a reused world gives
 the same outcomes as a fresh one. Worker processes share :func:`process_worlds`.
 """
@@ -11,115 +14,99 @@ the same outcomes as a fresh one. Worker processes share :func:`process_worlds`.
 from __future__ import annotations
 
 import atexit
-import json
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from graspbo.choices import Mode
 from graspbo.executor import Executor
-from graspbo.optimize.config import Mode
 from graspbo.outcome import Sensing
+from graspbo.world import ObjectSpec, PerturbationSpec, RobotSpec, WorldSpec, build_world
 
 if TYPE_CHECKING:
     from graspbo.sim.perturbed import PerturbedExecutor
 
 
-@dataclass(frozen=True)
-class WorldSpec:
-    """Which world an optimization (or a lift test) runs in.
+def ideal_world(obj: str, mode: Mode, sensing: Sensing = "ideal",
+                ycb_dir: str | None = None, seed: int = 0) -> WorldSpec:
+    """The simulation as it is, of ``obj`` with the hand in ``mode``."""
+    return WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), RobotSpec(mount=mode), sensing=sensing,
+                     seed=seed)
 
-    Parameters
-    ----------
-    kind : {"ideal", "perturbed"}
-        The simulation as it is, or seen through the sim-to-real gap.
-    object : str
-        Catalogue name or path of the object.
-    mode : {"free", "arm"}
-        Free-floating hand or hand on the arm.
-    sensing : {"ideal", "tactile"}
-        Contact sensing of an ideal world (a perturbed world always senses through taxels).
-    ycb_dir : str or None
-        Directory of the YCB models.
-    seed : int
-        Seed of a perturbed world's draws (unused by an ideal world).
-    perturbation : dict
-        :meth:`graspbo.sim.perturbed.PerturbationSpec.as_dict` of a perturbed world.
+
+def perturbed_world(obj: str, mode: Mode, perturbation: PerturbationSpec,
+                    ycb_dir: str | None = None, seed: int = 0) -> WorldSpec:
+    """The simulation of ``obj`` seen through ``perturbation``: sensed through the taxels,
+    with the perturbation's taxel noise, its draws seeded by ``seed``."""
+    return WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), RobotSpec(mount=mode),
+                     sensing="tactile", taxel_noise=perturbation.taxel_noise,
+                     perturbation=perturbation, seed=seed)
+
+
+def world_record(spec: WorldSpec) -> dict[str, Any]:
+    """How a campaign's optimization stores its world (``extra["world"]``): the flat record
+    campaigns have always stored (``kind``, ``object``, ``mode``, ``sensing``, ``ycb_dir``,
+    ``seed``, ``perturbation``), so stored campaigns resume; the seed of an ideal world is
+    the optimization's own, not stored."""
+    perturbed = spec.perturbation is not None
+    return {"kind": "perturbed" if perturbed else "ideal", "object": spec.object.source,
+            "mode": spec.robot.mount, "sensing": spec.sensing, "ycb_dir": spec.object.ycb_dir,
+            "seed": spec.seed if perturbed else 0,
+            "perturbation": spec.perturbation.as_dict() if spec.perturbation else {}}
+
+
+def world_from_record(record: dict[str, Any], seed: int = 0) -> WorldSpec:
+    """The world of a stored :func:`world_record` (``seed``: an ideal world's).
+
+    Raises
+    ------
+    ValueError
+        Not such a record.
     """
-
-    kind: str
-    object: str
-    mode: Mode
-    sensing: Sensing = "ideal"
-    ycb_dir: str | None = None
-    seed: int = 0
-    perturbation: dict[str, Any] = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        if self.kind not in ("ideal", "perturbed"):
-            raise ValueError(f"world kind must be 'ideal' or 'perturbed', got {self.kind!r}")
-        if self.mode not in ("free", "arm"):
-            raise ValueError(f"world mode must be 'free' or 'arm', got {self.mode!r}")
-        if self.sensing not in ("ideal", "tactile"):
-            raise ValueError(f"world sensing must be 'ideal' or 'tactile', got {self.sensing!r}")
-
-    @property
-    def cache_key(self) -> str:
-        """Identity of the world within a process."""
-        if self.kind == "ideal":
-            return json.dumps([self.kind, self.object, self.mode, self.sensing, self.ycb_dir])
-        return json.dumps([self.kind, self.object, self.mode, self.ycb_dir, self.seed,
-                           self.perturbation], sort_keys=True)
-
-    def as_dict(self) -> dict[str, Any]:
-        """JSON-ready description."""
-        return {"kind": self.kind, "object": self.object, "mode": self.mode,
-                "sensing": self.sensing, "ycb_dir": self.ycb_dir, "seed": self.seed,
-                "perturbation": dict(self.perturbation)}
-
-
-def build_world(spec: WorldSpec, seed: int = 0) -> Executor:
-    """A new executor of ``spec`` (``seed``: an ideal world's tactile noise)."""
-    if spec.kind == "perturbed":
-        from graspbo.sim.perturbed import PerturbationSpec, perturbed_executor
-
-        return perturbed_executor(spec.object, mode=spec.mode, seed=spec.seed,
-                                  spec=PerturbationSpec.from_dict(spec.perturbation),
-                                  ycb_dir=spec.ycb_dir)
-    from graspbo.sim.executor import SimExecutor
-
-    return SimExecutor.build(spec.object, spec.mode, sensing=spec.sensing,
-                             ycb_dir=spec.ycb_dir, seed=seed)
+    try:
+        if record["kind"] == "perturbed":
+            return perturbed_world(record["object"], record["mode"],
+                                   PerturbationSpec.from_dict(record["perturbation"]),
+                                   record.get("ycb_dir"), int(record["seed"]))
+        return ideal_world(record["object"], record["mode"], record.get("sensing", "ideal"),
+                           record.get("ycb_dir"), seed)
+    except (KeyError, TypeError) as error:
+        raise ValueError(f"not a stored world: {error}") from None
 
 
 class WorldCache:
-    """Executors built on first use and kept until :meth:`close`."""
+    """Executors built on first use (:func:`graspbo.world.build_world`) and kept until
+    :meth:`close`."""
 
     def __init__(self) -> None:
         self._worlds: dict[str, Executor] = {}
 
-    def executor(self, spec: WorldSpec, *, seed: int | None = None) -> Executor:
-        """The executor of ``spec``; ``seed`` seeds an ideal world's tactile noise.
+    def executor(self, spec: WorldSpec) -> Executor:
+        """The executor of ``spec``.
 
-        The cached executor is not changed: a seeded ideal world is a view sharing its scene.
+        Ideal worlds differing only in their seed share one scene: the executor of another
+        seed is a view of the cached one, reseeded; the cached executor is not changed.
         """
-        key = spec.cache_key
-        executor = self._worlds.get(key)
+        if spec.perturbation is not None:
+            return self._built(spec)
+        from graspbo.sim.executor import SimExecutor
+
+        executor = self._built(spec.reseeded(0))
+        assert isinstance(executor, SimExecutor)
+        return executor.reseeded(spec.seed)
+
+    def _built(self, spec: WorldSpec) -> Executor:
+        executor = self._worlds.get(spec.key)
         if executor is None:
             executor = build_world(spec)
-            self._worlds[key] = executor
-        if spec.kind == "ideal" and seed is not None:
-            from graspbo.sim.executor import SimExecutor
-
-            assert isinstance(executor, SimExecutor)
-            return executor.reseeded(seed)
+            self._worlds[spec.key] = executor
         return executor
 
     def perturbed(self, spec: WorldSpec) -> PerturbedExecutor:
         """The executor of a perturbed world ``spec`` (with its repeated attempts)."""
         from graspbo.sim.perturbed import PerturbedExecutor
 
-        if spec.kind != "perturbed":
-            raise ValueError(f"not a perturbed world: {spec.kind!r}")
-        executor = self.executor(spec)
+        if spec.perturbation is None:
+            raise ValueError("not a perturbed world: it has no perturbation")
+        executor = self._built(spec)
         assert isinstance(executor, PerturbedExecutor)
         return executor
 
@@ -142,4 +129,11 @@ def process_worlds() -> WorldCache:
     return _PROCESS_WORLDS
 
 
-__all__ = ["WorldCache", "WorldSpec", "build_world", "process_worlds"]
+__all__ = [
+    "WorldCache",
+    "ideal_world",
+    "perturbed_world",
+    "process_worlds",
+    "world_from_record",
+    "world_record",
+]

@@ -21,7 +21,7 @@ from graspbo.optimize.robustness import (
     CandidateRobustness,
     RobustnessReport,
 )
-from graspbo.store import RunNotFoundError, RunStore, TrialRecord, best_trial
+from graspbo.store import RunNotFoundError, RunReader, TrialRecord, best_trial
 
 #: How an answer was chosen: by the robustness check's lifts, or as the highest y.
 AnswerSource = Literal["robustness_check", "best_y"]
@@ -117,7 +117,7 @@ class RunAnswer:
         }
 
 
-def stored_check(store: RunStore, name: str) -> RobustnessReport | None:
+def stored_check(store: RunReader, name: str) -> RobustnessReport | None:
     """The finished robustness check of the run ``name``, rebuilt from its stored attempts;
     ``None`` when the run has no check or its check is not finished.
 
@@ -151,7 +151,7 @@ def stored_check(store: RunStore, name: str) -> RobustnessReport | None:
     return RobustnessReport(results, answer, str(child.config.get("perturbation") or ""))
 
 
-def run_answer(store: RunStore, name: str) -> RunAnswer:
+def run_answer(store: RunReader, name: str) -> RunAnswer:
     """The answer of the stored run ``name`` (see the module's docstring).
 
     Raises
@@ -172,7 +172,7 @@ def run_answer(store: RunStore, name: str) -> RunAnswer:
     return RunAnswer.of(trials, report, note)
 
 
-def _check_planned(store: RunStore, config: dict[str, Any], name: str) -> bool:
+def _check_planned(store: RunReader, config: dict[str, Any], name: str) -> bool:
     """Whether the run ``name`` has begun a check, or its config asks for one."""
     try:
         store.get_run(f"{name}/{ROBUSTNESS_RUN}")

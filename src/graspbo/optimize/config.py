@@ -27,6 +27,7 @@ from graspbo.choices import (
     Strategy,
 )
 from graspbo.grasp import LIFT_WEIGHTS, QualityWeights
+from graspbo.world.spec import ObjectSpec, RobotSpec, WorldSpec
 
 HYPERPARAMETERS = ("mcmc", "map", "ml2")
 
@@ -176,14 +177,28 @@ class OptimizeConfig:
         """Total number of trials of the run."""
         return self.n_init + self.iterations
 
+    @property
+    def world(self) -> WorldSpec:
+        """The world the run optimizes in (:func:`graspbo.world.build_world` builds it)."""
+        return WorldSpec(
+            object=ObjectSpec(source=self.object, scale=self.scale, placement=self.object_pose,
+                              ycb_dir=self.ycb_dir),
+            robot=RobotSpec(mount=self.mode), sensing=self.sensing, seed=self.seed)
+
+    def stored(self) -> dict[str, Any]:
+        """The config as a run stores it: its fields, its ``kind`` and its ``world``
+        (:meth:`from_dict` reads it back)."""
+        return {"kind": "optimize", **asdict(self), "world": self.world.as_dict()}
+
     def to_json(self) -> str:
         """Serialize to a JSON string (stable key order)."""
         return json.dumps(asdict(self), sort_keys=True)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> OptimizeConfig:
-        """Rebuild from :meth:`to_json`'s content."""
-        data = dict(data)
+        """Rebuild from :meth:`to_json`'s or :meth:`stored`'s content (the ``kind`` and the
+        ``world``, which the fields determine, are skipped)."""
+        data = {key: value for key, value in data.items() if key not in ("kind", "world")}
         data["weights"] = tuple(data.get("weights", ()))
         data["object_pose"] = tuple(data.get("object_pose", cls.object_pose))
         return cls(**data)

@@ -4,7 +4,7 @@ A perturbed world's lift depends only on the pose and the attempt number (its dr
 by them, and every execution starts from the same scene; see :mod:`graspbo.sim.perturbed`), so
 a check's lifts can be spread over processes and give what one process gives, lift for lift.
 Workers are spawned (PyBullet clients do not survive a fork) with one BLAS thread each, build
-the world once from the run's settings, and lift the poses handed to them, while the calling
+the world once from its spec, and lift the poses handed to them, while the calling
 process lifts too; it receives the results in the order it asked for them and stores them
 itself.
 """
@@ -20,9 +20,9 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from graspbo.objective.frames import pose_from_dict
-from graspbo.optimize.config import OptimizeConfig
 from graspbo.outcome import LiftResult
 from graspbo.workers import checked_workers, spawning_workers
+from graspbo.world import WorldSpec, build_world
 
 #: A lift to make: the pose (as stored with a trial) and the attempt number.
 LiftJob = tuple[dict[str, Any], int]
@@ -30,13 +30,10 @@ LiftJob = tuple[dict[str, Any], int]
 _world: Any = None  # the worker's perturbed world (RepeatedLift), built by _start_worker
 
 
-def _start_worker(config: OptimizeConfig) -> None:
-    """Build the run's perturbed world in this worker process."""
+def _start_worker(world: WorldSpec) -> None:
+    """Build the check's perturbed world in this worker process."""
     global _world
-    from graspbo.optimize.problem import GraspProblem
-    from graspbo.optimize.robustness import perturbed_world
-
-    _world, _ = perturbed_world(GraspProblem(config))
+    _world = build_world(world)
 
 
 def _lift(job: LiftJob) -> tuple[LiftResult, float]:
@@ -54,7 +51,7 @@ def _refused() -> Future[tuple[LiftResult, float]]:
     return future
 
 
-def shared_lifts(config: OptimizeConfig, jobs: Sequence[LiftJob], workers: int,
+def shared_lifts(world: WorldSpec, jobs: Sequence[LiftJob], workers: int,
                  lift_here: Callable[[LiftJob], tuple[LiftResult, float]],
                  ) -> Iterator[tuple[LiftResult, float]]:
     """Lift every job's pose in ``workers`` processes, this one included; yield ``(result,
@@ -63,10 +60,10 @@ def shared_lifts(config: OptimizeConfig, jobs: Sequence[LiftJob], workers: int,
 
     The ``workers - 1`` spawned processes take the jobs from the front; while the next result
     is not ready, this process lifts the last jobs none of them has taken, with ``lift_here``
-    (so it works while they start up). The world is rebuilt from ``config`` in each spawned
-    process, so it must describe the executor that made the run (the simulator, not an
-    injected executor); if a worker dies (or cannot build it), this process lifts the jobs left,
-    with a warning. The pool is shut down when the iterator is exhausted or closed.
+    (so it works while they start up). Each spawned process builds the perturbed world
+    ``world`` (:func:`graspbo.world.build_world`), which must be the one ``lift_here`` lifts
+    in; if a worker dies (or cannot build it), this process lifts the jobs left, with a
+    warning. The pool is shut down when the iterator is exhausted or closed.
     """
     workers = checked_workers(workers)
     if workers == 1 or len(jobs) < 2:
@@ -75,7 +72,7 @@ def shared_lifts(config: OptimizeConfig, jobs: Sequence[LiftJob], workers: int,
         return
     pool = ProcessPoolExecutor(max_workers=min(workers - 1, len(jobs) - 1),
                                mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_start_worker, initargs=(config,))
+                               initializer=_start_worker, initargs=(world,))
     with pool:
         with spawning_workers():  # the workers spawn as the jobs are submitted
             try:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -69,7 +69,7 @@ def open_run(
     RunConflictError
         Without ``resume`` the name is taken; with it, the stored run has another config.
     """
-    payload = {"kind": "optimize", **asdict(config)}
+    payload = config.stored()
     if not resume:
         try:
             store.create_run(name, payload, config.seed)
@@ -91,9 +91,7 @@ def resume_conflict(name: str, stored: Mapping[str, Any], config: OptimizeConfig
     if kind != "optimize":
         return (f"run {name!r} is of kind {kind!r}, not an optimization; give --resume the "
                 "name of an optimization run, or --name a new one")
-    differences = OptimizeConfig.from_dict(
-        {key: value for key, value in stored.items() if key != "kind"}
-    ).problem_differences(config)
+    differences = OptimizeConfig.from_dict(dict(stored)).problem_differences(config)
     if differences:
         return (f"run {name!r} was started with other settings: {differences}; resume it "
                 "with the same object, mode, objective, weights, init, seed, sensing and space")
@@ -128,7 +126,7 @@ def grow_budget(store: RunStore, name: str, config: OptimizeConfig) -> None:
     reopen the run and its robustness check when they were finished, so the run continues to
     the new budget and checks again; stored before any new trial, so a resume after a crash
     continues to it."""
-    store.update_run_config(name, {"kind": "optimize", **asdict(config)}, reopen=True)
+    store.update_run_config(name, config.stored(), reopen=True)
     try:
         check = store.get_run(f"{name}/{ROBUSTNESS_RUN}")
     except RunNotFoundError:

@@ -19,6 +19,7 @@ from graspbo.optimize.space import decode_pose, decode_poses, make_pose_space
 from graspbo.outcome import GraspOutcome, GraspPose
 from graspbo.sim.objects.units import graspable_size, units_hint
 from graspbo.store import TrialRecord
+from graspbo.world import PerturbationSpec, WorldSpec, build_world
 
 #: Max-norm distance on the unit cube that a gated search's proposals keep from every executed
 #: trial until one closes the hand: 1-3 mm of palm position (the boxes are 0.1-0.3 m a side)
@@ -51,16 +52,6 @@ class EvaluatedPoint:
     outcome: GraspOutcome
     evaluation: Evaluation
     seconds: float
-
-
-def make_executor(config: OptimizeConfig) -> Executor:
-    """Build the PyBullet executor of ``config`` (free hand or hand on the arm)."""
-    from graspbo.sim.executor import SimExecutor
-
-    x, y, yaw = config.object_pose
-    return SimExecutor.build(config.object, config.mode, sensing=config.sensing,
-                             ycb_dir=config.ycb_dir, seed=config.seed, scale=config.scale,
-                             object_xy=(x, y), object_yaw=yaw)
 
 
 def size_warning(lower: np.ndarray, upper: np.ndarray, finger_length: float,
@@ -96,8 +87,6 @@ def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
     preference = problem.reach_gap if gated and problem is not None else None
     noise = None
     if config.strategy == "robust" and config.optimizer == "bo":
-        from graspbo.sim.perturbed import PerturbationSpec
-
         # The pose error of the perturbed world the robustness check lifts in.
         spec = PerturbationSpec()
         noise = pose_noise(pose_space, spec.position_error, spec.yaw_error)
@@ -144,7 +133,7 @@ class GraspProblem:
     def __init__(self, config: OptimizeConfig, *, executor: Executor | None = None) -> None:
         self.config = config
         self._owns_executor = executor is None
-        self.executor = executor if executor is not None else make_executor(config)
+        self.executor = executor if executor is not None else build_world(config.world)
         lower, upper = self.executor.object_bounds
         self.size_warning = size_warning(lower, upper, self.executor.finger_length,
                                          config.scale)
@@ -169,10 +158,10 @@ class GraspProblem:
         return decode_poses(self.pose_space, points, self.config.stiffness)
 
     @property
-    def built_from_config(self) -> bool:
-        """Whether the executor was built from :attr:`config` (so another process can build
-        the same one), rather than given."""
-        return self._owns_executor
+    def world(self) -> WorldSpec | None:
+        """The spec the executor was built from (``config.world``: another process can build
+        the same world), or ``None`` when the executor was given."""
+        return self.config.world if self._owns_executor else None
 
     @property
     def object_source(self) -> str | None:

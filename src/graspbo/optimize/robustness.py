@@ -14,7 +14,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from scipy import stats
@@ -28,9 +28,7 @@ from graspbo.optimize.problem import GraspProblem
 from graspbo.outcome import GraspPose, LiftResult
 from graspbo.store import RunStore, TrialRecord
 from graspbo.workers import checked_workers
-
-if TYPE_CHECKING:
-    from graspbo.sim.perturbed import PerturbationSpec
+from graspbo.world import PerturbationSpec, WorldSpec
 
 #: Suffix of the child run holding a run's robustness check.
 ROBUSTNESS_RUN = "robustness"
@@ -127,7 +125,8 @@ def perturbed_world(problem: GraspProblem) -> tuple[RepeatedLift, str]:
     of a simulated world, the perturbed world itself when the run optimized in one, plain
     repeats on any other executor (a robot)."""
     from graspbo.sim.executor import SimExecutor
-    from graspbo.sim.perturbed import PerturbationSpec, PerturbedExecutor
+    from graspbo.sim.perturbed import PerturbedExecutor
+    from graspbo.world import perturbed_view
 
     executor = problem.executor
     if isinstance(executor, PerturbedExecutor):
@@ -135,7 +134,7 @@ def perturbed_world(problem: GraspProblem) -> tuple[RepeatedLift, str]:
     if not isinstance(executor, SimExecutor):
         return _Repeats(executor), "repeated execution"
     spec = PerturbationSpec()
-    return (PerturbedExecutor(executor, spec, seed=problem.config.seed),
+    return (perturbed_view(executor, spec, seed=problem.config.seed),
             describe_perturbation(spec))
 
 
@@ -277,8 +276,21 @@ def _lifts(problem: GraspProblem, world: RepeatedLift,
         return result, time.perf_counter() - start
 
     lifts = [(_pose(trial), attempt) for trial, attempt in jobs]
-    shared = workers > 1 and problem.built_from_config
-    yield from shared_lifts(problem.config, lifts, workers if shared else 1, lift_here)
+    spec = None if workers == 1 else check_world(problem)
+    if spec is None:
+        yield from (lift_here(job) for job in lifts)
+        return
+    yield from shared_lifts(spec, lifts, workers, lift_here)
+
+
+def check_world(problem: GraspProblem) -> WorldSpec | None:
+    """The spec of the world :func:`perturbed_world` lifts in (so other processes can build
+    it), or ``None`` when the problem's executor was given rather than built from a spec."""
+    if problem.world is None:
+        return None
+    if problem.world.perturbation is not None:
+        return problem.world
+    return problem.world.perturbed(PerturbationSpec())
 
 
 def _pose(trial: TrialRecord) -> dict[str, Any]:
@@ -293,6 +305,7 @@ __all__ = [
     "RobustnessReport",
     "candidates",
     "check_robustness",
+    "check_world",
     "describe_perturbation",
     "lift_rate_interval",
     "perturbed_world",

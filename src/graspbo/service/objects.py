@@ -31,6 +31,7 @@ def catalogue_geometry(name: str, *, ycb_dir: str | Path | None = None) -> Objec
     """
     from graspbo.sim import SimExecutor
     from graspbo.sim.objects.catalogue import catalogue_names
+    from graspbo.world import ObjectSpec, WorldSpec, build_world
 
     names = catalogue_names()
     if name not in names:
@@ -38,7 +39,10 @@ def catalogue_geometry(name: str, *, ycb_dir: str | Path | None = None) -> Objec
             ("body", "object"), f"unknown object {name!r}; catalogue names: {', '.join(names)} "
             "(or give bounds and center instead)"
         )
-    with SimExecutor.build(name, ycb_dir=ycb_dir) as executor:
+    world = WorldSpec(ObjectSpec(name, ycb_dir=None if ycb_dir is None else str(ycb_dir)))
+    executor = build_world(world)
+    try:
+        assert isinstance(executor, SimExecutor)  # an unperturbed world: the simulator's own
         lower, upper = executor.object_bounds
         return ObjectGeometry(
             bounds_lower=tuple(float(v) for v in lower),
@@ -46,3 +50,5 @@ def catalogue_geometry(name: str, *, ycb_dir: str | Path | None = None) -> Objec
             center=tuple(float(v) for v in executor.object_center),
             torque_scale=float(executor.torque_scale),
         )
+    finally:
+        executor.close()

@@ -2,7 +2,8 @@
 
 The paper optimizes grasps in simulation and executes them on a real arm and CLASH hand, where
 four things differ from the simulation. :class:`PerturbedExecutor` wraps a simulation executor
-(free hand or arm) and adds each of them, with magnitudes set by :class:`PerturbationSpec`:
+(free hand or arm) and adds each of them, with magnitudes set by
+:class:`graspbo.world.PerturbationSpec`:
 
 1. **Tactile sensing through the 4x4 taxels, with noise.** The base executor is built with
    ``sensing="tactile"`` and a taxel noise of ``taxel_noise`` newtons, so the metrics see only
@@ -35,10 +36,8 @@ finger joint axes).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, replace
-from pathlib import Path
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -47,78 +46,11 @@ from graspbo.grasp.contact import Contact
 from graspbo.grasp.normalization import MetricReferences
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
 from graspbo.sim.bullet import pybullet as p
-from graspbo.sim.executor import MountKind, SimExecutor
+from graspbo.sim.executor import SimExecutor
 from graspbo.sim.lift import failed_lift
-from graspbo.sim.objects.catalogue import ObjectModel
 from graspbo.sim.recording import pose_seed
-from graspbo.sim.tactile import TactileSpec
 from graspbo.transforms import axis_angle, yaw_matrix
-
-
-@dataclass(frozen=True)
-class PerturbationSpec:
-    """Magnitudes of the sim-to-real gap (estimates for a tendon-driven hand; all parameters).
-
-    Parameters
-    ----------
-    taxel_noise : float
-        Gaussian noise per taxel axis, newtons, default 0.05 (five times the simulation's sensor
-        model; magnetic taxels drift and couple between axes).
-    friction_scale : tuple of float
-        Range ``(low, high)`` of the factor on the object's nominal friction coefficient, drawn
-        uniformly per execution, default (0.5, 1.0): real surfaces are often slipperier than the
-        rubber-on-object value the simulation assumes.
-    position_error : float
-        Standard deviation of the object's horizontal position error per axis, metres,
-        default 0.005 (a single-view depth estimate of a bounding box).
-    yaw_error : float
-        Standard deviation of the object's yaw error, radians, default 0.05 (about 3 degrees).
-    joint_error : float
-        Standard deviation of each finger joint's angle error, radians, default 0.05.
-    stiffness_scale : tuple of float
-        Range ``(low, high)`` of the factor on the commanded finger stiffness, drawn uniformly
-        per execution, default (0.7, 1.3).
-    """
-
-    taxel_noise: float = 0.05
-    friction_scale: tuple[float, float] = (0.5, 1.0)
-    position_error: float = 0.005
-    yaw_error: float = 0.05
-    joint_error: float = 0.05
-    stiffness_scale: tuple[float, float] = (0.7, 1.3)
-
-    def __post_init__(self) -> None:
-        for name in ("taxel_noise", "position_error", "yaw_error", "joint_error"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"PerturbationSpec.{name} must be finite and >= 0, got {value}")
-        for name in ("friction_scale", "stiffness_scale"):
-            low, high = (float(v) for v in getattr(self, name))
-            if not (0.0 < low <= high and math.isfinite(high)):
-                raise ValueError(
-                    f"PerturbationSpec.{name} must be a range (low, high) with 0 < low <= high, "
-                    f"got {getattr(self, name)}"
-                )
-            object.__setattr__(self, name, (low, high))
-
-    @classmethod
-    def none(cls) -> PerturbationSpec:
-        """No perturbation at all (ideal taxels, nominal friction, exact poses and joints)."""
-        return cls(taxel_noise=0.0, friction_scale=(1.0, 1.0), position_error=0.0,
-                   yaw_error=0.0, joint_error=0.0, stiffness_scale=(1.0, 1.0))
-
-    def as_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary of the fields."""
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> PerturbationSpec:
-        """Rebuild from :meth:`as_dict`."""
-        values = dict(data)
-        for name in ("friction_scale", "stiffness_scale"):
-            if name in values:
-                values[name] = tuple(values[name])
-        return cls(**values)
+from graspbo.world.perturbation import PerturbationSpec
 
 
 @dataclass(frozen=True)
@@ -152,8 +84,9 @@ class PerturbedExecutor:
     Parameters
     ----------
     base : SimExecutor
-        A simulation executor built with ``sensing="tactile"`` (see
-        :func:`perturbed_executor`). Closed by :meth:`close`.
+        A simulation executor, built with ``sensing="tactile"`` for a world sensed through the
+        taxels (:func:`graspbo.world.build_world` builds both from a spec). Closed by
+        :meth:`close`.
     spec : PerturbationSpec
         Magnitudes of the perturbations.
     seed : int
@@ -322,38 +255,4 @@ class PerturbedExecutor:
         )
 
 
-def perturbed_executor(
-    obj: str | Path | ObjectModel,
-    *,
-    mode: MountKind = "free",
-    spec: PerturbationSpec | None = None,
-    seed: int = 0,
-    ycb_dir: str | Path | None = None,
-) -> PerturbedExecutor:
-    """Build the perturbed world of ``obj``: a tactile simulation executor, wrapped.
-
-    Parameters
-    ----------
-    obj : str or Path or ObjectModel
-        The object (catalogue name or path).
-    mode : {"free", "arm"}
-        Free-floating hand or hand on the arm.
-    spec : PerturbationSpec or None
-        Perturbation magnitudes, default :class:`PerturbationSpec` ().
-    seed : int
-        Seed of the perturbations and of the taxel noise.
-    ycb_dir : str or Path or None
-        Directory of the YCB models.
-    """
-    spec = spec or PerturbationSpec()
-    base = SimExecutor.build(obj, mode, sensing="tactile",
-                             tactile=TactileSpec(noise_std=spec.taxel_noise), seed=seed,
-                             ycb_dir=ycb_dir)
-    try:
-        return PerturbedExecutor(base, spec, seed=seed)
-    except Exception:
-        base.close()
-        raise
-
-
-__all__ = ["Perturbation", "PerturbationSpec", "PerturbedExecutor", "perturbed_executor"]
+__all__ = ["Perturbation", "PerturbedExecutor"]

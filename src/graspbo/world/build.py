@@ -1,0 +1,64 @@
+"""The one factory of simulated worlds: a :class:`~graspbo.world.WorldSpec` in, an executor out.
+
+Everything that needs a simulated world (an optimization, a campaign's worlds, the robustness
+check's lift workers, the dashboard's pictures, the service's object checks, the benchmarks)
+builds it here from a spec, so a world is fully described by its spec and a worker process
+given the spec builds the world the caller has. The engine is imported only when a world of
+it is built.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from graspbo.executor import Executor
+from graspbo.world.perturbation import PerturbationSpec
+from graspbo.world.spec import WorldSpec
+
+if TYPE_CHECKING:
+    from graspbo.sim.executor import SimExecutor
+    from graspbo.sim.perturbed import PerturbedExecutor
+
+
+def build_world(spec: WorldSpec) -> Executor:
+    """A new executor of the world ``spec`` (close it when done: it holds a physics client).
+
+    The scene is the object of ``spec.object`` placed and settled on the table, with the hand
+    free or on the arm (``spec.robot.mount``), sensing ``spec.sensing`` (taxel noise
+    ``spec.taxel_noise`` when given), seeded by ``spec.seed``; with a ``spec.perturbation`` it is
+    wrapped in :class:`graspbo.sim.perturbed.PerturbedExecutor`, seeded by ``spec.seed`` too.
+
+    Raises
+    ------
+    graspbo.sim.objects.ObjectNotFoundError, graspbo.sim.objects.ObjectPlacementError
+        The object cannot be found, loaded or placed.
+    """
+    from graspbo.sim.executor import SimExecutor
+    from graspbo.sim.tactile import TactileSpec
+
+    x, y, yaw = spec.object.placement
+    tactile = None if spec.taxel_noise is None else TactileSpec(noise_std=spec.taxel_noise)
+    executor = SimExecutor.build(spec.object.source, spec.robot.mount, sensing=spec.sensing,
+                                 tactile=tactile, ycb_dir=spec.object.ycb_dir, seed=spec.seed,
+                                 scale=spec.object.scale, object_xy=(x, y), object_yaw=yaw)
+    if spec.perturbation is None:
+        return executor
+    try:
+        return perturbed_view(executor, spec.perturbation, seed=spec.seed)
+    except Exception:
+        executor.close()
+        raise
+
+
+def perturbed_view(executor: SimExecutor, perturbation: PerturbationSpec, *,
+                   seed: int) -> PerturbedExecutor:
+    """The world of ``executor`` seen through ``perturbation`` (draws seeded by ``seed``),
+    sharing its scene: what :func:`build_world` gives for the perturbed spec of the world
+    ``executor`` was built from, without building it again (closing the view closes
+    ``executor``)."""
+    from graspbo.sim.perturbed import PerturbedExecutor
+
+    return PerturbedExecutor(executor, perturbation, seed=seed)
+
+
+__all__ = ["build_world", "perturbed_view"]
