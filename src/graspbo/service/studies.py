@@ -37,15 +37,8 @@ from graspbo.store import PendingRecord, TrialRecord, best_trial
 
 class StudyService(StudyRegistry):
     """Studies in one store file: the registry's (:class:`StudyRegistry`: create, status,
-    best, trials, export) with ask and tell.
-
-    Parameters
-    ----------
-    store_path : str or Path
-        The run store (created when missing).
-    clock : callable
-        Unix time source, default :func:`time.time` (replaceable in tests).
-    """
+    best, trials, export) with ask and tell; constructed as :class:`StudyRegistry` is (the
+    store path, the clock)."""
 
     # -- ask / tell --------------------------------------------------------------------------
 
