@@ -10,9 +10,10 @@ called) or under ``if TYPE_CHECKING:`` (never at run time). The rules:
   each other. Every unit has a layer, so a new package must take its place here.
 - **No cycles** between packages at module level, and none between modules at run time (module
   and function level).
-- **No simulator below it.** ``bo``, ``grasp`` and ``store`` reach nothing of ``graspbo.sim``,
-  PyBullet or MuJoCo, through any chain of run-time imports (parent packages included, as
-  importing ``a.b.c`` runs ``a`` and ``a.b``); only ``graspbo.sim`` imports a simulator.
+- **No simulator below it.** ``bo``, ``grasp``, ``store`` and ``ycb`` reach nothing of
+  ``graspbo.sim``, PyBullet or MuJoCo, through any chain of run-time imports (parent packages
+  included, as importing ``a.b.c`` runs ``a`` and ``a.b``); only ``graspbo.sim`` imports a
+  simulator.
 
 An import that breaks a rule today is waived only as a named entry of :data:`ALLOWED`, with its
 reason and issue; an entry that no longer matches an import fails, so the list only shrinks.
@@ -40,7 +41,7 @@ RUN_TIME: frozenset[Kind] = frozenset({"module", "function"})
 #: External packages that are simulators: only ``graspbo.sim`` may import them.
 SIMULATORS = frozenset({"pybullet", "pybullet_data", "mujoco"})
 #: The packages that must run without a simulator anywhere in their imports.
-SIMULATOR_FREE = ("bo", "grasp", "store")
+SIMULATOR_FREE = ("bo", "grasp", "store", "ycb")
 
 
 @dataclass(frozen=True)
@@ -352,7 +353,7 @@ def test_no_module_cycle_at_run_time() -> None:
     assert not cycles(edges)
 
 
-def test_bo_grasp_and_store_reach_no_simulator() -> None:
+def test_bo_grasp_store_and_ycb_reach_no_simulator() -> None:
     modules, imports = graph()
     assert simulator_reach(imports, modules, SIMULATOR_FREE) == {}
 
