@@ -76,6 +76,11 @@ def test_the_campaign_page_shows_its_table_claims_and_lines(
     assert re.search(r"created\s+\d{4}-\d\d-\d\d \d\d:\d\d:\d\d UTC", facts)
     assert tab.locator("#facts .state").inner_text() == "finished"
     _screenshot(tab, tmp_path / "campaign.png")
+    tab.get_by_role("link", name="compared by cell").click()
+    tab.wait_for_function("() => document.body.dataset.compared === '16:cell'")
+    lines = tab.evaluate("""() => echarts.getInstanceByDom(document.getElementById(
+        'comparison')).getOption().series.map((series) => series.name)""")
+    assert len(lines) == 16 + 8 and all(line.endswith("(n=2)") for line in lines[16:])
     assert log.errors == []
 
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from fake_runs import write_varied_store
 from fastapi.testclient import TestClient
-from made_runs import CHECKED_RUN
+from made_runs import CAMPAIGN, CHECKED_RUN
 
 from graspbo.dashboard import create_app
 from graspbo.experiments.results import best_so_far_band
@@ -72,6 +72,16 @@ def test_runs_compared_each_and_grouped_with_the_reports_band(store: Path) -> No
     assert client.get("/api/compare", params={"name": names, "group": "colour"}
                       ).status_code == 422
     assert client.get("/api/compare", params={"name": ["nope"]}).status_code == 404
+
+
+def test_a_campaigns_optimizations_are_compared_by_cell(made_store: Path) -> None:
+    view = TestClient(create_app(made_store)).get(
+        "/api/compare", params={"campaign": CAMPAIGN.name, "group": "cell"}).json()
+    assert len(view["runs"]) == 16  # 4 metrics x (paper's, robust) x 2 repetitions
+    assert all(run["group"] == run["name"].rpartition("/")[0] for run in view["runs"])
+    assert len(view["groups"]) == 8
+    assert all(g["n_runs"] == 2 and g["band"] is False and len(g["points"]) == 3
+               for g in view["groups"])
 
 
 def test_trials_download_as_the_stores_csv_and_a_run_as_its_summary(store: Path) -> None:

@@ -4,9 +4,10 @@ Pages (no store data in them): ``/`` (runs, studies and campaigns), ``/run?name=
 run), ``/campaign?name=...`` (one campaign) and ``/compare?name=...&name=...`` (runs on one
 chart), their scripts and the vendored chart library under ``/static/``. Data:
 ``/api/runs``, ``/api/run?name=...&known=N``, ``/api/campaign?name=...``,
-``/api/compare?name=...&group=...``, ``/api/importance?name=...``, ``/api/picture?name=...``
-(a run's best grasp), ``/runs/{name}/trials/{index}/picture.png`` (any trial, rendered on
-demand), and the downloads ``/api/trials.csv?name=...`` and ``/api/summary?name=...``.
+``/api/compare?name=...&campaign=...&group=...``, ``/api/importance?name=...``,
+``/api/picture?name=...`` (a run's best grasp), ``/runs/{name}/trials/{index}/picture.png``
+(any trial, rendered on demand), and the downloads ``/api/trials.csv?name=...`` and
+``/api/summary?name=...``.
 Every URL in the pages is relative, so the same application serves at the root
 (``graspbo dashboard``) or mounted under a prefix (``graspbo serve --dashboard``), where the
 service's bearer token guards the data and the pages send it.
@@ -17,7 +18,7 @@ from __future__ import annotations
 import sqlite3
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, TypeVar
+from typing import Annotated, Any, TypeVar
 
 from fastapi import FastAPI, Query, Request
 from fastapi.responses import FileResponse, JSONResponse, Response
@@ -29,6 +30,7 @@ from graspbo.dashboard.campaigns import CampaignCache
 from graspbo.dashboard.compare import Grouping, compare_view
 from graspbo.dashboard.downloads import summary, trials_csv
 from graspbo.dashboard.importance_view import ImportanceCache
+from graspbo.dashboard.kinds import campaign_runs
 from graspbo.dashboard.listing import overview
 from graspbo.dashboard.trial_pictures import PictureUnavailableError, TrialPictures
 from graspbo.dashboard.views import BEST_PICTURE, RunCache, encode, picture_path, run_view
@@ -122,11 +124,18 @@ def create_app(store: str | Path, *, picture_cache: Path | None = None) -> FastA
 
     @app.get("/api/compare")
     def compare(
-        name: Annotated[list[str], Query(min_length=1)],
+        name: Annotated[list[str] | None, Query()] = None,
+        campaign: Annotated[str | None, Query(description="its optimizations too")] = None,
         group: Annotated[Grouping, Query(description="what puts runs in one band")] = "run",
     ) -> Response:
-        """The runs ``name`` on one convergence chart, grouped by ``group``."""
-        return _json(encode(read(lambda reader: compare_view(reader, name, group))))
+        """The runs ``name`` and the optimizations of ``campaign`` on one convergence chart,
+        grouped by ``group``."""
+
+        def view(reader: ReadOnlyRunStore) -> dict[str, Any]:
+            members = campaign_runs(reader, campaign) if campaign else []
+            return compare_view(reader, [*(name or []), *members], group)
+
+        return _json(encode(read(view)))
 
     @app.get("/api/importance")
     def parameter_importance(name: Annotated[str, Query(min_length=1)]) -> Response:

@@ -49,6 +49,12 @@ def stored_campaign(store: RunReader, name: str) -> str | None:
     return None
 
 
+def campaign_runs(store: RunReader, campaign: str) -> list[str]:
+    """The optimizations of the campaign ``campaign`` (its runs of kind ``optimize``)."""
+    return [run.name for run in store.list_runs()
+            if run.name.startswith(campaign + "/") and run_kind(run) == "optimize"]
+
+
 def check_of(store: RunReader, name: str) -> RunRecord | None:
     """The robustness check of the run ``name`` (its child run), when it has one."""
     try:
@@ -57,5 +63,5 @@ def check_of(store: RunReader, name: str) -> RunRecord | None:
         return None
 
 
-__all__ = ["CAMPAIGN_KIND", "campaign_of", "check_of", "check_parent", "run_kind",
-           "stored_campaign"]
+__all__ = ["CAMPAIGN_KIND", "campaign_of", "campaign_runs", "check_of", "check_parent",
+           "run_kind", "stored_campaign"]

@@ -32,8 +32,11 @@
       ["wall time", `${view.wall_time.toFixed(0)} s over ${view.sessions} invocation(s)`],
       ["seed", String(settings.seed)],
       ["created", when(view.created)],
-      ["runs", element("a", { href: `./?campaign=${encodeURIComponent(name)}`,
-                              text: "the campaign's runs" })],
+      ["runs", element("span", {}, [
+        element("a", { href: `./?campaign=${encodeURIComponent(name)}`,
+                       text: "the campaign's runs" }), ", ",
+        element("a", { href: `compare?campaign=${encodeURIComponent(name)}&group=cell`,
+                       text: "compared by cell" })])],
     ];
     if (view.machine) {
       items.push(["machine", `${view.machine.cpu}, ${view.machine.cores} cores; `

@@ -1,6 +1,7 @@
 // Several runs on one convergence chart: each run's best-so-far as a thin line and, grouped
 // by a setting or a campaign cell, each group's mean best-so-far with its 95 % band (from
-// three runs on, as the report draws it). "?name=A&name=B&group=object"; polled every 2 s.
+// three runs on, as the report draws it). "?name=A&name=B&group=object", or a campaign's
+// optimizations by cell: "?campaign=C&group=cell"; polled every 2 s.
 "use strict";
 
 (() => {
@@ -19,9 +20,15 @@
     shown = null;
     refresh();
   });
-  const query = () => names.map((n) => `name=${encodeURIComponent(n)}`).join("&");
+  const campaign = params.get("campaign");
+  const query = () => [...names.map((n) => `name=${encodeURIComponent(n)}`),
+                       ...(campaign ? [`campaign=${encodeURIComponent(campaign)}`] : [])]
+    .join("&");
+  const runNames = (view) => view.runs.map((r) => `name=${encodeURIComponent(r.name)}`)
+    .join("&");
+  let last = null;
   document.getElementById("download-csv").addEventListener("click", () =>
-    download(`api/trials.csv?${query()}`, "trials.csv"));
+    download(`api/trials.csv?${runNames(last)}`, "trials.csv"));
   const table = new Table(document.getElementById("compared"));
   const COLUMNS = [
     { key: "name", label: "run", cell: (name) => element("a", {
@@ -83,6 +90,7 @@
       window.addEventListener("resize", () => chart.resize());
     }
     plot(view);
+    last = view;
     table.update(COLUMNS, view.runs.map((run) => [
       run.name, run.object, run.mode, run.strategy, run.group, run.best_so_far.length,
       run.best_so_far.length ? run.best_so_far[run.best_so_far.length - 1] : null]));
