@@ -4,11 +4,11 @@ After the budget the robustness check lifts the best distinct force-closure gras
 perturbed world (:mod:`graspbo.optimize.robustness`). When its answer lifts in every attempt,
 that is the run's answer. When it does not (or no trial closed the hand), the search has not
 yet found a grasp that holds under the perturbations, and more trials are the remedy: the run
-continues for ``config.robustness_extension`` trials, at most its budget (resumed like any
-stored run: the same search, replayed to where it stopped), and the check is made again over the
-best grasps of all its trials and the first check's candidates, reusing every stored attempt,
-so the answer never lifts less often in the check than the first one did (what it buys is
-measured in docs/bench_robust.md).
+continues for ``config.robustness_extension`` trials, at most its budget (the same live
+search, :class:`~graspbo.optimize.loop.RunSession`: nothing is replayed), and the check is made
+again over the best grasps of all its trials and the first check's candidates, reusing every
+stored attempt, so the answer never lifts less often in the check than the first one did (what
+it buys is measured in docs/bench_robust.md).
 
 Crash safety follows the loop's: the run and its check are marked finished only at the very
 end, the first check is always made over the first ``config.n_trials`` trials (after a restart,
@@ -20,10 +20,10 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from graspbo.optimize.config import OptimizeConfig
-from graspbo.optimize.loop import LoopResult, ReplayCallback, TrialCallback, run_loop
+from graspbo.optimize.loop import LoopResult, ReplayCallback, RunSession, TrialCallback
 from graspbo.optimize.problem import GraspProblem
 from graspbo.optimize.robustness import (
     ROBUSTNESS_RUN,
@@ -86,10 +86,12 @@ def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: 
     config = problem.config
     checking = config.lift_best and config.robustness_attempts > 0
     finished = resume and _finished(store, name)  # a complete run, shown again
-    result = run_loop(problem, store, name, resume=resume, on_trial=on_trial, on_replay=on_replay,
-                      finish=not checking)
+    session = RunSession.open(problem, store, name, resume=resume, on_replay=on_replay)
+    session.run_to(config.n_trials, on_trial)
     if not checking:
-        return CheckedRun(result, None)
+        store.finish_run(name)
+        return CheckedRun(session.result(), None)
+    result = session.result()
     extending = config.robustness_extension > 0 and not finished
     start = time.perf_counter()
     first_report = _check(problem, store, result, config.n_trials, on_check_attempt,
@@ -101,14 +103,9 @@ def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: 
         _finish(store, name, extending)
         return CheckedRun(result, first_report, check_seconds=seconds)
     if not finished:
-        more = run_loop(problem, store, name, resume=True, on_trial=on_trial,
-                        budget=config.n_trials + extension_trials(config), finish=False)
-        # a resumed run's replay, and the extension's own (of the trials made before it)
-        replays = [n for n in (result.replayed_trials, more.replayed_trials) if n is not None]
-        result = replace(more, resumed_trials=result.resumed_trials,
-                         replayed_trials=min(replays) if replays and result.resumed_trials
-                         else None,
-                         wall_time=result.wall_time + more.wall_time)
+        # the live search continues: no replay of the trials it made
+        session.run_to(config.n_trials + extension_trials(config), on_trial)
+        result = session.result()
     start = time.perf_counter()
     report = _check(problem, store, result, len(result.trials), on_check_attempt,
                     finish=not finished, include=[c.trial for c in first_report.candidates],

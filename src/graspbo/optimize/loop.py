@@ -23,12 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from graspbo.bo import BayesianOptimizer
-from graspbo.bo.base import AskTellOptimizer
 from graspbo.objective.frames import pose_to_dict
 from graspbo.optimize.config import OptimizeConfig
-from graspbo.optimize.problem import GraspProblem, make_optimizer, plateau_spacing
+from graspbo.optimize.problem import GraspProblem
 from graspbo.optimize.robustness import ROBUSTNESS_RUN
+from graspbo.optimize.strategy import Search, make_search
 from graspbo.store import RunExistsError, RunNotFoundError, RunStore, TrialRecord, best_trial
 
 TrialCallback = Callable[[TrialRecord, TrialRecord, int], None]
@@ -167,79 +166,115 @@ def run_loop(
         Progress of a resumed run's replay (see the module), called with ``(replayed,
         stored)`` before the first stored trial is replayed and after each.
     """
-    config = problem.config
-    n_total = config.n_trials if budget is None else budget
-    start = time.perf_counter()
-    trials = open_run(store, name, config, resume=resume)
-    optimizer = make_optimizer(config, problem.pose_space, problem)
-    replayed = None
-    if trials and len(trials) < n_total:
-        replayed = replay(optimizer, config, trials, on_replay)
-    elif trials:  # nothing left to propose: the data alone
-        optimizer.tell(np.array([t.x for t in trials]), np.array([t.y for t in trials]))
-    resumed = len(trials)
-    best = best_trial(trials) if trials else None
-    for index in range(len(trials), n_total):
-        phase = optimizer.next_phase
-        ask_start = time.perf_counter()
-        checks_before = problem.check_seconds
-        x = _ask(optimizer, config, trials)
-        check_time = problem.check_seconds - checks_before
-        ask_time = time.perf_counter() - ask_start - check_time
-        phases = optimizer_phases(optimizer)
-        point = problem.evaluate(x)
-        outcome = point.outcome
-        record = store.append_trial(name, TrialRecord(
-            index=index,
-            phase=phase,
-            x=tuple(float(v) for v in x),
-            y=point.evaluation.y,
-            components=point.evaluation.as_dict(),
-            pose=pose_to_dict(point.pose),
-            failure=outcome.failure or outcome.infeasible_reason,
-            timings={"simulation": point.seconds, "optimizer": ask_time, "checks": check_time,
-                     **phases},
-        ))
-        optimizer.tell(x, point.evaluation.y)
-        trials.append(record)
-        if best is None or record.y > best.y:
-            best = record
-        if on_trial is not None:
-            on_trial(record, best, n_total)
+    session = RunSession.open(problem, store, name, resume=resume, on_replay=on_replay,
+                              budget=budget)
+    session.run_to(problem.config.n_trials if budget is None else budget, on_trial)
     if finish:
         store.finish_run(name)
-    return LoopResult(name, trials, resumed, time.perf_counter() - start,
-                      robust_trial=_unscented_incumbent(optimizer, trials),
-                      replayed_trials=replayed)
+    return session.result()
 
 
-#: Prefix of the keys of a trial's timings that split its ask's optimizer time by phase.
-PHASE_PREFIX = "optimizer_"
+class RunSession:
+    """A run being worked on: its stored trials and the live search that made (or replayed)
+    them, so that it can be continued to a larger budget without a replay.
+
+    Open one with :meth:`open`; :meth:`run_to` makes trials, :meth:`result` reports.
+    """
+
+    def __init__(self, problem: GraspProblem, store: RunStore, name: str,
+                 trials: list[TrialRecord], on_replay: ReplayCallback | None) -> None:
+        self.problem, self.store, self.name = problem, store, name
+        self.trials = trials
+        self.resumed = len(trials)
+        self.replayed: int | None = None
+        self.search = make_search(problem.config, problem.pose_space, problem)
+        #: Whether the search asked before every trial it was told, as the uninterrupted run
+        #: did (so its next proposal is that run's); told stored data alone, it is not.
+        self.live = not trials
+        self._on_replay = on_replay
+        self._started = time.perf_counter()
+
+    @classmethod
+    def open(cls, problem: GraspProblem, store: RunStore, name: str, *, resume: bool,
+             on_replay: ReplayCallback | None = None, budget: int | None = None
+             ) -> RunSession:
+        """Create the run ``name`` (or, with ``resume``, continue it) and bring the search to
+        its stored trials: replayed when trials remain to be made (``budget``, default the
+        config's), told as data when none do (a finished run shown again).
+
+        Raises
+        ------
+        RunConflictError
+            See :func:`open_run`.
+        """
+        trials = open_run(store, name, problem.config, resume=resume)
+        session = cls(problem, store, name, trials, on_replay)
+        total = problem.config.n_trials if budget is None else budget
+        if trials and len(trials) < total:
+            session._replay()
+        else:
+            session.search.tell_stored(trials)
+        return session
+
+    def _replay(self) -> None:
+        """Replay the stored trials into the (fresh) search."""
+        self.replayed = replay(self.search, self.trials, self._on_replay)
+        self.live = True
+
+    def run_to(self, budget: int, on_trial: TrialCallback | None = None) -> None:
+        """Make trials until the run holds ``budget`` (stored ones count); a search told the
+        stored data alone is replayed first, so the trials are those of an uninterrupted run.
+        """
+        if len(self.trials) >= budget:
+            return
+        if not self.live:  # told the data alone: a fresh search, replayed
+            self.search = make_search(self.problem.config, self.problem.pose_space,
+                                      self.problem)
+            self._replay()
+        problem, search = self.problem, self.search
+        best = best_trial(self.trials) if self.trials else None
+        for index in range(len(self.trials), budget):
+            phase = search.next_phase
+            ask_start = time.perf_counter()
+            checks_before = problem.check_seconds
+            x = search.ask(self.trials)
+            check_time = problem.check_seconds - checks_before
+            ask_time = time.perf_counter() - ask_start - check_time
+            phases = search.ask_phases()
+            point = problem.evaluate(x)
+            outcome = point.outcome
+            record = self.store.append_trial(self.name, TrialRecord(
+                index=index,
+                phase=phase,
+                x=tuple(float(v) for v in x),
+                y=point.evaluation.y,
+                components=point.evaluation.as_dict(),
+                pose=pose_to_dict(point.pose),
+                failure=outcome.failure or outcome.infeasible_reason,
+                timings={"simulation": point.seconds, "optimizer": ask_time,
+                         "checks": check_time, **phases},
+            ))
+            search.tell(x, point.evaluation.y)
+            self.trials.append(record)
+            if best is None or record.y > best.y:
+                best = record
+            if on_trial is not None:
+                on_trial(record, best, budget)
+
+    def result(self) -> LoopResult:
+        """The run so far: its trials, how many were resumed and replayed, the wall time since
+        the session opened, and the search's own incumbent."""
+        return LoopResult(self.name, list(self.trials), self.resumed,
+                          time.perf_counter() - self._started,
+                          robust_trial=self.search.incumbent(self.trials),
+                          replayed_trials=self.replayed)
 
 
-def optimizer_phases(optimizer: AskTellOptimizer) -> dict[str, float]:
-    """The last ask's optimizer time by phase (:attr:`BayesianOptimizer.ask_timings`, without
-    the feasibility checks, which the trial's ``checks`` time counts), keyed ``optimizer_*``."""
-    if not isinstance(optimizer, BayesianOptimizer):
-        return {}
-    return {PHASE_PREFIX + name: seconds for name, seconds in optimizer.ask_timings.items()
-            if name != "feasibility"}
-
-
-def _ask(optimizer: AskTellOptimizer, config: OptimizeConfig,
-         trials: list[TrialRecord]) -> np.ndarray:
-    """The loop's proposal after ``trials`` (the run's and the replay's: they must agree)."""
-    if isinstance(optimizer, BayesianOptimizer):
-        optimizer.spacing = plateau_spacing(config, trials)
-    proposal: np.ndarray = optimizer.ask()
-    return proposal
-
-
-def replay(optimizer: AskTellOptimizer, config: OptimizeConfig, trials: list[TrialRecord],
+def replay(search: Search, trials: list[TrialRecord],
            on_replay: ReplayCallback | None = None) -> int:
-    """Tell the stored ``trials`` to a fresh ``optimizer``, asking before each as the loop did.
+    """Tell the stored ``trials`` to a fresh ``search``, asking before each as the loop did.
 
-    Returns how many of them the optimizer proposed again exactly. At the first proposal that
+    Returns how many of them the search proposed again exactly. At the first proposal that
     differs, that trial and the rest are told as stored without asking. ``on_replay`` gets the
     progress (see :func:`run_loop`).
     """
@@ -247,23 +282,12 @@ def replay(optimizer: AskTellOptimizer, config: OptimizeConfig, trials: list[Tri
     for position, trial in enumerate(trials):
         if on_replay is not None:
             on_replay(position, len(trials))
-        proposal = _ask(optimizer, config, trials[:position])
+        proposal = search.ask(trials[:position])
         if not np.array_equal(proposal, np.asarray(trial.x)):
-            rest = trials[position:]
-            optimizer.tell(np.array([t.x for t in rest]), np.array([t.y for t in rest]))
+            search.tell_stored(trials[position:])
             replayed = position
             break
-        optimizer.tell(proposal, trial.y)
+        search.tell(proposal, trial.y)
     if on_replay is not None:
         on_replay(len(trials), len(trials))
     return replayed
-
-
-def _unscented_incumbent(optimizer: AskTellOptimizer, trials: list[TrialRecord]) -> int | None:
-    """Index of the trial the unscented BO takes for its answer (None without input noise)."""
-    if not (isinstance(optimizer, BayesianOptimizer) and optimizer.settings.input_noise
-            and trials):
-        return None
-    x, _, _ = optimizer.robust_best()
-    gaps = [float(np.abs(np.asarray(t.x) - x).max()) for t in trials]
-    return trials[int(np.argmin(gaps))].index

@@ -15,10 +15,11 @@ from graspbo.objective import GOOD_GRASP
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.answer import RunAnswer
 from graspbo.optimize.checked_run import CheckedRun
-from graspbo.optimize.loop import PHASE_PREFIX, LoopResult
+from graspbo.optimize.loop import LoopResult
 from graspbo.optimize.picture import captioned_png, grasp_caption
 from graspbo.optimize.plots import convergence_data, render_convergence
 from graspbo.optimize.problem import GraspProblem
+from graspbo.optimize.strategy import PHASE_PREFIX
 from graspbo.outcome import INFEASIBLE_REASONS, GraspPose
 from graspbo.store import TrialRecord
 from graspbo.store.run_files import files_dir
