@@ -31,8 +31,8 @@ def fit_weights(
                                                                   "outcomes alone."),
 ) -> None:
     """Fit Q_m weights to lift outcomes, validate them held-out, and write them."""
+    from graspbo.experiments.lift_data import lift_outcomes
     from graspbo.experiments.weight_fit import fit_weights as fit
-    from graspbo.experiments.weight_fit import lift_outcomes
     from graspbo.files import atomic_write
     from graspbo.store import RunStore, StoreError
 

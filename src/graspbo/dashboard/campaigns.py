@@ -1,7 +1,7 @@
 """A campaign as its dashboard page shows it: the paper's table, its claims, its convergence.
 
 The table and claims are the report's (:func:`graspbo.experiments.tables.campaign_table`,
-every cell "ours (paper)"; :func:`graspbo.experiments.report.campaign_claims`), the
+every cell "ours (paper)"; :func:`graspbo.experiments.claims.campaign_claims`), the
 convergence bands its
 figure's (:func:`graspbo.experiments.plots.convergence_panels`: mean best-so-far over the
 repetitions with a 95 % t-interval, per panel and line), clipped to [0, 1] for the chart and
@@ -17,9 +17,10 @@ from typing import Any
 import numpy as np
 
 from graspbo.dashboard.views import encode
+from graspbo.experiments.claims import campaign_claims
 from graspbo.experiments.plots import MIN_BAND_RUNS, Panel, band_label, convergence_panels
 from graspbo.experiments.presets import get_preset
-from graspbo.experiments.report import YLABEL, campaign_claims
+from graspbo.experiments.report import YLABEL
 from graspbo.experiments.results import CampaignData, load_campaign
 from graspbo.experiments.tables import campaign_table
 from graspbo.store import RunNotFoundError, RunReader

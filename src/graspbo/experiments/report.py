@@ -236,13 +236,10 @@ def write_report(store_path: str | Path, out_dir: str | Path, *,
         return _publish(stage, out)
 
 
-# campaign_claims moved to graspbo.experiments.claims; importable from here for
-# graspbo.dashboard.campaigns until it imports it from there.
 __all__ = [
     "FIGURES",
     "YLABEL",
     "ReportDestinationError",
-    "campaign_claims",
     "campaign_heading",
     "campaign_section",
     "check_destination",

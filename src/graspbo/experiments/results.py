@@ -16,7 +16,7 @@ from scipy import stats
 from graspbo.experiments.presets import METRICS, metric_of
 from graspbo.experiments.tasks import LIFT_REAL, LIFT_TRIALS
 from graspbo.objective import GOOD_GRASP
-from graspbo.store import RunNotFoundError, RunStore, SessionRecord, TrialRecord, best_trial
+from graspbo.store import RunNotFoundError, RunReader, SessionRecord, TrialRecord, best_trial
 
 #: The range of the scores a report plots, where its bands are cut: y_simple and Q_m lie in
 #: [0, 1] (the heuristic bonus of y_gr can lift a mean above 1; the band then ends there).
@@ -117,19 +117,19 @@ class CampaignData:
                             [o for o in self.optimizations if o.robust == robust], self.sessions)
 
 
-def campaign_names(store: RunStore) -> list[str]:
+def campaign_names(store: RunReader) -> list[str]:
     """Names of the campaigns a store holds, in creation order."""
     return [run.name for run in store.list_runs() if run.config.get("kind") == "campaign"]
 
 
-def _lift_trials(store: RunStore, name: str) -> tuple[TrialRecord, ...]:
+def _lift_trials(store: RunReader, name: str) -> tuple[TrialRecord, ...]:
     try:
         return tuple(store.trials(name))
     except RunNotFoundError:
         return ()
 
 
-def load_campaign(store: RunStore, name: str) -> CampaignData:
+def load_campaign(store: RunReader, name: str) -> CampaignData:
     """Read the campaign ``name`` from ``store``.
 
     Raises
@@ -269,7 +269,7 @@ def weights_from_successes(counts: dict[str, int]) -> tuple[float, float, float,
     return (shares[0], shares[1], shares[2], max(shares[3], 0.0))
 
 
-def transfer_weights(store: RunStore, name: str) -> tuple[float, float, float, float]:
+def transfer_weights(store: RunReader, name: str) -> tuple[float, float, float, float]:
     """The ``real`` preset's Q_m weights from the stored transfer campaign ``name``."""
     data = load_campaign(store, name)
     if data.preset != "transfer":

@@ -21,7 +21,7 @@ from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
 from graspbo.optimize.loop import open_run
 from graspbo.optimize.robustness import ROBUSTNESS_RUN, check_robustness
-from graspbo.store import RunNotFoundError, RunStore, TrialRecord, best_trial
+from graspbo.store import RunNotFoundError, RunReader, RunStore, TrialRecord, best_trial
 from graspbo.world import WorldSpec
 
 #: Suffixes of a task's lift-test runs.
@@ -105,7 +105,7 @@ class TaskResult:
     summary: dict[str, Any] = field(default_factory=dict)
 
 
-def read_payloads(store: RunStore, names: list[str]) -> list[RunPayload]:
+def read_payloads(store: RunReader, names: list[str]) -> list[RunPayload]:
     """The runs ``names`` that ``store`` holds, with their trials."""
     payloads = []
     for name in names:

@@ -18,7 +18,7 @@ import numpy as np
 
 from graspbo.choices import QUALITY_TERMS
 from graspbo.experiments.intervals import Interval
-from graspbo.experiments.lift_data import InsufficientDataError, LiftOutcomes, lift_outcomes
+from graspbo.experiments.lift_data import InsufficientDataError, LiftOutcomes
 from graspbo.experiments.lift_model import (
     DEFAULT_PENALTY,
     LiftModel,
@@ -184,13 +184,10 @@ def fit_weights(outcomes: LiftOutcomes, *, folds: int = 5, seed: int = 0,
                      outcomes.object_names, terms)
 
 
-# lift_outcomes moved to graspbo.experiments.lift_data; importable from here for
-# graspbo.cli.fit_weights until it imports it from there.
 __all__ = [
     "MIN_OUTCOMES",
     "ModelScore",
     "WeightFit",
     "fit_weights",
     "format_weights",
-    "lift_outcomes",
 ]

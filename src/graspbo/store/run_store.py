@@ -21,7 +21,6 @@ from graspbo.store.changes import RunChanges
 from graspbo.store.claims import RunOwners
 from graspbo.store.errors import DuplicateTrialError, RunExistsError, RunNotFoundError, StoreError
 from graspbo.store.pending import PendingTrials
-from graspbo.store.reader import PART_KINDS
 from graspbo.store.records import RunRecord, TrialRecord, to_json
 from graspbo.store.sessions import RunSessions
 
@@ -276,5 +275,4 @@ class RunStore(PendingTrials, RunSessions, RunOwners, RunChanges):
         return replace(trial, created=created)
 
 
-# PART_KINDS moved to graspbo.store.reader; importable from here as before.
-__all__ = ["PART_KINDS", "RunStore"]
+__all__ = ["RunStore"]

@@ -128,7 +128,7 @@ def capability_map_for(arm: ArmSpec, table: TableSpec, palm_thickness: float,
     spec : CapabilitySpec, optional
         Resolution and sampling; default ``CapabilitySpec()``.
     directory : path, optional
-        Cache root instead of :func:`graspbo.sim.cache.cache_dir`.
+        Cache root instead of :func:`graspbo.cache.cache_dir`.
     cache : bool
         Load from and save to the cache (default true).
     rebuild : bool

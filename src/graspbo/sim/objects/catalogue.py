@@ -19,7 +19,7 @@ PyBullet turns a collision mesh stored as one STL into a single convex hull, whi
 mug's cavity and handle hole and blurs the drill. Such objects are decomposed with PyBullet's
 V-HACD (run on the visual mesh when there is one) into an OBJ with one hull per group, which
 PyBullet loads as a compound; the result and the rewritten URDF are cached (see
-:func:`graspbo.sim.cache.cache_dir`). A bare OBJ with several groups is taken as already
+:func:`graspbo.cache.cache_dir`). A bare OBJ with several groups is taken as already
 decomposed; other bare meshes are decomposed the same way. Meshes are handled in
 :mod:`graspbo.sim.objects.meshes`, the URDFs written in :mod:`graspbo.sim.objects.urdf`.
 """
