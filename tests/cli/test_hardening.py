@@ -254,7 +254,7 @@ def _answer(trial: int, y: float, phase: str, *, best: int) -> dict:
 
 
 def test_trial_numbers_are_indices_from_zero(capfd, monkeypatch, store):
-    from graspbo.cli.optimize import summary_table
+    from graspbo.cli.run_summary import summary_table
 
     _code, out, _err = graspbo(capfd, monkeypatch, "runs", "show", LONG_NAME, "--store",
                              str(store))
@@ -283,7 +283,7 @@ def test_trial_numbers_are_indices_from_zero(capfd, monkeypatch, store):
 
 
 def test_a_file_object_is_named_by_its_file_in_the_title_and_by_its_path_in_a_row():
-    from graspbo.cli.optimize import summary_table
+    from graspbo.cli.run_summary import summary_table
 
     path = "/data/objects/scans/2026/blob_513/blob_513.urdf"
     summary = {
@@ -314,12 +314,12 @@ def test_help_lists_choices_and_no_flag_types(capfd, monkeypatch):
 
 
 def test_a_capability_map_build_is_announced_on_stderr(capfd):
-    from graspbo.cli.optimize import _announce_builds
+    from graspbo.cli.optimize_progress import announce_builds
     from graspbo.sim.arm.capability_cache import LOG
 
-    with _announce_builds(Console(stderr=True)):
+    with announce_builds(Console(stderr=True)):
         LOG.info("building the arm's capability map (about 15 s, cached afterwards)...")
-    with _announce_builds(Console(stderr=True, quiet=True)):
+    with announce_builds(Console(stderr=True, quiet=True)):
         LOG.info("not shown when quiet")
     out, err = capfd.readouterr()
     assert out == ""
@@ -331,10 +331,10 @@ def test_the_progress_line_keeps_its_times_and_eta_at_80_columns():
     import io
     import time
 
-    from graspbo.cli.optimize import _progress, check_caption
+    from graspbo.cli.optimize_progress import check_caption, progress_bars
 
     buffer = io.StringIO()
-    with _progress(Console(file=buffer, width=80)) as progress:
+    with progress_bars(Console(file=buffer, width=80)) as progress:
         task = progress.add_task("optimizing", total=70, y="", best="")
         progress.add_task("checking", total=100, start=False, y="",
                           best=check_caption(10, 10))
@@ -391,7 +391,7 @@ def test_atomic_writes_get_the_umask_permissions(tmp_path):
 
 
 def test_a_resume_that_parts_from_its_stored_trials_is_said_in_one_line():
-    from graspbo.cli.optimize import replay_warning
+    from graspbo.cli.optimize_progress import replay_warning
 
     assert replay_warning(0, None) is None  # a new run
     assert replay_warning(35, 35) is None  # replayed exactly

@@ -3,7 +3,7 @@ run spent most of its trials on poses out of the arm's reach."""
 
 from __future__ import annotations
 
-from graspbo.cli.optimize import reach_warning
+from graspbo.cli.optimize_progress import reach_warning
 from graspbo.cli.run_summary import trials_text
 from graspbo.optimize.summary import infeasible_counts
 from graspbo.store import TrialRecord

@@ -7,7 +7,7 @@ from lift_store import CONFOUNDED, TRUE_A, TRUE_B, TRUE_WEIGHTS, write_lift_stor
 from typer.testing import CliRunner
 
 from graspbo.cli import app
-from graspbo.cli.optimize import parse_weights
+from graspbo.cli.optimize_options import parse_weights
 from graspbo.store import RunStore
 
 
@@ -123,7 +123,7 @@ def test_bad_weights_file_is_one_line_exit_2(tmp_path, content, message) -> None
 
 
 def test_a_resumed_run_keeps_the_weights_it_was_started_with(tmp_path) -> None:
-    from graspbo.cli.optimize import stored_config, stored_weights
+    from graspbo.cli.optimize_options import stored_config, stored_weights
     from graspbo.optimize import OptimizeConfig
     from graspbo.optimize.loop import open_run
 

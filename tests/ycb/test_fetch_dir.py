@@ -9,8 +9,6 @@ from pathlib import Path
 
 import pytest
 
-from graspbo import cache
-from graspbo.sim import cache as sim_cache
 from graspbo.ycb.fetch import fetch_dir
 
 
@@ -29,11 +27,6 @@ def test_then_the_xdg_cache_then_the_home_cache(tmp_path: Path,
     monkeypatch.delenv("XDG_CACHE_HOME")
     monkeypatch.setenv("HOME", str(tmp_path / "home"))
     assert fetch_dir() == tmp_path / "home" / ".cache" / "graspbo" / "ycb"
-
-
-def test_the_simulation_caches_in_the_same_directory() -> None:
-    assert sim_cache.cache_dir is cache.cache_dir
-    assert sim_cache.CACHE_ENV == cache.CACHE_ENV == "GRASPBO_CACHE_DIR"
 
 
 def test_the_fetcher_loads_no_simulator() -> None:

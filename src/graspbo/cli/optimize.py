@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import logging
 import os
 import sys
 import time
@@ -15,20 +14,10 @@ from typing import Literal
 
 import typer
 from rich.console import Console
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TextColumn,
-    TimeElapsedColumn,
-    TimeRemainingColumn,
-)
-from rich.table import Column
 
 from graspbo.choices import (
     DEFAULT_ITERATIONS,
     DEFAULT_N_INIT,
-    GATED_STRATEGIES,
     ContactCount,
     Mode,
     ObjectiveKind,
@@ -40,6 +29,20 @@ from graspbo.choices import (
 )
 from graspbo.cli.app import app, fail
 from graspbo.cli.interruptions import interrupted, resume_arguments
+from graspbo.cli.optimize_options import (
+    budget_option,
+    parse_object_pose,
+    parse_weights,
+    stored_config,
+    stored_weights,
+)
+from graspbo.cli.optimize_progress import (
+    announce_builds,
+    check_caption,
+    progress_bars,
+    reach_warning,
+    replay_warning,
+)
 from graspbo.cli.run_summary import summary_table
 from graspbo.cli.tables import print_table
 from graspbo.store import StoreError
@@ -52,83 +55,6 @@ STORE_ENV = "GRASPBO_STORE"
 _USABLE_CORES = (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
                  else os.cpu_count() or 1)
 DEFAULT_LIFT_WORKERS = max(1, min(4, _USABLE_CORES))
-
-
-def parse_weights(metric: QualityTerm | None, weights: str | None) -> tuple[float, ...]:
-    """Q_m weights from ``--metric`` or ``--weights``; ``()`` when neither is given (the
-    strategy's default, :func:`graspbo.optimize.config.default_weights`).
-
-    ``weights`` is ``"w1,w2,w3,w4"`` (or five values, with the gravity support's ``w5``) or
-    ``"@FILE"``, a file whose one line holds them (as ``graspbo fit-weights`` writes it). Four
-    values come back unless ``w5`` is not 0.
-
-    Raises
-    ------
-    ValueError
-        Both given, malformed weights, or a weights file that is missing, unreadable or not
-        one line of weights.
-    """
-    from graspbo.grasp import QualityWeights
-
-    if metric is not None and weights is not None:
-        raise ValueError("give either --metric or --weights, not both")
-    if metric is not None:
-        chosen = QualityWeights.single(metric)
-    elif weights is not None and weights.startswith("@"):
-        chosen = QualityWeights.parse(_weights_file(Path(weights[1:])))
-    elif weights is not None:
-        chosen = QualityWeights.parse(weights)
-    else:
-        return ()
-    return chosen.as_tuple()
-
-
-def stored_config(store_path: Path, run: str) -> dict | None:
-    """The config the stored run ``run`` was started with, or None when the store or the run
-    does not exist (a new run) or the store cannot be read (the run itself reports on it)."""
-    from graspbo.store import RunNotFoundError, RunStore
-
-    if not store_path.is_file():
-        return None
-    try:
-        with RunStore(store_path) as store:
-            return store.get_run(run).config
-    except (RunNotFoundError, StoreError):
-        return None
-
-
-def stored_weights(stored: dict | None) -> tuple[float, ...]:
-    """The Q_m weights a stored run was started with (its config ``stored``, from
-    :func:`stored_config`), or ``()`` without one: a run resumed without ``--metric`` or
-    ``--weights`` keeps its weights, whatever the default of this version."""
-    weights = (stored or {}).get("weights") or ()
-    return tuple(float(w) for w in weights)
-
-
-def _weights_file(path: Path) -> str:
-    """The one line of weights (``w1,w2,w3,w4[,w5]``) of the weights file ``path``."""
-    try:
-        lines = path.read_text(encoding="utf-8").strip().splitlines()
-    except FileNotFoundError:
-        raise ValueError(f"weights file {path} does not exist") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise ValueError(f"cannot read the weights file {path}: {error}") from None
-    if len(lines) != 1:
-        raise ValueError(f"weights file {path} must hold one line w1,w2,w3,w4[,w5]; "
-                         f"it has {len(lines)}")
-    return lines[0]
-
-
-def parse_object_pose(text: str) -> tuple[float, float, float]:
-    """``x,y,yaw`` of ``--object-pose`` as three floats."""
-    parts = text.split(",")
-    try:
-        values = tuple(float(part) for part in parts)
-    except ValueError:
-        values = ()
-    if len(values) != 3:
-        raise ValueError(f"--object-pose must be x,y,yaw (three numbers); got {text!r}")
-    return values[0], values[1], values[2]
 
 
 @contextmanager
@@ -232,8 +158,8 @@ def optimize(
         chosen = parse_weights(metric, weights) or stored_weights(stored)
         config = OptimizeConfig(
             object=str(object_name), mode=mode, objective=objective, weights=chosen,
-            n_init=_budget(init, stored, "n_init", DEFAULT_N_INIT),
-            iterations=_budget(iterations, stored, "iterations", DEFAULT_ITERATIONS),
+            n_init=budget_option(init, stored, "n_init", DEFAULT_N_INIT),
+            iterations=budget_option(iterations, stored, "iterations", DEFAULT_ITERATIONS),
             seed=seed, sensing=sensing, stiffness=stiffness, space=space, optimizer=optimizer,
             ycb_dir=None if ycb_dir is None else str(ycb_dir), lift_best=not no_lift,
             scale=scale, object_pose=parse_object_pose(object_pose),
@@ -268,15 +194,6 @@ def optimize(
             typer.echo(f"{label}: {path}")
 
 
-def _budget(given: int | None, stored: dict | None, key: str, default: int) -> int:
-    """A budget option: as given, else the resumed run's own, else the default."""
-    if given is not None:
-        return given
-    if stored is not None and isinstance(stored.get(key), int):
-        return int(stored[key])
-    return default
-
-
 def _check_object(config) -> None:
     from graspbo.sim.objects import ObjectNotFoundError
     from graspbo.sim.objects.catalogue import load_object
@@ -302,7 +219,7 @@ def run_and_summarize(
     from graspbo.store.run_files import files_dir
 
     started = time.perf_counter()
-    with _announce_builds(console):
+    with announce_builds(console):
         try:
             problem = GraspProblem(config)
         except (ObjectNotFoundError, ObjectPlacementError) as error:
@@ -312,7 +229,7 @@ def run_and_summarize(
             store = RunStore(store_path)  # opened once the world stands: nothing written before
         except StoreError as error:
             raise fail(str(error)) from None
-        with store, _progress(console) as progress:
+        with store, progress_bars(console) as progress:
             if problem.size_warning is not None:
                 Console(stderr=True).print(f"warning: {problem.size_warning}",
                                            highlight=False)
@@ -366,80 +283,3 @@ def run_and_summarize(
                 Console(stderr=True).print(f"warning: {unreachable}", highlight=False)
         summary["command_wall_time_s"] = time.perf_counter() - started
     return summary
-
-
-#: Infeasibility reasons that mean the arm cannot bring the hand to the pose at all.
-UNREACHABLE = ("outside_capability_map", "no_ik")
-
-
-def reach_warning(summary: dict) -> str | None:
-    """One line when at least half of a gated arm run's trials were poses out of the arm's
-    reach, else ``None``. (A gated search spends a trial on an infeasible pose only when it
-    finds no feasible one; the paper's search spends them by design.)"""
-    infeasible = summary.get("infeasible_trials") or {}
-    unreachable = sum(infeasible.get(reason, 0) for reason in UNREACHABLE)
-    trials = summary.get("n_trials", 0)
-    if (unreachable == 0 or summary.get("mode") != "arm"
-            or summary.get("strategy") not in GATED_STRATEGIES or 2 * unreachable < trials):
-        return None
-    return (f"{unreachable} of {trials} trials were poses the arm cannot reach: "
-            "the object may be too far from the arm; move it (--object-pose) or use --mode free")
-
-
-def replay_warning(resumed: int, replayed: int | None) -> str | None:
-    """One line when a resumed run's replay parted from its stored trials, else ``None``."""
-    if replayed is None or replayed >= resumed:
-        return None
-    return (f"stored trial #{replayed} is not what this graspbo proposes there (the run was "
-            "made by another version or on another machine): the run continues from its "
-            "stored trials, equivalent to, not the same as, an uninterrupted run")
-
-
-@contextmanager
-def _announce_builds(console: Console) -> Iterator[None]:
-    """Show on stderr (unless ``console`` is quiet) that a capability map is being built."""
-    from graspbo.sim.arm.capability_cache import LOG
-
-    if console.quiet:
-        yield
-        return
-    handler = logging.StreamHandler(sys.stderr)
-    handler.setFormatter(logging.Formatter("%(message)s"))
-    level = LOG.level
-    LOG.addHandler(handler)
-    LOG.setLevel(logging.INFO)
-    try:
-        yield
-    finally:
-        LOG.removeHandler(handler)
-        LOG.setLevel(level)
-
-
-def check_caption(attempts: int, candidates: int) -> str:
-    """The check's bar's text, short enough that both bars keep every column at 80 columns
-    (a longer text makes the table drop the "eta" column)."""
-    return f"{attempts} lifts x {candidates} grasps"
-
-
-def _progress(console: Console) -> Progress:
-    """The trial bar: count, elapsed and remaining time, last y, best y so far (with its
-    components); the robustness check's bar below it counts lift attempts.
-
-    Every column but the best-so-far text at the end keeps its width, so on a narrow terminal
-    only the components are cut, never the times (``0:00:…``) or the count.
-    """
-    def fixed(width: int) -> Column:
-        return Column(min_width=width, no_wrap=True)
-
-    return Progress(
-        TextColumn("[bold]{task.description}", table_column=fixed(10)),
-        BarColumn(bar_width=12, table_column=fixed(12)),
-        MofNCompleteColumn(table_column=fixed(7)),
-        TimeElapsedColumn(table_column=fixed(7)),
-        TextColumn("eta", table_column=fixed(3)),
-        TimeRemainingColumn(table_column=fixed(7)),
-        TextColumn("{task.fields[y]}", table_column=fixed(7)),
-        TextColumn("{task.fields[best]}",
-                   table_column=Column(no_wrap=True, overflow="ellipsis")),
-        console=console, transient=False, disable=console.quiet,
-    )

@@ -23,8 +23,6 @@ not depend on the backend or the number of workers.
 from __future__ import annotations
 
 import os
-import platform
-import subprocess
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -33,7 +31,9 @@ from pathlib import Path
 from typing import Any, Protocol, get_args
 
 from graspbo.choices import ContactCount, Strategy
+from graspbo.experiments.campaign_budget import BUDGET_KEYS, budget_refusal, stored_reps
 from graspbo.experiments.presets import Cell, Weights, get_preset
+from graspbo.experiments.provenance import code_revision, machine_description
 from graspbo.experiments.seeding import optimization_seed, world_seed
 from graspbo.experiments.tasks import (
     RunPayload,
@@ -237,79 +237,6 @@ class CampaignReport:
     code: str | None = None
 
 
-def machine_description() -> dict[str, Any]:
-    """The machine a campaign ran on: CPU model, core count, load, platform."""
-    model = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as handle:
-            for line in handle:
-                if line.startswith("model name"):
-                    model = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
-    return {"cpu": model, "cores": os.cpu_count(), "load_1min": load,
-            "platform": platform.platform(), "python": platform.python_version()}
-
-
-def code_revision() -> str | None:
-    """The git commit of the running graspbo source (``+dirty`` with local changes), if known."""
-    source = Path(__file__).resolve().parent
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=source,
-                                capture_output=True, text=True, timeout=10, check=True)
-        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                                cwd=source, capture_output=True, text=True, timeout=10,
-                                check=True)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return commit.stdout.strip() + ("+dirty" if status.stdout.strip() else "")
-
-
-#: The keys of a campaign's record that are its budget, decided apart from its settings.
-BUDGET_KEYS = ("reps", "iterations")
-
-
-def budget_refusal(where: str, stored: dict[str, Any], given: dict[str, Any], *,
-                   extend: bool) -> str | None:
-    """Why the campaign ``where`` (``"campaign 'x' in runs.db"``), recorded as ``stored``,
-    cannot continue to the budget of the record ``given``, or None when it can (the same
-    budget, or more repetitions per cell with ``extend``).
-
-    Its optimizations' BO trials are never changed (their lift tests and robustness checks are
-    of the answers of that budget), nor are repetitions taken away (they are stored).
-    """
-    if stored.get("iterations") != given["iterations"]:
-        difference = settings_differences({"iterations": stored.get("iterations")},
-                                          {"iterations": given["iterations"]})
-        return (f"{where} was started with another budget: {difference}; the BO trials of a "
-                "campaign's optimizations are not extended (those finished, and their lift "
-                f"tests, are of that budget): give --iterations {stored.get('iterations')} to "
-                "continue it, or another --name for a new campaign")
-    had, asked = stored["reps"], given["reps"]
-    if asked == had:
-        return None
-    if asked < had:
-        return (f"{where} has {had} repetitions per cell, more than --reps {asked}; a budget "
-                f"is not reduced, even with --extend-budget: give --reps {had} to continue it")
-    difference = settings_differences({"reps": had}, {"reps": asked})
-    if not extend:
-        return (f"{where} was started with another budget: {difference}; give "
-                f"--extend-budget to store the new budget ({asked} repetitions per cell), or "
-                f"--reps {had} to continue it as it is")
-    return None
-
-
-def _stored_reps(store: RunStore, name: str, record: dict[str, Any]) -> int | None:
-    """The repetitions per cell of the campaign ``name``: its record's, or for a record made
-    before graspbo stored them, the most any of its sessions ran (None without a session)."""
-    if "reps" in record:
-        return int(record["reps"])
-    ran = [s.details.get("reps") for s in store.sessions(name)]
-    return max((int(r) for r in ran if isinstance(r, int)), default=None)
-
-
 def open_campaign(store: RunStore, spec: CampaignSpec, *, extend_budget: bool = False) -> str:
     """Create (or check) the campaign's run; return the campaign name.
 
@@ -340,7 +267,7 @@ def open_campaign(store: RunStore, spec: CampaignSpec, *, extend_budget: bool = 
             f"campaign {name!r} in {store.path} was started with other settings: "
             f"{differences}; give another --name or the same settings"
         )
-    reps = _stored_reps(store, name, stored)
+    reps = stored_reps(store, name, stored)
     stored["reps"] = record["reps"] if reps is None else reps
     refusal = budget_refusal(f"campaign {name!r} in {store.path}", stored, record,
                              extend=extend_budget)
