@@ -69,7 +69,7 @@ def test_an_object_that_rolls_while_settling_rests_with_its_real_bottom() -> Non
     # centimetres below the table it rests on
     import pybullet_data
 
-    from graspbo.sim.scene import RESTING_TOLERANCE
+    from graspbo.sim.settled import RESTING_TOLERANCE
 
     blob = f"{pybullet_data.getDataPath()}/random_urdfs/241/241.urdf"
     with SimExecutor.build(blob, "free") as executor:

@@ -19,10 +19,8 @@ from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.console import redirect_fd
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import HandBody, hold_palm, load_hand, move_palm
-from graspbo.sim.objects import ObjectPlacementError
 from graspbo.sim.objects.catalogue import ObjectModel
-from graspbo.sim.objects.meshes import is_flat
-from graspbo.sim.objects.units import units_hint
+from graspbo.sim.settled import check_resting, check_solid, max_radius, resting_bottom
 from graspbo.sim.world import (
     PhysicsSettings,
     SavedState,
@@ -34,10 +32,6 @@ from graspbo.sim.world import (
     settle_object,
 )
 from graspbo.transforms import apply_transform, pose_transform, quaternion_to_matrix
-
-#: How far (m) the settled object's lowest surface point may be from the table top; more than a
-#: centimetre (a resting contact penetrates by millimetres) means it is not resting there.
-RESTING_TOLERANCE = 0.01
 
 #: Where the hand waits while the object settles, metres above the table top.
 PARK_HEIGHT = 2.0
@@ -109,53 +103,15 @@ class Scene:
         self._rest_position = np.array(position)
         self._rest_orientation = np.array(orientation)
         vertices = self._collision_vertices()
-        self._check_solid(vertices)
+        check_solid(self.model.label, vertices)
         low, high = self._tighten(lower + margin, upper - margin)
-        low[2] = self._bottom(low[2], vertices)
-        self._bounds = (low, high)
-        self._check_resting(low, high)
-        self._torque_scale = self._max_radius(vertices)
-        self._nominal_friction = self.friction
-
-    def _bottom(self, box_bottom: float, vertices: np.ndarray | None) -> float:
-        """The settled object's lowest point: its box's, unless that is more than
-        :data:`RESTING_TOLERANCE` from the table top, then its lowest collision vertex (of
-        ``vertices``, :meth:`_collision_vertices`).
-
-        Bullet's box of a convex hull is the hull's own box turned with the body, so an object
-        that rolled while settling (a blob) has a box reaching centimetres below the table
-        it rests on; the vertices are where the geometry really is.
-        """
-        if abs(box_bottom - self.table_spec.top_height) <= RESTING_TOLERANCE:
-            return box_bottom
-        return box_bottom if vertices is None else float(vertices[:, 2].min())
-
-    def _check_solid(self, vertices: np.ndarray | None) -> None:
-        """Raise :class:`ObjectPlacementError` when the object's collision mesh (its
-        ``vertices``) is flat: a URDF's sheet becomes a hull without an inside, which the hand
-        can touch but never close on (a bare mesh is refused before it is loaded, see
-        :func:`~graspbo.sim.objects.meshes.solid_problem`)."""
-        if vertices is not None and is_flat(vertices):
-            extent = float(np.ptp(vertices, axis=0).max())
-            raise ObjectPlacementError(
-                f"the object {self.model.label!r} ({extent:.2f} m across) is flat: its "
-                "collision shape's vertices lie in one plane, with no inside to grasp")
-
-    def _check_resting(self, lower: np.ndarray, upper: np.ndarray) -> None:
-        """Raise :class:`ObjectPlacementError` when the settled object's lowest point (of its
-        tightened bounds) is not on the table top (within :data:`RESTING_TOLERANCE`): it fell
-        off or sank through."""
         top = self.table_spec.top_height
-        if abs(lower[2] - top) <= RESTING_TOLERANCE:
-            return
-        extent = float(np.max(upper - lower))
-        hint = units_hint(extent, self.hand_spec.finger_length, self.model.scale)
-        advice = ("check its units (--scale) and where it is put (--object-pose)" if hint is None
-                  else f"{hint}; else check where it is put (--object-pose)")
-        raise ObjectPlacementError(
-            f"the object {self.model.label!r} ({extent:.2f} m across) did not come to rest on "
-            f"the table (its lowest point ended {lower[2] - top:+.2f} m from the table top): "
-            f"{advice}")
+        low[2] = resting_bottom(low[2], vertices, top)
+        self._bounds = (low, high)
+        check_resting(self.model.label, low, high, top, self.hand_spec.finger_length,
+                      self.model.scale)
+        self._torque_scale = max_radius(self._rest_position, vertices, self._bounds)
+        self._nominal_friction = self.friction
 
     def _tighten(self, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The AABB cut to where the object's surface really is.
@@ -208,17 +164,6 @@ class Scene:
         # getMeshData returns vertices in the link (inertial) frame.
         return apply_transform(pose_transform(self._rest_position, self._rest_orientation),
                                vertices)
-
-    def _max_radius(self, world: np.ndarray | None) -> float:
-        """Largest distance from the centre of mass to the object's collision geometry (its
-        vertices ``world``, or the corners of its bounds when it has none)."""
-        position = self._rest_position
-        if world is None:
-            lower, upper = self._bounds
-            corners = np.array([[x, y, z] for x in (lower[0], upper[0])
-                                for y in (lower[1], upper[1]) for z in (lower[2], upper[2])])
-            return float(np.linalg.norm(corners - position, axis=1).max())
-        return float(np.linalg.norm(world - position, axis=1).max())
 
     # ------------------------------------------------------------------ the settled object
     @property
