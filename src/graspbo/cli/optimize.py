@@ -10,7 +10,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import typer
 from rich.console import Console
@@ -47,6 +47,10 @@ from graspbo.cli.run_summary import summary_table
 from graspbo.cli.tables import print_table
 from graspbo.store import StoreError
 from graspbo.store.names import check_run_name, safe_name_part
+
+if TYPE_CHECKING:  # the optimize package is imported when a command runs
+    from graspbo.optimize.summary_record import RunSummary
+
 
 STORE_ENV = "GRASPBO_STORE"
 #: Processes the robustness check lifts in by default: the cores this process may run on, at
@@ -207,7 +211,7 @@ def _check_object(config) -> None:
 def run_and_summarize(
     config, store_path: Path, run_name: str, resume: bool, console: Console,
     lift_workers: int = 1, *, grow: bool = False,
-) -> dict:
+) -> RunSummary:
     """Run (or resume) the optimization, then lift-test (the robustness check's lifts in
     ``lift_workers`` processes) and render its answer. With ``grow``, the resumed run's
     budget becomes ``config``'s first (:func:`graspbo.optimize.loop.grow_budget`)."""

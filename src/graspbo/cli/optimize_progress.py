@@ -7,6 +7,7 @@ import logging
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import TYPE_CHECKING
 
 from rich.console import Console
 from rich.progress import (
@@ -21,11 +22,15 @@ from rich.table import Column
 
 from graspbo.choices import GATED_STRATEGIES
 
+if TYPE_CHECKING:  # the optimize package is imported when a command runs
+    from graspbo.optimize.summary_record import RunSummary
+
+
 #: Infeasibility reasons that mean the arm cannot bring the hand to the pose at all.
 UNREACHABLE = ("outside_capability_map", "no_ik")
 
 
-def reach_warning(summary: dict) -> str | None:
+def reach_warning(summary: RunSummary) -> str | None:
     """One line when at least half of a gated arm run's trials were poses out of the arm's
     reach, else ``None``. (A gated search spends a trial on an infeasible pose only when it
     finds no feasible one; the paper's search spends them by design.)"""

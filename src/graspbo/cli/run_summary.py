@@ -4,11 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich.table import Table
 
 from graspbo.choices import QUALITY_TERMS
+
+if TYPE_CHECKING:  # the optimize package is imported when a command runs
+    from graspbo.optimize.summary_record import AnswerRecord, PoseRecord, RunSummary
 
 
 def trials_text(n_trials: int, infeasible: dict[str, int] | None) -> str:
@@ -19,19 +22,20 @@ def trials_text(n_trials: int, infeasible: dict[str, int] | None) -> str:
     return f"{n_trials} ({sum(infeasible.values())} infeasible poses: {reasons})"
 
 
-def answer_text(answer: Mapping[str, Any]) -> str:
+def answer_text(answer: AnswerRecord) -> str:
     """The answer in one line (a summary's ``answer``, :meth:`RunAnswer.as_dict`):
     ``"trial #24 (bo), y 0.8123, lifts 5 of 5 (48-100 % at 95 %)"``, or for a best-y answer
     ``"trial #18 (bo), y 0.8609: the best y (not checked)"``."""
     text = f"trial #{answer['trial']} ({answer['phase']}), y {answer['y']:.4f}"
-    if answer["source"] == "robustness_check":
-        low, high = answer["lift_rate_interval"]
+    interval = answer["lift_rate_interval"]
+    if answer["source"] == "robustness_check" and interval is not None:
+        low, high = interval
         return (f"{text}, lifts {answer['lifts']} of {answer['attempts']} "
                 f"({100 * low:.0f}-{100 * high:.0f} % at 95 %)")
     return f"{text}: the best y ({answer.get('note') or 'not checked'})"
 
 
-def pose_rows(pose: Mapping[str, Any]) -> list[tuple[str, str]]:
+def pose_rows(pose: PoseRecord) -> list[tuple[str, str]]:
     """The rows of a pose (an answer's ``pose``): position, quaternion, parameters."""
     rows = []
     position = pose.get("position")
@@ -62,7 +66,7 @@ def _candidate_order(candidate: Mapping[str, Any]) -> tuple[float, float, int]:
     return (-candidate["lifts"], -candidate["y"], candidate["trial"])
 
 
-def summary_table(summary: Mapping[str, Any]) -> Table:
+def summary_table(summary: RunSummary) -> Table:
     """The end-of-run table of a run summary (:func:`graspbo.optimize.summarize`).
 
     It leads with the answer, the grasp to execute (its trial, y, lifts in the check, pose as

@@ -14,6 +14,7 @@ from typing import Any
 
 from graspbo.dashboard.kinds import check_of
 from graspbo.optimize.answer import run_answer
+from graspbo.optimize.summary_record import AnswerRecord
 from graspbo.store import RunReader, RunRecord
 
 #: Number of runs whose answer is kept (all are forgotten when it is reached).
@@ -32,10 +33,10 @@ class AnswerCache:
     def __init__(self, size: int = ANSWER_CACHE_SIZE) -> None:
         self.size = size
         self._lock = threading.Lock()
-        self._answers: dict[str, tuple[tuple[Any, ...], dict[str, Any] | None]] = {}
+        self._answers: dict[str, tuple[tuple[Any, ...], AnswerRecord]] = {}
 
     def answer(self, store: RunReader, run: RunRecord,
-               check: RunRecord | None = None) -> dict[str, Any] | None:
+               check: RunRecord | None = None) -> AnswerRecord | None:
         """The answer of ``run`` as ``store`` holds it now, ``None`` before its first trial.
 
         Parameters

@@ -13,13 +13,14 @@ from typing import Any
 from graspbo.dashboard.answers import AnswerCache
 from graspbo.dashboard.kinds import CAMPAIGN_KIND, campaign_of, check_parent, run_kind
 from graspbo.dashboard.views import RunCache
+from graspbo.optimize.summary_record import AnswerRecord
 from graspbo.store import RunReader, RunRecord
 
 #: The settings of a run's config the list shows and filters by.
 SETTINGS = ("object", "mode", "strategy")
 
 
-def _check(answer: dict[str, Any] | None, check: RunRecord | None) -> dict[str, Any] | None:
+def _check(answer: AnswerRecord | None, check: RunRecord | None) -> dict[str, Any] | None:
     """The row's robustness check: its state and, once it chose, the answer's lifts."""
     if check is None:
         return None

@@ -21,6 +21,7 @@ from graspbo.optimize.robustness import (
     CandidateRobustness,
     RobustnessReport,
 )
+from graspbo.optimize.summary_record import AnswerRecord
 from graspbo.store import RunNotFoundError, RunReader, TrialRecord, best_trial
 
 #: How an answer was chosen: by the robustness check's lifts, or as the highest y.
@@ -94,7 +95,7 @@ class RunAnswer:
         why = "not checked" if self.note is None else self.note
         return f"{text} (best y; {why})"
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> AnswerRecord:
         """JSON-ready form, shared by the run summary, ``graspbo runs best`` and the service:
         ``source``, ``trial``, ``phase``, ``y``, ``pose`` (``position``, ``quaternion`` x, y, z,
         w, ``params``), ``lifts``, ``attempts``, ``lift_rate_interval``, ``perturbation``,

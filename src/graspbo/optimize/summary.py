@@ -6,7 +6,6 @@ import json
 import time
 from collections import Counter
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -20,6 +19,7 @@ from graspbo.optimize.picture import captioned_png, grasp_caption
 from graspbo.optimize.plots import convergence_data, render_convergence
 from graspbo.optimize.problem import GraspProblem
 from graspbo.optimize.strategy import PHASE_PREFIX
+from graspbo.optimize.summary_record import RunSummary
 from graspbo.outcome import INFEASIBLE_REASONS, GraspPose
 from graspbo.store import TrialRecord
 from graspbo.store.run_files import files_dir
@@ -45,7 +45,7 @@ def infeasible_counts(trials: list[TrialRecord]) -> dict[str, int]:
 
 def summarize(
     problem: GraspProblem, run: CheckedRun | LoopResult, out_dir: Path, *, store_path: Path,
-) -> dict[str, Any]:
+) -> RunSummary:
     """Lift-test and render the run's answer, report the robustness check, plot convergence,
     write ``summary.json``.
 
@@ -90,7 +90,7 @@ def summarize(
                 name = key.removeprefix(PHASE_PREFIX)
                 phases[name] = phases.get(name, 0.0) + seconds
     components = {k: v for k, v in best.components.items() if k != "y"}
-    summary: dict[str, Any] = {
+    summary: RunSummary = {
         "run": result.name,
         "store": str(store_path),
         "object": config.object,
@@ -100,6 +100,7 @@ def summarize(
         "strategy": config.strategy,
         "weights": list(config.weights),
         "seed": config.seed,
+        "world": config.world.as_dict(),
         "best_y": best.y,
         "best_trial": best.index,
         "best_phase": best.phase,

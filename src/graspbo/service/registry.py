@@ -23,6 +23,7 @@ from typing import Any
 from graspbo.optimize.answer import run_answer
 from graspbo.optimize.config import settings_differences
 from graspbo.optimize.robustness import lift_rate_interval
+from graspbo.optimize.summary_record import AnswerRecord
 from graspbo.service.config import STUDY_KIND, StudyConfig
 from graspbo.service.errors import StudyConflictError, StudyNotFoundError
 from graspbo.service.study_state import StudyState
@@ -217,7 +218,7 @@ class StudyRegistry:
         return buffer.getvalue()
 
 
-def _answer(store: RunStore, name: str, names: tuple[str, ...]) -> dict[str, Any]:
+def _answer(store: RunStore, name: str, names: tuple[str, ...]) -> AnswerRecord:
     """The answer of the study ``name``, which has a told trial, as
     :meth:`graspbo.optimize.answer.RunAnswer.as_dict` (the shape every graspbo answer has),
     its parameters in the order of the study's space, whose parameter ``names`` these are.
@@ -233,7 +234,8 @@ def _answer(store: RunStore, name: str, names: tuple[str, ...]) -> dict[str, Any
     lift = answer.trial.components.get("lift")
     if view["lifts"] is None and isinstance(lift, dict):
         lifts = int(bool(lift["success"]))
-        view.update(lifts=lifts, attempts=1, lift_rate_interval=list(lift_rate_interval(lifts, 1)))
+        view["lifts"], view["attempts"] = lifts, 1
+        view["lift_rate_interval"] = list(lift_rate_interval(lifts, 1))
     return view
 
 
