@@ -3,7 +3,10 @@
 A simulator (:class:`graspbo.sim.executor.SimExecutor`, free hand or hand on the arm), the
 perturbed "real" world that wraps it, and a real robot's adapter
 (:class:`graspbo.robot.adapter.ReportingRobot`) all implement :class:`Executor`; the loop, the
-campaigns and the service only ever see this protocol.
+campaigns and the service only ever see this protocol. What only some executors can do is an
+optional capability callers test for (``isinstance``): :class:`SurfaceQueries` (the search's
+surface prior) and :class:`Renders` (pictures). What every implementation would write the same
+way is written once here: :func:`check_each`, :func:`lift_of`.
 """
 
 from __future__ import annotations
@@ -56,11 +59,6 @@ class Executor(Protocol):
         """:meth:`check` of every pose, in order."""
         ...
 
-    def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
-        """Distance from each palm along its approach axis to the object's surface, metres
-        (``inf`` when the axis misses the object): a prior on which poses can touch it."""
-        ...
-
     def execute(self, pose: GraspPose, *, lift: bool = False) -> GraspOutcome:
         """Execute ``pose`` (and a lift test when asked) and return what it produced."""
         ...
@@ -69,13 +67,46 @@ class Executor(Protocol):
         """Execute ``pose`` and lift: the lift test's result."""
         ...
 
-    def render(self, pose: GraspPose, *, width: int = 320, height: int = 240) -> bytes:
-        """A PNG picture of the grasp of ``pose``."""
-        ...
-
     def close(self) -> None:
         """Release what the executor holds (idempotent)."""
         ...
 
 
-__all__ = ["Executor"]
+@runtime_checkable
+class SurfaceQueries(Protocol):
+    """An executor that knows where the object's surface is along a palm's approach axis (the
+    gated search's prior; without it the search starts from plain Sobol points)."""
+
+    def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
+        """Distance from each palm along its approach axis to the object's surface, metres
+        (``inf`` when the axis misses the object): a prior on which poses can touch it."""
+        ...
+
+
+@runtime_checkable
+class Renders(Protocol):
+    """An executor that can picture a grasp (a simulator; a robot's pictures come from its own
+    cameras)."""
+
+    def render(self, pose: GraspPose, *, width: int = 320, height: int = 240) -> bytes:
+        """A PNG picture of the grasp of ``pose``."""
+        ...
+
+
+def check_each(executor: Executor, poses: Sequence[GraspPose]) -> list[str | None]:
+    """``executor.check`` of every pose, in order: the batch check of an executor with no
+    faster way to check many."""
+    return [executor.check(pose) for pose in poses]
+
+
+def lift_of(outcome: GraspOutcome, *, unreported: str) -> LiftResult:
+    """The lift test's result of an execution made with a lift (``outcome``): its lift, or,
+    when none was made, a failed lift naming why (the pose was infeasible, the execution
+    failed, or ``unreported``: the executor's own reason, e.g. the hand started in collision)."""
+    if outcome.lift is not None:
+        return outcome.lift
+    return LiftResult(success=False, rise=0.0, slip=0.0,
+                      reason=outcome.infeasible_reason or outcome.failure or unreported)
+
+
+__all__ = ["Executor", "Renders", "SurfaceQueries", "check_each", "lift_of"]

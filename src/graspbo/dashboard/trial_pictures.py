@@ -86,6 +86,7 @@ def trial_problem(trial: TrialRecord) -> str | None:
 
 def _render(config: OptimizeConfig, trial: TrialRecord, width: int, height: int) -> bytes:
     """PNG of ``trial``'s pose executed in a fresh simulator of ``config``."""
+    from graspbo.executor import Renders
     from graspbo.sim.objects import ObjectNotFoundError
     from graspbo.world import build_world
 
@@ -99,6 +100,8 @@ def _render(config: OptimizeConfig, trial: TrialRecord, width: int, height: int)
         raise PictureUnavailableError(f"cannot build the simulator of {config.object!r}: "
                                       f"{first}") from None
     try:
+        if not isinstance(executor, Renders):
+            raise PictureUnavailableError(f"the world of {config.object!r} cannot render")
         return executor.render(pose_from_dict(trial.pose), width=width, height=height)
     finally:
         executor.close()

@@ -186,6 +186,7 @@ def render_gallery(data: CampaignData, path: Path, *, width: int = 320,
 
     Returns ``None`` when no optimization has a stored pose.
     """
+    from graspbo.executor import Renders
     from graspbo.experiments.worlds import process_worlds, world_from_record
     from graspbo.objective.frames import pose_from_dict
 
@@ -196,6 +197,8 @@ def render_gallery(data: CampaignData, path: Path, *, width: int = 320,
             continue
         spec = world_from_record(optimization.world_spec, optimization.seed)
         executor = process_worlds().executor(spec)
+        if not isinstance(executor, Renders):
+            continue  # a world that cannot picture its grasps
         pictures.append((gallery_title(optimization),
                          executor.render(pose_from_dict(pose), width=width, height=height)))
     if not pictures:

@@ -11,7 +11,7 @@ import numpy as np
 from graspbo.bo import BayesianOptimizer, RandomSearch, SobolSearch
 from graspbo.bo.base import AskTellOptimizer
 from graspbo.choices import GATED_STRATEGIES
-from graspbo.executor import Executor
+from graspbo.executor import Executor, SurfaceQueries
 from graspbo.grasp import DEFAULT_CONE_EDGES, DEFAULT_FRICTION, QualityWeights
 from graspbo.objective import Evaluation, PoseSpace, make_evaluation, records_force_closure
 from graspbo.optimize.config import OptimizeConfig
@@ -84,7 +84,8 @@ def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
     space = pose_space.space
     gated = problem is not None and config.strategy in GATED_STRATEGIES
     feasible = problem.feasible if gated and problem is not None else None
-    preference = problem.reach_gap if gated and problem is not None else None
+    preference = (problem.reach_gap if gated and problem is not None
+                  and isinstance(problem.executor, SurfaceQueries) else None)
     noise = None
     if config.strategy == "robust" and config.optimizer == "bo":
         # The pose error of the perturbed world the robustness check lifts in.
@@ -184,6 +185,7 @@ class GraspProblem:
         """How far, metres, each palm of ``points (n, d)`` is beyond a finger's length from the
         object along its approach axis (<= 0: the open fingers can reach the surface; ``inf``
         when the axis misses the object): the search's prior score, lower first."""
+        assert isinstance(self.executor, SurfaceQueries)  # asked only of one that answers
         start = time.perf_counter()
         distances = self.executor.surface_distances(self.decode_many(points))
         self.check_seconds += time.perf_counter() - start

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from graspbo.executor import Renders
 from graspbo.files import atomic_write
 from graspbo.objective import GOOD_GRASP
 from graspbo.objective.frames import pose_from_dict
@@ -69,10 +70,11 @@ def summarize(
     lift_time = time.perf_counter() - start + checked.check_seconds
 
     files: dict[str, str] = {}
-    picture = out_dir / "best_grasp.png"
-    atomic_write(picture, captioned_png(problem.executor.render(pose, width=480, height=360),
-                                        grasp_caption(config.object, answer)))
-    files["best_grasp"] = str(picture)
+    if isinstance(problem.executor, Renders):  # a robot's pictures are its cameras'
+        picture = out_dir / "best_grasp.png"
+        atomic_write(picture, captioned_png(problem.executor.render(pose, width=480, height=360),
+                                            grasp_caption(config.object, answer)))
+        files["best_grasp"] = str(picture)
     plot = render_convergence(
         convergence_data([t.y for t in result.trials], config.n_init, answer.index),
         out_dir / "convergence.png",

@@ -12,6 +12,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from graspbo.executor import check_each, lift_of
 from graspbo.grasp.normalization import MetricReferences, box_references
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
 from graspbo.robot.convert import report_to_outcome
@@ -138,7 +139,7 @@ class ReportingRobot:
 
     def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
         """:meth:`check` of every pose, in order."""
-        return [self.check(pose) for pose in poses]
+        return check_each(self, poses)
 
     def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
         """Distance from each palm along its approach axis to the object's bounding box."""
@@ -149,21 +150,7 @@ class ReportingRobot:
 
     def lift(self, pose: GraspPose) -> LiftResult:
         """Execute ``pose`` with a lift test on the robot."""
-        outcome = self.execute(pose, lift=True)
-        if outcome.lift is not None:
-            return outcome.lift
-        return LiftResult(success=False, rise=0.0, slip=0.0,
-                          reason=outcome.infeasible_reason or outcome.failure or "not_reported")
-
-    def render(self, pose: GraspPose, *, width: int = 320, height: int = 240) -> bytes:
-        """A robot has no renderer here.
-
-        Raises
-        ------
-        NotImplementedError
-            Always: pictures of a real robot's grasps come from its own cameras.
-        """
-        raise NotImplementedError("a ReportingRobot cannot render its grasps")
+        return lift_of(self.execute(pose, lift=True), unreported="not_reported")
 
     def close(self) -> None:
         """Nothing to release: the driver belongs to the caller."""

@@ -21,6 +21,7 @@ from typing import Literal
 
 import numpy as np
 
+from graspbo.executor import check_each, lift_of
 from graspbo.grasp.normalization import MetricReferences
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing
 from graspbo.sim.bullet import pybullet as p
@@ -166,7 +167,7 @@ class SimExecutor:
 
     def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
         """:meth:`check` of every pose, in order."""
-        return [self.check(pose) for pose in poses]
+        return check_each(self, poses)
 
     def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
         """Distance from each palm along its approach axis (palm +z) to the object, metres.
@@ -194,10 +195,8 @@ class SimExecutor:
 
     def lift(self, pose: GraspPose) -> LiftResult:
         """Execute the pose, then raise and hold; the lift test's result."""
-        outcome = self.execute(pose, lift=True)
-        if outcome.lift is not None:
-            return outcome.lift
-        return failed_lift(outcome.infeasible_reason or outcome.failure or "collision")
+        # no lift without a closed hand: the hand started in collision with the object
+        return lift_of(self.execute(pose, lift=True), unreported="collision")
 
     def render(self, pose: GraspPose, *, width: int = 320, height: int = 240,
                closed: bool = True) -> bytes:

@@ -42,12 +42,12 @@ from typing import Any
 
 import numpy as np
 
+from graspbo.executor import check_each, lift_of
 from graspbo.grasp.contact import Contact
 from graspbo.grasp.normalization import MetricReferences
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.executor import SimExecutor
-from graspbo.sim.lift import failed_lift
 from graspbo.sim.recording import pose_seed
 from graspbo.transforms import axis_angle, yaw_matrix
 from graspbo.world.perturbation import PerturbationSpec
@@ -132,7 +132,7 @@ class PerturbedExecutor:
 
     def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
         """:meth:`check` of every pose, in order."""
-        return [self.check(pose) for pose in poses]
+        return check_each(self, poses)
 
     def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
         """Approach distances to where the robot believes the object is (the nominal one)."""
@@ -194,10 +194,7 @@ class PerturbedExecutor:
 
     def lift(self, pose: GraspPose, *, attempt: int = 0) -> LiftResult:
         """Lift test of ``pose`` in the perturbed world (success: never back on the table)."""
-        outcome = self.execute(pose, lift=True, attempt=attempt)
-        if outcome.lift is not None:
-            return outcome.lift
-        return failed_lift(outcome.infeasible_reason or outcome.failure or "collision")
+        return lift_of(self.execute(pose, lift=True, attempt=attempt), unreported="collision")
 
     def render(self, pose: GraspPose, **kwargs: Any) -> bytes:
         """PNG of the grasp of ``pose``'s first attempt, as it happens in the perturbed world."""
