@@ -12,8 +12,8 @@ called) or under ``if TYPE_CHECKING:`` (never at run time). The rules:
   and function level).
 - **No simulator below it.** ``bo``, ``grasp``, ``store`` and ``ycb`` reach nothing of
   ``graspbo.sim``, PyBullet or MuJoCo, through any chain of run-time imports (parent packages
-  included, as importing ``a.b.c`` runs ``a`` and ``a.b``); only ``graspbo.sim`` imports a
-  simulator.
+  included, as importing ``a.b.c`` runs ``a`` and ``a.b``); only ``graspbo.sim`` and
+  ``graspbo.engines`` import a simulator.
 
 An import that breaks a rule today is waived only as a named entry of :data:`ALLOWED`, with its
 reason and issue; an entry that no longer matches an import fails, so the list only shrinks.
@@ -40,6 +40,8 @@ RUN_TIME: frozenset[Kind] = frozenset({"module", "function"})
 
 #: External packages that are simulators: only ``graspbo.sim`` may import them.
 SIMULATORS = frozenset({"pybullet", "pybullet_data", "mujoco"})
+#: The packages that may import a simulator.
+SIMULATOR_HOMES = ("sim", "engines")
 #: The packages that must run without a simulator anywhere in their imports.
 SIMULATOR_FREE = ("bo", "grasp", "store", "ycb")
 
@@ -70,6 +72,9 @@ LAYERS: tuple[Layer, ...] = (
     Layer(("experiments",)),
     Layer(("optimize",)),
     Layer(("objective",)),
+    # Engines other than PyBullet: they reuse sim's engine-neutral parts (hand spec, object
+    # decomposition, taxel model, closing and lift settings) until those move below both.
+    Layer(("engines",)),
     Layer(("sim", "robot"), independent=True),
     # The contracts between producers and consumers of grasps: outcomes, the executor
     # protocol, worlds as data (graspbo.world's specs; its factory is waived below).
@@ -121,6 +126,14 @@ ALLOWED: tuple[Allowed, ...] = (
         "specs beside it stay importable without a simulator and sim may read them; the arrow "
         "goes away when the factory moves above sim or dispatches to engines registered there",
         issue=33,
+    ),
+    Allowed(
+        name="the world factory binds the MuJoCo engine",
+        importer="graspbo.world.build",
+        target="graspbo.engines",
+        reason="build_world imports the MuJoCo executor inside the function, as it does the "
+        "PyBullet one; the arrow goes away with the same move",
+        issue=34,
     ),
 )
 
@@ -361,7 +374,8 @@ def test_bo_grasp_store_and_ycb_reach_no_simulator() -> None:
 def test_only_sim_imports_a_simulator() -> None:
     _, imports = graph()
     bad = [item for item in imports
-           if item.target in SIMULATORS and not _within(item.importer, f"{PACKAGE}.sim")]
+           if item.target in SIMULATORS and not any(
+               _within(item.importer, f"{PACKAGE}.{unit}") for unit in SIMULATOR_HOMES)]
     assert not bad, _lines(bad)
 
 

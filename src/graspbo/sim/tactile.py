@@ -117,7 +117,7 @@ class TactileSensor:
         self.hand = hand
         self.centers = spec.taxel_centers(hand)
 
-    def _weights(self, local: np.ndarray) -> np.ndarray | None:
+    def pad_weights(self, local: np.ndarray) -> np.ndarray | None:
         """Kernel weights (rows, cols) of a point in the distal frame, or None if unsensed."""
         spec, centers = self.spec, self.centers
         if abs(local[0] - centers[0, 0, 0]) > spec.pad_depth:
@@ -152,7 +152,7 @@ class TactileSensor:
                     continue
                 origin, rotation = frames[point.link]
                 local = rotation.T @ (point.position_on_hand - origin)
-                weights = self._weights(local)
+                weights = self.pad_weights(local)
                 if weights is None:
                     continue
                 # Force of the object on the pad, in the link frame; the pad faces local -x,

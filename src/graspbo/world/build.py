@@ -28,11 +28,18 @@ def build_world(spec: WorldSpec) -> Executor:
     ``spec.taxel_noise`` when given), seeded by ``spec.seed``; with a ``spec.perturbation`` it is
     wrapped in :class:`graspbo.sim.perturbed.PerturbedExecutor`, seeded by ``spec.seed`` too.
 
+    With ``spec.engine == "mujoco"`` the same fields build a
+    :class:`graspbo.engines.mujoco.executor.MujocoExecutor` (free hand, no perturbation yet).
+
     Raises
     ------
     graspbo.sim.objects.ObjectNotFoundError, graspbo.sim.objects.ObjectPlacementError
         The object cannot be found, loaded or placed.
+    ValueError
+        A MuJoCo world with the arm or a perturbation (not built in MuJoCo yet).
     """
+    if spec.engine == "mujoco":
+        return _mujoco_world(spec)
     from graspbo.sim.executor import SimExecutor
     from graspbo.sim.tactile import TactileSpec
 
@@ -48,6 +55,24 @@ def build_world(spec: WorldSpec) -> Executor:
     except Exception:
         executor.close()
         raise
+
+
+def _mujoco_world(spec: WorldSpec) -> Executor:
+    """The MuJoCo executor of ``spec`` (free hand, unperturbed)."""
+    if spec.robot.mount != "free":
+        raise ValueError("the arm is not built in MuJoCo yet: use engine 'pybullet' for the "
+                         "arm, or the free hand in MuJoCo")
+    if spec.perturbation is not None:
+        raise ValueError("the perturbed world is not built in MuJoCo yet: use engine "
+                         "'pybullet' for a perturbation, or no perturbation in MuJoCo")
+    from graspbo.engines.mujoco.executor import MujocoExecutor
+    from graspbo.sim.tactile import TactileSpec
+
+    x, y, yaw = spec.object.placement
+    tactile = None if spec.taxel_noise is None else TactileSpec(noise_std=spec.taxel_noise)
+    return MujocoExecutor.build(spec.object.source, sensing=spec.sensing, tactile=tactile,
+                                ycb_dir=spec.object.ycb_dir, seed=spec.seed,
+                                scale=spec.object.scale, object_xy=(x, y), object_yaw=yaw)
 
 
 def perturbed_view(executor: SimExecutor, perturbation: PerturbationSpec, *,

@@ -18,8 +18,8 @@ from graspbo.choices import MODES, SENSING, Mode, SensingKind
 from graspbo.world.perturbation import PerturbationSpec
 
 #: The physics engines a world can be built in.
-Engine = Literal["pybullet"]
-ENGINES: tuple[Engine, ...] = ("pybullet",)
+Engine = Literal["pybullet", "mujoco"]
+ENGINES: tuple[Engine, ...] = ("pybullet", "mujoco")
 #: The hands a world can hold: the paper's CLASH, generated from its hand spec.
 HANDS = ("clash",)
 
@@ -91,8 +91,8 @@ class WorldSpec:
         The object and its placement.
     robot : RobotSpec
         The hand and its mount.
-    engine : {"pybullet"}
-        The physics engine.
+    engine : {"pybullet", "mujoco"}
+        The physics engine (MuJoCo: the free hand only, unperturbed, so far).
     sensing : {"ideal", "tactile"}
         Contacts as the simulator has them, or rebuilt from the taxels.
     taxel_noise : float or None

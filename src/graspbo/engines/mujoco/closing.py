@@ -1,0 +1,66 @@
+"""The closing of the hand in MuJoCo: the closing law's gains on the actuators and its command.
+
+The law is :class:`graspbo.sim.closing.ClosingLaw` (per-joint stiffness, damping and torque
+limit; the reference travelling from the preshape to the target at the spec's closing speed).
+Here it is carried by the model's actuators (:func:`graspbo.engines.mujoco.mjcf.closure_gains`)
+and driven by one closure command ``s(t)`` shared by every joint, so MuJoCo integrates the
+damping implicitly. :func:`close_hand` runs it until the joints settle, with the settings and
+the settle criterion of the PyBullet closing (:class:`graspbo.sim.closing.ClosingSettings`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from graspbo.engines.mujoco.mjcf import closure_gains
+from graspbo.engines.mujoco.scene import MujocoScene
+from graspbo.sim.closing import ClosingLaw, ClosingSettings
+from graspbo.sim.scene import PhysicsFault
+
+
+def set_law(scene: MujocoScene, law: ClosingLaw) -> None:
+    """Put ``law``'s gains (its stiffness) on the scene's actuators."""
+    gain, bias, limit = closure_gains(law)
+    model = scene.model
+    model.actuator_gainprm[:, :1] = gain
+    model.actuator_biasprm[:, :3] = bias
+    model.actuator_forcerange[:] = np.column_stack([-limit, limit])
+
+
+def command(scene: MujocoScene, law: ClosingLaw, t: float) -> None:
+    """Set the closure command for time ``t`` after the closing started."""
+    duration = law.closing_duration
+    scene.data.ctrl[:] = 1.0 if duration <= 0.0 else min(max(t / duration, 0.0), 1.0)
+
+
+def close_hand(scene: MujocoScene, law: ClosingLaw, settings: ClosingSettings) -> float:
+    """Close the placed hand until its joints settle or the cap; the simulated closing time.
+
+    Raises
+    ------
+    PhysicsFault
+        The state became non-finite, the object was lost, or it still ran away at the cap.
+    """
+    set_law(scene, law)
+    dt = scene.physics.time_step
+    quiet_needed = scene.physics.steps(settings.settle_window)
+    quiet = 0
+    max_steps = scene.physics.steps(max(settings.max_time, law.closing_duration))
+    for step in range(max_steps):
+        t = step * dt
+        command(scene, law, t)
+        scene.step()
+        if step % 10 == 0:
+            scene.check_physics(scene.object_position(), settings.lost_distance)
+        if t < law.closing_duration:
+            continue
+        still = np.abs(scene.joint_velocities()).max() < settings.settle_velocity
+        quiet = quiet + 1 if still else 0
+        if quiet >= quiet_needed:
+            return (step + 1) * dt
+    if scene.object_speed() > settings.runaway_speed:
+        raise PhysicsFault("step_budget")
+    return max_steps * dt
+
+
+__all__ = ["close_hand", "command", "set_law"]

@@ -1,0 +1,236 @@
+"""Grasp execution in MuJoCo for the free-floating hand: the executor contract
+(:class:`graspbo.executor.Executor`) over a :class:`~graspbo.engines.mujoco.scene.MujocoScene`.
+
+For every pose the scene is restored, the open hand is put at the pose (infeasible when it
+penetrates the table, as :class:`graspbo.sim.mounts.FreeMount` rules; the hand links
+penetrating the object are counted), the fingers close under the compliant closing law, the
+contacts are averaged over settled steps and read as MuJoCo and the taxels report them, and,
+when asked, the grasp is lifted and held. Settings, the outcome's shape and the random draws
+of the taxel noise are those of :class:`graspbo.sim.executor.SimExecutor`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from types import TracebackType
+
+import numpy as np
+
+from graspbo.engines.mujoco.closing import close_hand, command
+from graspbo.engines.mujoco.contacts import ContactAverage, contact_jacobian, read_contact_points
+from graspbo.engines.mujoco.lift import lift_and_hold
+from graspbo.engines.mujoco.mjcf import MujocoPhysics
+from graspbo.engines.mujoco.parts import object_parts
+from graspbo.engines.mujoco.references import mujoco_references
+from graspbo.engines.mujoco.render import render_scene
+from graspbo.engines.mujoco.scene import MujocoScene
+from graspbo.engines.mujoco.tactile import ideal_readings, taxel_contacts
+from graspbo.grasp.normalization import MetricReferences
+from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing
+from graspbo.sim.closing import ClosingLaw, ClosingSettings
+from graspbo.sim.hand.spec import HandSpec
+from graspbo.sim.lift import LiftSettings, failed_lift
+from graspbo.sim.objects.catalogue import ObjectModel, load_object
+from graspbo.sim.recording import ContactRecord, OutcomeBuilder, pose_seed
+from graspbo.sim.scene import PhysicsFault
+from graspbo.sim.tactile import TactileSensor, TactileSpec
+from graspbo.sim.world import TableSpec
+
+
+class MujocoExecutor:
+    """Executes grasp poses of the free-floating hand in a MuJoCo scene.
+
+    Parameters
+    ----------
+    scene : MujocoScene
+        The world (its state saved).
+    sensing : {"ideal", "tactile"}
+        Which contacts the outcome's metrics use.
+    tactile : TactileSpec or None
+        Taxel model; default :class:`TactileSpec` ().
+    seed : int
+        Seed of the tactile noise.
+    closing, lift : settings
+        As :class:`graspbo.sim.executor.SimExecutor` takes them.
+
+    Build one with :meth:`build`.
+    """
+
+    def __init__(self, scene: MujocoScene, *, sensing: Sensing = "ideal",
+                 tactile: TactileSpec | None = None, seed: int = 0,
+                 closing: ClosingSettings | None = None,
+                 lift: LiftSettings | None = None) -> None:
+        if sensing not in ("ideal", "tactile"):
+            raise ValueError(f"sensing must be 'ideal' or 'tactile', got {sensing!r}")
+        self.scene = scene
+        self.sensing: Sensing = sensing
+        self.tactile = TactileSensor(tactile or TactileSpec(), scene.hand_spec)
+        self.seed = int(seed)
+        self.closing = closing or ClosingSettings()
+        self.lift_settings = lift or LiftSettings()
+        self._references: dict[tuple[float, int], MetricReferences] = {}
+
+    @classmethod
+    def build(cls, obj: ObjectModel | str | Path, *, hand: HandSpec | None = None,
+              physics: MujocoPhysics | None = None, table: TableSpec | None = None,
+              ycb_dir: str | Path | None = None, object_xy: tuple[float, float] = (0.0, 0.0),
+              object_yaw: float = 0.0, scale: float = 1.0, sensing: Sensing = "ideal",
+              tactile: TactileSpec | None = None, seed: int = 0,
+              closing: ClosingSettings | None = None,
+              lift: LiftSettings | None = None) -> MujocoExecutor:
+        """Build the scene of ``obj`` (a model, catalogue name or file; the arguments of
+        :meth:`graspbo.sim.executor.SimExecutor.build` for a free hand).
+
+        Raises
+        ------
+        graspbo.sim.objects.ObjectNotFoundError, graspbo.sim.objects.ObjectPlacementError
+            The object cannot be found, read or placed.
+        """
+        model = obj if isinstance(obj, ObjectModel) else load_object(obj, ycb_dir=ycb_dir)
+        if scale != 1.0:
+            model = model.scaled(scale)
+        spec = tactile or TactileSpec()
+        scene = MujocoScene(object_parts(model), hand or HandSpec(), spec,
+                            physics or MujocoPhysics(), table or TableSpec(),
+                            object_xy=object_xy, object_yaw=object_yaw)
+        return cls(scene, sensing=sensing, tactile=spec, seed=seed, closing=closing, lift=lift)
+
+    # ------------------------------------------------------------------ the Executor contract
+    @property
+    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """World AABB ``(lower, upper)`` of the settled object."""
+        return self.scene.object_bounds
+
+    @property
+    def object_center(self) -> np.ndarray:
+        """Centre of mass of the settled object, world frame, shape (3,)."""
+        return self.scene.object_center
+
+    @property
+    def torque_scale(self) -> float:
+        """The object's maximum radius (torque scaling of the wrench metrics), metres."""
+        return self.scene.torque_scale
+
+    @property
+    def hand_spec(self) -> HandSpec:
+        """The simulated hand."""
+        return self.scene.hand_spec
+
+    @property
+    def finger_length(self) -> float:
+        """Length of a finger, palm to tip, metres."""
+        return self.scene.hand_spec.finger_length
+
+    def metric_references(self, mu: float, edges: int) -> MetricReferences:
+        """The object's best surface-triple metrics and the hand's uniformity maximum
+        (:func:`graspbo.engines.mujoco.references.mujoco_references`), kept per friction
+        model."""
+        key = (float(mu), int(edges))
+        if key not in self._references:
+            self._references[key] = mujoco_references(self.scene, mu=mu, edges=edges)
+        return self._references[key]
+
+    def check(self, pose: GraspPose) -> str | None:
+        """``"workbench_collision"`` when the open hand at ``pose`` penetrates the table."""
+        self.scene.place_palm(pose.position, pose.orientation)
+        return "workbench_collision" if self.scene.hand_touches_table() else None
+
+    def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
+        """:meth:`check` of every pose, in order."""
+        return [self.check(pose) for pose in poses]
+
+    def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
+        """Distance from each palm along its approach axis (palm +z) to the object, metres;
+        ``inf`` where the axis misses it within twice the finger length."""
+        return self.scene.approach_distances(
+            np.array([pose.position for pose in poses]).reshape(-1, 3),
+            np.array([pose.orientation for pose in poses]).reshape(-1, 4),
+            2.0 * self.finger_length)
+
+    def execute(self, pose: GraspPose, *, lift: bool = False) -> GraspOutcome:
+        """Place the open hand at ``pose``, close it, read the contacts (and lift if asked).
+
+        Never raises for physics problems: they end the evaluation with ``outcome.failure``.
+        """
+        scene = self.scene
+        build = OutcomeBuilder(self.sensing, scene.torque_scale, scene.object_center)
+        if self.check(pose) is not None:
+            return build.infeasible("workbench_collision")
+        colliding = scene.colliding_links(self.closing.penetration_tolerance)
+        try:
+            law = ClosingLaw(scene.hand_spec, pose.stiffness)
+            t = close_hand(scene, law, self.closing)
+            average = ContactAverage(scene.hand_spec)
+            for _ in range(self.closing.averaging_steps):
+                command(scene, law, t)
+                scene.step()
+                t += scene.physics.time_step
+                average.add(read_contact_points(scene))
+            position = scene.object_position()
+            scene.check_physics(position, self.closing.lost_distance)
+            record = self._record(average, np.random.default_rng(pose_seed(self.seed, pose)))
+            joint_angles = scene.joint_angles()
+            result = self._lift(pose, average) if lift else None
+        except PhysicsFault as fault:
+            return build.failed(fault.reason)
+        return build.grasped(
+            record, colliding_links=colliding, joint_angles=joint_angles,
+            object_center=position,
+            object_displacement=float(np.linalg.norm(position - scene.object_center)),
+            lift=result)
+
+    def lift(self, pose: GraspPose) -> LiftResult:
+        """Execute the pose, then raise and hold; the lift test's result."""
+        outcome = self.execute(pose, lift=True)
+        if outcome.lift is not None:
+            return outcome.lift
+        return failed_lift(outcome.infeasible_reason or outcome.failure or "collision")
+
+    def render(self, pose: GraspPose, *, width: int = 320, height: int = 240) -> bytes:
+        """PNG of the hand closed at ``pose`` (:func:`graspbo.engines.mujoco.render.render_scene`).
+
+        Raises
+        ------
+        graspbo.engines.mujoco.render.RenderUnavailable
+            No OpenGL backend (EGL or OSMesa) can be started on this machine.
+        """
+        self.execute(pose)
+        return render_scene(self.scene, width=width, height=height)
+
+    def close(self) -> None:
+        """Nothing to release: the model and data are freed with the executor, and every
+        picture closes its own renderer (kept for the contract; idempotent)."""
+
+    def __enter__(self) -> MujocoExecutor:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ internals
+    def _record(self, average: ContactAverage, rng: np.random.Generator) -> ContactRecord:
+        scene, sensor = self.scene, self.tactile
+        true_contacts = average.contacts(scene.hand_spec.distal_links)
+        ideal = ideal_readings(scene, sensor, average.samples)
+        taxels = sensor.sense(ideal, rng)
+        tactile_contacts = taxel_contacts(scene, sensor, taxels)
+        return ContactRecord(
+            true_contacts=tuple(true_contacts),
+            tactile_contacts=tuple(tactile_contacts),
+            all_contacts=tuple(average.contacts()),
+            true_jacobian=contact_jacobian(scene, true_contacts),
+            tactile_jacobian=contact_jacobian(scene, tactile_contacts),
+            taxels=taxels,
+            true_contact_points=sensor.active_taxels(ideal),
+            tactile_contact_points=sensor.active_taxels(taxels),
+        )
+
+    def _lift(self, pose: GraspPose, average: ContactAverage) -> LiftResult:
+        if not average.contacts():
+            return failed_lift("not_grasped")
+        return lift_and_hold(self.scene, pose, self.lift_settings, self.closing.lost_distance)
+
+
+__all__ = ["MujocoExecutor"]

@@ -1,0 +1,292 @@
+"""The MuJoCo scene: one model and data with the table, the settled object and the free hand.
+
+As :class:`graspbo.sim.scene.Scene` does in PyBullet: the object is placed (its box centred at
+the given (x, y), its bottom on the table top, turned by the yaw) and settles while the hand
+waits far above, and the state is saved; every evaluation starts from it again
+(``mj_setState`` of the full integration state, so the same pose always replays the same
+steps). Everything that acts on the scene goes through its methods.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from graspbo.engines.mujoco.mjcf import (
+    OBJECT,
+    OBJECT_GROUP,
+    PALM,
+    PALM_TARGET,
+    MujocoPhysics,
+    scene_mjcf,
+)
+from graspbo.engines.mujoco.parts import ObjectParts
+from graspbo.sim.hand.spec import HandSpec
+from graspbo.sim.objects import ObjectPlacementError
+from graspbo.sim.scene import PARK_HEIGHT, PhysicsFault
+from graspbo.sim.tactile import TactileSpec
+from graspbo.sim.world import TableSpec
+from graspbo.transforms import quaternion_to_matrix, yaw_matrix
+
+#: The state :meth:`MujocoScene.save` keeps: everything a step depends on.
+STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+#: The object counts as resting when its speed (and a tenth of its angular speed) stays below
+#: this for :data:`SETTLE_WINDOW` seconds, m/s (the PyBullet scene's criterion).
+SETTLE_SPEED, SETTLE_WINDOW = 1e-3, 0.1
+#: How far (m) the settled object's lowest point may be from the table top (a resting contact
+#: penetrates by a fraction of a millimetre; a centimetre means it fell off or sank through).
+RESTING_TOLERANCE = 0.01
+
+
+def mujoco_quaternion(xyzw: np.ndarray) -> np.ndarray:
+    """MuJoCo's (w, x, y, z) of a project quaternion (x, y, z, w)."""
+    x, y, z, w = np.asarray(xyzw, dtype=float)
+    return np.array([w, x, y, z])
+
+
+class MujocoScene:
+    """The table, the object resting on it and the free hand, in one MuJoCo model.
+
+    Parameters
+    ----------
+    parts : ObjectParts
+        The object's convex parts, mass and friction.
+    hand : HandSpec
+        The hand.
+    tactile : TactileSpec
+        The taxel layout of the pads (their sites in the model).
+    physics : MujocoPhysics
+        Step, gravity, friction cone settings.
+    table : TableSpec
+        The table.
+    object_xy, object_yaw : placement
+        Where the object's box is centred before it settles, and its yaw, radians.
+
+    Raises
+    ------
+    ObjectPlacementError
+        The object did not come to rest on the table.
+    """
+
+    def __init__(self, parts: ObjectParts, hand: HandSpec, tactile: TactileSpec,
+                 physics: MujocoPhysics, table: TableSpec, *,
+                 object_xy: tuple[float, float] = (0.0, 0.0), object_yaw: float = 0.0) -> None:
+        self.parts = parts
+        self.hand_spec = hand
+        self.physics = physics
+        self.table_spec = table
+        rotation = yaw_matrix(object_yaw)
+        points = parts.surface_points() @ rotation.T
+        low, high = points.min(axis=0), points.max(axis=0)
+        position = np.array([object_xy[0] - (low[0] + high[0]) / 2.0,
+                             object_xy[1] - (low[1] + high[1]) / 2.0,
+                             table.top_height - low[2]])
+        park = np.array([object_xy[0], object_xy[1], table.top_height + PARK_HEIGHT])
+        self.model = mujoco.MjModel.from_xml_string(scene_mjcf(
+            hand, tactile, parts, table, physics, position, rotation, park))
+        self.data = mujoco.MjData(self.model)
+        self._ids()
+        self._settle()
+        self._state = np.zeros(mujoco.mj_stateSize(self.model, STATE))
+        mujoco.mj_getState(self.model, self.data, self._state, STATE)
+        self._rest_position = self.object_position()
+        world = self.object_surface_points()
+        lower, upper = world.min(axis=0), world.max(axis=0)
+        self._bounds = (lower, upper)
+        self._torque_scale = float(np.linalg.norm(world - self._rest_position, axis=1).max())
+        if abs(lower[2] - table.top_height) > RESTING_TOLERANCE:
+            raise ObjectPlacementError(
+                f"the object {parts.label!r} did not come to rest on the table (its lowest "
+                f"point ended {lower[2] - table.top_height:+.3f} m from the table top)")
+
+    def _ids(self) -> None:
+        model, spec = self.model, self.hand_spec
+        self.object_body = model.body(OBJECT).id
+        self.palm_body = model.body(PALM).id
+        self.table_geom = model.geom("table").id
+        self.object_geoms = frozenset(int(g) for g in np.flatnonzero(
+            model.geom_bodyid == self.object_body))
+        #: Hand geom id -> the hand spec's link index (-1: the palm).
+        self.hand_links = {model.geom(name).id: index - 1
+                           for index, name in enumerate((PALM, *spec.link_names))}
+        self.link_bodies = [model.body(name).id for name in spec.link_names]
+        self.joint_qpos = np.array([model.joint(n).qposadr[0] for n in spec.joint_names])
+        self.joint_dofs = np.array([model.joint(n).dofadr[0] for n in spec.joint_names])
+        self.palm_qpos = model.joint(PALM).qposadr[0]
+        self.palm_dof = model.joint(PALM).dofadr[0]
+        self.object_dof = model.joint(OBJECT).dofadr[0]
+        self.mocap = model.body(PALM_TARGET).mocapid[0]
+
+    def _settle(self) -> None:
+        quiet, needed = 0, self.physics.steps(SETTLE_WINDOW)
+        self.reset_joints(self.hand_spec.preshape_angles)
+        for _ in range(self.physics.steps(self.physics.object_settle_time)):
+            self.step()
+            speed = self.data.qvel[self.object_dof:self.object_dof + 6]
+            moving = max(np.linalg.norm(speed[:3]), 0.1 * np.linalg.norm(speed[3:])) > SETTLE_SPEED
+            quiet = 0 if moving else quiet + 1
+            if quiet >= needed:
+                return
+
+    # ------------------------------------------------------------------ the settled object
+    @property
+    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """World AABB ``(lower, upper)`` of the settled object's parts (exact: the parts'
+        vertices)."""
+        return self._bounds[0].copy(), self._bounds[1].copy()
+
+    @property
+    def object_center(self) -> np.ndarray:
+        """Centre of mass of the settled object, world frame, shape (3,)."""
+        return self._rest_position.copy()
+
+    @property
+    def torque_scale(self) -> float:
+        """Largest distance from the centre of mass to the object's surface, metres."""
+        return self._torque_scale
+
+    def object_position(self) -> np.ndarray:
+        """The object's current centre of mass, world frame, shape (3,)."""
+        return self.data.xipos[self.object_body].copy()
+
+    def object_surface_points(self) -> np.ndarray:
+        """The object's surface points (:meth:`ObjectParts.surface_points`) where it is now."""
+        rotation = self.data.xmat[self.object_body].reshape(3, 3)
+        return self.parts.surface_points() @ rotation.T + self.data.xpos[self.object_body]
+
+    # ------------------------------------------------------------------ state and the hand
+    def restore(self) -> None:
+        """Return to the saved state (object settled, hand parked open, command zero)."""
+        mujoco.mj_setState(self.model, self.data, self._state, STATE)
+        mujoco.mj_forward(self.model, self.data)
+
+    def reset_joints(self, angles: np.ndarray) -> None:
+        """Teleport the finger joints to ``angles`` at rest."""
+        self.data.qpos[self.joint_qpos] = angles
+        self.data.qvel[self.joint_dofs] = 0.0
+
+    def joint_angles(self) -> np.ndarray:
+        """Finger joint angles, radians, shape (n_joints,)."""
+        return self.data.qpos[self.joint_qpos].copy()
+
+    def joint_velocities(self) -> np.ndarray:
+        """Finger joint velocities, rad/s, shape (n_joints,)."""
+        return self.data.qvel[self.joint_dofs].copy()
+
+    def place_palm(self, position: np.ndarray, orientation: np.ndarray) -> None:
+        """Restore, then teleport the open hand's palm frame (and the weld's target) to a
+        world pose (quaternion x, y, z, w), at rest, and update the contacts."""
+        self.restore()
+        quat = mujoco_quaternion(orientation)
+        self.data.qpos[self.palm_qpos:self.palm_qpos + 3] = position
+        self.data.qpos[self.palm_qpos + 3:self.palm_qpos + 7] = quat
+        self.data.qvel[self.palm_dof:self.palm_dof + 6] = 0.0
+        self.move_palm(position, orientation)
+        self.reset_joints(self.hand_spec.preshape_angles)
+        mujoco.mj_forward(self.model, self.data)
+
+    def move_palm(self, position: np.ndarray, orientation: np.ndarray) -> None:
+        """Move the mocap body the palm is welded to."""
+        self.data.mocap_pos[self.mocap] = position
+        self.data.mocap_quat[self.mocap] = mujoco_quaternion(orientation)
+
+    def palm_frame_position(self, world: np.ndarray) -> np.ndarray:
+        """A world point in the palm's frame, shape (3,)."""
+        rotation = self.data.xmat[self.palm_body].reshape(3, 3)
+        return rotation.T @ (world - self.data.xpos[self.palm_body])
+
+    def step(self) -> None:
+        """Advance the simulation by one time step."""
+        mujoco.mj_step(self.model, self.data)
+
+    # ------------------------------------------------------------------ queries
+    def _hand_contacts(self, other: frozenset[int]) -> list[tuple[int, float, int]]:
+        """(hand link, signed distance, contact index) of the current hand-``other`` contacts."""
+        found = []
+        for index in range(self.data.ncon):
+            contact = self.data.contact[index]
+            pair = (int(contact.geom1), int(contact.geom2))
+            for hand_geom, other_geom in (pair, pair[::-1]):
+                if hand_geom in self.hand_links and other_geom in other:
+                    found.append((self.hand_links[hand_geom], float(contact.dist), index))
+        return found
+
+    def hand_touches_table(self) -> bool:
+        """True when the hand penetrates the table."""
+        return any(dist < 0.0 for _, dist, _ in self._hand_contacts(
+            frozenset({self.table_geom})))
+
+    def colliding_links(self, tolerance: float) -> tuple[str, ...]:
+        """Names of the hand links penetrating the object by more than ``tolerance``, palm
+        first then in joint order."""
+        links = {link for link, dist, _ in self._hand_contacts(self.object_geoms)
+                 if dist < -tolerance}
+        return tuple(self.hand_spec.link_name(link) for link in sorted(links))
+
+    def object_touches_table(self) -> bool:
+        """True when the object presses on the table."""
+        return self._object_pressed({self.table_geom})
+
+    def object_touches_hand(self) -> bool:
+        """True when the object presses on the hand."""
+        return self._object_pressed(set(self.hand_links))
+
+    def _object_pressed(self, geoms: set[int]) -> bool:
+        force = np.zeros(6)
+        for index in range(self.data.ncon):
+            contact = self.data.contact[index]
+            pair = {int(contact.geom1), int(contact.geom2)}
+            if pair & self.object_geoms and pair & geoms:
+                mujoco.mj_contactForce(self.model, self.data, index, force)
+                if force[0] > 0.0:
+                    return True
+        return False
+
+    def check_physics(self, object_position: np.ndarray, lost_distance: float) -> None:
+        """Raise :class:`PhysicsFault` for a non-finite state or an object that left the table
+        (the PyBullet scene's rule).
+
+        Raises
+        ------
+        PhysicsFault
+            ``"physics_nan"`` or ``"object_lost"``.
+        """
+        if not (np.all(np.isfinite(object_position)) and np.all(np.isfinite(self.data.qpos))):
+            raise PhysicsFault("physics_nan")
+        if np.linalg.norm(object_position - self._rest_position) > lost_distance:
+            raise PhysicsFault("object_lost")
+        if object_position[2] < self.table_spec.top_height - 0.02:
+            raise PhysicsFault("object_lost")
+
+    def object_speed(self) -> float:
+        """The object's linear speed, m/s."""
+        return float(np.linalg.norm(self.data.qvel[self.object_dof:self.object_dof + 3]))
+
+    def ray(self, start: np.ndarray, direction: np.ndarray) -> tuple[float, np.ndarray]:
+        """Distance along ``direction`` (a vector; the distance is in its lengths) from
+        ``start`` to the object's surface, and the surface's outward normal there; ``inf``
+        and zeros when the ray misses the object."""
+        groups = np.zeros(6, dtype=np.uint8)
+        groups[OBJECT_GROUP] = 1
+        geom = np.array([-1], dtype=np.int32)
+        normal = np.zeros(3)
+        distance = mujoco.mj_ray(self.model, self.data, np.asarray(start, dtype=float),
+                                 np.asarray(direction, dtype=float), groups, 1, -1, geom, normal)
+        if distance < 0.0 or int(geom[0]) not in self.object_geoms:
+            return np.inf, np.zeros(3)
+        return float(distance), normal
+
+    def approach_distances(self, positions: np.ndarray, orientations: np.ndarray,
+                           reach: float) -> np.ndarray:
+        """Distance from each position along its palm +z axis to the object's surface, metres
+        (``inf`` beyond ``reach`` or off the object); the scene is restored first."""
+        self.restore()
+        if len(positions) == 0:
+            return np.zeros(0)
+        axes = quaternion_to_matrix(orientations)[..., :, 2].reshape(-1, 3)
+        distances = np.array([self.ray(start, axis)[0] for start, axis in zip(
+            positions, axes, strict=True)])
+        return np.where(distances <= reach, distances, np.inf)
+
+
+__all__ = ["STATE", "MujocoScene", "mujoco_quaternion"]

@@ -1,0 +1,80 @@
+"""The fingertip taxels in MuJoCo: the sensor model of :mod:`graspbo.sim.tactile` on MuJoCo's
+contact forces, and the contacts rebuilt from the readings by the one taxel rule.
+
+Each contact point on a distal pad loads the taxels through the sensor's skin kernel
+(:meth:`graspbo.sim.tactile.TactileSensor.pad_weights`), with the force the object exerts on
+the pad (normal and friction) read in the pad's frame as (x, y) shear and z normal; noise,
+saturation and threshold are the sensor's (:meth:`~graspbo.sim.tactile.TactileSensor.sense`);
+the contacts come back through :func:`graspbo.grasp.taxels.patch_force`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from graspbo.engines.mujoco.scene import MujocoScene
+from graspbo.grasp.contact import Contact
+from graspbo.grasp.taxels import patch_force
+from graspbo.sim.contacts import ContactPoint
+from graspbo.sim.tactile import TactileSensor
+
+
+def _distal_frames(scene: MujocoScene) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """World position and rotation of each distal link's frame, by hand link index."""
+    data = scene.data
+    return {link: (data.xpos[scene.link_bodies[link]].copy(),
+                   data.xmat[scene.link_bodies[link]].reshape(3, 3).copy())
+            for link in scene.hand_spec.distal_links}
+
+
+def ideal_readings(scene: MujocoScene, sensor: TactileSensor,
+                   samples: list[list[ContactPoint]]) -> np.ndarray:
+    """Noise-free taxel readings averaged over the steps of contact points ``samples``.
+
+    Returns
+    -------
+    ndarray, shape (n_fingers, rows, cols, 3)
+        (x, y) shear along the pad's width and length axes and z normal force, newtons.
+    """
+    spec = sensor.spec
+    readings = np.zeros((scene.hand_spec.n_fingers, spec.rows, spec.cols, 3))
+    if not samples:
+        return readings
+    frames = _distal_frames(scene)
+    for points in samples:
+        for point in points:
+            if point.link not in frames or point.force <= 0.0:
+                continue
+            origin, rotation = frames[point.link]
+            weights = sensor.pad_weights(rotation.T @ (point.position_on_hand - origin))
+            if weights is None:
+                continue
+            # The pad faces local -x: the object's push on it is compression along local +x.
+            on_pad = rotation.T @ (-point.force * point.normal - point.friction)
+            finger = scene.hand_spec.link_finger(point.link)
+            assert finger is not None
+            readings[finger] += weights[..., None] * np.array([on_pad[1], on_pad[2], on_pad[0]])
+    return readings / len(samples)
+
+
+def taxel_contacts(scene: MujocoScene, sensor: TactileSensor,
+                   taxels: np.ndarray) -> list[Contact]:
+    """One contact per fingertip with active taxels, from the readings alone
+    (:func:`graspbo.grasp.taxels.patch_force`, as
+    :meth:`graspbo.sim.tactile.TactileSensor.contacts` does in PyBullet)."""
+    frames = _distal_frames(scene)
+    result = []
+    for finger, link in enumerate(scene.hand_spec.distal_links):
+        measured = patch_force(taxels[finger], sensor.centers, sensor.spec.threshold)
+        if measured is None:
+            continue
+        origin, rotation = frames[link]
+        shear_x, shear_y, normal = measured.resultant
+        result.append(Contact(position=origin + rotation @ measured.centroid,
+                              normal=-(rotation @ np.array([normal, shear_x, shear_y])),
+                              force=measured.force, finger=finger,
+                              link=scene.hand_spec.link_name(link)))
+    return result
+
+
+__all__ = ["ideal_readings", "taxel_contacts"]

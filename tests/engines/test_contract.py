@@ -1,0 +1,122 @@
+"""The executor contract of the free hand, one test body run in both engines."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from graspbo.executor import Executor
+from graspbo.grasp.metrics import force_closure
+from graspbo.outcome import GraspPose
+from graspbo.sim.executor import top_grasp_pose
+from graspbo.world import ObjectSpec, RobotSpec, WorldSpec, build_world
+
+ENGINES = ("pybullet", "mujoco")
+#: How far the two engines' bounds and centres of the same settled box may differ, metres: the
+#: PyBullet box is found by a grid of rays and keeps one grid step of slack (1/47 of the span,
+#: 1.7 mm on 80 mm), and each engine's resting contact sinks the box by a fraction of a mm.
+AGREEMENT = 0.002
+
+
+@pytest.fixture(scope="module", params=ENGINES)
+def box_world(request: pytest.FixtureRequest, objects: dict[str, Path]) -> Iterator[Executor]:
+    """The free hand and the box, in one engine."""
+    world = build_world(WorldSpec(ObjectSpec(str(objects["box"])), engine=request.param,
+                                  sensing="tactile"))
+    yield world
+    world.close()
+
+
+@pytest.fixture(scope="module")
+def reference_bounds(objects: dict[str, Path]) -> dict[str, tuple[np.ndarray, ...]]:
+    """Bounds and centre of the box in each engine."""
+    found = {}
+    for engine in ENGINES:
+        world = build_world(WorldSpec(ObjectSpec(str(objects["box"])), engine=engine))
+        found[engine] = (*world.object_bounds, world.object_center)
+        world.close()
+    return found
+
+
+def _top(world: Executor, **kwargs: float) -> GraspPose:
+    return top_grasp_pose(world, **kwargs)  # type: ignore[arg-type]
+
+
+def test_bounds_and_centre_agree_between_engines(
+        reference_bounds: dict[str, tuple[np.ndarray, ...]]) -> None:
+    bullet, mujoco = reference_bounds["pybullet"], reference_bounds["mujoco"]
+    for a, b in zip(bullet, mujoco, strict=True):
+        np.testing.assert_allclose(a, b, atol=AGREEMENT)
+    np.testing.assert_allclose(mujoco[1] - mujoco[0], [0.05, 0.05, 0.08], atol=AGREEMENT)
+
+
+def test_world_is_an_executor(box_world: Executor) -> None:
+    assert isinstance(box_world, Executor)
+    assert box_world.finger_length == pytest.approx(0.095)
+
+
+def test_check_refuses_a_palm_inside_the_table(box_world: Executor) -> None:
+    lower, upper = box_world.object_bounds
+    inside = GraspPose(position=[upper[0] + 0.15, 0.0, lower[2] - 0.005],
+                       orientation=[0.0, 0.0, 0.0, 1.0])
+    above = GraspPose(position=[upper[0] + 0.15, 0.0, lower[2] + 0.3],
+                      orientation=[0.0, 0.0, 0.0, 1.0])
+    assert box_world.check_many([inside, above]) == ["workbench_collision", None]
+    outcome = box_world.execute(inside)
+    assert not outcome.feasible and outcome.infeasible_reason == "workbench_collision"
+
+
+def test_surface_distance_of_a_top_pose_is_its_gap(box_world: Executor) -> None:
+    pose = _top(box_world, gap=0.01)
+    miss = GraspPose(position=pose.position + np.array([0.3, 0.0, 0.0]),
+                     orientation=pose.orientation)
+    distances = box_world.surface_distances([pose, miss])
+    assert distances[0] == pytest.approx(0.01, abs=0.002)
+    assert distances[1] == np.inf
+
+
+def test_top_grasp_of_the_box_touches_with_three_fingers_in_force_closure(
+        box_world: Executor) -> None:
+    outcome = box_world.execute(_top(box_world))
+    assert outcome.feasible and outcome.failure is None
+    assert sorted(c.finger for c in outcome.true_contacts) == [0, 1, 2]
+    assert all(c.force > 1.0 for c in outcome.true_contacts)
+    assert force_closure(outcome.true_contacts, mu=0.5, center=box_world.object_center,
+                         torque_scale=outcome.torque_scale)
+    assert len(outcome.tactile_contacts) == 3 and outcome.n_fingertip_contacts >= 10
+    assert outcome.true_jacobian is not None and outcome.true_jacobian.shape == (9, 6)
+    assert outcome.joint_angles.shape == (6,)
+    assert outcome.object_displacement < 0.03
+
+
+def test_same_pose_twice_gives_the_same_outcome(box_world: Executor) -> None:
+    pose = _top(box_world, roll=0.3)
+    first, second = box_world.execute(pose), box_world.execute(pose)
+    np.testing.assert_array_equal(first.joint_angles, second.joint_angles)
+    assert first.taxels is not None and second.taxels is not None
+    np.testing.assert_array_equal(first.taxels, second.taxels)
+
+
+def test_lift_of_a_centred_grasp_holds(box_world: Executor) -> None:
+    result = box_world.lift(_top(box_world))
+    assert result.success, result
+    assert result.rise == pytest.approx(0.10, abs=0.01) and result.slip < 0.005
+
+
+def test_metric_references_are_positive(box_world: Executor) -> None:
+    references = box_world.metric_references(0.5, 8)
+    assert references.eps > 0.0 and references.iso > 0.0 and 0.0 < references.uni <= 1.0
+
+
+def test_the_arm_and_the_perturbed_world_are_refused_in_mujoco(
+        objects: dict[str, Path]) -> None:
+    from graspbo.world import PerturbationSpec
+
+    spec = WorldSpec(ObjectSpec(str(objects["box"])), engine="mujoco")
+    with pytest.raises(ValueError, match="the arm is not built in MuJoCo yet"):
+        build_world(WorldSpec(spec.object, RobotSpec(mount="arm"), engine="mujoco"))
+    with pytest.raises(ValueError, match="perturbed world is not built in MuJoCo yet"):
+        build_world(spec.perturbed(PerturbationSpec()))
