@@ -80,7 +80,7 @@ def test_gated_resume_from_the_data_alone_would_differ(tmp_path, gated_analytic_
     with RunStore(tmp_path / "runs.db") as store:
         uninterrupted = run_loop(GraspProblem(config, executor=executor), store, "a")
     problem = GraspProblem(config, executor=executor)
-    optimizer = make_optimizer(config, problem.pose_space, problem)
+    optimizer = make_optimizer(config.search, problem.pose_space, problem)
     optimizer.tell(np.array([t.x for t in uninterrupted.trials[:7]]),
                    np.array([t.y for t in uninterrupted.trials[:7]]))
     assert not np.array_equal(optimizer.ask(), uninterrupted.trials[7].x)

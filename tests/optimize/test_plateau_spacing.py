@@ -18,14 +18,14 @@ def trial(index: int, closed: bool) -> TrialRecord:
 @pytest.mark.parametrize("strategy", ["graspbo", "robust"])
 def test_gated_searches_space_out_until_the_first_closure(strategy: str) -> None:
     config = OptimizeConfig(object="analytic", strategy=strategy)
-    assert plateau_spacing(config, []) == PLATEAU_SPACING
-    assert plateau_spacing(config, [trial(0, False), trial(1, False)]) == PLATEAU_SPACING
-    assert plateau_spacing(config, [trial(0, False), trial(1, True)]) == 0.0
+    assert plateau_spacing(config.search, []) == PLATEAU_SPACING
+    assert plateau_spacing(config.search, [trial(0, False), trial(1, False)]) == PLATEAU_SPACING
+    assert plateau_spacing(config.search, [trial(0, False), trial(1, True)]) == 0.0
 
 
 def test_the_papers_plain_search_never_spaces_out() -> None:
     config = OptimizeConfig(object="analytic", strategy="paper")
-    assert plateau_spacing(config, [trial(0, False)]) == 0.0
+    assert plateau_spacing(config.search, [trial(0, False)]) == 0.0
 
 
 def test_the_loop_sets_the_spacing_before_every_ask(tmp_path, analytic_executor,

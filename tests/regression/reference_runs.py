@@ -51,7 +51,7 @@ def run_case(settings: dict[str, object]) -> dict[str, object]:
     config = case_config(settings)
     trials = []
     with GraspProblem(config) as problem:
-        optimizer = make_optimizer(config, problem.pose_space)
+        optimizer = make_optimizer(config.search, problem.pose_space)
         for _ in range(config.n_trials):
             x = optimizer.ask()
             point = problem.evaluate(x)

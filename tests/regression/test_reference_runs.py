@@ -70,7 +70,7 @@ def test_optimizer_told_the_reference_history_proposes_its_poses(name: str) -> N
     trials = _reference(name)["trials"]
     config = case_config(CASES[name])
     with GraspProblem(config) as problem:
-        optimizer = make_optimizer(config, problem.pose_space)
+        optimizer = make_optimizer(config.search, problem.pose_space)
         for i, trial in enumerate(trials):
             x = optimizer.ask()
             np.testing.assert_allclose(x, trial["x"], rtol=0.0, atol=PROPOSAL_TOLERANCE,

@@ -125,7 +125,7 @@ def test_study_config_round_trips_and_validates() -> None:
         StudyConfig(**BOX, weights=())
     supported = StudyConfig(**BOX, weights=(0.0, 0.5, 0.0, 0.0, 0.5))
     assert StudyConfig.from_dict(supported.to_dict()) == supported
-    assert supported.optimize_config().weights == (0.0, 0.5, 0.0, 0.0, 0.5)
+    assert supported.scoring.weights.as_tuple() == (0.0, 0.5, 0.0, 0.0, 0.5)
     with pytest.raises(ValueError, match="center"):
         StudyConfig(**{**BOX, "center": (1.0, 0.0, 0.05)})
     with pytest.raises(ValueError, match="objective"):

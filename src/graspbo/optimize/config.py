@@ -14,10 +14,7 @@ from graspbo.choices import (
     DEFAULT_N_INIT,
     MODES,
     OBJECTIVES,
-    OPTIMIZERS,
     SENSING,
-    SPACES,
-    STRATEGIES,
     ContactCount,
     Mode,
     ObjectiveKind,
@@ -27,12 +24,9 @@ from graspbo.choices import (
     Strategy,
 )
 from graspbo.grasp import LIFT_WEIGHTS, QualityWeights
+from graspbo.optimize.parts import CheckSpec, ScoringSpec, SearchSpec
 from graspbo.world.spec import ObjectSpec, RobotSpec, WorldSpec
 
-HYPERPARAMETERS = ("mcmc", "map", "ml2")
-
-#: Largest seed: NumPy's generators take seeds in [0, 2**32 - 1] (the service's bound too).
-MAX_SEED = 2**32 - 1
 #: Largest finger stiffness of a run, N·m/rad: the simulated hand's closing law was checked to
 #: settle at the default time step up to about 2 (CLASH spans 0.1, soft, to 1.0, stiff).
 MAX_STIFFNESS = 2.0
@@ -131,12 +125,8 @@ class OptimizeConfig:
     def __post_init__(self) -> None:
         _choice("mode", self.mode, MODES)
         _choice("objective", self.objective, OBJECTIVES)
-        _choice("optimizer", self.optimizer, OPTIMIZERS)
-        _choice("space", self.space, SPACES)
-        _choice("hyperparameters", self.hyperparameters, HYPERPARAMETERS)
         _choice("sensing", self.sensing, SENSING)
         _choice("contact_count", self.contact_count, CONTACT_COUNTS)
-        _choice("strategy", self.strategy, STRATEGIES)
         for name in ("robustness_candidates", "robustness_attempts", "robustness_extension"):
             value = getattr(self, name)
             if isinstance(value, bool) or int(value) != value or value < 0:
@@ -144,23 +134,8 @@ class OptimizeConfig:
                                  f"{value}")
         if not self.object:
             raise ValueError("object must be a catalogue name or a file path")
-        if isinstance(self.n_init, bool) or int(self.n_init) != self.n_init or self.n_init < 1:
-            raise ValueError(f"init must be an integer >= 1, got {self.n_init}")
-        if (
-            isinstance(self.iterations, bool)
-            or int(self.iterations) != self.iterations
-            or self.iterations < 0
-        ):
-            raise ValueError(f"iterations must be an integer >= 0, got {self.iterations}")
-        if (
-            isinstance(self.seed, bool)
-            or int(self.seed) != self.seed
-            or not 0 <= self.seed <= MAX_SEED
-        ):
-            raise ValueError(f"seed must be an integer from 0 to {MAX_SEED}, got {self.seed}")
-        if self.stiffness is not None and not 0.0 < self.stiffness <= MAX_STIFFNESS:
-            raise ValueError(f"stiffness must be a number above 0 and at most {MAX_STIFFNESS:g} "
-                             f"N·m/rad, got {self.stiffness}")
+        _ = self.search  # its part checks the budget, the seed and the search choices
+        check_stiffness(self.stiffness)
         weights = self.weights or default_weights(self.strategy)
         object.__setattr__(self, "weights", tuple(float(w) for w in weights))
         QualityWeights.of(self.weights)  # raises a ValueError naming what is wrong
@@ -184,6 +159,23 @@ class OptimizeConfig:
             object=ObjectSpec(source=self.object, scale=self.scale, placement=self.object_pose,
                               ycb_dir=self.ycb_dir),
             robot=RobotSpec(mount=self.mode), sensing=self.sensing, seed=self.seed)
+
+    @property
+    def search(self) -> SearchSpec:
+        """How the run searches (strategy, optimizer, budget, seed)."""
+        return SearchSpec(self.strategy, self.optimizer, self.hyperparameters, self.space,
+                          self.n_init, self.iterations, self.seed)
+
+    @property
+    def scoring(self) -> ScoringSpec:
+        """How the run scores its grasps (the evaluation function and its friction model)."""
+        return ScoringSpec(self.objective, QualityWeights.of(self.weights), self.contact_count)
+
+    @property
+    def check(self) -> CheckSpec:
+        """How the run checks its answer."""
+        return CheckSpec(self.lift_best, self.robustness_candidates, self.robustness_attempts,
+                         self.robustness_extension)
 
     def stored(self) -> dict[str, Any]:
         """The config as a run stores it: its fields, its ``kind`` and its ``world``
@@ -232,6 +224,14 @@ def settings_differences(stored: Mapping[str, Any], given: Mapping[str, Any]) ->
 
 def _json(value: object) -> str:
     return json.dumps(value, ensure_ascii=False)
+
+
+def check_stiffness(stiffness: float | None) -> None:
+    """Raise a ``ValueError`` unless ``stiffness`` is ``None`` (the hand's own) or in
+    ``(0, MAX_STIFFNESS]`` N·m/rad."""
+    if stiffness is not None and not 0.0 < stiffness <= MAX_STIFFNESS:
+        raise ValueError(f"stiffness must be a number above 0 and at most {MAX_STIFFNESS:g} "
+                         f"N·m/rad, got {stiffness}")
 
 
 def default_weights(strategy: str) -> tuple[float, ...]:

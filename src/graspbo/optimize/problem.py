@@ -12,9 +12,9 @@ from graspbo.bo import BayesianOptimizer, RandomSearch, SobolSearch
 from graspbo.bo.base import AskTellOptimizer
 from graspbo.choices import GATED_STRATEGIES
 from graspbo.executor import Executor, SurfaceQueries
-from graspbo.grasp import DEFAULT_CONE_EDGES, DEFAULT_FRICTION, QualityWeights
-from graspbo.objective import Evaluation, PoseSpace, make_evaluation, records_force_closure
+from graspbo.objective import Evaluation, PoseSpace, records_force_closure
 from graspbo.optimize.config import OptimizeConfig
+from graspbo.optimize.parts import SearchSpec
 from graspbo.optimize.space import decode_pose, decode_poses, make_pose_space
 from graspbo.outcome import GraspOutcome, GraspPose
 from graspbo.sim.objects.units import graspable_size, units_hint
@@ -28,9 +28,9 @@ from graspbo.world import PerturbationSpec, WorldSpec, build_world
 PLATEAU_SPACING = 0.01
 
 
-def plateau_spacing(config: OptimizeConfig, trials: Sequence[TrialRecord]) -> float:
-    """The spacing (see :attr:`BayesianOptimizer.spacing`) of the next proposal of ``config``'s
-    search after ``trials``.
+def plateau_spacing(search: SearchSpec, trials: Sequence[TrialRecord]) -> float:
+    """The spacing (see :attr:`BayesianOptimizer.spacing`) of the next proposal of the search
+    ``search`` after ``trials``.
 
     Until a trial reaches force closure the objective only counts contacts (the Contact and
     Approximation Rewards' plateau), and a model fitted to it, nearly interpolating, proposes
@@ -38,7 +38,7 @@ def plateau_spacing(config: OptimizeConfig, trials: Sequence[TrialRecord]) -> fl
     then keeps :data:`PLATEAU_SPACING` from its trials, which spreads those proposals over the
     plateau; after the first closure, and for the paper's plain BO, it is 0.
     """
-    if config.strategy not in GATED_STRATEGIES or any(records_force_closure(t.components)
+    if search.strategy not in GATED_STRATEGIES or any(records_force_closure(t.components)
                                                       for t in trials):
         return 0.0
     return PLATEAU_SPACING
@@ -69,9 +69,9 @@ def size_warning(lower: np.ndarray, upper: np.ndarray, finger_length: float,
             + (hint if hint is not None else "it may be the wrong object or size"))
 
 
-def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
+def make_optimizer(search: SearchSpec, pose_space: PoseSpace,
                    problem: GraspProblem | None = None) -> AskTellOptimizer:
-    """The optimizer of ``config`` over ``pose_space.space`` (always maximizing y).
+    """The optimizer of the search ``search`` over ``pose_space.space`` (always maximizing y).
 
     With ``problem`` and the ``"graspbo"`` strategy, the optimizer gets the executor's cheap
     feasibility check as a known constraint (no trial on a pose it rejects) and the
@@ -82,21 +82,21 @@ def make_optimizer(config: OptimizeConfig, pose_space: PoseSpace,
     (docs/benchmarks.md).
     """
     space = pose_space.space
-    gated = problem is not None and config.strategy in GATED_STRATEGIES
+    gated = problem is not None and search.strategy in GATED_STRATEGIES
     feasible = problem.feasible if gated and problem is not None else None
     preference = (problem.reach_gap if gated and problem is not None
                   and isinstance(problem.executor, SurfaceQueries) else None)
     noise = None
-    if config.strategy == "robust" and config.optimizer == "bo":
+    if search.strategy == "robust" and search.optimizer == "bo":
         # The pose error of the perturbed world the robustness check lifts in.
         spec = PerturbationSpec()
         noise = pose_noise(pose_space, spec.position_error, spec.yaw_error)
-    if config.optimizer == "random":
-        return RandomSearch(space, seed=config.seed, direction="maximize", feasible=feasible)
-    if config.optimizer == "sobol":
-        return SobolSearch(space, seed=config.seed, direction="maximize", feasible=feasible)
-    return BayesianOptimizer(space, n_init=config.n_init, seed=config.seed,
-                             direction="maximize", hyperparameters=config.hyperparameters,
+    if search.optimizer == "random":
+        return RandomSearch(space, seed=search.seed, direction="maximize", feasible=feasible)
+    if search.optimizer == "sobol":
+        return SobolSearch(space, seed=search.seed, direction="maximize", feasible=feasible)
+    return BayesianOptimizer(space, n_init=search.n_init, seed=search.seed,
+                             direction="maximize", hyperparameters=search.hyperparameters,
                              feasible=feasible, preference=preference, input_noise=noise)
 
 
@@ -144,11 +144,9 @@ class GraspProblem:
         self.pose_space = make_pose_space(config.space, lower, upper,
                                           self.executor.object_center,
                                           self.executor.finger_length)
-        self.references = self.executor.metric_references(DEFAULT_FRICTION, DEFAULT_CONE_EDGES)
-        self.evaluate_outcome = make_evaluation(
-            config.objective, QualityWeights.of(config.weights), references=self.references,
-            count=config.contact_count,
-        )
+        scoring = config.scoring
+        self.references = self.executor.metric_references(scoring.friction, scoring.cone_edges)
+        self.evaluate_outcome = scoring.evaluation(self.references)
 
     def decode(self, x: np.ndarray) -> GraspPose:
         """The palm pose of ``x``, with the configured stiffness when it is not optimized."""

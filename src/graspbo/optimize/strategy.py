@@ -17,6 +17,7 @@ from graspbo.bo import BayesianOptimizer
 from graspbo.bo.base import AskTellOptimizer, Phase
 from graspbo.objective import PoseSpace
 from graspbo.optimize.config import OptimizeConfig
+from graspbo.optimize.parts import SearchSpec
 from graspbo.optimize.problem import make_optimizer, plateau_spacing
 from graspbo.store import TrialRecord
 
@@ -77,17 +78,17 @@ class BayesSearch(Search):
     ----------
     optimizer : BayesianOptimizer
         The optimizer.
-    config : OptimizeConfig
-        The run's config (its strategy decides the spacing).
+    search : SearchSpec
+        The run's search (its strategy decides the spacing).
     """
 
-    def __init__(self, optimizer: BayesianOptimizer, config: OptimizeConfig) -> None:
+    def __init__(self, optimizer: BayesianOptimizer, search: SearchSpec) -> None:
         super().__init__(optimizer)
         self.bayes = optimizer
-        self.config = config
+        self.spec = search
 
     def ask(self, trials: Sequence[TrialRecord]) -> np.ndarray:
-        self.bayes.spacing = plateau_spacing(self.config, trials)
+        self.bayes.spacing = plateau_spacing(self.spec, trials)
         return super().ask(trials)
 
     def ask_phases(self) -> dict[str, float]:
@@ -109,9 +110,9 @@ def make_search(config: OptimizeConfig, pose_space: PoseSpace,
                 problem: GraspProblem | None = None) -> Search:
     """The search of ``config`` over ``pose_space`` (the optimizer of
     :func:`graspbo.optimize.problem.make_optimizer`, in its policy)."""
-    optimizer = make_optimizer(config, pose_space, problem)
+    optimizer = make_optimizer(config.search, pose_space, problem)
     if isinstance(optimizer, BayesianOptimizer):
-        return BayesSearch(optimizer, config)
+        return BayesSearch(optimizer, config.search)
     return Search(optimizer)
 
 

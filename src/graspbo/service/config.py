@@ -8,19 +8,17 @@ from typing import Any
 
 import numpy as np
 
-from graspbo.grasp import DEFAULT_CONE_EDGES, DEFAULT_FRICTION, QualityWeights
+from graspbo.grasp import QualityWeights
 from graspbo.grasp.normalization import MetricReferences, box_references
-from graspbo.objective import DEFAULT_ALPHA, EvaluationFunction, PoseSpace, make_evaluation
-from graspbo.optimize import OptimizeConfig
+from graspbo.objective import DEFAULT_ALPHA, EvaluationFunction, PoseSpace
 from graspbo.optimize.config import (
-    HYPERPARAMETERS,
     OBJECTIVES,
-    OPTIMIZERS,
-    SPACES,
     ObjectiveKind,
     OptimizerKind,
     SpaceKind,
+    check_stiffness,
 )
+from graspbo.optimize.parts import ScoringSpec, SearchSpec
 from graspbo.optimize.space import decode_pose, make_pose_space
 from graspbo.outcome import GraspPose
 from graspbo.robot.adapter import DEFAULT_FINGER_LENGTH, box_radius
@@ -152,10 +150,8 @@ class StudyConfig:
         object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
         QualityWeights.of(self.weights)  # a study names its weights: no strategy default
         _choice("objective", self.objective, OBJECTIVES)
-        _choice("optimizer", self.optimizer, OPTIMIZERS)
-        _choice("hyperparameters", self.hyperparameters, HYPERPARAMETERS)
-        _choice("space", self.space, SPACES)
-        self.optimize_config()  # budget, weights, seed and stiffness checks
+        _ = self.search  # its part checks the budget, the seed and the search choices
+        check_stiffness(self.stiffness)
         self.pose_space()  # box, centre inside it, finger length
 
     @property
@@ -177,14 +173,17 @@ class StudyConfig:
         """Total number of trials of the study."""
         return self.n_init + self.iterations
 
-    def optimize_config(self) -> OptimizeConfig:
-        """The equivalent in-process optimization settings (free hand, tactile sensing)."""
-        return OptimizeConfig(
-            object=self.object or "custom", mode="free", objective=self.objective,
-            weights=self.weights, n_init=self.n_init, iterations=self.iterations, seed=self.seed,
-            sensing="tactile", stiffness=self.stiffness, space=self.space,
-            optimizer=self.optimizer, hyperparameters=self.hyperparameters, lift_best=False,
-        )
+    @property
+    def search(self) -> SearchSpec:
+        """How the study searches: the paper's plain BO (a robot's study is not gated by a
+        simulated check), with its budget and seed."""
+        return SearchSpec("paper", self.optimizer, self.hyperparameters, self.space,
+                          self.n_init, self.iterations, self.seed)
+
+    @property
+    def scoring(self) -> ScoringSpec:
+        """How the study scores the robot's grasps."""
+        return ScoringSpec(self.objective, QualityWeights.of(self.weights), alpha=self.alpha)
 
     def pose_space(self) -> PoseSpace:
         """The optimized parameters and their decoding."""
@@ -197,11 +196,11 @@ class StudyConfig:
 
     def evaluation(self) -> EvaluationFunction:
         """The study's evaluation function."""
+        scoring = self.scoring
         references = self.references or box_references(
             self.bounds_lower, self.bounds_upper, self.center, torque_scale=self.object_radius,
-            mu=DEFAULT_FRICTION, edges=DEFAULT_CONE_EDGES)
-        return make_evaluation(self.objective, QualityWeights.of(self.weights), alpha=self.alpha,
-                               references=references)
+            mu=scoring.friction, edges=scoring.cone_edges)
+        return scoring.evaluation(references)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (inverse: :meth:`from_dict`)."""

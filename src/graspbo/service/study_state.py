@@ -58,7 +58,7 @@ class StudyState:
         """The study's optimizer, told exactly the stored trials (rebuilt when it is not)."""
         optimizer = self.optimizer
         if optimizer is None or optimizer.n_observations != len(trials):
-            optimizer = make_optimizer(self.config.optimize_config(), self.pose_space)
+            optimizer = make_optimizer(self.config.search, self.pose_space)
             if trials:
                 optimizer.tell(np.array([t.x for t in trials]), np.array([t.y for t in trials]))
             self.optimizer = optimizer
