@@ -38,7 +38,7 @@ def test_grasp_demo_without_network_grasps_the_approximation_and_writes_pictures
                                                          f"(cannot reach {mirror}/")
     assert fallback[0].endswith("using the built-in approximation of mustard_bottle; "
                                 "`graspbo ycb fetch` gets the real mesh")
-    assert "│ object" in result.stdout and "built-in approximation" in result.stdout
+    assert "mustard_bottle (built-in approximation)" in result.stdout
     assert not (private_cache / "ycb").exists()
     line = next(line for line in result.output.splitlines() if line.startswith("pictures: "))
     pictures = [Path(p.strip()) for p in line.removeprefix("pictures: ").split(",")]

@@ -80,8 +80,9 @@ def summary_table(summary: RunSummary) -> Table:
                         f"y_{summary['objective']} (run {summary['run']})", show_header=False)
     table.add_column("quantity", style="bold")
     table.add_column("value")
-    if summary.get("object_source"):
-        table.add_row("object", str(summary["object_source"]))
+    source = summary.get("object_source")
+    if source:  # a file's path, or where a catalogue object comes from
+        table.add_row("object", source if "/" in source else f"{summary['object']} ({source})")
     table.add_row("answer", answer_text(answer))
     for row in pose_rows(answer["pose"]):
         table.add_row(*row)
