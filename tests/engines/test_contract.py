@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graspbo.executor import Executor
+from graspbo.executor import Executor, Renders, SurfaceQueries
 from graspbo.grasp.metrics import force_closure
 from graspbo.outcome import GraspPose
 from graspbo.sim.executor import top_grasp_pose
@@ -55,6 +55,7 @@ def test_bounds_and_centre_agree_between_engines(
 
 def test_world_is_an_executor(box_world: Executor) -> None:
     assert isinstance(box_world, Executor)
+    assert isinstance(box_world, SurfaceQueries) and isinstance(box_world, Renders)
     assert box_world.finger_length == pytest.approx(0.095)
 
 

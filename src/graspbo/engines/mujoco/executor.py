@@ -26,6 +26,7 @@ from graspbo.engines.mujoco.references import mujoco_references
 from graspbo.engines.mujoco.render import render_scene
 from graspbo.engines.mujoco.scene import MujocoScene
 from graspbo.engines.mujoco.tactile import ideal_readings, taxel_contacts
+from graspbo.executor import check_each, lift_of
 from graspbo.grasp.normalization import MetricReferences
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing
 from graspbo.sim.closing import ClosingLaw, ClosingSettings
@@ -138,7 +139,7 @@ class MujocoExecutor:
 
     def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
         """:meth:`check` of every pose, in order."""
-        return [self.check(pose) for pose in poses]
+        return check_each(self, poses)
 
     def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
         """Distance from each palm along its approach axis (palm +z) to the object, metres;
@@ -182,10 +183,8 @@ class MujocoExecutor:
 
     def lift(self, pose: GraspPose) -> LiftResult:
         """Execute the pose, then raise and hold; the lift test's result."""
-        outcome = self.execute(pose, lift=True)
-        if outcome.lift is not None:
-            return outcome.lift
-        return failed_lift(outcome.infeasible_reason or outcome.failure or "collision")
+        # no lift without a closed hand: the hand started in collision with the object
+        return lift_of(self.execute(pose, lift=True), unreported="collision")
 
     def render(self, pose: GraspPose, *, width: int = 320, height: int = 240) -> bytes:
         """PNG of the hand closed at ``pose`` (:func:`graspbo.engines.mujoco.render.render_scene`).
