@@ -47,6 +47,7 @@ from graspbo.cli.run_summary import summary_table
 from graspbo.cli.tables import print_table
 from graspbo.store import StoreError
 from graspbo.store.names import check_run_name, safe_name_part
+from graspbo.world.spec import Engine
 
 if TYPE_CHECKING:  # the optimize package is imported when a command runs
     from graspbo.optimize.summary_record import RunSummary
@@ -87,6 +88,8 @@ def optimize(
     object_name: str = typer.Argument(..., metavar="OBJECT",
                                       help="Catalogue name, or a path to a URDF or mesh file."),
     mode: Mode = typer.Option("arm", help="free (floating hand) or arm (hand on the 7-DoF arm)."),
+    engine: Engine = typer.Option("pybullet", help="The physics engine of the world (mujoco: "
+                                                   "the free hand only, for now)."),
     objective: ObjectiveKind = typer.Option("gr", help="Evaluation function."),
     metric: QualityTerm | None = typer.Option(None, help="A single metric (weight 1); sup: the "
                                                          "gravity support (not the paper's)."),
@@ -140,6 +143,9 @@ def optimize(
     output_format: Literal["table", "json"] = typer.Option("table", "--format",
                                                           help="Table or JSON."),
     no_lift: bool = typer.Option(False, "--no-lift", help="Skip the lift test of the best grasp."),
+    no_cross_check: bool = typer.Option(False, "--no-cross-check",
+                                        help="Skip the answer's lift in the other physics "
+                                             "engine."),
     quiet: bool = typer.Option(False, "-q", "--quiet", help="No progress output."),
 ) -> None:
     """Optimize a grasp of OBJECT and report the best one (table, pictures, JSON)."""
@@ -167,7 +173,8 @@ def optimize(
             seed=seed, sensing=sensing, stiffness=stiffness, space=space, optimizer=optimizer,
             ycb_dir=None if ycb_dir is None else str(ycb_dir), lift_best=not no_lift,
             scale=scale, object_pose=parse_object_pose(object_pose),
-            contact_count=contact_count, strategy=strategy,
+            contact_count=contact_count, strategy=strategy, engine=engine,
+            cross_check=not no_cross_check,
             robustness_attempts=robustness, robustness_candidates=candidates,
             robustness_extension=extend,
         )
@@ -228,6 +235,8 @@ def run_and_summarize(
             problem = GraspProblem(config)
         except (ObjectNotFoundError, ObjectPlacementError) as error:
             raise fail(str(error)) from None
+        except ValueError as error:  # a world the engine does not build (the arm in MuJoCo)
+            raise fail(str(error).splitlines()[0]) from None
     with problem:
         try:
             store = RunStore(store_path)  # opened once the world stands: nothing written before

@@ -103,11 +103,18 @@ def summary_table(summary: RunSummary) -> Table:
                           f"{summary['simulation_time_s']:.1f} s, optimizer "
                           f"{summary['optimizer_time_s']:.1f} s, feasibility checks "
                           f"{summary.get('check_time_s', 0.0):.1f} s, "
-                          f"lifts {summary['lift_time_s']:.1f} s)")
+                          f"lifts {summary['lift_time_s']:.1f} s"
+                          + (f", cross-check {summary['cross_check_time_s']:.1f} s"
+                             if summary.get("cross_check_time_s") else "") + ")")
     lift = summary["lift"]
     table.add_row("lift test", "skipped" if lift is None else (
         f"trial #{lift['trial']}: "
         + ("success" if lift["success"] else f"failed ({lift['reason']})")))
+    other = summary.get("cross_check")
+    if other is not None:
+        from graspbo.optimize.cross_check import CrossCheck
+
+        table.add_row("cross-check", CrossCheck(**other).text())
     robustness = summary.get("robustness")
     if robustness is not None:
         if summary.get("extended_trials"):

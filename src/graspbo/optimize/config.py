@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -12,9 +11,7 @@ from graspbo.choices import (
     CONTACT_COUNTS,
     DEFAULT_ITERATIONS,
     DEFAULT_N_INIT,
-    MODES,
     OBJECTIVES,
-    SENSING,
     ContactCount,
     Mode,
     ObjectiveKind,
@@ -25,7 +22,7 @@ from graspbo.choices import (
 )
 from graspbo.grasp import LIFT_WEIGHTS, QualityWeights
 from graspbo.optimize.parts import CheckSpec, ScoringSpec, SearchSpec
-from graspbo.world.spec import ObjectSpec, RobotSpec, WorldSpec
+from graspbo.world.spec import Engine, ObjectSpec, RobotSpec, WorldSpec
 
 #: Largest finger stiffness of a run, N·m/rad: the simulated hand's closing law was checked to
 #: settle at the default time step up to about 2 (CLASH spans 0.1, soft, to 1.0, stiff).
@@ -78,6 +75,12 @@ class OptimizeConfig:
     object_pose : (x, y, yaw)
         Where the object is put on the table before it settles: its bounding box centred at
         world (x, y) metres, turned by yaw radians; default (0, 0, 0).
+    engine : {"pybullet", "mujoco"}
+        The physics engine the run's world is built in (:data:`graspbo.world.ENGINES`),
+        default PyBullet.
+    cross_check : bool
+        Lift the answer in the other engine too (:mod:`graspbo.optimize.cross_check`; with
+        ``lift_best``), default on.
     robustness_candidates, robustness_attempts : int
         After the run, the best ``robustness_candidates`` distinct force-closure grasps are
         lifted ``robustness_attempts`` times each in a perturbed world and the one lifting most
@@ -121,31 +124,25 @@ class OptimizeConfig:
     robustness_extension: int = 0
     scale: float = 1.0
     object_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    engine: Engine = "pybullet"
+    cross_check: bool = True
 
     def __post_init__(self) -> None:
-        _choice("mode", self.mode, MODES)
         _choice("objective", self.objective, OBJECTIVES)
-        _choice("sensing", self.sensing, SENSING)
         _choice("contact_count", self.contact_count, CONTACT_COUNTS)
         for name in ("robustness_candidates", "robustness_attempts", "robustness_extension"):
             value = getattr(self, name)
             if isinstance(value, bool) or int(value) != value or value < 0:
                 raise ValueError(f"{name.replace('_', ' ')} must be an integer >= 0, got "
                                  f"{value}")
-        if not self.object:
-            raise ValueError("object must be a catalogue name or a file path")
-        _ = self.search  # its part checks the budget, the seed and the search choices
+        # the parts check the object, its placement, the engine, the sensing (world) and the
+        # budget, the seed and the search's choices (search)
+        object.__setattr__(self, "object_pose", self.world.object.placement)
+        _ = self.search
         check_stiffness(self.stiffness)
         weights = self.weights or default_weights(self.strategy)
         object.__setattr__(self, "weights", tuple(float(w) for w in weights))
         QualityWeights.of(self.weights)  # raises a ValueError naming what is wrong
-        if not (math.isfinite(self.scale) and self.scale > 0.0):
-            raise ValueError(f"scale must be finite and positive, got {self.scale}")
-        pose = tuple(float(v) for v in self.object_pose)
-        if len(pose) != 3 or not all(math.isfinite(v) for v in pose):
-            raise ValueError(f"object pose must be three finite numbers x,y,yaw; got "
-                             f"{self.object_pose}")
-        object.__setattr__(self, "object_pose", pose)
 
     @property
     def n_trials(self) -> int:
@@ -158,7 +155,8 @@ class OptimizeConfig:
         return WorldSpec(
             object=ObjectSpec(source=self.object, scale=self.scale, placement=self.object_pose,
                               ycb_dir=self.ycb_dir),
-            robot=RobotSpec(mount=self.mode), sensing=self.sensing, seed=self.seed)
+            robot=RobotSpec(mount=self.mode), engine=self.engine, sensing=self.sensing,
+            seed=self.seed)
 
     @property
     def search(self) -> SearchSpec:
@@ -200,7 +198,7 @@ class OptimizeConfig:
         words it (empty when it may: only the budget and the answer's check differ)."""
         mine, theirs = asdict(self), asdict(other)
         for key in ("iterations", "lift_best", "robustness_candidates", "robustness_attempts",
-                    "robustness_extension"):
+                    "robustness_extension", "cross_check"):
             mine.pop(key)
             theirs.pop(key)
         return settings_differences(mine, theirs)

@@ -134,6 +134,7 @@ class GraspProblem:
     def __init__(self, config: OptimizeConfig, *, executor: Executor | None = None) -> None:
         self.config = config
         self._owns_executor = executor is None
+        self._other_worlds: dict[str, Executor] = {}
         self.executor = executor if executor is not None else build_world(config.world)
         lower, upper = self.executor.object_bounds
         self.size_warning = size_warning(lower, upper, self.executor.finger_length,
@@ -198,8 +199,20 @@ class GraspProblem:
         evaluation = self.evaluate_outcome(outcome)
         return EvaluatedPoint(pose, outcome, evaluation, time.perf_counter() - start)
 
+    def world_of(self, spec: WorldSpec) -> Executor:
+        """Another world of this problem (the check's, in another engine), built once and
+        closed with the problem."""
+        world = self._other_worlds.get(spec.key)
+        if world is None:
+            world = build_world(spec)
+            self._other_worlds[spec.key] = world
+        return world
+
     def close(self) -> None:
-        """Release the executor when this problem built it."""
+        """Release the executor when this problem built it, and the other worlds it built."""
+        while self._other_worlds:
+            _key, world = self._other_worlds.popitem()
+            world.close()
         if self._owns_executor:
             self.executor.close()
 

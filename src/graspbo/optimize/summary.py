@@ -15,6 +15,7 @@ from graspbo.objective import GOOD_GRASP
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.answer import RunAnswer
 from graspbo.optimize.checked_run import CheckedRun
+from graspbo.optimize.cross_check import cross_check
 from graspbo.optimize.loop import LoopResult
 from graspbo.optimize.picture import captioned_png, grasp_caption
 from graspbo.optimize.plots import convergence_data, render_convergence
@@ -68,6 +69,7 @@ def summarize(
     start = time.perf_counter()
     lift = problem.executor.lift(pose) if config.lift_best else None
     lift_time = time.perf_counter() - start + checked.check_seconds
+    other = cross_check(config, pose) if config.lift_best and config.cross_check else None
 
     files: dict[str, str] = {}
     if isinstance(problem.executor, Renders):  # a robot's pictures are its cameras'
@@ -119,6 +121,7 @@ def summarize(
         "answer_pose": answer.pose,
         "answer_components": {k: v for k, v in answer.components.items() if k != "y"},
         "robustness": None if robustness is None else robustness.as_dict(),
+        "cross_check": None if other is None else other.as_dict(),
         "extended_trials": checked.extended,
         "first_check": (None if checked.first_report is None
                         else checked.first_report.summary()),
@@ -133,7 +136,9 @@ def summarize(
         "check_time_s": checks,
         "optimizer_to_simulation": optimizer / simulation if simulation > 0 else None,
         "lift_time_s": lift_time,
-        "wall_time_s": simulation + optimizer + checks + lift_time,
+        "cross_check_time_s": 0.0 if other is None else other.seconds,
+        "wall_time_s": (simulation + optimizer + checks + lift_time
+                        + (0.0 if other is None else other.seconds)),
         "files": files,
     }
     summary_path = out_dir / "summary.json"

@@ -79,6 +79,7 @@ class RunSummary(TypedDict):
     answer_pose: dict[str, Any] | None
     answer_components: dict[str, Any]
     robustness: dict[str, Any] | None
+    cross_check: dict[str, Any] | None
     extended_trials: int
     first_check: str | None
     n_trials: int
@@ -92,6 +93,7 @@ class RunSummary(TypedDict):
     check_time_s: float
     optimizer_to_simulation: float | None
     lift_time_s: float
+    cross_check_time_s: float
     wall_time_s: float
     files: dict[str, str]
     command_wall_time_s: NotRequired[float]
