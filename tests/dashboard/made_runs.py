@@ -63,6 +63,11 @@ class ScriptedLifts:
                           reason=None if held else "dropped")
 
 
+#: The cross-engine lift a checked run's summary reports.
+CROSS_CHECK = {"engine": "mujoco", "world": "free hand, nominal world", "lifted": True,
+               "reason": None, "seconds": 0.2}
+
+
 def write_checked_run(store: Path, name: str, *, summary: bool = True) -> RobustnessReport:
     """A fake run of 12 trials, its robustness check (3 candidates x 5 scripted lifts) and,
     with ``summary``, its ``summary.json`` as ``graspbo optimize`` writes it."""
@@ -85,5 +90,5 @@ def write_checked_run(store: Path, name: str, *, summary: bool = True) -> Robust
         assert report.answer is not None
         (folder / "summary.json").write_text(json.dumps(
             {"run": name, "answer_trial": report.answer.trial,
-             "robustness": report.as_dict()}))
+             "robustness": report.as_dict(), "cross_check": CROSS_CHECK}))
     return report

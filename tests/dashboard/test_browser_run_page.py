@@ -57,6 +57,8 @@ def test_the_answer_leads_the_page_and_is_marked_on_the_chart(
     assert re.search(r"parameters\s+x -?0\.\d{4}, y -?0\.\d{4}, z 0\.\d{4}, roll", pose)
     assert tab.locator("#answer-best").inner_text() == (
         f"best y {answer.best.y:.4f} (trial #{answer.best.index}), lifted 2 of 5 in the check")
+    assert tab.locator("#answer-cross").inner_text() == (
+        "Cross-check: lifts in MuJoCo (free hand, nominal world).")
     series = _option(tab, "convergence")["series"]
     assert series[3]["name"] == "answer (checked)"
     assert series[3]["data"] == [[answer.trial.index, answer.trial.y]]

@@ -17,6 +17,7 @@ from graspbo.dashboard.kinds import run_kind, stored_campaign
 from graspbo.dashboard.robustness import robustness_view
 from graspbo.dashboard.trial_pictures import trial_problem, world_problem
 from graspbo.objective.pose_space import POSE_PARAMETERS
+from graspbo.optimize.cross_check import CrossCheck
 from graspbo.optimize.plots import convergence_data
 from graspbo.outcome import INFEASIBLE_REASONS
 from graspbo.store import RunReader, RunRecord, TrialRecord, best_trial
@@ -102,6 +103,18 @@ def run_file(store_path: Path, run: str, file: str) -> Path | None:
 def picture_path(store_path: Path, run: str) -> Path | None:
     """The picture of the best grasp of ``run`` when its summary folder holds one."""
     return run_file(store_path, run, BEST_PICTURE)
+
+
+def cross_check_text(summary: dict[str, Any] | None) -> str | None:
+    """The line of the answer's lift in the other engine, from a run's ``summary.json``
+    (:class:`graspbo.optimize.cross_check.CrossCheck`), or ``None`` when it has none."""
+    stored = (summary or {}).get("cross_check")
+    if not isinstance(stored, dict):
+        return None
+    try:
+        return CrossCheck(**stored).text()
+    except TypeError:  # a summary of another version
+        return None
 
 
 def run_summary(store_path: Path, run: str) -> dict[str, Any] | None:
@@ -215,14 +228,16 @@ def run_view(
         The store has no run of that name.
     """
     run = store.get_run(name)
+    summary = run_summary(store.path, name) if run.status == "finished" else None
     head = encode({
         "run": {**run.as_dict(), "kind": run_kind(run)},
         "campaign": stored_campaign(store, name),
         "answer": answers.answer(store, run),
+        "cross_check": cross_check_text(summary),
         "picture": picture_path(store.path, name) is not None,
         "pictures": world_problem(run),
         # graspbo optimize checks the answer's robustness after the run finished.
-        "robustness": robustness_view(store, name, run_summary(store.path, name))
+        "robustness": robustness_view(store, name, summary)
         if run.status == "finished" else None,
         "changed": known != run.n_trials,
     })

@@ -182,6 +182,13 @@
     document.getElementById("answer-best").textContent = second;
   }
 
+  // The answer's lift in the other physics engine, as the run's summary says it.
+  function showCrossCheck(text) {
+    const line = document.getElementById("answer-cross");
+    line.hidden = !text;
+    line.textContent = text ? `Cross-check: ${text}.` : "";
+  }
+
   function facts(view) {
     const run = view.run;
     const items = [
@@ -279,6 +286,7 @@
     }
     facts(view);
     showAnswer(answer, view.robustness);
+    showCrossCheck(view.cross_check);
     showRobustness(view.robustness, answer);
     await showPicture(view);
     if (!document.body.dataset.trials) performance.mark("dashboard-drawn"); // for bench/
