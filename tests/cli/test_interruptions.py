@@ -176,3 +176,15 @@ def test_ctrl_c_of_a_campaign_says_how_to_go_on(tmp_path):
     with ReadOnlyRunStore(store) as reader:
         states = {run.name: run.state.label for run in reader.list_runs()}
     assert set(states.values()) == {"interrupted"}, states
+
+
+@pytest.mark.slow
+def test_a_taken_name_is_refused_before_any_work(finished_store):
+    before = digest(finished_store)
+    result = graspbo("optimize", "lego", *FAST, "--store", str(finished_store),
+                     "--name", "boxR")
+    assert result.returncode == 2 and result.stdout == ""
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert lines == [f"graspbo: error: run 'boxR' already exists in {finished_store}; choose "
+                     "another --name, or --resume boxR to continue it"]
+    assert digest(finished_store) == before

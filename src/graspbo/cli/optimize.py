@@ -187,6 +187,9 @@ def optimize(
         if conflict is not None:
             raise fail(conflict)
         grow = extend_budget and config.iterations != stored.get("iterations")
+    if name is not None and stored_config(store, name) is not None:  # before the world is built
+        raise fail(f"run {name!r} already exists in {store}; choose another --name, or "
+                   f"--resume {name} to continue it")
     _check_object(config)
     run_name = resume or name or default_run_name(config.object, mode, objective, seed)
     console = Console(stderr=True, quiet=quiet)  # progress and warnings: stdout is the result
