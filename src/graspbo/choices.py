@@ -17,7 +17,7 @@ Strategy = Literal["graspbo", "robust", "paper"]
 SensingKind = Literal["ideal", "tactile"]
 ContactCount = Literal["taxels", "contacts"]
 MetricName = Literal["iso", "eps", "vol", "uni"]
-QualityTerm = Literal["iso", "eps", "vol", "uni", "sup"]
+QualityTerm = Literal["iso", "eps", "vol", "uni", "sup", "res"]
 
 #: The budget of a run when none is given: the paper's 20 initial and 50 proposed trials.
 DEFAULT_N_INIT, DEFAULT_ITERATIONS = 20, 50
@@ -34,6 +34,7 @@ SENSING: tuple[SensingKind, ...] = ("ideal", "tactile")
 CONTACT_COUNTS: tuple[ContactCount, ...] = ("taxels", "contacts")
 #: The paper's four metrics.
 METRIC_NAMES: tuple[MetricName, ...] = ("iso", "eps", "vol", "uni")
-#: The terms Q_m can weight: the paper's four and the gravity support ``sup``
-#: (:mod:`graspbo.grasp.metrics`), which the paper does not have (four weights leave it at 0).
-QUALITY_TERMS: tuple[QualityTerm, ...] = (*METRIC_NAMES, "sup")
+#: The terms Q_m can weight: the paper's four, the gravity support ``sup`` and the transport
+#: resistance ``res`` (:mod:`graspbo.grasp.metrics`), which the paper does not have (four
+#: weights leave both at 0, five leave ``res`` at 0).
+QUALITY_TERMS: tuple[QualityTerm, ...] = (*METRIC_NAMES, "sup", "res")

@@ -101,7 +101,7 @@ def test_weights_at_file(tmp_path) -> None:
     ("", "one line"),
     ("0.5,0.5,0,0\n0,1,0,0\n", "one line"),
     ("0.5,0.5,0\n", "four comma-separated"),
-    ("0.2,0.2,0.2,0.2,0.1,0.1\n", "or five with w5"),
+    ("0.2,0.2,0.2,0.1,0.1,0.1,0.1\n", "or six with w6"),
     ("0.5,0.6,0,0\n", "sum to 1"),
     (b"\xff\xfe\n", "cannot read"),
 ])

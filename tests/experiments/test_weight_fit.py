@@ -55,10 +55,11 @@ def test_a_store_with_the_support_fits_five_weights(tmp_path) -> None:
     truth = (0.0, 0.3, 0.0, 0.0, 0.7)
     with write_lift_store(tmp_path / "runs.db", runs=30, attempts=2, weights=truth) as store:
         outcomes = lift_outcomes(store)
-    assert outcomes.terms == QUALITY_TERMS and outcomes.features.shape[1] == 5
+    # the store's trials predate the transport resistance
+    assert outcomes.terms == QUALITY_TERMS[:5] and outcomes.features.shape[1] == 5
     result = fit_weights(outcomes, replicates=200)
     assert result.fitted.model.weights == pytest.approx(truth, abs=0.1)
-    assert [single.name for single in result.singles] == list(QUALITY_TERMS)
+    assert [single.name for single in result.singles] == list(QUALITY_TERMS[:5])
     for single in result.singles:
         assert single.delta_auc is not None and single.delta_auc.low > 0.0, single.name
     written = QualityWeights.parse(result.weights_line())
@@ -175,7 +176,8 @@ def test_folds_never_split_a_grasps_attempts() -> None:
 
 
 def _outcomes(n: int, success: np.ndarray) -> LiftOutcomes:
-    return LiftOutcomes(np.random.default_rng(0).uniform(size=(n, 5)), success, np.arange(n),
+    return LiftOutcomes(np.random.default_rng(0).uniform(size=(n, len(QUALITY_TERMS))), success,
+                        np.arange(n),
                         np.zeros(n, dtype=int), ("thing",))
 
 
@@ -183,7 +185,7 @@ def _outcomes(n: int, success: np.ndarray) -> LiftOutcomes:
     (_outcomes(MIN_OUTCOMES - 1, np.arange(MIN_OUTCOMES - 1) % 2 == 0), "at least 20"),
     (_outcomes(40, np.ones(40, dtype=bool)), "all 40 lift outcomes are lifts"),
     (_outcomes(40, np.zeros(40, dtype=bool)), "are drops"),
-    (LiftOutcomes(np.zeros((30, 5)), np.arange(30) % 2 == 0, np.arange(30) % 3,
+    (LiftOutcomes(np.zeros((30, len(QUALITY_TERMS))), np.arange(30) % 2 == 0, np.arange(30) % 3,
                   np.zeros(30, dtype=int), ("thing",)), "one grasp per fold"),
 ])
 def test_too_few_outcomes_are_refused(outcomes: LiftOutcomes, message: str) -> None:

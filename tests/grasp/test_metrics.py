@@ -86,6 +86,7 @@ def test_as_dict_lists_every_field():
         "force_closure": True, "reason": None, "raw_iso": metrics.raw_iso,
         "raw_eps": metrics.raw_eps, "raw_vol": metrics.raw_vol, "raw_uni": metrics.raw_uni,
         "sup": metrics.sup, "raw_sup": metrics.raw_sup,
+        "res": metrics.res, "raw_res": metrics.raw_res,
     }
 
 

@@ -35,6 +35,19 @@ def test_single_puts_all_weight_on_one_metric(name, value):
     assert QualityWeights.single(name).combine(METRICS) == value
 
 
+def test_four_five_and_six_weights_keep_their_format():
+    assert QualityWeights.parse("0,0,0,0.5,0.5").as_tuple() == (0.0, 0.0, 0.0, 0.5, 0.5)
+    six = QualityWeights.parse("0,0,0,0.5,0.2,0.3")
+    assert six.as_tuple() == (0.0, 0.0, 0.0, 0.5, 0.2, 0.3)
+    assert QualityWeights.of(six.as_tuple()) == six
+    assert QualityWeights.of((0.0, 0.0, 0.0, 0.5, 0.0, 0.5)).as_tuple() == (
+        0.0, 0.0, 0.0, 0.5, 0.0, 0.5)
+    metrics = GraspMetrics(iso=0.2, eps=0.4, vol=0.6, uni=0.8, force_closure=True, sup=0.5,
+                           res=0.1)
+    assert six.combine(metrics) == pytest.approx(0.5 * 0.8 + 0.2 * 0.5 + 0.3 * 0.1)
+    assert QualityWeights.single("res").combine(metrics) == 0.1
+
+
 def test_parse_reads_four_comma_separated_weights():
     assert QualityWeights.parse("0.25, 0.25,0.5,0").as_tuple() == (0.25, 0.25, 0.5, 0.0)
     assert QualityWeights.parse("0.1,0.2,0.3,0.4").as_tuple() == (0.1, 0.2, 0.3, 0.4)

@@ -83,6 +83,7 @@ def expected_values(
         + weights.vol * metrics.vol
         + weights.uni * metrics.uni
         + weights.sup * metrics.sup
+        + weights.res * metrics.res
     )
     q_m = weighted if q_f == 1.0 else 0.0  # quality is only computed for force closure
     n_j, n_c = len(outcome.colliding_links), len(contacts)
@@ -97,6 +98,7 @@ def expected_values(
         "vol": metrics.vol,
         "uni": metrics.uni,
         "sup": metrics.sup,
+        "res": metrics.res,
         "Q_m": q_m,
         "AR": ar,
         "CR": cr,
@@ -117,12 +119,13 @@ def check(outcome, weights, alpha, decay, mu) -> None:
         assert evaluation.kind == kind
         assert evaluation.y == pytest.approx(expected[kind], rel=1e-12, abs=1e-15)
         assert evaluation.y_simple == pytest.approx(expected["simple"], rel=1e-12, abs=1e-15)
-        for name in ("Q_c", "Q_f", "iso", "eps", "vol", "uni", "sup", "Q_m", "AR", "CR", "CP"):
+        for name in ("Q_c", "Q_f", "iso", "eps", "vol", "uni", "sup", "res", "Q_m", "AR", "CR",
+                     "CP"):
             assert getattr(evaluation, name) == pytest.approx(expected[name], rel=1e-12, abs=1e-15)
         assert (evaluation.n_j, evaluation.n_c) == (expected["n_j"], expected["n_c"])
 
 
-simplex = st.lists(st.floats(0.0, 1.0), min_size=5, max_size=5).filter(lambda w: sum(w) > 1e-3)
+simplex = st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6).filter(lambda w: sum(w) > 1e-3)
 
 
 @settings(max_examples=120, deadline=None)
@@ -141,8 +144,8 @@ def test_every_function_equals_its_equation(
 ):
     rng = np.random.default_rng(seed)
     contacts, jacobian = random_contacts(rng, k) if k else ([], None)
-    w1, w2, w3, w4, _ = (w / sum(raw_weights) for w in raw_weights)
-    weights = QualityWeights(w1, w2, w3, w4, max(0.0, 1.0 - w1 - w2 - w3 - w4))
+    w1, w2, w3, w4, w5, _ = (w / sum(raw_weights) for w in raw_weights)
+    weights = QualityWeights(w1, w2, w3, w4, w5, max(0.0, 1.0 - w1 - w2 - w3 - w4 - w5))
     outcome = make_outcome(
         contacts,
         jacobian,
@@ -304,3 +307,16 @@ def test_references_normalize_the_metrics_and_keep_the_raw_values():
 def test_invalid_functions_are_refused(arguments, message):
     with pytest.raises(ValueError, match=message):
         EvaluationFunction(**arguments)
+
+
+def test_the_transport_resistance_is_recorded_raw_and_normalized_and_weighted():
+    contacts, jacobian = _force_closure_grasp()
+    outcome = make_outcome(contacts, jacobian)
+    raw = make_evaluation("simple", QualityWeights.single("res"))(outcome)
+    assert 0.0 < raw.raw_res <= raw.raw_sup and raw.res == raw.raw_res == raw.Q_m
+    references = MetricReferences(iso=1.0, eps=1.0, vol=1.0, uni=1.0, res=4 * raw.raw_res)
+    scaled = make_evaluation("simple", QualityWeights.single("res"),
+                             references=references)(outcome)
+    assert scaled.raw_res == raw.raw_res and scaled.res == pytest.approx(0.25)
+    assert scaled.Q_m == pytest.approx(0.25)
+    assert make_evaluation("simple")(outcome).as_dict()["raw_res"] == raw.raw_res

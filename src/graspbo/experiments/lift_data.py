@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from graspbo.choices import METRIC_NAMES, QUALITY_TERMS
+from graspbo.choices import QUALITY_TERMS
 from graspbo.experiments.tasks import LIFT_REAL, LIFT_TRIALS
 from graspbo.objective import records_force_closure
 from graspbo.optimize.robustness import ROBUSTNESS_RUN
@@ -53,8 +53,9 @@ class LiftOutcomes:
         Per object, the lift outcomes left out: their grasp had no force closure, or its trial
         is not stored.
     terms : tuple of str
-        The metric of each column of ``features``: :data:`graspbo.choices.QUALITY_TERMS`, or
-        the paper's four when some lifted grasp's record predates ``sup``.
+        The metric of each column of ``features``: the terms of
+        :data:`graspbo.choices.QUALITY_TERMS` every lifted grasp's record holds (the paper's
+        four always; ``sup`` and ``res`` unless some record predates them).
     """
 
     features: np.ndarray
@@ -133,7 +134,7 @@ def lift_outcomes(store: RunReader) -> LiftOutcomes:
             groups.append(group_ids.setdefault((parent, index), len(group_ids)))
             objects.append(lifted_object)
     names, object_index = np.unique(np.asarray(objects, dtype=str), return_inverse=True)
-    terms = QUALITY_TERMS if all("sup" in row for row in rows) else METRIC_NAMES
+    terms = tuple(term for term in QUALITY_TERMS if all(term in row for row in rows))
     features = [[float(row[term]) for term in terms] for row in rows]
     return LiftOutcomes(np.asarray(features, dtype=float).reshape(-1, len(terms)),
                         np.asarray(success, dtype=bool), np.asarray(groups, dtype=int),

@@ -13,6 +13,7 @@ from graspbo.grasp.heuristics import (
 )
 from graspbo.grasp.metrics import GraspMetrics, force_closure, grasp_metrics
 from graspbo.grasp.normalization import RAW_REFERENCES, MetricReferences
+from graspbo.grasp.resistance import TRANSPORT_LOADS, transport_resistance
 from graspbo.grasp.tolerances import DEFAULT_CONE_EDGES, DEFAULT_FRICTION
 from graspbo.grasp.weights import LIFT_WEIGHTS, QualityWeights
 
@@ -22,6 +23,7 @@ __all__ = [
     "DEFAULT_FRICTION",
     "LIFT_WEIGHTS",
     "RAW_REFERENCES",
+    "TRANSPORT_LOADS",
     "Contact",
     "GraspMetrics",
     "MetricReferences",
@@ -31,4 +33,5 @@ __all__ = [
     "contact_reward",
     "force_closure",
     "grasp_metrics",
+    "transport_resistance",
 ]

@@ -102,14 +102,15 @@ def wrench_space(points: FloatArray, *, margin: float) -> WrenchSpace:
             f"origin not strictly inside the grasp wrench space (depth {depth:.3g} <= margin "
             f"{margin:.3g})",
         )
-    return WrenchSpace(depth, volume, True, None, _reach(hull.equations, UP_WRENCH))
+    return WrenchSpace(depth, volume, True, None, reach(hull.equations, UP_WRENCH))
 
 
-def _reach(equations: FloatArray, direction: FloatArray) -> float:
+def reach(equations: FloatArray, direction: FloatArray) -> float:
     """The largest ``t`` with ``t * direction`` inside the hull of facets ``equations`` (rows
-    ``[n_f, b_f]``, inside ``n_f . w + b_f <= 0``) that holds the origin: the nearest facet the
-    ray crosses, ``min(-b_f / (n_f . direction))`` over the facets it leaves through."""
-    along = equations[:, :WRENCH_DIM] @ np.asarray(direction, dtype=float)
+    ``[n_f, b_f]``, inside ``n_f . w + b_f <= 0``, in any dimension) that holds the origin: the
+    nearest facet the ray crosses, ``min(-b_f / (n_f . direction))`` over the facets it leaves
+    through."""
+    along = equations[:, :-1] @ np.asarray(direction, dtype=float)
     leaving = along > 0.0
     if not np.any(leaving):
         return 0.0

@@ -31,6 +31,10 @@ One more, not the paper's, kept beside its four and weighted 0 unless asked for:
   along the one wrench a lift must resist instead of the worst direction (the task-wrench form
   of the measure, Borst, Fischer & Hirzinger 2004, with gravity as the task). The world's z axis
   points up, as in PyBullet and in the frame a robot adapter reports contacts in.
+- ``res`` = the transport resistance (:mod:`graspbo.grasp.resistance`): the same reach taken in
+  the worst of the six world axis directions (``+-x, +-y, +-z``) a carried object is loaded in,
+  the force through the centre of mass the grasp resists in any direction of a transport per
+  unit of total normal force; 0 without force closure. ``eps <= res <= sup``.
 
 Each normalized metric is ``min(1, raw / reference)`` with fixed references decided before any
 optimization (:class:`graspbo.grasp.normalization.MetricReferences`: the object's best
@@ -53,6 +57,7 @@ from graspbo.arrays import FloatArray
 from graspbo.grasp.contact import Contact
 from graspbo.grasp.gws import WrenchSpace, wrench_space
 from graspbo.grasp.normalization import RAW_REFERENCES, MetricReferences
+from graspbo.grasp.resistance import transport_resistance
 from graspbo.grasp.tolerances import (
     DEFAULT_CLOSURE_MARGIN,
     DEFAULT_CONE_EDGES,
@@ -75,6 +80,8 @@ class GraspMetrics:
         The same metrics before normalization (module docstring).
     sup, raw_sup : float
         Gravity support, normalized and raw (module docstring).
+    res, raw_res : float
+        Transport resistance, normalized and raw (module docstring).
     force_closure : bool
         The origin lies strictly inside the grasp wrench space (Q_f of the paper).
     reason : str or None
@@ -93,6 +100,8 @@ class GraspMetrics:
     raw_uni: float = 0.0
     sup: float = 0.0
     raw_sup: float = 0.0
+    res: float = 0.0
+    raw_res: float = 0.0
 
     def as_dict(self) -> dict[str, float | bool | str | None]:
         """Plain dictionary of every field (JSON-serializable)."""
@@ -216,6 +225,15 @@ def _wrench_space(
     return wrench_space(points, margin=margin)
 
 
+def _resistance(positions: FloatArray, normals: FloatArray, *, mu: float, edges: int,
+                center: FloatArray, scale: float) -> float:
+    with np.errstate(all="ignore"):
+        points = primitive_wrenches(
+            positions, normals, mu=mu, edges=edges, center=center, torque_scale=scale
+        )
+    return transport_resistance(points)
+
+
 def force_closure(
     contacts: Sequence[Contact],
     *,
@@ -274,8 +292,8 @@ def grasp_metrics(
     margin: float = DEFAULT_CLOSURE_MARGIN,
     references: MetricReferences = RAW_REFERENCES,
 ) -> GraspMetrics:
-    """Force closure and the quality metrics of a grasp (the paper's four and ``sup``), raw
-    and normalized.
+    """Force closure and the quality metrics of a grasp (the paper's four, ``sup`` and
+    ``res``), raw and normalized.
 
     Parameters
     ----------
@@ -322,10 +340,13 @@ def grasp_metrics(
     eps = float(space.epsilon) if space.force_closure else 0.0
     vol = float(space.volume) if space.volume > 0 else 0.0
     sup = float(space.support) if space.force_closure else 0.0
+    res = _resistance(positions, normals, mu=mu, edges=edges, center=center_array,
+                      scale=scale) if space.force_closure else 0.0
     return GraspMetrics(
         iso=references.normalize("iso", iso), eps=references.normalize("eps", eps),
         vol=references.normalize("vol", vol), uni=references.normalize("uni", uni),
         force_closure=space.force_closure, reason=space.reason,
         raw_iso=iso, raw_eps=eps, raw_vol=vol, raw_uni=uni,
         sup=references.normalize("sup", sup), raw_sup=sup,
+        res=references.normalize("res", res), raw_res=res,
     )

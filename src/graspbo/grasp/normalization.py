@@ -3,11 +3,12 @@
 The paper normalizes its metrics "between 0 and 1" without giving formulas. Here every metric is
 divided by a reference decided before any optimization, then clipped to [0, 1]:
 
-- ``iso``, ``eps``, ``vol`` and ``sup``: the best raw value over random three-contact triples on
-  the object's surface (:func:`surface_triple_references`): how good a three-fingertip grasp of
-  this object can be, whatever the hand. Simox GraspStudio's whole-surface object wrench space
-  is the other common reference; on three-fingertip grasps it keeps eps below 0.13 and vol below
-  0.005, so no grasp could reach the paper's 0.5 threshold with it.
+- ``iso``, ``eps``, ``vol``, ``sup`` and ``res``: the best raw value over random three-contact
+  triples on the object's surface (:func:`surface_triple_references`): how good a
+  three-fingertip grasp of this object can be, whatever the hand. Simox GraspStudio's
+  whole-surface object wrench space is the other common reference; on three-fingertip grasps it
+  keeps eps below 0.13 and vol below 0.005, so no grasp could reach the paper's 0.5 threshold
+  with it.
 - ``uni``: the hand's kinematic maximum of sigma_min / sigma_max of one finger's contact
   Jacobian (for a hand whose fingers are separate chains the ratio of the stacked Jacobian cannot
   exceed it), computed from the hand's kinematics by the simulator.
@@ -29,6 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from graspbo.grasp.gws import wrench_space
+from graspbo.grasp.resistance import transport_resistance
 from graspbo.grasp.tolerances import DEFAULT_CLOSURE_MARGIN
 from graspbo.grasp.wrench import grasp_matrix, primitive_wrenches
 
@@ -50,6 +52,9 @@ class MetricReferences:
     sup : float
         Positive reference of the gravity support (scaled wrench units); 1, the raw value, when
         a producer gives none (a support cannot exceed ``sqrt(1 + mu^2)``).
+    res : float
+        Positive reference of the transport resistance (scaled wrench units); 1, the raw value,
+        when a producer gives none (it cannot exceed the support).
     source : str
         Where the references come from (recorded with a run).
 
@@ -64,10 +69,11 @@ class MetricReferences:
     vol: float
     uni: float
     sup: float = 1.0
+    res: float = 1.0
     source: str = ""
 
     def __post_init__(self) -> None:
-        for name in ("iso", "eps", "vol", "uni", "sup"):
+        for name in ("iso", "eps", "vol", "uni", "sup", "res"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
                 raise ValueError(f"MetricReferences.{name} must be finite and positive, "
@@ -86,11 +92,12 @@ class MetricReferences:
         """Rebuild from :meth:`as_dict` output."""
         return cls(iso=float(data["iso"]), eps=float(data["eps"]), vol=float(data["vol"]),
                    uni=float(data["uni"]), sup=float(data.get("sup", 1.0)),
-                   source=str(data.get("source", "")))
+                   res=float(data.get("res", 1.0)), source=str(data.get("source", "")))
 
 
 #: References of 1: the normalized metrics are the raw values (clipped to [0, 1]).
-RAW_REFERENCES = MetricReferences(1.0, 1.0, 1.0, 1.0, 1.0, source="raw values (no normalization)")
+RAW_REFERENCES = MetricReferences(1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+                                  source="raw values (no normalization)")
 
 
 @dataclass(frozen=True)
@@ -103,6 +110,7 @@ class TripleBest:
     n_triples: int
     n_force_closure: int
     sup: float = 0.0
+    res: float = 0.0
 
 
 def surface_triple_references(
@@ -117,8 +125,8 @@ def surface_triple_references(
     seed: int = 0,
     margin: float = DEFAULT_CLOSURE_MARGIN,
 ) -> TripleBest:
-    """Best isotropy, epsilon, volume and gravity support over random triples of surface
-    contacts.
+    """Best isotropy, epsilon, volume, gravity support and transport resistance over random
+    triples of surface contacts.
 
     Parameters
     ----------
@@ -157,7 +165,7 @@ def surface_triple_references(
     n = n / np.linalg.norm(n, axis=1, keepdims=True)
     rng = np.random.default_rng(seed)
     triples = np.array([rng.choice(len(p), size=3, replace=False) for _ in range(n_triples)])
-    best_iso = best_eps = best_vol = best_sup = 0.0
+    best_iso = best_eps = best_vol = best_sup = best_res = 0.0
     closing = 0
     for triple in triples:
         positions, inward = p[triple], n[triple]
@@ -174,7 +182,8 @@ def surface_triple_references(
             closing += 1
             best_eps = max(best_eps, float(space.epsilon))
             best_sup = max(best_sup, float(space.support))
-    return TripleBest(best_iso, best_eps, best_vol, int(n_triples), closing, best_sup)
+            best_res = max(best_res, transport_resistance(wrenches))
+    return TripleBest(best_iso, best_eps, best_vol, int(n_triples), closing, best_sup, best_res)
 
 
 def box_surface(lower: npt.ArrayLike, upper: npt.ArrayLike, n_per_face: int = 64,
@@ -212,7 +221,7 @@ def _box_references(lower: tuple[float, ...], upper: tuple[float, ...],
     best = surface_triple_references(points, normals, center=center, torque_scale=torque_scale,
                                      mu=mu, edges=edges, n_triples=BOX_TRIPLES)
     return MetricReferences(
-        iso=best.iso, eps=best.eps, vol=best.vol, uni=uni, sup=best.sup,
+        iso=best.iso, eps=best.eps, vol=best.vol, uni=uni, sup=best.sup, res=best.res,
         source=(f"best of {BOX_TRIPLES} contact triples on the bounding box's side and top "
                 f"faces (mu {mu}, {edges} cone edges); uni reference {uni}"),
     )

@@ -1,9 +1,10 @@
-"""Weights of the quality metric Q_m = w1 Q_iso + w2 Q_eps + w3 Q_v + w4 Q_uni (+ w5 Q_sup).
+"""Weights of the quality metric Q_m = w1 Q_iso + w2 Q_eps + w3 Q_v + w4 Q_uni (+ w5 Q_sup
++ w6 Q_res).
 
-The paper's Q_m weights its four metrics. A fifth weight, on the gravity support ``sup``
-(:mod:`graspbo.grasp.metrics`; not the paper's), is 0 unless five weights are given, as in
-:data:`LIFT_WEIGHTS`, the weights ``graspbo fit-weights`` learned from lift outcomes that
-graspbo's searches use by default.
+The paper's Q_m weights its four metrics. A fifth weight, on the gravity support ``sup``, and a
+sixth, on the transport resistance ``res`` (:mod:`graspbo.grasp.metrics`; neither the paper's),
+are 0 unless five or six weights are given; :data:`LIFT_WEIGHTS`, the weights ``graspbo
+fit-weights`` learned from lift outcomes that graspbo's searches use by default, has five.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ from graspbo.grasp.metrics import GraspMetrics
 
 #: Allowed deviation of the weight sum from 1 (round-off of user-written decimals).
 WEIGHT_SUM_TOLERANCE = 1e-9
+#: The lengths a weight sequence may have: the paper's four, with ``sup``, with ``res``.
+WEIGHT_COUNTS = (len(METRIC_NAMES), len(METRIC_NAMES) + 1, len(QUALITY_TERMS))
 
 
 @dataclass(frozen=True)
@@ -30,6 +33,8 @@ class QualityWeights:
         main setting (w2 = 1).
     sup : float
         Weight w5 of the gravity support Q_sup (not the paper's; default 0).
+    res : float
+        Weight w6 of the transport resistance Q_res (not the paper's; default 0).
 
     Raises
     ------
@@ -42,6 +47,7 @@ class QualityWeights:
     vol: float = 0.0
     uni: float = 0.0
     sup: float = 0.0
+    res: float = 0.0
 
     def __post_init__(self) -> None:
         for item in fields(self):
@@ -51,14 +57,15 @@ class QualityWeights:
             if not math.isfinite(value) or value < 0.0:
                 raise ValueError(f"weight {item.name} must be finite and >= 0, got {value}")
             object.__setattr__(self, item.name, float(value))
-        total = self.iso + self.eps + self.vol + self.uni + self.sup
+        total = self.iso + self.eps + self.vol + self.uni + self.sup + self.res
         if abs(total - 1.0) > WEIGHT_SUM_TOLERANCE:
-            terms = " + ".join(QUALITY_TERMS if self.sup else METRIC_NAMES)
+            terms = " + ".join(QUALITY_TERMS[:len(self.as_tuple())])
             raise ValueError(f"weights must sum to 1, got {terms} = {total!r}")
 
     @classmethod
     def single(cls, name: QualityTerm) -> QualityWeights:
-        """All weight on one metric: ``"iso"``, ``"eps"``, ``"vol"``, ``"uni"`` or ``"sup"``."""
+        """All weight on one metric: ``"iso"``, ``"eps"``, ``"vol"``, ``"uni"``, ``"sup"`` or
+        ``"res"``."""
         if name not in QUALITY_TERMS:
             raise ValueError(f"unknown metric {name!r}; expected one of {QUALITY_TERMS}")
         values = dict.fromkeys(QUALITY_TERMS, 0.0)
@@ -67,28 +74,29 @@ class QualityWeights:
 
     @classmethod
     def of(cls, values: Sequence[float]) -> QualityWeights:
-        """Weights from a sequence of four (iso, eps, vol, uni) or five (and sup) numbers, as
-        run and study settings store them.
+        """Weights from a sequence of four (iso, eps, vol, uni), five (and sup) or six (and
+        res) numbers, as run and study settings store them.
 
         Raises
         ------
         ValueError
             For another count, or weights :class:`QualityWeights` refuses.
         """
-        if len(values) not in (len(METRIC_NAMES), len(QUALITY_TERMS)):
-            raise ValueError(f"weights must have 4 entries (iso, eps, vol, uni) or 5 (and "
-                             f"sup), got {tuple(values)}")
+        if len(values) not in WEIGHT_COUNTS:
+            raise ValueError(f"weights must have 4 entries (iso, eps, vol, uni), 5 (and sup) "
+                             f"or 6 (and res), got {tuple(values)}")
         return cls(*values)
 
     @classmethod
     def parse(cls, text: str) -> QualityWeights:
-        """Weights from ``"w1,w2,w3,w4"`` (iso, eps, vol, uni), e.g. ``"0,1,0,0"``, or
-        ``"w1,w2,w3,w4,w5"`` with the gravity support's weight."""
+        """Weights from ``"w1,w2,w3,w4"`` (iso, eps, vol, uni), e.g. ``"0,1,0,0"``,
+        ``"w1,w2,w3,w4,w5"`` with the gravity support's weight, or ``"w1,...,w6"`` with the
+        transport resistance's."""
         parts = [part.strip() for part in str(text).split(",")]
-        if len(parts) not in (len(METRIC_NAMES), len(QUALITY_TERMS)):
+        if len(parts) not in WEIGHT_COUNTS:
             raise ValueError(
                 f"weights must be four comma-separated numbers w1,w2,w3,w4 (iso, eps, vol, "
-                f"uni), or five with w5 (sup), got {text!r}"
+                f"uni), five with w5 (sup) or six with w6 (res), got {text!r}"
             )
         try:
             values = [float(part) for part in parts]
@@ -107,11 +115,15 @@ class QualityWeights:
             + self.vol * metrics.vol
             + self.uni * metrics.uni
             + self.sup * metrics.sup
+            + self.res * metrics.res
         )
 
     def as_tuple(self) -> tuple[float, ...]:
-        """``(w1, w2, w3, w4)``, and ``w5`` after them when it is not 0."""
+        """``(w1, w2, w3, w4)``, ``w5`` after them when it or ``w6`` is not 0, and ``w6``
+        when it is not 0 (a weight format stays the one it was written in)."""
         paper = (self.iso, self.eps, self.vol, self.uni)
+        if self.res:
+            return (*paper, self.sup, self.res)
         return (*paper, self.sup) if self.sup else paper
 
 

@@ -7,8 +7,9 @@ Components (every one is kept in the :class:`Evaluation`):
 - ``Q_f``: 1 when the contacts the metrics see (``outcome.contacts``) are in force closure.
 - ``iso, eps, vol, uni``: the metrics of those contacts normalized by the function's fixed
   references (:mod:`graspbo.grasp.normalization`); ``raw_iso`` ... ``raw_uni`` before it;
-  ``sup`` and ``raw_sup`` the gravity support (not the paper's; :mod:`graspbo.grasp.metrics`).
-- ``Q_m = w1 iso + w2 eps + w3 vol + w4 uni (+ w5 sup)`` for a force-closure grasp and 0
+  ``sup`` and ``raw_sup`` the gravity support, ``res`` and ``raw_res`` the transport
+  resistance (neither the paper's; :mod:`graspbo.grasp.metrics`).
+- ``Q_m = w1 iso + w2 eps + w3 vol + w4 uni (+ w5 sup + w6 res)`` for a force-closure grasp and 0
   otherwise: the paper computes the grasp quality only "when an iteration results in a grasp
   with force closure" and takes it as 0 otherwise (Sec. III-C).
 - ``AR = exp(-lambda n_j)`` for ``n_j > 0`` hand links colliding with the object, else 0;
@@ -83,6 +84,8 @@ class Evaluation:
         The same metrics before normalization.
     sup, raw_sup : float
         The gravity support, normalized and raw.
+    res, raw_res : float
+        The transport resistance, normalized and raw.
     Q_m : float
         Weighted quality of a force-closure grasp, 0 without force closure.
     AR, CR, CP : float
@@ -115,6 +118,8 @@ class Evaluation:
     raw_uni: float = 0.0
     sup: float = 0.0
     raw_sup: float = 0.0
+    res: float = 0.0
+    raw_res: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         """Every field in a JSON-ready dictionary."""
@@ -239,6 +244,8 @@ class EvaluationFunction:
             raw_uni=float(metrics.raw_uni),
             sup=float(metrics.sup),
             raw_sup=float(metrics.raw_sup),
+            res=float(metrics.res),
+            raw_res=float(metrics.raw_res),
         )
 
     def to_dict(self) -> dict[str, Any]:

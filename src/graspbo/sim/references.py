@@ -3,7 +3,8 @@
 - The object's surface is sampled by ray tests from a sphere around it toward its centre of
   mass (what the rays hit first; the face resting on the table is out of reach, as it is for
   the hand); :func:`graspbo.grasp.normalization.surface_triple_references` then gives the best
-  isotropy, epsilon, volume and gravity support of three-contact grasps on it.
+  isotropy, epsilon, volume, gravity support and transport resistance of three-contact grasps
+  on it.
 - The hand's uniformity reference is the largest sigma_min / sigma_max of one finger's contact
   Jacobian over the finger's joint range and the points of its tactile pad.
 
@@ -43,7 +44,7 @@ FINGER_GRID = 12
 #: Index of the hit body, position and normal in a ``rayTestBatch`` row.
 RAY_BODY, RAY_POSITION, RAY_NORMAL = 0, 3, 4
 #: Version of the reference computation (part of the cache key).
-REFERENCE_VERSION = 3
+REFERENCE_VERSION = 4
 
 
 def sample_surface(scene: Scene, n_rays: int = SURFACE_RAYS) -> tuple[np.ndarray, np.ndarray]:
@@ -148,7 +149,7 @@ def scene_references(scene: Scene, *, mu: float, edges: int,
                                          torque_scale=scene.torque_scale, mu=mu, edges=edges,
                                          n_triples=n_triples)
         triple = {"iso": best.iso, "eps": best.eps, "vol": best.vol, "sup": best.sup,
-                  "n_force_closure": best.n_force_closure}
+                  "res": best.res, "n_force_closure": best.n_force_closure}
         atomic_write(object_path, json.dumps(triple))
     hand_path = directory / ("hand-" + _key(REFERENCE_VERSION, repr(scene.hand_spec)) + ".json")
     hand = _cached(hand_path)
@@ -157,7 +158,7 @@ def scene_references(scene: Scene, *, mu: float, edges: int,
         atomic_write(hand_path, json.dumps(hand))
     return MetricReferences(
         iso=triple["iso"], eps=triple["eps"], vol=triple["vol"], uni=hand["uni"],
-        sup=triple["sup"],
+        sup=triple["sup"], res=triple["res"],
         source=(f"best of {n_triples} surface contact triples of {scene.model.label} "
                 f"({len(points)} ray hits; mu {mu}, {edges} cone edges); uni: the hand's "
                 "single-finger kinematic maximum"),
