@@ -112,12 +112,7 @@ def test_metric_references_are_positive(box_world: Executor) -> None:
     assert references.eps > 0.0 and references.iso > 0.0 and 0.0 < references.uni <= 1.0
 
 
-def test_the_arm_and_the_perturbed_world_are_refused_in_mujoco(
-        objects: dict[str, Path]) -> None:
-    from graspbo.world import PerturbationSpec
-
-    spec = WorldSpec(ObjectSpec(str(objects["box"])), engine="mujoco")
+def test_the_arm_is_refused_in_mujoco(objects: dict[str, Path]) -> None:
+    spec = WorldSpec(ObjectSpec(str(objects["box"])), RobotSpec(mount="arm"), engine="mujoco")
     with pytest.raises(ValueError, match="the arm is not built in MuJoCo yet"):
-        build_world(WorldSpec(spec.object, RobotSpec(mount="arm"), engine="mujoco"))
-    with pytest.raises(ValueError, match="perturbed world is not built in MuJoCo yet"):
-        build_world(spec.perturbed(PerturbationSpec()))
+        build_world(spec)

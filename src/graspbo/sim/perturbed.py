@@ -47,7 +47,7 @@ from graspbo.grasp.contact import Contact
 from graspbo.grasp.normalization import MetricReferences
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
 from graspbo.sim.bullet import pybullet as p
-from graspbo.sim.executor import SimExecutor
+from graspbo.sim.perturbable import PerturbableExecutor
 from graspbo.sim.recording import pose_seed
 from graspbo.transforms import axis_angle, yaw_matrix
 from graspbo.world.perturbation import PerturbationSpec
@@ -83,17 +83,18 @@ class PerturbedExecutor:
 
     Parameters
     ----------
-    base : SimExecutor
-        A simulation executor, built with ``sensing="tactile"`` for a world sensed through the
-        taxels (:func:`graspbo.world.build_world` builds both from a spec). Closed by
-        :meth:`close`.
+    base : PerturbableExecutor
+        A simulation executor of either engine, built with ``sensing="tactile"`` for a world
+        sensed through the taxels (:func:`graspbo.world.build_world` builds both from a spec).
+        Closed by :meth:`close`.
     spec : PerturbationSpec
         Magnitudes of the perturbations.
     seed : int
         Seed of every draw.
     """
 
-    def __init__(self, base: SimExecutor, spec: PerturbationSpec, *, seed: int) -> None:
+    def __init__(self, base: PerturbableExecutor, spec: PerturbationSpec, *,
+                 seed: int) -> None:
         self.base = base
         self.spec = spec
         self.seed = int(seed)
@@ -206,7 +207,7 @@ class PerturbedExecutor:
         frame: tuple[np.ndarray, np.ndarray], axes: dict[int, np.ndarray],
     ) -> tuple[tuple[Contact, ...], np.ndarray | None]:
         rotation, translation = frame
-        joints = list(self.base.scene.hand.joints)
+        joints = range(self.hand_spec.n_joints)
         measured = []
         for i, contact in enumerate(contacts):
             position = np.array(contact.position, dtype=float)

@@ -16,7 +16,7 @@ from graspbo.world.perturbation import PerturbationSpec
 from graspbo.world.spec import WorldSpec
 
 if TYPE_CHECKING:
-    from graspbo.sim.executor import SimExecutor
+    from graspbo.sim.perturbable import PerturbableExecutor
     from graspbo.sim.perturbed import PerturbedExecutor
 
 
@@ -29,25 +29,17 @@ def build_world(spec: WorldSpec) -> Executor:
     wrapped in :class:`graspbo.sim.perturbed.PerturbedExecutor`, seeded by ``spec.seed`` too.
 
     With ``spec.engine == "mujoco"`` the same fields build a
-    :class:`graspbo.engines.mujoco.executor.MujocoExecutor` (free hand, no perturbation yet).
+    :class:`graspbo.engines.mujoco.executor.MujocoExecutor` (free hand), wrapped the same way
+    with a perturbation.
 
     Raises
     ------
     graspbo.sim.objects.ObjectNotFoundError, graspbo.sim.objects.ObjectPlacementError
         The object cannot be found, loaded or placed.
     ValueError
-        A MuJoCo world with the arm or a perturbation (not built in MuJoCo yet).
+        A MuJoCo world with the arm (not built in MuJoCo yet).
     """
-    if spec.engine == "mujoco":
-        return _mujoco_world(spec)
-    from graspbo.sim.executor import SimExecutor
-    from graspbo.sim.tactile import TactileSpec
-
-    x, y, yaw = spec.object.placement
-    tactile = None if spec.taxel_noise is None else TactileSpec(noise_std=spec.taxel_noise)
-    executor = SimExecutor.build(spec.object.source, spec.robot.mount, sensing=spec.sensing,
-                                 tactile=tactile, ycb_dir=spec.object.ycb_dir, seed=spec.seed,
-                                 scale=spec.object.scale, object_xy=(x, y), object_yaw=yaw)
+    executor = _mujoco_world(spec) if spec.engine == "mujoco" else _pybullet_world(spec)
     if spec.perturbation is None:
         return executor
     try:
@@ -57,14 +49,23 @@ def build_world(spec: WorldSpec) -> Executor:
         raise
 
 
-def _mujoco_world(spec: WorldSpec) -> Executor:
-    """The MuJoCo executor of ``spec`` (free hand, unperturbed)."""
+def _pybullet_world(spec: WorldSpec) -> PerturbableExecutor:
+    """The PyBullet executor of ``spec``, unperturbed."""
+    from graspbo.sim.executor import SimExecutor
+    from graspbo.sim.tactile import TactileSpec
+
+    x, y, yaw = spec.object.placement
+    tactile = None if spec.taxel_noise is None else TactileSpec(noise_std=spec.taxel_noise)
+    return SimExecutor.build(spec.object.source, spec.robot.mount, sensing=spec.sensing,
+                             tactile=tactile, ycb_dir=spec.object.ycb_dir, seed=spec.seed,
+                             scale=spec.object.scale, object_xy=(x, y), object_yaw=yaw)
+
+
+def _mujoco_world(spec: WorldSpec) -> PerturbableExecutor:
+    """The MuJoCo executor of ``spec`` (free hand), unperturbed."""
     if spec.robot.mount != "free":
         raise ValueError("the arm is not built in MuJoCo yet: use engine 'pybullet' for the "
                          "arm, or the free hand in MuJoCo")
-    if spec.perturbation is not None:
-        raise ValueError("the perturbed world is not built in MuJoCo yet: use engine "
-                         "'pybullet' for a perturbation, or no perturbation in MuJoCo")
     from graspbo.engines.mujoco.executor import MujocoExecutor
     from graspbo.sim.tactile import TactileSpec
 
@@ -75,7 +76,7 @@ def _mujoco_world(spec: WorldSpec) -> Executor:
                                 scale=spec.object.scale, object_xy=(x, y), object_yaw=yaw)
 
 
-def perturbed_view(executor: SimExecutor, perturbation: PerturbationSpec, *,
+def perturbed_view(executor: PerturbableExecutor, perturbation: PerturbationSpec, *,
                    seed: int) -> PerturbedExecutor:
     """The world of ``executor`` seen through ``perturbation`` (draws seeded by ``seed``),
     sharing its scene: what :func:`build_world` gives for the perturbed spec of the world

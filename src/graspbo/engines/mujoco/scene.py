@@ -72,6 +72,7 @@ class MujocoScene:
                  physics: MujocoPhysics, table: TableSpec, *,
                  object_xy: tuple[float, float] = (0.0, 0.0), object_yaw: float = 0.0) -> None:
         self.parts = parts
+        self._friction = parts.friction
         self.hand_spec = hand
         self.physics = physics
         self.table_spec = table
@@ -110,6 +111,7 @@ class MujocoScene:
         self.hand_links = {model.geom(name).id: index - 1
                            for index, name in enumerate((PALM, *spec.link_names))}
         self.link_bodies = [model.body(name).id for name in spec.link_names]
+        self.joint_ids = np.array([model.joint(n).id for n in spec.joint_names])
         self.joint_qpos = np.array([model.joint(n).qposadr[0] for n in spec.joint_names])
         self.joint_dofs = np.array([model.joint(n).dofadr[0] for n in spec.joint_names])
         self.palm_qpos = model.joint(PALM).qposadr[0]
@@ -144,6 +146,25 @@ class MujocoScene:
     def torque_scale(self) -> float:
         """Largest distance from the centre of mass to the object's surface, metres."""
         return self._torque_scale
+
+    @property
+    def friction(self) -> float:
+        """The object's current lateral friction coefficient (its own, before the product
+        with the hand's or the table's)."""
+        return self._friction
+
+    @property
+    def nominal_friction(self) -> float:
+        """The object's lateral friction coefficient as built."""
+        return self.parts.friction
+
+    def set_friction(self, coefficient: float) -> None:
+        """Set the object's lateral friction coefficient (kept until set again): its contacts
+        with the hand and the table take its product with theirs, as in PyBullet."""
+        coefficient = self._friction = float(coefficient)
+        geoms = sorted(self.object_geoms)
+        self.model.geom_friction[geoms, 0] = coefficient * self.hand_spec.lateral_friction
+        self.model.pair_friction[:, :2] = coefficient * self.table_spec.lateral_friction
 
     def object_position(self) -> np.ndarray:
         """The object's current centre of mass, world frame, shape (3,)."""
@@ -194,6 +215,13 @@ class MujocoScene:
         """A world point in the palm's frame, shape (3,)."""
         rotation = self.data.xmat[self.palm_body].reshape(3, 3)
         return rotation.T @ (world - self.data.xpos[self.palm_body])
+
+    def finger_joint_axes(self) -> dict[int, np.ndarray]:
+        """World unit direction of every finger joint's axis in the hand's current state, by
+        joint index of the hand spec (the PyBullet scene's keys)."""
+        mujoco.mj_kinematics(self.model, self.data)
+        axes = self.data.xaxis[self.joint_ids]
+        return {j: axes[j] / np.linalg.norm(axes[j]) for j in range(len(self.joint_ids))}
 
     def step(self) -> None:
         """Advance the simulation by one time step."""
