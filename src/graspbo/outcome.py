@@ -86,6 +86,34 @@ class LiftResult:
     reason: str | None = None
 
 
+@dataclass(frozen=True)
+class TransportResult:
+    """Result of carrying the lifted object (:mod:`graspbo.sim.transport`).
+
+    Parameters
+    ----------
+    success : bool
+        The object stayed in the hand, off the table, and neither moved nor turned in the palm
+        frame beyond the test's limits.
+    slip : float
+        Motion of the object's centre of mass in the palm frame during the carry, metres.
+    turn : float
+        Rotation of the object in the palm frame during the carry, radians.
+    reason : str or None
+        Why the transport failed (``"dropped"``, ``"slipped"``, ``"turned"``,
+        ``"transport_unreachable"`` for a path the arm cannot follow, the lift's reason when the
+        lift failed, a physics failure...), ``None`` on success.
+    lift : LiftResult or None
+        The lift that preceded the carry (``None`` when there was none).
+    """
+
+    success: bool
+    slip: float
+    turn: float
+    reason: str | None = None
+    lift: LiftResult | None = None
+
+
 @dataclass(frozen=True, eq=False)
 class GraspOutcome:
     """What executing one grasp pose produced.
@@ -128,6 +156,8 @@ class GraspOutcome:
         Motion of the object's centre of mass while closing, metres.
     lift : LiftResult or None
         Present when a lift test was run.
+    transport : TransportResult or None
+        Present when a transport test was run (after the lift).
     failure : str or None
         One of :data:`FAILURE_REASONS` when the physics run ended early.
     wall_time : float
@@ -151,6 +181,7 @@ class GraspOutcome:
     torque_scale: float = 0.1
     object_displacement: float = 0.0
     lift: LiftResult | None = None
+    transport: TransportResult | None = None
     failure: str | None = None
     wall_time: float = 0.0
 

@@ -6,15 +6,16 @@ free-floating hand or the hand on the arm). For every pose the scene is restored
 places the open hand (counting the hand links that penetrate the object, n_j), the fingers
 close under the compliant closing law, the contacts are
 averaged over settled steps and read as the simulator and the taxels report them, and, when
-asked, the grasp is lifted and held. Evaluations never influence each other and the same pose
-always gives the same outcome. :class:`SimExecutor` implements
-:class:`graspbo.executor.Executor`.
+asked, the grasp is lifted and held, then carried (:mod:`graspbo.sim.transport`). Evaluations
+never influence each other and the same pose always gives the same outcome.
+:class:`SimExecutor` implements :class:`graspbo.executor.Executor`.
 """
 
 from __future__ import annotations
 
 import copy
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from types import TracebackType
 from typing import Literal
@@ -23,18 +24,25 @@ import numpy as np
 
 from graspbo.executor import check_each, lift_of
 from graspbo.grasp.normalization import MetricReferences
-from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing
+from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing, TransportResult
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.closing import ClosingLaw, ClosingSettings, close_hand
 from graspbo.sim.contacts import ContactAccumulator, read_contact_points
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.lift import LiftSettings, failed_lift, lift_and_hold
-from graspbo.sim.mounts import ArmMount, FreeMount, Mount, Placement
+from graspbo.sim.mounts import ArmMount, FreeMount, Mount, Placement, pose_frame
 from graspbo.sim.objects.catalogue import ObjectModel, load_object
 from graspbo.sim.recording import OutcomeBuilder, pose_seed, record_contacts
 from graspbo.sim.references import scene_references
 from graspbo.sim.scene import PhysicsFault, Scene
 from graspbo.sim.tactile import TactileSensor, TactileSpec
+from graspbo.sim.transport import (
+    TransportSettings,
+    carry,
+    failed_transport,
+    transport_of,
+    transport_path,
+)
 from graspbo.sim.world import PhysicsSettings, TableSpec
 from graspbo.transforms import quaternion_to_matrix
 
@@ -57,8 +65,8 @@ class SimExecutor:
         Taxel model (noise, threshold...); default :class:`TactileSpec` ().
     seed : int
         Seed of the tactile noise, default 0.
-    closing, lift : settings
-        Closing and lift-test settings (defaults documented on each class).
+    closing, lift, transport : settings
+        Closing, lift-test and transport-test settings (defaults documented on each class).
 
     Build one with :meth:`build`; use it as a context manager or call :meth:`close`.
     """
@@ -66,7 +74,8 @@ class SimExecutor:
     def __init__(self, scene: Scene, mount: Mount, *, sensing: Sensing = "ideal",
                  tactile: TactileSpec | None = None, seed: int = 0,
                  closing: ClosingSettings | None = None,
-                 lift: LiftSettings | None = None) -> None:
+                 lift: LiftSettings | None = None,
+                 transport: TransportSettings | None = None) -> None:
         if sensing not in ("ideal", "tactile"):
             raise ValueError(f"sensing must be 'ideal' or 'tactile', got {sensing!r}")
         self.scene = scene
@@ -76,6 +85,7 @@ class SimExecutor:
         self.seed = int(seed)
         self.closing = closing or ClosingSettings()
         self.lift_settings = lift or LiftSettings()
+        self.transport_settings = transport or TransportSettings()
         self._references: dict[tuple[float, int], MetricReferences] = {}
         try:
             mount.attach(scene)
@@ -180,14 +190,17 @@ class SimExecutor:
             np.array([pose.orientation for pose in poses]).reshape(-1, 4),
             2.0 * self.finger_length)
 
-    def execute(self, pose: GraspPose, *, lift: bool = False) -> GraspOutcome:
-        """Place the open hand at ``pose``, close it, read the contacts (and lift if asked).
+    def execute(self, pose: GraspPose, *, lift: bool = False,
+                transport: bool = False) -> GraspOutcome:
+        """Place the open hand at ``pose``, close it, read the contacts (and lift if asked;
+        lift and carry for ``transport``).
 
-        Never raises for physics problems: they end the evaluation with ``outcome.failure``.
+        Never raises for physics problems: they end the evaluation with ``outcome.failure``
+        (a physics failure during the carry is the transport's reason instead).
         """
         build = OutcomeBuilder(self.sensing, self.scene.torque_scale, self.scene.object_center)
         try:
-            return self._execute(pose, lift, build)
+            return self._execute(pose, lift or transport, transport, build)
         except PhysicsFault as fault:
             return build.failed(fault.reason)
         except p.error:
@@ -197,6 +210,10 @@ class SimExecutor:
         """Execute the pose, then raise and hold; the lift test's result."""
         # no lift without a closed hand: the hand started in collision with the object
         return lift_of(self.execute(pose, lift=True), unreported="collision")
+
+    def transport(self, pose: GraspPose) -> TransportResult:
+        """Execute the pose, lift, hold and carry it; the transport test's result."""
+        return transport_of(self.execute(pose, transport=True))
 
     def render(self, pose: GraspPose, *, width: int = 320, height: int = 240,
                closed: bool = True) -> bytes:
@@ -223,7 +240,8 @@ class SimExecutor:
         self.close()
 
     # ------------------------------------------------------------------ internals
-    def _execute(self, pose: GraspPose, lift: bool, build: OutcomeBuilder) -> GraspOutcome:
+    def _execute(self, pose: GraspPose, lift: bool, transport: bool,
+                 build: OutcomeBuilder) -> GraspOutcome:
         scene, settings = self.scene, self.closing
         placement = self.mount.place(scene, pose, settings.penetration_tolerance)
         if placement.infeasible_reason is not None:
@@ -244,12 +262,14 @@ class SimExecutor:
         record = record_contacts(scene.hand, self.tactile, accumulator, rng)
         joint_angles = scene.hand.joint_angles()
         result = self._lift(pose, placement, law, t, accumulator) if lift else None
-        return build.grasped(
+        carried = self._transport(pose, law, t, result) if transport and result else None
+        outcome = build.grasped(
             record, colliding_links=placement.colliding_links, joint_angles=joint_angles,
             object_center=object_position,
             object_displacement=float(np.linalg.norm(object_position - scene.object_center)),
             lift=result,
         )
+        return replace(outcome, transport=carried) if carried else outcome
 
     def _lift(self, pose: GraspPose, placement: Placement, law: ClosingLaw, t: float,
               accumulator: ContactAccumulator) -> LiftResult:
@@ -260,6 +280,24 @@ class SimExecutor:
             return failed_lift(drive)
         return lift_and_hold(self.scene, drive, law, t, self.lift_settings,
                              self.closing.lost_distance)
+
+    def _transport(self, pose: GraspPose, law: ClosingLaw, t: float,
+                   lift: LiftResult) -> TransportResult:
+        """Carry a lift that held, the closing law continued from ``t`` (the lift's start)."""
+        if not lift.success:
+            return failed_transport(lift.reason or "dropped", lift)
+        scene, settings = self.scene, self.lift_settings
+        start = pose_frame(pose)
+        start[2, 3] += settings.height
+        drive = self.mount.path_drive(scene, transport_path(start, self.transport_settings))
+        if isinstance(drive, str):
+            return failed_transport(drive, lift)
+        lifted = scene.physics.steps(settings.duration) + scene.physics.steps(settings.hold_time)
+        try:
+            return carry(scene, drive, law, t + lifted * scene.physics.time_step,
+                         self.transport_settings, self.closing.lost_distance, lift)
+        except PhysicsFault as fault:
+            return failed_transport(fault.reason, lift)
 
 
 def top_grasp_pose(executor: SimExecutor, *, gap: float = 0.01, roll: float = 0.0,

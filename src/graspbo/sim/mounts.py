@@ -1,7 +1,8 @@
 """How the hand is carried: free-floating, or on the arm beside the workbench.
 
 A mount places the open hand at a pose in a :class:`~graspbo.sim.scene.Scene` (or says why the
-pose is infeasible), holds it there while the fingers close, and raises it for the lift test.
+pose is infeasible), holds it there while the fingers close, raises it for the lift test and
+carries it along a path of palm frames for the transport test.
 :class:`FreeMount` teleports the palm and holds it with a constraint; :class:`ArmMount` runs
 the feasibility gate (capability map, IK, workbench and self collisions, the approach) and
 holds the palm where the arm's forward kinematics puts it, the arm's links being part of the
@@ -71,6 +72,11 @@ class Mount(Protocol):
         """The palm motion raising the grasp by ``height``, or why it cannot be raised."""
         ...
 
+    def path_drive(self, scene: Scene, frames: np.ndarray) -> LiftDrive | str:
+        """The palm motion along ``frames`` (world palm poses (n, 4, 4), the first where the
+        palm is now), or why it cannot follow them."""
+        ...
+
 
 class FreeMount:
     """A free-floating hand, held at the pose by a force-limited constraint."""
@@ -103,6 +109,26 @@ class FreeMount:
         def drive(fraction: float) -> None:
             target = pose.position + np.array([0.0, 0.0, height * fraction])
             scene.move_palm(target, pose.orientation)
+
+        return drive
+
+    def path_drive(self, scene: Scene, frames: np.ndarray) -> LiftDrive:
+        """Move the holding constraint along the frames: positions interpolated linearly,
+        orientations by normalized quaternion interpolation (within 0.05 degrees of the
+        constant-speed rotation for frames up to 10 degrees apart)."""
+        positions = frames[:, :3, 3]
+        quaternions = np.array([matrix_to_quaternion(frame[:3, :3]) for frame in frames])
+        segments = len(frames) - 1
+
+        def drive(fraction: float) -> None:
+            s = min(1.0, max(0.0, fraction)) * segments
+            index = min(int(s), segments - 1)
+            weight = s - index
+            first, second = quaternions[index], quaternions[index + 1]
+            second = second if float(first @ second) >= 0.0 else -second
+            blend = (1.0 - weight) * first + weight * second
+            scene.move_palm(positions[index] + weight * (positions[index + 1] - positions[index]),
+                            blend / np.linalg.norm(blend))
 
         return drive
 
@@ -225,14 +251,11 @@ class ArmMount:
         self._hold_arm(q)
         return Placement(colliding_links=colliding, arm_q=q)
 
-    def _lift_path(self, pose: GraspPose, start: np.ndarray,
-                   height: float) -> list[np.ndarray] | None:
-        """Arm configurations raising the palm by ``height``, or ``None``."""
-        frame = pose_frame(pose)
+    def _ik_path(self, start: np.ndarray, frames: np.ndarray) -> list[np.ndarray] | None:
+        """Arm configurations from ``start`` through the palm ``frames`` (each IK seeded by the
+        one before), or ``None`` when a frame has no solution or the arm would jump."""
         path = [start]
-        for k in range(1, LIFT_WAYPOINTS + 1):
-            waypoint = frame.copy()
-            waypoint[2, 3] += height * k / LIFT_WAYPOINTS
+        for waypoint in frames:
             solution = self.arm.solve_ik(waypoint, first_seeds=path[-1])
             if solution is None or np.max(np.abs(solution.q - path[-1])) > (
                     self.feasibility.max_joint_step):
@@ -240,20 +263,42 @@ class ArmMount:
             path.append(solution.q)
         return path
 
+    def _plan(self, scene: Scene, start: np.ndarray,
+              frames: np.ndarray) -> list[np.ndarray] | None:
+        """:meth:`_ik_path` on a scratch copy of the arm state (IK moves the joints: they are
+        saved and restored)."""
+        current = self.arm.joint_angles()
+        velocities = [state[1] for state in p.getJointStates(self.arm.body, self.arm.joints,
+                                                               physicsClientId=scene.client)]
+        path = self._ik_path(start, frames)
+        for joint, angle, velocity in zip(self.arm.joints, current, velocities, strict=True):
+            p.resetJointState(self.arm.body, joint, float(angle), velocity,
+                              physicsClientId=scene.client)
+        return path
+
     def lift_drive(self, scene: Scene, pose: GraspPose, placement: Placement,
                    height: float) -> LiftDrive | str:
         """Follow an IK path that raises the palm; the hand follows the flange."""
         assert placement.arm_q is not None
-        # Plan with a scratch copy of the arm state: IK moves the joints, so save and restore.
-        current = self.arm.joint_angles()
-        velocities = [state[1] for state in p.getJointStates(self.arm.body, self.arm.joints,
-                                                               physicsClientId=scene.client)]
-        path = self._lift_path(pose, placement.arm_q, height)
-        for joint, angle, velocity in zip(self.arm.joints, current, velocities, strict=True):
-            p.resetJointState(self.arm.body, joint, float(angle), velocity,
-                              physicsClientId=scene.client)
+        frame = pose_frame(pose)
+        waypoints = np.repeat(frame[None], LIFT_WAYPOINTS, axis=0)
+        waypoints[:, 2, 3] += height * np.arange(1, LIFT_WAYPOINTS + 1) / LIFT_WAYPOINTS
+        path = self._plan(scene, placement.arm_q, waypoints)
         if path is None:
             return "arm_cannot_lift"
+        return self._joint_drive(scene, path)
+
+    def path_drive(self, scene: Scene, frames: np.ndarray) -> LiftDrive | str:
+        """Follow IK configurations through the frames from the arm's configuration now;
+        ``"transport_unreachable"`` when the arm cannot follow them."""
+        path = self._plan(scene, self.arm.joint_angles(), frames[1:])
+        if path is None:
+            return "transport_unreachable"
+        return self._joint_drive(scene, path)
+
+    def _joint_drive(self, scene: Scene, path: list[np.ndarray]) -> LiftDrive:
+        """Servo the arm along ``path`` (joints interpolated linearly between its
+        configurations); the hand follows the flange."""
         segments = len(path) - 1
 
         def drive(fraction: float) -> None:

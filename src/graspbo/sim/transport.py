@@ -1,0 +1,215 @@
+"""The transport test: after the lift, carry the grasped object as an arm would, and judge
+whether it stayed in the hand.
+
+The palm follows a path of frames (world (4, 4)) on a schedule; the mount turns the path into
+a drive (a free hand's constraint follows the frames, an arm follows IK configurations through
+them) while the fingers keep closing under the compliant law, as during the hold. The motion:
+
+1. a horizontal move of :attr:`TransportSettings.move` (25 cm toward the arm's base by
+   default), on a minimum-jerk profile ``s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5`` whose
+   duration is set by the stated peak acceleration: ``|s''| <= 10 / sqrt(3)`` per unit
+   distance and time squared, so a move of ``D`` metres peaking at ``A`` m/s^2 takes
+   ``sqrt(10 D / (sqrt(3) A))`` seconds (5 m/s^2 by default: half the object's weight in
+   inertial load, forward as the arm starts and backward as it stops; 0.54 s, peak speed
+   0.87 m/s, within a 7-DoF arm's Cartesian speeds);
+2. a stop (:attr:`TransportSettings.stop_time`, the object swinging out its momentum);
+3. a wrist rotation of :attr:`TransportSettings.wrist_angle` (90 degrees) about the palm's
+   approach axis, on the same profile over :attr:`TransportSettings.wrist_time` (1.5 s: peak
+   angular speed 1.96 rad/s, below the 2.3 rad/s of an iiwa's last joint); for a grasp from
+   the side it turns gravity by 90 degrees in the hand;
+4. a hold (:attr:`TransportSettings.hold_time`).
+
+The verdict compares the object's pose in the palm frame at the end with the one at the start
+(after the lift): the centre of mass must not have moved more than :data:`SLIP_LIMIT` nor the
+object turned more than :data:`TURN_LIMIT`, and it must still touch the hand and not the table.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from graspbo.outcome import GraspOutcome, LiftResult, TransportResult
+from graspbo.sim.bullet import pybullet as p
+from graspbo.sim.closing import ClosingLaw
+from graspbo.sim.lift import LiftDrive
+from graspbo.sim.scene import Scene
+from graspbo.transforms import axis_angle, pose_transform, rotation_angle
+
+#: A carried object whose centre of mass moved this far in the palm frame is no longer where
+#: the grasp put it, metres: most of a fingertip pad's width (24 mm), so a placement after the
+#: carry misses by it; several times the creep of a holding grasp over the lift's 5 s hold (a
+#: few millimetres in this simulator with friction anchors on the pads).
+SLIP_LIMIT = 0.02
+#: A carried object turned by more than this in the palm frame has rotated out of the grasp's
+#: contacts (a fingertip pad subtends about 30 degrees of a 5 cm-radius object; half of it),
+#: radians.
+TURN_LIMIT = math.radians(15.0)
+#: Segments of each phase's path: 2.5 cm of the move or 9 degrees of the wrist rotation apart,
+#: fine enough for the arm's joint interpolation between IK solutions to stay on the path.
+PATH_SEGMENTS = 10
+#: Peak acceleration of a minimum-jerk profile per unit distance and duration squared.
+MINIMUM_JERK_PEAK = 10.0 / math.sqrt(3.0)
+
+
+@dataclass(frozen=True)
+class TransportSettings:
+    """The carry after the lift (module docstring).
+
+    Parameters
+    ----------
+    move : tuple of float
+        Horizontal displacement of the palm ``(dx, dy)``, world frame, metres; default
+        ``(0.0, -0.25)``, toward the arm's base beside the table.
+    peak_acceleration : float
+        Largest acceleration of the move, m/s^2, default 5.0.
+    stop_time : float
+        Rest after the move, seconds, default 0.5.
+    wrist_angle : float
+        Rotation about the palm's approach axis (its +z), radians, default pi/2.
+    wrist_time : float
+        Duration of the rotation, seconds, default 1.5.
+    hold_time : float
+        Rest at the end, seconds, default 1.0.
+    """
+
+    move: tuple[float, float] = (0.0, -0.25)
+    peak_acceleration: float = 5.0
+    stop_time: float = 0.5
+    wrist_angle: float = math.pi / 2.0
+    wrist_time: float = 1.5
+    hold_time: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (len(self.move) == 2 and all(math.isfinite(v) for v in self.move)
+                and math.hypot(*self.move) > 0.0):
+            raise ValueError(f"TransportSettings.move must be a non-zero (dx, dy), "
+                             f"got {self.move!r}")
+        if not (self.peak_acceleration > 0.0 and self.wrist_time > 0.0):
+            raise ValueError("TransportSettings needs peak_acceleration > 0, wrist_time > 0")
+        if not (self.stop_time >= 0.0 and self.hold_time >= 0.0
+                and math.isfinite(self.wrist_angle)):
+            raise ValueError("TransportSettings needs stop_time, hold_time >= 0 and a finite "
+                             "wrist_angle")
+
+    @property
+    def move_time(self) -> float:
+        """Duration of the move that peaks at :attr:`peak_acceleration`, seconds."""
+        return math.sqrt(MINIMUM_JERK_PEAK * math.hypot(*self.move) / self.peak_acceleration)
+
+
+def minimum_jerk(tau: float) -> float:
+    """The minimum-jerk profile from rest to rest, ``s(tau)`` for ``tau`` in [0, 1]."""
+    tau = min(1.0, max(0.0, tau))
+    return tau**3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)
+
+
+def transport_path(start: np.ndarray, settings: TransportSettings) -> np.ndarray:
+    """The palm frames of the carry from the frame ``start`` (4, 4): the move's
+    :data:`PATH_SEGMENTS` segments, then the wrist rotation's, shape (2 segments + 1, 4, 4)."""
+    shift = np.array([*settings.move, 0.0])
+    frames = []
+    for k in range(PATH_SEGMENTS + 1):
+        frame = start.copy()
+        frame[:3, 3] += shift * k / PATH_SEGMENTS
+        frames.append(frame)
+    moved = frames[-1]
+    turns = axis_angle(moved[:3, 2], settings.wrist_angle * np.arange(1, PATH_SEGMENTS + 1)
+                       / PATH_SEGMENTS)
+    for turn in turns:
+        frame = moved.copy()
+        frame[:3, :3] = turn @ moved[:3, :3]
+        frames.append(frame)
+    return np.array(frames)
+
+
+def failed_transport(reason: str, lift: LiftResult | None = None) -> TransportResult:
+    """The result of a transport that could not start (or of a lift that failed)."""
+    return TransportResult(success=False, slip=0.0, turn=0.0, reason=reason, lift=lift)
+
+
+def transport_of(outcome: GraspOutcome) -> TransportResult:
+    """The transport test's result of an execution made with a transport: its transport, or,
+    when none was made, a failed one naming why (the pose was infeasible, the execution
+    failed, or the hand started in collision with the object and was not lifted)."""
+    if outcome.transport is not None:
+        return outcome.transport
+    return failed_transport(outcome.infeasible_reason or outcome.failure or "collision",
+                            outcome.lift)
+
+
+def _object_in_palm(scene: Scene) -> np.ndarray:
+    """The object's pose in the palm frame, (4, 4)."""
+    position, orientation = p.getBasePositionAndOrientation(scene.object,
+                                                            physicsClientId=scene.client)
+    palm = pose_transform(*scene.hand.palm_pose())
+    return np.linalg.inv(palm) @ pose_transform(position, orientation)
+
+
+def carry_schedule(settings: TransportSettings, dt: float) -> list[float]:
+    """The path fraction at every step of the carry."""
+    half = 0.5  # the move is the first half of the path's segments, the rotation the second
+    fractions: list[float] = []
+    for duration, start, span in ((settings.move_time, 0.0, half),
+                                  (settings.stop_time, half, 0.0),
+                                  (settings.wrist_time, half, half),
+                                  (settings.hold_time, 1.0, 0.0)):
+        steps = max(0, math.ceil(duration / dt - 1e-9))
+        fractions += [start + span * minimum_jerk((i + 1) / steps) for i in range(steps)]
+    return fractions
+
+
+def carry(scene: Scene, drive: LiftDrive, law: ClosingLaw, t: float,
+          settings: TransportSettings, lost_distance: float, lift: LiftResult) -> TransportResult:
+    """Carry the lifted grasp along the path of ``drive`` while the fingers keep closing,
+    and judge.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene with the lifted object in the closed hand.
+    drive : callable
+        Moves the palm to a fraction of the way along :func:`transport_path`.
+    law : ClosingLaw
+        The closing law, continued from time ``t``.
+    settings : TransportSettings
+        The motion.
+    lost_distance : float
+        An object farther than this from its rest position is lost, metres.
+    lift : LiftResult
+        The lift before the carry (kept in the result).
+
+    Raises
+    ------
+    PhysicsFault
+        The state became non-finite or the object was lost.
+    """
+    start = _object_in_palm(scene)
+    dt = scene.physics.time_step
+    for step, fraction in enumerate(carry_schedule(settings, dt)):
+        drive(fraction)
+        law.apply(scene.hand, t)
+        scene.step()
+        t += dt
+        if step % 20 == 0:
+            scene.check_physics(scene.object_position(), lost_distance)
+    scene.check_physics(scene.object_position(), lost_distance)
+    end = _object_in_palm(scene)
+    slip = float(np.linalg.norm(end[:3, 3] - start[:3, 3]))
+    turn = float(rotation_angle(start[:3, :3], end[:3, :3]))
+    if scene.object_touches(scene.table) or not scene.object_touches(scene.hand.body):
+        reason: str | None = "dropped"
+    elif slip > SLIP_LIMIT:
+        reason = "slipped"
+    elif turn > TURN_LIMIT:
+        reason = "turned"
+    else:
+        reason = None
+    return TransportResult(success=reason is None, slip=slip, turn=turn, reason=reason,
+                           lift=lift)
+
+
+__all__ = ["SLIP_LIMIT", "TURN_LIMIT", "TransportSettings", "carry", "carry_schedule",
+           "failed_transport", "minimum_jerk", "transport_of", "transport_path"]

@@ -1,0 +1,103 @@
+"""The transport test: its motion against the minimum-jerk profile's closed form, and real
+physics on a box (a centred grasp carried, a corner pinch under low friction dropped) and on
+the arm (a path it cannot follow is a reason, not a drop)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from graspbo.sim.executor import SimExecutor, top_grasp_pose
+from graspbo.sim.transport import (
+    PATH_SEGMENTS,
+    SLIP_LIMIT,
+    TransportSettings,
+    carry_schedule,
+    minimum_jerk,
+    transport_path,
+)
+from graspbo.transforms import rotation_angle
+
+#: A 6 x 6 x 8 cm box of 200 g (a small grocery item), inertia of a uniform solid.
+BOX_URDF = """<?xml version="1.0"?>
+<robot name="box"><link name="box">
+  <inertial><origin xyz="0 0 0"/><mass value="0.2"/>
+    <inertia ixx="1.667e-4" iyy="1.667e-4" izz="1.2e-4" ixy="0" ixz="0" iyz="0"/></inertial>
+  <visual><geometry><box size="0.06 0.06 0.08"/></geometry></visual>
+  <collision><geometry><box size="0.06 0.06 0.08"/></geometry></collision>
+</link></robot>
+"""
+
+
+@pytest.fixture(scope="module")
+def box(tmp_path_factory: pytest.TempPathFactory) -> SimExecutor:
+    path = Path(tmp_path_factory.mktemp("box")) / "box.urdf"
+    path.write_text(BOX_URDF)
+    with SimExecutor.build(path) as executor:
+        yield executor
+
+
+def test_the_move_peaks_at_the_stated_acceleration() -> None:
+    settings = TransportSettings(move=(0.0, -0.25), peak_acceleration=5.0)
+    dt = 1e-4
+    # the move is the first half of the path's fraction: position = 2 * fraction * distance
+    fractions = np.array(carry_schedule(settings, dt))
+    moving = 2.0 * fractions[: math.ceil(settings.move_time / dt)] * 0.25
+    acceleration = np.diff(moving, 2) / dt**2
+    assert np.max(np.abs(acceleration)) == pytest.approx(5.0, rel=1e-3)
+    assert settings.move_time == pytest.approx(math.sqrt(10 * 0.25 / (math.sqrt(3) * 5.0)))
+    assert minimum_jerk(0.0) == 0.0 and minimum_jerk(1.0) == 1.0
+    assert minimum_jerk(0.5) == pytest.approx(0.5)
+
+
+def test_the_path_moves_then_turns_about_the_approach_axis() -> None:
+    start = np.eye(4)
+    start[:3, :3] = np.diag([1.0, -1.0, -1.0])  # palm down
+    start[:3, 3] = [0.1, 0.2, 0.3]
+    frames = transport_path(start, TransportSettings(move=(0.05, -0.25)))
+    assert frames.shape == (2 * PATH_SEGMENTS + 1, 4, 4)
+    np.testing.assert_allclose(frames[0], start)
+    np.testing.assert_allclose(frames[-1][:3, 3], [0.15, -0.05, 0.3])
+    np.testing.assert_allclose(frames[-1][:3, 2], start[:3, 2], atol=1e-12)  # same approach
+    assert rotation_angle(start[:3, :3], frames[-1][:3, :3]) == pytest.approx(math.pi / 2)
+
+
+def test_a_centred_tight_grasp_carries_the_box(box: SimExecutor) -> None:
+    pose = top_grasp_pose(box, gap=0.01)
+    outcome = box.execute(pose, transport=True)
+    result = outcome.transport
+    assert result is not None and result.success, result
+    assert result.lift is not None and result.lift.success
+    assert result.slip < 0.1 * SLIP_LIMIT and result.turn < math.radians(1.0)
+    # the palm really went there: 25 cm toward the arm, 10 cm up
+    palm, _ = box.scene.hand.palm_pose()
+    np.testing.assert_allclose(palm, pose.position + np.array([0.0, -0.25, 0.10]), atol=0.005)
+    assert box.transport(pose) == result  # the same pose, the same carry
+
+
+def test_a_corner_pinch_under_low_friction_lifts_but_is_not_carried(box: SimExecutor) -> None:
+    # The fingers across a top corner of the box at a friction coefficient of 0.1 (wet
+    # plastic): the still lift holds, the accelerations of the carry do not.
+    pose = top_grasp_pose(box, gap=0.01, offset=(0.025, 0.025), roll=math.pi / 4)
+    box.scene.set_friction(0.1)
+    try:
+        result = box.transport(pose)
+    finally:
+        box.scene.set_friction(box.scene.nominal_friction)
+    assert result.lift is not None and result.lift.success, result
+    assert not result.success and result.reason == "dropped", result
+
+
+@pytest.mark.slow
+def test_on_the_arm_a_path_it_cannot_follow_is_a_reason_not_a_drop() -> None:
+    with SimExecutor.build("chips_can", mount="arm") as arm:
+        pose = top_grasp_pose(arm, gap=0.01)
+        toward = arm.transport(pose)
+        assert toward.success, toward
+        arm.transport_settings = TransportSettings(move=(0.0, 1.0))  # a metre away from it
+        away = arm.transport(pose)
+    assert away.lift is not None and away.lift.success
+    assert not away.success and away.reason == "transport_unreachable"
