@@ -1,43 +1,62 @@
-"""The answer checked in the other engine, and a MuJoCo run's check made in PyBullet's
-perturbed world."""
+"""The answer checked in the other engine's perturbed world, and a MuJoCo run's check made in
+MuJoCo's own perturbed world."""
 
 from __future__ import annotations
 
+from graspbo.engines.mujoco.executor import MujocoExecutor
 from graspbo.optimize import GraspProblem, OptimizeConfig
-from graspbo.optimize.cross_check import CrossCheck, cross_check, other_world
+from graspbo.optimize.cross_check import (
+    CrossCheck,
+    cross_check,
+    cross_check_attempts,
+    other_world,
+)
 from graspbo.optimize.robustness import check_world, perturbed_world
 from graspbo.sim.executor import top_grasp_pose
 from graspbo.sim.perturbed import PerturbedExecutor
 from graspbo.world import PerturbationSpec
 
 
-def test_the_other_world_of_an_arm_run_is_mujocos_free_hand_at_the_palm_pose():
+def test_the_other_world_of_an_arm_run_is_mujocos_perturbed_free_hand_at_the_palm_pose():
     arm = OptimizeConfig(object="lego", mode="arm", seed=3).world
     spec, words = other_world(arm)
     assert spec.engine == "mujoco" and spec.robot.mount == "free"
-    assert spec.object == arm.object and spec.seed == arm.seed and spec.perturbation is None
-    assert words == "free hand at the same palm pose, nominal world"
+    assert spec.object == arm.object and spec.seed == arm.seed
+    assert spec.perturbation == PerturbationSpec()
+    assert words == "free hand at the same palm pose, perturbed world"
     back, words = other_world(spec)
     assert back.engine == "pybullet" and back.robot.mount == "free"
-    assert words == "nominal world"
+    assert back.perturbation == PerturbationSpec() and words == "perturbed world"
 
 
-def test_the_reports_line_says_where_and_what():
-    assert CrossCheck("mujoco", "nominal world", True, None, 0.1).text() == (
-        "lifts in MuJoCo (nominal world)")
-    assert CrossCheck("mujoco", "nominal world", False, "dropped", 0.1).text() == (
-        "drops in MuJoCo (nominal world): dropped")
-    assert CrossCheck("pybullet", "nominal world", None, "no such mesh", 0.1).text() == (
-        "not made in PyBullet (nominal world): no such mesh")
+def test_the_cross_check_lifts_past_the_robustness_checks_attempts():
+    assert cross_check_attempts(OptimizeConfig(object="lego")) == range(6, 11)
+    assert cross_check_attempts(OptimizeConfig(object="lego", robustness_attempts=3)) == (
+        range(4, 7))
+    assert cross_check_attempts(OptimizeConfig(object="lego", robustness_attempts=0)) == (
+        range(1, 6))
 
 
-def test_a_top_grasp_is_lifted_in_the_other_engine():
+def test_the_reports_line_says_where_how_often_and_how_sure():
+    assert CrossCheck("mujoco", "perturbed world", 5, 5, None, [], 0.1).text() == (
+        "lifts 5 of 5 in MuJoCo (perturbed world): lift rate 48-100 % at 95 %")
+    assert CrossCheck("mujoco", "perturbed world", 4, 5, None, ["dropped"], 0.1).text() == (
+        "lifts 4 of 5 in MuJoCo (perturbed world): lift rate 28-99 % at 95 %")
+    assert CrossCheck("pybullet", "perturbed world", None, 5, "no such mesh", [], 0.1).text() == (
+        "not made in PyBullet (perturbed world): no such mesh")
+    check = CrossCheck("mujoco", "perturbed world", 3, 5, None, ["dropped", "dropped"], 0.2)
+    assert CrossCheck(**check.as_dict()) == check
+
+
+def test_a_top_grasp_is_lifted_in_the_other_engines_perturbed_world():
     config = OptimizeConfig(object="lego", mode="free")
     with GraspProblem(config) as problem:
         pose = top_grasp_pose(problem.executor, gap=0.073, roll=1.5708)
         here = problem.executor.lift(pose)
     there = cross_check(config, pose)
-    assert there.engine == "mujoco" and there.lifted is not None
+    assert there.engine == "mujoco" and there.world == "free hand, perturbed world"
+    assert there.lifts is not None and there.attempts == config.robustness_attempts
+    assert len(there.failures) == there.attempts - there.lifts
     assert here.success  # the pose lifts where it was made; the other engine says its own
     assert there.seconds > 0.0
 
@@ -48,14 +67,16 @@ def test_a_world_the_other_engine_cannot_build_is_not_a_failed_grasp(tmp_path):
     with GraspProblem(config) as problem:
         pose = top_grasp_pose(problem.executor, gap=0.073)
     result = cross_check(missing, pose)
-    assert result.lifted is None and result.reason
+    assert result.lifts is None and result.reason
 
 
-def test_a_mujoco_runs_check_lifts_in_pybullets_perturbed_world():
+def test_a_mujoco_runs_check_lifts_in_mujocos_perturbed_world():
     config = OptimizeConfig(object="lego", mode="free", engine="mujoco", seed=4)
     with GraspProblem(config) as problem:
         spec = check_world(problem)
-        assert spec is not None and spec.engine == "pybullet"
+        assert spec is not None and spec.engine == "mujoco"
         assert spec.perturbation == PerturbationSpec() and spec.seed == 4
         world, words = perturbed_world(problem)
-        assert isinstance(world, PerturbedExecutor) and words.endswith(", in PyBullet")
+        assert isinstance(world, PerturbedExecutor)
+        assert isinstance(world.base, MujocoExecutor) and world.base is problem.executor
+        assert "friction x0.5-1" in words

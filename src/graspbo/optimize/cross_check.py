@@ -2,10 +2,12 @@
 
 A run's figures are measured in the engine that optimized it; a second, independent physics
 engine is the most honest stand-in for a real robot here. :func:`cross_check` lifts the
-answer's palm pose in the other engine's world of the same object: MuJoCo for a PyBullet run
-(its free hand at the same palm pose, as the arm is not built in MuJoCo yet; the nominal world,
-as MuJoCo has no perturbed one yet: one lift, deterministic), PyBullet for a MuJoCo run. A world
-the other engine cannot build is reported as such, never as a failed grasp.
+answer's palm pose ``K`` times in the other engine's perturbed world of the same object (the
+run's perturbation, else the default :class:`~graspbo.world.PerturbationSpec`): MuJoCo for a
+PyBullet run (its free hand at the same palm pose, as the arm is not built in MuJoCo yet),
+PyBullet for a MuJoCo run. ``K`` is the run's robustness attempts, numbered past the ones its
+robustness check used, so the cross-check sees fresh placements. A world the other engine
+cannot build is reported as such, never as a failed grasp.
 """
 
 from __future__ import annotations
@@ -15,17 +17,22 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from graspbo.optimize.config import OptimizeConfig
+from graspbo.optimize.robustness import INTERVAL_LEVEL, lift_rate_interval
 from graspbo.outcome import GraspPose
 from graspbo.sim.objects import ObjectNotFoundError, ObjectPlacementError
-from graspbo.world import RobotSpec, WorldSpec, build_world
+from graspbo.world import PerturbationSpec, RobotSpec, WorldSpec, build_world
 
 #: What a cross-check's world is called in its report, by engine.
 ENGINE_NAMES = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
+#: Lifts of a cross-check when the run made no robustness check (its attempts are 0).
+DEFAULT_ATTEMPTS = 5
+#: Number of the robustness check's first attempt (its ``first_attempt``).
+CHECK_FIRST_ATTEMPT = 1
 
 
 @dataclass(frozen=True)
 class CrossCheck:
-    """The answer's lift in the other engine.
+    """The answer's lifts in the other engine.
 
     Attributes
     ----------
@@ -33,62 +40,95 @@ class CrossCheck:
         The engine it was lifted in.
     world : str
         Which world of it, in words.
-    lifted : bool or None
-        Whether it held; ``None`` when the world could not be built (``reason`` says why).
+    lifts : int or None
+        How many of the attempts held; ``None`` when the world could not be built (``reason``
+        says why).
+    attempts : int
+        Lifts attempted.
     reason : str or None
-        Why it did not hold, or why there was no lift.
+        Why there was no lift.
+    failures : list of str
+        The reason of every attempt that did not hold, in attempt order.
     seconds : float
         Wall time of the check, the world's build included.
     """
 
     engine: str
     world: str
-    lifted: bool | None
+    lifts: int | None
+    attempts: int
     reason: str | None
+    failures: list[str]
     seconds: float
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready form (the run summary's ``cross_check``)."""
-        return {"engine": self.engine, "world": self.world, "lifted": self.lifted,
-                "reason": self.reason, "seconds": self.seconds}
+        return {"engine": self.engine, "world": self.world, "lifts": self.lifts,
+                "attempts": self.attempts, "reason": self.reason,
+                "failures": list(self.failures), "seconds": self.seconds}
+
+    @property
+    def interval(self) -> tuple[float, float] | None:
+        """The exact 95 % interval of the lift rate (``None`` without lifts)."""
+        if self.lifts is None or self.attempts == 0:
+            return None
+        return lift_rate_interval(self.lifts, self.attempts)
 
     def text(self) -> str:
-        """One line: ``"lifts in MuJoCo (free hand at the same palm pose, nominal world)"``."""
+        """One line: ``"lifts 4 of 5 in MuJoCo (free hand, perturbed world): lift rate
+        28-99 % at 95 %"``."""
         where = f"in {ENGINE_NAMES.get(self.engine, self.engine)} ({self.world})"
-        if self.lifted is None:
+        interval = self.interval
+        if self.lifts is None or interval is None:
             return f"not made {where}: {self.reason}"
-        if self.lifted:
-            return f"lifts {where}"
-        return f"drops {where}: {self.reason}"
+        low, high = interval
+        return (f"lifts {self.lifts} of {self.attempts} {where}: lift rate {100 * low:.0f}-"
+                f"{100 * high:.0f} % at {100 * INTERVAL_LEVEL:.0f} %")
 
 
 def other_world(world: WorldSpec) -> tuple[WorldSpec, str]:
-    """The world of the other engine a cross-check lifts in, and its description."""
+    """The other engine's perturbed world a cross-check lifts in, and its description."""
+    perturbation = world.perturbation or PerturbationSpec()
     if world.engine == "pybullet":
         free = world.robot.mount == "free"
         spec = replace(world, engine="mujoco", robot=RobotSpec(hand=world.robot.hand),
-                       perturbation=None)
-        return spec, ("free hand, nominal world" if free
-                      else "free hand at the same palm pose, nominal world")
-    return replace(world, engine="pybullet"), (
-        "nominal world" if world.perturbation is None else "perturbed world")
+                       perturbation=perturbation)
+        return spec, ("free hand, perturbed world" if free
+                      else "free hand at the same palm pose, perturbed world")
+    return replace(world, engine="pybullet", perturbation=perturbation), "perturbed world"
+
+
+def cross_check_attempts(config: OptimizeConfig) -> range:
+    """The attempt numbers a cross-check of ``config``'s run lifts with: as many as its
+    robustness check's (:data:`DEFAULT_ATTEMPTS` without one), past the check's own."""
+    count = config.robustness_attempts or DEFAULT_ATTEMPTS
+    first = CHECK_FIRST_ATTEMPT + config.robustness_attempts
+    return range(first, first + count)
 
 
 def cross_check(config: OptimizeConfig, pose: GraspPose) -> CrossCheck:
-    """Lift ``pose`` (a run's answer) in the other engine's world of ``config``'s object."""
+    """Lift ``pose`` (a run's answer) in the other engine's perturbed world of ``config``'s
+    object, once per attempt of :func:`cross_check_attempts`."""
+    from graspbo.sim.perturbed import PerturbedExecutor
+
     spec, description = other_world(config.world)
+    attempts = cross_check_attempts(config)
     start = time.perf_counter()
     try:
         world = build_world(spec)
     except (ObjectNotFoundError, ObjectPlacementError, ValueError, OSError) as error:
         first = str(error).splitlines()[0] if str(error) else type(error).__name__
-        return CrossCheck(spec.engine, description, None, first, time.perf_counter() - start)
+        return CrossCheck(spec.engine, description, None, len(attempts), first, [],
+                          time.perf_counter() - start)
     try:
-        result = world.lift(pose)
+        assert isinstance(world, PerturbedExecutor)  # built from a perturbed spec
+        results = [world.lift(pose, attempt=attempt) for attempt in attempts]
     finally:
         world.close()
-    return CrossCheck(spec.engine, description, result.success,
-                      None if result.success else result.reason, time.perf_counter() - start)
+    failures = [result.reason or "failed" for result in results if not result.success]
+    return CrossCheck(spec.engine, description, len(results) - len(failures), len(results),
+                      None, failures, time.perf_counter() - start)
 
 
-__all__ = ["ENGINE_NAMES", "CrossCheck", "cross_check", "other_world"]
+__all__ = ["DEFAULT_ATTEMPTS", "ENGINE_NAMES", "CrossCheck", "cross_check",
+           "cross_check_attempts", "other_world"]

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
@@ -121,23 +121,17 @@ class _Repeats:
 
 
 def perturbed_world(problem: GraspProblem) -> tuple[RepeatedLift, str]:
-    """The world the check lifts in, and a description of its perturbations: a perturbed copy
-    of a simulated world, the perturbed world itself when the run optimized in one, PyBullet's
-    perturbed world of the same object for a run in an engine that has none (MuJoCo: the check
-    is then made in the other engine), plain repeats on any other executor (a robot)."""
-    from graspbo.sim.executor import SimExecutor
+    """The world the check lifts in, and a description of its perturbations: the perturbed
+    world itself when the run optimized in one, a perturbed view of a simulated world of
+    either engine (sharing its scene), plain repeats on any other executor (a robot)."""
+    from graspbo.sim.perturbable import PerturbableExecutor
     from graspbo.sim.perturbed import PerturbedExecutor
     from graspbo.world import perturbed_view
 
     executor = problem.executor
     if isinstance(executor, PerturbedExecutor):
         return executor, describe_perturbation(executor.spec)
-    checked_in, built = check_world(problem), problem.world
-    if checked_in is not None and built is not None and checked_in.engine != built.engine:
-        world = problem.world_of(checked_in)
-        assert isinstance(world, PerturbedExecutor)
-        return world, f"{describe_perturbation(world.spec)}, in PyBullet"
-    if not isinstance(executor, SimExecutor):
+    if not isinstance(executor, PerturbableExecutor):
         return _Repeats(executor), "repeated execution"
     spec = PerturbationSpec()
     return (perturbed_view(executor, spec, seed=problem.config.seed),
@@ -291,16 +285,13 @@ def _lifts(problem: GraspProblem, world: RepeatedLift,
 
 def check_world(problem: GraspProblem) -> WorldSpec | None:
     """The spec of the world :func:`perturbed_world` lifts in (so other processes can build
-    it), or ``None`` when the problem's executor was given rather than built from a spec; for
-    a world of an engine with no perturbed world (MuJoCo), PyBullet's perturbed one."""
+    it), or ``None`` when the problem's executor was given rather than built from a spec: the
+    problem's perturbed world, else its world (in its own engine) seen through the default
+    :class:`~graspbo.world.PerturbationSpec`."""
     world = problem.world
     if world is None:
         return None
-    if world.perturbation is not None:
-        return world
-    if world.engine != "pybullet":  # no perturbed world in that engine yet: PyBullet's
-        world = replace(world, engine="pybullet")
-    return world.perturbed(PerturbationSpec())
+    return world if world.perturbation is not None else world.perturbed(PerturbationSpec())
 
 
 def _pose(trial: TrialRecord) -> dict[str, Any]:
