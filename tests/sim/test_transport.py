@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from graspbo.sim.executor import SimExecutor, top_grasp_pose
+from graspbo.sim.perturbed import PerturbedExecutor
 from graspbo.sim.transport import (
     PATH_SEGMENTS,
     SLIP_LIMIT,
@@ -20,6 +21,7 @@ from graspbo.sim.transport import (
     transport_path,
 )
 from graspbo.transforms import rotation_angle
+from graspbo.world.perturbation import PerturbationSpec
 
 #: A 6 x 6 x 8 cm box of 200 g (a small grocery item), inertia of a uniform solid.
 BOX_URDF = """<?xml version="1.0"?>
@@ -101,3 +103,13 @@ def test_on_the_arm_a_path_it_cannot_follow_is_a_reason_not_a_drop() -> None:
         away = arm.transport(pose)
     assert away.lift is not None and away.lift.success
     assert not away.success and away.reason == "transport_unreachable"
+
+
+def test_the_perturbed_world_carries_with_the_draws_of_its_lift(box: SimExecutor) -> None:
+    world = PerturbedExecutor(box, PerturbationSpec(), seed=3)
+    pose = top_grasp_pose(box, gap=0.01)
+    for attempt in (0, 1):
+        carried = world.transport(pose, attempt=attempt)
+        assert carried.lift == world.lift(pose, attempt=attempt)  # the same placement
+        assert carried == world.transport(pose, attempt=attempt)
+    assert box.scene.friction == box.scene.nominal_friction

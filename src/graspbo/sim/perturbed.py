@@ -38,17 +38,18 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from graspbo.executor import check_each, lift_of
 from graspbo.grasp.contact import Contact
 from graspbo.grasp.normalization import MetricReferences
-from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
+from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, TransportResult
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.perturbable import PerturbableExecutor
 from graspbo.sim.recording import pose_seed
+from graspbo.sim.transport import failed_transport, transport_of
 from graspbo.transforms import axis_angle, yaw_matrix
 from graspbo.world.perturbation import PerturbationSpec
 
@@ -76,6 +77,20 @@ class Perturbation:
     friction: float
     joint_error: np.ndarray
     stiffness_factor: float
+
+
+@runtime_checkable
+class CarryingExecutor(Protocol):
+    """An executor with the transport test (:class:`graspbo.sim.executor.SimExecutor`)."""
+
+    def execute(self, pose: GraspPose, *, lift: bool = False,
+                transport: bool = False) -> GraspOutcome:
+        """Execute ``pose``, lifting when asked, lifting and carrying for ``transport``."""
+        ...
+
+    def transport(self, pose: GraspPose) -> TransportResult:
+        """Execute ``pose``, lift and carry: the transport test's result."""
+        ...
 
 
 class PerturbedExecutor:
@@ -182,13 +197,22 @@ class PerturbedExecutor:
         return GraspPose(position=position, orientation=orientation, stiffness=stiffness,
                          params=dict(pose.params))
 
-    def execute(self, pose: GraspPose, *, lift: bool = False, attempt: int = 0) -> GraspOutcome:
-        """Execute ``pose`` in the perturbed world; the outcome in the robot's frame."""
+    def execute(self, pose: GraspPose, *, lift: bool = False, attempt: int = 0,
+                transport: bool = False) -> GraspOutcome:
+        """Execute ``pose`` in the perturbed world; the outcome in the robot's frame.
+
+        ``transport`` lifts and carries (an engine whose executor has no transport test lifts
+        only, and the outcome has no transport).
+        """
         draw = self.draw(pose, attempt)
         scene = self.base.scene
         scene.set_friction(draw.friction)
+        simulated = self.simulated_pose(pose, draw)
         try:
-            outcome = self.base.execute(self.simulated_pose(pose, draw), lift=lift)
+            if transport and isinstance(self.base, CarryingExecutor):
+                outcome = self.base.execute(simulated, transport=True)
+            else:
+                outcome = self.base.execute(simulated, lift=lift or transport)
             return self._as_measured(outcome, draw)
         finally:
             scene.set_friction(self.nominal_friction)
@@ -196,6 +220,13 @@ class PerturbedExecutor:
     def lift(self, pose: GraspPose, *, attempt: int = 0) -> LiftResult:
         """Lift test of ``pose`` in the perturbed world (success: never back on the table)."""
         return lift_of(self.execute(pose, lift=True, attempt=attempt), unreported="collision")
+
+    def transport(self, pose: GraspPose, *, attempt: int = 0) -> TransportResult:
+        """Transport test of ``pose`` in the perturbed world: the lift of the same attempt (the
+        same draws), then the carry (:mod:`graspbo.sim.transport`)."""
+        if not isinstance(self.base, CarryingExecutor):
+            return failed_transport(f"{type(self.base).__name__} has no transport test")
+        return transport_of(self.execute(pose, transport=True, attempt=attempt))
 
     def render(self, pose: GraspPose, **kwargs: Any) -> bytes:
         """PNG of the grasp of ``pose``'s first attempt, as it happens in the perturbed world."""
@@ -253,4 +284,4 @@ class PerturbedExecutor:
         )
 
 
-__all__ = ["Perturbation", "PerturbedExecutor"]
+__all__ = ["CarryingExecutor", "Perturbation", "PerturbedExecutor"]
