@@ -77,7 +77,7 @@ def writer(store: Path) -> Iterator[Callable[[str], Writer]]:
 
 def _open(page: Any, url: str) -> None:
     page.goto(url)
-    page.wait_for_function("() => document.body.dataset.trials || document.body.dataset.runs")
+    page.wait_for_function("() => document.body?.dataset.trials || document.body?.dataset.runs")
 
 
 def _wait_until(page: Any, condition: str, arg: Any = None, timeout: float = 2.0) -> float:
@@ -105,7 +105,7 @@ def test_pages_load_without_console_errors(
     tab.locator("#campaigns").get_by_role("link", name="runs", exact=True).click()
     tab.wait_for_function("() => document.querySelectorAll('#runs tbody tr').length === 2")
     tab.get_by_role("link", name="camp/mug/eps/r00", exact=True).click()
-    tab.wait_for_function("() => document.body.dataset.trials === '6'")
+    tab.wait_for_function("() => document.body?.dataset.trials === '6'")
     _open(tab, url + "/run?name=mug-free")
     assert tab.evaluate(CHART_SIZES) == [12, 12]
     tab.wait_for_function("() => document.getElementById('picture').naturalWidth > 0")
@@ -125,7 +125,7 @@ def test_a_run_written_by_another_process_shows_up_and_grows_without_reload(
     assert _wait_until(tab, "() => [...document.querySelectorAll('#runs a')]"
                             ".some((a) => a.textContent === 'live-run')") < 2.0
     tab.get_by_role("link", name="live-run", exact=True).click()
-    tab.wait_for_function("() => document.body.dataset.trials === '2'")
+    tab.wait_for_function("() => document.body?.dataset.trials === '2'")
     tab.evaluate("() => { window.notReloaded = true; }")
     for expected in (3, 7):
         live.command(f"append {expected - int(tab.evaluate('document.body.dataset.trials'))}")
@@ -197,7 +197,7 @@ def test_service_dashboard_asks_for_the_token(
     tab.goto(url + "/dashboard/")
     tab.locator("#token-form input").fill(token)
     tab.locator("#token-form button").click()
-    tab.wait_for_function("() => document.body.dataset.runs === '5'", timeout=5000)
+    tab.wait_for_function("() => document.body?.dataset.runs === '5'", timeout=5000)
     _open(tab, url + "/dashboard/run?name=mug-free")
     assert tab.evaluate(CHART_SIZES) == [12, 12]
     # The refused first fetch is the one console error, logged by the browser itself.

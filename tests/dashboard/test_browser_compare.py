@@ -44,7 +44,7 @@ def test_the_list_shows_settings_times_states_and_filters_by_them(
 ) -> None:
     tab, log = page
     tab.goto(serve(create_app(store)).url + "/")
-    tab.wait_for_function("() => document.body.dataset.runs")
+    tab.wait_for_function("() => document.body?.dataset.runs")
     assert _column(tab, "name") == ["mug-free", *DRILLS, "one-trial", "stopped"]
     assert _column(tab, "object") == ["mug", *["power_drill"] * 3, "mug", "mug"]
     assert _column(tab, "strategy") == ["", "paper", "paper", "paper", "", ""]
@@ -67,7 +67,7 @@ def test_a_check_is_shown_with_its_run(
 ) -> None:
     tab, log = page
     tab.goto(serve(create_app(made_store)).url + "/")
-    tab.wait_for_function("() => document.body.dataset.runs")
+    tab.wait_for_function("() => document.body?.dataset.runs")
     names = _column(tab, "name")
     assert CHECKED_RUN in names and f"{CHECKED_RUN}/robustness" not in names
     answer = _column(tab, "check")[names.index(CHECKED_RUN)]
@@ -80,7 +80,7 @@ def test_three_runs_picked_in_the_list_are_compared_on_one_chart(
 ) -> None:
     tab, log = page
     tab.goto(serve(create_app(store)).url + "/")
-    tab.wait_for_function("() => document.body.dataset.runs")
+    tab.wait_for_function("() => document.body?.dataset.runs")
     assert tab.locator("#compare").is_disabled()
     for name in DRILLS:
         tab.get_by_label(f"select {name}", exact=True).check()
@@ -91,10 +91,10 @@ def test_three_runs_picked_in_the_list_are_compared_on_one_chart(
     lines = Path(downloaded.value.path()).read_text().splitlines()
     assert len(lines) == 1 + 8 + 10 + 6 and lines[0].startswith("run,index,")
     tab.locator("#compare").click()
-    tab.wait_for_function("() => document.body.dataset.compared === '3:run'")
+    tab.wait_for_function("() => document.body?.dataset.compared === '3:run'")
     assert tab.evaluate(SERIES) == [["drill-arm", 8], ["drill-arm-2", 10], ["drill-arm-3", 6]]
     tab.select_option("#grouping", "object")
-    tab.wait_for_function("() => document.body.dataset.compared === '3:object'")
+    tab.wait_for_function("() => document.body?.dataset.compared === '3:object'")
     assert tab.evaluate(SERIES) == [["power_drill", 8], ["power_drill", 10], ["power_drill", 6],
                                     ["power_drill (n=3)", 6], ["power_drill (n=3)", 6],
                                     ["power_drill (n=3)", 6]]

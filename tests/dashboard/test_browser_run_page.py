@@ -29,7 +29,7 @@ def _option(tab: Any, box: str) -> Any:
 
 def _open(tab: Any, url: str, trials: int) -> None:
     tab.goto(url)
-    tab.wait_for_function(f"() => document.body.dataset.trials === '{trials}'")
+    tab.wait_for_function(f"() => document.body?.dataset.trials === '{trials}'")
 
 
 @pytest.fixture(scope="module")
@@ -119,7 +119,7 @@ def test_the_importance_view_shows_each_parameters_share_and_slices(
 ) -> None:
     tab, log = page
     _open(tab, serve(create_app(store)).url + "/run?name=mug-free", 12)
-    tab.wait_for_function("() => document.body.dataset.importance === '12'", timeout=10_000)
+    tab.wait_for_function("() => document.body?.dataset.importance === '12'", timeout=10_000)
     assert tab.locator("#importance-section").is_visible()
     bars = _option(tab, "importance")["series"][0]["data"]
     assert [bar["name"] for bar in bars] == ["x", "y", "z", "roll", "interactions"]

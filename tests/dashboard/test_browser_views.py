@@ -53,9 +53,9 @@ def test_the_campaign_page_shows_its_table_claims_and_lines(
     tab, log = page
     url = serve(create_app(made_store)).url
     tab.goto(url + "/")
-    tab.wait_for_function("() => document.body.dataset.runs")
+    tab.wait_for_function("() => document.body?.dataset.runs")
     tab.get_by_role("link", name=CAMPAIGN.name, exact=True).click()
-    tab.wait_for_function("() => document.body.dataset.campaign === '16/16'")
+    tab.wait_for_function("() => document.body?.dataset.campaign === '16/16'")
     assert tab.locator("#table-title").inner_text().startswith("Table IV.")
     # mean and success rows, the paper's and the robust twins', and the two totals
     assert tab.locator("#paper-table tbody tr").count() == 6
@@ -77,7 +77,7 @@ def test_the_campaign_page_shows_its_table_claims_and_lines(
     assert tab.locator("#facts .state").inner_text() == "finished"
     _screenshot(tab, tmp_path / "campaign.png")
     tab.get_by_role("link", name="compared by cell").click()
-    tab.wait_for_function("() => document.body.dataset.compared === '16:cell'")
+    tab.wait_for_function("() => document.body?.dataset.compared === '16:cell'")
     lines = tab.evaluate("""() => echarts.getInstanceByDom(document.getElementById(
         'comparison')).getOption().series.map((series) => series.name)""")
     assert len(lines) == 16 + 8 and all(line.endswith("(n=2)") for line in lines[16:])
@@ -90,7 +90,7 @@ def test_table_ii_puts_each_object_over_its_own_column(
 ) -> None:
     tab, log = page
     tab.goto(serve(create_app(made_store)).url + f"/campaign?name={OBJECTS_CAMPAIGN.name}")
-    tab.wait_for_function("() => document.body.dataset.campaign === '1/1'")
+    tab.wait_for_function("() => document.body?.dataset.campaign === '1/1'")
     assert tab.locator("#table-title").inner_text().startswith("Table II.")
     assert tab.evaluate(HEADERS_OVER_CELLS) == [["Pringles (chips can)", True]]
     _screenshot(tab, tmp_path / "table_ii.png")
@@ -103,7 +103,7 @@ def test_the_robustness_check_shows_candidates_lifts_and_the_answer(
 ) -> None:
     tab, log = page
     tab.goto(serve(create_app(made_store)).url + f"/run?name={CHECKED_RUN}")
-    tab.wait_for_function("() => document.body.dataset.trials")
+    tab.wait_for_function("() => document.body?.dataset.trials")
     rows = tab.locator("#robustness tbody tr")
     assert rows.count() == 3
     lifts = [rows.nth(i).locator("td").nth(2).inner_text() for i in range(3)]
@@ -127,7 +127,7 @@ def test_a_rows_picture_button_shows_the_trial_rendered(
     tab, log = page
     application = create_app(made_store, picture_cache=tmp_path / "pictures")
     tab.goto(serve(application).url + f"/run?name={SIM_RUN}")
-    tab.wait_for_function("() => document.body.dataset.trials === '2'")
+    tab.wait_for_function("() => document.body?.dataset.trials === '2'")
     tab.locator("#trials tbody tr").nth(1).get_by_role("button").click()
     tab.wait_for_function("""() => {
         const image = document.getElementById('trial-picture-image');
@@ -151,7 +151,7 @@ def test_a_run_without_a_simulator_shows_no_picture_button(
     tab, log = page
     tab.goto(serve(create_app(store, picture_cache=tmp_path / "pictures")).url
              + "/run?name=robot-study")
-    tab.wait_for_function("() => document.body.dataset.trials === '4'")
+    tab.wait_for_function("() => document.body?.dataset.trials === '4'")
     assert tab.locator("#trials tbody tr").count() == 4
     assert tab.locator("#trials button.picture").count() == 0
     assert tab.locator("#no-pictures").inner_text().startswith(
