@@ -22,6 +22,11 @@ QualityTerm = Literal["iso", "eps", "vol", "uni", "sup", "res"]
 #: The budget of a run when none is given: the paper's 20 initial and 50 proposed trials.
 DEFAULT_N_INIT, DEFAULT_ITERATIONS = 20, 50
 
+#: What the robustness check does with each candidate in the perturbed world: lift it, or
+#: lift and carry it (the transport test).
+CheckTest = Literal["lift", "transport"]
+CHECK_TESTS: tuple[CheckTest, ...] = ("lift", "transport")
+
 STRATEGIES: tuple[Strategy, ...] = ("graspbo", "robust", "paper")
 #: The strategies that ask the executor's cheap check before proposing a pose (a trial is an
 #: executed grasp); ``"paper"`` spends a trial, scored 0, on an infeasible one.

@@ -18,6 +18,7 @@ from rich.console import Console
 from graspbo.choices import (
     DEFAULT_ITERATIONS,
     DEFAULT_N_INIT,
+    CheckTest,
     ContactCount,
     Mode,
     ObjectiveKind,
@@ -128,6 +129,8 @@ def optimize(
                                            "grasps after the run (0: no check)."),
     candidates: int = typer.Option(5, help="How many of the best distinct grasps the "
                                            "robustness check lifts."),
+    check: CheckTest = typer.Option("lift", help="What the robustness check makes of each "
+                                                 "attempt: lift, or lift and carry (transport)."),
     extend: int = typer.Option(0, help="More trials (at most the budget), once, when the "
                                        "check's answer does not lift in every attempt; then a "
                                        "new check (0: never)."),
@@ -174,7 +177,7 @@ def optimize(
             ycb_dir=None if ycb_dir is None else str(ycb_dir), lift_best=not no_lift,
             scale=scale, object_pose=parse_object_pose(object_pose),
             contact_count=contact_count, strategy=strategy, engine=engine,
-            cross_check=not no_cross_check,
+            cross_check=not no_cross_check, check_test=check,
             robustness_attempts=robustness, robustness_candidates=candidates,
             robustness_extension=extend,
         )

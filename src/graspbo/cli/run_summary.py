@@ -30,7 +30,8 @@ def answer_text(answer: AnswerRecord) -> str:
     interval = answer["lift_rate_interval"]
     if answer["source"] == "robustness_check" and interval is not None:
         low, high = interval
-        return (f"{text}, lifts {answer['lifts']} of {answer['attempts']} "
+        verb = "carried" if answer.get("test") == "transport" else "lifts"
+        return (f"{text}, {verb} {answer['lifts']} of {answer['attempts']} "
                 f"({100 * low:.0f}-{100 * high:.0f} % at 95 %)")
     return f"{text}: the best y ({answer.get('note') or 'not checked'})"
 
@@ -124,8 +125,9 @@ def summary_table(summary: RunSummary) -> Table:
         table.add_row("robustness check", robustness["summary"])
         for candidate in sorted(robustness["candidates"], key=_candidate_order):
             low, high = candidate["lift_rate_interval"]
+            verb = "carried" if robustness.get("test") == "transport" else "lifts"
             table.add_row(f"  trial #{candidate['trial']}",
-                          f"y {candidate['y']:.3f}, lifts {candidate['lifts']} of "
+                          f"y {candidate['y']:.3f}, {verb} {candidate['lifts']} of "
                           f"{candidate['attempts']} ({100 * low:.0f}-{100 * high:.0f} %)")
     return table
 

@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from graspbo.choices import CheckTest
 from graspbo.objective.pose_space import POSE_PARAMETERS
 from graspbo.optimize.robustness import (
     ROBUSTNESS_RUN,
@@ -47,6 +48,8 @@ class RunAnswer:
     note : str or None
         Why a run with a check (begun or planned) answers by y: ``"check not finished"``,
         ``"no force-closure grasp to check"``.
+    test : {"lift", "transport"}
+        What the check's attempts were: lifts, or lifts and carries.
     """
 
     source: AnswerSource
@@ -55,6 +58,7 @@ class RunAnswer:
     check: CandidateRobustness | None = None
     perturbation: str | None = None
     note: str | None = None
+    test: CheckTest = "lift"
 
     @classmethod
     def of(cls, trials: Sequence[TrialRecord], report: RobustnessReport | None,
@@ -75,7 +79,8 @@ class RunAnswer:
         if chosen is None:
             raise ValueError(f"the check's answer, trial #{report.answer.trial}, is not a "
                              "trial of the run")
-        return cls("robustness_check", chosen, best, report.answer, report.perturbation)
+        return cls("robustness_check", chosen, best, report.answer, report.perturbation,
+                   test=report.test)
 
     @property
     def params(self) -> dict[str, float]:
@@ -91,7 +96,7 @@ class RunAnswer:
         ``"trial #18, y 0.8609 (best y; not checked)"``."""
         text = f"trial #{self.trial.index}, y {self.trial.y:.4f}"
         if self.check is not None:
-            return f"{text}, {self.check.text()}"
+            return f"{text}, {self.check.text(self.test)}"
         why = "not checked" if self.note is None else self.note
         return f"{text} (best y; {why})"
 
@@ -114,6 +119,7 @@ class RunAnswer:
             "lift_rate_interval": None if check is None else list(check.interval),
             "perturbation": self.perturbation,
             "note": self.note,
+            "test": self.test if self.check is not None else None,
             "best_y": {"trial": self.best.index, "y": self.best.y, "phase": self.best.phase},
         }
 
@@ -149,7 +155,8 @@ def stored_check(store: RunReader, name: str) -> RobustnessReport | None:
     results = tuple(CandidateRobustness(index, ys[index], lifts[index], attempts)
                     for index in lifts if tried[index] == attempts and index in ys)
     answer = max(results, key=lambda c: (c.lifts, c.y)) if results else None
-    return RobustnessReport(results, answer, str(child.config.get("perturbation") or ""))
+    test: CheckTest = "transport" if child.config.get("test") == "transport" else "lift"
+    return RobustnessReport(results, answer, str(child.config.get("perturbation") or ""), test)
 
 
 def run_answer(store: RunReader, name: str) -> RunAnswer:

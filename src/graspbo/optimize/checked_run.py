@@ -137,7 +137,7 @@ def _check(problem: GraspProblem, store: RunStore, result: LoopResult, n_trials:
                             count=config.robustness_candidates,
                             attempts=config.robustness_attempts, first=result.robust_trial,
                             on_attempt=on_attempt, finish=finish, include=include,
-                            workers=workers)
+                            workers=workers, test=config.check_test)
 
 
 def _finish(store: RunStore, name: str, check_left_open: bool) -> None:

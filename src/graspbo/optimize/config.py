@@ -8,10 +8,12 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from graspbo.choices import (
+    CHECK_TESTS,
     CONTACT_COUNTS,
     DEFAULT_ITERATIONS,
     DEFAULT_N_INIT,
     OBJECTIVES,
+    CheckTest,
     ContactCount,
     Mode,
     ObjectiveKind,
@@ -81,6 +83,9 @@ class OptimizeConfig:
     cross_check : bool
         Lift the answer in the other engine too (:mod:`graspbo.optimize.cross_check`; with
         ``lift_best``), default on.
+    check_test : {"lift", "transport"}
+        What the robustness check makes of each attempt: a lift (default), or a lift and a
+        carry (:mod:`graspbo.sim.transport`).
     robustness_candidates, robustness_attempts : int
         After the run, the best ``robustness_candidates`` distinct force-closure grasps are
         lifted ``robustness_attempts`` times each in a perturbed world and the one lifting most
@@ -126,10 +131,12 @@ class OptimizeConfig:
     object_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
     engine: Engine = "pybullet"
     cross_check: bool = True
+    check_test: CheckTest = "lift"
 
     def __post_init__(self) -> None:
         _choice("objective", self.objective, OBJECTIVES)
         _choice("contact_count", self.contact_count, CONTACT_COUNTS)
+        _choice("check test", self.check_test, CHECK_TESTS)
         for name in ("robustness_candidates", "robustness_attempts", "robustness_extension"):
             value = getattr(self, name)
             if isinstance(value, bool) or int(value) != value or value < 0:
@@ -173,7 +180,7 @@ class OptimizeConfig:
     def check(self) -> CheckSpec:
         """How the run checks its answer."""
         return CheckSpec(self.lift_best, self.robustness_candidates, self.robustness_attempts,
-                         self.robustness_extension)
+                         self.robustness_extension, self.check_test)
 
     def stored(self) -> dict[str, Any]:
         """The config as a run stores it: its fields, its ``kind`` and its ``world``
@@ -198,7 +205,7 @@ class OptimizeConfig:
         words it (empty when it may: only the budget and the answer's check differ)."""
         mine, theirs = asdict(self), asdict(other)
         for key in ("iterations", "lift_best", "robustness_candidates", "robustness_attempts",
-                    "robustness_extension", "cross_check"):
+                    "robustness_extension", "cross_check", "check_test"):
             mine.pop(key)
             theirs.pop(key)
         return settings_differences(mine, theirs)

@@ -19,44 +19,50 @@ from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
+from graspbo.choices import CheckTest
 from graspbo.objective.frames import pose_from_dict
-from graspbo.outcome import LiftResult
+from graspbo.outcome import LiftResult, TransportResult
 from graspbo.workers import checked_workers, spawning_workers
 from graspbo.world import WorldSpec, build_world
 
 #: A lift to make: the pose (as stored with a trial) and the attempt number.
 LiftJob = tuple[dict[str, Any], int]
+#: What a lift job gives: the lift test's result, or the transport test's.
+TestResult = LiftResult | TransportResult
 
 _world: Any = None  # the worker's perturbed world (RepeatedLift), built by _start_worker
+_test: CheckTest = "lift"  # what the worker does with a pose: its world's method of that name
 
 
-def _start_worker(world: WorldSpec) -> None:
-    """Build the check's perturbed world in this worker process."""
-    global _world
+def _start_worker(world: WorldSpec, test: CheckTest) -> None:
+    """Build the check's perturbed world in this worker process, to ``test`` poses in."""
+    global _world, _test
     _world = build_world(world)
+    _test = test
 
 
-def _lift(job: LiftJob) -> tuple[LiftResult, float]:
+def _lift(job: LiftJob) -> tuple[TestResult, float]:
     """One lift in the worker's world, and its seconds."""
     pose, attempt = job
     start = time.perf_counter()
-    result = _world.lift(pose_from_dict(pose), attempt=attempt)
+    result = getattr(_world, _test)(pose_from_dict(pose), attempt=attempt)
     return result, time.perf_counter() - start
 
 
-def _refused() -> Future[tuple[LiftResult, float]]:
+def _refused() -> Future[tuple[TestResult, float]]:
     """A future standing for a job a broken pool refused."""
-    future: Future[tuple[LiftResult, float]] = Future()
+    future: Future[tuple[TestResult, float]] = Future()
     future.set_exception(BrokenProcessPool("the lift workers stopped before taking this lift"))
     return future
 
 
 def shared_lifts(world: WorldSpec, jobs: Sequence[LiftJob], workers: int,
-                 lift_here: Callable[[LiftJob], tuple[LiftResult, float]],
-                 ) -> Iterator[tuple[LiftResult, float]]:
-    """Lift every job's pose in ``workers`` processes, this one included; yield ``(result,
-    seconds)`` per job, in the order of ``jobs`` (each as soon as it and the ones before it are
-    done).
+                 lift_here: Callable[[LiftJob], tuple[TestResult, float]],
+                 test: CheckTest = "lift",
+                 ) -> Iterator[tuple[TestResult, float]]:
+    """Lift (``test`` ``"lift"``, or lift and carry: ``"transport"``) every job's pose in
+    ``workers`` processes, this one included; yield ``(result, seconds)`` per job, in the order
+    of ``jobs`` (each as soon as it and the ones before it are done).
 
     The ``workers - 1`` spawned processes take the jobs from the front; while the next result
     is not ready, this process lifts the last jobs none of them has taken, with ``lift_here``
@@ -72,14 +78,14 @@ def shared_lifts(world: WorldSpec, jobs: Sequence[LiftJob], workers: int,
         return
     pool = ProcessPoolExecutor(max_workers=min(workers - 1, len(jobs) - 1),
                                mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_start_worker, initargs=(world,))
+                               initializer=_start_worker, initargs=(world, test))
     with pool:
         with spawning_workers():  # the workers spawn as the jobs are submitted
             try:
                 futures = [pool.submit(_lift, job) for job in jobs]
             except BrokenProcessPool:  # a worker failed already: every job is lifted here
                 futures = [_refused() for _ in jobs]
-        here: dict[int, tuple[LiftResult, float]] = {}
+        here: dict[int, tuple[TestResult, float]] = {}
         last = len(jobs) - 1  # the last job not yet taken from the pool's queue
         broken = False
         try:
@@ -105,4 +111,4 @@ def shared_lifts(world: WorldSpec, jobs: Sequence[LiftJob], workers: int,
                 future.cancel()
 
 
-__all__ = ["LiftJob", "shared_lifts"]
+__all__ = ["LiftJob", "TestResult", "shared_lifts"]

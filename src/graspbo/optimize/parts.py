@@ -14,6 +14,7 @@ from graspbo.choices import (
     OPTIMIZERS,
     SPACES,
     STRATEGIES,
+    CheckTest,
     ContactCount,
     ObjectiveKind,
     OptimizerKind,
@@ -135,12 +136,15 @@ class CheckSpec:
         check).
     extension : int
         Trials added, once, when the check's answer does not lift in every attempt.
+    test : {"lift", "transport"}
+        What each attempt is: a lift, or a lift and a carry.
     """
 
     lift: bool
     candidates: int
     attempts: int
     extension: int
+    test: CheckTest = "lift"
 
     @property
     def checking(self) -> bool:

@@ -20,12 +20,13 @@ import numpy as np
 from scipy import stats
 
 from graspbo.bo.acq_optimizer import max_norm_gaps
+from graspbo.choices import CheckTest
 from graspbo.executor import Executor
 from graspbo.objective import records_force_closure
 from graspbo.objective.frames import pose_from_dict
-from graspbo.optimize.lift_pool import LiftJob, shared_lifts
+from graspbo.optimize.lift_pool import LiftJob, TestResult, shared_lifts
 from graspbo.optimize.problem import GraspProblem
-from graspbo.outcome import GraspPose, LiftResult
+from graspbo.outcome import GraspPose, LiftResult, TransportResult
 from graspbo.store import RunStore, TrialRecord
 from graspbo.workers import checked_workers
 from graspbo.world import PerturbationSpec, WorldSpec
@@ -39,9 +40,12 @@ INTERVAL_LEVEL = 0.95
 
 
 class RepeatedLift(Protocol):
-    """Lift tests that differ from attempt to attempt (a perturbed world, a real robot)."""
+    """Lift (and transport) tests that differ from attempt to attempt (a perturbed world, a
+    real robot)."""
 
     def lift(self, pose: GraspPose, *, attempt: int = 0) -> LiftResult: ...
+
+    def transport(self, pose: GraspPose, *, attempt: int = 0) -> TransportResult: ...
 
 
 def lift_rate_interval(lifts: int, attempts: int,
@@ -69,10 +73,12 @@ class CandidateRobustness:
         """The 95 % interval of its lift rate (:func:`lift_rate_interval`)."""
         return lift_rate_interval(self.lifts, self.attempts)
 
-    def text(self) -> str:
-        """``"lifts 4 of 5 (lift rate 28-99 % at 95 %)"``."""
+    def text(self, test: CheckTest = "lift") -> str:
+        """``"lifts 4 of 5 (lift rate 28-99 % at 95 %)"``, or for the transport test
+        ``"carried 4 of 5 (carry rate 28-99 % at 95 %)"``."""
         low, high = self.interval
-        return (f"lifts {self.lifts} of {self.attempts} (lift rate {100 * low:.0f}-"
+        verb, rate = ("carried", "carry") if test == "transport" else ("lifts", "lift")
+        return (f"{verb} {self.lifts} of {self.attempts} ({rate} rate {100 * low:.0f}-"
                 f"{100 * high:.0f} % at {100 * INTERVAL_LEVEL:.0f} %)")
 
 
@@ -83,6 +89,7 @@ class RobustnessReport:
     candidates: tuple[CandidateRobustness, ...]
     answer: CandidateRobustness | None
     perturbation: str
+    test: CheckTest = "lift"
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready form (the run summary's ``robustness``)."""
@@ -92,6 +99,7 @@ class RobustnessReport:
 
         return {
             "perturbation": self.perturbation,
+            "test": self.test,
             "candidates": [one(c) for c in self.candidates],
             "answer": None if self.answer is None else one(self.answer),
             "summary": self.summary(),
@@ -107,7 +115,8 @@ class RobustnessReport:
         the answer."""
         if self.answer is None:
             return "no force-closure grasp to check"
-        return f"trial #{self.answer.trial} {self.answer.text()} under {self.perturbation}"
+        return (f"trial #{self.answer.trial} {self.answer.text(self.test)} under "
+                f"{self.perturbation}")
 
 
 class _Repeats:
@@ -118,6 +127,13 @@ class _Repeats:
 
     def lift(self, pose: GraspPose, *, attempt: int = 0) -> LiftResult:
         return self.executor.lift(pose)
+
+    def transport(self, pose: GraspPose, *, attempt: int = 0) -> TransportResult:
+        carry = getattr(self.executor, "transport", None)
+        if carry is None:
+            return TransportResult(False, 0.0, 0.0, "no transport test")
+        result: TransportResult = carry(pose)
+        return result
 
 
 def perturbed_world(problem: GraspProblem) -> tuple[RepeatedLift, str]:
@@ -181,8 +197,9 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                      first: int | None = None, first_attempt: int = 1,
                      on_attempt: CheckProgress | None = None,
                      finish: bool = True, include: Sequence[int] = (),
-                     workers: int = 1) -> RobustnessReport:
-    """Lift the ``count`` best distinct grasps ``attempts`` times each, perturbed.
+                     workers: int = 1, test: CheckTest = "lift") -> RobustnessReport:
+    """Lift (or lift and carry) the ``count`` best distinct grasps ``attempts`` times each,
+    perturbed.
 
     Parameters
     ----------
@@ -216,6 +233,9 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
         less one worker processes, each with its own copy of the world
         (:mod:`graspbo.optimize.lift_pool`); a lift depends only on its pose and attempt, so
         the check's outcome is the same, and they are stored in the same order.
+    test : {"lift", "transport"}
+        What is made of each attempt: the lift test, or the lift and the transport test
+        (:mod:`graspbo.sim.transport`; an attempt counts when the object was carried).
     """
     workers = checked_workers(workers)
     world, description = perturbed_world(problem)
@@ -225,7 +245,7 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                if i in by_index and all(t.index != i for t in chosen)]
     name = f"{run}/{ROBUSTNESS_RUN}"
     payload = {"kind": ROBUSTNESS_RUN, "run": run, "candidates": [t.index for t in chosen],
-               "attempts": attempts, "perturbation": description}
+               "attempts": attempts, "perturbation": description, "test": test}
     if first_attempt != 1:
         payload["first_attempt"] = first_attempt
     store.ensure_run(name, payload, problem.config.seed)
@@ -235,7 +255,7 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     planned = len(chosen) * attempts
     numbers = range(first_attempt, first_attempt + attempts)
     lifted = _lifts(problem, world, [(t, attempt) for t in chosen for attempt in numbers
-                                     if (t.index, attempt) not in done], workers)
+                                     if (t.index, attempt) not in done], workers, test)
     if on_attempt is not None:
         on_attempt(0, planned)
     for trial in chosen:
@@ -249,7 +269,7 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                     y=1.0 if result.success else 0.0,
                     components={"trial": trial.index, "attempt": attempt,
                                 "success": result.success, "reason": result.reason,
-                                "rise": result.rise, "slip": result.slip},
+                                **_figures(result)},
                     pose=trial.pose, failure=result.reason,
                     timings={"simulation": seconds},
                 ))
@@ -261,18 +281,32 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     if finish:
         store.finish_run(name)
     answer = max(results, key=lambda c: (c.lifts, c.y)) if results else None
-    return RobustnessReport(tuple(results), answer, description)
+    return RobustnessReport(tuple(results), answer, description, test)
+
+
+def _figures(result: TestResult) -> dict[str, float]:
+    """What an attempt stores beside its verdict: the lift's rise and slip, and for a
+    transport the carry's slip and turn in the palm frame."""
+    if isinstance(result, TransportResult):
+        lift = result.lift
+        return {"rise": 0.0 if lift is None else lift.rise,
+                "slip": 0.0 if lift is None else lift.slip,
+                "carry_slip": result.slip, "carry_turn": result.turn}
+    return {"rise": result.rise, "slip": result.slip}
 
 
 def _lifts(problem: GraspProblem, world: RepeatedLift,
-           jobs: list[tuple[TrialRecord, int]], workers: int
-           ) -> Iterator[tuple[LiftResult, float]]:
-    """The lift of every ``(trial, attempt)`` job and its seconds, in order: in ``workers``
-    processes, this one included, when the problem can be rebuilt in the others, else here."""
-    def lift_here(job: LiftJob) -> tuple[LiftResult, float]:
+           jobs: list[tuple[TrialRecord, int]], workers: int, test: CheckTest = "lift"
+           ) -> Iterator[tuple[TestResult, float]]:
+    """The lift (or transport, ``test``) of every ``(trial, attempt)`` job and its seconds, in
+    order: in ``workers`` processes, this one included, when the problem can be rebuilt in the
+    others, else here."""
+    def lift_here(job: LiftJob) -> tuple[TestResult, float]:
         pose, attempt = job
         start = time.perf_counter()
-        result = world.lift(pose_from_dict(pose), attempt=attempt)
+        grasp = pose_from_dict(pose)
+        result: TestResult = (world.transport(grasp, attempt=attempt) if test == "transport"
+                              else world.lift(grasp, attempt=attempt))
         return result, time.perf_counter() - start
 
     lifts = [(_pose(trial), attempt) for trial, attempt in jobs]
@@ -280,7 +314,7 @@ def _lifts(problem: GraspProblem, world: RepeatedLift,
     if spec is None:
         yield from (lift_here(job) for job in lifts)
         return
-    yield from shared_lifts(spec, lifts, workers, lift_here)
+    yield from shared_lifts(spec, lifts, workers, lift_here, test)
 
 
 def check_world(problem: GraspProblem) -> WorldSpec | None:

@@ -40,6 +40,7 @@ class AnswerRecord(TypedDict):
     lift_rate_interval: list[float] | None
     perturbation: str | None
     note: str | None
+    test: str | None
     best_y: BestRecord
 
 

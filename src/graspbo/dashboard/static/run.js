@@ -155,8 +155,9 @@
     let line = `trial #${answer.trial} (${answer.phase}), y ${format(answer.y)}`;
     if (checked) {
       const [low, high] = answer.lift_rate_interval;
-      line += `, lifts ${answer.lifts} of ${answer.attempts} `
-              + `(lift rate ${percent(low)}–${percent(high)} % at 95 %)`;
+      const [verb, rate] = answer.test === "transport" ? ["carried", "carry"] : ["lifts", "lift"];
+      line += `, ${verb} ${answer.lifts} of ${answer.attempts} `
+              + `(${rate} rate ${percent(low)}–${percent(high)} % at 95 %)`;
     }
     document.getElementById("answer-line").textContent = line;
     const pose = answer.pose;
