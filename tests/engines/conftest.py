@@ -23,11 +23,13 @@ def primitive_urdf(directory: Path, name: str, geometry: str, mass: float,
 
 @pytest.fixture(scope="session")
 def objects(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    """A 50 x 50 x 80 mm box of 100 g at friction 0.5 and at 0.1, and a 10 mm sphere of 50 g."""
+    """A 50 x 50 x 80 mm box of 100 g at friction 0.5 and at 0.1, the box of 800 g at 0.5,
+    and a 10 mm sphere of 50 g."""
     directory = tmp_path_factory.mktemp("engine_objects")
     box = '<box size="0.05 0.05 0.08"/>'
     return {
         "box": primitive_urdf(directory, "box", box, 0.1, 0.5),
         "slippery_box": primitive_urdf(directory, "slippery_box", box, 0.1, 0.1),
+        "heavy_box": primitive_urdf(directory, "heavy_box", box, 0.8, 0.5),
         "sphere": primitive_urdf(directory, "sphere", '<sphere radius="0.01"/>', 0.05, 0.5),
     }

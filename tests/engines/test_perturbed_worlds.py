@@ -95,3 +95,18 @@ def test_no_perturbation_is_exactly_the_unperturbed_world(
         np.testing.assert_allclose(a.normal, b.normal, atol=1e-12)
         assert a.force == b.force
     assert measured.lift == expected.lift
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_half_the_friction_drops_a_marginal_grasp_more_often(
+        objects: dict[str, Path], engine: str) -> None:
+    """The 800 g box held by a centred top grasp, ten perturbed placements each: at its
+    nominal friction every lift holds, at half of it some slide out of the fingers."""
+    held = {}
+    for scale in (1.0, 0.5):
+        spec = _world(objects["heavy_box"], engine,
+                      PerturbationSpec(friction_scale=(scale, scale)), seed=1)
+        with _perturbed(spec) as world:
+            pose = _top(world)
+            held[scale] = sum(world.lift(pose, attempt=a).success for a in range(10))
+    assert held[1.0] == 10 and held[0.5] < held[1.0], held
