@@ -13,6 +13,7 @@ from fake_runs import write_run
 
 from graspbo.experiments import CampaignSpec, run_campaign
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
+from graspbo.optimize.cross_check import CrossCheck
 from graspbo.optimize.robustness import RobustnessReport, candidates, check_robustness
 from graspbo.optimize.space import make_pose_space
 from graspbo.outcome import GraspPose, LiftResult
@@ -63,9 +64,9 @@ class ScriptedLifts:
                           reason=None if held else "dropped")
 
 
-#: The cross-engine lift a checked run's summary reports.
-CROSS_CHECK = {"engine": "mujoco", "world": "free hand, nominal world", "lifted": True,
-               "reason": None, "seconds": 0.2}
+#: The cross-engine lifts a checked run's summary reports.
+CROSS_CHECK = CrossCheck(engine="mujoco", world="free hand, perturbed world", lifts=4,
+                         attempts=5, reason=None, failures=["dropped"], seconds=0.5).as_dict()
 
 
 def write_checked_run(store: Path, name: str, *, summary: bool = True) -> RobustnessReport:
