@@ -1,0 +1,107 @@
+"""Transfer between the engines: answers found in one engine lifted in the other's perturbed world.
+
+Default free-hand runs (``graspbo optimize OBJ --mode free --engine E --seed S``, no
+cross-check) of the five benchmark objects in PyBullet and in MuJoCo; each answer is lifted
+``--lifts`` times in the other engine's perturbed world (default
+:class:`graspbo.world.PerturbationSpec`, the run's seed) at fresh placements (attempts past the
+five its robustness check used). Prints one row per run and the pooled lift rates with their
+exact 95 % intervals.
+
+Run: ``.venv/bin/python bench/cross_engine.py [--seeds 2] [--lifts 10] [--ycb-dir DIR]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from graspbo.objective.frames import pose_from_dict
+from graspbo.optimize.cross_check import ENGINE_NAMES
+from graspbo.optimize.robustness import lift_rate_interval
+from graspbo.sim.perturbed import PerturbedExecutor
+from graspbo.world import Engine, ObjectSpec, PerturbationSpec, WorldSpec, build_world
+
+OBJECTS = ("chips_can", "mustard_bottle", "ycb_mug", "power_drill", "lego_duplo")
+OTHER: dict[Engine, Engine] = {"pybullet": "mujoco", "mujoco": "pybullet"}
+#: Attempts the runs' robustness checks used (1 to 5): the transfer lifts start past them.
+CHECK_ATTEMPTS = 5
+
+
+def optimize(obj: str, engine: Engine, seed: int, store: Path,
+             ycb_dir: str | None) -> dict[str, object]:
+    """One default free-hand run; its summary."""
+    command = [sys.executable, "-m", "graspbo", "optimize", obj, "--mode", "free", "--engine",
+               engine, "--seed", str(seed), "--store", str(store), "--no-cross-check", "-q"]
+    if ycb_dir:
+        command += ["--ycb-dir", ycb_dir]
+    output = subprocess.run(command, capture_output=True, text=True, check=True).stdout
+    line = next(row for row in output.splitlines() if row.startswith("summary: "))
+    return json.loads(Path(line.removeprefix("summary: ").strip()).read_text())
+
+
+def transfer(obj: str, engine: Engine, seed: int, pose: dict[str, object], lifts: int,
+             ycb_dir: str | None) -> int:
+    """How many of ``lifts`` fresh perturbed placements hold the pose in ``engine``."""
+    spec = WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), engine=engine,
+                     perturbation=PerturbationSpec(), seed=seed)
+    world = build_world(spec)
+    assert isinstance(world, PerturbedExecutor)
+    first = 1 + CHECK_ATTEMPTS
+    with world:
+        return sum(world.lift(pose_from_dict(pose), attempt=a).success
+                   for a in range(first, first + lifts))
+
+
+def rate(lifts: int, attempts: int) -> str:
+    """``"41/50 = 82 % (69-91 %)"``."""
+    low, high = lift_rate_interval(lifts, attempts)
+    return (f"{lifts}/{attempts} = {100 * lifts / attempts:.0f} % "
+            f"({100 * low:.0f}-{100 * high:.0f} %)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--seeds", type=int, default=2)
+    parser.add_argument("--lifts", type=int, default=10)
+    parser.add_argument("--ycb-dir", default=os.environ.get("GRASPBO_YCB_DIR"))
+    args = parser.parse_args()
+    start = time.perf_counter()
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+          f"Python {platform.python_version()}; {args.seeds} seeds, {args.lifts} lifts each")
+    print("| object | seed | found in | check (own engine) | lifted in | lifts |")
+    print("|---|---|---|---|---|---|")
+    pooled: dict[Engine, list[int]] = {"pybullet": [0, 0], "mujoco": [0, 0]}
+    with tempfile.TemporaryDirectory() as directory:
+        store = Path(directory) / "runs.db"
+        for obj in OBJECTS:
+            for seed in range(args.seeds):
+                for engine in ("pybullet", "mujoco"):
+                    summary = optimize(obj, engine, seed, store, args.ycb_dir)
+                    answer = summary["answer"]
+                    assert isinstance(answer, dict)
+                    pose = summary["answer_pose"]
+                    assert isinstance(pose, dict)
+                    other = OTHER[engine]
+                    held = transfer(obj, other, seed, pose, args.lifts, args.ycb_dir)
+                    pooled[engine][0] += held
+                    pooled[engine][1] += args.lifts
+                    own = (f"{answer['lifts']}/{answer['attempts']}"
+                           if answer.get("attempts") else "none")
+                    print(f"| {obj} | {seed} | {ENGINE_NAMES[engine]} | {own} | "
+                          f"{ENGINE_NAMES[other]} | {held}/{args.lifts} |", flush=True)
+    print()
+    for engine, (held, attempts) in pooled.items():
+        print(f"found in {ENGINE_NAMES[engine]}, lifted in {ENGINE_NAMES[OTHER[engine]]}: "
+              f"{rate(held, attempts)} at 95 %")
+    print(f"total {time.perf_counter() - start:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
