@@ -14,6 +14,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from graspbo.choices import Mode
 from graspbo.cli.app import app, fail
 from graspbo.cli.interruptions import interrupted
+from graspbo.world.spec import Engine
 
 if TYPE_CHECKING:  # the experiments package is imported when the command runs
     from graspbo.experiments.campaign import Backend
@@ -60,6 +61,8 @@ def campaign(
                                                "budget)."),
     workers: int = typer.Option(1, help="Local worker processes."),
     dask: str | None = typer.Option(None, help="Run on the Dask scheduler at this address."),
+    engine: Engine = typer.Option("pybullet", help="The physics engine of every world of the "
+                                                   "campaign (mujoco: the free hand only)."),
     seed: int = typer.Option(0, help="Campaign seed."),
     weights: str | None = typer.Option(None, help="real: Q_m weights w1,w2,w3,w4."),
     transfer: str | None = typer.Option(None, help="real: take the Q_m weights from this "
@@ -91,7 +94,8 @@ def campaign(
         chosen = _weights(preset, weights, transfer, store)
         spec = CampaignSpec(preset, name=name, seed=seed, reps=reps, n_init=init,
                             iterations=iterations, objects=_objects(objects), mode=mode,
-                            weights=chosen, ycb_dir=None if ycb_dir is None else str(ycb_dir))
+                            weights=chosen, ycb_dir=None if ycb_dir is None else str(ycb_dir),
+                            engine=engine)
         backend = _backend(workers, dask)
     except (ValueError, StoreError) as error:
         raise fail(str(error)) from None

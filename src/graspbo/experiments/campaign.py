@@ -50,6 +50,7 @@ from graspbo.outcome import Sensing
 from graspbo.store import RunStore, SessionRecord
 from graspbo.validation import choice
 from graspbo.world import PerturbationSpec
+from graspbo.world.spec import ENGINES, Engine
 
 ResultCallback = Callable[[TaskResult, int, int], None]
 
@@ -90,6 +91,8 @@ class CampaignSpec:
         :class:`graspbo.sim.perturbed.PerturbationSpec` fields; ``None`` the defaults.
     ycb_dir : str or None
         Directory of the YCB models.
+    engine : {"pybullet", "mujoco"}
+        The physics engine of every world of the campaign, default PyBullet.
     """
 
     preset: str
@@ -103,6 +106,7 @@ class CampaignSpec:
     weights: Weights | None = None
     perturbation: dict[str, Any] | None = None
     ycb_dir: str | None = None
+    engine: Engine = "pybullet"
 
     def __post_init__(self) -> None:
         get_preset(self.preset)
@@ -113,6 +117,8 @@ class CampaignSpec:
             if value is not None and (isinstance(value, bool) or int(value) != value
                                       or value < low):
                 raise ValueError(f"{label} must be an integer >= {low}, got {value!r}")
+        if self.engine not in ENGINES:
+            raise ValueError(f"engine must be one of {', '.join(ENGINES)}; got {self.engine!r}")
         if self.mode is not None and self.mode not in ("free", "arm"):
             raise ValueError(f"mode must be 'free' or 'arm', got {self.mode!r}")
         if self.objects is not None and not self.objects:
@@ -129,7 +135,8 @@ class CampaignSpec:
                 preset.iterations if self.iterations is None else self.iterations)
 
     def default_name(self) -> str:
-        """The preset's name, with the budget when init or iterations are overridden."""
+        """The preset's name, with the budget when init or iterations are overridden, the mode
+        when it is, and the engine when it is not PyBullet."""
         preset = get_preset(self.preset)
         _reps, n_init, iterations = self.budget
         name = self.preset
@@ -137,6 +144,8 @@ class CampaignSpec:
             name += f"-{n_init}+{iterations}"
         if self.mode is not None:
             name += f"-{self.mode}"
+        if self.engine != "pybullet":
+            name += f"-{self.engine}"
         return name
 
     @property
@@ -151,7 +160,9 @@ class CampaignSpec:
         return {"kind": "campaign", "preset": self.preset, "seed": int(self.seed),
                 "reps": reps, "n_init": n_init, "iterations": iterations, "mode": self.mode,
                 "weights": None if self.weights is None else list(self.weights),
-                "perturbation": self.perturbation, "ycb_dir": self.ycb_dir}
+                "perturbation": self.perturbation, "ycb_dir": self.ycb_dir,
+                # named only where it is not the default, so stored campaigns still resume
+                **({} if self.engine == "pybullet" else {"engine": self.engine})}
 
 
 def plan(spec: CampaignSpec) -> list[Task]:
@@ -177,15 +188,15 @@ def _task(spec: CampaignSpec, name: str, cell: Cell, rep: int, n_init: int,
     if cell.world == "perturbed" or cell.lift_real or cell.lift_trials:
         real = perturbed_world(cell.object, mode,
                                PerturbationSpec.from_dict(spec.perturbation or {}),
-                               spec.ycb_dir, world_seed(spec.seed, cell.object))
+                               spec.ycb_dir, world_seed(spec.seed, cell.object), spec.engine)
     optimized_in = real if cell.world == "perturbed" else ideal_world(
-        cell.object, mode, sensing, spec.ycb_dir, seed)
+        cell.object, mode, sensing, spec.ycb_dir, seed, spec.engine)
     assert optimized_in is not None
     run = f"{name}/{cell.key}/r{rep:02d}"
     config = OptimizeConfig(
         object=cell.object, mode=mode, objective=objective,
         weights=cell.weights, n_init=n_init, iterations=iterations, seed=seed,
-        sensing=sensing, ycb_dir=spec.ycb_dir, lift_best=False,
+        sensing=sensing, ycb_dir=spec.ycb_dir, lift_best=False, engine=spec.engine,
         # The paper's cells use its plain BO, where an infeasible pose costs a trial and
         # scores 0; their robust twins the default search.
         strategy=choice("strategy", cell.strategy, _STRATEGIES),
@@ -361,6 +372,7 @@ def campaign_spec_from_record(record: dict[str, Any], **overrides: Any) -> Campa
     values: dict[str, Any] = {k: record.get(k) for k in keys}
     weights = record.get("weights")
     values["weights"] = None if weights is None else tuple(weights)
+    values["engine"] = record.get("engine", "pybullet")
     values.update(overrides)
     return CampaignSpec(**values)
 

@@ -20,23 +20,26 @@ from graspbo.choices import Mode
 from graspbo.executor import Executor
 from graspbo.outcome import Sensing
 from graspbo.world import ObjectSpec, PerturbationSpec, RobotSpec, WorldSpec, build_world
+from graspbo.world.spec import Engine
 
 if TYPE_CHECKING:
     from graspbo.sim.perturbed import PerturbedExecutor
 
 
 def ideal_world(obj: str, mode: Mode, sensing: Sensing = "ideal",
-                ycb_dir: str | None = None, seed: int = 0) -> WorldSpec:
-    """The simulation as it is, of ``obj`` with the hand in ``mode``."""
-    return WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), RobotSpec(mount=mode), sensing=sensing,
-                     seed=seed)
+                ycb_dir: str | None = None, seed: int = 0,
+                engine: Engine = "pybullet") -> WorldSpec:
+    """The simulation as it is, of ``obj`` with the hand in ``mode``, in ``engine``."""
+    return WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), RobotSpec(mount=mode), engine=engine,
+                     sensing=sensing, seed=seed)
 
 
 def perturbed_world(obj: str, mode: Mode, perturbation: PerturbationSpec,
-                    ycb_dir: str | None = None, seed: int = 0) -> WorldSpec:
-    """The simulation of ``obj`` seen through ``perturbation``: sensed through the taxels,
-    with the perturbation's taxel noise, its draws seeded by ``seed``."""
-    return WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), RobotSpec(mount=mode),
+                    ycb_dir: str | None = None, seed: int = 0,
+                    engine: Engine = "pybullet") -> WorldSpec:
+    """The simulation of ``obj`` in ``engine`` seen through ``perturbation``: sensed through
+    the taxels, with the perturbation's taxel noise, its draws seeded by ``seed``."""
+    return WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), RobotSpec(mount=mode), engine=engine,
                      sensing="tactile", taxel_noise=perturbation.taxel_noise,
                      perturbation=perturbation, seed=seed)
 
@@ -44,13 +47,16 @@ def perturbed_world(obj: str, mode: Mode, perturbation: PerturbationSpec,
 def world_record(spec: WorldSpec) -> dict[str, Any]:
     """How a campaign's optimization stores its world (``extra["world"]``): the flat record
     campaigns have always stored (``kind``, ``object``, ``mode``, ``sensing``, ``ycb_dir``,
-    ``seed``, ``perturbation``), so stored campaigns resume; the seed of an ideal world is
-    the optimization's own, not stored."""
+    ``seed``, ``perturbation``), so stored campaigns resume, with ``engine`` when it is not
+    PyBullet; the seed of an ideal world is the optimization's own, not stored."""
     perturbed = spec.perturbation is not None
-    return {"kind": "perturbed" if perturbed else "ideal", "object": spec.object.source,
-            "mode": spec.robot.mount, "sensing": spec.sensing, "ycb_dir": spec.object.ycb_dir,
-            "seed": spec.seed if perturbed else 0,
-            "perturbation": spec.perturbation.as_dict() if spec.perturbation else {}}
+    record = {"kind": "perturbed" if perturbed else "ideal", "object": spec.object.source,
+              "mode": spec.robot.mount, "sensing": spec.sensing, "ycb_dir": spec.object.ycb_dir,
+              "seed": spec.seed if perturbed else 0,
+              "perturbation": spec.perturbation.as_dict() if spec.perturbation else {}}
+    if spec.engine != "pybullet":  # the engine is named only where it is not the default
+        record["engine"] = spec.engine
+    return record
 
 
 def world_from_record(record: dict[str, Any], seed: int = 0) -> WorldSpec:
@@ -62,12 +68,13 @@ def world_from_record(record: dict[str, Any], seed: int = 0) -> WorldSpec:
         Not such a record.
     """
     try:
+        engine = record.get("engine", "pybullet")
         if record["kind"] == "perturbed":
             return perturbed_world(record["object"], record["mode"],
                                    PerturbationSpec.from_dict(record["perturbation"]),
-                                   record.get("ycb_dir"), int(record["seed"]))
+                                   record.get("ycb_dir"), int(record["seed"]), engine)
         return ideal_world(record["object"], record["mode"], record.get("sensing", "ideal"),
-                           record.get("ycb_dir"), seed)
+                           record.get("ycb_dir"), seed, engine)
     except (KeyError, TypeError) as error:
         raise ValueError(f"not a stored world: {error}") from None
 
@@ -82,11 +89,12 @@ class WorldCache:
     def executor(self, spec: WorldSpec) -> Executor:
         """The executor of ``spec``.
 
-        Ideal worlds differing only in their seed share one scene: the executor of another
-        seed is a view of the cached one, reseeded; the cached executor is not changed.
+        Ideal PyBullet worlds differing only in their seed share one scene: the executor of
+        another seed is a view of the cached one, reseeded; the cached executor is not
+        changed.
         """
-        if spec.perturbation is not None:
-            return self._built(spec)
+        if spec.perturbation is not None or spec.engine != "pybullet":
+            return self._built(spec)  # one world per seed where no reseeded view exists
         from graspbo.sim.executor import SimExecutor
 
         executor = self._built(spec.reseeded(0))
