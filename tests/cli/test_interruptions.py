@@ -188,3 +188,17 @@ def test_a_taken_name_is_refused_before_any_work(finished_store):
     assert lines == [f"graspbo: error: run 'boxR' already exists in {finished_store}; choose "
                      "another --name, or --resume boxR to continue it"]
     assert digest(finished_store) == before
+
+
+@pytest.mark.slow
+def test_the_checks_bar_counts_the_grasps_it_lifts_and_runs_best_names_the_answer(tmp_path):
+    result = graspbo("optimize", "ycb_mug", "--mode", "free", "--init", "4", "--iterations",
+                     "2", "--robustness", "2", "--store", str(tmp_path / "runs.db"),
+                     "--no-cross-check", "--format", "json")
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout)
+    candidates = summary["robustness"]["candidates"]
+    assert f"2 lifts x {len(candidates)} grasps" in result.stderr  # not the 5 asked for
+    assert len(candidates) < 5
+    table = graspbo("runs", "best", summary["run"], "--store", str(tmp_path / "runs.db"))
+    assert table.returncode == 0 and f"trial #{summary['answer']['trial']} " in table.stdout
