@@ -19,9 +19,10 @@ from functools import cached_property
 import numpy as np
 
 from graspbo.sim.bullet import pybullet as p
+from graspbo.sim.closing_loop import close_until_settled
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import HandBody
-from graspbo.sim.scene import PhysicsFault, Scene
+from graspbo.sim.scene import Scene
 
 
 @dataclass(frozen=True)
@@ -162,30 +163,19 @@ class ClosingLaw:
 
 
 def close_hand(scene: Scene, law: ClosingLaw, settings: ClosingSettings) -> float:
-    """Close the placed hand until its joints settle or the cap; the simulated closing time.
+    """Close the placed hand until its joints settle or the cap; the simulated closing time
+    (:func:`graspbo.sim.closing_loop.close_until_settled`).
 
     Raises
     ------
     PhysicsFault
         The state became non-finite, the object was lost, or it still ran away at the cap.
     """
-    dt = scene.physics.time_step
-    quiet_needed = scene.physics.steps(settings.settle_window)
-    quiet = 0
-    max_steps = scene.physics.steps(max(settings.max_time, law.closing_duration))
-    for step in range(max_steps):
-        t = step * dt
-        law.apply(scene.hand, t)
-        scene.step()
-        if step % 10 == 0:
-            scene.check_physics(scene.object_position(), settings.lost_distance)
-        if t < law.closing_duration:
-            continue
-        still = np.abs(scene.hand.joint_velocities()).max() < settings.settle_velocity
-        quiet = quiet + 1 if still else 0
-        if quiet >= quiet_needed:
-            return (step + 1) * dt
-    linear, _ = p.getBaseVelocity(scene.object, physicsClientId=scene.client)
-    if np.linalg.norm(linear) > settings.runaway_speed:
-        raise PhysicsFault("step_budget")
-    return max_steps * dt
+
+    def object_speed() -> float:
+        linear, _ = p.getBaseVelocity(scene.object, physicsClientId=scene.client)
+        return float(np.linalg.norm(linear))
+
+    return close_until_settled(scene, law.closing_duration, settings,
+                               lambda t: law.apply(scene.hand, t),
+                               scene.hand.joint_velocities, object_speed)

@@ -1,8 +1,8 @@
-"""Hand-object contacts read from PyBullet, averaged over settled steps, and their Jacobians."""
+"""Hand-object contacts read from PyBullet (as the engine-neutral
+:class:`~graspbo.sim.contact_average.ContactPoint`), averaged over settled steps, and their
+Jacobians."""
 
 from __future__ import annotations
-
-from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -21,28 +21,9 @@ from graspbo.sim.bullet import (
     LINK_FRAME_POSITION,
 )
 from graspbo.sim.bullet import pybullet as p
+from graspbo.sim.contact_average import MIN_CONTACT_FORCE, ContactAverage, ContactPoint
 from graspbo.sim.hand_body import HandBody
 from graspbo.transforms import quaternion_to_matrix
-
-#: Contacts whose (averaged) normal force is below this are ignored, newtons: PyBullet lists
-#: touching points with zero force.
-MIN_CONTACT_FORCE = 0.05
-
-
-@dataclass(frozen=True)
-class ContactPoint:
-    """One raw PyBullet contact point between a hand link and the object (world frame).
-
-    ``normal`` points into the object; ``friction`` is the lateral friction force vector
-    acting on the object at the point.
-    """
-
-    link: int
-    position_on_object: np.ndarray
-    position_on_hand: np.ndarray
-    normal: np.ndarray
-    force: float
-    friction: np.ndarray
 
 
 def read_contact_points(hand: HandBody, obj: int) -> list[ContactPoint]:
@@ -63,57 +44,14 @@ def read_contact_points(hand: HandBody, obj: int) -> list[ContactPoint]:
     return points
 
 
-@dataclass
-class ContactAccumulator:
-    """Averages the contacts of each hand link over several steps.
-
-    Each link's contact is the force-weighted mean point and normal of its raw points, with
-    the sum of their normal forces; averaging over steps smooths the step-to-step noise of
-    PyBullet's contact forces. Raw points of every step are kept for the tactile model.
-    """
-
-    n_steps: int = 0
-    force: dict[int, float] = field(default_factory=dict)
-    weighted_position: dict[int, np.ndarray] = field(default_factory=dict)
-    weighted_normal: dict[int, np.ndarray] = field(default_factory=dict)
-    samples: list[list[ContactPoint]] = field(default_factory=list)
-
-    def add(self, points: list[ContactPoint]) -> None:
-        """Add one step's raw points."""
-        self.n_steps += 1
-        self.samples.append(points)
-        for point in points:
-            if point.force <= 0.0:
-                continue
-            link = point.link
-            self.force[link] = self.force.get(link, 0.0) + point.force
-            self.weighted_position[link] = (
-                self.weighted_position.get(link, 0.0) + point.force * point.position_on_object
-            )
-            self.weighted_normal[link] = (
-                self.weighted_normal.get(link, 0.0) + point.force * point.normal
-            )
+class ContactAccumulator(ContactAverage):
+    """The contact average of :class:`~graspbo.sim.contact_average.ContactAverage`, read by
+    the hand body whose links it averaged."""
 
     def contacts(self, hand: HandBody, links: tuple[int, ...] | None = None,
                  min_force: float = MIN_CONTACT_FORCE) -> list[Contact]:
         """One averaged contact per link (in ``links`` if given, sorted by link index)."""
-        result = []
-        for link in sorted(self.force):
-            if links is not None and link not in links:
-                continue
-            total = self.force[link]
-            mean_force = total / max(self.n_steps, 1)
-            normal = self.weighted_normal[link]
-            if mean_force < min_force or np.linalg.norm(normal) < 1e-9 * total:
-                continue
-            result.append(Contact(
-                position=self.weighted_position[link] / total,
-                normal=normal,
-                force=mean_force,
-                finger=hand.spec.link_finger(link),
-                link=hand.spec.link_name(link),
-            ))
-        return result
+        return self.link_contacts(hand.spec, links, min_force)
 
 
 def link_index(hand: HandBody, name: str) -> int:

@@ -35,6 +35,7 @@ from graspbo.sim.objects.catalogue import ObjectModel, load_object
 from graspbo.sim.recording import OutcomeBuilder, pose_seed, record_contacts
 from graspbo.sim.references import scene_references
 from graspbo.sim.scene import PhysicsFault, Scene
+from graspbo.sim.scene_executor import SceneQueries
 from graspbo.sim.tactile import TactileSensor, TactileSpec
 from graspbo.sim.transport import (
     TransportSettings,
@@ -49,7 +50,7 @@ from graspbo.transforms import quaternion_to_matrix
 MountKind = Literal["free", "arm"]
 
 
-class SimExecutor:
+class SimExecutor(SceneQueries):
     """Executes grasp poses in a simulated scene with a mount.
 
     Parameters
@@ -70,6 +71,8 @@ class SimExecutor:
 
     Build one with :meth:`build`; use it as a context manager or call :meth:`close`.
     """
+
+    scene: Scene
 
     def __init__(self, scene: Scene, mount: Mount, *, sensing: Sensing = "ideal",
                  tactile: TactileSpec | None = None, seed: int = 0,
@@ -128,31 +131,6 @@ class SimExecutor:
                    lift=lift)
 
     # ------------------------------------------------------------------ the Executor contract
-    @property
-    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """World AABB ``(lower, upper)`` of the settled object, collision margin removed."""
-        return self.scene.object_bounds
-
-    @property
-    def object_center(self) -> np.ndarray:
-        """Centre of mass of the settled object, world frame, shape (3,)."""
-        return self.scene.object_center
-
-    @property
-    def torque_scale(self) -> float:
-        """The object's maximum radius (torque scaling of the wrench metrics), metres."""
-        return self.scene.torque_scale
-
-    @property
-    def hand_spec(self) -> HandSpec:
-        """The simulated hand."""
-        return self.scene.hand_spec
-
-    @property
-    def finger_length(self) -> float:
-        """Length of a finger, palm to tip, metres (sizes the pose space)."""
-        return self.scene.hand_spec.finger_length
-
     def reseeded(self, seed: int) -> SimExecutor:
         """This executor with the tactile noise of ``seed``, sharing its scene and mount.
 
@@ -163,13 +141,10 @@ class SimExecutor:
         view.seed = int(seed)
         return view
 
-    def metric_references(self, mu: float, edges: int) -> MetricReferences:
+    def _compute_references(self, mu: float, edges: int) -> MetricReferences:
         """The object's best surface-triple metrics and the hand's uniformity maximum (cached
         on disk per object, pose and hand; :mod:`graspbo.sim.references`)."""
-        key = (float(mu), int(edges))
-        if key not in self._references:
-            self._references[key] = scene_references(self.scene, mu=mu, edges=edges)
-        return self._references[key]
+        return scene_references(self.scene, mu=mu, edges=edges)
 
     def check(self, pose: GraspPose) -> str | None:
         """Why ``pose`` is infeasible (Q_c = 0) without closing the hand, or ``None``."""
@@ -178,17 +153,6 @@ class SimExecutor:
     def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
         """:meth:`check` of every pose, in order."""
         return check_each(self, poses)
-
-    def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
-        """Distance from each palm along its approach axis (palm +z) to the object, metres.
-
-        One batch of ray tests against the settled object, the hand parked; ``inf`` where
-        the ray misses it within twice the finger length.
-        """
-        return self.scene.approach_distances(
-            np.array([pose.position for pose in poses]).reshape(-1, 3),
-            np.array([pose.orientation for pose in poses]).reshape(-1, 4),
-            2.0 * self.finger_length)
 
     def execute(self, pose: GraspPose, *, lift: bool = False,
                 transport: bool = False) -> GraspOutcome:

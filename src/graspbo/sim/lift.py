@@ -1,7 +1,8 @@
 """The lift test: raise the closed hand, hold, and judge whether the object came along.
 
 How the palm is raised belongs to the mount (a free hand's constraint moves straight up; an
-arm follows an IK path); the raising, holding and the verdict are the same for both.
+arm follows an IK path); the raising, holding and the verdict are the same for both, and for
+every engine (:mod:`graspbo.sim.lift_test`).
 """
 
 from __future__ import annotations
@@ -9,10 +10,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import numpy as np
-
 from graspbo.outcome import LiftResult
 from graspbo.sim.closing import ClosingLaw
+from graspbo.sim.lift_test import raise_and_hold
 from graspbo.sim.scene import Scene
 
 #: Moves the palm to the given fraction (0 to 1) of the lift height.
@@ -55,7 +55,8 @@ def failed_lift(reason: str) -> LiftResult:
 
 def lift_and_hold(scene: Scene, drive: LiftDrive, law: ClosingLaw, t: float,
                   settings: LiftSettings, lost_distance: float) -> LiftResult:
-    """Raise the palm with ``drive`` while the fingers keep closing, hold, and judge.
+    """Raise the palm with ``drive`` while the fingers keep closing, hold, and judge
+    (:func:`graspbo.sim.lift_test.raise_and_hold`).
 
     Parameters
     ----------
@@ -75,30 +76,17 @@ def lift_and_hold(scene: Scene, drive: LiftDrive, law: ClosingLaw, t: float,
     PhysicsFault
         The state became non-finite or the object was lost.
     """
-    start_world = scene.object_position()
-    start_palm = scene.palm_frame_position(start_world)
     dt = scene.physics.time_step
-    raise_steps = scene.physics.steps(settings.duration)
-    total = raise_steps + scene.physics.steps(settings.hold_time)
-    for step in range(total):
-        drive(min(1.0, (step + 1) / raise_steps))
+
+    def move(fraction: float) -> None:
+        nonlocal t
+        drive(fraction)
         law.apply(scene.hand, t)
-        scene.step()
         t += dt
-        if step % 20 == 0:
-            scene.check_physics(scene.object_position(), lost_distance)
-    end_world = scene.object_position()
-    scene.check_physics(end_world, lost_distance)
-    rise = float(end_world[2] - start_world[2])
-    slip = float(np.linalg.norm(scene.palm_frame_position(end_world) - start_palm))
-    if scene.object_touches(scene.table):
-        reason: str | None = "touched_table"
-    elif (not scene.object_touches(scene.hand.body)
-          or rise < settings.min_rise_fraction * settings.height):
-        reason = "dropped"
-    else:
-        reason = None
-    return LiftResult(success=reason is None, rise=rise, slip=slip, reason=reason)
+
+    return raise_and_hold(scene, move, settings, lost_distance,
+                          touches_table=lambda: scene.object_touches(scene.table),
+                          touches_hand=lambda: scene.object_touches(scene.hand.body))
 
 
 __all__ = ["LiftDrive", "LiftSettings", "failed_lift", "lift_and_hold"]

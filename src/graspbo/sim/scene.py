@@ -17,9 +17,11 @@ from graspbo.sim.bullet import (
 )
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.console import redirect_fd
+from graspbo.sim.engine_scene import SettledObject
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import HandBody, hold_palm, load_hand, move_palm
 from graspbo.sim.objects.catalogue import ObjectModel
+from graspbo.sim.physics_fault import PhysicsFault
 from graspbo.sim.settled import check_resting, check_solid, max_radius, resting_bottom
 from graspbo.sim.world import (
     PhysicsSettings,
@@ -41,15 +43,7 @@ BOUNDS_RAYS = 48
 JOINT_AXIS = 13
 
 
-class PhysicsFault(Exception):
-    """A simulation run went wrong; ``reason`` is one of the outcome failure reasons."""
-
-    def __init__(self, reason: str) -> None:
-        super().__init__(reason)
-        self.reason = reason
-
-
-class Scene:
+class Scene(SettledObject):
     """The table, the object resting on it and the hand, in their own PyBullet client.
 
     Parameters
@@ -167,21 +161,6 @@ class Scene:
 
     # ------------------------------------------------------------------ the settled object
     @property
-    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """World AABB ``(lower, upper)`` of the settled object, collision margin removed."""
-        return self._bounds[0].copy(), self._bounds[1].copy()
-
-    @property
-    def object_center(self) -> np.ndarray:
-        """Centre of mass of the settled object, world frame, shape (3,)."""
-        return self._rest_position.copy()
-
-    @property
-    def torque_scale(self) -> float:
-        """The object's maximum radius (torque scaling of the wrench metrics), metres."""
-        return self._torque_scale
-
-    @property
     def friction(self) -> float:
         """The object's current lateral friction coefficient."""
         return float(p.getDynamicsInfo(self.object, -1, physicsClientId=self.client)[1])
@@ -283,22 +262,9 @@ class Scene:
         points = p.getContactPoints(bodyA=self.object, bodyB=body, physicsClientId=self.client)
         return any(row[CONTACT_NORMAL_FORCE] > 0.0 for row in points)
 
-    def check_physics(self, object_position: np.ndarray, lost_distance: float) -> None:
-        """Raise :class:`PhysicsFault` for a non-finite state or an object that left the table.
-
-        Raises
-        ------
-        PhysicsFault
-            ``"physics_nan"`` or ``"object_lost"``.
-        """
-        if not np.all(np.isfinite(object_position)):
-            raise PhysicsFault("physics_nan")
-        if not np.all(np.isfinite(self.hand.joint_angles())):
-            raise PhysicsFault("physics_nan")
-        if np.linalg.norm(object_position - self._rest_position) > lost_distance:
-            raise PhysicsFault("object_lost")
-        if object_position[2] < self.table_spec.top_height - 0.02:
-            raise PhysicsFault("object_lost")
+    def _state_finite(self) -> bool:
+        """True when the hand's joint angles are finite."""
+        return bool(np.all(np.isfinite(self.hand.joint_angles())))
 
     def approach_distances(self, positions: np.ndarray, orientations: np.ndarray,
                            reach: float) -> np.ndarray:

@@ -15,7 +15,7 @@ import numpy as np
 from graspbo.engines.mujoco.mjcf import closure_gains
 from graspbo.engines.mujoco.scene import MujocoScene
 from graspbo.sim.closing import ClosingLaw, ClosingSettings
-from graspbo.sim.scene import PhysicsFault
+from graspbo.sim.closing_loop import close_until_settled
 
 
 def set_law(scene: MujocoScene, law: ClosingLaw) -> None:
@@ -34,7 +34,8 @@ def command(scene: MujocoScene, law: ClosingLaw, t: float) -> None:
 
 
 def close_hand(scene: MujocoScene, law: ClosingLaw, settings: ClosingSettings) -> float:
-    """Close the placed hand until its joints settle or the cap; the simulated closing time.
+    """Close the placed hand until its joints settle or the cap; the simulated closing time
+    (:func:`graspbo.sim.closing_loop.close_until_settled`).
 
     Raises
     ------
@@ -42,25 +43,9 @@ def close_hand(scene: MujocoScene, law: ClosingLaw, settings: ClosingSettings) -
         The state became non-finite, the object was lost, or it still ran away at the cap.
     """
     set_law(scene, law)
-    dt = scene.physics.time_step
-    quiet_needed = scene.physics.steps(settings.settle_window)
-    quiet = 0
-    max_steps = scene.physics.steps(max(settings.max_time, law.closing_duration))
-    for step in range(max_steps):
-        t = step * dt
-        command(scene, law, t)
-        scene.step()
-        if step % 10 == 0:
-            scene.check_physics(scene.object_position(), settings.lost_distance)
-        if t < law.closing_duration:
-            continue
-        still = np.abs(scene.joint_velocities()).max() < settings.settle_velocity
-        quiet = quiet + 1 if still else 0
-        if quiet >= quiet_needed:
-            return (step + 1) * dt
-    if scene.object_speed() > settings.runaway_speed:
-        raise PhysicsFault("step_budget")
-    return max_steps * dt
+    return close_until_settled(scene, law.closing_duration, settings,
+                               lambda t: command(scene, law, t), scene.joint_velocities,
+                               scene.object_speed)
 
 
 __all__ = ["close_hand", "command", "set_law"]

@@ -18,7 +18,7 @@ from types import TracebackType
 import numpy as np
 
 from graspbo.engines.mujoco.closing import close_hand, command
-from graspbo.engines.mujoco.contacts import ContactAverage, contact_jacobian, read_contact_points
+from graspbo.engines.mujoco.contacts import contact_jacobian, read_contact_points
 from graspbo.engines.mujoco.lift import lift_and_hold
 from graspbo.engines.mujoco.mjcf import MujocoPhysics
 from graspbo.engines.mujoco.parts import object_parts
@@ -30,16 +30,18 @@ from graspbo.executor import check_each, lift_of
 from graspbo.grasp.normalization import MetricReferences
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing
 from graspbo.sim.closing import ClosingLaw, ClosingSettings
+from graspbo.sim.contact_average import ContactAverage
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.lift import LiftSettings, failed_lift
 from graspbo.sim.objects.catalogue import ObjectModel, load_object
+from graspbo.sim.physics_fault import PhysicsFault
 from graspbo.sim.recording import ContactRecord, OutcomeBuilder, pose_seed
-from graspbo.sim.scene import PhysicsFault
+from graspbo.sim.scene_executor import SceneQueries
 from graspbo.sim.tactile import TactileSensor, TactileSpec
 from graspbo.sim.world import TableSpec
 
 
-class MujocoExecutor:
+class MujocoExecutor(SceneQueries):
     """Executes grasp poses of the free-floating hand in a MuJoCo scene.
 
     Parameters
@@ -57,6 +59,8 @@ class MujocoExecutor:
 
     Build one with :meth:`build`.
     """
+
+    scene: MujocoScene
 
     def __init__(self, scene: MujocoScene, *, sensing: Sensing = "ideal",
                  tactile: TactileSpec | None = None, seed: int = 0,
@@ -98,39 +102,10 @@ class MujocoExecutor:
         return cls(scene, sensing=sensing, tactile=spec, seed=seed, closing=closing, lift=lift)
 
     # ------------------------------------------------------------------ the Executor contract
-    @property
-    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """World AABB ``(lower, upper)`` of the settled object."""
-        return self.scene.object_bounds
-
-    @property
-    def object_center(self) -> np.ndarray:
-        """Centre of mass of the settled object, world frame, shape (3,)."""
-        return self.scene.object_center
-
-    @property
-    def torque_scale(self) -> float:
-        """The object's maximum radius (torque scaling of the wrench metrics), metres."""
-        return self.scene.torque_scale
-
-    @property
-    def hand_spec(self) -> HandSpec:
-        """The simulated hand."""
-        return self.scene.hand_spec
-
-    @property
-    def finger_length(self) -> float:
-        """Length of a finger, palm to tip, metres."""
-        return self.scene.hand_spec.finger_length
-
-    def metric_references(self, mu: float, edges: int) -> MetricReferences:
+    def _compute_references(self, mu: float, edges: int) -> MetricReferences:
         """The object's best surface-triple metrics and the hand's uniformity maximum
-        (:func:`graspbo.engines.mujoco.references.mujoco_references`), kept per friction
-        model."""
-        key = (float(mu), int(edges))
-        if key not in self._references:
-            self._references[key] = mujoco_references(self.scene, mu=mu, edges=edges)
-        return self._references[key]
+        (:func:`graspbo.engines.mujoco.references.mujoco_references`)."""
+        return mujoco_references(self.scene, mu=mu, edges=edges)
 
     def check(self, pose: GraspPose) -> str | None:
         """``"workbench_collision"`` when the open hand at ``pose`` penetrates the table."""
@@ -140,14 +115,6 @@ class MujocoExecutor:
     def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
         """:meth:`check` of every pose, in order."""
         return check_each(self, poses)
-
-    def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
-        """Distance from each palm along its approach axis (palm +z) to the object, metres;
-        ``inf`` where the axis misses it within twice the finger length."""
-        return self.scene.approach_distances(
-            np.array([pose.position for pose in poses]).reshape(-1, 3),
-            np.array([pose.orientation for pose in poses]).reshape(-1, 4),
-            2.0 * self.finger_length)
 
     def execute(self, pose: GraspPose, *, lift: bool = False) -> GraspOutcome:
         """Place the open hand at ``pose``, close it, read the contacts (and lift if asked).
@@ -162,7 +129,7 @@ class MujocoExecutor:
         try:
             law = ClosingLaw(scene.hand_spec, pose.stiffness)
             t = close_hand(scene, law, self.closing)
-            average = ContactAverage(scene.hand_spec)
+            average = ContactAverage()
             for _ in range(self.closing.averaging_steps):
                 command(scene, law, t)
                 scene.step()
@@ -211,14 +178,14 @@ class MujocoExecutor:
     # ------------------------------------------------------------------ internals
     def _record(self, average: ContactAverage, rng: np.random.Generator) -> ContactRecord:
         scene, sensor = self.scene, self.tactile
-        true_contacts = average.contacts(scene.hand_spec.distal_links)
+        true_contacts = average.link_contacts(scene.hand_spec, scene.hand_spec.distal_links)
         ideal = ideal_readings(scene, sensor, average.samples)
         taxels = sensor.sense(ideal, rng)
         tactile_contacts = taxel_contacts(scene, sensor, taxels)
         return ContactRecord(
             true_contacts=tuple(true_contacts),
             tactile_contacts=tuple(tactile_contacts),
-            all_contacts=tuple(average.contacts()),
+            all_contacts=tuple(average.link_contacts(scene.hand_spec)),
             true_jacobian=contact_jacobian(scene, true_contacts),
             tactile_jacobian=contact_jacobian(scene, tactile_contacts),
             taxels=taxels,
@@ -227,7 +194,7 @@ class MujocoExecutor:
         )
 
     def _lift(self, pose: GraspPose, average: ContactAverage) -> LiftResult:
-        if not average.contacts():
+        if not average.link_contacts(self.scene.hand_spec):
             return failed_lift("not_grasped")
         return lift_and_hold(self.scene, pose, self.lift_settings, self.closing.lost_distance)
 

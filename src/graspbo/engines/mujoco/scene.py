@@ -21,9 +21,10 @@ from graspbo.engines.mujoco.mjcf import (
     scene_mjcf,
 )
 from graspbo.engines.mujoco.parts import ObjectParts
+from graspbo.sim.engine_scene import SettledObject
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.objects import ObjectPlacementError
-from graspbo.sim.scene import PARK_HEIGHT, PhysicsFault
+from graspbo.sim.scene import PARK_HEIGHT
 from graspbo.sim.tactile import TactileSpec
 from graspbo.sim.world import TableSpec
 from graspbo.transforms import quaternion_to_matrix, yaw_matrix
@@ -44,7 +45,7 @@ def mujoco_quaternion(xyzw: np.ndarray) -> np.ndarray:
     return np.array([w, x, y, z])
 
 
-class MujocoScene:
+class MujocoScene(SettledObject):
     """The table, the object resting on it and the free hand, in one MuJoCo model.
 
     Parameters
@@ -131,22 +132,6 @@ class MujocoScene:
                 return
 
     # ------------------------------------------------------------------ the settled object
-    @property
-    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """World AABB ``(lower, upper)`` of the settled object's parts (exact: the parts'
-        vertices)."""
-        return self._bounds[0].copy(), self._bounds[1].copy()
-
-    @property
-    def object_center(self) -> np.ndarray:
-        """Centre of mass of the settled object, world frame, shape (3,)."""
-        return self._rest_position.copy()
-
-    @property
-    def torque_scale(self) -> float:
-        """Largest distance from the centre of mass to the object's surface, metres."""
-        return self._torque_scale
-
     @property
     def friction(self) -> float:
         """The object's current lateral friction coefficient (its own, before the product
@@ -270,21 +255,9 @@ class MujocoScene:
                     return True
         return False
 
-    def check_physics(self, object_position: np.ndarray, lost_distance: float) -> None:
-        """Raise :class:`PhysicsFault` for a non-finite state or an object that left the table
-        (the PyBullet scene's rule).
-
-        Raises
-        ------
-        PhysicsFault
-            ``"physics_nan"`` or ``"object_lost"``.
-        """
-        if not (np.all(np.isfinite(object_position)) and np.all(np.isfinite(self.data.qpos))):
-            raise PhysicsFault("physics_nan")
-        if np.linalg.norm(object_position - self._rest_position) > lost_distance:
-            raise PhysicsFault("object_lost")
-        if object_position[2] < self.table_spec.top_height - 0.02:
-            raise PhysicsFault("object_lost")
+    def _state_finite(self) -> bool:
+        """True when the joint positions of the whole model are finite."""
+        return bool(np.all(np.isfinite(self.data.qpos)))
 
     def object_speed(self) -> float:
         """The object's linear speed, m/s."""
