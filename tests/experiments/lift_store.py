@@ -3,12 +3,15 @@ robustness checks write theirs."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 from scipy import special
 
 from graspbo.choices import QUALITY_TERMS
+from graspbo.experiments.lift_data import FRESH_RUN
+from graspbo.objective import records_force_closure
 from graspbo.store import RunStore, TrialRecord
 
 TRUE_WEIGHTS = (0.6, 0.0, 0.0, 0.4)
@@ -72,3 +75,21 @@ def write_lift_store(path: Path, *, runs: int = 40, grasps: int = 8, attempts: i
                 index=count, phase="init", x=(0.0,), y=float(success),
                 components={"trial": trial, "attempt": 0, "success": success}))
     return store
+
+
+def add_transports(store: RunStore, carried: Callable[[int], bool]) -> int:
+    """A ``fresh`` child run of transport outcomes for every parent run of
+    :func:`write_lift_store`'s store, one attempt of each of its trials (``carried(trial)``
+    each); returns how many are of force-closure grasps."""
+    count = 0
+    for run in [r.name for r in store.list_runs() if r.name.count("/") == 2]:
+        trials = store.trials(run)
+        name = f"{run}/{FRESH_RUN}"
+        store.create_run(name, {"kind": FRESH_RUN, "run": run, "test": "transport"})
+        for trial in trials:
+            success = carried(trial.index)
+            store.append_trial(name, TrialRecord(
+                index=trial.index, phase="init", x=(0.0,), y=float(success),
+                components={"trial": trial.index, "attempt": 101, "success": success}))
+            count += records_force_closure(trial.components)
+    return count

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from lift_store import CONFOUNDED, TRUE_A, TRUE_B, TRUE_WEIGHTS, write_lift_store
+from lift_store import CONFOUNDED, TRUE_A, TRUE_B, TRUE_WEIGHTS, add_transports, write_lift_store
 from typer.testing import CliRunner
 
 from graspbo.cli import app
@@ -141,3 +141,18 @@ def test_a_resumed_run_keeps_the_weights_it_was_started_with(tmp_path) -> None:
         again = OptimizeConfig(object="lego", mode="free",
                                weights=stored_weights(stored_config(path, "old")))
         assert open_run(store, "old", again, resume=True) == []
+
+
+def test_transport_outcomes_are_fitted_when_the_store_has_them(tmp_path) -> None:
+    path = tmp_path / "runs.db"
+    with write_lift_store(path, runs=10, attempts=1) as store:
+        add_transports(store, lambda trial: trial < 4)
+    wide = {"COLUMNS": "200"}
+    result = CliRunner().invoke(app, ["fit-weights", str(path)], env=wide)
+    assert result.exit_code == 0, result.output
+    assert "80 transport outcomes of 80 force-closure grasps (40 carried" in " ".join(
+        result.output.split())
+    lifts = CliRunner().invoke(app, ["fit-weights", str(path), "--test", "lift"], env=wide)
+    assert "lift outcomes of" in " ".join(lifts.output.split())
+    wrong = CliRunner().invoke(app, ["fit-weights", str(path), "--test", "throw"])
+    assert wrong.exit_code != 0 and "--test must be one of lift, transport" in wrong.output

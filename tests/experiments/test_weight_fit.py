@@ -5,11 +5,17 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from lift_store import CONFOUNDED, TRUE_A, TRUE_B, TRUE_WEIGHTS, write_lift_store
+from lift_store import CONFOUNDED, TRUE_A, TRUE_B, TRUE_WEIGHTS, add_transports, write_lift_store
 from scipy import special, stats
 
 from graspbo.choices import METRIC_NAMES, QUALITY_TERMS
-from graspbo.experiments.lift_data import InsufficientDataError, LiftOutcomes, lift_outcomes
+from graspbo.experiments.lift_data import (
+    FRESH_RUN,
+    InsufficientDataError,
+    LiftOutcomes,
+    lift_outcomes,
+    run_test,
+)
 from graspbo.experiments.lift_model import auc, fit_lift_model, grouped_folds
 from graspbo.experiments.weight_fit import MIN_OUTCOMES, fit_weights, format_weights
 from graspbo.grasp import QualityWeights
@@ -202,3 +208,34 @@ def test_outcomes_name_one_term_per_feature_column() -> None:
     with pytest.raises(ValueError, match="5 feature columns for 4 terms"):
         LiftOutcomes(np.zeros((4, 5)), np.zeros(4, dtype=bool), np.arange(4),
                      np.zeros(4, dtype=int), ("thing",), terms=METRIC_NAMES)
+
+
+def test_transport_outcomes_are_read_apart_from_the_lifts(tmp_path) -> None:
+    with write_lift_store(tmp_path / "runs.db", runs=4, grasps=4, attempts=2) as store:
+        lifts = lift_outcomes(store)
+        assert lifts.test == "lift"
+        expected = add_transports(store, lambda trial: trial % 2 == 0)
+        transports = lift_outcomes(store)  # the transports when the store holds any
+        assert transports.test == "transport" and transports.success.size == expected
+        assert transports.success.tolist() == [True, False] * 8  # trials 0-3 closed, of 4 runs
+        again = lift_outcomes(store, "lift")
+        assert again.test == "lift"
+        assert again.success.tolist() == lifts.success.tolist()
+        assert lifts.of_object("thing").test == "lift"
+        assert transports.of_object("thing").test == "transport"
+
+
+def test_a_child_run_of_an_unknown_test_is_refused(tmp_path) -> None:
+    with write_lift_store(tmp_path / "runs.db", runs=1, grasps=2, attempts=1) as store:
+        store.create_run("camp/cell0/s0/fresh", {"kind": FRESH_RUN, "test": "throw"})
+        with pytest.raises(ValueError, match="unknown test 'throw'"):
+            lift_outcomes(store)
+    assert run_test({}) == "lift" and run_test({"test": "transport"}) == "transport"
+
+
+def test_a_fit_names_the_test_of_its_outcomes(tmp_path) -> None:
+    with write_lift_store(tmp_path / "runs.db", runs=10, attempts=1) as store:
+        add_transports(store, lambda trial: trial < 4)
+        result = fit_weights(lift_outcomes(store), replicates=20)
+    assert result.test == "transport"
+    assert result.n_lifts == 4 * 10  # trials 0-3 of each run carried, all closing

@@ -1,4 +1,5 @@
-"""``graspbo fit-weights STORE``: Q_m weights learned from the lift outcomes in a run store."""
+"""``graspbo fit-weights STORE``: Q_m weights learned from the lift outcomes in a run store (the
+transport outcomes when it holds them)."""
 
 from __future__ import annotations
 
@@ -29,8 +30,13 @@ def fit_weights(
     seed: int = typer.Option(0, help="Seed of the folds and the bootstrap."),
     object_name: str | None = typer.Option(None, "--object", help="Fit to this object's lift "
                                                                   "outcomes alone."),
+    test: str | None = typer.Option(None, "--test", help="The outcomes to fit: lift or "
+                                                         "transport (default: transport when "
+                                                         "the store holds any, else lift)."),
 ) -> None:
-    """Fit Q_m weights to lift outcomes, validate them held-out, and write them."""
+    """Fit Q_m weights to lift (or transport) outcomes, validate them held-out, and write
+    them."""
+    from graspbo.choices import CHECK_TESTS
     from graspbo.experiments.lift_data import lift_outcomes
     from graspbo.experiments.weight_fit import fit_weights as fit
     from graspbo.files import atomic_write
@@ -38,9 +44,12 @@ def fit_weights(
 
     if not store.is_file():
         raise fail(f"no run store at {store}")
+    chosen = next((t for t in CHECK_TESTS if t == test), None)
+    if test is not None and chosen is None:
+        raise fail(f"--test must be one of {', '.join(CHECK_TESTS)}, got {test!r}")
     try:
         with RunStore(store) as opened:
-            outcomes = lift_outcomes(opened)
+            outcomes = lift_outcomes(opened, chosen)
         if object_name is not None:
             outcomes = outcomes.of_object(object_name)
         result = fit(outcomes, folds=folds, seed=seed)
@@ -66,8 +75,9 @@ def fit_weights(
 def _table(result: WeightFit) -> Table:
     """The fitted and single-metric models' weights and held-out scores."""
     objects = ", ".join(result.object_names)
-    table = Table(title=f"Q_m weights from {result.n_outcomes} lift outcomes of "
-                        f"{result.n_grasps} force-closure grasps ({result.n_lifts} lifted, "
+    verb = "carried" if result.test == "transport" else "lifted"
+    table = Table(title=f"Q_m weights from {result.n_outcomes} {result.test} outcomes of "
+                        f"{result.n_grasps} force-closure grasps ({result.n_lifts} {verb}, "
                         f"{result.excluded} without force closure left out) of "
                         f"{len(result.object_names)} object(s) ({objects}), "
                         f"{result.folds}-fold CV grouped by grasp")

@@ -4,9 +4,13 @@
 The data are the lift tests a run store already holds: a campaign's lift runs
 (``<run>/lift-real``, ``<run>/lift-touching``) and robustness checks (``<run>/robustness``),
 each lift naming the trial of the parent run it lifted (whose components hold the normalized
-metrics); the object is the parent run's ``object`` setting. A grasp without force closure has
-``Q_m = 0`` whatever the weights, so only force-closure grasps enter. A store whose grasps were
-scored before ``sup`` was recorded is fitted over the four metrics alone
+metrics); the object is the parent run's ``object`` setting. A child run whose config names the
+``"test"`` ``"transport"`` (a check made with ``--check transport``, a benchmark's fresh
+transports ``<run>/fresh``) holds transport outcomes instead: an attempt succeeds when the
+object was lifted and carried (:mod:`graspbo.sim.transport`). One test's outcomes are read at
+a time; by default the transports when the store holds any, else the lifts. A grasp without
+force closure has ``Q_m = 0`` whatever the weights, so only force-closure grasps enter. A store
+whose grasps were scored before ``sup`` was recorded is fitted over the four metrics alone
 (:attr:`LiftOutcomes.terms`).
 """
 
@@ -17,14 +21,17 @@ from typing import Any
 
 import numpy as np
 
-from graspbo.choices import QUALITY_TERMS
+from graspbo.choices import CHECK_TESTS, QUALITY_TERMS, CheckTest
 from graspbo.experiments.tasks import LIFT_REAL, LIFT_TRIALS
 from graspbo.objective import records_force_closure
 from graspbo.optimize.robustness import ROBUSTNESS_RUN
 from graspbo.store import RunReader
 
-#: Child runs whose trials are lift outcomes of a trial of their parent run.
-LIFT_RUN_SUFFIXES = (LIFT_REAL, LIFT_TRIALS, ROBUSTNESS_RUN)
+#: Child run of fresh perturbed transports of a run's answer and best-y trial
+#: (``bench/robust_answers.py``).
+FRESH_RUN = "fresh"
+#: Child runs whose trials are lift (or transport) outcomes of a trial of their parent run.
+LIFT_RUN_SUFFIXES = (LIFT_REAL, LIFT_TRIALS, ROBUSTNESS_RUN, FRESH_RUN)
 #: The object name of outcomes whose parent run names none (e.g. a robot study).
 UNNAMED_OBJECT = "(unnamed)"
 
@@ -56,6 +63,8 @@ class LiftOutcomes:
         The metric of each column of ``features``: the terms of
         :data:`graspbo.choices.QUALITY_TERMS` every lifted grasp's record holds (the paper's
         four always; ``sup`` and ``res`` unless some record predates them).
+    test : {"lift", "transport"}
+        The test the outcomes are of: ``success`` is a lift, or a lift and a carry.
     """
 
     features: np.ndarray
@@ -65,6 +74,7 @@ class LiftOutcomes:
     object_names: tuple[str, ...]
     excluded_by_object: dict[str, int] = field(default_factory=dict)
     terms: tuple[str, ...] = QUALITY_TERMS
+    test: CheckTest = "lift"
 
     def __post_init__(self) -> None:
         columns = self.features.shape[1] if self.features.ndim == 2 else -1
@@ -97,18 +107,43 @@ class LiftOutcomes:
         excluded = {name: self.excluded_by_object[name]} if name in self.excluded_by_object else {}
         return LiftOutcomes(self.features[keep], self.success[keep], self.groups[keep],
                             np.zeros(int(keep.sum()), dtype=int), (name,), excluded,
-                            self.terms)
+                            self.terms, self.test)
 
 
-def lift_outcomes(store: RunReader) -> LiftOutcomes:
-    """Every lift outcome of a force-closure grasp in ``store`` (module docstring).
+def run_test(config: dict[str, Any]) -> CheckTest:
+    """The test a lift or robustness child run's attempts are of: its config's ``"test"``,
+    ``"lift"`` when it names none (every run from before the transport test).
+
+    Raises
+    ------
+    ValueError
+        When the config names a test that is not one of :data:`graspbo.choices.CHECK_TESTS`.
+    """
+    test = config.get("test", "lift")
+    for known in CHECK_TESTS:
+        if test == known:
+            return known
+    raise ValueError(f"unknown test {test!r} in a child run's config")
+
+
+def lift_outcomes(store: RunReader, test: CheckTest | None = None) -> LiftOutcomes:
+    """Every lift (or transport) outcome of a force-closure grasp in ``store`` (module
+    docstring).
 
     Parameters
     ----------
     store : RunReader
         The store holding optimization runs and their lift and robustness child runs.
+    test : {"lift", "transport"} or None
+        The outcomes to read: the child runs of that test; ``None`` (default): the transports
+        when some child run holds them, else the lifts.
     """
     runs = {run.name: run for run in store.list_runs()}
+    children = {name: run_test(runs[name].config) for name in sorted(runs)
+                if name.rpartition("/")[2] in LIFT_RUN_SUFFIXES
+                and name.rpartition("/")[0] in runs}
+    if test is None:
+        test = "transport" if "transport" in children.values() else "lift"
     parents: dict[str, dict[int, dict]] = {}
     rows: list[dict[str, Any]] = []
     success: list[bool] = []
@@ -116,10 +151,8 @@ def lift_outcomes(store: RunReader) -> LiftOutcomes:
     objects: list[str] = []
     group_ids: dict[tuple[str, int], int] = {}
     excluded: dict[str, int] = {}
-    for name in sorted(runs):
-        parent, _, suffix = name.rpartition("/")
-        if suffix not in LIFT_RUN_SUFFIXES or parent not in runs:
-            continue
+    for name in (child for child, its_test in children.items() if its_test == test):
+        parent = name.rpartition("/")[0]
         if parent not in parents:
             parents[parent] = {t.index: t.components for t in store.trials(parent)}
         lifted_object = str(runs[parent].config.get("object") or UNNAMED_OBJECT)
@@ -139,13 +172,15 @@ def lift_outcomes(store: RunReader) -> LiftOutcomes:
     return LiftOutcomes(np.asarray(features, dtype=float).reshape(-1, len(terms)),
                         np.asarray(success, dtype=bool), np.asarray(groups, dtype=int),
                         np.asarray(object_index, dtype=int).reshape(-1),
-                        tuple(str(n) for n in names), excluded, terms)
+                        tuple(str(n) for n in names), excluded, terms, test)
 
 
 __all__ = [
+    "FRESH_RUN",
     "LIFT_RUN_SUFFIXES",
     "UNNAMED_OBJECT",
     "InsufficientDataError",
     "LiftOutcomes",
     "lift_outcomes",
+    "run_test",
 ]

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspbo.choices import QUALITY_TERMS
+from graspbo.choices import QUALITY_TERMS, CheckTest
 from graspbo.experiments.intervals import Interval
 from graspbo.experiments.lift_data import InsufficientDataError, LiftOutcomes
 from graspbo.experiments.lift_model import (
@@ -61,7 +61,8 @@ class ModelScore:
 
 @dataclass(frozen=True)
 class WeightFit:
-    """The fitted weights against every single-metric weighting, validated held-out."""
+    """The fitted weights against every single-metric weighting, validated held-out
+    (``test``: of the lift or the transport outcomes, :attr:`LiftOutcomes.test`)."""
 
     fitted: ModelScore
     singles: tuple[ModelScore, ...]
@@ -72,6 +73,7 @@ class WeightFit:
     excluded: int
     object_names: tuple[str, ...]
     terms: tuple[str, ...] = QUALITY_TERMS
+    test: CheckTest = "lift"
 
     def weights_line(self) -> str:
         """The fitted weights as ``"w1,w2,w3,w4"`` or ``"w1,w2,w3,w4,w5"`` (one per term, 4
@@ -181,7 +183,7 @@ def fit_weights(outcomes: LiftOutcomes, *, folds: int = 5, seed: int = 0,
     return WeightFit(score("fitted", p),
                      tuple(score(name, q, deltas[name]) for name, q in held_out.items()),
                      int(y.size), outcomes.n_grasps, int(y.sum()), folds, outcomes.excluded,
-                     outcomes.object_names, terms)
+                     outcomes.object_names, terms, outcomes.test)
 
 
 __all__ = [
