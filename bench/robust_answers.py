@@ -6,7 +6,17 @@ default Q_m weights, YCB meshes, 20 + 50 trials, lift test and robustness check:
 (``graspbo``) and with unscented BO on top of it (``robust``). Then two grasps of each run are
 lifted in 5 *fresh* perturbed placements (attempts 101-105, never seen by the check, so the
 choice is not scored on the draws that made it): the best-y trial (what plain EI returns) and
-the run's answer (the candidate that lifted most often in the check).
+the run's answer (the candidate that lifted most often in the check). Each fresh attempt is a
+lift and a carry (the transport test, :mod:`graspbo.sim.transport`): a grasp's lifts are the
+attempts whose lift held, its carries those whose object also stayed in the hand.
+
+``--check lift,transport`` runs every search once per robustness check's test (the check lifts
+its candidates, or lifts and carries them; :attr:`graspbo.optimize.OptimizeConfig.check_test`)
+and compares their answers' lift and transport rates. ``--mode free`` runs the free hand
+instead of the arm. ``--store FILE`` keeps every run, its check's attempts and the fresh
+transports (child run ``<run>/fresh``, test ``"transport"``) in one run store, for
+``graspbo fit-weights``. The answer's cross-check in the other engine is not made (it reports,
+it does not choose).
 
 Run: ``python bench/robust_answers.py --seeds 4 --workers 2 --output docs/bench_robust.md``
 (``--strategies graspbo`` runs the default search alone). ``--weights "default;0,1,0,0"`` runs
@@ -26,10 +36,12 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
 
-from graspbo.choices import Strategy
+from scipy import stats
+
+from graspbo.choices import CHECK_TESTS, CheckTest, Mode, Strategy
 from graspbo.experiments.intervals import Interval, proportion_difference
+from graspbo.experiments.lift_data import FRESH_RUN
 from graspbo.experiments.results import mean_ci
 from graspbo.optimize import OptimizeConfig
 from graspbo.sim.objects.catalogue import catalogue_names
@@ -45,7 +57,7 @@ DEFAULT_YCB = Path(__file__).resolve().parents[2] / "shared" / "ycb"
 
 @dataclass(frozen=True)
 class AnswerLifts:
-    """Fresh perturbed lifts of one run's best-y trial and of its answer."""
+    """Fresh perturbed lifts and carries of one run's best-y trial and of its answer."""
 
     object: str
     strategy: str
@@ -58,60 +70,188 @@ class AnswerLifts:
     extended: int = 0
     first_answer_lifts: int = 0
     weights: str = DEFAULT_WEIGHTS
+    check: str = "lift"
+    best_carries: int = 0
+    answer_carries: int = 0
+    #: Fresh carries of the answer the arm could not follow (counted as not carried).
+    answer_unreachable: int = 0
 
 
-def one_run(job: tuple[str, Strategy, int, str, int, int, str]) -> AnswerLifts:
-    """Optimize, check, then lift the best and the answer in fresh placements (and, when the
-    check extended the run, the first check's answer too)."""
-    obj, strategy, seed, ycb_dir, candidates, extension, weights = job
+@dataclass(frozen=True)
+class Job:
+    """One run of the benchmark."""
+
+    object: str
+    strategy: Strategy
+    seed: int
+    ycb_dir: str
+    candidates: int
+    extension: int
+    weights: str
+    check: CheckTest
+    mode: Mode
+    store: str | None
+
+    @property
+    def name(self) -> str:
+        """The run's name in a shared store (unique per job of one invocation)."""
+        label = Path(self.object).stem if self.object.endswith(OBJECT_FILES) else self.object
+        weights = "w" + self.weights.replace(",", "_").replace(".", "p")
+        return f"{label}-{self.strategy}-{weights}-{self.check}-s{self.seed}"
+
+
+@dataclass(frozen=True)
+class Fresh:
+    """A grasp's fresh perturbed transports: how many lifted, were carried, were out of the
+    arm's reach."""
+
+    lifts: int
+    carries: int
+    unreachable: int
+
+
+def one_run(job: Job) -> AnswerLifts:
+    """Optimize, check, then lift and carry the best and the answer in fresh placements (and,
+    when the check extended the run, the first check's answer too)."""
     from graspbo.grasp import QualityWeights
     from graspbo.objective import records_force_closure
     from graspbo.objective.frames import pose_from_dict
-    from graspbo.optimize import GraspProblem, run_and_check, summarize
+    from graspbo.optimize import GraspProblem, run_and_check
     from graspbo.optimize.robustness import perturbed_world
-    from graspbo.store import RunStore
+    from graspbo.store import RunStore, TrialRecord
 
-    config = OptimizeConfig(object=obj, mode="arm", seed=seed, strategy=strategy,
-                            ycb_dir=ycb_dir, robustness_candidates=candidates,
-                            robustness_extension=extension,
-                            weights=() if weights == DEFAULT_WEIGHTS
-                            else QualityWeights.parse(weights).as_tuple())
+    config = OptimizeConfig(object=job.object, mode=job.mode, seed=job.seed,
+                            strategy=job.strategy, ycb_dir=job.ycb_dir,
+                            robustness_candidates=job.candidates,
+                            robustness_extension=job.extension, check_test=job.check,
+                            cross_check=False,
+                            weights=() if job.weights == DEFAULT_WEIGHTS
+                            else QualityWeights.parse(job.weights).as_tuple())
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as directory, \
-            RunStore(Path(directory) / "runs.db") as store, GraspProblem(config) as problem:
-        checked = run_and_check(problem, store, "bench")
+            RunStore(Path(job.store) if job.store else Path(directory) / "runs.db") as store, \
+            GraspProblem(config) as problem:
+        run = job.name
+        checked = run_and_check(problem, store, run)
         result = checked.result
-        summary = summarize(problem, checked, Path(directory) / "files",
-                            store_path=Path(directory) / "runs.db")
+        assert checked.report is not None  # the bench always checks
         world, _ = perturbed_world(problem)
         by_index = {t.index: t for t in result.trials}
-        answer = by_index[summary["answer_trial"]]
+        answer = (result.best if checked.report.answer is None
+                  else by_index[checked.report.answer.trial])
+        fresh_run = f"{run}/{FRESH_RUN}"
+        store.ensure_run(fresh_run, {"kind": FRESH_RUN, "run": run, "test": "transport",
+                                     "attempts": list(FRESH)}, job.seed)
+        tested: dict[int, Fresh] = {}
 
-        def lifts(pose: dict[str, Any] | None) -> int:
-            if pose is None:
-                return 0
-            grasp = pose_from_dict(pose)
-            return sum(world.lift(grasp, attempt=a).success for a in FRESH)
+        def carries(trial: TrialRecord) -> Fresh:
+            """The fresh transports of ``trial`` (each stored once)."""
+            if trial.index in tested:
+                return tested[trial.index]
+            if trial.pose is None:
+                return Fresh(0, 0, 0)
+            grasp = pose_from_dict(trial.pose)
+            lifts = carried = unreachable = 0
+            for attempt in FRESH:
+                outcome = world.transport(grasp, attempt=attempt)
+                lifted = outcome.lift is not None and outcome.lift.success
+                lifts += lifted
+                carried += outcome.success
+                unreachable += outcome.reason == "transport_unreachable"
+                store.append_trial(fresh_run, TrialRecord(
+                    index=len(store.trials(fresh_run)), phase="init", x=trial.x,
+                    y=1.0 if outcome.success else 0.0,
+                    components={"trial": trial.index, "attempt": attempt,
+                                "success": outcome.success, "lifted": lifted,
+                                "reason": outcome.reason, "carry_slip": outcome.slip,
+                                "carry_turn": outcome.turn},
+                    pose=trial.pose, failure=outcome.reason))
+            tested[trial.index] = Fresh(lifts, carried, unreachable)
+            return tested[trial.index]
 
         closure = any(records_force_closure(t.components) for t in result.trials)
-        answer_lifts = lifts(answer.pose)
+        answer_tests = carries(answer)
         first = None if checked.first_report is None else checked.first_report.answer
         if checked.first_report is None or (first is not None and first.trial == answer.index):
-            first_lifts = answer_lifts  # not extended, or the same answer
+            first_lifts = answer_tests.lifts  # not extended, or the same answer
         elif first is None:
             first_lifts = 0  # nothing closed within the first budget
         else:
-            first_lifts = lifts(by_index[first.trial].pose)
-        return AnswerLifts(obj, strategy, seed, lifts(result.best.pose), answer_lifts,
-                           len(FRESH), closure, time.perf_counter() - start, checked.extended,
-                           first_lifts, weights)
+            first_lifts = carries(by_index[first.trial]).lifts
+        best_tests = carries(result.best)
+        store.finish_run(fresh_run)
+        return AnswerLifts(job.object, job.strategy, job.seed, best_tests.lifts,
+                           answer_tests.lifts, len(FRESH), closure,
+                           time.perf_counter() - start, checked.extended, first_lifts,
+                           job.weights, job.check, best_tests.carries, answer_tests.carries,
+                           answer_tests.unreachable)
+
+
+def exact(successes: int, attempts: int) -> str:
+    """``"12/25 (48%, 28%-69%)"``: a rate with its exact (Clopper-Pearson) 95 % interval
+    (``"0/0"`` of no attempts)."""
+    if attempts == 0:
+        return "0/0"
+    interval = stats.binomtest(successes, attempts).proportion_ci(0.95, method="exact")
+    return (f"{successes}/{attempts} ({successes / attempts:.0%}, "
+            f"{interval.low:.0%}-{interval.high:.0%})")
+
+
+def transport_table(results: list[AnswerLifts]) -> str:
+    """Per object and pooled, per check and weighting: the answer's and the best-y trial's
+    fresh lift and transport rates with exact 95 % intervals, and the differences of each later
+    check's answer rates from the first check's (Newcombe)."""
+    lines = ["| object | strategy | Q_m weights | check | answer lifts | answer carried "
+             "| not carried: out of the arm's reach | answer carried where the arm followed "
+             "| best-y lifts | best-y carried |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    objects = list(dict.fromkeys(r.object for r in results))
+    weightings = list(dict.fromkeys(r.weights for r in results))
+    checks = list(dict.fromkeys(r.check for r in results))
+    cells = [(s, w, c) for s in STRATEGIES for w in weightings for c in checks]
+    for obj in (*objects, "all"):
+        for strategy, weights, check in cells:
+            runs = [r for r in results if (r.strategy, r.weights, r.check)
+                    == (strategy, weights, check) and obj in ("all", r.object)]
+            if not runs:
+                continue
+            n = sum(r.attempts for r in runs)
+            carried = sum(r.answer_carries for r in runs)
+            unreachable = sum(r.answer_unreachable for r in runs)
+            label = Path(obj).stem if obj.endswith(OBJECT_FILES) else obj
+            lines.append(f"| {label} | {strategy} | {weights} | {check} | "
+                         f"{exact(sum(r.answer_lifts for r in runs), n)} | "
+                         f"{exact(carried, n)} | {unreachable} | "
+                         f"{exact(carried, n - unreachable)} | "
+                         f"{exact(sum(r.best_lifts for r in runs), n)} | "
+                         f"{exact(sum(r.best_carries for r in runs), n)} |")
+    notes = []
+    for strategy, weights in ((s, w) for s in STRATEGIES for w in weightings):
+        base = [r for r in results if (r.strategy, r.weights, r.check)
+                == (strategy, weights, checks[0])]
+        for check in checks[1:]:
+            other = [r for r in results if (r.strategy, r.weights, r.check)
+                     == (strategy, weights, check)]
+            if not base or not other:
+                continue
+            n_b, n_o = sum(r.attempts for r in base), sum(r.attempts for r in other)
+            for what, field in (("lift", "answer_lifts"), ("transport", "answer_carries")):
+                diff = proportion_difference(sum(getattr(r, field) for r in other), n_o,
+                                             sum(getattr(r, field) for r in base), n_b)
+                notes.append(f"- {strategy}, weights {weights}: answer {what} rate with check "
+                             f"{check} minus {checks[0]}: {diff.text(2)} (95 % interval, "
+                             "Newcombe; placements pooled)")
+    return "\n".join(lines) + "\n\n" + "\n".join(notes)
 
 
 def table(results: list[AnswerLifts]) -> str:
-    """Per object and strategy: lift rates of the best-y trial and of the answer."""
+    """Per object and strategy: lift rates of the best-y trial and of the answer (of the
+    runs of the first check's test)."""
     lines = ["| object | strategy | Q_m weights | runs with force closure | runs extended "
              "| best-y trial lifts | answer lifts without the extension | answer lifts |",
              "|---|---|---|---|---|---|---|---|"]
+    checks = list(dict.fromkeys(r.check for r in results))
+    results = [r for r in results if r.check == checks[0]]  # the other checks: transport_table
     objects = list(dict.fromkeys(r.object for r in results))  # in the order they were run
     weightings = list(dict.fromkeys(r.weights for r in results))
     for obj in (*objects, "all"):
@@ -204,7 +344,20 @@ def main() -> None:
                                                                 "as JSON here")
     parser.add_argument("--weights", default=DEFAULT_WEIGHTS,
                         help="Q_m weightings, ';'-separated (default: the search's own)")
+    parser.add_argument("--check", default="lift",
+                        help="the robustness check's tests, comma-separated subset of "
+                             f"{','.join(CHECK_TESTS)} (default lift)")
+    parser.add_argument("--mode", choices=("arm", "free"), default="arm")
+    parser.add_argument("--store", type=Path, default=None,
+                        help="keep every run in this run store (default: none kept)")
+    parser.add_argument("--tables-from", type=Path, default=None,
+                        help="print the tables of the runs a --runs file holds (a stopped "
+                             "bench's), run nothing")
     args = parser.parse_args()
+    if args.tables_from is not None:
+        stored = [AnswerLifts(**r) for r in json.loads(args.tables_from.read_text())]
+        print(f"{table(stored)}\n\n{transport_table(stored)}")
+        return
     named = [s for s in args.strategies.split(",") if s]
     unknown = sorted(set(named) - set(STRATEGIES))
     if unknown:
@@ -223,27 +376,39 @@ def main() -> None:
             QualityWeights.parse(weights)
         except ValueError as error:
             parser.error(str(error))
+    tests: dict[str, CheckTest] = {t: t for t in CHECK_TESTS}
+    named = [t for t in args.check.split(",") if t]
+    if not named or set(named) - set(tests):
+        parser.error(f"--check takes a comma-separated subset of {','.join(CHECK_TESTS)}")
+    checks = [tests[t] for t in named]
+    mode: Mode = "free" if args.mode == "free" else "arm"
+    store = None if args.store is None else str(args.store)
     seeds = range(args.first_seed, args.first_seed + args.seeds)
-    jobs = [(obj, strategy, seed, args.ycb_dir, args.candidates, args.extend, weights)
-            for obj in objects for strategy in strategies for weights in weightings
-            for seed in seeds]
+    jobs = [Job(obj, strategy, seed, args.ycb_dir, args.candidates, args.extend, weights,
+                check, mode, store)
+            for seed in seeds for obj in objects for strategy in strategies
+            for weights in weightings for check in checks]
     start = time.perf_counter()
+    results = []
     with ProcessPoolExecutor(args.workers) as pool:
-        results = list(pool.map(one_run, jobs))
+        for result in pool.map(one_run, jobs):  # seed by seed: a stopped bench keeps seeds
+            results.append(result)
+            if args.runs is not None:
+                args.runs.write_text(json.dumps([asdict(r) for r in results], indent=1))
     machine = (f"{platform.machine()}, {os.cpu_count()} cores, Python "
                f"{platform.python_version()}, load average {os.getloadavg()[0]:.1f} at the "
                f"end; {len(jobs)} runs in {(time.perf_counter() - start) / 60:.1f} min with "
                f"{args.workers} workers")
-    text = (f"Arm mode, y_gr (Q_m weights {' and '.join(weightings)}), YCB meshes, 20 + 50 "
-            f"trials (extension "
+    text = (f"{mode.capitalize()} mode, y_gr (Q_m weights {' and '.join(weightings)}), YCB "
+            f"meshes, 20 + 50 trials (extension "
             f"{args.extend}), seeds {seeds.start}-{seeds.stop - 1}, "
-            f"5 fresh perturbed placements per grasp (default PerturbationSpec). {machine}."
-            f"\n\n{table(results)}\n")
+            f"check {' and '.join(checks)}, "
+            f"5 fresh perturbed placements per grasp (default PerturbationSpec), each lifted "
+            f"and carried. {machine}."
+            f"\n\n{table(results)}\n\n{transport_table(results)}\n")
     print(text)
     if args.output is not None:
         args.output.write_text(text)
-    if args.runs is not None:
-        args.runs.write_text(json.dumps([asdict(r) for r in results], indent=1))
 
 
 if __name__ == "__main__":
