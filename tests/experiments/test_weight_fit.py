@@ -11,6 +11,7 @@ from scipy import special, stats
 from graspbo.choices import METRIC_NAMES, QUALITY_TERMS
 from graspbo.experiments.lift_data import (
     FRESH_RUN,
+    NOT_THE_GRASPS,
     InsufficientDataError,
     LiftOutcomes,
     lift_outcomes,
@@ -19,6 +20,7 @@ from graspbo.experiments.lift_data import (
 from graspbo.experiments.lift_model import auc, fit_lift_model, grouped_folds
 from graspbo.experiments.weight_fit import MIN_OUTCOMES, fit_weights, format_weights
 from graspbo.grasp import QualityWeights
+from graspbo.store import TrialRecord
 
 
 @pytest.fixture(scope="module")
@@ -239,3 +241,16 @@ def test_a_fit_names_the_test_of_its_outcomes(tmp_path) -> None:
         result = fit_weights(lift_outcomes(store), replicates=20)
     assert result.test == "transport"
     assert result.n_lifts == 4 * 10  # trials 0-3 of each run carried, all closing
+
+
+def test_a_carry_the_arm_could_not_follow_is_left_out(tmp_path) -> None:
+    with write_lift_store(tmp_path / "runs.db", runs=2, grasps=4, attempts=1) as store:
+        add_transports(store, lambda trial: True)
+        before = lift_outcomes(store)
+        store.append_trial("camp/cell0/s0/fresh", TrialRecord(
+            index=99, phase="init", x=(0.0,), y=0.0,
+            components={"trial": 0, "attempt": 102, "success": False,
+                        "reason": NOT_THE_GRASPS[0]}))
+        after = lift_outcomes(store)
+    assert after.success.tolist() == before.success.tolist()
+    assert after.excluded == before.excluded + 1

@@ -32,6 +32,9 @@ from graspbo.store import RunReader
 FRESH_RUN = "fresh"
 #: Child runs whose trials are lift (or transport) outcomes of a trial of their parent run.
 LIFT_RUN_SUFFIXES = (LIFT_REAL, LIFT_TRIALS, ROBUSTNESS_RUN, FRESH_RUN)
+#: Reasons of a failed attempt that say nothing of the grasp: the arm could not follow the
+#: carry's path (:meth:`graspbo.sim.mounts.ArmMount.path_drive`); such attempts are left out.
+NOT_THE_GRASPS = ("transport_unreachable",)
 #: The object name of outcomes whose parent run names none (e.g. a robot study).
 UNNAMED_OBJECT = "(unnamed)"
 
@@ -57,8 +60,8 @@ class LiftOutcomes:
     object_names : tuple of str
         The objects, sorted.
     excluded_by_object : dict of str to int
-        Per object, the lift outcomes left out: their grasp had no force closure, or its trial
-        is not stored.
+        Per object, the lift outcomes left out: their grasp had no force closure, its trial is
+        not stored, or the attempt failed for a reason of :data:`NOT_THE_GRASPS`.
     terms : tuple of str
         The metric of each column of ``features``: the terms of
         :data:`graspbo.choices.QUALITY_TERMS` every lifted grasp's record holds (the paper's
@@ -159,7 +162,8 @@ def lift_outcomes(store: RunReader, test: CheckTest | None = None) -> LiftOutcom
         for lift in store.trials(name):
             index = int(lift.components["trial"])
             lifted = parents[parent].get(index)
-            if lifted is None or not records_force_closure(lifted):
+            if (lifted is None or not records_force_closure(lifted)
+                    or lift.components.get("reason") in NOT_THE_GRASPS):
                 excluded[lifted_object] = excluded.get(lifted_object, 0) + 1
                 continue
             rows.append(lifted)
@@ -178,6 +182,7 @@ def lift_outcomes(store: RunReader, test: CheckTest | None = None) -> LiftOutcom
 __all__ = [
     "FRESH_RUN",
     "LIFT_RUN_SUFFIXES",
+    "NOT_THE_GRASPS",
     "UNNAMED_OBJECT",
     "InsufficientDataError",
     "LiftOutcomes",
