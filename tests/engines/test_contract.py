@@ -12,7 +12,7 @@ from graspbo.executor import Executor, Renders, SurfaceQueries
 from graspbo.grasp.metrics import force_closure
 from graspbo.outcome import GraspPose
 from graspbo.sim.executor import top_grasp_pose
-from graspbo.world import ObjectSpec, RobotSpec, WorldSpec, build_world
+from graspbo.world import ObjectSpec, WorldSpec, build_world
 
 ENGINES = ("pybullet", "mujoco")
 #: How far the two engines' bounds and centres of the same settled box may differ, metres: the
@@ -110,9 +110,3 @@ def test_lift_of_a_centred_grasp_holds(box_world: Executor) -> None:
 def test_metric_references_are_positive(box_world: Executor) -> None:
     references = box_world.metric_references(0.5, 8)
     assert references.eps > 0.0 and references.iso > 0.0 and 0.0 < references.uni <= 1.0
-
-
-def test_the_arm_is_refused_in_mujoco(objects: dict[str, Path]) -> None:
-    spec = WorldSpec(ObjectSpec(str(objects["box"])), RobotSpec(mount="arm"), engine="mujoco")
-    with pytest.raises(ValueError, match="the arm is not built in MuJoCo yet"):
-        build_world(spec)

@@ -29,15 +29,13 @@ def build_world(spec: WorldSpec) -> Executor:
     wrapped in :class:`graspbo.sim.perturbed.PerturbedExecutor`, seeded by ``spec.seed`` too.
 
     With ``spec.engine == "mujoco"`` the same fields build a
-    :class:`graspbo.engines.mujoco.executor.MujocoExecutor` (free hand), wrapped the same way
-    with a perturbation.
+    :class:`graspbo.engines.mujoco.executor.MujocoExecutor` (the hand free or on the arm),
+    wrapped the same way with a perturbation.
 
     Raises
     ------
     graspbo.sim.objects.ObjectNotFoundError, graspbo.sim.objects.ObjectPlacementError
         The object cannot be found, loaded or placed.
-    ValueError
-        A MuJoCo world with the arm (not built in MuJoCo yet).
     """
     executor = _mujoco_world(spec) if spec.engine == "mujoco" else _pybullet_world(spec)
     if spec.perturbation is None:
@@ -62,16 +60,14 @@ def _pybullet_world(spec: WorldSpec) -> PerturbableExecutor:
 
 
 def _mujoco_world(spec: WorldSpec) -> PerturbableExecutor:
-    """The MuJoCo executor of ``spec`` (free hand), unperturbed."""
-    if spec.robot.mount != "free":
-        raise ValueError("the arm is not built in MuJoCo yet: use engine 'pybullet' for the "
-                         "arm, or the free hand in MuJoCo")
+    """The MuJoCo executor of ``spec`` (the hand free or on the arm), unperturbed."""
     from graspbo.engines.mujoco.executor import MujocoExecutor
     from graspbo.sim.tactile import TactileSpec
 
     x, y, yaw = spec.object.placement
     tactile = None if spec.taxel_noise is None else TactileSpec(noise_std=spec.taxel_noise)
-    return MujocoExecutor.build(spec.object.source, sensing=spec.sensing, tactile=tactile,
+    return MujocoExecutor.build(spec.object.source, spec.robot.mount, sensing=spec.sensing,
+                                tactile=tactile,
                                 ycb_dir=spec.object.ycb_dir, seed=spec.seed,
                                 scale=spec.object.scale, object_xy=(x, y), object_yaw=yaw)
 

@@ -19,18 +19,20 @@ from graspbo.sim.closing_loop import close_until_settled
 
 
 def set_law(scene: MujocoScene, law: ClosingLaw) -> None:
-    """Put ``law``'s gains (its stiffness) on the scene's actuators."""
+    """Put ``law``'s gains (its stiffness) on the scene's finger actuators."""
     gain, bias, limit = closure_gains(law)
     model = scene.model
-    model.actuator_gainprm[:, :1] = gain
-    model.actuator_biasprm[:, :3] = bias
-    model.actuator_forcerange[:] = np.column_stack([-limit, limit])
+    hand = scene.hand_actuators
+    model.actuator_gainprm[hand, :1] = gain
+    model.actuator_biasprm[hand, :3] = bias
+    model.actuator_forcerange[hand] = np.column_stack([-limit, limit])
 
 
 def command(scene: MujocoScene, law: ClosingLaw, t: float) -> None:
     """Set the closure command for time ``t`` after the closing started."""
     duration = law.closing_duration
-    scene.data.ctrl[:] = 1.0 if duration <= 0.0 else min(max(t / duration, 0.0), 1.0)
+    s = 1.0 if duration <= 0.0 else min(max(t / duration, 0.0), 1.0)
+    scene.data.ctrl[scene.hand_actuators] = s
 
 
 def close_hand(scene: MujocoScene, law: ClosingLaw, settings: ClosingSettings) -> float:

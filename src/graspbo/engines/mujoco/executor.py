@@ -1,12 +1,13 @@
-"""Grasp execution in MuJoCo for the free-floating hand: the executor contract
+"""Grasp execution in MuJoCo for the hand, free or on the arm: the executor contract
 (:class:`graspbo.executor.Executor`) over a :class:`~graspbo.engines.mujoco.scene.MujocoScene`.
 
-For every pose the scene is restored, the open hand is put at the pose (infeasible when it
-penetrates the table, as :class:`graspbo.sim.mounts.FreeMount` rules; the hand links
-penetrating the object are counted), the fingers close under the compliant closing law, the
-contacts are averaged over settled steps and read as MuJoCo and the taxels report them, and,
-when asked, the grasp is lifted and held. Settings, the outcome's shape and the random draws
-of the taxel noise are those of :class:`graspbo.sim.executor.SimExecutor`.
+For every pose the scene is restored, the mount puts the open hand at the pose or says why it
+cannot (:mod:`graspbo.engines.mujoco.mounts`, with the reasons of :mod:`graspbo.sim.mounts`;
+the hand links penetrating the object are counted), the fingers close under the compliant
+closing law, the contacts are averaged over settled steps and read as MuJoCo and the taxels
+report them, and, when asked, the grasp is lifted and held. Settings, the outcome's shape
+and the random draws of the taxel noise are those of
+:class:`graspbo.sim.executor.SimExecutor`.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from graspbo.engines.mujoco.closing import close_hand, command
 from graspbo.engines.mujoco.contacts import contact_jacobian, read_contact_points
 from graspbo.engines.mujoco.lift import lift_and_hold
 from graspbo.engines.mujoco.mjcf import MujocoPhysics
+from graspbo.engines.mujoco.mounts import MujocoArmMount, MujocoFreeMount, MujocoMount
 from graspbo.engines.mujoco.parts import object_parts
 from graspbo.engines.mujoco.references import mujoco_references
 from graspbo.engines.mujoco.render import render_scene
@@ -29,10 +31,13 @@ from graspbo.engines.mujoco.tactile import ideal_readings, taxel_contacts
 from graspbo.executor import check_each, lift_of
 from graspbo.grasp.normalization import MetricReferences
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing
+from graspbo.sim.arm.robot import ArmSpec
 from graspbo.sim.closing import ClosingLaw, ClosingSettings
 from graspbo.sim.contact_average import ContactAverage
+from graspbo.sim.executor import MountKind
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.lift import LiftSettings, failed_lift
+from graspbo.sim.mounts import Placement
 from graspbo.sim.objects.catalogue import ObjectModel, load_object
 from graspbo.sim.physics_fault import PhysicsFault
 from graspbo.sim.recording import ContactRecord, OutcomeBuilder, pose_seed
@@ -42,12 +47,14 @@ from graspbo.sim.world import TableSpec
 
 
 class MujocoExecutor(SceneQueries):
-    """Executes grasp poses of the free-floating hand in a MuJoCo scene.
+    """Executes grasp poses of the hand, free or on the arm, in a MuJoCo scene.
 
     Parameters
     ----------
     scene : MujocoScene
         The world (its state saved).
+    mount : MujocoMount or None
+        What carries the hand; default the free hand (:class:`MujocoFreeMount`).
     sensing : {"ideal", "tactile"}
         Which contacts the outcome's metrics use.
     tactile : TactileSpec or None
@@ -62,13 +69,15 @@ class MujocoExecutor(SceneQueries):
 
     scene: MujocoScene
 
-    def __init__(self, scene: MujocoScene, *, sensing: Sensing = "ideal",
+    def __init__(self, scene: MujocoScene, mount: MujocoMount | None = None, *,
+                 sensing: Sensing = "ideal",
                  tactile: TactileSpec | None = None, seed: int = 0,
                  closing: ClosingSettings | None = None,
                  lift: LiftSettings | None = None) -> None:
         if sensing not in ("ideal", "tactile"):
             raise ValueError(f"sensing must be 'ideal' or 'tactile', got {sensing!r}")
         self.scene = scene
+        self.mount = mount or MujocoFreeMount(scene)
         self.sensing: Sensing = sensing
         self.tactile = TactileSensor(tactile or TactileSpec(), scene.hand_spec)
         self.seed = int(seed)
@@ -77,15 +86,17 @@ class MujocoExecutor(SceneQueries):
         self._references: dict[tuple[float, int], MetricReferences] = {}
 
     @classmethod
-    def build(cls, obj: ObjectModel | str | Path, *, hand: HandSpec | None = None,
+    def build(cls, obj: ObjectModel | str | Path, mount: MountKind = "free", *,
+              hand: HandSpec | None = None,
               physics: MujocoPhysics | None = None, table: TableSpec | None = None,
               ycb_dir: str | Path | None = None, object_xy: tuple[float, float] = (0.0, 0.0),
               object_yaw: float = 0.0, scale: float = 1.0, sensing: Sensing = "ideal",
               tactile: TactileSpec | None = None, seed: int = 0,
               closing: ClosingSettings | None = None,
               lift: LiftSettings | None = None) -> MujocoExecutor:
-        """Build the scene of ``obj`` (a model, catalogue name or file; the arguments of
-        :meth:`graspbo.sim.executor.SimExecutor.build` for a free hand).
+        """Build the scene of ``obj`` (a model, catalogue name or file) with the hand free or
+        on the default arm (``mount``; the arguments of
+        :meth:`graspbo.sim.executor.SimExecutor.build`).
 
         Raises
         ------
@@ -96,10 +107,15 @@ class MujocoExecutor(SceneQueries):
         if scale != 1.0:
             model = model.scaled(scale)
         spec = tactile or TactileSpec()
+        if mount not in ("free", "arm"):
+            raise ValueError(f"mode must be 'free' or 'arm', got {mount!r}")
         scene = MujocoScene(object_parts(model), hand or HandSpec(), spec,
                             physics or MujocoPhysics(), table or TableSpec(),
-                            object_xy=object_xy, object_yaw=object_yaw)
-        return cls(scene, sensing=sensing, tactile=spec, seed=seed, closing=closing, lift=lift)
+                            object_xy=object_xy, object_yaw=object_yaw,
+                            arm=ArmSpec() if mount == "arm" else None)
+        carrier = MujocoArmMount(scene) if mount == "arm" else MujocoFreeMount(scene)
+        return cls(scene, carrier, sensing=sensing, tactile=spec, seed=seed, closing=closing,
+                   lift=lift)
 
     # ------------------------------------------------------------------ the Executor contract
     def _compute_references(self, mu: float, edges: int) -> MetricReferences:
@@ -108,9 +124,8 @@ class MujocoExecutor(SceneQueries):
         return mujoco_references(self.scene, mu=mu, edges=edges)
 
     def check(self, pose: GraspPose) -> str | None:
-        """``"workbench_collision"`` when the open hand at ``pose`` penetrates the table."""
-        self.scene.place_palm(pose.position, pose.orientation)
-        return "workbench_collision" if self.scene.hand_touches_table() else None
+        """Why ``pose`` is infeasible (Q_c = 0) without closing the hand, or ``None``."""
+        return self.mount.check(pose, self.closing.penetration_tolerance)
 
     def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
         """:meth:`check` of every pose, in order."""
@@ -123,9 +138,9 @@ class MujocoExecutor(SceneQueries):
         """
         scene = self.scene
         build = OutcomeBuilder(self.sensing, scene.torque_scale, scene.object_center)
-        if self.check(pose) is not None:
-            return build.infeasible("workbench_collision")
-        colliding = scene.colliding_links(self.closing.penetration_tolerance)
+        placement = self.mount.place(pose, self.closing.penetration_tolerance)
+        if placement.infeasible_reason is not None:
+            return build.infeasible(placement.infeasible_reason)
         try:
             law = ClosingLaw(scene.hand_spec, pose.stiffness)
             t = close_hand(scene, law, self.closing)
@@ -139,11 +154,11 @@ class MujocoExecutor(SceneQueries):
             scene.check_physics(position, self.closing.lost_distance)
             record = self._record(average, np.random.default_rng(pose_seed(self.seed, pose)))
             joint_angles = scene.joint_angles()
-            result = self._lift(pose, average) if lift else None
+            result = self._lift(pose, placement, average) if lift else None
         except PhysicsFault as fault:
             return build.failed(fault.reason)
         return build.grasped(
-            record, colliding_links=colliding, joint_angles=joint_angles,
+            record, colliding_links=placement.colliding_links, joint_angles=joint_angles,
             object_center=position,
             object_displacement=float(np.linalg.norm(position - scene.object_center)),
             lift=result)
@@ -165,8 +180,9 @@ class MujocoExecutor(SceneQueries):
         return render_scene(self.scene, width=width, height=height)
 
     def close(self) -> None:
-        """Nothing to release: the model and data are freed with the executor, and every
-        picture closes its own renderer (kept for the contract; idempotent)."""
+        """Release the mount's kinematic client (the model and data are freed with the
+        executor, and every picture closes its own renderer; idempotent)."""
+        self.mount.close()
 
     def __enter__(self) -> MujocoExecutor:
         return self
@@ -193,10 +209,14 @@ class MujocoExecutor(SceneQueries):
             tactile_contact_points=sensor.active_taxels(taxels),
         )
 
-    def _lift(self, pose: GraspPose, average: ContactAverage) -> LiftResult:
+    def _lift(self, pose: GraspPose, placement: Placement,
+              average: ContactAverage) -> LiftResult:
         if not average.link_contacts(self.scene.hand_spec):
             return failed_lift("not_grasped")
-        return lift_and_hold(self.scene, pose, self.lift_settings, self.closing.lost_distance)
+        move = self.mount.lift_move(pose, placement, self.lift_settings.height)
+        if isinstance(move, str):
+            return failed_lift(move)
+        return lift_and_hold(self.scene, move, self.lift_settings, self.closing.lost_distance)
 
 
 __all__ = ["MujocoExecutor"]

@@ -1,4 +1,5 @@
-"""The MuJoCo scene: one model and data with the table, the settled object and the free hand.
+"""The MuJoCo scene: one model and data with the table, the settled object and the hand (free,
+or on the arm).
 
 As :class:`graspbo.sim.scene.Scene` does in PyBullet: the object is placed (its box centred at
 the given (x, y), its bottom on the table top, turned by the yaw) and settles while the hand
@@ -12,6 +13,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from graspbo.engines.mujoco.arm_model import arm_scene_model, put_palm_on_flange
 from graspbo.engines.mujoco.mjcf import (
     OBJECT,
     OBJECT_GROUP,
@@ -21,6 +23,7 @@ from graspbo.engines.mujoco.mjcf import (
     scene_mjcf,
 )
 from graspbo.engines.mujoco.parts import ObjectParts
+from graspbo.sim.arm.robot import ArmSpec
 from graspbo.sim.engine_scene import SettledObject
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.objects import ObjectPlacementError
@@ -62,6 +65,9 @@ class MujocoScene(SettledObject):
         The table.
     object_xy, object_yaw : placement
         Where the object's box is centred before it settles, and its yaw, radians.
+    arm : ArmSpec or None
+        The arm carrying the hand (:func:`graspbo.engines.mujoco.arm_model.add_arm`), or
+        ``None`` for the free hand; the arm waits straight up while the object settles.
 
     Raises
     ------
@@ -71,8 +77,10 @@ class MujocoScene(SettledObject):
 
     def __init__(self, parts: ObjectParts, hand: HandSpec, tactile: TactileSpec,
                  physics: MujocoPhysics, table: TableSpec, *,
-                 object_xy: tuple[float, float] = (0.0, 0.0), object_yaw: float = 0.0) -> None:
+                 object_xy: tuple[float, float] = (0.0, 0.0), object_yaw: float = 0.0,
+                 arm: ArmSpec | None = None) -> None:
         self.parts = parts
+        self.arm_spec = arm
         self._friction = parts.friction
         self.hand_spec = hand
         self.physics = physics
@@ -84,10 +92,13 @@ class MujocoScene(SettledObject):
                              object_xy[1] - (low[1] + high[1]) / 2.0,
                              table.top_height - low[2]])
         park = np.array([object_xy[0], object_xy[1], table.top_height + PARK_HEIGHT])
-        self.model = mujoco.MjModel.from_xml_string(scene_mjcf(
-            hand, tactile, parts, table, physics, position, rotation, park))
+        text = scene_mjcf(hand, tactile, parts, table, physics, position, rotation, park)
+        self.model = (mujoco.MjModel.from_xml_string(text) if arm is None
+                      else arm_scene_model(text, arm, table, hand.palm_size[2]))
         self.data = mujoco.MjData(self.model)
         self._ids()
+        if arm is not None:
+            put_palm_on_flange(self.model, self.data, arm, hand.palm_size[2])
         self._settle()
         self._state = np.zeros(mujoco.mj_stateSize(self.model, STATE))
         mujoco.mj_getState(self.model, self.data, self._state, STATE)
@@ -115,6 +126,7 @@ class MujocoScene(SettledObject):
         self.joint_ids = np.array([model.joint(n).id for n in spec.joint_names])
         self.joint_qpos = np.array([model.joint(n).qposadr[0] for n in spec.joint_names])
         self.joint_dofs = np.array([model.joint(n).dofadr[0] for n in spec.joint_names])
+        self.hand_actuators = np.array([model.actuator(n).id for n in spec.joint_names])
         self.palm_qpos = model.joint(PALM).qposadr[0]
         self.palm_dof = model.joint(PALM).dofadr[0]
         self.object_dof = model.joint(OBJECT).dofadr[0]
