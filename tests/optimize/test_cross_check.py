@@ -17,16 +17,19 @@ from graspbo.sim.perturbed import PerturbedExecutor
 from graspbo.world import PerturbationSpec
 
 
-def test_the_other_world_of_an_arm_run_is_mujocos_perturbed_free_hand_at_the_palm_pose():
+def test_the_other_world_of_an_arm_run_is_mujocos_perturbed_arm():
     arm = OptimizeConfig(object="lego", mode="arm", seed=3).world
     spec, words = other_world(arm)
-    assert spec.engine == "mujoco" and spec.robot.mount == "free"
+    assert spec.engine == "mujoco" and spec.robot == arm.robot
     assert spec.object == arm.object and spec.seed == arm.seed
     assert spec.perturbation == PerturbationSpec()
-    assert words == "free hand at the same palm pose, perturbed world"
+    assert words == "arm, perturbed world"
     back, words = other_world(spec)
-    assert back.engine == "pybullet" and back.robot.mount == "free"
+    assert back.engine == "pybullet" and back.robot.mount == "arm"
     assert back.perturbation == PerturbationSpec() and words == "perturbed world"
+    free, words = other_world(OptimizeConfig(object="lego", mode="free").world)
+    assert free.engine == "mujoco" and free.robot.mount == "free"
+    assert words == "free hand, perturbed world"
 
 
 def test_the_cross_check_lifts_past_the_robustness_checks_attempts():

@@ -4,9 +4,9 @@ A run's figures are measured in the engine that optimized it; a second, independ
 engine is the most honest stand-in for a real robot here. :func:`cross_check` lifts the
 answer's palm pose ``K`` times in the other engine's perturbed world of the same object (the
 run's perturbation, else the default :class:`~graspbo.world.PerturbationSpec`): MuJoCo for a
-PyBullet run (its free hand at the same palm pose, as the arm is not built in MuJoCo yet),
-PyBullet for a MuJoCo run. ``K`` is the run's robustness attempts, numbered past the ones its
-robustness check used, so the cross-check sees fresh placements. A world the other engine
+PyBullet run (the hand free or on the arm, as the run's), PyBullet for a MuJoCo run. ``K``
+is the run's robustness attempts, numbered past the ones its robustness check used, so the
+cross-check sees fresh placements. A world the other engine
 cannot build is reported as such, never as a failed grasp.
 """
 
@@ -20,7 +20,7 @@ from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.robustness import INTERVAL_LEVEL, lift_rate_interval
 from graspbo.outcome import GraspPose
 from graspbo.sim.objects import ObjectNotFoundError, ObjectPlacementError
-from graspbo.world import PerturbationSpec, RobotSpec, WorldSpec, build_world
+from graspbo.world import PerturbationSpec, WorldSpec, build_world
 
 #: What a cross-check's world is called in its report, by engine.
 ENGINE_NAMES = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
@@ -90,11 +90,9 @@ def other_world(world: WorldSpec) -> tuple[WorldSpec, str]:
     """The other engine's perturbed world a cross-check lifts in, and its description."""
     perturbation = world.perturbation or PerturbationSpec()
     if world.engine == "pybullet":
-        free = world.robot.mount == "free"
-        spec = replace(world, engine="mujoco", robot=RobotSpec(hand=world.robot.hand),
-                       perturbation=perturbation)
-        return spec, ("free hand, perturbed world" if free
-                      else "free hand at the same palm pose, perturbed world")
+        spec = replace(world, engine="mujoco", perturbation=perturbation)
+        return spec, ("free hand, perturbed world" if world.robot.mount == "free"
+                      else "arm, perturbed world")
     return replace(world, engine="pybullet", perturbation=perturbation), "perturbed world"
 
 
