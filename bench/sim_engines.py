@@ -1,5 +1,6 @@
-"""PyBullet and MuJoCo side by side on the same free-hand poses: one evaluation (close and
-record) and one lift test per pose, median wall times per object and their ratio, one run.
+"""PyBullet and MuJoCo side by side on the same poses, the hand free and on the arm: one
+evaluation (for the arm: the gate's IK and approach, close and record) and one lift test per
+pose, median wall times per object and their ratio, one run.
 
 Run: ``.venv/bin/python bench/sim_engines.py [--ycb-dir DIR]``.
 """
@@ -14,24 +15,27 @@ import time
 
 from graspbo.executor import Executor
 from graspbo.sim.executor import top_grasp_pose
-from graspbo.world import ObjectSpec, WorldSpec, build_world
+from graspbo.world import ObjectSpec, RobotSpec, WorldSpec, build_world
 
 OBJECTS = ("chips_can", "mustard_bottle", "ycb_mug")
+MOUNTS = ("free", "arm")
 #: Top poses: (roll, x offset, y offset).
 POSES = ((0.0, 0.0, 0.0), (0.4, 0.0, 0.0), (1.2, 0.005, 0.0), (0.0, 0.0, 0.01), (2.0, -0.01, 0.0))
 
 
 def _median_times(world: Executor, lift: bool) -> tuple[float, int]:
-    times, held = [], 0
+    """Median wall time of an evaluation (or a lift test) over :data:`POSES`, and how many
+    were feasible (or held)."""
+    times, counted = [], 0
     for roll, dx, dy in POSES:
         pose = top_grasp_pose(world, roll=roll, offset=(dx, dy))  # type: ignore[arg-type]
         start = time.perf_counter()
         if lift:
-            held += world.lift(pose).success
+            counted += world.lift(pose).success
         else:
-            world.execute(pose)
+            counted += world.execute(pose).feasible
         times.append(time.perf_counter() - start)
-    return statistics.median(times), held
+    return statistics.median(times), counted
 
 
 def main() -> None:
@@ -40,24 +44,27 @@ def main() -> None:
     args = parser.parse_args()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}; {len(POSES)} top poses per object")
-    print("| object | engine | evaluation (ms) | lift test (ms) | lifts held |")
-    print("|---|---|---|---|---|")
-    for name in OBJECTS:
-        medians = {}
-        for engine in ("pybullet", "mujoco"):
-            world = build_world(WorldSpec(ObjectSpec(name, ycb_dir=args.ycb_dir),
-                                          engine=engine))  # type: ignore[arg-type]
-            try:
-                evaluation, _ = _median_times(world, lift=False)
-                lift, held = _median_times(world, lift=True)
-            finally:
-                world.close()
-            medians[engine] = (evaluation, lift)
-            print(f"| {name} | {engine} | {1e3 * evaluation:.1f} | {1e3 * lift:.1f} | "
-                  f"{held}/{len(POSES)} |")
-        bullet, mujoco = medians["pybullet"], medians["mujoco"]
-        print(f"| {name} | ratio PyBullet/MuJoCo | {bullet[0] / mujoco[0]:.2f}x | "
-              f"{bullet[1] / mujoco[1]:.2f}x | |")
+    print("| object | hand | engine | evaluation (ms) | lift test (ms) | feasible | "
+          "lifts held |")
+    print("|---|---|---|---|---|---|---|")
+    for mount in MOUNTS:
+        for name in OBJECTS:
+            medians = {}
+            for engine in ("pybullet", "mujoco"):
+                world = build_world(WorldSpec(ObjectSpec(name, ycb_dir=args.ycb_dir),
+                                              RobotSpec(mount=mount),  # type: ignore[arg-type]
+                                              engine=engine))  # type: ignore[arg-type]
+                try:
+                    evaluation, feasible = _median_times(world, lift=False)
+                    lift, held = _median_times(world, lift=True)
+                finally:
+                    world.close()
+                medians[engine] = (evaluation, lift)
+                print(f"| {name} | {mount} | {engine} | {1e3 * evaluation:.1f} | "
+                      f"{1e3 * lift:.1f} | {feasible}/{len(POSES)} | {held}/{len(POSES)} |")
+            bullet, mujoco = medians["pybullet"], medians["mujoco"]
+            print(f"| {name} | {mount} | ratio PyBullet/MuJoCo | {bullet[0] / mujoco[0]:.2f}x | "
+                  f"{bullet[1] / mujoco[1]:.2f}x | | |")
 
 
 if __name__ == "__main__":
