@@ -41,6 +41,7 @@ class MujocoArm:
         self.dofs = np.array([joint.dofadr[0] for joint in joints])
         self.actuators = np.array([model.actuator(ARM_PREFIX + name).id for name in names])
         self.flange = flange_id(model, self.spec)
+        self.mount = self.spec.palm_mount(scene.hand_spec.palm_size[2])
         # arm body id -> PyBullet link index: the base link -1, then the body of each joint
         bodies = [int(model.jnt_bodyid[joint.id]) for joint in joints]
         links = {body: index for index, body in enumerate(bodies)}
@@ -58,7 +59,7 @@ class MujocoArm:
         data = self.scene.data
         data.qpos[self.qpos] = q
         data.qvel[self.dofs] = 0.0
-        put_palm_on_flange(self.scene.model, data, self.spec, self.scene.hand_spec.palm_size[2])
+        put_palm_on_flange(self.scene.model, data, self.flange, self.mount)
         self.detect()
 
     def put_hand(self, frame: np.ndarray) -> None:

@@ -112,13 +112,12 @@ def flange_id(model: mujoco.MjModel, arm: ArmSpec) -> int:
     return int(model.jnt_bodyid[model.joint(ARM_PREFIX + last).id])
 
 
-def put_palm_on_flange(model: mujoco.MjModel, data: mujoco.MjData, arm: ArmSpec,
-                       palm_thickness: float) -> None:
-    """Move the free palm to where the weld holds it on the flange of the arm as it is now."""
+def put_palm_on_flange(model: mujoco.MjModel, data: mujoco.MjData, flange: int,
+                       mount: np.ndarray) -> None:
+    """Move the free palm to where the weld holds it on the flange (body id ``flange``; the
+    palm frame is ``mount`` (4, 4) in the flange's frame) of the arm as it is now."""
     mujoco.mj_kinematics(model, data)
-    flange = flange_id(model, arm)
     rotation = data.xmat[flange].reshape(3, 3)
-    mount = arm.palm_mount(palm_thickness)
     address = model.joint(PALM).qposadr[0]
     data.qpos[address:address + 3] = data.xpos[flange] + rotation @ mount[:3, 3]
     data.qpos[address + 3:address + 7] = wxyz(rotation @ mount[:3, :3])

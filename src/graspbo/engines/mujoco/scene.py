@@ -13,7 +13,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from graspbo.engines.mujoco.arm_model import arm_scene_model, put_palm_on_flange
+from graspbo.engines.mujoco.arm_model import arm_scene_model, flange_id, put_palm_on_flange
 from graspbo.engines.mujoco.mjcf import (
     OBJECT,
     OBJECT_GROUP,
@@ -98,7 +98,8 @@ class MujocoScene(SettledObject):
         self.data = mujoco.MjData(self.model)
         self._ids()
         if arm is not None:
-            put_palm_on_flange(self.model, self.data, arm, hand.palm_size[2])
+            put_palm_on_flange(self.model, self.data, flange_id(self.model, arm),
+                               arm.palm_mount(hand.palm_size[2]))
         self._settle()
         self._state = np.zeros(mujoco.mj_stateSize(self.model, STATE))
         mujoco.mj_getState(self.model, self.data, self._state, STATE)
