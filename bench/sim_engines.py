@@ -1,6 +1,7 @@
 """PyBullet and MuJoCo side by side on the same poses, the hand free and on the arm: one
 evaluation (for the arm: the gate's IK and approach, close and record) and one lift test per
-pose, median wall times per object and their ratio, one run.
+pose, median wall times per object (of the feasible evaluations, and of every lift test) and
+their ratio, one run.
 
 Run: ``.venv/bin/python bench/sim_engines.py [--ycb-dir DIR]``.
 """
@@ -8,6 +9,7 @@ Run: ``.venv/bin/python bench/sim_engines.py [--ycb-dir DIR]``.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import statistics
@@ -24,18 +26,20 @@ POSES = ((0.0, 0.0, 0.0), (0.4, 0.0, 0.0), (1.2, 0.005, 0.0), (0.0, 0.0, 0.01), 
 
 
 def _median_times(world: Executor, lift: bool) -> tuple[float, int]:
-    """Median wall time of an evaluation (or a lift test) over :data:`POSES`, and how many
-    were feasible (or held)."""
+    """Median wall time of the feasible evaluations (or of every lift test) over
+    :data:`POSES`, and how many were feasible (or held); ``nan`` without a feasible one."""
     times, counted = [], 0
     for roll, dx, dy in POSES:
         pose = top_grasp_pose(world, roll=roll, offset=(dx, dy))  # type: ignore[arg-type]
         start = time.perf_counter()
         if lift:
             counted += world.lift(pose).success
+        elif world.execute(pose).feasible:
+            counted += 1
         else:
-            counted += world.execute(pose).feasible
+            continue
         times.append(time.perf_counter() - start)
-    return statistics.median(times), counted
+    return (statistics.median(times) if times else math.nan), counted
 
 
 def main() -> None:
