@@ -62,7 +62,7 @@ def campaign(
     workers: int = typer.Option(1, help="Local worker processes."),
     dask: str | None = typer.Option(None, help="Run on the Dask scheduler at this address."),
     engine: Engine = typer.Option("pybullet", help="The physics engine of every world of the "
-                                                   "campaign (mujoco: the free hand only)."),
+                                                   "campaign."),
     seed: int = typer.Option(0, help="Campaign seed."),
     weights: str | None = typer.Option(None, help="real: Q_m weights w1,w2,w3,w4."),
     transfer: str | None = typer.Option(None, help="real: take the Q_m weights from this "

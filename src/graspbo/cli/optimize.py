@@ -89,8 +89,7 @@ def optimize(
     object_name: str = typer.Argument(..., metavar="OBJECT",
                                       help="Catalogue name, or a path to a URDF or mesh file."),
     mode: Mode = typer.Option("arm", help="free (floating hand) or arm (hand on the 7-DoF arm)."),
-    engine: Engine = typer.Option("pybullet", help="The physics engine of the world (mujoco: "
-                                                   "the free hand only, for now)."),
+    engine: Engine = typer.Option("pybullet", help="The physics engine of the world."),
     objective: ObjectiveKind = typer.Option("gr", help="Evaluation function."),
     metric: QualityTerm | None = typer.Option(None, help="A single metric (weight 1); sup: the "
                                                          "gravity support (not the paper's)."),

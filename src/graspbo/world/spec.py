@@ -92,7 +92,7 @@ class WorldSpec:
     robot : RobotSpec
         The hand and its mount.
     engine : {"pybullet", "mujoco"}
-        The physics engine (MuJoCo: the free hand only, so far).
+        The physics engine.
     sensing : {"ideal", "tactile"}
         Contacts as the simulator has them, or rebuilt from the taxels.
     taxel_noise : float or None
