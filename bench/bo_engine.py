@@ -5,6 +5,10 @@ Prints a markdown table (and writes it with ``--output``):
 * median wall time of one ``ask()`` (hyperparameter relearn + acquisition maximization) with
   n = 20, 70, 200 observations of the 4-D Hartmann function, for MCMC and ML-II
   hyperparameters, and BoTorch's SingleTaskGP + LogEI iteration when it is installed;
+* the latency of one step of a user's loop (tell the last point, ask the next) at n = 20, 45,
+  70 observations in d = 4 and d = 5, p50 and p95 over repeats, for this engine (MCMC, its
+  defaults), BoTorch (SingleTaskGP + LogEI) and Optuna's GPSampler, each through its peer
+  wrapper in ``bench/peers`` (see :func:`step_latencies`);
 * best value after 20 Sobol + 50 model-based evaluations, mean and 95 % t-interval over the
   seeds, on Branin, Hartmann-6 and Hartmann-4, for this engine, random search, Sobol search and
   BoTorch (``pip install graspbo[compare]``).
@@ -20,6 +24,7 @@ import platform
 import time
 import warnings
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
 from typing import TypeVar
@@ -31,6 +36,7 @@ import numpy as np  # noqa: E402
 import scipy  # noqa: E402
 from scipy import stats  # noqa: E402
 
+from grasp_peers.machine import machine_description, source_revision, versions  # noqa: E402
 from graspbo.bo import (  # noqa: E402
     AskTellOptimizer,
     BayesianOptimizer,
@@ -38,7 +44,15 @@ from graspbo.bo import (  # noqa: E402
     SobolSearch,
 )
 from graspbo.bo.design import sobol_points  # noqa: E402
-from graspbo.bo.testfunctions import BRANIN, HARTMANN4, HARTMANN6, TestFunction  # noqa: E402
+from graspbo.bo.testfunctions import (  # noqa: E402
+    BRANIN,
+    HARTMANN4,
+    HARTMANN6,
+    TestFunction,
+    hartmann,
+)
+from peers import OPTIMIZERS, GraspboOptimizer, UnitCubeOptimizer  # noqa: E402
+from peers.optuna_study import StudyOptimizer  # noqa: E402
 
 T = TypeVar("T")
 
@@ -103,6 +117,146 @@ def ask_time(hyperparameters: str, n: int, repeats: int) -> tuple[float, dict[st
             phases[name].append(split.get(name, 0.0))
         phases["rest"].append(times[-1] - sum(split.values()))
     return float(np.median(times)), {name: float(np.median(v)) for name, v in phases.items()}
+
+
+# -- one step of a user's loop: tell + ask --------------------------------------------------------
+#: The optimizers whose step latency is compared (keys of ``peers.OPTIMIZERS``), and their labels.
+LATENCY_PEERS = {"bo-mcmc": "graspbo (MCMC)", "botorch": "BoTorch STGP + LogEI",
+                 "optuna-gp": "Optuna GPSampler"}
+#: The observation counts and dimensions of the latency table.
+LATENCY_SIZES = (20, 45, 70)
+LATENCY_DIMS = (4, 5)
+
+
+@dataclass
+class StepLatency:
+    """The timed steps of one optimizer at one ``(d, n)``: seconds of each tell + ask, and for
+    graspbo the seconds of its tell and of each phase of its ask."""
+
+    total: list[float] = field(default_factory=list)
+    phases: dict[str, list[float]] = field(default_factory=dict)
+
+    def add_phase(self, name: str, seconds: float) -> None:
+        """Record ``seconds`` for the phase ``name`` of the last step."""
+        self.phases.setdefault(name, []).append(seconds)
+
+
+def prefill(optimizer: UnitCubeOptimizer, u: np.ndarray, y: np.ndarray) -> None:
+    """Give ``optimizer`` the observations ``u`` ``(n, d)``, ``y`` ``(n,)`` without asks: an
+    Optuna study gets them as completed trials, the others are told them one by one."""
+    if isinstance(optimizer, StudyOptimizer):
+        optimizer.add_observations(u, y)
+        return
+    for point, value in zip(u, y, strict=True):
+        optimizer.tell(point, float(value))
+
+
+def timed_step(key: str, dim: int, n: int, repeat: int, record: StepLatency) -> None:
+    """One user's step of the optimizer ``key`` at ``n`` observations, added to ``record``.
+
+    The optimizer (seed ``repeat``, initial design 20) is given the first ``n - 1`` points of a
+    scrambled Sobol sequence (seeded by ``repeat``) with their values of the maximized
+    ``-hartmann`` on ``[0, 1]^dim``, then asked once untimed, as the loop's previous step would
+    (graspbo's chains and Optuna's kernel cache are warm from it; at n = 20 it is a design or
+    start-up point, so the timed ask is the run's first model ask, cold, as in a real run).
+    What is timed is the tell of that point's value and the ask after it, n observations.
+    """
+    u = sobol_points(dim, n - 1, np.random.default_rng(10_000 + repeat))
+    y = np.array([-hartmann(p) for p in u])
+    optimizer = OPTIMIZERS[key].make(dim, seed=repeat, n_init=N_INIT)
+    prefill(optimizer, u, y)
+    point = optimizer.ask()
+    value = -hartmann(point)
+    start = time.perf_counter()
+    optimizer.tell(point, value)
+    told = time.perf_counter()
+    optimizer.ask()
+    end = time.perf_counter()
+    record.total.append(end - start)
+    if isinstance(optimizer, GraspboOptimizer) and isinstance(optimizer.inner,
+                                                               BayesianOptimizer):
+        split = optimizer.inner.ask_timings
+        record.add_phase("tell", told - start)
+        for name in PHASES:
+            record.add_phase(name, split.get(name, 0.0))
+        record.add_phase("rest", end - told - sum(split.values()))
+
+
+def step_latencies(keys: list[str], repeats: int) -> dict[tuple[str, int, int], StepLatency]:
+    """Every optimizer's timed steps at every ``(d, n)``, by ``(key, d, n)``.
+
+    The optimizers take turns within each repeat, so a change in the machine's load falls on
+    all of them alike. One untimed step of each first loads its libraries.
+    """
+    if "torch" in {name for key in keys for name in OPTIMIZERS[key].requires}:
+        import torch
+
+        torch.set_num_threads(1)
+    for key in keys:
+        timed_step(key, LATENCY_DIMS[0], LATENCY_SIZES[0], repeats, StepLatency())
+    records = {(key, d, n): StepLatency() for key in keys for d in LATENCY_DIMS
+               for n in LATENCY_SIZES}
+    for d in LATENCY_DIMS:
+        for n in LATENCY_SIZES:
+            start = time.perf_counter()
+            for repeat in range(repeats):
+                for key in keys:
+                    timed_step(key, d, n, repeat, records[(key, d, n)])
+            print(f"  [latency d={d} n={n}: {time.perf_counter() - start:.1f} s]", flush=True)
+    return records
+
+
+def percentiles_ms(values: list[float]) -> tuple[float, float]:
+    """p50 and p95 of ``values`` (seconds) in milliseconds."""
+    p50, p95 = np.percentile(values, [50, 95])
+    return 1000 * float(p50), 1000 * float(p95)
+
+
+def latency_tables(keys: list[str], repeats: int,
+                   records: dict[tuple[str, int, int], StepLatency]) -> list[str]:
+    """Markdown lines of the step-latency table and of graspbo's phase split."""
+    peers = [k for k in keys if k != "bo-mcmc"]
+    lines = ["", f"Latency of one step of a user's loop (tell the last value + ask the next "
+             f"point), milliseconds, p50 / p95 over {repeats} repeats (each a fresh optimizer "
+             "seeded by the repeat, told the first n - 1 points of a scrambled Sobol sequence "
+             "and asked once untimed; see `timed_step`). Objective: -Hartmann on [0, 1]^d, "
+             "d = 4 (Hartmann-4) and d = 5 (the first five coordinates of Hartmann-6), "
+             "standing for the pose and pose + stiffness spaces. Target: graspbo's p95 below "
+             "every GP peer's p50.", ""]
+    header = "| d | n | " + " | ".join(f"{LATENCY_PEERS[k]} p50 / p95" for k in keys) + " |"
+    rule = "|---|---|" + "---|" * len(keys)
+    if peers:
+        header += " lowest peer p50 / graspbo p95 | target met |"
+        rule += "---|---|"
+    lines += [header, rule]
+    for d in LATENCY_DIMS:
+        for n in LATENCY_SIZES:
+            cells = []
+            for key in keys:
+                p50, p95 = percentiles_ms(records[(key, d, n)].total)
+                cells.append(f"{p50:.0f} / {p95:.0f}")
+            row = f"| {d} | {n} | " + " | ".join(cells) + " |"
+            if peers:
+                ours = percentiles_ms(records[("bo-mcmc", d, n)].total)[1]
+                lowest = min(percentiles_ms(records[(k, d, n)].total)[0] for k in peers)
+                row += f" {lowest / ours:.2f}x | {'yes' if ours < lowest else 'no'} |"
+            lines.append(row)
+    if "bo-mcmc" not in keys:
+        return lines
+    names = ("tell", *PHASES, "rest")
+    lines += ["", "Where graspbo's step goes: p50 / p95 milliseconds of its tell and of each "
+              "phase of its ask (`BayesianOptimizer.ask_timings`; rest: bookkeeping) over the "
+              "same steps (each column's percentiles on its own).", "",
+              "| d | n | step | " + " | ".join(names) + " |",
+              "|---|---|---|" + "---|" * len(names)]
+    for d in LATENCY_DIMS:
+        for n in LATENCY_SIZES:
+            record = records[("bo-mcmc", d, n)]
+            split = [percentiles_ms(record.phases[name]) for name in names]
+            total = percentiles_ms(record.total)
+            lines.append(f"| {d} | {n} | {total[0]:.0f} / {total[1]:.0f} | "
+                         + " | ".join(f"{a:.1f} / {b:.1f}" for a, b in split) + " |")
+    return lines
 
 
 # -- BoTorch ------------------------------------------------------------------------------------
@@ -200,12 +354,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=10, help="seeds per method and function")
     parser.add_argument("--repeats", type=int, default=15, help="asks timed per n")
+    parser.add_argument("--latency-repeats", type=int, default=30,
+                        help="timed tell + ask steps per optimizer, d and n")
     parser.add_argument("--no-botorch", action="store_true", help="skip BoTorch even if present")
     parser.add_argument("--timing-only", action="store_true", help="skip the 70-evaluation runs")
     parser.add_argument("--output", type=Path, help="also write the tables to this file")
     args = parser.parse_args()
     use_botorch = botorch_available() and not args.no_botorch
     seeds = range(args.seeds)
+    load_at_start = os.getloadavg()
 
     print("timing asks ...", flush=True)
     sizes = (20, 70, 200)
@@ -217,6 +374,11 @@ def main() -> None:
         timing[("ml2", n)] = timed(f"ml2 n={n}", partial(ask_time, "ml2", n, args.repeats))[0]
         if use_botorch:
             timing[("botorch", n)] = timed(f"botorch n={n}", partial(botorch_step_time, n, 5))
+
+    print("timing tell + ask steps ...", flush=True)
+    latency_keys = [key for key in LATENCY_PEERS if not OPTIMIZERS[key].missing()
+                    and not (key == "botorch" and args.no_botorch)]
+    latency = step_latencies(latency_keys, args.latency_repeats)
 
     methods = ["bo", "random", "sobol"] + (["botorch"] if use_botorch else [])
     functions = () if args.timing_only else FUNCTIONS
@@ -262,6 +424,11 @@ def main() -> None:
         split = phase_split[n]
         cells = " | ".join(f"{1000 * split[name]:.1f}" for name in (*PHASES, "rest"))
         lines.append(f"| {n} | {1000 * timing[('mcmc', n)]:.1f} | {cells} |")
+    lines += latency_tables(latency_keys, args.latency_repeats, latency)
+    lines += ["", f"Source {source_revision()}; {machine_description(load_at_start)}; one "
+              "BLAS / OpenMP / torch thread; " + ", ".join(
+                  f"{name} {version}" for name, version in versions().items()
+                  if name in ("torch", "botorch", "gpytorch", "optuna")) + "."]
     if functions:
         lines += quality_tables(args.seeds, methods, use_botorch, results, step_times)
     table = "\n".join(lines)

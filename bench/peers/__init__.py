@@ -1,8 +1,9 @@
 """Benchmark optimizers behind one ask/tell interface over the unit cube, maximizing.
 
-graspbo's own optimizers and the third-party peers (CMA-ES from ``cma``, Optuna's TPE, BoTorch's
-SingleTaskGP + LogEI); the peers need the ``compare`` extra (``pip install graspbo[compare]``)
-and are reported as unavailable, with the missing module, when it is absent.
+graspbo's own optimizers and the third-party peers (CMA-ES from ``cma``, Optuna's TPE and
+GPSampler, BoTorch's SingleTaskGP + LogEI); the peers need the ``compare`` extra
+(``pip install graspbo[compare]``) and are reported as unavailable, with the missing module,
+when it is absent.
 """
 
 from __future__ import annotations
@@ -44,6 +45,12 @@ def _tpe(dim: int, seed: int, n_init: int) -> UnitCubeOptimizer:
     return TPEOptimizer(dim, seed=seed, n_init=n_init)
 
 
+def _optuna_gp(dim: int, seed: int, n_init: int) -> UnitCubeOptimizer:
+    from peers.optuna_gp import OptunaGPOptimizer
+
+    return OptunaGPOptimizer(dim, seed=seed, n_init=n_init)
+
+
 def _botorch(dim: int, seed: int, n_init: int) -> UnitCubeOptimizer:
     from peers.botorch_logei import BoTorchOptimizer
 
@@ -65,6 +72,7 @@ OPTIMIZERS: dict[str, OptimizerEntry] = {
                        lambda d, s, n: GraspboOptimizer("sobol", d, seed=s)),
         OptimizerEntry("cma-es", "CMA-ES (cma)", ("cma",), _cma),
         OptimizerEntry("tpe", "TPE (Optuna)", ("optuna",), _tpe),
+        OptimizerEntry("optuna-gp", "GPSampler (Optuna)", ("optuna", "torch"), _optuna_gp),
         OptimizerEntry("botorch", "BoTorch GP + LogEI", ("torch", "botorch", "gpytorch"),
                        _botorch),
     )
