@@ -1,6 +1,6 @@
 """Search strategies on the grasp objective at equal executed grasps: gated BO (graspbo's
-default) against the paper's plain BO, gated random and Sobol search, and the peers TPE, CMA-ES
-and BoTorch gated by rejection, each with 20 + 50 executed trials.
+default) against the paper's plain BO, gated random and Sobol search, and the peers TPE,
+Optuna's GPSampler, CMA-ES and BoTorch gated by rejection, each with 20 + 50 executed trials.
 
 graspbo's strategies are full ``graspbo optimize`` loops (arm mode, y_gr with w2 = 1, YCB
 meshes) without the lift test. A peer (``bench/peers``) runs on the same ``GraspProblem``
@@ -9,9 +9,9 @@ through its ask/tell interface over the unit cube, with the same feasibility che
 y = 0 (the paper's value of an infeasible pose, so the peer learns the region is bad) and the
 peer is asked again, before any physics and without spending a trial. Only executed grasps
 count toward the budget; a run with 2,000 rejections gives up with the trials it has. A peer's
-start-up phase (TPE's start-up trials, BoTorch's Sobol design) counts told points, rejected
-ones included. Executed trials are scored by ``GraspProblem.evaluate`` as in the loop; a
-peer's optimizer time is its ask + tell time.
+start-up phase (TPE's and GPSampler's start-up trials, BoTorch's Sobol design) counts told
+points, rejected ones included. Executed trials are scored by ``GraspProblem.evaluate`` as in
+the loop; a peer's optimizer time is its ask + tell time.
 
 The first table gives, per object and strategy, the mean final best y with a 95 % interval
 over seeds, the runs that found no force-closure grasp, the median number of executed trials
@@ -120,6 +120,7 @@ STRATEGIES: dict[str, LoopStrategy | PeerStrategy] = {
     "random": LoopStrategy("random search, gated", "random", "graspbo"),
     "sobol": LoopStrategy("Sobol search, gated", "sobol", "graspbo"),
     "tpe": PeerStrategy("TPE (Optuna), gated by rejection", "tpe"),
+    "optuna-gp": PeerStrategy("GPSampler (Optuna), gated by rejection", "optuna-gp"),
     "cmaes": PeerStrategy("CMA-ES (cma), gated by rejection", "cma-es"),
     "botorch": PeerStrategy("BoTorch GP + LogEI, gated by rejection", "botorch"),
 }

@@ -33,7 +33,7 @@ def available(key: str) -> str:
     return key
 
 
-FAST = ["bo-ml2", "random", "sobol", "cma-es", "tpe"]
+FAST = ["bo-ml2", "random", "sobol", "cma-es", "tpe", "optuna-gp"]
 
 
 @pytest.mark.parametrize("key", FAST)
@@ -72,6 +72,29 @@ def test_botorch_finds_a_quadratic_optimum():
     # the design is BoTorch's scrambled Sobol sequence: seeded, reproducible
     again, _ = run("botorch", 2, 6, seed=0, n_init=6)
     np.testing.assert_array_equal(points[:6], again)
+
+
+def test_optuna_gp_finds_a_quadratic_optimum_after_its_start_up_trials():
+    available("optuna-gp")
+    _, values = run("optuna-gp", 2, 20, seed=0, n_init=6)
+    assert values[6:].max() > values[:6].max()
+    np.testing.assert_array_less(-1e-3, values.max())
+
+
+def test_optuna_observations_added_without_asks_count_as_trials():
+    """Prior data skips the start-up phase: the next ask is the GP's, near the optimum."""
+    available("optuna-gp")
+    from peers.optuna_study import StudyOptimizer
+
+    optimizer = OPTIMIZERS["optuna-gp"].make(2, seed=0, n_init=6)
+    assert isinstance(optimizer, StudyOptimizer)
+    u = np.random.default_rng(0).random((12, 2))
+    optimizer.add_observations(u, np.array([sphere(p) for p in u]))
+    best = max(sphere(p) for p in u)
+    assert sphere(optimizer.ask()) > best
+    # an observation that was asked is told; one that was not is refused
+    with pytest.raises(RuntimeError, match="without a preceding ask"):
+        OPTIMIZERS["optuna-gp"].make(2, seed=0, n_init=6).tell(np.zeros(2), 0.0)
 
 
 def test_cma_es_tell_without_ask_is_refused():

@@ -66,7 +66,7 @@ def test_the_gate_gives_up_after_its_rejections():
     assert gate.rejected == 7 and len(recorder.told) == 7
 
 
-@pytest.mark.parametrize("key", ["tpe", "cma-es"])
+@pytest.mark.parametrize("key", ["tpe", "optuna-gp", "cma-es"])
 def test_a_gated_peer_learns_from_rejections(key):
     if OPTIMIZERS[key].missing():
         pytest.skip(f"{key} needs {', '.join(OPTIMIZERS[key].missing())} (the compare extra)")
