@@ -1,7 +1,8 @@
 """How the hand is carried in MuJoCo: free-floating at its mocap weld, or on the arm.
 
 Each mount places the open hand at a pose (or says why the pose is infeasible, with the
-PyBullet mounts' reasons, :mod:`graspbo.sim.mounts`) and gives the palm motion of the lift
+PyBullet mounts' reasons, :mod:`graspbo.sim.mounts`; the arm's gate, verdicts and IK paths
+are :class:`graspbo.sim.arm_mount.GatedArmMount`'s) and gives the palm motion of the lift
 test. :class:`MujocoFreeMount` teleports the palm and moves its weld's target;
 :class:`MujocoArmMount` runs the gate (:class:`~graspbo.engines.mujoco.arm_gate.MujocoGate`),
 puts the arm in the grasp configuration and lifts along an IK path with the arm's servos.
@@ -19,12 +20,11 @@ from graspbo.engines.mujoco.arm import MujocoArm
 from graspbo.engines.mujoco.arm_gate import MujocoGate
 from graspbo.engines.mujoco.scene import MujocoScene
 from graspbo.outcome import GraspPose
-from graspbo.sim.arm.capability_cache import capability_map_for
 from graspbo.sim.arm.capability_map import CapabilityMap, CapabilitySpec
-from graspbo.sim.arm.feasibility import FeasibilityResult, FeasibilitySettings
+from graspbo.sim.arm.feasibility import FeasibilitySettings
 from graspbo.sim.arm.robot import Arm
+from graspbo.sim.arm_mount import GatedArmMount, Placement, ik_path, resolve_capability
 from graspbo.sim.bullet import pybullet as p
-from graspbo.sim.mounts import GATE_MEMORY, LIFT_WAYPOINTS, Placement, pose_frame
 
 #: Moves the palm to a fraction (0 to 1) of the lift height.
 LiftMove = Callable[[float], None]
@@ -82,7 +82,7 @@ class MujocoFreeMount:
         """Nothing to release."""
 
 
-class MujocoArmMount:
+class MujocoArmMount(GatedArmMount[MujocoScene]):
     """The hand on the arm of a MuJoCo scene built with an arm.
 
     Parameters
@@ -101,94 +101,56 @@ class MujocoArmMount:
                  feasibility: FeasibilitySettings | None = None) -> None:
         if scene.arm_spec is None:
             raise ValueError("the scene has no arm")
+        super().__init__(feasibility)
         self.scene = scene
-        self.feasibility = feasibility or FeasibilitySettings()
         palm = scene.hand_spec.palm_size[2]
-        self.capability_map = (capability if isinstance(capability, CapabilityMap)
-                               else capability_map_for(scene.arm_spec, scene.table_spec, palm,
-                                                       capability))
+        self.capability_map = resolve_capability(capability, scene.arm_spec, scene.table_spec,
+                                                 palm)
         self.arm = MujocoArm(scene)
         self._client = p.connect(p.DIRECT)
         self.ik = Arm(self._client, scene.arm_spec, scene.table_spec, palm)
         self.gate = MujocoGate(self.ik, self.capability_map, self.arm, self.feasibility)
         scene.restore()
-        self._verdicts: dict[bytes, FeasibilityResult] = {}
 
     def check(self, pose: GraspPose, tolerance: float) -> str | None:
         """The gate's reason, or an arm or approach collision with the object, or ``None``."""
         return self.place(pose, tolerance).infeasible_reason
 
-    def _gate(self, frame: np.ndarray) -> FeasibilityResult:
-        """The gate's verdict of a palm pose; recent verdicts are reused."""
-        key = frame.tobytes()
-        result = self._verdicts.get(key)
-        if result is None:
-            result = self.gate.check(frame)
-            if len(self._verdicts) >= GATE_MEMORY:
-                del self._verdicts[next(iter(self._verdicts))]
-            self._verdicts[key] = result
-        return result
-
-    def _approach_collision(self, path: tuple[np.ndarray, ...], tolerance: float) -> bool:
-        """True when a hand or arm link penetrates the object on the way to the pose."""
-        for q in path[:-1]:  # the last configuration is the pose itself
-            self.arm.set_configuration(q)
-            if self.scene.colliding_links(tolerance) or self.arm.object_links(tolerance):
-                return True
-        return False
-
-    def place(self, pose: GraspPose, tolerance: float) -> Placement:
-        """Run the gate; on a feasible pose put the arm in its grasp configuration, servoed
-        there, the open hand on its flange (the PyBullet arm mount's verdicts: hand links
-        penetrating the object count as colliding links, an arm link is
-        ``"arm_collision"``, any link on the approach ``"approach_collision"``)."""
-        scene = self.scene
-        scene.restore()
-        result = self._gate(pose_frame(pose))
-        if not result.feasible or result.solution is None:
-            return Placement(infeasible_reason=result.reason)
-        q = result.solution.q
+    def _pose_arm(self, q: np.ndarray) -> None:
+        """Teleport the scene's arm to ``q``, the palm on its flange."""
         self.arm.set_configuration(q)
-        colliding = scene.colliding_links(tolerance)
-        if self.arm.object_links(tolerance):
-            return Placement(infeasible_reason="arm_collision")
-        if self._approach_collision(result.path, tolerance):
-            return Placement(infeasible_reason="approach_collision")
+
+    def _arm_in_object(self, scene: MujocoScene, tolerance: float) -> bool:
+        """True when an arm link penetrates the object by more than ``tolerance``."""
+        return bool(self.arm.object_links(tolerance))
+
+    def _ready(self, scene: MujocoScene, q: np.ndarray) -> None:
+        """The arm at ``q`` servoed there, the open hand on its flange."""
         self.arm.set_configuration(q)
         scene.reset_joints(scene.hand_spec.preshape_angles)
         self.arm.hold(q)
         mujoco.mj_forward(scene.model, scene.data)
-        return Placement(colliding_links=colliding, arm_q=q)
 
-    def _ik_path(self, start: np.ndarray, frames: np.ndarray) -> list[np.ndarray] | None:
-        """Arm configurations from ``start`` through the palm ``frames`` (each IK seeded by the
-        one before), or ``None`` when a frame has no solution or the arm would jump."""
-        path = [start]
-        for waypoint in frames:
-            solution = self.ik.solve_ik(waypoint, first_seeds=path[-1])
-            if solution is None or np.max(np.abs(solution.q - path[-1])) > (
-                    self.feasibility.max_joint_step):
-                return None
-            path.append(solution.q)
-        return path
+    def place(self, pose: GraspPose, tolerance: float) -> Placement:
+        """Run the gate; on a feasible pose put the arm in its grasp configuration, servoed
+        there, the open hand on its flange (the PyBullet arm mount's verdicts,
+        :meth:`GatedArmMount._gated_placement`)."""
+        return self._gated_placement(self.scene, pose, tolerance)
+
+    def _plan(self, start: np.ndarray, frames: np.ndarray) -> list[np.ndarray] | None:
+        """:func:`ik_path` with the kinematic client's arm (the scene's arm is not moved)."""
+        return ik_path(self.ik, start, frames, self.feasibility.max_joint_step)
 
     def lift_move(self, pose: GraspPose, placement: Placement,
                   height: float) -> LiftMove | str:
-        """Servo the arm along an IK path that raises the palm (joints interpolated linearly
-        between its configurations); the hand follows on its weld."""
-        assert placement.arm_q is not None
-        frame = pose_frame(pose)
-        waypoints = np.repeat(frame[None], LIFT_WAYPOINTS, axis=0)
-        waypoints[:, 2, 3] += height * np.arange(1, LIFT_WAYPOINTS + 1) / LIFT_WAYPOINTS
-        path = self._ik_path(placement.arm_q, waypoints)
-        if path is None:
-            return "arm_cannot_lift"
-        segments = len(path) - 1
+        """Servo the arm along an IK path that raises the palm; the hand follows on its
+        weld."""
+        motion = self._lift_motion(pose, placement, height)
+        if isinstance(motion, str):
+            return motion
 
         def move(fraction: float) -> None:
-            s = fraction * segments
-            index = min(int(s), segments - 1)
-            self.arm.hold(path[index] + (s - index) * (path[index + 1] - path[index]))
+            self.arm.hold(motion(fraction))
 
         return move
 
