@@ -171,11 +171,6 @@ def close_hand(scene: Scene, law: ClosingLaw, settings: ClosingSettings) -> floa
     PhysicsFault
         The state became non-finite, the object was lost, or it still ran away at the cap.
     """
-
-    def object_speed() -> float:
-        linear, _ = p.getBaseVelocity(scene.object, physicsClientId=scene.client)
-        return float(np.linalg.norm(linear))
-
     return close_until_settled(scene, law.closing_duration, settings,
                                lambda t: law.apply(scene.hand, t),
-                               scene.hand.joint_velocities, object_speed)
+                               scene.hand.joint_velocities, scene.object_speed)

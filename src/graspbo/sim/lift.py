@@ -85,8 +85,8 @@ def lift_and_hold(scene: Scene, drive: LiftDrive, law: ClosingLaw, t: float,
         t += dt
 
     return raise_and_hold(scene, move, settings, lost_distance,
-                          touches_table=lambda: scene.object_touches(scene.table),
-                          touches_hand=lambda: scene.object_touches(scene.hand.body))
+                          touches_table=scene.object_touches_table,
+                          touches_hand=scene.object_touches_hand)
 
 
 __all__ = ["LiftDrive", "LiftSettings", "failed_lift", "lift_and_hold"]

@@ -29,7 +29,6 @@ from graspbo.sim.arm_mount import (
     pose_frame,
     resolve_capability,
 )
-from graspbo.sim.bullet import CONTACT_DISTANCE
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.lift import LiftDrive
 from graspbo.sim.scene import Scene
@@ -149,8 +148,7 @@ class ArmMount(GatedArmMount[Scene]):
                                                  scene.table_spec, palm_thickness)
         self.arm = Arm(scene.client, self.arm_spec, scene.table_spec, palm_thickness)
         # The palm is bolted to the flange: their faces touch by construction.
-        p.setCollisionFilterPair(self.arm.body, scene.hand.body, self.arm.flange_link, -1, 0,
-                                 physicsClientId=scene.client)
+        scene.ignore_collision(self.arm.body, self.arm.flange_link, -1)
         self.gate = FeasibilityGate(self.arm, self.capability_map, [scene.table],
                                     self.feasibility, hand=scene.hand.body)
 
@@ -172,9 +170,7 @@ class ArmMount(GatedArmMount[Scene]):
 
     def _arm_in_object(self, scene: Scene, tolerance: float) -> bool:
         """True when an arm link penetrates the object by more than ``tolerance``."""
-        points = p.getClosestPoints(self.arm.body, scene.object, 0.0,
-                                    physicsClientId=scene.client)
-        return any(row[CONTACT_DISTANCE] < -tolerance for row in points)
+        return bool(scene.links_penetrating_object(self.arm.body, tolerance))
 
     def _ready(self, scene: Scene, q: np.ndarray) -> None:
         """The arm at ``q`` servoed there, the open hand held at the flange's palm frame."""

@@ -12,6 +12,7 @@ import numpy as np
 
 from graspbo.sim.bullet import (
     CONTACT_DISTANCE,
+    CONTACT_LINK_A,
     CONTACT_NORMAL_FORCE,
     LINK_FRAME_ORIENTATION,
 )
@@ -257,10 +258,36 @@ class Scene(SettledObject):
             if self.hand_penetrates(self.object, tolerance, link)
         )
 
+    def links_penetrating_object(self, body: int, tolerance: float) -> list[int]:
+        """Link indices of ``body`` (-1 its base) penetrating the object by more than
+        ``tolerance``, metres, in ascending order."""
+        points = p.getClosestPoints(body, self.object, 0.0, physicsClientId=self.client)
+        return sorted({row[CONTACT_LINK_A] for row in points
+                       if row[CONTACT_DISTANCE] < -tolerance})
+
+    def ignore_collision(self, body: int, link: int, hand_link: int) -> None:
+        """Let ``link`` of ``body`` and the hand's ``hand_link`` (-1 the palm) pass through
+        each other from now on (a part the hand is bolted to)."""
+        p.setCollisionFilterPair(body, self.hand.body, link, hand_link, 0,
+                                 physicsClientId=self.client)
+
+    def object_speed(self) -> float:
+        """The object's linear speed now, m/s."""
+        linear, _ = p.getBaseVelocity(self.object, physicsClientId=self.client)
+        return float(np.linalg.norm(linear))
+
     def object_touches(self, body: int) -> bool:
         """True when the object presses on ``body`` (a contact with positive normal force)."""
         points = p.getContactPoints(bodyA=self.object, bodyB=body, physicsClientId=self.client)
         return any(row[CONTACT_NORMAL_FORCE] > 0.0 for row in points)
+
+    def object_touches_table(self) -> bool:
+        """True when the object presses on the table."""
+        return self.object_touches(self.table)
+
+    def object_touches_hand(self) -> bool:
+        """True when the object presses on the hand."""
+        return self.object_touches(self.hand.body)
 
     def _state_finite(self) -> bool:
         """True when the hand's joint angles are finite."""
