@@ -156,3 +156,22 @@ def test_transport_outcomes_are_fitted_when_the_store_has_them(tmp_path) -> None
     assert "lift outcomes of" in " ".join(lifts.output.split())
     wrong = CliRunner().invoke(app, ["fit-weights", str(path), "--test", "throw"])
     assert wrong.exit_code != 0 and "--test must be one of lift, transport" in wrong.output
+
+
+def test_several_stores_are_fitted_as_one(tmp_path) -> None:
+    first, second = tmp_path / "a" / "runs.db", tmp_path / "b" / "runs.db"
+    first.parent.mkdir()
+    second.parent.mkdir()
+    write_lift_store(first, runs=6, attempts=2).close()
+    with write_lift_store(second, runs=6, attempts=2, seed=1) as store:
+        add_transports(store, lambda trial: trial < 4)
+    wide = {"COLUMNS": "200"}
+    lifts = CliRunner().invoke(app, ["fit-weights", str(first), str(second), "--test", "lift"],
+                               env=wide)
+    assert lifts.exit_code == 0, lifts.output
+    assert "204 lift outcomes of 96 force-closure grasps" in " ".join(lifts.output.split())
+    assert (first.parent / "weights.txt").is_file()  # next to the first store
+    either = CliRunner().invoke(app, ["fit-weights", str(first), str(second)], env=wide)
+    # one store holds transports: the transports of both (the first has none)
+    assert "48 transport outcomes of 48 force-closure grasps (24 carried" in " ".join(
+        either.output.split())

@@ -3,6 +3,8 @@ confound them), AUC within objects, grouped folds, refusals."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from lift_store import CONFOUNDED, TRUE_A, TRUE_B, TRUE_WEIGHTS, add_transports, write_lift_store
@@ -14,6 +16,7 @@ from graspbo.experiments.lift_data import (
     NOT_THE_GRASPS,
     InsufficientDataError,
     LiftOutcomes,
+    join_outcomes,
     lift_outcomes,
     run_test,
 )
@@ -254,3 +257,25 @@ def test_a_carry_the_arm_could_not_follow_is_left_out(tmp_path) -> None:
         after = lift_outcomes(store)
     assert after.success.tolist() == before.success.tolist()
     assert after.excluded == before.excluded + 1
+
+
+def test_outcomes_of_several_stores_join_by_object_name(tmp_path) -> None:
+    with write_lift_store(tmp_path / "a.db", runs=2, grasps=3, attempts=1,
+                          objects=CONFOUNDED) as store:
+        brick_and_can = lift_outcomes(store)
+    with write_lift_store(tmp_path / "b.db", runs=1, grasps=3, attempts=1,
+                          weights=(0.25, 0.25, 0.25, 0.25, 0.0)) as store:
+        thing = lift_outcomes(store)  # another object, and the support recorded too
+    joined = join_outcomes([brick_and_can, thing])
+    assert joined.object_names == ("brick", "can", "thing")
+    assert joined.terms == METRIC_NAMES  # the terms both hold
+    assert joined.success.size == brick_and_can.success.size + thing.success.size
+    assert joined.n_grasps == brick_and_can.n_grasps + thing.n_grasps  # grasps kept apart
+    names = [joined.object_names[i] for i in joined.objects]
+    assert names == [brick_and_can.object_names[i] for i in brick_and_can.objects] + \
+        ["thing"] * thing.success.size
+    assert np.array_equal(joined.features[-thing.success.size:], thing.features[:, :4])
+    with pytest.raises(ValueError, match="different tests"):
+        join_outcomes([thing, dataclasses.replace(thing, test="transport")])
+    with pytest.raises(ValueError, match="no outcomes"):
+        join_outcomes([])

@@ -1,5 +1,5 @@
-"""``graspbo fit-weights STORE``: Q_m weights learned from the lift outcomes in a run store (the
-transport outcomes when it holds them)."""
+"""``graspbo fit-weights STORE...``: Q_m weights learned from the lift outcomes in run stores
+(the transport outcomes when one holds them)."""
 
 from __future__ import annotations
 
@@ -13,6 +13,8 @@ from graspbo.cli.app import app, fail
 from graspbo.cli.tables import print_table
 
 if TYPE_CHECKING:
+    from graspbo.choices import CheckTest
+    from graspbo.experiments.lift_data import LiftOutcomes
     from graspbo.experiments.weight_fit import WeightFit
 
 #: File name of the weights written next to the store when ``--out`` is not given.
@@ -21,11 +23,12 @@ DEFAULT_WEIGHTS_FILE = "weights.txt"
 
 @app.command("fit-weights")
 def fit_weights(
-    store: Path = typer.Argument(..., help="Run store holding lift tests (campaigns' lift "
-                                           "runs, robustness checks)."),
+    stores: list[Path] = typer.Argument(..., metavar="STORE...",
+                                        help="Run stores holding lift tests (campaigns' lift "
+                                             "runs, robustness checks), fitted as one."),
     out: Path | None = typer.Option(None, "--out", help="Weights file for `optimize --weights "
                                                         "@FILE` (default: weights.txt next to "
-                                                        "the store)."),
+                                                        "the first store)."),
     folds: int = typer.Option(5, help="Folds of the cross-validation, grouped by grasp."),
     seed: int = typer.Option(0, help="Seed of the folds and the bootstrap."),
     object_name: str | None = typer.Option(None, "--object", help="Fit to this object's lift "
@@ -37,19 +40,30 @@ def fit_weights(
     """Fit Q_m weights to lift (or transport) outcomes, validate them held-out, and write
     them."""
     from graspbo.choices import CHECK_TESTS
-    from graspbo.experiments.lift_data import lift_outcomes
+    from graspbo.experiments.lift_data import join_outcomes, lift_outcomes
     from graspbo.experiments.weight_fit import fit_weights as fit
     from graspbo.files import atomic_write
     from graspbo.store import RunStore, StoreError
 
-    if not store.is_file():
-        raise fail(f"no run store at {store}")
+    for store in stores:
+        if not store.is_file():
+            raise fail(f"no run store at {store}")
     chosen = next((t for t in CHECK_TESTS if t == test), None)
     if test is not None and chosen is None:
         raise fail(f"--test must be one of {', '.join(CHECK_TESTS)}, got {test!r}")
+
+    def read(test: CheckTest | None) -> list[LiftOutcomes]:
+        parts = []
+        for store in stores:
+            with RunStore(store) as opened:
+                parts.append(lift_outcomes(opened, test))
+        return parts
+
     try:
-        with RunStore(store) as opened:
-            outcomes = lift_outcomes(opened, chosen)
+        parts = read(chosen)
+        if chosen is None and len({part.test for part in parts}) > 1:
+            parts = read("transport")  # some stores hold transports: every store's
+        outcomes = join_outcomes(parts)
         if object_name is not None:
             outcomes = outcomes.of_object(object_name)
         result = fit(outcomes, folds=folds, seed=seed)
@@ -64,7 +78,7 @@ def fit_weights(
     if not result.fitted.model.favours_weights:
         raise fail("the lift outcomes favour no weighting (every metric goes with drops, or "
                    "with nothing: fitted slope 0); no weights written", code=1)
-    target = out if out is not None else store.parent / DEFAULT_WEIGHTS_FILE
+    target = out if out is not None else stores[0].parent / DEFAULT_WEIGHTS_FILE
     try:
         atomic_write(target, result.weights_line() + "\n")
     except OSError as error:

@@ -16,6 +16,7 @@ whose grasps were scored before ``sup`` was recorded is fitted over the four met
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -179,6 +180,39 @@ def lift_outcomes(store: RunReader, test: CheckTest | None = None) -> LiftOutcom
                         tuple(str(n) for n in names), excluded, terms, test)
 
 
+def join_outcomes(parts: Sequence[LiftOutcomes]) -> LiftOutcomes:
+    """The outcomes of several stores as one: objects matched by name, grasps kept apart, the
+    terms every part holds.
+
+    Raises
+    ------
+    ValueError
+        When there are no parts, or they are of different tests.
+    """
+    if not parts:
+        raise ValueError("no outcomes to join")
+    tests = {part.test for part in parts}
+    if len(tests) > 1:
+        raise ValueError(f"outcomes of different tests ({', '.join(sorted(tests))}) do not join")
+    names = tuple(sorted({name for part in parts for name in part.object_names}))
+    terms = tuple(term for term in QUALITY_TERMS if all(term in part.terms for part in parts))
+    features, objects, groups = [], [], []
+    excluded: dict[str, int] = {}
+    offset = 0
+    for part in parts:
+        columns = [part.terms.index(term) for term in terms]
+        features.append(part.features[:, columns])
+        index = np.asarray([names.index(name) for name in part.object_names], dtype=int)
+        objects.append(index[part.objects])
+        groups.append(part.groups + offset)
+        offset += int(part.groups.max()) + 1 if part.groups.size else 0
+        for name, count in part.excluded_by_object.items():
+            excluded[name] = excluded.get(name, 0) + count
+    return LiftOutcomes(np.vstack(features), np.concatenate([p.success for p in parts]),
+                        np.concatenate(groups), np.concatenate(objects), names, excluded,
+                        terms, parts[0].test)
+
+
 __all__ = [
     "FRESH_RUN",
     "LIFT_RUN_SUFFIXES",
@@ -186,6 +220,7 @@ __all__ = [
     "UNNAMED_OBJECT",
     "InsufficientDataError",
     "LiftOutcomes",
+    "join_outcomes",
     "lift_outcomes",
     "run_test",
 ]
