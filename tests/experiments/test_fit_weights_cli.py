@@ -175,3 +175,14 @@ def test_several_stores_are_fitted_as_one(tmp_path) -> None:
     # one store holds transports: the transports of both (the first has none)
     assert "48 transport outcomes of 48 force-closure grasps (24 carried" in " ".join(
         either.output.split())
+
+
+def test_compare_prints_one_metric_minus_another(tmp_path) -> None:
+    path = tmp_path / "runs.db"
+    write_lift_store(path, runs=12, attempts=2).close()
+    result = CliRunner().invoke(app, ["fit-weights", str(path), "--compare", "iso,eps"])
+    assert result.exit_code == 0, result.output
+    assert "iso minus eps (one-metric models, the same held-out grasps): log-loss -" in \
+        result.output
+    wrong = CliRunner().invoke(app, ["fit-weights", str(path), "--compare", "iso"])
+    assert wrong.exit_code != 0 and "--compare takes two metrics A,B" in wrong.output

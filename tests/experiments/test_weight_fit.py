@@ -21,7 +21,12 @@ from graspbo.experiments.lift_data import (
     run_test,
 )
 from graspbo.experiments.lift_model import auc, fit_lift_model, grouped_folds
-from graspbo.experiments.weight_fit import MIN_OUTCOMES, fit_weights, format_weights
+from graspbo.experiments.weight_fit import (
+    MIN_OUTCOMES,
+    compare_metrics,
+    fit_weights,
+    format_weights,
+)
 from graspbo.grasp import QualityWeights
 from graspbo.store import TrialRecord
 
@@ -279,3 +284,13 @@ def test_outcomes_of_several_stores_join_by_object_name(tmp_path) -> None:
         join_outcomes([thing, dataclasses.replace(thing, test="transport")])
     with pytest.raises(ValueError, match="no outcomes"):
         join_outcomes([])
+
+
+def test_comparing_two_metrics_finds_the_one_the_outcomes_follow(lift_store) -> None:
+    outcomes = lift_outcomes(lift_store)  # drawn from 0.6 iso + 0.4 uni
+    log_loss_delta, auc_delta = compare_metrics(outcomes, "iso", "eps", replicates=200)
+    assert log_loss_delta.high < 0.0 and auc_delta.low > 0.0
+    same = compare_metrics(outcomes, "uni", "uni", replicates=50)
+    assert (same[0].estimate, same[1].estimate) == (0.0, 0.0)
+    with pytest.raises(ValueError, match="no metric 'res'"):
+        compare_metrics(outcomes, "res", "sup")  # the store predates both

@@ -36,11 +36,15 @@ def fit_weights(
     test: str | None = typer.Option(None, "--test", help="The outcomes to fit: lift or "
                                                          "transport (default: transport when "
                                                          "the store holds any, else lift)."),
+    compare: str | None = typer.Option(None, "--compare", metavar="A,B",
+                                       help="Also print metric A's one-metric model's held-out "
+                                            "scores minus metric B's (e.g. res,sup)."),
 ) -> None:
     """Fit Q_m weights to lift (or transport) outcomes, validate them held-out, and write
     them."""
     from graspbo.choices import CHECK_TESTS
     from graspbo.experiments.lift_data import join_outcomes, lift_outcomes
+    from graspbo.experiments.weight_fit import compare_metrics
     from graspbo.experiments.weight_fit import fit_weights as fit
     from graspbo.files import atomic_write
     from graspbo.store import RunStore, StoreError
@@ -67,9 +71,17 @@ def fit_weights(
         if object_name is not None:
             outcomes = outcomes.of_object(object_name)
         result = fit(outcomes, folds=folds, seed=seed)
+        pair = None if compare is None else compare.split(",")
+        if pair is not None and len(pair) != 2:
+            raise ValueError(f"--compare takes two metrics A,B, got {compare!r}")
+        difference = (None if pair is None else
+                      compare_metrics(outcomes, pair[0], pair[1], folds=folds, seed=seed))
     except (StoreError, ValueError) as error:
         raise fail(str(error)) from None
     print_table(_table(result))
+    if pair is not None and difference is not None:
+        typer.echo(f"{pair[0]} minus {pair[1]} (one-metric models, the same held-out grasps): "
+                   f"log-loss {difference[0].text()}, AUC {difference[1].text()}")
     typer.echo("one intercept per object; AUC: of a lift and a drop of the same object (in the "
                "same held-out fold), how often the lift has the higher Q_m. delta: fitted minus "
                "the row's model on the same held-out grasps, 95 % bootstrap interval over "

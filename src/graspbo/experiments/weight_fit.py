@@ -186,10 +186,45 @@ def fit_weights(outcomes: LiftOutcomes, *, folds: int = 5, seed: int = 0,
                      outcomes.object_names, terms, outcomes.test)
 
 
+def compare_metrics(outcomes: LiftOutcomes, first: str, second: str, *, folds: int = 5,
+                    seed: int = 0, replicates: int = 1000,
+                    penalty: float = DEFAULT_PENALTY) -> tuple[Interval, Interval]:
+    """The held-out log-loss and AUC of the one-metric model of ``first`` minus that of
+    ``second``, on the folds and bootstrap resamples :func:`fit_weights` uses for the same
+    ``seed`` (each model's intercepts and slope fitted on the training folds).
+
+    Raises
+    ------
+    ValueError
+        When a metric is not one of ``outcomes.terms``, or the folds cannot be made.
+    """
+    for metric in (first, second):
+        if metric not in outcomes.terms:
+            raise ValueError(f"no metric {metric!r} in the outcomes (terms: "
+                             f"{', '.join(outcomes.terms)})")
+    x, y, objects = outcomes.features, outcomes.success, outcomes.objects
+    fold = grouped_folds(outcomes.groups, folds, seed)
+    held_out = {}
+    for metric in (first, second):
+        weights = tuple(float(term == metric) for term in outcomes.terms)
+        held_out[metric] = np.empty(y.size)
+        for k in range(folds):
+            train, test = fold != k, fold == k
+            model = fit_lift_model(x[train], y[train], objects[train],
+                                   n_objects=len(outcomes.object_names), weights=weights,
+                                   penalty=penalty)
+            held_out[metric][test] = model.probability(x[test], objects[test])
+    pairing = objects * folds + fold
+    deltas = _bootstrap(outcomes, pairing, held_out[first], {second: held_out[second]},
+                        replicates, np.random.default_rng(seed))
+    return deltas[second]
+
+
 __all__ = [
     "MIN_OUTCOMES",
     "ModelScore",
     "WeightFit",
+    "compare_metrics",
     "fit_weights",
     "format_weights",
 ]
