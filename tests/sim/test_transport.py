@@ -1,6 +1,7 @@
 """The transport test: its motion against the minimum-jerk profile's closed form, and real
 physics on a box (a centred grasp carried, a corner pinch under low friction dropped) and on
-the arm (a path it cannot follow is a reason, not a drop)."""
+the arm (a path it cannot follow is a reason, not a drop; a grasp whose stated path the arm
+cannot follow is carried along the first candidate it can)."""
 
 from __future__ import annotations
 
@@ -10,17 +11,23 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from graspbo.outcome import GraspPose
+from graspbo.sim.arm_mount import pose_frame
 from graspbo.sim.executor import SimExecutor, top_grasp_pose
+from graspbo.sim.mounts import ArmMount
 from graspbo.sim.perturbed import PerturbedExecutor
 from graspbo.sim.transport import (
+    CARRY_HEADINGS,
+    CARRY_SENSES,
     PATH_SEGMENTS,
     SLIP_LIMIT,
     TransportSettings,
+    carry_candidates,
     carry_schedule,
     minimum_jerk,
     transport_path,
 )
-from graspbo.transforms import rotation_angle
+from graspbo.transforms import axis_angle, matrix_to_quaternion, rotation_angle
 from graspbo.world.perturbation import PerturbationSpec
 
 #: A 6 x 6 x 8 cm box of 200 g (a small grocery item), inertia of a uniform solid.
@@ -67,6 +74,30 @@ def test_the_path_moves_then_turns_about_the_approach_axis() -> None:
     assert rotation_angle(start[:3, :3], frames[-1][:3, :3]) == pytest.approx(math.pi / 2)
 
 
+def test_the_candidates_turn_the_move_then_the_wrist_the_other_way() -> None:
+    start = np.eye(4)
+    start[:3, :3] = np.diag([1.0, -1.0, -1.0])  # palm down
+    start[:3, 3] = [0.1, 0.2, 0.3]
+    settings = TransportSettings()
+    frames = transport_path(start, settings)
+    candidates = carry_candidates(frames)
+    assert len(candidates) == len(CARRY_HEADINGS) * len(CARRY_SENSES)
+    assert candidates[0] is frames  # the stated path first
+    moved = PATH_SEGMENTS
+    for index, path in enumerate(candidates):
+        heading = CARRY_HEADINGS[index // len(CARRY_SENSES)]
+        sense = CARRY_SENSES[index % len(CARRY_SENSES)]
+        shift = axis_angle([0.0, 0.0, 1.0], [heading])[0] @ np.array([*settings.move, 0.0])
+        np.testing.assert_allclose(path[moved, :3, 3], start[:3, 3] + shift, atol=1e-12)
+        np.testing.assert_allclose(path[moved:, :3, 3], path[moved:moved + 1, :3, 3].repeat(
+            PATH_SEGMENTS + 1, axis=0), atol=1e-12)  # the turn stays put
+        for frame in path[: moved + 1]:
+            np.testing.assert_allclose(frame[:3, :3], start[:3, :3], atol=1e-12)
+        np.testing.assert_allclose(path[-1][:3, 2], start[:3, 2], atol=1e-12)  # same approach
+        turned = axis_angle(start[:3, 2], [sense * settings.wrist_angle])[0] @ start[:3, :3]
+        np.testing.assert_allclose(path[-1][:3, :3], turned, atol=1e-12)
+
+
 def test_a_centred_tight_grasp_carries_the_box(box: SimExecutor) -> None:
     pose = top_grasp_pose(box, gap=0.01)
     outcome = box.execute(pose, transport=True)
@@ -103,6 +134,52 @@ def test_on_the_arm_a_path_it_cannot_follow_is_a_reason_not_a_drop() -> None:
         away = arm.transport(pose)
     assert away.lift is not None and away.lift.success
     assert not away.success and away.reason == "transport_unreachable"
+
+
+def side_pose(executor: SimExecutor, azimuth: float, elevation: float = 0.5,
+              height: float = 0.07, distance: float = 0.10) -> GraspPose:
+    """The palm ``distance`` from a point at ``height`` on the object's vertical centre line,
+    approaching it from the world ``azimuth`` tilted down by ``elevation`` (radians), the
+    fingers' closing axis horizontal."""
+    lower, upper = executor.object_bounds
+    target = np.array([(lower[0] + upper[0]) / 2.0, (lower[1] + upper[1]) / 2.0, height])
+    approach = np.array([math.cos(azimuth) * math.cos(elevation),
+                         math.sin(azimuth) * math.cos(elevation), -math.sin(elevation)])
+    x = np.cross([0.0, 0.0, 1.0], approach)
+    x /= np.linalg.norm(x)
+    rotation = np.column_stack([x, np.cross(approach, x), approach])
+    return GraspPose(position=target - distance * approach,
+                     orientation=matrix_to_quaternion(rotation))
+
+
+@pytest.mark.slow
+def test_on_the_arm_a_grasp_off_the_stated_path_is_carried_the_first_way_it_can() -> None:
+    # The mug grasped from the side, from the +y side of the table (away from the arm's base):
+    # the arm cannot follow the stated carry from there, but can another one of the list.
+    with SimExecutor.build("ycb_mug", mount="arm") as arm:
+        pose = side_pose(arm, math.pi / 2)
+        mount = arm.mount
+        assert isinstance(mount, ArmMount)
+        placement = mount.place(arm.scene, pose, arm.closing.penetration_tolerance)
+        lift = mount._lift_motion(pose, placement, arm.lift_settings.height)
+        assert not isinstance(lift, str)
+        lifted = lift(1.0)
+        mount.arm.set_joints(lifted)  # where the lift's IK path ends
+        start = pose_frame(pose)
+        start[2, 3] += arm.lift_settings.height
+        frames = transport_path(start, arm.transport_settings)
+        plan = mount.carry_plan(frames)
+        assert plan is not None and plan[0] > 0
+        np.testing.assert_array_equal(mount.arm.joint_angles(), lifted)  # planning only
+        for candidate in carry_candidates(frames)[: plan[0]]:
+            assert mount._plan(lifted, candidate[1:]) is None
+        assert mount.carry_plan(frames) is not None
+        assert mount.carry_plan(frames)[0] == plan[0]  # deterministic
+        result = arm.transport(pose)
+        assert result == arm.transport(pose)
+    assert result.lift is not None and result.lift.success, result
+    assert result.reason != "transport_unreachable"
+    assert result.success, result
 
 
 def test_the_perturbed_world_carries_with_the_draws_of_its_lift(box: SimExecutor) -> None:

@@ -32,6 +32,7 @@ from graspbo.sim.arm_mount import (
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.lift import LiftDrive
 from graspbo.sim.scene import Scene
+from graspbo.sim.transport import carry_candidates
 from graspbo.transforms import matrix_to_quaternion
 
 #: Force limit of each arm joint's position servo, N·m (the iiwa URDF's effort limit).
@@ -61,7 +62,8 @@ class Mount(Protocol):
 
     def path_drive(self, scene: Scene, frames: np.ndarray) -> LiftDrive | str:
         """The palm motion along ``frames`` (world palm poses (n, 4, 4), the first where the
-        palm is now), or why it cannot follow them."""
+        palm is now: the transport test's stated path), or why it cannot follow them (an arm
+        follows the first of :func:`~graspbo.sim.transport.carry_candidates` it can)."""
         ...
 
 
@@ -207,13 +209,26 @@ class ArmMount(GatedArmMount[Scene]):
             return motion
         return self._joint_drive(scene, motion)
 
+    def carry_plan(self, frames: np.ndarray) -> tuple[int, list[np.ndarray]] | None:
+        """The first of :func:`~graspbo.sim.transport.carry_candidates` of ``frames`` whose
+        whole path the IK can follow from the arm's configuration now (:meth:`_plan`, as the
+        lift's path): its index in the list and its joint path, or ``None`` when none can be
+        followed. Planning only: the arm's state is left as it was."""
+        start = self.arm.joint_angles()
+        for index, candidate in enumerate(carry_candidates(frames)):
+            path = self._plan(start, candidate[1:])
+            if path is not None:
+                return index, path
+        return None
+
     def path_drive(self, scene: Scene, frames: np.ndarray) -> LiftDrive | str:
-        """Follow IK configurations through the frames from the arm's configuration now;
-        ``"transport_unreachable"`` when the arm cannot follow them."""
-        path = self._plan(self.arm.joint_angles(), frames[1:])
-        if path is None:
+        """Follow IK configurations through the first carry of :meth:`carry_plan` (the
+        stated path when the arm can follow it); ``"transport_unreachable"`` when the arm
+        can follow none."""
+        plan = self.carry_plan(frames)
+        if plan is None:
             return "transport_unreachable"
-        return self._joint_drive(scene, joint_motion(path))
+        return self._joint_drive(scene, joint_motion(plan[1]))
 
     def _joint_drive(self, scene: Scene, motion: JointMotion) -> LiftDrive:
         """Servo the arm along ``motion``; the hand follows the flange."""

@@ -6,18 +6,27 @@ a drive (a free hand's constraint follows the frames, an arm follows IK configur
 them) while the fingers keep closing under the compliant law, as during the hold. The motion:
 
 1. a horizontal move of :attr:`TransportSettings.move` (25 cm toward the arm's base by
-   default), on a minimum-jerk profile ``s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5`` whose
-   duration is set by the stated peak acceleration: ``|s''| <= 10 / sqrt(3)`` per unit
-   distance and time squared, so a move of ``D`` metres peaking at ``A`` m/s^2 takes
-   ``sqrt(10 D / (sqrt(3) A))`` seconds (5 m/s^2 by default: half the object's weight in
-   inertial load, forward as the arm starts and backward as it stops; 0.54 s, peak speed
-   0.87 m/s, within a 7-DoF arm's Cartesian speeds);
+   default; on the arm, the first direction of :data:`CARRY_HEADINGS` the IK can follow), on
+   a minimum-jerk profile ``s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5`` whose duration is set by
+   the stated peak acceleration: ``|s''| <= 10 / sqrt(3)`` per unit distance and time
+   squared, so a move of ``D`` metres peaking at ``A`` m/s^2 takes ``sqrt(10 D / (sqrt(3)
+   A))`` seconds (5 m/s^2 by default: half the object's weight in inertial load, forward as
+   the arm starts and backward as it stops; 0.54 s, peak speed 0.87 m/s, within a 7-DoF
+   arm's Cartesian speeds);
 2. a stop (:attr:`TransportSettings.stop_time`, the object swinging out its momentum);
 3. a wrist rotation of :attr:`TransportSettings.wrist_angle` (90 degrees) about the palm's
    approach axis, on the same profile over :attr:`TransportSettings.wrist_time` (1.5 s: peak
    angular speed 1.96 rad/s, below the 2.3 rad/s of an iiwa's last joint); for a grasp from
-   the side it turns gravity by 90 degrees in the hand;
+   the side it turns gravity by 90 degrees in the hand (on the arm, in the first sense of
+   :data:`CARRY_SENSES` the IK can follow);
 4. a hold (:attr:`TransportSettings.hold_time`).
+
+The free hand follows the stated path. An arm may not reach it from where the grasp left the
+palm, so the arm follows the first of :func:`carry_candidates` whose whole path its IK can
+follow (planned before any physics, no candidate tried in simulation): the same move, profile,
+stop, turn and hold, only the move's direction and the turn's sense differ; the carry is
+unreachable only when none can be followed. The list is fixed, so a pose always gets the same
+path.
 
 The verdict compares the object's pose in the palm frame at the end with the one at the start
 (after the lift): the centre of mass must not have moved more than :data:`SLIP_LIMIT` nor the
@@ -52,6 +61,13 @@ TURN_LIMIT = math.radians(15.0)
 PATH_SEGMENTS = 10
 #: Peak acceleration of a minimum-jerk profile per unit distance and duration squared.
 MINIMUM_JERK_PEAK = 10.0 / math.sqrt(3.0)
+#: Directions of the arm's candidate carries, in the order tried: turns of the stated move
+#: about the vertical, radians (counter-clockwise seen from above): the stated direction, a
+#: quarter turn to either side of it, the opposite.
+CARRY_HEADINGS = (0.0, math.pi / 2.0, -math.pi / 2.0, math.pi)
+#: Senses of the arm's candidate wrist turns, in the order tried at each heading: the stated
+#: one, then the opposite.
+CARRY_SENSES = (1.0, -1.0)
 
 
 @dataclass(frozen=True)
@@ -123,6 +139,41 @@ def transport_path(start: np.ndarray, settings: TransportSettings) -> np.ndarray
         frame[:3, :3] = turn @ moved[:3, :3]
         frames.append(frame)
     return np.array(frames)
+
+
+def carry_candidates(frames: np.ndarray) -> list[np.ndarray]:
+    """The candidate paths of a carry on the arm, in the order tried.
+
+    Parameters
+    ----------
+    frames : ndarray, shape (n, 4, 4)
+        The stated path (:func:`transport_path`), the first frame where the palm is now.
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 4, 4)
+        For each heading of :data:`CARRY_HEADINGS` and, within it, each sense of
+        :data:`CARRY_SENSES`: the path's positions turned by the heading about the vertical
+        through the first frame, and each frame's rotation from the first inverted for the
+        opposite sense (the wrist turns the other way about the same axis; the move's frames
+        keep the first orientation). The first candidate is ``frames`` itself.
+    """
+    start = frames[0]
+    relative = frames[:, :3, :3] @ start[:3, :3].T
+    candidates = []
+    for heading in CARRY_HEADINGS:
+        turn = axis_angle(np.array([0.0, 0.0, 1.0]), [heading])[0]
+        positions = start[:3, 3] + (frames[:, :3, 3] - start[:3, 3]) @ turn.T
+        for sense in CARRY_SENSES:
+            if heading == 0.0 and sense > 0.0:
+                candidates.append(frames)
+                continue
+            rotations = relative if sense > 0.0 else np.transpose(relative, (0, 2, 1))
+            path = frames.copy()
+            path[:, :3, 3] = positions
+            path[:, :3, :3] = rotations @ start[:3, :3]
+            candidates.append(path)
+    return candidates
 
 
 def failed_transport(reason: str, lift: LiftResult | None = None) -> TransportResult:
@@ -211,5 +262,6 @@ def carry(scene: Scene, drive: LiftDrive, law: ClosingLaw, t: float,
                            lift=lift)
 
 
-__all__ = ["SLIP_LIMIT", "TURN_LIMIT", "TransportSettings", "carry", "carry_schedule",
-           "failed_transport", "minimum_jerk", "transport_of", "transport_path"]
+__all__ = ["CARRY_HEADINGS", "CARRY_SENSES", "SLIP_LIMIT", "TURN_LIMIT", "TransportSettings",
+           "carry", "carry_candidates", "carry_schedule", "failed_transport", "minimum_jerk",
+           "transport_of", "transport_path"]
