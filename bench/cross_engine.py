@@ -1,13 +1,15 @@
 """Transfer between the engines: answers found in one engine lifted in the other's perturbed world.
 
 Default free-hand runs (``graspbo optimize OBJ --mode free --engine E --seed S``, no
-cross-check) of the five benchmark objects in PyBullet and in MuJoCo; each answer is lifted
+cross-check; ``--mode arm``: the hand on the arm, rows marked "(arm)") of the five
+benchmark objects in PyBullet and in MuJoCo; each answer is lifted
 ``--lifts`` times in the other engine's perturbed world (default
 :class:`graspbo.world.PerturbationSpec`, the run's seed) at fresh placements (attempts past the
 five its robustness check used). Prints one row per run and the pooled lift rates with their
 exact 95 % intervals.
 
-Run: ``.venv/bin/python bench/cross_engine.py [--seeds 2] [--lifts 10] [--ycb-dir DIR]``.
+Run: ``.venv/bin/python bench/cross_engine.py [--seeds 2] [--first-seed 0] [--mode free|arm]
+[--lifts 10] [--ycb-dir DIR]``.
 """
 
 from __future__ import annotations
@@ -22,11 +24,12 @@ import tempfile
 import time
 from pathlib import Path
 
+from graspbo.choices import Mode
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.cross_check import ENGINE_NAMES
 from graspbo.optimize.robustness import lift_rate_interval
 from graspbo.sim.perturbed import PerturbedExecutor
-from graspbo.world import Engine, ObjectSpec, PerturbationSpec, WorldSpec, build_world
+from graspbo.world import Engine, ObjectSpec, PerturbationSpec, RobotSpec, WorldSpec, build_world
 
 OBJECTS = ("chips_can", "mustard_bottle", "ycb_mug", "power_drill", "lego_duplo")
 OTHER: dict[Engine, Engine] = {"pybullet": "mujoco", "mujoco": "pybullet"}
@@ -35,9 +38,9 @@ CHECK_ATTEMPTS = 5
 
 
 def optimize(obj: str, engine: Engine, seed: int, store: Path,
-             ycb_dir: str | None) -> dict[str, object]:
-    """One default free-hand run; its summary."""
-    command = [sys.executable, "-m", "graspbo", "optimize", obj, "--mode", "free", "--engine",
+             ycb_dir: str | None, mode: Mode = "free") -> dict[str, object]:
+    """One default run (free hand, or hand on the arm); its summary."""
+    command = [sys.executable, "-m", "graspbo", "optimize", obj, "--mode", mode, "--engine",
                engine, "--seed", str(seed), "--store", str(store), "--no-cross-check", "-q"]
     if ycb_dir:
         command += ["--ycb-dir", ycb_dir]
@@ -47,9 +50,9 @@ def optimize(obj: str, engine: Engine, seed: int, store: Path,
 
 
 def transfer(obj: str, engine: Engine, seed: int, pose: dict[str, object], lifts: int,
-             ycb_dir: str | None) -> int:
+             ycb_dir: str | None, mode: Mode = "free") -> int:
     """How many of ``lifts`` fresh perturbed placements hold the pose in ``engine``."""
-    spec = WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), engine=engine,
+    spec = WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), robot=RobotSpec(mount=mode), engine=engine,
                      perturbation=PerturbationSpec(), seed=seed)
     world = build_world(spec)
     assert isinstance(world, PerturbedExecutor)
@@ -69,32 +72,36 @@ def rate(lifts: int, attempts: int) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=2)
+    parser.add_argument("--first-seed", type=int, default=0)
+    parser.add_argument("--mode", choices=("free", "arm"), default="free")
     parser.add_argument("--lifts", type=int, default=10)
     parser.add_argument("--ycb-dir", default=os.environ.get("GRASPBO_YCB_DIR"))
     args = parser.parse_args()
     start = time.perf_counter()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"Python {platform.python_version()}; {args.seeds} seeds, {args.lifts} lifts each")
+          f"Python {platform.python_version()}; {args.mode} mode, {args.seeds} seeds from "
+          f"{args.first_seed}, {args.lifts} lifts each")
+    mark = " (arm)" if args.mode == "arm" else ""
     print("| object | seed | found in | check (own engine) | lifted in | lifts |")
     print("|---|---|---|---|---|---|")
     pooled: dict[Engine, list[int]] = {"pybullet": [0, 0], "mujoco": [0, 0]}
     with tempfile.TemporaryDirectory() as directory:
         store = Path(directory) / "runs.db"
         for obj in OBJECTS:
-            for seed in range(args.seeds):
+            for seed in range(args.first_seed, args.first_seed + args.seeds):
                 for engine in ("pybullet", "mujoco"):
-                    summary = optimize(obj, engine, seed, store, args.ycb_dir)
+                    summary = optimize(obj, engine, seed, store, args.ycb_dir, args.mode)
                     answer = summary["answer"]
                     assert isinstance(answer, dict)
                     pose = summary["answer_pose"]
                     assert isinstance(pose, dict)
                     other = OTHER[engine]
-                    held = transfer(obj, other, seed, pose, args.lifts, args.ycb_dir)
+                    held = transfer(obj, other, seed, pose, args.lifts, args.ycb_dir, args.mode)
                     pooled[engine][0] += held
                     pooled[engine][1] += args.lifts
                     own = (f"{answer['lifts']}/{answer['attempts']}"
                            if answer.get("attempts") else "none")
-                    print(f"| {obj} | {seed} | {ENGINE_NAMES[engine]} | {own} | "
+                    print(f"| {obj} | {seed} | {ENGINE_NAMES[engine]}{mark} | {own} | "
                           f"{ENGINE_NAMES[other]} | {held}/{args.lifts} |", flush=True)
     print()
     for engine, (held, attempts) in pooled.items():
