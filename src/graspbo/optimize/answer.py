@@ -124,7 +124,8 @@ class RunAnswer:
         }
 
 
-def stored_check(store: RunReader, name: str) -> RobustnessReport | None:
+def stored_check(store: RunReader, name: str,
+                 trials: Sequence[TrialRecord] | None = None) -> RobustnessReport | None:
     """The finished robustness check of the run ``name``, rebuilt from its stored attempts;
     ``None`` when the run has no check or its check is not finished.
 
@@ -132,6 +133,7 @@ def stored_check(store: RunReader, name: str) -> RobustnessReport | None:
     attempts - 1``; candidates are in the order of their first stored attempt (the check's
     order; an extended run's second check stores its new candidates after the first's), and
     the answer is the first of the most lifts, then the highest y, as the check chose it.
+    ``trials``: the run's trials when the caller has read them already (else read here).
     """
     try:
         child = store.get_run(f"{name}/{ROBUSTNESS_RUN}")
@@ -151,7 +153,7 @@ def stored_check(store: RunReader, name: str) -> RobustnessReport | None:
         if int(attempt.components["attempt"]) in numbers:
             lifts[index] += int(attempt.y > 0.0)
             tried[index] += 1
-    ys = {t.index: t.y for t in store.trials(name)}
+    ys = {t.index: t.y for t in (store.trials(name) if trials is None else trials)}
     results = tuple(CandidateRobustness(index, ys[index], lifts[index], attempts)
                     for index in lifts if tried[index] == attempts and index in ys)
     answer = max(results, key=lambda c: (c.lifts, c.y)) if results else None
@@ -173,7 +175,7 @@ def run_answer(store: RunReader, name: str) -> RunAnswer:
     trials = store.trials(name)
     if not trials:
         raise ValueError(f"run {name!r} has no trials yet")
-    report = stored_check(store, name)
+    report = stored_check(store, name, trials)
     note = None
     if report is None and _check_planned(store, run.config, name):
         note = "check not finished"

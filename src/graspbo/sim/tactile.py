@@ -134,7 +134,17 @@ class TactileSensor:
         return weights / weights.sum()
 
     def ideal_readings(self, hand: HandBody, samples: list[list[ContactPoint]]) -> np.ndarray:
-        """Noise-free taxel readings averaged over the given steps of raw contact points.
+        """Noise-free taxel readings averaged over the given steps of raw contact points
+        (:meth:`readings_in` the PyBullet hand's distal link frames)."""
+        frames = ({link: _link_frame(hand, link) for link in self.hand.distal_links}
+                  if samples else {})
+        return self.readings_in(frames, samples)
+
+    def readings_in(self, frames: dict[int, tuple[np.ndarray, np.ndarray]],
+                    samples: list[list[ContactPoint]]) -> np.ndarray:
+        """Noise-free taxel readings averaged over the steps of contact points ``samples``,
+        the pads posed by ``frames`` (world position and rotation matrix of each distal link's
+        frame, by hand link index): the one taxel rule of every engine.
 
         Returns
         -------
@@ -145,7 +155,6 @@ class TactileSensor:
         readings = np.zeros((self.hand.n_fingers, spec.rows, spec.cols, 3))
         if not samples:
             return readings
-        frames = {link: _link_frame(hand, link) for link in self.hand.distal_links}
         for points in samples:
             for point in points:
                 if point.link not in frames or point.force <= 0.0:

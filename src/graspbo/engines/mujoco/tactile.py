@@ -29,32 +29,10 @@ def _distal_frames(scene: MujocoScene) -> dict[int, tuple[np.ndarray, np.ndarray
 
 def ideal_readings(scene: MujocoScene, sensor: TactileSensor,
                    samples: list[list[ContactPoint]]) -> np.ndarray:
-    """Noise-free taxel readings averaged over the steps of contact points ``samples``.
-
-    Returns
-    -------
-    ndarray, shape (n_fingers, rows, cols, 3)
-        (x, y) shear along the pad's width and length axes and z normal force, newtons.
-    """
-    spec = sensor.spec
-    readings = np.zeros((scene.hand_spec.n_fingers, spec.rows, spec.cols, 3))
-    if not samples:
-        return readings
-    frames = _distal_frames(scene)
-    for points in samples:
-        for point in points:
-            if point.link not in frames or point.force <= 0.0:
-                continue
-            origin, rotation = frames[point.link]
-            weights = sensor.pad_weights(rotation.T @ (point.position_on_hand - origin))
-            if weights is None:
-                continue
-            # The pad faces local -x: the object's push on it is compression along local +x.
-            on_pad = rotation.T @ (-point.force * point.normal - point.friction)
-            finger = scene.hand_spec.link_finger(point.link)
-            assert finger is not None
-            readings[finger] += weights[..., None] * np.array([on_pad[1], on_pad[2], on_pad[0]])
-    return readings / len(samples)
+    """Noise-free taxel readings averaged over the steps of contact points ``samples``: the
+    sensor's one rule (:meth:`graspbo.sim.tactile.TactileSensor.readings_in`) on the MuJoCo
+    hand's distal link frames."""
+    return sensor.readings_in(_distal_frames(scene) if samples else {}, samples)
 
 
 def taxel_contacts(scene: MujocoScene, sensor: TactileSensor,
