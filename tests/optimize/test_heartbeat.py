@@ -60,3 +60,12 @@ def test_a_started_run_is_claimed_and_beaten(store):
     assert len(beats) >= 3  # the beat moves while the block works
     with ReadOnlyRunStore(store) as reader:
         assert reader.get_run("r").state.label == "running"  # left normally: still its own
+
+
+def test_start_claims_an_existing_run_before_it_returns(store):
+    # a process killed right after start() must show as gone, not as running with no owner
+    with owned_run(store, "r", interval=60) as ownership:
+        ownership.start()
+        with ReadOnlyRunStore(store) as reader:
+            owner = reader.get_run("r").owner
+        assert owner is not None and owner.ended is None

@@ -287,7 +287,8 @@ def run_and_summarize(
                         ownership.start()
                     checked = run_and_check(problem, store, run_name, resume=resume,
                                             on_trial=report, on_check_attempt=on_check_attempt,
-                                            on_replay=on_replay, lift_workers=lift_workers)
+                                            on_replay=on_replay, lift_workers=lift_workers,
+                                            on_open=ownership.start)
             except RunConflictError as error:
                 raise fail(str(error)) from None
             parted = replay_warning(checked.result.resumed_trials,

@@ -19,7 +19,7 @@ resumed run decides as the uninterrupted one did.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from graspbo.optimize.config import OptimizeConfig
@@ -62,7 +62,8 @@ class CheckedRun:
 def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: bool = False,
                   on_trial: TrialCallback | None = None,
                   on_check_attempt: CheckProgress | None = None,
-                  on_replay: ReplayCallback | None = None, lift_workers: int = 1) -> CheckedRun:
+                  on_replay: ReplayCallback | None = None, lift_workers: int = 1,
+                  on_open: Callable[[], None] | None = None) -> CheckedRun:
     """Run (or continue) the optimization ``name``, check its answer, extend it once if needed.
 
     Parameters
@@ -82,11 +83,16 @@ def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: 
     lift_workers : int
         Processes the checks lift in (default 1; see
         :func:`~graspbo.optimize.robustness.check_robustness`): the same answer, sooner.
+    on_open : callable or None
+        Called once the run is open (created, or accepted for resuming), before any trial:
+        where a process claims it (:meth:`graspbo.optimize.heartbeat.Ownership.start`).
     """
     config = problem.config
     checking = config.lift_best and config.robustness_attempts > 0
     finished = resume and _finished(store, name)  # a complete run, shown again
     session = RunSession.open(problem, store, name, resume=resume, on_replay=on_replay)
+    if on_open is not None:
+        on_open()
     session.run_to(config.n_trials, on_trial)
     if not checking:
         store.finish_run(name)

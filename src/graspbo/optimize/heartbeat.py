@@ -22,17 +22,19 @@ _CLAIM_RETRY = 0.2
 
 
 class _Heart(threading.Thread):
-    """Claims the run ``name`` as soon as it exists, then beats until stopped."""
+    """Claims the run ``name`` as soon as it exists (unless ``claimed``), then beats until
+    stopped."""
 
     def __init__(self, store_path: Path, name: str, interval: float) -> None:
         super().__init__(name=f"heartbeat of {name}", daemon=True)
         self.store_path, self.run_name, self.interval = store_path, name, interval
         self.stopped = threading.Event()
+        self.claimed = False
 
     def run(self) -> None:
         try:
             with RunStore(self.store_path) as store:
-                while not self.stopped.is_set():
+                while not self.claimed and not self.stopped.is_set():
                     try:
                         store.claim_run(self.run_name)
                         break
@@ -56,9 +58,22 @@ class Ownership:
         return self._heart.is_alive() or self._heart.stopped.is_set()
 
     def start(self) -> None:
-        """Claim the run (as soon as it exists) and beat; calls after the first do nothing."""
-        if not self.started:
-            self._heart.start()
+        """Claim the run and beat; calls after the first do nothing.
+
+        The claim is made before this returns when the run exists (so a process killed right
+        after shows as gone, not as running forever), else by the beating thread as soon as
+        the run is created.
+        """
+        if self.started:
+            return
+        heart = self._heart
+        try:
+            with RunStore(heart.store_path) as store:
+                store.claim_run(heart.run_name)
+            heart.claimed = True
+        except (RunNotFoundError, StoreError):
+            pass  # not created yet, or the store is busy: the thread claims it
+        heart.start()
 
     def stop(self) -> None:
         """Stop beating (the run ended, or the block left)."""
