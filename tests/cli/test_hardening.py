@@ -358,8 +358,9 @@ def test_the_check_gets_a_bar_of_its_own_below_the_trials(tmp_path, monkeypatch)
     seen: list[tuple[int, int]] = []
 
     def run_and_check(problem, store, name, *, resume, on_trial, on_check_attempt, on_replay,
-                      lift_workers):
+                      lift_workers, on_open):
         assert lift_workers == 3  # what the command was given
+        on_open()
         result = run_loop(problem, store, name, on_trial=on_trial, on_replay=on_replay)
         for done in range(1, 7):
             on_check_attempt(done, 6)
