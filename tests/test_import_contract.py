@@ -79,6 +79,8 @@ LAYERS: tuple[Layer, ...] = (
     # The contracts between producers and consumers of grasps: outcomes, the executor
     # protocol, worlds as data (graspbo.world's specs; its factory is waived below).
     Layer(("outcome", "executor", "world")),
+    # Robots as data: descriptions (TOML + URDF) and the hands read from them, no simulator.
+    Layer(("robots",)),
     Layer(("grasp",)),
     Layer(("bo", "store", "ycb"), independent=True),
     # Small helpers of the standard library and NumPy only.

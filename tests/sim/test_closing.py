@@ -6,7 +6,7 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from graspbo.sim.closing import ClosingLaw, joint_inertias
+from graspbo.sim.closing import ClosingLaw
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import hold_palm, load_hand
 
@@ -21,7 +21,7 @@ def test_torques_are_clipped_pd() -> None:
     reference = law.reference(t)
     strength = np.array([f.strength for f in spec.fingers]).repeat(2)
     k = 0.5 * strength
-    d = 2 * spec.damping_ratio * np.sqrt(k * joint_inertias(spec))
+    d = 2 * spec.damping_ratio * np.sqrt(k * spec.joint_inertias())
     limit = spec.torque_limit * strength
     expected = np.clip(k * (reference - q) - d * qdot, -limit, limit)
     np.testing.assert_allclose(law.torques(q, qdot, t), expected)

@@ -38,7 +38,7 @@ def test_a_world_spec_round_trips_through_json():
     (lambda: ObjectSpec("mug", scale=0.0), "scale"),
     (lambda: ObjectSpec("mug", placement=(0.0, float("nan"), 0.0)), "x,y,yaw"),
     (lambda: RobotSpec(mount="flying"), "mode"),  # type: ignore[arg-type]
-    (lambda: RobotSpec(hand="claw"), "hand"),
+    (lambda: RobotSpec(name="claw"), "robot"),
     (lambda: WorldSpec(ObjectSpec("mug"), engine="ode"), "engine"),  # type: ignore[arg-type]
     (lambda: WorldSpec(ObjectSpec("mug"), taxel_noise=-1.0), "taxel noise"),
     (lambda: WorldSpec(ObjectSpec("mug"), seed=-1), "seed"),

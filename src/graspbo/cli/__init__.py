@@ -18,6 +18,7 @@ from graspbo.cli import (  # noqa: F401  (importing a command module registers i
     fit_weights,
     optimize,
     report,
+    robots,
     runs,
     serve,
     ycb,

@@ -46,6 +46,7 @@ from graspbo.cli.optimize_progress import (
 )
 from graspbo.cli.run_summary import summary_table
 from graspbo.cli.tables import print_table
+from graspbo.robots.catalogue import DEFAULT_ROBOT
 from graspbo.store import StoreError
 from graspbo.store.names import check_run_name, safe_name_part
 from graspbo.world.spec import Engine
@@ -89,6 +90,8 @@ def optimize(
     object_name: str = typer.Argument(..., metavar="OBJECT",
                                       help="Catalogue name, or a path to a URDF or mesh file."),
     mode: Mode = typer.Option("arm", help="free (floating hand) or arm (hand on the 7-DoF arm)."),
+    robot: str = typer.Option(DEFAULT_ROBOT, help="A built-in robot (graspbo robots list) or a "
+                                                  "robot description file (.toml)."),
     engine: Engine = typer.Option("pybullet", help="The physics engine of the world."),
     objective: ObjectiveKind = typer.Option("gr", help="Evaluation function."),
     metric: QualityTerm | None = typer.Option(None, help="A single metric (weight 1); sup: the "
@@ -178,7 +181,7 @@ def optimize(
             contact_count=contact_count, strategy=strategy, engine=engine,
             cross_check=not no_cross_check, check_test=check,
             robustness_attempts=robustness, robustness_candidates=candidates,
-            robustness_extension=extend,
+            robustness_extension=extend, robot=robot,
         )
     except ValueError as error:
         raise fail(str(error)) from None

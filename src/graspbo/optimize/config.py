@@ -24,6 +24,7 @@ from graspbo.choices import (
 )
 from graspbo.grasp import LIFT_WEIGHTS, QualityWeights
 from graspbo.optimize.parts import CheckSpec, ScoringSpec, SearchSpec
+from graspbo.robots.catalogue import DEFAULT_ROBOT
 from graspbo.world.spec import Engine, ObjectSpec, RobotSpec, WorldSpec
 
 #: Largest finger stiffness of a run, N·m/rad: the simulated hand's closing law was checked to
@@ -86,6 +87,9 @@ class OptimizeConfig:
     check_test : {"lift", "transport"}
         What the robustness check makes of each attempt: a lift (default), or a lift and a
         carry (:mod:`graspbo.sim.transport`).
+    robot : str
+        The robot: a built-in name (:func:`graspbo.robots.builtin_robots`; default
+        ``"clash"``, the paper's CLASH on the KUKA iiwa) or a robot description file.
     robustness_candidates, robustness_attempts : int
         After the run, the best ``robustness_candidates`` distinct force-closure grasps are
         lifted ``robustness_attempts`` times each in a perturbed world and the one lifting most
@@ -132,6 +136,7 @@ class OptimizeConfig:
     engine: Engine = "pybullet"
     cross_check: bool = True
     check_test: CheckTest = "lift"
+    robot: str = DEFAULT_ROBOT
 
     def __post_init__(self) -> None:
         _choice("objective", self.objective, OBJECTIVES)
@@ -162,8 +167,8 @@ class OptimizeConfig:
         return WorldSpec(
             object=ObjectSpec(source=self.object, scale=self.scale, placement=self.object_pose,
                               ycb_dir=self.ycb_dir),
-            robot=RobotSpec(mount=self.mode), engine=self.engine, sensing=self.sensing,
-            seed=self.seed)
+            robot=RobotSpec(name=self.robot, mount=self.mode), engine=self.engine,
+            sensing=self.sensing, seed=self.seed)
 
     @property
     def search(self) -> SearchSpec:

@@ -20,7 +20,7 @@ import numpy as np
 
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.closing_loop import close_until_settled
-from graspbo.sim.hand.spec import HandSpec
+from graspbo.sim.hand.model import HandModel
 from graspbo.sim.hand_body import HandBody
 from graspbo.sim.scene import Scene
 
@@ -70,35 +70,21 @@ class ClosingSettings:
             raise ValueError("ClosingSettings.penetration_tolerance must be >= 0")
 
 
-def joint_inertias(spec: HandSpec) -> np.ndarray:
-    """Inertia about each flexion axis with the finger straight, kg·m², shape (n_joints,).
-
-    The proximal joint carries both phalanges, the distal joint the distal one; each includes
-    the joint armature of every link it moves.
-    """
-    t, lp, ld = spec.finger_thickness, spec.proximal_length, spec.distal_length
-    mp, md, armature = spec.proximal_mass, spec.distal_mass, spec.joint_armature
-    own_p = mp * (t * t + lp * lp) / 12.0 + mp * (lp / 2.0) ** 2 + armature
-    own_d = md * (t * t + ld * ld) / 12.0 + armature
-    distal = own_d + md * (ld / 2.0) ** 2
-    proximal = own_p + own_d + md * (lp + ld / 2.0) ** 2
-    return np.tile(np.array([proximal, distal]), spec.n_fingers)
-
-
 @dataclass(frozen=True)
 class ClosingLaw:
     """Gains and reference of one closing, for a hand spec and a stiffness.
 
     Parameters
     ----------
-    spec : HandSpec
-        The hand (preshape, target, strengths, damping ratio, torque limit, closing speed).
+    spec : HandModel
+        The hand (preshape, target, stiffness, efforts, inertias, damping ratio, closing
+        speed): the generated CLASH's :class:`HandSpec` or a described hand.
     stiffness : float or None
-        Joint stiffness k of a strength-1 finger, N·m/rad; ``None`` uses ``spec.stiffness``.
-        A finger of strength s gets s·k and s times the torque limit.
+        The pose's stiffness (:meth:`HandSpec.joint_stiffness`: a strength-1 CLASH finger's
+        k in N·m/rad; a multiplier of a described hand's stiffnesses); ``None``: the hand's.
     """
 
-    spec: HandSpec
+    spec: HandModel
     stiffness: float | None = None
 
     def __post_init__(self) -> None:
@@ -108,18 +94,17 @@ class ClosingLaw:
     @cached_property
     def k(self) -> np.ndarray:
         """Per-joint stiffness, N·m/rad."""
-        base = self.spec.stiffness if self.stiffness is None else self.stiffness
-        return base * self.spec.joint_strength
+        return self.spec.joint_stiffness(self.stiffness)
 
     @cached_property
     def d(self) -> np.ndarray:
         """Per-joint damping, N·m·s/rad: ``damping_ratio`` of critical for each joint."""
-        return 2.0 * self.spec.damping_ratio * np.sqrt(self.k * joint_inertias(self.spec))
+        return 2.0 * self.spec.damping_ratio * np.sqrt(self.k * self.spec.joint_inertias())
 
     @cached_property
     def torque_limit(self) -> np.ndarray:
-        """Per-joint torque limit, N·m."""
-        return self.spec.torque_limit * self.spec.joint_strength
+        """Per-joint effort limit, N·m (N on a prismatic joint)."""
+        return self.spec.effort_limits
 
     @cached_property
     def closing_duration(self) -> float:

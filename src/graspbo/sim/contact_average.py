@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from graspbo.grasp.contact import Contact
-from graspbo.sim.hand.spec import HandSpec
+from graspbo.sim.hand.model import HandModel
 
 #: Contacts whose (averaged) normal force is below this are ignored, newtons: engines list
 #: touching points with zero force.
@@ -69,28 +69,56 @@ class ContactAverage:
                 self.weighted_normal.get(link, 0.0) + point.force * point.normal
             )
 
-    def link_contacts(self, spec: HandSpec, links: tuple[int, ...] | None = None,
+    def link_contacts(self, spec: HandModel, links: tuple[int, ...] | None = None,
                       min_force: float = MIN_CONTACT_FORCE) -> list[Contact]:
         """One averaged contact per link of ``spec`` (in ``links`` if given, sorted by link
         index); links whose mean force is below ``min_force``, or whose weighted normals
-        cancel, are left out."""
+        cancel, are left out.
+
+        A hand whose ``contact_cell`` is set (a described hand's flat pads) gets one contact
+        per link and cell of that size on the object instead (:meth:`_cell_sums`): a pad
+        pressed along a line or a patch resists torsion, which one point contact per pad
+        would not say.
+        """
+        cell = spec.contact_cell
+        sums: dict[tuple[int, tuple[int, ...]], tuple[float, np.ndarray, np.ndarray]]
+        if cell is None:
+            sums = {(link, ()): (self.force[link], self.weighted_position[link],
+                                 self.weighted_normal[link]) for link in sorted(self.force)}
+        else:
+            sums = self._cell_sums(cell)
         result = []
-        for link in sorted(self.force):
+        for (link, _), (total, weighted_position, normal) in sums.items():
             if links is not None and link not in links:
                 continue
-            total = self.force[link]
             mean_force = total / max(self.n_steps, 1)
-            normal = self.weighted_normal[link]
             if mean_force < min_force or np.linalg.norm(normal) < 1e-9 * total:
                 continue
             result.append(Contact(
-                position=self.weighted_position[link] / total,
+                position=weighted_position / total,
                 normal=normal,
                 force=mean_force,
                 finger=spec.link_finger(link),
                 link=spec.link_name(link),
             ))
         return result
+
+    def _cell_sums(self, cell: float) -> dict[tuple[int, tuple[int, ...]],
+                                              tuple[float, np.ndarray, np.ndarray]]:
+        """Summed force, force-weighted position and normal of the raw points of every step,
+        by link and by cube of edge ``cell`` (metres) on the object, sorted."""
+        sums: dict[tuple[int, tuple[int, ...]], tuple[float, np.ndarray, np.ndarray]] = {}
+        for points in self.samples:
+            for point in points:
+                if point.force <= 0.0:
+                    continue
+                key = (point.link,
+                       tuple(int(v) for v in np.floor(point.position_on_object / cell)))
+                force, position, normal = sums.get(key, (0.0, np.zeros(3), np.zeros(3)))
+                sums[key] = (force + point.force,
+                             position + point.force * point.position_on_object,
+                             normal + point.force * point.normal)
+        return dict(sorted(sums.items()))
 
 
 __all__ = ["MIN_CONTACT_FORCE", "ContactAverage", "ContactPoint"]

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from graspbo.sim.hand.spec import HandSpec
+from graspbo.sim.hand.model import HandModel
 from graspbo.sim.physics_fault import PhysicsFault
 
 if TYPE_CHECKING:
@@ -42,7 +42,7 @@ class EngineScene(Protocol):
         ...
 
     @property
-    def hand_spec(self) -> HandSpec:
+    def hand_spec(self) -> HandModel:
         """The simulated hand."""
         ...
 

@@ -28,6 +28,7 @@ from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing, Transp
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.closing import ClosingLaw, ClosingSettings, close_hand
 from graspbo.sim.contacts import ContactAccumulator, read_contact_points
+from graspbo.sim.hand.model import HandModel
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.lift import LiftSettings, failed_lift, lift_and_hold
 from graspbo.sim.mounts import ArmMount, FreeMount, Mount, Placement, pose_frame
@@ -85,6 +86,10 @@ class SimExecutor(SceneQueries):
         self.mount = mount
         self.sensing: Sensing = sensing
         self.tactile = TactileSensor(tactile or TactileSpec(), scene.hand_spec)
+        if sensing == "tactile" and not self.tactile.sensing:
+            scene.close()
+            raise ValueError("this robot's hand has no taxel pads (its description gives no "
+                             "pad_frame): use --sensing ideal")
         self.seed = int(seed)
         self.closing = closing or ClosingSettings()
         self.lift_settings = lift or LiftSettings()
@@ -99,7 +104,7 @@ class SimExecutor(SceneQueries):
 
     @classmethod
     def build(cls, obj: ObjectModel | str | Path, mount: Mount | MountKind = "free", *,
-              hand: HandSpec | None = None, physics: PhysicsSettings | None = None,
+              hand: HandModel | None = None, physics: PhysicsSettings | None = None,
               table: TableSpec | None = None, ycb_dir: str | Path | None = None,
               object_xy: tuple[float, float] = (0.0, 0.0), object_yaw: float = 0.0,
               scale: float = 1.0,

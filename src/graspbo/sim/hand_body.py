@@ -1,4 +1,10 @@
-"""The generated hand in a PyBullet client: joint access and the constraint holding the palm."""
+"""A hand in a PyBullet client: joint access and the constraint holding the palm.
+
+The generated CLASH's base link is its palm frame; a described hand's palm frame is a frame of
+its root link (:attr:`graspbo.robots.hand.DescribedHand.palm`), and PyBullet poses a base by its
+centre of mass, so the body keeps the palm frame's place in that frame (``palm_offset``) and
+every palm pose goes through it.
+"""
 
 from __future__ import annotations
 
@@ -9,9 +15,15 @@ from pathlib import Path
 import numpy as np
 
 from graspbo.cache import cache_dir
+from graspbo.robots.hand import DescribedHand
+from graspbo.robots.urdf_tree import RobotDescriptionError
+from graspbo.sim.bullet import JOINT_NAME
 from graspbo.sim.bullet import pybullet as p
+from graspbo.sim.console import redirect_fd
+from graspbo.sim.hand.model import HandModel
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand.urdf import write_hand_urdf
+from graspbo.transforms import invert_transform, matrix_to_quaternion, pose_transform
 
 
 @dataclass
@@ -24,14 +36,17 @@ class HandBody:
         PyBullet physics client id.
     body : int
         Body id of the hand (its base link, index -1, is the palm).
-    spec : HandSpec
-        The spec the hand was generated from; joint ``j`` of the body is
-        ``spec.joint_names[j]``.
+    spec : HandModel
+        The hand the body was loaded from; joint ``j`` of the body is ``spec.joint_names[j]``.
+    palm_offset : ndarray or None
+        The palm frame in the base's centre-of-mass frame, (4, 4); ``None``: they are one
+        frame (the generated hand).
     """
 
     client: int
     body: int
-    spec: HandSpec
+    spec: HandModel
+    palm_offset: np.ndarray | None = None
 
     @property
     def joints(self) -> list[int]:
@@ -55,6 +70,9 @@ class HandBody:
 
     def reset_palm(self, position: np.ndarray, orientation: np.ndarray) -> None:
         """Teleport the palm frame to a world pose, at rest."""
+        if self.palm_offset is not None:
+            base = pose_transform(position, orientation) @ invert_transform(self.palm_offset)
+            position, orientation = base[:3, 3], matrix_to_quaternion(base[:3, :3])
         p.resetBasePositionAndOrientation(
             self.body, list(map(float, position)), list(map(float, orientation)),
             physicsClientId=self.client,
@@ -66,7 +84,10 @@ class HandBody:
         """World position and quaternion (x, y, z, w) of the palm frame."""
         position, orientation = p.getBasePositionAndOrientation(self.body,
                                                                 physicsClientId=self.client)
-        return np.array(position), np.array(orientation)
+        if self.palm_offset is None:
+            return np.array(position), np.array(orientation)
+        palm = pose_transform(position, orientation) @ self.palm_offset
+        return palm[:3, 3], matrix_to_quaternion(palm[:3, :3])
 
     def disable_velocity_motors(self) -> None:
         """Switch off PyBullet's default velocity motors so that torque control acts alone."""
@@ -77,11 +98,13 @@ class HandBody:
         )
 
 
-def load_hand(client: int, spec: HandSpec, position: np.ndarray,
+def load_hand(client: int, spec: HandModel, position: np.ndarray,
               orientation: np.ndarray) -> HandBody:
-    """Generate the hand's URDF, load it at a palm pose and set up its links.
+    """Load the hand at a palm pose and set up its links.
 
-    The hand gets its inertias from the URDF (they include the joint armature), friction
+    The generated hand's URDF is written from its spec; a described hand's is its
+    description's part, loaded with its fixed links merged into their moving parents (so body
+    link ``j`` is hand joint ``j``'s child). The hand gets its inertias from the URDF, friction
     anchors and ``spec.lateral_friction`` on every link, the preshape and disabled velocity
     motors.
 
@@ -89,25 +112,35 @@ def load_hand(client: int, spec: HandSpec, position: np.ndarray,
     ----------
     client : int
         PyBullet physics client id.
-    spec : HandSpec
-        The hand to build.
+    spec : HandModel
+        The hand to load.
     position, orientation : ndarray
         Palm frame pose in the world, quaternion (x, y, z, w).
 
     Returns
     -------
     HandBody
+
+    Raises
+    ------
+    RobotDescriptionError
+        A described hand's body does not have the joints of its description, in its order.
     """
-    try:
-        directory = cache_dir() / "hands"
-        urdf = write_hand_urdf(spec, directory)
-    except OSError:
-        urdf = write_hand_urdf(spec, Path(tempfile.mkdtemp(prefix="graspbo_hand_")))
-    body = p.loadURDF(
-        str(urdf), list(map(float, position)), list(map(float, orientation)),
-        flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client,
-    )
+    flags = p.URDF_USE_INERTIA_FROM_FILE
+    if isinstance(spec, DescribedHand):
+        urdf, flags = spec.urdf, flags | p.URDF_MERGE_FIXED_LINKS
+    else:
+        urdf = _generated_urdf(spec)
+    with redirect_fd(1):  # PyBullet prints every link it merges
+        body = p.loadURDF(str(urdf), list(map(float, position)), list(map(float, orientation)),
+                          flags=flags, physicsClientId=client)
     hand = HandBody(client, body, spec)
+    if isinstance(spec, DescribedHand):
+        _check_joints(hand)
+        inertial = p.getDynamicsInfo(body, -1, physicsClientId=client)
+        com = pose_transform(inertial[3], inertial[4])  # the base's inertial frame in its link
+        hand.palm_offset = invert_transform(com) @ spec.palm
+        hand.reset_palm(position, orientation)
     for link in [-1, *hand.joints]:
         # The friction anchor is what stops the slow creep of a loaded contact.
         p.changeDynamics(body, link, lateralFriction=spec.lateral_friction, frictionAnchor=1,
@@ -118,12 +151,38 @@ def load_hand(client: int, spec: HandSpec, position: np.ndarray,
     return hand
 
 
+def _generated_urdf(spec: HandSpec) -> Path:
+    """The generated hand's URDF, in the cache (or a temporary directory)."""
+    try:
+        return write_hand_urdf(spec, cache_dir() / "hands")
+    except OSError:
+        return write_hand_urdf(spec, Path(tempfile.mkdtemp(prefix="graspbo_hand_")))
+
+
+def _check_joints(hand: HandBody) -> None:
+    """Raise unless the loaded body's joints are the described hand's, in its order."""
+    count = p.getNumJoints(hand.body, physicsClientId=hand.client)
+    names = tuple(p.getJointInfo(hand.body, j, physicsClientId=hand.client)[JOINT_NAME].decode()
+                  for j in range(count))
+    if names != hand.spec.joint_names:
+        raise RobotDescriptionError(f"the loaded hand has joints {list(names)}, its description "
+                                    f"{list(hand.spec.joint_names)}")
+
+
 def hold_palm(hand: HandBody, position: np.ndarray, orientation: np.ndarray) -> int:
     """Create the world constraint that holds the palm at a pose; return its id."""
+    if hand.palm_offset is None:
+        return p.createConstraint(
+            hand.body, -1, -1, -1, p.JOINT_FIXED, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0],
+            list(map(float, position)), childFrameOrientation=list(map(float, orientation)),
+            physicsClientId=hand.client,
+        )
+    offset = hand.palm_offset
     return p.createConstraint(
-        hand.body, -1, -1, -1, p.JOINT_FIXED, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0],
-        list(map(float, position)), childFrameOrientation=list(map(float, orientation)),
-        physicsClientId=hand.client,
+        hand.body, -1, -1, -1, p.JOINT_FIXED, [0.0, 0.0, 0.0], offset[:3, 3].tolist(),
+        list(map(float, position)),
+        parentFrameOrientation=matrix_to_quaternion(offset[:3, :3]).tolist(),
+        childFrameOrientation=list(map(float, orientation)), physicsClientId=hand.client,
     )
 
 

@@ -152,7 +152,8 @@ class ArmMount(GatedArmMount[Scene]):
         # The palm is bolted to the flange: their faces touch by construction.
         scene.ignore_collision(self.arm.body, self.arm.flange_link, -1)
         self.gate = FeasibilityGate(self.arm, self.capability_map, [scene.table],
-                                    self.feasibility, hand=scene.hand.body)
+                                    self.feasibility, hand=scene.hand.body,
+                                    palm_offset=scene.hand.palm_offset)
 
     def check(self, scene: Scene, pose: GraspPose, tolerance: float) -> str | None:
         """The gate's reason (map, IK, workbench, self, approach) or an arm or approach

@@ -14,7 +14,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from graspbo.executor import Executor, Renders, SurfaceQueries
-from graspbo.sim.hand.spec import HandSpec
+from graspbo.sim.hand.model import HandModel
 
 
 class PerturbableScene(Protocol):
@@ -40,7 +40,7 @@ class PerturbableExecutor(Executor, SurfaceQueries, Renders, Protocol):
         """The simulated scene."""
 
     @property
-    def hand_spec(self) -> HandSpec:
+    def hand_spec(self) -> HandModel:
         """The simulated hand."""
 
     @property

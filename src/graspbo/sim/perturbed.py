@@ -173,7 +173,8 @@ class PerturbedExecutor:
         offset = rng.normal(0.0, 1.0, 2) * spec.position_error
         yaw = float(rng.normal(0.0, 1.0) * spec.yaw_error)
         friction = self.nominal_friction * float(rng.uniform(*spec.friction_scale))
-        joint_error = rng.normal(0.0, 1.0, self.hand_spec.n_joints) * spec.joint_error
+        joint_error = (rng.normal(0.0, 1.0, self.hand_spec.n_joints) * spec.joint_error
+                       * self.hand_spec.joint_error_scale)
         stiffness_factor = float(rng.uniform(*spec.stiffness_scale))
         return Perturbation(offset, yaw, friction, joint_error, stiffness_factor)
 
@@ -246,7 +247,8 @@ class PerturbedExecutor:
             if jacobian is not None and contact.finger is not None:
                 position = position + jacobian[3 * i: 3 * i + 3] @ draw.joint_error
                 for column, joint in enumerate(joints):
-                    if self.hand_spec.link_finger(joint) == contact.finger:
+                    if (self.hand_spec.revolute[column]
+                            and self.hand_spec.link_finger(joint) == contact.finger):
                         turn = axis_angle(axes[joint], [draw.joint_error[column]])[0]
                         normal = turn @ normal
             measured.append(replace(contact, position=rotation @ position + translation,

@@ -15,6 +15,7 @@ model; the hand spec), so a second run on the same object and hand costs nothing
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 from pathlib import Path
 
@@ -34,7 +35,7 @@ from graspbo.sim.bullet import LINK_FRAME_ORIENTATION, LINK_FRAME_POSITION
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.contacts import contact_jacobian
 from graspbo.sim.scene import Scene
-from graspbo.sim.tactile import TactileSpec
+from graspbo.sim.tactile import TactileSpec, has_taxels
 from graspbo.transforms import quaternion_to_matrix
 
 #: Ray directions (Fibonacci sphere) of the surface sample.
@@ -79,7 +80,13 @@ def finger_uniformity_reference(scene: Scene, tactile: TactileSpec | None = None
     spec = scene.hand_spec
     hand = scene.hand
     link = spec.distal_links[0]
-    centres = (tactile or TactileSpec()).taxel_centers(spec).reshape(-1, 3)
+    if has_taxels(spec):
+        centres = (tactile or TactileSpec()).taxel_centers(spec).reshape(-1, 3)
+        if spec.pad_frames is not None:  # a described hand's patch frame in its pad link
+            patch = spec.pad_frames[0]
+            centres = centres @ patch[:3, :3].T + patch[:3, 3]
+    else:
+        centres = np.zeros((1, 3))  # no patch: the pad link's origin
     lower, upper = spec.lower_limits, spec.upper_limits
     joints = [j for j in hand.joints if spec.link_finger(j) == 0]
     best = 0.0
@@ -87,21 +94,19 @@ def finger_uniformity_reference(scene: Scene, tactile: TactileSpec | None = None
     # A canonical palm pose: PyBullet transforms contact points in single precision, so the
     # value would otherwise depend (in its 7th digit) on where the scene parked the hand.
     hand.reset_palm(np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]))
-    for first in np.linspace(lower[joints[0]], upper[joints[0]], grid):
-        for second in np.linspace(lower[joints[1]], upper[joints[1]], grid):
-            angles = spec.preshape_angles.copy()
-            angles[joints[0]], angles[joints[1]] = first, second
-            hand.reset_joints(angles)
-            state = p.getLinkState(hand.body, link, computeForwardKinematics=1,
-                                   physicsClientId=scene.client)
-            rotation = quaternion_to_matrix(state[LINK_FRAME_ORIENTATION])
-            for local in centres:
-                point = np.array(state[LINK_FRAME_POSITION]) + rotation @ local
-                contact = Contact(position=point, normal=np.array([0.0, 0.0, 1.0]), force=1.0,
-                                  finger=0,
-                                  link=spec.link_name(link))
-                jacobian = contact_jacobian(hand, [contact])
-                best = max(best, uniformity(jacobian, 1))
+    for values in itertools.product(*(np.linspace(lower[j], upper[j], grid) for j in joints)):
+        angles = spec.preshape_angles.copy()
+        angles[joints] = values
+        hand.reset_joints(angles)
+        state = p.getLinkState(hand.body, link, computeForwardKinematics=1,
+                               physicsClientId=scene.client)
+        rotation = quaternion_to_matrix(state[LINK_FRAME_ORIENTATION])
+        for local in centres:
+            point = np.array(state[LINK_FRAME_POSITION]) + rotation @ local
+            contact = Contact(position=point, normal=np.array([0.0, 0.0, 1.0]), force=1.0,
+                              finger=0, link=spec.link_name(link))
+            jacobian = contact_jacobian(hand, [contact])
+            best = max(best, uniformity(jacobian, 1))
     scene.restore()
     return best
 

@@ -19,7 +19,7 @@ from graspbo.sim.bullet import (
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.console import redirect_fd
 from graspbo.sim.engine_scene import SettledObject
-from graspbo.sim.hand.spec import HandSpec
+from graspbo.sim.hand.model import HandModel
 from graspbo.sim.hand_body import HandBody, hold_palm, load_hand, move_palm
 from graspbo.sim.objects.catalogue import ObjectModel
 from graspbo.sim.physics_fault import PhysicsFault
@@ -51,7 +51,7 @@ class Scene(SettledObject):
     ----------
     model : ObjectModel
         The object.
-    hand : HandSpec
+    hand : HandModel
         The hand.
     physics, table : settings
         Engine and table settings.
@@ -64,7 +64,7 @@ class Scene(SettledObject):
     then call :meth:`save`. Call :meth:`close` to disconnect the client.
     """
 
-    def __init__(self, model: ObjectModel, hand: HandSpec, physics: PhysicsSettings,
+    def __init__(self, model: ObjectModel, hand: HandModel, physics: PhysicsSettings,
                  table: TableSpec, *, object_xy: tuple[float, float] = (0.0, 0.0),
                  object_yaw: float = 0.0) -> None:
         self.model = model

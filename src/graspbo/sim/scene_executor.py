@@ -15,7 +15,7 @@ import numpy as np
 from graspbo.grasp.normalization import MetricReferences
 from graspbo.outcome import GraspPose
 from graspbo.sim.engine_scene import EngineScene
-from graspbo.sim.hand.spec import HandSpec
+from graspbo.sim.hand.model import HandModel
 
 
 class SceneQueries:
@@ -40,7 +40,7 @@ class SceneQueries:
         return self.scene.torque_scale
 
     @property
-    def hand_spec(self) -> HandSpec:
+    def hand_spec(self) -> HandModel:
         """The simulated hand."""
         return self.scene.hand_spec
 

@@ -10,7 +10,9 @@ the force-weighted centroid of its active taxels, normal along the pad normal.
 
 Patch frame (in the distal link frame of :mod:`graspbo.sim.hand.spec`): the pad is the face at
 x = -thickness / 2, its outward normal is local -x, taxel columns run along local y and rows
-along local z, row 0 nearest the fingertip.
+along local z, row 0 nearest the fingertip. A described hand's pads carry a patch frame of
+their own in their link (:attr:`graspbo.robots.hand.DescribedHand.pad_frames`: the pad's face
+at x = 0, the same axes); a described hand without one has no taxels (ideal sensing only).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from graspbo.grasp.taxels import patch_force
 from graspbo.sim.bullet import LINK_FRAME_ORIENTATION, LINK_FRAME_POSITION
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.contacts import ContactPoint
+from graspbo.sim.hand.model import HandModel
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import HandBody
 from graspbo.transforms import quaternion_to_matrix
@@ -79,19 +82,27 @@ class TactileSpec:
             if getattr(self, name) < 0.0:
                 raise ValueError(f"TactileSpec.{name} must be >= 0, got {getattr(self, name)}")
 
-    def taxel_centers(self, hand: HandSpec) -> np.ndarray:
-        """Taxel centres in the distal link frame, metres, shape (rows, cols, 3)."""
+    def taxel_centers(self, hand: HandModel) -> np.ndarray:
+        """Taxel centres in the patch frame (a CLASH distal link's own), metres, shape
+        (rows, cols, 3)."""
         length = self.rows * self.pitch
-        if length + self.tip_margin > hand.distal_length:
+        if length + self.tip_margin > hand.pad_length:
             raise ValueError(
                 f"a {self.rows}-row patch of pitch {self.pitch} m does not fit on a "
-                f"{hand.distal_length} m distal phalanx"
+                f"{hand.pad_length} m pad"
             )
-        rows = hand.distal_length - self.tip_margin - self.pitch * (np.arange(self.rows) + 0.5)
+        rows = hand.pad_length - self.tip_margin - self.pitch * (np.arange(self.rows) + 0.5)
         cols = self.pitch * (np.arange(self.cols) - (self.cols - 1) / 2.0)
         z, y = np.meshgrid(rows, cols, indexing="ij")
-        x = np.full_like(z, -hand.finger_thickness / 2.0)
+        face = -hand.finger_thickness / 2.0 if isinstance(hand, HandSpec) else 0.0
+        x = np.full_like(z, face)
         return np.stack([x, y, z], axis=-1)
+
+
+def has_taxels(hand: HandModel) -> bool:
+    """Whether the hand's pads carry taxel patches (CLASH's do; a described hand's when its
+    description gives every pad a patch frame)."""
+    return isinstance(hand, HandSpec) or hand.pad_frames is not None
 
 
 def _link_frame(hand: HandBody, link: int) -> tuple[np.ndarray, np.ndarray]:
@@ -101,6 +112,16 @@ def _link_frame(hand: HandBody, link: int) -> tuple[np.ndarray, np.ndarray]:
     return np.array(state[LINK_FRAME_POSITION]), quaternion_to_matrix(state[LINK_FRAME_ORIENTATION])
 
 
+def _patch_frame(hand: HandBody, finger: int, link: int) -> tuple[np.ndarray, np.ndarray]:
+    """World position and rotation matrix of a finger's taxel patch frame."""
+    origin, rotation = _link_frame(hand, link)
+    frames = hand.spec.pad_frames
+    if frames is None:
+        return origin, rotation
+    patch = frames[finger]
+    return origin + rotation @ patch[:3, 3], rotation @ patch[:3, :3]
+
+
 class TactileSensor:
     """Maps fingertip contact points to taxel readings and back to contacts.
 
@@ -108,14 +129,16 @@ class TactileSensor:
     ----------
     spec : TactileSpec
         Layout and sensor model.
-    hand : HandSpec
-        The hand carrying one patch per distal phalanx.
+    hand : HandModel
+        The hand carrying one patch per distal phalanx (or pad); a hand without taxels
+        (:func:`has_taxels`) reads none, and no contacts are rebuilt.
     """
 
-    def __init__(self, spec: TactileSpec, hand: HandSpec) -> None:
+    def __init__(self, spec: TactileSpec, hand: HandModel) -> None:
         self.spec = spec
         self.hand = hand
         self.centers = spec.taxel_centers(hand)
+        self.sensing = has_taxels(hand)
 
     def pad_weights(self, local: np.ndarray) -> np.ndarray | None:
         """Kernel weights (rows, cols) of a point in the distal frame, or None if unsensed."""
@@ -136,8 +159,9 @@ class TactileSensor:
     def ideal_readings(self, hand: HandBody, samples: list[list[ContactPoint]]) -> np.ndarray:
         """Noise-free taxel readings averaged over the given steps of raw contact points
         (:meth:`readings_in` the PyBullet hand's distal link frames)."""
-        frames = ({link: _link_frame(hand, link) for link in self.hand.distal_links}
-                  if samples else {})
+        frames = ({link: _patch_frame(hand, finger, link)
+                   for finger, link in enumerate(self.hand.distal_links)}
+                  if samples and self.sensing else {})
         return self.readings_in(frames, samples)
 
     def readings_in(self, frames: dict[int, tuple[np.ndarray, np.ndarray]],
@@ -200,7 +224,7 @@ class TactileSensor:
             measured = patch_force(taxels[finger], self.centers, self.spec.threshold)
             if measured is None:
                 continue
-            origin, rotation = _link_frame(hand, link)
+            origin, rotation = _patch_frame(hand, finger, link)
             shear_x, shear_y, normal = measured.resultant
             on_pad = np.array([normal, shear_x, shear_y])  # readings back in the link frame
             result.append(Contact(

@@ -8,11 +8,18 @@ a simulator; the factory imports the engine when it builds.
 
 from graspbo.world.build import build_world, perturbed_view
 from graspbo.world.perturbation import PerturbationSpec
-from graspbo.world.spec import ENGINES, HANDS, Engine, ObjectSpec, RobotSpec, WorldSpec
+from graspbo.world.spec import (
+    DESCRIBED_ROBOT_ENGINES,
+    ENGINES,
+    Engine,
+    ObjectSpec,
+    RobotSpec,
+    WorldSpec,
+)
 
 __all__ = [
+    "DESCRIBED_ROBOT_ENGINES",
     "ENGINES",
-    "HANDS",
     "Engine",
     "ObjectSpec",
     "PerturbationSpec",

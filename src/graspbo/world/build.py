@@ -48,15 +48,23 @@ def build_world(spec: WorldSpec) -> Executor:
 
 
 def _pybullet_world(spec: WorldSpec) -> PerturbableExecutor:
-    """The PyBullet executor of ``spec``, unperturbed."""
+    """The PyBullet executor of ``spec``, unperturbed: the robot's hand (generated, or read
+    from its description) free or on its arm."""
+    from graspbo.robots import describe_robot
     from graspbo.sim.executor import SimExecutor
+    from graspbo.sim.mounts import ArmMount, FreeMount, Mount
+    from graspbo.sim.robot_parts import robot_arm, robot_hand
     from graspbo.sim.tactile import TactileSpec
 
     x, y, yaw = spec.object.placement
     tactile = None if spec.taxel_noise is None else TactileSpec(noise_std=spec.taxel_noise)
-    return SimExecutor.build(spec.object.source, spec.robot.mount, sensing=spec.sensing,
-                             tactile=tactile, ycb_dir=spec.object.ycb_dir, seed=spec.seed,
-                             scale=spec.object.scale, object_xy=(x, y), object_yaw=yaw)
+    description = describe_robot(spec.robot.name)
+    mount: Mount = (ArmMount(robot_arm(description)) if spec.robot.mount == "arm"
+                    else FreeMount())
+    return SimExecutor.build(spec.object.source, mount, hand=robot_hand(description),
+                             sensing=spec.sensing, tactile=tactile, ycb_dir=spec.object.ycb_dir,
+                             seed=spec.seed, scale=spec.object.scale, object_xy=(x, y),
+                             object_yaw=yaw)
 
 
 def _mujoco_world(spec: WorldSpec) -> PerturbableExecutor:

@@ -26,7 +26,7 @@ from graspbo.sim.arm.capability_map import CapabilityMap
 from graspbo.sim.arm.robot import Arm, IKSolution
 from graspbo.sim.bullet import CONTACT_LINK_B
 from graspbo.sim.bullet import pybullet as p
-from graspbo.transforms import matrix_to_quaternion
+from graspbo.transforms import invert_transform, matrix_to_quaternion
 
 
 @dataclass(frozen=True)
@@ -110,14 +110,19 @@ class FeasibilityGate:
     settings : FeasibilitySettings
         Threshold, stand-off and steps.
     hand : int, optional
-        Body id of the hand, whose base frame is the palm frame; it is moved with the flange
-        for every check. Its finger joints are left as they are (set the open preshape).
+        Body id of the hand; it is moved with the flange for every check. Its finger joints
+        are left as they are (set the open preshape).
+    palm_offset : ndarray or None
+        The palm frame in the hand's base frame, (4, 4) (:attr:`graspbo.sim.hand_body.HandBody.
+        palm_offset`); ``None``: the base frame is the palm frame.
     """
 
     def __init__(self, arm: Arm, capability_map: CapabilityMap,
                  workbench: list[int] | tuple[int, ...],
-                 settings: FeasibilitySettings | None = None, hand: int | None = None) -> None:
+                 settings: FeasibilitySettings | None = None, hand: int | None = None,
+                 palm_offset: np.ndarray | None = None) -> None:
         self.arm = arm
+        self._base_in_palm = None if palm_offset is None else invert_transform(palm_offset)
         self.map = capability_map
         self.settings = settings or FeasibilitySettings()
         self.workbench = [*workbench, arm.pedestal]
@@ -138,6 +143,8 @@ class FeasibilityGate:
 
     def _put_hand(self, frame: np.ndarray) -> None:
         """Move the hand's palm to the world frame ``frame`` (4, 4)."""
+        if self._base_in_palm is not None:
+            frame = frame @ self._base_in_palm
         p.resetBasePositionAndOrientation(
             self.hand, frame[:3, 3].tolist(), _quaternion(frame), physicsClientId=self.arm.client)
 

@@ -102,6 +102,14 @@ class ArmSpec:
         kinematics), metres; default 0.005.
     angle_tolerance : float
         Largest accepted palm orientation error, radians; default 3 degrees.
+    palm_frame : tuple of float or None
+        The palm frame in the last link's frame, as 16 numbers (a (4, 4) transform, row by
+        row), for a hand whose mount is not a flange offset plus a palm thickness (a described
+        robot's, :mod:`graspbo.sim.robot_parts`); ``None`` (default): :meth:`palm_mount`'s
+        offset and yaw.
+    home : tuple of float or None
+        The configuration every IK query tries first, radians; ``None`` (default): the iiwa's
+        elbow-up :data:`HOME_CONFIGURATION`.
     """
 
     urdf: str = DEFAULT_ARM_URDF
@@ -117,6 +125,8 @@ class ArmSpec:
     ik_rounds: int = 4
     position_tolerance: float = 0.005
     angle_tolerance: float = math.radians(3.0)
+    palm_frame: tuple[float, ...] | None = None
+    home: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         if self.ik_restarts < 1:
@@ -155,6 +165,8 @@ class ArmSpec:
         palm_thickness : float
             Thickness of the hand's palm, metres (``HandSpec.palm_size[2]``).
         """
+        if self.palm_frame is not None:
+            return np.array(self.palm_frame, dtype=float).reshape(4, 4)
         if palm_thickness < 0:
             raise ArmError(f"palm thickness must be >= 0, got {palm_thickness}")
         offset = np.array([0.0, 0.0, self.flange_offset + palm_thickness])
@@ -242,7 +254,8 @@ class Arm:
 
     def _make_seeds(self) -> np.ndarray:
         rng = np.random.default_rng(self.spec.ik_seed)
-        home = np.clip(np.array(HOME_CONFIGURATION[: self.chain.dof]), self.lower, self.upper)
+        preferred = HOME_CONFIGURATION if self.spec.home is None else self.spec.home
+        home = np.clip(np.array(preferred[: self.chain.dof]), self.lower, self.upper)
         if len(home) < self.chain.dof:
             home = np.zeros(self.chain.dof)
         random = rng.uniform(self.lower, self.upper, (self.spec.ik_restarts - 1, self.chain.dof))

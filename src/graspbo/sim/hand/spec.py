@@ -244,6 +244,53 @@ class HandSpec:
         """Per-joint strength multipliers (the finger's), shape (n_joints,)."""
         return np.repeat([f.strength for f in self.fingers], 2).astype(float)
 
+    def joint_stiffness(self, stiffness: float | None) -> np.ndarray:
+        """Per-joint stiffness, N·m/rad, for a strength-1 finger's ``stiffness`` (``None``:
+        :attr:`stiffness`): a finger of strength s gets s times it."""
+        return (self.stiffness if stiffness is None else stiffness) * self.joint_strength
+
+    @property
+    def effort_limits(self) -> np.ndarray:
+        """Per-joint torque limit, N·m: the finger's strength times :attr:`torque_limit`."""
+        return self.torque_limit * self.joint_strength
+
+    def joint_inertias(self) -> np.ndarray:
+        """Inertia about each flexion axis with the finger straight, kg·m², shape (n_joints,).
+
+        The proximal joint carries both phalanges, the distal joint the distal one; each
+        includes the joint armature of every link it moves.
+        """
+        t, lp, ld = self.finger_thickness, self.proximal_length, self.distal_length
+        mp, md, armature = self.proximal_mass, self.distal_mass, self.joint_armature
+        own_p = mp * (t * t + lp * lp) / 12.0 + mp * (lp / 2.0) ** 2 + armature
+        own_d = md * (t * t + ld * ld) / 12.0 + armature
+        distal = own_d + md * (ld / 2.0) ** 2
+        proximal = own_p + own_d + md * (lp + ld / 2.0) ** 2
+        return np.tile(np.array([proximal, distal]), self.n_fingers)
+
+    @property
+    def joint_error_scale(self) -> np.ndarray:
+        """What one radian of joint error is on each joint: 1 (every joint turns)."""
+        return np.ones(self.n_joints)
+
+    @property
+    def revolute(self) -> tuple[bool, ...]:
+        """Whether each joint turns: all of CLASH's do."""
+        return (True,) * self.n_joints
+
+    #: One contact per fingertip link (:meth:`graspbo.sim.contact_average.ContactAverage.
+    #: link_contacts`): CLASH's rounded fingertips touch at a point.
+    contact_cell = None
+
+    #: Every finger's taxel patch frame in its distal link: ``None``, the link's own frame
+    #: (:mod:`graspbo.sim.tactile`'s convention is this hand's distal geometry).
+    pad_frames = None
+
+    @property
+    def pad_length(self) -> float:
+        """Length of the pad a taxel patch lies on (the distal phalanx), metres."""
+        return self.distal_length
+
     def link_finger(self, link_index: int) -> int | None:
         """Finger index of a PyBullet link index (``None`` for the palm, index -1)."""
         return None if link_index < 0 else link_index // 2

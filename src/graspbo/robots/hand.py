@@ -1,0 +1,249 @@
+"""A hand read from a robot description: what the simulation needs of any hand.
+
+:class:`DescribedHand` answers the same questions as the generated CLASH's
+:class:`graspbo.sim.hand.spec.HandSpec` (joints and their order, fingers and their pads, the
+closing law's stiffness, efforts, inertias and postures, the palm frame, the finger length),
+from a :class:`~graspbo.robots.description.RobotDescription`. Its URDF is the hand's subtree of
+the description's URDF, written once per description into the cache; an engine loads it with
+its fixed links merged into their moving parents, so body link ``j`` is hand joint ``j``'s
+child, as on the generated hand.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from graspbo.cache import cache_dir
+from graspbo.files import atomic_write
+from graspbo.robots.description import HandDescription, RobotDescription
+from graspbo.robots.urdf_tree import RobotDescriptionError, UrdfJoint, UrdfTree
+
+
+@dataclass(frozen=True, eq=False)
+class DescribedHand:
+    """A hand of a robot description, in the form the simulation reads a hand.
+
+    Build one with :meth:`from_description`. Link indices are those of the loaded body: -1 the
+    palm (the hand's root link), ``j`` the child of hand joint ``j``.
+
+    Attributes
+    ----------
+    name : str
+        The robot's name.
+    urdf : Path
+        The hand's own URDF (the description's subtree, meshes by absolute path).
+    joint_names, link_names : tuple of str
+        The moving joints in body order and the links they carry.
+    kinds : tuple of str
+        ``"revolute"``, ``"prismatic"`` or ``"continuous"`` per joint.
+    lower_limits, upper_limits, preshape_angles, target_angles : ndarray
+        Joint limits and the open and closed postures, shape (n_joints,).
+    joint_stiffness_nominal, effort_limits, inertias : ndarray
+        Spring stiffness, effort limit and the inertia (or mass, for a prismatic joint) each
+        joint moves, shape (n_joints,).
+    finger_of_joint : tuple of int
+        The finger each joint moves.
+    distal_links : tuple of int
+        The pad link of every finger.
+    pad_frames : tuple of ndarray or None
+        Every finger's taxel patch frame in its pad link (None: the hand has no taxels).
+    pad_length : float
+        The shortest pad's patch length, metres.
+    palm : ndarray, shape (4, 4)
+        The palm frame in the root link's frame.
+    """
+
+    name: str
+    urdf: Path
+    joint_names: tuple[str, ...]
+    link_names: tuple[str, ...]
+    kinds: tuple[str, ...]
+    lower_limits: np.ndarray
+    upper_limits: np.ndarray
+    preshape_angles: np.ndarray
+    target_angles: np.ndarray
+    joint_stiffness_nominal: np.ndarray
+    effort_limits: np.ndarray
+    inertias: np.ndarray
+    finger_of_joint: tuple[int, ...]
+    distal_links: tuple[int, ...]
+    pad_frames: tuple[np.ndarray, ...] | None
+    pad_length: float
+    palm: np.ndarray
+    finger_length: float
+    closing_speed: float
+    damping_ratio: float
+    lateral_friction: float
+    base_max_force: float
+    #: The described stiffnesses are the nominal; a pose's stiffness scales them.
+    stiffness: float = 1.0
+    #: Edge of the cells a pad's contact is reported in, metres: one contact per pad and
+    #: cell, so a flat pad pressed along a line or a patch resists torsion as it does.
+    contact_cell: float | None = 0.01
+    #: Only built once the MuJoCo model of a described hand is written.
+    engines: tuple[str, ...] = ("pybullet",)
+
+    @classmethod
+    def from_description(cls, description: RobotDescription) -> DescribedHand:
+        """The hand of ``description`` (its URDF part written to the cache).
+
+        Raises
+        ------
+        RobotDescriptionError
+            The description's hand is generated (use its generator), or its URDF part cannot
+            be written.
+        """
+        hand = description.hand
+        if hand.generated is not None or hand.root is None or hand.palm is None:
+            raise RobotDescriptionError(f"robot {description.name!r}: its hand is generated")
+        tree = description.tree()
+        links = tree.subtree(hand.root)
+        joints = [tree.joints[drive.name] for drive in hand.joints]
+        index = {joint.name: j for j, joint in enumerate(joints)}
+        finger_of_joint = [0] * len(joints)
+        for f, finger in enumerate(hand.fingers):
+            for name in finger.joints:
+                finger_of_joint[index[name]] = f
+        pads, frames = [], []
+        for finger in hand.fingers:
+            link, offset = _moving_ancestor(tree, finger.pad, hand.root)
+            if link == hand.root:
+                raise RobotDescriptionError(f"robot {description.name!r}: pad {finger.pad!r} "
+                                            "is fixed to the palm")
+            pads.append(next(j for j, joint in enumerate(joints) if joint.child == link))
+            if finger.pad_frame is not None:
+                frames.append(offset @ finger.pad_frame)
+        if frames and len(frames) != len(hand.fingers):
+            raise RobotDescriptionError(f"robot {description.name!r}: give every finger a "
+                                        "pad_frame, or none")
+        return cls(
+            name=description.name,
+            urdf=_write_part(tree, links, description),
+            joint_names=tuple(joint.name for joint in joints),
+            link_names=tuple(joint.child for joint in joints),
+            kinds=tuple(joint.kind for joint in joints),
+            lower_limits=np.array([_bound(j.lower, -np.pi) for j in joints]),
+            upper_limits=np.array([_bound(j.upper, np.pi) for j in joints]),
+            preshape_angles=np.array([drive.open for drive in hand.joints]),
+            target_angles=np.array([drive.closed for drive in hand.joints]),
+            joint_stiffness_nominal=np.array([drive.stiffness for drive in hand.joints]),
+            effort_limits=np.array([drive.limit for drive in hand.joints]),
+            inertias=np.array([_moved_inertia(tree, joint) for joint in joints])
+            + hand.armature,
+            finger_of_joint=tuple(finger_of_joint),
+            distal_links=tuple(pads),
+            pad_frames=tuple(frames) if frames else None,
+            pad_length=min(finger.pad_length for finger in hand.fingers),
+            palm=hand.palm,
+            finger_length=hand.finger_length,
+            closing_speed=hand.closing_speed,
+            damping_ratio=hand.damping_ratio,
+            lateral_friction=hand.lateral_friction,
+            base_max_force=hand.hold_force,
+        )
+
+    # ------------------------------------------------------------------ what a hand answers
+    @property
+    def n_joints(self) -> int:
+        """Number of hand joints."""
+        return len(self.joint_names)
+
+    @property
+    def n_fingers(self) -> int:
+        """Number of fingers."""
+        return len(self.distal_links)
+
+    @property
+    def palm_size(self) -> tuple[float, float, float]:
+        """Not a box: the palm's depth is its frame's offset along the root's z."""
+        return (0.0, 0.0, float(self.palm[2, 3]))
+
+    @property
+    def joint_strength(self) -> np.ndarray:
+        """Per-joint multipliers of :attr:`stiffness`: the described stiffnesses."""
+        return self.joint_stiffness_nominal
+
+    @property
+    def joint_error_scale(self) -> np.ndarray:
+        """What one radian of joint error is on each joint: 1 on a revolute joint, the finger
+        length (metres: the arc at the fingertip) on a prismatic one."""
+        return np.array([self.finger_length if kind == "prismatic" else 1.0
+                         for kind in self.kinds])
+
+    @property
+    def revolute(self) -> tuple[bool, ...]:
+        """Whether each joint turns (its error turns the contact normals too)."""
+        return tuple(kind != "prismatic" for kind in self.kinds)
+
+    def joint_stiffness(self, stiffness: float | None) -> np.ndarray:
+        """Per-joint spring stiffness for a pose's ``stiffness`` (a multiplier of the
+        described ones; ``None``: 1)."""
+        return (self.stiffness if stiffness is None else stiffness) * self.joint_strength
+
+    def joint_inertias(self) -> np.ndarray:
+        """Inertia (kg·m², or kg on a prismatic joint) each joint moves, with the armature."""
+        return self.inertias
+
+    def link_finger(self, link_index: int) -> int | None:
+        """Finger of a body link index (``None`` for the palm, -1)."""
+        return None if link_index < 0 else self.finger_of_joint[link_index]
+
+    def link_name(self, link_index: int) -> str:
+        """Name of a body link index (-1 is the palm)."""
+        return "palm" if link_index < 0 else self.link_names[link_index]
+
+    def __repr__(self) -> str:
+        """The identity of the hand in caches (its robot and URDF part)."""
+        return f"DescribedHand({self.name!r}, {self.urdf.name!r})"
+
+
+def _bound(value: float | None, default: float) -> float:
+    return default if value is None else value
+
+
+def _moving_ancestor(tree: UrdfTree, link: str, root: str) -> tuple[str, np.ndarray]:
+    """The nearest link at or above ``link`` that a moving joint carries (or the root), and
+    ``link``'s frame in it: where an engine merging fixed links puts ``link``."""
+    frame = np.eye(4)
+    while link != root:
+        joint = tree.parent_joint(link)
+        if joint is None or joint.moving:
+            break
+        frame = joint.origin @ frame
+        link = joint.parent
+    return link, frame
+
+
+def _moved_inertia(tree: UrdfTree, joint: UrdfJoint) -> float:
+    """The mass (prismatic) or the inertia about the axis (revolute) a joint moves."""
+    mass, centre, inertia = tree.moved_mass(joint)
+    if joint.kind == "prismatic":
+        return mass
+    axis = joint.axis
+    about_joint = inertia + mass * (centre @ centre * np.eye(3) - np.outer(centre, centre))
+    return float(axis @ about_joint @ axis)
+
+
+def _write_part(tree: UrdfTree, links: list[str], description: RobotDescription) -> Path:
+    """The hand's URDF part in the cache (written once per description)."""
+    path = cache_dir() / "robots" / f"{description.name}-{description.digest}-hand.urdf"
+    if not path.is_file():
+        try:
+            atomic_write(path, tree.part_urdf(links, f"{description.name}_hand"))
+        except OSError as error:
+            raise RobotDescriptionError(f"cannot write {path}: {error}") from None
+    return path
+
+
+def hand_description(hand: DescribedHand | HandDescription) -> str:
+    """One line about a hand, for people."""
+    if isinstance(hand, DescribedHand):
+        return (f"{hand.n_fingers} fingers, {hand.n_joints} joints "
+                f"({', '.join(sorted(set(hand.kinds)))}), finger length {hand.finger_length} m")
+    return f"generated ({hand.generated})"
+
+
+__all__ = ["DescribedHand", "hand_description"]
