@@ -39,16 +39,23 @@ class ContactRecord:
     all_contacts: tuple[Contact, ...]
     true_jacobian: np.ndarray | None
     tactile_jacobian: np.ndarray | None
-    taxels: np.ndarray
-    true_contact_points: int
-    tactile_contact_points: int
+    taxels: np.ndarray | None
+    true_contact_points: int | None
+    tactile_contact_points: int | None
 
 
 def record_contacts(hand: HandBody, tactile: TactileSensor, accumulator: ContactAccumulator,
                     rng: np.random.Generator) -> ContactRecord:
-    """Read the accumulated contacts of a closed hand and what its taxels sense of them."""
+    """Read the accumulated contacts of a closed hand and what its taxels sense of them (a
+    hand without taxels senses nothing: no readings, and ``n_c`` counts its contacts)."""
     true_contacts = accumulator.contacts(hand, hand.spec.distal_links)
     all_contacts = accumulator.contacts(hand)
+    if not tactile.sensing:
+        return ContactRecord(
+            true_contacts=tuple(true_contacts), tactile_contacts=(),
+            all_contacts=tuple(all_contacts),
+            true_jacobian=contact_jacobian(hand, true_contacts), tactile_jacobian=None,
+            taxels=None, true_contact_points=None, tactile_contact_points=None)
     ideal = tactile.ideal_readings(hand, accumulator.samples)
     taxels = tactile.sense(ideal, rng)
     tactile_contacts = tactile.contacts(hand, taxels)
