@@ -84,6 +84,9 @@ def summary_table(summary: RunSummary) -> Table:
     source = summary.get("object_source")
     if source:  # a file's path, or where a catalogue object comes from
         table.add_row("object", source if "/" in source else f"{summary['object']} ({source})")
+    robot = ((summary.get("world") or {}).get("robot") or {}).get("name")
+    if robot is not None:
+        table.add_row("robot", f"{robot} ({summary['mode']})")
     table.add_row("answer", answer_text(answer))
     for row in pose_rows(answer["pose"]):
         table.add_row(*row)
