@@ -14,6 +14,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from graspbo.choices import Mode
 from graspbo.cli.app import app, fail
 from graspbo.cli.interruptions import interrupted
+from graspbo.robots.catalogue import DEFAULT_ROBOT
 from graspbo.world.spec import Engine
 
 if TYPE_CHECKING:  # the experiments package is imported when the command runs
@@ -63,6 +64,9 @@ def campaign(
     dask: str | None = typer.Option(None, help="Run on the Dask scheduler at this address."),
     engine: Engine = typer.Option("pybullet", help="The physics engine of every world of the "
                                                    "campaign."),
+    robot: str = typer.Option(DEFAULT_ROBOT, help="The robot of every world of the campaign: "
+                                                  "a built-in robot (graspbo robots list) or "
+                                                  "a robot description file (.toml)."),
     seed: int = typer.Option(0, help="Campaign seed."),
     weights: str | None = typer.Option(None, help="real: Q_m weights w1,w2,w3,w4."),
     transfer: str | None = typer.Option(None, help="real: take the Q_m weights from this "
@@ -95,7 +99,7 @@ def campaign(
         spec = CampaignSpec(preset, name=name, seed=seed, reps=reps, n_init=init,
                             iterations=iterations, objects=_objects(objects), mode=mode,
                             weights=chosen, ycb_dir=None if ycb_dir is None else str(ycb_dir),
-                            engine=engine)
+                            engine=engine, robot=robot)
         backend = _backend(workers, dask)
     except (ValueError, StoreError) as error:
         raise fail(str(error)) from None

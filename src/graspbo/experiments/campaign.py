@@ -3,7 +3,7 @@
 A campaign named ``NAME`` lives in a run store as
 
 - a run ``NAME`` of kind ``"campaign"`` holding its settings (preset, seed, budget, mode,
-  perturbation), and no trials;
+  perturbation, and the engine and robot where they are not the defaults), and no trials;
 - one run ``NAME/<object>/<cell>/rNN`` per optimization (kind ``"optimize"``, its config's
   ``extra`` naming the campaign, cell and repetition), with its lift tests in
   ``.../lift-real`` and ``.../lift-touching`` (kind ``"lift"``, one trial per lift: y = 1 on
@@ -47,9 +47,10 @@ from graspbo.experiments.worlds import ideal_world, perturbed_world, world_recor
 from graspbo.optimize import OptimizeConfig
 from graspbo.optimize.config import Mode, ObjectiveKind, settings_differences
 from graspbo.outcome import Sensing
+from graspbo.robots import DEFAULT_ROBOT
 from graspbo.store import RunStore, SessionRecord
 from graspbo.validation import choice
-from graspbo.world import PerturbationSpec
+from graspbo.world import ObjectSpec, PerturbationSpec, RobotSpec, WorldSpec
 from graspbo.world.spec import ENGINES, Engine
 
 ResultCallback = Callable[[TaskResult, int, int], None]
@@ -93,6 +94,16 @@ class CampaignSpec:
         Directory of the YCB models.
     engine : {"pybullet", "mujoco"}
         The physics engine of every world of the campaign, default PyBullet.
+    robot : str
+        The robot of every world of the campaign: a built-in name
+        (:func:`graspbo.robots.builtin_robots`) or a robot description file; default the
+        paper's CLASH (:data:`graspbo.robots.DEFAULT_ROBOT`).
+
+    Raises
+    ------
+    ValueError
+        A setting is invalid: among them an unknown robot, a robot without an arm for a cell
+        in arm mode, or a described robot in an engine that does not build it.
     """
 
     preset: str
@@ -107,6 +118,7 @@ class CampaignSpec:
     perturbation: dict[str, Any] | None = None
     ycb_dir: str | None = None
     engine: Engine = "pybullet"
+    robot: str = DEFAULT_ROBOT
 
     def __post_init__(self) -> None:
         get_preset(self.preset)
@@ -125,6 +137,19 @@ class CampaignSpec:
             raise ValueError("objects must name at least one object")
         spec = PerturbationSpec.from_dict(self.perturbation or {})
         object.__setattr__(self, "perturbation", spec.as_dict())
+        self._check_robot()
+
+    def _check_robot(self) -> None:
+        """Refuse, before any world is built, a robot no cell's world can have (the worlds
+        themselves check it again: :class:`graspbo.world.RobotSpec`, :class:`WorldSpec`)."""
+        if not isinstance(self.robot, str) or not self.robot:
+            raise ValueError(f"robot must be a built-in robot name or a description file, got "
+                             f"{self.robot!r}")
+        cells = get_preset(self.preset).cells(self.objects, mode=self.mode,
+                                              weights=self.weights)
+        for mode in sorted({choice("mode", cell.mode, _MODES) for cell in cells}):
+            WorldSpec(ObjectSpec(cells[0].object), RobotSpec(name=self.robot, mount=mode),
+                      engine=self.engine)
 
     @property
     def budget(self) -> tuple[int, int, int]:
@@ -136,7 +161,8 @@ class CampaignSpec:
 
     def default_name(self) -> str:
         """The preset's name, with the budget when init or iterations are overridden, the mode
-        when it is, and the engine when it is not PyBullet."""
+        when it is, the robot when it is not the CLASH (its file's stem for a description file)
+        and the engine when it is not PyBullet."""
         preset = get_preset(self.preset)
         _reps, n_init, iterations = self.budget
         name = self.preset
@@ -144,6 +170,8 @@ class CampaignSpec:
             name += f"-{n_init}+{iterations}"
         if self.mode is not None:
             name += f"-{self.mode}"
+        if self.robot != DEFAULT_ROBOT:
+            name += f"-{Path(self.robot).stem}"
         if self.engine != "pybullet":
             name += f"-{self.engine}"
         return name
@@ -162,7 +190,8 @@ class CampaignSpec:
                 "weights": None if self.weights is None else list(self.weights),
                 "perturbation": self.perturbation, "ycb_dir": self.ycb_dir,
                 # named only where it is not the default, so stored campaigns still resume
-                **({} if self.engine == "pybullet" else {"engine": self.engine})}
+                **({} if self.engine == "pybullet" else {"engine": self.engine}),
+                **({} if self.robot == DEFAULT_ROBOT else {"robot": self.robot})}
 
 
 def plan(spec: CampaignSpec) -> list[Task]:
@@ -188,15 +217,17 @@ def _task(spec: CampaignSpec, name: str, cell: Cell, rep: int, n_init: int,
     if cell.world == "perturbed" or cell.lift_real or cell.lift_trials:
         real = perturbed_world(cell.object, mode,
                                PerturbationSpec.from_dict(spec.perturbation or {}),
-                               spec.ycb_dir, world_seed(spec.seed, cell.object), spec.engine)
+                               spec.ycb_dir, world_seed(spec.seed, cell.object), spec.engine,
+                               spec.robot)
     optimized_in = real if cell.world == "perturbed" else ideal_world(
-        cell.object, mode, sensing, spec.ycb_dir, seed, spec.engine)
+        cell.object, mode, sensing, spec.ycb_dir, seed, spec.engine, spec.robot)
     assert optimized_in is not None
     run = f"{name}/{cell.key}/r{rep:02d}"
     config = OptimizeConfig(
         object=cell.object, mode=mode, objective=objective,
         weights=cell.weights, n_init=n_init, iterations=iterations, seed=seed,
         sensing=sensing, ycb_dir=spec.ycb_dir, lift_best=False, engine=spec.engine,
+        robot=spec.robot,
         # The paper's cells use its plain BO, where an infeasible pose costs a trial and
         # scores 0; their robust twins the default search.
         strategy=choice("strategy", cell.strategy, _STRATEGIES),
@@ -373,6 +404,7 @@ def campaign_spec_from_record(record: dict[str, Any], **overrides: Any) -> Campa
     weights = record.get("weights")
     values["weights"] = None if weights is None else tuple(weights)
     values["engine"] = record.get("engine", "pybullet")
+    values["robot"] = record.get("robot", DEFAULT_ROBOT)
     values.update(overrides)
     return CampaignSpec(**values)
 

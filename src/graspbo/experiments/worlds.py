@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 from graspbo.choices import Mode
 from graspbo.executor import Executor
 from graspbo.outcome import Sensing
+from graspbo.robots import DEFAULT_ROBOT
 from graspbo.world import ObjectSpec, PerturbationSpec, RobotSpec, WorldSpec, build_world
 from graspbo.world.spec import Engine
 
@@ -28,19 +29,20 @@ if TYPE_CHECKING:
 
 def ideal_world(obj: str, mode: Mode, sensing: Sensing = "ideal",
                 ycb_dir: str | None = None, seed: int = 0,
-                engine: Engine = "pybullet") -> WorldSpec:
-    """The simulation as it is, of ``obj`` with the hand in ``mode``, in ``engine``."""
-    return WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), RobotSpec(mount=mode), engine=engine,
-                     sensing=sensing, seed=seed)
+                engine: Engine = "pybullet", robot: str = DEFAULT_ROBOT) -> WorldSpec:
+    """The simulation as it is, of ``obj`` with ``robot``'s hand in ``mode``, in ``engine``."""
+    return WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), RobotSpec(name=robot, mount=mode),
+                     engine=engine, sensing=sensing, seed=seed)
 
 
 def perturbed_world(obj: str, mode: Mode, perturbation: PerturbationSpec,
                     ycb_dir: str | None = None, seed: int = 0,
-                    engine: Engine = "pybullet") -> WorldSpec:
-    """The simulation of ``obj`` in ``engine`` seen through ``perturbation``: sensed through
-    the taxels, with the perturbation's taxel noise, its draws seeded by ``seed``."""
-    return WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), RobotSpec(mount=mode), engine=engine,
-                     sensing="tactile", taxel_noise=perturbation.taxel_noise,
+                    engine: Engine = "pybullet", robot: str = DEFAULT_ROBOT) -> WorldSpec:
+    """The simulation of ``obj`` with ``robot``'s hand in ``mode``, in ``engine``, seen through
+    ``perturbation``: sensed through the taxels, with the perturbation's taxel noise, its draws
+    seeded by ``seed``."""
+    return WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), RobotSpec(name=robot, mount=mode),
+                     engine=engine, sensing="tactile", taxel_noise=perturbation.taxel_noise,
                      perturbation=perturbation, seed=seed)
 
 
@@ -48,7 +50,8 @@ def world_record(spec: WorldSpec) -> dict[str, Any]:
     """How a campaign's optimization stores its world (``extra["world"]``): the flat record
     campaigns have always stored (``kind``, ``object``, ``mode``, ``sensing``, ``ycb_dir``,
     ``seed``, ``perturbation``), so stored campaigns resume, with ``engine`` when it is not
-    PyBullet; the seed of an ideal world is the optimization's own, not stored."""
+    PyBullet and ``robot`` when it is not the CLASH (:data:`graspbo.robots.DEFAULT_ROBOT`); the
+    seed of an ideal world is the optimization's own, not stored."""
     perturbed = spec.perturbation is not None
     record = {"kind": "perturbed" if perturbed else "ideal", "object": spec.object.source,
               "mode": spec.robot.mount, "sensing": spec.sensing, "ycb_dir": spec.object.ycb_dir,
@@ -56,6 +59,8 @@ def world_record(spec: WorldSpec) -> dict[str, Any]:
               "perturbation": spec.perturbation.as_dict() if spec.perturbation else {}}
     if spec.engine != "pybullet":  # the engine is named only where it is not the default
         record["engine"] = spec.engine
+    if spec.robot.name != DEFAULT_ROBOT:  # so is the robot
+        record["robot"] = spec.robot.name
     return record
 
 
@@ -69,12 +74,13 @@ def world_from_record(record: dict[str, Any], seed: int = 0) -> WorldSpec:
     """
     try:
         engine = record.get("engine", "pybullet")
+        robot = record.get("robot", DEFAULT_ROBOT)
         if record["kind"] == "perturbed":
             return perturbed_world(record["object"], record["mode"],
                                    PerturbationSpec.from_dict(record["perturbation"]),
-                                   record.get("ycb_dir"), int(record["seed"]), engine)
+                                   record.get("ycb_dir"), int(record["seed"]), engine, robot)
         return ideal_world(record["object"], record["mode"], record.get("sensing", "ideal"),
-                           record.get("ycb_dir"), seed, engine)
+                           record.get("ycb_dir"), seed, engine, robot)
     except (KeyError, TypeError) as error:
         raise ValueError(f"not a stored world: {error}") from None
 
