@@ -44,7 +44,9 @@ from graspbo.experiments.intervals import Interval, proportion_difference
 from graspbo.experiments.lift_data import FRESH_RUN
 from graspbo.experiments.results import mean_ci
 from graspbo.optimize import OptimizeConfig
+from graspbo.robots import DEFAULT_ROBOT
 from graspbo.sim.objects.catalogue import catalogue_names
+from graspbo.world import RobotSpec
 
 OBJECTS = ("chips_can", "ycb_mug", "mustard_bottle", "lego_duplo", "power_drill")
 OBJECT_FILES = (".urdf", ".obj", ".stl")
@@ -91,13 +93,15 @@ class Job:
     check: CheckTest
     mode: Mode
     store: str | None
+    robot: str = DEFAULT_ROBOT
 
     @property
     def name(self) -> str:
         """The run's name in a shared store (unique per job of one invocation)."""
         label = Path(self.object).stem if self.object.endswith(OBJECT_FILES) else self.object
         weights = "w" + self.weights.replace(",", "_").replace(".", "p")
-        return f"{label}-{self.strategy}-{weights}-{self.check}-s{self.seed}"
+        robot = "" if self.robot == DEFAULT_ROBOT else f"{Path(self.robot).stem}-"
+        return f"{robot}{label}-{self.strategy}-{weights}-{self.check}-s{self.seed}"
 
 
 @dataclass(frozen=True)
@@ -120,7 +124,7 @@ def one_run(job: Job) -> AnswerLifts:
     from graspbo.optimize.robustness import perturbed_world
     from graspbo.store import RunStore, TrialRecord
 
-    config = OptimizeConfig(object=job.object, mode=job.mode, seed=job.seed,
+    config = OptimizeConfig(object=job.object, mode=job.mode, seed=job.seed, robot=job.robot,
                             strategy=job.strategy, ycb_dir=job.ycb_dir,
                             robustness_candidates=job.candidates,
                             robustness_extension=job.extension, check_test=job.check,
@@ -348,6 +352,8 @@ def main() -> None:
                         help="the robustness check's tests, comma-separated subset of "
                              f"{','.join(CHECK_TESTS)} (default lift)")
     parser.add_argument("--mode", choices=("arm", "free"), default="arm")
+    parser.add_argument("--robot", default=DEFAULT_ROBOT,
+                        help="a built-in robot (graspbo robots list) or a description file")
     parser.add_argument("--store", type=Path, default=None,
                         help="keep every run in this run store (default: none kept)")
     parser.add_argument("--tables-from", type=Path, default=None,
@@ -384,8 +390,12 @@ def main() -> None:
     mode: Mode = "free" if args.mode == "free" else "arm"
     store = None if args.store is None else str(args.store)
     seeds = range(args.first_seed, args.first_seed + args.seeds)
+    try:
+        RobotSpec(name=args.robot, mount=mode)
+    except ValueError as error:
+        parser.error(str(error))
     jobs = [Job(obj, strategy, seed, args.ycb_dir, args.candidates, args.extend, weights,
-                check, mode, store)
+                check, mode, store, args.robot)
             for seed in seeds for obj in objects for strategy in strategies
             for weights in weightings for check in checks]
     start = time.perf_counter()
@@ -399,7 +409,7 @@ def main() -> None:
                f"{platform.python_version()}, load average {os.getloadavg()[0]:.1f} at the "
                f"end; {len(jobs)} runs in {(time.perf_counter() - start) / 60:.1f} min with "
                f"{args.workers} workers")
-    text = (f"{mode.capitalize()} mode, y_gr (Q_m weights {' and '.join(weightings)}), YCB "
+    text = (f"Robot {args.robot}, {mode} mode, y_gr (Q_m weights {' and '.join(weightings)}), YCB "
             f"meshes, 20 + 50 trials (extension "
             f"{args.extend}), seeds {seeds.start}-{seeds.stop - 1}, "
             f"check {' and '.join(checks)}, "

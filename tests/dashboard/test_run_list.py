@@ -51,6 +51,22 @@ def test_rows_name_object_mode_strategy_and_state(store: Path) -> None:
     assert rows["robot-study"]["state"] == "running"  # no owner: a study waits for a robot
 
 
+def test_rows_name_the_robot_the_paper_s_for_runs_stored_before_robots_were_data(
+        tmp_path: Path) -> None:
+    from graspbo.store import RunStore
+
+    path = tmp_path / "runs.db"
+    with RunStore(path) as writing:
+        writing.create_run("old", {"kind": "optimize", "object": "mug", "mode": "free"})
+        writing.create_run("panda", {"kind": "optimize", "object": "mug", "mode": "arm",
+                                     "robot": "panda"})
+        writing.create_run("study", {"kind": "study"})
+    rows = {r["name"]: r for r in TestClient(create_app(path)).get("/api/runs")
+            .json()["runs"]}
+    assert (rows["old"]["robot"], rows["panda"]["robot"], rows["study"]["robot"]) == (
+        "clash", "panda", None)
+
+
 def test_runs_compared_each_and_grouped_with_the_reports_band(store: Path) -> None:
     client = TestClient(create_app(store))
     names = ["drill-arm", "drill-arm-2", "drill-arm-3", "mug-free"]

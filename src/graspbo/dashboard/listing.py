@@ -2,7 +2,7 @@
 
 A run's robustness check (the child run ``<run>/robustness``) is no row of its own: its
 parent's row carries it, as the lifts of the parent's answer. Each row names the run's
-object, mode and strategy (what the list filters by) and its state, which tells a run whose
+object, robot, mode and strategy (what the list filters by) and its state, which tells a run whose
 process is gone (``interrupted``, ``stale``) from one that runs.
 """
 
@@ -14,10 +14,11 @@ from graspbo.dashboard.answers import AnswerCache
 from graspbo.dashboard.kinds import CAMPAIGN_KIND, campaign_of, check_parent, run_kind
 from graspbo.dashboard.views import RunCache
 from graspbo.optimize.summary_record import AnswerRecord
+from graspbo.robots.catalogue import DEFAULT_ROBOT
 from graspbo.store import RunReader, RunRecord
 
 #: The settings of a run's config the list shows and filters by.
-SETTINGS = ("object", "mode", "strategy")
+SETTINGS = ("object", "robot", "mode", "strategy")
 
 
 def _check(answer: AnswerRecord | None, check: RunRecord | None) -> dict[str, Any] | None:
@@ -35,6 +36,8 @@ def _row(store: RunReader, run: RunRecord, check: RunRecord | None, campaign: st
     best = cache.best(store, run)
     state = run.state
     settings = {key: run.config.get(key) for key in SETTINGS}
+    if settings["robot"] is None and run_kind(run) == "optimize":
+        settings["robot"] = DEFAULT_ROBOT  # stored before robots were data: the paper's CLASH
     answer = answers.answer(store, run, check) if check is not None else None
     return {
         "name": run.name, "kind": run_kind(run), "status": run.status,

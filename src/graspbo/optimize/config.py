@@ -24,7 +24,7 @@ from graspbo.choices import (
 )
 from graspbo.grasp import LIFT_WEIGHTS, QualityWeights
 from graspbo.optimize.parts import CheckSpec, ScoringSpec, SearchSpec
-from graspbo.robots.catalogue import DEFAULT_ROBOT
+from graspbo.robots.catalogue import DEFAULT_ROBOT, robot_key
 from graspbo.world.spec import Engine, ObjectSpec, RobotSpec, WorldSpec
 
 #: Largest finger stiffness of a run, N·m/rad: the simulated hand's closing law was checked to
@@ -89,7 +89,8 @@ class OptimizeConfig:
         carry (:mod:`graspbo.sim.transport`).
     robot : str
         The robot: a built-in name (:func:`graspbo.robots.builtin_robots`; default
-        ``"clash"``, the paper's CLASH on the KUKA iiwa) or a robot description file.
+        ``"clash"``, the paper's CLASH on the KUKA iiwa) or a robot description file (stored
+        as its absolute path, :func:`graspbo.robots.catalogue.robot_key`).
     robustness_candidates, robustness_attempts : int
         After the run, the best ``robustness_candidates`` distinct force-closure grasps are
         lifted ``robustness_attempts`` times each in a perturbed world and the one lifting most
@@ -147,6 +148,7 @@ class OptimizeConfig:
             if isinstance(value, bool) or int(value) != value or value < 0:
                 raise ValueError(f"{name.replace('_', ' ')} must be an integer >= 0, got "
                                  f"{value}")
+        object.__setattr__(self, "robot", robot_key(self.robot))
         # the parts check the object, its placement, the engine, the sensing (world) and the
         # budget, the seed and the search's choices (search)
         object.__setattr__(self, "object_pose", self.world.object.placement)

@@ -37,6 +37,19 @@ def robot_source(robot: str) -> Path:
                                 f"({', '.join(builtin_robots())}) nor a description file")
 
 
+def robot_key(robot: str) -> str:
+    """How a run stores ``robot``: a built-in's name, or its description file's absolute path
+    (so the run resumes, and its world is rebuilt, from any directory).
+
+    Raises
+    ------
+    RobotDescriptionError
+        See :func:`robot_source`.
+    """
+    path = robot_source(robot)
+    return path.stem if path.parent == BUILTIN_DIR else str(path)
+
+
 @lru_cache(maxsize=32)
 def _load(path: Path, stamp: float) -> RobotDescription:
     return load_description(path)
@@ -55,4 +68,5 @@ def describe_robot(robot: str) -> RobotDescription:
     return _load(path, path.stat().st_mtime)
 
 
-__all__ = ["BUILTIN_DIR", "DEFAULT_ROBOT", "builtin_robots", "describe_robot", "robot_source"]
+__all__ = ["BUILTIN_DIR", "DEFAULT_ROBOT", "builtin_robots", "describe_robot", "robot_key",
+           "robot_source"]

@@ -1,7 +1,7 @@
 // The list page: campaigns, studies and runs of the store with their settings, state, best y
 // and answer, refreshed every second. "?campaign=NAME" lists that campaign's runs; a
-// campaign's name leads to its page (tables and plots). Runs are filtered by object, mode and
-// strategy; the ticked ones are compared on one chart or downloaded as CSV.
+// campaign's name leads to its page (tables and plots). Runs are filtered by object, robot,
+// mode and strategy; the ticked ones are compared on one chart or downloaded as CSV.
 "use strict";
 
 (() => {
@@ -13,7 +13,7 @@
     href: `campaign?name=${encodeURIComponent(name)}`, text: name });
   const campaignRunsLink = (name) => element("a", {
     href: `./?campaign=${encodeURIComponent(name)}`, text: "runs" });
-  const SETTINGS = ["object", "mode", "strategy"];
+  const SETTINGS = ["object", "robot", "mode", "strategy"];
 
   let texts = new Map(); // run or campaign name -> its state's phrase
   const stateCell = (label, row) => state(label, texts.get(row[0]) || "");
@@ -37,6 +37,7 @@
   const RUN_COLUMNS = [
     { key: "name", label: "run", cell: runLink },
     { key: "object", label: "object" },
+    { key: "robot", label: "robot" },
     { key: "mode", label: "mode" },
     { key: "strategy", label: "strategy" },
     { key: "kind", label: "kind" },
