@@ -113,8 +113,9 @@ def optimize(
     seed: int = typer.Option(0, help="Seed of the optimization."),
     sensing: SensingKind = typer.Option("ideal", help="Contacts from the simulator (ideal) or "
                                                       "the taxels (tactile)."),
-    stiffness: float | None = typer.Option(None, help="Finger stiffness, N·m/rad, above 0 and "
-                                                      "at most 2."),
+    stiffness: float | None = typer.Option(None, help="Finger stiffness above 0 and at most 2: "
+                                                      "N·m/rad on CLASH, a multiplier of a "
+                                                      "described hand's stiffnesses."),
     space: SpaceKind = typer.Option("pose", help="pose (x, y, z, roll) or pose+stiffness."),
     optimizer: OptimizerKind = typer.Option("bo", help="Bayesian optimization or a baseline."),
     store: Path = typer.Option(Path("runs.db"), envvar=STORE_ENV, help="Run store (SQLite)."),
