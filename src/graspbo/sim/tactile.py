@@ -208,8 +208,20 @@ class TactileSensor:
         """Number of taxels whose normal reading reaches the contact threshold."""
         return int(np.count_nonzero(readings[..., 2] >= self.spec.threshold))
 
+    def blocks(self) -> list[tuple[slice, slice]]:
+        """The parts of a patch that each give one contact: the whole patch on a hand of
+        point-like fingertips (CLASH), blocks of about the hand's ``contact_cell`` on a flat
+        pad (a described hand's), as its ideal contacts are cut."""
+        spec, cell = self.spec, self.hand.contact_cell
+        if cell is None:
+            return [(slice(None), slice(None))]
+        size = max(1, round(cell / spec.pitch))
+        return [(slice(r, r + size), slice(c, c + size))
+                for r in range(0, spec.rows, size) for c in range(0, spec.cols, size)]
+
     def contacts(self, hand: HandBody, taxels: np.ndarray) -> list[Contact]:
-        """One contact per fingertip with active taxels, rebuilt from the readings alone.
+        """One contact per fingertip (per block of a flat pad: :meth:`blocks`) with active
+        taxels, rebuilt from the readings alone.
 
         The rule of :func:`graspbo.grasp.taxels.patch_force`, which a real robot's patches use
         too: the contact sits at the normal-force-weighted centroid of the active taxels, and
@@ -221,17 +233,19 @@ class TactileSensor:
         """
         result = []
         for finger, link in enumerate(self.hand.distal_links):
-            measured = patch_force(taxels[finger], self.centers, self.spec.threshold)
-            if measured is None:
-                continue
-            origin, rotation = _patch_frame(hand, finger, link)
-            shear_x, shear_y, normal = measured.resultant
-            on_pad = np.array([normal, shear_x, shear_y])  # readings back in the link frame
-            result.append(Contact(
-                position=origin + rotation @ measured.centroid,
-                normal=-(rotation @ on_pad),
-                force=measured.force,
-                finger=finger,
-                link=self.hand.link_name(link),
-            ))
+            for rows, cols in self.blocks():
+                measured = patch_force(taxels[finger][rows, cols], self.centers[rows, cols],
+                                       self.spec.threshold)
+                if measured is None:
+                    continue
+                origin, rotation = _patch_frame(hand, finger, link)
+                shear_x, shear_y, normal = measured.resultant
+                on_pad = np.array([normal, shear_x, shear_y])  # readings back in the link frame
+                result.append(Contact(
+                    position=origin + rotation @ measured.centroid,
+                    normal=-(rotation @ on_pad),
+                    force=measured.force,
+                    finger=finger,
+                    link=self.hand.link_name(link),
+                ))
         return result
