@@ -22,6 +22,7 @@ from graspbo.experiments.worlds import (
 from graspbo.robots.catalogue import BUILTIN_DIR
 from graspbo.store import RunStore
 from graspbo.world import PerturbationSpec
+from graspbo.world import spec as world_spec
 
 #: A tiny budget: three initial trials and one BO trial, one repetition, the free hand.
 TINY = {"preset": "objects", "objects": ("chips_can",), "reps": 1, "n_init": 3,
@@ -63,24 +64,39 @@ def test_a_perturbed_world_of_another_robot_round_trips_through_its_record() -> 
     assert world_from_record(record) == real
 
 
-def test_a_description_files_stem_names_the_campaign(tmp_path) -> None:
+def test_a_description_files_stem_names_the_campaign_and_its_absolute_path_is_stored(
+        tmp_path, monkeypatch) -> None:
     path = tmp_path / "my_gripper.toml"
     shutil.copy(BUILTIN_DIR / "panda.toml", path)
-    spec = CampaignSpec(**TINY, robot=str(path))
+    monkeypatch.chdir(tmp_path)
+    spec = CampaignSpec(**TINY, robot="my_gripper.toml")  # relative to the working directory
     assert spec.campaign_name == "objects-3+1-free-my_gripper"
-    assert spec.record()["robot"] == str(path)
+    assert spec.record()["robot"] == str(path.resolve())
+    monkeypatch.chdir(BUILTIN_DIR)  # the stored campaign resumes from anywhere
     assert campaign_spec_from_record(spec.record(), objects=("chips_can",)) == spec
+    task = plan(spec)[0]
+    # the world the campaign caches is the one its run's config builds
+    assert task.world.robot == task.config.world.robot
+    assert task.world.robot.name == str(path.resolve())
 
 
 @pytest.mark.parametrize(("settings", "words"), [
     ({"robot": "/nonexistent.toml"}, "neither a built-in robot"),
     ({"robot": "pr2-gripper", "mode": "arm"}, "has no arm"),
     ({"robot": "pr2-gripper", "mode": None}, "has no arm"),  # the preset's cells are on the arm
-    ({"robot": "panda", "engine": "mujoco"}, "pybullet only"),
+    ({"robot": ""}, "robot must be"),
 ])
 def test_a_robot_no_world_of_the_campaign_can_have_is_refused(settings, words) -> None:
     with pytest.raises(ValueError, match=words):
         CampaignSpec(**{**TINY, **settings})
+
+
+def test_a_described_robot_in_an_engine_that_cannot_build_it_is_refused(monkeypatch) -> None:
+    # whichever engines build described robots today, one that does not is refused up front
+    monkeypatch.setattr(world_spec, "DESCRIBED_ROBOT_ENGINES", ("pybullet",))
+    with pytest.raises(ValueError, match="pybullet only"):
+        CampaignSpec(**TINY, robot="panda", engine="mujoco")
+    CampaignSpec(**TINY, engine="mujoco")  # the generated CLASH is built in both
 
 
 def test_the_cli_refuses_a_missing_robot_file_in_one_line_writing_nothing(

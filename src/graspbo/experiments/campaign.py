@@ -48,6 +48,7 @@ from graspbo.optimize import OptimizeConfig
 from graspbo.optimize.config import Mode, ObjectiveKind, settings_differences
 from graspbo.outcome import Sensing
 from graspbo.robots import DEFAULT_ROBOT
+from graspbo.robots.catalogue import robot_key
 from graspbo.store import RunStore, SessionRecord
 from graspbo.validation import choice
 from graspbo.world import ObjectSpec, PerturbationSpec, RobotSpec, WorldSpec
@@ -97,7 +98,9 @@ class CampaignSpec:
     robot : str
         The robot of every world of the campaign: a built-in name
         (:func:`graspbo.robots.builtin_robots`) or a robot description file; default the
-        paper's CLASH (:data:`graspbo.robots.DEFAULT_ROBOT`).
+        paper's CLASH (:data:`graspbo.robots.DEFAULT_ROBOT`). A file is kept by its absolute
+        path (:func:`graspbo.robots.catalogue.robot_key`, as runs store it), so the campaign
+        resumes from any directory.
 
     Raises
     ------
@@ -140,11 +143,13 @@ class CampaignSpec:
         self._check_robot()
 
     def _check_robot(self) -> None:
-        """Refuse, before any world is built, a robot no cell's world can have (the worlds
-        themselves check it again: :class:`graspbo.world.RobotSpec`, :class:`WorldSpec`)."""
+        """Keep the robot as runs store it, and refuse, before any world is built, a robot no
+        cell's world can have (the worlds check it again: :class:`graspbo.world.RobotSpec`,
+        :class:`WorldSpec`)."""
         if not isinstance(self.robot, str) or not self.robot:
             raise ValueError(f"robot must be a built-in robot name or a description file, got "
                              f"{self.robot!r}")
+        object.__setattr__(self, "robot", robot_key(self.robot))
         cells = get_preset(self.preset).cells(self.objects, mode=self.mode,
                                               weights=self.weights)
         for mode in sorted({choice("mode", cell.mode, _MODES) for cell in cells}):
