@@ -22,7 +22,7 @@ from graspbo.world.perturbation import PerturbationSpec
 Engine = Literal["pybullet", "mujoco"]
 ENGINES: tuple[Engine, ...] = ("pybullet", "mujoco")
 #: The engines a described (not generated) robot is built in so far.
-DESCRIBED_ROBOT_ENGINES: tuple[Engine, ...] = ("pybullet",)
+DESCRIBED_ROBOT_ENGINES: tuple[Engine, ...] = ("pybullet", "mujoco")
 
 
 @dataclass(frozen=True)

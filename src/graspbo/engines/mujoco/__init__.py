@@ -2,8 +2,11 @@
 project's own specs (:mod:`~graspbo.engines.mujoco.mjcf`), executed under the executor contract
 (:class:`~graspbo.engines.mujoco.executor.MujocoExecutor`).
 
-The pieces, one job each: :mod:`~.parts` (the object's convex parts, read from the same cached
-decomposition PyBullet loads), :mod:`~.mjcf` (the model text), :mod:`~.scene` (model, data, the
+The hand is the generated CLASH or a described robot's hand (free-floating; a described hand
+on its arm is not built here yet). The pieces, one job each: :mod:`~.parts` (the object's
+convex parts, read from the same cached decomposition PyBullet loads), :mod:`~.mjcf` (the model
+text), :mod:`~.described` (a described hand's bodies, converted from its URDF part),
+:mod:`~.model_names` (the names and constants they share), :mod:`~.scene` (model, data, the
 settled state and the queries), :mod:`~.closing` (the closure command), :mod:`~.contacts`
 (hand-object contacts and Jacobians), :mod:`~.tactile` (taxel readings), :mod:`~.lift` (the
 lift test), :mod:`~.references` (metric references), :mod:`~.render` (offscreen pictures).

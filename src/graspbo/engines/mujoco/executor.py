@@ -35,6 +35,7 @@ from graspbo.sim.arm.robot import ArmSpec
 from graspbo.sim.closing import ClosingLaw, ClosingSettings
 from graspbo.sim.contact_average import ContactAverage
 from graspbo.sim.executor import MountKind
+from graspbo.sim.hand.model import HandModel
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.lift import LiftSettings, failed_lift
 from graspbo.sim.mounts import Placement
@@ -87,21 +88,24 @@ class MujocoExecutor(SceneQueries):
 
     @classmethod
     def build(cls, obj: ObjectModel | str | Path, mount: MountKind = "free", *,
-              hand: HandSpec | None = None,
+              hand: HandModel | None = None,
               physics: MujocoPhysics | None = None, table: TableSpec | None = None,
               ycb_dir: str | Path | None = None, object_xy: tuple[float, float] = (0.0, 0.0),
               object_yaw: float = 0.0, scale: float = 1.0, sensing: Sensing = "ideal",
               tactile: TactileSpec | None = None, seed: int = 0,
               closing: ClosingSettings | None = None,
               lift: LiftSettings | None = None) -> MujocoExecutor:
-        """Build the scene of ``obj`` (a model, catalogue name or file) with the hand free or
-        on the default arm (``mount``; the arguments of
-        :meth:`graspbo.sim.executor.SimExecutor.build`).
+        """Build the scene of ``obj`` (a model, catalogue name or file) with the hand (the
+        generated CLASH by default, or a described hand) free or on the default arm
+        (``mount``; the arguments of :meth:`graspbo.sim.executor.SimExecutor.build`).
 
         Raises
         ------
         graspbo.sim.objects.ObjectNotFoundError, graspbo.sim.objects.ObjectPlacementError
             The object cannot be found, read or placed.
+        ValueError
+            ``mount`` is not a mode, or a described hand is asked on its arm (not built in
+            MuJoCo yet).
         """
         model = obj if isinstance(obj, ObjectModel) else load_object(obj, ycb_dir=ycb_dir)
         if scale != 1.0:
@@ -109,6 +113,9 @@ class MujocoExecutor(SceneQueries):
         spec = tactile or TactileSpec()
         if mount not in ("free", "arm"):
             raise ValueError(f"mode must be 'free' or 'arm', got {mount!r}")
+        if mount == "arm" and hand is not None and not isinstance(hand, HandSpec):
+            raise ValueError(f"robot {hand.name!r} on its arm in MuJoCo: not yet; use "
+                             "--engine pybullet")
         scene = MujocoScene(object_parts(model), hand or HandSpec(), spec,
                             physics or MujocoPhysics(), table or TableSpec(),
                             object_xy=object_xy, object_yaw=object_yaw,
@@ -195,6 +202,12 @@ class MujocoExecutor(SceneQueries):
     def _record(self, average: ContactAverage, rng: np.random.Generator) -> ContactRecord:
         scene, sensor = self.scene, self.tactile
         true_contacts = average.link_contacts(scene.hand_spec, scene.hand_spec.distal_links)
+        if not sensor.sensing:  # a hand without taxels senses nothing (recording.py's rule)
+            return ContactRecord(
+                true_contacts=tuple(true_contacts), tactile_contacts=(),
+                all_contacts=tuple(average.link_contacts(scene.hand_spec)),
+                true_jacobian=contact_jacobian(scene, true_contacts), tactile_jacobian=None,
+                taxels=None, true_contact_points=None, tactile_contact_points=None)
         ideal = ideal_readings(scene, sensor, average.samples)
         taxels = sensor.sense(ideal, rng)
         tactile_contacts = taxel_contacts(scene, sensor, taxels)

@@ -9,6 +9,8 @@
   each joint's reference being ``preshape + s (target - preshape)`` (the spec's ratios), with
   the joint's stiffness and damping as the actuator's gains and the torque limit as its force
   range (:func:`closure_gains`).
+- A described robot's hand, from its URDF part (:mod:`graspbo.engines.mujoco.described`), with
+  the same actuators; its contacts with the object are stiffer (:func:`scene_mjcf`).
 - The object, from its convex parts (:mod:`graspbo.engines.mujoco.parts`): one geom per part;
   the URDF's mass at the URDF's centre of mass (as PyBullet takes them), the inertia tensor
   that of the parts' volume of that mass (:func:`object_inertia`).
@@ -27,25 +29,30 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from graspbo.engines.mujoco.described import described_hand_mjcf
+from graspbo.engines.mujoco.model_names import (
+    HAND_COLLISION,
+    HAND_GROUP,
+    OBJECT,
+    OBJECT_GROUP,
+    PALM,
+    PALM_TARGET,
+    STIFF_TIME_CONSTANT,
+    TABLE_GROUP,
+    TAXEL_GROUP,
+    TAXEL_HALF_THICKNESS,
+)
 from graspbo.engines.mujoco.parts import ConvexPart, ObjectParts
 from graspbo.sim.closing import ClosingLaw
+from graspbo.sim.hand.model import HandModel
 from graspbo.sim.hand.spec import PHALANGES, HandSpec
 from graspbo.sim.tactile import TactileSpec
 from graspbo.sim.world import TableSpec
 from graspbo.transforms import matrix_to_quaternion
 
-#: Geom groups: what the ray queries and the renderer tell apart.
-TABLE_GROUP, OBJECT_GROUP, HAND_GROUP, TAXEL_GROUP = 0, 1, 2, 3
-#: Name of the object's body and free joint, the palm's, and the mocap body holding the palm.
-OBJECT, PALM, PALM_TARGET = "object", "palm", "palm_target"
-#: Collision bits of the hand's geoms: they collide with the object and the table (bit 1) but
-#: not with each other, as PyBullet loads the hand (no self-collision).
-HAND_COLLISION = 'contype="2" conaffinity="1"'
-#: Time constant of the weld holding the palm and of the joint limits, seconds (two steps of the
-#: default time step: as stiff as MuJoCo's soft constraints go stably).
-STIFF_TIME_CONSTANT = 0.004
-#: Half thickness of a taxel site (drawn on the pad's face), metres.
-TAXEL_HALF_THICKNESS = 5e-4
+#: Time constant of a described hand's contacts with the object, seconds (see
+#: :func:`scene_mjcf`).
+DESCRIBED_CONTACT_TIME_CONSTANT = STIFF_TIME_CONSTANT
 
 
 @dataclass(frozen=True)
@@ -190,7 +197,7 @@ def hand_mjcf(spec: HandSpec, tactile: TactileSpec, position: np.ndarray) -> str
             + fingers + "</body>")
 
 
-def actuators_mjcf(spec: HandSpec) -> str:
+def actuators_mjcf(spec: HandModel) -> str:
     """The ``<actuator>`` element: the closing law of the spec's stiffness on every joint."""
     gain, bias, limit = closure_gains(ClosingLaw(spec))
     rows = [f'<general name="{name}" joint="{name}" ctrlrange="0 1" gainprm="{gain[j, 0]:.9g}" '
@@ -210,13 +217,16 @@ def _part_geom(index: int, part: ConvexPart, friction: float) -> str:
 
 
 def object_mjcf(parts: ObjectParts, inertial: str, friction: float, position: np.ndarray,
-                rotation: np.ndarray) -> tuple[str, str]:
+                rotation: np.ndarray, solref: float | None = None) -> tuple[str, str]:
     """The object's mesh assets and body (link frame at ``position``, ``rotation``), with its
     ``inertial`` element (empty: from the geoms at unit density) and the hand-object
-    ``friction`` on every part."""
+    ``friction`` on every part (and the hand-object contacts' time constant ``solref``,
+    seconds, when given: the object's geoms win the contact's parameters)."""
     assets = "".join(f'<mesh name="{OBJECT}_{i}" vertex="{_numbers(part.vertices)}"/>'
                      for i, part in enumerate(parts.parts) if part.kind == "mesh")
     geoms = "".join(_part_geom(i, part, friction) for i, part in enumerate(parts.parts))
+    if solref is not None:
+        geoms = geoms.replace(' priority="1" ', f' priority="1" solref="{solref:.9g} 1" ')
     body = (f'<body name="{OBJECT}" pos="{_numbers(position)}" quat="{_quat(rotation)}">'
             f'<freejoint name="{OBJECT}"/>{inertial}{geoms}</body>')
     return assets, body
@@ -253,14 +263,27 @@ def table_mjcf(table: TableSpec) -> str:
             'rgba="0.75 0.7 0.6 1"/>')
 
 
-def scene_mjcf(hand: HandSpec, tactile: TactileSpec, parts: ObjectParts, table: TableSpec,
+def scene_mjcf(hand: HandModel, tactile: TactileSpec, parts: ObjectParts, table: TableSpec,
                physics: MujocoPhysics, object_position: np.ndarray, object_rotation: np.ndarray,
                palm_position: np.ndarray) -> str:
     """The whole world as one MJCF document: table, object at its pose, hand at the palm
-    position, the weld holding the palm, the closing actuators and Bullet's friction rule."""
+    position, the weld holding the palm, the closing actuators and Bullet's friction rule.
+
+    A described hand (:mod:`graspbo.engines.mujoco.described`) presses with its effort limits
+    (tens of newtons on a finger of 0.1 kg): its contacts with the object get the stiff time
+    constant (:data:`DESCRIBED_CONTACT_TIME_CONSTANT`), or MuJoCo's default soft contact would
+    let a pad sink centimetres into the object.
+    """
+    if isinstance(hand, HandSpec):
+        hand_assets, hand_body = "", hand_mjcf(hand, tactile, palm_position)
+        solref = None
+    else:
+        hand_assets, hand_body = described_hand_mjcf(hand, tactile, palm_position)
+        solref = DESCRIBED_CONTACT_TIME_CONSTANT
     assets, body = object_mjcf(parts, object_inertia(parts),
                                parts.friction * hand.lateral_friction, object_position,
-                               object_rotation)
+                               object_rotation, solref)
+    assets += hand_assets
     table_friction = parts.friction * table.lateral_friction
     pairs = "".join(f'<pair geom1="table" geom2="{OBJECT}_{i}" '
                     f'friction="{table_friction:.9g} {table_friction:.9g} 0 0 0"/>'
@@ -274,7 +297,7 @@ def scene_mjcf(hand: HandSpec, tactile: TactileSpec, parts: ObjectParts, table: 
         '<visual><global offwidth="1280" offheight="960"/></visual>'
         f"<asset>{assets}</asset>"
         '<worldbody><light pos="0 0 3" dir="0 0 -1" directional="true"/>'
-        f"{table_mjcf(table)}{body}{hand_mjcf(hand, tactile, palm_position)}</worldbody>"
+        f"{table_mjcf(table)}{body}{hand_body}</worldbody>"
         f'<equality><weld body1="{PALM}" body2="{PALM_TARGET}" relpose="0 0 0 1 0 0 0" '
         f'solref="{STIFF_TIME_CONSTANT:.9g} 1"/></equality>'
         f"<contact>{pairs}</contact>"
@@ -284,11 +307,13 @@ def scene_mjcf(hand: HandSpec, tactile: TactileSpec, parts: ObjectParts, table: 
 
 
 __all__ = [
+    "DESCRIBED_CONTACT_TIME_CONSTANT",
     "HAND_GROUP",
     "OBJECT",
     "OBJECT_GROUP",
     "PALM",
     "PALM_TARGET",
+    "STIFF_TIME_CONSTANT",
     "TABLE_GROUP",
     "TAXEL_GROUP",
     "MujocoPhysics",

@@ -7,14 +7,17 @@
   :func:`graspbo.grasp.normalization.surface_triple_references` gives the best metrics of
   three-contact grasps on it.
 - The hand's uniformity reference is the largest sigma_min / sigma_max of one pad contact's
-  Jacobian over the first finger's joint grid and the taxel centres
-  (:data:`graspbo.sim.references.FINGER_GRID` values per joint).
+  Jacobian over the first finger's joint grid (:data:`graspbo.sim.references.FINGER_GRID`
+  values per joint of that finger, however many it has) and the taxel centres (a hand
+  without taxels: the centre of the pad body's geoms).
 
 Both need only the scene's geometry, so they agree with the PyBullet world's up to how each
 engine represents the object's surface; they are kept by the executor, not cached on disk.
 """
 
 from __future__ import annotations
+
+import itertools
 
 import mujoco
 import numpy as np
@@ -30,7 +33,7 @@ from graspbo.grasp.normalization import (
 )
 from graspbo.sim.arm.capability_map import fibonacci_directions
 from graspbo.sim.references import FINGER_GRID, SURFACE_RAYS
-from graspbo.sim.tactile import TactileSpec
+from graspbo.sim.tactile import TactileSpec, has_taxels
 
 
 def sample_surface(scene: MujocoScene,
@@ -52,27 +55,44 @@ def sample_surface(scene: MujocoScene,
 def finger_uniformity_reference(scene: MujocoScene, tactile: TactileSpec | None = None,
                                 grid: int = FINGER_GRID) -> float:
     """Largest uniformity of a single pad contact over the first finger's joint range (it
-    bounds the ``uni`` of every grasp of the hand); the scene is restored afterwards."""
+    bounds the ``uni`` of every grasp of the hand), the finger's joints (one or more) on a
+    grid of ``grid`` values each and the contact at every taxel centre, as
+    :func:`graspbo.sim.references.finger_uniformity_reference` does; the scene is restored
+    afterwards.
+
+    A hand without taxels has its contact at the mean centre of the pad body's geoms: PyBullet's
+    reference takes the pad link's origin, which on a hinged finger (the PR2 gripper's) lies
+    on the hinge axis, as does its centre of mass, where the Jacobian is zero (PyBullet's
+    rounding makes its ratio 1; here it would be 0, an invalid reference).
+    """
     spec = scene.hand_spec
     link = spec.distal_links[0]
     body = scene.link_bodies[link]
-    centres = (tactile or TactileSpec()).taxel_centers(spec).reshape(-1, 3)
+    if has_taxels(spec):
+        centres = (tactile or TactileSpec()).taxel_centers(spec).reshape(-1, 3)
+        patches = getattr(spec, "pad_frames", None)
+        if patches is not None:  # a described hand's patch frame in its pad link
+            centres = centres @ patches[0][:3, :3].T + patches[0][:3, 3]
+    else:
+        centres = None  # no patch: the centre of the pad body's geoms (see the docstring)
+    geoms = np.flatnonzero(scene.model.geom_bodyid == body)
     lower, upper = spec.lower_limits, spec.upper_limits
+    joints = [j for j in range(spec.n_joints) if spec.link_finger(j) == 0]
     best = 0.0
     scene.restore()
-    for first in np.linspace(lower[0], upper[0], grid):
-        for second in np.linspace(lower[1], upper[1], grid):
-            angles = spec.preshape_angles.copy()
-            angles[0], angles[1] = first, second
-            scene.reset_joints(angles)
-            mujoco.mj_kinematics(scene.model, scene.data)
-            mujoco.mj_comPos(scene.model, scene.data)
-            rotation = scene.data.xmat[body].reshape(3, 3)
-            for local in centres:
-                point = scene.data.xpos[body] + rotation @ local
-                contact = Contact(position=point, normal=np.array([0.0, 0.0, 1.0]), force=1.0,
-                                  finger=0, link=spec.link_name(link))
-                best = max(best, uniformity(contact_jacobian(scene, [contact]), 1))
+    for values in itertools.product(*(np.linspace(lower[j], upper[j], grid) for j in joints)):
+        angles = np.array(spec.preshape_angles, dtype=float)
+        angles[joints] = values
+        scene.reset_joints(angles)
+        mujoco.mj_kinematics(scene.model, scene.data)
+        mujoco.mj_comPos(scene.model, scene.data)
+        rotation = scene.data.xmat[body].reshape(3, 3)
+        points = (scene.data.geom_xpos[geoms].mean(axis=0, keepdims=True) if centres is None
+                  else scene.data.xpos[body] + centres @ rotation.T)
+        for point in points:
+            contact = Contact(position=point, normal=np.array([0.0, 0.0, 1.0]), force=1.0,
+                              finger=0, link=spec.link_name(link))
+            best = max(best, uniformity(contact_jacobian(scene, [contact]), 1))
     scene.restore()
     return best
 

@@ -25,7 +25,7 @@ from graspbo.engines.mujoco.mjcf import (
 from graspbo.engines.mujoco.parts import ObjectParts
 from graspbo.sim.arm.robot import ArmSpec
 from graspbo.sim.engine_scene import SettledObject
-from graspbo.sim.hand.spec import HandSpec
+from graspbo.sim.hand.model import HandModel
 from graspbo.sim.objects import ObjectPlacementError
 from graspbo.sim.scene import PARK_HEIGHT
 from graspbo.sim.tactile import TactileSpec
@@ -55,8 +55,9 @@ class MujocoScene(SettledObject):
     ----------
     parts : ObjectParts
         The object's convex parts, mass and friction.
-    hand : HandSpec
-        The hand.
+    hand : HandModel
+        The hand: the generated CLASH, or a described hand
+        (:mod:`graspbo.engines.mujoco.described`).
     tactile : TactileSpec
         The taxel layout of the pads (their sites in the model).
     physics : MujocoPhysics
@@ -75,7 +76,7 @@ class MujocoScene(SettledObject):
         The object did not come to rest on the table.
     """
 
-    def __init__(self, parts: ObjectParts, hand: HandSpec, tactile: TactileSpec,
+    def __init__(self, parts: ObjectParts, hand: HandModel, tactile: TactileSpec,
                  physics: MujocoPhysics, table: TableSpec, *,
                  object_xy: tuple[float, float] = (0.0, 0.0), object_yaw: float = 0.0,
                  arm: ArmSpec | None = None) -> None:
@@ -120,11 +121,14 @@ class MujocoScene(SettledObject):
         self.table_geom = model.geom("table").id
         self.object_geoms = frozenset(int(g) for g in np.flatnonzero(
             model.geom_bodyid == self.object_body))
-        #: Hand geom id -> the hand spec's link index (-1: the palm).
-        self.hand_links = {model.geom(name).id: index - 1
-                           for index, name in enumerate((PALM, *spec.link_names))}
-        self.link_bodies = [model.body(name).id for name in spec.link_names]
         self.joint_ids = np.array([model.joint(n).id for n in spec.joint_names])
+        #: Body of each hand link (the child of hand joint ``j``).
+        self.link_bodies = [int(model.jnt_bodyid[j]) for j in self.joint_ids]
+        #: Hand geom id -> the hand spec's link index (-1: the palm), every geom of a body.
+        links = {body: index - 1 for index, body in enumerate((self.palm_body,
+                                                                *self.link_bodies))}
+        self.hand_links = {g: links[int(model.geom_bodyid[g])] for g in range(model.ngeom)
+                           if int(model.geom_bodyid[g]) in links}
         self.joint_qpos = np.array([model.joint(n).qposadr[0] for n in spec.joint_names])
         self.joint_dofs = np.array([model.joint(n).dofadr[0] for n in spec.joint_names])
         self.hand_actuators = np.array([model.actuator(n).id for n in spec.joint_names])

@@ -20,11 +20,20 @@ from graspbo.sim.tactile import TactileSensor
 
 
 def _distal_frames(scene: MujocoScene) -> dict[int, tuple[np.ndarray, np.ndarray]]:
-    """World position and rotation of each distal link's frame, by hand link index."""
+    """World position and rotation of each distal link's taxel patch frame, by hand link
+    index: the link's own frame (CLASH), or a described hand's patch frame in it."""
     data = scene.data
-    return {link: (data.xpos[scene.link_bodies[link]].copy(),
-                   data.xmat[scene.link_bodies[link]].reshape(3, 3).copy())
-            for link in scene.hand_spec.distal_links}
+    spec = scene.hand_spec
+    frames = {}
+    for finger, link in enumerate(spec.distal_links):
+        origin = data.xpos[scene.link_bodies[link]].copy()
+        rotation = data.xmat[scene.link_bodies[link]].reshape(3, 3).copy()
+        patches = getattr(spec, "pad_frames", None)
+        if patches is not None:
+            patch = patches[finger]
+            origin, rotation = origin + rotation @ patch[:3, 3], rotation @ patch[:3, :3]
+        frames[link] = (origin, rotation)
+    return frames
 
 
 def ideal_readings(scene: MujocoScene, sensor: TactileSensor,
