@@ -1,4 +1,5 @@
-"""The arm in the MuJoCo model: the KUKA iiwa compiled from the URDF PyBullet loads, on its
+"""The arm in the MuJoCo model: the KUKA iiwa (or a described robot's arm part, written by
+:func:`graspbo.sim.robot_parts.robot_arm`) compiled from the URDF PyBullet loads, on its
 pedestal beside the table, the hand's palm welded to its flange.
 
 The arm is ``ArmSpec.urdf`` as MuJoCo compiles it (facts/mujoco.md: ``kuka_iiwa/model.urdf``

@@ -88,7 +88,7 @@ class MujocoExecutor(SceneQueries):
 
     @classmethod
     def build(cls, obj: ObjectModel | str | Path, mount: MountKind = "free", *,
-              hand: HandModel | None = None,
+              hand: HandModel | None = None, arm: ArmSpec | None = None,
               physics: MujocoPhysics | None = None, table: TableSpec | None = None,
               ycb_dir: str | Path | None = None, object_xy: tuple[float, float] = (0.0, 0.0),
               object_yaw: float = 0.0, scale: float = 1.0, sensing: Sensing = "ideal",
@@ -96,16 +96,20 @@ class MujocoExecutor(SceneQueries):
               closing: ClosingSettings | None = None,
               lift: LiftSettings | None = None) -> MujocoExecutor:
         """Build the scene of ``obj`` (a model, catalogue name or file) with the hand (the
-        generated CLASH by default, or a described hand) free or on the default arm
-        (``mount``; the arguments of :meth:`graspbo.sim.executor.SimExecutor.build`).
+        generated CLASH by default, or a described hand) free or on an arm (``mount``; the
+        arguments of :meth:`graspbo.sim.executor.SimExecutor.build`).
+
+        The arm is ``arm`` (a described robot's:
+        :func:`graspbo.sim.robot_parts.robot_arm`), by default the KUKA iiwa of
+        :class:`~graspbo.sim.arm.robot.ArmSpec`, which carries only the generated hand.
 
         Raises
         ------
         graspbo.sim.objects.ObjectNotFoundError, graspbo.sim.objects.ObjectPlacementError
             The object cannot be found, read or placed.
         ValueError
-            ``mount`` is not a mode, or a described hand is asked on its arm (not built in
-            MuJoCo yet).
+            ``mount`` is not a mode, or a described hand is asked on an arm without its
+            ``arm`` spec.
         """
         model = obj if isinstance(obj, ObjectModel) else load_object(obj, ycb_dir=ycb_dir)
         if scale != 1.0:
@@ -113,13 +117,13 @@ class MujocoExecutor(SceneQueries):
         spec = tactile or TactileSpec()
         if mount not in ("free", "arm"):
             raise ValueError(f"mode must be 'free' or 'arm', got {mount!r}")
-        if mount == "arm" and hand is not None and not isinstance(hand, HandSpec):
+        if mount == "arm" and arm is None and hand is not None and not isinstance(hand, HandSpec):
             raise ValueError(f"robot {hand.name!r} on its arm in MuJoCo: not yet; use "
                              "--engine pybullet")
         scene = MujocoScene(object_parts(model), hand or HandSpec(), spec,
                             physics or MujocoPhysics(), table or TableSpec(),
                             object_xy=object_xy, object_yaw=object_yaw,
-                            arm=ArmSpec() if mount == "arm" else None)
+                            arm=(arm or ArmSpec()) if mount == "arm" else None)
         carrier = MujocoArmMount(scene) if mount == "arm" else MujocoFreeMount(scene)
         return cls(scene, carrier, sensing=sensing, tactile=spec, seed=seed, closing=closing,
                    lift=lift)
