@@ -6,10 +6,12 @@ benchmark objects in PyBullet and in MuJoCo; each answer is lifted
 ``--lifts`` times in the other engine's perturbed world (default
 :class:`graspbo.world.PerturbationSpec`, the run's seed) at fresh placements (attempts past the
 five its robustness check used). Prints one row per run and the pooled lift rates with their
-exact 95 % intervals.
+exact 95 % intervals. ``--robot`` (a built-in robot or a robot description file; default the
+paper's CLASH) is the robot of every run and lift; a robot one of the engines does not build
+(MuJoCo builds the generated CLASH only so far) is refused before any run.
 
 Run: ``.venv/bin/python bench/cross_engine.py [--seeds 2] [--first-seed 0] [--mode free|arm]
-[--lifts 10] [--ycb-dir DIR]``.
+[--lifts 10] [--ycb-dir DIR] [--robot NAME|FILE.toml]``.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from graspbo.choices import Mode
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.cross_check import ENGINE_NAMES
 from graspbo.optimize.robustness import lift_rate_interval
+from graspbo.robots import DEFAULT_ROBOT
 from graspbo.sim.perturbed import PerturbedExecutor
 from graspbo.world import Engine, ObjectSpec, PerturbationSpec, RobotSpec, WorldSpec, build_world
 
@@ -38,10 +41,12 @@ CHECK_ATTEMPTS = 5
 
 
 def optimize(obj: str, engine: Engine, seed: int, store: Path,
-             ycb_dir: str | None, mode: Mode = "free") -> dict[str, object]:
-    """One default run (free hand, or hand on the arm); its summary."""
+             ycb_dir: str | None, mode: Mode = "free",
+             robot: str = DEFAULT_ROBOT) -> dict[str, object]:
+    """One default run (free hand, or hand on the arm) of ``robot``; its summary."""
     command = [sys.executable, "-m", "graspbo", "optimize", obj, "--mode", mode, "--engine",
-               engine, "--seed", str(seed), "--store", str(store), "--no-cross-check", "-q"]
+               engine, "--seed", str(seed), "--store", str(store), "--no-cross-check", "-q",
+               "--robot", robot]
     if ycb_dir:
         command += ["--ycb-dir", ycb_dir]
     output = subprocess.run(command, capture_output=True, text=True, check=True).stdout
@@ -50,10 +55,10 @@ def optimize(obj: str, engine: Engine, seed: int, store: Path,
 
 
 def transfer(obj: str, engine: Engine, seed: int, pose: dict[str, object], lifts: int,
-             ycb_dir: str | None, mode: Mode = "free") -> int:
+             ycb_dir: str | None, mode: Mode = "free", robot: str = DEFAULT_ROBOT) -> int:
     """How many of ``lifts`` fresh perturbed placements hold the pose in ``engine``."""
-    spec = WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), robot=RobotSpec(mount=mode), engine=engine,
-                     perturbation=PerturbationSpec(), seed=seed)
+    spec = WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), robot=RobotSpec(name=robot, mount=mode),
+                     engine=engine, perturbation=PerturbationSpec(), seed=seed)
     world = build_world(spec)
     assert isinstance(world, PerturbedExecutor)
     first = 1 + CHECK_ATTEMPTS
@@ -69,18 +74,38 @@ def rate(lifts: int, attempts: int) -> str:
             f"({100 * low:.0f}-{100 * high:.0f} %)")
 
 
-def main() -> None:
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    """The command line; a robot either engine cannot build in the mode, refused in one line."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=2)
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--mode", choices=("free", "arm"), default="free")
     parser.add_argument("--lifts", type=int, default=10)
     parser.add_argument("--ycb-dir", default=os.environ.get("GRASPBO_YCB_DIR"))
-    args = parser.parse_args()
+    parser.add_argument("--robot", default=DEFAULT_ROBOT,
+                        help="a built-in robot (graspbo robots list) or a robot description "
+                             f"file (default {DEFAULT_ROBOT}); both engines must build it")
+    args = parser.parse_args(argv)
+    mode: Mode = "arm" if args.mode == "arm" else "free"
+    try:
+        robot = RobotSpec(name=args.robot, mount=mode)
+    except ValueError as error:
+        parser.error(str(error))
+    for engine in OTHER:  # every answer is found in one engine and lifted in the other
+        try:
+            WorldSpec(ObjectSpec(OBJECTS[0]), robot=robot, engine=engine)
+        except ValueError as error:
+            parser.error(f"every answer is lifted in both engines, and {error}")
+    return args
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse_args(argv)
     start = time.perf_counter()
+    robot = "" if args.robot == DEFAULT_ROBOT else f"robot {args.robot}, "
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"Python {platform.python_version()}; {args.mode} mode, {args.seeds} seeds from "
-          f"{args.first_seed}, {args.lifts} lifts each")
+          f"Python {platform.python_version()}; {robot}{args.mode} mode, {args.seeds} seeds "
+          f"from {args.first_seed}, {args.lifts} lifts each")
     mark = " (arm)" if args.mode == "arm" else ""
     print("| object | seed | found in | check (own engine) | lifted in | lifts |")
     print("|---|---|---|---|---|---|")
@@ -90,13 +115,15 @@ def main() -> None:
         for obj in OBJECTS:
             for seed in range(args.first_seed, args.first_seed + args.seeds):
                 for engine in ("pybullet", "mujoco"):
-                    summary = optimize(obj, engine, seed, store, args.ycb_dir, args.mode)
+                    summary = optimize(obj, engine, seed, store, args.ycb_dir, args.mode,
+                                       args.robot)
                     answer = summary["answer"]
                     assert isinstance(answer, dict)
                     pose = summary["answer_pose"]
                     assert isinstance(pose, dict)
                     other = OTHER[engine]
-                    held = transfer(obj, other, seed, pose, args.lifts, args.ycb_dir, args.mode)
+                    held = transfer(obj, other, seed, pose, args.lifts, args.ycb_dir, args.mode,
+                                    args.robot)
                     pooled[engine][0] += held
                     pooled[engine][1] += args.lifts
                     own = (f"{answer['lifts']}/{answer['attempts']}"

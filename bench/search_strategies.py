@@ -27,6 +27,10 @@ missing runs and a changed optimizer is run again (a peer's package version is n
 hashed). A peer whose packages are missing (the ``compare`` extra) is skipped with a note in
 the header.
 
+``--robot`` (a built-in robot with an arm, or a robot description file; default the paper's
+CLASH on the KUKA iiwa) is the robot of every run, and part of a run's cache key (a file by its
+absolute path; a run cached before the robot was is the CLASH's).
+
 Run: ``python bench/search_strategies.py --seeds 20 --workers 2 --output docs/benchmarks.md``
 (``--objects`` and ``--strategies`` take comma-separated subsets; the hidden
 ``--budget INIT,ITER``, default ``20,50``, is for quick checks).
@@ -56,7 +60,10 @@ from graspbo.choices import OptimizerKind, Strategy
 from graspbo.experiments.results import mean_ci
 from graspbo.objective import records_force_closure
 from graspbo.optimize import EvaluatedPoint, GraspProblem, OptimizeConfig, run_loop
+from graspbo.robots import DEFAULT_ROBOT
+from graspbo.robots.catalogue import robot_key
 from graspbo.store import RunStore
+from graspbo.world import RobotSpec
 from peers import OPTIMIZERS
 from peers.gated import MAX_REJECTIONS, RejectionGate
 
@@ -65,8 +72,8 @@ REPO = Path(__file__).resolve().parents[1]
 DEFAULT_YCB = REPO.parent / "shared" / "ycb"
 DEFAULT_CACHE = REPO / "out" / "bench" / "search_strategies.jsonl"
 #: A run's identity in the cache: object, strategy, seed, n_init, iterations, problem hash,
-#: search hash.
-RunKey = tuple[str, str, int, int, int, str, str]
+#: search hash, robot.
+RunKey = tuple[str, str, int, int, int, str, str, str]
 #: The strategy the paired differences are taken against.
 REFERENCE = "graspbo"
 #: Seed of the dense search's Sobol stream (the strategies' seeds are 0..N-1).
@@ -130,8 +137,8 @@ DENSE = LoopStrategy("dense limit: gated Sobol search", "sobol", "graspbo")
 
 @dataclass(frozen=True)
 class Job:
-    """One run to do: object, strategy key, seed, budget, meshes and the hashes of the problem's
-    and the strategy's code."""
+    """One run to do: object, strategy key, seed, budget, meshes, the hashes of the problem's
+    and the strategy's code, and the robot."""
 
     object: str
     strategy: str
@@ -141,12 +148,13 @@ class Job:
     ycb_dir: str
     problem: str
     search: str
+    robot: str = DEFAULT_ROBOT
 
     @property
     def key(self) -> RunKey:
         """What identifies the run in the cache."""
         return (self.object, self.strategy, self.seed, self.n_init, self.iterations,
-                self.problem, self.search)
+                self.problem, self.search, self.robot)
 
     @property
     def n_trials(self) -> int:
@@ -157,7 +165,7 @@ class Job:
                strategy: Strategy = "graspbo") -> OptimizeConfig:
         """The run's settings (the optimizer fields matter to graspbo's loops only), scored
         with :data:`BENCH_WEIGHTS` whatever the strategy's default weights."""
-        return OptimizeConfig(object=self.object, mode="arm", seed=self.seed,
+        return OptimizeConfig(object=self.object, mode="arm", seed=self.seed, robot=self.robot,
                               n_init=self.n_init, iterations=self.iterations,
                               optimizer=optimizer, strategy=strategy, weights=BENCH_WEIGHTS,
                               ycb_dir=self.ycb_dir, lift_best=False)
@@ -166,8 +174,9 @@ class Job:
 @dataclass(frozen=True)
 class BenchRun:
     """One finished run: its executed trials' values and closures, where its time went
-    (seconds), for a peer its rejected points and whether it gave up, and the hash of the
-    strategy's code (empty in a cache written before it was recorded: such a run is redone)."""
+    (seconds), for a peer its rejected points and whether it gave up, the hash of the
+    strategy's code (empty in a cache written before it was recorded: such a run is redone)
+    and the robot (the CLASH in a cache written before it was recorded)."""
 
     object: str
     strategy: str
@@ -184,12 +193,13 @@ class BenchRun:
     rejected: int | None = None
     gave_up: bool = False
     search: str = ""
+    robot: str = DEFAULT_ROBOT
 
     @property
     def key(self) -> RunKey:
         """What identifies the run in the cache (as :attr:`Job.key`)."""
         return (self.object, self.strategy, self.seed, self.n_init, self.iterations,
-                self.problem, self.search)
+                self.problem, self.search, self.robot)
 
     @property
     def best(self) -> float:
@@ -458,7 +468,8 @@ def header(args: argparse.Namespace, skipped: list[str], ran: int, total: int,
     """The paragraph above the tables: setting, gating rule, skipped peers, machine."""
     n_init, iterations = args.budget
     packages = ", ".join(f"{name} {version}" for name, version in versions().items())
-    return (f"Arm mode, y_gr (w2 = 1), YCB meshes, {n_init} + {iterations} executed trials, "
+    setting = "Arm mode" if args.robot == DEFAULT_ROBOT else f"Robot {args.robot}, arm mode"
+    return (f"{setting}, y_gr (w2 = 1), YCB meshes, {n_init} + {iterations} executed trials, "
             f"seeds 0-{args.seeds - 1}. Peers are gated by rejection: a point the cheap "
             "feasibility check rejects is told y = 0 and the peer asked again, without a "
             f"trial; a run gives up after {MAX_REJECTIONS} rejections. A peer's optimizer time "
@@ -507,7 +518,21 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--budget", type=budget, default=(20, 50), help=argparse.SUPPRESS)
     parser.add_argument("--dense", type=int, default=2048,
                         help="executed poses of the dense limit per object (0: none)")
-    return parser.parse_args(argv)
+    parser.add_argument("--robot", default=DEFAULT_ROBOT,
+                        help="a built-in robot with an arm (graspbo robots list) or a robot "
+                             f"description file (default {DEFAULT_ROBOT})")
+    args = parser.parse_args(argv)
+    try:
+        RobotSpec(name=args.robot, mount="free")
+    except ValueError as error:
+        parser.error(str(error))
+    try:
+        RobotSpec(name=args.robot, mount="arm")
+    except ValueError:
+        parser.error(f"robot {args.robot!r} has no arm, and every run of this benchmark is on "
+                     "the arm")
+    args.robot = robot_key(args.robot)  # a file by its absolute path: one cache key anywhere
+    return args
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -520,11 +545,12 @@ def main(argv: list[str] | None = None) -> None:
     problem = problem_key()
     search = {key: STRATEGIES[key].code() for key in strategies}
     n_init, iterations = args.budget
-    jobs = [Job(obj, key, seed, n_init, iterations, args.ycb_dir, problem, search[key])
+    jobs = [Job(obj, key, seed, n_init, iterations, args.ycb_dir, problem, search[key],
+                args.robot)
             for obj in args.objects for key in strategies for seed in range(args.seeds)]
     dense_search = DENSE.code()
     dense_jobs = [Job(obj, "dense", DENSE_SEED, args.budget[0], args.dense - args.budget[0],
-                      args.ycb_dir, problem, dense_search)
+                      args.ycb_dir, problem, dense_search, args.robot)
                   for obj in args.objects] if args.dense else []
     cache = RunCache(args.cache)
     done = cache.load()

@@ -1,10 +1,13 @@
 """Benchmark of the PyBullet grasp simulation: wall time of one evaluation and of one lift test.
 
 Prints a markdown table with one row per benchmark case (medians; the machine is noted).
-Each case is a function returning a row, collected in :data:`ROWS`, so further modes can add
-rows. Usage::
+Each case is a function returning a row (or ``None`` when it does not apply to the robot: the
+arm's rows for a robot without an arm), collected in :data:`ROWS`, so further modes can add
+rows. ``--robot`` (a built-in robot or a robot description file; default the paper's CLASH on
+the KUKA iiwa) is the robot of every row. Usage::
 
     OMP_NUM_THREADS=1 python bench/sim.py [--ycb-dir DIR] [--evaluations 20] [--lifts 3]
+        [--robot NAME|FILE.toml]
 """
 
 from __future__ import annotations
@@ -22,23 +25,27 @@ import pybullet as p
 
 from grasp_peers.machine import cpu_model  # bench/ is on sys.path when run as a script
 from graspbo.outcome import GraspPose
+from graspbo.robots import DEFAULT_ROBOT, describe_robot
 from graspbo.sim.executor import MountKind, SimExecutor, top_grasp_pose
 from graspbo.world import ObjectSpec, RobotSpec, WorldSpec, build_world
 
 Row = dict[str, str]
-RowFunction = Callable[[argparse.Namespace], Row]
+RowFunction = Callable[[argparse.Namespace], Row | None]
 
 DEFAULT_YCB = Path(__file__).resolve().parents[2] / "shared" / "ycb"
 
 
 def _grasp_row(mode: MountKind, case: str, name: str,
                pose: Callable[[SimExecutor], GraspPose]) -> RowFunction:
-    """A row timing the executor of ``mode`` on object ``name`` at the pose ``pose`` picks."""
+    """A row timing the executor of ``mode`` on object ``name`` at the pose ``pose`` picks, with
+    the robot ``args.robot`` (none in arm mode for a robot without an arm)."""
 
-    def row(args: argparse.Namespace) -> Row:
+    def row(args: argparse.Namespace) -> Row | None:
+        if mode == "arm" and not has_arm(args.robot):
+            return None
         start = time.perf_counter()
         executor = build_world(WorldSpec(ObjectSpec(name, ycb_dir=str(args.ycb_dir)),
-                                         RobotSpec(mount=mode)))
+                                         RobotSpec(name=args.robot, mount=mode)))
         assert isinstance(executor, SimExecutor)  # an unperturbed world: the simulator's own
         with executor:
             build = time.perf_counter() - start
@@ -76,18 +83,26 @@ ROWS: list[RowFunction] = [
 
 
 
-def _capability_map_row(args: argparse.Namespace) -> Row:
+def has_arm(robot: str) -> bool:
+    """Whether ``robot`` (a built-in name or a description file) has an arm."""
+    return describe_robot(robot).arm is not None
+
+
+def _capability_map_row(args: argparse.Namespace) -> Row | None:
     import tempfile
 
     from graspbo.sim.arm.capability_cache import capability_map_for
     from graspbo.sim.arm.capability_map import CapabilitySpec
-    from graspbo.sim.arm.robot import ArmSpec
-    from graspbo.sim.hand.spec import HandSpec
+    from graspbo.sim.robot_parts import robot_arm, robot_hand
     from graspbo.sim.world import TableSpec
 
+    if not has_arm(args.robot):
+        return None
+    description = describe_robot(args.robot)  # the arm and palm the arm mode's worlds build
     spec = CapabilitySpec()
     with tempfile.TemporaryDirectory() as directory:  # a fresh build, not a cache hit
-        built = capability_map_for(ArmSpec(), TableSpec(), HandSpec().palm_size[2], spec,
+        built = capability_map_for(robot_arm(description), TableSpec(),
+                                   robot_hand(description).palm_size[2], spec,
                                    directory=directory)
     return {
         "case": (f"arm: capability map build ({100 * spec.voxel_size:.0f} cm, "
@@ -123,15 +138,31 @@ def _table(rows: list[Row]) -> str:
     return "\n".join(lines)
 
 
-def main() -> None:
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    """The command line (an unknown robot or an invalid description: one line, exit 2)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ycb-dir", type=Path,
                         default=Path(os.environ.get("GRASPBO_YCB_DIR", DEFAULT_YCB)))
     parser.add_argument("--evaluations", type=int, default=20)
     parser.add_argument("--lifts", type=int, default=3)
-    args = parser.parse_args()
-    rows = [row(args) for row in ROWS]
+    parser.add_argument("--robot", default=DEFAULT_ROBOT,
+                        help="a built-in robot (graspbo robots list) or a robot description "
+                             f"file (default {DEFAULT_ROBOT})")
+    args = parser.parse_args(argv)
+    try:
+        RobotSpec(name=args.robot, mount="free")
+    except ValueError as error:
+        parser.error(str(error))
+    return args
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse_args(argv)
+    rows = [row for row in (case(args) for case in ROWS) if row is not None]
     print(f"Machine: {_machine()}")
+    if args.robot != DEFAULT_ROBOT:
+        arm = "" if has_arm(args.robot) else " (no arm: the arm's rows are left out)"
+        print(f"Robot: {args.robot}{arm}")
     print(f"Medians of {args.evaluations} evaluations and {args.lifts} lift tests per row "
           "(one process, one core).\n")
     print(_table(rows))
