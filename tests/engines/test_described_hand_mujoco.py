@@ -222,3 +222,26 @@ def test_metric_references_of_a_one_joint_finger_hand(hand: DescribedHand) -> No
         references = executor.metric_references(0.5, 8)
     assert references.uni == pytest.approx(1.0)
     assert references.eps > 0.0 and references.iso > 0.0
+
+
+def test_a_described_hand_with_taxel_pads_senses_on_both_pads_in_mujoco() -> None:
+    """The example WSG-50 (taxel patches on its pads) pinching the Lego brick under tactile
+    sensing in MuJoCo: both pads read taxels, mirror images of each other (the brick's two
+    edges load the same rows, at opposite ends of the patches' columns), one contact rebuilt
+    per loaded 2x2 block of each flat pad, and the lift holds."""
+    robot = str(Path(__file__).resolve().parents[2] / "examples" / "robots" / "wsg50.toml")
+    world = build_world(WorldSpec(ObjectSpec("lego"), RobotSpec(name=robot, mount="free"),
+                                  engine="mujoco", sensing="tactile"))
+    try:
+        # the 81 mm fingers' pads level with the brick's sides
+        outcome = world.execute(_top(world, 0.065), lift=True)
+    finally:
+        world.close()
+    assert outcome.feasible and outcome.failure is None, outcome.failure
+    assert outcome.taxels is not None and outcome.taxels.shape == (2, 4, 4, 3)
+    normal = outcome.taxels[..., 2]
+    assert np.all(normal.sum(axis=(1, 2)) > 1.0)
+    np.testing.assert_allclose(normal[0], normal[1, :, ::-1], atol=0.1)
+    fingers = [c.finger for c in outcome.tactile_contacts]
+    assert sorted(set(fingers)) == [0, 1] and fingers.count(0) == fingers.count(1)
+    assert outcome.lift is not None and outcome.lift.success, outcome.lift

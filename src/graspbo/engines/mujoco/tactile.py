@@ -46,21 +46,24 @@ def ideal_readings(scene: MujocoScene, sensor: TactileSensor,
 
 def taxel_contacts(scene: MujocoScene, sensor: TactileSensor,
                    taxels: np.ndarray) -> list[Contact]:
-    """One contact per fingertip with active taxels, from the readings alone
-    (:func:`graspbo.grasp.taxels.patch_force`, as
+    """One contact per fingertip (per block of a flat pad:
+    :meth:`graspbo.sim.tactile.TactileSensor.blocks`) with active taxels, from the readings
+    alone (:func:`graspbo.grasp.taxels.patch_force`, as
     :meth:`graspbo.sim.tactile.TactileSensor.contacts` does in PyBullet)."""
     frames = _distal_frames(scene)
     result = []
     for finger, link in enumerate(scene.hand_spec.distal_links):
-        measured = patch_force(taxels[finger], sensor.centers, sensor.spec.threshold)
-        if measured is None:
-            continue
         origin, rotation = frames[link]
-        shear_x, shear_y, normal = measured.resultant
-        result.append(Contact(position=origin + rotation @ measured.centroid,
-                              normal=-(rotation @ np.array([normal, shear_x, shear_y])),
-                              force=measured.force, finger=finger,
-                              link=scene.hand_spec.link_name(link)))
+        for rows, cols in sensor.blocks():
+            measured = patch_force(taxels[finger][rows, cols], sensor.centers[rows, cols],
+                                   sensor.spec.threshold)
+            if measured is None:
+                continue
+            shear_x, shear_y, normal = measured.resultant
+            result.append(Contact(position=origin + rotation @ measured.centroid,
+                                  normal=-(rotation @ np.array([normal, shear_x, shear_y])),
+                                  force=measured.force, finger=finger,
+                                  link=scene.hand_spec.link_name(link)))
     return result
 
 
