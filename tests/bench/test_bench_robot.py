@@ -18,7 +18,6 @@ import cross_engine
 import search_strategies
 from graspbo.robots.catalogue import BUILTIN_DIR
 from graspbo.world import RobotSpec
-from graspbo.world import spec as world_spec
 
 BENCH = Path(search_strategies.__file__).resolve().parent
 
@@ -159,14 +158,8 @@ def test_cross_engine_refuses_a_bad_robot_in_one_line(capsys) -> None:
     assert "has no arm" in line
 
 
-def test_cross_engine_refuses_a_robot_one_engine_does_not_build(capsys, monkeypatch) -> None:
-    # MuJoCo building only the generated CLASH: a described robot is refused before any run
-    monkeypatch.setattr(world_spec, "DESCRIBED_ROBOT_ENGINES", ("pybullet",))
-    line = _refusal(capsys, cross_engine.parse_args, ["--robot", "panda"])
-    assert "both engines" in line and "'panda'" in line and "mujoco" in line
-    assert cross_engine.parse_args([]).robot == "clash"  # the CLASH is built in both
-    # once both engines build it, the robot is taken
-    monkeypatch.setattr(world_spec, "DESCRIBED_ROBOT_ENGINES", ("pybullet", "mujoco"))
+def test_cross_engine_takes_a_described_robot_both_engines_build() -> None:
+    assert cross_engine.parse_args([]).robot == "clash"
     assert cross_engine.parse_args(["--robot", "panda"]).robot == "panda"
 
 

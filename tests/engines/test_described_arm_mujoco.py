@@ -15,16 +15,15 @@ from graspbo.outcome import GraspPose
 from graspbo.robots import describe_robot
 from graspbo.robots.hand import DescribedHand
 from graspbo.sim.executor import SimExecutor
-from graspbo.sim.mounts import ArmMount
-from graspbo.sim.robot_parts import robot_arm, robot_hand
+from graspbo.sim.robot_parts import robot_hand
 from graspbo.transforms import matrix_to_quaternion, rpy_matrix
+from graspbo.world import ObjectSpec, RobotSpec, WorldSpec, build_world
 
 # The arm's capability map is built once (or read from the cache) and every test drives it.
 pytestmark = pytest.mark.slow
 
 DESCRIPTION = describe_robot("panda")
 HAND = robot_hand(DESCRIPTION)
-ARM = robot_arm(DESCRIPTION)
 #: The Panda's flat pads run from 35 to 54 mm beyond the palm frame.
 PAD_START = 0.035
 FINGER_FORCE = 70.0
@@ -32,10 +31,12 @@ FINGER_FORCE = 70.0
 
 @pytest.fixture(scope="module")
 def worlds() -> Iterator[dict[str, Executor]]:
-    """The Panda on its arm beside the Lego brick, in both engines."""
+    """The Panda on its arm beside the Lego brick, in both engines, from the one factory."""
     assert isinstance(HAND, DescribedHand)
-    mujoco = MujocoExecutor.build("lego", "arm", hand=HAND, arm=ARM)
-    bullet = SimExecutor.build("lego", ArmMount(ARM), hand=HAND)
+    specs = {engine: WorldSpec(ObjectSpec("lego"), RobotSpec(name="panda", mount="arm"),
+                               engine=engine) for engine in ("mujoco", "pybullet")}
+    mujoco, bullet = build_world(specs["mujoco"]), build_world(specs["pybullet"])
+    assert isinstance(mujoco, MujocoExecutor) and isinstance(bullet, SimExecutor)
     yield {"pybullet": bullet, "mujoco": mujoco}
     mujoco.close()
     bullet.close()

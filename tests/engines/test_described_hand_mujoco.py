@@ -171,12 +171,9 @@ def test_pr2_gripper_closes_in_air() -> None:
 
 
 # ---------------------------------------------------------------------------- the executor
-def test_a_described_robot_on_its_arm_is_refused_in_mujoco() -> None:
+def test_a_described_hand_on_an_arm_needs_its_arm_spec_in_mujoco() -> None:
     with pytest.raises(ValueError, match="on its arm in MuJoCo: not yet; use --engine pybullet"):
         MujocoExecutor.build("lego", "arm", hand=PANDA)
-    with pytest.raises(ValueError, match="on its arm in MuJoCo: not yet"):
-        build_world(WorldSpec(ObjectSpec("lego"), RobotSpec(name="panda", mount="arm"),
-                              engine="mujoco"))
 
 
 def test_panda_pinches_and_lifts_the_lego_in_mujoco_as_in_pybullet() -> None:

@@ -22,7 +22,6 @@ from graspbo.experiments.worlds import (
 from graspbo.robots.catalogue import BUILTIN_DIR
 from graspbo.store import RunStore
 from graspbo.world import PerturbationSpec
-from graspbo.world import spec as world_spec
 
 #: A tiny budget: three initial trials and one BO trial, one repetition, the free hand.
 TINY = {"preset": "objects", "objects": ("chips_can",), "reps": 1, "n_init": 3,
@@ -91,12 +90,9 @@ def test_a_robot_no_world_of_the_campaign_can_have_is_refused(settings, words) -
         CampaignSpec(**{**TINY, **settings})
 
 
-def test_a_described_robot_in_an_engine_that_cannot_build_it_is_refused(monkeypatch) -> None:
-    # whichever engines build described robots today, one that does not is refused up front
-    monkeypatch.setattr(world_spec, "DESCRIBED_ROBOT_ENGINES", ("pybullet",))
-    with pytest.raises(ValueError, match="pybullet only"):
-        CampaignSpec(**TINY, robot="panda", engine="mujoco")
-    CampaignSpec(**TINY, engine="mujoco")  # the generated CLASH is built in both
+def test_a_described_robot_is_taken_in_both_engines() -> None:
+    for engine in ("pybullet", "mujoco"):
+        assert CampaignSpec(**TINY, robot="panda", engine=engine).robot == "panda"
 
 
 def test_the_cli_refuses_a_missing_robot_file_in_one_line_writing_nothing(

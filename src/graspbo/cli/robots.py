@@ -34,7 +34,7 @@ def _summary(name: str) -> dict[str, object]:
         "description": str(description.source),
         "urdf": None if description.urdf is None else str(description.urdf),
         "modes": ["free", "arm"] if description.arm is not None else ["free"],
-        "engines": ["pybullet", "mujoco"] if hand.generated else ["pybullet"],
+        "engines": ["pybullet", "mujoco"],
     }
     if hand.generated is not None:
         record["hand"] = {"generated": hand.generated}

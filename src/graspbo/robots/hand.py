@@ -83,8 +83,6 @@ class DescribedHand:
     #: Edge of the cells a pad's contact is reported in, metres: one contact per pad and
     #: cell, so a flat pad pressed along a line or a patch resists torsion as it does.
     contact_cell: float | None = 0.01
-    #: Only built once the MuJoCo model of a described hand is written.
-    engines: tuple[str, ...] = ("pybullet",)
 
     @classmethod
     def from_description(cls, description: RobotDescription) -> DescribedHand:

@@ -9,7 +9,6 @@ a simulator; the factory imports the engine when it builds.
 from graspbo.world.build import build_world, perturbed_view
 from graspbo.world.perturbation import PerturbationSpec
 from graspbo.world.spec import (
-    DESCRIBED_ROBOT_ENGINES,
     ENGINES,
     Engine,
     ObjectSpec,
@@ -18,7 +17,6 @@ from graspbo.world.spec import (
 )
 
 __all__ = [
-    "DESCRIBED_ROBOT_ENGINES",
     "ENGINES",
     "Engine",
     "ObjectSpec",

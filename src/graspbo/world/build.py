@@ -71,13 +71,15 @@ def _mujoco_world(spec: WorldSpec) -> PerturbableExecutor:
     """The MuJoCo executor of ``spec`` (the hand free or on the arm), unperturbed."""
     from graspbo.engines.mujoco.executor import MujocoExecutor
     from graspbo.robots import describe_robot
-    from graspbo.sim.robot_parts import robot_hand
+    from graspbo.sim.robot_parts import robot_arm, robot_hand
     from graspbo.sim.tactile import TactileSpec
 
     x, y, yaw = spec.object.placement
     tactile = None if spec.taxel_noise is None else TactileSpec(noise_std=spec.taxel_noise)
+    description = describe_robot(spec.robot.name)
     return MujocoExecutor.build(spec.object.source, spec.robot.mount,
-                                hand=robot_hand(describe_robot(spec.robot.name)),
+                                hand=robot_hand(description),
+                                arm=robot_arm(description) if spec.robot.mount == "arm" else None,
                                 sensing=spec.sensing, tactile=tactile,
                                 ycb_dir=spec.object.ycb_dir, seed=spec.seed,
                                 scale=spec.object.scale, object_xy=(x, y), object_yaw=yaw)

@@ -21,8 +21,6 @@ from graspbo.world.perturbation import PerturbationSpec
 #: The physics engines a world can be built in.
 Engine = Literal["pybullet", "mujoco"]
 ENGINES: tuple[Engine, ...] = ("pybullet", "mujoco")
-#: The engines a described (not generated) robot is built in so far.
-DESCRIBED_ROBOT_ENGINES: tuple[Engine, ...] = ("pybullet", "mujoco")
 
 
 @dataclass(frozen=True)
@@ -132,10 +130,6 @@ class WorldSpec:
         if self.sensing not in SENSING:
             raise ValueError(f"sensing must be one of {', '.join(SENSING)}; got "
                              f"{self.sensing!r}")
-        if self.engine not in DESCRIBED_ROBOT_ENGINES and not self.robot.generated:
-            raise ValueError(f"robot {self.robot.name!r} is built in "
-                             f"{', '.join(DESCRIBED_ROBOT_ENGINES)} only so far; "
-                             f"{self.engine} builds the generated CLASH")
         if self.taxel_noise is not None and not (math.isfinite(self.taxel_noise)
                                                  and self.taxel_noise >= 0.0):
             raise ValueError(f"taxel noise must be finite and >= 0, got {self.taxel_noise}")
@@ -203,4 +197,4 @@ def _robot(data: dict[str, Any]) -> RobotSpec:
     return RobotSpec(name=name, mount=data.get("mount", "free"))
 
 
-__all__ = ["DESCRIBED_ROBOT_ENGINES", "ENGINES", "Engine", "ObjectSpec", "RobotSpec", "WorldSpec"]
+__all__ = ["ENGINES", "Engine", "ObjectSpec", "RobotSpec", "WorldSpec"]
