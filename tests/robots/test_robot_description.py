@@ -314,3 +314,16 @@ def test_an_unknown_robot_name_names_the_builtins() -> None:
     assert "no-such-robot" in message
     for robot in ("clash", "panda", "pr2-gripper"):
         assert robot in message
+
+
+def test_the_arm_s_ik_tolerances_reach_its_arm_spec_and_must_be_positive(tmp_path: Path) -> None:
+    from graspbo.sim.robot_parts import robot_arm
+
+    text = PANDA.replace('tip = "panda_link8"',
+                         'tip = "panda_link8"\nposition_tolerance = 0.0004\n'
+                         'angle_tolerance = 0.01')
+    arm = robot_arm(load_description(_write(tmp_path, text)))
+    assert (arm.position_tolerance, arm.angle_tolerance) == (0.0004, 0.01)
+    _refused(_write(tmp_path, text.replace("position_tolerance = 0.0004",
+                                           "position_tolerance = -1"), "bad.toml"),
+             "position_tolerance", "positive")

@@ -10,7 +10,9 @@ The description of a robot (hand, optionally on an arm) says, in the URDF's own 
 - ``[[hand.fingers]]``: which joints move each finger and the pad link it touches with, with an
   optional taxel patch frame on the pad (without one, contacts come from the simulator);
 - ``[arm]`` (optional): the chain from the arm's base link to the link the hand is fixed to,
-  where it stands beside the workbench and a home configuration for the IK.
+  where it stands beside the workbench, a home configuration for the IK and how closely an IK
+  solution must place the palm (``position_tolerance`` metres, ``angle_tolerance`` radians;
+  :class:`graspbo.sim.arm.robot.ArmSpec`'s 5 mm and 3 degrees by default).
 
 The paper's CLASH is the built-in description whose hand is ``generated = "clash"``
 (:class:`graspbo.sim.hand.spec.HandSpec`), on the KUKA iiwa of ``pybullet_data``.
@@ -359,7 +361,7 @@ def _fingers(value: Any, tree: UrdfTree, links: list[str],
 
 
 ARM_MOUNT_KEYS = {"mount_xy", "mount_height", "mount_yaw", "pedestal_size", "flange_offset",
-                  "hand_yaw"}
+                  "hand_yaw", "position_tolerance", "angle_tolerance"}
 
 
 def _arm(table: Any, base_dir: Path, hand_urdf: Path | None, hand_tree: UrdfTree | None,
@@ -379,7 +381,8 @@ def _arm(table: Any, base_dir: Path, hand_urdf: Path | None, hand_tree: UrdfTree
         if key in ("mount_xy", "pedestal_size"):
             mount[key] = tuple(_vector(value, 2, f"[arm].{key}"))
         else:
-            mount[key] = _number(table, key, "[arm]")
+            mount[key] = _number(table, key, "[arm]",
+                                 positive=key in ("position_tolerance", "angle_tolerance"))
     home = None if "home" not in table else tuple(_vector(table["home"], None, "[arm].home"))
     if hand.generated is not None:
         if "base" in table or "tip" in table or "hand_mount" in table:
