@@ -18,7 +18,7 @@ import numpy as np
 
 from graspbo.cache import cache_dir
 from graspbo.files import atomic_write
-from graspbo.robots.description import HandDescription, RobotDescription
+from graspbo.robots.description import RobotDescription
 from graspbo.robots.urdf_tree import RobotDescriptionError, UrdfJoint, UrdfTree
 
 
@@ -236,12 +236,4 @@ def _write_part(tree: UrdfTree, links: list[str], description: RobotDescription)
     return path
 
 
-def hand_description(hand: DescribedHand | HandDescription) -> str:
-    """One line about a hand, for people."""
-    if isinstance(hand, DescribedHand):
-        return (f"{hand.n_fingers} fingers, {hand.n_joints} joints "
-                f"({', '.join(sorted(set(hand.kinds)))}), finger length {hand.finger_length} m")
-    return f"generated ({hand.generated})"
-
-
-__all__ = ["DescribedHand", "hand_description"]
+__all__ = ["DescribedHand"]
