@@ -119,7 +119,7 @@ class DescribedHand:
                                         "pad_frame, or none")
         return cls(
             name=description.name,
-            urdf=_write_part(tree, links, description),
+            urdf=write_urdf_part(tree, links, description, "hand"),
             joint_names=tuple(joint.name for joint in joints),
             link_names=tuple(joint.child for joint in joints),
             kinds=tuple(joint.kind for joint in joints),
@@ -225,15 +225,24 @@ def _moved_inertia(tree: UrdfTree, joint: UrdfJoint) -> float:
     return float(axis @ about_joint @ axis)
 
 
-def _write_part(tree: UrdfTree, links: list[str], description: RobotDescription) -> Path:
-    """The hand's URDF part in the cache (written once per description)."""
-    path = cache_dir() / "robots" / f"{description.name}-{description.digest}-hand.urdf"
+def write_urdf_part(tree: UrdfTree, links: list[str], description: RobotDescription,
+                    role: str) -> Path:
+    """The URDF part of ``links`` (the first its root) of a description's ``tree``, written to
+    the cache once per description as ``<robot>-<digest>-<role>.urdf`` (``role``: ``"hand"``,
+    ``"arm"``).
+
+    Raises
+    ------
+    RobotDescriptionError
+        The part cannot be written.
+    """
+    path = cache_dir() / "robots" / f"{description.name}-{description.digest}-{role}.urdf"
     if not path.is_file():
         try:
-            atomic_write(path, tree.part_urdf(links, f"{description.name}_hand"))
+            atomic_write(path, tree.part_urdf(links, f"{description.name}_{role}"))
         except OSError as error:
             raise RobotDescriptionError(f"cannot write {path}: {error}") from None
     return path
 
 
-__all__ = ["DescribedHand"]
+__all__ = ["DescribedHand", "write_urdf_part"]

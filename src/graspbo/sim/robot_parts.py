@@ -10,12 +10,8 @@ joints (or the description's ``hand_mount``) and the hand's palm frame.
 
 from __future__ import annotations
 
-from pathlib import Path
-
-from graspbo.cache import cache_dir
-from graspbo.files import atomic_write
 from graspbo.robots.description import RobotDescription
-from graspbo.robots.hand import DescribedHand
+from graspbo.robots.hand import DescribedHand, write_urdf_part
 from graspbo.robots.urdf_tree import RobotDescriptionError, UrdfTree
 from graspbo.sim.arm.robot import ArmSpec
 from graspbo.sim.hand.model import HandModel
@@ -54,19 +50,8 @@ def robot_arm(description: RobotDescription) -> ArmSpec:
                  else tree.chain_transform(arm.tip, hand.root))
     palm = tree.chain_transform(flange, arm.tip) @ hand_root @ hand.palm
     links = [arm.base, *(joint.child for joint in chain[: last + 1])]
-    return ArmSpec(urdf=str(_arm_part(tree, links, description)), home=arm.home,
+    return ArmSpec(urdf=str(write_urdf_part(tree, links, description, "arm")), home=arm.home,
                    palm_frame=tuple(float(v) for v in palm.ravel()), **mount)
-
-
-def _arm_part(tree: UrdfTree, links: list[str], description: RobotDescription) -> Path:
-    """The arm's chain as a URDF of its own, in the cache (written once per description)."""
-    path = cache_dir() / "robots" / f"{description.name}-{description.digest}-arm.urdf"
-    if not path.is_file():
-        try:
-            atomic_write(path, tree.part_urdf(links, f"{description.name}_arm"))
-        except OSError as error:
-            raise RobotDescriptionError(f"cannot write {path}: {error}") from None
-    return path
 
 
 __all__ = ["robot_arm", "robot_hand"]
