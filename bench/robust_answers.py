@@ -46,7 +46,7 @@ from graspbo.experiments.results import mean_ci
 from graspbo.optimize import OptimizeConfig
 from graspbo.robots import DEFAULT_ROBOT
 from graspbo.sim.objects.catalogue import catalogue_names
-from graspbo.world import RobotSpec
+from graspbo.world import ENGINES, Engine, RobotSpec
 
 OBJECTS = ("chips_can", "ycb_mug", "mustard_bottle", "lego_duplo", "power_drill")
 OBJECT_FILES = (".urdf", ".obj", ".stl")
@@ -94,6 +94,7 @@ class Job:
     mode: Mode
     store: str | None
     robot: str = DEFAULT_ROBOT
+    engine: Engine = "pybullet"
 
     @property
     def name(self) -> str:
@@ -101,7 +102,8 @@ class Job:
         label = Path(self.object).stem if self.object.endswith(OBJECT_FILES) else self.object
         weights = "w" + self.weights.replace(",", "_").replace(".", "p")
         robot = "" if self.robot == DEFAULT_ROBOT else f"{Path(self.robot).stem}-"
-        return f"{robot}{label}-{self.strategy}-{weights}-{self.check}-s{self.seed}"
+        engine = "" if self.engine == "pybullet" else f"-{self.engine}"
+        return f"{robot}{label}-{self.strategy}-{weights}-{self.check}-s{self.seed}{engine}"
 
 
 @dataclass(frozen=True)
@@ -125,6 +127,7 @@ def one_run(job: Job) -> AnswerLifts:
     from graspbo.store import RunStore, TrialRecord
 
     config = OptimizeConfig(object=job.object, mode=job.mode, seed=job.seed, robot=job.robot,
+                            engine=job.engine,
                             strategy=job.strategy, ycb_dir=job.ycb_dir,
                             robustness_candidates=job.candidates,
                             robustness_extension=job.extension, check_test=job.check,
@@ -352,6 +355,8 @@ def main() -> None:
                         help="the robustness check's tests, comma-separated subset of "
                              f"{','.join(CHECK_TESTS)} (default lift)")
     parser.add_argument("--mode", choices=("arm", "free"), default="arm")
+    parser.add_argument("--engine", choices=ENGINES, default="pybullet",
+                        help="the physics engine the runs search and are checked in")
     parser.add_argument("--robot", default=DEFAULT_ROBOT,
                         help="a built-in robot (graspbo robots list) or a description file")
     parser.add_argument("--store", type=Path, default=None,
@@ -395,7 +400,7 @@ def main() -> None:
     except ValueError as error:
         parser.error(str(error))
     jobs = [Job(obj, strategy, seed, args.ycb_dir, args.candidates, args.extend, weights,
-                check, mode, store, args.robot)
+                check, mode, store, args.robot, args.engine)
             for seed in seeds for obj in objects for strategy in strategies
             for weights in weightings for check in checks]
     start = time.perf_counter()
@@ -409,7 +414,8 @@ def main() -> None:
                f"{platform.python_version()}, load average {os.getloadavg()[0]:.1f} at the "
                f"end; {len(jobs)} runs in {(time.perf_counter() - start) / 60:.1f} min with "
                f"{args.workers} workers")
-    text = (f"Robot {args.robot}, {mode} mode, y_gr (Q_m weights {' and '.join(weightings)}), YCB "
+    text = (f"Robot {args.robot}, {mode} mode, {args.engine}, y_gr (Q_m weights "
+            f"{' and '.join(weightings)}), YCB "
             f"meshes, 20 + 50 trials (extension "
             f"{args.extend}), seeds {seeds.start}-{seeds.stop - 1}, "
             f"check {' and '.join(checks)}, "

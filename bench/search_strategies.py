@@ -60,10 +60,11 @@ from graspbo.choices import OptimizerKind, Strategy
 from graspbo.experiments.results import mean_ci
 from graspbo.objective import records_force_closure
 from graspbo.optimize import EvaluatedPoint, GraspProblem, OptimizeConfig, run_loop
+from graspbo.optimize.cross_check import ENGINE_NAMES
 from graspbo.robots import DEFAULT_ROBOT
 from graspbo.robots.catalogue import robot_key
 from graspbo.store import RunStore
-from graspbo.world import RobotSpec
+from graspbo.world import ENGINES, Engine, RobotSpec
 from peers import OPTIMIZERS
 from peers.gated import MAX_REJECTIONS, RejectionGate
 
@@ -72,8 +73,8 @@ REPO = Path(__file__).resolve().parents[1]
 DEFAULT_YCB = REPO.parent / "shared" / "ycb"
 DEFAULT_CACHE = REPO / "out" / "bench" / "search_strategies.jsonl"
 #: A run's identity in the cache: object, strategy, seed, n_init, iterations, problem hash,
-#: search hash, robot.
-RunKey = tuple[str, str, int, int, int, str, str, str]
+#: search hash, robot, engine.
+RunKey = tuple[str, str, int, int, int, str, str, str, str]
 #: The strategy the paired differences are taken against.
 REFERENCE = "graspbo"
 #: Seed of the dense search's Sobol stream (the strategies' seeds are 0..N-1).
@@ -138,7 +139,7 @@ DENSE = LoopStrategy("dense limit: gated Sobol search", "sobol", "graspbo")
 @dataclass(frozen=True)
 class Job:
     """One run to do: object, strategy key, seed, budget, meshes, the hashes of the problem's
-    and the strategy's code, and the robot."""
+    and the strategy's code, the robot and the physics engine."""
 
     object: str
     strategy: str
@@ -149,12 +150,13 @@ class Job:
     problem: str
     search: str
     robot: str = DEFAULT_ROBOT
+    engine: Engine = "pybullet"
 
     @property
     def key(self) -> RunKey:
         """What identifies the run in the cache."""
         return (self.object, self.strategy, self.seed, self.n_init, self.iterations,
-                self.problem, self.search, self.robot)
+                self.problem, self.search, self.robot, self.engine)
 
     @property
     def n_trials(self) -> int:
@@ -166,6 +168,7 @@ class Job:
         """The run's settings (the optimizer fields matter to graspbo's loops only), scored
         with :data:`BENCH_WEIGHTS` whatever the strategy's default weights."""
         return OptimizeConfig(object=self.object, mode="arm", seed=self.seed, robot=self.robot,
+                              engine=self.engine, cross_check=False,
                               n_init=self.n_init, iterations=self.iterations,
                               optimizer=optimizer, strategy=strategy, weights=BENCH_WEIGHTS,
                               ycb_dir=self.ycb_dir, lift_best=False)
@@ -175,8 +178,9 @@ class Job:
 class BenchRun:
     """One finished run: its executed trials' values and closures, where its time went
     (seconds), for a peer its rejected points and whether it gave up, the hash of the
-    strategy's code (empty in a cache written before it was recorded: such a run is redone)
-    and the robot (the CLASH in a cache written before it was recorded)."""
+    strategy's code (empty in a cache written before it was recorded: such a run is redone),
+    the robot and the engine (the CLASH and PyBullet in a cache written before they were
+    recorded)."""
 
     object: str
     strategy: str
@@ -194,12 +198,13 @@ class BenchRun:
     gave_up: bool = False
     search: str = ""
     robot: str = DEFAULT_ROBOT
+    engine: Engine = "pybullet"
 
     @property
     def key(self) -> RunKey:
         """What identifies the run in the cache (as :attr:`Job.key`)."""
         return (self.object, self.strategy, self.seed, self.n_init, self.iterations,
-                self.problem, self.search, self.robot)
+                self.problem, self.search, self.robot, self.engine)
 
     @property
     def best(self) -> float:
@@ -469,6 +474,8 @@ def header(args: argparse.Namespace, skipped: list[str], ran: int, total: int,
     n_init, iterations = args.budget
     packages = ", ".join(f"{name} {version}" for name, version in versions().items())
     setting = "Arm mode" if args.robot == DEFAULT_ROBOT else f"Robot {args.robot}, arm mode"
+    if args.engine != "pybullet":
+        setting += f", {ENGINE_NAMES[args.engine]}"
     return (f"{setting}, y_gr (w2 = 1), YCB meshes, {n_init} + {iterations} executed trials, "
             f"seeds 0-{args.seeds - 1}. Peers are gated by rejection: a point the cheap "
             "feasibility check rejects is told y = 0 and the peer asked again, without a "
@@ -521,6 +528,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--robot", default=DEFAULT_ROBOT,
                         help="a built-in robot with an arm (graspbo robots list) or a robot "
                              f"description file (default {DEFAULT_ROBOT})")
+    parser.add_argument("--engine", choices=ENGINES, default="pybullet",
+                        help="the physics engine of every run (default pybullet)")
     args = parser.parse_args(argv)
     try:
         RobotSpec(name=args.robot, mount="free")
@@ -546,11 +555,11 @@ def main(argv: list[str] | None = None) -> None:
     search = {key: STRATEGIES[key].code() for key in strategies}
     n_init, iterations = args.budget
     jobs = [Job(obj, key, seed, n_init, iterations, args.ycb_dir, problem, search[key],
-                args.robot)
+                args.robot, args.engine)
             for obj in args.objects for key in strategies for seed in range(args.seeds)]
     dense_search = DENSE.code()
     dense_jobs = [Job(obj, "dense", DENSE_SEED, args.budget[0], args.dense - args.budget[0],
-                      args.ycb_dir, problem, dense_search, args.robot)
+                      args.ycb_dir, problem, dense_search, args.robot, args.engine)
                   for obj in args.objects] if args.dense else []
     cache = RunCache(args.cache)
     done = cache.load()
