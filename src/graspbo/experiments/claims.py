@@ -1,11 +1,16 @@
 """The paper's claims a campaign can test, judged by the 95 % interval of the difference each
 is about (undecided when it contains 0): a section of the campaign report
-(:mod:`graspbo.experiments.report`) and of the dashboard's campaign view."""
+(:mod:`graspbo.experiments.report`) and of the dashboard's campaign view.
+
+A preset run in both engines has each claim judged in each (:func:`engine_claims`) and the two
+verdicts said in one phrase (:func:`combined_verdict`): "holds in both", "PyBullet only",
+"MuJoCo only", "neither", or "undecided in" the engine whose interval contains 0."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
 
@@ -32,8 +37,12 @@ class Claim:
 
     def markdown(self) -> str:
         """One bullet: verdict, statement, evidence."""
-        verdict = {True: "agrees", False: "disagrees", None: "undecided"}[self.agrees]
-        return f"- **{verdict}**: {self.statement} ({self.evidence})"
+        return f"- **{verdict_word(self.agrees)}**: {self.statement} ({self.evidence})"
+
+
+def verdict_word(agrees: bool | None) -> str:
+    """"agrees", "disagrees" or "undecided"."""
+    return {True: "agrees", False: "disagrees", None: "undecided"}[agrees]
 
 
 def _found(data: CampaignData, label: str, component: str = "y_simple") -> np.ndarray:
@@ -195,4 +204,98 @@ def campaign_claims(data: CampaignData) -> list[Claim]:
     return paper_claims + _robust_claims(data)
 
 
-__all__ = ["CLAIMS", "Claim", "campaign_claims"]
+#: The engines a claim can be judged in, as the report names them.
+ENGINE_NAMES = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
+
+
+class Untested(Enum):
+    """The verdict of a claim that an engine's campaign cannot test."""
+
+    NOT_TESTED = "not tested"
+
+
+#: The verdict of a claim that an engine's campaign cannot test (:func:`combined_verdict`).
+NOT_TESTED = Untested.NOT_TESTED
+
+
+def combined_verdict(pybullet: bool | Untested | None, mujoco: bool | Untested | None) -> str:
+    """The verdicts of a claim in PyBullet and in MuJoCo in one phrase.
+
+    Each verdict is ``True`` (agrees), ``False`` (disagrees), ``None`` (undecided) or absent
+    (the campaign of that engine cannot test the claim: :data:`NOT_TESTED`). Two decided
+    verdicts give "holds in both", "PyBullet only", "MuJoCo only" or "neither": a disagreement
+    that holds in both engines is about the method, one that flips is about an engine. An
+    undecided verdict gives "undecided in PyBullet", "undecided in MuJoCo" or "undecided in
+    both"; an absent one "not tested in ...".
+    """
+    verdicts = {"PyBullet": pybullet, "MuJoCo": mujoco}
+    for engine, verdict in verdicts.items():
+        if verdict is NOT_TESTED:
+            return f"not tested in {engine}"
+    undecided = [engine for engine, verdict in verdicts.items() if verdict is None]
+    if len(undecided) == 2:
+        return "undecided in both"
+    if undecided:
+        return f"undecided in {undecided[0]}"
+    holds = [engine for engine, verdict in verdicts.items() if verdict is True]
+    if len(holds) == 2:
+        return "holds in both"
+    if holds:
+        return f"{holds[0]} only"
+    return "neither"
+
+
+@dataclass(frozen=True)
+class EngineClaim:
+    """A claim judged on a preset's campaign in each engine (``None``: that campaign cannot
+    test it), and the two verdicts together (:func:`combined_verdict`)."""
+
+    statement: str
+    pybullet: Claim | None
+    mujoco: Claim | None
+
+    @property
+    def together(self) -> str:
+        """"holds in both", "PyBullet only", "MuJoCo only", "neither", "undecided in ..." or
+        "not tested in ..."."""
+        return combined_verdict(*(NOT_TESTED if c is None else c.agrees
+                          for c in (self.pybullet, self.mujoco)))
+
+    def verdict(self, engine: str) -> str:
+        """The claim's verdict in ``engine`` ("pybullet" or "mujoco"): "agrees", "disagrees",
+        "undecided" or "not tested"."""
+        claim = self.pybullet if engine == "pybullet" else self.mujoco
+        return "not tested" if claim is None else verdict_word(claim.agrees)
+
+    def markdown(self) -> str:
+        """One bullet: the verdicts together and the statement, then a bullet per engine with
+        its verdict and evidence."""
+        lines = [f"- **{self.together}**: {self.statement}"]
+        for engine, name in ENGINE_NAMES.items():
+            claim = self.pybullet if engine == "pybullet" else self.mujoco
+            evidence = "" if claim is None else f" ({claim.evidence})"
+            lines.append(f"  - {name}: **{self.verdict(engine)}**{evidence}")
+        return "\n".join(lines)
+
+
+def engine_claims(pybullet: CampaignData, mujoco: CampaignData) -> list[EngineClaim]:
+    """The claims of a preset judged on its PyBullet campaign and its MuJoCo twin, matched by
+    statement: those of the PyBullet campaign in its order, then any only the twin tests."""
+    ours = {c.statement: c for c in campaign_claims(pybullet)}
+    theirs = {c.statement: c for c in campaign_claims(mujoco)}
+    statements = list(dict.fromkeys([*ours, *theirs]))
+    return [EngineClaim(s, ours.get(s), theirs.get(s)) for s in statements]
+
+
+__all__ = [
+    "CLAIMS",
+    "ENGINE_NAMES",
+    "NOT_TESTED",
+    "Claim",
+    "EngineClaim",
+    "Untested",
+    "campaign_claims",
+    "combined_verdict",
+    "engine_claims",
+    "verdict_word",
+]

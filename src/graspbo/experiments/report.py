@@ -4,22 +4,40 @@
 a ``results/`` folder beside it, all checked before anything is written and moved into place
 only when whole. It also checks the paper's claims that the campaign can test
 (:mod:`graspbo.experiments.claims`).
+
+A preset run in both engines (a PyBullet campaign and its MuJoCo twin: :func:`pair_engines`)
+gets one section: each table cell reads "PyBullet / MuJoCo (paper)" (:func:`engine_table`),
+each claim gives its verdict in each engine and the two together, and a table near the top of
+the report sums up the claims across engines (:func:`engine_claims_summary`). The engines share
+a cell rather than each having a table of its own because the engines are compared on the
+same quantity, next to the paper's number: in one cell the three numbers the comparison needs
+are side by side, where two stacked tables (Table III has 13 rows) make the reader match rows
+between them. A cell grows by one number, which even Table I's eight columns take. In counts
+the spaced slash separates the engines and the unspaced one is the fraction
+(``1/10 / 2/10 (0/10)``). A preset run in one engine only is reported as before.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
-from graspbo.experiments.claims import campaign_claims
+from graspbo.experiments.claims import (
+    ENGINE_NAMES,
+    EngineClaim,
+    campaign_claims,
+    engine_claims,
+)
 from graspbo.experiments.presets import PRESETS, get_preset
 from graspbo.experiments.results import CampaignData, campaign_names, load_campaign
-from graspbo.experiments.tables import campaign_table, object_name
+from graspbo.experiments.tables import Table, campaign_table, object_name
 from graspbo.store import ReadOnlyRunStore
 
 YLABEL = {"ablation": "best y_simple so far", "objects": "best y_gr so far",
@@ -70,17 +88,28 @@ def _machine(data: CampaignData) -> str:
 def campaign_section(data: CampaignData, figures: Path, link_base: str, *,
                      gallery: bool = True) -> str:
     """Markdown of one campaign: budget, machine, wall time, table, figures, claims."""
+    lines = [campaign_heading(data), "",
+             f"- Budget: {_budget(data)}",
+             f"- Machine: {_machine(data)}",
+             f"- Wall time: {data.wall_time:.0f} s over {len(data.sessions)} invocation(s)",
+             "", campaign_table(data).markdown(), ""]
+    lines += _figures(data, figures, link_base, gallery=gallery)
+    claims = campaign_claims(data)
+    if claims:
+        lines += ["Paper claims:", "", *(c.markdown() for c in claims), ""]
+    return "\n".join(lines)
+
+
+def _figures(data: CampaignData, figures: Path, link_base: str, *, gallery: bool) -> list[str]:
+    """Markdown lines of the campaign's convergence figure and gallery, drawn into
+    ``figures``."""
     from graspbo.experiments.plots import (
         convergence_panels,
         render_convergence,
         render_gallery,
     )
 
-    lines = [campaign_heading(data), "",
-             f"- Budget: {_budget(data)}",
-             f"- Machine: {_machine(data)}",
-             f"- Wall time: {data.wall_time:.0f} s over {len(data.sessions)} invocation(s)",
-             "", campaign_table(data).markdown(), ""]
+    lines: list[str] = []
     slug = _slug(data.name)
     panels = convergence_panels(data)
     if panels:
@@ -92,10 +121,219 @@ def campaign_section(data: CampaignData, figures: Path, link_base: str, *,
         gallery_path = render_gallery(data, figures / f"{slug}-gallery.png")
         if gallery_path is not None:
             lines += [f"![best grasps of {data.name}]({link_base}/{gallery_path.name})", ""]
-    claims = campaign_claims(data)
+    return lines
+
+
+def engine_of(data: CampaignData) -> str:
+    """The physics engine a campaign ran in ("pybullet" unless its record names another)."""
+    return str(data.record.get("engine", "pybullet"))
+
+
+@dataclass(frozen=True)
+class EnginePair:
+    """A preset's campaign in PyBullet and its twin in MuJoCo (:func:`pair_engines`)."""
+
+    pybullet: CampaignData
+    mujoco: CampaignData
+
+    @property
+    def preset(self) -> str:
+        """The preset both ran."""
+        return self.pybullet.preset
+
+    @property
+    def name(self) -> str:
+        """Both campaigns' names."""
+        return f"{self.pybullet.name} and {self.mujoco.name}"
+
+    def claims(self) -> list[EngineClaim]:
+        """The preset's claims judged in each engine (:func:`engine_claims`)."""
+        return engine_claims(self.pybullet, self.mujoco)
+
+
+#: What a campaign and its twin in the other engine have in common: the preset, the budget and
+#: every setting but the engine (not the seed, nor where the YCB models are).
+TWIN_KEYS = ("preset", "reps", "n_init", "iterations", "mode", "weights", "perturbation",
+             "robot")
+
+
+def _twin_key(data: CampaignData) -> str:
+    return json.dumps([data.record.get(k) for k in TWIN_KEYS], sort_keys=True)
+
+
+def pair_engines(data: list[CampaignData]) -> list[CampaignData | EnginePair]:
+    """``data`` with each PyBullet campaign that has a MuJoCo twin paired with it, in the
+    PyBullet campaign's place (the twin leaves its own).
+
+    A twin has the same preset, budget and settings (:data:`TWIN_KEYS`) in MuJoCo. The MuJoCo
+    campaign named like the PyBullet one with ``-mujoco`` (what ``graspbo campaign --engine
+    mujoco`` calls it) is the twin; otherwise campaigns named otherwise pair when exactly one of
+    each engine has those settings. Every other campaign stays on its own.
+    """
+    pybullet = [d for d in data if engine_of(d) == "pybullet"]
+    mujoco = [d for d in data if engine_of(d) == "mujoco"]
+    twins: dict[str, CampaignData] = {}
+    for campaign in pybullet:
+        for twin in mujoco:
+            if twin.name == f"{campaign.name}-mujoco" and _twin_key(twin) == _twin_key(campaign):
+                twins[campaign.name] = twin
+    paired = {t.name for t in twins.values()}
+    left = [d for d in pybullet if d.name not in twins]
+    for campaign in left:
+        same = [d for d in left if _twin_key(d) == _twin_key(campaign)]
+        candidates = [t for t in mujoco
+                      if t.name not in paired and _twin_key(t) == _twin_key(campaign)]
+        if len(same) == 1 and len(candidates) == 1:
+            twins[campaign.name] = candidates[0]
+            paired.add(candidates[0].name)
+    out: list[CampaignData | EnginePair] = []
+    for campaign in data:
+        if campaign.name in twins and engine_of(campaign) == "pybullet":
+            out.append(EnginePair(campaign, twins[campaign.name]))
+        elif not (engine_of(campaign) == "mujoco" and campaign.name in paired):
+            out.append(campaign)
+    return out
+
+
+#: The columns that label a row (not "ours (paper)" cells) of each preset's table.
+LABEL_COLUMNS = {"ablation": 2, "objects": 1, "metrics": 2, "transfer": 2, "real": 1}
+
+_MISSING = "–"
+
+
+def _split_cell(text: str) -> tuple[str, str | None]:
+    """``("ours", "paper")`` of an "ours (paper)" cell; ``(text, None)`` of any other."""
+    if text.endswith(")") and " (" in text:
+        ours, _, theirs = text[:-1].rpartition(" (")
+        return ours, theirs
+    return text, None
+
+
+def _keyed_rows(table: Table, labels: int) -> dict[tuple[str, ...], list[str]]:
+    """The rows by their labels, a blank first label (a further row of the same object) taken
+    from the row above."""
+    rows: dict[tuple[str, ...], list[str]] = {}
+    first = ""
+    for row in table.rows:
+        if labels > 1 and row[0] == "" and any(row[1:labels]):
+            key = (first, *row[1:labels])
+        else:
+            first = row[0]
+            key = tuple(row[:labels])
+        rows.setdefault(key, row)
+    return rows
+
+
+def _merged_order(ours: list[tuple[str, ...]],
+                  theirs: list[tuple[str, ...]]) -> list[tuple[str, ...]]:
+    """``ours`` with each key only in ``theirs`` placed after the key it follows there."""
+    order = list(ours)
+    previous: tuple[str, ...] | None = None
+    for key in theirs:
+        if key not in order:
+            order.insert(0 if previous is None else order.index(previous) + 1, key)
+        previous = key
+    return order
+
+
+def _engine_cell(ours: str | None, theirs: str | None) -> str:
+    """The "PyBullet / MuJoCo (paper)" cell of two "ours (paper)" cells (``None``: the
+    engine's table lacks it)."""
+    if ours is None and theirs is None:
+        return f"{_MISSING} / {_MISSING} ({_MISSING})"
+    if ours is None or theirs is None:
+        known = _split_cell(ours if ours is not None else theirs or "")
+        pybullet, mujoco = (known[0], _MISSING) if ours is not None else (_MISSING, known[0])
+        reference = known[1]
+    else:
+        (pybullet, reference), (mujoco, other) = _split_cell(ours), _split_cell(theirs)
+        if reference is None and other is None:
+            return ours if ours == theirs else f"{ours} / {theirs}"
+        reference = reference if reference is not None else other
+    return f"{pybullet} / {mujoco} ({reference if reference is not None else _MISSING})"
+
+
+def _engine_note(pybullet: Table, mujoco: Table) -> str:
+    head, found, runs = pybullet.note.rpartition("Ours: ")
+    other_head, other_found, other_runs = mujoco.note.rpartition("Ours: ")
+    if pybullet.note == mujoco.note:
+        return f"{head}Ours, in each engine: {runs}" if found else pybullet.note
+    if found and other_found and head == other_head:
+        return f"{head}Ours: PyBullet {runs.rstrip('.')}; MuJoCo {other_runs}"
+    return f"PyBullet: {pybullet.note} MuJoCo: {mujoco.note}"
+
+
+def engine_table(pybullet: Table, mujoco: Table, labels: int) -> Table:
+    """One table of a preset's two tables (PyBullet's, MuJoCo's), each cell "PyBullet /
+    MuJoCo (paper)" ("–" for a value one engine lacks), rows and columns matched by their
+    labels (``labels``: how many leading columns label a row)."""
+    columns = _merged_order([(h,) for h in pybullet.header[labels:]],
+                            [(h,) for h in mujoco.header[labels:]])
+    ours, theirs = _keyed_rows(pybullet, labels), _keyed_rows(mujoco, labels)
+    our_index = {h: i for i, h in enumerate(pybullet.header) if i >= labels}
+    their_index = {h: i for i, h in enumerate(mujoco.header) if i >= labels}
+    rows = []
+    for key in _merged_order(list(ours), list(theirs)):
+        shown = ours.get(key) or theirs[key]
+        row = list(shown[:labels])
+        for (column,) in columns:
+            mine = ours.get(key)
+            other = theirs.get(key)
+            row.append(_engine_cell(
+                None if mine is None or column not in our_index else mine[our_index[column]],
+                None if other is None or column not in their_index
+                else other[their_index[column]]))
+        rows.append(row)
+    return Table(f"{pybullet.title}; PyBullet / MuJoCo (paper)",
+                 [*pybullet.header[:labels], *(c for (c,) in columns)], rows,
+                 _engine_note(pybullet, mujoco))
+
+
+def engine_pair_section(pair: EnginePair, figures: Path, link_base: str, *,
+                        gallery: bool = True) -> str:
+    """Markdown of a preset run in both engines: each engine's budget, machine and wall time,
+    the table with both engines in each cell, both engines' figures, the claims judged in
+    each."""
+    both = CampaignData(pair.name, pair.pybullet.record,
+                        [*pair.pybullet.optimizations, *pair.mujoco.optimizations])
+    campaigns = {"PyBullet": pair.pybullet, "MuJoCo": pair.mujoco}
+    lines = [campaign_heading(both), ""]
+    budgets = {engine: _budget(d) for engine, d in campaigns.items()}
+    if len(set(budgets.values())) == 1:
+        lines.append(f"- Budget, both engines: {budgets['PyBullet']}")
+    else:
+        lines += [f"- Budget, {engine}: {budget}" for engine, budget in budgets.items()]
+    lines += [f"- Machine, {engine}: {_machine(d)}" for engine, d in campaigns.items()]
+    lines += [f"- Wall time, {engine}: {d.wall_time:.0f} s over {len(d.sessions)} "
+              "invocation(s)" for engine, d in campaigns.items()]
+    table = engine_table(campaign_table(pair.pybullet), campaign_table(pair.mujoco),
+                         LABEL_COLUMNS[pair.preset])
+    lines += ["", table.markdown(), ""]
+    for campaign in campaigns.values():
+        lines += _figures(campaign, figures, link_base, gallery=gallery)
+    claims = pair.claims()
     if claims:
-        lines += ["Paper claims:", "", *(c.markdown() for c in claims), ""]
+        lines += ["Paper claims, in PyBullet and in MuJoCo:", "",
+                  *(c.markdown() for c in claims), ""]
     return "\n".join(lines)
+
+
+def engine_claims_summary(pairs: list[EnginePair]) -> str:
+    """Markdown of the claims of every preset run in both engines: a table of each claim's
+    verdict in PyBullet, in MuJoCo, and the two together ("" when no preset has a claim)."""
+    rows = [[get_preset(pair.preset).table, claim.statement,
+             *(claim.verdict(engine) for engine in ENGINE_NAMES), f"**{claim.together}**"]
+            for pair in pairs for claim in pair.claims()]
+    if not rows:
+        return ""
+    table = Table("Paper claims in both engines",
+                  ["table", "claim", *ENGINE_NAMES.values(), "together"], rows,
+                  "A disagreement that holds in both engines is about the method; one that "
+                  "flips between them is about an engine. Undecided: the 95 % interval of the "
+                  "difference contains 0 in that engine.")
+    return "\n".join(["## Paper claims in PyBullet and in MuJoCo", "",
+                      f"Presets run in both engines: {', '.join(p.name for p in pairs)}.", "",
+                      table.markdown(), ""])
 
 
 #: The folder of a report's figures, beside its ``results.md``.
@@ -228,21 +466,46 @@ def write_report(store_path: str | Path, out_dir: str | Path, *,
         "with the paper's real-robot numbers (Tables IV and V) as a model of that gap, not as "
         "a replacement for the robot.", "",
     ]
+    reported = pair_engines(data)
+    pairs = [r for r in reported if isinstance(r, EnginePair)]
+    if pairs:
+        sections += [
+            "Where a preset ran in both physics engines (a PyBullet campaign and its MuJoCo "
+            "twin of the same preset and budget), its table's cells read **PyBullet / MuJoCo "
+            "(paper)** and each claim gives its verdict in each engine and the two together: "
+            "*holds in both*, *PyBullet only*, *MuJoCo only* or *neither* (*undecided in* an "
+            "engine whose 95 % interval contains 0). A disagreement that holds in both engines "
+            "is about the method; one that flips between them is about an engine.", "",
+        ]
+        summary = engine_claims_summary(pairs)
+        if summary:
+            sections.append(summary)
     with _staging(out) as stage:
         figures = stage / FIGURES
         figures.mkdir()
-        sections += [campaign_section(d, figures, FIGURES, gallery=gallery) for d in data]
+        sections += [engine_pair_section(r, figures, FIGURES, gallery=gallery)
+                     if isinstance(r, EnginePair)
+                     else campaign_section(r, figures, FIGURES, gallery=gallery)
+                     for r in reported]
         (stage / "results.md").write_text("\n".join(sections).rstrip() + "\n", encoding="utf-8")
         return _publish(stage, out)
 
 
 __all__ = [
     "FIGURES",
+    "LABEL_COLUMNS",
+    "TWIN_KEYS",
     "YLABEL",
+    "EnginePair",
     "ReportDestinationError",
     "campaign_heading",
     "campaign_section",
     "check_destination",
+    "engine_claims_summary",
+    "engine_of",
+    "engine_pair_section",
+    "engine_table",
+    "pair_engines",
     "read_campaigns",
     "write_report",
 ]
