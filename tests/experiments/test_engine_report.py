@@ -171,6 +171,23 @@ def test_twins_pair_by_name_or_alone_and_only_with_the_same_budget() -> None:
     assert _names(pair_engines([ablation, named])) == ["ablation", "ablation-mujoco"]
 
 
+def test_real_campaigns_pair_with_the_weights_of_their_own_transfer(tmp_path) -> None:
+    runs = [_run("Q_m", [0.4], rep=0)]
+    pybullet = _campaign("real", "real", runs)
+    pybullet.record["weights"] = [0.25, 0.25, 0.25, 0.25]
+    mujoco = _campaign("real-mujoco", "real", runs, engine="mujoco")
+    mujoco.record["weights"] = [0.4, 0.2, 0.2, 0.2]
+    assert _names(pair_engines([pybullet, mujoco])) == [("real", "real-mujoco")]
+    text = engine_pair_section(EnginePair(pybullet, mujoco), tmp_path, "figures",
+                               gallery=False)
+    assert ("Q_m weights (w1..w4): PyBullet 0.250, 0.250, 0.250, 0.250; MuJoCo 0.400, 0.200, "
+            "0.200, 0.200. ") in text
+    assert "Ours, in each engine: 1 optimizations per cell, 1 trials each." in text
+    robot = _campaign("real-mujoco", "real", runs, engine="mujoco")
+    robot.record["robot"] = "panda"
+    assert _names(pair_engines([pybullet, robot])) == ["real", "real-mujoco"]
+
+
 def _report(monkeypatch, tmp_path, data: list[CampaignData], name: str) -> str:
     monkeypatch.setattr(report, "read_campaigns", lambda _store, _campaigns: data)
     return write_report(tmp_path / "runs.db", tmp_path / name, gallery=False).read_text()
@@ -242,3 +259,29 @@ def test_tiny_campaigns_in_both_engines_share_one_section(tmp_path, ycb_dir) -> 
     assert pictures == {"ablation-3+2-convergence.png", "ablation-3+2-mujoco-convergence.png"}
     for name in pictures:
         assert f"](results/{name})" in text
+
+
+@pytest.mark.parametrize("preset", ["ablation", "objects", "metrics", "transfer", "real"])
+def test_every_table_has_both_engines_in_each_cell(preset, tmp_path) -> None:
+    def runs(engine: str) -> list[Optimization]:
+        made = []
+        for rep in range(2):
+            for i, weights in enumerate(((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0),
+                                         (0, 0, 0, 1))):
+                run = _run(f"w{i + 1} = 1", [0.3, 0.6 + 0.1 * rep], rep=rep, weights=weights,
+                           obj="ycb_mug" if engine == "mujoco" and i == 0 else "mustard_bottle")
+                made.append(Optimization(**{**run.__dict__, "lift_real": (_trial(0, 1.0),)}))
+        return made
+
+    pair = EnginePair(_campaign(preset, preset, runs("pybullet")),
+                      _campaign(f"{preset}-mujoco", preset, runs("mujoco"), engine="mujoco"))
+    text = engine_pair_section(pair, tmp_path, "figures", gallery=False)
+    table = [line for line in text.splitlines() if line.startswith("| ")]
+    header, rows = table[0].split("|")[1:-1], table[2:]
+    assert rows
+    labels = report.LABEL_COLUMNS[preset]
+    for row in rows:
+        cells = [c.strip() for c in row.split("|")[1:-1]]
+        assert len(cells) == len(header), row
+        for value in cells[labels:]:
+            assert re.fullmatch(r"\S+ / \S+ \(\S+\)", value), (row, value)

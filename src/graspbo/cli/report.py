@@ -20,6 +20,10 @@ def report(
 ) -> None:
     """Write OUT/results.md: each table cell "ours (paper)", convergence plots, galleries.
 
+    A preset run in both engines (`graspbo campaign PRESET` and the same with --engine mujoco,
+    into one store) gets one section: cells "PyBullet / MuJoCo (paper)", each paper claim's
+    verdict in each engine and both together, summed up near the top.
+
     A refusal (no such store or campaign, an OUT that cannot be written) is one line, exit 2,
     with nothing written; the report is drawn aside and moved into OUT only when whole.
     """

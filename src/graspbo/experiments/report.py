@@ -152,9 +152,10 @@ class EnginePair:
 
 
 #: What a campaign and its twin in the other engine have in common: the preset, the budget and
-#: every setting but the engine (not the seed, nor where the YCB models are).
-TWIN_KEYS = ("preset", "reps", "n_init", "iterations", "mode", "weights", "perturbation",
-             "robot")
+#: every setting but the engine. Not the seed, nor where the YCB models are, nor the real
+#: preset's Q_m weights, which each engine's campaign takes from its own transfer campaign
+#: (``--transfer``; Table V's note gives each engine's).
+TWIN_KEYS = ("preset", "reps", "n_init", "iterations", "mode", "perturbation", "robot")
 
 
 def _twin_key(data: CampaignData) -> str:
@@ -253,14 +254,28 @@ def _engine_cell(ours: str | None, theirs: str | None) -> str:
     return f"{pybullet} / {mujoco} ({reference if reference is not None else _MISSING})"
 
 
+def _engine_sentence(ours: str, theirs: str) -> str:
+    """One sentence of a table's note from the sentences of each engine's: the same one once
+    (the runs "in each engine"), or the part after their common ``label: `` for each engine."""
+    if ours == theirs:
+        return ours.replace("Ours: ", "Ours, in each engine: ", 1)
+    common = next((i for i, (a, b) in enumerate(zip(ours, theirs, strict=False)) if a != b),
+                  min(len(ours), len(theirs)))
+    cut = ours.rfind(": ", 0, common)
+    head = "" if cut < 0 else ours[:cut + 2]
+    if not head:
+        return f"PyBullet: {ours}; MuJoCo: {theirs}"
+    return f"{head}PyBullet {ours[len(head):]}; MuJoCo {theirs[len(head):]}"
+
+
 def _engine_note(pybullet: Table, mujoco: Table) -> str:
-    head, found, runs = pybullet.note.rpartition("Ours: ")
-    other_head, other_found, other_runs = mujoco.note.rpartition("Ours: ")
-    if pybullet.note == mujoco.note:
-        return f"{head}Ours, in each engine: {runs}" if found else pybullet.note
-    if found and other_found and head == other_head:
-        return f"{head}Ours: PyBullet {runs.rstrip('.')}; MuJoCo {other_runs}"
-    return f"PyBullet: {pybullet.note} MuJoCo: {mujoco.note}"
+    """The note of a table with both engines: sentence by sentence, each engine's where they
+    differ (the runs, Table V's weights)."""
+    ours, theirs = (t.note.removesuffix(".").split(". ") for t in (pybullet, mujoco))
+    if len(ours) != len(theirs):
+        return f"PyBullet: {pybullet.note} MuJoCo: {mujoco.note}"
+    note = ". ".join(_engine_sentence(a, b) for a, b in zip(ours, theirs, strict=True))
+    return note + "." if pybullet.note.endswith(".") else note
 
 
 def engine_table(pybullet: Table, mujoco: Table, labels: int) -> Table:
