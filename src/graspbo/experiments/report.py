@@ -237,19 +237,19 @@ def _merged_order(ours: list[tuple[str, ...]],
     return order
 
 
-def _engine_cell(ours: str | None, theirs: str | None) -> str:
-    """The "PyBullet / MuJoCo (paper)" cell of two "ours (paper)" cells (``None``: the
-    engine's table lacks it)."""
-    if ours is None and theirs is None:
+def _engine_cell(in_pybullet: str | None, in_mujoco: str | None) -> str:
+    """The "PyBullet / MuJoCo (paper)" cell of each engine's "ours (paper)" cell (``None``:
+    that engine's table lacks it)."""
+    if in_pybullet is None and in_mujoco is None:
         return f"{_MISSING} / {_MISSING} ({_MISSING})"
-    if ours is None or theirs is None:
-        known = _split_cell(ours if ours is not None else theirs or "")
-        pybullet, mujoco = (known[0], _MISSING) if ours is not None else (_MISSING, known[0])
-        reference = known[1]
+    if in_pybullet is None or in_mujoco is None:
+        value, reference = _split_cell(in_pybullet if in_pybullet is not None
+                                       else in_mujoco or "")
+        pybullet, mujoco = (value, _MISSING) if in_pybullet is not None else (_MISSING, value)
     else:
-        (pybullet, reference), (mujoco, other) = _split_cell(ours), _split_cell(theirs)
-        if reference is None and other is None:
-            return ours if ours == theirs else f"{ours} / {theirs}"
+        (pybullet, reference), (mujoco, other) = _split_cell(in_pybullet), _split_cell(in_mujoco)
+        if reference is None and other is None:  # not an "ours (paper)" cell
+            return in_pybullet if in_pybullet == in_mujoco else f"{in_pybullet} / {in_mujoco}"
         reference = reference if reference is not None else other
     return f"{pybullet} / {mujoco} ({reference if reference is not None else _MISSING})"
 
