@@ -11,8 +11,8 @@ each claim gives its verdict in each engine and the two together, and a table ne
 the report sums up the claims across engines (:func:`engine_claims_summary`). The engines share
 a cell rather than each having a table of its own because the engines are compared on the
 same quantity, next to the paper's number: in one cell the three numbers the comparison needs
-are side by side, where two stacked tables (Table III has 13 rows) make the reader match rows
-between them. A cell grows by one number, which even Table I's eight columns take. In counts
+are side by side, where two stacked tables (Table IV has up to 14 rows) make the reader match
+rows between them. A cell grows by one number, which even Table I's eight columns take. In counts
 the spaced slash separates the engines and the unspaced one is the fraction
 (``1/10 / 2/10 (0/10)``). A preset run in one engine only is reported as before.
 """
