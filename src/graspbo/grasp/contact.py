@@ -35,6 +35,11 @@ class Contact:
         Index of the finger the contact belongs to (``None`` for the palm or unknown).
     link : str or None
         Name of the hand link in contact.
+    patch_radius : float
+        Effective radius of the contact's patch, metres, ``>= 0``: the contact transmits a
+        moment about its normal up to ``mu * patch_radius`` per newton of normal force (a soft
+        finger; ``2 a / 3`` for a uniformly pressed disc of radius ``a``). 0 (default): a point
+        contact (a hard finger).
     """
 
     position: FloatArray
@@ -42,6 +47,7 @@ class Contact:
     force: float = 1.0
     finger: int | None = None
     link: str | None = None
+    patch_radius: float = 0.0
 
     def __post_init__(self) -> None:
         position = _vector3(self.position, "position")
@@ -56,9 +62,14 @@ class Contact:
         force = float(self.force)
         if not np.isfinite(force) or force < 0.0:
             raise ValueError(f"contact force must be finite and non-negative, got {self.force}")
+        patch_radius = float(self.patch_radius)
+        if not np.isfinite(patch_radius) or patch_radius < 0.0:
+            raise ValueError(f"contact patch radius must be finite and non-negative, got "
+                             f"{self.patch_radius}")
         object.__setattr__(self, "position", position)
         object.__setattr__(self, "normal", normal)
         object.__setattr__(self, "force", force)
+        object.__setattr__(self, "patch_radius", patch_radius)
 
     def __repr__(self) -> str:
         p = ", ".join(f"{v:.4f}" for v in self.position)

@@ -64,7 +64,12 @@ from graspbo.grasp.tolerances import (
     IDLE_JOINT_TOLERANCE,
     RANK_TOLERANCE,
 )
-from graspbo.grasp.wrench import contact_arrays, grasp_matrix, primitive_wrenches
+from graspbo.grasp.wrench import (
+    contact_arrays,
+    grasp_matrix,
+    patch_radii,
+    primitive_wrenches,
+)
 
 
 @dataclass(frozen=True)
@@ -215,21 +220,24 @@ def _wrench_space(
     center: FloatArray,
     scale: float,
     margin: float,
+    patches: FloatArray | None = None,
 ) -> WrenchSpace:
     if len(positions) == 0:
         return WrenchSpace(0.0, 0.0, False, "no contacts")
     with np.errstate(all="ignore"):
         points = primitive_wrenches(
-            positions, normals, mu=mu, edges=edges, center=center, torque_scale=scale
+            positions, normals, mu=mu, edges=edges, center=center, torque_scale=scale,
+            patches=patches,
         )
     return wrench_space(points, margin=margin)
 
 
 def _resistance(positions: FloatArray, normals: FloatArray, *, mu: float, edges: int,
-                center: FloatArray, scale: float) -> float:
+                center: FloatArray, scale: float, patches: FloatArray | None = None) -> float:
     with np.errstate(all="ignore"):
         points = primitive_wrenches(
-            positions, normals, mu=mu, edges=edges, center=center, torque_scale=scale
+            positions, normals, mu=mu, edges=edges, center=center, torque_scale=scale,
+            patches=patches,
         )
     return transport_resistance(points)
 
@@ -276,7 +284,8 @@ def force_closure(
         else _check_positive(torque_scale, "torque_scale")
     )
     space = _wrench_space(
-        positions, normals, mu=mu, edges=edges, center=center_array, scale=scale, margin=margin
+        positions, normals, mu=mu, edges=edges, center=center_array, scale=scale, margin=margin,
+        patches=patch_radii(contacts),
     )
     return space.force_closure
 
@@ -332,16 +341,18 @@ def grasp_metrics(
     scale = _check_positive(torque_scale, "torque_scale")
     margin = _check_margin(margin)
     positions, normals = contact_arrays(contacts)
+    patches = patch_radii(contacts)
     uni = uniformity(hand_jacobian, len(positions))
     space = _wrench_space(
-        positions, normals, mu=mu, edges=edges, center=center_array, scale=scale, margin=margin
+        positions, normals, mu=mu, edges=edges, center=center_array, scale=scale, margin=margin,
+        patches=patches,
     )
     iso = isotropy(positions, normals, center_array, scale) if len(positions) else 0.0
     eps = float(space.epsilon) if space.force_closure else 0.0
     vol = float(space.volume) if space.volume > 0 else 0.0
     sup = float(space.support) if space.force_closure else 0.0
     res = _resistance(positions, normals, mu=mu, edges=edges, center=center_array,
-                      scale=scale) if space.force_closure else 0.0
+                      scale=scale, patches=patches) if space.force_closure else 0.0
     return GraspMetrics(
         iso=references.normalize("iso", iso), eps=references.normalize("eps", eps),
         vol=references.normalize("vol", vol), uni=references.normalize("uni", uni),

@@ -35,6 +35,13 @@ def contact_arrays(contacts: Sequence[Contact]) -> tuple[FloatArray, FloatArray]
     return positions, normals
 
 
+def patch_radii(contacts: Sequence[Contact]) -> FloatArray | None:
+    """Every contact's :attr:`~graspbo.grasp.contact.Contact.patch_radius`, shape (k,), or
+    ``None`` when all are point contacts (the hard-finger model, computed as before)."""
+    radii = np.array([c.patch_radius for c in contacts], dtype=float)
+    return radii if np.any(radii > 0.0) else None
+
+
 def skew(vectors: FloatArray) -> FloatArray:
     """Cross-product matrices ``S(v)`` with ``S(v) @ x == cross(v, x)``, shape (..., 3, 3)."""
     x, y, z = vectors[..., 0], vectors[..., 1], vectors[..., 2]
@@ -120,17 +127,28 @@ def primitive_wrenches(
     edges: int,
     center: FloatArray,
     torque_scale: float,
+    patches: FloatArray | None = None,
 ) -> FloatArray:
     """Primitive contact wrenches ``[s; (p - c) x s / torque_scale]``, shape (k * m, 6).
 
     One wrench per friction-cone edge ``s`` of each contact, for a unit normal force; rows are
-    grouped by contact (the ``m`` edges of contact 0 first).
+    grouped by contact (the ``m`` edges of contact 0 first). With ``patches`` (shape (k,),
+    metres: :attr:`graspbo.grasp.contact.Contact.patch_radius`) the contacts are soft fingers
+    (linearized): each edge comes twice, its torque plus and minus
+    ``mu * patch * n / torque_scale`` (the moment about the normal a unit normal force can
+    transmit), so rows are ``2 m`` per contact, the plus copies first. ``None`` (or all zero)
+    is the hard-finger model.
     """
     frames = contact_frames(positions, normals, center)
     directions = cone_edges(frames, mu, edges)
     radii = (positions - center)[:, None, :]
     torques = np.cross(radii, directions) / torque_scale
-    return np.concatenate([directions, torques], axis=-1).reshape(-1, 6)
+    if patches is None or not np.any(patches > 0.0):
+        return np.concatenate([directions, torques], axis=-1).reshape(-1, 6)
+    twist = (mu * patches[:, None] * frames[:, :, 2] / torque_scale)[:, None, :]
+    twist = np.broadcast_to(twist, torques.shape)
+    soft = [np.concatenate([directions, torques + sign * twist], axis=-1) for sign in (1.0, -1.0)]
+    return np.concatenate(soft, axis=1).reshape(-1, 6)
 
 
 def grasp_matrix(

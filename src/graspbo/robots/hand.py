@@ -82,7 +82,7 @@ class DescribedHand:
     stiffness: float = 1.0
     #: Edge of the cells a pad's contact is reported in, metres: one contact per pad and
     #: cell, so a flat pad pressed along a line or a patch resists torsion as it does.
-    contact_cell: float | None = 0.01
+    contact_cell: float = 0.01
 
     @classmethod
     def from_description(cls, description: RobotDescription) -> DescribedHand:
@@ -158,6 +158,13 @@ class DescribedHand:
     def palm_size(self) -> tuple[float, float, float]:
         """Not a box: the palm's depth is its frame's offset along the root's z."""
         return (0.0, 0.0, float(self.palm[2, 3]))
+
+    @property
+    def patch_radius(self) -> float:
+        """Effective radius of the patch each contact stands for, metres: a cell's inscribed
+        disc pressed uniformly (``2 a / 3`` for ``a = contact_cell / 2``), so a flat pad's
+        contact is a soft finger (:attr:`graspbo.grasp.contact.Contact.patch_radius`)."""
+        return self.contact_cell / 3.0
 
     @property
     def joint_strength(self) -> np.ndarray:

@@ -100,6 +100,7 @@ class ContactAverage:
                 force=mean_force,
                 finger=spec.link_finger(link),
                 link=spec.link_name(link),
+                patch_radius=spec.patch_radius,
             ))
         return result
 

@@ -247,5 +247,6 @@ class TactileSensor:
                     force=measured.force,
                     finger=finger,
                     link=self.hand.link_name(link),
+                    patch_radius=self.hand.patch_radius,
                 ))
         return result

@@ -63,7 +63,8 @@ def taxel_contacts(scene: MujocoScene, sensor: TactileSensor,
             result.append(Contact(position=origin + rotation @ measured.centroid,
                                   normal=-(rotation @ np.array([normal, shear_x, shear_y])),
                                   force=measured.force, finger=finger,
-                                  link=scene.hand_spec.link_name(link)))
+                                  link=scene.hand_spec.link_name(link),
+                                  patch_radius=scene.hand_spec.patch_radius))
     return result
 
 

@@ -279,8 +279,10 @@ class HandSpec:
         return (True,) * self.n_joints
 
     #: One contact per fingertip link (:meth:`graspbo.sim.contact_average.ContactAverage.
-    #: link_contacts`): CLASH's rounded fingertips touch at a point.
+    #: link_contacts`): CLASH's rounded fingertips touch at a point,
     contact_cell = None
+    #: a hard finger (:attr:`graspbo.grasp.contact.Contact.patch_radius`).
+    patch_radius = 0.0
 
     #: Every finger's taxel patch frame in its distal link: ``None``, the link's own frame
     #: (:mod:`graspbo.sim.tactile`'s convention is this hand's distal geometry).
