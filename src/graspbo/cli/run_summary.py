@@ -77,16 +77,16 @@ def summary_table(summary: RunSummary) -> Table:
     are listed in its ranking (most lifts first, then y).
     """
     answer = summary["answer"]
-    table = Table(title=f"answer for {Path(summary['object']).name}, {summary['mode']} mode, "
-                        f"y_{summary['objective']} (run {summary['run']})", show_header=False)
+    robot = ((summary.get("world") or {}).get("robot") or {}).get("name")
+    on = "" if robot is None else f"robot {Path(robot).stem if '/' in robot else robot}, "
+    table = Table(title=f"answer for {Path(summary['object']).name}, {on}{summary['mode']} "
+                        f"mode, y_{summary['objective']} (run {summary['run']})",
+                  show_header=False)
     table.add_column("quantity", style="bold")
     table.add_column("value")
     source = summary.get("object_source")
     if source:  # a file's path, or where a catalogue object comes from
         table.add_row("object", source if "/" in source else f"{summary['object']} ({source})")
-    robot = ((summary.get("world") or {}).get("robot") or {}).get("name")
-    if robot is not None:
-        table.add_row("robot", f"{robot} ({summary['mode']})")
     table.add_row("answer", answer_text(answer))
     for row in pose_rows(answer["pose"]):
         table.add_row(*row)
