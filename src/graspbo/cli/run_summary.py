@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 from rich.table import Table
 
 from graspbo.choices import QUALITY_TERMS
+from graspbo.robots.catalogue import DEFAULT_ROBOT
 
 if TYPE_CHECKING:  # the optimize package is imported when a command runs
     from graspbo.optimize.summary_record import AnswerRecord, PoseRecord, RunSummary
@@ -78,7 +79,8 @@ def summary_table(summary: RunSummary) -> Table:
     """
     answer = summary["answer"]
     robot = ((summary.get("world") or {}).get("robot") or {}).get("name")
-    on = "" if robot is None else f"robot {Path(robot).stem if '/' in robot else robot}, "
+    on = ("" if robot in (None, DEFAULT_ROBOT)  # the paper's CLASH: the title as it was
+          else f"robot {Path(robot).stem if '/' in robot else robot}, ")
     table = Table(title=f"answer for {Path(summary['object']).name}, {on}{summary['mode']} "
                         f"mode, y_{summary['objective']} (run {summary['run']})",
                   show_header=False)
