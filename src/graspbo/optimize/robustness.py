@@ -146,20 +146,25 @@ def perturbed_world(problem: GraspProblem) -> tuple[RepeatedLift, str]:
 
     executor = problem.executor
     if isinstance(executor, PerturbedExecutor):
-        return executor, describe_perturbation(executor.spec)
+        return executor, describe_perturbation(executor.spec, executor.hand_spec.joint_error_scale)
     if not isinstance(executor, PerturbableExecutor):
         return _Repeats(executor), "repeated execution"
     spec = PerturbationSpec()
     return (perturbed_view(executor, spec, seed=problem.config.seed),
-            describe_perturbation(spec))
+            describe_perturbation(spec, executor.hand_spec.joint_error_scale))
 
 
-def describe_perturbation(spec: PerturbationSpec) -> str:
-    """One phrase naming the magnitudes of ``spec``."""
+def describe_perturbation(spec: PerturbationSpec, joint_scale: np.ndarray | None = None) -> str:
+    """One phrase naming the magnitudes of ``spec``; with the hand's ``joint_scale`` (what one
+    radian of joint error is on each joint), a sliding finger's error in millimetres too."""
     low, high = spec.friction_scale
-    return (f"object placement error sd {1e3 * spec.position_error:.0f} mm and "
+    text = (f"object placement error sd {1e3 * spec.position_error:.0f} mm and "
             f"{np.degrees(spec.yaw_error):.0f} deg, friction x{low:g}-{high:g}, "
             f"finger joint error sd {np.degrees(spec.joint_error):.1f} deg")
+    sliding = [] if joint_scale is None else [scale for scale in joint_scale if scale != 1.0]
+    if sliding:
+        text += f" ({1e3 * spec.joint_error * max(sliding):.1f} mm on a sliding finger)"
+    return text
 
 
 def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int,
