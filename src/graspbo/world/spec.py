@@ -86,7 +86,8 @@ class RobotSpec:
             raise ValueError(f"mode must be one of {', '.join(MODES)}; got {self.mount!r}")
         description = describe_robot(self.name)
         if self.mount == "arm" and description.arm is None:
-            raise ValueError(f"robot {self.name!r} has no arm: run it with --mode free")
+            raise ValueError(f"robot {self.name!r} has no arm: it runs free-floating only "
+                             "(mode free)")
 
 
 @dataclass(frozen=True)
