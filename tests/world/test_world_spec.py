@@ -112,3 +112,17 @@ def test_no_module_builds_a_simulated_world_but_the_factory():
     offenders = [str(path.relative_to(SRC)) for path in SRC.rglob("*.py")
                  if path not in allowed and constructors.search(path.read_text())]
     assert offenders == []
+
+
+def test_a_robot_file_is_kept_by_its_absolute_path(tmp_path, monkeypatch) -> None:
+    import shutil
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "robots"
+    for name in ("wsg50.toml", "wsg50.urdf"):
+        shutil.copy(example / name, tmp_path / name)
+    monkeypatch.chdir(tmp_path)
+    relative = RobotSpec(name="wsg50.toml")
+    assert relative.name == str(tmp_path.resolve() / "wsg50.toml")
+    assert relative == RobotSpec(name=str(tmp_path / "wsg50.toml"))
+    assert RobotSpec(name="panda").name == "panda"

@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 from graspbo.choices import MODES, SENSING, Mode, SensingKind
-from graspbo.robots.catalogue import DEFAULT_ROBOT, describe_robot
+from graspbo.robots.catalogue import DEFAULT_ROBOT, describe_robot, robot_key
 from graspbo.world.perturbation import PerturbationSpec
 
 #: The physics engines a world can be built in.
@@ -67,7 +67,8 @@ class RobotSpec:
     name : str
         A built-in robot (:func:`graspbo.robots.builtin_robots`: ``"clash"``, the paper's
         CLASH on the KUKA iiwa, ``"panda"``...) or the path of a robot description file
-        (:mod:`graspbo.robots.description`).
+        (:mod:`graspbo.robots.description`), kept as its absolute path (so equal robots give
+        equal world keys from any directory).
     mount : {"free", "arm"}
         Free-floating hand, or the hand on the robot's arm beside the workbench.
 
@@ -84,6 +85,7 @@ class RobotSpec:
     def __post_init__(self) -> None:
         if self.mount not in MODES:
             raise ValueError(f"mode must be one of {', '.join(MODES)}; got {self.mount!r}")
+        object.__setattr__(self, "name", robot_key(self.name))  # a file by its absolute path
         description = describe_robot(self.name)
         if self.mount == "arm" and description.arm is None:
             raise ValueError(f"robot {self.name!r} has no arm: it runs free-floating only "
