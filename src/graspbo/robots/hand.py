@@ -160,6 +160,14 @@ class DescribedHand:
         return (0.0, 0.0, float(self.palm[2, 3]))
 
     @property
+    def has_taxels(self) -> bool:
+        """Whether every pad carries a taxel patch (the description gives patch frames)."""
+        return self.pad_frames is not None
+
+    #: A described pad's patch frame has its origin on the pad's face.
+    pad_face = 0.0
+
+    @property
     def patch_radius(self) -> float:
         """Effective radius of the patch each contact stands for, metres: a cell's inscribed
         disc pressed uniformly (``2 a / 3`` for ``a = contact_cell / 2``), so a flat pad's

@@ -35,7 +35,7 @@ from graspbo.sim.bullet import LINK_FRAME_ORIENTATION, LINK_FRAME_POSITION
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.contacts import contact_jacobian
 from graspbo.sim.scene import Scene
-from graspbo.sim.tactile import TactileSpec, has_taxels
+from graspbo.sim.tactile import TactileSpec
 from graspbo.transforms import quaternion_to_matrix
 
 #: Ray directions (Fibonacci sphere) of the surface sample.
@@ -80,11 +80,8 @@ def finger_uniformity_reference(scene: Scene, tactile: TactileSpec | None = None
     spec = scene.hand_spec
     hand = scene.hand
     link = spec.distal_links[0]
-    if has_taxels(spec):
-        centres = (tactile or TactileSpec()).taxel_centers(spec).reshape(-1, 3)
-        if spec.pad_frames is not None:  # a described hand's patch frame in its pad link
-            patch = spec.pad_frames[0]
-            centres = centres @ patch[:3, :3].T + patch[:3, 3]
+    if spec.has_taxels:
+        centres = (tactile or TactileSpec()).pad_taxels(spec, 0).reshape(-1, 3)
     else:
         centres = np.zeros((1, 3))  # no patch: the pad link's origin
     lower, upper = spec.lower_limits, spec.upper_limits

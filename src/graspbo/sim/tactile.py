@@ -27,7 +27,6 @@ from graspbo.sim.bullet import LINK_FRAME_ORIENTATION, LINK_FRAME_POSITION
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.contacts import ContactPoint
 from graspbo.sim.hand.model import HandModel
-from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.hand_body import HandBody
 from graspbo.transforms import quaternion_to_matrix
 
@@ -94,15 +93,18 @@ class TactileSpec:
         rows = hand.pad_length - self.tip_margin - self.pitch * (np.arange(self.rows) + 0.5)
         cols = self.pitch * (np.arange(self.cols) - (self.cols - 1) / 2.0)
         z, y = np.meshgrid(rows, cols, indexing="ij")
-        face = -hand.finger_thickness / 2.0 if isinstance(hand, HandSpec) else 0.0
-        x = np.full_like(z, face)
+        x = np.full_like(z, hand.pad_face)
         return np.stack([x, y, z], axis=-1)
 
-
-def has_taxels(hand: HandModel) -> bool:
-    """Whether the hand's pads carry taxel patches (CLASH's do; a described hand's when its
-    description gives every pad a patch frame)."""
-    return isinstance(hand, HandSpec) or hand.pad_frames is not None
+    def pad_taxels(self, hand: HandModel, finger: int) -> np.ndarray:
+        """Taxel centres of ``finger``'s patch in its pad link's frame, metres, shape
+        (rows, cols, 3): :meth:`taxel_centers` placed by the hand's patch frame (CLASH's is
+        the distal link's own)."""
+        centres = self.taxel_centers(hand)
+        if hand.pad_frames is None:
+            return centres
+        patch = hand.pad_frames[finger]
+        return centres @ patch[:3, :3].T + patch[:3, 3]
 
 
 def _link_frame(hand: HandBody, link: int) -> tuple[np.ndarray, np.ndarray]:
@@ -131,14 +133,14 @@ class TactileSensor:
         Layout and sensor model.
     hand : HandModel
         The hand carrying one patch per distal phalanx (or pad); a hand without taxels
-        (:func:`has_taxels`) reads none, and no contacts are rebuilt.
+        (``has_taxels`` false) reads none, and no contacts are rebuilt.
     """
 
     def __init__(self, spec: TactileSpec, hand: HandModel) -> None:
         self.spec = spec
         self.hand = hand
         self.centers = spec.taxel_centers(hand)
-        self.sensing = has_taxels(hand)
+        self.sensing = hand.has_taxels
 
     def pad_weights(self, local: np.ndarray) -> np.ndarray | None:
         """Kernel weights (rows, cols) of a point in the distal frame, or None if unsensed."""

@@ -187,7 +187,7 @@ def _taxel_sites(hand: DescribedHand, tactile: TactileSpec, body: _Body,
         if pad != index:
             continue
         patch = hand.pad_frames[finger]
-        centres = tactile.taxel_centers(hand) @ patch[:3, :3].T + patch[:3, 3]
+        centres = tactile.pad_taxels(hand, finger)
         half = 0.45 * tactile.pitch
         for r in range(tactile.rows):
             for c in range(tactile.cols):

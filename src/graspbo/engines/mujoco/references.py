@@ -33,7 +33,7 @@ from graspbo.grasp.normalization import (
 )
 from graspbo.sim.arm.capability_map import fibonacci_directions
 from graspbo.sim.references import FINGER_GRID, SURFACE_RAYS
-from graspbo.sim.tactile import TactileSpec, has_taxels
+from graspbo.sim.tactile import TactileSpec
 
 
 def sample_surface(scene: MujocoScene,
@@ -68,11 +68,8 @@ def finger_uniformity_reference(scene: MujocoScene, tactile: TactileSpec | None 
     spec = scene.hand_spec
     link = spec.distal_links[0]
     body = scene.link_bodies[link]
-    if has_taxels(spec):
-        centres = (tactile or TactileSpec()).taxel_centers(spec).reshape(-1, 3)
-        patches = getattr(spec, "pad_frames", None)
-        if patches is not None:  # a described hand's patch frame in its pad link
-            centres = centres @ patches[0][:3, :3].T + patches[0][:3, 3]
+    if spec.has_taxels:
+        centres = (tactile or TactileSpec()).pad_taxels(spec, 0).reshape(-1, 3)
     else:
         centres = None  # no patch: the centre of the pad body's geoms (see the docstring)
     geoms = np.flatnonzero(scene.model.geom_bodyid == body)

@@ -288,10 +288,18 @@ class HandSpec:
     #: (:mod:`graspbo.sim.tactile`'s convention is this hand's distal geometry).
     pad_frames = None
 
+    #: Every fingertip carries a taxel patch.
+    has_taxels = True
+
     @property
     def pad_length(self) -> float:
         """Length of the pad a taxel patch lies on (the distal phalanx), metres."""
         return self.distal_length
+
+    @property
+    def pad_face(self) -> float:
+        """Where the pad's face lies along its patch frame's x (the distal link's), metres."""
+        return -self.finger_thickness / 2.0
 
     def link_finger(self, link_index: int) -> int | None:
         """Finger index of a PyBullet link index (``None`` for the palm, index -1)."""
