@@ -222,16 +222,39 @@ class UrdfTree:
     def moved_mass(self, joint: UrdfJoint) -> tuple[float, np.ndarray, np.ndarray]:
         """Mass, centre of mass and inertia about that centre (child frame, joint at zero) of
         everything a joint moves: its child's subtree, from the ``<inertial>`` elements."""
+        return self.mass_properties([(link, self.chain_transform(joint.child, link))
+                                     for link in self.subtree(joint.child)])
+
+    def mass_properties(self, members: list[tuple[str, np.ndarray]], *,
+                        min_mass: float | None = None) -> tuple[float, np.ndarray, np.ndarray]:
+        """Mass, centre of mass and inertia about that centre of rigidly joined links, from
+        their ``<inertial>`` elements, in a frame of the caller's.
+
+        Parameters
+        ----------
+        members : list of (str, ndarray)
+            Each link and its frame (4, 4) in the frame the result is wanted in.
+        min_mass : float or None
+            Links of at most this mass are left out (their inertia too); ``None`` keeps every
+            link with an ``<inertial>``.
+
+        Returns
+        -------
+        mass, centre, inertia : float, ndarray (3,), ndarray (3, 3)
+            ``(0, 0, 0)`` when no link counts.
+        """
         total, weighted = 0.0, np.zeros(3)
         parts: list[tuple[float, np.ndarray, np.ndarray]] = []
-        for link in self.subtree(joint.child):
+        for link, in_frame in members:
             inertial = self.links[link].find("inertial")
             if inertial is None:
                 continue
             mass_element = inertial.find("mass")
             mass = _limit(mass_element, "value", f"link {link!r} mass") or 0.0
-            frame = self.chain_transform(joint.child, link) @ origin_transform(
-                inertial.find("origin"), f"link {link!r} inertial")
+            if min_mass is not None and mass <= min_mass:
+                continue
+            frame = in_frame @ origin_transform(inertial.find("origin"),
+                                                f"link {link!r} inertial")
             inertia_element = inertial.find("inertia")
             values = {key: (_limit(inertia_element, key, f"link {link!r} inertia") or 0.0)
                       for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}

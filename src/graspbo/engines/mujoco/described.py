@@ -48,7 +48,7 @@ from graspbo.engines.mujoco.model_names import (
 )
 from graspbo.engines.mujoco.parts import ConvexPart, _collision_parts
 from graspbo.robots.hand import DescribedHand
-from graspbo.robots.urdf_tree import RobotDescriptionError, UrdfJoint, UrdfTree, origin_transform
+from graspbo.robots.urdf_tree import RobotDescriptionError, UrdfJoint, UrdfTree
 from graspbo.sim.tactile import TactileSpec
 from graspbo.transforms import invert_transform, matrix_to_quaternion
 
@@ -104,32 +104,9 @@ def _bodies(tree: UrdfTree, hand: DescribedHand) -> _Body:
 def _inertial(tree: UrdfTree, members: list[tuple[str, np.ndarray]]) -> str:
     """The merged ``<inertial>`` of a body's links ('' when none has mass: MuJoCo then takes
     the inertia from the geoms)."""
-    parts: list[tuple[float, np.ndarray, np.ndarray]] = []
-    for link, frame in members:
-        inertial = tree.links[link].find("inertial")
-        if inertial is None:
-            continue
-        mass_element = inertial.find("mass")
-        mass = float(mass_element.get("value", "0")) if mass_element is not None else 0.0
-        if mass <= MIN_MASS:
-            continue
-        placed = frame @ origin_transform(inertial.find("origin"), f"link {link!r} inertial")
-        element = inertial.find("inertia")
-        values = {key: float(element.get(key, "0")) if element is not None else 0.0
-                  for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
-        local = np.array([[values["ixx"], values["ixy"], values["ixz"]],
-                          [values["ixy"], values["iyy"], values["iyz"]],
-                          [values["ixz"], values["iyz"], values["izz"]]])
-        rotation = placed[:3, :3]
-        parts.append((mass, placed[:3, 3], rotation @ local @ rotation.T))
-    if not parts:
+    total, centre, tensor = tree.mass_properties(members, min_mass=MIN_MASS)
+    if total <= 0.0:
         return ""
-    total = sum(mass for mass, _, _ in parts)
-    centre = sum(mass * position for mass, position, _ in parts) / total
-    tensor = np.zeros((3, 3))
-    for mass, position, local in parts:
-        offset = position - centre
-        tensor += local + mass * (offset @ offset * np.eye(3) - np.outer(offset, offset))
     full = [tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2]]
     return (f'<inertial pos="{_numbers(centre)}" mass="{total:.9g}" '
             f'fullinertia="{_numbers(full)}"/>')
