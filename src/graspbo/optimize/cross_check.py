@@ -109,14 +109,9 @@ def cross_check(config: OptimizeConfig, pose: GraspPose) -> CrossCheck:
     object, once per attempt of :func:`cross_check_attempts`."""
     from graspbo.sim.perturbed import PerturbedExecutor
 
+    spec, description = other_world(config.world)
     attempts = cross_check_attempts(config)
     start = time.perf_counter()
-    try:
-        spec, description = other_world(config.world)
-    except ValueError as error:  # a robot the other engine does not build yet
-        other = "mujoco" if config.engine == "pybullet" else "pybullet"
-        return CrossCheck(other, "perturbed world", None, len(attempts),
-                          str(error).splitlines()[0], [], time.perf_counter() - start)
     try:
         world = build_world(spec)
     except (ObjectNotFoundError, ObjectPlacementError, ValueError, OSError) as error:
