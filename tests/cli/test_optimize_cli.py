@@ -43,6 +43,10 @@ def existing_store(tmp_path):
         (["lego", "--iterations", "-2"], "iterations"),
         (["lego", "--metric", "speed"], "metric"),
         (["lego", "--mode", "flying"], "mode"),
+        (["lego", "--executions", "3"], "executions"),
+        (["lego", "--executions", "40", "--init", "5"], "--init"),
+        (["lego", "--executions", "40", "--robustness", "2"], "--robustness"),
+        (["lego", "--executions", "40", "--no-lift"], "no-lift"),
     ],
 )
 def test_bad_input_is_one_line_exit_2_store_unchanged(existing_store, args, message):
@@ -55,6 +59,22 @@ def test_bad_input_is_one_line_exit_2_store_unchanged(existing_store, args, mess
     assert message in lines[0]
     assert "Traceback" not in result.stderr
     assert digest(existing_store) == before
+
+
+def test_an_execution_budget_is_spent_and_said(tmp_path):
+    result = graspbo("optimize", "lego", "--mode", "free", "--executions", "24",
+                     "--no-cross-check", "--store", str(tmp_path / "runs.db"), "--format",
+                     "json", "--workers", "1")
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout)
+    made = summary["executions"]
+    assert made["budget"] == 24
+    assert made["total"] == made["trials"] + made["check_lifts"] + made["lift_test"] <= 24
+    assert made["trials"] == summary["n_trials"]
+    lifts = sum(c["attempts"] for c in summary["robustness"]["candidates"])
+    assert made["check_lifts"] == lifts > 0
+    table = graspbo("runs", "show", summary["run"], "--store", str(tmp_path / "runs.db"))
+    assert table.returncode == 0, table.stderr
 
 
 def test_unwritable_store_path(tmp_path):

@@ -64,7 +64,7 @@ def test_the_stored_answer_is_the_checks_and_the_summary_leads_with_it(
     assert "position" in rows[1] and "quaternion" in rows[2] and "parameters" in rows[3]
     best_row = next(line for line in rows if "best y" in line)
     assert f"trial #{best.index}" in best_row and "not the answer" in best_row
-    lift_row = next(line for line in rows if "lift test" in line)
+    lift_row = next(line for line in rows if line.startswith("│ lift test"))
     assert f"trial #{answer.trial.index}: " in lift_row
 
 

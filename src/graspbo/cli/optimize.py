@@ -10,7 +10,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import typer
 from rich.console import Console
@@ -106,6 +106,11 @@ def optimize(
     iterations: int | None = typer.Option(None, help="Optimizer-proposed trials after the "
                                                      f"design (default {DEFAULT_ITERATIONS}; "
                                                      "a resumed run's own)."),
+    executions: int | None = typer.Option(None, help="Execution budget: trials, the "
+                                                     "check's lifts and the lift test "
+                                                     "together make at most this many grasps "
+                                                     "(the split measured in "
+                                                     "docs/bench_executions.md)."),
     extend_budget: bool = typer.Option(False, "--extend-budget",
                                        help="With --resume: grow the run to the --iterations "
                                             "given (stored as its new budget), finished or "
@@ -128,15 +133,18 @@ def optimize(
                                                   "x,y (metres),yaw (radians)."),
     contact_count: ContactCount = typer.Option("taxels", help="What n_c of the Contact Reward "
                                                               "counts."),
-    robustness: int = typer.Option(5, help="Perturbed lift attempts of each of the best "
-                                           "grasps after the run (0: no check)."),
-    candidates: int = typer.Option(5, help="How many of the best distinct grasps the "
-                                           "robustness check lifts."),
+    robustness: int | None = typer.Option(None, help="Perturbed lift attempts of each of the "
+                                                     "best grasps after the run (default 5; "
+                                                     "0: no check)."),
+    candidates: int | None = typer.Option(None, help="How many of the best distinct grasps "
+                                                     "the robustness check lifts (default "
+                                                     "5)."),
     check: CheckTest = typer.Option("lift", help="What the robustness check makes of each "
                                                  "attempt: lift, or lift and carry (transport)."),
-    extend: int = typer.Option(0, help="More trials (at most the budget), once, when the "
-                                       "check's answer does not lift in every attempt; then a "
-                                       "new check (0: never)."),
+    extend: int | None = typer.Option(None, help="More trials (at most the budget), once, "
+                                                 "when the check's answer does not lift in "
+                                                 "every attempt; then a new check (default "
+                                                 "0: never)."),
     workers: int = typer.Option(DEFAULT_LIFT_WORKERS,
                                 help="Processes the robustness check lifts in, this one "
                                      "included (each with its own copy of the world; the same "
@@ -156,6 +164,7 @@ def optimize(
 ) -> None:
     """Optimize a grasp of OBJECT and report the best one (table, pictures, JSON)."""
     from graspbo.optimize import OptimizeConfig
+    from graspbo.optimize.config import for_executions
     from graspbo.optimize.loop import budget_conflict, resume_conflict
 
     if name is not None and resume is not None:
@@ -172,18 +181,35 @@ def optimize(
         if extend_budget and resume is None:
             raise ValueError("--extend-budget grows a stored run: give it with --resume NAME")
         chosen = parse_weights(metric, weights) or stored_weights(stored)
-        config = OptimizeConfig(
+        fields: dict[str, Any] = dict(
             object=str(object_name), mode=mode, objective=objective, weights=chosen,
-            n_init=budget_option(init, stored, "n_init", DEFAULT_N_INIT),
-            iterations=budget_option(iterations, stored, "iterations", DEFAULT_ITERATIONS),
             seed=seed, sensing=sensing, stiffness=stiffness, space=space, optimizer=optimizer,
             ycb_dir=None if ycb_dir is None else str(ycb_dir), lift_best=not no_lift,
             scale=scale, object_pose=parse_object_pose(object_pose),
             contact_count=contact_count, strategy=strategy, engine=engine,
-            cross_check=not no_cross_check, check_test=check,
-            robustness_attempts=robustness, robustness_candidates=candidates,
-            robustness_extension=extend, robot=robot,
+            cross_check=not no_cross_check, check_test=check, robot=robot,
         )
+        if executions is None and stored is not None:
+            executions = stored.get("executions")
+        if executions is not None:
+            set_too = [flag for flag, value in (("--init", init), ("--iterations", iterations),
+                                                ("--robustness", robustness),
+                                                ("--candidates", candidates),
+                                                ("--extend", extend)) if value is not None]
+            if set_too:
+                raise ValueError(f"--executions splits the budget itself: leave out "
+                                 f"{', '.join(set_too)}")
+            config = for_executions(executions, **fields)
+        else:
+            config = OptimizeConfig(
+                n_init=budget_option(init, stored, "n_init", DEFAULT_N_INIT),
+                iterations=budget_option(iterations, stored, "iterations", DEFAULT_ITERATIONS),
+                robustness_attempts=OptimizeConfig.robustness_attempts if robustness is None
+                else robustness,
+                robustness_candidates=OptimizeConfig.robustness_candidates if candidates is None
+                else candidates,
+                robustness_extension=OptimizeConfig.robustness_extension if extend is None
+                else extend, **fields)
     except ValueError as error:
         raise fail(str(error)) from None
     grow = False

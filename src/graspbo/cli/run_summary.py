@@ -105,6 +105,9 @@ def summary_table(summary: RunSummary) -> Table:
     first = summary["first_trial_above_0_5"]
     table.add_row("first y > 0.5", "never" if first is None else f"trial #{first}")
     table.add_row("trials", trials_text(summary["n_trials"], summary.get("infeasible_trials")))
+    executions = summary.get("executions")
+    if executions is not None:  # not in a summary written before it was counted
+        table.add_row("executions", executions_text(executions))
     table.add_row("time", f"{summary['wall_time_s']:.1f} s (simulation "
                           f"{summary['simulation_time_s']:.1f} s, optimizer "
                           f"{summary['optimizer_time_s']:.1f} s, feasibility checks "
@@ -137,4 +140,16 @@ def summary_table(summary: RunSummary) -> Table:
     return table
 
 
-__all__ = ["answer_text", "pose_rows", "summary_table", "trials_text"]
+def executions_text(executions: Mapping[str, int | None]) -> str:
+    """``"70 of 70 (54 trials, 15 check lifts, the lift test)"``: the grasps a run made, of
+    its budget when it had one."""
+    budget = executions.get("budget")
+    lifts = executions["check_lifts"]
+    parts = [f"{executions['trials']} trials", f"{lifts} check lift{'' if lifts == 1 else 's'}"]
+    if executions["lift_test"]:
+        parts.append("the lift test")
+    made = f"{executions['total']}" + ("" if budget is None else f" of {budget}")
+    return f"{made} ({', '.join(parts)})"
+
+
+__all__ = ["answer_text", "executions_text", "pose_rows", "summary_table", "trials_text"]

@@ -22,7 +22,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from graspbo.optimize.config import OptimizeConfig
+from graspbo.optimize.config import extension_trials
 from graspbo.optimize.loop import LoopResult, ReplayCallback, RunSession, TrialCallback
 from graspbo.optimize.problem import GraspProblem
 from graspbo.optimize.robustness import (
@@ -120,12 +120,6 @@ def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: 
         store.finish_run(name)
     return CheckedRun(result, report, first_report, len(result.trials) - config.n_trials,
                       seconds + time.perf_counter() - start)
-
-
-def extension_trials(config: OptimizeConfig) -> int:
-    """Trials an extension adds: ``config.robustness_extension``, at most the run's budget (a
-    short run is not made several times longer)."""
-    return min(config.robustness_extension, config.n_trials)
 
 
 def _finished(store: RunStore, name: str) -> bool:

@@ -110,6 +110,10 @@ class OptimizeConfig:
     contact_count : {"taxels", "contacts"}
         What n_c of the Contact Reward counts: active taxels (default) or fingertips in contact
         (:mod:`graspbo.objective.evaluation`).
+    executions : int or None
+        The run's execution budget, when it has one: its trials, the check's lifts and the lift
+        test together make at most this many grasps (:func:`for_executions` splits it);
+        ``None`` (default): no such bound.
     """
 
     object: str = "mustard_bottle"
@@ -138,6 +142,7 @@ class OptimizeConfig:
     cross_check: bool = True
     check_test: CheckTest = "lift"
     robot: str = DEFAULT_ROBOT
+    executions: int | None = None
 
     def __post_init__(self) -> None:
         _choice("objective", self.objective, OBJECTIVES)
@@ -157,6 +162,33 @@ class OptimizeConfig:
         weights = self.weights or default_weights(self.strategy)
         object.__setattr__(self, "weights", tuple(float(w) for w in weights))
         QualityWeights.of(self.weights)  # raises a ValueError naming what is wrong
+        if self.executions is not None:
+            self._check_executions()
+
+    def _check_executions(self) -> None:
+        """Raise a ``ValueError`` when the run could make more grasps than its budget."""
+        budget = self.executions
+        if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
+            raise ValueError(f"executions must be a positive integer, got {budget}")
+        if not self.lift_best:
+            raise ValueError("an execution budget counts the check and the lift test: it "
+                             "needs the lift test (leave out --no-lift)")
+        if self.executions_at_most > budget:
+            raise ValueError(f"{self.n_trials} trials, a check of up to "
+                             f"{self.robustness_candidates} x {self.robustness_attempts} "
+                             f"lifts, {extension_trials(self)} extension trials and the lift "
+                             f"test make up to {self.executions_at_most} grasps, over the "
+                             f"budget of {budget} executions")
+
+    @property
+    def executions_at_most(self) -> int:
+        """The most grasps the run can make: trials, the check's lifts and the lift test (with
+        an extension, its trials and a second check of as many new candidates)."""
+        if not (self.lift_best and self.robustness_attempts > 0):
+            return self.n_trials + int(self.lift_best)
+        checks = 2 if self.robustness_extension else 1
+        return (self.n_trials + 1 + extension_trials(self)
+                + checks * self.robustness_candidates * self.robustness_attempts)
 
     @property
     def n_trials(self) -> int:
@@ -212,10 +244,40 @@ class OptimizeConfig:
         words it (empty when it may: only the budget and the answer's check differ)."""
         mine, theirs = asdict(self), asdict(other)
         for key in ("iterations", "lift_best", "robustness_candidates", "robustness_attempts",
-                    "robustness_extension", "cross_check", "check_test"):
+                    "robustness_extension", "cross_check", "check_test", "executions"):
             mine.pop(key)
             theirs.pop(key)
         return settings_differences(mine, theirs)
+
+
+def for_executions(executions: int, **fields: Any) -> OptimizeConfig:
+    """The config of a run of ``executions`` grasps in all: the budget split between trials,
+    the check and the lift test as :func:`graspbo.optimize.budget.split_executions` measures
+    it, no extension; ``fields`` give the rest.
+
+    Raises
+    ------
+    ValueError
+        A budget too small, or ``fields`` that set the budget or the check themselves.
+    """
+    from graspbo.optimize.budget import split_executions
+
+    given = sorted(set(fields) & {"n_init", "iterations", "robustness_candidates",
+                                  "robustness_attempts", "robustness_extension"})
+    if given:
+        raise ValueError(f"an execution budget sets the trials and the check itself: leave out "
+                         f"{', '.join(given)}")
+    split = split_executions(executions)
+    return OptimizeConfig(n_init=split.n_init, iterations=split.iterations,
+                          robustness_candidates=split.candidates,
+                          robustness_attempts=split.attempts, robustness_extension=0,
+                          executions=split.executions, **fields)
+
+
+def extension_trials(config: OptimizeConfig) -> int:
+    """Trials an extension adds: ``config.robustness_extension``, at most the run's budget (a
+    short run is not made several times longer)."""
+    return min(config.robustness_extension, config.n_trials)
 
 
 def settings_differences(stored: Mapping[str, Any], given: Mapping[str, Any]) -> str:

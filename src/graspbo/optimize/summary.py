@@ -126,6 +126,7 @@ def summarize(
         "first_check": (None if checked.first_report is None
                         else checked.first_report.summary()),
         "n_trials": len(result.trials),
+        "executions": executions_made(checked, lift is not None, config.executions),
         "infeasible_trials": infeasible_counts(result.trials),
         "resumed_trials": result.resumed_trials,
         "replayed_trials": result.replayed_trials,
@@ -145,6 +146,18 @@ def summarize(
     files["summary"] = str(summary_path)
     atomic_write(summary_path, json.dumps(summary, indent=2, sort_keys=True).encode())
     return summary
+
+
+def executions_made(checked: CheckedRun, lifted: bool,
+                    budget: int | None) -> dict[str, int | None]:
+    """The grasps a run made: its trials, the check's lifts (each candidate's attempts, every
+    check's together: a later check reuses the earlier one's), the lift test, all of them,
+    and the execution budget (``None`` without one)."""
+    report = checked.report
+    check = 0 if report is None else sum(c.attempts for c in report.candidates)
+    trials = len(checked.result.trials)
+    return {"trials": trials, "check_lifts": check, "lift_test": int(lifted),
+            "total": trials + check + int(lifted), "budget": budget}
 
 
 def _pose(problem: GraspProblem, trial: TrialRecord) -> GraspPose:

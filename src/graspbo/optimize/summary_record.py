@@ -84,6 +84,7 @@ class RunSummary(TypedDict):
     extended_trials: int
     first_check: str | None
     n_trials: int
+    executions: dict[str, int | None]
     infeasible_trials: dict[str, int]
     resumed_trials: int
     replayed_trials: int | None
