@@ -34,7 +34,8 @@ the runs it lacks. ``--tables-from FILE`` prints the tables of a runs file and r
 
 Run: ``python bench/equal_executions.py --seeds 10 --workers 2 --output
 docs/bench_executions.md`` (``--objects``, ``--strategies`` take comma-separated subsets;
-``--unseen`` runs the objects of the rule in :data:`UNSEEN_RULE`).
+``--unseen`` adds the objects of the rule in :data:`UNSEEN_RULE`; ``--objects ""
+--unseen`` runs them alone).
 """
 
 from __future__ import annotations
@@ -47,7 +48,7 @@ import statistics
 import tempfile
 import time
 from collections.abc import Iterable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed, wait
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -314,6 +315,29 @@ def split_table(results: list[RunResult]) -> str:
     return "\n".join(lines)
 
 
+#: Check shares the split is chosen from (each buys at most ``max(ATTEMPTS)`` lifts a candidate
+#: at every budget).
+SHARES = (0.0, 0.05, 0.1, 0.15, 0.2, 0.25)
+
+
+def share_table(results: list[RunResult]) -> tuple[str, float]:
+    """graspbo's pooled fresh lift rate per check share (its attempts at every budget), and
+    the share lifting most often (ties: the smaller share, more trials)."""
+    mine = [r for r in results if r.strategy == REFERENCE]
+    lines = ["| check share | lifts a candidate at " + ", ".join(map(str, BUDGETS))
+             + " executions | answers' fresh lifts, both budgets pooled |", "|---|---|---|"]
+    scores = {}
+    for share in SHARES:
+        attempts = [check_attempts(b, share) for b in BUDGETS]
+        lifted = sum(r.answer(b, a).fresh_lifts for r in mine
+                     for b, a in zip(BUDGETS, attempts, strict=True))
+        scores[share] = lifted
+        lines.append(f"| {share:.0%} | {', '.join(map(str, attempts))} | "
+                     f"{exact(lifted, len(FRESH) * len(mine) * len(BUDGETS))} |")
+    chosen = max(SHARES, key=lambda share: (scores[share], -share))
+    return "\n".join(lines), chosen
+
+
 def comparison_table(results: list[RunResult], strategies: Iterable[str]) -> str:
     """Per budget and strategy: runs in force closure, mean best y, the fresh lift rates of
     the best-y trial and of the checked answer, graspbo's paired lead over each."""
@@ -400,9 +424,11 @@ def load_runs(path: Path) -> list[RunResult]:
 def report(results: list[RunResult], limits: list[Limit], header: str) -> str:
     """The page: header, the split's measurement, the comparison, per object, the limit."""
     strategies = [k for k in STRATEGIES if any(r.strategy == k for r in results)]
+    shares, chosen = share_table(results)
     parts = [header,
              "## graspbo's answer by check size (the split's measurement)",
-             split_table(results),
+             split_table(results), shares,
+             f"The share lifting most often: {chosen:.0%} (CHECK_SHARE is {CHECK_SHARE:.0%}).",
              f"## Equal executions (the check at its default share, {CHECK_SHARE:.0%}: "
              + ", ".join(f"{b}: {CANDIDATES} x {check_attempts(b)}" for b in BUDGETS) + ")",
              comparison_table(results, strategies),
@@ -428,11 +454,12 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--ycb-dir", default=str(DEFAULT_YCB))
     parser.add_argument("--objects", default=",".join(OBJECTS))
-    parser.add_argument("--unseen", action="store_true", help=f"the objects of the rule: "
+    parser.add_argument("--unseen", action="store_true", help=f"add the objects of the rule: "
                                                                 f"{UNSEEN_RULE}")
     parser.add_argument("--strategies", default=",".join(STRATEGIES))
     parser.add_argument("--runs", type=Path, default=DEFAULT_RUNS)
-    parser.add_argument("--robust-limit", action="store_true")
+    parser.add_argument("--robust-limit", default="",
+                        help="comma-separated objects whose robust limit is measured (first)")
     parser.add_argument("--dense", type=int, default=1024)
     parser.add_argument("--limit-poses", type=int, default=10)
     parser.add_argument("--limits", type=Path, default=None,
@@ -441,7 +468,7 @@ def main() -> None:
                         help="print the tables of the runs file, run nothing")
     parser.add_argument("--output", type=Path, default=None)
     args = parser.parse_args()
-    objects = list(UNSEEN) if args.unseen else [o for o in args.objects.split(",") if o]
+    objects = [o for o in args.objects.split(",") if o] + (list(UNSEEN) if args.unseen else [])
     strategies = [s for s in args.strategies.split(",") if s]
     unknown = sorted(set(strategies) - set(STRATEGIES))
     if unknown:
@@ -461,12 +488,21 @@ def main() -> None:
     if not args.tables_from:
         args.runs.parent.mkdir(parents=True, exist_ok=True)
         with ProcessPoolExecutor(args.workers) as pool:
-            futures = [pool.submit(one_run, job) for job in jobs]
             known = {limit.object for limit in limits}
-            limit_futures = ([pool.submit(robust_limit, obj, args.ycb_dir, args.dense,
-                                          args.limit_poses)
-                              for obj in objects if obj not in known]
-                             if args.robust_limit else [])
+            limit_futures = [pool.submit(robust_limit, obj, args.ycb_dir, args.dense,
+                                         args.limit_poses)
+                             for obj in args.robust_limit.split(",") if obj and obj not in known]
+
+            def keep(future: Future[Limit]) -> None:
+                """Store a measured limit at once (a stopped bench keeps it)."""
+                limits.append(future.result())
+                if limits_path is not None:
+                    limits_path.write_text(json.dumps([asdict(lim) for lim in limits],
+                                                      indent=1))
+
+            for future in limit_futures:
+                future.add_done_callback(keep)
+            futures = [pool.submit(one_run, job) for job in jobs]
             for number, future in enumerate(as_completed(futures), 1):
                 result = future.result()
                 with args.runs.open("a") as file:
@@ -475,10 +511,7 @@ def main() -> None:
                 print(f"[{number}/{len(jobs)}] {label(result.object)} {result.strategy} "
                       f"s{result.seed}: {result.seconds:.0f} s, {result.lifts_made} lifts",
                       flush=True)
-            for future in limit_futures:
-                limits.append(future.result())
-        if limits_path is not None and limits:
-            limits_path.write_text(json.dumps([asdict(limit) for limit in limits], indent=1))
+            wait(limit_futures)
     results = [r for key, r in done.items()
                if key[0] in objects and key[1] in strategies and key[2] in seeds]
     limits = [limit for limit in limits if limit.object in objects]
