@@ -55,6 +55,7 @@ from pathlib import Path
 import pybullet_data
 from scipy import stats
 
+from graspbo.choices import OptimizerKind
 from graspbo.experiments.results import mean_ci
 from graspbo.objective import records_force_closure
 from graspbo.objective.frames import pose_from_dict, pose_to_dict
@@ -92,6 +93,9 @@ STRATEGIES: dict[str, tuple[str, str]] = {
     "cmaes": ("CMA-ES (cma), gated", "peer:cma-es"),
     "botorch": ("BoTorch GP + LogEI, gated", "peer:botorch"),
 }
+#: graspbo's optimizer of each loop strategy (a peer's problem is built with "bo", unused).
+LOOPS: dict[str, OptimizerKind] = {"loop:bo": "bo", "loop:random": "random",
+                                   "loop:sobol": "sobol"}
 REFERENCE = "graspbo"
 DENSE_SEED = 12_345
 
@@ -107,11 +111,9 @@ class Job:
 
     def config(self, trials: int) -> OptimizeConfig:
         """The search's settings: arm mode, the default objective, ``trials`` trials."""
-        optimizer = STRATEGIES[self.strategy][1].removeprefix("loop:")
         return OptimizeConfig(object=self.object, mode="arm", seed=self.seed,
                               n_init=min(20, trials), iterations=max(0, trials - 20),
-                              optimizer=optimizer if optimizer in ("bo", "random", "sobol")
-                              else "bo",
+                              optimizer=LOOPS.get(STRATEGIES[self.strategy][1], "bo"),
                               ycb_dir=self.ycb_dir, lift_best=False, cross_check=False)
 
 
@@ -493,15 +495,15 @@ def main() -> None:
                                          args.limit_poses)
                              for obj in args.robust_limit.split(",") if obj and obj not in known]
 
-            def keep(future: Future[Limit]) -> None:
+            def keep(measured: Future[Limit]) -> None:
                 """Store a measured limit at once (a stopped bench keeps it)."""
-                limits.append(future.result())
+                limits.append(measured.result())
                 if limits_path is not None:
                     limits_path.write_text(json.dumps([asdict(lim) for lim in limits],
                                                       indent=1))
 
-            for future in limit_futures:
-                future.add_done_callback(keep)
+            for pending in limit_futures:
+                pending.add_done_callback(keep)
             futures = [pool.submit(one_run, job) for job in jobs]
             for number, future in enumerate(as_completed(futures), 1):
                 result = future.result()
