@@ -71,3 +71,20 @@ def test_a_config_over_its_budget_is_refused():
         OptimizeConfig(object="lego", executions=80)  # the default run makes up to 96
     with pytest.raises(ValueError, match="lift test"):
         OptimizeConfig(object="lego", executions=200, lift_best=False)
+
+
+def test_the_grasps_made_are_the_trials_every_distinct_check_lift_and_the_lift_test():
+    from graspbo.optimize.checked_run import CheckedRun
+    from graspbo.optimize.loop import LoopResult
+    from graspbo.optimize.robustness import CandidateRobustness, RobustnessReport
+    from graspbo.optimize.summary import executions_made
+    from graspbo.store import TrialRecord
+
+    trials = [TrialRecord(index=i, phase="init", x=(0.0,), y=0.1 * i) for i in range(9)]
+    report = RobustnessReport((CandidateRobustness(8, 0.8, 2, 3),
+                               CandidateRobustness(7, 0.7, 3, 3)), None, "none")
+    checked = CheckedRun(LoopResult("run", trials, 0, 0.0), report)
+    made = executions_made(checked, True, 20)
+    assert made == {"trials": 9, "check_lifts": 6, "lift_test": 1, "total": 16, "budget": 20}
+    bare = executions_made(CheckedRun(LoopResult("run", trials, 0, 0.0), None), False, None)
+    assert bare["total"] == 9 and bare["budget"] is None
