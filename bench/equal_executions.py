@@ -371,7 +371,7 @@ def limit_table(results: list[RunResult], limits: list[Limit]) -> str:
     largest budget."""
     budget = max(BUDGETS)
     attempts = check_attempts(budget)
-    keys = list(dict.fromkeys(r.strategy for r in results))
+    keys = [k for k in STRATEGIES if any(r.strategy == k for r in results)]
     lines = ["| object | robust limit (best of N poses, 20 placements each) | "
              + " | ".join(STRATEGIES[k][0] for k in keys) + " |",
              "|---|---|" + "---|" * len(keys)]
@@ -521,7 +521,8 @@ def main() -> None:
               f"meshes, seeds {seeds.start}-{seeds.stop - 1}, objects "
               f"{', '.join(label(o) for o in objects)}; each answer lifted in "
               f"{len(FRESH)} fresh perturbed placements (default PerturbationSpec). "
-              + machine(args.workers, time.perf_counter() - start, len(jobs)) + ".")
+              + ("Tables of the runs file." if args.tables_from
+                 else machine(args.workers, time.perf_counter() - start, len(jobs)) + "."))
     text = report(results, limits, header)
     print(text)
     if args.output is not None:

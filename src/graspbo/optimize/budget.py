@@ -17,7 +17,7 @@ from graspbo.choices import DEFAULT_N_INIT
 #: Distinct grasps the check lifts.
 CANDIDATES = 5
 #: Share of the executions the check makes (measured: docs/bench_executions.md).
-CHECK_SHARE = 0.2
+CHECK_SHARE = 0.1
 #: Trials a budget must leave the search at least.
 MIN_TRIALS = 4
 
