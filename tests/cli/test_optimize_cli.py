@@ -62,17 +62,22 @@ def test_bad_input_is_one_line_exit_2_store_unchanged(existing_store, args, mess
 
 
 def test_an_execution_budget_is_spent_and_said(tmp_path):
-    result = graspbo("optimize", "lego", "--mode", "free", "--executions", "24",
+    from graspbo.optimize.budget import split_executions
+
+    split = split_executions(60)
+    assert split.attempts > 0  # a budget large enough for a check
+    result = graspbo("optimize", "lego", "--mode", "free", "--executions", "60",
                      "--no-cross-check", "--store", str(tmp_path / "runs.db"), "--format",
                      "json", "--workers", "1")
     assert result.returncode == 0, result.stderr
     summary = json.loads(result.stdout)
     made = summary["executions"]
-    assert made["budget"] == 24
-    assert made["total"] == made["trials"] + made["check_lifts"] + made["lift_test"] <= 24
-    assert made["trials"] == summary["n_trials"]
-    lifts = sum(c["attempts"] for c in summary["robustness"]["candidates"])
-    assert made["check_lifts"] == lifts > 0
+    assert made["budget"] == 60
+    assert made["total"] == made["trials"] + made["check_lifts"] + made["lift_test"] <= 60
+    assert made["trials"] == summary["n_trials"] == split.trials
+    candidates = summary["robustness"]["candidates"]
+    assert all(c["attempts"] == split.attempts for c in candidates)
+    assert made["check_lifts"] == split.attempts * len(candidates) > 0
     table = graspbo("runs", "show", summary["run"], "--store", str(tmp_path / "runs.db"))
     assert table.returncode == 0, table.stderr
 
