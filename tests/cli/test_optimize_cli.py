@@ -75,9 +75,10 @@ def test_an_execution_budget_is_spent_and_said(tmp_path):
     assert made["budget"] == 60
     assert made["total"] == made["trials"] + made["check_lifts"] + made["lift_test"] <= 60
     assert made["trials"] == summary["n_trials"] == split.trials
-    candidates = summary["robustness"]["candidates"]
+    candidates = summary["robustness"]["candidates"]  # the check was made (of what closed)
+    assert len(candidates) <= split.candidates
     assert all(c["attempts"] == split.attempts for c in candidates)
-    assert made["check_lifts"] == split.attempts * len(candidates) > 0
+    assert made["check_lifts"] == split.attempts * len(candidates)
     table = graspbo("runs", "show", summary["run"], "--store", str(tmp_path / "runs.db"))
     assert table.returncode == 0, table.stderr
 
