@@ -201,15 +201,14 @@ def optimize(
                                  f"{', '.join(set_too)}")
             config = for_executions(executions, **fields)
         else:
+            options = {"robustness_attempts": robustness, "robustness_candidates": candidates,
+                       "robustness_extension": extend}
+            given: dict[str, Any] = {key: value for key, value in options.items()
+                                     if value is not None}  # the rest: the config's defaults
             config = OptimizeConfig(
                 n_init=budget_option(init, stored, "n_init", DEFAULT_N_INIT),
                 iterations=budget_option(iterations, stored, "iterations", DEFAULT_ITERATIONS),
-                robustness_attempts=OptimizeConfig.robustness_attempts if robustness is None
-                else robustness,
-                robustness_candidates=OptimizeConfig.robustness_candidates if candidates is None
-                else candidates,
-                robustness_extension=OptimizeConfig.robustness_extension if extend is None
-                else extend, **fields)
+                **given, **fields)
     except ValueError as error:
         raise fail(str(error)) from None
     grow = False
