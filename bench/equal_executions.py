@@ -53,7 +53,6 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import pybullet_data
-from scipy import stats
 
 from graspbo.choices import OptimizerKind
 from graspbo.experiments.results import mean_ci
@@ -65,6 +64,7 @@ from graspbo.optimize.robustness import candidates, perturbed_world
 from graspbo.store import RunStore, TrialRecord
 from peers import OPTIMIZERS
 from peers.gated import RejectionGate
+from robust_answers import DEFAULT_YCB, exact
 
 OBJECTS = ("mustard_bottle", "ycb_mug", "chips_can", "power_drill", "lego_duplo")
 #: How the unseen objects are chosen, written down before any of them was run.
@@ -81,7 +81,6 @@ ATTEMPTS = (0, 1, 2, 3, 4, 5)
 FRESH = range(101, 106)
 LIMIT_FRESH = range(101, 121)
 REPO = Path(__file__).resolve().parents[1]
-DEFAULT_YCB = REPO.parent / "shared" / "ycb"
 DEFAULT_RUNS = REPO / "out" / "bench" / "equal_executions.jsonl"
 #: The strategies: a graspbo loop (its optimizer) or a peer (its key in ``peers.OPTIMIZERS``).
 STRATEGIES: dict[str, tuple[str, str]] = {
@@ -269,14 +268,6 @@ def robust_limit(obj: str, ycb_dir: str, dense: int, poses: int) -> Limit:
         counts = [lifts.count(t, LIMIT_FRESH) for t in top]
     return Limit(obj, len(top), counts, len(LIMIT_FRESH), max(t.y for t in trials),
                  time.perf_counter() - start)
-
-
-def exact(successes: int, attempts: int) -> str:
-    """``"12/25 (48 %, 28-69)"``: a rate with its exact 95 % interval."""
-    if attempts == 0:
-        return "0/0"
-    ci = stats.binomtest(successes, attempts).proportion_ci(0.95, method="exact")
-    return f"{successes}/{attempts} ({successes / attempts:.0%}, {ci.low:.0%}-{ci.high:.0%})"
 
 
 def label(obj: str) -> str:
