@@ -44,6 +44,7 @@ from graspbo.experiments.intervals import Interval, proportion_difference
 from graspbo.experiments.lift_data import FRESH_RUN
 from graspbo.experiments.results import mean_ci
 from graspbo.optimize import OptimizeConfig
+from graspbo.optimize.robustness import attempt_figures
 from graspbo.robots import DEFAULT_ROBOT
 from graspbo.sim.objects.catalogue import catalogue_names
 from graspbo.world import ENGINES, Engine, RobotSpec
@@ -170,8 +171,7 @@ def one_run(job: Job) -> AnswerLifts:
                     y=1.0 if outcome.success else 0.0,
                     components={"trial": trial.index, "attempt": attempt,
                                 "success": outcome.success, "lifted": lifted,
-                                "reason": outcome.reason, "carry_slip": outcome.slip,
-                                "carry_turn": outcome.turn},
+                                "reason": outcome.reason, **attempt_figures(outcome)},
                     pose=trial.pose, failure=outcome.reason))
             tested[trial.index] = Fresh(lifts, carried, unreachable)
             return tested[trial.index]

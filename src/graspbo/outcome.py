@@ -105,6 +105,13 @@ class TransportResult:
         lift failed, a physics failure...), ``None`` on success.
     lift : LiftResult or None
         The lift that preceded the carry (``None`` when there was none).
+    heading : float or None
+        The carry's move, turned about the vertical from the stated direction, radians: 0
+        for the stated path, another of :data:`graspbo.sim.transport.CARRY_HEADINGS` where an
+        arm could not follow it; ``None`` when no carry was made.
+    wrist_sense : float or None
+        ``1.0`` when the wrist turned in the stated sense, ``-1.0`` the opposite; ``None``
+        when no carry was made.
     """
 
     success: bool
@@ -112,6 +119,8 @@ class TransportResult:
     turn: float
     reason: str | None = None
     lift: LiftResult | None = None
+    heading: float | None = None
+    wrist_sense: float | None = None
 
 
 @dataclass(frozen=True, eq=False)

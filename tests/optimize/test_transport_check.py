@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import math
+
+import pytest
+
 from graspbo.cli.run_summary import answer_text
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_and_check
 from graspbo.optimize.answer import run_answer
@@ -17,7 +21,8 @@ def _config(**changes) -> OptimizeConfig:
 
 
 class Carries:
-    """Every lift holds; every other carry drops."""
+    """Every lift holds; every other carry drops; the carries that hold went a quarter turn
+    to the left, the wrist the other way."""
 
     def __init__(self) -> None:
         self.carried = 0
@@ -27,7 +32,9 @@ class Carries:
         held = self.carried % 2 == 1
         return TransportResult(success=held, slip=0.001 if held else 0.05, turn=0.01,
                                reason=None if held else "slipped",
-                               lift=LiftResult(True, 0.1, 0.0))
+                               lift=LiftResult(True, 0.1, 0.0),
+                               heading=math.pi / 2 if held else 0.0,
+                               wrist_sense=-1.0 if held else 1.0)
 
 
 def test_a_transport_check_counts_carries_and_says_so(tmp_path, analytic_executor) -> None:
@@ -44,6 +51,10 @@ def test_a_transport_check_counts_carries_and_says_so(tmp_path, analytic_executo
     assert carries.carried == len(attempts) == 8  # 2 candidates x 4 attempts, no lift test
     assert [a.y for a in attempts] == [1.0, 0.0] * 4
     assert attempts[1].failure == "slipped" and attempts[1].components["carry_slip"] == 0.05
+    carried = attempts[0].components  # which carry each attempt took is stored with it
+    assert carried["carry_heading_deg"] == pytest.approx(90.0)
+    assert carried["carry_wrist_sense"] == -1.0
+    assert attempts[1].components["carry_heading_deg"] == 0.0
     assert child.config["test"] == "transport"
     assert report.answer.lifts == 2 and "carried 2 of 4" in report.summary()
     assert answer.test == "transport" and answer.check == report.answer

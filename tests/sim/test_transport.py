@@ -23,6 +23,7 @@ from graspbo.sim.transport import (
     SLIP_LIMIT,
     TransportSettings,
     carry_candidates,
+    carry_choice,
     carry_schedule,
     minimum_jerk,
     transport_path,
@@ -96,6 +97,17 @@ def test_the_candidates_turn_the_move_then_the_wrist_the_other_way() -> None:
         np.testing.assert_allclose(path[-1][:3, 2], start[:3, 2], atol=1e-12)  # same approach
         turned = axis_angle(start[:3, 2], [sense * settings.wrist_angle])[0] @ start[:3, :3]
         np.testing.assert_allclose(path[-1][:3, :3], turned, atol=1e-12)
+        # what a result names for this candidate, read back from the path's geometry
+        move = path[moved, :3, 3] - start[:3, 3]
+        stated = np.array([*settings.move, 0.0])
+        measured_heading = math.atan2(np.cross(stated, move)[2], float(stated @ move))
+        wrist = path[-1][:3, :3] @ start[:3, :3].T  # the turn, about the approach axis
+        sine_axis = 0.5 * np.array([wrist[2, 1] - wrist[1, 2], wrist[0, 2] - wrist[2, 0],
+                                    wrist[1, 0] - wrist[0, 1]])
+        measured_sense = math.copysign(1.0, float(sine_axis @ start[:3, 2]))
+        chosen_heading, chosen_sense = carry_choice(index)
+        assert math.cos(chosen_heading - measured_heading) == pytest.approx(1.0)
+        assert chosen_sense == measured_sense
 
 
 def test_a_centred_tight_grasp_carries_the_box(box: SimExecutor) -> None:
@@ -109,6 +121,7 @@ def test_a_centred_tight_grasp_carries_the_box(box: SimExecutor) -> None:
     palm, _ = box.scene.hand.palm_pose()
     np.testing.assert_allclose(palm, pose.position + np.array([0.0, -0.25, 0.10]), atol=0.005)
     assert box.transport(pose) == result  # the same pose, the same carry
+    assert (result.heading, result.wrist_sense) == (0.0, 1.0)  # a free hand: the stated path
 
 
 def test_a_corner_pinch_under_low_friction_lifts_but_is_not_carried(box: SimExecutor) -> None:
@@ -177,6 +190,7 @@ def test_on_the_arm_a_grasp_off_the_stated_path_is_carried_the_first_way_it_can(
         assert mount.carry_plan(frames)[0] == plan[0]  # deterministic
         result = arm.transport(pose)
         assert result == arm.transport(pose)
+    assert (result.heading, result.wrist_sense) == carry_choice(plan[0]) != (0.0, 1.0)
     assert result.lift is not None and result.lift.success, result
     assert result.reason != "transport_unreachable"
     assert result.success, result

@@ -11,6 +11,7 @@ resumes where it stopped and ``graspbo runs show`` lists it.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
@@ -274,7 +275,7 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                     y=1.0 if result.success else 0.0,
                     components={"trial": trial.index, "attempt": attempt,
                                 "success": result.success, "reason": result.reason,
-                                **_figures(result)},
+                                **attempt_figures(result)},
                     pose=trial.pose, failure=result.reason,
                     timings={"simulation": seconds},
                 ))
@@ -289,14 +290,19 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     return RobustnessReport(tuple(results), answer, description, test)
 
 
-def _figures(result: TestResult) -> dict[str, float]:
+def attempt_figures(result: TestResult) -> dict[str, float]:
     """What an attempt stores beside its verdict: the lift's rise and slip, and for a
-    transport the carry's slip and turn in the palm frame."""
+    transport the carry's slip and turn in the palm frame and, when a carry was made, which
+    one (its heading in degrees from the stated direction, its wrist sense)."""
     if isinstance(result, TransportResult):
         lift = result.lift
-        return {"rise": 0.0 if lift is None else lift.rise,
-                "slip": 0.0 if lift is None else lift.slip,
-                "carry_slip": result.slip, "carry_turn": result.turn}
+        figures = {"rise": 0.0 if lift is None else lift.rise,
+                   "slip": 0.0 if lift is None else lift.slip,
+                   "carry_slip": result.slip, "carry_turn": result.turn}
+        if result.heading is not None and result.wrist_sense is not None:
+            figures |= {"carry_heading_deg": math.degrees(result.heading),
+                        "carry_wrist_sense": result.wrist_sense}
+        return figures
     return {"rise": result.rise, "slip": result.slip}
 
 
@@ -343,6 +349,7 @@ __all__ = [
     "CandidateRobustness",
     "CheckProgress",
     "RobustnessReport",
+    "attempt_figures",
     "candidates",
     "check_robustness",
     "check_world",

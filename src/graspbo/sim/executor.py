@@ -258,13 +258,14 @@ class SimExecutor(SceneQueries):
         scene, settings = self.scene, self.lift_settings
         start = pose_frame(pose)
         start[2, 3] += settings.height
-        drive = self.mount.path_drive(scene, transport_path(start, self.transport_settings))
-        if isinstance(drive, str):
-            return failed_transport(drive, lift)
+        planned = self.mount.path_drive(scene, transport_path(start, self.transport_settings))
+        if isinstance(planned, str):
+            return failed_transport(planned, lift)
+        drive, path = planned
         lifted = scene.physics.steps(settings.duration) + scene.physics.steps(settings.hold_time)
         try:
             return carry(scene, drive, law, t + lifted * scene.physics.time_step,
-                         self.transport_settings, self.closing.lost_distance, lift)
+                         self.transport_settings, self.closing.lost_distance, lift, path)
         except PhysicsFault as fault:
             return failed_transport(fault.reason, lift)
 

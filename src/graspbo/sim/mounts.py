@@ -60,10 +60,11 @@ class Mount(Protocol):
         """The palm motion raising the grasp by ``height``, or why it cannot be raised."""
         ...
 
-    def path_drive(self, scene: Scene, frames: np.ndarray) -> LiftDrive | str:
+    def path_drive(self, scene: Scene, frames: np.ndarray) -> tuple[LiftDrive, int] | str:
         """The palm motion along ``frames`` (world palm poses (n, 4, 4), the first where the
-        palm is now: the transport test's stated path), or why it cannot follow them (an arm
-        follows the first of :func:`~graspbo.sim.transport.carry_candidates` it can)."""
+        palm is now: the transport test's stated path) and which of
+        :func:`~graspbo.sim.transport.carry_candidates` it follows (0: ``frames``; an arm
+        follows the first it can), or why it cannot follow any."""
         ...
 
 
@@ -101,10 +102,11 @@ class FreeMount:
 
         return drive
 
-    def path_drive(self, scene: Scene, frames: np.ndarray) -> LiftDrive:
-        """Move the holding constraint along the frames: positions interpolated linearly,
-        orientations by normalized quaternion interpolation (within 0.05 degrees of the
-        constant-speed rotation for frames up to 10 degrees apart)."""
+    def path_drive(self, scene: Scene, frames: np.ndarray) -> tuple[LiftDrive, int]:
+        """Move the holding constraint along the frames (the stated path, candidate 0):
+        positions interpolated linearly, orientations by normalized quaternion interpolation
+        (within 0.05 degrees of the constant-speed rotation for frames up to 10 degrees
+        apart)."""
         positions = frames[:, :3, 3]
         quaternions = np.array([matrix_to_quaternion(frame[:3, :3]) for frame in frames])
         segments = len(frames) - 1
@@ -119,7 +121,7 @@ class FreeMount:
             scene.move_palm(positions[index] + weight * (positions[index + 1] - positions[index]),
                             blend / np.linalg.norm(blend))
 
-        return drive
+        return drive, 0
 
 
 class ArmMount(GatedArmMount[Scene]):
@@ -222,14 +224,15 @@ class ArmMount(GatedArmMount[Scene]):
                 return index, path
         return None
 
-    def path_drive(self, scene: Scene, frames: np.ndarray) -> LiftDrive | str:
+    def path_drive(self, scene: Scene, frames: np.ndarray) -> tuple[LiftDrive, int] | str:
         """Follow IK configurations through the first carry of :meth:`carry_plan` (the
-        stated path when the arm can follow it); ``"transport_unreachable"`` when the arm
-        can follow none."""
+        stated path when the arm can follow it), with its index; ``"transport_unreachable"``
+        when the arm can follow none."""
         plan = self.carry_plan(frames)
         if plan is None:
             return "transport_unreachable"
-        return self._joint_drive(scene, joint_motion(plan[1]))
+        index, path = plan
+        return self._joint_drive(scene, joint_motion(path)), index
 
     def _joint_drive(self, scene: Scene, motion: JointMotion) -> LiftDrive:
         """Servo the arm along ``motion``; the hand follows the flange."""

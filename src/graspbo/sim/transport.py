@@ -176,6 +176,13 @@ def carry_candidates(frames: np.ndarray) -> list[np.ndarray]:
     return candidates
 
 
+def carry_choice(index: int) -> tuple[float, float]:
+    """The heading (radians) and wrist sense of the carry ``index`` of
+    :func:`carry_candidates` (0: the stated path, heading 0 and sense 1)."""
+    heading, sense = divmod(index, len(CARRY_SENSES))
+    return CARRY_HEADINGS[heading], CARRY_SENSES[sense]
+
+
 def failed_transport(reason: str, lift: LiftResult | None = None) -> TransportResult:
     """The result of a transport that could not start (or of a lift that failed)."""
     return TransportResult(success=False, slip=0.0, turn=0.0, reason=reason, lift=lift)
@@ -213,7 +220,8 @@ def carry_schedule(settings: TransportSettings, dt: float) -> list[float]:
 
 
 def carry(scene: Scene, drive: LiftDrive, law: ClosingLaw, t: float,
-          settings: TransportSettings, lost_distance: float, lift: LiftResult) -> TransportResult:
+          settings: TransportSettings, lost_distance: float, lift: LiftResult,
+          path: int = 0) -> TransportResult:
     """Carry the lifted grasp along the path of ``drive`` while the fingers keep closing,
     and judge.
 
@@ -231,6 +239,9 @@ def carry(scene: Scene, drive: LiftDrive, law: ClosingLaw, t: float,
         An object farther than this from its rest position is lost, metres.
     lift : LiftResult
         The lift before the carry (kept in the result).
+    path : int
+        Which of :func:`carry_candidates` ``drive`` follows (0: the stated path); the result
+        names its heading and wrist sense (:func:`carry_choice`).
 
     Raises
     ------
@@ -258,10 +269,11 @@ def carry(scene: Scene, drive: LiftDrive, law: ClosingLaw, t: float,
         reason = "turned"
     else:
         reason = None
+    heading, sense = carry_choice(path)
     return TransportResult(success=reason is None, slip=slip, turn=turn, reason=reason,
-                           lift=lift)
+                           lift=lift, heading=heading, wrist_sense=sense)
 
 
 __all__ = ["CARRY_HEADINGS", "CARRY_SENSES", "SLIP_LIMIT", "TURN_LIMIT", "TransportSettings",
-           "carry", "carry_candidates", "carry_schedule", "failed_transport", "minimum_jerk",
-           "transport_of", "transport_path"]
+           "carry", "carry_candidates", "carry_choice", "carry_schedule", "failed_transport",
+           "minimum_jerk", "transport_of", "transport_path"]
