@@ -81,6 +81,12 @@ def test_an_execution_budget_is_spent_and_said(tmp_path):
     assert made["check_lifts"] == split.attempts * len(candidates)
     table = graspbo("runs", "show", summary["run"], "--store", str(tmp_path / "runs.db"))
     assert table.returncode == 0, table.stderr
+    # resumed with a trial count, the run's own budget is named (not a flag the user left out)
+    refused = graspbo("optimize", "lego", "--mode", "free", "--resume", summary["run"],
+                      "--init", "5", "--store", str(tmp_path / "runs.db"))
+    assert refused.returncode == 2
+    lines = [line for line in refused.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and "execution budget (60)" in lines[0] and "--init" in lines[0]
 
 
 def test_unwritable_store_path(tmp_path):

@@ -189,15 +189,17 @@ def optimize(
             contact_count=contact_count, strategy=strategy, engine=engine,
             cross_check=not no_cross_check, check_test=check, robot=robot,
         )
-        if executions is None and stored is not None:
-            executions = stored.get("executions")
+        budget_source = "--executions"
+        if executions is None and stored is not None and stored.get("executions") is not None:
+            executions = stored["executions"]
+            budget_source = f"run {resume!r} has an execution budget ({executions}), which"
         if executions is not None:
             set_too = [flag for flag, value in (("--init", init), ("--iterations", iterations),
                                                 ("--robustness", robustness),
                                                 ("--candidates", candidates),
                                                 ("--extend", extend)) if value is not None]
             if set_too:
-                raise ValueError(f"--executions splits the budget itself: leave out "
+                raise ValueError(f"{budget_source} splits the budget itself: leave out "
                                  f"{', '.join(set_too)}")
             config = for_executions(executions, **fields)
         else:
