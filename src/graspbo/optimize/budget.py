@@ -16,8 +16,10 @@ from graspbo.choices import DEFAULT_N_INIT
 
 #: Distinct grasps the check lifts.
 CANDIDATES = 5
-#: Share of the executions the check makes (measured: docs/bench_executions.md).
-CHECK_SHARE = 0.1
+#: Share of the executions the check makes: the share whose answers lifted most often in
+#: fresh placements, 70 and 100 executions pooled, five objects x 10 seeds (440 of 500;
+#: 5-25 % within 18 lifts of each other; docs/bench_executions.md).
+CHECK_SHARE = 0.25
 #: Trials a budget must leave the search at least.
 MIN_TRIALS = 4
 
