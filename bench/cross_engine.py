@@ -28,11 +28,11 @@ from pathlib import Path
 
 from graspbo.choices import Mode
 from graspbo.objective.frames import pose_from_dict
-from graspbo.optimize.cross_check import ENGINE_NAMES
 from graspbo.optimize.robustness import lift_rate_interval
 from graspbo.robots import DEFAULT_ROBOT
 from graspbo.sim.perturbed import PerturbedExecutor
 from graspbo.world import Engine, ObjectSpec, PerturbationSpec, RobotSpec, WorldSpec, build_world
+from graspbo.world.spec import ENGINE_NAMES
 
 OBJECTS = ("chips_can", "mustard_bottle", "ycb_mug", "power_drill", "lego_duplo")
 OTHER: dict[Engine, Engine] = {"pybullet": "mujoco", "mujoco": "pybullet"}

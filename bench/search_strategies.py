@@ -60,11 +60,11 @@ from graspbo.choices import OptimizerKind, Strategy
 from graspbo.experiments.results import mean_ci
 from graspbo.objective import records_force_closure
 from graspbo.optimize import EvaluatedPoint, GraspProblem, OptimizeConfig, run_loop
-from graspbo.optimize.cross_check import ENGINE_NAMES
 from graspbo.robots import DEFAULT_ROBOT
 from graspbo.robots.catalogue import robot_key
 from graspbo.store import RunStore
 from graspbo.world import ENGINES, Engine, RobotSpec
+from graspbo.world.spec import ENGINE_NAMES
 from peers import OPTIMIZERS
 from peers.gated import MAX_REJECTIONS, RejectionGate
 

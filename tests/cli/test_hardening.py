@@ -363,7 +363,7 @@ def test_the_check_gets_a_bar_of_its_own_below_the_trials(tmp_path, monkeypatch)
         on_open()
         result = run_loop(problem, store, name, on_trial=on_trial, on_replay=on_replay)
         for done in range(1, 7):
-            on_check_attempt(done, 6)
+            on_check_attempt(done, 6, 1)
             seen.append((done, 6))
         return CheckedRun(result, None)
 

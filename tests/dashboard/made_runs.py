@@ -14,6 +14,7 @@ from fake_runs import write_run
 from graspbo.experiments import CampaignSpec, run_campaign
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
 from graspbo.optimize.cross_check import CrossCheck
+from graspbo.optimize.other_engine import OtherEngine
 from graspbo.optimize.robustness import RobustnessReport, candidates, check_robustness
 from graspbo.optimize.space import make_pose_space
 from graspbo.outcome import GraspPose, LiftResult
@@ -51,14 +52,21 @@ def write_campaign(store: Path, spec: CampaignSpec = CAMPAIGN) -> str:
     return run_campaign(spec, store).name
 
 
+#: Lifts of the same candidates in the other engine: the first holds every time there, so
+#: with them the first has the most lifts in both engines (7 against 5 and 0).
+OTHER_SCRIPT = ((True,) * 5, (True, False, False, False, False), (False,) * 5)
+
+
 class ScriptedLifts:
-    """An executor whose lifts of each pose follow :data:`SCRIPT`, attempt by attempt."""
+    """An executor whose lifts of each pose follow ``script`` (default :data:`SCRIPT`),
+    attempt by attempt."""
 
-    def __init__(self, order: list[tuple[float, ...]]) -> None:
-        self.outcomes = {position: list(script) for position, script in zip(order, SCRIPT,
-                                                                            strict=True)}
+    def __init__(self, order: list[tuple[float, ...]],
+                 script: tuple[tuple[bool, ...], ...] = SCRIPT) -> None:
+        self.outcomes = {position: list(lifts) for position, lifts in zip(order, script,
+                                                                           strict=True)}
 
-    def lift(self, pose: GraspPose) -> LiftResult:
+    def lift(self, pose: GraspPose, *, attempt: int = 0) -> LiftResult:
         held = self.outcomes[tuple(pose.position)].pop(0)
         return LiftResult(success=held, rise=0.1 if held else 0.0, slip=0.002,
                           reason=None if held else "dropped")
@@ -69,9 +77,11 @@ CROSS_CHECK = CrossCheck(engine="mujoco", world="free hand, perturbed world", li
                          attempts=5, reason=None, failures=["dropped"], seconds=0.5).as_dict()
 
 
-def write_checked_run(store: Path, name: str, *, summary: bool = True) -> RobustnessReport:
-    """A fake run of 12 trials, its robustness check (3 candidates x 5 scripted lifts) and,
-    with ``summary``, its ``summary.json`` as ``graspbo optimize`` writes it."""
+def write_checked_run(store: Path, name: str, *, summary: bool = True,
+                      other: bool = False) -> RobustnessReport:
+    """A fake run of 12 trials, its robustness check (3 candidates x 5 scripted lifts; with
+    ``other``, as many in MuJoCo, scripted by :data:`OTHER_SCRIPT`) and, with ``summary``,
+    its ``summary.json`` as ``graspbo optimize`` writes it."""
     from graspbo.store.run_files import files_dir
 
     with RunStore(store) as writing:
@@ -81,10 +91,12 @@ def write_checked_run(store: Path, name: str, *, summary: bool = True) -> Robust
                                 0.095)
         problem = SimpleNamespace(pose_space=space, config=SimpleNamespace(seed=0), world=None)
         chosen = candidates(problem, trials, 3)  # type: ignore[arg-type]
-        problem.executor = ScriptedLifts([tuple(np.asarray(t.pose["position"]))
-                                          for t in chosen if t.pose])
+        order = [tuple(np.asarray(t.pose["position"])) for t in chosen if t.pose]
+        problem.executor = ScriptedLifts(order)
+        elsewhere = (OtherEngine("mujoco", "free hand, perturbed world",
+                                 ScriptedLifts(order, OTHER_SCRIPT)) if other else None)
         report = check_robustness(problem, writing, name, trials,  # type: ignore[arg-type]
-                                  count=3, attempts=5)
+                                  count=3, attempts=5, other=elsewhere)
     if summary:
         folder = files_dir(store, name)
         folder.mkdir(parents=True, exist_ok=True)

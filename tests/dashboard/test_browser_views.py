@@ -12,7 +12,15 @@ from pathlib import Path
 from typing import Any
 
 from fake_runs import write_sample_store
-from made_runs import CAMPAIGN, CHECKED_RUN, OBJECTS_CAMPAIGN, SCRIPT, SIM_RUN
+from made_runs import (
+    CAMPAIGN,
+    CHECKED_RUN,
+    OBJECTS_CAMPAIGN,
+    OTHER_SCRIPT,
+    SCRIPT,
+    SIM_RUN,
+    write_checked_run,
+)
 from served import ConsoleLog, Served
 
 from graspbo.dashboard import create_app
@@ -117,6 +125,28 @@ def test_the_robustness_check_shows_candidates_lifts_and_the_answer(
     assert "repeated execution" in tab.locator("#robustness-perturbation").inner_text()
     assert tab.locator("#robustness-summary").inner_text().startswith("Answer: trial #")
     _screenshot(tab, tmp_path / "robustness.png")
+    assert log.errors == []
+
+
+def test_a_check_made_in_both_engines_shows_their_lifts_side_by_side(
+    tmp_path: Path, serve: Callable[[Any], Served], page: tuple[Any, ConsoleLog],
+) -> None:
+    store = tmp_path / "runs.db"
+    report = write_checked_run(store, "both", other=True)
+    tab, log = page
+    tab.goto(serve(create_app(store)).url + "/run?name=both")
+    tab.wait_for_function("() => document.body?.dataset.trials")
+    heads = tab.locator("#robustness thead th").all_inner_texts()
+    assert heads[5:7] == ["in MuJoCo", "attempts in MuJoCo"]
+    rows = tab.locator("#robustness tbody tr")
+    there = [rows.nth(i).locator("td").nth(5).inner_text() for i in range(3)]
+    assert there == [f"{sum(s)} of 5" for s in OTHER_SCRIPT]
+    # the first candidate: 2 lifts here and 5 there, the most in both engines together
+    assert report.answer is not None and report.answer.trial == report.candidates[0].trial
+    assert rows.nth(0).get_attribute("class") == "answer"
+    assert "as often in MuJoCo" in tab.locator("#robustness-perturbation").inner_text()
+    assert "here and in MuJoCo" in tab.locator("#robustness-state").inner_text()
+    _screenshot(tab, tmp_path / "robustness_both.png")
     assert log.errors == []
 
 

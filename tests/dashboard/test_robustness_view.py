@@ -76,3 +76,31 @@ def test_a_check_in_progress_has_no_interval_for_a_candidate_not_lifted_yet(
 
 def test_a_run_without_a_check_has_none(made_store: Path) -> None:
     assert _check(made_store, SIM_RUN) is None
+
+
+def test_a_checks_lifts_in_the_other_engine_are_shown_apart(tmp_path: Path) -> None:
+    store_path = tmp_path / "runs.db"
+    with RunStore(store_path) as store:
+        store.create_run("p", {"kind": "optimize"}, 0)
+        store.finish_run("p")
+        child = f"p/{ROBUSTNESS_RUN}"
+        store.create_run(child, {"kind": ROBUSTNESS_RUN, "run": "p", "candidates": [3],
+                                 "attempts": 2, "perturbation": "p", "other_engine": "mujoco",
+                                 "other_world": "free hand, perturbed world"}, 0)
+        for index, (attempt, held, engine) in enumerate(
+                [(1, True, None), (2, True, None), (1, False, "mujoco"), (2, True, "mujoco")]):
+            components = {"trial": 3, "attempt": attempt, "success": held}
+            if engine:
+                components["engine"] = engine
+            store.append_trial(child, TrialRecord(index=index, phase="init", x=(0.0,),
+                                                  y=float(held), components=components))
+    check = _check(store_path, "p")
+    assert check is not None and check["other_engine"] == "mujoco"
+    assert check["other_world"] == "free hand, perturbed world"
+    (candidate,) = check["candidates"]
+    assert (candidate["lifts"], candidate["tried"]) == (2, 2)
+    other = candidate["other"]
+    assert (other["lifts"], other["tried"]) == (1, 2)
+    assert [a["success"] for a in other["attempts"]] == [False, True]
+    np.testing.assert_allclose(other["rate_interval"],
+                               [beta.ppf(0.025, 1, 2), beta.ppf(0.975, 2, 1)], atol=1e-9)

@@ -294,3 +294,24 @@ def test_comparing_two_metrics_finds_the_one_the_outcomes_follow(lift_store) -> 
     assert (same[0].estimate, same[1].estimate) == (0.0, 0.0)
     with pytest.raises(ValueError, match="no metric 'res'"):
         compare_metrics(outcomes, "res", "sup")  # the store predates both
+
+
+def test_a_checks_lifts_in_the_other_engine_are_not_outcomes_of_the_grasps_metrics(
+        tmp_path) -> None:
+    from graspbo.store import RunStore
+
+    with RunStore(tmp_path / "runs.db") as store:
+        store.create_run("r", {"kind": "optimize", "object": "thing"}, 0)
+        store.append_trial("r", TrialRecord(index=0, phase="bo", x=(0.0,), y=0.5, components={
+            **dict.fromkeys(METRIC_NAMES, 0.5), "Q_f": 1.0}))
+        store.create_run("r/robustness", {"kind": "robustness", "run": "r",
+                                          "other_engine": "mujoco"})
+        for index, (engine, held) in enumerate([(None, True), (None, False),
+                                                ("mujoco", False), ("mujoco", False)]):
+            components = {"trial": 0, "attempt": 1 + index % 2, "success": held}
+            if engine is not None:
+                components["engine"] = engine
+            store.append_trial("r/robustness", TrialRecord(
+                index=index, phase="init", x=(0.0,), y=float(held), components=components))
+        outcomes = lift_outcomes(store)
+    assert outcomes.success.tolist() == [True, False]  # the run engine's two attempts

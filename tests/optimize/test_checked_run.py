@@ -40,7 +40,7 @@ def test_an_answer_that_always_lifts_ends_the_run(tmp_path, analytic_executor) -
         checked = run_and_check(problem, store, "r")
         statuses = store.get_run("r").status, store.get_run("r/robustness").status
     assert len(checked.result.trials) == N_INIT + ITERATIONS and checked.extended == 0
-    assert checked.report is not None and checked.report.answer_always_lifts
+    assert checked.report is not None and checked.report.a_candidate_always_lifts
     assert checked.first_report is None
     assert statuses == ("finished", "finished")
 
@@ -56,11 +56,11 @@ def test_an_answer_that_drops_extends_the_run_once(tmp_path, analytic_executor) 
         summary = summarize(problem, checked, tmp_path / "files", store_path=tmp_path / "x.db")
     budget = N_INIT + ITERATIONS
     assert len(checked.result.trials) == budget + EXTENSION and checked.extended == EXTENSION
-    assert checked.first_report is not None and not checked.first_report.answer_always_lifts
+    assert checked.first_report is not None and not checked.first_report.a_candidate_always_lifts
     assert checked.report is not None and checked.report.answer is not None
     # The first check saw the first budget only; the answer now is an extension trial.
     assert all(c.trial < budget for c in checked.first_report.candidates)
-    assert checked.report.answer.trial >= budget and checked.report.answer_always_lifts
+    assert checked.report.answer.trial >= budget and checked.report.a_candidate_always_lifts
     first = {c.trial for c in checked.first_report.candidates}
     assert first <= {c.trial for c in checked.report.candidates}  # checked again, for free
     # Attempts of a grasp checked twice are stored once and reused.
@@ -125,7 +125,7 @@ def test_no_extension_when_it_is_off(tmp_path, analytic_executor) -> None:
         checked = run_and_check(problem, store, "r", on_trial=world.on_trial)
         statuses = store.get_run("r").status, store.get_run("r/robustness").status
     assert len(checked.result.trials) == N_INIT + ITERATIONS and checked.extended == 0
-    assert checked.report is not None and not checked.report.answer_always_lifts
+    assert checked.report is not None and not checked.report.a_candidate_always_lifts
     assert statuses == ("finished", "finished")
 
 

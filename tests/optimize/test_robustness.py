@@ -68,9 +68,9 @@ def test_the_answer_lifts_most_often_and_the_check_resumes(tmp_path, problem, an
     analytic_executor.lift = lift
     with RunStore(tmp_path / "runs.db") as store:
         store.create_run("r", {"kind": "optimize"}, 0)
-        progress: list[tuple[int, int]] = []
+        progress: list[tuple[int, int, int]] = []
         report = check_robustness(problem, store, "r", trials, count=2, attempts=3,
-                                  on_attempt=lambda done, planned: progress.append((done, planned)),
+                                  on_attempt=lambda *args: progress.append(args),
                                   workers=workers)
         stored = store.trials("r/robustness")
         again = check_robustness(problem, store, "r", trials, count=2, attempts=3)
@@ -81,7 +81,7 @@ def test_the_answer_lifts_most_often_and_the_check_resumes(tmp_path, problem, an
         [0.025 ** (1 / 3), 1.0])
     assert len(stored) == 6 and sum(t.y for t in stored) == 3
     assert again == report  # everything came from the store
-    assert progress == [(done, 6) for done in range(7)]
+    assert progress == [(done, 6, 1) for done in range(7)]
 
 
 def test_a_check_needs_a_worker(tmp_path, problem) -> None:
@@ -120,11 +120,11 @@ def test_no_force_closure_means_no_answer(tmp_path, problem) -> None:
     trials = [_trial(0, [0.0, 0.0, 0.15, 0.0], 0.09, False, problem)]
     with RunStore(tmp_path / "runs.db") as store:
         store.create_run("r", {"kind": "optimize"}, 0)
-        progress: list[tuple[int, int]] = []
+        progress: list[tuple[int, int, int]] = []
         report = check_robustness(problem, store, "r", trials, count=3, attempts=5,
-                                  on_attempt=lambda done, planned: progress.append((done, planned)))
+                                  on_attempt=lambda *args: progress.append(args))
     assert report.answer is None and report.candidates == ()
-    assert progress == [(0, 0)]  # the bar says there is nothing to lift
+    assert progress == [(0, 0, 1)]  # the bar says there is nothing to lift
     assert report.summary() == "no force-closure grasp to check"
 
 
@@ -162,3 +162,117 @@ def test_lift_rate_intervals_are_exact_binomial_ones(attempts: int) -> None:
         assert stats.binom.sf(lifts - 1, attempts, low) == pytest.approx(0.025, rel=1e-6)
         assert stats.binom.cdf(lifts, attempts, high) == pytest.approx(0.025, rel=1e-6)
         assert low < lifts / attempts < high
+
+
+class _World:
+    """A perturbed world whose lifts hold except for the poses at ``slippery`` positions."""
+
+    def __init__(self, slippery: list) -> None:
+        self.slippery = slippery
+        self.lifted: list[int] = []
+
+    def lift(self, pose, *, attempt: int = 0) -> LiftResult:
+        self.lifted.append(attempt)
+        held = not any(np.allclose(pose.position, where) for where in self.slippery)
+        return LiftResult(success=held, rise=0.1 if held else 0.0, slip=0.0,
+                          reason=None if held else "dropped")
+
+    def transport(self, pose, *, attempt: int = 0):
+        raise AssertionError("the other engine is asked for lifts only")
+
+
+def _two_grasps(problem):
+    return [_trial(0, [0.0, 0.0, 0.15, 0.0], 0.9, True, problem),
+            _trial(1, [0.05, 0.0, 0.15, 1.0], 0.5, True, problem)]
+
+
+def test_the_answer_holds_in_both_engines_and_is_rebuilt_from_the_store(
+        tmp_path, problem, analytic_executor) -> None:
+    from graspbo.optimize.answer import run_answer, stored_check
+    from graspbo.optimize.other_engine import OtherEngine
+
+    trials = _two_grasps(problem)
+    analytic_executor.lift = _World([]).lift  # both hold in the run's engine
+    elsewhere = _World([trials[0].pose["position"]])  # the higher y slips in the other
+    other = OtherEngine("mujoco", "free hand, perturbed world", elsewhere)
+    with RunStore(tmp_path / "runs.db") as store:
+        store.create_run("r", {"kind": "optimize"}, 0)
+        for trial in trials:
+            store.append_trial("r", trial)
+        progress: list[tuple[int, int, int]] = []
+        report = check_robustness(problem, store, "r", trials, count=2, attempts=3, other=other,
+                                  on_attempt=lambda *args: progress.append(args))
+        stored = store.trials("r/robustness")
+        rebuilt = stored_check(store, "r")
+        again = check_robustness(problem, store, "r", trials, count=2, attempts=3, other=other)
+        answer = run_answer(store, "r")
+    assert [(c.trial, c.lifts, c.other_lifts) for c in report.candidates] == [(0, 3, 0), (1, 3, 3)]
+    assert report.answer is not None and report.answer.trial == 1  # not the best y: 6 lifts
+    assert report.other_engine == "mujoco" and report.a_candidate_always_lifts
+    assert "; 3 of 3 in MuJoCo (free hand, perturbed world)" in report.summary()
+    assert elsewhere.lifted == [1, 2, 3, 1, 2, 3]  # the check's attempt numbers, once each
+    assert len(stored) == 12 and sum(t.components.get("engine") == "mujoco" for t in stored) == 6
+    assert progress == [(done, 12, 2) for done in range(13)]
+    assert rebuilt == report and again == report  # the store says what the check said
+    assert answer.trial.index == 1 and answer.as_dict()["other_lifts"] == 3
+    assert answer.headline().endswith("; 3 of 3 in MuJoCo")
+
+
+def test_the_run_engines_lifts_break_a_tie_in_both(tmp_path, problem, analytic_executor) -> None:
+    from graspbo.optimize.other_engine import OtherEngine
+
+    trials = _two_grasps(problem)
+    # trial 0 holds here and slips there; trial 1 the other way round: 3 lifts each
+    analytic_executor.lift = _World([trials[1].pose["position"]]).lift
+    other = OtherEngine("mujoco", "perturbed world", _World([trials[0].pose["position"]]))
+    with RunStore(tmp_path / "runs.db") as store:
+        store.create_run("r", {"kind": "optimize"}, 0)
+        report = check_robustness(problem, store, "r", trials, count=2, attempts=3, other=other)
+    assert report.answer is not None and report.answer.trial == 0
+    assert [c.rank for c in report.candidates] == [(3, 3, 0.9), (3, 0, 0.5)]
+
+
+def test_a_check_lifts_in_its_own_engine_only_when_the_other_cannot(
+        tmp_path, problem, analytic_executor) -> None:
+    from graspbo.optimize.answer import stored_check
+    from graspbo.optimize.other_engine import OtherEngine
+
+    trials = _two_grasps(problem)
+    analytic_executor.lift = _World([trials[0].pose["position"]]).lift
+    missing = OtherEngine("mujoco", "perturbed world", None, reason="no such mesh")
+    with RunStore(tmp_path / "runs.db") as store:
+        store.create_run("r", {"kind": "optimize"}, 0)
+        for trial in trials:
+            store.append_trial("r", trial)
+        report = check_robustness(problem, store, "r", trials, count=2, attempts=2,
+                                  other=missing)
+        assert stored_check(store, "r") == report
+    assert report.other_engine is None and report.other_reason == "no such mesh"
+    assert report.answer is not None and report.answer.trial == 1
+    assert report.summary().endswith("not lifted in the other engine: no such mesh")
+    # a transport check stays in its engine, whose carry the other may lack
+    with RunStore(tmp_path / "carry.db") as store:
+        store.create_run("r", {"kind": "optimize"}, 0)
+        carried = check_robustness(problem, store, "r", trials, count=2, attempts=1,
+                                   test="transport",
+                                   other=OtherEngine("mujoco", "perturbed world", _World([])))
+    assert carried.other_engine is None and "run's engine only" in (carried.other_reason or "")
+
+
+def test_a_check_begun_in_its_own_engine_ends_there(tmp_path, problem, analytic_executor) -> None:
+    from graspbo.optimize.answer import stored_check
+    from graspbo.optimize.other_engine import OtherEngine
+
+    trials = _two_grasps(problem)
+    analytic_executor.lift = _World([]).lift
+    elsewhere = _World([trials[0].pose["position"]])
+    with RunStore(tmp_path / "runs.db") as store:
+        store.create_run("r", {"kind": "optimize"}, 0)
+        for trial in trials:
+            store.append_trial("r", trial)
+        check_robustness(problem, store, "r", trials, count=2, attempts=2, finish=False)
+        resumed = check_robustness(problem, store, "r", trials, count=2, attempts=2,
+                                   other=OtherEngine("mujoco", "perturbed world", elsewhere))
+        assert stored_check(store, "r") == resumed
+    assert elsewhere.lifted == [] and resumed.other_engine is None
+    assert resumed.answer is not None and resumed.answer.trial == 0  # by y, as begun

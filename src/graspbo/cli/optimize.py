@@ -158,8 +158,11 @@ def optimize(
                                                           help="Table or JSON."),
     no_lift: bool = typer.Option(False, "--no-lift", help="Skip the lift test of the best grasp."),
     no_cross_check: bool = typer.Option(False, "--no-cross-check",
-                                        help="Skip the answer's lift in the other physics "
-                                             "engine."),
+                                        help="Check in the run's physics engine only (by "
+                                             "default the check's candidates are lifted in "
+                                             "the other engine too, the answer is the one of "
+                                             "most lifts in both, and it is lifted there "
+                                             "again at fresh placements)."),
     quiet: bool = typer.Option(False, "-q", "--quiet", help="No progress output."),
 ) -> None:
     """Optimize a grasp of OBJECT and report the best one (table, pictures, JSON)."""
@@ -299,17 +302,21 @@ def run_and_summarize(
 
             on_check_attempt = None
             if config.lift_best and config.robustness_attempts > 0:
+                both = 2 if config.cross_check and config.check_test == "lift" else 1
                 checking = progress.add_task(
-                    "checking", total=config.robustness_candidates * config.robustness_attempts,
+                    "checking",
+                    total=config.robustness_candidates * config.robustness_attempts * both,
                     start=False, y="", best=check_caption(config.robustness_attempts,
-                                                          config.robustness_candidates))
+                                                          config.robustness_candidates, both))
 
-                def on_check_attempt(done: int, planned: int) -> None:
+                def on_check_attempt(done: int, planned: int, worlds: int) -> None:
                     ownership.start()
                     progress.start_task(checking)  # its clock starts with the first lift
-                    grasps = planned // config.robustness_attempts  # fewer may have closed
+                    # fewer may have closed; with the other engine, each is lifted twice over
+                    grasps = planned // (config.robustness_attempts * worlds)
                     progress.update(checking, completed=done, total=planned,
-                                    best=check_caption(config.robustness_attempts, grasps))
+                                    best=check_caption(config.robustness_attempts, grasps,
+                                                       worlds))
 
             try:
                 with owned_run(store_path, run_name) as ownership:

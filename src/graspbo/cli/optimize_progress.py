@@ -73,9 +73,12 @@ def announce_builds(console: Console) -> Iterator[None]:
         LOG.setLevel(level)
 
 
-def check_caption(attempts: int, candidates: int) -> str:
+def check_caption(attempts: int, candidates: int, worlds: int = 1) -> str:
     """The check's bar's text, short enough that both bars keep every column at 80 columns
-    (a longer text makes the table drop the "eta" column)."""
+    (a longer text makes the table drop the "eta" column): ``"5 lifts x 5 grasps"``, and
+    ``"5 x 5 grasps, 2 engines"`` when they are lifted in the other engine too."""
+    if worlds > 1:
+        return f"{attempts} x {candidates} grasps, {worlds} engines"
     return f"{attempts} lifts x {candidates} grasps"
 
 

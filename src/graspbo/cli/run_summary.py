@@ -10,6 +10,7 @@ from rich.table import Table
 
 from graspbo.choices import QUALITY_TERMS
 from graspbo.robots.catalogue import DEFAULT_ROBOT
+from graspbo.world.spec import ENGINE_NAMES
 
 if TYPE_CHECKING:  # the optimize package is imported when a command runs
     from graspbo.optimize.summary_record import AnswerRecord, PoseRecord, RunSummary
@@ -25,15 +26,22 @@ def trials_text(n_trials: int, infeasible: dict[str, int] | None) -> str:
 
 def answer_text(answer: AnswerRecord) -> str:
     """The answer in one line (a summary's ``answer``, :meth:`RunAnswer.as_dict`):
-    ``"trial #24 (bo), y 0.8123, lifts 5 of 5 (48-100 % at 95 %)"``, or for a best-y answer
-    ``"trial #18 (bo), y 0.8609: the best y (not checked)"``."""
+    ``"trial #24 (bo), y 0.8123, lifts 5 of 5 (48-100 % at 95 %)"`` (``"...; 4 of 5 in
+    MuJoCo (28-99 %)"`` after it when the check lifted in the other engine too), or for a
+    best-y answer ``"trial #18 (bo), y 0.8609: the best y (not checked)"``."""
     text = f"trial #{answer['trial']} ({answer['phase']}), y {answer['y']:.4f}"
     interval = answer["lift_rate_interval"]
     if answer["source"] == "robustness_check" and interval is not None:
         low, high = interval
         verb = "carried" if answer.get("test") == "transport" else "lifts"
-        return (f"{text}, {verb} {answer['lifts']} of {answer['attempts']} "
-                f"({100 * low:.0f}-{100 * high:.0f} % at 95 %)")
+        text += (f", {verb} {answer['lifts']} of {answer['attempts']} "
+                 f"({100 * low:.0f}-{100 * high:.0f} % at 95 %)")
+        other, elsewhere = answer.get("other_engine"), answer.get("other_lift_rate_interval")
+        if other and elsewhere:
+            low, high = elsewhere
+            text += (f"; {answer['other_lifts']} of {answer['other_attempts']} in "
+                     f"{ENGINE_NAMES.get(other, other)} ({100 * low:.0f}-{100 * high:.0f} %)")
+        return text
     return f"{text}: the best y ({answer.get('note') or 'not checked'})"
 
 
@@ -63,9 +71,11 @@ def _component_rows(components: Mapping[str, Any]) -> list[tuple[str, str]]:
     return rows
 
 
-def _candidate_order(candidate: Mapping[str, Any]) -> tuple[float, float, int]:
-    """The check's ranking: most lifts, then the highest y, then the earliest trial."""
-    return (-candidate["lifts"], -candidate["y"], candidate["trial"])
+def _candidate_order(candidate: Mapping[str, Any]) -> tuple[float, float, float, int]:
+    """The check's ranking: most lifts in both engines, then in the run's, then the highest
+    y, then the earliest trial."""
+    both = candidate["lifts"] + (candidate.get("other_lifts") or 0)
+    return (-both, -candidate["lifts"], -candidate["y"], candidate["trial"])
 
 
 def summary_table(summary: RunSummary) -> Table:
@@ -75,7 +85,8 @@ def summary_table(summary: RunSummary) -> Table:
     position and quaternion and as the optimized parameters, components); the best-y trial
     follows on its own labelled line when it is another. An object given as a file is named
     by the file's name in the title, by its path in the ``object`` row. The check's candidates
-    are listed in its ranking (most lifts first, then y).
+    are listed in its ranking (most lifts first, in both engines when it lifted in the other
+    too, then y).
     """
     answer = summary["answer"]
     robot = ((summary.get("world") or {}).get("robot") or {}).get("name")
@@ -131,12 +142,18 @@ def summary_table(summary: RunSummary) -> Table:
                                       f"{summary['n_trials'] - summary['extended_trials']}, "
                                       f"{summary['first_check']}")
         table.add_row("robustness check", robustness["summary"])
+        other = robustness.get("other_engine")
+        elsewhere = ENGINE_NAMES.get(other, other) if other else None
         for candidate in sorted(robustness["candidates"], key=_candidate_order):
             low, high = candidate["lift_rate_interval"]
             verb = "carried" if robustness.get("test") == "transport" else "lifts"
-            table.add_row(f"  trial #{candidate['trial']}",
-                          f"y {candidate['y']:.3f}, {verb} {candidate['lifts']} of "
-                          f"{candidate['attempts']} ({100 * low:.0f}-{100 * high:.0f} %)")
+            text = (f"y {candidate['y']:.3f}, {verb} {candidate['lifts']} of "
+                    f"{candidate['attempts']} ({100 * low:.0f}-{100 * high:.0f} %)")
+            if elsewhere and candidate.get("other_lifts") is not None:
+                low, high = candidate["other_lift_rate_interval"]
+                text += (f"; {candidate['other_lifts']} of {candidate['other_attempts']} in "
+                         f"{elsewhere} ({100 * low:.0f}-{100 * high:.0f} %)")
+            table.add_row(f"  trial #{candidate['trial']}", text)
     return table
 
 

@@ -34,11 +34,16 @@ def _answer(summary: dict[str, Any] | None) -> tuple[int | None, str | None]:
             line if isinstance(line, str) else None)
 
 
-def _candidate(index: int, tried: list[dict[str, Any]]) -> dict[str, Any]:
+def _lifts(tried: list[dict[str, Any]]) -> dict[str, Any]:
     lifts = sum(a["success"] for a in tried)
-    return {"trial": index, "lifts": lifts, "tried": len(tried),
+    return {"lifts": lifts, "tried": len(tried),
             "rate_interval": list(lift_rate_interval(lifts, len(tried))) if tried else None,
             "attempts": sorted(tried, key=lambda a: a["attempt"] or 0)}
+
+
+def _candidate(index: int, tried: list[dict[str, Any]],
+               other: list[dict[str, Any]] | None) -> dict[str, Any]:
+    return {"trial": index, **_lifts(tried), "other": None if other is None else _lifts(other)}
 
 
 def robustness_view(store: RunReader, run: str,
@@ -60,9 +65,11 @@ def robustness_view(store: RunReader, run: str,
         ``status`` of the check, ``perturbation`` (the magnitudes, as the check describes
         them), ``attempts`` per candidate, ``candidates`` in the check's order (each with its
         ``trial`` index, ``lifts``, ``tried``, the 95 % ``rate_interval`` of its lift rate
-        (Clopper-Pearson, ``None`` before its first attempt) and every attempt's ``success``,
-        ``reason``, ``rise`` and ``slip``), the ``answer`` trial and the check's ``summary``
-        line (both ``None`` until ``summary.json`` holds them).
+        (Clopper-Pearson, ``None`` before its first attempt), every attempt's ``success``,
+        ``reason``, ``rise`` and ``slip``, and ``other``: the same of its lifts in the other
+        engine, ``None`` when the check lifts in its own only), the ``other_engine`` and
+        ``other_world`` the check lifts in too (``None``: none), the ``answer`` trial and the
+        check's ``summary`` line (both ``None`` until ``summary.json`` holds them).
     """
     try:
         child = store.get_run(f"{run}/{ROBUSTNESS_RUN}")
@@ -71,15 +78,23 @@ def robustness_view(store: RunReader, run: str,
     config = child.config
     order = [int(index) for index in config.get("candidates") or []]
     attempts: dict[int, list[dict[str, Any]]] = {index: [] for index in order}
+    elsewhere: dict[int, list[dict[str, Any]]] = {}
     for trial in store.trials(child.name):
         index = int(trial.components.get("trial", -1))
-        attempts.setdefault(index, []).append(_attempt(trial))
+        attempts.setdefault(index, [])
+        where = attempts if trial.components.get("engine") is None else elsewhere
+        where.setdefault(index, []).append(_attempt(trial))
+    other = config.get("other_engine")
     answer, line = _answer(summary)
     return {
         "status": child.status,
         "perturbation": config.get("perturbation"),
         "attempts": config.get("attempts"),
-        "candidates": [_candidate(index, tried) for index, tried in attempts.items()],
+        "other_engine": other,
+        "other_world": config.get("other_world"),
+        "candidates": [_candidate(index, tried, None if other is None
+                                  else elsewhere.get(index, []))
+                       for index, tried in attempts.items()],
         "answer": answer,
         "summary": line,
     }

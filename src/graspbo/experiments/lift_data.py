@@ -9,7 +9,9 @@ metrics); the object is the parent run's ``object`` setting. A child run whose c
 transports ``<run>/fresh``) holds transport outcomes instead: an attempt succeeds when the
 object was lifted and carried (:mod:`graspbo.sim.transport`). One test's outcomes are read at
 a time; by default the transports when the store holds any, else the lifts. A grasp without
-force closure has ``Q_m = 0`` whatever the weights, so only force-closure grasps enter. A store
+force closure has ``Q_m = 0`` whatever the weights, so only force-closure grasps enter; a
+check's lifts in the other engine (their ``engine`` component) do not, as the grasp's metrics
+are the run engine's. A store
 whose grasps were scored before ``sup`` was recorded is fitted over the four metrics alone
 (:attr:`LiftOutcomes.terms`).
 """
@@ -161,6 +163,8 @@ def lift_outcomes(store: RunReader, test: CheckTest | None = None) -> LiftOutcom
             parents[parent] = {t.index: t.components for t in store.trials(parent)}
         lifted_object = str(runs[parent].config.get("object") or UNNAMED_OBJECT)
         for lift in store.trials(name):
+            if lift.components.get("engine") is not None:
+                continue  # a lift in the other engine: not the outcome its metrics describe
             index = int(lift.components["trial"])
             lifted = parents[parent].get(index)
             if (lifted is None or not records_force_closure(lifted)

@@ -21,6 +21,7 @@ from graspbo.optimize.robustness import (
     ROBUSTNESS_RUN,
     CandidateRobustness,
     RobustnessReport,
+    choose_answer,
 )
 from graspbo.optimize.summary_record import AnswerRecord
 from graspbo.store import RunNotFoundError, RunReader, TrialRecord, best_trial
@@ -50,6 +51,9 @@ class RunAnswer:
         ``"no force-closure grasp to check"``.
     test : {"lift", "transport"}
         What the check's attempts were: lifts, or lifts and carries.
+    other_engine : str or None
+        The other engine the check lifted its candidates in too (``check`` then holds the
+        answer's lifts there); ``None`` when it did not.
     """
 
     source: AnswerSource
@@ -59,6 +63,7 @@ class RunAnswer:
     perturbation: str | None = None
     note: str | None = None
     test: CheckTest = "lift"
+    other_engine: str | None = None
 
     @classmethod
     def of(cls, trials: Sequence[TrialRecord], report: RobustnessReport | None,
@@ -80,7 +85,7 @@ class RunAnswer:
             raise ValueError(f"the check's answer, trial #{report.answer.trial}, is not a "
                              "trial of the run")
         return cls("robustness_check", chosen, best, report.answer, report.perturbation,
-                   test=report.test)
+                   test=report.test, other_engine=report.other_engine)
 
     @property
     def params(self) -> dict[str, float]:
@@ -92,11 +97,12 @@ class RunAnswer:
         return {str(name): float(stored[name]) for name in names}
 
     def headline(self) -> str:
-        """One line: ``"trial #24, y 0.8123, lifts 5 of 5 (lift rate 48-100 % at 95 %)"``, or
-        ``"trial #18, y 0.8609 (best y; not checked)"``."""
+        """One line: ``"trial #24, y 0.8123, lifts 5 of 5 (lift rate 48-100 % at 95 %)"``
+        (``"...; 4 of 5 in MuJoCo"`` after it when the check lifted there too), or ``"trial
+        #18, y 0.8609 (best y; not checked)"``."""
         text = f"trial #{self.trial.index}, y {self.trial.y:.4f}"
         if self.check is not None:
-            return f"{text}, {self.check.text(self.test)}"
+            return f"{text}, {self.check.text(self.test, self.other_engine)}"
         why = "not checked" if self.note is None else self.note
         return f"{text} (best y; {why})"
 
@@ -104,9 +110,12 @@ class RunAnswer:
         """JSON-ready form, shared by the run summary, ``graspbo runs best`` and the service:
         ``source``, ``trial``, ``phase``, ``y``, ``pose`` (``position``, ``quaternion`` x, y, z,
         w, ``params``), ``lifts``, ``attempts``, ``lift_rate_interval``, ``perturbation``,
-        ``note`` and ``best_y`` (``trial``, ``y``, ``phase`` of the best-y trial)."""
+        ``note``, ``test``, the lifts in the other engine (``other_engine``, ``other_lifts``,
+        ``other_attempts``, ``other_lift_rate_interval``; ``None`` without them) and
+        ``best_y`` (``trial``, ``y``, ``phase`` of the best-y trial)."""
         pose = self.trial.pose or {}
         check = self.check
+        other = None if check is None or self.other_engine is None else check.other_interval
         return {
             "source": self.source,
             "trial": self.trial.index,
@@ -120,6 +129,10 @@ class RunAnswer:
             "perturbation": self.perturbation,
             "note": self.note,
             "test": self.test if self.check is not None else None,
+            "other_engine": None if other is None else self.other_engine,
+            "other_lifts": None if other is None or check is None else check.other_lifts,
+            "other_attempts": None if other is None or check is None else check.other_attempts,
+            "other_lift_rate_interval": None if other is None else list(other),
             "best_y": {"trial": self.best.index, "y": self.best.y, "phase": self.best.phase},
         }
 
@@ -132,7 +145,9 @@ def stored_check(store: RunReader, name: str,
     Each candidate's lifts count its attempts numbered ``first_attempt`` to ``first_attempt +
     attempts - 1``; candidates are in the order of their first stored attempt (the check's
     order; an extended run's second check stores its new candidates after the first's), and
-    the answer is the first of the most lifts, then the highest y, as the check chose it.
+    the answer is the first of the highest rank (:func:`~graspbo.optimize.robustness.
+    choose_answer`), as the check chose it. The other engine's attempts count when the
+    check's record names that engine and every candidate has all of them.
     ``trials``: the run's trials when the caller has read them already (else read here).
     """
     try:
@@ -141,24 +156,33 @@ def stored_check(store: RunReader, name: str,
         return None
     if child.status != "finished":
         return None
-    attempts = int(child.config.get("attempts") or 0)
-    first = int(child.config.get("first_attempt", 1))
+    config = child.config
+    attempts = int(config.get("attempts") or 0)
+    first = int(config.get("first_attempt", 1))
     numbers = range(first, first + attempts)
-    lifts: dict[int, int] = {}
-    tried: dict[int, int] = {}
+    other = config.get("other_engine")
+    lifts: dict[tuple[int, str | None], int] = {}
+    tried: dict[tuple[int, str | None], int] = {}
     for attempt in store.trials(child.name):
-        index = int(attempt.components["trial"])
-        lifts.setdefault(index, 0)
-        tried.setdefault(index, 0)
+        engine = attempt.components.get("engine")
+        key = (int(attempt.components["trial"]), None if engine is None else str(engine))
+        lifts.setdefault(key, 0)
+        tried.setdefault(key, 0)
         if int(attempt.components["attempt"]) in numbers:
-            lifts[index] += int(attempt.y > 0.0)
-            tried[index] += 1
+            lifts[key] += int(attempt.y > 0.0)
+            tried[key] += 1
     ys = {t.index: t.y for t in (store.trials(name) if trials is None else trials)}
-    results = tuple(CandidateRobustness(index, ys[index], lifts[index], attempts)
-                    for index in lifts if tried[index] == attempts and index in ys)
-    answer = max(results, key=lambda c: (c.lifts, c.y)) if results else None
-    test: CheckTest = "transport" if child.config.get("test") == "transport" else "lift"
-    return RobustnessReport(results, answer, str(child.config.get("perturbation") or ""), test)
+    complete = [index for index, engine in lifts if engine is None
+                and tried[index, None] == attempts and index in ys]
+    both = other is not None and all(tried.get((i, other)) == attempts for i in complete)
+    results = tuple(CandidateRobustness(
+        index, ys[index], lifts[index, None], attempts,
+        lifts[index, other] if both else None, attempts if both else 0) for index in complete)
+    test: CheckTest = "transport" if config.get("test") == "transport" else "lift"
+    return RobustnessReport(results, choose_answer(results),
+                            str(config.get("perturbation") or ""), test,
+                            other if both else None,
+                            str(config.get("other_world")) if both else None)
 
 
 def run_answer(store: RunReader, name: str) -> RunAnswer:

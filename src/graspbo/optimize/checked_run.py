@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 from graspbo.optimize.config import extension_trials
 from graspbo.optimize.loop import LoopResult, ReplayCallback, RunSession, TrialCallback
+from graspbo.optimize.other_engine import OtherEngine
 from graspbo.optimize.problem import GraspProblem
 from graspbo.optimize.robustness import (
     ROBUSTNESS_RUN,
@@ -105,7 +106,7 @@ def run_and_check(problem: GraspProblem, store: RunStore, name: str, *, resume: 
     seconds = time.perf_counter() - start
     # More trials stored than the budget: the run was extended (or being extended).
     was_extended = len(result.trials) > config.n_trials
-    if not was_extended and (not extending or first_report.answer_always_lifts):
+    if not was_extended and (not extending or first_report.a_candidate_always_lifts):
         _finish(store, name, extending)
         return CheckedRun(result, first_report, check_seconds=seconds)
     if not finished:
@@ -133,11 +134,19 @@ def _check(problem: GraspProblem, store: RunStore, result: LoopResult, n_trials:
            on_attempt: CheckProgress | None, *, finish: bool,
            include: Sequence[int] = (), workers: int = 1) -> RobustnessReport:
     config = problem.config
-    return check_robustness(problem, store, result.name, result.trials[:n_trials],
-                            count=config.robustness_candidates,
-                            attempts=config.robustness_attempts, first=result.robust_trial,
-                            on_attempt=on_attempt, finish=finish, include=include,
-                            workers=workers, test=config.check_test)
+    world = problem.world
+    if not config.cross_check or world is None:
+        return check_robustness(problem, store, result.name, result.trials[:n_trials],
+                                count=config.robustness_candidates,
+                                attempts=config.robustness_attempts, first=result.robust_trial,
+                                on_attempt=on_attempt, finish=finish, include=include,
+                                workers=workers, test=config.check_test)
+    with OtherEngine.of(world) as other:
+        return check_robustness(problem, store, result.name, result.trials[:n_trials],
+                                count=config.robustness_candidates,
+                                attempts=config.robustness_attempts, first=result.robust_trial,
+                                on_attempt=on_attempt, finish=finish, include=include,
+                                workers=workers, test=config.check_test, other=other)
 
 
 def _finish(store: RunStore, name: str, check_left_open: bool) -> None:

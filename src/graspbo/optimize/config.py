@@ -82,8 +82,11 @@ class OptimizeConfig:
         The physics engine the run's world is built in (:data:`graspbo.world.ENGINES`),
         default PyBullet.
     cross_check : bool
-        Lift the answer in the other engine too (:mod:`graspbo.optimize.cross_check`; with
-        ``lift_best``), default on.
+        Check the grasps in the other engine too, default on (with ``lift_best``): the
+        robustness check lifts its candidates in the other engine's perturbed world as well
+        and answers with the one of most lifts in both (:mod:`graspbo.optimize.robustness`),
+        and the answer is lifted there again at fresh placements
+        (:mod:`graspbo.optimize.cross_check`).
     check_test : {"lift", "transport"}
         What the robustness check makes of each attempt: a lift (default), or a lift and a
         carry (:mod:`graspbo.sim.transport`).

@@ -13,17 +13,20 @@ cannot build is reported as such, never as a failed grasp.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 from graspbo.optimize.config import OptimizeConfig
+from graspbo.optimize.other_engine import (
+    BUILD_ERRORS,
+    ENGINE_NAMES,
+    build_error_text,
+    other_world,
+)
 from graspbo.optimize.robustness import INTERVAL_LEVEL, lift_rate_interval
 from graspbo.outcome import GraspPose
-from graspbo.sim.objects import ObjectNotFoundError, ObjectPlacementError
-from graspbo.world import PerturbationSpec, WorldSpec, build_world
+from graspbo.world import build_world
 
-#: What a cross-check's world is called in its report, by engine.
-ENGINE_NAMES = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
 #: Lifts of a cross-check when the run made no robustness check (its attempts are 0).
 DEFAULT_ATTEMPTS = 5
 #: Number of the robustness check's first attempt (its ``first_attempt``).
@@ -86,16 +89,6 @@ class CrossCheck:
                 f"{100 * high:.0f} % at {100 * INTERVAL_LEVEL:.0f} %")
 
 
-def other_world(world: WorldSpec) -> tuple[WorldSpec, str]:
-    """The other engine's perturbed world a cross-check lifts in, and its description."""
-    perturbation = world.perturbation or PerturbationSpec()
-    if world.engine == "pybullet":
-        spec = replace(world, engine="mujoco", perturbation=perturbation)
-        return spec, ("free hand, perturbed world" if world.robot.mount == "free"
-                      else "arm, perturbed world")
-    return replace(world, engine="pybullet", perturbation=perturbation), "perturbed world"
-
-
 def cross_check_attempts(config: OptimizeConfig) -> range:
     """The attempt numbers a cross-check of ``config``'s run lifts with: as many as its
     robustness check's (:data:`DEFAULT_ATTEMPTS` without one), past the check's own."""
@@ -114,10 +107,9 @@ def cross_check(config: OptimizeConfig, pose: GraspPose) -> CrossCheck:
     start = time.perf_counter()
     try:
         world = build_world(spec)
-    except (ObjectNotFoundError, ObjectPlacementError, ValueError, OSError) as error:
-        first = str(error).splitlines()[0] if str(error) else type(error).__name__
-        return CrossCheck(spec.engine, description, None, len(attempts), first, [],
-                          time.perf_counter() - start)
+    except BUILD_ERRORS as error:
+        return CrossCheck(spec.engine, description, None, len(attempts),
+                          build_error_text(error), [], time.perf_counter() - start)
     try:
         assert isinstance(world, PerturbedExecutor)  # built from a perturbed spec
         results = [world.lift(pose, attempt=attempt) for attempt in attempts]

@@ -4,9 +4,15 @@ Plain EI returns the best single observation, however narrow its peak. After the
 few best distinct force-closure trials are each lift-tested ``attempts`` times in a perturbed
 world (in simulation: :class:`graspbo.sim.perturbed.PerturbedExecutor`, a fresh object
 placement, friction and finger error per attempt; on a robot: plain repeats), and the answer is
-the candidate that lifts most often (ties: the higher y). Every attempt is stored as a trial of
-the child run ``<run>/robustness`` (``y`` 1 for a lift, 0 otherwise), so an interrupted check
-resumes where it stopped and ``graspbo runs show`` lists it.
+the candidate that lifts most often (ties: the higher y). Given the other physics engine's
+perturbed world (:class:`graspbo.optimize.other_engine.OtherEngine`, the default of ``graspbo
+optimize``), the check lifts every candidate there too, at the same attempt numbers, and the
+answer is the candidate with the most lifts in both worlds together (ties: the more lifts in
+the run's own engine, then the higher y): a grasp that holds in two independent models of the
+hand and object, not in the one it was found in only. Every attempt is stored as a trial of
+the child run ``<run>/robustness`` (``y`` 1 for a lift, 0 otherwise; the other engine's
+carry its name as their ``engine`` component), so an interrupted check resumes where it
+stopped and ``graspbo runs show`` lists it.
 """
 
 from __future__ import annotations
@@ -14,7 +20,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
@@ -26,6 +32,7 @@ from graspbo.executor import Executor
 from graspbo.objective import records_force_closure
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.lift_pool import LiftJob, TestResult, shared_lifts
+from graspbo.optimize.other_engine import ENGINE_NAMES, OtherEngine
 from graspbo.optimize.problem import GraspProblem
 from graspbo.outcome import GraspPose, LiftResult, TransportResult
 from graspbo.store import RunStore, TrialRecord
@@ -62,25 +69,51 @@ def lift_rate_interval(lifts: int, attempts: int,
 
 @dataclass(frozen=True)
 class CandidateRobustness:
-    """How one candidate grasp fared: its trial, its y, lifts of attempts."""
+    """How one candidate grasp fared: its trial, its y, lifts of attempts, and its lifts of
+    attempts in the other engine's world (``other_lifts`` ``None`` when none were made)."""
 
     trial: int
     y: float
     lifts: int
     attempts: int
+    other_lifts: int | None = None
+    other_attempts: int = 0
 
     @property
     def interval(self) -> tuple[float, float]:
         """The 95 % interval of its lift rate (:func:`lift_rate_interval`)."""
         return lift_rate_interval(self.lifts, self.attempts)
 
-    def text(self, test: CheckTest = "lift") -> str:
+    @property
+    def other_interval(self) -> tuple[float, float] | None:
+        """The 95 % interval of its lift rate in the other engine (``None`` without lifts)."""
+        if self.other_lifts is None or self.other_attempts == 0:
+            return None
+        return lift_rate_interval(self.other_lifts, self.other_attempts)
+
+    @property
+    def rank(self) -> tuple[int, int, float]:
+        """What the answer maximizes: the lifts in both worlds, then the run engine's, then y."""
+        return self.lifts + (self.other_lifts or 0), self.lifts, self.y
+
+    def text(self, test: CheckTest = "lift", other_engine: str | None = None) -> str:
         """``"lifts 4 of 5 (lift rate 28-99 % at 95 %)"``, or for the transport test
-        ``"carried 4 of 5 (carry rate 28-99 % at 95 %)"``."""
+        ``"carried 4 of 5 (carry rate 28-99 % at 95 %)"``; with the other engine's lifts and
+        its name ``other_engine``, ``"...; 5 of 5 in MuJoCo"`` after it."""
         low, high = self.interval
         verb, rate = ("carried", "carry") if test == "transport" else ("lifts", "lift")
-        return (f"{verb} {self.lifts} of {self.attempts} ({rate} rate {100 * low:.0f}-"
+        text = (f"{verb} {self.lifts} of {self.attempts} ({rate} rate {100 * low:.0f}-"
                 f"{100 * high:.0f} % at {100 * INTERVAL_LEVEL:.0f} %)")
+        if self.other_lifts is not None and other_engine is not None:
+            text += (f"; {self.other_lifts} of {self.other_attempts} in "
+                     f"{ENGINE_NAMES.get(other_engine, other_engine)}")
+        return text
+
+
+def choose_answer(results: Sequence[CandidateRobustness]) -> CandidateRobustness | None:
+    """The check's answer among ``results``: the first of the highest
+    :attr:`~CandidateRobustness.rank` (``None`` without candidates)."""
+    return max(results, key=lambda c: c.rank) if results else None
 
 
 @dataclass(frozen=True)
@@ -91,33 +124,57 @@ class RobustnessReport:
     answer: CandidateRobustness | None
     perturbation: str
     test: CheckTest = "lift"
+    #: The other engine the candidates were lifted in too, and which world of it; ``None``
+    #: when they were not.
+    other_engine: str | None = None
+    other_world: str | None = None
+    #: Why a check asked to lift in the other engine did not (a note the store does not
+    #: keep, so not part of the report's value).
+    other_reason: str | None = field(default=None, compare=False)
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready form (the run summary's ``robustness``)."""
         def one(c: CandidateRobustness) -> dict[str, Any]:
-            return {"trial": c.trial, "y": c.y, "lifts": c.lifts, "attempts": c.attempts,
-                    "lift_rate_interval": list(c.interval)}
+            record: dict[str, Any] = {"trial": c.trial, "y": c.y, "lifts": c.lifts,
+                                      "attempts": c.attempts,
+                                      "lift_rate_interval": list(c.interval)}
+            other = c.other_interval
+            if other is not None:
+                record |= {"other_lifts": c.other_lifts, "other_attempts": c.other_attempts,
+                           "other_lift_rate_interval": list(other)}
+            return record
 
         return {
             "perturbation": self.perturbation,
             "test": self.test,
             "candidates": [one(c) for c in self.candidates],
             "answer": None if self.answer is None else one(self.answer),
+            "other_engine": self.other_engine,
+            "other_world": self.other_world,
+            "other_reason": self.other_reason,
             "summary": self.summary(),
         }
 
     @property
-    def answer_always_lifts(self) -> bool:
-        """Whether there is an answer and it lifted in every attempt."""
-        return self.answer is not None and self.answer.lifts == self.answer.attempts
+    def a_candidate_always_lifts(self) -> bool:
+        """Whether some candidate lifted in every attempt in the run's own engine (whatever
+        it did in the other): the search found a grasp that holds where it searched."""
+        return any(c.lifts == c.attempts for c in self.candidates)
 
     def summary(self) -> str:
         """One line: ``"trial #12 lifts 4 of 5 (lift rate 28-99 % at 95 %) under ..."`` for
-        the answer."""
+        the answer, with its lifts in the other engine's world when it was lifted there."""
         if self.answer is None:
             return "no force-closure grasp to check"
-        return (f"trial #{self.answer.trial} {self.answer.text(self.test)} under "
+        text = (f"trial #{self.answer.trial} {self.answer.text(self.test)} under "
                 f"{self.perturbation}")
+        if self.answer.other_lifts is not None and self.other_engine is not None:
+            name = ENGINE_NAMES.get(self.other_engine, self.other_engine)
+            text += (f"; {self.answer.other_lifts} of {self.answer.other_attempts} in "
+                     f"{name} ({self.other_world})")
+        elif self.other_reason is not None:
+            text += f"; not lifted in the other engine: {self.other_reason}"
+        return text
 
 
 class _Repeats:
@@ -193,9 +250,10 @@ def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int,
     return chosen
 
 
-#: Progress of a check: called with the attempts done and planned, before the first attempt
-#: and after each one.
-CheckProgress = Callable[[int, int], None]
+#: Progress of a check: called with the attempts done and planned and the worlds they are made
+#: in (1, or 2 when the candidates are lifted in the other engine too), before the first
+#: attempt and after each one.
+CheckProgress = Callable[[int, int, int], None]
 
 
 def check_robustness(problem: GraspProblem, store: RunStore, run: str,
@@ -203,7 +261,8 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                      first: int | None = None, first_attempt: int = 1,
                      on_attempt: CheckProgress | None = None,
                      finish: bool = True, include: Sequence[int] = (),
-                     workers: int = 1, test: CheckTest = "lift") -> RobustnessReport:
+                     workers: int = 1, test: CheckTest = "lift",
+                     other: OtherEngine | None = None) -> RobustnessReport:
     """Lift (or lift and carry) the ``count`` best distinct grasps ``attempts`` times each,
     perturbed.
 
@@ -225,8 +284,9 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
         Number of the first attempt (a perturbed world's placement ``attempt``): start past
         the placements a later test will use, so the check never sees them.
     on_attempt : callable or None
-        Progress: called with the attempts done and planned before the first attempt (``0``,
-        and ``0`` planned when nothing closed) and after every attempt, stored ones included.
+        Progress: called with the attempts done and planned and the worlds lifted in before
+        the first attempt (``0``, and ``0`` planned when nothing closed) and after every
+        attempt, stored ones included.
     finish : bool
         Mark the child run finished at the end (a caller that may check again says no; a later
         check reuses every stored attempt).
@@ -242,6 +302,12 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     test : {"lift", "transport"}
         What is made of each attempt: the lift test, or the lift and the transport test
         (:mod:`graspbo.sim.transport`; an attempt counts when the object was carried).
+    other : OtherEngine or None
+        The other engine's perturbed world: every candidate is lifted there too, at the same
+        attempt numbers, after all the lifts in the run's own world, and the answer is the
+        candidate with the most lifts in both (:func:`choose_answer`). Only with the lift
+        test (a transport check stays in its engine, whose carry the other may not have);
+        a world that could not be built is the report's ``other_reason``.
     """
     workers = checked_workers(workers)
     world, description = perturbed_world(problem)
@@ -249,45 +315,85 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     by_index = {t.index: t for t in trials}
     chosen += [by_index[i] for i in dict.fromkeys(include)
                if i in by_index and all(t.index != i for t in chosen)]
+    second, other_reason = _second_world(other, test)
     name = f"{run}/{ROBUSTNESS_RUN}"
-    payload = {"kind": ROBUSTNESS_RUN, "run": run, "candidates": [t.index for t in chosen],
-               "attempts": attempts, "perturbation": description, "test": test}
+    payload: dict[str, Any] = {"kind": ROBUSTNESS_RUN, "run": run,
+                               "candidates": [t.index for t in chosen], "attempts": attempts,
+                               "perturbation": description, "test": test}
     if first_attempt != 1:
         payload["first_attempt"] = first_attempt
-    store.ensure_run(name, payload, problem.config.seed)
-    done = {(int(t.components["trial"]), int(t.components["attempt"])): t
-            for t in store.trials(name)}
-    results: list[CandidateRobustness] = []
-    planned = len(chosen) * attempts
+    if second is not None:
+        payload |= {"other_engine": second.engine, "other_world": second.description}
+    stored, _ = store.ensure_run(name, payload, problem.config.seed)
+    if second is not None and stored.config.get("other_engine") != second.engine:
+        # a check begun without the other engine ends without it, as its record says
+        second, other_reason = None, "the check was begun in the run's engine only"
+    done = {_attempt_key(t.components): t for t in store.trials(name)}
     numbers = range(first_attempt, first_attempt + attempts)
-    lifted = _lifts(problem, world, [(t, attempt) for t in chosen for attempt in numbers
-                                     if (t.index, attempt) not in done], workers, test)
+    worlds: list[tuple[str | None, RepeatedLift, WorldSpec | None]] = [
+        (None, world, None if workers == 1 else check_world(problem))]
+    if second is not None and second.world is not None:
+        worlds.append((second.engine, second.world, second.spec))
+    planned = len(chosen) * attempts * len(worlds)
     if on_attempt is not None:
-        on_attempt(0, planned)
-    for trial in chosen:
-        lifts = 0
-        for attempt in numbers:
-            record = done.get((trial.index, attempt))
-            if record is None:
-                result, seconds = next(lifted)
-                record = store.append_trial(name, TrialRecord(
-                    index=len(done), phase="init", x=trial.x,
-                    y=1.0 if result.success else 0.0,
-                    components={"trial": trial.index, "attempt": attempt,
-                                "success": result.success, "reason": result.reason,
-                                **attempt_figures(result)},
-                    pose=trial.pose, failure=result.reason,
-                    timings={"simulation": seconds},
-                ))
-                done[(trial.index, attempt)] = record
-            lifts += int(record.y > 0.0)
-            if on_attempt is not None:
-                on_attempt(len(results) * attempts + attempt - first_attempt + 1, planned)
-        results.append(CandidateRobustness(trial.index, trial.y, lifts, attempts))
+        on_attempt(0, planned, len(worlds))
+    lifts: dict[tuple[int, str | None], int] = {}
+    made = 0
+    for engine, where, spec in worlds:
+        lifted = _lifts(where, spec, [(t, attempt) for t in chosen for attempt in numbers
+                                      if (t.index, attempt, engine) not in done], workers, test)
+        for trial in chosen:
+            lifts[trial.index, engine] = 0
+            for attempt in numbers:
+                record = done.get((trial.index, attempt, engine))
+                if record is None:
+                    result, seconds = next(lifted)
+                    components = {"trial": trial.index, "attempt": attempt,
+                                  "success": result.success, "reason": result.reason,
+                                  **attempt_figures(result)}
+                    if engine is not None:
+                        components["engine"] = engine
+                    record = store.append_trial(name, TrialRecord(
+                        index=len(done), phase="init", x=trial.x,
+                        y=1.0 if result.success else 0.0, components=components,
+                        pose=trial.pose, failure=result.reason,
+                        timings={"simulation": seconds},
+                    ))
+                    done[(trial.index, attempt, engine)] = record
+                lifts[trial.index, engine] += int(record.y > 0.0)
+                made += 1
+                if on_attempt is not None:
+                    on_attempt(made, planned, len(worlds))
     if finish:
         store.finish_run(name)
-    answer = max(results, key=lambda c: (c.lifts, c.y)) if results else None
-    return RobustnessReport(tuple(results), answer, description, test)
+    other_engine = None if len(worlds) == 1 else worlds[1][0]
+    results = tuple(CandidateRobustness(
+        t.index, t.y, lifts[t.index, None], attempts,
+        None if other_engine is None else lifts[t.index, other_engine],
+        0 if other_engine is None else attempts) for t in chosen)
+    lifted_in = None if other_engine is None or second is None else second.description
+    return RobustnessReport(results, choose_answer(results), description, test,
+                            other_engine, lifted_in, other_reason)
+
+
+def _second_world(other: OtherEngine | None,
+                  test: CheckTest) -> tuple[OtherEngine | None, str | None]:
+    """The other engine's world a check lifts in too (``None``: none), and why not when it
+    was asked for and is not used."""
+    if other is None:
+        return None, None
+    if test != "lift":
+        return None, (f"a {test} check is made in the run's engine only")
+    if other.world is None:
+        return other, other.reason or "its world could not be built"
+    return other, None
+
+
+def _attempt_key(components: dict[str, Any]) -> tuple[int, int, str | None]:
+    """A stored attempt's candidate, attempt number and engine (``None``: the run's own)."""
+    engine = components.get("engine")
+    return (int(components["trial"]), int(components["attempt"]),
+            None if engine is None else str(engine))
 
 
 def attempt_figures(result: TestResult) -> dict[str, float]:
@@ -306,12 +412,12 @@ def attempt_figures(result: TestResult) -> dict[str, float]:
     return {"rise": result.rise, "slip": result.slip}
 
 
-def _lifts(problem: GraspProblem, world: RepeatedLift,
+def _lifts(world: RepeatedLift, spec: WorldSpec | None,
            jobs: list[tuple[TrialRecord, int]], workers: int, test: CheckTest = "lift"
            ) -> Iterator[tuple[TestResult, float]]:
-    """The lift (or transport, ``test``) of every ``(trial, attempt)`` job and its seconds, in
-    order: in ``workers`` processes, this one included, when the problem can be rebuilt in the
-    others, else here."""
+    """The lift (or transport, ``test``) of every ``(trial, attempt)`` job in ``world`` and
+    its seconds, in order: in ``workers`` processes, this one included, when ``spec``
+    rebuilds the world in the others, else here."""
     def lift_here(job: LiftJob) -> tuple[TestResult, float]:
         pose, attempt = job
         start = time.perf_counter()
@@ -321,8 +427,7 @@ def _lifts(problem: GraspProblem, world: RepeatedLift,
         return result, time.perf_counter() - start
 
     lifts = [(_pose(trial), attempt) for trial, attempt in jobs]
-    spec = None if workers == 1 else check_world(problem)
-    if spec is None:
+    if spec is None or workers == 1:
         yield from (lift_here(job) for job in lifts)
         return
     yield from shared_lifts(spec, lifts, workers, lift_here, test)
@@ -353,6 +458,7 @@ __all__ = [
     "candidates",
     "check_robustness",
     "check_world",
+    "choose_answer",
     "describe_perturbation",
     "lift_rate_interval",
     "perturbed_world",

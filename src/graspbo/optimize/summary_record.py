@@ -41,6 +41,10 @@ class AnswerRecord(TypedDict):
     perturbation: str | None
     note: str | None
     test: str | None
+    other_engine: str | None
+    other_lifts: int | None
+    other_attempts: int | None
+    other_lift_rate_interval: list[float] | None
     best_y: BestRecord
 
 

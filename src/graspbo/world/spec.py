@@ -21,6 +21,8 @@ from graspbo.world.perturbation import PerturbationSpec
 #: The physics engines a world can be built in.
 Engine = Literal["pybullet", "mujoco"]
 ENGINES: tuple[Engine, ...] = ("pybullet", "mujoco")
+#: How each engine is called in reports.
+ENGINE_NAMES: dict[str, str] = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
 
 
 @dataclass(frozen=True)
@@ -195,4 +197,4 @@ def _robot(data: dict[str, Any]) -> RobotSpec:
     return RobotSpec(name=name, mount=data.get("mount", "free"))
 
 
-__all__ = ["ENGINES", "Engine", "ObjectSpec", "RobotSpec", "WorldSpec"]
+__all__ = ["ENGINES", "ENGINE_NAMES", "Engine", "ObjectSpec", "RobotSpec", "WorldSpec"]

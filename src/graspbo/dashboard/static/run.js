@@ -30,6 +30,9 @@
     }
   }
 
+  // How the engines are named on the page (the check's other engine comes as its key).
+  const engineNames = { pybullet: "PyBullet", mujoco: "MuJoCo" };
+
   const table = new Table(document.getElementById("trials"));
   document.getElementById("trials-filter").addEventListener("input", (event) => {
     table.setText(event.target.value);
@@ -106,19 +109,32 @@
     document.getElementById("robustness-section").hidden = check === null;
     if (check === null) return;
     const chosen = answer && answer.source === "robustness_check" ? answer.trial : check.answer;
-    const tried = check.candidates.reduce((n, c) => n + c.tried, 0);
-    const planned = check.candidates.length * (check.attempts || 0);
+    // A check that lifts in the other engine too makes every candidate's attempts twice.
+    const other = check.other_engine ? (engineNames[check.other_engine] || check.other_engine)
+      : null;
+    const worlds = other ? 2 : 1;
+    const tried = check.candidates.reduce(
+      (n, c) => n + c.tried + (c.other ? c.other.tried : 0), 0);
+    const planned = check.candidates.length * (check.attempts || 0) * worlds;
     document.getElementById("robustness-state").textContent = check.status === "finished"
-      ? `(${check.candidates.length} candidates × ${check.attempts} perturbed lifts)`
+      ? `(${check.candidates.length} candidates × ${check.attempts} perturbed lifts`
+        + (other ? ` here and in ${other})` : ")")
       : `(${check.status}: ${tried} of ${planned} lifts)`;
     document.getElementById("robustness-perturbation").textContent =
       `Each candidate is lifted ${check.attempts} times, each attempt perturbed afresh: `
-      + `${check.perturbation}.`;
-    const head = element("tr", {}, ["candidate", "y", "lifts", "lift rate, 95 %", "attempts", ""]
-      .map((label) => element("th", { text: label })));
+      + `${check.perturbation}.`
+      + (other ? ` Then as often in ${other} (${check.other_world}); the answer has the most`
+                 + " lifts in both engines together." : "");
+    const labels = ["candidate", "y", "lifts", "lift rate, 95 %", "attempts"];
+    if (other) labels.push(`in ${other}`, `attempts in ${other}`);
+    const head = element("tr", {}, [...labels, ""].map((label) => element("th", { text: label })));
     const percent = (rate) => Math.round(100 * rate);
     const interval = (c) => c.rate_interval === null ? "–"
       : `${percent(c.rate_interval[0])}–${percent(c.rate_interval[1])} %`;
+    const elsewhere = (c) => !other ? [] : [
+      element("td", { class: "num", text: c.other ? `${c.other.lifts} of ${c.other.tried}` : "–" }),
+      element("td", {}, c.other ? c.other.attempts.map(attemptMark) : []),
+    ];
     const rows = check.candidates.map((c) => element("tr",
       c.trial === chosen ? { class: "answer" } : {}, [
         element("td", {}, [indexCell(c.trial)]),
@@ -126,6 +142,7 @@
         element("td", { class: "num", text: `${c.lifts} of ${c.tried}` }),
         element("td", { class: "num", text: interval(c) }),
         element("td", {}, c.attempts.map(attemptMark)),
+        ...elsewhere(c),
         element("td", {}, c.trial === chosen
           ? [element("span", { class: "state finished", text: "answer" })] : []),
       ]));
@@ -158,6 +175,10 @@
       const [verb, rate] = answer.test === "transport" ? ["carried", "carry"] : ["lifts", "lift"];
       line += `, ${verb} ${answer.lifts} of ${answer.attempts} `
               + `(${rate} rate ${percent(low)}–${percent(high)} % at 95 %)`;
+      if (answer.other_engine) {
+        line += `; ${answer.other_lifts} of ${answer.other_attempts} in `
+                + (engineNames[answer.other_engine] || answer.other_engine);
+      }
     }
     document.getElementById("answer-line").textContent = line;
     const pose = answer.pose;
