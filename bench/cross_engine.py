@@ -1,17 +1,18 @@
 """Transfer between the engines: answers found in one engine lifted in the other's perturbed world.
 
-Default free-hand runs (``graspbo optimize OBJ --mode free --engine E --seed S``, no
-cross-check; ``--mode arm``: the hand on the arm, rows marked "(arm)") of the five
-benchmark objects in PyBullet and in MuJoCo; each answer is lifted
-``--lifts`` times in the other engine's perturbed world (default
-:class:`graspbo.world.PerturbationSpec`, the run's seed) at fresh placements (attempts past the
-five its robustness check used). Prints one row per run and the pooled lift rates with their
-exact 95 % intervals. ``--robot`` (a built-in robot or a robot description file; default the
-paper's CLASH) is the robot of every run and lift; a robot one of the engines does not build
-(MuJoCo builds the generated CLASH only so far) is refused before any run.
+Default free-hand runs (``graspbo optimize OBJ --mode free --engine E --seed S``; ``--mode
+arm``: the hand on the arm, rows marked "(arm)") of the five benchmark objects in PyBullet and
+in MuJoCo: their robustness check lifts its candidates in both engines and answers with the one
+of most lifts in both (the default); ``--no-cross-check`` makes the runs check in their own
+engine only. Each answer is lifted ``--lifts`` times in the other engine's perturbed world
+(default :class:`graspbo.world.PerturbationSpec`, the run's seed) at fresh placements
+(attempts past the five the robustness check used, in either engine). Prints one row per run
+and the pooled lift rates with their exact 95 % intervals. ``--robot`` (a built-in robot or a
+robot description file; default the paper's CLASH) is the robot of every run and lift; a robot
+one of the engines does not build is refused before any run.
 
 Run: ``.venv/bin/python bench/cross_engine.py [--seeds 2] [--first-seed 0] [--mode free|arm]
-[--lifts 10] [--ycb-dir DIR] [--robot NAME|FILE.toml]``.
+[--lifts 10] [--ycb-dir DIR] [--robot NAME|FILE.toml] [--no-cross-check]``.
 """
 
 from __future__ import annotations
@@ -42,11 +43,13 @@ CHECK_ATTEMPTS = 5
 
 def optimize(obj: str, engine: Engine, seed: int, store: Path,
              ycb_dir: str | None, mode: Mode = "free",
-             robot: str = DEFAULT_ROBOT) -> dict[str, object]:
-    """One default run (free hand, or hand on the arm) of ``robot``; its summary."""
+             robot: str = DEFAULT_ROBOT, cross_check: bool = True) -> dict[str, object]:
+    """One default run (free hand, or hand on the arm) of ``robot``, its check in both engines
+    unless not ``cross_check``; its summary."""
     command = [sys.executable, "-m", "graspbo", "optimize", obj, "--mode", mode, "--engine",
-               engine, "--seed", str(seed), "--store", str(store), "--no-cross-check", "-q",
-               "--robot", robot]
+               engine, "--seed", str(seed), "--store", str(store), "-q", "--robot", robot]
+    if not cross_check:
+        command.append("--no-cross-check")
     if ycb_dir:
         command += ["--ycb-dir", ycb_dir]
     output = subprocess.run(command, capture_output=True, text=True, check=True).stdout
@@ -82,6 +85,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--mode", choices=("free", "arm"), default="free")
     parser.add_argument("--lifts", type=int, default=10)
     parser.add_argument("--ycb-dir", default=os.environ.get("GRASPBO_YCB_DIR"))
+    parser.add_argument("--no-cross-check", action="store_true",
+                        help="runs that check in their own engine only (the answer by its "
+                             "lifts there)")
     parser.add_argument("--robot", default=DEFAULT_ROBOT,
                         help="a built-in robot (graspbo robots list) or a robot description "
                              f"file (default {DEFAULT_ROBOT}); both engines must build it")
@@ -105,10 +111,12 @@ def main(argv: list[str] | None = None) -> None:
     robot = "" if args.robot == DEFAULT_ROBOT else f"robot {args.robot}, "
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}; {robot}{args.mode} mode, {args.seeds} seeds "
-          f"from {args.first_seed}, {args.lifts} lifts each")
+          f"from {args.first_seed}, {args.lifts} lifts each; the runs' checks "
+          + ("in their own engine only" if args.no_cross_check else "in both engines"))
     mark = " (arm)" if args.mode == "arm" else ""
-    print("| object | seed | found in | check (own engine) | lifted in | lifts |")
-    print("|---|---|---|---|---|---|")
+    print("| object | seed | found in | check (own engine) | check (other engine) | lifted in "
+          "| lifts |")
+    print("|---|---|---|---|---|---|---|")
     pooled: dict[Engine, list[int]] = {"pybullet": [0, 0], "mujoco": [0, 0]}
     with tempfile.TemporaryDirectory() as directory:
         store = Path(directory) / "runs.db"
@@ -116,7 +124,7 @@ def main(argv: list[str] | None = None) -> None:
             for seed in range(args.first_seed, args.first_seed + args.seeds):
                 for engine in ("pybullet", "mujoco"):
                     summary = optimize(obj, engine, seed, store, args.ycb_dir, args.mode,
-                                       args.robot)
+                                       args.robot, not args.no_cross_check)
                     answer = summary["answer"]
                     assert isinstance(answer, dict)
                     pose = summary["answer_pose"]
@@ -128,8 +136,10 @@ def main(argv: list[str] | None = None) -> None:
                     pooled[engine][1] += args.lifts
                     own = (f"{answer['lifts']}/{answer['attempts']}"
                            if answer.get("attempts") else "none")
-                    print(f"| {obj} | {seed} | {ENGINE_NAMES[engine]}{mark} | {own} | "
-                          f"{ENGINE_NAMES[other]} | {held}/{args.lifts} |", flush=True)
+                    there = (f"{answer['other_lifts']}/{answer['other_attempts']}"
+                             if answer.get("other_attempts") else "–")
+                    print(f"| {obj} | {seed} | {ENGINE_NAMES[engine]}{mark} | {own} | {there} "
+                          f"| {ENGINE_NAMES[other]} | {held}/{args.lifts} |", flush=True)
     print()
     for engine, (held, attempts) in pooled.items():
         print(f"found in {ENGINE_NAMES[engine]}, lifted in {ENGINE_NAMES[OTHER[engine]]}: "
