@@ -83,3 +83,29 @@ def test_a_mujoco_runs_check_lifts_in_mujocos_perturbed_world():
         assert isinstance(world, PerturbedExecutor)
         assert isinstance(world.base, MujocoExecutor) and world.base is problem.executor
         assert "friction x0.5-1" in words
+
+
+def test_a_default_runs_check_lifts_its_candidates_in_both_engines(tmp_path):
+    from graspbo.optimize import run_and_check
+    from graspbo.optimize.answer import run_answer
+    from graspbo.store import RunStore
+
+    config = OptimizeConfig(object="chips_can", mode="free", n_init=8, iterations=0, seed=2,
+                            robustness_candidates=2, robustness_attempts=2,
+                            robustness_extension=0)
+    with RunStore(tmp_path / "runs.db") as store, GraspProblem(config) as problem:
+        checked = run_and_check(problem, store, "r")
+        attempts = store.trials("r/robustness")
+        answer = run_answer(store, "r")
+    report = checked.report
+    assert report is not None and report.candidates, "no force-closure grasp to check"
+    assert report.other_engine == "mujoco" and report.other_world == "free hand, perturbed world"
+    engines = [t.components.get("engine") for t in attempts]
+    assert engines.count("mujoco") == engines.count(None) == 2 * len(report.candidates)
+    for candidate in report.candidates:  # what the store holds is what the report counts
+        there = [t.y for t in attempts if t.components.get("engine") == "mujoco"
+                 and t.components["trial"] == candidate.trial]
+        assert candidate.other_lifts == sum(y > 0 for y in there)
+    assert report.answer is not None and report.answer.rank == max(c.rank for c in
+                                                                   report.candidates)
+    assert answer.trial.index == report.answer.trial and answer.other_engine == "mujoco"
