@@ -147,6 +147,10 @@ def test_a_check_made_in_both_engines_shows_their_lifts_side_by_side(
     assert "as often in MuJoCo" in tab.locator("#robustness-perturbation").inner_text()
     assert "here and in MuJoCo" in tab.locator("#robustness-state").inner_text()
     _screenshot(tab, tmp_path / "robustness_both.png")
+    tab.goto(serve(create_app(store)).url + "/")  # the list says both engines' lifts too
+    tab.wait_for_function("() => document.body?.dataset.runs")
+    row = tab.locator("#runs tbody tr", has_text="both")
+    assert re.search(r"#\d+: 2/5 lifts, 5/5 in MuJoCo", row.inner_text())
     assert log.errors == []
 
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from fake_runs import write_varied_store
 from fastapi.testclient import TestClient
-from made_runs import CAMPAIGN, CHECKED_RUN
+from made_runs import CAMPAIGN, CHECKED_RUN, write_checked_run
 
 from graspbo.dashboard import create_app
 from graspbo.experiments.results import best_so_far_band
@@ -36,7 +36,19 @@ def test_a_check_is_no_row_its_parent_carries_the_answers_lifts(made_store: Path
         answer = run_answer(reader, CHECKED_RUN)
     assert answer.check is not None
     assert rows[CHECKED_RUN]["check"] == {"state": "finished", "trial": answer.trial.index,
-                                          "lifts": 4, "attempts": 5}
+                                          "lifts": 4, "attempts": 5, "other_engine": None,
+                                          "other_lifts": None, "other_attempts": None}
+
+
+def test_a_check_in_both_engines_gives_the_row_the_answers_lifts_in_each(tmp_path: Path) -> None:
+    store = tmp_path / "runs.db"
+    report = write_checked_run(store, "both", other=True)
+    rows = {r["name"]: r for r in TestClient(create_app(store)).get("/api/runs").json()["runs"]}
+    assert report.answer is not None and report.answer.other_lifts == 5
+    assert rows["both"]["check"] == {"state": "finished", "trial": report.answer.trial,
+                                     "lifts": report.answer.lifts, "attempts": 5,
+                                     "other_engine": "mujoco", "other_lifts": 5,
+                                     "other_attempts": 5}
 
 
 def test_rows_name_object_mode_strategy_and_state(store: Path) -> None:

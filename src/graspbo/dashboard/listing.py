@@ -22,13 +22,15 @@ SETTINGS = ("object", "robot", "mode", "strategy")
 
 
 def _check(answer: AnswerRecord | None, check: RunRecord | None) -> dict[str, Any] | None:
-    """The row's robustness check: its state and, once it chose, the answer's lifts."""
+    """The row's robustness check: its state and, once it chose, the answer's lifts (in the
+    other engine too, ``None`` when it lifted in its own only)."""
     if check is None:
         return None
     chosen = answer if answer is not None and answer["source"] == "robustness_check" else None
     return {"state": check.state.label,
-            **{key: None if chosen is None else chosen[key]
-               for key in ("trial", "lifts", "attempts")}}
+            **{key: None if chosen is None else chosen.get(key)
+               for key in ("trial", "lifts", "attempts", "other_engine", "other_lifts",
+                           "other_attempts")}}
 
 
 def _row(store: RunReader, run: RunRecord, check: RunRecord | None, campaign: str | None,

@@ -27,11 +27,16 @@
     });
     return box;
   }
-  // The answer's lifts in the robustness check, or the check's state before it chose.
+  // The answer's lifts in the robustness check (and in the other engine when it lifted there
+  // too), or the check's state before it chose.
+  const ENGINE_NAMES = { pybullet: "PyBullet", mujoco: "MuJoCo" };
   function checkText(check) {
     if (check === null) return null;
     if (check.lifts === null) return `check ${check.state}`;
-    return `#${check.trial}: ${check.lifts}/${check.attempts} lifts`;
+    const text = `#${check.trial}: ${check.lifts}/${check.attempts} lifts`;
+    if (!check.other_engine) return text;
+    const name = ENGINE_NAMES[check.other_engine] || check.other_engine;
+    return `${text}, ${check.other_lifts}/${check.other_attempts} in ${name}`;
   }
 
   const RUN_COLUMNS = [
