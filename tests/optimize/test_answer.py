@@ -103,7 +103,7 @@ def test_an_unfinished_check_answers_with_the_best_y_and_names_why(
         tmp_path, analytic_executor) -> None:
     problem = GraspProblem(_config(), executor=analytic_executor)
 
-    def stop_after_the_first_lift(done: int, planned: int) -> None:
+    def stop_after_the_first_lift(done: int, planned: int, worlds: int) -> None:
         if done == 1:
             raise KeyboardInterrupt
 
