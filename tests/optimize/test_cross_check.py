@@ -5,12 +5,8 @@ from __future__ import annotations
 
 from graspbo.engines.mujoco.executor import MujocoExecutor
 from graspbo.optimize import GraspProblem, OptimizeConfig
-from graspbo.optimize.cross_check import (
-    CrossCheck,
-    cross_check,
-    cross_check_attempts,
-    other_world,
-)
+from graspbo.optimize.cross_check import CrossCheck, cross_check, cross_check_attempts
+from graspbo.optimize.other_engine import other_world
 from graspbo.optimize.robustness import check_world, perturbed_world
 from graspbo.sim.executor import top_grasp_pose
 from graspbo.sim.perturbed import PerturbedExecutor

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
+from contextlib import nullcontext
 from dataclasses import dataclass
 
 from graspbo.optimize.config import extension_trials
@@ -134,14 +135,8 @@ def _check(problem: GraspProblem, store: RunStore, result: LoopResult, n_trials:
            on_attempt: CheckProgress | None, *, finish: bool,
            include: Sequence[int] = (), workers: int = 1) -> RobustnessReport:
     config = problem.config
-    world = problem.world
-    if not config.cross_check or world is None:
-        return check_robustness(problem, store, result.name, result.trials[:n_trials],
-                                count=config.robustness_candidates,
-                                attempts=config.robustness_attempts, first=result.robust_trial,
-                                on_attempt=on_attempt, finish=finish, include=include,
-                                workers=workers, test=config.check_test)
-    with OtherEngine.of(world) as other:
+    world = problem.world if config.cross_check else None  # None: the run's engine only
+    with OtherEngine.of(world) if world is not None else nullcontext() as other:
         return check_robustness(problem, store, result.name, result.trials[:n_trials],
                                 count=config.robustness_candidates,
                                 attempts=config.robustness_attempts, first=result.robust_trial,

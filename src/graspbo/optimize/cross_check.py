@@ -17,15 +17,9 @@ from dataclasses import dataclass
 from typing import Any
 
 from graspbo.optimize.config import OptimizeConfig
-from graspbo.optimize.other_engine import (
-    BUILD_ERRORS,
-    ENGINE_NAMES,
-    build_error_text,
-    other_world,
-)
+from graspbo.optimize.other_engine import ENGINE_NAMES, OtherEngine
 from graspbo.optimize.robustness import INTERVAL_LEVEL, lift_rate_interval
 from graspbo.outcome import GraspPose
-from graspbo.world import build_world
 
 #: Lifts of a cross-check when the run made no robustness check (its attempts are 0).
 DEFAULT_ATTEMPTS = 5
@@ -100,25 +94,16 @@ def cross_check_attempts(config: OptimizeConfig) -> range:
 def cross_check(config: OptimizeConfig, pose: GraspPose) -> CrossCheck:
     """Lift ``pose`` (a run's answer) in the other engine's perturbed world of ``config``'s
     object, once per attempt of :func:`cross_check_attempts`."""
-    from graspbo.sim.perturbed import PerturbedExecutor
-
-    spec, description = other_world(config.world)
     attempts = cross_check_attempts(config)
     start = time.perf_counter()
-    try:
-        world = build_world(spec)
-    except BUILD_ERRORS as error:
-        return CrossCheck(spec.engine, description, None, len(attempts),
-                          build_error_text(error), [], time.perf_counter() - start)
-    try:
-        assert isinstance(world, PerturbedExecutor)  # built from a perturbed spec
-        results = [world.lift(pose, attempt=attempt) for attempt in attempts]
-    finally:
-        world.close()
+    with OtherEngine.of(config.world) as other:
+        if other.world is None:
+            return CrossCheck(other.engine, other.description, None, len(attempts),
+                              other.reason, [], time.perf_counter() - start)
+        results = [other.world.lift(pose, attempt=attempt) for attempt in attempts]
     failures = [result.reason or "failed" for result in results if not result.success]
-    return CrossCheck(spec.engine, description, len(results) - len(failures), len(results),
-                      None, failures, time.perf_counter() - start)
+    return CrossCheck(other.engine, other.description, len(results) - len(failures),
+                      len(results), None, failures, time.perf_counter() - start)
 
 
-__all__ = ["DEFAULT_ATTEMPTS", "ENGINE_NAMES", "CrossCheck", "cross_check",
-           "cross_check_attempts", "other_world"]
+__all__ = ["DEFAULT_ATTEMPTS", "CrossCheck", "cross_check", "cross_check_attempts"]

@@ -257,6 +257,10 @@ const dashboard = (() => {
     }
   }
 
-  return { Unauthorized, api, imageUrl, download, charts, poll, format, element, state, when,
-           valueRange, Table };
+  // How a physics engine (a run's, or the other one its check lifted in) is named on a page.
+  const ENGINE_NAMES = { pybullet: "PyBullet", mujoco: "MuJoCo" };
+  const engineName = (key) => ENGINE_NAMES[key] || key;
+
+  return { Unauthorized, api, engineName, imageUrl, download, charts, poll, format, element,
+           state, when, valueRange, Table };
 })();

@@ -5,8 +5,8 @@
 "use strict";
 
 (() => {
-  const { api, charts: chartLibrary, download, element, format, imageUrl, poll, state, when,
-          Table } = dashboard;
+  const { api, charts: chartLibrary, download, element, engineName, format, imageUrl, poll,
+          state, when, Table } = dashboard;
   const name = new URLSearchParams(window.location.search).get("name") || "";
   const query = `name=${encodeURIComponent(name)}`;
   document.title = `${name} · graspbo dashboard`;
@@ -29,9 +29,6 @@
       });
     }
   }
-
-  // How the engines are named on the page (the check's other engine comes as its key).
-  const engineNames = { pybullet: "PyBullet", mujoco: "MuJoCo" };
 
   const table = new Table(document.getElementById("trials"));
   document.getElementById("trials-filter").addEventListener("input", (event) => {
@@ -110,8 +107,7 @@
     if (check === null) return;
     const chosen = answer && answer.source === "robustness_check" ? answer.trial : check.answer;
     // A check that lifts in the other engine too makes every candidate's attempts twice.
-    const other = check.other_engine ? (engineNames[check.other_engine] || check.other_engine)
-      : null;
+    const other = check.other_engine ? engineName(check.other_engine) : null;
     const worlds = other ? 2 : 1;
     const tried = check.candidates.reduce(
       (n, c) => n + c.tried + (c.other ? c.other.tried : 0), 0);
@@ -177,7 +173,7 @@
               + `(${rate} rate ${percent(low)}–${percent(high)} % at 95 %)`;
       if (answer.other_engine) {
         line += `; ${answer.other_lifts} of ${answer.other_attempts} in `
-                + (engineNames[answer.other_engine] || answer.other_engine);
+                + engineName(answer.other_engine);
       }
     }
     document.getElementById("answer-line").textContent = line;

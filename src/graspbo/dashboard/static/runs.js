@@ -5,7 +5,7 @@
 "use strict";
 
 (() => {
-  const { api, download, element, state, format, poll, when, Table } = dashboard;
+  const { api, download, element, engineName, state, format, poll, when, Table } = dashboard;
   const campaign = new URLSearchParams(window.location.search).get("campaign");
   const runLink = (name) => element("a", { href: `run?name=${encodeURIComponent(name)}`,
                                            text: name });
@@ -29,14 +29,13 @@
   }
   // The answer's lifts in the robustness check (and in the other engine when it lifted there
   // too), or the check's state before it chose.
-  const ENGINE_NAMES = { pybullet: "PyBullet", mujoco: "MuJoCo" };
   function checkText(check) {
     if (check === null) return null;
     if (check.lifts === null) return `check ${check.state}`;
     const text = `#${check.trial}: ${check.lifts}/${check.attempts} lifts`;
     if (!check.other_engine) return text;
-    const name = ENGINE_NAMES[check.other_engine] || check.other_engine;
-    return `${text}, ${check.other_lifts}/${check.other_attempts} in ${name}`;
+    return `${text}, ${check.other_lifts}/${check.other_attempts} in `
+           + engineName(check.other_engine);
   }
 
   const RUN_COLUMNS = [
