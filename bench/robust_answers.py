@@ -15,8 +15,10 @@ its candidates, or lifts and carries them; :attr:`graspbo.optimize.OptimizeConfi
 and compares their answers' lift and transport rates. ``--mode free`` runs the free hand
 instead of the arm. ``--store FILE`` keeps every run, its check's attempts and the fresh
 transports (child run ``<run>/fresh``, test ``"transport"``) in one run store, for
-``graspbo fit-weights``. The answer's cross-check in the other engine is not made (it reports,
-it does not choose).
+``graspbo fit-weights``. As ``graspbo optimize`` does by default, a lift check lifts its
+candidates in the other engine too and answers with the most lifts in both, and the answer is
+cross-checked there; ``--no-cross-check`` checks in the run's engine only (a transport check
+stays in its engine either way).
 
 Run: ``python bench/robust_answers.py --seeds 4 --workers 2 --output docs/bench_robust.md``
 (``--strategies graspbo`` runs the default search alone). ``--weights "default;0,1,0,0"`` runs
@@ -96,6 +98,7 @@ class Job:
     store: str | None
     robot: str = DEFAULT_ROBOT
     engine: Engine = "pybullet"
+    cross_check: bool = True
 
     @property
     def name(self) -> str:
@@ -132,7 +135,7 @@ def one_run(job: Job) -> AnswerLifts:
                             strategy=job.strategy, ycb_dir=job.ycb_dir,
                             robustness_candidates=job.candidates,
                             robustness_extension=job.extension, check_test=job.check,
-                            cross_check=False,
+                            cross_check=job.cross_check,
                             weights=() if job.weights == DEFAULT_WEIGHTS
                             else QualityWeights.parse(job.weights).as_tuple())
     start = time.perf_counter()
@@ -162,7 +165,7 @@ def one_run(job: Job) -> AnswerLifts:
             lifts = carried = unreachable = 0
             for attempt in FRESH:
                 outcome = world.transport(grasp, attempt=attempt)
-                lifted = outcome.lift is not None and outcome.lift.success
+                lifted = outcome.lifted
                 lifts += lifted
                 carried += outcome.success
                 unreachable += outcome.reason == "transport_unreachable"
@@ -359,6 +362,9 @@ def main() -> None:
                         help="the physics engine the runs search and are checked in")
     parser.add_argument("--robot", default=DEFAULT_ROBOT,
                         help="a built-in robot (graspbo robots list) or a description file")
+    parser.add_argument("--no-cross-check", action="store_true",
+                        help="check in the run's engine only (default: as graspbo optimize, "
+                             "the lift check's candidates lifted in both engines)")
     parser.add_argument("--store", type=Path, default=None,
                         help="keep every run in this run store (default: none kept)")
     parser.add_argument("--tables-from", type=Path, default=None,
@@ -400,7 +406,7 @@ def main() -> None:
     except ValueError as error:
         parser.error(str(error))
     jobs = [Job(obj, strategy, seed, args.ycb_dir, args.candidates, args.extend, weights,
-                check, mode, store, args.robot, args.engine)
+                check, mode, store, args.robot, args.engine, not args.no_cross_check)
             for seed in seeds for obj in objects for strategy in strategies
             for weights in weightings for check in checks]
     start = time.perf_counter()
@@ -414,11 +420,13 @@ def main() -> None:
                f"{platform.python_version()}, load average {os.getloadavg()[0]:.1f} at the "
                f"end; {len(jobs)} runs in {(time.perf_counter() - start) / 60:.1f} min with "
                f"{args.workers} workers")
+    where_checked = ("in the run's engine only" if args.no_cross_check
+                     else "a lift check in both engines")
     text = (f"Robot {args.robot}, {mode} mode, {args.engine}, y_gr (Q_m weights "
             f"{' and '.join(weightings)}), YCB "
             f"meshes, 20 + 50 trials (extension "
             f"{args.extend}), seeds {seeds.start}-{seeds.stop - 1}, "
-            f"check {' and '.join(checks)}, "
+            f"check {' and '.join(checks)} ({where_checked}), "
             f"5 fresh perturbed placements per grasp (default PerturbationSpec), each lifted "
             f"and carried. {machine}."
             f"\n\n{table(results)}\n\n{transport_table(results)}\n")

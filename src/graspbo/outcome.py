@@ -122,6 +122,11 @@ class TransportResult:
     heading: float | None = None
     wrist_sense: float | None = None
 
+    @property
+    def lifted(self) -> bool:
+        """Whether the lift before the carry held (carried or not)."""
+        return self.lift is not None and self.lift.success
+
 
 @dataclass(frozen=True, eq=False)
 class GraspOutcome:

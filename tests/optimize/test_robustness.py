@@ -229,7 +229,7 @@ def test_the_run_engines_lifts_break_a_tie_in_both(tmp_path, problem, analytic_e
         store.create_run("r", {"kind": "optimize"}, 0)
         report = check_robustness(problem, store, "r", trials, count=2, attempts=3, other=other)
     assert report.answer is not None and report.answer.trial == 0
-    assert [c.rank for c in report.candidates] == [(3, 3, 0.9), (3, 0, 0.5)]
+    assert [c.rank for c in report.candidates] == [(3, 3, 3, 0.9), (3, 0, 0, 0.5)]
 
 
 def test_a_check_lifts_in_its_own_engine_only_when_the_other_cannot(
@@ -257,6 +257,36 @@ def test_a_check_lifts_in_its_own_engine_only_when_the_other_cannot(
                                    test="transport",
                                    other=OtherEngine("mujoco", "perturbed world", _World([])))
     assert carried.other_engine is None and "run's engine only" in (carried.other_reason or "")
+
+
+def test_among_grasps_never_carried_the_answer_is_the_one_whose_lift_held(
+        tmp_path, problem, analytic_executor) -> None:
+    from graspbo.optimize.answer import stored_check
+    from graspbo.outcome import TransportResult
+
+    trials = _two_grasps(problem)
+    dropping = trials[0].pose["position"]  # the higher y drops in every lift
+
+    def transport(pose):
+        held = not np.allclose(pose.position, dropping)
+        lift = LiftResult(success=held, rise=0.1 if held else 0.0, slip=0.0,
+                          reason=None if held else "dropped")
+        return TransportResult(False, 0.05 if held else 0.0, 0.0,
+                               "slipped" if held else "dropped", lift)
+
+    analytic_executor.transport = transport
+    with RunStore(tmp_path / "runs.db") as store:
+        store.create_run("r", {"kind": "optimize"}, 0)
+        for trial in trials:
+            store.append_trial("r", trial)
+        report = check_robustness(problem, store, "r", trials, count=2, attempts=3,
+                                  test="transport")
+        rebuilt = stored_check(store, "r")
+    assert [(c.trial, c.lifts, c.held) for c in report.candidates] == [(0, 0, 0), (1, 0, 3)]
+    assert report.answer is not None and report.answer.trial == 1  # carried as often, held
+    assert "carried 0 of 3 (carry rate 0-71 % at 95 %), its lift held in 3" in report.summary()
+    assert report.as_dict()["answer"]["held"] == 3
+    assert rebuilt == report
 
 
 def test_a_check_begun_in_its_own_engine_ends_there(tmp_path, problem, analytic_executor) -> None:

@@ -163,6 +163,8 @@ def stored_check(store: RunReader, name: str,
     other = config.get("other_engine")
     lifts: dict[tuple[int, str | None], int] = {}
     tried: dict[tuple[int, str | None], int] = {}
+    held: dict[int, int] = {}
+    transport = config.get("test") == "transport"
     for attempt in store.trials(child.name):
         engine = attempt.components.get("engine")
         key = (int(attempt.components["trial"]), None if engine is None else str(engine))
@@ -171,14 +173,17 @@ def stored_check(store: RunReader, name: str,
         if int(attempt.components["attempt"]) in numbers:
             lifts[key] += int(attempt.y > 0.0)
             tried[key] += 1
+            if transport and engine is None and "lifted" in attempt.components:
+                held[key[0]] = held.get(key[0], 0) + int(bool(attempt.components["lifted"]))
     ys = {t.index: t.y for t in (store.trials(name) if trials is None else trials)}
     complete = [index for index, engine in lifts if engine is None
                 and tried[index, None] == attempts and index in ys]
     both = other is not None and all(tried.get((i, other)) == attempts for i in complete)
     results = tuple(CandidateRobustness(
         index, ys[index], lifts[index, None], attempts,
-        lifts[index, other] if both else None, attempts if both else 0) for index in complete)
-    test: CheckTest = "transport" if config.get("test") == "transport" else "lift"
+        lifts[index, other] if both else None, attempts if both else 0,
+        held.get(index) if transport else None) for index in complete)
+    test: CheckTest = "transport" if transport else "lift"
     return RobustnessReport(results, choose_answer(results),
                             str(config.get("perturbation") or ""), test,
                             other if both else None,

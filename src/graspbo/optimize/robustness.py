@@ -70,7 +70,12 @@ def lift_rate_interval(lifts: int, attempts: int,
 @dataclass(frozen=True)
 class CandidateRobustness:
     """How one candidate grasp fared: its trial, its y, lifts of attempts, and its lifts of
-    attempts in the other engine's world (``other_lifts`` ``None`` when none were made)."""
+    attempts in the other engine's world (``other_lifts`` ``None`` when none were made).
+
+    In a transport check ``lifts`` counts the attempts whose object was carried, and ``held``
+    those whose lift held, carried or not (``None`` in a lift check, and in a transport check
+    stored before the lifts were recorded).
+    """
 
     trial: int
     y: float
@@ -78,6 +83,7 @@ class CandidateRobustness:
     attempts: int
     other_lifts: int | None = None
     other_attempts: int = 0
+    held: int | None = None
 
     @property
     def interval(self) -> tuple[float, float]:
@@ -92,9 +98,11 @@ class CandidateRobustness:
         return lift_rate_interval(self.other_lifts, self.other_attempts)
 
     @property
-    def rank(self) -> tuple[int, int, float]:
-        """What the answer maximizes: the lifts in both worlds, then the run engine's, then y."""
-        return self.lifts + (self.other_lifts or 0), self.lifts, self.y
+    def rank(self) -> tuple[int, int, int, float]:
+        """What the answer maximizes: the lifts in both worlds, then the run engine's, then
+        (in a transport check, among grasps carried as often) the lifts that held, then y."""
+        return (self.lifts + (self.other_lifts or 0), self.lifts,
+                self.lifts if self.held is None else self.held, self.y)
 
     def text(self, test: CheckTest = "lift", other_engine: str | None = None) -> str:
         """``"lifts 4 of 5 (lift rate 28-99 % at 95 %)"``, or for the transport test
@@ -104,6 +112,8 @@ class CandidateRobustness:
         verb, rate = ("carried", "carry") if test == "transport" else ("lifts", "lift")
         text = (f"{verb} {self.lifts} of {self.attempts} ({rate} rate {100 * low:.0f}-"
                 f"{100 * high:.0f} % at {100 * INTERVAL_LEVEL:.0f} %)")
+        if self.held is not None and self.held != self.lifts:
+            text += f", its lift held in {self.held}"
         if self.other_lifts is not None and other_engine is not None:
             text += (f"; {self.other_lifts} of {self.other_attempts} in "
                      f"{ENGINE_NAMES.get(other_engine, other_engine)}")
@@ -138,6 +148,8 @@ class RobustnessReport:
             record: dict[str, Any] = {"trial": c.trial, "y": c.y, "lifts": c.lifts,
                                       "attempts": c.attempts,
                                       "lift_rate_interval": list(c.interval)}
+            if c.held is not None:
+                record["held"] = c.held
             other = c.other_interval
             if other is not None:
                 record |= {"other_lifts": c.other_lifts, "other_attempts": c.other_attempts,
@@ -338,6 +350,7 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     if on_attempt is not None:
         on_attempt(0, planned, len(worlds))
     lifts: dict[tuple[int, str | None], int] = {}
+    held: dict[int, int] = {}
     made = 0
     for engine, where, spec in worlds:
         lifted = _lifts(where, spec, [(t, attempt) for t in chosen for attempt in numbers
@@ -351,6 +364,8 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                     components = {"trial": trial.index, "attempt": attempt,
                                   "success": result.success, "reason": result.reason,
                                   **attempt_figures(result)}
+                    if isinstance(result, TransportResult):
+                        components["lifted"] = result.lifted
                     if engine is not None:
                         components["engine"] = engine
                     record = store.append_trial(name, TrialRecord(
@@ -361,6 +376,9 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                     ))
                     done[(trial.index, attempt, engine)] = record
                 lifts[trial.index, engine] += int(record.y > 0.0)
+                if test == "transport" and engine is None and "lifted" in record.components:
+                    held[trial.index] = (held.get(trial.index, 0)
+                                         + int(bool(record.components["lifted"])))
                 made += 1
                 if on_attempt is not None:
                     on_attempt(made, planned, len(worlds))
@@ -370,7 +388,7 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     results = tuple(CandidateRobustness(
         t.index, t.y, lifts[t.index, None], attempts,
         None if other_engine is None else lifts[t.index, other_engine],
-        0 if other_engine is None else attempts) for t in chosen)
+        0 if other_engine is None else attempts, held.get(t.index)) for t in chosen)
     lifted_in = None if other_engine is None or second is None else second.description
     return RobustnessReport(results, choose_answer(results), description, test,
                             other_engine, lifted_in, other_reason)
