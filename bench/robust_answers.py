@@ -15,10 +15,10 @@ its candidates, or lifts and carries them; :attr:`graspbo.optimize.OptimizeConfi
 and compares their answers' lift and transport rates. ``--mode free`` runs the free hand
 instead of the arm. ``--store FILE`` keeps every run, its check's attempts and the fresh
 transports (child run ``<run>/fresh``, test ``"transport"``) in one run store, for
-``graspbo fit-weights``. As ``graspbo optimize`` does by default, a lift check lifts its
-candidates in the other engine too and answers with the most lifts in both, and the answer is
-cross-checked there; ``--no-cross-check`` checks in the run's engine only (a transport check
-stays in its engine either way).
+``graspbo fit-weights``. As ``graspbo optimize`` does by default, the check lifts (or lifts
+and carries) its candidates in the other engine too and answers with the most successes in
+both, and the answer is cross-checked there; ``--no-cross-check`` checks in the run's engine
+only.
 
 Run: ``python bench/robust_answers.py --seeds 4 --workers 2 --output docs/bench_robust.md``
 (``--strategies graspbo`` runs the default search alone). ``--weights "default;0,1,0,0"`` runs
@@ -364,7 +364,7 @@ def main() -> None:
                         help="a built-in robot (graspbo robots list) or a description file")
     parser.add_argument("--no-cross-check", action="store_true",
                         help="check in the run's engine only (default: as graspbo optimize, "
-                             "the lift check's candidates lifted in both engines)")
+                             "the check's candidates tried in both engines)")
     parser.add_argument("--store", type=Path, default=None,
                         help="keep every run in this run store (default: none kept)")
     parser.add_argument("--tables-from", type=Path, default=None,
@@ -421,7 +421,7 @@ def main() -> None:
                f"end; {len(jobs)} runs in {(time.perf_counter() - start) / 60:.1f} min with "
                f"{args.workers} workers")
     where_checked = ("in the run's engine only" if args.no_cross_check
-                     else "a lift check in both engines")
+                     else "in both engines")
     text = (f"Robot {args.robot}, {mode} mode, {args.engine}, y_gr (Q_m weights "
             f"{' and '.join(weightings)}), YCB "
             f"meshes, 20 + 50 trials (extension "

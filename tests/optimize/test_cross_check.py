@@ -105,3 +105,21 @@ def test_a_default_runs_check_lifts_its_candidates_in_both_engines(tmp_path):
     assert report.answer is not None and report.answer.rank == max(c.rank for c in
                                                                    report.candidates)
     assert answer.trial.index == report.answer.trial and answer.other_engine == "mujoco"
+
+
+def test_a_transport_checks_candidates_are_carried_in_both_engines(tmp_path):
+    from graspbo.optimize import run_and_check
+    from graspbo.store import RunStore
+
+    config = OptimizeConfig(object="chips_can", mode="free", n_init=8, iterations=0, seed=2,
+                            robustness_candidates=1, robustness_attempts=2,
+                            robustness_extension=0, check_test="transport")
+    with RunStore(tmp_path / "runs.db") as store, GraspProblem(config) as problem:
+        report = run_and_check(problem, store, "r").report
+        attempts = store.trials("r/robustness")
+    assert report is not None and report.candidates, "no force-closure grasp to check"
+    assert report.test == "transport" and report.other_engine == "mujoco"
+    there = [t for t in attempts if t.components.get("engine") == "mujoco"]
+    assert len(there) == 2 and all("carry_slip" in t.components for t in there)  # transports
+    assert report.candidates[0].other_lifts == sum(t.y > 0 for t in there)
+    assert report.candidates[0].held is not None  # the run engine's lifts counted too

@@ -178,7 +178,10 @@ class _World:
                           reason=None if held else "dropped")
 
     def transport(self, pose, *, attempt: int = 0):
-        raise AssertionError("the other engine is asked for lifts only")
+        from graspbo.outcome import TransportResult
+
+        lift = self.lift(pose, attempt=attempt)
+        return TransportResult(lift.success, 0.0, 0.0, lift.reason, lift)
 
 
 def _two_grasps(problem):
@@ -250,13 +253,32 @@ def test_a_check_lifts_in_its_own_engine_only_when_the_other_cannot(
     assert report.other_engine is None and report.other_reason == "no such mesh"
     assert report.answer is not None and report.answer.trial == 1
     assert report.summary().endswith("not lifted in the other engine: no such mesh")
-    # a transport check stays in its engine, whose carry the other may lack
+
+
+def test_a_transport_check_carries_in_the_other_engine_too(tmp_path, problem,
+                                                           analytic_executor) -> None:
+    from graspbo.optimize.answer import stored_check
+    from graspbo.optimize.other_engine import OtherEngine
+    from graspbo.outcome import TransportResult
+
+    trials = _two_grasps(problem)
+    analytic_executor.transport = lambda pose: TransportResult(
+        True, 0.0, 0.0, None, LiftResult(True, 0.1, 0.0))  # both carried in the run's engine
+    elsewhere = _World([trials[0].pose["position"]])  # the higher y drops in the other
     with RunStore(tmp_path / "carry.db") as store:
         store.create_run("r", {"kind": "optimize"}, 0)
-        carried = check_robustness(problem, store, "r", trials, count=2, attempts=1,
+        for trial in trials:
+            store.append_trial("r", trial)
+        carried = check_robustness(problem, store, "r", trials, count=2, attempts=2,
                                    test="transport",
-                                   other=OtherEngine("mujoco", "perturbed world", _World([])))
-    assert carried.other_engine is None and "run's engine only" in (carried.other_reason or "")
+                                   other=OtherEngine("mujoco", "perturbed world", elsewhere))
+        rebuilt = stored_check(store, "r")
+    assert carried.other_engine == "mujoco" and carried.other_reason is None
+    assert [(c.trial, c.lifts, c.other_lifts, c.held) for c in carried.candidates] == [
+        (0, 2, 0, 2), (1, 2, 2, 2)]
+    assert carried.answer is not None and carried.answer.trial == 1
+    assert elsewhere.lifted == [1, 2, 1, 2]  # each carry made its lift first
+    assert rebuilt == carried
 
 
 def test_among_grasps_never_carried_the_answer_is_the_one_whose_lift_held(

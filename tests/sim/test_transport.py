@@ -1,7 +1,7 @@
 """The transport test: its motion against the minimum-jerk profile's closed form, and real
-physics on a box (a centred grasp carried, a corner pinch under low friction dropped) and on
-the arm (a path it cannot follow is a reason, not a drop; a grasp whose stated path the arm
-cannot follow is carried along the first candidate it can)."""
+physics in both engines on a box (a centred grasp carried, a corner pinch under low friction
+dropped) and on the arm (a path it cannot follow is a reason, not a drop); in PyBullet, a grasp
+whose stated path the arm cannot follow is carried along the first candidate it can."""
 
 from __future__ import annotations
 
@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from graspbo.engines.mujoco.executor import MujocoExecutor
+from graspbo.engines.mujoco.scene import MujocoScene
 from graspbo.outcome import GraspPose
 from graspbo.sim.arm_mount import pose_frame
 from graspbo.sim.executor import SimExecutor, top_grasp_pose
@@ -42,12 +44,36 @@ BOX_URDF = """<?xml version="1.0"?>
 """
 
 
-@pytest.fixture(scope="module")
-def box(tmp_path_factory: pytest.TempPathFactory) -> SimExecutor:
+@pytest.fixture(scope="module", params=["pybullet", "mujoco"])
+def box(request: pytest.FixtureRequest,
+        tmp_path_factory: pytest.TempPathFactory) -> SimExecutor | MujocoExecutor:
+    """The free hand over the box, in each engine (one test body, two engines)."""
     path = Path(tmp_path_factory.mktemp("box")) / "box.urdf"
     path.write_text(BOX_URDF)
-    with SimExecutor.build(path) as executor:
+    build = SimExecutor.build if request.param == "pybullet" else MujocoExecutor.build
+    with build(path) as executor:
         yield executor
+
+
+@pytest.fixture(scope="module", params=["pybullet", "mujoco"])
+def heavy_box(request: pytest.FixtureRequest,
+              tmp_path_factory: pytest.TempPathFactory) -> SimExecutor | MujocoExecutor:
+    """The free hand over the box at 500 g (a full carton), in each engine."""
+    path = Path(tmp_path_factory.mktemp("heavy")) / "box.urdf"
+    path.write_text(BOX_URDF.replace('mass value="0.2"', 'mass value="0.5"').replace(
+        'ixx="1.667e-4" iyy="1.667e-4" izz="1.2e-4"',
+        'ixx="4.1675e-4" iyy="4.1675e-4" izz="3.0e-4"'))
+    build = SimExecutor.build if request.param == "pybullet" else MujocoExecutor.build
+    with build(path) as executor:
+        yield executor
+
+
+def palm_position(executor: SimExecutor | MujocoExecutor) -> np.ndarray:
+    """Where the palm frame is now, world frame, in either engine."""
+    scene = executor.scene
+    if isinstance(scene, MujocoScene):
+        return scene.data.xpos[scene.palm_body].copy()
+    return scene.hand.palm_pose()[0]
 
 
 def test_the_move_peaks_at_the_stated_acceleration() -> None:
@@ -110,7 +136,7 @@ def test_the_candidates_turn_the_move_then_the_wrist_the_other_way() -> None:
         assert chosen_sense == measured_sense
 
 
-def test_a_centred_tight_grasp_carries_the_box(box: SimExecutor) -> None:
+def test_a_centred_tight_grasp_carries_the_box(box: SimExecutor | MujocoExecutor) -> None:
     pose = top_grasp_pose(box, gap=0.01)
     outcome = box.execute(pose, transport=True)
     result = outcome.transport
@@ -118,28 +144,48 @@ def test_a_centred_tight_grasp_carries_the_box(box: SimExecutor) -> None:
     assert result.lift is not None and result.lift.success
     assert result.slip < 0.1 * SLIP_LIMIT and result.turn < math.radians(1.0)
     # the palm really went there: 25 cm toward the arm, 10 cm up
-    palm, _ = box.scene.hand.palm_pose()
-    np.testing.assert_allclose(palm, pose.position + np.array([0.0, -0.25, 0.10]), atol=0.005)
+    np.testing.assert_allclose(palm_position(box), pose.position + np.array([0.0, -0.25, 0.10]),
+                               atol=0.005)
     assert box.transport(pose) == result  # the same pose, the same carry
     assert (result.heading, result.wrist_sense) == (0.0, 1.0)  # a free hand: the stated path
 
 
-def test_a_corner_pinch_under_low_friction_lifts_but_is_not_carried(box: SimExecutor) -> None:
-    # The fingers across a top corner of the box at a friction coefficient of 0.1 (wet
-    # plastic): the still lift holds, the accelerations of the carry do not.
-    pose = top_grasp_pose(box, gap=0.01, offset=(0.025, 0.025), roll=math.pi / 4)
-    box.scene.set_friction(0.1)
+def test_a_corner_pinch_under_low_friction_lifts_but_is_not_carried(
+        heavy_box: SimExecutor | MujocoExecutor) -> None:
+    # The fingers across a top corner of the 500 g box at a friction coefficient of 0.15
+    # (wet plastic): the still lift holds, the accelerations and the turn of the carry do
+    # not. The grasp centred on the same box, at the same friction, is carried.
+    pinch = top_grasp_pose(heavy_box, gap=0.01, offset=(0.022, 0.022), roll=math.pi / 4)
+    heavy_box.scene.set_friction(0.15)
     try:
-        result = box.transport(pose)
+        result = heavy_box.transport(pinch)
+        centred = heavy_box.transport(top_grasp_pose(heavy_box, gap=0.01))
     finally:
-        box.scene.set_friction(box.scene.nominal_friction)
+        heavy_box.scene.set_friction(heavy_box.scene.nominal_friction)
+    assert result.lift is not None and result.lift.success, result
+    assert not result.success and result.reason == "dropped", result
+    assert centred.success, centred
+
+
+def test_in_pybullet_the_light_box_pinched_at_its_corner_is_not_carried(tmp_path) -> None:
+    # The 200 g box pinched right at its corner (2.5 cm off centre, friction 0.1): PyBullet's
+    # fingers reach it and the lift holds, the carry does not. In MuJoCo the same pose ends
+    # "not_grasped" at any friction (measured from 0.1 to 0.4): the engines part at the corner.
+    path = tmp_path / "box.urdf"
+    path.write_text(BOX_URDF)
+    with SimExecutor.build(path) as box:
+        pose = top_grasp_pose(box, gap=0.01, offset=(0.025, 0.025), roll=math.pi / 4)
+        box.scene.set_friction(0.1)
+        result = box.transport(pose)
     assert result.lift is not None and result.lift.success, result
     assert not result.success and result.reason == "dropped", result
 
 
 @pytest.mark.slow
-def test_on_the_arm_a_path_it_cannot_follow_is_a_reason_not_a_drop() -> None:
-    with SimExecutor.build("chips_can", mount="arm") as arm:
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+def test_on_the_arm_a_path_it_cannot_follow_is_a_reason_not_a_drop(engine: str) -> None:
+    build = SimExecutor.build if engine == "pybullet" else MujocoExecutor.build
+    with build("chips_can", mount="arm") as arm:
         pose = top_grasp_pose(arm, gap=0.01)
         toward = arm.transport(pose)
         assert toward.success, toward
@@ -196,7 +242,8 @@ def test_on_the_arm_a_grasp_off_the_stated_path_is_carried_the_first_way_it_can(
     assert result.success, result
 
 
-def test_the_perturbed_world_carries_with_the_draws_of_its_lift(box: SimExecutor) -> None:
+def test_the_perturbed_world_carries_with_the_draws_of_its_lift(
+        box: SimExecutor | MujocoExecutor) -> None:
     world = PerturbedExecutor(box, PerturbationSpec(), seed=3)
     pose = top_grasp_pose(box, gap=0.01)
     for attempt in (0, 1):

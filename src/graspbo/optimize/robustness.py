@@ -315,11 +315,11 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
         What is made of each attempt: the lift test, or the lift and the transport test
         (:mod:`graspbo.sim.transport`; an attempt counts when the object was carried).
     other : OtherEngine or None
-        The other engine's perturbed world: every candidate is lifted there too, at the same
-        attempt numbers, after all the lifts in the run's own world, and the answer is the
-        candidate with the most lifts in both (:func:`choose_answer`). Only with the lift
-        test (a transport check stays in its engine, whose carry the other may not have);
-        a world that could not be built is the report's ``other_reason``.
+        The other engine's perturbed world: every candidate is lifted (or lifted and
+        carried) there too, at the same attempt numbers, after all the attempts in the run's
+        own world, and the answer is the candidate with the most successes in both
+        (:func:`choose_answer`); a world that could not be built is the report's
+        ``other_reason``.
     """
     workers = checked_workers(workers)
     world, description = perturbed_world(problem)
@@ -327,7 +327,7 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     by_index = {t.index: t for t in trials}
     chosen += [by_index[i] for i in dict.fromkeys(include)
                if i in by_index and all(t.index != i for t in chosen)]
-    second, other_reason = _second_world(other, test)
+    second, other_reason = _second_world(other)
     name = f"{run}/{ROBUSTNESS_RUN}"
     payload: dict[str, Any] = {"kind": ROBUSTNESS_RUN, "run": run,
                                "candidates": [t.index for t in chosen], "attempts": attempts,
@@ -394,14 +394,11 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
                             other_engine, lifted_in, other_reason)
 
 
-def _second_world(other: OtherEngine | None,
-                  test: CheckTest) -> tuple[OtherEngine | None, str | None]:
+def _second_world(other: OtherEngine | None) -> tuple[OtherEngine | None, str | None]:
     """The other engine's world a check lifts in too (``None``: none), and why not when it
     was asked for and is not used."""
     if other is None:
         return None, None
-    if test != "lift":
-        return None, (f"a {test} check is made in the run's engine only")
     if other.world is None:
         return other, other.reason or "its world could not be built"
     return other, None

@@ -25,6 +25,7 @@ from graspbo.sim.arm.capability_cache import capability_map_for
 from graspbo.sim.arm.capability_map import CapabilityMap, CapabilitySpec
 from graspbo.sim.arm.feasibility import FeasibilityGate, FeasibilityResult, FeasibilitySettings
 from graspbo.sim.arm.robot import Arm, ArmSpec
+from graspbo.sim.transport import carry_candidates
 from graspbo.sim.world import TableSpec
 from graspbo.transforms import pose_transform
 
@@ -150,6 +151,22 @@ class GatedArmMount(ABC, Generic[SceneT]):
     @abstractmethod
     def _plan(self, start: np.ndarray, frames: np.ndarray) -> list[np.ndarray] | None:
         """:func:`ik_path` from ``start`` through ``frames``, the scene's arm left as it was."""
+
+    @abstractmethod
+    def _arm_angles(self) -> np.ndarray:
+        """The scene's arm joint angles now, radians."""
+
+    def carry_plan(self, frames: np.ndarray) -> tuple[int, list[np.ndarray]] | None:
+        """The first of :func:`~graspbo.sim.transport.carry_candidates` of ``frames`` whose
+        whole path the IK can follow from the arm's configuration now (:meth:`_plan`, as the
+        lift's path): its index in the list and its joint path, or ``None`` when none can be
+        followed. Planning only: the arm's state is left as it was."""
+        start = self._arm_angles()
+        for index, candidate in enumerate(carry_candidates(frames)):
+            path = self._plan(start, candidate[1:])
+            if path is not None:
+                return index, path
+        return None
 
     def _gate(self, frame: np.ndarray) -> FeasibilityResult:
         """The gate's verdict of a palm pose, the arm left in the configuration it found

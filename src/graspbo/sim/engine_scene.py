@@ -73,6 +73,18 @@ class EngineScene(Protocol):
         """A world point in the palm's frame, shape (3,)."""
         ...
 
+    def object_in_palm(self) -> np.ndarray:
+        """The object's centre-of-mass frame in the palm's frame, (4, 4)."""
+        ...
+
+    def object_touches_table(self) -> bool:
+        """True when the object presses on the table."""
+        ...
+
+    def object_touches_hand(self) -> bool:
+        """True when the object presses on the hand."""
+        ...
+
     def check_physics(self, object_position: np.ndarray, lost_distance: float) -> None:
         """Raise :class:`PhysicsFault` for a non-finite state or an object that was lost."""
         ...

@@ -262,10 +262,19 @@ class SimExecutor(SceneQueries):
         if isinstance(planned, str):
             return failed_transport(planned, lift)
         drive, path = planned
-        lifted = scene.physics.steps(settings.duration) + scene.physics.steps(settings.hold_time)
+        dt = scene.physics.time_step
+        t += dt * (scene.physics.steps(settings.duration)
+                   + scene.physics.steps(settings.hold_time))
+
+        def move(fraction: float) -> None:
+            nonlocal t
+            drive(fraction)
+            law.apply(scene.hand, t)
+            t += dt
+
         try:
-            return carry(scene, drive, law, t + lifted * scene.physics.time_step,
-                         self.transport_settings, self.closing.lost_distance, lift, path)
+            return carry(scene, move, self.transport_settings, self.closing.lost_distance,
+                         lift, path)
         except PhysicsFault as fault:
             return failed_transport(fault.reason, lift)
 

@@ -32,7 +32,7 @@ from graspbo.sim.arm_mount import (
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.lift import LiftDrive
 from graspbo.sim.scene import Scene
-from graspbo.sim.transport import carry_candidates
+from graspbo.sim.transport import frame_motion
 from graspbo.transforms import matrix_to_quaternion
 
 #: Force limit of each arm joint's position servo, N·m (the iiwa URDF's effort limit).
@@ -103,23 +103,12 @@ class FreeMount:
         return drive
 
     def path_drive(self, scene: Scene, frames: np.ndarray) -> tuple[LiftDrive, int]:
-        """Move the holding constraint along the frames (the stated path, candidate 0):
-        positions interpolated linearly, orientations by normalized quaternion interpolation
-        (within 0.05 degrees of the constant-speed rotation for frames up to 10 degrees
-        apart)."""
-        positions = frames[:, :3, 3]
-        quaternions = np.array([matrix_to_quaternion(frame[:3, :3]) for frame in frames])
-        segments = len(frames) - 1
+        """Move the holding constraint along the frames (the stated path, candidate 0;
+        :func:`~graspbo.sim.transport.frame_motion`)."""
+        motion = frame_motion(frames)
 
         def drive(fraction: float) -> None:
-            s = min(1.0, max(0.0, fraction)) * segments
-            index = min(int(s), segments - 1)
-            weight = s - index
-            first, second = quaternions[index], quaternions[index + 1]
-            second = second if float(first @ second) >= 0.0 else -second
-            blend = (1.0 - weight) * first + weight * second
-            scene.move_palm(positions[index] + weight * (positions[index + 1] - positions[index]),
-                            blend / np.linalg.norm(blend))
+            scene.move_palm(*motion(fraction))
 
         return drive, 0
 
@@ -192,6 +181,10 @@ class ArmMount(GatedArmMount[Scene]):
         there, the open hand held on its flange (:meth:`GatedArmMount._gated_placement`)."""
         return self._gated_placement(scene, pose, tolerance)
 
+    def _arm_angles(self) -> np.ndarray:
+        """The arm's joint angles now."""
+        return self.arm.joint_angles()
+
     def _plan(self, start: np.ndarray, frames: np.ndarray) -> list[np.ndarray] | None:
         """:func:`ik_path` on a scratch copy of the arm state (IK moves the joints: they are
         saved and restored)."""
@@ -211,18 +204,6 @@ class ArmMount(GatedArmMount[Scene]):
         if isinstance(motion, str):
             return motion
         return self._joint_drive(scene, motion)
-
-    def carry_plan(self, frames: np.ndarray) -> tuple[int, list[np.ndarray]] | None:
-        """The first of :func:`~graspbo.sim.transport.carry_candidates` of ``frames`` whose
-        whole path the IK can follow from the arm's configuration now (:meth:`_plan`, as the
-        lift's path): its index in the list and its joint path, or ``None`` when none can be
-        followed. Planning only: the arm's state is left as it was."""
-        start = self.arm.joint_angles()
-        for index, candidate in enumerate(carry_candidates(frames)):
-            path = self._plan(start, candidate[1:])
-            if path is not None:
-                return index, path
-        return None
 
     def path_drive(self, scene: Scene, frames: np.ndarray) -> tuple[LiftDrive, int] | str:
         """Follow IK configurations through the first carry of :meth:`carry_plan` (the

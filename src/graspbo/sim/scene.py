@@ -226,6 +226,13 @@ class Scene(SettledObject):
         position, orientation = self.hand.palm_pose()
         return quaternion_to_matrix(orientation).T @ (world - position)
 
+    def object_in_palm(self) -> np.ndarray:
+        """The object's centre-of-mass frame in the palm's frame, (4, 4)."""
+        position, orientation = p.getBasePositionAndOrientation(self.object,
+                                                                physicsClientId=self.client)
+        palm = pose_transform(*self.hand.palm_pose())
+        return np.linalg.inv(palm) @ pose_transform(position, orientation)
+
     def finger_joint_axes(self) -> dict[int, np.ndarray]:
         """World unit direction of every finger joint's axis in the hand's current state."""
         hand, client = self.hand, self.client

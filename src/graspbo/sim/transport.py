@@ -2,8 +2,10 @@
 whether it stayed in the hand.
 
 The palm follows a path of frames (world (4, 4)) on a schedule; the mount turns the path into
-a drive (a free hand's constraint follows the frames, an arm follows IK configurations through
-them) while the fingers keep closing under the compliant law, as during the hold. The motion:
+a drive (a free hand's constraint or weld target follows the frames, an arm follows IK
+configurations through them) while the fingers keep closing under the compliant law, as during
+the hold. The carry and its verdict are written once for both engines (:func:`carry`, over
+:class:`~graspbo.sim.engine_scene.EngineScene`). The motion:
 
 1. a horizontal move of :attr:`TransportSettings.move` (25 cm toward the arm's base by
    default; on the arm, the first direction of :data:`CARRY_HEADINGS` the IK can follow), on
@@ -36,16 +38,14 @@ object turned more than :data:`TURN_LIMIT`, and it must still touch the hand and
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from graspbo.outcome import GraspOutcome, LiftResult, TransportResult
-from graspbo.sim.bullet import pybullet as p
-from graspbo.sim.closing import ClosingLaw
-from graspbo.sim.lift import LiftDrive
-from graspbo.sim.scene import Scene
-from graspbo.transforms import axis_angle, pose_transform, rotation_angle
+from graspbo.sim.engine_scene import EngineScene
+from graspbo.transforms import axis_angle, matrix_to_quaternion, rotation_angle
 
 #: A carried object whose centre of mass moved this far in the palm frame is no longer where
 #: the grasp put it, metres: most of a fingertip pad's width (24 mm), so a placement after the
@@ -198,14 +198,6 @@ def transport_of(outcome: GraspOutcome) -> TransportResult:
                             outcome.lift)
 
 
-def _object_in_palm(scene: Scene) -> np.ndarray:
-    """The object's pose in the palm frame, (4, 4)."""
-    position, orientation = p.getBasePositionAndOrientation(scene.object,
-                                                            physicsClientId=scene.client)
-    palm = pose_transform(*scene.hand.palm_pose())
-    return np.linalg.inv(palm) @ pose_transform(position, orientation)
-
-
 def carry_schedule(settings: TransportSettings, dt: float) -> list[float]:
     """The path fraction at every step of the carry."""
     half = 0.5  # the move is the first half of the path's segments, the rotation the second
@@ -219,49 +211,38 @@ def carry_schedule(settings: TransportSettings, dt: float) -> list[float]:
     return fractions
 
 
-def carry(scene: Scene, drive: LiftDrive, law: ClosingLaw, t: float,
-          settings: TransportSettings, lost_distance: float, lift: LiftResult,
-          path: int = 0) -> TransportResult:
-    """Carry the lifted grasp along the path of ``drive`` while the fingers keep closing,
-    and judge.
+def frame_motion(frames: np.ndarray) -> Callable[[float], tuple[np.ndarray, np.ndarray]]:
+    """The palm pose at a fraction (0 to 1) of the path ``frames`` (k, 4, 4), as a world
+    position and an ``(x, y, z, w)`` quaternion: positions interpolated linearly, orientations
+    by normalized quaternion interpolation (within 0.05 degrees of the constant-speed rotation
+    for frames up to 10 degrees apart). How a free hand follows a path in either engine."""
+    positions = frames[:, :3, 3]
+    quaternions = np.array([matrix_to_quaternion(frame[:3, :3]) for frame in frames])
+    segments = len(frames) - 1
 
-    Parameters
-    ----------
-    scene : Scene
-        The scene with the lifted object in the closed hand.
-    drive : callable
-        Moves the palm to a fraction of the way along :func:`transport_path`.
-    law : ClosingLaw
-        The closing law, continued from time ``t``.
-    settings : TransportSettings
-        The motion.
-    lost_distance : float
-        An object farther than this from its rest position is lost, metres.
-    lift : LiftResult
-        The lift before the carry (kept in the result).
-    path : int
-        Which of :func:`carry_candidates` ``drive`` follows (0: the stated path); the result
-        names its heading and wrist sense (:func:`carry_choice`).
+    def at(fraction: float) -> tuple[np.ndarray, np.ndarray]:
+        s = min(1.0, max(0.0, fraction)) * segments
+        index = min(int(s), segments - 1)
+        weight = s - index
+        first, second = quaternions[index], quaternions[index + 1]
+        second = second if float(first @ second) >= 0.0 else -second
+        blend = (1.0 - weight) * first + weight * second
+        position = positions[index] + weight * (positions[index + 1] - positions[index])
+        return position, blend / np.linalg.norm(blend)
 
-    Raises
-    ------
-    PhysicsFault
-        The state became non-finite or the object was lost.
-    """
-    start = _object_in_palm(scene)
-    dt = scene.physics.time_step
-    for step, fraction in enumerate(carry_schedule(settings, dt)):
-        drive(fraction)
-        law.apply(scene.hand, t)
-        scene.step()
-        t += dt
-        if step % 20 == 0:
-            scene.check_physics(scene.object_position(), lost_distance)
-    scene.check_physics(scene.object_position(), lost_distance)
-    end = _object_in_palm(scene)
+    return at
+
+
+def transport_verdict(start: np.ndarray, end: np.ndarray, *, touches_table: bool,
+                      touches_hand: bool, lift: LiftResult, path: int = 0) -> TransportResult:
+    """The transport test's result from the object's frame in the palm's frame before and
+    after the carry, (4, 4) each, and what the end shows: ``"dropped"`` when the object
+    presses on the table or no longer on the hand, ``"slipped"`` past :data:`SLIP_LIMIT`,
+    ``"turned"`` past :data:`TURN_LIMIT`; carried otherwise. ``path`` names the carry taken
+    (:func:`carry_choice`)."""
     slip = float(np.linalg.norm(end[:3, 3] - start[:3, 3]))
     turn = float(rotation_angle(start[:3, :3], end[:3, :3]))
-    if scene.object_touches(scene.table) or not scene.object_touches(scene.hand.body):
+    if touches_table or not touches_hand:
         reason: str | None = "dropped"
     elif slip > SLIP_LIMIT:
         reason = "slipped"
@@ -274,6 +255,46 @@ def carry(scene: Scene, drive: LiftDrive, law: ClosingLaw, t: float,
                            lift=lift, heading=heading, wrist_sense=sense)
 
 
+def carry(scene: EngineScene, move: Callable[[float], None], settings: TransportSettings,
+          lost_distance: float, lift: LiftResult, path: int = 0) -> TransportResult:
+    """Carry the lifted grasp with ``move`` on :func:`carry_schedule`, and judge
+    (:func:`transport_verdict`); the same test in every engine.
+
+    Parameters
+    ----------
+    scene : EngineScene
+        The scene with the lifted object in the closed hand.
+    move : callable
+        Moves the palm to a fraction of the way along :func:`transport_path` and keeps the
+        fingers closing as during the hold; called before every step.
+    settings : TransportSettings
+        The motion.
+    lost_distance : float
+        An object farther than this from its rest position is lost, metres.
+    lift : LiftResult
+        The lift before the carry (kept in the result).
+    path : int
+        Which of :func:`carry_candidates` ``move`` follows (0: the stated path); the result
+        names its heading and wrist sense (:func:`carry_choice`).
+
+    Raises
+    ------
+    PhysicsFault
+        The state became non-finite or the object was lost.
+    """
+    start = scene.object_in_palm()
+    for step, fraction in enumerate(carry_schedule(settings, scene.physics.time_step)):
+        move(fraction)
+        scene.step()
+        if step % 20 == 0:
+            scene.check_physics(scene.object_position(), lost_distance)
+    scene.check_physics(scene.object_position(), lost_distance)
+    return transport_verdict(start, scene.object_in_palm(),
+                             touches_table=scene.object_touches_table(),
+                             touches_hand=scene.object_touches_hand(), lift=lift, path=path)
+
+
 __all__ = ["CARRY_HEADINGS", "CARRY_SENSES", "SLIP_LIMIT", "TURN_LIMIT", "TransportSettings",
            "carry", "carry_candidates", "carry_choice", "carry_schedule", "failed_transport",
-           "minimum_jerk", "transport_of", "transport_path"]
+           "frame_motion", "minimum_jerk", "transport_of", "transport_path",
+           "transport_verdict"]

@@ -5,7 +5,8 @@ For every pose the scene is restored, the mount puts the open hand at the pose o
 cannot (:mod:`graspbo.engines.mujoco.mounts`, with the reasons of :mod:`graspbo.sim.mounts`;
 the hand links penetrating the object are counted), the fingers close under the compliant
 closing law, the contacts are averaged over settled steps and read as MuJoCo and the taxels
-report them, and, when asked, the grasp is lifted and held. Settings, the outcome's shape
+report them, and, when asked, the grasp is lifted and held, then carried (the transport
+test of :mod:`graspbo.sim.transport`, written once for both engines). Settings, the outcome's shape
 and the random draws of the taxel noise are those of
 :class:`graspbo.sim.executor.SimExecutor`.
 """
@@ -13,6 +14,7 @@ and the random draws of the taxel noise are those of
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from types import TracebackType
 
@@ -30,8 +32,9 @@ from graspbo.engines.mujoco.scene import MujocoScene
 from graspbo.engines.mujoco.tactile import ideal_readings, taxel_contacts
 from graspbo.executor import check_each, lift_of
 from graspbo.grasp.normalization import MetricReferences
-from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing
+from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing, TransportResult
 from graspbo.sim.arm.robot import ArmSpec
+from graspbo.sim.arm_mount import pose_frame
 from graspbo.sim.closing import ClosingLaw, ClosingSettings
 from graspbo.sim.contact_average import ContactAverage
 from graspbo.sim.executor import MountKind
@@ -44,6 +47,13 @@ from graspbo.sim.physics_fault import PhysicsFault
 from graspbo.sim.recording import ContactRecord, OutcomeBuilder, pose_seed
 from graspbo.sim.scene_executor import SceneQueries
 from graspbo.sim.tactile import TactileSensor, TactileSpec
+from graspbo.sim.transport import (
+    TransportSettings,
+    carry,
+    failed_transport,
+    transport_of,
+    transport_path,
+)
 from graspbo.sim.world import TableSpec
 
 
@@ -62,7 +72,7 @@ class MujocoExecutor(SceneQueries):
         Taxel model; default :class:`TactileSpec` ().
     seed : int
         Seed of the tactile noise.
-    closing, lift : settings
+    closing, lift, transport : settings
         As :class:`graspbo.sim.executor.SimExecutor` takes them.
 
     Build one with :meth:`build`.
@@ -74,7 +84,8 @@ class MujocoExecutor(SceneQueries):
                  sensing: Sensing = "ideal",
                  tactile: TactileSpec | None = None, seed: int = 0,
                  closing: ClosingSettings | None = None,
-                 lift: LiftSettings | None = None) -> None:
+                 lift: LiftSettings | None = None,
+                 transport: TransportSettings | None = None) -> None:
         if sensing not in ("ideal", "tactile"):
             raise ValueError(f"sensing must be 'ideal' or 'tactile', got {sensing!r}")
         self.scene = scene
@@ -84,6 +95,7 @@ class MujocoExecutor(SceneQueries):
         self.seed = int(seed)
         self.closing = closing or ClosingSettings()
         self.lift_settings = lift or LiftSettings()
+        self.transport_settings = transport or TransportSettings()
         self._references: dict[tuple[float, int], MetricReferences] = {}
 
     @classmethod
@@ -94,7 +106,8 @@ class MujocoExecutor(SceneQueries):
               object_yaw: float = 0.0, scale: float = 1.0, sensing: Sensing = "ideal",
               tactile: TactileSpec | None = None, seed: int = 0,
               closing: ClosingSettings | None = None,
-              lift: LiftSettings | None = None) -> MujocoExecutor:
+              lift: LiftSettings | None = None,
+              transport: TransportSettings | None = None) -> MujocoExecutor:
         """Build the scene of ``obj`` (a model, catalogue name or file) with the hand (the
         generated CLASH by default, or a described hand) free or on an arm (``mount``; the
         arguments of :meth:`graspbo.sim.executor.SimExecutor.build`).
@@ -126,7 +139,7 @@ class MujocoExecutor(SceneQueries):
                             arm=(arm or ArmSpec()) if mount == "arm" else None)
         carrier = MujocoArmMount(scene) if mount == "arm" else MujocoFreeMount(scene)
         return cls(scene, carrier, sensing=sensing, tactile=spec, seed=seed, closing=closing,
-                   lift=lift)
+                   lift=lift, transport=transport)
 
     # ------------------------------------------------------------------ the Executor contract
     def _compute_references(self, mu: float, edges: int) -> MetricReferences:
@@ -142,10 +155,13 @@ class MujocoExecutor(SceneQueries):
         """:meth:`check` of every pose, in order."""
         return check_each(self, poses)
 
-    def execute(self, pose: GraspPose, *, lift: bool = False) -> GraspOutcome:
-        """Place the open hand at ``pose``, close it, read the contacts (and lift if asked).
+    def execute(self, pose: GraspPose, *, lift: bool = False,
+                transport: bool = False) -> GraspOutcome:
+        """Place the open hand at ``pose``, close it, read the contacts (and lift if asked;
+        lift and carry for ``transport``).
 
-        Never raises for physics problems: they end the evaluation with ``outcome.failure``.
+        Never raises for physics problems: they end the evaluation with ``outcome.failure``
+        (a physics failure during the carry is the transport's reason instead).
         """
         scene = self.scene
         build = OutcomeBuilder(self.sensing, scene.torque_scale, scene.object_center)
@@ -165,19 +181,25 @@ class MujocoExecutor(SceneQueries):
             scene.check_physics(position, self.closing.lost_distance)
             record = self._record(average, np.random.default_rng(pose_seed(self.seed, pose)))
             joint_angles = scene.joint_angles()
-            result = self._lift(pose, placement, average) if lift else None
+            result = self._lift(pose, placement, average) if lift or transport else None
         except PhysicsFault as fault:
             return build.failed(fault.reason)
-        return build.grasped(
+        carried = self._transport(pose, result) if transport and result else None
+        outcome = build.grasped(
             record, colliding_links=placement.colliding_links, joint_angles=joint_angles,
             object_center=position,
             object_displacement=float(np.linalg.norm(position - scene.object_center)),
             lift=result)
+        return replace(outcome, transport=carried) if carried else outcome
 
     def lift(self, pose: GraspPose) -> LiftResult:
         """Execute the pose, then raise and hold; the lift test's result."""
         # no lift without a closed hand: the hand started in collision with the object
         return lift_of(self.execute(pose, lift=True), unreported="collision")
+
+    def transport(self, pose: GraspPose) -> TransportResult:
+        """Execute the pose, lift, hold and carry it; the transport test's result."""
+        return transport_of(self.execute(pose, transport=True))
 
     def render(self, pose: GraspPose, *, width: int = 320, height: int = 240) -> bytes:
         """PNG of the hand closed at ``pose`` (:func:`graspbo.engines.mujoco.render.render_scene`).
@@ -234,6 +256,23 @@ class MujocoExecutor(SceneQueries):
         if isinstance(move, str):
             return failed_lift(move)
         return lift_and_hold(self.scene, move, self.lift_settings, self.closing.lost_distance)
+
+    def _transport(self, pose: GraspPose, lift: LiftResult) -> TransportResult:
+        """Carry a lift that held from where the lift left the palm; the closure command
+        stays where the lift kept it."""
+        if not lift.success:
+            return failed_transport(lift.reason or "dropped", lift)
+        start = pose_frame(pose)
+        start[2, 3] += self.lift_settings.height
+        planned = self.mount.path_drive(transport_path(start, self.transport_settings))
+        if isinstance(planned, str):
+            return failed_transport(planned, lift)
+        move, path = planned
+        try:
+            return carry(self.scene, move, self.transport_settings,
+                         self.closing.lost_distance, lift, path)
+        except PhysicsFault as fault:
+            return failed_transport(fault.reason, lift)
 
 
 __all__ = ["MujocoExecutor"]

@@ -2,10 +2,11 @@
 
 Each mount places the open hand at a pose (or says why the pose is infeasible, with the
 PyBullet mounts' reasons, :mod:`graspbo.sim.mounts`; the arm's gate, verdicts and IK paths
-are :class:`graspbo.sim.arm_mount.GatedArmMount`'s) and gives the palm motion of the lift
-test. :class:`MujocoFreeMount` teleports the palm and moves its weld's target;
-:class:`MujocoArmMount` runs the gate (:class:`~graspbo.engines.mujoco.arm_gate.MujocoGate`),
-puts the arm in the grasp configuration and lifts along an IK path with the arm's servos.
+are :class:`graspbo.sim.arm_mount.GatedArmMount`'s) and gives the palm motions of the lift
+test and of the transport test's carry. :class:`MujocoFreeMount` teleports the palm and moves
+its weld's target; :class:`MujocoArmMount` runs the gate
+(:class:`~graspbo.engines.mujoco.arm_gate.MujocoGate`), puts the arm in the grasp
+configuration, and lifts and carries along IK paths with the arm's servos.
 """
 
 from __future__ import annotations
@@ -23,8 +24,15 @@ from graspbo.outcome import GraspPose
 from graspbo.sim.arm.capability_map import CapabilityMap, CapabilitySpec
 from graspbo.sim.arm.feasibility import FeasibilitySettings
 from graspbo.sim.arm.robot import Arm
-from graspbo.sim.arm_mount import GatedArmMount, Placement, ik_path, resolve_capability
+from graspbo.sim.arm_mount import (
+    GatedArmMount,
+    Placement,
+    ik_path,
+    joint_motion,
+    resolve_capability,
+)
 from graspbo.sim.bullet import pybullet as p
+from graspbo.sim.transport import frame_motion
 
 #: Moves the palm to a fraction (0 to 1) of the lift height.
 LiftMove = Callable[[float], None]
@@ -44,6 +52,11 @@ class MujocoMount(Protocol):
     def lift_move(self, pose: GraspPose, placement: Placement,
                   height: float) -> LiftMove | str:
         """The palm motion raising the grasp by ``height``, or why it cannot be raised."""
+        ...
+
+    def path_drive(self, frames: np.ndarray) -> tuple[LiftMove, int] | str:
+        """The palm motion along a carry's ``frames`` (:mod:`graspbo.sim.transport`) and
+        which of its candidates it follows, or why none can be followed."""
         ...
 
     def close(self) -> None:
@@ -77,6 +90,16 @@ class MujocoFreeMount:
                                  pose.orientation)
 
         return move
+
+    def path_drive(self, frames: np.ndarray) -> tuple[LiftMove, int]:
+        """Move the weld's target along the frames (the stated path, candidate 0;
+        :func:`~graspbo.sim.transport.frame_motion`)."""
+        motion = frame_motion(frames)
+
+        def move(fraction: float) -> None:
+            self.scene.move_palm(*motion(fraction))
+
+        return move, 0
 
     def close(self) -> None:
         """Nothing to release."""
@@ -141,6 +164,10 @@ class MujocoArmMount(GatedArmMount[MujocoScene]):
         """:func:`ik_path` with the kinematic client's arm (the scene's arm is not moved)."""
         return ik_path(self.ik, start, frames, self.feasibility.max_joint_step)
 
+    def _arm_angles(self) -> np.ndarray:
+        """The scene's arm joint angles now."""
+        return self.arm.joint_angles()
+
     def lift_move(self, pose: GraspPose, placement: Placement,
                   height: float) -> LiftMove | str:
         """Servo the arm along an IK path that raises the palm; the hand follows on its
@@ -153,6 +180,21 @@ class MujocoArmMount(GatedArmMount[MujocoScene]):
             self.arm.hold(motion(fraction))
 
         return move
+
+    def path_drive(self, frames: np.ndarray) -> tuple[LiftMove, int] | str:
+        """Servo the arm through the first carry of :meth:`carry_plan` (the stated path when
+        the arm can follow it), with its index; ``"transport_unreachable"`` when it can
+        follow none."""
+        plan = self.carry_plan(frames)
+        if plan is None:
+            return "transport_unreachable"
+        index, path = plan
+        motion = joint_motion(path)
+
+        def move(fraction: float) -> None:
+            self.arm.hold(motion(fraction))
+
+        return move, index
 
     def close(self) -> None:
         """Disconnect the kinematic client of the IK (idempotent)."""

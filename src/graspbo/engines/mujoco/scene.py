@@ -218,6 +218,20 @@ class MujocoScene(SettledObject):
         rotation = self.data.xmat[self.palm_body].reshape(3, 3)
         return rotation.T @ (world - self.data.xpos[self.palm_body])
 
+    def object_in_palm(self) -> np.ndarray:
+        """The object's centre-of-mass frame in the palm's frame, (4, 4)."""
+        data = self.data
+
+        def frame(rotation: np.ndarray, position: np.ndarray) -> np.ndarray:
+            matrix = np.eye(4)
+            matrix[:3, :3] = rotation.reshape(3, 3)
+            matrix[:3, 3] = position
+            return matrix
+
+        palm = frame(data.xmat[self.palm_body], data.xpos[self.palm_body])
+        held = frame(data.ximat[self.object_body], data.xipos[self.object_body])
+        return np.linalg.inv(palm) @ held
+
     def finger_joint_axes(self) -> dict[int, np.ndarray]:
         """World unit direction of every finger joint's axis in the hand's current state, by
         joint index of the hand spec (the PyBullet scene's keys)."""
