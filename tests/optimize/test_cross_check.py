@@ -4,6 +4,7 @@ MuJoCo's own perturbed world."""
 from __future__ import annotations
 
 from graspbo.engines.mujoco.executor import MujocoExecutor
+from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize import GraspProblem, OptimizeConfig
 from graspbo.optimize.cross_check import CrossCheck, cross_check, cross_check_attempts
 from graspbo.optimize.other_engine import other_world
@@ -45,6 +46,12 @@ def test_the_reports_line_says_where_how_often_and_how_sure():
         "not made in PyBullet (perturbed world): no such mesh")
     check = CrossCheck("mujoco", "perturbed world", 3, 5, None, ["dropped", "dropped"], 0.2)
     assert CrossCheck(**check.as_dict()) == check
+    carried = CrossCheck("mujoco", "perturbed world", 4, 5, None, ["slipped"], 0.1, "transport")
+    assert carried.text() == (
+        "carried 4 of 5 in MuJoCo (perturbed world): carry rate 28-99 % at 95 %")
+    assert CrossCheck(**carried.as_dict()) == carried
+    stored_before = {key: value for key, value in check.as_dict().items() if key != "test"}
+    assert CrossCheck(**stored_before).test == "lift"  # a summary written before carries
 
 
 def test_a_top_grasp_is_lifted_in_the_other_engines_perturbed_world():
@@ -115,11 +122,16 @@ def test_a_transport_checks_candidates_are_carried_in_both_engines(tmp_path):
                             robustness_candidates=1, robustness_attempts=2,
                             robustness_extension=0, check_test="transport")
     with RunStore(tmp_path / "runs.db") as store, GraspProblem(config) as problem:
-        report = run_and_check(problem, store, "r").report
+        checked = run_and_check(problem, store, "r")
         attempts = store.trials("r/robustness")
+    report = checked.report
     assert report is not None and report.candidates, "no force-closure grasp to check"
     assert report.test == "transport" and report.other_engine == "mujoco"
     there = [t for t in attempts if t.components.get("engine") == "mujoco"]
     assert len(there) == 2 and all("carry_slip" in t.components for t in there)  # transports
     assert report.candidates[0].other_lifts == sum(t.y > 0 for t in there)
     assert report.candidates[0].held is not None  # the run engine's lifts counted too
+    trial = next(t for t in checked.result.trials if t.index == report.candidates[0].trial)
+    again = cross_check(config, pose_from_dict(trial.pose))
+    assert again.test == "transport" and again.attempts == 2
+    assert again.text().startswith(f"carried {again.lifts} of 2 in MuJoCo")

@@ -4,7 +4,8 @@ A run's figures are measured in the engine that optimized it; a second, independ
 engine is the most honest stand-in for a real robot here. :func:`cross_check` lifts the
 answer's palm pose ``K`` times in the other engine's perturbed world of the same object (the
 run's perturbation, else the default :class:`~graspbo.world.PerturbationSpec`): MuJoCo for a
-PyBullet run (the hand free or on the arm, as the run's), PyBullet for a MuJoCo run. ``K``
+PyBullet run (the hand free or on the arm, as the run's), PyBullet for a MuJoCo run; a run
+whose check carries (``--check transport``) has its answer lifted and carried there. ``K``
 is the run's robustness attempts, numbered past the ones its robustness check used, so the
 cross-check sees fresh placements. A world the other engine
 cannot build is reported as such, never as a failed grasp.
@@ -16,7 +17,9 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+from graspbo.choices import CheckTest
 from graspbo.optimize.config import OptimizeConfig
+from graspbo.optimize.lift_pool import TestResult
 from graspbo.optimize.other_engine import ENGINE_NAMES, OtherEngine
 from graspbo.optimize.robustness import INTERVAL_LEVEL, lift_rate_interval
 from graspbo.outcome import GraspPose
@@ -29,7 +32,7 @@ CHECK_FIRST_ATTEMPT = 1
 
 @dataclass(frozen=True)
 class CrossCheck:
-    """The answer's lifts in the other engine.
+    """The answer's lifts (or carries) in the other engine.
 
     Attributes
     ----------
@@ -48,6 +51,9 @@ class CrossCheck:
         The reason of every attempt that did not hold, in attempt order.
     seconds : float
         Wall time of the check, the world's build included.
+    test : {"lift", "transport"}
+        What each attempt was: a lift, or a lift and a carry (``lifts`` then counts the
+        attempts carried).
     """
 
     engine: str
@@ -57,12 +63,13 @@ class CrossCheck:
     reason: str | None
     failures: list[str]
     seconds: float
+    test: CheckTest = "lift"
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready form (the run summary's ``cross_check``)."""
         return {"engine": self.engine, "world": self.world, "lifts": self.lifts,
                 "attempts": self.attempts, "reason": self.reason,
-                "failures": list(self.failures), "seconds": self.seconds}
+                "failures": list(self.failures), "seconds": self.seconds, "test": self.test}
 
     @property
     def interval(self) -> tuple[float, float] | None:
@@ -73,14 +80,15 @@ class CrossCheck:
 
     def text(self) -> str:
         """One line: ``"lifts 4 of 5 in MuJoCo (free hand, perturbed world): lift rate
-        28-99 % at 95 %"``."""
+        28-99 % at 95 %"`` (``"carried 4 of 5 ...: carry rate ..."`` for a transport)."""
         where = f"in {ENGINE_NAMES.get(self.engine, self.engine)} ({self.world})"
         interval = self.interval
         if self.lifts is None or interval is None:
             return f"not made {where}: {self.reason}"
         low, high = interval
-        return (f"lifts {self.lifts} of {self.attempts} {where}: lift rate {100 * low:.0f}-"
-                f"{100 * high:.0f} % at {100 * INTERVAL_LEVEL:.0f} %")
+        verb, rate = ("carried", "carry") if self.test == "transport" else ("lifts", "lift")
+        return (f"{verb} {self.lifts} of {self.attempts} {where}: {rate} rate "
+                f"{100 * low:.0f}-{100 * high:.0f} % at {100 * INTERVAL_LEVEL:.0f} %")
 
 
 def cross_check_attempts(config: OptimizeConfig) -> range:
@@ -93,17 +101,22 @@ def cross_check_attempts(config: OptimizeConfig) -> range:
 
 def cross_check(config: OptimizeConfig, pose: GraspPose) -> CrossCheck:
     """Lift ``pose`` (a run's answer) in the other engine's perturbed world of ``config``'s
-    object, once per attempt of :func:`cross_check_attempts`."""
+    object, once per attempt of :func:`cross_check_attempts`; lift and carry it when the
+    run's check carries (``config.check_test``)."""
     attempts = cross_check_attempts(config)
+    test = config.check_test
     start = time.perf_counter()
     with OtherEngine.of(config.world) as other:
         if other.world is None:
             return CrossCheck(other.engine, other.description, None, len(attempts),
-                              other.reason, [], time.perf_counter() - start)
-        results = [other.world.lift(pose, attempt=attempt) for attempt in attempts]
+                              other.reason, [], time.perf_counter() - start, test)
+        world = other.world
+        results: list[TestResult] = [
+            world.transport(pose, attempt=attempt) if test == "transport"
+            else world.lift(pose, attempt=attempt) for attempt in attempts]
     failures = [result.reason or "failed" for result in results if not result.success]
     return CrossCheck(other.engine, other.description, len(results) - len(failures),
-                      len(results), None, failures, time.perf_counter() - start)
+                      len(results), None, failures, time.perf_counter() - start, test)
 
 
 __all__ = ["DEFAULT_ATTEMPTS", "CrossCheck", "cross_check", "cross_check_attempts"]
