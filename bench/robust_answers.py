@@ -38,6 +38,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from scipy import stats
 
@@ -50,6 +51,10 @@ from graspbo.optimize.robustness import attempt_figures
 from graspbo.robots import DEFAULT_ROBOT
 from graspbo.sim.objects.catalogue import catalogue_names
 from graspbo.world import ENGINES, Engine, RobotSpec
+
+if TYPE_CHECKING:
+    from graspbo.optimize.other_engine import OtherEngine
+    from graspbo.store import RunStore, TrialRecord
 
 OBJECTS = ("chips_can", "ycb_mug", "mustard_bottle", "lego_duplo", "power_drill")
 OBJECT_FILES = (".urdf", ".obj", ".stl")
@@ -80,6 +85,11 @@ class AnswerLifts:
     answer_carries: int = 0
     #: Fresh carries of the answer the arm could not follow (counted as not carried).
     answer_unreachable: int = 0
+    #: The answer's fresh transports in the other engine (0 attempts: none made): lifts held,
+    #: objects carried.
+    other_attempts: int = 0
+    other_lifts: int = 0
+    other_carries: int = 0
 
 
 @dataclass(frozen=True)
@@ -127,6 +137,7 @@ def one_run(job: Job) -> AnswerLifts:
     from graspbo.objective import records_force_closure
     from graspbo.objective.frames import pose_from_dict
     from graspbo.optimize import GraspProblem, run_and_check
+    from graspbo.optimize.other_engine import OtherEngine
     from graspbo.optimize.robustness import perturbed_world
     from graspbo.store import RunStore, TrialRecord
 
@@ -189,12 +200,45 @@ def one_run(job: Job) -> AnswerLifts:
         else:
             first_lifts = carries(by_index[first.trial]).lifts
         best_tests = carries(result.best)
+        elsewhere = (other_transports(OtherEngine.of(config.world), store, fresh_run, answer)
+                     if job.cross_check else None)
         store.finish_run(fresh_run)
         return AnswerLifts(job.object, job.strategy, job.seed, best_tests.lifts,
                            answer_tests.lifts, len(FRESH), closure,
                            time.perf_counter() - start, checked.extended, first_lifts,
                            job.weights, job.check, best_tests.carries, answer_tests.carries,
-                           answer_tests.unreachable)
+                           answer_tests.unreachable,
+                           0 if elsewhere is None else len(FRESH),
+                           0 if elsewhere is None else elsewhere.lifts,
+                           0 if elsewhere is None else elsewhere.carries)
+
+
+def other_transports(other: OtherEngine, store: RunStore, fresh_run: str,
+                     answer: TrialRecord) -> Fresh | None:
+    """The answer's fresh transports (attempts :data:`FRESH`) in the other engine's perturbed
+    world, each stored in ``fresh_run`` with its ``engine``; ``None`` when that world could
+    not be built or the answer has no pose."""
+    from graspbo.objective.frames import pose_from_dict
+    from graspbo.store import TrialRecord
+
+    lifts = carried = unreachable = 0
+    with other:
+        if other.world is None or answer.pose is None:
+            return None
+        grasp = pose_from_dict(answer.pose)
+        for attempt in FRESH:
+            outcome = other.world.transport(grasp, attempt=attempt)
+            lifts += outcome.lifted
+            carried += outcome.success
+            unreachable += outcome.reason == "transport_unreachable"
+            store.append_trial(fresh_run, TrialRecord(
+                index=len(store.trials(fresh_run)), phase="init", x=answer.x,
+                y=1.0 if outcome.success else 0.0,
+                components={"trial": answer.index, "attempt": attempt, "engine": other.engine,
+                            "success": outcome.success, "lifted": outcome.lifted,
+                            "reason": outcome.reason, **attempt_figures(outcome)},
+                pose=answer.pose, failure=outcome.reason))
+    return Fresh(lifts, carried, unreachable)
 
 
 def exact(successes: int, attempts: int) -> str:
@@ -252,6 +296,34 @@ def transport_table(results: list[AnswerLifts]) -> str:
                              f"{check} minus {checks[0]}: {diff.text(2)} (95 % interval, "
                              "Newcombe; placements pooled)")
     return "\n".join(lines) + "\n\n" + "\n".join(notes)
+
+
+def other_engine_table(results: list[AnswerLifts]) -> str:
+    """Per object and pooled, per check: the answers' fresh lifts and carries in the other
+    engine, with exact 95 % intervals (empty when no run made them)."""
+    made = [r for r in results if r.other_attempts > 0]
+    if not made:
+        return ""
+    lines = ["| object | check | answer lifts in the other engine "
+             "| answer carried in the other engine |", "|---|---|---|---|"]
+    checks = list(dict.fromkeys(r.check for r in made))
+    for obj in (*dict.fromkeys(r.object for r in made), "all"):
+        for check in checks:
+            runs = [r for r in made if r.check == check and obj in ("all", r.object)]
+            if not runs:
+                continue
+            n = sum(r.other_attempts for r in runs)
+            label = Path(obj).stem if obj.endswith(OBJECT_FILES) else obj
+            lines.append(f"| {label} | {check} | {exact(sum(r.other_lifts for r in runs), n)} "
+                         f"| {exact(sum(r.other_carries for r in runs), n)} |")
+    return "\n".join(lines)
+
+
+def tables(results: list[AnswerLifts]) -> str:
+    """Every table of ``results``: lifts, transports, and the other engine's when made."""
+    text = f"{table(results)}\n\n{transport_table(results)}"
+    other = other_engine_table(results)
+    return f"{text}\n\n{other}" if other else text
 
 
 def table(results: list[AnswerLifts]) -> str:
@@ -373,7 +445,7 @@ def main() -> None:
     args = parser.parse_args()
     if args.tables_from is not None:
         stored = [AnswerLifts(**r) for r in json.loads(args.tables_from.read_text())]
-        print(f"{table(stored)}\n\n{transport_table(stored)}")
+        print(tables(stored))
         return
     named = [s for s in args.strategies.split(",") if s]
     unknown = sorted(set(named) - set(STRATEGIES))
@@ -429,7 +501,7 @@ def main() -> None:
             f"check {' and '.join(checks)} ({where_checked}), "
             f"5 fresh perturbed placements per grasp (default PerturbationSpec), each lifted "
             f"and carried. {machine}."
-            f"\n\n{table(results)}\n\n{transport_table(results)}\n")
+            f"\n\n{tables(results)}\n")
     print(text)
     if args.output is not None:
         args.output.write_text(text)

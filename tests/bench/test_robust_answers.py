@@ -11,7 +11,7 @@ import pytest
 from scipy import stats
 
 import robust_answers
-from robust_answers import AnswerLifts, Job, exact, transport_table
+from robust_answers import AnswerLifts, Job, exact, other_engine_table, transport_table
 
 BENCH_FILE = robust_answers.__file__
 
@@ -40,6 +40,18 @@ def test_the_table_pools_objects_and_compares_the_checks() -> None:
     assert cells[6] == "3" and cells[7].startswith("3/7 (43%")  # carried of the reachable
     assert any("transport rate with check transport minus lift: +0.60" in line
                for line in lines)
+
+
+def test_the_other_engines_table_pools_only_the_runs_that_made_it() -> None:
+    made = [dataclasses.replace(answer("chips_can", "transport", 5, 5), other_attempts=5,
+                                other_lifts=4, other_carries=3),
+            dataclasses.replace(answer("ycb_mug", "transport", 5, 5), other_attempts=5,
+                                other_lifts=5, other_carries=1)]
+    assert other_engine_table([answer("chips_can", "lift", 5, 5)]) == ""  # none made
+    lines = other_engine_table([*made, answer("ycb_mug", "lift", 5, 5)]).splitlines()
+    pooled = next(line for line in lines if line.startswith("| all | transport |"))
+    assert f"| {exact(9, 10)} | {exact(4, 10)} |" in pooled
+    assert not any(line.startswith("| all | lift |") for line in lines)
 
 
 def test_job_names_differ_in_every_setting() -> None:
