@@ -37,7 +37,8 @@ def test_a_check_is_no_row_its_parent_carries_the_answers_lifts(made_store: Path
     assert answer.check is not None
     assert rows[CHECKED_RUN]["check"] == {"state": "finished", "trial": answer.trial.index,
                                           "lifts": 4, "attempts": 5, "other_engine": None,
-                                          "other_lifts": None, "other_attempts": None}
+                                          "other_lifts": None, "other_attempts": None,
+                                          "test": "lift"}
 
 
 def test_a_check_in_both_engines_gives_the_row_the_answers_lifts_in_each(tmp_path: Path) -> None:
@@ -48,7 +49,7 @@ def test_a_check_in_both_engines_gives_the_row_the_answers_lifts_in_each(tmp_pat
     assert rows["both"]["check"] == {"state": "finished", "trial": report.answer.trial,
                                      "lifts": report.answer.lifts, "attempts": 5,
                                      "other_engine": "mujoco", "other_lifts": 5,
-                                     "other_attempts": 5}
+                                     "other_attempts": 5, "test": "lift"}
 
 
 def test_rows_name_object_mode_strategy_and_state(store: Path) -> None:

@@ -30,7 +30,7 @@ def _check(answer: AnswerRecord | None, check: RunRecord | None) -> dict[str, An
     return {"state": check.state.label,
             **{key: None if chosen is None else chosen.get(key)
                for key in ("trial", "lifts", "attempts", "other_engine", "other_lifts",
-                           "other_attempts")}}
+                           "other_attempts", "test")}}
 
 
 def _row(store: RunReader, run: RunRecord, check: RunRecord | None, campaign: str | None,

@@ -32,7 +32,8 @@
   function checkText(check) {
     if (check === null) return null;
     if (check.lifts === null) return `check ${check.state}`;
-    const text = `#${check.trial}: ${check.lifts}/${check.attempts} lifts`;
+    const verb = check.test === "transport" ? "carried" : "lifts";
+    const text = `#${check.trial}: ${check.lifts}/${check.attempts} ${verb}`;
     if (!check.other_engine) return text;
     return `${text}, ${check.other_lifts}/${check.other_attempts} in `
            + engineName(check.other_engine);
