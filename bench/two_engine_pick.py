@@ -11,16 +11,17 @@ and two answers are picked from the candidates:
   (:func:`graspbo.optimize.robustness.choose_answer`, the default of ``graspbo optimize``).
 
 Each answer is lifted 10 times in fresh perturbed placements (attempts 6-15, which neither
-check saw) in each engine. The table gives, per object and pooled, the runs whose pick changed,
-each rule's fresh lift rate in each engine with its exact 95 % interval, and the paired
-difference ``both - own`` (per run, t interval). Runs without a force-closure grasp have no
-check and no pick, and are counted apart.
+check saw) in each engine. ``--check transport`` makes every attempt, the run's check's
+included, a lift and a carry (``graspbo optimize --check transport``) and counts carries. The
+table gives, per object and pooled, the runs whose pick changed, each rule's fresh rate in each
+engine with its exact 95 % interval, and the paired difference ``both - own`` (per run, t
+interval). Runs without a force-closure grasp have no check and no pick, and are counted apart.
 
 Finished runs are appended to a JSON-lines file (``--runs``), so a stopped bench resumes with
 the runs it lacks; ``--tables-from FILE`` prints the tables of a runs file and runs nothing.
 
 Run: ``OMP_NUM_THREADS=1 python bench/two_engine_pick.py --ycb-dir DIR --mode free|arm
-[--engine pybullet|mujoco] [--seeds 10] [--workers 2] [--runs FILE]``.
+[--engine pybullet|mujoco] [--check lift|transport] [--seeds 10] [--workers 2] [--runs FILE]``.
 """
 
 from __future__ import annotations
@@ -39,10 +40,12 @@ from typing import Any
 
 import numpy as np
 
+from graspbo.choices import CHECK_TESTS, CheckTest
 from graspbo.experiments.results import mean_ci
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.other_engine import ENGINE_NAMES, other_world
 from graspbo.optimize.robustness import CandidateRobustness, choose_answer, lift_rate_interval
+from graspbo.outcome import GraspPose
 from graspbo.sim.perturbed import PerturbedExecutor
 from graspbo.store import ReadOnlyRunStore
 from graspbo.world import Engine, ObjectSpec, PerturbationSpec, RobotSpec, WorldSpec, build_world
@@ -63,16 +66,24 @@ def _world(obj: str, engine: Engine, mode: str, seed: int, ycb_dir: str | None
     return world
 
 
-def one_run(obj: str, seed: int, mode: str, engine: Engine, ycb_dir: str | None
-            ) -> dict[str, Any]:
-    """The run of ``obj`` and ``seed``, both picks and their fresh lifts in both engines."""
+def _succeeds(world: PerturbedExecutor, pose: GraspPose, attempt: int, check: CheckTest) -> bool:
+    """Whether ``pose`` lifts (or, for ``check`` transport, is carried) at ``attempt``."""
+    if check == "transport":
+        return world.transport(pose, attempt=attempt).success
+    return world.lift(pose, attempt=attempt).success
+
+
+def one_run(obj: str, seed: int, mode: str, engine: Engine, ycb_dir: str | None,
+            check: CheckTest = "lift") -> dict[str, Any]:
+    """The run of ``obj`` and ``seed``, both picks and their fresh lifts (or carries, for
+    ``check`` transport) in both engines."""
     other = other_world(WorldSpec(ObjectSpec(obj), robot=RobotSpec(mount=mode),  # type: ignore[arg-type]
                                   engine=engine))[0].engine
     with tempfile.TemporaryDirectory() as folder:
         store = Path(folder) / "runs.db"
         command = [sys.executable, "-m", "graspbo", "optimize", obj, "--mode", mode, "--engine",
                    engine, "--seed", str(seed), "--store", str(store), "--no-cross-check",
-                   "-q", "--name", "r"]
+                   "--check", check, "-q", "--name", "r"]
         if ycb_dir:
             command += ["--ycb-dir", ycb_dir]
         subprocess.run(command, capture_output=True, text=True, check=True)
@@ -84,7 +95,7 @@ def one_run(obj: str, seed: int, mode: str, engine: Engine, ycb_dir: str | None
         index = int(attempt.components["trial"])
         own[index] = own.get(index, 0) + int(attempt.y > 0.0)
     record: dict[str, Any] = {"object": obj, "seed": seed, "mode": mode, "engine": engine,
-                              "other": other, "candidates": []}
+                              "other": other, "check": check, "candidates": []}
     if not own:
         return record
     elsewhere = _world(obj, other, mode, seed, ycb_dir)
@@ -93,13 +104,13 @@ def one_run(obj: str, seed: int, mode: str, engine: Engine, ycb_dir: str | None
     try:
         results = [CandidateRobustness(
             index, trials[index].y, lifts, len(CHECK_ATTEMPTS),
-            sum(elsewhere.lift(poses[index], attempt=a).success for a in CHECK_ATTEMPTS),
+            sum(_succeeds(elsewhere, poses[index], a, check) for a in CHECK_ATTEMPTS),
             len(CHECK_ATTEMPTS)) for index, lifts in own.items()]
         picks = {"own": max(results, key=lambda c: (c.lifts, c.y)).trial,
                  "both": choose_answer(results).trial}  # type: ignore[union-attr]
         fresh = {}
         for rule, index in picks.items():
-            fresh[rule] = {world_engine: sum(world.lift(poses[index], attempt=a).success
+            fresh[rule] = {world_engine: sum(_succeeds(world, poses[index], a, check)
                                              for a in FRESH_ATTEMPTS)
                            for world_engine, world in ((engine, here), (other, elsewhere))}
     finally:
@@ -153,6 +164,8 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--mode", choices=("free", "arm"), default="free")
     parser.add_argument("--engine", choices=("pybullet", "mujoco"), default="pybullet")
+    parser.add_argument("--check", choices=CHECK_TESTS, default="lift",
+                        help="what every attempt makes: a lift, or a lift and a carry")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=2)
@@ -168,18 +181,21 @@ def main(argv: list[str] | None = None) -> None:
     runs_file = args.runs or Path(tempfile.mkdtemp()) / "runs.jsonl"
     done = ([json.loads(line) for line in runs_file.read_text().splitlines()]
             if runs_file.exists() else [])
-    have = {(r["object"], r["seed"], r["mode"], r["engine"]) for r in done}
+    have = {(r["object"], r["seed"], r["mode"], r["engine"], r.get("check", "lift"))
+            for r in done}
     jobs = [(obj, seed) for seed in range(args.first_seed, args.first_seed + args.seeds)
-            for obj in OBJECTS if (obj, seed, args.mode, args.engine) not in have]
+            for obj in OBJECTS
+            if (obj, seed, args.mode, args.engine, args.check) not in have]
     start = time.perf_counter()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}; {args.mode} mode, runs in "
           f"{ENGINE_NAMES[args.engine]}, seeds {args.first_seed}-"
-          f"{args.first_seed + args.seeds - 1}; {len(jobs)} runs to make, {len(done)} stored",
+          f"{args.first_seed + args.seeds - 1}, check {args.check}; {len(jobs)} runs to make, "
+          f"{len(done)} stored",
           file=sys.stderr, flush=True)
     with ProcessPoolExecutor(args.workers) as pool:
-        futures = [pool.submit(one_run, obj, seed, args.mode, args.engine, args.ycb_dir)
-                   for obj, seed in jobs]
+        futures = [pool.submit(one_run, obj, seed, args.mode, args.engine, args.ycb_dir,
+                               args.check) for obj, seed in jobs]
         with runs_file.open("a") as out:
             for count, future in enumerate(futures, 1):
                 record = future.result()
@@ -189,6 +205,7 @@ def main(argv: list[str] | None = None) -> None:
                 print(f"{count}/{len(jobs)} {record['object']} seed {record['seed']} "
                       f"({time.perf_counter() - start:.0f} s)", file=sys.stderr, flush=True)
     mine = [r for r in done if r["mode"] == args.mode and r["engine"] == args.engine
+            and r.get("check", "lift") == args.check
             and args.first_seed <= r["seed"] < args.first_seed + args.seeds]
     print(tables(mine))
     print(f"\n{len(mine)} runs, {time.perf_counter() - start:.0f} s; runs file {runs_file}")
