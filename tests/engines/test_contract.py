@@ -107,6 +107,17 @@ def test_lift_of_a_centred_grasp_holds(box_world: Executor) -> None:
     assert result.rise == pytest.approx(0.10, abs=0.01) and result.slip < 0.005
 
 
+def test_the_transport_of_a_centred_grasp_carries_after_the_lift_test(
+        box_world: Executor) -> None:
+    from graspbo.sim.perturbed import CarryingExecutor
+
+    assert isinstance(box_world, CarryingExecutor)  # both engines make the transport test
+    pose = _top(box_world)
+    carried = box_world.transport(pose)
+    assert carried.success, carried
+    assert carried.lift == box_world.lift(pose)  # its lift is the lift test's, step for step
+
+
 def test_metric_references_are_positive(box_world: Executor) -> None:
     references = box_world.metric_references(0.5, 8)
     assert references.eps > 0.0 and references.iso > 0.0 and 0.0 < references.uni <= 1.0
