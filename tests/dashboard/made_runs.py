@@ -11,13 +11,14 @@ from types import SimpleNamespace
 import numpy as np
 from fake_runs import write_run
 
+from graspbo.choices import CheckTest
 from graspbo.experiments import CampaignSpec, run_campaign
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
 from graspbo.optimize.cross_check import CrossCheck
 from graspbo.optimize.other_engine import OtherEngine
 from graspbo.optimize.robustness import RobustnessReport, candidates, check_robustness
 from graspbo.optimize.space import make_pose_space
-from graspbo.outcome import GraspPose, LiftResult
+from graspbo.outcome import GraspPose, LiftResult, TransportResult
 from graspbo.store import RunStore
 
 #: Names of the simulated run and of the run with a robustness check in the tests' store.
@@ -71,6 +72,12 @@ class ScriptedLifts:
         return LiftResult(success=held, rise=0.1 if held else 0.0, slip=0.002,
                           reason=None if held else "dropped")
 
+    def transport(self, pose: GraspPose, *, attempt: int = 0) -> TransportResult:
+        """Every lift holds; the script says which carries do."""
+        carried = self.outcomes[tuple(pose.position)].pop(0)
+        return TransportResult(carried, 0.002 if carried else 0.05, 0.01,
+                               None if carried else "slipped", LiftResult(True, 0.1, 0.002))
+
 
 #: The cross-engine lifts a checked run's summary reports.
 CROSS_CHECK = CrossCheck(engine="mujoco", world="free hand, perturbed world", lifts=4,
@@ -78,10 +85,11 @@ CROSS_CHECK = CrossCheck(engine="mujoco", world="free hand, perturbed world", li
 
 
 def write_checked_run(store: Path, name: str, *, summary: bool = True,
-                      other: bool = False) -> RobustnessReport:
-    """A fake run of 12 trials, its robustness check (3 candidates x 5 scripted lifts; with
-    ``other``, as many in MuJoCo, scripted by :data:`OTHER_SCRIPT`) and, with ``summary``,
-    its ``summary.json`` as ``graspbo optimize`` writes it."""
+                      other: bool = False, test: CheckTest = "lift") -> RobustnessReport:
+    """A fake run of 12 trials, its robustness check (3 candidates x 5 scripted lifts, or
+    carries for ``test`` transport; with ``other``, as many in MuJoCo, scripted by
+    :data:`OTHER_SCRIPT`) and, with ``summary``, its ``summary.json`` as ``graspbo optimize``
+    writes it."""
     from graspbo.store.run_files import files_dir
 
     with RunStore(store) as writing:
@@ -96,7 +104,7 @@ def write_checked_run(store: Path, name: str, *, summary: bool = True,
         elsewhere = (OtherEngine("mujoco", "free hand, perturbed world",
                                  ScriptedLifts(order, OTHER_SCRIPT)) if other else None)
         report = check_robustness(problem, writing, name, trials,  # type: ignore[arg-type]
-                                  count=3, attempts=5, other=elsewhere)
+                                  count=3, attempts=5, other=elsewhere, test=test)
     if summary:
         folder = files_dir(store, name)
         folder.mkdir(parents=True, exist_ok=True)

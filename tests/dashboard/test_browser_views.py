@@ -154,6 +154,25 @@ def test_a_check_made_in_both_engines_shows_their_lifts_side_by_side(
     assert log.errors == []
 
 
+def test_a_transport_checks_answer_is_carried_in_the_list_and_on_its_page(
+    tmp_path: Path, serve: Callable[[Any], Served], page: tuple[Any, ConsoleLog],
+) -> None:
+    store = tmp_path / "runs.db"
+    report = write_checked_run(store, "carry", test="transport")
+    assert report.answer is not None and report.answer.lifts == 4  # the script's second
+    tab, log = page
+    served = serve(create_app(store)).url
+    tab.goto(served + "/")
+    tab.wait_for_function("() => document.body?.dataset.runs")
+    row = tab.locator("#runs tbody tr", has_text="carry")
+    assert re.search(r"#\d+: 4/5 carried", row.inner_text())
+    tab.goto(served + "/run?name=carry")
+    tab.wait_for_function("() => document.body?.dataset.trials")
+    assert "carried 4 of 5 (carry rate 28–99 % at 95 %)" in tab.locator(
+        "#answer-line").inner_text()
+    assert log.errors == []
+
+
 def test_a_rows_picture_button_shows_the_trial_rendered(
     made_store: Path, tmp_path: Path, serve: Callable[[Any], Served],
     page: tuple[Any, ConsoleLog],
