@@ -30,21 +30,15 @@ from graspbo.sim.closing import ClosingLaw, ClosingSettings, close_hand
 from graspbo.sim.contacts import ContactAccumulator, read_contact_points
 from graspbo.sim.hand.model import HandModel
 from graspbo.sim.hand.spec import HandSpec
-from graspbo.sim.lift import LiftSettings, failed_lift, lift_and_hold
-from graspbo.sim.mounts import ArmMount, FreeMount, Mount, Placement, pose_frame
+from graspbo.sim.lift import LiftDrive, LiftSettings, failed_lift, lift_and_hold
+from graspbo.sim.mounts import ArmMount, FreeMount, Mount, Placement
 from graspbo.sim.objects.catalogue import ObjectModel, load_object
 from graspbo.sim.recording import OutcomeBuilder, pose_seed, record_contacts
 from graspbo.sim.references import scene_references
 from graspbo.sim.scene import PhysicsFault, Scene
 from graspbo.sim.scene_executor import SceneQueries
 from graspbo.sim.tactile import TactileSensor, TactileSpec
-from graspbo.sim.transport import (
-    TransportSettings,
-    carry,
-    failed_transport,
-    transport_of,
-    transport_path,
-)
+from graspbo.sim.transport import TransportSettings, carry_lifted, transport_of
 from graspbo.sim.world import PhysicsSettings, TableSpec
 from graspbo.transforms import quaternion_to_matrix
 
@@ -253,30 +247,27 @@ class SimExecutor(SceneQueries):
     def _transport(self, pose: GraspPose, law: ClosingLaw, t: float,
                    lift: LiftResult) -> TransportResult:
         """Carry a lift that held, the closing law continued from ``t`` (the lift's start)."""
-        if not lift.success:
-            return failed_transport(lift.reason or "dropped", lift)
         scene, settings = self.scene, self.lift_settings
-        start = pose_frame(pose)
-        start[2, 3] += settings.height
-        planned = self.mount.path_drive(scene, transport_path(start, self.transport_settings))
-        if isinstance(planned, str):
-            return failed_transport(planned, lift)
-        drive, path = planned
         dt = scene.physics.time_step
         t += dt * (scene.physics.steps(settings.duration)
                    + scene.physics.steps(settings.hold_time))
 
-        def move(fraction: float) -> None:
-            nonlocal t
-            drive(fraction)
-            law.apply(scene.hand, t)
-            t += dt
+        def plan(frames: np.ndarray) -> tuple[LiftDrive, int] | str:
+            planned = self.mount.path_drive(scene, frames)
+            if isinstance(planned, str):
+                return planned
+            drive, path = planned
 
-        try:
-            return carry(scene, move, self.transport_settings, self.closing.lost_distance,
-                         lift, path)
-        except PhysicsFault as fault:
-            return failed_transport(fault.reason, lift)
+            def move(fraction: float) -> None:
+                nonlocal t
+                drive(fraction)
+                law.apply(scene.hand, t)
+                t += dt
+
+            return move, path
+
+        return carry_lifted(scene, pose, lift, settings.height, self.transport_settings,
+                            self.closing.lost_distance, plan)
 
 
 def top_grasp_pose(executor: SimExecutor, *, gap: float = 0.01, roll: float = 0.0,

@@ -43,9 +43,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspbo.outcome import GraspOutcome, LiftResult, TransportResult
+from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, TransportResult
 from graspbo.sim.engine_scene import EngineScene
-from graspbo.transforms import axis_angle, matrix_to_quaternion, rotation_angle
+from graspbo.sim.physics_fault import PhysicsFault
+from graspbo.transforms import axis_angle, matrix_to_quaternion, pose_transform, rotation_angle
 
 #: A carried object whose centre of mass moved this far in the palm frame is no longer where
 #: the grasp put it, metres: most of a fingertip pad's width (24 mm), so a placement after the
@@ -255,6 +256,33 @@ def transport_verdict(start: np.ndarray, end: np.ndarray, *, touches_table: bool
                            lift=lift, heading=heading, wrist_sense=sense)
 
 
+#: Plans a carry along a path of palm frames: the palm motion (a fraction of the way, before
+#: every step) and which of :func:`carry_candidates` it follows, or why none can be followed.
+CarryPlan = Callable[[np.ndarray], "tuple[Callable[[float], None], int] | str"]
+
+
+def carry_lifted(scene: EngineScene, pose: GraspPose, lift: LiftResult, lift_height: float,
+                 settings: TransportSettings, lost_distance: float,
+                 plan: CarryPlan) -> TransportResult:
+    """The transport test after the lift of ``pose``: a lift that did not hold is the
+    transport's failure; else the carry of :func:`transport_path` from the lifted palm
+    (``lift_height`` above ``pose``), moved as ``plan`` says, and judged (:func:`carry`).
+    A path no candidate can follow, and a physics failure during the carry, are the
+    transport's reason."""
+    if not lift.success:
+        return failed_transport(lift.reason or "dropped", lift)
+    start = pose_transform(pose.position, pose.orientation)
+    start[2, 3] += lift_height
+    planned = plan(transport_path(start, settings))
+    if isinstance(planned, str):
+        return failed_transport(planned, lift)
+    move, path = planned
+    try:
+        return carry(scene, move, settings, lost_distance, lift, path)
+    except PhysicsFault as fault:
+        return failed_transport(fault.reason, lift)
+
+
 def carry(scene: EngineScene, move: Callable[[float], None], settings: TransportSettings,
           lost_distance: float, lift: LiftResult, path: int = 0) -> TransportResult:
     """Carry the lifted grasp with ``move`` on :func:`carry_schedule`, and judge
@@ -294,7 +322,22 @@ def carry(scene: EngineScene, move: Callable[[float], None], settings: Transport
                              touches_hand=scene.object_touches_hand(), lift=lift, path=path)
 
 
-__all__ = ["CARRY_HEADINGS", "CARRY_SENSES", "SLIP_LIMIT", "TURN_LIMIT", "TransportSettings",
-           "carry", "carry_candidates", "carry_choice", "carry_schedule", "failed_transport",
-           "frame_motion", "minimum_jerk", "transport_of", "transport_path",
-           "transport_verdict"]
+__all__ = [
+    "CARRY_HEADINGS",
+    "CARRY_SENSES",
+    "SLIP_LIMIT",
+    "TURN_LIMIT",
+    "CarryPlan",
+    "TransportSettings",
+    "carry",
+    "carry_candidates",
+    "carry_choice",
+    "carry_lifted",
+    "carry_schedule",
+    "failed_transport",
+    "frame_motion",
+    "minimum_jerk",
+    "transport_of",
+    "transport_path",
+    "transport_verdict",
+]

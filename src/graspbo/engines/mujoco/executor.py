@@ -34,7 +34,6 @@ from graspbo.executor import check_each, lift_of
 from graspbo.grasp.normalization import MetricReferences
 from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing, TransportResult
 from graspbo.sim.arm.robot import ArmSpec
-from graspbo.sim.arm_mount import pose_frame
 from graspbo.sim.closing import ClosingLaw, ClosingSettings
 from graspbo.sim.contact_average import ContactAverage
 from graspbo.sim.executor import MountKind
@@ -47,13 +46,7 @@ from graspbo.sim.physics_fault import PhysicsFault
 from graspbo.sim.recording import ContactRecord, OutcomeBuilder, pose_seed
 from graspbo.sim.scene_executor import SceneQueries
 from graspbo.sim.tactile import TactileSensor, TactileSpec
-from graspbo.sim.transport import (
-    TransportSettings,
-    carry,
-    failed_transport,
-    transport_of,
-    transport_path,
-)
+from graspbo.sim.transport import TransportSettings, carry_lifted, transport_of
 from graspbo.sim.world import TableSpec
 
 
@@ -260,19 +253,9 @@ class MujocoExecutor(SceneQueries):
     def _transport(self, pose: GraspPose, lift: LiftResult) -> TransportResult:
         """Carry a lift that held from where the lift left the palm; the closure command
         stays where the lift kept it."""
-        if not lift.success:
-            return failed_transport(lift.reason or "dropped", lift)
-        start = pose_frame(pose)
-        start[2, 3] += self.lift_settings.height
-        planned = self.mount.path_drive(transport_path(start, self.transport_settings))
-        if isinstance(planned, str):
-            return failed_transport(planned, lift)
-        move, path = planned
-        try:
-            return carry(self.scene, move, self.transport_settings,
-                         self.closing.lost_distance, lift, path)
-        except PhysicsFault as fault:
-            return failed_transport(fault.reason, lift)
+        return carry_lifted(self.scene, pose, lift, self.lift_settings.height,
+                            self.transport_settings, self.closing.lost_distance,
+                            self.mount.path_drive)
 
 
 __all__ = ["MujocoExecutor"]
