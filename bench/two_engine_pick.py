@@ -43,9 +43,9 @@ import numpy as np
 from graspbo.choices import CHECK_TESTS, CheckTest
 from graspbo.experiments.results import mean_ci
 from graspbo.objective.frames import pose_from_dict
+from graspbo.optimize.lift_pool import attempt_test
 from graspbo.optimize.other_engine import ENGINE_NAMES, other_world
 from graspbo.optimize.robustness import CandidateRobustness, choose_answer, lift_rate_interval
-from graspbo.outcome import GraspPose
 from graspbo.sim.perturbed import PerturbedExecutor
 from graspbo.store import ReadOnlyRunStore
 from graspbo.world import Engine, ObjectSpec, PerturbationSpec, RobotSpec, WorldSpec, build_world
@@ -64,13 +64,6 @@ def _world(obj: str, engine: Engine, mode: str, seed: int, ycb_dir: str | None
     world = build_world(spec)
     assert isinstance(world, PerturbedExecutor)
     return world
-
-
-def _succeeds(world: PerturbedExecutor, pose: GraspPose, attempt: int, check: CheckTest) -> bool:
-    """Whether ``pose`` lifts (or, for ``check`` transport, is carried) at ``attempt``."""
-    if check == "transport":
-        return world.transport(pose, attempt=attempt).success
-    return world.lift(pose, attempt=attempt).success
 
 
 def one_run(obj: str, seed: int, mode: str, engine: Engine, ycb_dir: str | None,
@@ -104,13 +97,13 @@ def one_run(obj: str, seed: int, mode: str, engine: Engine, ycb_dir: str | None,
     try:
         results = [CandidateRobustness(
             index, trials[index].y, lifts, len(CHECK_ATTEMPTS),
-            sum(_succeeds(elsewhere, poses[index], a, check) for a in CHECK_ATTEMPTS),
+            sum(attempt_test(elsewhere, poses[index], a, check).success for a in CHECK_ATTEMPTS),
             len(CHECK_ATTEMPTS)) for index, lifts in own.items()]
         picks = {"own": max(results, key=lambda c: (c.lifts, c.y)).trial,
                  "both": choose_answer(results).trial}  # type: ignore[union-attr]
         fresh = {}
         for rule, index in picks.items():
-            fresh[rule] = {world_engine: sum(_succeeds(world, poses[index], a, check)
+            fresh[rule] = {world_engine: sum(attempt_test(world, poses[index], a, check).success
                                              for a in FRESH_ATTEMPTS)
                            for world_engine, world in ((engine, here), (other, elsewhere))}
     finally:

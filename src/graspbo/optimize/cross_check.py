@@ -19,7 +19,7 @@ from typing import Any
 
 from graspbo.choices import CheckTest
 from graspbo.optimize.config import OptimizeConfig
-from graspbo.optimize.lift_pool import TestResult
+from graspbo.optimize.lift_pool import attempt_test
 from graspbo.optimize.other_engine import ENGINE_NAMES, OtherEngine
 from graspbo.optimize.robustness import INTERVAL_LEVEL, lift_rate_interval
 from graspbo.outcome import GraspPose
@@ -111,9 +111,7 @@ def cross_check(config: OptimizeConfig, pose: GraspPose) -> CrossCheck:
             return CrossCheck(other.engine, other.description, None, len(attempts),
                               other.reason, [], time.perf_counter() - start, test)
         world = other.world
-        results: list[TestResult] = [
-            world.transport(pose, attempt=attempt) if test == "transport"
-            else world.lift(pose, attempt=attempt) for attempt in attempts]
+        results = [attempt_test(world, pose, attempt, test) for attempt in attempts]
     failures = [result.reason or "failed" for result in results if not result.success]
     return CrossCheck(other.engine, other.description, len(results) - len(failures),
                       len(results), None, failures, time.perf_counter() - start, test)

@@ -17,11 +17,11 @@ import warnings
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
-from typing import Any
+from typing import Any, Protocol
 
 from graspbo.choices import CheckTest
 from graspbo.objective.frames import pose_from_dict
-from graspbo.outcome import LiftResult, TransportResult
+from graspbo.outcome import GraspPose, LiftResult, TransportResult
 from graspbo.workers import checked_workers, spawning_workers
 from graspbo.world import WorldSpec, build_world
 
@@ -29,6 +29,24 @@ from graspbo.world import WorldSpec, build_world
 LiftJob = tuple[dict[str, Any], int]
 #: What a lift job gives: the lift test's result, or the transport test's.
 TestResult = LiftResult | TransportResult
+
+
+class RepeatedLift(Protocol):
+    """Lift (and transport) tests that differ from attempt to attempt (a perturbed world, a
+    real robot)."""
+
+    def lift(self, pose: GraspPose, *, attempt: int = 0) -> LiftResult: ...
+
+    def transport(self, pose: GraspPose, *, attempt: int = 0) -> TransportResult: ...
+
+
+def attempt_test(world: RepeatedLift, pose: GraspPose, attempt: int,
+                 test: CheckTest) -> TestResult:
+    """Attempt ``attempt`` of ``test`` on ``pose`` in ``world``: its lift test, or its
+    transport test (the lift, then the carry)."""
+    if test == "transport":
+        return world.transport(pose, attempt=attempt)
+    return world.lift(pose, attempt=attempt)
 
 _world: Any = None  # the worker's perturbed world (RepeatedLift), built by _start_worker
 _test: CheckTest = "lift"  # what the worker does with a pose: its world's method of that name
@@ -45,7 +63,7 @@ def _lift(job: LiftJob) -> tuple[TestResult, float]:
     """One lift in the worker's world, and its seconds."""
     pose, attempt = job
     start = time.perf_counter()
-    result = getattr(_world, _test)(pose_from_dict(pose), attempt=attempt)
+    result = attempt_test(_world, pose_from_dict(pose), attempt, _test)
     return result, time.perf_counter() - start
 
 

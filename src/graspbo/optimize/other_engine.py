@@ -17,7 +17,7 @@ from graspbo.world import PerturbationSpec, WorldSpec, build_world
 from graspbo.world.spec import ENGINE_NAMES
 
 if TYPE_CHECKING:
-    from graspbo.optimize.robustness import RepeatedLift
+    from graspbo.optimize.lift_pool import RepeatedLift
 
 #: Errors that mean the other engine cannot build a world, never that a grasp failed.
 BUILD_ERRORS = (ObjectNotFoundError, ObjectPlacementError, ValueError, OSError)

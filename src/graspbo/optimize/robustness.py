@@ -21,7 +21,7 @@ import math
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 from scipy import stats
@@ -31,7 +31,13 @@ from graspbo.choices import CheckTest
 from graspbo.executor import Executor
 from graspbo.objective import records_force_closure
 from graspbo.objective.frames import pose_from_dict
-from graspbo.optimize.lift_pool import LiftJob, TestResult, shared_lifts
+from graspbo.optimize.lift_pool import (
+    LiftJob,
+    RepeatedLift,
+    TestResult,
+    attempt_test,
+    shared_lifts,
+)
 from graspbo.optimize.other_engine import ENGINE_NAMES, OtherEngine
 from graspbo.optimize.problem import GraspProblem
 from graspbo.outcome import GraspPose, LiftResult, TransportResult
@@ -45,15 +51,6 @@ ROBUSTNESS_RUN = "robustness"
 DISTINCT_RADIUS = 0.02
 #: Confidence level of the lift-rate intervals the check reports.
 INTERVAL_LEVEL = 0.95
-
-
-class RepeatedLift(Protocol):
-    """Lift (and transport) tests that differ from attempt to attempt (a perturbed world, a
-    real robot)."""
-
-    def lift(self, pose: GraspPose, *, attempt: int = 0) -> LiftResult: ...
-
-    def transport(self, pose: GraspPose, *, attempt: int = 0) -> TransportResult: ...
 
 
 def lift_rate_interval(lifts: int, attempts: int,
@@ -437,8 +434,7 @@ def _lifts(world: RepeatedLift, spec: WorldSpec | None,
         pose, attempt = job
         start = time.perf_counter()
         grasp = pose_from_dict(pose)
-        result: TestResult = (world.transport(grasp, attempt=attempt) if test == "transport"
-                              else world.lift(grasp, attempt=attempt))
+        result = attempt_test(world, grasp, attempt, test)
         return result, time.perf_counter() - start
 
     lifts = [(_pose(trial), attempt) for trial, attempt in jobs]
