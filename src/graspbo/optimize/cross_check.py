@@ -21,7 +21,7 @@ from graspbo.choices import CheckTest
 from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.lift_pool import attempt_test
 from graspbo.optimize.other_engine import ENGINE_NAMES, OtherEngine
-from graspbo.optimize.robustness import INTERVAL_LEVEL, lift_rate_interval
+from graspbo.optimize.robustness import INTERVAL_LEVEL, lift_rate_interval, test_words
 from graspbo.outcome import GraspPose
 
 #: Lifts of a cross-check when the run made no robustness check (its attempts are 0).
@@ -86,7 +86,7 @@ class CrossCheck:
         if self.lifts is None or interval is None:
             return f"not made {where}: {self.reason}"
         low, high = interval
-        verb, rate = ("carried", "carry") if self.test == "transport" else ("lifts", "lift")
+        verb, rate = test_words(self.test)
         return (f"{verb} {self.lifts} of {self.attempts} {where}: {rate} rate "
                 f"{100 * low:.0f}-{100 * high:.0f} % at {100 * INTERVAL_LEVEL:.0f} %")
 

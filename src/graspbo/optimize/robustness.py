@@ -64,6 +64,12 @@ def lift_rate_interval(lifts: int, attempts: int,
     return float(interval.low), float(interval.high)
 
 
+def test_words(test: str | None) -> tuple[str, str]:
+    """How a count of ``test``'s successes reads: ``("carried", "carry")`` for the transport
+    test, ``("lifts", "lift")`` for the lift test (and a record that names none)."""
+    return ("carried", "carry") if test == "transport" else ("lifts", "lift")
+
+
 @dataclass(frozen=True)
 class CandidateRobustness:
     """How one candidate grasp fared: its trial, its y, lifts of attempts, and its lifts of
@@ -106,7 +112,7 @@ class CandidateRobustness:
         ``"carried 4 of 5 (carry rate 28-99 % at 95 %)"``; with the other engine's lifts and
         its name ``other_engine``, ``"...; 5 of 5 in MuJoCo"`` after it."""
         low, high = self.interval
-        verb, rate = ("carried", "carry") if test == "transport" else ("lifts", "lift")
+        verb, rate = test_words(test)
         text = (f"{verb} {self.lifts} of {self.attempts} ({rate} rate {100 * low:.0f}-"
                 f"{100 * high:.0f} % at {100 * INTERVAL_LEVEL:.0f} %)")
         if self.held is not None and self.held != self.lifts:
@@ -473,4 +479,5 @@ __all__ = [
     "describe_perturbation",
     "lift_rate_interval",
     "perturbed_world",
+    "test_words",
 ]
