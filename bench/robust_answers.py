@@ -53,6 +53,7 @@ from graspbo.sim.objects.catalogue import catalogue_names
 from graspbo.world import ENGINES, Engine, RobotSpec
 
 if TYPE_CHECKING:
+    from graspbo.optimize.lift_pool import RepeatedLift
     from graspbo.optimize.other_engine import OtherEngine
     from graspbo.store import RunStore, TrialRecord
 
@@ -135,11 +136,10 @@ def one_run(job: Job) -> AnswerLifts:
     when the check extended the run, the first check's answer too)."""
     from graspbo.grasp import QualityWeights
     from graspbo.objective import records_force_closure
-    from graspbo.objective.frames import pose_from_dict
     from graspbo.optimize import GraspProblem, run_and_check
     from graspbo.optimize.other_engine import OtherEngine
     from graspbo.optimize.robustness import perturbed_world
-    from graspbo.store import RunStore, TrialRecord
+    from graspbo.store import RunStore
 
     config = OptimizeConfig(object=job.object, mode=job.mode, seed=job.seed, robot=job.robot,
                             engine=job.engine,
@@ -168,26 +168,8 @@ def one_run(job: Job) -> AnswerLifts:
 
         def carries(trial: TrialRecord) -> Fresh:
             """The fresh transports of ``trial`` (each stored once)."""
-            if trial.index in tested:
-                return tested[trial.index]
-            if trial.pose is None:
-                return Fresh(0, 0, 0)
-            grasp = pose_from_dict(trial.pose)
-            lifts = carried = unreachable = 0
-            for attempt in FRESH:
-                outcome = world.transport(grasp, attempt=attempt)
-                lifted = outcome.lifted
-                lifts += lifted
-                carried += outcome.success
-                unreachable += outcome.reason == "transport_unreachable"
-                store.append_trial(fresh_run, TrialRecord(
-                    index=len(store.trials(fresh_run)), phase="init", x=trial.x,
-                    y=1.0 if outcome.success else 0.0,
-                    components={"trial": trial.index, "attempt": attempt,
-                                "success": outcome.success, "lifted": lifted,
-                                "reason": outcome.reason, **attempt_figures(outcome)},
-                    pose=trial.pose, failure=outcome.reason))
-            tested[trial.index] = Fresh(lifts, carried, unreachable)
+            if trial.index not in tested:
+                tested[trial.index] = fresh_transports(world, store, fresh_run, trial)
             return tested[trial.index]
 
         closure = any(records_force_closure(t.components) for t in result.trials)
@@ -213,32 +195,43 @@ def one_run(job: Job) -> AnswerLifts:
                            0 if elsewhere is None else elsewhere.carries)
 
 
-def other_transports(other: OtherEngine, store: RunStore, fresh_run: str,
-                     answer: TrialRecord) -> Fresh | None:
-    """The answer's fresh transports (attempts :data:`FRESH`) in the other engine's perturbed
-    world, each stored in ``fresh_run`` with its ``engine``; ``None`` when that world could
-    not be built or the answer has no pose."""
+def fresh_transports(world: RepeatedLift, store: RunStore, fresh_run: str, trial: TrialRecord,
+                     engine: str | None = None) -> Fresh:
+    """The transports of ``trial`` at the fresh attempts :data:`FRESH` in ``world``, each
+    stored in ``fresh_run`` (with ``engine`` when the world is the other engine's); none for a
+    trial without a pose."""
     from graspbo.objective.frames import pose_from_dict
     from graspbo.store import TrialRecord
 
+    if trial.pose is None:
+        return Fresh(0, 0, 0)
+    grasp = pose_from_dict(trial.pose)
     lifts = carried = unreachable = 0
+    for attempt in FRESH:
+        outcome = world.transport(grasp, attempt=attempt)
+        lifts += outcome.lifted
+        carried += outcome.success
+        unreachable += outcome.reason == "transport_unreachable"
+        where = {} if engine is None else {"engine": engine}
+        store.append_trial(fresh_run, TrialRecord(
+            index=len(store.trials(fresh_run)), phase="init", x=trial.x,
+            y=1.0 if outcome.success else 0.0,
+            components={"trial": trial.index, "attempt": attempt, **where,
+                        "success": outcome.success, "lifted": outcome.lifted,
+                        "reason": outcome.reason, **attempt_figures(outcome)},
+            pose=trial.pose, failure=outcome.reason))
+    return Fresh(lifts, carried, unreachable)
+
+
+def other_transports(other: OtherEngine, store: RunStore, fresh_run: str,
+                     answer: TrialRecord) -> Fresh | None:
+    """The answer's fresh transports in the other engine's perturbed world
+    (:func:`fresh_transports`); ``None`` when that world could not be built or the answer has
+    no pose."""
     with other:
         if other.world is None or answer.pose is None:
             return None
-        grasp = pose_from_dict(answer.pose)
-        for attempt in FRESH:
-            outcome = other.world.transport(grasp, attempt=attempt)
-            lifts += outcome.lifted
-            carried += outcome.success
-            unreachable += outcome.reason == "transport_unreachable"
-            store.append_trial(fresh_run, TrialRecord(
-                index=len(store.trials(fresh_run)), phase="init", x=answer.x,
-                y=1.0 if outcome.success else 0.0,
-                components={"trial": answer.index, "attempt": attempt, "engine": other.engine,
-                            "success": outcome.success, "lifted": outcome.lifted,
-                            "reason": outcome.reason, **attempt_figures(outcome)},
-                pose=answer.pose, failure=outcome.reason))
-    return Fresh(lifts, carried, unreachable)
+        return fresh_transports(other.world, store, fresh_run, answer, other.engine)
 
 
 def exact(successes: int, attempts: int) -> str:
