@@ -10,7 +10,9 @@ base) and counts as workbench. The palm is welded to the last link at
 bolts it), and the two do not collide, nor do adjacent links (as in PyBullet); the weld
 holding the free hand's palm at its mocap target is switched off. Every arm joint is a
 position servo of the PyBullet mount's force limit, critically damped; the arm's links are
-gravity compensated as the palm is, so the servos carry the grasp, not the arm's own weight.
+gravity compensated as the palm is, so the servos carry the grasp, not the arm's own weight;
+each joint has a rotor inertia (:data:`ARM_JOINT_ARMATURE`) that keeps its servo stable at the
+step.
 """
 
 from __future__ import annotations
@@ -38,6 +40,15 @@ PEDESTAL_HEIGHT = 0.6
 #: N·m/rad the palm's angular speed grows from 0.02 to 7 rad/s within 0.35 s of closing and the
 #: can is thrown; 10,000 holds): this keeps a factor 3 from that.
 SERVO_FULL_FORCE_ERROR = 0.1
+#: Rotor inertia reflected through each arm joint's gearbox, kg·m² (MuJoCo's joint
+#: ``armature``; the order of a geared arm joint's, and the value MuJoCo Menagerie's Franka
+#: Panda gives every arm joint). The URDF has none, and without it the wrist joint moves only
+#: its link and the hand (0.004 kg·m² for the iiwa with the default hand): its servo's natural
+#: frequency times the 2 ms step is then 1.7, close to the explicit limit of 2, and a grasp
+#: that loads the palm sets the wrist ringing until the object is thrown (measured on a power
+#: drill answer that lifts in MuJoCo with the free hand). With it that product is at most 0.34
+#: on every joint.
+ARM_JOINT_ARMATURE = 0.1
 
 
 def wxyz(rotation: np.ndarray) -> np.ndarray:
@@ -72,6 +83,8 @@ def add_arm(spec: mujoco.MjSpec, arm: ArmSpec, joint_names: tuple[str, ...],
     for body in spec.bodies:
         if body.name.startswith(ARM_PREFIX):
             body.gravcomp = 1.0
+            for joint in body.joints:
+                joint.armature = ARM_JOINT_ARMATURE
             if any(joint.name == ARM_PREFIX + joint_names[-1] for joint in body.joints):
                 flange = body.name
             if body.parent.name.startswith(ARM_PREFIX):
@@ -125,5 +138,5 @@ def put_palm_on_flange(model: mujoco.MjModel, data: mujoco.MjData, flange: int,
     mujoco.mj_kinematics(model, data)
 
 
-__all__ = ["ARM_PREFIX", "PEDESTAL", "add_arm", "arm_scene_model", "flange_id",
-           "put_palm_on_flange", "wxyz"]
+__all__ = ["ARM_JOINT_ARMATURE", "ARM_PREFIX", "PEDESTAL", "add_arm", "arm_scene_model",
+           "flange_id", "put_palm_on_flange", "wxyz"]
