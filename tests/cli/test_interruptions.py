@@ -29,6 +29,13 @@ def digest(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+def interruptible() -> None:
+    """In the child before it starts: Ctrl-C's default action, as a terminal's foreground
+    process has it (a shell starts a background job with SIGINT ignored, its children inherit
+    that, and Python then installs no KeyboardInterrupt)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_resume_arguments_replace_the_name_by_the_resume():
     assert resume_arguments(["optimize", "lego", "--name", "a", "--seed", "2"], "a") == [
         "optimize", "lego", "--seed", "2", "--resume", "a"]
@@ -98,7 +105,7 @@ def test_ctrl_c_says_what_is_stored_and_how_to_continue(tmp_path):
             "--name", "cut", "--no-lift"]
     process = subprocess.Popen([sys.executable, "-m", "graspbo", *args], text=True,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               cwd=tmp_path)
+                               cwd=tmp_path, preexec_fn=interruptible)
     deadline = time.monotonic() + 240
     while _trials(store, "cut") < 2 and time.monotonic() < deadline:
         assert process.poll() is None, process.communicate()
@@ -162,7 +169,8 @@ def test_ctrl_c_of_a_campaign_says_how_to_go_on(tmp_path):
     args = ["campaign", "objects", "--init", "3", "--iterations", "30", "--objects",
             "chips_can", "--mode", "free", "--reps", "1", "--store", str(store)]
     process = subprocess.Popen([sys.executable, "-m", "graspbo", *args], text=True,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path,
+                               preexec_fn=interruptible)
     deadline = time.monotonic() + 240
     while _family_trials(store, "objects-3+30-free") < 2 and time.monotonic() < deadline:
         assert process.poll() is None, process.communicate()
