@@ -52,7 +52,7 @@ def test_every_arm_servo_is_resolved_by_the_step(ycb_dir: Path) -> None:
     with world:
         assert isinstance(world, MujocoExecutor) and isinstance(world.mount, MujocoArmMount)
         pose = top_grasp_pose(world, roll=0.4)  # type: ignore[arg-type]
-        assert world.mount.place(pose, 0.002).infeasible_reason is None
+        assert world.check(pose) is None  # the gate leaves the arm at the grasp
         model, data = world.scene.model, world.scene.data
         mujoco.mj_forward(model, data)
         inertia = reflected_inertia(model, data, world.mount)

@@ -36,9 +36,10 @@ PEDESTAL_HEIGHT = 0.6
 #: Joint error at which an arm servo pushes with its full force, radians: the servo's
 #: stiffness is the force limit over it, 3,000 N·m/rad (PyBullet's position servo pushes at its
 #: limit as soon as it is off target, facts/sim.md 2.1). Stiffer servos are not stable at the
-#: 2 ms step once the fingers load the palm (measured on a chips can top grasp: at 30,000
-#: N·m/rad the palm's angular speed grows from 0.02 to 7 rad/s within 0.35 s of closing and the
-#: can is thrown; 10,000 holds): this keeps a factor 3 from that.
+#: 2 ms step once the fingers load the palm (measured on a chips can top grasp, before the
+#: joints had :data:`ARM_JOINT_ARMATURE`: at 30,000 N·m/rad the palm's angular speed grows from
+#: 0.02 to 7 rad/s within 0.35 s of closing and the can is thrown; 10,000 holds): this keeps a
+#: factor 3 from that.
 SERVO_FULL_FORCE_ERROR = 0.1
 #: Rotor inertia reflected through each arm joint's gearbox, kg·m² (MuJoCo's joint
 #: ``armature``; the order of a geared arm joint's, and the value MuJoCo Menagerie's Franka
