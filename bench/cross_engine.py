@@ -84,6 +84,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--mode", choices=("free", "arm"), default="free")
     parser.add_argument("--lifts", type=int, default=10)
+    parser.add_argument("--objects", nargs="+", choices=OBJECTS, default=list(OBJECTS),
+                        help="the benchmark objects to run (default all five)")
     parser.add_argument("--ycb-dir", default=os.environ.get("GRASPBO_YCB_DIR"))
     parser.add_argument("--no-cross-check", action="store_true",
                         help="runs that check in their own engine only (the answer by its "
@@ -120,7 +122,7 @@ def main(argv: list[str] | None = None) -> None:
     pooled: dict[Engine, list[int]] = {"pybullet": [0, 0], "mujoco": [0, 0]}
     with tempfile.TemporaryDirectory() as directory:
         store = Path(directory) / "runs.db"
-        for obj in OBJECTS:
+        for obj in args.objects:
             for seed in range(args.first_seed, args.first_seed + args.seeds):
                 for engine in ("pybullet", "mujoco"):
                     summary = optimize(obj, engine, seed, store, args.ycb_dir, args.mode,

@@ -53,6 +53,35 @@ def test_bounds_and_centre_agree_between_engines(
     np.testing.assert_allclose(mujoco[1] - mujoco[0], [0.05, 0.05, 0.08], atol=AGREEMENT)
 
 
+#: A 100 x 40 x 30 mm box whose URDF turns its inertial frame 0.6 rad about z against its link.
+TURNED_BOX_URDF = (
+    '<?xml version="1.0"?><robot name="turned_box"><link name="base_link">'
+    '<inertial><origin xyz="0 0 0" rpy="0 0 0.6"/><mass value="0.1"/>'
+    '<inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>'
+    '<collision><geometry><box size="0.1 0.04 0.03"/></geometry></collision></link></robot>')
+
+
+def test_both_engines_turn_the_base_frame_a_urdf_turns_against_its_link(
+        tmp_path: Path) -> None:
+    """PyBullet places a body by its base frame, the URDF's inertial frame: turned 0.6 rad
+    against the link, the box lies turned -0.6 rad in the world, and its bounds are those of a
+    100 x 40 mm rectangle turned by 0.6 rad. MuJoCo places it the same way (it once put the
+    link at the yaw, turning the object 0.6 rad against PyBullet's)."""
+    path = tmp_path / "turned_box.urdf"
+    path.write_text(TURNED_BOX_URDF)
+    c, s = np.cos(0.6), np.sin(0.6)
+    turned = [0.1 * c + 0.04 * s, 0.1 * s + 0.04 * c, 0.03]
+    found = {}
+    for engine in ENGINES:
+        world = build_world(WorldSpec(ObjectSpec(str(path)), engine=engine))
+        found[engine] = world.object_bounds
+        world.close()
+        lower, upper = found[engine]
+        np.testing.assert_allclose(upper - lower, turned, atol=AGREEMENT)
+    for a, b in zip(found["pybullet"], found["mujoco"], strict=True):
+        np.testing.assert_allclose(a, b, atol=AGREEMENT)
+
+
 def test_world_is_an_executor(box_world: Executor) -> None:
     assert isinstance(box_world, Executor)
     assert isinstance(box_world, SurfaceQueries) and isinstance(box_world, Renders)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ElementTree
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -93,6 +93,10 @@ class ObjectParts:
         takes as the centre of mass too.
     friction : float
         Lateral friction coefficient (the URDF's ``<contact>``, else PyBullet's default).
+    inertial_rotation : ndarray, shape (3, 3)
+        Orientation of the URDF's inertial frame in the link frame (its ``rpy``; identity
+        when none is given). PyBullet places a body by this frame (its base frame), so the
+        MuJoCo scene turns the link by its inverse to place the object as PyBullet does.
     """
 
     label: str
@@ -100,6 +104,7 @@ class ObjectParts:
     mass: float
     center: np.ndarray
     friction: float
+    inertial_rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
 
     def surface_points(self) -> np.ndarray:
         """Every part's :meth:`ConvexPart.surface_points`, link frame, shape (m, 3)."""
@@ -191,12 +196,14 @@ def object_parts(model: ObjectModel) -> ObjectParts:
     origin = link.find("inertial/origin")
     center = model.scale * np.array(_floats(None if origin is None else origin.get("xyz"),
                                             (0.0, 0.0, 0.0)))
+    inertial_rotation = rpy_matrix(*_floats(None if origin is None else origin.get("rpy"),
+                                            (0.0, 0.0, 0.0)))
     mass_element = link.find("inertial/mass")
     mass = 1.0 if mass_element is None else float(mass_element.get("value", 1.0))
     friction_element = link.find("contact/lateral_friction")
     friction = (DEFAULT_FRICTION if friction_element is None
                 else float(friction_element.get("value", DEFAULT_FRICTION)))
-    return ObjectParts(model.label, tuple(parts), mass, center, friction)
+    return ObjectParts(model.label, tuple(parts), mass, center, friction, inertial_rotation)
 
 
 __all__ = ["ConvexPart", "ObjectParts", "obj_groups", "object_parts"]

@@ -2,8 +2,9 @@
 or on the arm).
 
 As :class:`graspbo.sim.scene.Scene` does in PyBullet: the object is placed (its box centred at
-the given (x, y), its bottom on the table top, turned by the yaw) and settles while the hand
-waits far above, and the state is saved; every evaluation starts from it again
+the given (x, y), its bottom on the table top, its base frame turned by the yaw: PyBullet's
+base frame is the URDF's inertial frame, which a URDF may turn against the link) and settles
+while the hand waits far above, and the state is saved; every evaluation starts from it again
 (``mj_setState`` of the full integration state, so the same pose always replays the same
 steps). Everything that acts on the scene goes through its methods.
 """
@@ -86,7 +87,9 @@ class MujocoScene(SettledObject):
         self.hand_spec = hand
         self.physics = physics
         self.table_spec = table
-        rotation = yaw_matrix(object_yaw)
+        # PyBullet turns the object's base frame (the URDF's inertial frame) by the yaw:
+        # the link is turned so that this frame has it here too
+        rotation = yaw_matrix(object_yaw) @ parts.inertial_rotation.T
         points = parts.surface_points() @ rotation.T
         low, high = points.min(axis=0), points.max(axis=0)
         position = np.array([object_xy[0] - (low[0] + high[0]) / 2.0,
