@@ -53,20 +53,23 @@ def test_bounds_and_centre_agree_between_engines(
     np.testing.assert_allclose(mujoco[1] - mujoco[0], [0.05, 0.05, 0.08], atol=AGREEMENT)
 
 
-#: A 100 x 40 x 30 mm box whose URDF turns its inertial frame 0.6 rad about z against its link.
+#: A 100 x 40 x 30 mm box 30 mm off its link's origin, whose URDF turns its inertial frame
+#: (centre of mass at 10, 5, 0 mm) 0.6 rad about z against the link.
 TURNED_BOX_URDF = (
     '<?xml version="1.0"?><robot name="turned_box"><link name="base_link">'
-    '<inertial><origin xyz="0 0 0" rpy="0 0 0.6"/><mass value="0.1"/>'
+    '<inertial><origin xyz="0.01 0.005 0" rpy="0 0 0.6"/><mass value="0.1"/>'
     '<inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>'
-    '<collision><geometry><box size="0.1 0.04 0.03"/></geometry></collision></link></robot>')
+    '<collision><origin xyz="0.03 0 0"/><geometry><box size="0.1 0.04 0.03"/></geometry>'
+    '</collision></link></robot>')
 
 
-def test_both_engines_turn_the_base_frame_a_urdf_turns_against_its_link(
+def test_both_engines_place_an_object_whose_urdf_turns_its_inertial_frame_alike(
         tmp_path: Path) -> None:
     """PyBullet places a body by its base frame, the URDF's inertial frame: turned 0.6 rad
-    against the link, the box lies turned -0.6 rad in the world, and its bounds are those of a
-    100 x 40 mm rectangle turned by 0.6 rad. MuJoCo places it the same way (it once put the
-    link at the yaw, turning the object 0.6 rad against PyBullet's)."""
+    against the link, the box lies turned -0.6 rad in the world, its bounds those of a 100 x
+    40 mm rectangle turned by 0.6 rad, and the turn about the centre of mass after the box was
+    centred leaves it 12 mm off centre. MuJoCo places it the same way (it once put the link at
+    the yaw, the object turned 0.6 rad against PyBullet's, and centred its box)."""
     path = tmp_path / "turned_box.urdf"
     path.write_text(TURNED_BOX_URDF)
     c, s = np.cos(0.6), np.sin(0.6)

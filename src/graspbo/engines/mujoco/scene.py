@@ -49,6 +49,28 @@ def mujoco_quaternion(xyzw: np.ndarray) -> np.ndarray:
     return np.array([w, x, y, z])
 
 
+def placement(parts: ObjectParts, xy: tuple[float, float], yaw: float,
+              table_top: float) -> tuple[np.ndarray, np.ndarray]:
+    """Where the object's link frame goes before it settles, as PyBullet places it
+    (:func:`graspbo.sim.world.place_object`): its position and rotation matrix.
+
+    PyBullet loads the link at ``yaw``, centres the box its collision shape reports at ``xy``
+    and then sets its base frame, the URDF's inertial frame, to ``yaw``: the object turns
+    about its centre of mass by the inverse of the inertial frame's rotation against the link
+    (:attr:`ObjectParts.inertial_rotation`, identity in most URDFs). The centre of that box is
+    the centre of the link-frame box of the parts turned with the link (Bullet keeps a box's
+    centre when it bounds a turned box). The bottom is put on the table top.
+    """
+    turn = yaw_matrix(yaw)
+    rotation = turn @ parts.inertial_rotation.T
+    points = parts.surface_points()
+    box_center = (points.min(axis=0) + points.max(axis=0)) / 2.0
+    # the box centred, then the turn about the centre of mass (nothing with no turn)
+    position = -(turn @ box_center) + (turn @ parts.center - rotation @ parts.center)
+    low = (points @ rotation.T)[:, 2].min()
+    return np.array([xy[0] + position[0], xy[1] + position[1], table_top - low]), rotation
+
+
 class MujocoScene(SettledObject):
     """The table, the object resting on it and the free hand, in one MuJoCo model.
 
@@ -87,14 +109,7 @@ class MujocoScene(SettledObject):
         self.hand_spec = hand
         self.physics = physics
         self.table_spec = table
-        # PyBullet turns the object's base frame (the URDF's inertial frame) by the yaw:
-        # the link is turned so that this frame has it here too
-        rotation = yaw_matrix(object_yaw) @ parts.inertial_rotation.T
-        points = parts.surface_points() @ rotation.T
-        low, high = points.min(axis=0), points.max(axis=0)
-        position = np.array([object_xy[0] - (low[0] + high[0]) / 2.0,
-                             object_xy[1] - (low[1] + high[1]) / 2.0,
-                             table.top_height - low[2]])
+        position, rotation = placement(parts, object_xy, object_yaw, table.top_height)
         park = np.array([object_xy[0], object_xy[1], table.top_height + PARK_HEIGHT])
         text = scene_mjcf(hand, tactile, parts, table, physics, position, rotation, park)
         self.model = (mujoco.MjModel.from_xml_string(text) if arm is None
@@ -324,4 +339,4 @@ class MujocoScene(SettledObject):
         return np.where(distances <= reach, distances, np.inf)
 
 
-__all__ = ["STATE", "MujocoScene", "mujoco_quaternion"]
+__all__ = ["STATE", "MujocoScene", "mujoco_quaternion", "placement"]
