@@ -12,6 +12,7 @@ from graspbo.executor import Executor, Renders, SurfaceQueries
 from graspbo.grasp.metrics import force_closure
 from graspbo.outcome import GraspPose
 from graspbo.sim.executor import top_grasp_pose
+from graspbo.sim.scene import BOUNDS_RAYS
 from graspbo.world import ObjectSpec, WorldSpec, build_world
 
 ENGINES = ("pybullet", "mujoco")
@@ -83,6 +84,43 @@ def test_both_engines_place_an_object_whose_urdf_turns_its_inertial_frame_alike(
         np.testing.assert_allclose(upper - lower, turned, atol=AGREEMENT)
     for a, b in zip(found["pybullet"], found["mujoco"], strict=True):
         np.testing.assert_allclose(a, b, atol=AGREEMENT)
+
+
+#: An L of two boxes: a 100 x 20 mm bar and a 20 x 60 mm bar on its end, 30 mm tall.
+L_URDF = (
+    '<?xml version="1.0"?><robot name="l_shape"><link name="base_link">'
+    '<inertial><origin xyz="0 0 0"/><mass value="0.1"/>'
+    '<inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>'
+    '<collision><geometry><box size="0.1 0.02 0.03"/></geometry></collision>'
+    '<collision><origin xyz="0.04 0.04 0"/><geometry><box size="0.02 0.06 0.03"/></geometry>'
+    '</collision></link></robot>')
+
+
+def test_both_engines_place_a_turned_object_alike(tmp_path: Path) -> None:
+    """Placed turned by 0.5 rad, PyBullet centres the turned box of the link-frame box, not
+    the turned object's own box, which an L does not share: its link-frame box (x -50..50,
+    y -10..70 mm) has its centre turned onto the origin. Both engines' bounds are that L's
+    (MuJoCo's exact; PyBullet's ray box may keep one ray step more on a side). MuJoCo once
+    centred the L's own box."""
+    path = tmp_path / "l_shape.urdf"
+    path.write_text(L_URDF)
+    yaw = 0.5
+    corners = np.array([[x, y] for x in (-0.05, 0.05) for y in (-0.01, 0.01)]
+                       + [[x, y] for x in (0.03, 0.05) for y in (0.01, 0.07)])
+    turn = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
+    placed = (corners - [0.0, 0.03]) @ turn.T
+    expected_lower, expected_upper = placed.min(axis=0), placed.max(axis=0)
+    for engine in ENGINES:
+        world = build_world(WorldSpec(ObjectSpec(str(path), placement=(0.0, 0.0, yaw)),
+                                      engine=engine))
+        lower, upper = (bound[:2] for bound in world.object_bounds)
+        world.close()
+        ray_step = np.ptp(placed, axis=0) / (BOUNDS_RAYS - 1)
+        slack = AGREEMENT + (ray_step if engine == "pybullet" else 0.0)
+        assert np.all(lower <= expected_lower + AGREEMENT), (engine, lower)
+        assert np.all(upper >= expected_upper - AGREEMENT), (engine, upper)
+        assert np.all(lower >= expected_lower - slack), (engine, lower)
+        assert np.all(upper <= expected_upper + slack), (engine, upper)
 
 
 def test_world_is_an_executor(box_world: Executor) -> None:
