@@ -14,19 +14,23 @@ from graspbo.optimize import EvaluatedPoint, GraspProblem, OptimizeConfig
 
 SOURCE_ROOT = Path(__file__).resolve().parents[2] / "src" / "graspbo"
 
-#: The code that defines a grasp problem's values: hashed into the dense search's cache key.
-PROBLEM_CODE = ("sim", "objective", "grasp", "outcome.py")
+#: The code that defines a grasp problem's values: hashed into the benchmarks' cache keys. The
+#: MuJoCo engine, the world factory and the robot descriptions are part of it (a6bc703 moved
+#: MuJoCo's drill and left this hash, then without them, unchanged).
+PROBLEM_CODE = ("sim", "engines", "world", "robots", "objective", "grasp", "outcome.py")
 #: The Q_m weights every benchmarked search is scored with: the paper's w2 = 1 (Q_eps alone),
 #: given explicitly so no strategy's default weights enter the comparison.
 BENCH_WEIGHTS = (0.0, 1.0, 0.0, 0.0)
 
 
 def code_hash(parts: tuple[str, ...] = PROBLEM_CODE, root: Path = SOURCE_ROOT) -> str:
-    """SHA-256 (hex, 12 digits) of the Python sources under ``root / part`` for each part."""
+    """SHA-256 (hex, 12 digits) of the Python sources and robot descriptions (``.toml``) under
+    ``root / part`` for each part."""
     digest = hashlib.sha256()
     for part in parts:
         path = root / part
-        files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
+        files = (sorted(file for file in path.rglob("*") if file.suffix in (".py", ".toml"))
+                 if path.is_dir() else [path])
         for file in files:
             digest.update(str(file.relative_to(root)).encode())
             digest.update(file.read_bytes())

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from grasp_peers.problems import code_hash
+from grasp_peers.problems import PROBLEM_CODE, code_hash
 from grasp_peers.runner import RunCache, RunResult
 from grasp_peers.stats import curve_band, difference_interval, mean_interval
 
@@ -72,3 +72,17 @@ def test_code_hash_follows_the_sources(tmp_path):
     assert code_hash(("pkg",), tmp_path) == before
     source.write_text("x = 2\n")
     assert code_hash(("pkg",), tmp_path) != before
+
+
+def test_code_hash_follows_the_robot_descriptions_and_the_engines(tmp_path):
+    """A robot description (``.toml``) is part of the problem; the MuJoCo engine's code too."""
+    (tmp_path / "pkg").mkdir()
+    description = tmp_path / "pkg" / "hand.toml"
+    description.write_text("stiffness = 1.0\n")
+    before = code_hash(("pkg",), tmp_path)
+    description.write_text("stiffness = 2.0\n")
+    changed = code_hash(("pkg",), tmp_path)
+    assert changed != before
+    (tmp_path / "pkg" / "notes.txt").write_text("not code\n")
+    assert code_hash(("pkg",), tmp_path) == changed
+    assert {"engines", "world", "robots"} <= set(PROBLEM_CODE)
