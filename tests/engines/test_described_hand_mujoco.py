@@ -211,6 +211,38 @@ def test_panda_pinches_and_lifts_the_lego_in_mujoco_as_in_pybullet() -> None:
                                outcomes["pybullet"][1].joint_angles, atol=2e-3)
 
 
+#: Palm +z along world +x (a quarter turn about y): the hand comes at an object from its -x side,
+#: the fingers sliding along world y.
+SIDE = np.array([0.0, np.sqrt(0.5), 0.0, np.sqrt(0.5)])
+
+
+@pytest.mark.parametrize("depth", [0.0, 0.01])
+def test_a_panda_started_in_a_box_pushes_it_out_as_in_pybullet(tmp_path: Path,
+                                                               depth: float) -> None:
+    """A free Panda whose palm frame is ``depth`` inside a 100 g box's face (the hand's body
+    in the box, n_j = 1): PyBullet pushes the box out of the palm and the fingers close on it
+    and lift it; so does MuJoCo, the box moved as far to 5 mm. (At the stiff contact from the
+    first step MuJoCo flung the box: 29 cm at the face, lost from 10 mm in.)"""
+    urdf = _box_urdf(tmp_path, (0.06, 0.05, 0.1))
+    moved = {}
+    for engine in ("pybullet", "mujoco"):
+        world = build_world(WorldSpec(ObjectSpec(str(urdf)), RobotSpec(name="panda", mount="free"),
+                                      engine=engine))
+        try:
+            lower, upper = world.object_bounds
+            centre = (lower + upper) / 2.0
+            pose = GraspPose(position=np.array([lower[0] + depth, centre[1], centre[2]]),
+                             orientation=SIDE)
+            outcome = world.execute(pose, lift=True)
+        finally:
+            world.close()
+        assert outcome.feasible and outcome.failure is None, (engine, outcome.failure)
+        assert outcome.colliding_links, engine
+        assert outcome.lift is not None and outcome.lift.success, (engine, outcome.lift)
+        moved[engine] = outcome.object_displacement
+    assert moved["mujoco"] == pytest.approx(moved["pybullet"], abs=0.005)
+
+
 @pytest.mark.parametrize("hand", [PANDA, PR2], ids=["panda", "pr2-gripper"])
 def test_metric_references_of_a_one_joint_finger_hand(hand: DescribedHand) -> None:
     """Finger 0 of both grippers has one joint: its single-contact Jacobian is one column,

@@ -29,10 +29,12 @@ def set_law(scene: MujocoScene, law: ClosingLaw) -> None:
 
 
 def command(scene: MujocoScene, law: ClosingLaw, t: float) -> None:
-    """Set the closure command for time ``t`` after the closing started."""
+    """Set the closure command for time ``t`` after the closing started, and the hand's
+    contacts with the object for that time (:meth:`MujocoScene.ease_hand_contacts`)."""
     duration = law.closing_duration
     s = 1.0 if duration <= 0.0 else min(max(t / duration, 0.0), 1.0)
     scene.data.ctrl[scene.hand_actuators] = s
+    scene.ease_hand_contacts(t)
 
 
 def close_hand(scene: MujocoScene, law: ClosingLaw, settings: ClosingSettings) -> float:

@@ -53,6 +53,17 @@ from graspbo.transforms import matrix_to_quaternion
 #: Time constant of a described hand's contacts with the object, seconds (see
 #: :func:`scene_mjcf`).
 DESCRIBED_CONTACT_TIME_CONSTANT = STIFF_TIME_CONSTANT
+#: Time constant a described hand's contacts with the object start each closing from, seconds:
+#: MuJoCo's default. A free hand's pose may start with the palm or a finger in the object (such
+#: links are only counted, ``n_j``, as the paper counts them), and at the stiff constant MuJoCo
+#: pushes them apart within milliseconds: a Panda palm at a 100 g box's face flung it 29 cm where
+#: PyBullet moved it 8 mm. The contacts stiffen from this constant to
+#: :data:`DESCRIBED_CONTACT_TIME_CONSTANT` over :data:`OVERLAP_EASE_TIME`
+#: (:meth:`graspbo.engines.mujoco.scene.MujocoScene.ease_hand_contacts`).
+OVERLAP_TIME_CONSTANT = 0.02
+#: Seconds after the closing starts over which a described hand's contacts stiffen: five of
+#: the starting time constants, over which MuJoCo resolves an overlap.
+OVERLAP_EASE_TIME = 0.1
 
 
 @dataclass(frozen=True)
@@ -311,6 +322,8 @@ __all__ = [
     "HAND_GROUP",
     "OBJECT",
     "OBJECT_GROUP",
+    "OVERLAP_EASE_TIME",
+    "OVERLAP_TIME_CONSTANT",
     "PALM",
     "PALM_TARGET",
     "STIFF_TIME_CONSTANT",

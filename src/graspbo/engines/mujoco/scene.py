@@ -16,8 +16,11 @@ import numpy as np
 
 from graspbo.engines.mujoco.arm_model import arm_scene_model, flange_id, put_palm_on_flange
 from graspbo.engines.mujoco.mjcf import (
+    DESCRIBED_CONTACT_TIME_CONSTANT,
     OBJECT,
     OBJECT_GROUP,
+    OVERLAP_EASE_TIME,
+    OVERLAP_TIME_CONSTANT,
     PALM,
     PALM_TARGET,
     MujocoPhysics,
@@ -27,6 +30,7 @@ from graspbo.engines.mujoco.parts import ObjectParts
 from graspbo.sim.arm.robot import ArmSpec
 from graspbo.sim.engine_scene import SettledObject
 from graspbo.sim.hand.model import HandModel
+from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.objects import ObjectPlacementError
 from graspbo.sim.scene import PARK_HEIGHT
 from graspbo.sim.tactile import TactileSpec
@@ -139,6 +143,10 @@ class MujocoScene(SettledObject):
         self.table_geom = model.geom("table").id
         self.object_geoms = frozenset(int(g) for g in np.flatnonzero(
             model.geom_bodyid == self.object_body))
+        #: The object's geoms whose contacts with a described hand stiffen as the hand closes
+        #: (:meth:`ease_hand_contacts`); none for the paper's hand.
+        self._eased_geoms = (np.array([], dtype=int) if isinstance(spec, HandSpec)
+                             else np.array(sorted(self.object_geoms)))
         self.joint_ids = np.array([model.joint(n).id for n in spec.joint_names])
         #: Body of each hand link (the child of hand joint ``j``).
         self.link_bodies = [int(model.jnt_bodyid[j]) for j in self.joint_ids]
@@ -205,6 +213,19 @@ class MujocoScene(SettledObject):
         """Teleport the finger joints to ``angles`` at rest."""
         self.data.qpos[self.joint_qpos] = angles
         self.data.qvel[self.joint_dofs] = 0.0
+
+    def ease_hand_contacts(self, t: float) -> None:
+        """Set a described hand's contacts with the object for time ``t`` after the closing
+        started: their time constant goes from MuJoCo's default
+        (:data:`~graspbo.engines.mujoco.mjcf.OVERLAP_TIME_CONSTANT`) to the stiff one over
+        :data:`~graspbo.engines.mujoco.mjcf.OVERLAP_EASE_TIME`, so a pose that starts in the
+        object is pushed out of it as gently as PyBullet does, and the closed grip is stiff
+        (the object's geoms set the parameters of their contacts with the hand). The paper's
+        hand keeps MuJoCo's default throughout."""
+        share = min(max(t / OVERLAP_EASE_TIME, 0.0), 1.0)
+        self.model.geom_solref[self._eased_geoms, 0] = (
+            OVERLAP_TIME_CONSTANT + share * (DESCRIBED_CONTACT_TIME_CONSTANT
+                                             - OVERLAP_TIME_CONSTANT))
 
     def joint_angles(self) -> np.ndarray:
         """Finger joint angles, radians, shape (n_joints,)."""
