@@ -274,6 +274,13 @@ def table_mjcf(table: TableSpec) -> str:
             'rgba="0.75 0.7 0.6 1"/>')
 
 
+def hand_contact_time_constant(hand: HandModel) -> float | None:
+    """The time constant of ``hand``'s contacts with the object once it has closed, seconds:
+    :data:`DESCRIBED_CONTACT_TIME_CONSTANT` for a described hand (:func:`scene_mjcf`),
+    ``None`` (MuJoCo's default) for the paper's hand."""
+    return None if isinstance(hand, HandSpec) else DESCRIBED_CONTACT_TIME_CONSTANT
+
+
 def scene_mjcf(hand: HandModel, tactile: TactileSpec, parts: ObjectParts, table: TableSpec,
                physics: MujocoPhysics, object_position: np.ndarray, object_rotation: np.ndarray,
                palm_position: np.ndarray) -> str:
@@ -287,13 +294,11 @@ def scene_mjcf(hand: HandModel, tactile: TactileSpec, parts: ObjectParts, table:
     """
     if isinstance(hand, HandSpec):
         hand_assets, hand_body = "", hand_mjcf(hand, tactile, palm_position)
-        solref = None
     else:
         hand_assets, hand_body = described_hand_mjcf(hand, tactile, palm_position)
-        solref = DESCRIBED_CONTACT_TIME_CONSTANT
     assets, body = object_mjcf(parts, object_inertia(parts),
                                parts.friction * hand.lateral_friction, object_position,
-                               object_rotation, solref)
+                               object_rotation, hand_contact_time_constant(hand))
     assets += hand_assets
     table_friction = parts.friction * table.lateral_friction
     pairs = "".join(f'<pair geom1="table" geom2="{OBJECT}_{i}" '
@@ -332,6 +337,7 @@ __all__ = [
     "MujocoPhysics",
     "actuators_mjcf",
     "closure_gains",
+    "hand_contact_time_constant",
     "hand_mjcf",
     "object_inertia",
     "object_mjcf",

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ElementTree
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -104,7 +104,7 @@ class ObjectParts:
     mass: float
     center: np.ndarray
     friction: float
-    inertial_rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    inertial_rotation: np.ndarray
 
     def surface_points(self) -> np.ndarray:
         """Every part's :meth:`ConvexPart.surface_points`, link frame, shape (m, 3)."""

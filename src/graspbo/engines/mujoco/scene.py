@@ -16,7 +16,6 @@ import numpy as np
 
 from graspbo.engines.mujoco.arm_model import arm_scene_model, flange_id, put_palm_on_flange
 from graspbo.engines.mujoco.mjcf import (
-    DESCRIBED_CONTACT_TIME_CONSTANT,
     OBJECT,
     OBJECT_GROUP,
     OVERLAP_EASE_TIME,
@@ -24,13 +23,13 @@ from graspbo.engines.mujoco.mjcf import (
     PALM,
     PALM_TARGET,
     MujocoPhysics,
+    hand_contact_time_constant,
     scene_mjcf,
 )
 from graspbo.engines.mujoco.parts import ObjectParts
 from graspbo.sim.arm.robot import ArmSpec
 from graspbo.sim.engine_scene import SettledObject
 from graspbo.sim.hand.model import HandModel
-from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.objects import ObjectPlacementError
 from graspbo.sim.scene import PARK_HEIGHT
 from graspbo.sim.tactile import TactileSpec
@@ -143,10 +142,10 @@ class MujocoScene(SettledObject):
         self.table_geom = model.geom("table").id
         self.object_geoms = frozenset(int(g) for g in np.flatnonzero(
             model.geom_bodyid == self.object_body))
-        #: The object's geoms whose contacts with a described hand stiffen as the hand closes
-        #: (:meth:`ease_hand_contacts`); none for the paper's hand.
-        self._eased_geoms = (np.array([], dtype=int) if isinstance(spec, HandSpec)
-                             else np.array(sorted(self.object_geoms)))
+        self._object_geom_ids = np.array(sorted(self.object_geoms))
+        #: The time constant the hand's contacts with the object stiffen to as it closes
+        #: (:meth:`ease_hand_contacts`); ``None``: the paper's hand, MuJoCo's default throughout.
+        self._closed_contact_time = hand_contact_time_constant(spec)
         self.joint_ids = np.array([model.joint(n).id for n in spec.joint_names])
         #: Body of each hand link (the child of hand joint ``j``).
         self.link_bodies = [int(model.jnt_bodyid[j]) for j in self.joint_ids]
@@ -190,8 +189,8 @@ class MujocoScene(SettledObject):
         """Set the object's lateral friction coefficient (kept until set again): its contacts
         with the hand and the table take its product with theirs, as in PyBullet."""
         coefficient = self._friction = float(coefficient)
-        geoms = sorted(self.object_geoms)
-        self.model.geom_friction[geoms, 0] = coefficient * self.hand_spec.lateral_friction
+        self.model.geom_friction[self._object_geom_ids, 0] = (coefficient
+                                                              * self.hand_spec.lateral_friction)
         self.model.pair_friction[:, :2] = coefficient * self.table_spec.lateral_friction
 
     def object_position(self) -> np.ndarray:
@@ -222,10 +221,11 @@ class MujocoScene(SettledObject):
         object is pushed out of it as gently as PyBullet does, and the closed grip is stiff
         (the object's geoms set the parameters of their contacts with the hand). The paper's
         hand keeps MuJoCo's default throughout."""
+        if self._closed_contact_time is None:
+            return
         share = min(max(t / OVERLAP_EASE_TIME, 0.0), 1.0)
-        self.model.geom_solref[self._eased_geoms, 0] = (
-            OVERLAP_TIME_CONSTANT + share * (DESCRIBED_CONTACT_TIME_CONSTANT
-                                             - OVERLAP_TIME_CONSTANT))
+        self.model.geom_solref[self._object_geom_ids, 0] = (
+            OVERLAP_TIME_CONSTANT + share * (self._closed_contact_time - OVERLAP_TIME_CONSTANT))
 
     def joint_angles(self) -> np.ndarray:
         """Finger joint angles, radians, shape (n_joints,)."""
