@@ -14,8 +14,8 @@ number of trials any budget and check allows. A run of fewer trials is that run'
 of these searches depends on its budget), so for every budget in :data:`BUDGETS` and every check
 size in :data:`ATTEMPTS` the run's answer is made from its prefix: the best-y trial without a
 check, else the check's answer (:func:`graspbo.optimize.robustness.candidates` and the same rule
-as :func:`~graspbo.optimize.robustness.check_robustness`: most lifts, then the higher y) over
-check attempts ``1..attempts``. A lift depends only on its pose and attempt, so each
+as :func:`~graspbo.optimize.robustness.check_robustness`: a pose that starts clear of the object
+first, then most lifts, then the higher y) over check attempts ``1..attempts``. A lift depends only on its pose and attempt, so each
 ``(trial, attempt)`` is lifted once per run and shared by the checks that need it.
 
 Each answer is then lifted in 5 fresh perturbed placements (attempts 101-105, which no check
@@ -60,7 +60,13 @@ from graspbo.objective import records_force_closure
 from graspbo.objective.frames import pose_from_dict, pose_to_dict
 from graspbo.optimize import GraspProblem, OptimizeConfig, run_loop
 from graspbo.optimize.budget import CANDIDATES, CHECK_SHARE, check_attempts
-from graspbo.optimize.robustness import candidates, perturbed_world
+from graspbo.optimize.robustness import (
+    CandidateRobustness,
+    candidates,
+    choose_answer,
+    colliding_links,
+    perturbed_world,
+)
 from graspbo.store import RunStore, TrialRecord
 from peers import OPTIMIZERS
 from peers.gated import RejectionGate
@@ -203,7 +209,8 @@ class Lifts:
 def checked_answer(problem: GraspProblem, lifts: Lifts, trials: list[TrialRecord],
                    attempts: int) -> tuple[TrialRecord | None, int]:
     """The answer of ``trials`` and its check lifts: the best-y trial without a check, else
-    the candidate lifting most often in attempts ``1..attempts`` (ties: the higher y)."""
+    the check's answer (:func:`~graspbo.optimize.robustness.choose_answer`) over its lifts in
+    attempts ``1..attempts``."""
     if not trials:
         return None, 0
     if attempts == 0:
@@ -211,9 +218,12 @@ def checked_answer(problem: GraspProblem, lifts: Lifts, trials: list[TrialRecord
     chosen = candidates(problem, trials, CANDIDATES)
     if not chosen:
         return max(trials, key=lambda t: (t.y, -t.index)), 0
-    scored = [(lifts.count(t, range(1, attempts + 1)), t.y, -t.index, t) for t in chosen]
-    best = max(scored, key=lambda s: s[:3])
-    return best[3], best[0]
+    results = [CandidateRobustness(t.index, t.y, lifts.count(t, range(1, attempts + 1)),
+                                   attempts, colliding_links=colliding_links(t.components))
+               for t in chosen]
+    best = choose_answer(results)
+    assert best is not None
+    return next(t for t in chosen if t.index == best.trial), best.lifts
 
 
 def one_run(job: Job) -> RunResult:

@@ -45,7 +45,12 @@ from graspbo.experiments.results import mean_ci
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize.lift_pool import attempt_test
 from graspbo.optimize.other_engine import ENGINE_NAMES, other_world
-from graspbo.optimize.robustness import CandidateRobustness, choose_answer, lift_rate_interval
+from graspbo.optimize.robustness import (
+    CandidateRobustness,
+    choose_answer,
+    colliding_links,
+    lift_rate_interval,
+)
 from graspbo.sim.perturbed import PerturbedExecutor
 from graspbo.store import ReadOnlyRunStore
 from graspbo.world import Engine, ObjectSpec, PerturbationSpec, RobotSpec, WorldSpec, build_world
@@ -98,8 +103,9 @@ def one_run(obj: str, seed: int, mode: str, engine: Engine, ycb_dir: str | None,
         results = [CandidateRobustness(
             index, trials[index].y, lifts, len(CHECK_ATTEMPTS),
             sum(attempt_test(elsewhere, poses[index], a, check).success for a in CHECK_ATTEMPTS),
-            len(CHECK_ATTEMPTS)) for index, lifts in own.items()]
-        picks = {"own": max(results, key=lambda c: (c.lifts, c.y)).trial,
+            len(CHECK_ATTEMPTS), colliding_links=colliding_links(trials[index].components))
+            for index, lifts in own.items()]
+        picks = {"own": max(results, key=lambda c: (c.clear, c.lifts, c.y)).trial,
                  "both": choose_answer(results).trial}  # type: ignore[union-attr]
         fresh = {}
         for rule, index in picks.items():

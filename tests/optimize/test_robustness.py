@@ -221,6 +221,41 @@ def test_the_answer_holds_in_both_engines_and_is_rebuilt_from_the_store(
     assert answer.headline().endswith("; 3 of 3 in MuJoCo")
 
 
+def test_a_grasp_that_starts_clear_of_the_object_is_the_answer_before_one_inside_it(
+        tmp_path, problem, analytic_executor) -> None:
+    from graspbo.cli.run_summary import answer_text
+    from graspbo.optimize.answer import run_answer, stored_check
+
+    clear, inside = _two_grasps(problem)[1], _two_grasps(problem)[0]
+    inside = TrialRecord(**{**inside.as_dict(), "x": inside.x,
+                            "components": {"Q_f": 1.0, "n_j": 2}})
+    # the grasp that starts with two links in the object lifts every time, the clear one once
+    lifts = iter([False, True, False])
+    analytic_executor.lift = lambda pose: LiftResult(
+        success=(held := np.allclose(pose.position, inside.pose["position"]) or next(lifts)),
+        rise=0.1 if held else 0.0, slip=0.0, reason=None if held else "dropped")
+    with RunStore(tmp_path / "runs.db") as store:
+        store.create_run("r", {"kind": "optimize"}, 0)
+        for trial in (inside, clear):
+            store.append_trial("r", trial)
+        report = check_robustness(problem, store, "r", [inside, clear], count=2, attempts=3)
+        rebuilt = stored_check(store, "r")
+        answer = run_answer(store, "r")
+        alone = check_robustness(problem, store, "r", [inside], count=1, attempts=3,
+                                 finish=False)
+    assert [(c.trial, c.lifts, c.clear) for c in report.candidates] == [(1, 1, True),
+                                                                       (0, 3, False)]
+    assert report.answer is not None and report.answer.trial == 1
+    assert rebuilt == report and answer.trial.index == 1
+    assert report.as_dict()["candidates"][1]["colliding_links"] == 2
+    assert "colliding_links" not in report.as_dict()["candidates"][0]
+    assert "starts with" not in answer_text(answer.as_dict())
+    # with no clear candidate the answer starts inside the object, and says so
+    assert alone.answer is not None and alone.answer.trial == 0
+    assert alone.summary().startswith("trial #0 lifts 3 of 3 (lift rate 29-100 % at 95 %) under")
+    assert alone.summary().endswith("; starts with 2 hand links in the object")
+
+
 def test_the_run_engines_lifts_break_a_tie_in_both(tmp_path, problem, analytic_executor) -> None:
     from graspbo.optimize.other_engine import OtherEngine
 
@@ -232,7 +267,7 @@ def test_the_run_engines_lifts_break_a_tie_in_both(tmp_path, problem, analytic_e
         store.create_run("r", {"kind": "optimize"}, 0)
         report = check_robustness(problem, store, "r", trials, count=2, attempts=3, other=other)
     assert report.answer is not None and report.answer.trial == 0
-    assert [c.rank for c in report.candidates] == [(3, 3, 3, 0.9), (3, 0, 0, 0.5)]
+    assert [c.rank for c in report.candidates] == [(True, 3, 3, 3, 0.9), (True, 3, 0, 0, 0.5)]
 
 
 def test_a_check_lifts_in_its_own_engine_only_when_the_other_cannot(

@@ -1,7 +1,8 @@
 """A run's answer: the grasp a user should execute, and how it was chosen.
 
 With a robustness check (:mod:`graspbo.optimize.robustness`) the answer is the candidate that
-lifted most often in the perturbed world (ties: the higher y); without one (a run made with
+lifted most often in the perturbed world (ties: the higher y), one that starts clear of the
+object ahead of any that starts inside it; without one (a run made with
 ``--robustness 0``, a study of the service, a check not yet finished) it is the best-y trial,
 and says so. Both the end of ``graspbo optimize`` and every reader of a store (``graspbo runs
 best``, the dashboard, the service) build it here, so they cannot disagree: the check's answer
@@ -22,6 +23,7 @@ from graspbo.optimize.robustness import (
     CandidateRobustness,
     RobustnessReport,
     choose_answer,
+    colliding_links,
 )
 from graspbo.optimize.summary_record import AnswerRecord
 from graspbo.store import RunNotFoundError, RunReader, TrialRecord, best_trial
@@ -111,7 +113,8 @@ class RunAnswer:
         ``source``, ``trial``, ``phase``, ``y``, ``pose`` (``position``, ``quaternion`` x, y, z,
         w, ``params``), ``lifts``, ``attempts``, ``lift_rate_interval``, ``perturbation``,
         ``note``, ``test``, the lifts in the other engine (``other_engine``, ``other_lifts``,
-        ``other_attempts``, ``other_lift_rate_interval``; ``None`` without them) and
+        ``other_attempts``, ``other_lift_rate_interval``; ``None`` without them), the hand links
+        its pose starts with in the object (``colliding_links``, ``None`` without a check) and
         ``best_y`` (``trial``, ``y``, ``phase`` of the best-y trial)."""
         pose = self.trial.pose or {}
         check = self.check
@@ -133,6 +136,7 @@ class RunAnswer:
             "other_lifts": None if other is None or check is None else check.other_lifts,
             "other_attempts": None if other is None or check is None else check.other_attempts,
             "other_lift_rate_interval": None if other is None else list(other),
+            "colliding_links": None if check is None else check.colliding_links,
             "best_y": {"trial": self.best.index, "y": self.best.y, "phase": self.best.phase},
         }
 
@@ -175,14 +179,15 @@ def stored_check(store: RunReader, name: str,
             tried[key] += 1
             if transport and engine is None and "lifted" in attempt.components:
                 held[key[0]] = held.get(key[0], 0) + int(bool(attempt.components["lifted"]))
-    ys = {t.index: t.y for t in (store.trials(name) if trials is None else trials)}
+    by_index = {t.index: t for t in (store.trials(name) if trials is None else trials)}
     complete = [index for index, engine in lifts if engine is None
-                and tried[index, None] == attempts and index in ys]
+                and tried[index, None] == attempts and index in by_index]
     both = other is not None and all(tried.get((i, other)) == attempts for i in complete)
     results = tuple(CandidateRobustness(
-        index, ys[index], lifts[index, None], attempts,
+        index, by_index[index].y, lifts[index, None], attempts,
         lifts[index, other] if both else None, attempts if both else 0,
-        held.get(index) if transport else None) for index in complete)
+        held.get(index) if transport else None, colliding_links(by_index[index].components))
+        for index in complete)
     test: CheckTest = "transport" if transport else "lift"
     return RobustnessReport(results, choose_answer(results),
                             str(config.get("perturbation") or ""), test,

@@ -4,7 +4,9 @@ Plain EI returns the best single observation, however narrow its peak. After the
 few best distinct force-closure trials are each lift-tested ``attempts`` times in a perturbed
 world (in simulation: :class:`graspbo.sim.perturbed.PerturbedExecutor`, a fresh object
 placement, friction and finger error per attempt; on a robot: plain repeats), and the answer is
-the candidate that lifts most often (ties: the higher y). Given the other physics engine's
+the candidate that lifts most often (ties: the higher y), a candidate that starts clear of the
+object ahead of any that starts with hand links in it (``n_j > 0``: a simulator pushes such an
+overlap apart, a hand cannot be brought there). Given the other physics engine's
 perturbed world (:class:`graspbo.optimize.other_engine.OtherEngine`, the default of ``graspbo
 optimize``), the check lifts every candidate there too, at the same attempt numbers, and the
 answer is the candidate with the most lifts in both worlds together (ties: the more lifts in
@@ -77,7 +79,8 @@ class CandidateRobustness:
 
     In a transport check ``lifts`` counts the attempts whose object was carried, and ``held``
     those whose lift held, carried or not (``None`` in a lift check, and in a transport check
-    stored before the lifts were recorded).
+    stored before the lifts were recorded). ``colliding_links`` is its trial's ``n_j``, the
+    hand links in the object at the pose before closing.
     """
 
     trial: int
@@ -87,6 +90,13 @@ class CandidateRobustness:
     other_lifts: int | None = None
     other_attempts: int = 0
     held: int | None = None
+    colliding_links: int = 0
+
+    @property
+    def clear(self) -> bool:
+        """Whether the pose starts clear of the object (no hand link in it): a pose the hand
+        can be brought to without pushing into the object."""
+        return self.colliding_links == 0
 
     @property
     def interval(self) -> tuple[float, float]:
@@ -101,16 +111,19 @@ class CandidateRobustness:
         return lift_rate_interval(self.other_lifts, self.other_attempts)
 
     @property
-    def rank(self) -> tuple[int, int, int, float]:
-        """What the answer maximizes: the lifts in both worlds, then the run engine's, then
-        (in a transport check, among grasps carried as often) the lifts that held, then y."""
-        return (self.lifts + (self.other_lifts or 0), self.lifts,
+    def rank(self) -> tuple[bool, int, int, int, float]:
+        """What the answer maximizes: a start clear of the object, then the lifts in both
+        worlds, then the run engine's, then (in a transport check, among grasps carried as
+        often) the lifts that held, then y."""
+        return (self.clear, self.lifts + (self.other_lifts or 0), self.lifts,
                 self.lifts if self.held is None else self.held, self.y)
 
-    def text(self, test: CheckTest = "lift", other_engine: str | None = None) -> str:
+    def text(self, test: CheckTest = "lift", other_engine: str | None = None, *,
+             start: bool = True) -> str:
         """``"lifts 4 of 5 (lift rate 28-99 % at 95 %)"``, or for the transport test
         ``"carried 4 of 5 (carry rate 28-99 % at 95 %)"``; with the other engine's lifts and
-        its name ``other_engine``, ``"...; 5 of 5 in MuJoCo"`` after it."""
+        its name ``other_engine``, ``"...; 5 of 5 in MuJoCo"`` after it; then, for a pose that
+        starts inside the object and unless ``start`` is false, :func:`start_words`."""
         low, high = self.interval
         verb, rate = test_words(test)
         text = (f"{verb} {self.lifts} of {self.attempts} ({rate} rate {100 * low:.0f}-"
@@ -120,7 +133,15 @@ class CandidateRobustness:
         if self.other_lifts is not None and other_engine is not None:
             text += (f"; {self.other_lifts} of {self.other_attempts} in "
                      f"{ENGINE_NAMES.get(other_engine, other_engine)}")
+        if start and not self.clear:
+            text += f"; {start_words(self.colliding_links)}"
         return text
+
+
+def start_words(colliding_links: int) -> str:
+    """``"starts with 2 hand links in the object"``: how a pose with ``n_j > 0`` begins."""
+    links = "link" if colliding_links == 1 else "links"
+    return f"starts with {colliding_links} hand {links} in the object"
 
 
 def choose_answer(results: Sequence[CandidateRobustness]) -> CandidateRobustness | None:
@@ -153,6 +174,8 @@ class RobustnessReport:
                                       "lift_rate_interval": list(c.interval)}
             if c.held is not None:
                 record["held"] = c.held
+            if not c.clear:
+                record["colliding_links"] = c.colliding_links
             other = c.other_interval
             if other is not None:
                 record |= {"other_lifts": c.other_lifts, "other_attempts": c.other_attempts,
@@ -178,17 +201,20 @@ class RobustnessReport:
 
     def summary(self) -> str:
         """One line: ``"trial #12 lifts 4 of 5 (lift rate 28-99 % at 95 %) under ..."`` for
-        the answer, with its lifts in the other engine's world when it was lifted there."""
+        the answer, with its lifts in the other engine's world when it was lifted there and, when
+        its pose starts inside the object, :func:`start_words`."""
         if self.answer is None:
             return "no force-closure grasp to check"
-        text = (f"trial #{self.answer.trial} {self.answer.text(self.test)} under "
-                f"{self.perturbation}")
+        text = (f"trial #{self.answer.trial} {self.answer.text(self.test, start=False)} "
+                f"under {self.perturbation}")
         if self.answer.other_lifts is not None and self.other_engine is not None:
             name = ENGINE_NAMES.get(self.other_engine, self.other_engine)
             text += (f"; {self.answer.other_lifts} of {self.answer.other_attempts} in "
                      f"{name} ({self.other_world})")
         elif self.other_reason is not None:
             text += f"; not lifted in the other engine: {self.other_reason}"
+        if not self.answer.clear:  # no candidate started clear of the object
+            text += f"; {start_words(self.answer.colliding_links)}"
         return text
 
 
@@ -251,7 +277,7 @@ def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int,
     periodic = np.isin(np.arange(space.dim), problem.pose_space.periodic)
     ranked = sorted((t for t in trials if records_force_closure(t.components) and t.pose),
                     key=lambda t: (t.index != first,
-                                   (t.components.get("n_j") or 0) > 0, -t.y, t.index))
+                                   colliding_links(t.components) > 0, -t.y, t.index))
     chosen: list[TrialRecord] = []
     units: list[np.ndarray] = []
     for trial in ranked:
@@ -391,10 +417,16 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     results = tuple(CandidateRobustness(
         t.index, t.y, lifts[t.index, None], attempts,
         None if other_engine is None else lifts[t.index, other_engine],
-        0 if other_engine is None else attempts, held.get(t.index)) for t in chosen)
+        0 if other_engine is None else attempts, held.get(t.index),
+        colliding_links(t.components)) for t in chosen)
     lifted_in = None if other_engine is None or second is None else second.description
     return RobustnessReport(results, choose_answer(results), description, test,
                             other_engine, lifted_in, other_reason)
+
+
+def colliding_links(components: dict[str, Any]) -> int:
+    """The ``n_j`` a trial's components record (0 when they record none)."""
+    return int(components.get("n_j") or 0)
 
 
 def _second_world(other: OtherEngine | None) -> tuple[OtherEngine | None, str | None]:
@@ -476,8 +508,10 @@ __all__ = [
     "check_robustness",
     "check_world",
     "choose_answer",
+    "colliding_links",
     "describe_perturbation",
     "lift_rate_interval",
     "perturbed_world",
+    "start_words",
     "test_words",
 ]

@@ -45,6 +45,7 @@ class AnswerRecord(TypedDict):
     other_lifts: int | None
     other_attempts: int | None
     other_lift_rate_interval: list[float] | None
+    colliding_links: int | None
     best_y: BestRecord
 
 

@@ -175,6 +175,9 @@
         line += `; ${answer.other_lifts} of ${answer.other_attempts} in `
                 + engineName(answer.other_engine);
       }
+      // no candidate started clear of the object
+      const links = answer.colliding_links;
+      if (links) line += `; starts with ${links} hand link${links === 1 ? "" : "s"} in the object`;
     }
     document.getElementById("answer-line").textContent = line;
     const pose = answer.pose;
