@@ -15,8 +15,9 @@ of these searches depends on its budget), so for every budget in :data:`BUDGETS`
 size in :data:`ATTEMPTS` the run's answer is made from its prefix: the best-y trial without a
 check, else the check's answer (:func:`graspbo.optimize.robustness.candidates` and the same rule
 as :func:`~graspbo.optimize.robustness.check_robustness`: a pose that starts clear of the object
-first, then most lifts, then the higher y) over check attempts ``1..attempts``. A lift depends only on its pose and attempt, so each
-``(trial, attempt)`` is lifted once per run and shared by the checks that need it.
+first, then most lifts, then the higher y) over check attempts ``1..attempts``. A lift depends
+only on its pose and attempt, so each ``(trial, attempt)`` is lifted once per run and shared
+by the checks that need it.
 
 Each answer is then lifted in 5 fresh perturbed placements (attempts 101-105, which no check
 sees): its lift rate is the score. The tables give, per budget, check size and strategy, the
