@@ -153,6 +153,10 @@ class GraspOutcome:
         aligned with the matching contact list (three rows per contact).
     all_contacts : tuple of Contact
         Every hand-object contact after closing (palm and proximal links included).
+    joint_coupling : ndarray, shape (n_q, n_driven) or None
+        How the joints move with the driven ones when some follow others (a linkage, a
+        ``<mimic>``): the hand Jacobian the metrics see is the contact Jacobian times it.
+        ``None``: every joint is driven.
     joint_angles : ndarray, shape (n_q,)
         Finger joint angles after closing, radians.
     taxels : ndarray, shape (n_fingers, 4, 4, 3) or None
@@ -187,6 +191,7 @@ class GraspOutcome:
     true_jacobian: np.ndarray | None = None
     tactile_jacobian: np.ndarray | None = None
     all_contacts: tuple[Contact, ...] = ()
+    joint_coupling: np.ndarray | None = None
     joint_angles: np.ndarray = field(default_factory=lambda: np.zeros(0))
     taxels: np.ndarray | None = None
     true_contact_points: int | None = None
@@ -216,8 +221,11 @@ class GraspOutcome:
 
     @property
     def hand_jacobian(self) -> np.ndarray | None:
-        """The contact Jacobian aligned with :attr:`contacts`."""
-        return self.true_jacobian if self.sensing == "ideal" else self.tactile_jacobian
+        """The contact Jacobian aligned with :attr:`contacts`, w.r.t. the driven joints."""
+        jacobian = self.true_jacobian if self.sensing == "ideal" else self.tactile_jacobian
+        if jacobian is None or self.joint_coupling is None:
+            return jacobian
+        return jacobian @ self.joint_coupling
 
     @property
     def n_colliding_links(self) -> int:

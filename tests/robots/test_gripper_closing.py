@@ -58,11 +58,12 @@ def _held_hand(client: int, robot: str) -> tuple[DescribedHand, HandBody]:
     return spec, hand
 
 
-def _box_in_palm(client: int, centre: np.ndarray, half_extents: list[float]) -> int:
-    """A static box at ``centre`` (palm frame), its axes the palm's."""
+def _box_in_palm(client: int, centre: np.ndarray, half_extents: list[float],
+                 mass: float = 0.0) -> int:
+    """A box at ``centre`` (palm frame), its axes the palm's: static, or free of ``mass``."""
     shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half_extents, physicsClientId=client)
     world = PALM @ np.append(centre, 1.0)
-    return p.createMultiBody(0.0, shape, -1, world[:3].tolist(), PALM_QUATERNION.tolist(),
+    return p.createMultiBody(mass, shape, -1, world[:3].tolist(), PALM_QUATERNION.tolist(),
                              physicsClientId=client)
 
 
@@ -124,8 +125,10 @@ def test_free_panda_gripper_closes_to_the_urdf_lower_limits(client: int) -> None
 def test_panda_fingers_stop_on_a_box_at_half_its_width(client: int, width: float) -> None:
     spec, hand = _held_hand(client, "panda")
     # The fingers slide along the palm's y; their flat pads (finger.obj, y = 0 face) run from
-    # 35 to 54 mm beyond the finger joints' origin, the palm frame.
-    box = _box_in_palm(client, np.array([0.0, 0.0, 0.0445]), [0.01, width / 2, 0.008])
+    # 35 to 54 mm beyond the finger joints' origin, the palm frame. The box is free (gravity is
+    # off): it comes to rest only where the two fingers press it equally, as one drive closes
+    # both (on a fixed box the split between two rigidly coupled fingers is the contacts').
+    box = _box_in_palm(client, np.array([0.0, 0.0, 0.0445]), [0.01, width / 2, 0.008], 0.1)
     contacts = _close(client, spec, hand, box=box)
     np.testing.assert_allclose(hand.joint_angles(), [width / 2, width / 2], atol=2e-3)
     np.testing.assert_allclose(hand.joint_velocities(), 0.0, atol=1e-3)

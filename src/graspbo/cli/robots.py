@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import json
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import typer
 
 from graspbo.cli.app import app, command_app, fail
 from graspbo.cli.tables import print_table
+
+if TYPE_CHECKING:
+    from graspbo.robots.description import HandJoint
 
 
 def _table(header: list[str], rows: list[list[str]]) -> None:
@@ -42,10 +45,8 @@ def _summary(name: str) -> dict[str, object]:
         described = DescribedHand.from_description(description)
         record["hand"] = {
             "root": hand.root, "finger_length": described.finger_length,
-            "joints": [{"name": drive.name, "kind": kind, "open": drive.open,
-                        "closed": drive.closed, "stiffness": drive.stiffness,
-                        "limit": drive.limit}
-                       for drive, kind in zip(hand.joints, described.kinds, strict=True)],
+            "joints": [_joint_record(joint, kind)
+                       for joint, kind in zip(hand.joints, described.kinds, strict=True)],
             "fingers": [{"name": finger.name, "joints": list(finger.joints), "pad": finger.pad,
                          "taxels": finger.pad_frame is not None} for finger in hand.fingers],
         }
@@ -54,6 +55,17 @@ def _summary(name: str) -> dict[str, object]:
         "urdf": str(arm.urdf), "base": arm.base, "tip": arm.tip,
         "home": None if arm.home is None else list(arm.home)}
     return record
+
+
+def _joint_record(joint: HandJoint, kind: str) -> dict[str, object]:
+    """A hand joint as ``robots show`` gives it: its drive, or the joint it follows."""
+    from graspbo.robots.description import JointCoupling
+
+    if isinstance(joint, JointCoupling):
+        return {"name": joint.name, "kind": kind, "follows": joint.follows,
+                "ratio": joint.ratio, "offset": joint.offset}
+    return {"name": joint.name, "kind": kind, "open": joint.open, "closed": joint.closed,
+            "stiffness": joint.stiffness, "limit": joint.limit}
 
 
 @robots_app.command("list")
@@ -105,9 +117,10 @@ def show_robot(
         rows.append(["hand root", str(hand["root"])])
         rows.append(["finger length", f"{hand['finger_length']} m"])
         for joint in hand["joints"]:
-            rows.append([f"joint {joint['name']}",
-                         f"{joint['kind']}: {joint['open']} -> {joint['closed']}, "
-                         f"k {joint['stiffness']}, limit {joint['limit']}"])
+            rows.append([f"joint {joint['name']}", f"{joint['kind']}: " + (
+                f"follows {joint['follows']} (ratio {joint['ratio']}, offset {joint['offset']})"
+                if "follows" in joint else f"{joint['open']} -> {joint['closed']}, "
+                f"k {joint['stiffness']}, limit {joint['limit']}")])
         for finger in hand["fingers"]:
             rows.append([f"finger {finger['name']}",
                          f"joints {', '.join(finger['joints'])}; pad {finger['pad']}"

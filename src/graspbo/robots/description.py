@@ -7,6 +7,9 @@ The description of a robot (hand, optionally on an arm) says, in the URDF's own 
   and closed positions, stiffness and force (or torque) limit: the closing drives all joints
   together from the open to the closed posture (a posture synergy) through springs whose force
   is clipped at the limits, so the grasp force is set by the limits, as a compliant hand's is;
+  a joint may instead follow another (``follows``: a linkage, a gear or the URDF's ``<mimic>``,
+  ``q = ratio q_followed + offset``), held to it by the engine rather than by a spring of its
+  own;
 - ``[[hand.fingers]]``: which joints move each finger and the pad link it touches with, with an
   optional taxel patch frame on the pad (without one, contacts come from the simulator);
 - ``[arm]`` (optional): the chain from the arm's base link to the link the hand is fixed to,
@@ -33,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from graspbo.robots.urdf_tree import RobotDescriptionError, UrdfTree
+from graspbo.robots.urdf_tree import RobotDescriptionError, UrdfJoint, UrdfTree
 from graspbo.transforms import rpy_matrix, transform
 
 #: Prefix of a URDF path inside PyBullet's data package.
@@ -125,6 +128,21 @@ class JointDrive:
 
 
 @dataclass(frozen=True, eq=False)
+class JointCoupling:
+    """A hand joint that follows a driven one: ``q = ratio q_follows + offset`` (radians or
+    metres), held by the engine's joint coupling (a linkage, a gear, a URDF ``<mimic>``)."""
+
+    name: str
+    follows: str
+    ratio: float
+    offset: float
+
+
+#: A described hand joint: driven by its own spring, or coupled to a driven one.
+HandJoint = JointDrive | JointCoupling
+
+
+@dataclass(frozen=True, eq=False)
 class FingerDescription:
     """The joints that move one finger and the pad it touches with.
 
@@ -148,7 +166,8 @@ class HandDescription:
     root: str | None = None
     palm: np.ndarray | None = None
     finger_length: float = 0.0
-    joints: tuple[JointDrive, ...] = ()
+    #: Every moving joint of the hand, in the URDF's order.
+    joints: tuple[HandJoint, ...] = ()
     fingers: tuple[FingerDescription, ...] = ()
     closing_speed: float = 1.0
     damping_ratio: float = 0.5
@@ -272,17 +291,20 @@ def _hand(table: dict[str, Any], tree: UrdfTree) -> HandDescription:
     if not isinstance(joints_table, list) or not joints_table:
         raise RobotDescriptionError("[[hand.joints]] must describe every moving joint of the "
                                     f"hand: {sorted(moving)}")
-    drives = []
+    drives: list[HandJoint] = []
     for index, entry in enumerate(joints_table):
         what = f"[[hand.joints]] {index + 1}"
         if not isinstance(entry, dict):
             raise RobotDescriptionError(f"{what} must be a table")
-        _unknown(entry, {"name", "open", "closed", "stiffness", "limit"}, what)
         name = _text(entry, "name", what)
         joint = tree.require_joint(name, what)
         if name not in moving:
             raise RobotDescriptionError(f"{what}: joint {name!r} is not a moving joint below "
                                         f"[hand].root {root!r}")
+        if "follows" in entry:
+            drives.append(_coupling(entry, joint, what))
+            continue
+        _unknown(entry, {"name", "open", "closed", "stiffness", "limit"}, what)
         drive = JointDrive(name, _number(entry, "open", what), _number(entry, "closed", what),
                            _number(entry, "stiffness", what, positive=True),
                            _number(entry, "limit", what,
@@ -305,6 +327,7 @@ def _hand(table: dict[str, Any], tree: UrdfTree) -> HandDescription:
                                     f"{missing} of the hand")
     order = [joint.name for joint in tree.moving_joints(links)]
     drives.sort(key=lambda drive: order.index(drive.name))
+    _check_couplings(drives, tree)
     fingers = _fingers(table.get("fingers"), tree, links, described)
     return HandDescription(
         generated=None, root=root, palm=_frame(table.get("palm"), "[hand].palm"),
@@ -316,6 +339,45 @@ def _hand(table: dict[str, Any], tree: UrdfTree) -> HandDescription:
                                  positive=True),
         hold_force=_number(table, "hold_force", "[hand]", default=300.0, positive=True),
         armature=_number(table, "armature", "[hand]", default=0.0))
+
+
+def _coupling(entry: dict[str, Any], joint: UrdfJoint, what: str) -> JointCoupling:
+    """A ``follows`` entry; its ratio and offset default to the URDF's ``<mimic>`` of the same
+    joint."""
+    _unknown(entry, {"name", "follows", "ratio", "offset"}, what)
+    follows = _text(entry, "follows", what)
+    mimic = joint.mimic if joint.mimic is not None and joint.mimic[0] == follows else None
+    if "ratio" not in entry and mimic is None:
+        raise RobotDescriptionError(f"{what}: joint {joint.name!r} follows {follows!r}: give "
+                                    "its ratio (the URDF has no <mimic> of it)")
+    ratio = _number(entry, "ratio", what, default=None if mimic is None else mimic[1])
+    if ratio == 0.0:
+        raise RobotDescriptionError(f"{what}: ratio must not be 0")
+    offset = _number(entry, "offset", what, default=0.0 if mimic is None else mimic[2])
+    return JointCoupling(joint.name, follows, ratio, offset)
+
+
+def _check_couplings(joints: list[HandJoint], tree: UrdfTree) -> None:
+    """Every coupled joint follows a driven hand joint, and stays within its own limits over
+    that joint's closing."""
+    drives = {joint.name: joint for joint in joints if isinstance(joint, JointDrive)}
+    for coupling in joints:
+        if not isinstance(coupling, JointCoupling):
+            continue
+        drive = drives.get(coupling.follows)
+        if drive is None:
+            raise RobotDescriptionError(
+                f"[[hand.joints]]: joint {coupling.name!r} follows {coupling.follows!r}, which "
+                "is not a driven hand joint (give it open, closed, stiffness and limit)")
+        urdf = tree.joints[coupling.name]
+        for label in ("open", "closed"):
+            value = coupling.ratio * getattr(drive, label) + coupling.offset
+            if (urdf.lower is not None and urdf.upper is not None and urdf.kind != "continuous"
+                    and not urdf.lower - 1e-9 <= value <= urdf.upper + 1e-9):
+                raise RobotDescriptionError(
+                    f"[[hand.joints]]: joint {coupling.name!r} following {drive.name!r} is at "
+                    f"{value:g} when it is {label}, outside its limits "
+                    f"[{urdf.lower}, {urdf.upper}]")
 
 
 def _fingers(value: Any, tree: UrdfTree, links: list[str],
@@ -416,6 +478,8 @@ __all__ = [
     "ArmDescription",
     "FingerDescription",
     "HandDescription",
+    "HandJoint",
+    "JointCoupling",
     "JointDrive",
     "RobotDescription",
     "RobotDescriptionError",

@@ -18,7 +18,7 @@ import numpy as np
 
 from graspbo.cache import cache_dir
 from graspbo.files import atomic_write
-from graspbo.robots.description import RobotDescription
+from graspbo.robots.description import HandJoint, JointCoupling, JointDrive, RobotDescription
 from graspbo.robots.urdf_tree import RobotDescriptionError, UrdfJoint, UrdfTree
 
 
@@ -43,7 +43,11 @@ class DescribedHand:
         Joint limits and the open and closed postures, shape (n_joints,).
     joint_stiffness_nominal, effort_limits, inertias : ndarray
         Spring stiffness, effort limit and the inertia (or mass, for a prismatic joint) each
-        joint moves, shape (n_joints,).
+        joint moves, shape (n_joints,); a coupled joint has no spring and no effort of its own
+        (0), and the joint it follows moves its inertia too (times the ratio squared).
+    couplings : tuple of (int, int, float, float)
+        Every coupled joint: its index, the index of the driven joint it follows, the ratio
+        and the offset (``q_j = ratio q_i + offset``), held by the engine.
     finger_of_joint : tuple of int
         The finger each joint moves.
     distal_links : tuple of int
@@ -73,6 +77,7 @@ class DescribedHand:
     pad_frames: tuple[np.ndarray, ...] | None
     pad_length: float
     palm: np.ndarray
+    couplings: tuple[tuple[int, int, float, float], ...]
     finger_length: float
     closing_speed: float
     damping_ratio: float
@@ -101,6 +106,13 @@ class DescribedHand:
         links = tree.subtree(hand.root)
         joints = [tree.joints[drive.name] for drive in hand.joints]
         index = {joint.name: j for j, joint in enumerate(joints)}
+        postures = _postures(hand.joints, index)
+        couplings = tuple((index[c.name], index[c.follows], c.ratio, c.offset)
+                          for c in hand.joints if isinstance(c, JointCoupling))
+        own_inertias = np.array([_moved_inertia(tree, joint) for joint in joints])
+        inertias = own_inertias + hand.armature
+        for joint, followed, ratio, _ in couplings:
+            inertias[followed] += ratio**2 * inertias[joint]  # the linkage it drives
         finger_of_joint = [0] * len(joints)
         for f, finger in enumerate(hand.fingers):
             for name in finger.joints:
@@ -125,17 +137,20 @@ class DescribedHand:
             kinds=tuple(joint.kind for joint in joints),
             lower_limits=np.array([_bound(j.lower, -np.pi) for j in joints]),
             upper_limits=np.array([_bound(j.upper, np.pi) for j in joints]),
-            preshape_angles=np.array([drive.open for drive in hand.joints]),
-            target_angles=np.array([drive.closed for drive in hand.joints]),
-            joint_stiffness_nominal=np.array([drive.stiffness for drive in hand.joints]),
-            effort_limits=np.array([drive.limit for drive in hand.joints]),
-            inertias=np.array([_moved_inertia(tree, joint) for joint in joints])
-            + hand.armature,
+            preshape_angles=postures[0],
+            target_angles=postures[1],
+            joint_stiffness_nominal=np.array([
+                drive.stiffness if isinstance(drive, JointDrive) else 0.0
+                for drive in hand.joints]),
+            effort_limits=np.array([drive.limit if isinstance(drive, JointDrive) else 0.0
+                                    for drive in hand.joints]),
+            inertias=inertias,
             finger_of_joint=tuple(finger_of_joint),
             distal_links=tuple(pads),
             pad_frames=tuple(frames) if frames else None,
             pad_length=min(finger.pad_length for finger in hand.fingers),
             palm=hand.palm,
+            couplings=couplings,
             finger_length=hand.finger_length,
             closing_speed=hand.closing_speed,
             damping_ratio=hand.damping_ratio,
@@ -191,6 +206,24 @@ class DescribedHand:
         """Whether each joint turns (its error turns the contact normals too)."""
         return tuple(kind != "prismatic" for kind in self.kinds)
 
+    @property
+    def driven_joints(self) -> tuple[int, ...]:
+        """The joints with a drive of their own (not following another), in body order."""
+        coupled = {joint for joint, *_ in self.couplings}
+        return tuple(j for j in range(self.n_joints) if j not in coupled)
+
+    @property
+    def joint_coupling(self) -> np.ndarray:
+        """How every joint moves with the driven ones, ``dq / dq_driven``, shape (n_joints,
+        n_driven): the identity's columns of the driven joints, a coupled joint's row its
+        ratio in the column of the joint it follows."""
+        driven = list(self.driven_joints)
+        matrix = np.zeros((self.n_joints, len(driven)))
+        matrix[driven, range(len(driven))] = 1.0
+        for joint, followed, ratio, _ in self.couplings:
+            matrix[joint, driven.index(followed)] = ratio
+        return matrix
+
     def joint_stiffness(self, stiffness: float | None) -> np.ndarray:
         """Per-joint spring stiffness for a pose's ``stiffness`` (a multiplier of the
         described ones; ``None``: 1)."""
@@ -211,6 +244,21 @@ class DescribedHand:
     def __repr__(self) -> str:
         """The identity of the hand in caches (its robot and URDF part)."""
         return f"DescribedHand({self.name!r}, {self.urdf.name!r})"
+
+
+def _postures(joints: tuple[HandJoint, ...],
+              index: dict[str, int]) -> tuple[np.ndarray, np.ndarray]:
+    """The open and closed postures of every joint (a coupled one's from its driven joint's)."""
+    drives = {joint.name: joint for joint in joints if isinstance(joint, JointDrive)}
+    open_, closed = np.zeros(len(joints)), np.zeros(len(joints))
+    for joint in joints:
+        if isinstance(joint, JointDrive):
+            open_[index[joint.name]], closed[index[joint.name]] = joint.open, joint.closed
+        else:
+            drive = drives[joint.follows]
+            open_[index[joint.name]] = joint.ratio * drive.open + joint.offset
+            closed[index[joint.name]] = joint.ratio * drive.closed + joint.offset
+    return open_, closed
 
 
 def _bound(value: float | None, default: float) -> float:

@@ -61,6 +61,9 @@ class UrdfJoint:
         Unit axis in the child frame (x when the URDF gives none).
     lower, upper, effort : float or None
         Its limits (``None`` where the URDF gives none).
+    mimic : tuple of (str, float, float) or None
+        The URDF's ``<mimic>``: the joint it follows, its multiplier and offset (``q =
+        multiplier q_followed + offset``; 1 and 0 where the tag gives none); ``None``: none.
     """
 
     name: str
@@ -72,6 +75,7 @@ class UrdfJoint:
     lower: float | None
     upper: float | None
     effort: float | None
+    mimic: tuple[str, float, float] | None = None
 
     @property
     def moving(self) -> bool:
@@ -79,16 +83,31 @@ class UrdfJoint:
         return self.kind in MOVING
 
 
-def _limit(element: ET.Element | None, key: str, what: str) -> float | None:
+def _mimic(element: ET.Element | None, what: str) -> tuple[str, float, float] | None:
+    """A ``<mimic joint= multiplier= offset=>`` tag as (joint, multiplier, offset)."""
+    if element is None:
+        return None
+    followed = element.get("joint")
+    if not followed:
+        raise RobotDescriptionError(f"{what}: <mimic> names no joint")
+    multiplier = _limit(element, "multiplier", what, tag="mimic")
+    offset = _limit(element, "offset", what, tag="mimic")
+    return (followed, 1.0 if multiplier is None else multiplier,
+            0.0 if offset is None else offset)
+
+
+def _limit(element: ET.Element | None, key: str, what: str, *,
+           tag: str = "limit") -> float | None:
+    """The number of attribute ``key`` of a ``<limit>`` (or ``tag``) element, if given."""
     if element is None or element.get(key) is None:
         return None
     text = element.get(key)
     try:
         value = float(text or "")
     except ValueError:
-        raise RobotDescriptionError(f"{what}: limit {key}={text!r} is not a number") from None
+        raise RobotDescriptionError(f"{what}: {tag} {key}={text!r} is not a number") from None
     if not np.isfinite(value):
-        raise RobotDescriptionError(f"{what}: limit {key}={text!r} is not finite")
+        raise RobotDescriptionError(f"{what}: {tag} {key}={text!r} is not finite")
     return value
 
 
@@ -154,7 +173,8 @@ class UrdfTree:
                          origin=origin_transform(element.find("origin"), what),
                          axis=axis / norm if norm > 0 else axis,
                          lower=_limit(limit, "lower", what), upper=_limit(limit, "upper", what),
-                         effort=_limit(limit, "effort", what))
+                         effort=_limit(limit, "effort", what),
+                         mimic=_mimic(element.find("mimic"), what))
 
     # ------------------------------------------------------------------ queries
     def require_link(self, name: str, role: str) -> None:

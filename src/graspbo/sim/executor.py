@@ -28,7 +28,7 @@ from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing, Transp
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.closing import ClosingLaw, ClosingSettings, close_hand
 from graspbo.sim.contacts import ContactAccumulator, read_contact_points
-from graspbo.sim.hand.model import HandModel
+from graspbo.sim.hand.model import HandModel, joint_coupling
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.lift import LiftDrive, LiftSettings, failed_lift, lift_and_hold
 from graspbo.sim.mounts import ArmMount, FreeMount, Mount, Placement
@@ -230,7 +230,7 @@ class SimExecutor(SceneQueries):
             record, colliding_links=placement.colliding_links, joint_angles=joint_angles,
             object_center=object_position,
             object_displacement=float(np.linalg.norm(object_position - scene.object_center)),
-            lift=result,
+            lift=result, joint_coupling=joint_coupling(scene.hand_spec),
         )
         return replace(outcome, transport=carried) if carried else outcome
 

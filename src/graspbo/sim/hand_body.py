@@ -148,7 +148,35 @@ def load_hand(client: int, spec: HandModel, position: np.ndarray,
                          physicsClientId=client)
     hand.reset_joints(spec.preshape_angles)
     hand.disable_velocity_motors()
+    for joint, followed, ratio, offset in spec.couplings:
+        couple_joints(hand, joint, followed, ratio, offset)
     return hand
+
+
+#: A coupling holds against this many times the effort limit of the joint it follows (a
+#: linkage or a gear is as rigid as the drive's own transmission, or more).
+COUPLING_FORCE_FACTOR = 10.0
+#: The share of a coupling's error corrected per step. PyBullet's default left a Panda
+#: finger following the other 0.56 mm behind under its 70 N drive against a box; at 0.8,
+#: 0.01 mm (0.2: 0.03 mm).
+COUPLING_ERP = 0.8
+
+
+def couple_joints(hand: HandBody, joint: int, followed: int, ratio: float,
+                  offset: float) -> int:
+    """Hold hand joint ``joint`` at ``ratio q_followed + offset`` by a gear constraint; its id.
+
+    PyBullet's gear keeps ``q_parent + gearRatio q_child`` at its target, so the followed
+    joint's link is the parent, with ``gearRatio = -1 / ratio`` and target ``-offset / ratio``.
+    """
+    spec = hand.spec
+    constraint = p.createConstraint(hand.body, followed, hand.body, joint, p.JOINT_GEAR,
+                                    [1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0],
+                                    physicsClientId=hand.client)
+    force = COUPLING_FORCE_FACTOR * float(spec.effort_limits[followed]) * max(1.0, 1 / abs(ratio))
+    p.changeConstraint(constraint, gearRatio=-1.0 / ratio, relativePositionTarget=-offset / ratio,
+                       maxForce=force, erp=COUPLING_ERP, physicsClientId=hand.client)
+    return constraint
 
 
 def _generated_urdf(spec: HandSpec) -> Path:

@@ -173,8 +173,12 @@ class PerturbedExecutor:
         offset = rng.normal(0.0, 1.0, 2) * spec.position_error
         yaw = float(rng.normal(0.0, 1.0) * spec.yaw_error)
         friction = self.nominal_friction * float(rng.uniform(*spec.friction_scale))
-        joint_error = (rng.normal(0.0, 1.0, self.hand_spec.n_joints) * spec.joint_error
-                       * self.hand_spec.joint_error_scale)
+        hand = self.hand_spec
+        # a coupled joint errs with the joint it follows (one sensor, one drive)
+        scale = hand.joint_error_scale[list(hand.driven_joints)]
+        joint_error = rng.normal(0.0, 1.0, scale.size) * spec.joint_error * scale
+        if hand.couplings:
+            joint_error = hand.joint_coupling @ joint_error
         stiffness_factor = float(rng.uniform(*spec.stiffness_scale))
         return Perturbation(offset, yaw, friction, joint_error, stiffness_factor)
 

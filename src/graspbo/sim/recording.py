@@ -107,9 +107,11 @@ class OutcomeBuilder:
 
     def grasped(self, record: ContactRecord, *, colliding_links: tuple[str, ...],
                 joint_angles: np.ndarray, object_center: np.ndarray,
-                object_displacement: float, lift: LiftResult | None) -> GraspOutcome:
+                object_displacement: float, lift: LiftResult | None,
+                joint_coupling: np.ndarray | None = None) -> GraspOutcome:
         """The hand closed on the object (from a pose where ``colliding_links`` penetrated it);
-        its contacts, and the lift test when one ran."""
+        its contacts, and the lift test when one ran (``joint_coupling``: the hand's
+        :attr:`~graspbo.outcome.GraspOutcome.joint_coupling`)."""
         return GraspOutcome(
             feasible=True,
             colliding_links=colliding_links,
@@ -118,6 +120,7 @@ class OutcomeBuilder:
             all_contacts=record.all_contacts,
             true_jacobian=record.true_jacobian,
             tactile_jacobian=record.tactile_jacobian,
+            joint_coupling=joint_coupling,
             taxels=record.taxels,
             true_contact_points=record.true_contact_points,
             tactile_contact_points=record.tactile_contact_points,

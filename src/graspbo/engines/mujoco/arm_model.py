@@ -97,7 +97,8 @@ def add_arm(spec: mujoco.MjSpec, arm: ArmSpec, joint_names: tuple[str, ...],
                             pos=base[:3, 3] - np.array([0.0, 0.0, PEDESTAL_HEIGHT / 2]),
                             rgba=[0.3, 0.3, 0.32, 1.0])
     for equality in spec.equalities:
-        equality.active = False  # the free hand's weld to its mocap target
+        if equality.type == mujoco.mjtEq.mjEQ_WELD:
+            equality.active = False  # the free hand's weld to its mocap target
     mount = arm.palm_mount(palm_thickness)
     spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, objtype=mujoco.mjtObj.mjOBJ_BODY,
                       name1=flange, name2=PALM,

@@ -37,7 +37,7 @@ from graspbo.sim.arm.robot import ArmSpec
 from graspbo.sim.closing import ClosingLaw, ClosingSettings
 from graspbo.sim.contact_average import ContactAverage
 from graspbo.sim.executor import MountKind
-from graspbo.sim.hand.model import HandModel
+from graspbo.sim.hand.model import HandModel, joint_coupling
 from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.lift import LiftSettings, failed_lift
 from graspbo.sim.mounts import Placement
@@ -182,7 +182,7 @@ class MujocoExecutor(SceneQueries):
             record, colliding_links=placement.colliding_links, joint_angles=joint_angles,
             object_center=position,
             object_displacement=float(np.linalg.norm(position - scene.object_center)),
-            lift=result)
+            lift=result, joint_coupling=joint_coupling(scene.hand_spec))
         return replace(outcome, transport=carried) if carried else outcome
 
     def lift(self, pose: GraspPose) -> LiftResult:

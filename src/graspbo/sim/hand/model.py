@@ -9,9 +9,18 @@ from __future__ import annotations
 
 from typing import TypeAlias
 
+import numpy as np
+
 from graspbo.robots.hand import DescribedHand
 from graspbo.sim.hand.spec import HandSpec
 
 HandModel: TypeAlias = HandSpec | DescribedHand
 
-__all__ = ["DescribedHand", "HandModel", "HandSpec"]
+
+def joint_coupling(hand: HandModel) -> np.ndarray | None:
+    """``hand``'s :attr:`~graspbo.robots.hand.DescribedHand.joint_coupling` when some of its
+    joints follow others, else ``None`` (every joint driven): what an outcome records."""
+    return hand.joint_coupling if hand.couplings else None
+
+
+__all__ = ["DescribedHand", "HandModel", "HandSpec", "joint_coupling"]

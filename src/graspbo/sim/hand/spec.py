@@ -278,6 +278,20 @@ class HandSpec:
         """Whether each joint turns: all of CLASH's do."""
         return (True,) * self.n_joints
 
+    #: No joint follows another (a finger's two joints close on springs of their own toward
+    #: the tendon's shared reference).
+    couplings: tuple[tuple[int, int, float, float], ...] = ()
+
+    @property
+    def driven_joints(self) -> tuple[int, ...]:
+        """The joints with a drive of their own: all."""
+        return tuple(range(self.n_joints))
+
+    @property
+    def joint_coupling(self) -> np.ndarray:
+        """How every joint moves with the driven ones: the identity, every joint is driven."""
+        return np.eye(self.n_joints)
+
     #: One contact per fingertip link (:meth:`graspbo.sim.contact_average.ContactAverage.
     #: link_contacts`): CLASH's rounded fingertips touch at a point,
     contact_cell = None
