@@ -12,8 +12,9 @@ from graspbo.store import RunStore, TrialRecord
 REASONS = ("workbench_collision", "outside_capability_map", "no_contact")
 
 
-def fake_trial(index: int, *, n_init: int = 5) -> TrialRecord:
-    """Trial ``index`` of a fake run: deterministic, every fourth one a failure (y = 0)."""
+def fake_trial(index: int, *, n_init: int = 5, n_j: int = 0) -> TrialRecord:
+    """Trial ``index`` of a fake run: deterministic, every fourth one a failure (y = 0); its
+    hand starts with ``n_j`` links in the object."""
     x = (0.1 * math.sin(index), 0.1 * math.cos(1.3 * index), 0.05 + 0.02 * math.sin(0.7 * index),
          math.pi * math.sin(0.37 * index))
     failure = REASONS[index // 4 % len(REASONS)] if index % 4 == 1 else None
@@ -21,7 +22,7 @@ def fake_trial(index: int, *, n_init: int = 5) -> TrialRecord:
     y = q_m * (1.0 - 0.3 * math.exp(-index / 10.0))
     components = {"AR": 0.0, "CP": 0.0, "CR": 0.0 if failure else 0.6, "Q_c": 1.0, "Q_f": 1.0,
                   "Q_m": q_m, "eps": q_m, "iso": 0.1, "kind": "gr", "n_c": 0 if failure else 9,
-                  "n_j": 0, "reason": failure, "uni": 0.3, "vol": 0.4, "y": y}
+                  "n_j": n_j, "reason": failure, "uni": 0.3, "vol": 0.4, "y": y}
     pose = {"position": [x[0], x[1], x[2]], "orientation": [0.0, 0.0, 0.0, 1.0],
             "stiffness": None, "params": dict(zip(("x", "y", "z", "roll"), x, strict=True))}
     return TrialRecord(index=index, phase="init" if index < n_init else "bo", x=x, y=y,
@@ -30,13 +31,14 @@ def fake_trial(index: int, *, n_init: int = 5) -> TrialRecord:
 
 
 def write_run(store: RunStore, name: str, n_trials: int, *, kind: str = "optimize",
-              n_init: int = 5, finish: bool = True, **settings: str) -> None:
-    """Create the run ``name`` of config ``kind`` holding ``n_trials`` fake trials; its object
-    the mug and its mode free unless ``settings`` say otherwise."""
+              n_init: int = 5, finish: bool = True, n_j: int = 0, **settings: str) -> None:
+    """Create the run ``name`` of config ``kind`` holding ``n_trials`` fake trials (each
+    starting with ``n_j`` hand links in the object); its object the mug and its mode free
+    unless ``settings`` say otherwise."""
     store.create_run(name, {"kind": kind, "n_init": n_init, "object": "mug", "mode": "free",
                             **settings}, seed=0)
     for index in range(n_trials):
-        store.append_trial(name, fake_trial(index, n_init=n_init))
+        store.append_trial(name, fake_trial(index, n_init=n_init, n_j=n_j))
     if finish:
         store.finish_run(name)
 

@@ -85,15 +85,16 @@ CROSS_CHECK = CrossCheck(engine="mujoco", world="free hand, perturbed world", li
 
 
 def write_checked_run(store: Path, name: str, *, summary: bool = True,
-                      other: bool = False, test: CheckTest = "lift") -> RobustnessReport:
-    """A fake run of 12 trials, its robustness check (3 candidates x 5 scripted lifts, or
-    carries for ``test`` transport; with ``other``, as many in MuJoCo, scripted by
-    :data:`OTHER_SCRIPT`) and, with ``summary``, its ``summary.json`` as ``graspbo optimize``
-    writes it."""
+                      other: bool = False, test: CheckTest = "lift",
+                      n_j: int = 0) -> RobustnessReport:
+    """A fake run of 12 trials (each starting with ``n_j`` hand links in the object), its
+    robustness check (3 candidates x 5 scripted lifts, or carries for ``test`` transport; with
+    ``other``, as many in MuJoCo, scripted by :data:`OTHER_SCRIPT`) and, with ``summary``, its
+    ``summary.json`` as ``graspbo optimize`` writes it."""
     from graspbo.store.run_files import files_dir
 
     with RunStore(store) as writing:
-        write_run(writing, name, 12)
+        write_run(writing, name, 12, n_j=n_j)
         trials = writing.trials(name)
         space = make_pose_space("pose", [-0.1, -0.1, 0.0], [0.1, 0.1, 0.1], [0.0, 0.0, 0.05],
                                 0.095)

@@ -114,10 +114,12 @@ def test_the_robustness_check_shows_candidates_lifts_and_the_answer(
     tab.wait_for_function("() => document.body?.dataset.trials")
     rows = tab.locator("#robustness tbody tr")
     assert rows.count() == 3
-    lifts = [rows.nth(i).locator("td").nth(2).inner_text() for i in range(3)]
+    starts = [rows.nth(i).locator("td").nth(2).inner_text() for i in range(3)]
+    assert starts == ["clear"] * 3  # no hand link in the object at the pose
+    lifts = [rows.nth(i).locator("td").nth(3).inner_text() for i in range(3)]
     assert lifts == [f"{sum(s)} of 5" for s in SCRIPT]
     # 2, 4 and 0 of 5: Clopper-Pearson 95 % intervals, in whole percent
-    rates = [rows.nth(i).locator("td").nth(3).inner_text() for i in range(3)]
+    rates = [rows.nth(i).locator("td").nth(4).inner_text() for i in range(3)]
     assert rates == ["5–85 %", "28–99 %", "0–52 %"]
     assert tab.locator("#robustness .attempt.lifted").count() == sum(map(sum, SCRIPT))
     assert tab.locator("#robustness tr.answer").count() == 1
@@ -137,9 +139,9 @@ def test_a_check_made_in_both_engines_shows_their_lifts_side_by_side(
     tab.goto(serve(create_app(store)).url + "/run?name=both")
     tab.wait_for_function("() => document.body?.dataset.trials")
     heads = tab.locator("#robustness thead th").all_inner_texts()
-    assert heads[5:7] == ["in MuJoCo", "attempts in MuJoCo"]
+    assert heads[6:8] == ["in MuJoCo", "attempts in MuJoCo"]
     rows = tab.locator("#robustness tbody tr")
-    there = [rows.nth(i).locator("td").nth(5).inner_text() for i in range(3)]
+    there = [rows.nth(i).locator("td").nth(6).inner_text() for i in range(3)]
     assert there == [f"{sum(s)} of 5" for s in OTHER_SCRIPT]
     # the first candidate: 2 lifts here and 5 there, the most in both engines together
     assert report.answer is not None and report.answer.trial == report.candidates[0].trial

@@ -45,6 +45,18 @@ def test_candidates_lifts_and_the_answer_of_the_stored_check(made_store: Path,
     assert check["perturbation"] == report.perturbation
 
 
+def test_each_candidate_says_whether_its_hand_starts_clear_of_the_object(
+        made_store: Path, tmp_path: Path) -> None:
+    assert all(c["colliding_links"] == 0 for c in _check(made_store, CHECKED_RUN)["candidates"])
+    store = tmp_path / "runs.db"
+    report = write_checked_run(store, "inside", n_j=2)  # every trial starts in the object
+    check = _check(store, "inside")
+    assert check is not None
+    assert [c["colliding_links"] for c in check["candidates"]] == [2, 2, 2]
+    assert check["summary"] == report.summary()
+    assert check["summary"].endswith("; starts with 2 hand links in the object")
+
+
 def test_without_a_summary_the_lifts_show_and_the_answer_is_unknown(tmp_path: Path) -> None:
     store = tmp_path / "runs.db"
     write_checked_run(store, "bare", summary=False)

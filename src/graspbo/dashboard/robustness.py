@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from graspbo.optimize.robustness import ROBUSTNESS_RUN, lift_rate_interval
+from graspbo.optimize.robustness import ROBUSTNESS_RUN, colliding_links, lift_rate_interval
 from graspbo.store import RunNotFoundError, RunReader, TrialRecord
 
 
@@ -41,9 +41,10 @@ def _lifts(tried: list[dict[str, Any]]) -> dict[str, Any]:
             "attempts": sorted(tried, key=lambda a: a["attempt"] or 0)}
 
 
-def _candidate(index: int, tried: list[dict[str, Any]],
-               other: list[dict[str, Any]] | None) -> dict[str, Any]:
-    return {"trial": index, **_lifts(tried), "other": None if other is None else _lifts(other)}
+def _candidate(index: int, tried: list[dict[str, Any]], other: list[dict[str, Any]] | None,
+               links: int) -> dict[str, Any]:
+    return {"trial": index, **_lifts(tried), "other": None if other is None else _lifts(other),
+            "colliding_links": links}
 
 
 def robustness_view(store: RunReader, run: str,
@@ -67,7 +68,8 @@ def robustness_view(store: RunReader, run: str,
         ``trial`` index, ``lifts``, ``tried``, the 95 % ``rate_interval`` of its lift rate
         (Clopper-Pearson, ``None`` before its first attempt), every attempt's ``success``,
         ``reason``, ``rise`` and ``slip``, and ``other``: the same of its lifts in the other
-        engine, ``None`` when the check lifts in its own only), the ``other_engine`` and
+        engine, ``None`` when the check lifts in its own only, and ``colliding_links``, the
+        hand links its pose starts with in the object), the ``other_engine`` and
         ``other_world`` the check lifts in too (``None``: none), the ``answer`` trial and the
         check's ``summary`` line (both ``None`` until ``summary.json`` holds them).
     """
@@ -86,6 +88,8 @@ def robustness_view(store: RunReader, run: str,
         where.setdefault(index, []).append(_attempt(trial))
     other = config.get("other_engine")
     answer, line = _answer(summary)
+    starts = {t.index: colliding_links(t.components) for t in store.trials(run)
+              if t.index in attempts}
     return {
         "status": child.status,
         "perturbation": config.get("perturbation"),
@@ -93,7 +97,7 @@ def robustness_view(store: RunReader, run: str,
         "other_engine": other,
         "other_world": config.get("other_world"),
         "candidates": [_candidate(index, tried, None if other is None
-                                  else elsewhere.get(index, []))
+                                  else elsewhere.get(index, []), starts.get(index, 0))
                        for index, tried in attempts.items()],
         "answer": answer,
         "summary": line,

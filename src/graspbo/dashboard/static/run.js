@@ -120,8 +120,10 @@
       `Each candidate is lifted ${check.attempts} times, each attempt perturbed afresh: `
       + `${check.perturbation}.`
       + (other ? ` Then as often in ${other} (${check.other_world}); the answer has the most`
-                 + " lifts in both engines together." : "");
-    const labels = ["candidate", "y", "lifts", "lift rate, 95 %", "attempts"];
+                 + " lifts in both engines together." : "")
+      + " A candidate whose hand starts inside the object comes after every one that starts"
+      + " clear of it.";
+    const labels = ["candidate", "y", "start", "lifts", "lift rate, 95 %", "attempts"];
     if (other) labels.push(`in ${other}`, `attempts in ${other}`);
     const head = element("tr", {}, [...labels, ""].map((label) => element("th", { text: label })));
     const percent = (rate) => Math.round(100 * rate);
@@ -135,6 +137,9 @@
       c.trial === chosen ? { class: "answer" } : {}, [
         element("td", {}, [indexCell(c.trial)]),
         element("td", { class: "num", text: format(yOf.get(c.trial)) }),
+        element("td", { text: c.colliding_links
+          ? `${c.colliding_links} link${c.colliding_links === 1 ? "" : "s"} in the object`
+          : "clear" }),
         element("td", { class: "num", text: `${c.lifts} of ${c.tried}` }),
         element("td", { class: "num", text: interval(c) }),
         element("td", {}, c.attempts.map(attemptMark)),
