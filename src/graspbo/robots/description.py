@@ -291,7 +291,7 @@ def _hand(table: dict[str, Any], tree: UrdfTree) -> HandDescription:
     if not isinstance(joints_table, list) or not joints_table:
         raise RobotDescriptionError("[[hand.joints]] must describe every moving joint of the "
                                     f"hand: {sorted(moving)}")
-    drives: list[HandJoint] = []
+    hand_joints: list[HandJoint] = []
     for index, entry in enumerate(joints_table):
         what = f"[[hand.joints]] {index + 1}"
         if not isinstance(entry, dict):
@@ -302,7 +302,7 @@ def _hand(table: dict[str, Any], tree: UrdfTree) -> HandDescription:
             raise RobotDescriptionError(f"{what}: joint {name!r} is not a moving joint below "
                                         f"[hand].root {root!r}")
         if "follows" in entry:
-            drives.append(_coupling(entry, joint, what))
+            hand_joints.append(_coupling(entry, joint, what))
             continue
         _unknown(entry, {"name", "open", "closed", "stiffness", "limit"}, what)
         drive = JointDrive(name, _number(entry, "open", what), _number(entry, "closed", what),
@@ -311,14 +311,13 @@ def _hand(table: dict[str, Any], tree: UrdfTree) -> HandDescription:
                                    default=joint.effort, positive=True))
         for label in ("open", "closed"):
             value = getattr(drive, label)
-            if (joint.lower is not None and joint.upper is not None and joint.kind != "continuous"
-                    and not joint.lower - 1e-9 <= value <= joint.upper + 1e-9):
+            if _outside_limits(joint, value):
                 raise RobotDescriptionError(f"{what}: {label} {value} of joint {name!r} is "
                                             f"outside its limits [{joint.lower}, {joint.upper}]")
         if drive.open == drive.closed:
             raise RobotDescriptionError(f"{what}: joint {name!r} has open == closed")
-        drives.append(drive)
-    described = [drive.name for drive in drives]
+        hand_joints.append(drive)
+    described = [hand_joint.name for hand_joint in hand_joints]
     if len(set(described)) != len(described):
         raise RobotDescriptionError("[[hand.joints]] names a joint twice")
     missing = sorted(set(moving) - set(described))
@@ -326,19 +325,25 @@ def _hand(table: dict[str, Any], tree: UrdfTree) -> HandDescription:
         raise RobotDescriptionError(f"[[hand.joints]] does not describe the moving joints "
                                     f"{missing} of the hand")
     order = [joint.name for joint in tree.moving_joints(links)]
-    drives.sort(key=lambda drive: order.index(drive.name))
-    _check_couplings(drives, tree)
+    hand_joints.sort(key=lambda hand_joint: order.index(hand_joint.name))
+    _check_couplings(hand_joints, tree)
     fingers = _fingers(table.get("fingers"), tree, links, described)
     return HandDescription(
         generated=None, root=root, palm=_frame(table.get("palm"), "[hand].palm"),
         finger_length=_number(table, "finger_length", "[hand]", positive=True),
-        joints=tuple(drives), fingers=fingers,
+        joints=tuple(hand_joints), fingers=fingers,
         closing_speed=_number(table, "closing_speed", "[hand]", default=1.0, positive=True),
         damping_ratio=_number(table, "damping_ratio", "[hand]", default=0.5, positive=True),
         lateral_friction=_number(table, "lateral_friction", "[hand]", default=1.0,
                                  positive=True),
         hold_force=_number(table, "hold_force", "[hand]", default=300.0, positive=True),
         armature=_number(table, "armature", "[hand]", default=0.0))
+
+
+def _outside_limits(joint: UrdfJoint, value: float) -> bool:
+    """Whether ``value`` is outside the joint's URDF limits (a continuous joint has none)."""
+    return (joint.lower is not None and joint.upper is not None and joint.kind != "continuous"
+            and not joint.lower - 1e-9 <= value <= joint.upper + 1e-9)
 
 
 def _coupling(entry: dict[str, Any], joint: UrdfJoint, what: str) -> JointCoupling:
@@ -372,8 +377,7 @@ def _check_couplings(joints: list[HandJoint], tree: UrdfTree) -> None:
         urdf = tree.joints[coupling.name]
         for label in ("open", "closed"):
             value = coupling.ratio * getattr(drive, label) + coupling.offset
-            if (urdf.lower is not None and urdf.upper is not None and urdf.kind != "continuous"
-                    and not urdf.lower - 1e-9 <= value <= urdf.upper + 1e-9):
+            if _outside_limits(urdf, value):
                 raise RobotDescriptionError(
                     f"[[hand.joints]]: joint {coupling.name!r} following {drive.name!r} is at "
                     f"{value:g} when it is {label}, outside its limits "
