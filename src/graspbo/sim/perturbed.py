@@ -176,9 +176,8 @@ class PerturbedExecutor:
         hand = self.hand_spec
         # a coupled joint errs with the joint it follows (one sensor, one drive)
         scale = hand.joint_error_scale[list(hand.driven_joints)]
-        joint_error = rng.normal(0.0, 1.0, scale.size) * spec.joint_error * scale
-        if hand.couplings:
-            joint_error = hand.joint_coupling @ joint_error
+        joint_error = hand.joint_coupling @ (rng.normal(0.0, 1.0, scale.size) * spec.joint_error
+                                             * scale)
         stiffness_factor = float(rng.uniform(*spec.stiffness_scale))
         return Perturbation(offset, yaw, friction, joint_error, stiffness_factor)
 
