@@ -77,6 +77,12 @@ class SurfaceQueries(Protocol):
     """An executor that knows where the object's surface is along a palm's approach axis (the
     gated search's prior; without it the search starts from plain Sobol points)."""
 
+    @property
+    def open_reach(self) -> float:
+        """How far beyond the palm the open hand's fingertips reach along its approach axis,
+        metres: a palm nearer the surface than this can touch it."""
+        ...
+
     def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
         """Distance from each palm along its approach axis to the object's surface, metres
         (``inf`` when the axis misses the object): a prior on which poses can touch it."""

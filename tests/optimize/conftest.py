@@ -21,6 +21,7 @@ class AnalyticExecutor:
     object_center = np.array([0.0, 0.0, 0.05])
     sweet_spot = np.array([0.0, 0.0, 0.2])
     finger_length = 0.095
+    open_reach = 0.095
 
     def __init__(self):
         self.calls = 0

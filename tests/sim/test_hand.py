@@ -89,3 +89,22 @@ def test_positive_flexion_moves_fingertips_toward_palm_centre(client: int) -> No
 def test_urdf_is_deterministic_text() -> None:
     assert hand_urdf(HandSpec()) == hand_urdf(HandSpec())
     assert hand_urdf(HandSpec()) != hand_urdf(HandSpec(distal_length=0.05))
+
+
+@pytest.mark.parametrize("preshape", [(-0.5, 0.0), (-0.3, 0.4), (0.0, 0.0)])
+def test_open_reach_is_the_preshaped_fingertips_depth_below_the_palm(
+        client: int, preshape: tuple[float, float]) -> None:
+    spec = HandSpec(preshape=preshape)
+    position = np.array([0.1, -0.2, 0.3])
+    orientation = np.array(p.getQuaternionFromEuler([0.4, -1.1, 2.0]))
+    hand = load_hand(client, spec, position, orientation)
+    normal = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)[:, 2]
+    depths = []
+    for link in spec.distal_links:
+        state = p.getLinkState(hand.body, link, computeForwardKinematics=1,
+                               physicsClientId=client)
+        link_rotation = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+        tip = np.array(state[4]) + link_rotation @ np.array([0.0, 0.0, spec.distal_length])
+        depths.append(float((tip - position) @ normal))
+    assert max(depths) == pytest.approx(spec.open_reach, abs=1e-6)  # PyBullet: float32
+    assert spec.open_reach <= spec.finger_length + 1e-12

@@ -106,7 +106,7 @@ class OptimizeConfig:
     strategy : {"graspbo", "robust", "paper"}
         ``"graspbo"`` (default): the optimizer asks the executor's cheap feasibility check
         before proposing a pose (a trial is an executed grasp) and starts from poses aimed at
-        the object within a finger's length; ``"robust"``: the same with unscented EI over
+        the object within the open hand's reach; ``"robust"``: the same with unscented EI over
         the perturbation model's pose error (:func:`graspbo.optimize.problem.pose_noise`),
         whose unscented incumbent leads the robustness check's candidates; ``"paper"``: plain
         BO as in the paper, an infeasible pose costs a trial and scores 0.

@@ -181,14 +181,15 @@ class GraspProblem:
         return np.array([reason is None for reason in verdicts], dtype=bool)
 
     def reach_gap(self, points: np.ndarray) -> np.ndarray:
-        """How far, metres, each palm of ``points (n, d)`` is beyond a finger's length from the
-        object along its approach axis (<= 0: the open fingers can reach the surface; ``inf``
-        when the axis misses the object): the search's prior score, lower first."""
+        """How far, metres, each palm of ``points (n, d)`` is beyond the open hand's reach
+        (:attr:`~graspbo.executor.SurfaceQueries.open_reach`) from the object along its
+        approach axis (<= 0: the open fingers can reach the surface; ``inf`` when the axis
+        misses the object): the search's prior score, lower first."""
         assert isinstance(self.executor, SurfaceQueries)  # asked only of one that answers
         start = time.perf_counter()
         distances = self.executor.surface_distances(self.decode_many(points))
         self.check_seconds += time.perf_counter() - start
-        gap: np.ndarray = distances - self.executor.finger_length
+        gap: np.ndarray = distances - self.executor.open_reach
         return gap
 
     def evaluate(self, x: np.ndarray, *, lift: bool = False) -> EvaluatedPoint:

@@ -73,6 +73,10 @@ class ReportingRobot:
         every pose counts as feasible until executed.
     finger_length : float
         Length of the hand's fingers, metres (sizes the pose space).
+    open_reach : float or None
+        How far beyond the palm the open hand's fingertips reach along its approach axis,
+        metres (the search's surface prior tries palms within it of the object first);
+        default ``finger_length`` (fingers that open straight).
     uni_reference : float
         The hand's largest uniformity (sigma_min / sigma_max of one finger's contact Jacobian),
         which normalizes Q_uni to 1; default 1 (the raw ratio).
@@ -93,12 +97,14 @@ class ReportingRobot:
         torque_scale: float | None = None,
         check: RobotCheck | None = None,
         finger_length: float = DEFAULT_FINGER_LENGTH,
+        open_reach: float | None = None,
         uni_reference: float = 1.0,
         references: MetricReferences | None = None,
     ) -> None:
         self.driver = driver
         self._check = check
         self.finger_length = float(finger_length)
+        self.open_reach = self.finger_length if open_reach is None else float(open_reach)
         self.uni_reference = float(uni_reference)
         self.references = references
         self._bounds = (np.array(bounds_lower, dtype=float), np.array(bounds_upper, dtype=float))

@@ -202,6 +202,13 @@ class DescribedHand:
                          for kind in self.kinds])
 
     @property
+    def open_reach(self) -> float:
+        """How far beyond the palm the open hand reaches along the palm normal, metres: the
+        described ``finger_length`` (docs/robots.md: the distance from the palm frame to the
+        fingertips)."""
+        return self.finger_length
+
+    @property
     def revolute(self) -> tuple[bool, ...]:
         """Whether each joint turns (its error turns the contact normals too)."""
         return tuple(kind != "prismatic" for kind in self.kinds)

@@ -138,6 +138,11 @@ class PerturbedExecutor:
         """Length of the hand's fingers, metres."""
         return self.base.finger_length
 
+    @property
+    def open_reach(self) -> float:
+        """How far beyond the palm the open fingertips reach, metres."""
+        return self.base.open_reach
+
     def metric_references(self, mu: float, edges: int) -> MetricReferences:
         """The nominal object's references (what the robot believes it grasps)."""
         return self.base.metric_references(mu, edges)

@@ -61,6 +61,11 @@ class SceneQueries:
         """The engine's metric references of the scene for a friction model."""
         raise NotImplementedError
 
+    @property
+    def open_reach(self) -> float:
+        """How far beyond the palm the open fingertips reach along its normal, metres."""
+        return self.scene.hand_spec.open_reach
+
     def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
         """Distance from each palm along its approach axis (palm +z) to the object, metres.
 

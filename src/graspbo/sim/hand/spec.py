@@ -195,6 +195,17 @@ class HandSpec:
         return self.proximal_length + self.distal_length
 
     @property
+    def open_reach(self) -> float:
+        """How far beyond the palm's inner face the fingertips of the open hand reach, along
+        the palm normal, metres: a straight finger splayed by the preshape's proximal angle
+        and bent by its distal angle (the flexion axes lie in the palm plane). It is below
+        :attr:`finger_length` whenever the preshape opens the fingers (at the default -0.5
+        rad, 0.0834 of 0.095 m)."""
+        proximal, distal = self.preshape
+        return (self.proximal_length * math.cos(proximal)
+                + self.distal_length * math.cos(proximal + distal))
+
+    @property
     def n_fingers(self) -> int:
         """Number of fingers."""
         return len(self.fingers)
