@@ -1,4 +1,5 @@
-"""The robustness check: distinct force-closure candidates lifted again; the answer lifts most."""
+"""The robustness check: distinct candidates (closing ones first) lifted again; the answer
+lifts most."""
 
 from __future__ import annotations
 
@@ -13,10 +14,14 @@ from graspbo.outcome import LiftResult
 from graspbo.store import RunStore, TrialRecord
 
 
-def _trial(index: int, x: list[float], y: float, closure: bool, problem) -> TrialRecord:
+def _trial(index: int, x: list[float], y: float, closure: bool, problem,
+           contacts: int | None = None) -> TrialRecord:
     pose = problem.decode(np.array(x))
-    return TrialRecord(index=index, phase="bo", x=tuple(x), y=y,
-                       components={"Q_f": 1.0 if closure else 0.0}, pose=pose_to_dict(pose))
+    components = {"Q_f": 1.0 if closure else 0.0}
+    if contacts is not None:
+        components["n_c"] = contacts
+    return TrialRecord(index=index, phase="bo", x=tuple(x), y=y, components=components,
+                       pose=pose_to_dict(pose))
 
 
 @pytest.fixture
@@ -40,6 +45,40 @@ def test_candidates_are_distinct_force_closure_trials_best_first(problem) -> Non
                                "components": {"Q_f": 1.0, "n_j": 2}})
     assert [t.index for t in candidates(problem, [trials[0], colliding, trials[4]], 3)] == [
         0, 4]
+
+
+def test_touching_trials_fill_the_candidates_after_every_closing_one(problem) -> None:
+    trials = [
+        _trial(0, [0.0, 0.0, 0.15, 0.0], 0.4, True, problem, contacts=9),
+        _trial(1, [0.05, 0.0, 0.15, 1.0], 0.08, False, problem, contacts=15),
+        _trial(2, [0.0, 0.05, 0.15, -1.0], 0.06, False, problem, contacts=11),
+        _trial(3, [0.0, 0.05, 0.15, -1.001], 0.07, False, problem, contacts=12),  # as 2
+        _trial(4, [-0.05, 0.0, 0.15, 2.0], 0.0, False, problem, contacts=0),  # touched nothing
+        _trial(5, [-0.05, 0.05, 0.15, -2.0], 0.3, True, problem, contacts=8),
+    ]
+    assert [t.index for t in candidates(problem, trials, 2)] == [0, 5]
+    assert [t.index for t in candidates(problem, trials, 5)] == [0, 5, 1, 3]
+    assert [t.index for t in candidates(problem, trials[1:5], 5)] == [1, 3]
+
+
+def test_a_touching_grasp_that_lifts_more_is_the_answer(tmp_path, problem,
+                                                        analytic_executor) -> None:
+    closing = _trial(0, [0.0, 0.0, 0.15, 0.0], 0.5, True, problem, contacts=9)
+    wedged = _trial(1, [0.05, 0.0, 0.15, 1.0], 0.07, False, problem, contacts=14)
+    holds = wedged.pose["position"]
+
+    def lift(pose):
+        held = np.allclose(pose.position, holds)
+        return LiftResult(success=held, rise=0.1 if held else 0.0, slip=0.0,
+                          reason=None if held else "dropped")
+
+    analytic_executor.lift = lift
+    with RunStore(tmp_path / "runs.db") as store:
+        store.create_run("r", {"kind": "optimize"}, 0)
+        report = check_robustness(problem, store, "r", [closing, wedged], count=3, attempts=2)
+    assert [c.trial for c in report.candidates] == [0, 1]
+    assert report.answer is not None and report.answer.trial == 1
+    assert [c.lifts for c in report.candidates] == [0, 2]
 
 
 def test_candidates_at_either_end_of_the_roll_are_the_same_grasp(problem) -> None:
@@ -116,8 +155,8 @@ def test_lifts_in_worker_processes_are_the_ones_made_here(tmp_path) -> None:
     assert report.answer is not None
 
 
-def test_no_force_closure_means_no_answer(tmp_path, problem) -> None:
-    trials = [_trial(0, [0.0, 0.0, 0.15, 0.0], 0.09, False, problem)]
+def test_nothing_touched_means_no_answer(tmp_path, problem) -> None:
+    trials = [_trial(0, [0.0, 0.0, 0.15, 0.0], 0.0, False, problem, contacts=0)]
     with RunStore(tmp_path / "runs.db") as store:
         store.create_run("r", {"kind": "optimize"}, 0)
         progress: list[tuple[int, int, int]] = []
@@ -125,7 +164,7 @@ def test_no_force_closure_means_no_answer(tmp_path, problem) -> None:
                                   on_attempt=lambda *args: progress.append(args))
     assert report.answer is None and report.candidates == ()
     assert progress == [(0, 0, 1)]  # the bar says there is nothing to lift
-    assert report.summary() == "no force-closure grasp to check"
+    assert report.summary() == "no grasp touched the object"
 
 
 def test_pose_noise_maps_the_placement_error_into_the_unit_cube(problem) -> None:

@@ -174,7 +174,8 @@ def transfer_table(data: CampaignData) -> Table:
     robust_note = (" Robust rows: graspbo's default search on the same seeds and budget (no "
                    "trial on a pose the cheap check rejects, the surface prior; no extension "
                    "after the check), its answer chosen by the robustness check (the best "
-                   "distinct force-closure grasps lifted under perturbations) and lifted like "
+                   "distinct grasps, force-closure ones first, lifted under perturbations) and "
+                   "lifted like "
                    "the paper's." if len(parts) > 1 else "")
     return Table("Table IV. Optimized in the ideal simulation, lifted in the perturbed world",
                  ["object", "", *(METRIC_LABELS[m] for m in METRICS)], rows,

@@ -19,6 +19,7 @@ from typing import Any, Literal
 from graspbo.choices import CheckTest
 from graspbo.objective.pose_space import POSE_PARAMETERS
 from graspbo.optimize.robustness import (
+    NOTHING_TO_CHECK,
     ROBUSTNESS_RUN,
     CandidateRobustness,
     RobustnessReport,
@@ -50,7 +51,7 @@ class RunAnswer:
         The check's perturbations, in words; ``None`` without a check.
     note : str or None
         Why a run with a check (begun or planned) answers by y: ``"check not finished"``,
-        ``"no force-closure grasp to check"``.
+        :data:`~graspbo.optimize.robustness.NOTHING_TO_CHECK`.
     test : {"lift", "transport"}
         What the check's attempts were: lifts, or lifts and carries.
     other_engine : str or None
@@ -80,7 +81,7 @@ class RunAnswer:
         best = best_trial(trials)
         if report is None or report.answer is None:
             if report is not None and note is None:
-                note = "no force-closure grasp to check"
+                note = NOTHING_TO_CHECK
             return cls("best_y", best, best, note=note)
         chosen = next((t for t in trials if t.index == report.answer.trial), None)
         if chosen is None:

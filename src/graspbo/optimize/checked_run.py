@@ -1,14 +1,14 @@
 """A run and its robustness check, extended once when the check's answer does not always lift.
 
-After the budget the robustness check lifts the best distinct force-closure grasps in a
-perturbed world (:mod:`graspbo.optimize.robustness`). When its answer lifts in every attempt,
-that is the run's answer. When it does not (or no trial closed the hand), the search has not
-yet found a grasp that holds under the perturbations, and more trials are the remedy: the run
-continues for ``config.robustness_extension`` trials, at most its budget (the same live
-search, :class:`~graspbo.optimize.loop.RunSession`: nothing is replayed), and the check is made
-again over the best grasps of all its trials and the first check's candidates, reusing every
-stored attempt, so the answer never lifts less often in the check than the first one did (what
-it buys is measured in docs/bench_robust.md).
+After the budget the robustness check lifts the best distinct grasps (force-closure ones
+first) in a perturbed world (:mod:`graspbo.optimize.robustness`). When its answer lifts in
+every attempt, that is the run's answer. When it does not (or no trial touched the object),
+the search has not yet found a grasp that holds under the perturbations, and more trials are
+the remedy: the run continues for ``config.robustness_extension`` trials, at most its budget
+(the same live search, :class:`~graspbo.optimize.loop.RunSession`: nothing is replayed), and
+the check is made again over the best grasps of all its trials and the first check's
+candidates, reusing every stored attempt, so the answer never lifts less often in the check
+than the first one did (what it buys is measured in docs/bench_robust.md).
 
 Crash safety follows the loop's: the run and its check are marked finished only at the very
 end, the first check is always made over the first ``config.n_trials`` trials (after a restart,

@@ -95,13 +95,13 @@ class OptimizeConfig:
         ``"clash"``, the paper's CLASH on the KUKA iiwa) or a robot description file (stored
         as its absolute path, :func:`graspbo.robots.catalogue.robot_key`).
     robustness_candidates, robustness_attempts : int
-        After the run, the best ``robustness_candidates`` distinct force-closure grasps are
-        lifted ``robustness_attempts`` times each in a perturbed world and the one lifting most
-        often is the answer (default 5 and 5; attempts 0 skips the check; no check without
-        ``lift_best``).
+        After the run, the best ``robustness_candidates`` distinct grasps (force-closure
+        ones first, then those that touch the object) are lifted ``robustness_attempts``
+        times each in a perturbed world and the one lifting most often is the answer
+        (default 5 and 5; attempts 0 skips the check; no check without ``lift_best``).
     robustness_extension : int
         Trials the run continues for (at most its budget), once, when the check's answer does
-        not lift in every attempt (or no trial closed the hand); the check is then made again
+        not lift in every attempt (or no trial touched the object); the check is then made again
         (default 0: never; :mod:`graspbo.optimize.checked_run`).
     strategy : {"graspbo", "robust", "paper"}
         ``"graspbo"`` (default): the optimizer asks the executor's cheap feasibility check

@@ -1,9 +1,10 @@
 """The robustness check of a run's answer: its best grasps lifted again under perturbations.
 
 Plain EI returns the best single observation, however narrow its peak. After the budget, the
-few best distinct force-closure trials are each lift-tested ``attempts`` times in a perturbed
-world (in simulation: :class:`graspbo.sim.perturbed.PerturbedExecutor`, a fresh object
-placement, friction and finger error per attempt; on a robot: plain repeats), and the answer is
+few best distinct force-closure trials (and, when fewer close the hand, the best that touch the
+object) are each lift-tested ``attempts`` times in a perturbed world (in simulation:
+:class:`graspbo.sim.perturbed.PerturbedExecutor`, a fresh object placement, friction and finger
+error per attempt; on a robot: plain repeats), and the answer is
 the candidate that lifts most often (ties: the higher y), a candidate that starts clear of the
 object ahead of any that starts with hand links in it (``n_j > 0``: a simulator pushes such an
 overlap apart, a hand cannot be brought there). Given the other physics engine's
@@ -204,7 +205,7 @@ class RobustnessReport:
         the answer, with its lifts in the other engine's world when it was lifted there and, when
         its pose starts inside the object, :func:`start_words`."""
         if self.answer is None:
-            return "no force-closure grasp to check"
+            return NOTHING_TO_CHECK
         text = (f"trial #{self.answer.trial} {self.answer.text(self.test, start=False)} "
                 f"under {self.perturbation}")
         if self.answer.other_lifts is not None and self.other_engine is not None:
@@ -266,17 +267,33 @@ def describe_perturbation(spec: PerturbationSpec, joint_scale: np.ndarray | None
     return text
 
 
+#: Why a run has no check: no trial touched the object.
+NOTHING_TO_CHECK = "no grasp touched the object"
+
+
+def touched(components: dict[str, Any]) -> bool:
+    """Whether a trial's components record a grasp of the object: force closure or contacts
+    (``n_c > 0``)."""
+    return records_force_closure(components) or int(components.get("n_c") or 0) > 0
+
+
 def candidates(problem: GraspProblem, trials: list[TrialRecord], count: int,
                first: int | None = None) -> list[TrialRecord]:
-    """The ``count`` best distinct force-closure trials: collision-free ones (``n_j = 0``, a
-    pose the hand can be brought to without pushing into the object) first, each group by y;
-    the trial of index ``first`` (the unscented incumbent) ahead of all when it closes. Two
-    trials within :data:`DISTINCT_RADIUS` of each other (max-norm in the unit cube, the roll
-    the short way round) are the same grasp."""
+    """The ``count`` best distinct trials that close the hand, then, when fewer than ``count``
+    do, the best that touch the object without closing it: collision-free ones (``n_j = 0``, a
+    pose the hand can be brought to without pushing into the object) first within each
+    group, each by y; the trial of index ``first`` (the unscented incumbent) ahead of all when
+    it closes. Two trials within :data:`DISTINCT_RADIUS` of each other (max-norm in the unit
+    cube, the roll the short way round) are the same grasp.
+
+    A grasp the force-closure test rejects may still hold (an object wedged against the palm,
+    whose contacts the test does not see, or squeezed along one line): the lifts decide, and
+    with fewer than ``count`` closing grasps the check's remaining lifts go to those."""
     space = problem.pose_space.space
     periodic = np.isin(np.arange(space.dim), problem.pose_space.periodic)
-    ranked = sorted((t for t in trials if records_force_closure(t.components) and t.pose),
-                    key=lambda t: (t.index != first,
+    ranked = sorted((t for t in trials if t.pose and touched(t.components)),
+                    key=lambda t: (not records_force_closure(t.components),
+                                   t.index != first,
                                    colliding_links(t.components) > 0, -t.y, t.index))
     chosen: list[TrialRecord] = []
     units: list[np.ndarray] = []

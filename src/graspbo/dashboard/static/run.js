@@ -151,7 +151,7 @@
       element("table", {}, [element("thead", {}, [head]), element("tbody", {}, rows)]));
     let conclusion = "";
     if (check.summary) conclusion = `Answer: ${check.summary}.`;
-    else if (!check.candidates.length) conclusion = "No force-closure grasp to check.";
+    else if (!check.candidates.length) conclusion = "No grasp touched the object.";
     else if (chosen !== null) conclusion = `Answer: trial #${chosen}.`;
     document.getElementById("robustness-summary").textContent = conclusion;
   }
