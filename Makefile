@@ -14,12 +14,15 @@ $(STAMP): pyproject.toml
 
 THREADS := OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1
 
+# One pytest worker a core (pytest-xdist); each worker has its own model cache (conftest.py).
+WORKERS := -n auto
+
 test: $(STAMP)
-	$(THREADS) $(BIN)/python -m pytest -q
+	$(THREADS) $(BIN)/python -m pytest -q $(WORKERS)
 
 # Everything but the tests marked slow (long simulations and optimizations, subprocess runs).
 test-fast: $(STAMP)
-	$(THREADS) $(BIN)/python -m pytest -q -m "not slow"
+	$(THREADS) $(BIN)/python -m pytest -q $(WORKERS) -m "not slow"
 
 # Settings in pyproject.toml ([tool.mypy]): src and bench, strict on bo, grasp, objective and
 # store.

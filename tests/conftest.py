@@ -15,7 +15,7 @@ if not YCB_DIR.is_dir():
 @pytest.fixture(scope="session", autouse=True)
 def private_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
     """Generated URDFs, V-HACD compounds and capability maps go to a temporary cache (shared by
-    the whole session, subprocesses included), not the user's."""
+    the whole session, subprocesses included; one a pytest-xdist worker), not the user's."""
     path = tmp_path_factory.mktemp("graspbo_cache")
     patch = pytest.MonkeyPatch()
     patch.setenv("GRASPBO_CACHE_DIR", str(path))
