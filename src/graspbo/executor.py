@@ -5,7 +5,8 @@ perturbed "real" world that wraps it, and a real robot's adapter
 (:class:`graspbo.robot.adapter.ReportingRobot`) all implement :class:`Executor`; the loop, the
 campaigns and the service only ever see this protocol. What only some executors can do is an
 optional capability callers test for (``isinstance``): :class:`SurfaceQueries` (the search's
-surface prior) and :class:`Renders` (pictures). What every implementation would write the same
+surface prior), :class:`ClosingQueries` (the gate's closing sweep) and :class:`Renders`
+(pictures). What every implementation would write the same
 way is written once here: :func:`check_each`, :func:`lift_of`.
 """
 
@@ -90,6 +91,18 @@ class SurfaceQueries(Protocol):
 
 
 @runtime_checkable
+class ClosingQueries(Protocol):
+    """An executor that can sweep its hand's free closing at a pose without executing it (a
+    simulator): the gated search skips the poses whose closing would touch nothing."""
+
+    def closing_reaches(self, poses: Sequence[GraspPose]) -> np.ndarray:
+        """Whether the hand closing freely at each pose would come near the object, shape
+        (n,) bool; ``False`` only where an execution could touch nothing (scored 0 by every
+        objective)."""
+        ...
+
+
+@runtime_checkable
 class Renders(Protocol):
     """An executor that can picture a grasp (a simulator; a robot's pictures come from its own
     cameras)."""
@@ -115,4 +128,5 @@ def lift_of(outcome: GraspOutcome, *, unreported: str) -> LiftResult:
                       reason=outcome.infeasible_reason or outcome.failure or unreported)
 
 
-__all__ = ["Executor", "Renders", "SurfaceQueries", "check_each", "lift_of"]
+__all__ = ["ClosingQueries", "Executor", "Renders", "SurfaceQueries", "check_each",
+           "lift_of"]

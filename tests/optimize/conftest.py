@@ -83,6 +83,24 @@ def gated_analytic_executor():
     return GatedAnalyticExecutor()
 
 
+class SweepingExecutor(GatedAnalyticExecutor):
+    """The gated stand-in whose closing reaches the object only from palms below 0.12 m; it
+    records the poses it was asked to sweep."""
+
+    def __init__(self):
+        super().__init__()
+        self.swept = []
+
+    def closing_reaches(self, poses):
+        self.swept.extend(pose.position for pose in poses)
+        return np.array([pose.position[2] < 0.12 for pose in poses])
+
+
+@pytest.fixture
+def sweeping_executor():
+    return SweepingExecutor()
+
+
 def tiny_png() -> bytes:
     """A valid 1x1 PNG (the stand-in has nothing to render)."""
 

@@ -11,7 +11,7 @@ import numpy as np
 from graspbo.bo import BayesianOptimizer, RandomSearch, SobolSearch
 from graspbo.bo.base import AskTellOptimizer
 from graspbo.choices import GATED_STRATEGIES
-from graspbo.executor import Executor, SurfaceQueries
+from graspbo.executor import ClosingQueries, Executor, SurfaceQueries
 from graspbo.objective import Evaluation, PoseSpace, records_force_closure
 from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.parts import SearchSpec
@@ -174,11 +174,19 @@ class GraspProblem:
         return None
 
     def feasible(self, points: np.ndarray) -> np.ndarray:
-        """Which points ``(n, d)`` the executor's feasibility check accepts (no physics)."""
+        """Which points ``(n, d)`` the gate's cheap checks accept (no physics): the
+        executor's feasibility check and, where the executor can sweep its hand's closing
+        (:class:`~graspbo.executor.ClosingQueries`), a closing that would come near the object
+        (a pose whose fingers would close on air is scored 0 by every objective)."""
         start = time.perf_counter()
-        verdicts = self.executor.check_many(self.decode_many(points))
+        poses = self.decode_many(points)
+        accepted = np.array([reason is None for reason in self.executor.check_many(poses)],
+                            dtype=bool)
+        if isinstance(self.executor, ClosingQueries) and accepted.any():
+            chosen = np.flatnonzero(accepted)
+            accepted[chosen] = self.executor.closing_reaches([poses[i] for i in chosen])
         self.check_seconds += time.perf_counter() - start
-        return np.array([reason is None for reason in verdicts], dtype=bool)
+        return accepted
 
     def reach_gap(self, points: np.ndarray) -> np.ndarray:
         """How far, metres, each palm of ``points (n, d)`` is beyond the open hand's reach

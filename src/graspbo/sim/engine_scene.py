@@ -94,6 +94,12 @@ class EngineScene(Protocol):
         """Distance from each position along its palm +z axis to the object's surface."""
         ...
 
+    def closing_reaches(self, position: np.ndarray, orientation: np.ndarray, path: np.ndarray,
+                        margin: float) -> bool:
+        """True when the hand at the palm pose comes within ``margin`` of the object at some
+        posture of ``path`` (kinematic; the scene is restored after)."""
+        ...
+
 
 class SettledObject:
     """The settled object's queries of a scene, from what the scene measured when the object

@@ -325,6 +325,27 @@ class Scene(SettledObject):
         rows = p.rayTestBatch(positions.tolist(), ends.tolist(), physicsClientId=self.client)
         return np.array([reach * row[2] if row[0] == self.object else np.inf for row in rows])
 
+    def closing_reaches(self, position: np.ndarray, orientation: np.ndarray, path: np.ndarray,
+                        margin: float) -> bool:
+        """True when the hand, its palm at the pose (quaternion x, y, z, w), comes within
+        ``margin`` metres of the settled object at some posture of ``path`` (finger joint
+        angles, shape (k, n_joints); :func:`graspbo.sim.closing_sweep.closing_path`).
+
+        Kinematic: the hand is teleported through the postures, nothing is stepped, and the
+        scene is restored before and after.
+        """
+        self.restore()
+        try:
+            self.hand.reset_palm(position, orientation)
+            for angles in path:
+                self.hand.reset_joints(angles)
+                if p.getClosestPoints(self.hand.body, self.object, margin,
+                                      physicsClientId=self.client):
+                    return True
+            return False
+        finally:
+            self.restore()
+
     def step(self) -> None:
         """Advance the simulation by one time step."""
         p.stepSimulation(physicsClientId=self.client)

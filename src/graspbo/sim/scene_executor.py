@@ -2,8 +2,9 @@
 
 :class:`SceneQueries` gives an executor that owns an :class:`~graspbo.sim.engine_scene.EngineScene`
 as ``scene`` the object's bounds, centre and torque scale, the hand and its finger length, the
-approach distances of the search's prior, and the metric references kept per friction model
-(computed by the engine's :meth:`SceneQueries._compute_references`).
+approach distances of the search's prior, the closing sweep of its gate, and the metric
+references kept per friction model (computed by the engine's
+:meth:`SceneQueries._compute_references`).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import numpy as np
 
 from graspbo.grasp.normalization import MetricReferences
 from graspbo.outcome import GraspPose
+from graspbo.sim.closing_sweep import SWEEP_RESOLUTION, closing_path
 from graspbo.sim.engine_scene import EngineScene
 from graspbo.sim.hand.model import HandModel
 
@@ -76,6 +78,15 @@ class SceneQueries:
             np.array([pose.position for pose in poses]).reshape(-1, 3),
             np.array([pose.orientation for pose in poses]).reshape(-1, 4),
             2.0 * self.finger_length)
+
+    def closing_reaches(self, poses: Sequence[GraspPose]) -> np.ndarray:
+        """Whether the hand closing freely at each pose comes within
+        :data:`~graspbo.sim.closing_sweep.SWEEP_RESOLUTION` of the object, shape (n,) bool:
+        a pose where it does not would close on air (:mod:`graspbo.sim.closing_sweep`)."""
+        path = closing_path(self.scene.hand_spec)
+        return np.array([self.scene.closing_reaches(pose.position, pose.orientation, path,
+                                                    SWEEP_RESOLUTION) for pose in poses],
+                        dtype=bool)
 
 
 __all__ = ["SceneQueries"]

@@ -154,6 +154,10 @@ class MujocoScene(SettledObject):
                                                                 *self.link_bodies))}
         self.hand_links = {g: links[int(model.geom_bodyid[g])] for g in range(model.ngeom)
                            if int(model.geom_bodyid[g]) in links}
+        #: The hand's geoms that collide (its visual geoms left out), for the closing sweep.
+        self._hand_collision_geoms = np.array(sorted(
+            g for g in self.hand_links
+            if model.geom_contype[g] != 0 or model.geom_conaffinity[g] != 0), dtype=int)
         self.joint_qpos = np.array([model.joint(n).qposadr[0] for n in spec.joint_names])
         self.joint_dofs = np.array([model.joint(n).dofadr[0] for n in spec.joint_names])
         self.hand_actuators = np.array([model.actuator(n).id for n in spec.joint_names])
@@ -358,6 +362,35 @@ class MujocoScene(SettledObject):
         distances = np.array([self.ray(start, axis)[0] for start, axis in zip(
             positions, axes, strict=True)])
         return np.where(distances <= reach, distances, np.inf)
+
+    def closing_reaches(self, position: np.ndarray, orientation: np.ndarray, path: np.ndarray,
+                        margin: float) -> bool:
+        """True when the hand, its palm at the pose (quaternion x, y, z, w), comes within
+        ``margin`` metres of the settled object at some posture of ``path`` (finger joint
+        angles, shape (k, n_joints); :func:`graspbo.sim.closing_sweep.closing_path`).
+
+        Kinematic: the postures are set and their geoms placed (``mj_kinematics``), nothing
+        is stepped; the distances are MuJoCo's (``mj_geomDistance``) for the pairs whose
+        bounding spheres come within ``margin``. The scene is restored after.
+        """
+        model, data = self.model, self.data
+        hand, parts = self._hand_collision_geoms, self._object_geom_ids
+        radii = model.geom_rbound[hand][:, None] + model.geom_rbound[parts][None, :] + margin
+        self.place_palm(position, orientation)
+        try:
+            for angles in path:
+                data.qpos[self.joint_qpos] = angles
+                mujoco.mj_kinematics(model, data)
+                gaps = np.linalg.norm(data.geom_xpos[hand][:, None, :]
+                                      - data.geom_xpos[parts][None, :, :], axis=2)
+                for i, j in zip(*np.nonzero(gaps <= radii), strict=True):
+                    # the distance is capped at its distmax: only a smaller one is within
+                    if mujoco.mj_geomDistance(model, data, int(hand[i]), int(parts[j]),
+                                              2.0 * margin, None) < margin:
+                        return True
+            return False
+        finally:
+            self.restore()
 
 
 __all__ = ["STATE", "MujocoScene", "mujoco_quaternion", "placement"]
