@@ -81,6 +81,7 @@ def test_the_loop_runs_the_same_on_the_simulator_and_on_its_reports(executor, tm
         bounds_lower=executor.object_bounds[0], bounds_upper=executor.object_bounds[1],
         center=executor.object_center, layout=robot.layout,
         torque_scale=executor.torque_scale, check=executor.check,
+        sweep=executor.closing_reaches,
         references=executor.metric_references(DEFAULT_FRICTION, DEFAULT_CONE_EDGES),
     )
     with RunStore(tmp_path / "runs.db") as store:

@@ -7,7 +7,13 @@ only.
 
 from __future__ import annotations
 
-from graspbo.robot.adapter import ReportingRobot, RobotCheck, RobotDriver, box_radius
+from graspbo.robot.adapter import (
+    ReportingRobot,
+    RobotCheck,
+    RobotDriver,
+    RobotSweep,
+    box_radius,
+)
 from graspbo.robot.client import Client, NonFiniteError, ServiceCallError, read_token
 from graspbo.robot.convert import ReportError, check_report, report_to_outcome, tactile_contacts
 from graspbo.robot.report import FingertipReading, RobotReport
@@ -22,6 +28,7 @@ __all__ = [
     "RobotCheck",
     "RobotDriver",
     "RobotReport",
+    "RobotSweep",
     "ServiceCallError",
     "TaxelLayout",
     "box_radius",

@@ -24,6 +24,9 @@ from graspbo.transforms import quaternion_to_matrix
 RobotDriver = Callable[[GraspPose, bool], RobotReport]
 #: A robot's own reachability test: why a pose cannot be executed, or ``None``.
 RobotCheck = Callable[[GraspPose], str | None]
+#: Whether the hand closing freely at each pose would come near the object (the gate's closing
+#: sweep, :class:`~graspbo.executor.ClosingQueries`), shape (n,) bool.
+RobotSweep = Callable[[Sequence[GraspPose]], np.ndarray]
 #: Finger length of the project's CLASH hand model (proximal + distal phalanx), metres, assumed
 #: when a robot does not say.
 DEFAULT_FINGER_LENGTH = 0.095
@@ -71,6 +74,10 @@ class ReportingRobot:
     check : callable ``pose -> reason or None``, optional
         The robot's own reachability test (e.g. its IK and collision checker); without one,
         every pose counts as feasible until executed.
+    sweep : callable ``poses -> bool array``, optional
+        Whether the hand closing freely at each pose would come near the object (e.g. from a
+        simulator of the robot, ``SimExecutor.closing_reaches``): the gate skips the poses
+        where it would not; without one, every pose counts as reaching.
     finger_length : float
         Length of the hand's fingers, metres (sizes the pose space).
     open_reach : float or None
@@ -96,6 +103,7 @@ class ReportingRobot:
         n_fingers: int = 3,
         torque_scale: float | None = None,
         check: RobotCheck | None = None,
+        sweep: RobotSweep | None = None,
         finger_length: float = DEFAULT_FINGER_LENGTH,
         open_reach: float | None = None,
         uni_reference: float = 1.0,
@@ -103,6 +111,7 @@ class ReportingRobot:
     ) -> None:
         self.driver = driver
         self._check = check
+        self._sweep = sweep
         self.finger_length = float(finger_length)
         self.open_reach = self.finger_length if open_reach is None else float(open_reach)
         self.uni_reference = float(uni_reference)
@@ -146,6 +155,12 @@ class ReportingRobot:
     def check_many(self, poses: Sequence[GraspPose]) -> list[str | None]:
         """:meth:`check` of every pose, in order."""
         return check_each(self, poses)
+
+    def closing_reaches(self, poses: Sequence[GraspPose]) -> np.ndarray:
+        """The sweep's verdicts of ``poses`` (every pose reaches without a sweep function)."""
+        if self._sweep is None:
+            return np.ones(len(poses), dtype=bool)
+        return np.asarray(self._sweep(poses), dtype=bool)
 
     def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
         """Distance from each palm along its approach axis to the object's bounding box."""
