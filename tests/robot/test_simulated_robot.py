@@ -90,3 +90,19 @@ def test_the_loop_runs_the_same_on_the_simulator_and_on_its_reports(executor, tm
     assert [t.x for t in reported.trials] == [t.x for t in direct.trials]
     np.testing.assert_allclose([t.y for t in reported.trials], [t.y for t in direct.trials],
                                atol=1e-6)
+
+
+def test_a_robot_without_a_sweep_lets_every_pose_reach_and_one_with_it_says_its_own(
+        executor) -> None:
+    poses = _poses(executor)
+    plain = ReportingRobot(lambda pose, lift: None,  # type: ignore[arg-type, return-value]
+                           bounds_lower=executor.object_bounds[0],
+                           bounds_upper=executor.object_bounds[1], center=executor.object_center)
+    assert plain.closing_reaches(poses).all()
+    swept = ReportingRobot(lambda pose, lift: None,  # type: ignore[arg-type, return-value]
+                           bounds_lower=executor.object_bounds[0],
+                           bounds_upper=executor.object_bounds[1], center=executor.object_center,
+                           sweep=executor.closing_reaches)
+    verdicts = swept.closing_reaches(poses)
+    np.testing.assert_array_equal(verdicts, executor.closing_reaches(poses))
+    assert verdicts[:3].all()  # the top grasps reach the bottle
