@@ -84,8 +84,11 @@ def gated_analytic_executor():
 
 
 class SweepingExecutor(GatedAnalyticExecutor):
-    """The gated stand-in whose closing reaches the object only from palms below 0.12 m; it
-    records the poses it was asked to sweep."""
+    """The gated stand-in whose closing reaches the object only from palms below
+    ``reach_height``; it records the poses it was asked to sweep."""
+
+    #: Palms at or above this height, metres, close on air.
+    reach_height = 0.12
 
     def __init__(self):
         super().__init__()
@@ -93,7 +96,7 @@ class SweepingExecutor(GatedAnalyticExecutor):
 
     def closing_reaches(self, poses):
         self.swept.extend(pose.position for pose in poses)
-        return np.array([pose.position[2] < 0.12 for pose in poses])
+        return np.array([pose.position[2] < self.reach_height for pose in poses])
 
 
 @pytest.fixture

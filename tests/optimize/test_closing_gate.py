@@ -22,7 +22,7 @@ def test_a_pose_is_accepted_when_the_check_passes_and_the_closing_reaches(
     points = problem.pose_space.space.from_unit(np.random.default_rng(0).random((64, 4)))
     poses = problem.decode_many(points)
     checked = np.array([executor.check(pose) is None for pose in poses])
-    reaches = np.array([pose.position[2] < 0.12 for pose in poses])
+    reaches = np.array([pose.position[2] < executor.reach_height for pose in poses])
     np.testing.assert_array_equal(problem.feasible(points), checked & reaches)
     # only the poses the check accepted were swept
     np.testing.assert_allclose(np.array(executor.swept),
@@ -37,7 +37,7 @@ def test_the_search_never_executes_a_pose_whose_closing_misses(sweeping_executor
     for _ in range(problem.config.search.n_init + problem.config.search.iterations):
         x = optimizer.ask()
         point = problem.evaluate(x)
-        assert point.pose.position[2] < 0.12 and executor.check(point.pose) is None
+        assert point.pose.position[2] < executor.reach_height and executor.check(point.pose) is None
         optimizer.tell(x, point.evaluation.y)
 
 
