@@ -68,3 +68,44 @@ def test_an_infeasible_pose_gives_the_same_reason(arm_world: Executor, reason: s
     outcome = arm_world.execute(pose)
     assert not outcome.feasible and outcome.infeasible_reason == reason
     assert arm_world.lift(pose).reason == reason
+
+
+def _boundary(world: Executor, inside: GraspPose, outside: GraspPose,
+              tolerance: float = 5e-4) -> GraspPose:
+    """A feasible pose within ``tolerance`` of infeasible ones, on the segment from ``inside``
+    (feasible) to ``outside`` (not), found by bisection of the palm position."""
+    low, high = inside.position, outside.position
+    while np.linalg.norm(high - low) > tolerance:
+        middle = (low + high) / 2.0
+        if world.check(GraspPose(position=middle, orientation=inside.orientation)) is None:
+            low = middle
+        else:
+            high = middle
+    return GraspPose(position=low, orientation=inside.orientation)
+
+
+def test_reach_counts_the_placements_where_the_check_still_accepts_the_pose(
+        arm_world: Executor) -> None:
+    """Without placement errors a pose is reached at every placement or at none, as its own
+    check says; with them, a pose on the edge of what the check accepts is reached at some of
+    20 placements and not at others, and one well inside at all."""
+    from graspbo.sim.perturbable import PerturbableExecutor
+    from graspbo.world import PerturbationSpec, perturbed_view
+
+    assert isinstance(arm_world, PerturbableExecutor)
+    # 20 mm above the can: at 10 mm MuJoCo's approach touches the can at one placement in 40
+    inside = _top(arm_world, roll=0.4, gap=0.02)
+    position, quaternion = INFEASIBLE["no_ik"]
+    unreachable = GraspPose(position=position,
+                            orientation=np.array(quaternion) / np.linalg.norm(quaternion))
+    still = perturbed_view(arm_world, PerturbationSpec(position_error=0.0, yaw_error=0.0),
+                           seed=3)
+    assert still.reachable(inside, range(1, 6)) == 5
+    assert still.reachable(unreachable, range(1, 6)) == 0
+    view = perturbed_view(arm_world, PerturbationSpec(), seed=3)
+    assert view.reachable(inside, range(1, 21)) == 20
+    beyond = GraspPose(position=inside.position + np.array([0.0, 1.0, 0.0]),
+                       orientation=inside.orientation)
+    assert arm_world.check(beyond) is not None
+    edge = _boundary(arm_world, inside, beyond)
+    assert 0 < view.reachable(edge, range(1, 21)) < 20

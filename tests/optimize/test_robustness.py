@@ -228,6 +228,52 @@ def _two_grasps(problem):
             _trial(1, [0.05, 0.0, 0.15, 1.0], 0.5, True, problem)]
 
 
+class _EdgeWorld(_World):
+    """A perturbed world whose lifts all hold, and whose feasibility check rejects the poses
+    at ``edge`` positions at 9 of every 40 placements."""
+
+    def __init__(self, edge: list) -> None:
+        super().__init__([])
+        self.edge = edge
+        self.counted: list[list[int]] = []
+
+    def reachable(self, pose, attempts) -> int:
+        placements = list(attempts)
+        self.counted.append(placements)
+        at_edge = any(np.allclose(pose.position, where) for where in self.edge)
+        return len(placements) - 9 * len(placements) // 40 if at_edge else len(placements)
+
+
+def test_among_grasps_lifted_as_often_the_answer_is_reached_at_more_placements(
+        tmp_path, problem, monkeypatch) -> None:
+    from graspbo.optimize import robustness
+    from graspbo.optimize.answer import stored_check
+
+    trials = _two_grasps(problem)
+    world = _EdgeWorld([trials[0].pose["position"]])  # the higher y is at the edge
+    monkeypatch.setattr(robustness, "perturbed_world", lambda problem: (world, "test world"))
+    with RunStore(tmp_path / "runs.db") as store:
+        store.create_run("r", {"kind": "optimize"}, 0)
+        for trial in trials:
+            store.append_trial("r", trial)
+        report = check_robustness(problem, store, "r", trials, count=2, attempts=3)
+        rebuilt = stored_check(store, "r")
+        again = check_robustness(problem, store, "r", trials, count=2, attempts=3)
+        config = store.get_run("r/robustness").config
+    draws = robustness.REACH_DRAWS
+    assert [(c.trial, c.lifts, c.reached, c.reach_draws) for c in report.candidates] == [
+        (0, 3, draws - 9 * draws // 40, draws), (1, 3, draws, draws)]
+    assert report.answer is not None and report.answer.trial == 1  # not the best y
+    assert f"reached at {draws - 9 * draws // 40} of {draws} other placements" in (
+        report.candidates[0].text())
+    assert "reached at" not in report.candidates[1].text()  # reached everywhere: nothing to say
+    assert config["reach"] == {"0": draws - 9 * draws // 40, "1": draws}
+    assert rebuilt == report and again == report  # the store keeps the counts
+    assert len(world.counted) == 2  # counted once, by the first check
+    placements = set(world.counted[0])
+    assert len(placements) == draws and not placements & set(world.lifted)
+
+
 def test_the_answer_holds_in_both_engines_and_is_rebuilt_from_the_store(
         tmp_path, problem, analytic_executor) -> None:
     from graspbo.optimize.answer import run_answer, stored_check
@@ -306,7 +352,7 @@ def test_the_run_engines_lifts_break_a_tie_in_both(tmp_path, problem, analytic_e
         store.create_run("r", {"kind": "optimize"}, 0)
         report = check_robustness(problem, store, "r", trials, count=2, attempts=3, other=other)
     assert report.answer is not None and report.answer.trial == 0
-    assert [c.rank for c in report.candidates] == [(True, 3, 3, 3, 0.9), (True, 3, 0, 0, 0.5)]
+    assert [c.rank for c in report.candidates] == [(True, 3, 3, 3, 0, 0.9), (True, 3, 0, 0, 0, 0.5)]
 
 
 def test_a_check_lifts_in_its_own_engine_only_when_the_other_cannot(

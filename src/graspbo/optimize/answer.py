@@ -151,8 +151,9 @@ def stored_check(store: RunReader, name: str,
     attempts - 1``; candidates are in the order of their first stored attempt (the check's
     order; an extended run's second check stores its new candidates after the first's), and
     the answer is the first of the highest rank (:func:`~graspbo.optimize.robustness.
-    choose_answer`), as the check chose it. The other engine's attempts count when the
-    check's record names that engine and every candidate has all of them.
+    choose_answer`), as the check chose it, with the reach counts its config keeps. The
+    other engine's attempts count when the check's record names that engine and every
+    candidate has all of them.
     ``trials``: the run's trials when the caller has read them already (else read here).
     """
     try:
@@ -181,13 +182,16 @@ def stored_check(store: RunReader, name: str,
             if transport and engine is None and "lifted" in attempt.components:
                 held[key[0]] = held.get(key[0], 0) + int(bool(attempt.components["lifted"]))
     by_index = {t.index: t for t in (store.trials(name) if trials is None else trials)}
+    reach = {int(index): int(count) for index, count in (config.get("reach") or {}).items()}
+    draws = int(config.get("reach_draws") or 0)
     complete = [index for index, engine in lifts if engine is None
                 and tried[index, None] == attempts and index in by_index]
     both = other is not None and all(tried.get((i, other)) == attempts for i in complete)
     results = tuple(CandidateRobustness(
         index, by_index[index].y, lifts[index, None], attempts,
         lifts[index, other] if both else None, attempts if both else 0,
-        held.get(index) if transport else None, colliding_links(by_index[index].components))
+        held.get(index) if transport else None, colliding_links(by_index[index].components),
+        reach.get(index), draws if index in reach else 0)
         for index in complete)
     test: CheckTest = "transport" if transport else "lift"
     return RobustnessReport(results, choose_answer(results),

@@ -5,9 +5,13 @@ few best distinct force-closure trials (and, when fewer close the hand, the best
 object) are each lift-tested ``attempts`` times in a perturbed world (in simulation:
 :class:`graspbo.sim.perturbed.PerturbedExecutor`, a fresh object placement, friction and finger
 error per attempt; on a robot: plain repeats), and the answer is
-the candidate that lifts most often (ties: the higher y), a candidate that starts clear of the
+the candidate that lifts most often (ties: the one the robot can still be brought to at more of
+:data:`REACH_DRAWS` further perturbed placements, counted by the cheap feasibility check alone,
+nothing executed; then the higher y), a candidate that starts clear of the
 object ahead of any that starts with hand links in it (``n_j > 0``: a simulator pushes such an
-overlap apart, a hand cannot be brought there). Given the other physics engine's
+overlap apart, a hand cannot be brought there). A gated search's best grasps lie on the edge of
+what the check accepts (the arm at the end of its reach, the palm just clear of the bench), so
+a few millimetres of placement error put some of them out of reach. Given the other physics engine's
 perturbed world (:class:`graspbo.optimize.other_engine.OtherEngine`, the default of ``graspbo
 optimize``), the check lifts every candidate there too, at the same attempt numbers, and the
 answer is the candidate with the most lifts in both worlds together (ties: the more lifts in
@@ -15,7 +19,7 @@ the run's own engine, then the higher y): a grasp that holds in two independent 
 hand and object, not in the one it was found in only. Every attempt is stored as a trial of
 the child run ``<run>/robustness`` (``y`` 1 for a lift, 0 otherwise; the other engine's
 carry its name as their ``engine`` component), so an interrupted check resumes where it
-stopped and ``graspbo runs show`` lists it.
+stopped and ``graspbo runs show`` lists it; the reach counts are kept in its config.
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ import math
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from scipy import stats
@@ -54,6 +58,11 @@ ROBUSTNESS_RUN = "robustness"
 DISTINCT_RADIUS = 0.02
 #: Confidence level of the lift-rate intervals the check reports.
 INTERVAL_LEVEL = 0.95
+#: Perturbed placements at which a candidate's reach is counted: enough to tell 90 % from 100 %
+#: (40 checks of an arm pose cost about 0.3 s), none of them a placement a lift sees.
+REACH_DRAWS = 40
+#: The first of them: past every attempt a check, its cross-check or a benchmark lifts at.
+REACH_FIRST_ATTEMPT = 1001
 
 
 def lift_rate_interval(lifts: int, attempts: int,
@@ -73,6 +82,14 @@ def test_words(test: str | None) -> tuple[str, str]:
     return ("carried", "carry") if test == "transport" else ("lifts", "lift")
 
 
+@runtime_checkable
+class CountsReach(Protocol):
+    """A perturbed world that can say, without executing, at how many placements a pose is
+    still feasible (:meth:`graspbo.sim.perturbed.PerturbedExecutor.reachable`)."""
+
+    def reachable(self, pose: GraspPose, attempts: Sequence[int]) -> int: ...
+
+
 @dataclass(frozen=True)
 class CandidateRobustness:
     """How one candidate grasp fared: its trial, its y, lifts of attempts, and its lifts of
@@ -81,7 +98,9 @@ class CandidateRobustness:
     In a transport check ``lifts`` counts the attempts whose object was carried, and ``held``
     those whose lift held, carried or not (``None`` in a lift check, and in a transport check
     stored before the lifts were recorded). ``colliding_links`` is its trial's ``n_j``, the
-    hand links in the object at the pose before closing.
+    hand links in the object at the pose before closing. ``reached`` counts the placements of
+    ``reach_draws`` at which the feasibility check accepts the pose (``None`` where the world
+    cannot count them: a robot's plain repeats).
     """
 
     trial: int
@@ -92,6 +111,8 @@ class CandidateRobustness:
     other_attempts: int = 0
     held: int | None = None
     colliding_links: int = 0
+    reached: int | None = None
+    reach_draws: int = 0
 
     @property
     def clear(self) -> bool:
@@ -112,19 +133,20 @@ class CandidateRobustness:
         return lift_rate_interval(self.other_lifts, self.other_attempts)
 
     @property
-    def rank(self) -> tuple[bool, int, int, int, float]:
+    def rank(self) -> tuple[bool, int, int, int, int, float]:
         """What the answer maximizes: a start clear of the object, then the lifts in both
         worlds, then the run engine's, then (in a transport check, among grasps carried as
-        often) the lifts that held, then y."""
+        often) the lifts that held, then the placements it is reached at, then y."""
         return (self.clear, self.lifts + (self.other_lifts or 0), self.lifts,
-                self.lifts if self.held is None else self.held, self.y)
+                self.lifts if self.held is None else self.held, self.reached or 0, self.y)
 
     def text(self, test: CheckTest = "lift", other_engine: str | None = None, *,
              start: bool = True) -> str:
         """``"lifts 4 of 5 (lift rate 28-99 % at 95 %)"``, or for the transport test
         ``"carried 4 of 5 (carry rate 28-99 % at 95 %)"``; with the other engine's lifts and
         its name ``other_engine``, ``"...; 5 of 5 in MuJoCo"`` after it; then, for a pose that
-        starts inside the object and unless ``start`` is false, :func:`start_words`."""
+        starts inside the object and unless ``start`` is false, :func:`start_words`; a pose
+        the check rejects at some further placements says at how many it is reached."""
         low, high = self.interval
         verb, rate = test_words(test)
         text = (f"{verb} {self.lifts} of {self.attempts} ({rate} rate {100 * low:.0f}-"
@@ -134,6 +156,8 @@ class CandidateRobustness:
         if self.other_lifts is not None and other_engine is not None:
             text += (f"; {self.other_lifts} of {self.other_attempts} in "
                      f"{ENGINE_NAMES.get(other_engine, other_engine)}")
+        if self.reached is not None and self.reached < self.reach_draws:
+            text += f"; reached at {self.reached} of {self.reach_draws} other placements"
         if start and not self.clear:
             text += f"; {start_words(self.colliding_links)}"
         return text
@@ -177,6 +201,8 @@ class RobustnessReport:
                 record["held"] = c.held
             if not c.clear:
                 record["colliding_links"] = c.colliding_links
+            if c.reached is not None:
+                record |= {"reached": c.reached, "reach_draws": c.reach_draws}
             other = c.other_interval
             if other is not None:
                 record |= {"other_lifts": c.other_lifts, "other_attempts": c.other_attempts,
@@ -386,6 +412,10 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     if second is not None and stored.config.get("other_engine") != second.engine:
         # a check begun without the other engine ends without it, as its record says
         second, other_reason = None, "the check was begun in the run's engine only"
+    reach = _reach_counts(world, chosen, dict(stored.config.get("reach") or {}))
+    if reach != (stored.config.get("reach") or {}):
+        store.update_run_config(name, stored.config | {"reach": reach,
+                                                        "reach_draws": REACH_DRAWS})
     done = {_attempt_key(t.components): t for t in store.trials(name)}
     numbers = range(first_attempt, first_attempt + attempts)
     worlds: list[tuple[str | None, RepeatedLift, WorldSpec | None]] = [
@@ -435,10 +465,26 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
         t.index, t.y, lifts[t.index, None], attempts,
         None if other_engine is None else lifts[t.index, other_engine],
         0 if other_engine is None else attempts, held.get(t.index),
-        colliding_links(t.components)) for t in chosen)
+        colliding_links(t.components), reach.get(str(t.index)),
+        REACH_DRAWS if str(t.index) in reach else 0) for t in chosen)
     lifted_in = None if other_engine is None or second is None else second.description
     return RobustnessReport(results, choose_answer(results), description, test,
                             other_engine, lifted_in, other_reason)
+
+
+def _reach_counts(world: RepeatedLift, chosen: Sequence[TrialRecord],
+                  known: dict[str, int]) -> dict[str, int]:
+    """The reach counts of the ``chosen`` trials by trial index (a string, as the store keeps
+    it): the ``known`` ones as stored, the others counted in ``world`` at the placements
+    :data:`REACH_FIRST_ATTEMPT` on (none when the world cannot count them)."""
+    if not isinstance(world, CountsReach):
+        return known
+    placements = range(REACH_FIRST_ATTEMPT, REACH_FIRST_ATTEMPT + REACH_DRAWS)
+    counts = dict(known)
+    for trial in chosen:
+        if str(trial.index) not in counts and trial.pose:
+            counts[str(trial.index)] = world.reachable(pose_from_dict(trial.pose), placements)
+    return counts
 
 
 def colliding_links(components: dict[str, Any]) -> int:
@@ -516,9 +562,12 @@ def _pose(trial: TrialRecord) -> dict[str, Any]:
 
 
 __all__ = [
+    "REACH_DRAWS",
+    "REACH_FIRST_ATTEMPT",
     "ROBUSTNESS_RUN",
     "CandidateRobustness",
     "CheckProgress",
+    "CountsReach",
     "RobustnessReport",
     "attempt_figures",
     "candidates",

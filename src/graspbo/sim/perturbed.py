@@ -155,6 +155,13 @@ class PerturbedExecutor:
         """:meth:`check` of every pose, in order."""
         return check_each(self, poses)
 
+    def reachable(self, pose: GraspPose, attempts: Sequence[int]) -> int:
+        """At how many of the placements of ``attempts`` the cheap feasibility check accepts
+        ``pose``, next to where the object then is (nothing executed): whether the robot can
+        still be brought to the grasp when the object is not quite where it is believed."""
+        placed = [self.simulated_pose(pose, self.draw(pose, attempt)) for attempt in attempts]
+        return sum(reason is None for reason in self.base.check_many(placed))
+
     def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
         """Approach distances to where the robot believes the object is (the nominal one)."""
         return self.base.surface_distances(poses)

@@ -45,9 +45,9 @@ class RunStore(PendingTrials, RunSessions, RunOwners, RunChanges):
       the same transaction, so a store never holds a pending trial whose trial is stored.
     - Immutable once written: a trial (every field; updates and deletes are refused by the
       schema itself), a session, a run's seed, creation time and code version; a run's config
-      but for a larger budget (:meth:`update_run_config`). A run's status moves ``running ->
-      finished | failed``, ``failed -> running`` (resuming) and ``finished -> running`` (a
-      larger budget); a finished run accepts no more trials.
+      but for a larger budget and a check's reach counts (:meth:`update_run_config`). A run's
+      status moves ``running -> finished | failed``, ``failed -> running`` (resuming) and
+      ``finished -> running`` (a larger budget); a finished run accepts no more trials.
     - Owners: the process working on a run claims it, beats and says when it stops early
       (:mod:`graspbo.store.owners`); :attr:`RunRecord.state` tells a running run from one whose
       process is gone. The owner is bookkeeping, deleted with its run.
@@ -194,9 +194,10 @@ class RunStore(PendingTrials, RunSessions, RunOwners, RunChanges):
         """Replace the stored config of the run ``name`` by ``config``; with ``reopen``, a
         finished run is set back to ``running``.
 
-        The one change of a stored run's settings the callers make: a larger budget (``graspbo
+        The changes of a stored run's settings the callers make: a larger budget (``graspbo
         optimize --resume ... --extend-budget``), which must be stored before the trials it
-        pays for, so that a crash mid-extension resumes to the new budget.
+        pays for, so that a crash mid-extension resumes to the new budget; and a robustness
+        check's reach counts, stored before its first lift.
 
         Raises
         ------
