@@ -121,6 +121,8 @@ def test_the_robustness_check_shows_candidates_lifts_and_the_answer(
     # 2, 4 and 0 of 5: Clopper-Pearson 95 % intervals, in whole percent
     rates = [rows.nth(i).locator("td").nth(4).inner_text() for i in range(3)]
     assert rates == ["5–85 %", "28–99 %", "0–52 %"]
+    reached = [rows.nth(i).locator("td").nth(6).inner_text() for i in range(3)]
+    assert reached == ["–"] * 3  # a robot's plain repeats: no placements to count at
     assert tab.locator("#robustness .attempt.lifted").count() == sum(map(sum, SCRIPT))
     assert tab.locator("#robustness tr.answer").count() == 1
     assert rows.nth(1).get_attribute("class") == "answer"

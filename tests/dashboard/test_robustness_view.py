@@ -86,6 +86,23 @@ def test_a_check_in_progress_has_no_interval_for_a_candidate_not_lifted_yet(
     assert (second["tried"], second["rate_interval"]) == (0, None)
 
 
+def test_each_candidate_says_at_how_many_placements_it_is_reached(made_store: Path,
+                                                                  tmp_path: Path) -> None:
+    store_path = tmp_path / "runs.db"
+    with RunStore(store_path) as store:
+        store.create_run("p", {"kind": "optimize"}, 0)
+        store.finish_run("p")
+        store.create_run(f"p/{ROBUSTNESS_RUN}", {
+            "kind": ROBUSTNESS_RUN, "run": "p", "candidates": [3, 5], "attempts": 5,
+            "perturbation": "p", "reach": {"3": 31, "5": 40}, "reach_draws": 40}, 0)
+    check = _check(store_path, "p")
+    assert check is not None and check["reach_draws"] == 40
+    assert [(c["trial"], c["reached"]) for c in check["candidates"]] == [(3, 31), (5, 40)]
+    repeats = _check(made_store, CHECKED_RUN)  # a robot's plain repeats: no placements
+    assert repeats is not None and repeats["reach_draws"] is None
+    assert all(c["reached"] is None for c in repeats["candidates"])
+
+
 def test_a_run_without_a_check_has_none(made_store: Path) -> None:
     assert _check(made_store, SIM_RUN) is None
 

@@ -272,6 +272,17 @@ def test_among_grasps_lifted_as_often_the_answer_is_reached_at_more_placements(
     assert len(world.counted) == 2  # counted once, by the first check
     placements = set(world.counted[0])
     assert len(placements) == draws and not placements & set(world.lifted)
+    # the table says it too: of the answer at the edge, and in the candidates' order
+    from dataclasses import replace
+
+    from graspbo.cli.run_summary import _candidate_order, answer_text
+    from graspbo.optimize.answer import RunAnswer
+
+    at_edge = RunAnswer.of(trials, replace(report, answer=report.candidates[0]))
+    assert answer_text(at_edge.as_dict()).endswith(
+        f"; reached at {draws - 9 * draws // 40} of {draws} other placements")
+    rows = sorted(report.as_dict()["candidates"], key=_candidate_order)
+    assert [row["trial"] for row in rows] == [1, 0]
 
 
 def test_the_answer_holds_in_both_engines_and_is_rebuilt_from_the_store(

@@ -41,10 +41,13 @@ def answer_text(answer: AnswerRecord) -> str:
             low, high = elsewhere
             text += (f"; {answer['other_lifts']} of {answer['other_attempts']} in "
                      f"{ENGINE_NAMES.get(other, other)} ({100 * low:.0f}-{100 * high:.0f} %)")
+        from graspbo.optimize.robustness import reach_words, start_words
+
+        reach = reach_words(answer.get("reached"), answer.get("reach_draws"))
+        if reach:
+            text += f"; {reach}"
         links = answer.get("colliding_links")
         if links:  # no candidate started clear of the object
-            from graspbo.optimize.robustness import start_words
-
             text += f"; {start_words(links)}"
         return text
     return f"{text}: the best y ({answer.get('note') or 'not checked'})"
@@ -76,12 +79,15 @@ def _component_rows(components: Mapping[str, Any]) -> list[tuple[str, str]]:
     return rows
 
 
-def _candidate_order(candidate: Mapping[str, Any]) -> tuple[bool, float, float, float, int]:
+def _candidate_order(candidate: Mapping[str, Any]) -> tuple[bool, float, float, float,
+                                                             float, float, int]:
     """The check's ranking: a start clear of the object first, then most lifts in both
-    engines, then in the run's, then the highest y, then the earliest trial."""
+    engines, then in the run's, then (a transport check) the lifts that held, then the
+    placements it is reached at, then the highest y, then the earliest trial."""
     both = candidate["lifts"] + (candidate.get("other_lifts") or 0)
-    return (bool(candidate.get("colliding_links")), -both, -candidate["lifts"],
-            -candidate["y"], candidate["trial"])
+    held = candidate.get("held", candidate["lifts"])
+    return (bool(candidate.get("colliding_links")), -both, -candidate["lifts"], -held,
+            -(candidate.get("reached") or 0), -candidate["y"], candidate["trial"])
 
 
 def summary_table(summary: RunSummary) -> Table:
@@ -92,7 +98,8 @@ def summary_table(summary: RunSummary) -> Table:
     follows on its own labelled line when it is another. An object given as a file is named
     by the file's name in the title, by its path in the ``object`` row. The check's candidates
     are listed in its ranking (those that start clear of the object first, then most lifts,
-    in both engines when it lifted in the other too, then y).
+    in both engines when it lifted in the other too, then the lifts that held, the placements
+    it is reached at, then y).
     """
     answer = summary["answer"]
     robot = ((summary.get("world") or {}).get("robot") or {}).get("name")
@@ -159,9 +166,12 @@ def summary_table(summary: RunSummary) -> Table:
                 low, high = candidate["other_lift_rate_interval"]
                 text += (f"; {candidate['other_lifts']} of {candidate['other_attempts']} in "
                          f"{elsewhere} ({100 * low:.0f}-{100 * high:.0f} %)")
-            if candidate.get("colliding_links"):
-                from graspbo.optimize.robustness import start_words
+            from graspbo.optimize.robustness import reach_words, start_words
 
+            reach = reach_words(candidate.get("reached"), candidate.get("reach_draws"))
+            if reach:
+                text += f"; {reach}"
+            if candidate.get("colliding_links"):
                 text += f"; {start_words(candidate['colliding_links'])}"
             table.add_row(f"  trial #{candidate['trial']}", text)
     return table

@@ -42,9 +42,9 @@ def _lifts(tried: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def _candidate(index: int, tried: list[dict[str, Any]], other: list[dict[str, Any]] | None,
-               links: int) -> dict[str, Any]:
+               links: int, reached: int | None) -> dict[str, Any]:
     return {"trial": index, **_lifts(tried), "other": None if other is None else _lifts(other),
-            "colliding_links": links}
+            "colliding_links": links, "reached": reached}
 
 
 def robustness_view(store: RunReader, run: str,
@@ -68,8 +68,10 @@ def robustness_view(store: RunReader, run: str,
         ``trial`` index, ``lifts``, ``tried``, the 95 % ``rate_interval`` of its lift rate
         (Clopper-Pearson, ``None`` before its first attempt), every attempt's ``success``,
         ``reason``, ``rise`` and ``slip``, and ``other``: the same of its lifts in the other
-        engine, ``None`` when the check lifts in its own only, and ``colliding_links``, the
-        hand links its pose starts with in the object), the ``other_engine`` and
+        engine, ``None`` when the check lifts in its own only, ``colliding_links``, the
+        hand links its pose starts with in the object, and ``reached``, at how many of the
+        check's ``reach_draws`` further placements its feasibility check accepts it, ``None``
+        when not counted), the ``other_engine`` and
         ``other_world`` the check lifts in too (``None``: none), the ``answer`` trial and the
         check's ``summary`` line (both ``None`` until ``summary.json`` holds them).
     """
@@ -90,14 +92,17 @@ def robustness_view(store: RunReader, run: str,
     answer, line = _answer(summary)
     starts = {t.index: colliding_links(t.components) for t in store.trials(run)
               if t.index in attempts}
+    reach = {int(index): int(count) for index, count in (config.get("reach") or {}).items()}
     return {
         "status": child.status,
         "perturbation": config.get("perturbation"),
         "attempts": config.get("attempts"),
+        "reach_draws": config.get("reach_draws"),
         "other_engine": other,
         "other_world": config.get("other_world"),
         "candidates": [_candidate(index, tried, None if other is None
-                                  else elsewhere.get(index, []), starts.get(index, 0))
+                                  else elsewhere.get(index, []), starts.get(index, 0),
+                                  reach.get(index))
                        for index, tried in attempts.items()],
         "answer": answer,
         "summary": line,

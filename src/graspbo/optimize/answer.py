@@ -1,7 +1,8 @@
 """A run's answer: the grasp a user should execute, and how it was chosen.
 
 With a robustness check (:mod:`graspbo.optimize.robustness`) the answer is the candidate that
-lifted most often in the perturbed world (ties: the higher y), one that starts clear of the
+lifted most often in the perturbed world (ties: the one reached at more further placements,
+then the higher y), one that starts clear of the
 object ahead of any that starts inside it; without one (a run made with
 ``--robustness 0``, a study of the service, a check not yet finished) it is the best-y trial,
 and says so. Both the end of ``graspbo optimize`` and every reader of a store (``graspbo runs
@@ -115,8 +116,10 @@ class RunAnswer:
         w, ``params``), ``lifts``, ``attempts``, ``lift_rate_interval``, ``perturbation``,
         ``note``, ``test``, the lifts in the other engine (``other_engine``, ``other_lifts``,
         ``other_attempts``, ``other_lift_rate_interval``; ``None`` without them), the hand links
-        its pose starts with in the object (``colliding_links``, ``None`` without a check) and
-        ``best_y`` (``trial``, ``y``, ``phase`` of the best-y trial)."""
+        its pose starts with in the object (``colliding_links``, ``None`` without a check), at
+        how many further placements the feasibility check accepts it (``reached`` of
+        ``reach_draws``, ``None`` when not counted) and ``best_y`` (``trial``, ``y``,
+        ``phase`` of the best-y trial)."""
         pose = self.trial.pose or {}
         check = self.check
         other = None if check is None or self.other_engine is None else check.other_interval
@@ -138,6 +141,8 @@ class RunAnswer:
             "other_attempts": None if other is None or check is None else check.other_attempts,
             "other_lift_rate_interval": None if other is None else list(other),
             "colliding_links": None if check is None else check.colliding_links,
+            "reached": None if check is None else check.reached,
+            "reach_draws": None if check is None or check.reached is None else check.reach_draws,
             "best_y": {"trial": self.best.index, "y": self.best.y, "phase": self.best.phase},
         }
 

@@ -156,11 +156,21 @@ class CandidateRobustness:
         if self.other_lifts is not None and other_engine is not None:
             text += (f"; {self.other_lifts} of {self.other_attempts} in "
                      f"{ENGINE_NAMES.get(other_engine, other_engine)}")
-        if self.reached is not None and self.reached < self.reach_draws:
-            text += f"; reached at {self.reached} of {self.reach_draws} other placements"
+        reach = reach_words(self.reached, self.reach_draws)
+        if reach:
+            text += f"; {reach}"
         if start and not self.clear:
             text += f"; {start_words(self.colliding_links)}"
         return text
+
+
+def reach_words(reached: int | None, draws: int | None) -> str | None:
+    """``"reached at 31 of 40 other placements"`` for a pose the feasibility check rejects at
+    some of the placements its reach was counted at; ``None`` when reached at all of them or
+    not counted."""
+    if reached is None or not draws or reached >= draws:
+        return None
+    return f"reached at {reached} of {draws} other placements"
 
 
 def start_words(colliding_links: int) -> str:
@@ -578,6 +588,7 @@ __all__ = [
     "describe_perturbation",
     "lift_rate_interval",
     "perturbed_world",
+    "reach_words",
     "start_words",
     "test_words",
 ]

@@ -46,6 +46,8 @@ class AnswerRecord(TypedDict):
     other_attempts: int | None
     other_lift_rate_interval: list[float] | None
     colliding_links: int | None
+    reached: int | None
+    reach_draws: int | None
     best_y: BestRecord
 
 

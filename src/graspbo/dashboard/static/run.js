@@ -122,9 +122,13 @@
       + (other ? ` Then as often in ${other} (${check.other_world}); the answer has the most`
                  + " lifts in both engines together." : "")
       + " A candidate whose hand starts inside the object comes after every one that starts"
-      + " clear of it.";
+      + " clear of it."
+      + (check.reach_draws ? ` Among candidates that lift as often, the answer is the one the`
+         + ` feasibility check still accepts at more of ${check.reach_draws} further perturbed`
+         + " placements (nothing executed)." : "");
     const labels = ["candidate", "y", "start", "lifts", "lift rate, 95 %", "attempts"];
     if (other) labels.push(`in ${other}`, `attempts in ${other}`);
+    labels.push("reached");
     const head = element("tr", {}, [...labels, ""].map((label) => element("th", { text: label })));
     const percent = (rate) => Math.round(100 * rate);
     const interval = (c) => c.rate_interval === null ? "–"
@@ -144,6 +148,8 @@
         element("td", { class: "num", text: interval(c) }),
         element("td", {}, c.attempts.map(attemptMark)),
         ...elsewhere(c),
+        element("td", { class: "num", text: c.reached === null || c.reached === undefined
+          ? "–" : `${c.reached} of ${check.reach_draws}` }),
         element("td", {}, c.trial === chosen
           ? [element("span", { class: "state finished", text: "answer" })] : []),
       ]));
@@ -183,6 +189,9 @@
       // no candidate started clear of the object
       const links = answer.colliding_links;
       if (links) line += `; starts with ${links} hand link${links === 1 ? "" : "s"} in the object`;
+      if (answer.reached !== null && answer.reached < answer.reach_draws) {
+        line += `; reached at ${answer.reached} of ${answer.reach_draws} other placements`;
+      }
     }
     document.getElementById("answer-line").textContent = line;
     const pose = answer.pose;
