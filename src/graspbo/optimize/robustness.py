@@ -4,22 +4,22 @@ Plain EI returns the best single observation, however narrow its peak. After the
 few best distinct force-closure trials (and, when fewer close the hand, the best that touch the
 object) are each lift-tested ``attempts`` times in a perturbed world (in simulation:
 :class:`graspbo.sim.perturbed.PerturbedExecutor`, a fresh object placement, friction and finger
-error per attempt; on a robot: plain repeats), and the answer is
-the candidate that lifts most often (ties: the one the robot can still be brought to at more of
-:data:`REACH_DRAWS` further perturbed placements, counted by the cheap feasibility check alone,
-nothing executed; then the higher y), a candidate that starts clear of the
-object ahead of any that starts with hand links in it (``n_j > 0``: a simulator pushes such an
-overlap apart, a hand cannot be brought there). A gated search's best grasps lie on the edge of
-what the check accepts (the arm at the end of its reach, the palm just clear of the bench), so
-a few millimetres of placement error put some of them out of reach. Given the other physics engine's
-perturbed world (:class:`graspbo.optimize.other_engine.OtherEngine`, the default of ``graspbo
-optimize``), the check lifts every candidate there too, at the same attempt numbers, and the
-answer is the candidate with the most lifts in both worlds together (ties: the more lifts in
-the run's own engine, then the higher y): a grasp that holds in two independent models of the
-hand and object, not in the one it was found in only. Every attempt is stored as a trial of
-the child run ``<run>/robustness`` (``y`` 1 for a lift, 0 otherwise; the other engine's
-carry its name as their ``engine`` component), so an interrupted check resumes where it
-stopped and ``graspbo runs show`` lists it; the reach counts are kept in its config.
+error per attempt; on a robot: plain repeats), and the answer is the candidate that lifts most
+often (ties: the one the robot can still be brought to at more of :data:`REACH_DRAWS` further
+perturbed placements, counted by the cheap feasibility check alone, nothing executed; then the
+higher y), a candidate that starts clear of the object ahead of any that starts with hand links
+in it (``n_j > 0``: a simulator pushes such an overlap apart, a hand cannot be brought there). A
+gated search's best grasps lie on the edge of what the check accepts (the arm at the end of its
+reach, the palm just clear of the bench), so a few millimetres of placement error put some of
+them out of reach. Given the other physics engine's perturbed world
+(:class:`graspbo.optimize.other_engine.OtherEngine`, the default of ``graspbo optimize``), the
+check lifts every candidate there too, at the same attempt numbers, and the answer is the
+candidate with the most lifts in both worlds together (ties: the more lifts in the run's own
+engine, then the reach, then the higher y): a grasp that holds in two independent models of the
+hand and object, not in the one it was found in only. Every attempt is stored as a trial of the
+child run ``<run>/robustness`` (``y`` 1 for a lift, 0 otherwise; the other engine's carry its
+name as their ``engine`` component), so an interrupted check resumes where it stopped and
+``graspbo runs show`` lists it; the reach counts are kept in its config.
 """
 
 from __future__ import annotations
