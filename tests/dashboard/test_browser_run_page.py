@@ -59,7 +59,7 @@ def test_the_answer_leads_the_page_and_is_marked_on_the_chart(
         f"best y {answer.best.y:.4f} (trial #{answer.best.index}), lifted 2 of 5 in the check")
     assert tab.locator("#answer-cross").inner_text() == (
         "Cross-check: lifts 4 of 5 in MuJoCo (free hand, perturbed world): lift rate 28-99 % "
-        "at 95 %.")
+        "at 95 %; dropped 1.")
     series = _option(tab, "convergence")["series"]
     assert series[3]["name"] == "answer (checked)"
     assert series[3]["data"] == [[answer.trial.index, answer.trial.y]]

@@ -41,14 +41,18 @@ def test_the_reports_line_says_where_how_often_and_how_sure():
     assert CrossCheck("mujoco", "perturbed world", 5, 5, None, [], 0.1).text() == (
         "lifts 5 of 5 in MuJoCo (perturbed world): lift rate 48-100 % at 95 %")
     assert CrossCheck("mujoco", "perturbed world", 4, 5, None, ["dropped"], 0.1).text() == (
-        "lifts 4 of 5 in MuJoCo (perturbed world): lift rate 28-99 % at 95 %")
+        "lifts 4 of 5 in MuJoCo (perturbed world): lift rate 28-99 % at 95 %; dropped 1")
+    # the attempts the robot could not be brought to apart from the grasps that failed
+    assert CrossCheck("mujoco", "arm", 2, 5, None, ["no_ik", "dropped", "no_ik"], 0.1).text() == (
+        "lifts 2 of 5 in MuJoCo (arm): lift rate 5-85 % at 95 %; 2 not reached (no_ik 2); "
+        "dropped 1")
     assert CrossCheck("pybullet", "perturbed world", None, 5, "no such mesh", [], 0.1).text() == (
         "not made in PyBullet (perturbed world): no such mesh")
     check = CrossCheck("mujoco", "perturbed world", 3, 5, None, ["dropped", "dropped"], 0.2)
     assert CrossCheck(**check.as_dict()) == check
     carried = CrossCheck("mujoco", "perturbed world", 4, 5, None, ["slipped"], 0.1, "transport")
     assert carried.text() == (
-        "carried 4 of 5 in MuJoCo (perturbed world): carry rate 28-99 % at 95 %")
+        "carried 4 of 5 in MuJoCo (perturbed world): carry rate 28-99 % at 95 %; slipped 1")
     assert CrossCheck(**carried.as_dict()) == carried
     stored_before = {key: value for key, value in check.as_dict().items() if key != "test"}
     assert CrossCheck(**stored_before).test == "lift"  # a summary written before carries

@@ -14,6 +14,7 @@ cannot build is reported as such, never as a failed grasp.
 from __future__ import annotations
 
 import time
+from collections import Counter
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,7 +23,7 @@ from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.lift_pool import attempt_test
 from graspbo.optimize.other_engine import ENGINE_NAMES, OtherEngine
 from graspbo.optimize.robustness import INTERVAL_LEVEL, lift_rate_interval, test_words
-from graspbo.outcome import GraspPose
+from graspbo.outcome import INFEASIBLE_REASONS, GraspPose
 
 #: Lifts of a cross-check when the run made no robustness check (its attempts are 0).
 DEFAULT_ATTEMPTS = 5
@@ -79,16 +80,27 @@ class CrossCheck:
         return lift_rate_interval(self.lifts, self.attempts)
 
     def text(self) -> str:
-        """One line: ``"lifts 4 of 5 in MuJoCo (free hand, perturbed world): lift rate
-        28-99 % at 95 %"`` (``"carried 4 of 5 ...: carry rate ..."`` for a transport)."""
+        """One line: ``"lifts 3 of 5 in MuJoCo (arm, perturbed world): lift rate 15-95 % at
+        95 %; 1 not reached (no_ik 1); dropped 1"`` (``"carried 4 of 5 ...: carry rate ..."``
+        for a transport): the attempts that failed by why, those the feasibility check
+        rejected (the robot could not be brought to the grasp there) apart from the others."""
         where = f"in {ENGINE_NAMES.get(self.engine, self.engine)} ({self.world})"
         interval = self.interval
         if self.lifts is None or interval is None:
             return f"not made {where}: {self.reason}"
         low, high = interval
         verb, rate = test_words(self.test)
-        return (f"{verb} {self.lifts} of {self.attempts} {where}: {rate} rate "
+        text = (f"{verb} {self.lifts} of {self.attempts} {where}: {rate} rate "
                 f"{100 * low:.0f}-{100 * high:.0f} % at {100 * INTERVAL_LEVEL:.0f} %")
+        counts = Counter(self.failures)
+        unreached = {why: n for why, n in counts.items() if why in INFEASIBLE_REASONS}
+        if unreached:
+            text += (f"; {sum(unreached.values())} not reached ("
+                     + ", ".join(f"{why} {n}" for why, n in unreached.items()) + ")")
+        others = [f"{why} {n}" for why, n in counts.items() if why not in INFEASIBLE_REASONS]
+        if others:
+            text += "; " + ", ".join(others)
+        return text
 
 
 def cross_check_attempts(config: OptimizeConfig) -> range:
