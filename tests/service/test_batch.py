@@ -8,8 +8,8 @@ from itertools import combinations
 
 import numpy as np
 import pytest
+from service_harness import BOX, BOX_STUDY, Clock, Server, box_y
 
-from conftest import BOX, BOX_STUDY, Clock, Server, box_y
 from graspbo.robot import Client, ServiceCallError
 from graspbo.service import StudyConfig, StudyConflictError, StudyService
 from graspbo.store import RunStore

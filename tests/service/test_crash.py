@@ -7,8 +7,7 @@ import threading
 
 import numpy as np
 import pytest
-
-from conftest import BOX_STUDY, Server
+from service_harness import BOX_STUDY, Server
 
 
 def _objective(x: list[float]) -> float:

@@ -8,8 +8,7 @@ import re
 from pathlib import Path
 
 import pytest
-
-from conftest import Server
+from service_harness import Server
 
 README = Path(__file__).resolve().parents[2] / "README.md"
 

@@ -8,9 +8,9 @@ import math
 
 import httpx
 import pytest
+from service_harness import BOX_STUDY, Server, store_snapshot
 from typer.testing import CliRunner
 
-from conftest import BOX_STUDY, Server, store_snapshot
 from graspbo.cli import app
 from graspbo.robot import NonFiniteError
 

@@ -8,8 +8,7 @@ import signal
 import time
 
 import httpx
-
-from conftest import BOX_STUDY
+from service_harness import BOX_STUDY
 
 _LINE = re.compile(r"^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z 127\.0\.0\.1 (GET|POST) (\S+) "
                    r"(\d{3}) \d+\.\dms$")

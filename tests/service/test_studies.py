@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from service_harness import BOX, Clock, box_y
 
-from conftest import BOX, Clock, box_y
 from graspbo.robot import FingertipReading, RobotReport
 from graspbo.service import (
     InvalidInputError,

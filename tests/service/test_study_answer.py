@@ -7,9 +7,9 @@ from __future__ import annotations
 import json
 
 import pytest
+from service_harness import BOX_STUDY, Server
 from typer.testing import CliRunner
 
-from conftest import BOX_STUDY, Server
 from graspbo.cli import app
 
 

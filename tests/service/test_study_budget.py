@@ -7,8 +7,8 @@ from __future__ import annotations
 from dataclasses import replace
 
 import pytest
+from service_harness import BOX, BOX_STUDY, Server, store_snapshot
 
-from conftest import BOX, BOX_STUDY, Server, store_snapshot
 from graspbo.robot import ServiceCallError
 from graspbo.service import StudyConfig, StudyConflictError, StudyService
 from graspbo.store import RunStore
