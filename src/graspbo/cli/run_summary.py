@@ -157,6 +157,8 @@ def summary_table(summary: RunSummary) -> Table:
         table.add_row("robustness check", robustness["summary"])
         other = robustness.get("other_engine")
         elsewhere = ENGINE_NAMES.get(other, other) if other else None
+        from graspbo.optimize.robustness import reach_words, start_words
+
         for candidate in sorted(robustness["candidates"], key=_candidate_order):
             low, high = candidate["lift_rate_interval"]
             verb = "carried" if robustness.get("test") == "transport" else "lifts"
@@ -166,8 +168,6 @@ def summary_table(summary: RunSummary) -> Table:
                 low, high = candidate["other_lift_rate_interval"]
                 text += (f"; {candidate['other_lifts']} of {candidate['other_attempts']} in "
                          f"{elsewhere} ({100 * low:.0f}-{100 * high:.0f} %)")
-            from graspbo.optimize.robustness import reach_words, start_words
-
             reach = reach_words(candidate.get("reached"), candidate.get("reach_draws"))
             if reach:
                 text += f"; {reach}"

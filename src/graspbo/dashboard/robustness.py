@@ -11,7 +11,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from graspbo.optimize.robustness import ROBUSTNESS_RUN, colliding_links, lift_rate_interval
+from graspbo.optimize.robustness import (
+    ROBUSTNESS_RUN,
+    colliding_links,
+    lift_rate_interval,
+    stored_reach,
+)
 from graspbo.store import RunNotFoundError, RunReader, TrialRecord
 
 
@@ -92,12 +97,12 @@ def robustness_view(store: RunReader, run: str,
     answer, line = _answer(summary)
     starts = {t.index: colliding_links(t.components) for t in store.trials(run)
               if t.index in attempts}
-    reach = {int(index): int(count) for index, count in (config.get("reach") or {}).items()}
+    reach, draws = stored_reach(config)
     return {
         "status": child.status,
         "perturbation": config.get("perturbation"),
         "attempts": config.get("attempts"),
-        "reach_draws": config.get("reach_draws"),
+        "reach_draws": draws or None,
         "other_engine": other,
         "other_world": config.get("other_world"),
         "candidates": [_candidate(index, tried, None if other is None

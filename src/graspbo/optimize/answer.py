@@ -26,6 +26,7 @@ from graspbo.optimize.robustness import (
     RobustnessReport,
     choose_answer,
     colliding_links,
+    stored_reach,
 )
 from graspbo.optimize.summary_record import AnswerRecord
 from graspbo.store import RunNotFoundError, RunReader, TrialRecord, best_trial
@@ -187,8 +188,7 @@ def stored_check(store: RunReader, name: str,
             if transport and engine is None and "lifted" in attempt.components:
                 held[key[0]] = held.get(key[0], 0) + int(bool(attempt.components["lifted"]))
     by_index = {t.index: t for t in (store.trials(name) if trials is None else trials)}
-    reach = {int(index): int(count) for index, count in (config.get("reach") or {}).items()}
-    draws = int(config.get("reach_draws") or 0)
+    reach, draws = stored_reach(config)
     complete = [index for index, engine in lifts if engine is None
                 and tried[index, None] == attempts and index in by_index]
     both = other is not None and all(tried.get((i, other)) == attempts for i in complete)

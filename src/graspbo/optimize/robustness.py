@@ -422,8 +422,9 @@ def check_robustness(problem: GraspProblem, store: RunStore, run: str,
     if second is not None and stored.config.get("other_engine") != second.engine:
         # a check begun without the other engine ends without it, as its record says
         second, other_reason = None, "the check was begun in the run's engine only"
-    reach = _reach_counts(world, chosen, dict(stored.config.get("reach") or {}))
-    if reach != (stored.config.get("reach") or {}):
+    known = dict(stored.config.get("reach") or {})
+    reach = _reach_counts(world, chosen, known)
+    if reach != known:
         store.update_run_config(name, stored.config | {"reach": reach,
                                                         "reach_draws": REACH_DRAWS})
     done = {_attempt_key(t.components): t for t in store.trials(name)}
@@ -495,6 +496,13 @@ def _reach_counts(world: RepeatedLift, chosen: Sequence[TrialRecord],
         if str(trial.index) not in counts and trial.pose:
             counts[str(trial.index)] = world.reachable(pose_from_dict(trial.pose), placements)
     return counts
+
+
+def stored_reach(config: dict[str, Any]) -> tuple[dict[int, int], int]:
+    """The reach counts a check's child-run ``config`` keeps, by trial index, and the
+    placements they were counted at (``{}`` and 0 for a check that counted none)."""
+    counts = {int(index): int(count) for index, count in (config.get("reach") or {}).items()}
+    return counts, int(config.get("reach_draws") or 0)
 
 
 def colliding_links(components: dict[str, Any]) -> int:
@@ -590,5 +598,6 @@ __all__ = [
     "perturbed_world",
     "reach_words",
     "start_words",
+    "stored_reach",
     "test_words",
 ]
