@@ -6,10 +6,11 @@ in MuJoCo: their robustness check lifts its candidates in both engines and answe
 of most lifts in both (the default); ``--no-cross-check`` makes the runs check in their own
 engine only. Each answer is lifted ``--lifts`` times in the other engine's perturbed world
 (default :class:`graspbo.world.PerturbationSpec`, the run's seed) at fresh placements
-(attempts past the five the robustness check used, in either engine). Prints one row per run
-and the pooled lift rates with their exact 95 % intervals. ``--robot`` (a built-in robot or a
-robot description file; default the paper's CLASH) is the robot of every run and lift; a robot
-one of the engines does not build is refused before any run.
+(attempts past the five the robustness check used, in either engine), the object starting where
+it rests in the engine the answer was found in, as the runs' own cross-check starts it. Prints
+one row per run and the pooled lift rates with their exact 95 % intervals. ``--robot`` (a
+built-in robot or a robot description file; default the paper's CLASH) is the robot of every
+run and lift; a robot one of the engines does not build is refused before any run.
 
 Run: ``.venv/bin/python bench/cross_engine.py [--seeds 2] [--first-seed 0] [--mode free|arm]
 [--lifts 10] [--ycb-dir DIR] [--robot NAME|FILE.toml] [--no-cross-check]``.
@@ -28,7 +29,9 @@ import time
 from pathlib import Path
 
 from graspbo.choices import Mode
+from graspbo.executor import object_rest
 from graspbo.objective.frames import pose_from_dict
+from graspbo.optimize.other_engine import other_world
 from graspbo.optimize.robustness import lift_rate_interval
 from graspbo.robots import DEFAULT_ROBOT
 from graspbo.sim.perturbed import PerturbedExecutor
@@ -59,9 +62,15 @@ def optimize(obj: str, engine: Engine, seed: int, store: Path,
 
 def transfer(obj: str, engine: Engine, seed: int, pose: dict[str, object], lifts: int,
              ycb_dir: str | None, mode: Mode = "free", robot: str = DEFAULT_ROBOT) -> int:
-    """How many of ``lifts`` fresh perturbed placements hold the pose in ``engine``."""
-    spec = WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir), robot=RobotSpec(name=robot, mount=mode),
-                     engine=engine, perturbation=PerturbationSpec(), seed=seed)
+    """How many of ``lifts`` fresh perturbed placements hold the pose in ``engine``, the
+    object starting where it rests in the engine the pose was found in (as the runs'
+    cross-check starts it: :func:`graspbo.optimize.other_engine.other_world`)."""
+    found_in = WorldSpec(ObjectSpec(obj, ycb_dir=ycb_dir),
+                         robot=RobotSpec(name=robot, mount=mode), engine=OTHER[engine])
+    run_world = build_world(found_in)
+    rest = object_rest(run_world)
+    run_world.close()
+    spec, _ = other_world(found_in.perturbed(PerturbationSpec()).reseeded(seed), rest)
     world = build_world(spec)
     assert isinstance(world, PerturbedExecutor)
     first = 1 + CHECK_ATTEMPTS
@@ -84,8 +93,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--mode", choices=("free", "arm"), default="free")
     parser.add_argument("--lifts", type=int, default=10)
-    parser.add_argument("--objects", nargs="+", choices=OBJECTS, default=list(OBJECTS),
-                        help="the benchmark objects to run (default all five)")
+    parser.add_argument("--objects", nargs="+", default=list(OBJECTS),
+                        help="the objects to run: catalogue names or URDF/mesh paths "
+                             "(default the five benchmark objects)")
     parser.add_argument("--ycb-dir", default=os.environ.get("GRASPBO_YCB_DIR"))
     parser.add_argument("--no-cross-check", action="store_true",
                         help="runs that check in their own engine only (the answer by its "
@@ -140,8 +150,9 @@ def main(argv: list[str] | None = None) -> None:
                            if answer.get("attempts") else "none")
                     there = (f"{answer['other_lifts']}/{answer['other_attempts']}"
                              if answer.get("other_attempts") else "–")
-                    print(f"| {obj} | {seed} | {ENGINE_NAMES[engine]}{mark} | {own} | {there} "
-                          f"| {ENGINE_NAMES[other]} | {held}/{args.lifts} |", flush=True)
+                    print(f"| {Path(obj).name} | {seed} | {ENGINE_NAMES[engine]}{mark} | {own} "
+                          f"| {there} | {ENGINE_NAMES[other]} | {held}/{args.lifts} |",
+                          flush=True)
     print()
     for engine, (held, attempts) in pooled.items():
         print(f"found in {ENGINE_NAMES[engine]}, lifted in {ENGINE_NAMES[OTHER[engine]]}: "

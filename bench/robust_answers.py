@@ -134,6 +134,7 @@ class Fresh:
 def one_run(job: Job) -> AnswerLifts:
     """Optimize, check, then lift and carry the best and the answer in fresh placements (and,
     when the check extended the run, the first check's answer too)."""
+    from graspbo.executor import object_rest
     from graspbo.grasp import QualityWeights
     from graspbo.objective import records_force_closure
     from graspbo.optimize import GraspProblem, run_and_check
@@ -182,7 +183,8 @@ def one_run(job: Job) -> AnswerLifts:
         else:
             first_lifts = carries(by_index[first.trial]).lifts
         best_tests = carries(result.best)
-        elsewhere = (other_transports(OtherEngine.of(config.world), store, fresh_run, answer)
+        elsewhere = (other_transports(OtherEngine.of(config.world, object_rest(problem.executor)),
+                                      store, fresh_run, answer)
                      if job.cross_check else None)
         store.finish_run(fresh_run)
         return AnswerLifts(job.object, job.strategy, job.seed, best_tests.lifts,

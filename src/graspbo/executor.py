@@ -5,9 +5,9 @@ perturbed "real" world that wraps it, and a real robot's adapter
 (:class:`graspbo.robot.adapter.ReportingRobot`) all implement :class:`Executor`; the loop, the
 campaigns and the service only ever see this protocol. What only some executors can do is an
 optional capability callers test for (``isinstance``): :class:`SurfaceQueries` (the search's
-surface prior), :class:`ClosingQueries` (the gate's closing sweep) and :class:`Renders`
-(pictures). What every implementation would write the same
-way is written once here: :func:`check_each`, :func:`lift_of`.
+surface prior), :class:`ClosingQueries` (the gate's closing sweep), :class:`ReportsRest` (the
+settled object's pose) and :class:`Renders` (pictures). What every implementation would write
+the same way is written once here: :func:`check_each`, :func:`lift_of`, :func:`object_rest`.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from graspbo.grasp.normalization import MetricReferences
-from graspbo.outcome import GraspOutcome, GraspPose, LiftResult
+from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, RestPose
 
 
 @runtime_checkable
@@ -103,6 +103,22 @@ class ClosingQueries(Protocol):
 
 
 @runtime_checkable
+class ReportsRest(Protocol):
+    """An executor that knows the pose its object settled in (a simulator): another engine's
+    world of the same object starts from it (:class:`graspbo.world.ObjectSpec`'s ``rest``)."""
+
+    @property
+    def object_rest(self) -> RestPose:
+        """The settled object's centre of mass and base frame orientation."""
+        ...
+
+
+def object_rest(executor: object) -> RestPose | None:
+    """Where ``executor``'s object rests, or ``None`` when it cannot say (a real robot)."""
+    return executor.object_rest if isinstance(executor, ReportsRest) else None
+
+
+@runtime_checkable
 class Renders(Protocol):
     """An executor that can picture a grasp (a simulator; a robot's pictures come from its own
     cameras)."""
@@ -128,5 +144,5 @@ def lift_of(outcome: GraspOutcome, *, unreported: str) -> LiftResult:
                       reason=outcome.infeasible_reason or outcome.failure or unreported)
 
 
-__all__ = ["ClosingQueries", "Executor", "Renders", "SurfaceQueries", "check_each",
-           "lift_of"]
+__all__ = ["ClosingQueries", "Executor", "Renders", "ReportsRest", "SurfaceQueries",
+           "check_each", "lift_of", "object_rest"]

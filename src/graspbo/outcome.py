@@ -16,6 +16,9 @@ from graspbo.grasp.contact import Contact
 from graspbo.validation import finite_array
 
 Sensing = Literal["ideal", "tactile"]
+#: Where an object rests: its base frame (the URDF's inertial frame, at the centre of mass) as
+#: x, y, z metres and a unit quaternion x, y, z, w, world frame.
+RestPose = tuple[float, float, float, float, float, float, float]
 
 #: Why an executed pose did not count as feasible (Q_c = 0), or why a physics run ended early.
 INFEASIBLE_REASONS = (

@@ -179,17 +179,28 @@ def test_cross_engine_runs_and_lifts_with_the_robot(tmp_path, monkeypatch) -> No
     assert command[command.index("--robot") + 1] == "panda"
 
     built = []
+    rest = (0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 1.0)
 
     class Stop(Exception):
         pass
 
+    class RunWorld:
+        object_rest = rest
+
+        def close(self) -> None:
+            pass
+
     def build(spec):
         built.append(spec)
+        if len(built) == 1:
+            return RunWorld()
         raise Stop
 
     monkeypatch.setattr(cross_engine, "build_world", build)
     with pytest.raises(Stop):
         cross_engine.transfer("ycb_mug", "pybullet", 3, {}, 1, None, "free", "panda")
-    (spec,) = built
-    assert spec.robot == RobotSpec(name="panda", mount="free") and spec.engine == "pybullet"
-    assert spec.perturbation is not None
+    found_in, lifted_in = built
+    assert found_in.engine == "mujoco" and found_in.perturbation is None
+    assert lifted_in.robot == RobotSpec(name="panda", mount="free")
+    assert lifted_in.engine == "pybullet" and lifted_in.perturbation is not None
+    assert lifted_in.object.rest == rest and lifted_in.seed == 3

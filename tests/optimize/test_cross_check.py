@@ -3,11 +3,13 @@ MuJoCo's own perturbed world."""
 
 from __future__ import annotations
 
+import math
+
 from graspbo.engines.mujoco.executor import MujocoExecutor
 from graspbo.objective.frames import pose_from_dict
 from graspbo.optimize import GraspProblem, OptimizeConfig
 from graspbo.optimize.cross_check import CrossCheck, cross_check, cross_check_attempts
-from graspbo.optimize.other_engine import other_world
+from graspbo.optimize.other_engine import other_world, rest_moved
 from graspbo.optimize.robustness import check_world, perturbed_world
 from graspbo.sim.executor import top_grasp_pose
 from graspbo.sim.perturbed import PerturbedExecutor
@@ -27,6 +29,23 @@ def test_the_other_world_of_an_arm_run_is_mujocos_perturbed_arm():
     free, words = other_world(OptimizeConfig(object="lego", mode="free").world)
     assert free.engine == "mujoco" and free.robot.mount == "free"
     assert words == "free hand, perturbed world"
+
+
+def test_the_other_world_starts_the_object_where_the_runs_came_to_rest():
+    world = OptimizeConfig(object="lego", mode="free", seed=2).world
+    rest = (0.01, 0.02, 0.03, 0.0, 0.0, 0.0, 1.0)
+    spec, _ = other_world(world, rest)
+    assert spec.object.rest == rest and spec.engine == "mujoco"
+    assert spec.object.source == world.object.source
+    assert other_world(world)[0].object.rest is None
+
+
+def test_a_rest_the_other_engine_does_not_keep_is_told_by_how_much():
+    turned = (0.0, 0.0, math.sin(math.radians(6.0)), math.cos(math.radians(6.0)))
+    rest = (0.0, 0.0, 0.02, 0.0, 0.0, 0.0, 1.0)
+    assert rest_moved(rest, (0.001, 0.0, 0.021, 0.0, 0.0, 0.0, 1.0)) is None
+    assert rest_moved(rest, (0.0, 0.0, 0.02, *turned)) == "12 degrees turned, 0 mm"
+    assert rest_moved(rest, (0.0, 0.04, 0.02, 0.0, 0.0, 0.0, -1.0)) == "0 degrees turned, 40 mm"
 
 
 def test_the_cross_check_lifts_past_the_robustness_checks_attempts():

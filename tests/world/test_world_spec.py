@@ -33,7 +33,21 @@ def test_a_world_spec_round_trips_through_json():
     assert WorldSpec.from_dict(WorldSpec(ObjectSpec("lego")).as_dict()).perturbation is None
 
 
+def test_a_rest_pose_round_trips_normalized_and_a_placed_worlds_key_is_unchanged():
+    spec = WorldSpec(ObjectSpec("mug", rest=(0.01, -0.02, 0.05, 0.0, 0.0, 2.0, 2.0)))
+    assert spec.object.rest is not None
+    assert np.isclose(np.linalg.norm(spec.object.rest[3:]), 1.0)
+    assert np.allclose(spec.object.rest[3:], [0.0, 0.0, 2 ** -0.5, 2 ** -0.5])
+    again = WorldSpec.from_dict(json.loads(json.dumps(spec.as_dict())))
+    assert again == spec and again.key == spec.key
+    placed = WorldSpec(ObjectSpec("mug"))
+    assert "rest" not in placed.as_dict()["object"]
+    assert placed.key != spec.key
+
+
 @pytest.mark.parametrize(("make", "words"), [
+    (lambda: ObjectSpec("mug", rest=(0.0, 0.0, 0.0, 0.0, 0.0, 1.0)), "seven"),  # type: ignore[arg-type]
+    (lambda: ObjectSpec("mug", rest=(0.0,) * 7), "quaternion"),
     (lambda: ObjectSpec(""), "catalogue name"),
     (lambda: ObjectSpec("mug", scale=0.0), "scale"),
     (lambda: ObjectSpec("mug", placement=(0.0, float("nan"), 0.0)), "x,y,yaw"),

@@ -23,6 +23,7 @@ from collections.abc import Callable, Sequence
 from contextlib import nullcontext
 from dataclasses import dataclass
 
+from graspbo.executor import object_rest
 from graspbo.optimize.config import extension_trials
 from graspbo.optimize.loop import LoopResult, ReplayCallback, RunSession, TrialCallback
 from graspbo.optimize.other_engine import OtherEngine
@@ -136,7 +137,8 @@ def _check(problem: GraspProblem, store: RunStore, result: LoopResult, n_trials:
            include: Sequence[int] = (), workers: int = 1) -> RobustnessReport:
     config = problem.config
     world = problem.world if config.cross_check else None  # None: the run's engine only
-    with OtherEngine.of(world) if world is not None else nullcontext() as other:
+    with (OtherEngine.of(world, object_rest(problem.executor)) if world is not None
+          else nullcontext()) as other:
         return check_robustness(problem, store, result.name, result.trials[:n_trials],
                                 count=config.robustness_candidates,
                                 attempts=config.robustness_attempts, first=result.robust_trial,

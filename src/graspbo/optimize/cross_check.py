@@ -23,7 +23,7 @@ from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.lift_pool import attempt_test
 from graspbo.optimize.other_engine import ENGINE_NAMES, OtherEngine
 from graspbo.optimize.robustness import INTERVAL_LEVEL, lift_rate_interval, test_words
-from graspbo.outcome import INFEASIBLE_REASONS, GraspPose
+from graspbo.outcome import INFEASIBLE_REASONS, GraspPose, RestPose
 
 #: Lifts of a cross-check when the run made no robustness check (its attempts are 0).
 DEFAULT_ATTEMPTS = 5
@@ -111,14 +111,16 @@ def cross_check_attempts(config: OptimizeConfig) -> range:
     return range(first, first + count)
 
 
-def cross_check(config: OptimizeConfig, pose: GraspPose) -> CrossCheck:
+def cross_check(config: OptimizeConfig, pose: GraspPose,
+                rest: RestPose | None = None) -> CrossCheck:
     """Lift ``pose`` (a run's answer) in the other engine's perturbed world of ``config``'s
     object, once per attempt of :func:`cross_check_attempts`; lift and carry it when the
-    run's check carries (``config.check_test``)."""
+    run's check carries (``config.check_test``). The object starts where the run's came to
+    rest (``rest``, :func:`~graspbo.optimize.other_engine.other_world`)."""
     attempts = cross_check_attempts(config)
     test = config.check_test
     start = time.perf_counter()
-    with OtherEngine.of(config.world) as other:
+    with OtherEngine.of(config.world, rest) as other:
         if other.world is None:
             return CrossCheck(other.engine, other.description, None, len(attempts),
                               other.reason, [], time.perf_counter() - start, test)

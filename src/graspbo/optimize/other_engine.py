@@ -9,9 +9,11 @@ at fresh placements (:mod:`graspbo.optimize.cross_check`); both build the world 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
+from graspbo.outcome import RestPose
 from graspbo.sim.objects import ObjectNotFoundError, ObjectPlacementError
 from graspbo.world import PerturbationSpec, WorldSpec, build_world
 from graspbo.world.spec import ENGINE_NAMES
@@ -19,19 +21,41 @@ from graspbo.world.spec import ENGINE_NAMES
 if TYPE_CHECKING:
     from graspbo.optimize.lift_pool import RepeatedLift
 
+#: How far (m, degrees) the other engine may settle an object from the run's rest unremarked:
+#: the engines' resting contacts sink a body by their own fractions of a millimetre.
+REST_SHIFT, REST_TURN = 0.005, 5.0
 #: Errors that mean the other engine cannot build a world, never that a grasp failed.
 BUILD_ERRORS = (ObjectNotFoundError, ObjectPlacementError, ValueError, OSError)
 
 
-def other_world(world: WorldSpec) -> tuple[WorldSpec, str]:
+def other_world(world: WorldSpec, rest: RestPose | None = None) -> tuple[WorldSpec, str]:
     """The other engine's perturbed world of ``world`` (its perturbation, else the default
-    :class:`~graspbo.world.PerturbationSpec`), and a description of it in words."""
+    :class:`~graspbo.world.PerturbationSpec`), and a description of it in words.
+
+    ``rest`` is where the run world's object came to rest (:func:`graspbo.executor.
+    object_rest`): the other world's object starts there, so both engines grasp it in the
+    same pose; ``None`` places it by ``world``'s own rule (the engines may settle it apart).
+    """
     perturbation = world.perturbation or PerturbationSpec()
+    if rest is not None:
+        world = replace(world, object=replace(world.object, rest=rest))
     if world.engine == "pybullet":
         spec = replace(world, engine="mujoco", perturbation=perturbation)
         return spec, ("free hand, perturbed world" if world.robot.mount == "free"
                       else "arm, perturbed world")
     return replace(world, engine="pybullet", perturbation=perturbation), "perturbed world"
+
+
+def rest_moved(rest: RestPose, settled: RestPose) -> str | None:
+    """How far an object started from ``rest`` settled from it, in words (``"12 degrees
+    turned, 4 mm"``), or ``None`` within :data:`REST_SHIFT` and :data:`REST_TURN`: an engine
+    whose contacts do not hold the other's rest lets the object topple or roll from it."""
+    shift = math.dist(rest[:3], settled[:3])
+    cosine = min(abs(sum(a * b for a, b in zip(rest[3:], settled[3:], strict=True))), 1.0)
+    turn = math.degrees(2.0 * math.acos(cosine))
+    if shift <= REST_SHIFT and turn <= REST_TURN:
+        return None
+    return f"{turn:.0f} degrees turned, {1000 * shift:.0f} mm"
 
 
 def build_error_text(error: Exception) -> str:
@@ -64,18 +88,24 @@ class OtherEngine:
     reason: str | None = None
 
     @classmethod
-    def of(cls, world: WorldSpec) -> OtherEngine:
-        """Build the other engine's perturbed world of the run world ``world``; a world it
-        cannot build comes back without one, with the reason."""
+    def of(cls, world: WorldSpec, rest: RestPose | None = None) -> OtherEngine:
+        """Build the other engine's perturbed world of the run world ``world``, its object
+        starting from the run's ``rest`` pose (:func:`other_world`); a world it cannot build
+        comes back without one, with the reason."""
         from graspbo.sim.perturbed import PerturbedExecutor
 
         engine = "mujoco" if world.engine == "pybullet" else "pybullet"
         try:
-            spec, description = other_world(world)
+            spec, description = other_world(world, rest)
             built = build_world(spec)
         except BUILD_ERRORS as error:
             return cls(engine, "perturbed world", None, None, build_error_text(error))
         assert isinstance(built, PerturbedExecutor)  # built from a perturbed spec
+        if rest is not None:
+            moved = rest_moved(rest, built.object_rest)
+            if moved is not None:
+                description += (f", the object resting {moved} off its "
+                                f"{ENGINE_NAMES[world.engine]} rest")
         return cls(spec.engine, description, built, spec)
 
     @property
@@ -96,4 +126,5 @@ class OtherEngine:
         self.close()
 
 
-__all__ = ["BUILD_ERRORS", "ENGINE_NAMES", "OtherEngine", "build_error_text", "other_world"]
+__all__ = ["BUILD_ERRORS", "ENGINE_NAMES", "OtherEngine", "build_error_text", "other_world",
+           "rest_moved"]

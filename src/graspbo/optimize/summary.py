@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from graspbo.executor import Renders
+from graspbo.executor import Renders, object_rest
 from graspbo.files import atomic_write
 from graspbo.objective import GOOD_GRASP
 from graspbo.objective.frames import pose_from_dict
@@ -69,7 +69,8 @@ def summarize(
     start = time.perf_counter()
     lift = problem.executor.lift(pose) if config.lift_best else None
     lift_time = time.perf_counter() - start + checked.check_seconds
-    other = cross_check(config, pose) if config.lift_best and config.cross_check else None
+    other = (cross_check(config, pose, object_rest(problem.executor))
+             if config.lift_best and config.cross_check else None)
 
     files: dict[str, str] = {}
     if isinstance(problem.executor, Renders):  # a robot's pictures are its cameras'

@@ -13,12 +13,12 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
+from graspbo.outcome import RestPose
 from graspbo.sim.hand.model import HandModel
 from graspbo.sim.physics_fault import PhysicsFault
 
 if TYPE_CHECKING:
     from graspbo.sim.world import TableSpec
-
 
 class StepClock(Protocol):
     """An engine's time step and how many steps cover a duration."""
@@ -54,6 +54,11 @@ class EngineScene(Protocol):
     @property
     def object_center(self) -> np.ndarray:
         """Centre of mass of the settled object, world frame, shape (3,)."""
+        ...
+
+    @property
+    def object_rest(self) -> RestPose:
+        """Where the settled object rests (its centre of mass and base frame orientation)."""
         ...
 
     @property
@@ -103,13 +108,15 @@ class EngineScene(Protocol):
 
 class SettledObject:
     """The settled object's queries of a scene, from what the scene measured when the object
-    came to rest: its box ``_bounds``, its centre of mass ``_rest_position``, its largest
-    radius ``_torque_scale``, with its table ``table_spec``; :meth:`_state_finite` says
-    whether the engine's state is finite."""
+    came to rest: its box ``_bounds``, its centre of mass ``_rest_position``, its base frame's
+    orientation ``_rest_orientation`` (quaternion x, y, z, w), its largest radius
+    ``_torque_scale``, with its table ``table_spec``; :meth:`_state_finite` says whether the
+    engine's state is finite."""
 
     table_spec: TableSpec
     _bounds: tuple[np.ndarray, np.ndarray]
     _rest_position: np.ndarray
+    _rest_orientation: np.ndarray
     _torque_scale: float
 
     @property
@@ -121,6 +128,14 @@ class SettledObject:
     def object_center(self) -> np.ndarray:
         """Centre of mass of the settled object, world frame, shape (3,)."""
         return self._rest_position.copy()
+
+    @property
+    def object_rest(self) -> RestPose:
+        """Where the settled object rests: its centre of mass and its base frame's orientation
+        (the URDF's inertial frame), the pose another engine's world can start from."""
+        x, y, z = (float(v) for v in self._rest_position)
+        qx, qy, qz, qw = (float(v) for v in self._rest_orientation)
+        return (x, y, z, qx, qy, qz, qw)
 
     @property
     def torque_scale(self) -> float:

@@ -24,7 +24,14 @@ import numpy as np
 
 from graspbo.executor import check_each, lift_of
 from graspbo.grasp.normalization import MetricReferences
-from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing, TransportResult
+from graspbo.outcome import (
+    GraspOutcome,
+    GraspPose,
+    LiftResult,
+    RestPose,
+    Sensing,
+    TransportResult,
+)
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.closing import ClosingLaw, ClosingSettings, close_hand
 from graspbo.sim.contacts import ContactAccumulator, read_contact_points
@@ -101,7 +108,7 @@ class SimExecutor(SceneQueries):
               hand: HandModel | None = None, physics: PhysicsSettings | None = None,
               table: TableSpec | None = None, ycb_dir: str | Path | None = None,
               object_xy: tuple[float, float] = (0.0, 0.0), object_yaw: float = 0.0,
-              scale: float = 1.0,
+              object_rest: RestPose | None = None, scale: float = 1.0,
               sensing: Sensing = "ideal", tactile: TactileSpec | None = None, seed: int = 0,
               closing: ClosingSettings | None = None,
               lift: LiftSettings | None = None) -> SimExecutor:
@@ -110,7 +117,8 @@ class SimExecutor(SceneQueries):
         ``mount`` is a mount or ``"free"`` / ``"arm"`` for the default :class:`FreeMount` /
         :class:`ArmMount` (the one place where a configuration's mode picks the mount).
         ``object_xy`` is where the object's bounding box is centred before it settles,
-        ``object_yaw`` its yaw about world z; ``scale`` scales the object uniformly;
+        ``object_yaw`` its yaw about world z (``object_rest``, a rest pose to start from
+        instead: :class:`graspbo.world.ObjectSpec`); ``scale`` scales the object uniformly;
         ``ycb_dir`` is where YCB objects are looked up.
         """
         if sensing not in ("ideal", "tactile"):
@@ -125,7 +133,8 @@ class SimExecutor(SceneQueries):
         if scale != 1.0:
             model = model.scaled(scale)
         scene = Scene(model, hand or HandSpec(), physics or PhysicsSettings(),
-                      table or TableSpec(), object_xy=object_xy, object_yaw=object_yaw)
+                      table or TableSpec(), object_xy=object_xy, object_yaw=object_yaw,
+                      object_rest=object_rest)
         return cls(scene, mount, sensing=sensing, tactile=tactile, seed=seed, closing=closing,
                    lift=lift)
 

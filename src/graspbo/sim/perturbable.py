@@ -14,6 +14,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from graspbo.executor import Executor, Renders, SurfaceQueries
+from graspbo.outcome import RestPose
 from graspbo.sim.hand.model import HandModel
 
 
@@ -46,6 +47,10 @@ class PerturbableExecutor(Executor, SurfaceQueries, Renders, Protocol):
     @property
     def torque_scale(self) -> float:
         """The object's maximum radius, metres."""
+
+    @property
+    def object_rest(self) -> RestPose:
+        """Where the settled object rests (its centre of mass and base frame orientation)."""
 
 
 __all__ = ["PerturbableExecutor", "PerturbableScene"]

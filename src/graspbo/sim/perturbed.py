@@ -45,7 +45,7 @@ import numpy as np
 from graspbo.executor import check_each, lift_of
 from graspbo.grasp.contact import Contact
 from graspbo.grasp.normalization import MetricReferences
-from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, TransportResult
+from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, RestPose, TransportResult
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.perturbable import PerturbableExecutor
 from graspbo.sim.recording import pose_seed
@@ -127,6 +127,11 @@ class PerturbedExecutor:
     def object_center(self) -> np.ndarray:
         """Where the robot believes the object's centre of mass is (the nominal one)."""
         return self._center.copy()
+
+    @property
+    def object_rest(self) -> RestPose:
+        """Where the object rests before a placement error moves it (the nominal pose)."""
+        return self.base.object_rest
 
     @property
     def torque_scale(self) -> float:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from graspbo.outcome import RestPose
 from graspbo.sim.bullet import (
     CONTACT_DISTANCE,
     CONTACT_LINK_A,
@@ -22,6 +23,7 @@ from graspbo.sim.engine_scene import SettledObject
 from graspbo.sim.hand.model import HandModel
 from graspbo.sim.hand_body import HandBody, hold_palm, load_hand, move_palm
 from graspbo.sim.objects.catalogue import ObjectModel
+from graspbo.sim.objects.parts import object_parts
 from graspbo.sim.physics_fault import PhysicsFault
 from graspbo.sim.settled import check_resting, check_solid, max_radius, resting_bottom
 from graspbo.sim.world import (
@@ -32,6 +34,7 @@ from graspbo.sim.world import (
     configure_physics,
     create_table,
     place_object,
+    rest_object,
     settle_object,
 )
 from graspbo.transforms import apply_transform, pose_transform, quaternion_to_matrix
@@ -59,6 +62,9 @@ class Scene(SettledObject):
         World (x, y) where the object's bounding box is centred before it settles.
     object_yaw : float
         Yaw of the object about world z, radians.
+    object_rest : RestPose or None
+        A rest pose to start the object from instead (:func:`graspbo.sim.world.rest_object`;
+        another engine's settled object), before it settles here.
 
     The state is not saved by the constructor: add what else belongs to the world (an arm),
     then call :meth:`save`. Call :meth:`close` to disconnect the client.
@@ -66,7 +72,7 @@ class Scene(SettledObject):
 
     def __init__(self, model: ObjectModel, hand: HandModel, physics: PhysicsSettings,
                  table: TableSpec, *, object_xy: tuple[float, float] = (0.0, 0.0),
-                 object_yaw: float = 0.0) -> None:
+                 object_yaw: float = 0.0, object_rest: RestPose | None = None) -> None:
         self.model = model
         self.hand_spec = hand
         self.physics = physics
@@ -74,16 +80,22 @@ class Scene(SettledObject):
         self.client = p.connect(p.DIRECT)
         self._state: SavedState | None = None
         try:
-            self._build(object_xy, object_yaw)
+            self._build(object_xy, object_yaw, object_rest)
         except Exception:
             self.close()
             raise
 
-    def _build(self, object_xy: tuple[float, float], object_yaw: float) -> None:
+    def _build(self, object_xy: tuple[float, float], object_yaw: float,
+               object_rest: RestPose | None) -> None:
         client = self.client
         configure_physics(client, self.physics)
         self.table = create_table(client, self.table_spec)
-        self.object = place_object(client, self.model, self.table_spec, object_xy, object_yaw)
+        if object_rest is None:
+            self.object = place_object(client, self.model, self.table_spec, object_xy,
+                                       object_yaw)
+        else:
+            self.object = rest_object(client, self.model, self.table_spec, object_rest)
+            object_xy = (object_rest[0], object_rest[1])
         park = np.array([object_xy[0], object_xy[1], self.table_spec.top_height + PARK_HEIGHT])
         identity = np.array([0.0, 0.0, 0.0, 1.0])
         self.hand: HandBody = load_hand(client, self.hand_spec, park, identity)
@@ -101,7 +113,8 @@ class Scene(SettledObject):
         check_solid(self.model.label, vertices)
         low, high = self._tighten(lower + margin, upper - margin)
         top = self.table_spec.top_height
-        low[2] = resting_bottom(low[2], vertices, top)
+        low[2] = resting_bottom(low[2], self._part_points() if vertices is None else vertices,
+                                top)
         self._bounds = (low, high)
         check_resting(self.model.label, low, high, top, self.hand_spec.finger_length,
                       self.model.scale)
@@ -159,6 +172,16 @@ class Scene(SettledObject):
         # getMeshData returns vertices in the link (inertial) frame.
         return apply_transform(pose_transform(self._rest_position, self._rest_orientation),
                                vertices)
+
+    def _part_points(self) -> np.ndarray:
+        """World positions ``(n, 3)`` of the settled object's primitive parts' surface points
+        (:meth:`~graspbo.sim.objects.parts.ObjectParts.surface_points`: box corners,
+        cylinder rims), for an object PyBullet has no mesh vertices of: the box Bullet gives a
+        turned compound of primitives reaches centimetres beyond them."""
+        parts = object_parts(self.model)
+        base = quaternion_to_matrix(self._rest_orientation)
+        link = base @ parts.inertial_rotation.T
+        return (parts.surface_points() - parts.center) @ link.T + self._rest_position
 
     # ------------------------------------------------------------------ the settled object
     @property

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from graspbo.grasp.normalization import MetricReferences
-from graspbo.outcome import GraspPose
+from graspbo.outcome import GraspPose, RestPose
 from graspbo.sim.closing_sweep import SWEEP_RESOLUTION, closing_path
 from graspbo.sim.engine_scene import EngineScene
 from graspbo.sim.hand.model import HandModel
@@ -35,6 +35,11 @@ class SceneQueries:
     def object_center(self) -> np.ndarray:
         """Centre of mass of the settled object, world frame, shape (3,)."""
         return self.scene.object_center
+
+    @property
+    def object_rest(self) -> RestPose:
+        """Where the settled object rests (its centre of mass and base frame orientation)."""
+        return self.scene.object_rest
 
     @property
     def torque_scale(self) -> float:

@@ -7,8 +7,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graspbo.outcome import RestPose
 from graspbo.sim.bullet import pybullet as p
 from graspbo.sim.objects.catalogue import ObjectModel
+from graspbo.sim.objects.parts import object_parts, rest_placement
 
 
 @dataclass(frozen=True)
@@ -121,6 +123,23 @@ def place_object(client: int, model: ObjectModel, table: TableSpec,
         position[2] + table.top_height - lower[2],
     ]
     p.resetBasePositionAndOrientation(body, shifted, orientation, physicsClientId=client)
+    return body
+
+
+def rest_object(client: int, model: ObjectModel, table: TableSpec, rest: RestPose) -> int:
+    """Load an object in the pose of ``rest``, its centre of mass above the rest's (x, y) and
+    its lowest point on the table top (:func:`graspbo.sim.objects.parts.rest_placement`,
+    the placement both engines share: PyBullet's margin-padded AABB would drop it).
+
+    The object is not settled here; step the simulation (see :func:`settle_object`).
+    """
+    parts = object_parts(model)
+    position, rotation = rest_placement(parts, rest, table.top_height)
+    orientation = (rest[3], rest[4], rest[5], rest[6])
+    body = model.load(client, (rest[0], rest[1], table.top_height + 1.0), orientation)
+    base = position + rotation @ parts.center
+    p.resetBasePositionAndOrientation(body, base.tolist(), list(orientation),
+                                      physicsClientId=client)
     return body
 
 

@@ -64,7 +64,7 @@ def _pybullet_world(spec: WorldSpec) -> PerturbableExecutor:
     return SimExecutor.build(spec.object.source, mount, hand=robot_hand(description),
                              sensing=spec.sensing, tactile=tactile, ycb_dir=spec.object.ycb_dir,
                              seed=spec.seed, scale=spec.object.scale, object_xy=(x, y),
-                             object_yaw=yaw)
+                             object_yaw=yaw, object_rest=spec.object.rest)
 
 
 def _mujoco_world(spec: WorldSpec) -> PerturbableExecutor:
@@ -82,7 +82,8 @@ def _mujoco_world(spec: WorldSpec) -> PerturbableExecutor:
                                 arm=robot_arm(description) if spec.robot.mount == "arm" else None,
                                 sensing=spec.sensing, tactile=tactile,
                                 ycb_dir=spec.object.ycb_dir, seed=spec.seed,
-                                scale=spec.object.scale, object_xy=(x, y), object_yaw=yaw)
+                                scale=spec.object.scale, object_xy=(x, y), object_yaw=yaw,
+                                object_rest=spec.object.rest)
 
 
 def perturbed_view(executor: PerturbableExecutor, perturbation: PerturbationSpec, *,

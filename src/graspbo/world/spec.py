@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 from graspbo.choices import MODES, SENSING, Mode, SensingKind
+from graspbo.outcome import RestPose
 from graspbo.robots.catalogue import DEFAULT_ROBOT, describe_robot, robot_key
 from graspbo.world.perturbation import PerturbationSpec
 
@@ -41,12 +43,20 @@ class ObjectSpec:
     ycb_dir : str or None
         Directory of the YCB models (``None``: ``GRASPBO_YCB_DIR``, the fetched ones, or the
         built-in approximations).
+    rest : RestPose or None
+        Where the object rests, given instead of ``placement``: the object starts in this
+        orientation with its centre of mass above this (x, y) and its lowest point on the table
+        top, then settles. The other engine's world of a run starts where the run's object
+        came to rest, so both engines grasp the object in the same pose (an object at rest on
+        a curved side can topple one way in one engine and stay in the other). ``None``: placed
+        by ``placement`` and settled.
     """
 
     source: str
     scale: float = 1.0
     placement: tuple[float, float, float] = (0.0, 0.0, 0.0)
     ycb_dir: str | None = None
+    rest: RestPose | None = None
 
     def __post_init__(self) -> None:
         if not self.source:
@@ -58,6 +68,29 @@ class ObjectSpec:
             raise ValueError(f"object pose must be three finite numbers x,y,yaw; got "
                              f"{self.placement}")
         object.__setattr__(self, "placement", placement)
+        if self.rest is not None:
+            object.__setattr__(self, "rest", _rest_pose(self.rest))
+
+
+def _rest_pose(values: Sequence[float]) -> RestPose:
+    """``values`` as a :data:`RestPose`, its quaternion normalized.
+
+    Raises
+    ------
+    ValueError
+        Not seven finite numbers, or a zero quaternion.
+    """
+    numbers = tuple(float(v) for v in values)
+    if len(numbers) != 7 or not all(math.isfinite(v) for v in numbers):
+        raise ValueError(f"a rest pose is seven finite numbers x,y,z,qx,qy,qz,qw; got {values}")
+    norm = math.sqrt(sum(v * v for v in numbers[3:]))
+    if norm < 1e-9:
+        raise ValueError(f"a rest pose's quaternion must not be zero; got {values}")
+    if abs(norm - 1.0) < 1e-12:  # a unit quaternion kept as it is: round trips are exact
+        norm = 1.0
+    x, y, z = numbers[:3]
+    qx, qy, qz, qw = (v / norm for v in numbers[3:])
+    return (x, y, z, qx, qy, qz, qw)
 
 
 @dataclass(frozen=True)
@@ -146,10 +179,13 @@ class WorldSpec:
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready form (inverse: :meth:`from_dict`)."""
+        obj: dict[str, Any] = {"source": self.object.source, "scale": self.object.scale,
+                               "placement": list(self.object.placement),
+                               "ycb_dir": self.object.ycb_dir}
+        if self.object.rest is not None:  # only when given: a placed world's key is unchanged
+            obj["rest"] = list(self.object.rest)
         return {
-            "object": {"source": self.object.source, "scale": self.object.scale,
-                       "placement": list(self.object.placement),
-                       "ycb_dir": self.object.ycb_dir},
+            "object": obj,
             "robot": {"name": self.robot.name, "mount": self.robot.mount},
             "engine": self.engine,
             "sensing": self.sensing,
@@ -173,7 +209,9 @@ class WorldSpec:
             return cls(
                 object=ObjectSpec(source=obj["source"], scale=float(obj.get("scale", 1.0)),
                                   placement=tuple(obj.get("placement", (0.0, 0.0, 0.0))),
-                                  ycb_dir=obj.get("ycb_dir")),
+                                  ycb_dir=obj.get("ycb_dir"),
+                                  rest=(None if obj.get("rest") is None
+                                        else _rest_pose(obj["rest"]))),
                 robot=_robot(data.get("robot", {})),
                 engine=data.get("engine", "pybullet"),
                 sensing=data.get("sensing", "ideal"),
@@ -197,4 +235,6 @@ def _robot(data: dict[str, Any]) -> RobotSpec:
     return RobotSpec(name=name, mount=data.get("mount", "free"))
 
 
-__all__ = ["ENGINES", "ENGINE_NAMES", "Engine", "ObjectSpec", "RobotSpec", "WorldSpec"]
+__all__ = [
+    "ENGINES", "ENGINE_NAMES", "Engine", "ObjectSpec", "RestPose", "RobotSpec", "WorldSpec",
+]

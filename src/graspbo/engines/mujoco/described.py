@@ -18,7 +18,7 @@ MuJoCo bodies the way PyBullet loads it (``URDF_MERGE_FIXED_LINKS``,
   lands: the root link's geoms, inertial and child joints sit at ``palm^-1`` of their URDF
   places;
 - collision geometry: boxes, cylinders and spheres as primitives; a mesh (OBJ or STL) as one
-  convex mesh per OBJ group (:func:`graspbo.engines.mujoco.parts.obj_groups`), as PyBullet
+  convex mesh per OBJ group (:func:`graspbo.sim.objects.parts.obj_groups`), as PyBullet
   loads a mesh of a moving link (a compound of one convex hull per group) and MuJoCo collides
   a mesh (its convex hull); the URDF's mesh ``scale`` applied;
 - a link without ``<inertial>`` (and a merged body whose parts all have zero mass) gets
@@ -46,9 +46,9 @@ from graspbo.engines.mujoco.model_names import (
     TAXEL_GROUP,
     TAXEL_HALF_THICKNESS,
 )
-from graspbo.engines.mujoco.parts import ConvexPart, _collision_parts
 from graspbo.robots.hand import DescribedHand
 from graspbo.robots.urdf_tree import RobotDescriptionError, UrdfJoint, UrdfTree
+from graspbo.sim.objects.parts import ConvexPart, _collision_parts
 from graspbo.sim.tactile import TactileSpec
 from graspbo.transforms import invert_transform, matrix_to_quaternion
 

@@ -25,14 +25,20 @@ from graspbo.engines.mujoco.contacts import contact_jacobian, read_contact_point
 from graspbo.engines.mujoco.lift import lift_and_hold
 from graspbo.engines.mujoco.mjcf import MujocoPhysics
 from graspbo.engines.mujoco.mounts import MujocoArmMount, MujocoFreeMount, MujocoMount
-from graspbo.engines.mujoco.parts import object_parts
 from graspbo.engines.mujoco.references import mujoco_references
 from graspbo.engines.mujoco.render import render_scene
 from graspbo.engines.mujoco.scene import MujocoScene
 from graspbo.engines.mujoco.tactile import ideal_readings, taxel_contacts
 from graspbo.executor import check_each, lift_of
 from graspbo.grasp.normalization import MetricReferences
-from graspbo.outcome import GraspOutcome, GraspPose, LiftResult, Sensing, TransportResult
+from graspbo.outcome import (
+    GraspOutcome,
+    GraspPose,
+    LiftResult,
+    RestPose,
+    Sensing,
+    TransportResult,
+)
 from graspbo.sim.arm.robot import ArmSpec
 from graspbo.sim.closing import ClosingLaw, ClosingSettings
 from graspbo.sim.contact_average import ContactAverage
@@ -42,6 +48,7 @@ from graspbo.sim.hand.spec import HandSpec
 from graspbo.sim.lift import LiftSettings, failed_lift
 from graspbo.sim.mounts import Placement
 from graspbo.sim.objects.catalogue import ObjectModel, load_object
+from graspbo.sim.objects.parts import object_parts
 from graspbo.sim.physics_fault import PhysicsFault
 from graspbo.sim.recording import ContactRecord, OutcomeBuilder, pose_seed
 from graspbo.sim.scene_executor import SceneQueries
@@ -96,7 +103,8 @@ class MujocoExecutor(SceneQueries):
               hand: HandModel | None = None, arm: ArmSpec | None = None,
               physics: MujocoPhysics | None = None, table: TableSpec | None = None,
               ycb_dir: str | Path | None = None, object_xy: tuple[float, float] = (0.0, 0.0),
-              object_yaw: float = 0.0, scale: float = 1.0, sensing: Sensing = "ideal",
+              object_yaw: float = 0.0, object_rest: RestPose | None = None,
+              scale: float = 1.0, sensing: Sensing = "ideal",
               tactile: TactileSpec | None = None, seed: int = 0,
               closing: ClosingSettings | None = None,
               lift: LiftSettings | None = None,
@@ -129,6 +137,7 @@ class MujocoExecutor(SceneQueries):
         scene = MujocoScene(object_parts(model), hand or HandSpec(), spec,
                             physics or MujocoPhysics(), table or TableSpec(),
                             object_xy=object_xy, object_yaw=object_yaw,
+                            object_rest=object_rest,
                             arm=(arm or ArmSpec()) if mount == "arm" else None)
         carrier = MujocoArmMount(scene) if mount == "arm" else MujocoFreeMount(scene)
         return cls(scene, carrier, sensing=sensing, tactile=spec, seed=seed, closing=closing,

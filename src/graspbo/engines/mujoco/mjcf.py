@@ -11,7 +11,7 @@
   range (:func:`closure_gains`).
 - A described robot's hand, from its URDF part (:mod:`graspbo.engines.mujoco.described`), with
   the same actuators; its contacts with the object are stiffer (:func:`scene_mjcf`).
-- The object, from its convex parts (:mod:`graspbo.engines.mujoco.parts`): one geom per part;
+- The object, from its convex parts (:mod:`graspbo.sim.objects.parts`): one geom per part;
   the URDF's mass at the URDF's centre of mass (as PyBullet takes them), the inertia tensor
   that of the parts' volume of that mass (:func:`object_inertia`).
 - The table, from :class:`~graspbo.sim.world.TableSpec`.
@@ -42,10 +42,10 @@ from graspbo.engines.mujoco.model_names import (
     TAXEL_GROUP,
     TAXEL_HALF_THICKNESS,
 )
-from graspbo.engines.mujoco.parts import ConvexPart, ObjectParts
 from graspbo.sim.closing import ClosingLaw
 from graspbo.sim.hand.model import HandModel
 from graspbo.sim.hand.spec import PHALANGES, HandSpec
+from graspbo.sim.objects.parts import ConvexPart, ObjectParts
 from graspbo.sim.tactile import TactileSpec
 from graspbo.sim.world import TableSpec
 from graspbo.transforms import matrix_to_quaternion

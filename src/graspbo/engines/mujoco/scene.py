@@ -26,15 +26,16 @@ from graspbo.engines.mujoco.mjcf import (
     hand_contact_time_constant,
     scene_mjcf,
 )
-from graspbo.engines.mujoco.parts import ObjectParts
+from graspbo.outcome import RestPose
 from graspbo.sim.arm.robot import ArmSpec
 from graspbo.sim.engine_scene import SettledObject
 from graspbo.sim.hand.model import HandModel
 from graspbo.sim.objects import ObjectPlacementError
+from graspbo.sim.objects.parts import ObjectParts, rest_placement
 from graspbo.sim.scene import PARK_HEIGHT
 from graspbo.sim.tactile import TactileSpec
 from graspbo.sim.world import TableSpec
-from graspbo.transforms import quaternion_to_matrix, yaw_matrix
+from graspbo.transforms import matrix_to_quaternion, quaternion_to_matrix, yaw_matrix
 
 #: The state :meth:`MujocoScene.save` keeps: everything a step depends on.
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -92,6 +93,10 @@ class MujocoScene(SettledObject):
         The table.
     object_xy, object_yaw : placement
         Where the object's box is centred before it settles, and its yaw, radians.
+    object_rest : RestPose or None
+        A rest pose to start the object from instead
+        (:func:`~graspbo.sim.objects.parts.rest_placement`; another engine's settled object),
+        before it settles here.
     arm : ArmSpec or None
         The arm carrying the hand (:func:`graspbo.engines.mujoco.arm_model.add_arm`), or
         ``None`` for the free hand; the arm waits straight up while the object settles.
@@ -105,14 +110,18 @@ class MujocoScene(SettledObject):
     def __init__(self, parts: ObjectParts, hand: HandModel, tactile: TactileSpec,
                  physics: MujocoPhysics, table: TableSpec, *,
                  object_xy: tuple[float, float] = (0.0, 0.0), object_yaw: float = 0.0,
-                 arm: ArmSpec | None = None) -> None:
+                 object_rest: RestPose | None = None, arm: ArmSpec | None = None) -> None:
         self.parts = parts
         self.arm_spec = arm
         self._friction = parts.friction
         self.hand_spec = hand
         self.physics = physics
         self.table_spec = table
-        position, rotation = placement(parts, object_xy, object_yaw, table.top_height)
+        if object_rest is None:
+            position, rotation = placement(parts, object_xy, object_yaw, table.top_height)
+        else:
+            position, rotation = rest_placement(parts, object_rest, table.top_height)
+            object_xy = (object_rest[0], object_rest[1])
         park = np.array([object_xy[0], object_xy[1], table.top_height + PARK_HEIGHT])
         text = scene_mjcf(hand, tactile, parts, table, physics, position, rotation, park)
         self.model = (mujoco.MjModel.from_xml_string(text) if arm is None
@@ -126,6 +135,8 @@ class MujocoScene(SettledObject):
         self._state = np.zeros(mujoco.mj_stateSize(self.model, STATE))
         mujoco.mj_getState(self.model, self.data, self._state, STATE)
         self._rest_position = self.object_position()
+        self._rest_orientation = matrix_to_quaternion(
+            self.data.xmat[self.object_body].reshape(3, 3) @ parts.inertial_rotation)
         world = self.object_surface_points()
         lower, upper = world.min(axis=0), world.max(axis=0)
         self._bounds = (lower, upper)

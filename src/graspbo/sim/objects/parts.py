@@ -5,13 +5,16 @@ collision meshes are already the cached V-HACD compounds (one convex hull per OB
 :func:`graspbo.sim.objects.meshes.vhacd_compound`); PyBullet loads each group as one hull of a
 compound. Here the same file is read into the same parts: every group of an OBJ collision mesh
 is one convex part (MuJoCo collides a mesh as its convex hull), and boxes, cylinders and
-spheres stay primitives. Nothing is decomposed again.
+spheres stay primitives. Nothing is decomposed again. MuJoCo builds its object from them; both
+engines place an object at a rest pose by them (:func:`rest_placement`), and the PyBullet scene
+finds the bottom of a turned compound of primitives from them.
 """
 
 from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ElementTree
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,7 +23,7 @@ import numpy as np
 from graspbo.sim.objects import ObjectNotFoundError
 from graspbo.sim.objects.catalogue import ObjectModel
 from graspbo.sim.objects.meshes import stl_to_obj
-from graspbo.transforms import rpy_matrix
+from graspbo.transforms import quaternion_to_matrix, rpy_matrix
 
 #: PyBullet's friction coefficient of a link whose URDF names none.
 DEFAULT_FRICTION = 0.5
@@ -109,6 +112,25 @@ class ObjectParts:
     def surface_points(self) -> np.ndarray:
         """Every part's :meth:`ConvexPart.surface_points`, link frame, shape (m, 3)."""
         return np.vstack([part.surface_points() for part in self.parts])
+
+
+def rest_placement(parts: ObjectParts, rest: Sequence[float],
+                   table_top: float) -> tuple[np.ndarray, np.ndarray]:
+    """Where the object's link frame goes to start from the rest pose ``rest`` (a
+    :data:`graspbo.world.spec.RestPose`: its base frame, the URDF's inertial frame, at x, y, z
+    with quaternion x, y, z, w): its position and rotation matrix, the base frame turned to the
+    rest's orientation above the rest's (x, y) and the parts' lowest point on ``table_top``.
+
+    The same for both engines (PyBullet places the base frame, MuJoCo the link frame), so an
+    object rested in one engine starts in the other in the same pose, whatever the engines'
+    contact margins.
+    """
+    base_rotation = quaternion_to_matrix(np.asarray(rest[3:], dtype=float))
+    rotation = base_rotation @ parts.inertial_rotation.T
+    position = np.array([rest[0], rest[1], 0.0]) - rotation @ parts.center
+    low = (parts.surface_points() @ rotation.T)[:, 2].min()
+    position[2] = table_top - low
+    return position, rotation
 
 
 def obj_groups(text: str) -> list[np.ndarray]:
@@ -206,4 +228,4 @@ def object_parts(model: ObjectModel) -> ObjectParts:
     return ObjectParts(model.label, tuple(parts), mass, center, friction, inertial_rotation)
 
 
-__all__ = ["ConvexPart", "ObjectParts", "obj_groups", "object_parts"]
+__all__ = ["ConvexPart", "ObjectParts", "obj_groups", "object_parts", "rest_placement"]
