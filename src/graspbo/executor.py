@@ -5,8 +5,9 @@ perturbed "real" world that wraps it, and a real robot's adapter
 (:class:`graspbo.robot.adapter.ReportingRobot`) all implement :class:`Executor`; the loop, the
 campaigns and the service only ever see this protocol. What only some executors can do is an
 optional capability callers test for (``isinstance``): :class:`SurfaceQueries` (the search's
-surface prior), :class:`ClosingQueries` (the gate's closing sweep), :class:`ReportsRest` (the
-settled object's pose) and :class:`Renders` (pictures). What every implementation would write
+surface prior), :class:`ClosingQueries` (the gate's closing sweep), :class:`StartQueries`
+(the gate's start clear of the object), :class:`ReportsRest` (the settled object's pose) and
+:class:`Renders` (pictures). What every implementation would write
 the same way is written once here: :func:`check_each`, :func:`lift_of`, :func:`object_rest`.
 """
 
@@ -103,6 +104,18 @@ class ClosingQueries(Protocol):
 
 
 @runtime_checkable
+class StartQueries(Protocol):
+    """An executor that can tell, without executing, whether its open hand would start inside
+    the object at a pose (a simulator): the gated search skips those poses, which a robot
+    cannot be brought to without pushing into the object."""
+
+    def starts_in_object(self, poses: Sequence[GraspPose]) -> np.ndarray:
+        """Whether the open hand at each pose penetrates the object (``n_j > 0`` before
+        closing), shape (n,) bool."""
+        ...
+
+
+@runtime_checkable
 class ReportsRest(Protocol):
     """An executor that knows the pose its object settled in (a simulator): another engine's
     world of the same object starts from it (:class:`graspbo.world.ObjectSpec`'s ``rest``)."""
@@ -144,5 +157,5 @@ def lift_of(outcome: GraspOutcome, *, unreported: str) -> LiftResult:
                       reason=outcome.infeasible_reason or outcome.failure or unreported)
 
 
-__all__ = ["ClosingQueries", "Executor", "Renders", "ReportsRest", "SurfaceQueries",
-           "check_each", "lift_of", "object_rest"]
+__all__ = ["ClosingQueries", "Executor", "Renders", "ReportsRest", "StartQueries",
+           "SurfaceQueries", "check_each", "lift_of", "object_rest"]

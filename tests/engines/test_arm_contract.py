@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graspbo.executor import Executor
+from graspbo.executor import Executor, StartQueries
 from graspbo.grasp.metrics import force_closure
 from graspbo.outcome import GraspPose
 from graspbo.sim.executor import top_grasp_pose
@@ -109,3 +109,16 @@ def test_reach_counts_the_placements_where_the_check_still_accepts_the_pose(
     assert arm_world.check(beyond) is not None
     edge = _boundary(arm_world, inside, beyond)
     assert 0 < view.reachable(edge, range(1, 21)) < 20
+
+
+def test_a_top_grasp_pushed_into_the_can_is_not_a_clear_start_on_the_arm(
+        arm_world: Executor) -> None:
+    assert isinstance(arm_world, StartQueries)
+    clear, pushed = _top(arm_world, roll=0.4), _top(arm_world, roll=0.4, gap=-0.02)
+    assert arm_world.starts_in_object([clear]).tolist() == [False]
+    # the gate's arm either refuses the pushed pose or starts it inside the can, as executed
+    inside = bool(arm_world.starts_in_object([pushed])[0])
+    reason = arm_world.check(pushed)
+    assert inside or reason is not None
+    if reason is None:
+        assert arm_world.execute(pushed).n_colliding_links > 0

@@ -104,6 +104,27 @@ def sweeping_executor():
     return SweepingExecutor()
 
 
+class StartingExecutor(SweepingExecutor):
+    """The sweeping stand-in whose open hand starts inside the object from palms below
+    ``inside_height``; it records the poses it was asked about."""
+
+    #: Palms below this height, metres, start inside the object.
+    inside_height = 0.06
+
+    def __init__(self):
+        super().__init__()
+        self.started = []
+
+    def starts_in_object(self, poses):
+        self.started.extend(pose.position for pose in poses)
+        return np.array([pose.position[2] < self.inside_height for pose in poses])
+
+
+@pytest.fixture
+def starting_executor():
+    return StartingExecutor()
+
+
 def tiny_png() -> bytes:
     """A valid 1x1 PNG (the stand-in has nothing to render)."""
 

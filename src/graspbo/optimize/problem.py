@@ -11,7 +11,7 @@ import numpy as np
 from graspbo.bo import BayesianOptimizer, RandomSearch, SobolSearch
 from graspbo.bo.base import AskTellOptimizer
 from graspbo.choices import GATED_STRATEGIES
-from graspbo.executor import ClosingQueries, Executor, SurfaceQueries
+from graspbo.executor import ClosingQueries, Executor, StartQueries, SurfaceQueries
 from graspbo.objective import Evaluation, PoseSpace, records_force_closure
 from graspbo.optimize.config import OptimizeConfig
 from graspbo.optimize.parts import SearchSpec
@@ -175,13 +175,19 @@ class GraspProblem:
 
     def feasible(self, points: np.ndarray) -> np.ndarray:
         """Which points ``(n, d)`` the gate's cheap checks accept (no physics): the
-        executor's feasibility check and, where the executor can sweep its hand's closing
+        executor's feasibility check; where the executor can tell
+        (:class:`~graspbo.executor.StartQueries`), an open hand that starts clear of the object
+        (a robot cannot be brought to a pose inside it, and a simulator's push out of the
+        overlap is no grasp); and, where the executor can sweep its hand's closing
         (:class:`~graspbo.executor.ClosingQueries`), a closing that would come near the object
         (a pose whose fingers would close on air is scored 0 by every objective)."""
         start = time.perf_counter()
         poses = self.decode_many(points)
         accepted = np.array([reason is None for reason in self.executor.check_many(poses)],
                             dtype=bool)
+        if isinstance(self.executor, StartQueries) and accepted.any():
+            chosen = np.flatnonzero(accepted)
+            accepted[chosen] = ~self.executor.starts_in_object([poses[i] for i in chosen])
         if isinstance(self.executor, ClosingQueries) and accepted.any():
             chosen = np.flatnonzero(accepted)
             accepted[chosen] = self.executor.closing_reaches([poses[i] for i in chosen])

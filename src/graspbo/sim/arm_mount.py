@@ -214,6 +214,18 @@ class GatedArmMount(ABC, Generic[SceneT]):
         self._ready(scene, q)
         return Placement(colliding_links=colliding, arm_q=q)
 
+    def _start_collisions(self, scene: SceneT, pose: GraspPose,
+                          tolerance: float) -> tuple[str, ...]:
+        """The hand links penetrating the object by more than ``tolerance`` with the arm in
+        the gate's configuration of ``pose`` (the ``n_j`` its execution would start with; none
+        for a pose the gate rejects). Kinematic: the scene is restored, nothing stepped."""
+        scene.restore()
+        result = self._gate(pose_frame(pose))
+        if not result.feasible or result.solution is None:
+            return ()
+        self._pose_arm(result.solution.q)
+        return scene.colliding_links(tolerance)
+
     def _lift_motion(self, pose: GraspPose, placement: Placement,
                      height: float) -> JointMotion | str:
         """The joint motion of an IK path raising the palm of ``placement`` by ``height``

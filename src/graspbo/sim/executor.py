@@ -162,6 +162,13 @@ class SimExecutor(SceneQueries):
         """:meth:`check` of every pose, in order."""
         return check_each(self, poses)
 
+    def starts_in_object(self, poses: Sequence[GraspPose]) -> np.ndarray:
+        """Whether the open hand at each pose starts inside the object (``n_j > 0`` before
+        closing; kinematic, nothing stepped), shape (n,) bool."""
+        tolerance = self.closing.penetration_tolerance
+        return np.array([bool(self.mount.start_collisions(self.scene, pose, tolerance))
+                         for pose in poses], dtype=bool)
+
     def execute(self, pose: GraspPose, *, lift: bool = False,
                 transport: bool = False) -> GraspOutcome:
         """Place the open hand at ``pose``, close it, read the contacts (and lift if asked;

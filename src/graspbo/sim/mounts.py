@@ -55,6 +55,12 @@ class Mount(Protocol):
         """Restore the scene and put the open hand at ``pose``, ready to close."""
         ...
 
+    def start_collisions(self, scene: Scene, pose: GraspPose,
+                         tolerance: float) -> tuple[str, ...]:
+        """The hand links the open hand at ``pose`` penetrates the object with (by more than
+        ``tolerance``): the ``n_j`` an execution would start with. No closing, no stepping."""
+        ...
+
     def lift_drive(self, scene: Scene, pose: GraspPose, placement: Placement,
                    height: float) -> LiftDrive | str:
         """The palm motion raising the grasp by ``height``, or why it cannot be raised."""
@@ -91,6 +97,12 @@ class FreeMount:
         if scene.hand_touches_table():
             return Placement(infeasible_reason="workbench_collision")
         return Placement(colliding_links=scene.colliding_links(tolerance))
+
+    def start_collisions(self, scene: Scene, pose: GraspPose,
+                         tolerance: float) -> tuple[str, ...]:
+        """The hand links penetrating the object with the open hand teleported to ``pose``."""
+        self._place_palm(scene, pose)
+        return scene.colliding_links(tolerance)
 
     def lift_drive(self, scene: Scene, pose: GraspPose, placement: Placement,
                    height: float) -> LiftDrive:
@@ -180,6 +192,12 @@ class ArmMount(GatedArmMount[Scene]):
         """Run the gate; on a feasible pose put the arm in its grasp configuration, servoed
         there, the open hand held on its flange (:meth:`GatedArmMount._gated_placement`)."""
         return self._gated_placement(scene, pose, tolerance)
+
+    def start_collisions(self, scene: Scene, pose: GraspPose,
+                         tolerance: float) -> tuple[str, ...]:
+        """The hand links penetrating the object with the arm at the gate's configuration of
+        ``pose`` (:meth:`GatedArmMount._start_collisions`)."""
+        return self._start_collisions(scene, pose, tolerance)
 
     def _arm_angles(self) -> np.ndarray:
         """The arm's joint angles now."""

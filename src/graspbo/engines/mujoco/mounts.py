@@ -49,6 +49,11 @@ class MujocoMount(Protocol):
         """Restore the scene and put the open hand at ``pose``, ready to close."""
         ...
 
+    def start_collisions(self, pose: GraspPose, tolerance: float) -> tuple[str, ...]:
+        """The hand links the open hand at ``pose`` penetrates the object with (by more than
+        ``tolerance``): the ``n_j`` an execution would start with. No closing, no stepping."""
+        ...
+
     def lift_move(self, pose: GraspPose, placement: Placement,
                   height: float) -> LiftMove | str:
         """The palm motion raising the grasp by ``height``, or why it cannot be raised."""
@@ -81,6 +86,11 @@ class MujocoFreeMount:
         if reason is not None:
             return Placement(infeasible_reason=reason)
         return Placement(colliding_links=self.scene.colliding_links(tolerance))
+
+    def start_collisions(self, pose: GraspPose, tolerance: float) -> tuple[str, ...]:
+        """The hand links penetrating the object with the open hand put at ``pose``."""
+        self.scene.place_palm(pose.position, pose.orientation)
+        return self.scene.colliding_links(tolerance)
 
     def lift_move(self, pose: GraspPose, placement: Placement, height: float) -> LiftMove:
         """Move the weld's target straight up."""
@@ -159,6 +169,11 @@ class MujocoArmMount(GatedArmMount[MujocoScene]):
         there, the open hand on its flange (the PyBullet arm mount's verdicts,
         :meth:`GatedArmMount._gated_placement`)."""
         return self._gated_placement(self.scene, pose, tolerance)
+
+    def start_collisions(self, pose: GraspPose, tolerance: float) -> tuple[str, ...]:
+        """The hand links penetrating the object with the arm at the gate's configuration of
+        ``pose`` (:meth:`GatedArmMount._start_collisions`)."""
+        return self._start_collisions(self.scene, pose, tolerance)
 
     def _plan(self, start: np.ndarray, frames: np.ndarray) -> list[np.ndarray] | None:
         """:func:`ik_path` with the kinematic client's arm (the scene's arm is not moved)."""
