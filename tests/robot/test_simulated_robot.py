@@ -81,7 +81,7 @@ def test_the_loop_runs_the_same_on_the_simulator_and_on_its_reports(executor, tm
         bounds_lower=executor.object_bounds[0], bounds_upper=executor.object_bounds[1],
         center=executor.object_center, layout=robot.layout,
         torque_scale=executor.torque_scale, check=executor.check,
-        sweep=executor.closing_reaches,
+        sweep=executor.closing_reaches, start=executor.starts_in_object,
         references=executor.metric_references(DEFAULT_FRICTION, DEFAULT_CONE_EDGES),
     )
     with RunStore(tmp_path / "runs.db") as store:
@@ -90,6 +90,22 @@ def test_the_loop_runs_the_same_on_the_simulator_and_on_its_reports(executor, tm
     assert [t.x for t in reported.trials] == [t.x for t in direct.trials]
     np.testing.assert_allclose([t.y for t in reported.trials], [t.y for t in direct.trials],
                                atol=1e-6)
+
+
+def test_a_robot_without_a_start_test_starts_every_pose_clear_and_one_with_it_says_its_own(
+        executor) -> None:
+    poses = [*_poses(executor), top_grasp_pose(executor, gap=-0.03)]  # the last pushed in
+    plain = ReportingRobot(lambda pose, lift: None,  # type: ignore[arg-type, return-value]
+                           bounds_lower=executor.object_bounds[0],
+                           bounds_upper=executor.object_bounds[1], center=executor.object_center)
+    assert not plain.starts_in_object(poses).any()
+    assert executor.starts_in_object(poses)[-1]
+    started = ReportingRobot(lambda pose, lift: None,  # type: ignore[arg-type, return-value]
+                             bounds_lower=executor.object_bounds[0],
+                             bounds_upper=executor.object_bounds[1],
+                             center=executor.object_center, start=executor.starts_in_object)
+    np.testing.assert_array_equal(started.starts_in_object(poses),
+                                  executor.starts_in_object(poses))
 
 
 def test_a_robot_without_a_sweep_lets_every_pose_reach_and_one_with_it_says_its_own(

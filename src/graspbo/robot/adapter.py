@@ -27,6 +27,9 @@ RobotCheck = Callable[[GraspPose], str | None]
 #: Whether the hand closing freely at each pose would come near the object (the gate's closing
 #: sweep, :class:`~graspbo.executor.ClosingQueries`), shape (n,) bool.
 RobotSweep = Callable[[Sequence[GraspPose]], np.ndarray]
+#: Whether the open hand at each pose would start inside the object (the gate's start,
+#: :class:`~graspbo.executor.StartQueries`), shape (n,) bool.
+RobotStart = Callable[[Sequence[GraspPose]], np.ndarray]
 #: Finger length of the project's CLASH hand model (proximal + distal phalanx), metres, assumed
 #: when a robot does not say.
 DEFAULT_FINGER_LENGTH = 0.095
@@ -78,6 +81,10 @@ class ReportingRobot:
         Whether the hand closing freely at each pose would come near the object (e.g. from a
         simulator of the robot, ``SimExecutor.closing_reaches``): the gate skips the poses
         where it would not; without one, every pose counts as reaching.
+    start : callable ``poses -> bool array``, optional
+        Whether the open hand at each pose would start inside the object (e.g. from a
+        simulator of the robot, ``SimExecutor.starts_in_object``): the gate skips those poses;
+        without one, every pose counts as starting clear.
     finger_length : float
         Length of the hand's fingers, metres (sizes the pose space).
     open_reach : float or None
@@ -104,6 +111,7 @@ class ReportingRobot:
         torque_scale: float | None = None,
         check: RobotCheck | None = None,
         sweep: RobotSweep | None = None,
+        start: RobotStart | None = None,
         finger_length: float = DEFAULT_FINGER_LENGTH,
         open_reach: float | None = None,
         uni_reference: float = 1.0,
@@ -112,6 +120,7 @@ class ReportingRobot:
         self.driver = driver
         self._check = check
         self._sweep = sweep
+        self._start = start
         self.finger_length = float(finger_length)
         self.open_reach = self.finger_length if open_reach is None else float(open_reach)
         self.uni_reference = float(uni_reference)
@@ -161,6 +170,12 @@ class ReportingRobot:
         if self._sweep is None:
             return np.ones(len(poses), dtype=bool)
         return np.asarray(self._sweep(poses), dtype=bool)
+
+    def starts_in_object(self, poses: Sequence[GraspPose]) -> np.ndarray:
+        """The start function's verdicts of ``poses`` (every pose starts clear without one)."""
+        if self._start is None:
+            return np.zeros(len(poses), dtype=bool)
+        return np.asarray(self._start(poses), dtype=bool)
 
     def surface_distances(self, poses: Sequence[GraspPose]) -> np.ndarray:
         """Distance from each palm along its approach axis to the object's bounding box."""
