@@ -13,7 +13,8 @@ built-in robot or a robot description file; default the paper's CLASH) is the ro
 run and lift; a robot one of the engines does not build is refused before any run.
 
 Run: ``.venv/bin/python bench/cross_engine.py [--seeds 2] [--first-seed 0] [--mode free|arm]
-[--lifts 10] [--ycb-dir DIR] [--robot NAME|FILE.toml] [--no-cross-check]``.
+[--lifts 10] [--objects NAME|FILE ...] [--ycb-dir DIR] [--robot NAME|FILE.toml]
+[--no-cross-check]``.
 """
 
 from __future__ import annotations

@@ -163,6 +163,12 @@ def test_cross_engine_takes_a_described_robot_both_engines_build() -> None:
     assert cross_engine.parse_args(["--robot", "panda"]).robot == "panda"
 
 
+def test_cross_engine_takes_any_object_and_defaults_to_the_five() -> None:
+    assert cross_engine.parse_args([]).objects == list(cross_engine.OBJECTS)
+    objects = ["ycb_mug", "/data/duck_vhacd.urdf"]
+    assert cross_engine.parse_args(["--objects", *objects]).objects == objects
+
+
 def test_cross_engine_runs_and_lifts_with_the_robot(tmp_path, monkeypatch) -> None:
     summary = tmp_path / "summary.json"
     summary.write_text(json.dumps({"answer": {}, "answer_pose": {}}))
