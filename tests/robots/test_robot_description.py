@@ -3,6 +3,7 @@ that names what is wrong (no physics here)."""
 
 from __future__ import annotations
 
+import shutil
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -193,6 +194,27 @@ def test_a_valid_description_written_here_loads(tmp_path: Path) -> None:
 def test_a_description_file_by_path_is_described(tmp_path: Path) -> None:
     path = _write(tmp_path, PANDA)
     assert describe_robot(str(path)).name == "my-panda"
+
+
+def test_a_hand_part_names_the_meshes_of_its_own_install(tmp_path: Path) -> None:
+    """The same description files at two places (a virtual environment made again elsewhere)
+    give two URDF parts, each naming its own meshes; with the first place gone the second's
+    part still names files that exist."""
+    descriptions = []
+    for place in ("first", "second"):
+        shutil.copytree(DATA / "franka_panda", tmp_path / place / "franka_panda")
+        text = PANDA.replace("pybullet_data:franka_panda/panda.urdf", "franka_panda/panda.urdf")
+        descriptions.append(load_description(_write(tmp_path / place, text)))
+    assert descriptions[0].digest == descriptions[1].digest  # the same bytes
+    first = DescribedHand.from_description(descriptions[0]).urdf
+    shutil.rmtree(tmp_path / "first")
+    second = DescribedHand.from_description(descriptions[1]).urdf
+    assert second != first
+    meshes = [Path(mesh.get("filename", "")) for mesh in ET.parse(second).iter("mesh")]
+    assert meshes
+    for mesh in meshes:
+        assert mesh.is_file(), mesh
+        assert (tmp_path / "second") in mesh.parents, mesh
 
 
 # ---------------------------------------------------------------------------- what is refused

@@ -11,6 +11,7 @@ child, as on the generated hand.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -298,18 +299,23 @@ def _moved_inertia(tree: UrdfTree, joint: UrdfJoint) -> float:
 def write_urdf_part(tree: UrdfTree, links: list[str], description: RobotDescription,
                     role: str) -> Path:
     """The URDF part of ``links`` (the first its root) of a description's ``tree``, written to
-    the cache once per description as ``<robot>-<digest>-<role>.urdf`` (``role``: ``"hand"``,
-    ``"arm"``).
+    the cache once per text as ``<robot>-<hash>-<role>.urdf`` (``role``: ``"hand"``, ``"arm"``).
+
+    The part names its meshes by absolute path, so it is keyed by its own text, not by the
+    description's digest alone: the same files installed elsewhere (a new virtual environment,
+    another checkout) give another part, never a cached one whose meshes are gone.
 
     Raises
     ------
     RobotDescriptionError
         The part cannot be written.
     """
-    path = cache_dir() / "robots" / f"{description.name}-{description.digest}-{role}.urdf"
+    text = tree.part_urdf(links, f"{description.name}_{role}")
+    key = hashlib.sha256(text.encode()).hexdigest()[:16]
+    path = cache_dir() / "robots" / f"{description.name}-{key}-{role}.urdf"
     if not path.is_file():
         try:
-            atomic_write(path, tree.part_urdf(links, f"{description.name}_{role}"))
+            atomic_write(path, text)
         except OSError as error:
             raise RobotDescriptionError(f"cannot write {path}: {error}") from None
     return path
