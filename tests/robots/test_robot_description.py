@@ -205,7 +205,8 @@ def test_a_hand_part_names_the_meshes_of_its_own_install(tmp_path: Path) -> None
         shutil.copytree(DATA / "franka_panda", tmp_path / place / "franka_panda")
         text = PANDA.replace("pybullet_data:franka_panda/panda.urdf", "franka_panda/panda.urdf")
         descriptions.append(load_description(_write(tmp_path / place, text)))
-    assert descriptions[0].digest == descriptions[1].digest  # the same bytes
+    assert (tmp_path / "first" / "robot.toml").read_bytes() == \
+        (tmp_path / "second" / "robot.toml").read_bytes()  # the same files, elsewhere
     first = DescribedHand.from_description(descriptions[0]).urdf
     shutil.rmtree(tmp_path / "first")
     second = DescribedHand.from_description(descriptions[1]).urdf

@@ -26,7 +26,6 @@ what is wrong (:class:`~graspbo.robots.urdf_tree.RobotDescriptionError`).
 
 from __future__ import annotations
 
-import hashlib
 import importlib.util
 import math
 import tomllib
@@ -205,8 +204,6 @@ class RobotDescription:
     hand : HandDescription
     arm : ArmDescription or None
         ``None``: the hand is only free-floating.
-    digest : str
-        Hash of the TOML and URDF files' bytes: the robot's identity in caches.
     """
 
     name: str
@@ -215,7 +212,6 @@ class RobotDescription:
     urdf: Path | None
     hand: HandDescription
     arm: ArmDescription | None
-    digest: str
 
     def tree(self) -> UrdfTree:
         """The hand's URDF tree (a generated hand has none)."""
@@ -257,7 +253,6 @@ def _description(data: dict[str, Any], source: Path) -> RobotDescription:
     hand_table = data.get("hand")
     if not isinstance(hand_table, dict):
         raise RobotDescriptionError("[hand] is missing")
-    digest = hashlib.sha256(source.read_bytes())
     urdf: Path | None = None
     if "generated" in hand_table:
         _unknown(hand_table, {"generated"}, "[hand]")
@@ -269,15 +264,13 @@ def _description(data: dict[str, Any], source: Path) -> RobotDescription:
         tree = None
     else:
         urdf = resolve_urdf_path(_text(data, "urdf", "the description"), source.parent)
-        digest.update(urdf.read_bytes())
         tree = UrdfTree(urdf)
         hand = _hand(hand_table, tree)
     arm = None
     if "arm" in data:
         arm = _arm(data["arm"], source.parent, urdf, tree, hand)
-        digest.update(arm.urdf.read_bytes())
     return RobotDescription(name=name, summary=summary, source=source, urdf=urdf, hand=hand,
-                            arm=arm, digest=digest.hexdigest()[:16])
+                            arm=arm)
 
 
 def _hand(table: dict[str, Any], tree: UrdfTree) -> HandDescription:

@@ -302,7 +302,7 @@ def write_urdf_part(tree: UrdfTree, links: list[str], description: RobotDescript
     the cache once per text as ``<robot>-<hash>-<role>.urdf`` (``role``: ``"hand"``, ``"arm"``).
 
     The part names its meshes by absolute path, so it is keyed by its own text, not by the
-    description's digest alone: the same files installed elsewhere (a new virtual environment,
+    description's files alone: the same files installed elsewhere (a new virtual environment,
     another checkout) give another part, never a cached one whose meshes are gone.
 
     Raises
